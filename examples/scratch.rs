@@ -1,0 +1,14 @@
+use gearchaos::analysis::analyse_point;
+use gearchaos::study::Study;
+use std::path::Path;
+fn main() {
+    let s = Study::load(Path::new("studies/seed.toml"), &[]).unwrap();
+    for w in std::env::args().skip(1).map(|a| a.parse::<f64>().unwrap()) {
+        let t = std::time::Instant::now();
+        let r = analyse_point(&s.groups, w, None, &s.solver, &s.classify).unwrap();
+        let el = t.elapsed().as_secs_f64();
+        let l = r.lle.as_ref().unwrap();
+        println!("omega {w} class {} lle {:.5} conv {:.2e} df {:.3} cl {:.3} bs {:.3} steps {} sw {} plan {:?} time {:.3}s rate {:.2}M/s bb {:.3}",
+            r.class, l.per_time, l.convergence, r.load.dynamic_factor, r.load.contact_loss_fraction, r.load.backside_contact_fraction, r.steps, r.switches, r.plan, el, r.steps as f64/el/1e6, r.broadband_fraction);
+    }
+}

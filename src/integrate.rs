@@ -1,0 +1,386 @@
+//! # Fixed-grid RK4 with switch location
+//!
+//! Owns the time stepping of any [`OdeSystem`]: the classical fourth-order
+//! Runge–Kutta method on a uniform grid of `M` steps per *segment* (the gear
+//! model's segment is one mesh period, so every Poincaré section time is a grid
+//! node), with the tangent (variational) equation `v' = J(t, x) v` integrated by
+//! the same stages when asked.
+//!
+//! ## Why event location
+//! The backlash makes the gear vector field only piecewise smooth: it is
+//! continuous across `|Delta| = 1` but its derivative jumps. A step that
+//! straddles the kink loses two orders (MODEL.md measures 1e-7 b instead of
+//! 5e-10 b at 512 steps per period). So every step whose end lies on the
+//! other side of a switching function is cut: the root `theta` of
+//! `s(x_RK4(theta h)) = 0` is found by the Illinois (modified regula falsi)
+//! method, each trial being a full RK4 sub-step from the step start, and the
+//! step is committed to the bracket end just past the switch (so the next step
+//! starts cleanly on the new side and no root is found twice). The rest of the
+//! step to the grid node follows. Each smooth piece is then integrated at full
+//! fourth order; the convergence test in `tests/` shows it.
+//!
+//! Grazing contacts that enter and leave a region inside one step are not
+//! detected; with the default grid (>= 256 steps per mesh period and >= 64
+//! per period of the fastest mode) such an excursion is at most a few 1e-6 b
+//! deep and its effect on the trajectory is below the integration error.
+//!
+//! The forcing of a system whose forcing period equals the segment length is
+//! tabulated once at the 2M+1 half-step phases of a segment, so grid steps do
+//! no trigonometry; sub-steps after a switch evaluate the forcing directly.
+//! No heap allocation happens per step.
+//!
+//! ## References
+//! * Kutta (1901); Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.1.
+//! * Dowell & Jarratt (1972), the Illinois algorithm.
+
+use crate::ode::{OdeSystem, State};
+
+/// Largest number of switching functions a system may declare.
+pub const MAX_SWITCHES: usize = 8;
+
+/// Why [`Rk4Events::step`] returned.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepOutcome {
+    /// The step reached the next grid node inside the segment.
+    Node,
+    /// The step ended on switching function `index` (just past it).
+    Switch(usize),
+    /// The step reached the end of a segment (a Poincaré section time).
+    SectionReached,
+}
+
+/// Errors of the integrator set-up.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum IntegrateError {
+    /// The grid parameters were not usable.
+    #[error("integrator set-up: {0}")]
+    Setup(String),
+}
+
+/// Fixed-grid RK4 integrator with switch location for one system.
+pub struct Rk4Events<'s, S: OdeSystem<N>, const N: usize> {
+    sys: &'s S,
+    t_start: f64,
+    seg_len: f64,
+    m: usize,
+    h: f64,
+    table: Option<Vec<S::Forcing>>,
+    seg: u64,
+    node: usize,
+    on_grid: bool,
+    t: f64,
+    x: State<N>,
+    v: State<N>,
+    side: [bool; MAX_SWITCHES],
+    sval: [f64; MAX_SWITCHES],
+    n_sw: usize,
+    last_h: f64,
+    last_forcing: S::Forcing,
+    steps: u64,
+    switches: u64,
+}
+
+impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
+    /// An integrator at `(t0, x0)` with `steps_per_segment` steps on every
+    /// segment of length `segment`.
+    pub fn new(
+        sys: &'s S,
+        t0: f64,
+        x0: State<N>,
+        segment: f64,
+        steps_per_segment: usize,
+    ) -> Result<Self, IntegrateError> {
+        if !(segment.is_finite() && segment > 0.0) {
+            return Err(IntegrateError::Setup(format!(
+                "segment length must be finite and > 0, got {segment}"
+            )));
+        }
+        if steps_per_segment == 0 {
+            return Err(IntegrateError::Setup(
+                "steps per segment must be >= 1".into(),
+            ));
+        }
+        let n_sw = sys.num_switches();
+        if n_sw > MAX_SWITCHES {
+            return Err(IntegrateError::Setup(format!(
+                "at most {MAX_SWITCHES} switching functions are supported, the system has {n_sw}"
+            )));
+        }
+        let h = segment / steps_per_segment as f64;
+        let table = sys.forcing_period().and_then(|p| {
+            let periodic = (p - segment).abs() <= 1e-12 * segment;
+            periodic.then(|| {
+                (0..=2 * steps_per_segment)
+                    .map(|k| sys.forcing(t0 + k as f64 * 0.5 * h))
+                    .collect::<Vec<_>>()
+            })
+        });
+        let f0 = sys.forcing(t0);
+        let mut it = Self {
+            sys,
+            t_start: t0,
+            seg_len: segment,
+            m: steps_per_segment,
+            h,
+            table,
+            seg: 0,
+            node: 0,
+            on_grid: true,
+            t: t0,
+            x: x0,
+            v: State::<N>::zeros(),
+            side: [false; MAX_SWITCHES],
+            sval: [0.0; MAX_SWITCHES],
+            n_sw,
+            last_h: 0.0,
+            last_forcing: f0,
+            steps: 0,
+            switches: 0,
+        };
+        it.refresh_switches(&f0);
+        Ok(it)
+    }
+
+    fn refresh_switches(&mut self, f: &S::Forcing) {
+        for i in 0..self.n_sw {
+            let s = self.sys.switch(i, f, &self.x);
+            self.sval[i] = s;
+            self.side[i] = s > 0.0;
+        }
+    }
+
+    /// Current time.
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// Current state.
+    pub fn state(&self) -> &State<N> {
+        &self.x
+    }
+
+    /// Current tangent vector.
+    pub fn tangent(&self) -> &State<N> {
+        &self.v
+    }
+
+    /// Replaces the tangent vector (e.g. after renormalisation).
+    pub fn set_tangent(&mut self, v: State<N>) {
+        self.v = v;
+    }
+
+    /// Length of the last committed (sub-)step.
+    pub fn last_step(&self) -> f64 {
+        self.last_h
+    }
+
+    /// Forcing at the end of the last committed step.
+    pub fn last_forcing(&self) -> &S::Forcing {
+        &self.last_forcing
+    }
+
+    /// Number of committed RK4 steps (grid steps and sub-steps).
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Number of located switches.
+    pub fn switches(&self) -> u64 {
+        self.switches
+    }
+
+    /// Grid step length.
+    pub fn grid_step(&self) -> f64 {
+        self.h
+    }
+
+    /// Number of completed segments.
+    pub fn segment_index(&self) -> u64 {
+        self.seg
+    }
+
+    /// Index of the current grid node within the segment (0 at a section).
+    pub fn node_index(&self) -> usize {
+        self.node
+    }
+
+    fn node_time(&self, seg: u64, node: usize) -> f64 {
+        if node >= self.m {
+            self.t_start + (seg + 1) as f64 * self.seg_len
+        } else {
+            self.t_start + seg as f64 * self.seg_len + node as f64 * self.h
+        }
+    }
+
+    /// Stage forcings for a step from the current time to `tb`.
+    fn stage_forcings(&self, tb: f64) -> (S::Forcing, S::Forcing, S::Forcing) {
+        match (&self.table, self.on_grid) {
+            (Some(tab), true) => {
+                let k = 2 * self.node;
+                (tab[k], tab[k + 1], tab[k + 2])
+            }
+            _ => {
+                let ta = self.t;
+                (
+                    self.sys.forcing(ta),
+                    self.sys.forcing(0.5 * (ta + tb)),
+                    self.sys.forcing(tb),
+                )
+            }
+        }
+    }
+
+    /// Advances by one (sub-)step: to the next grid node, or to the first
+    /// switch before it. With `TAN` the tangent vector is carried along.
+    pub fn step<const TAN: bool>(&mut self) -> StepOutcome {
+        let tb = self.node_time(self.seg, self.node + 1);
+        let hh = (tb - self.t).max(0.0);
+        let (fa, fm, fb) = self.stage_forcings(tb);
+        let (xn, vn) = rk4::<S, N, TAN>(self.sys, &fa, &fm, &fb, hh, &self.x, &self.v);
+
+        if let Some((idx, theta)) = self.first_crossing(&fb, &xn, hh) {
+            let h_sub = theta * hh;
+            let t_new = (self.t + h_sub).min(tb);
+            let fa2 = self.sys.forcing(self.t);
+            let fm2 = self.sys.forcing(0.5 * (self.t + t_new));
+            let fb2 = self.sys.forcing(t_new);
+            let (xs, vs) = rk4::<S, N, TAN>(self.sys, &fa2, &fm2, &fb2, h_sub, &self.x, &self.v);
+            self.x = xs;
+            self.v = vs;
+            self.last_h = t_new - self.t;
+            self.t = t_new;
+            self.on_grid = false;
+            self.last_forcing = fb2;
+            self.refresh_switches(&fb2);
+            self.steps += 1;
+            self.switches += 1;
+            return StepOutcome::Switch(idx);
+        }
+
+        self.x = xn;
+        self.v = vn;
+        self.last_h = hh;
+        self.t = tb;
+        self.on_grid = true;
+        self.last_forcing = fb;
+        self.steps += 1;
+        for i in 0..self.n_sw {
+            let s = self.sys.switch(i, &fb, &self.x);
+            self.sval[i] = s;
+            self.side[i] = s > 0.0;
+        }
+        self.node += 1;
+        if self.node >= self.m {
+            self.node = 0;
+            self.seg += 1;
+            StepOutcome::SectionReached
+        } else {
+            StepOutcome::Node
+        }
+    }
+
+    /// Runs steps until the next section time (end of the current segment).
+    /// Returns the number of switches located on the way.
+    pub fn advance_segment<const TAN: bool>(&mut self) -> u64 {
+        let before = self.switches;
+        while self.step::<TAN>() != StepOutcome::SectionReached {}
+        self.switches - before
+    }
+
+    /// The earliest switching function that changes sign over the trial step,
+    /// with the step fraction (bracket end past the root) at which it does.
+    fn first_crossing(&self, fb: &S::Forcing, xn: &State<N>, hh: f64) -> Option<(usize, f64)> {
+        let mut best: Option<(usize, f64)> = None;
+        for i in 0..self.n_sw {
+            let sb = self.sys.switch(i, fb, xn);
+            if (sb > 0.0) != self.side[i] {
+                let theta = self.locate(i, self.sval[i], sb, hh);
+                if best.is_none_or(|(_, b)| theta < b) {
+                    best = Some((i, theta));
+                }
+            }
+        }
+        best
+    }
+
+    /// Illinois iteration for the root of switch `i` along the RK4 sub-step;
+    /// returns the bracket end on the far side of the root.
+    fn locate(&self, i: usize, sa: f64, sb: f64, hh: f64) -> f64 {
+        let side_a = sa > 0.0;
+        let (mut lo, mut flo, mut hi, mut fhi) = (0.0_f64, sa, 1.0_f64, sb);
+        let mut last_moved: i8 = 0;
+        for _ in 0..100 {
+            if fhi.abs() <= 1e-13 || (hi - lo) <= 1e-15 {
+                break;
+            }
+            let denom = fhi - flo;
+            let mut theta = if denom != 0.0 {
+                (lo * fhi - hi * flo) / denom
+            } else {
+                0.5 * (lo + hi)
+            };
+            if !(theta > lo && theta < hi) {
+                theta = 0.5 * (lo + hi);
+            }
+            let ft = self.switch_at(i, theta * hh);
+            if (ft > 0.0) == side_a {
+                lo = theta;
+                flo = ft;
+                if last_moved == -1 {
+                    fhi *= 0.5;
+                }
+                last_moved = -1;
+            } else {
+                hi = theta;
+                fhi = ft;
+                if last_moved == 1 {
+                    flo *= 0.5;
+                }
+                last_moved = 1;
+            }
+        }
+        hi
+    }
+
+    fn switch_at(&self, i: usize, h_sub: f64) -> f64 {
+        let t1 = self.t + h_sub;
+        let fa = self.sys.forcing(self.t);
+        let fm = self.sys.forcing(self.t + 0.5 * h_sub);
+        let fb = self.sys.forcing(t1);
+        let (x1, _) = rk4::<S, N, false>(self.sys, &fa, &fm, &fb, h_sub, &self.x, &self.v);
+        self.sys.switch(i, &fb, &x1)
+    }
+}
+
+/// One classical RK4 step of length `h` with stage forcings at the start,
+/// middle and end; with `TAN` the tangent `v` is advanced by the same stages.
+#[inline(always)]
+pub fn rk4<S: OdeSystem<N>, const N: usize, const TAN: bool>(
+    sys: &S,
+    fa: &S::Forcing,
+    fm: &S::Forcing,
+    fb: &S::Forcing,
+    h: f64,
+    x: &State<N>,
+    v: &State<N>,
+) -> (State<N>, State<N>) {
+    let h2 = 0.5 * h;
+    let k1 = sys.rhs(fa, x);
+    let x2 = x + k1 * h2;
+    let k2 = sys.rhs(fm, &x2);
+    let x3 = x + k2 * h2;
+    let k3 = sys.rhs(fm, &x3);
+    let x4 = x + k3 * h;
+    let k4 = sys.rhs(fb, &x4);
+    let xn = x + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
+    if TAN {
+        let l1 = sys.jvp(fa, x, v);
+        let l2 = sys.jvp(fm, &x2, &(v + l1 * h2));
+        let l3 = sys.jvp(fm, &x3, &(v + l2 * h2));
+        let l4 = sys.jvp(fb, &x4, &(v + l3 * h));
+        let vn = v + (l1 + (l2 + l3) * 2.0 + l4) * (h / 6.0);
+        (xn, vn)
+    } else {
+        (xn, *v)
+    }
+}

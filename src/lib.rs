@@ -1,0 +1,32 @@
+//! # gearchaos
+//!
+//! Predicts the nature of a helical gear pair's motion — periodic,
+//! quasi-periodic or chaotic — and how hard it loads the teeth, from the
+//! seed's 6-DOF bending–torsion–axial lumped model with time-varying mesh
+//! stiffness, backlash, static transmission error and mesh damping
+//! (`MODEL.md` in the project's shared folder is the physics contract).
+//!
+//! Layers, bottom up:
+//! * [`ode`]: the generic non-autonomous ODE-system trait (gear model, Lorenz,
+//!   Duffing all implement it);
+//! * [`integrate`]: fixed-grid RK4 with backlash-switch location;
+//! * [`trajectory`], [`lyapunov`], [`spectrum`], [`classify`]: Poincaré
+//!   sampling, Benettin LLE, power spectra and motion classes for any system;
+//! * [`model`]: the gear pair; [`analysis`]: one operating point of it;
+//! * [`study`]: TOML study files validated into typed parameters;
+//! * [`output`], [`plot`]: result files and figures.
+#![deny(missing_docs)]
+#![deny(clippy::float_cmp)]
+
+pub mod analysis;
+pub mod classify;
+pub mod integrate;
+pub mod lyapunov;
+pub mod model;
+pub mod ode;
+pub mod output;
+pub mod params;
+pub mod plot;
+pub mod spectrum;
+pub mod study;
+pub mod trajectory;

@@ -1,0 +1,77 @@
+//! # The generic ODE-system trait
+//!
+//! Owns the contract between the dynamics core (integrators, Poincaré sampling,
+//! Lyapunov exponents, sweeps) and the systems it integrates: the helical gear
+//! pair ([`crate::model::GearSystem`]) is one implementation, Lorenz, Duffing
+//! and linear oscillators in `tests/` are others.
+//!
+//! A system is non-autonomous, `x' = f(t, x)`, but the time dependence is split
+//! off into a [`OdeSystem::Forcing`] value: everything that depends on `t`
+//! alone (mesh stiffness, transmission error, ...) is evaluated once per stage
+//! time, and for forcing that is periodic with the sampling period the
+//! integrator tabulates it once per run. This keeps trigonometric functions out
+//! of the hot loop without the integrator knowing what the forcing is.
+//!
+//! Piecewise-smooth systems declare *switching functions* `s_i(t, x)`; the
+//! vector field is smooth on each side of `s_i = 0` and the integrator ends a
+//! step exactly on every sign change (see [`crate::integrate`]).
+
+use nalgebra::{SMatrix, SVector};
+
+/// State vector of an `N`-dimensional first-order system.
+pub type State<const N: usize> = SVector<f64, N>;
+
+/// A non-autonomous first-order ODE system `x' = f(t, x)` with its Jacobian
+/// and optional switching functions.
+///
+/// Time `t` is whatever the system's independent variable is (the gear model
+/// uses dimensionless time `tau`).
+pub trait OdeSystem<const N: usize>: Sync {
+    /// Everything the right-hand side needs that depends on time only.
+    type Forcing: Copy + Send + Sync;
+
+    /// The forcing at time `t`.
+    fn forcing(&self, t: f64) -> Self::Forcing;
+
+    /// Period of [`OdeSystem::forcing`] in `t`, if it is periodic.
+    ///
+    /// When it equals the integrator's segment length the forcing is
+    /// tabulated once and looked up per step.
+    fn forcing_period(&self) -> Option<f64> {
+        None
+    }
+
+    /// Right-hand side `f(t, x)` with the forcing already evaluated at `t`.
+    fn rhs(&self, f: &Self::Forcing, x: &State<N>) -> State<N>;
+
+    /// Jacobian `df/dx` at `(t, x)`.
+    fn jacobian(&self, f: &Self::Forcing, x: &State<N>) -> SMatrix<f64, N, N>;
+
+    /// Jacobian-vector product `(df/dx) v`; override when it is cheaper than
+    /// forming the matrix (it is called four times per tangent RK4 step).
+    fn jvp(&self, f: &Self::Forcing, x: &State<N>, v: &State<N>) -> State<N> {
+        self.jacobian(f, x) * v
+    }
+
+    /// Number of switching functions (0 for smooth systems).
+    fn num_switches(&self) -> usize {
+        0
+    }
+
+    /// Value of switching function `i` at `(t, x)`; the vector field is smooth
+    /// where no switching function changes sign.
+    fn switch(&self, _i: usize, _f: &Self::Forcing, _x: &State<N>) -> f64 {
+        1.0
+    }
+
+    /// A state is treated as diverged when any component exceeds this bound
+    /// in magnitude (or is not finite).
+    fn divergence_bound(&self) -> f64 {
+        1e12
+    }
+
+    /// Convenience: `f(t, x)` with the forcing evaluated on the spot.
+    fn eval(&self, t: f64, x: &State<N>) -> State<N> {
+        self.rhs(&self.forcing(t), x)
+    }
+}

@@ -1,0 +1,462 @@
+//! # Result files of an operating point
+//!
+//! Owns what `gearchaos simulate` writes: `summary.json`, `time_history.csv`,
+//! `poincare.csv`, `spectrum.csv` and the figures (time history, phase
+//! portrait, Poincaré map, spectrum; SVG and PNG). Every file is written to a
+//! temporary name and renamed into place ([`write_atomic`]), so an interrupted
+//! run never leaves a file that looks complete but is not.
+//!
+//! Summaries carry physical and dimensionless values side by side, the
+//! parameters used (with the assumed ones flagged), the grid and transient
+//! actually used, and the tool version, so a result can be reproduced.
+
+use crate::analysis::SolverSettings;
+use crate::analysis::{PointPlan, PointResult};
+use crate::classify::ClassifySettings;
+use crate::model::{GearSystem, Modes, Physical};
+use crate::ode::OdeSystem;
+use crate::plot::{write_figure, Figure, Mark, Panel, Series, PALETTE};
+use crate::spectrum::Peak;
+use crate::study::Study;
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Writes `bytes` to `path` through a temporary file in the same folder.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = path.with_extension(format!(
+        "{}.tmp",
+        path.extension().and_then(|e| e.to_str()).unwrap_or("out")
+    ));
+    {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}
+
+/// The parameters a result was computed with.
+#[derive(Debug, Clone, Serialize)]
+pub struct ParameterRecord {
+    /// Study file.
+    pub study_file: String,
+    /// Physical parameters (SI), when given.
+    pub physical: Option<Physical>,
+    /// Dimensionless groups.
+    pub dimensionless: crate::model::Groups,
+    /// Keys that took assumed default values, with those values.
+    pub assumed: Vec<(String, String)>,
+    /// Solver settings.
+    pub solver: SolverSettings,
+    /// Classification thresholds.
+    pub classify: ClassifySettings,
+    /// Tool version.
+    pub gearchaos_version: &'static str,
+}
+
+impl ParameterRecord {
+    /// The record of `study`.
+    pub fn of(study: &Study) -> Self {
+        Self {
+            study_file: study.file.clone(),
+            physical: study.physical.clone(),
+            dimensionless: study.groups.clone(),
+            assumed: study.assumed.clone(),
+            solver: study.solver.clone(),
+            classify: study.classify,
+            gearchaos_version: env!("CARGO_PKG_VERSION"),
+        }
+    }
+}
+
+/// `summary.json` of one operating point.
+#[derive(Debug, Clone, Serialize)]
+pub struct PointSummary {
+    /// Study name.
+    pub study: String,
+    /// Mesh frequency ratio Omega = w_h / w_n.
+    pub omega: f64,
+    /// Pinion speed, rpm (null for a dimensionless study without scales).
+    pub rpm: Option<f64>,
+    /// Mesh frequency, Hz.
+    pub mesh_frequency_hz: Option<f64>,
+    /// LLE per unit tau (null when not computed).
+    pub lle: Option<f64>,
+    /// LLE per mesh period.
+    pub lle_per_period: Option<f64>,
+    /// LLE per second (physical time).
+    pub lle_per_second: Option<f64>,
+    /// How much the running LLE still moves (per unit tau).
+    pub lle_convergence: Option<f64>,
+    /// Motion class (`period-n`, `quasi-periodic`, `chaotic`, `unresolved`).
+    pub class: String,
+    /// Period n, null unless periodic.
+    pub period: Option<usize>,
+    /// `max(F_n) / F_n,static`.
+    pub dynamic_factor: f64,
+    /// Largest mesh force, N.
+    pub max_mesh_force_n: Option<f64>,
+    /// RMS mesh force, N.
+    pub rms_mesh_force_n: Option<f64>,
+    /// Static mesh force, N.
+    pub static_mesh_force_n: Option<f64>,
+    /// Largest mesh force / (k_m b).
+    pub max_mesh_force: f64,
+    /// RMS mesh force / (k_m b).
+    pub rms_mesh_force: f64,
+    /// Fraction of time in contact loss.
+    pub contact_loss_fraction: f64,
+    /// Fraction of time in back-side contact.
+    pub backside_contact_fraction: f64,
+    /// `no-impact`, `single-sided`, `double-sided`.
+    pub impact_regime: String,
+    /// Drive-side impacts per mesh period.
+    pub drive_impacts_per_period: f64,
+    /// Back-side impacts per mesh period.
+    pub back_impacts_per_period: f64,
+    /// Strongest lines of the X spectrum (frequency in mesh orders).
+    pub spectral_peaks: Vec<Peak>,
+    /// Fraction of X spectral power outside the strongest lines.
+    pub broadband_fraction: f64,
+    /// Grid and transient used.
+    pub plan: PointPlan,
+    /// Committed integration steps.
+    pub steps: u64,
+    /// Located backlash switches.
+    pub switches: u64,
+    /// Linear modes in contact (frequencies in units of w_n).
+    pub modes: Modes,
+    /// Parameters used.
+    pub parameters: ParameterRecord,
+}
+
+fn finite(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
+}
+
+impl PointSummary {
+    /// The summary of `r` computed for `study`.
+    pub fn new(study: &Study, r: &PointResult) -> Self {
+        let scale = study.groups.scale.as_ref();
+        let force = |p: f64| scale.map(|s| p * s.force_n());
+        let wn = scale.map(|s| s.natural_frequency_rad_s);
+        let lle = r.lle.as_ref();
+        Self {
+            study: study.name.clone(),
+            omega: r.omega,
+            rpm: r.rpm,
+            mesh_frequency_hz: wn.map(|w| r.omega * w / (2.0 * std::f64::consts::PI)),
+            lle: lle.and_then(|l| finite(l.per_time)),
+            lle_per_period: lle.and_then(|l| finite(l.per_segment)),
+            lle_per_second: lle.and_then(|l| wn.and_then(|w| finite(l.per_time * w))),
+            lle_convergence: lle.and_then(|l| finite(l.convergence)),
+            class: r.class.to_string(),
+            period: r.class.period(),
+            dynamic_factor: r.load.dynamic_factor,
+            max_mesh_force_n: force(r.load.max_force),
+            rms_mesh_force_n: force(r.load.rms_force),
+            static_mesh_force_n: force(r.load.static_force),
+            max_mesh_force: r.load.max_force,
+            rms_mesh_force: r.load.rms_force,
+            contact_loss_fraction: r.load.contact_loss_fraction,
+            backside_contact_fraction: r.load.backside_contact_fraction,
+            impact_regime: r.load.impact_regime.to_string(),
+            drive_impacts_per_period: r.load.drive_impacts_per_period,
+            back_impacts_per_period: r.load.back_impacts_per_period,
+            spectral_peaks: r.peaks.clone(),
+            broadband_fraction: r.broadband_fraction,
+            plan: r.plan,
+            steps: r.steps,
+            switches: r.switches,
+            modes: r.modes.clone(),
+            parameters: ParameterRecord::of(study),
+        }
+    }
+
+    /// A short human-readable summary.
+    pub fn human(&self) -> String {
+        let mut s = String::new();
+        let rpm = self
+            .rpm
+            .map(|r| format!(" ({r:.0} rpm)"))
+            .unwrap_or_default();
+        let _ = writeln!(s, "{}: Omega = {:.4}{rpm}", self.study, self.omega);
+        let _ = writeln!(s, "  motion          {}", self.class);
+        if let (Some(l), Some(lp), Some(c)) = (self.lle, self.lle_per_period, self.lle_convergence)
+        {
+            let _ = writeln!(s, "  LLE             {l:+.5} per tau, {lp:+.5} per mesh period (settled to +-{c:.1e})");
+        }
+        let fmax = self
+            .max_mesh_force_n
+            .map(|f| format!(", max F_n {:.1} kN", f / 1e3))
+            .unwrap_or_default();
+        let _ = writeln!(s, "  dynamic factor  {:.3}{fmax}", self.dynamic_factor);
+        let _ = writeln!(
+            s,
+            "  contact         {}: loss {:.1} % of time, back side {:.1} %",
+            self.impact_regime,
+            100.0 * self.contact_loss_fraction,
+            100.0 * self.backside_contact_fraction
+        );
+        let _ = write!(
+            s,
+            "  integration     {} steps/period, {} transient + {} recorded periods, {} steps, {} switches",
+            self.plan.steps_per_period, self.plan.transient_periods, self.plan.record_periods, self.steps, self.switches
+        );
+        s
+    }
+}
+
+/// Error writing results.
+#[derive(Debug, thiserror::Error)]
+#[error("writing {path}: {message}")]
+pub struct OutputError {
+    /// The file or folder.
+    pub path: String,
+    /// What went wrong.
+    pub message: String,
+}
+
+fn io_err(path: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
+    move |e| OutputError {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// Creates the output folder.
+pub fn create_dir(dir: &Path) -> Result<(), OutputError> {
+    std::fs::create_dir_all(dir).map_err(io_err(dir))
+}
+
+/// Writes `text` to `dir/name` atomically.
+pub fn write_text(dir: &Path, name: &str, text: &str) -> Result<PathBuf, OutputError> {
+    let p = dir.join(name);
+    write_atomic(&p, text.as_bytes()).map_err(io_err(&p))?;
+    Ok(p)
+}
+
+/// Writes a figure, mapping plot errors to [`OutputError`].
+pub fn write_fig(dir: &Path, stem: &str, fig: &Figure) -> Result<(), OutputError> {
+    let p = dir.join(stem);
+    write_figure(&p, fig).map_err(|m| OutputError {
+        path: p.display().to_string(),
+        message: m,
+    })
+}
+
+const STATE_NAMES: [&str; 10] = [
+    "X", "Y1", "Z1", "Y2", "Z2", "dX", "dY1", "dZ1", "dY2", "dZ2",
+];
+
+/// Writes every result file of one operating point into `dir`.
+pub fn write_point(
+    dir: &Path,
+    study: &Study,
+    r: &PointResult,
+) -> Result<PointSummary, OutputError> {
+    create_dir(dir)?;
+    let summary = PointSummary::new(study, r);
+    let sys = GearSystem::new(&study.groups, r.omega);
+    let scale = study.groups.scale.as_ref();
+    let wn = scale.map(|s| s.natural_frequency_rad_s);
+    let fscale = scale.map(|s| s.force_n());
+
+    let mut th = String::with_capacity(r.samples.len() * 200);
+    let _ = write!(th, "tau,t_s");
+    for n in STATE_NAMES {
+        let _ = write!(th, ",{n}");
+    }
+    let _ = writeln!(th, ",delta,mesh_force,mesh_force_n");
+    for (tau, x) in &r.samples {
+        let f = sys.forcing(*tau);
+        let p = sys.mesh_force(&f, x);
+        let _ = write!(th, "{tau:.6},{}", opt(wn.map(|w| tau / w)));
+        for v in x.iter() {
+            let _ = write!(th, ",{v:.9e}");
+        }
+        let _ = writeln!(
+            th,
+            ",{:.9e},{p:.9e},{}",
+            sys.deflection(&f, x),
+            opt(fscale.map(|s| p * s))
+        );
+    }
+    write_text(dir, "time_history.csv", &th)?;
+
+    let mut pc = String::new();
+    let _ = write!(pc, "k,tau");
+    for n in STATE_NAMES {
+        let _ = write!(pc, ",{n}");
+    }
+    let _ = writeln!(pc, ",delta");
+    for (k, x) in r.poincare.iter().enumerate() {
+        let tau = r.poincare_tau0 + k as f64 * r.plan.mesh_period;
+        let f = sys.forcing(tau);
+        let _ = write!(pc, "{k},{tau:.6}");
+        for v in x.iter() {
+            let _ = write!(pc, ",{v:.12e}");
+        }
+        let _ = writeln!(pc, ",{:.12e}", sys.deflection(&f, x));
+    }
+    write_text(dir, "poincare.csv", &pc)?;
+
+    let mut sp = String::from("mesh_order,frequency_hz,power\n");
+    let fmesh = wn.map(|w| r.omega * w / (2.0 * std::f64::consts::PI));
+    for (o, p) in r.spectrum.frequency.iter().zip(&r.spectrum.power) {
+        let _ = writeln!(sp, "{o:.6},{},{p:.6e}", opt(fmesh.map(|f| o * f)));
+    }
+    write_text(dir, "spectrum.csv", &sp)?;
+
+    let json = serde_json::to_string_pretty(&summary).map_err(|e| OutputError {
+        path: dir.join("summary.json").display().to_string(),
+        message: e.to_string(),
+    })?;
+    point_figures(dir, study, r)?;
+    write_text(dir, "summary.json", &(json + "\n"))?;
+    Ok(summary)
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map(|x| format!("{x:.9e}")).unwrap_or_default()
+}
+
+fn point_title(study: &Study, r: &PointResult) -> String {
+    let rpm = r.rpm.map(|v| format!(", {v:.0} rpm")).unwrap_or_default();
+    format!("{} — Omega = {:.4}{rpm}: {}", study.name, r.omega, r.class)
+}
+
+/// The four figures of an operating point.
+pub fn point_figures(dir: &Path, study: &Study, r: &PointResult) -> Result<(), OutputError> {
+    let title = point_title(study, r);
+    let t = r.plan.mesh_period;
+    // Last 20 mesh periods of the time history, in mesh periods.
+    let n_show = (20 * r.plan.samples_per_period).min(r.samples.len());
+    let tail = &r.samples[r.samples.len() - n_show..];
+    let sys = GearSystem::new(&study.groups, r.omega);
+    let th = Figure {
+        title: title.clone(),
+        size: (1000, 700),
+        panels: vec![
+            Panel {
+                caption: "Dynamic transmission error".into(),
+                x_label: "time (mesh periods)".into(),
+                y_label: "X = x / b".into(),
+                series: vec![Series {
+                    label: String::new(),
+                    points: tail.iter().map(|(tau, x)| (tau / t, x[0])).collect(),
+                    color: PALETTE[0],
+                    mark: Mark::Line(2),
+                }],
+                weight: 1.0,
+                ..Default::default()
+            },
+            Panel {
+                caption: "Normal mesh force".into(),
+                x_label: "time (mesh periods)".into(),
+                y_label: "F_n / F_n,static".into(),
+                series: vec![Series {
+                    label: String::new(),
+                    points: tail
+                        .iter()
+                        .map(|(tau, x)| {
+                            (
+                                tau / t,
+                                sys.mesh_force(&sys.forcing(*tau), x) / sys.static_mesh_force(),
+                            )
+                        })
+                        .collect(),
+                    color: PALETTE[1],
+                    mark: Mark::Line(2),
+                }],
+                weight: 1.0,
+                ..Default::default()
+            },
+        ],
+    };
+    write_fig(dir, "time_history", &th)?;
+
+    let poinc: Vec<(f64, f64)> = r.poincare.iter().map(|x| (x[0], x[5])).collect();
+    let phase = Figure {
+        title: title.clone(),
+        size: (800, 700),
+        panels: vec![Panel {
+            caption: "Phase portrait with Poincaré points".into(),
+            x_label: "X = x / b".into(),
+            y_label: "X' = dX / dtau".into(),
+            series: vec![
+                Series {
+                    label: "trajectory".into(),
+                    points: tail.iter().map(|(_, x)| (x[0], x[5])).collect(),
+                    color: PALETTE[5],
+                    mark: Mark::Line(1),
+                },
+                Series {
+                    label: "Poincaré points".into(),
+                    points: poinc.clone(),
+                    color: PALETTE[1],
+                    mark: Mark::Dots(3),
+                },
+            ],
+            weight: 1.0,
+            ..Default::default()
+        }],
+    };
+    write_fig(dir, "phase_portrait", &phase)?;
+
+    let pmap = Figure {
+        title: title.clone(),
+        size: (800, 700),
+        panels: vec![Panel {
+            caption: format!("Poincaré map ({} mesh periods)", r.poincare.len()),
+            x_label: "X = x / b".into(),
+            y_label: "X' = dX / dtau".into(),
+            series: vec![Series {
+                label: String::new(),
+                points: poinc,
+                color: PALETTE[0],
+                mark: Mark::Dots(2),
+            }],
+            weight: 1.0,
+            ..Default::default()
+        }],
+    };
+    write_fig(dir, "poincare", &pmap)?;
+
+    let pmax = r
+        .spectrum
+        .power
+        .iter()
+        .copied()
+        .fold(0.0, f64::max)
+        .max(1e-300);
+    let spec: Vec<(f64, f64)> = r
+        .spectrum
+        .frequency
+        .iter()
+        .zip(&r.spectrum.power)
+        .skip(1)
+        .filter(|(o, _)| **o <= 5.0)
+        .map(|(o, p)| (*o, 10.0 * (p.max(pmax * 1e-16) / pmax).log10()))
+        .collect();
+    let sfig = Figure {
+        title,
+        size: (1000, 600),
+        panels: vec![Panel {
+            caption: "Power spectrum of X (Hann window)".into(),
+            x_label: "frequency (mesh orders, f / f_mesh)".into(),
+            y_label: "power (dB re. peak)".into(),
+            series: vec![Series {
+                label: String::new(),
+                points: spec,
+                color: PALETTE[2],
+                mark: Mark::Line(1),
+            }],
+            x_range: Some((0.0, 5.0)),
+            weight: 1.0,
+        }],
+    };
+    write_fig(dir, "spectrum", &sfig)
+}

@@ -1,0 +1,207 @@
+//! # Figures (SVG and PNG)
+//!
+//! Owns the drawing of result figures with `plotters`: a [`Figure`] is a stack
+//! of [`Panel`]s sharing a width; each panel holds line and point series.
+//! Every figure is written twice, as SVG and PNG, each through a temporary
+//! file renamed into place, so a crash never leaves a half-drawn figure.
+//!
+//! Text needs a font, and plotters' default font stack needs fontconfig and
+//! freetype system libraries; instead DejaVu Sans (permissive licence, text in
+//! `assets/fonts/LICENSE-DejaVu.txt`) is embedded and registered with
+//! plotters' `ab_glyph` backend, so figures build and draw text on a machine
+//! with no system packages.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::{register_font, FontStyle};
+use std::path::Path;
+use std::sync::Once;
+
+static FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+static REGISTER: Once = Once::new();
+
+fn ensure_font() {
+    REGISTER.call_once(|| {
+        // The font is compiled in; a failure here would be a build defect.
+        let _ = register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Mark {
+    /// Connected line of the given width (px).
+    Line(u32),
+    /// Filled dots of the given radius (px).
+    Dots(u32),
+}
+
+/// One data series.
+#[derive(Debug, Clone)]
+pub struct Series {
+    /// Legend label (empty: no legend entry).
+    pub label: String,
+    /// Points `(x, y)`; non-finite points are skipped.
+    pub points: Vec<(f64, f64)>,
+    /// RGB colour.
+    pub color: (u8, u8, u8),
+    /// Line or dots.
+    pub mark: Mark,
+}
+
+/// A plot panel.
+#[derive(Debug, Clone, Default)]
+pub struct Panel {
+    /// Panel caption (empty: none).
+    pub caption: String,
+    /// X-axis label with unit.
+    pub x_label: String,
+    /// Y-axis label with unit.
+    pub y_label: String,
+    /// Data.
+    pub series: Vec<Series>,
+    /// Fixed x range (default: the data range).
+    pub x_range: Option<(f64, f64)>,
+    /// Relative height of this panel in the figure.
+    pub weight: f64,
+}
+
+/// A figure: panels stacked top to bottom.
+#[derive(Debug, Clone)]
+pub struct Figure {
+    /// Title over the whole figure.
+    pub title: String,
+    /// Panels.
+    pub panels: Vec<Panel>,
+    /// Size in px.
+    pub size: (u32, u32),
+}
+
+/// Colour palette (colour-blind friendly, Okabe–Ito).
+pub const PALETTE: [(u8, u8, u8); 8] = [
+    (0, 114, 178),
+    (213, 94, 0),
+    (0, 158, 115),
+    (204, 121, 167),
+    (230, 159, 0),
+    (86, 180, 233),
+    (0, 0, 0),
+    (240, 228, 66),
+];
+
+fn data_range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = vals
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = if hi > lo {
+        0.04 * (hi - lo)
+    } else {
+        0.5 * lo.abs().max(1e-9)
+    };
+    (lo - pad, hi + pad)
+}
+
+fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<(), String> {
+    let pts = || p.series.iter().flat_map(|s| s.points.iter());
+    let (x0, x1) = p.x_range.unwrap_or_else(|| data_range(pts().map(|q| q.0)));
+    let (y0, y1) = data_range(pts().map(|q| q.1));
+    let mut chart = ChartBuilder::on(area)
+        .caption(&p.caption, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(42)
+        .y_label_area_size(70)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc(&p.x_label)
+        .y_desc(&p.y_label)
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 15))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    let mut any_label = false;
+    for s in &p.series {
+        let c = RGBColor(s.color.0, s.color.1, s.color.2);
+        let finite: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .copied()
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .collect();
+        let ann = match s.mark {
+            Mark::Line(w) => chart
+                .draw_series(LineSeries::new(finite, c.stroke_width(w)))
+                .map_err(|e| e.to_string())?,
+            Mark::Dots(r) => chart
+                .draw_series(finite.into_iter().map(|q| Circle::new(q, r, c.filled())))
+                .map_err(|e| e.to_string())?,
+        };
+        if !s.label.is_empty() {
+            any_label = true;
+            ann.label(s.label.clone())
+                .legend(move |(x, y)| Rectangle::new([(x, y - 4), (x + 14, y + 4)], c.filled()));
+        }
+    }
+    if any_label {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(160, 160, 160))
+            .label_font(("sans-serif", 13))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
+fn draw_figure<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    fig: &Figure,
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let root = root
+        .titled(&fig.title, ("sans-serif", 22))
+        .map_err(|e| e.to_string())?;
+    let mut rest = root;
+    for (i, p) in fig.panels.iter().enumerate() {
+        if i + 1 == fig.panels.len() {
+            draw_panel(&rest, p)?;
+        } else {
+            let h = rest.dim_in_pixel().1 as f64;
+            let remaining: f64 = fig.panels[i..].iter().map(|q| q.weight.max(0.1)).sum();
+            let cut = (h * p.weight.max(0.1) / remaining) as u32;
+            let (top, bottom) = rest.split_vertically(cut);
+            draw_panel(&top, p)?;
+            rest = bottom;
+        }
+    }
+    rest.present().map_err(|e| e.to_string())
+}
+
+/// Writes `fig` to `<stem>.svg` and `<stem>.png`.
+pub fn write_figure(stem: &Path, fig: &Figure) -> Result<(), String> {
+    ensure_font();
+    let svg = stem.with_extension("svg");
+    let png = stem.with_extension("png");
+    let svg_tmp = stem.with_extension("svg.tmp");
+    let png_tmp = stem.with_extension("tmp.png");
+    {
+        let root = SVGBackend::new(&svg_tmp, fig.size).into_drawing_area();
+        draw_figure(root, fig).map_err(|e| format!("{}: {e}", svg.display()))?;
+    }
+    {
+        let root = BitMapBackend::new(&png_tmp, fig.size).into_drawing_area();
+        draw_figure(root, fig).map_err(|e| format!("{}: {e}", png.display()))?;
+    }
+    std::fs::rename(&svg_tmp, &svg).map_err(|e| format!("{}: {e}", svg.display()))?;
+    std::fs::rename(&png_tmp, &png).map_err(|e| format!("{}: {e}", png.display()))?;
+    Ok(())
+}
