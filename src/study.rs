@@ -259,7 +259,11 @@ impl Ctx<'_> {
             let op = if lo_incl { "<=" } else { "<" };
             Err(self.err(
                 key,
-                format!("{what} = {v} is out of range; accepted: {lo} {op} value <= {hi}"),
+                format!(
+                    "{what} = {v} is out of range; accepted: {} {op} value <= {}",
+                    num(lo),
+                    num(hi)
+                ),
             ))
         }
     }
@@ -593,6 +597,15 @@ impl Study {
         let mut s = self.clone();
         s.omega = omega;
         s
+    }
+}
+
+/// A bound as a person writes it: `1e16`, not sixteen zeros.
+fn num(x: f64) -> String {
+    if x != 0.0 && (x.abs() >= 1e6 || x.abs() < 1e-3) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
     }
 }
 

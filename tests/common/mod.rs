@@ -1,0 +1,173 @@
+//! The zoo of reference systems with known answers, shared by the tests.
+#![allow(dead_code)]
+
+use gearchaos::model::{gap, gap_slope, Groups};
+use gearchaos::ode::{OdeSystem, State};
+use gearchaos::study::Study;
+use nalgebra::{SMatrix, SVector};
+use std::path::Path;
+
+/// Lorenz (1963) with (sigma, rho, beta).
+pub struct Lorenz {
+    pub sigma: f64,
+    pub rho: f64,
+    pub beta: f64,
+}
+
+impl OdeSystem<3> for Lorenz {
+    type Forcing = ();
+    fn forcing(&self, _t: f64) {}
+    fn rhs(&self, _f: &(), x: &State<3>) -> State<3> {
+        SVector::from([
+            self.sigma * (x[1] - x[0]),
+            x[0] * (self.rho - x[2]) - x[1],
+            x[0] * x[1] - self.beta * x[2],
+        ])
+    }
+    fn jacobian(&self, _f: &(), x: &State<3>) -> SMatrix<f64, 3, 3> {
+        SMatrix::<f64, 3, 3>::new(
+            -self.sigma,
+            self.sigma,
+            0.0,
+            self.rho - x[2],
+            -1.0,
+            -x[0],
+            x[1],
+            x[0],
+            -self.beta,
+        )
+    }
+}
+
+/// Damped linear oscillator x'' + 2 zeta w x' + w^2 x = a cos(W t).
+pub struct Oscillator {
+    pub zeta: f64,
+    pub w: f64,
+    pub a: f64,
+    pub big_w: f64,
+}
+
+impl OdeSystem<2> for Oscillator {
+    type Forcing = f64;
+    fn forcing(&self, t: f64) -> f64 {
+        self.a * (self.big_w * t).cos()
+    }
+    fn forcing_period(&self) -> Option<f64> {
+        Some(2.0 * std::f64::consts::PI / self.big_w)
+    }
+    fn rhs(&self, f: &f64, x: &State<2>) -> State<2> {
+        SVector::from([
+            x[1],
+            f - 2.0 * self.zeta * self.w * x[1] - self.w * self.w * x[0],
+        ])
+    }
+    fn jacobian(&self, _f: &f64, _x: &State<2>) -> SMatrix<f64, 2, 2> {
+        SMatrix::<f64, 2, 2>::new(0.0, 1.0, -self.w * self.w, -2.0 * self.zeta * self.w)
+    }
+}
+
+/// Hardening Duffing x'' + c x' + x + k3 x^3 = a cos(W t).
+pub struct Duffing {
+    pub c: f64,
+    pub k3: f64,
+    pub a: f64,
+    pub big_w: f64,
+}
+
+impl OdeSystem<2> for Duffing {
+    type Forcing = f64;
+    fn forcing(&self, t: f64) -> f64 {
+        self.a * (self.big_w * t).cos()
+    }
+    fn forcing_period(&self) -> Option<f64> {
+        Some(2.0 * std::f64::consts::PI / self.big_w)
+    }
+    fn rhs(&self, f: &f64, x: &State<2>) -> State<2> {
+        SVector::from([x[1], f - self.c * x[1] - x[0] - self.k3 * x[0].powi(3)])
+    }
+    fn jacobian(&self, _f: &f64, x: &State<2>) -> SMatrix<f64, 2, 2> {
+        SMatrix::<f64, 2, 2>::new(0.0, 1.0, -1.0 - 3.0 * self.k3 * x[0] * x[0], -self.c)
+    }
+}
+
+/// A separately written 1-DOF torsional gear model (rigid bearings):
+/// X'' + cc P = F_m, P = kappa g(Delta) + 2 zeta_m Delta', Delta = cc X - E.
+pub struct Torsional {
+    pub g: Groups,
+    pub omega: f64,
+}
+
+#[derive(Clone, Copy)]
+pub struct TorsionalForcing {
+    kappa: f64,
+    e: f64,
+    de: f64,
+}
+
+impl Torsional {
+    pub fn delta(&self, f: &TorsionalForcing, x: &State<2>) -> f64 {
+        self.g.cc * x[0] - f.e
+    }
+    pub fn equilibrium(&self) -> State<2> {
+        let p = self.g.f_m / self.g.cc;
+        SVector::from([(p + 1.0 + self.g.e_0) / self.g.cc, 0.0])
+    }
+}
+
+impl OdeSystem<2> for Torsional {
+    type Forcing = TorsionalForcing;
+    fn forcing(&self, t: f64) -> TorsionalForcing {
+        let w = self.omega;
+        let kappa = 1.0
+            + self
+                .g
+                .kappa_cos
+                .iter()
+                .enumerate()
+                .map(|(n, a)| a * ((n + 1) as f64 * w * t).cos())
+                .sum::<f64>()
+            + self
+                .g
+                .kappa_sin
+                .iter()
+                .enumerate()
+                .map(|(n, b)| b * ((n + 1) as f64 * w * t).sin())
+                .sum::<f64>();
+        TorsionalForcing {
+            kappa,
+            e: self.g.e_0 + self.g.e_a * (w * t + self.g.phase).sin(),
+            de: self.g.e_a * w * (w * t + self.g.phase).cos(),
+        }
+    }
+    fn forcing_period(&self) -> Option<f64> {
+        Some(2.0 * std::f64::consts::PI / self.omega)
+    }
+    fn rhs(&self, f: &TorsionalForcing, x: &State<2>) -> State<2> {
+        let d = self.delta(f, x);
+        let dd = self.g.cc * x[1] - f.de;
+        let p = f.kappa * gap(d) + 2.0 * self.g.zeta_m * dd;
+        SVector::from([x[1], self.g.f_m - self.g.cc * p])
+    }
+    fn jacobian(&self, f: &TorsionalForcing, x: &State<2>) -> SMatrix<f64, 2, 2> {
+        let s = f.kappa * gap_slope(self.delta(f, x));
+        let c = self.g.cc;
+        SMatrix::<f64, 2, 2>::new(0.0, 1.0, -c * c * s, -c * c * 2.0 * self.g.zeta_m)
+    }
+    fn num_switches(&self) -> usize {
+        2
+    }
+    fn switch(&self, i: usize, f: &TorsionalForcing, x: &State<2>) -> f64 {
+        let d = self.delta(f, x);
+        if i == 0 {
+            d - 1.0
+        } else {
+            d + 1.0
+        }
+    }
+}
+
+/// The seed study, with overrides.
+pub fn seed(overrides: &[&str]) -> Study {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    Study::load(Path::new("studies/seed.toml"), &o).expect("seed study is valid")
+}

@@ -1,0 +1,78 @@
+//! Spectrum against a naive DFT and known lines; classification on synthetic
+//! Poincaré sequences.
+use gearchaos::classify::{classify, poincare_period, ClassifySettings, MotionClass};
+use gearchaos::ode::State;
+use gearchaos::spectrum::power_spectrum;
+use nalgebra::SVector;
+use std::f64::consts::PI;
+
+#[test]
+fn spectrum_matches_a_naive_dft_and_finds_the_lines() {
+    // 64 samples per period, 50 periods; lines at orders 1 and 0.5.
+    let n = 64 * 50;
+    let dt = 1.0 / 64.0;
+    let sig: Vec<f64> = (0..n)
+        .map(|k| {
+            let t = k as f64 * dt;
+            3.0 + 0.8 * (2.0 * PI * t).sin() + 0.2 * (PI * t + 0.3).cos()
+        })
+        .collect();
+    let s = power_spectrum(&sig, dt, 1.0);
+    // Naive DFT of the same windowed, de-meaned signal at a few bins.
+    let mean = sig.iter().sum::<f64>() / n as f64;
+    let w: Vec<f64> = (0..n)
+        .map(|k| (PI * k as f64 / n as f64).sin().powi(2))
+        .collect();
+    let wsum: f64 = w.iter().sum();
+    for bin in [3usize, 25, 50, 77] {
+        let (mut re, mut im) = (0.0, 0.0);
+        for k in 0..n {
+            let a = -2.0 * PI * (bin * k) as f64 / n as f64;
+            let v = (sig[k] - mean) * w[k];
+            re += v * a.cos();
+            im += v * a.sin();
+        }
+        let p = 2.0 * (re * re + im * im) / (wsum * wsum);
+        assert!(
+            (s.power[bin] - p).abs() <= 1e-12 * p.max(1e-12),
+            "bin {bin}: {} vs {p}",
+            s.power[bin]
+        );
+    }
+    let peaks = s.peaks(2, 1e-6);
+    assert!((peaks[0].frequency - 1.0).abs() < 1e-12 && (peaks[1].frequency - 0.5).abs() < 1e-12);
+    assert!(
+        (peaks[0].amplitude - 0.8).abs() < 0.05,
+        "amplitude {}",
+        peaks[0].amplitude
+    );
+    assert!(s.broadband_fraction(4) < 1e-6);
+}
+
+fn seq(f: impl Fn(usize) -> f64, n: usize) -> Vec<State<2>> {
+    (0..n)
+        .map(|k| SVector::from([f(k), 0.5 * f(k + 1)]))
+        .collect()
+}
+
+#[test]
+fn period_detection_on_synthetic_sequences() {
+    let tol = 1e-6;
+    let p3 = seq(|k| [0.1, 0.7, -0.4][k % 3], 60);
+    assert_eq!(poincare_period(&p3, 32, tol), Some(3));
+    let p1 = seq(|k| 1.0 + 1e-9 * k as f64, 60);
+    assert_eq!(poincare_period(&p1, 32, tol), Some(1));
+    let qp = seq(
+        |k| (k as f64 * 2.0 * PI * (5f64.sqrt() - 1.0) / 2.0).sin(),
+        200,
+    );
+    assert_eq!(poincare_period(&qp, 32, tol), None);
+    let s = ClassifySettings::default();
+    assert_eq!(classify(&p3, -0.01, 1e-4, &s), MotionClass::Periodic(3));
+    assert_eq!(classify(&qp, 1e-5, 1e-4, &s), MotionClass::QuasiPeriodic);
+    assert_eq!(classify(&qp, 0.05, 1e-3, &s), MotionClass::Chaotic);
+    // Positive but not settled (3x convergence) is not called chaotic.
+    assert_eq!(classify(&qp, 0.002, 1e-3, &s), MotionClass::QuasiPeriodic);
+    assert_eq!(classify(&qp, -0.01, 1e-4, &s), MotionClass::Unresolved);
+    assert_eq!(MotionClass::Periodic(4).to_string(), "period-4");
+}

@@ -1,0 +1,184 @@
+//! Bad study input: one test per class of error; each message must name the
+//! file and the key, and say what is accepted.
+use gearchaos::study::Study;
+
+const SEED: &str = include_str!("../studies/seed.toml");
+
+fn with(find: &str, replace: &str) -> String {
+    assert!(SEED.contains(find), "seed.toml has no `{find}`");
+    SEED.replacen(find, replace, 1)
+}
+
+fn error_of(src: &str, overrides: &[&str]) -> String {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    match Study::from_source(src, "bad.toml", &o) {
+        Ok(_) => panic!("the study was accepted"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn assert_names(msg: &str, parts: &[&str]) {
+    assert!(
+        msg.starts_with("bad.toml") || msg.starts_with("<--set>"),
+        "no file in: {msg}"
+    );
+    for p in parts {
+        assert!(msg.contains(p), "`{p}` missing from: {msg}");
+    }
+    assert!(!msg.contains('\n'), "not one paragraph: {msg}");
+}
+
+#[test]
+fn the_seed_study_is_valid() {
+    Study::from_source(SEED, "seed.toml", &[]).unwrap();
+}
+
+#[test]
+fn unknown_key() {
+    let m = error_of(&with("damping_ratio = 0.03", "damping_ration = 0.03"), &[]);
+    assert_names(&m, &["mesh", "damping_ration", "unknown field"]);
+}
+
+#[test]
+fn wrong_type() {
+    let m = error_of(&with("teeth_pinion = 34", "teeth_pinion = \"34\""), &[]);
+    assert_names(&m, &["geometry.teeth_pinion"]);
+}
+
+#[test]
+fn missing_value() {
+    let m = error_of(&with("stiffness_n_per_m = 5.968e9\n", ""), &[]);
+    assert_names(&m, &["mesh", "stiffness_n_per_m"]);
+}
+
+#[test]
+fn missing_backlash() {
+    let m = error_of(&with("total_backlash_um = 220\n", ""), &[]);
+    assert_names(&m, &["mesh.half_backlash_mm", "total_backlash_um"]);
+}
+
+#[test]
+fn negative_stiffness() {
+    let m = error_of(
+        &with(
+            "stiffness_n_per_m = 5.968e9",
+            "stiffness_n_per_m = -5.968e9",
+        ),
+        &[],
+    );
+    assert_names(
+        &m,
+        &["mesh.stiffness_n_per_m", "line", "accepted", "0 < value"],
+    );
+}
+
+#[test]
+fn zero_teeth() {
+    let m = error_of(&with("teeth_pinion = 34", "teeth_pinion = 0"), &[]);
+    assert_names(&m, &["geometry.teeth_pinion", "accepted", "1 <= value"]);
+}
+
+#[test]
+fn negative_damping_ratio() {
+    let m = error_of(SEED, &["mesh.damping_ratio=-0.1"]);
+    assert_names(&m, &["mesh.damping_ratio", "accepted", "0 <= value"]);
+}
+
+#[test]
+fn non_finite_number() {
+    let m = error_of(&with("face_width_mm = 70", "face_width_mm = nan"), &[]);
+    assert_names(&m, &["geometry.face_width_mm", "NaN", "accepted"]);
+    let m = error_of(&with("amplitude_um = 24", "amplitude_um = inf"), &[]);
+    assert_names(&m, &["transmission_error.amplitude_um", "accepted"]);
+}
+
+#[test]
+fn two_keys_for_one_value() {
+    let m = error_of(
+        &with("omega = 0.5", "omega = 0.5\npinion_speed_rpm = 3000"),
+        &[],
+    );
+    assert_names(&m, &["operating.pinion_speed_rpm", "not both"]);
+}
+
+#[test]
+fn stiffness_harmonics_that_make_the_stiffness_negative() {
+    let m = error_of(
+        &with(
+            "stiffness_cos = [0.19, 0.066]",
+            "stiffness_cos = [0.9, 0.2]",
+        ),
+        &[],
+    );
+    assert_names(&m, &["mesh.stiffness_cos", "< 1"]);
+}
+
+#[test]
+fn inconsistent_solver_settings() {
+    let m = error_of(
+        SEED,
+        &[
+            "solver.transient_periods_min=50",
+            "solver.transient_periods_max=10",
+        ],
+    );
+    assert_names(&m, &["solver.transient_periods_min", "min <= max"]);
+}
+
+#[test]
+fn not_toml() {
+    let m = error_of(&with("[mesh]", "[mesh"), &[]);
+    assert_names(&m, &["not valid TOML", "line"]);
+}
+
+#[test]
+fn bad_override_syntax() {
+    let m = error_of(SEED, &["mesh.damping_ratio"]);
+    assert_names(&m, &["KEY=VALUE"]);
+    let m = error_of(SEED, &["mesh.stiffness_cos=0.1"]);
+    assert_names(&m, &["mesh.stiffness_cos", "list"]);
+}
+
+#[test]
+fn override_of_an_unknown_key_is_rejected() {
+    let m = error_of(SEED, &["mesh.dampign=0.1"]);
+    assert_names(&m, &["dampign", "unknown field"]);
+}
+
+#[test]
+fn overrides_change_the_value() {
+    let s = Study::from_source(
+        SEED,
+        "seed.toml",
+        &["mesh.damping_ratio=0.1".into(), "operating.omega=1".into()],
+    )
+    .unwrap();
+    assert!((s.groups.zeta_m - 0.1).abs() < 1e-15);
+    assert!((s.omega - 1.0).abs() < 1e-15);
+}
+
+#[test]
+fn dimensionless_study_is_accepted_and_matches_the_physical_one() {
+    let phys = Study::from_source(SEED, "seed.toml", &[]).unwrap();
+    let g = &phys.groups;
+    let src = format!(
+        "[dimensionless]\ncc = {}\ncs = {}\nmu_1 = {}\nmu_2 = {}\nr_1y = {}\nr_1z = {}\nr_2y = {}\nr_2z = {}\n\
+         zeta_bearing = 0.049\nzeta_m = 0.03\nf_m = {}\ne_a = {}\nphase_rad = {}\nkappa_cos = [0.19, 0.066]\n\
+         [operating]\nomega = 0.5\n",
+        g.cc, g.cs, g.mu[0], g.mu[1], g.r[0], g.r[1], g.r[2], g.r[3], g.f_m, g.e_a, g.phase
+    );
+    let d = Study::from_source(&src, "dimless.toml", &[]).unwrap();
+    assert!(d.groups.scale.is_none());
+    let mut a = g.clone();
+    a.scale = None;
+    a.kappa_sin = vec![0.0, 0.0];
+    assert_eq!(format!("{:?}", d.groups), format!("{a:?}"));
+    let m = error_of(&src.replace("omega = 0.5", "pinion_speed_rpm = 3000"), &[]);
+    assert_names(&m, &["operating.pinion_speed_rpm", "omega"]);
+}
+
+#[test]
+fn physical_and_dimensionless_together_are_rejected() {
+    let m = error_of(&format!("{SEED}\n[dimensionless]\nmu_1 = 1\n"), &[]);
+    assert!(m.contains("dimensionless"), "{m}");
+}
