@@ -6,7 +6,7 @@
 //! | Poincaré points | `lambda` | class |
 //! |---|---|---|
 //! | repeat with period n <= `max_period` | `<= lle_tolerance` | `period-n` |
-//! | do not repeat | `> lle_tolerance` and `> 3 x` its convergence | `chaotic` |
+//! | do not repeat | `> lle_tolerance` and `> 2 x` its convergence | `chaotic` |
 //! | do not repeat | `abs <= lle_tolerance` (or not clearly positive) | `quasi-periodic` |
 //! | anything else (stable but no repeat, or repeating with `lambda > tol`) | | `unresolved` |
 //!
@@ -117,7 +117,7 @@ pub fn classify<const N: usize>(
     match period {
         Some(n) if lle <= tol => MotionClass::Periodic(n),
         Some(_) => MotionClass::Unresolved,
-        None if lle > tol && lle > 3.0 * lle_convergence => MotionClass::Chaotic,
+        None if lle > tol && lle > 2.0 * lle_convergence => MotionClass::Chaotic,
         None if lle >= -tol => MotionClass::QuasiPeriodic,
         None => MotionClass::Unresolved,
     }

@@ -29,4 +29,5 @@ pub mod params;
 pub mod plot;
 pub mod spectrum;
 pub mod study;
+pub mod sweep;
 pub mod trajectory;

@@ -2,11 +2,18 @@
 use anyhow::Context as _;
 use clap::{Parser, Subcommand};
 use gearchaos::analysis::analyse_point;
+use gearchaos::output::sweep::{write_map, write_sweep};
 use gearchaos::output::{write_point, PointSummary};
 use gearchaos::params;
-use gearchaos::study::{Study, StudyError};
+use gearchaos::study::{AnalysisKind, Study, StudyError};
+use gearchaos::sweep::{
+    map, sweep, sweep_size, Axis, Direction, MapSpec, Param, Spacing, Start, SweepSpec,
+};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::time::Instant;
 
 #[derive(Parser)]
 #[command(
@@ -38,15 +45,66 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Sweep one parameter: bifurcation diagram, LLE curve, regime intervals.
+    Sweep {
+        #[command(flatten)]
+        common: Common,
+        /// Parameter: omega, rpm, damping, backlash (half, mm) or a dotted study key.
+        #[arg(long)]
+        param: Option<String>,
+        /// First value.
+        #[arg(long, allow_negative_numbers = true)]
+        from: Option<f64>,
+        /// Last value.
+        #[arg(long, allow_negative_numbers = true)]
+        to: Option<f64>,
+        /// Number of values.
+        #[arg(long)]
+        points: Option<usize>,
+        /// Grid spacing.
+        #[arg(long, value_enum)]
+        spacing: Option<SpacingArg>,
+        /// Sweep direction.
+        #[arg(long, value_enum)]
+        direction: Option<DirectionArg>,
+        /// Start of each point: from the previous point (run-up) or fresh.
+        #[arg(long, value_enum)]
+        start: Option<StartArg>,
+        #[command(flatten)]
+        out: OutArgs,
+    },
+    /// Two-parameter stability map (e.g. Omega x backlash).
+    Map {
+        #[command(flatten)]
+        common: Common,
+        /// Horizontal axis NAME:FROM:TO:POINTS (e.g. omega:0.1:1.6:60).
+        #[arg(long)]
+        x: Option<String>,
+        /// Vertical axis NAME:FROM:TO:POINTS (e.g. backlash:0.01:0.2:20).
+        #[arg(long)]
+        y: Option<String>,
+        /// `fresh` (default) or `continue` (each row a run-up along x).
+        #[arg(long, value_enum)]
+        start: Option<StartArg>,
+        #[command(flatten)]
+        out: OutArgs,
+    },
+    /// Run whatever the study declares (`analysis.kind`: simulate, sweep, map).
+    Run {
+        #[command(flatten)]
+        common: Common,
+        #[command(flatten)]
+        out: OutArgs,
+    },
     /// Simulate one operating point: motion class, LLE, dynamic load, files and plots.
     Simulate {
         #[command(flatten)]
         common: Common,
         /// Mesh frequency ratio Omega = w_h / w_n (overrides the study).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         omega: Option<f64>,
         /// Pinion speed in rpm (overrides the study).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         rpm: Option<f64>,
         /// Output folder (default: results/<study name>/).
         #[arg(long)]
@@ -55,6 +113,235 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+}
+
+#[derive(clap::Args)]
+struct OutArgs {
+    /// Output folder (default: results/<study name>/).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum SpacingArg {
+    Lin,
+    Log,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum DirectionArg {
+    Up,
+    Down,
+    Both,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum StartArg {
+    Continue,
+    Fresh,
+}
+
+impl From<StartArg> for Start {
+    fn from(s: StartArg) -> Start {
+        match s {
+            StartArg::Continue => Start::Continue,
+            StartArg::Fresh => Start::Fresh,
+        }
+    }
+}
+
+fn cli_err(key: &str, message: impl std::fmt::Display) -> StudyError {
+    StudyError {
+        file: "<command line>".into(),
+        key: Some(key.into()),
+        message: format!("option `{key}`: {message}"),
+    }
+}
+
+fn progress(n: usize, quiet: bool) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let pb = ProgressBar::new(n as u64);
+    pb.set_style(
+        ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} points  {per_sec}  elapsed {elapsed}  ETA {eta}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    pb
+}
+
+#[allow(clippy::too_many_arguments)]
+fn sweep_spec(
+    study: &Study,
+    param: Option<String>,
+    from: Option<f64>,
+    to: Option<f64>,
+    points: Option<usize>,
+    spacing: Option<SpacingArg>,
+    direction: Option<DirectionArg>,
+    start: Option<StartArg>,
+) -> Result<SweepSpec, StudyError> {
+    let base = study.sweep.clone();
+    let axis = match (&param, &base) {
+        (None, Some(b))
+            if from.is_none() && to.is_none() && points.is_none() && spacing.is_none() =>
+        {
+            b.axis.clone()
+        }
+        _ => {
+            let name = param
+                .or_else(|| base.as_ref().map(|b| b.axis.param.name()))
+                .ok_or_else(|| cli_err("--param", "no parameter: give --param (omega, rpm, damping, backlash or a dotted key), or a [sweep] section in the study"))?;
+            let p = Param::parse(&name, study).map_err(|m| cli_err("--param", m))?;
+            let b = base.as_ref().map(|b| &b.axis);
+            let from = from
+                .or(b.map(|a| a.from))
+                .ok_or_else(|| cli_err("--from", "missing first value"))?;
+            let to = to
+                .or(b.map(|a| a.to))
+                .ok_or_else(|| cli_err("--to", "missing last value"))?;
+            let points = points.or(b.map(|a| a.points)).unwrap_or(100);
+            let spacing = match spacing {
+                Some(SpacingArg::Log) => Spacing::Log,
+                Some(SpacingArg::Lin) => Spacing::Lin,
+                None => b.map_or(Spacing::Lin, |a| a.spacing),
+            };
+            Axis::new(p, from, to, points, spacing, study).map_err(|m| cli_err("--from", m))?
+        }
+    };
+    let direction = match direction {
+        Some(DirectionArg::Up) => Direction::Up,
+        Some(DirectionArg::Down) => Direction::Down,
+        Some(DirectionArg::Both) => Direction::Both,
+        None => base.as_ref().map_or(Direction::Up, |b| b.direction),
+    };
+    let start = start
+        .map(Start::from)
+        .or(base.as_ref().map(|b| b.start))
+        .unwrap_or(Start::Continue);
+    Ok(SweepSpec {
+        axis,
+        direction,
+        start,
+    })
+}
+
+fn map_axis(study: &Study, key: &str, spec: &str) -> Result<Axis, StudyError> {
+    let parts: Vec<&str> = spec.split(':').collect();
+    let bad = || {
+        cli_err(
+            key,
+            format!("`{spec}` must be NAME:FROM:TO:POINTS, e.g. omega:0.1:1.6:60"),
+        )
+    };
+    if parts.len() != 4 {
+        return Err(bad());
+    }
+    let p = Param::parse(parts[0], study).map_err(|m| cli_err(key, m))?;
+    let from: f64 = parts[1].parse().map_err(|_| bad())?;
+    let to: f64 = parts[2].parse().map_err(|_| bad())?;
+    let n: usize = parts[3].parse().map_err(|_| bad())?;
+    Axis::new(p, from, to, n, Spacing::Lin, study).map_err(|m| cli_err(key, m))
+}
+
+fn map_spec(
+    study: &Study,
+    x: Option<String>,
+    y: Option<String>,
+    start: Option<StartArg>,
+) -> Result<MapSpec, StudyError> {
+    let base = study.map.clone();
+    let x = match x {
+        Some(s) => map_axis(study, "--x", &s)?,
+        None => base.as_ref().map(|b| b.x.clone()).ok_or_else(|| {
+            cli_err(
+                "--x",
+                "missing: give --x NAME:FROM:TO:POINTS or a [map] section",
+            )
+        })?,
+    };
+    let y = match y {
+        Some(s) => map_axis(study, "--y", &s)?,
+        None => base.as_ref().map(|b| b.y.clone()).ok_or_else(|| {
+            cli_err(
+                "--y",
+                "missing: give --y NAME:FROM:TO:POINTS or a [map] section",
+            )
+        })?,
+    };
+    let start = start
+        .map(Start::from)
+        .or(base.map(|b| b.start))
+        .unwrap_or(Start::Fresh);
+    Ok(MapSpec { x, y, start })
+}
+
+fn do_sweep(study: &Study, spec: &SweepSpec, out: &OutArgs) -> anyhow::Result<()> {
+    let pb = progress(sweep_size(spec), out.quiet);
+    let t0 = Instant::now();
+    let runs = sweep(study, spec, &|| pb.inc(1));
+    pb.finish_and_clear();
+    let dir = out.out.clone().unwrap_or_else(|| default_out(study));
+    let summary = write_sweep(&dir, study, spec, &runs)?;
+    print!("{}", summary.human());
+    println!(
+        "  {} points in {:.1} s, {:.2e} integration steps; results in {}",
+        sweep_size(spec),
+        t0.elapsed().as_secs_f64(),
+        summary.total_steps as f64,
+        dir.display()
+    );
+    Ok(())
+}
+
+fn do_map(study: &Study, spec: &MapSpec, out: &OutArgs) -> anyhow::Result<()> {
+    let pb = progress(spec.x.points * spec.y.points, out.quiet);
+    let t0 = Instant::now();
+    let m = map(study, spec, &|| pb.inc(1))?;
+    pb.finish_and_clear();
+    let dir = out.out.clone().unwrap_or_else(|| default_out(study));
+    let summary = write_map(&dir, study, spec, &m)?;
+    println!(
+        "{}: map of {} x {}",
+        study.name,
+        spec.x.param.label(),
+        spec.y.param.label()
+    );
+    for (c, n) in &summary.class_counts {
+        println!("  {c:<15} {n} cells");
+    }
+    println!(
+        "  {} cells in {:.1} s; results in {}",
+        spec.x.points * spec.y.points,
+        t0.elapsed().as_secs_f64(),
+        dir.display()
+    );
+    Ok(())
+}
+
+fn do_simulate(study: &Study, out: Option<PathBuf>, json: bool) -> anyhow::Result<()> {
+    let r = analyse_point(
+        &study.groups,
+        study.omega,
+        None,
+        &study.solver,
+        &study.classify,
+    )
+    .with_context(|| format!("simulating {} at Omega = {}", study.file, study.omega))?;
+    let dir = out.unwrap_or_else(|| default_out(study));
+    let summary: PointSummary = write_point(&dir, study, &r)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        println!("{}", summary.human());
+        println!("  results in      {}", dir.display());
+    }
+    Ok(())
 }
 
 fn load(c: &Common) -> Result<Study, StudyError> {
@@ -86,21 +373,52 @@ fn run() -> anyhow::Result<()> {
         } => {
             let mut study = load(&common)?;
             study.set_speed(omega, rpm)?;
-            let r = analyse_point(
-                &study.groups,
-                study.omega,
-                None,
-                &study.solver,
-                &study.classify,
-            )
-            .with_context(|| format!("simulating {} at Omega = {}", study.file, study.omega))?;
-            let dir = out.unwrap_or_else(|| default_out(&study));
-            let summary: PointSummary = write_point(&dir, &study, &r)?;
-            if json {
-                println!("{}", serde_json::to_string_pretty(&summary)?);
-            } else {
-                println!("{}", summary.human());
-                println!("  results in      {}", dir.display());
+            do_simulate(&study, out, json)?;
+        }
+        Command::Sweep {
+            common,
+            param,
+            from,
+            to,
+            points,
+            spacing,
+            direction,
+            start,
+            out,
+        } => {
+            let study = load(&common)?;
+            let spec = sweep_spec(&study, param, from, to, points, spacing, direction, start)?;
+            do_sweep(&study, &spec, &out)?;
+        }
+        Command::Map {
+            common,
+            x,
+            y,
+            start,
+            out,
+        } => {
+            let study = load(&common)?;
+            let spec = map_spec(&study, x, y, start)?;
+            do_map(&study, &spec, &out)?;
+        }
+        Command::Run { common, out } => {
+            let study = load(&common)?;
+            match study.kind {
+                AnalysisKind::Simulate => do_simulate(&study, out.out, false)?,
+                AnalysisKind::Sweep => {
+                    let spec = study
+                        .sweep
+                        .clone()
+                        .ok_or_else(|| cli_err("analysis.kind", "no [sweep] section"))?;
+                    do_sweep(&study, &spec, &out)?;
+                }
+                AnalysisKind::Map => {
+                    let spec = study
+                        .map
+                        .clone()
+                        .ok_or_else(|| cli_err("analysis.kind", "no [map] section"))?;
+                    do_map(&study, &spec, &out)?;
+                }
             }
         }
     }

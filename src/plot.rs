@@ -205,3 +205,164 @@ pub fn write_figure(stem: &Path, fig: &Figure) -> Result<(), String> {
     std::fs::rename(&png_tmp, &png).map_err(|e| format!("{}: {e}", png.display()))?;
     Ok(())
 }
+
+/// A heat map: one coloured cell per grid point.
+#[derive(Debug, Clone)]
+pub struct HeatMap {
+    /// Title.
+    pub title: String,
+    /// X-axis label with unit.
+    pub x_label: String,
+    /// Y-axis label with unit.
+    pub y_label: String,
+    /// Cell centres along x (ascending or descending).
+    pub x: Vec<f64>,
+    /// Cell centres along y.
+    pub y: Vec<f64>,
+    /// `cells[j][i]`: colour at `(x[i], y[j])`, None for no data.
+    pub cells: Vec<Vec<Option<(u8, u8, u8)>>>,
+    /// Legend entries.
+    pub legend: Vec<(String, (u8, u8, u8))>,
+    /// Extra points drawn over the map (e.g. evaluated designs).
+    pub overlay: Vec<(f64, f64)>,
+}
+
+fn edges(c: &[f64]) -> Vec<f64> {
+    let n = c.len();
+    if n == 1 {
+        let h = 0.5 * c[0].abs().max(1e-9);
+        return vec![c[0] - h, c[0] + h];
+    }
+    let mut e = Vec::with_capacity(n + 1);
+    e.push(c[0] - 0.5 * (c[1] - c[0]));
+    for i in 0..n - 1 {
+        e.push(0.5 * (c[i] + c[i + 1]));
+    }
+    e.push(c[n - 1] + 0.5 * (c[n - 1] - c[n - 2]));
+    e
+}
+
+fn draw_heatmap<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    h: &HeatMap,
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let (ex, ey) = (edges(&h.x), edges(&h.y));
+    let span = |e: &[f64]| {
+        let lo = e.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = e.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        (lo, hi)
+    };
+    let ((x0, x1), (y0, y1)) = (span(&ex), span(&ey));
+    let (area, legend_area) = root.split_horizontally(root.dim_in_pixel().0.saturating_sub(190));
+    let mut chart = ChartBuilder::on(&area)
+        .caption(&h.title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(72)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc(&h.x_label)
+        .y_desc(&h.y_label)
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 15))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for (j, row) in h.cells.iter().enumerate() {
+        for (i, c) in row.iter().enumerate() {
+            if let Some((r, g, b)) = c {
+                let rect = Rectangle::new(
+                    [(ex[i], ey[j]), (ex[i + 1], ey[j + 1])],
+                    RGBColor(*r, *g, *b).filled(),
+                );
+                chart
+                    .draw_series(std::iter::once(rect))
+                    .map_err(|e| e.to_string())?;
+            }
+        }
+    }
+    if !h.overlay.is_empty() {
+        chart
+            .draw_series(h.overlay.iter().map(|&p| Circle::new(p, 3, BLACK.filled())))
+            .map_err(|e| e.to_string())?;
+    }
+    for (k, (label, (r, g, b))) in h.legend.iter().enumerate() {
+        let y = 60 + 24 * k as i32;
+        legend_area
+            .draw(&Rectangle::new(
+                [(10, y), (28, y + 16)],
+                RGBColor(*r, *g, *b).filled(),
+            ))
+            .map_err(|e| e.to_string())?;
+        legend_area
+            .draw(&Text::new(label.clone(), (34, y + 1), ("sans-serif", 14)))
+            .map_err(|e| e.to_string())?;
+    }
+    root.present().map_err(|e| e.to_string())
+}
+
+/// Writes a heat map to `<stem>.svg` and `<stem>.png`.
+pub fn write_heatmap(stem: &Path, h: &HeatMap, size: (u32, u32)) -> Result<(), String> {
+    ensure_font();
+    let svg = stem.with_extension("svg");
+    let png = stem.with_extension("png");
+    let svg_tmp = stem.with_extension("svg.tmp");
+    let png_tmp = stem.with_extension("tmp.png");
+    draw_heatmap(SVGBackend::new(&svg_tmp, size).into_drawing_area(), h)
+        .map_err(|e| format!("{}: {e}", svg.display()))?;
+    draw_heatmap(BitMapBackend::new(&png_tmp, size).into_drawing_area(), h)
+        .map_err(|e| format!("{}: {e}", png.display()))?;
+    std::fs::rename(&svg_tmp, &svg).map_err(|e| format!("{}: {e}", svg.display()))?;
+    std::fs::rename(&png_tmp, &png).map_err(|e| format!("{}: {e}", png.display()))?;
+    Ok(())
+}
+
+/// Colour of `v` on a sequential scale over `[lo, hi]` (dark blue -> yellow).
+pub fn sequential(v: f64, lo: f64, hi: f64) -> (u8, u8, u8) {
+    const STOPS: [(f64, f64, f64); 5] = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let f = if hi > lo {
+        ((v - lo) / (hi - lo)).clamp(0.0, 1.0)
+    } else {
+        0.5
+    };
+    let x = f * (STOPS.len() - 1) as f64;
+    let i = (x.floor() as usize).min(STOPS.len() - 2);
+    let t = x - i as f64;
+    let (a, b) = (STOPS[i], STOPS[i + 1]);
+    let mix = |p: f64, q: f64| (p + t * (q - p)).round() as u8;
+    (mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+/// Colour of `v` on a diverging scale symmetric about 0 over `[-a, a]`
+/// (blue negative, white zero, red positive).
+pub fn diverging(v: f64, a: f64) -> (u8, u8, u8) {
+    let f = if a > 0.0 {
+        (v / a).clamp(-1.0, 1.0)
+    } else {
+        0.0
+    };
+    let mix = |p: f64, q: f64, t: f64| (p + t * (q - p)).round() as u8;
+    if f < 0.0 {
+        let t = -f;
+        (
+            mix(247.0, 33.0, t),
+            mix(247.0, 102.0, t),
+            mix(247.0, 172.0, t),
+        )
+    } else {
+        (
+            mix(247.0, 178.0, f),
+            mix(247.0, 24.0, f),
+            mix(247.0, 43.0, f),
+        )
+    }
+}

@@ -18,6 +18,7 @@
 use crate::analysis::SolverSettings;
 use crate::classify::ClassifySettings;
 use crate::model::{Groups, Physical, Scale};
+use crate::sweep::{Axis, Direction, MapSpec, Param, Spacing, Start, SweepSpec};
 use serde::Deserialize;
 use std::f64::consts::PI;
 use std::fmt;
@@ -59,6 +60,36 @@ struct RawStudy {
     operating: Option<RawOperating>,
     solver: Option<RawSolver>,
     classify: Option<RawClassify>,
+    sweep: Option<RawSweep>,
+    map: Option<RawMap>,
+}
+
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+struct RawSweep {
+    param: String,
+    from: f64,
+    to: f64,
+    points: i64,
+    spacing: Option<String>,
+    direction: Option<String>,
+    start: Option<String>,
+}
+
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+struct RawMap {
+    x_param: String,
+    x_from: f64,
+    x_to: f64,
+    x_points: i64,
+    x_spacing: Option<String>,
+    y_param: String,
+    y_from: f64,
+    y_to: f64,
+    y_points: i64,
+    y_spacing: Option<String>,
+    start: Option<String>,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -194,6 +225,10 @@ struct RawClassify {
 pub enum AnalysisKind {
     /// One operating point.
     Simulate,
+    /// A one-parameter sweep (`[sweep]`).
+    Sweep,
+    /// A two-parameter map (`[map]`).
+    Map,
 }
 
 /// A validated study.
@@ -219,7 +254,13 @@ pub struct Study {
     pub assumed: Vec<(String, String)>,
     /// What to run.
     pub kind: AnalysisKind,
+    /// The declared sweep (`[sweep]`), validated.
+    pub sweep: Option<SweepSpec>,
+    /// The declared map (`[map]`), validated.
+    pub map: Option<MapSpec>,
     table: toml::Table,
+    raw_sweep: Option<RawSweep>,
+    raw_map: Option<RawMap>,
 }
 
 struct Ctx<'a> {
@@ -362,6 +403,17 @@ pub fn parse_override(spec: &str) -> Result<(String, toml::Value), StudyError> {
     Ok((k.to_string(), value))
 }
 
+/// Pairs of keys that give the same quantity; a study uses one of each.
+const ALTERNATES: [(&str, &str); 4] = [
+    ("mesh.half_backlash_mm", "mesh.total_backlash_um"),
+    ("operating.omega", "operating.pinion_speed_rpm"),
+    ("load.pinion_torque_nm", "load.tangential_force_n"),
+    (
+        "transmission_error.phase_deg",
+        "transmission_error.phase_rad",
+    ),
+];
+
 /// Sets `key` (dotted path) in `table` to `value`, creating tables on the way.
 pub fn set_key(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), StudyError> {
     let bad = |m: String| StudyError {
@@ -380,9 +432,29 @@ pub fn set_key(table: &mut toml::Table, key: &str, value: toml::Value) -> Result
             .ok_or_else(|| bad(format!("key `{key}`: `{p}` is not a table")))?;
     }
     let leaf = parts[parts.len() - 1];
-    // An integer given for a float key stays a float, so `x=1` works for both.
+    // Setting one of two alternative keys replaces the other.
+    if let Some(alt) = ALTERNATES.iter().find_map(|(a, b)| {
+        if *a == key {
+            Some(*b)
+        } else if *b == key {
+            Some(*a)
+        } else {
+            None
+        }
+    }) {
+        if let Some((_, alt_leaf)) = alt.rsplit_once('.') {
+            t.remove(alt_leaf);
+        }
+    }
+    // An integer given for a float key stays a float, so `x=1` works for both;
+    // a whole float given for an integer key becomes an integer (sweeps).
     let value = match (t.get(leaf), value) {
         (Some(toml::Value::Float(_)), toml::Value::Integer(i)) => toml::Value::Float(i as f64),
+        (Some(toml::Value::Integer(_)), toml::Value::Float(f))
+            if f.fract() == 0.0 && f.abs() < 9e15 =>
+        {
+            toml::Value::Integer(f as i64)
+        }
         (Some(toml::Value::Array(_)), _) => {
             return Err(bad(format!(
                 "key `{key}` is a list; lists cannot be set with --set"
@@ -425,7 +497,119 @@ impl Study {
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_else(|| "study".into());
-        Self::from_table(table, file, Some(source), &stem)
+        let mut study = Self::from_table(table, file, Some(source), &stem)?;
+        study.attach_specs(Some(source))?;
+        Ok(study)
+    }
+
+    /// Validates the `[sweep]` / `[map]` sections (they need the rest of the
+    /// study to check their ranges) and the analysis kind against them.
+    fn attach_specs(&mut self, source: Option<&str>) -> Result<(), StudyError> {
+        let ctx = Ctx {
+            file: &self.file,
+            source,
+            assumed: vec![],
+        };
+        let word = |key: &str,
+                    v: Option<&str>,
+                    default: &str,
+                    accepted: &[&str]|
+         -> Result<String, StudyError> {
+            let v = v.unwrap_or(default);
+            if accepted.contains(&v) {
+                Ok(v.to_string())
+            } else {
+                Err(ctx.err(
+                    key,
+                    format!("`{v}` is not accepted; accepted: {}", accepted.join(", ")),
+                ))
+            }
+        };
+        let axis = |keys: [&str; 4],
+                    param: &str,
+                    from: f64,
+                    to: f64,
+                    points: i64,
+                    spacing: Option<&str>|
+         -> Result<Axis, StudyError> {
+            let p = Param::parse(param, self).map_err(|m| ctx.err(keys[0], m))?;
+            let n = ctx.count(keys[3], points, 1, 100_000, "number of points")?;
+            let sp = match word(keys[1], spacing, "lin", &["lin", "log"])?.as_str() {
+                "log" => Spacing::Log,
+                _ => Spacing::Lin,
+            };
+            Axis::new(p, from, to, n, sp, self).map_err(|m| ctx.err(keys[2], m))
+        };
+        let start_of = |key: &str, v: Option<&str>, default: &str| -> Result<Start, StudyError> {
+            Ok(
+                match word(key, v, default, &["continue", "fresh"])?.as_str() {
+                    "continue" => Start::Continue,
+                    _ => Start::Fresh,
+                },
+            )
+        };
+        let sweep = match &self.raw_sweep {
+            Some(r) => {
+                let axis = axis(
+                    ["sweep.param", "sweep.spacing", "sweep.from", "sweep.points"],
+                    &r.param,
+                    r.from,
+                    r.to,
+                    r.points,
+                    r.spacing.as_deref(),
+                )?;
+                let direction = match word(
+                    "sweep.direction",
+                    r.direction.as_deref(),
+                    "up",
+                    &["up", "down", "both"],
+                )?
+                .as_str()
+                {
+                    "down" => Direction::Down,
+                    "both" => Direction::Both,
+                    _ => Direction::Up,
+                };
+                let start = start_of("sweep.start", r.start.as_deref(), "continue")?;
+                Some(SweepSpec {
+                    axis,
+                    direction,
+                    start,
+                })
+            }
+            None => None,
+        };
+        let map = match &self.raw_map {
+            Some(r) => {
+                let x = axis(
+                    ["map.x_param", "map.x_spacing", "map.x_from", "map.x_points"],
+                    &r.x_param,
+                    r.x_from,
+                    r.x_to,
+                    r.x_points,
+                    r.x_spacing.as_deref(),
+                )?;
+                let y = axis(
+                    ["map.y_param", "map.y_spacing", "map.y_from", "map.y_points"],
+                    &r.y_param,
+                    r.y_from,
+                    r.y_to,
+                    r.y_points,
+                    r.y_spacing.as_deref(),
+                )?;
+                let start = start_of("map.start", r.start.as_deref(), "fresh")?;
+                Some(MapSpec { x, y, start })
+            }
+            None => None,
+        };
+        match (self.kind, &sweep, &map) {
+            (AnalysisKind::Sweep, None, _) => return Err(ctx.err("sweep", "analysis.kind = \"sweep\" needs a [sweep] section (param, from, to, points)")),
+            (AnalysisKind::Map, _, None) => return Err(ctx.err("map", "analysis.kind = \"map\" needs a [map] section (x_param, x_from, x_to, x_points, y_...)")),
+            _ => {}
+        }
+        self.sweep = sweep;
+        self.map = map;
+        Ok(())
     }
 
     /// A copy of this study with more overrides applied (used by sweeps).
@@ -436,6 +620,8 @@ impl Study {
         }
         let mut s = Self::from_table(table, &self.file, None, &self.name)?;
         s.name.clone_from(&self.name);
+        s.sweep.clone_from(&self.sweep);
+        s.map.clone_from(&self.map);
         Ok(s)
     }
 
@@ -481,10 +667,12 @@ impl Study {
             .unwrap_or("simulate")
         {
             "simulate" => AnalysisKind::Simulate,
+            "sweep" => AnalysisKind::Sweep,
+            "map" => AnalysisKind::Map,
             other => {
                 return Err(ctx.err(
                     "analysis.kind",
-                    format!("unknown analysis kind `{other}`; accepted: simulate"),
+                    format!("unknown analysis kind `{other}`; accepted: simulate, sweep, map"),
                 ))
             }
         };
@@ -538,7 +726,11 @@ impl Study {
             classify,
             assumed: ctx.assumed,
             kind,
+            sweep: None,
+            map: None,
             table,
+            raw_sweep: raw.sweep.clone(),
+            raw_map: raw.map.clone(),
         })
     }
 

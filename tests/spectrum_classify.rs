@@ -71,7 +71,7 @@ fn period_detection_on_synthetic_sequences() {
     assert_eq!(classify(&p3, -0.01, 1e-4, &s), MotionClass::Periodic(3));
     assert_eq!(classify(&qp, 1e-5, 1e-4, &s), MotionClass::QuasiPeriodic);
     assert_eq!(classify(&qp, 0.05, 1e-3, &s), MotionClass::Chaotic);
-    // Positive but not settled (3x convergence) is not called chaotic.
+    // Positive but not settled (2x convergence) is not called chaotic.
     assert_eq!(classify(&qp, 0.002, 1e-3, &s), MotionClass::QuasiPeriodic);
     assert_eq!(classify(&qp, -0.01, 1e-4, &s), MotionClass::Unresolved);
     assert_eq!(MotionClass::Periodic(4).to_string(), "period-4");

@@ -11,6 +11,8 @@
 //! actually used, and the tool version, so a result can be reproduced.
 
 use crate::analysis::SolverSettings;
+pub mod sweep;
+
 use crate::analysis::{PointPlan, PointResult};
 use crate::classify::ClassifySettings;
 use crate::model::{GearSystem, Modes, Physical};
