@@ -249,13 +249,27 @@ pub struct PointResult {
 }
 
 /// Analyses the gear pair of `groups` at `omega`, from `x0` (default: the
-/// static equilibrium at mean stiffness).
+/// static equilibrium at mean stiffness), with time history and spectrum.
 pub fn analyse_point(
     groups: &Groups,
     omega: f64,
     x0: Option<GearState>,
     solver: &SolverSettings,
     classify_settings: &ClassifySettings,
+) -> Result<PointResult, DynamicsError> {
+    analyse_point_with(groups, omega, x0, solver, classify_settings, true)
+}
+
+/// As [`analyse_point`]; with `history = false` no time history is stored
+/// and no spectrum computed (sweeps keep neither, and at low Omega the
+/// history is megabytes per point).
+pub fn analyse_point_with(
+    groups: &Groups,
+    omega: f64,
+    x0: Option<GearState>,
+    solver: &SolverSettings,
+    classify_settings: &ClassifySettings,
+    history: bool,
 ) -> Result<PointResult, DynamicsError> {
     let sys = GearSystem::new(groups, omega);
     let modes = sys.modes();
@@ -267,7 +281,7 @@ pub fn analyse_point(
         steps_per_segment: plan.steps_per_period,
         transient_segments: plan.transient_periods,
         record_segments: plan.record_periods,
-        samples_per_segment: plan.samples_per_period,
+        samples_per_segment: if history { plan.samples_per_period } else { 0 },
         lyapunov: solver.lyapunov,
     };
     let mut acc = LoadAccumulator::default();

@@ -373,6 +373,77 @@ fn line_of(source: &str, key: &str) -> Option<usize> {
     None
 }
 
+fn parse_table(source: &str, file: &str) -> Result<toml::Table, StudyError> {
+    source.parse().map_err(|e: toml::de::Error| StudyError {
+        file: file.to_string(),
+        key: None,
+        message: format!("not valid TOML: {}", one_paragraph(&e.to_string())),
+    })
+}
+
+/// `extends = "other.toml"` (relative to the study's folder): the other
+/// study's table is the base and this file's keys override it.
+fn resolve_extends(
+    mut table: toml::Table,
+    file: &str,
+    depth: usize,
+) -> Result<toml::Table, StudyError> {
+    let Some(ext) = table.remove("extends") else {
+        return Ok(table);
+    };
+    let err = |m: String| StudyError {
+        file: file.to_string(),
+        key: Some("extends".into()),
+        message: format!("key `extends`: {m}"),
+    };
+    let name = ext
+        .as_str()
+        .ok_or_else(|| err("must be the path of another study file (a string)".into()))?;
+    if depth >= 8 {
+        return Err(err("more than 8 levels of `extends` (a cycle?)".into()));
+    }
+    let base_path = Path::new(file)
+        .parent()
+        .unwrap_or(Path::new("."))
+        .join(name);
+    let base_file = base_path.display().to_string();
+    let source = std::fs::read_to_string(&base_path)
+        .map_err(|e| err(format!("cannot read `{base_file}`: {e}")))?;
+    let base = resolve_extends(parse_table(&source, &base_file)?, &base_file, depth + 1)?;
+    Ok(merge(base, table, ""))
+}
+
+fn merge(mut base: toml::Table, over: toml::Table, prefix: &str) -> toml::Table {
+    for (k, v) in over {
+        let path = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        match (base.remove(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => {
+                base.insert(k, toml::Value::Table(merge(b, o, &path)));
+            }
+            (_, v) => {
+                for (a, b) in ALTERNATES {
+                    let other = if a == path {
+                        b
+                    } else if b == path {
+                        a
+                    } else {
+                        continue;
+                    };
+                    if let Some((_, leaf)) = other.rsplit_once('.') {
+                        base.remove(leaf);
+                    }
+                }
+                base.insert(k, v);
+            }
+        }
+    }
+    base
+}
+
 /// Parses a `KEY=VALUE` override into its dotted key and TOML value.
 pub fn parse_override(spec: &str) -> Result<(String, toml::Value), StudyError> {
     let bad = |m: String| StudyError {
@@ -484,11 +555,8 @@ impl Study {
         file: &str,
         overrides: &[String],
     ) -> Result<Study, StudyError> {
-        let mut table: toml::Table = source.parse().map_err(|e: toml::de::Error| StudyError {
-            file: file.to_string(),
-            key: None,
-            message: format!("not valid TOML: {}", one_paragraph(&e.to_string())),
-        })?;
+        let table = parse_table(source, file)?;
+        let mut table = resolve_extends(table, file, 0)?;
         for o in overrides {
             let (k, v) = parse_override(o)?;
             set_key(&mut table, &k, v)?;

@@ -25,7 +25,7 @@
 //! handed to the next point is converted through physical units (m, m/s), so
 //! the next point starts from the same physical state.
 
-use crate::analysis::{analyse_point, ImpactRegime};
+use crate::analysis::{analyse_point_with, ImpactRegime};
 use crate::classify::MotionClass;
 use crate::model::{GearState, Scale};
 use crate::ode::State;
@@ -259,8 +259,11 @@ pub fn run_path<P: Parametric<N>, const N: usize>(
     tick: &(dyn Fn() + Sync),
 ) -> Vec<Result<P::Point, P::Error>> {
     match start {
+        // One task per point: point costs differ tenfold (low Omega needs
+        // more steps per mesh period), so coarse chunks would leave a thread idle.
         Start::Fresh => values
             .par_iter()
+            .with_max_len(1)
             .map(|&v| {
                 let r = model.analyse(v, None);
                 tick();
@@ -393,7 +396,7 @@ impl Parametric<10> for GearSweep<'_> {
             .map_err(|e| e.to_string())?;
         let scale = s.groups.scale.as_ref();
         let start = x0.map(|x| from_physical(x, scale));
-        let r = analyse_point(&s.groups, s.omega, start, &s.solver, &s.classify)
+        let r = analyse_point_with(&s.groups, s.omega, start, &s.solver, &s.classify, false)
             .map_err(|e| e.to_string())?;
         let lle = r.lle.as_ref();
         let fin = |v: f64| v.is_finite().then_some(v);

@@ -220,6 +220,28 @@ impl SweepSummary {
     }
 }
 
+/// Legend entries for class labels; periods of 3 and more share a colour and
+/// so one entry.
+pub fn legend_of(labels: impl Iterator<Item = String>) -> Vec<(String, (u8, u8, u8))> {
+    let labels: Vec<String> = labels.collect();
+    let mut out: Vec<(String, (u8, u8, u8))> = Vec::new();
+    for l in sorted_labels(labels.iter()) {
+        let high = l
+            .strip_prefix("period-")
+            .and_then(|n| n.parse::<usize>().ok())
+            .is_some_and(|n| n >= 3);
+        let name = if high {
+            "period-n, n >= 3".to_string()
+        } else {
+            l.clone()
+        };
+        if !out.iter().any(|(n, _)| *n == name) {
+            out.push((name, class_colour(&l)));
+        }
+    }
+    out
+}
+
 fn sorted_labels<'a>(labels: impl Iterator<Item = &'a String>) -> Vec<String> {
     let mut v: Vec<String> = labels.cloned().collect();
     v.sort_by_key(|l| class_rank(l));
