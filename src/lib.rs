@@ -24,6 +24,7 @@ pub mod integrate;
 pub mod lyapunov;
 pub mod model;
 pub mod ode;
+pub mod optimise;
 pub mod output;
 pub mod params;
 pub mod plot;

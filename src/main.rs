@@ -2,6 +2,8 @@
 use anyhow::Context as _;
 use clap::{Parser, Subcommand};
 use gearchaos::analysis::analyse_point;
+use gearchaos::optimise::{search_designs, verify, window_evaluations, windows, OptimiseSpec};
+use gearchaos::output::optimise::write_optimise;
 use gearchaos::output::sweep::{write_map, write_sweep};
 use gearchaos::output::{write_point, PointSummary};
 use gearchaos::params;
@@ -89,7 +91,20 @@ enum Command {
         #[command(flatten)]
         out: OutArgs,
     },
-    /// Run whatever the study declares (`analysis.kind`: simulate, sweep, map).
+    /// Optimise backlash, damping (any declared keys) and the speed window; report stable windows.
+    Optimise {
+        #[command(flatten)]
+        common: Common,
+        /// Distinct design evaluations (overrides optimise.budget).
+        #[arg(long)]
+        budget: Option<usize>,
+        /// Seed of the search (overrides optimise.seed).
+        #[arg(long)]
+        seed: Option<u64>,
+        #[command(flatten)]
+        out: OutArgs,
+    },
+    /// Run whatever the study declares (`analysis.kind`: simulate, sweep, map, optimise).
     Run {
         #[command(flatten)]
         common: Common,
@@ -324,6 +339,72 @@ fn do_map(study: &Study, spec: &MapSpec, out: &OutArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+fn do_optimise(study: &Study, spec: OptimiseSpec, out: &OutArgs) -> anyhow::Result<()> {
+    let total = spec.search.budget + window_evaluations(&spec);
+    let pb = progress(total, out.quiet);
+    let t0 = Instant::now();
+    let tick = || pb.inc(1);
+    let result =
+        search_designs(study, &spec, &tick).map_err(|m| anyhow::anyhow!("design search: {m}"))?;
+    let best = result.best_detail.design.clone();
+    let verification = verify(study, &spec, &best);
+    let win = windows(study, &spec, &best, &tick);
+    pb.finish_and_clear();
+    let dir = out.out.clone().unwrap_or_else(|| default_out(study));
+    let report = write_optimise(&dir, study, &spec, &result, verification, &win)?;
+    println!(
+        "{}: best design after {} evaluations ({} from cache)",
+        study.name, report.evaluations, report.cache_hits
+    );
+    for (k, v) in &report.design.values {
+        println!("  {k:<28} {v:.5}");
+    }
+    if let Some(t) = report.design.total_backlash_um {
+        println!("  {:<28} {t:.1} um", "total backlash 2b");
+    }
+    let m = &report.scored.metrics;
+    println!(
+        "  speed window                 {:.0} .. {:.0} rpm (Omega {:.4} .. {:.4})",
+        report.design.rpm_lo, report.design.rpm_hi, report.design.omega_lo, report.design.omega_hi
+    );
+    println!(
+        "  objective {:.5}: max LLE {:+.5}/tau, non-periodic {:.0} %, max dyn. factor {:.3}; re-verification {}",
+        report.scored.objective,
+        m.max_lle,
+        100.0 * m.nonperiodic_fraction,
+        m.max_dynamic_factor,
+        report.status
+    );
+    println!(
+        "  nominal design on that window: objective {:.5}, max dyn. factor {:.3}",
+        report.nominal.objective, report.nominal.metrics.max_dynamic_factor
+    );
+    for v in &win.variables {
+        for iv in &v.intervals {
+            let tb = iv
+                .total_backlash_um
+                .map(|(a, b)| format!(" (2b = {a:.0} .. {b:.0} um)"))
+                .unwrap_or_default();
+            println!(
+                "  stable {:<21} {:.4} .. {:.4}{tb}: {}",
+                v.key, iv.interval.from, iv.interval.to, iv.status
+            );
+        }
+    }
+    if let Some(sw) = &win.nominal_speed_window {
+        println!(
+            "  widest stable speed window of the nominal design: {:.0} .. {:.0} rpm ({})",
+            sw.rpm_lo, sw.rpm_hi, sw.status
+        );
+    }
+    println!(
+        "  {:.1} s; results in {}",
+        t0.elapsed().as_secs_f64(),
+        dir.display()
+    );
+    Ok(())
+}
+
 fn do_simulate(study: &Study, out: Option<PathBuf>, json: bool) -> anyhow::Result<()> {
     let r = analyse_point(
         &study.groups,
@@ -401,6 +482,33 @@ fn run() -> anyhow::Result<()> {
             let spec = map_spec(&study, x, y, start)?;
             do_map(&study, &spec, &out)?;
         }
+        Command::Optimise {
+            common,
+            budget,
+            seed,
+            out,
+        } => {
+            let study = load(&common)?;
+            let mut spec = study.optimise.clone().ok_or_else(|| {
+                cli_err(
+                    "optimise",
+                    format!(
+                        "{} has no [optimise] section (speed_range_rpm, [[optimise.variable]])",
+                        study.file
+                    ),
+                )
+            })?;
+            if let Some(b) = budget {
+                if b == 0 {
+                    return Err(cli_err("--budget", "accepted: a whole number >= 1").into());
+                }
+                spec.search.budget = b;
+            }
+            if let Some(s) = seed {
+                spec.search.seed = s;
+            }
+            do_optimise(&study, spec, &out)?;
+        }
         Command::Run { common, out } => {
             let study = load(&common)?;
             match study.kind {
@@ -411,6 +519,13 @@ fn run() -> anyhow::Result<()> {
                         .clone()
                         .ok_or_else(|| cli_err("analysis.kind", "no [sweep] section"))?;
                     do_sweep(&study, &spec, &out)?;
+                }
+                AnalysisKind::Optimise => {
+                    let spec = study
+                        .optimise
+                        .clone()
+                        .ok_or_else(|| cli_err("analysis.kind", "no [optimise] section"))?;
+                    do_optimise(&study, spec, &out)?;
                 }
                 AnalysisKind::Map => {
                     let spec = study

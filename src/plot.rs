@@ -225,6 +225,8 @@ pub struct HeatMap {
     pub legend: Vec<(String, (u8, u8, u8))>,
     /// Extra points drawn over the map (e.g. evaluated designs).
     pub overlay: Vec<(f64, f64)>,
+    /// One point drawn large (e.g. the best design).
+    pub highlight: Option<(f64, f64)>,
 }
 
 fn edges(c: &[f64]) -> Vec<f64> {
@@ -287,6 +289,14 @@ fn draw_heatmap<DB: DrawingBackend>(
     if !h.overlay.is_empty() {
         chart
             .draw_series(h.overlay.iter().map(|&p| Circle::new(p, 3, BLACK.filled())))
+            .map_err(|e| e.to_string())?;
+    }
+    if let Some(p) = h.highlight {
+        chart
+            .draw_series([
+                Circle::new(p, 9, RGBColor(213, 40, 40).stroke_width(3)),
+                Circle::new(p, 3, WHITE.filled()),
+            ])
             .map_err(|e| e.to_string())?;
     }
     for (k, (label, (r, g, b))) in h.legend.iter().enumerate() {

@@ -18,6 +18,8 @@
 use crate::analysis::SolverSettings;
 use crate::classify::ClassifySettings;
 use crate::model::{Groups, Physical, Scale};
+use crate::optimise::search::SearchSettings;
+use crate::optimise::{DesignSpace, DesignVar, ObjectiveSpec, OptimiseSpec};
 use crate::sweep::{Axis, Direction, MapSpec, Param, Spacing, Start, SweepSpec};
 use serde::Deserialize;
 use std::f64::consts::PI;
@@ -62,6 +64,54 @@ struct RawStudy {
     classify: Option<RawClassify>,
     sweep: Option<RawSweep>,
     map: Option<RawMap>,
+    optimise: Option<RawOptimise>,
+}
+
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+struct RawOptimise {
+    budget: Option<i64>,
+    seed: Option<i64>,
+    particles: Option<i64>,
+    global_fraction: Option<f64>,
+    speeds: Option<i64>,
+    speed_range_rpm: [f64; 2],
+    window_width_rpm: Option<[f64; 2]>,
+    window_points: Option<i64>,
+    map_points: Option<[i64; 2]>,
+    verify_factor: Option<i64>,
+    speed_scan_points: Option<i64>,
+    verify_kick: Option<f64>,
+    #[serde(default)]
+    variable: Vec<RawVariable>,
+    objective: Option<RawObjective>,
+    constraints: Option<RawConstraints>,
+}
+
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+struct RawVariable {
+    key: String,
+    min: f64,
+    max: f64,
+}
+
+#[derive(Debug, Deserialize, Clone, Default)]
+#[serde(deny_unknown_fields)]
+struct RawObjective {
+    nonperiodic: Option<f64>,
+    max_lle: Option<f64>,
+    max_dynamic_factor: Option<f64>,
+    rms_dynamic_factor: Option<f64>,
+    contact_loss: Option<f64>,
+}
+
+#[derive(Debug, Deserialize, Clone, Default)]
+#[serde(deny_unknown_fields)]
+struct RawConstraints {
+    all_periodic: Option<bool>,
+    max_dynamic_factor: Option<f64>,
+    penalty: Option<f64>,
 }
 
 #[derive(Debug, Deserialize, Clone)]
@@ -229,6 +279,8 @@ pub enum AnalysisKind {
     Sweep,
     /// A two-parameter map (`[map]`).
     Map,
+    /// A design optimisation (`[optimise]`).
+    Optimise,
 }
 
 /// A validated study.
@@ -258,9 +310,12 @@ pub struct Study {
     pub sweep: Option<SweepSpec>,
     /// The declared map (`[map]`), validated.
     pub map: Option<MapSpec>,
+    /// The declared optimisation (`[optimise]`), validated.
+    pub optimise: Option<OptimiseSpec>,
     table: toml::Table,
     raw_sweep: Option<RawSweep>,
     raw_map: Option<RawMap>,
+    raw_optimise: Option<RawOptimise>,
 }
 
 struct Ctx<'a> {
@@ -670,6 +725,14 @@ impl Study {
             }
             None => None,
         };
+        let optimise = match &self.raw_optimise {
+            Some(r) => Some(self.optimise_spec(&ctx, r)?),
+            None => None,
+        };
+        if self.kind == AnalysisKind::Optimise && optimise.is_none() {
+            return Err(ctx.err("optimise", "analysis.kind = \"optimise\" needs an [optimise] section (speed_range_rpm and [[optimise.variable]] entries)"));
+        }
+        self.optimise = optimise;
         match (self.kind, &sweep, &map) {
             (AnalysisKind::Sweep, None, _) => return Err(ctx.err("sweep", "analysis.kind = \"sweep\" needs a [sweep] section (param, from, to, points)")),
             (AnalysisKind::Map, _, None) => return Err(ctx.err("map", "analysis.kind = \"map\" needs a [map] section (x_param, x_from, x_to, x_points, y_...)")),
@@ -690,6 +753,7 @@ impl Study {
         s.name.clone_from(&self.name);
         s.sweep.clone_from(&self.sweep);
         s.map.clone_from(&self.map);
+        s.optimise.clone_from(&self.optimise);
         Ok(s)
     }
 
@@ -737,10 +801,13 @@ impl Study {
             "simulate" => AnalysisKind::Simulate,
             "sweep" => AnalysisKind::Sweep,
             "map" => AnalysisKind::Map,
+            "optimise" | "optimize" => AnalysisKind::Optimise,
             other => {
                 return Err(ctx.err(
                     "analysis.kind",
-                    format!("unknown analysis kind `{other}`; accepted: simulate, sweep, map"),
+                    format!(
+                        "unknown analysis kind `{other}`; accepted: simulate, sweep, map, optimise"
+                    ),
                 ))
             }
         };
@@ -796,9 +863,209 @@ impl Study {
             kind,
             sweep: None,
             map: None,
+            optimise: None,
             table,
             raw_sweep: raw.sweep.clone(),
             raw_map: raw.map.clone(),
+            raw_optimise: raw.optimise.clone(),
+        })
+    }
+
+    fn optimise_spec(&self, ctx: &Ctx<'_>, r: &RawOptimise) -> Result<OptimiseSpec, StudyError> {
+        let per = self.rpm_per_omega().ok_or_else(|| {
+            ctx.err("optimise", "the optimiser works on speed windows in rpm and needs physical scales; this dimensionless study has none")
+        })?;
+        let n = |key: &str, v: Option<i64>, d: usize, lo: i64, hi: i64, what: &str| match v {
+            Some(v) => ctx.count(key, v, lo, hi, what),
+            None => Ok(d),
+        };
+        let f = |key: &str, v: Option<f64>, d: f64, lo: f64, lo_incl: bool, hi: f64, what: &str| {
+            match v {
+                Some(v) => ctx.range(key, v, lo, lo_incl, hi, what),
+                None => Ok(d),
+            }
+        };
+        let [a, b] = r.speed_range_rpm;
+        let max_rpm = 100.0 * per;
+        if !(a.is_finite() && b.is_finite() && a > 0.0 && a < b && b <= max_rpm) {
+            return Err(ctx.err(
+                "optimise.speed_range_rpm",
+                format!("[{a}, {b}] is not an accepted speed range; accepted: 0 < min < max <= {max_rpm:.0} rpm"),
+            ));
+        }
+        let [wmin, wmax] = r
+            .window_width_rpm
+            .unwrap_or([0.25 * (b - a), 0.25 * (b - a)]);
+        if !(wmin.is_finite() && wmax.is_finite() && wmin > 0.0 && wmin <= wmax && wmax <= b - a) {
+            return Err(ctx.err(
+                "optimise.window_width_rpm",
+                format!("[{wmin}, {wmax}] is not an accepted width range; accepted: 0 < min <= max <= {} rpm (the speed range)", b - a),
+            ));
+        }
+        if r.variable.is_empty() {
+            return Err(ctx.err("optimise.variable", "no design variable: add [[optimise.variable]] entries with key, min, max (e.g. key = \"backlash\")"));
+        }
+        let mut vars = vec![];
+        for (i, v) in r.variable.iter().enumerate() {
+            let key = format!("optimise.variable[{i}]");
+            let p = Param::parse(&v.key, self).map_err(|m| ctx.err(&key, m))?;
+            let Param::Key(k) = p else {
+                return Err(ctx.err(&key, "the speed is optimised through speed_range_rpm and window_width_rpm, not as a variable"));
+            };
+            if !(v.min.is_finite() && v.max.is_finite() && v.min <= v.max) {
+                return Err(ctx.err(
+                    &key,
+                    format!(
+                        "`{k}`: min = {} and max = {} must be finite with min <= max",
+                        v.min, v.max
+                    ),
+                ));
+            }
+            if vars.iter().any(|d: &DesignVar| d.key == k) {
+                return Err(ctx.err(&key, format!("`{k}` is declared twice")));
+            }
+            for x in [v.min, v.max] {
+                Param::Key(k.clone()).apply(self, x).map_err(|e| {
+                    ctx.err(
+                        &key,
+                        format!(
+                            "bound {x} of `{k}` is outside the accepted range: {}",
+                            e.message
+                        ),
+                    )
+                })?;
+            }
+            vars.push(DesignVar {
+                key: k,
+                min: v.min,
+                max: v.max,
+            });
+        }
+        let ob = r.objective.clone().unwrap_or_default();
+        let co = r.constraints.clone().unwrap_or_default();
+        let d = ObjectiveSpec::default();
+        let w = |key: &str, v: Option<f64>, dv: f64| f(key, v, dv, 0.0, true, 1e6, "weight");
+        let objective = ObjectiveSpec {
+            w_nonperiodic: w(
+                "optimise.objective.nonperiodic",
+                ob.nonperiodic,
+                d.w_nonperiodic,
+            )?,
+            w_max_lle: w("optimise.objective.max_lle", ob.max_lle, d.w_max_lle)?,
+            w_max_dynamic_factor: w(
+                "optimise.objective.max_dynamic_factor",
+                ob.max_dynamic_factor,
+                d.w_max_dynamic_factor,
+            )?,
+            w_rms_dynamic_factor: w(
+                "optimise.objective.rms_dynamic_factor",
+                ob.rms_dynamic_factor,
+                d.w_rms_dynamic_factor,
+            )?,
+            w_contact_loss: w(
+                "optimise.objective.contact_loss",
+                ob.contact_loss,
+                d.w_contact_loss,
+            )?,
+            all_periodic: co.all_periodic.unwrap_or(d.all_periodic),
+            max_dynamic_factor: match co.max_dynamic_factor {
+                Some(v) => Some(ctx.range(
+                    "optimise.constraints.max_dynamic_factor",
+                    v,
+                    0.0,
+                    false,
+                    1e6,
+                    "dynamic factor limit",
+                )?),
+                None => None,
+            },
+            penalty: f(
+                "optimise.constraints.penalty",
+                co.penalty,
+                d.penalty,
+                0.0,
+                true,
+                1e12,
+                "penalty",
+            )?,
+        };
+        let map_points = match r.map_points {
+            Some([x, y]) => (
+                ctx.count("optimise.map_points", x, 2, 200, "map points along x")?,
+                ctx.count("optimise.map_points", y, 2, 200, "map points along y")?,
+            ),
+            None => (10, 8),
+        };
+        Ok(OptimiseSpec {
+            space: DesignSpace {
+                vars,
+                speed_range_rpm: (a, b),
+                window_width_rpm: (wmin, wmax),
+                speeds: n(
+                    "optimise.speeds",
+                    r.speeds,
+                    12,
+                    1,
+                    1000,
+                    "speeds per window",
+                )?,
+            },
+            objective,
+            search: SearchSettings {
+                budget: n(
+                    "optimise.budget",
+                    r.budget,
+                    300,
+                    1,
+                    1_000_000,
+                    "evaluation budget",
+                )?,
+                seed: n("optimise.seed", r.seed, 1, 0, i64::MAX, "seed")? as u64,
+                particles: n("optimise.particles", r.particles, 12, 2, 1000, "swarm size")?,
+                global_fraction: f(
+                    "optimise.global_fraction",
+                    r.global_fraction,
+                    0.75,
+                    0.0,
+                    false,
+                    1.0,
+                    "share of the budget for the swarm",
+                )?,
+            },
+            window_points: n(
+                "optimise.window_points",
+                r.window_points,
+                16,
+                2,
+                1000,
+                "points per variable scan",
+            )?,
+            map_points,
+            verify_factor: n(
+                "optimise.verify_factor",
+                r.verify_factor,
+                2,
+                1,
+                20,
+                "verification grid factor",
+            )?,
+            speed_scan_points: n(
+                "optimise.speed_scan_points",
+                r.speed_scan_points,
+                60,
+                2,
+                100_000,
+                "speed-scan points",
+            )?,
+            verify_kick: f(
+                "optimise.verify_kick",
+                r.verify_kick,
+                -1.5,
+                -1e3,
+                true,
+                1e3,
+                "kick of the second initial state",
+            )?,
         })
     }
 

@@ -361,6 +361,21 @@ pub struct GearSweep<'a> {
     pub study: &'a Study,
     /// Swept parameter.
     pub param: &'a Param,
+    /// Default start: the static equilibrium with this added to X' (0: the
+    /// equilibrium itself). A kick of the order of 1 opens the mesh, so the
+    /// kicked start can land on another attractor where several coexist.
+    pub kick: f64,
+}
+
+impl<'a> GearSweep<'a> {
+    /// The family of `study` along `param`, started at equilibrium.
+    pub fn new(study: &'a Study, param: &'a Param) -> Self {
+        Self {
+            study,
+            param,
+            kick: 0.0,
+        }
+    }
 }
 
 fn to_physical(x: &GearState, scale: Option<&Scale>) -> GearState {
@@ -395,7 +410,15 @@ impl Parametric<10> for GearSweep<'_> {
             .apply(self.study, value)
             .map_err(|e| e.to_string())?;
         let scale = s.groups.scale.as_ref();
-        let start = x0.map(|x| from_physical(x, scale));
+        let start = match x0 {
+            Some(x) => Some(from_physical(x, scale)),
+            None if self.kick != 0.0 => {
+                let mut x = crate::model::GearSystem::new(&s.groups, s.omega).static_equilibrium();
+                x[5] += self.kick;
+                Some(x)
+            }
+            None => None,
+        };
         let r = analyse_point_with(&s.groups, s.omega, start, &s.solver, &s.classify, false)
             .map_err(|e| e.to_string())?;
         let lle = r.lle.as_ref();
@@ -447,10 +470,7 @@ pub fn sweep(study: &Study, spec: &SweepSpec, tick: &(dyn Fn() + Sync)) -> Vec<D
         Direction::Down => vec![(Direction::Down, down)],
         Direction::Both => vec![(Direction::Up, up), (Direction::Down, down)],
     };
-    let model = GearSweep {
-        study,
-        param: &spec.axis.param,
-    };
+    let model = GearSweep::new(study, &spec.axis.param);
     let paths: Vec<Vec<f64>> = dirs.iter().map(|(_, v)| v.clone()).collect();
     let results = run_paths(&model, &paths, spec.start, tick);
     dirs.into_iter()
@@ -499,10 +519,7 @@ pub fn map(
     let cells: Vec<Vec<Result<SweepPoint, String>>> = row_studies
         .par_iter()
         .map(|s| {
-            let model = GearSweep {
-                study: s,
-                param: &spec.x.param,
-            };
+            let model = GearSweep::new(s, &spec.x.param);
             run_path(&model, &xs, spec.start, tick)
         })
         .collect();

@@ -11,6 +11,7 @@
 //! actually used, and the tool version, so a result can be reproduced.
 
 use crate::analysis::SolverSettings;
+pub mod optimise;
 pub mod sweep;
 
 use crate::analysis::{PointPlan, PointResult};

@@ -447,6 +447,7 @@ fn heat(study: &Study, spec: &MapSpec, m: &MapResult, what: &str) -> HeatMap {
         cells: vec![],
         legend: vec![],
         overlay: vec![],
+        highlight: None,
     }
 }
 

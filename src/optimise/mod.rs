@@ -1,0 +1,774 @@
+//! # Design optimiser: stable design windows over the operating speed range
+//!
+//! Owns the design question: which backlash, mesh damping (and any other
+//! study key) and which operating speed window keep the pair in stable
+//! periodic motion with a low dynamic load.
+//!
+//! * A *design* is a point in the box of [`DesignSpace`]: the declared
+//!   variables plus the speed window (its position inside the allowed range
+//!   and its width, between a minimum and a maximum).
+//! * A design is *scored* ([`evaluate_design`]) by sweeping `speeds` equally
+//!   spaced speeds across its window with the parallel sweep core, each from
+//!   the static equilibrium: max LLE, non-periodic fraction, max and RMS
+//!   dynamic factor, mean contact-loss fraction, combined by
+//!   [`ObjectiveSpec`] into one cost (lower is better).
+//! * The search ([`search`]) is a seeded particle swarm followed by a
+//!   Nelder–Mead polish, on the unit box, with a cache.
+//! * *Windows* ([`windows`]): 1-D scans of each variable through the best
+//!   design and a coarse 2-D map of the first two variables, merged into
+//!   intervals where the whole speed window is periodic and within the load
+//!   limit; plus the widest stable speed window of the nominal design.
+//! * Every reported window and the best design are *re-verified*
+//!   ([`verify`]) on a finer speed grid and from a second, kicked initial
+//!   state; a window that fails is reported as failed.
+
+pub mod search;
+
+use crate::classify::MotionClass;
+use crate::study::{Study, StudyError};
+use crate::sweep::{run_path, runs_of, GearSweep, Param, Start, SweepPoint};
+use search::{Objective, SearchResult, SearchSettings};
+use serde::Serialize;
+
+/// One design variable: a study key and its box.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DesignVar {
+    /// Dotted study key.
+    pub key: String,
+    /// Lower bound (the key's unit).
+    pub min: f64,
+    /// Upper bound.
+    pub max: f64,
+}
+
+impl DesignVar {
+    /// Axis label with unit.
+    pub fn label(&self) -> String {
+        Param::Key(self.key.clone()).label()
+    }
+}
+
+/// The decision box.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DesignSpace {
+    /// Declared variables (the first two span the coarse map).
+    pub vars: Vec<DesignVar>,
+    /// Allowed speed range, rpm.
+    pub speed_range_rpm: (f64, f64),
+    /// Minimum and maximum window width, rpm.
+    pub window_width_rpm: (f64, f64),
+    /// Speeds per window evaluation.
+    pub speeds: usize,
+}
+
+/// How the metrics become one cost.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ObjectiveSpec {
+    /// Weight of the non-periodic fraction of the window (0..1).
+    pub w_nonperiodic: f64,
+    /// Weight of the largest LLE (per tau).
+    pub w_max_lle: f64,
+    /// Weight of the largest dynamic factor.
+    pub w_max_dynamic_factor: f64,
+    /// Weight of the RMS dynamic factor over the window.
+    pub w_rms_dynamic_factor: f64,
+    /// Weight of the mean contact-loss fraction.
+    pub w_contact_loss: f64,
+    /// Constraint: every speed of the window periodic.
+    pub all_periodic: bool,
+    /// Constraint: largest dynamic factor allowed (also the load limit of
+    /// the stable windows).
+    pub max_dynamic_factor: Option<f64>,
+    /// Cost added per unit of constraint violation.
+    pub penalty: f64,
+}
+
+impl Default for ObjectiveSpec {
+    fn default() -> Self {
+        Self {
+            w_nonperiodic: 1.0,
+            w_max_lle: 10.0,
+            w_max_dynamic_factor: 0.2,
+            w_rms_dynamic_factor: 0.0,
+            w_contact_loss: 0.2,
+            all_periodic: false,
+            max_dynamic_factor: None,
+            penalty: 100.0,
+        }
+    }
+}
+
+/// Everything `gearchaos optimise` needs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct OptimiseSpec {
+    /// The box.
+    pub space: DesignSpace,
+    /// The cost.
+    pub objective: ObjectiveSpec,
+    /// Search settings.
+    pub search: SearchSettings,
+    /// Points of each 1-D variable scan.
+    pub window_points: usize,
+    /// Points of the coarse 2-D map `(x, y)`.
+    pub map_points: (usize, usize),
+    /// The verification grid has this many times the speeds.
+    pub verify_factor: usize,
+    /// Speeds of the nominal design's speed scan.
+    pub speed_scan_points: usize,
+    /// X' kick of the second initial state of the verification.
+    pub verify_kick: f64,
+}
+
+/// A concrete design.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Design {
+    /// Variable values, in the order of [`DesignSpace::vars`].
+    pub values: Vec<f64>,
+    /// Speed window, rpm.
+    pub rpm_lo: f64,
+    /// See `rpm_lo`.
+    pub rpm_hi: f64,
+}
+
+impl DesignSpace {
+    /// Search dimensions: the variables with a non-empty box, the window
+    /// position (if the window can move) and its width (if it can vary).
+    fn dims(&self) -> (Vec<usize>, bool, bool) {
+        let vars = (0..self.vars.len())
+            .filter(|&i| self.vars[i].max > self.vars[i].min)
+            .collect();
+        let (a, b) = self.speed_range_rpm;
+        let (wmin, wmax) = self.window_width_rpm;
+        (vars, b - a > wmin, wmax > wmin)
+    }
+
+    /// Dimension of the search box.
+    pub fn dim(&self) -> usize {
+        let (v, p, w) = self.dims();
+        v.len() + usize::from(p) + usize::from(w)
+    }
+
+    /// The design at unit-box point `u`.
+    pub fn design(&self, u: &[f64]) -> Design {
+        let (vars, pos, wid) = self.dims();
+        let mut values: Vec<f64> = self.vars.iter().map(|v| v.min).collect();
+        let mut k = 0;
+        for &i in &vars {
+            let v = &self.vars[i];
+            values[i] = v.min + u[k] * (v.max - v.min);
+            k += 1;
+        }
+        let f = if pos {
+            k += 1;
+            u[k - 1]
+        } else {
+            0.0
+        };
+        let (wmin, wmax) = self.window_width_rpm;
+        let (a, b) = self.speed_range_rpm;
+        let w = if wid {
+            wmin + u[k] * (wmax - wmin)
+        } else {
+            wmin
+        }
+        .min(b - a);
+        let lo = a + f * (b - a - w);
+        Design {
+            values,
+            rpm_lo: lo,
+            rpm_hi: lo + w,
+        }
+    }
+
+    /// The unit-box point of `design` (inverse of [`DesignSpace::design`]).
+    pub fn unit(&self, d: &Design) -> Vec<f64> {
+        let (vars, pos, wid) = self.dims();
+        let mut u = Vec::new();
+        for &i in &vars {
+            let v = &self.vars[i];
+            u.push(((d.values[i] - v.min) / (v.max - v.min)).clamp(0.0, 1.0));
+        }
+        let (a, b) = self.speed_range_rpm;
+        let w = d.rpm_hi - d.rpm_lo;
+        if pos {
+            let span = b - a - w;
+            u.push(if span > 0.0 {
+                ((d.rpm_lo - a) / span).clamp(0.0, 1.0)
+            } else {
+                0.0
+            });
+        }
+        if wid {
+            let (wmin, wmax) = self.window_width_rpm;
+            u.push(((w - wmin) / (wmax - wmin)).clamp(0.0, 1.0));
+        }
+        u
+    }
+}
+
+/// The scores of one design.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Metrics {
+    /// Largest LLE over the window (per tau).
+    pub max_lle: f64,
+    /// Fraction of the speeds that are not periodic (failed points count).
+    pub nonperiodic_fraction: f64,
+    /// Largest dynamic factor.
+    pub max_dynamic_factor: f64,
+    /// RMS of the dynamic factors over the speeds.
+    pub rms_dynamic_factor: f64,
+    /// Mean contact-loss fraction.
+    pub contact_loss_fraction: f64,
+    /// Points that failed (diverged).
+    pub failed: usize,
+    /// Speeds evaluated.
+    pub speeds: usize,
+}
+
+/// A scored design.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Scored {
+    /// The design.
+    pub design: Design,
+    /// Its metrics.
+    pub metrics: Metrics,
+    /// Its cost.
+    pub objective: f64,
+    /// Whole window periodic (and nothing failed) and within the load limit.
+    pub stable: bool,
+}
+
+/// Cost of `m` under `o`.
+pub fn cost(m: &Metrics, o: &ObjectiveSpec) -> f64 {
+    let mut c = o.w_nonperiodic * m.nonperiodic_fraction
+        + o.w_max_lle * m.max_lle
+        + o.w_max_dynamic_factor * m.max_dynamic_factor
+        + o.w_rms_dynamic_factor * m.rms_dynamic_factor
+        + o.w_contact_loss * m.contact_loss_fraction;
+    if o.all_periodic {
+        c += o.penalty * m.nonperiodic_fraction;
+    }
+    if let Some(limit) = o.max_dynamic_factor {
+        c += o.penalty * ((m.max_dynamic_factor - limit) / limit).max(0.0);
+    }
+    c
+}
+
+/// Whether the whole window is periodic and within the load limit.
+pub fn is_stable(m: &Metrics, o: &ObjectiveSpec) -> bool {
+    m.failed == 0
+        && m.nonperiodic_fraction == 0.0
+        && o.max_dynamic_factor
+            .is_none_or(|l| m.max_dynamic_factor <= l)
+}
+
+fn metrics(points: &[Result<SweepPoint, String>]) -> Metrics {
+    let n = points.len().max(1) as f64;
+    let ok: Vec<&SweepPoint> = points.iter().filter_map(|p| p.as_ref().ok()).collect();
+    let failed = points.len() - ok.len();
+    let nonper = ok
+        .iter()
+        .filter(|p| !matches!(p.class, MotionClass::Periodic(_)))
+        .count()
+        + failed;
+    let dfs = ok.iter().map(|p| p.dynamic_factor);
+    Metrics {
+        max_lle: ok
+            .iter()
+            .filter_map(|p| p.lle)
+            .fold(f64::NEG_INFINITY, f64::max)
+            .max(-1e3),
+        nonperiodic_fraction: nonper as f64 / n,
+        max_dynamic_factor: dfs.clone().fold(0.0, f64::max),
+        rms_dynamic_factor: (dfs.map(|d| d * d).sum::<f64>() / ok.len().max(1) as f64).sqrt(),
+        contact_loss_fraction: ok.iter().map(|p| p.contact_loss_fraction).sum::<f64>()
+            / ok.len().max(1) as f64,
+        failed,
+        speeds: points.len(),
+    }
+}
+
+/// The study with the design's variables set.
+pub fn design_study(study: &Study, space: &DesignSpace, d: &Design) -> Result<Study, StudyError> {
+    let o: Vec<(String, toml::Value)> = space
+        .vars
+        .iter()
+        .zip(&d.values)
+        .map(|(v, x)| (v.key.clone(), toml::Value::Float(*x)))
+        .collect();
+    study.with_overrides(&o)
+}
+
+fn speeds(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    if n == 1 {
+        return vec![0.5 * (lo + hi)];
+    }
+    (0..n)
+        .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+        .collect()
+}
+
+/// Sweeps the design's window at `n` speeds from equilibrium plus `kick`.
+fn sweep_design(
+    study: &Study,
+    space: &DesignSpace,
+    d: &Design,
+    n: usize,
+    kick: f64,
+) -> Vec<Result<SweepPoint, String>> {
+    match design_study(study, space, d) {
+        Ok(s) => {
+            let mut model = GearSweep::new(&s, &Param::Rpm);
+            model.kick = kick;
+            run_path(&model, &speeds(d.rpm_lo, d.rpm_hi, n), Start::Fresh, &|| {})
+        }
+        Err(e) => vec![Err(e.to_string()); n],
+    }
+}
+
+/// Scores a design on its window's `space.speeds` speeds.
+pub fn evaluate_design(
+    study: &Study,
+    space: &DesignSpace,
+    o: &ObjectiveSpec,
+    d: &Design,
+) -> Scored {
+    let m = metrics(&sweep_design(study, space, d, space.speeds, 0.0));
+    Scored {
+        design: d.clone(),
+        objective: cost(&m, o),
+        stable: is_stable(&m, o),
+        metrics: m,
+    }
+}
+
+/// The gear design problem as a unit-box [`Objective`].
+pub struct DesignObjective<'a> {
+    /// Base study.
+    pub study: &'a Study,
+    /// What is optimised.
+    pub spec: &'a OptimiseSpec,
+}
+
+impl Objective for DesignObjective<'_> {
+    type Detail = Scored;
+    fn dim(&self) -> usize {
+        self.spec.space.dim()
+    }
+    fn evaluate(&self, u: &[f64]) -> (f64, Scored) {
+        let d = self.spec.space.design(u);
+        let s = evaluate_design(self.study, &self.spec.space, &self.spec.objective, &d);
+        (s.objective, s)
+    }
+}
+
+/// Runs the search on the gear design problem.
+pub fn search_designs(
+    study: &Study,
+    spec: &OptimiseSpec,
+    tick: &(dyn Fn() + Sync),
+) -> Result<SearchResult<Scored>, String> {
+    search::search(&DesignObjective { study, spec }, &spec.search, tick)
+}
+
+/// A contiguous range of stable values.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Interval {
+    /// Lower end.
+    pub from: f64,
+    /// Upper end.
+    pub to: f64,
+    /// Grid points inside.
+    pub points: usize,
+    /// Distance from `reference` to the nearer end, when it lies inside.
+    pub margin: Option<f64>,
+    /// Grid spacing: the ends are known to within this.
+    pub resolution: f64,
+}
+
+/// Stable intervals of a 1-D grid (`values` ascending), with the margin of
+/// `reference` to the nearer end of the interval that contains it.
+pub fn stable_intervals(values: &[f64], stable: &[bool], reference: Option<f64>) -> Vec<Interval> {
+    let resolution = if values.len() > 1 {
+        (values[1] - values[0]).abs()
+    } else {
+        0.0
+    };
+    runs_of(stable)
+        .into_iter()
+        .filter(|(_, _, s)| *s)
+        .map(|(a, b, _)| {
+            let (from, to) = (values[a], values[b]);
+            let margin = reference
+                .filter(|r| *r >= from - 1e-12 && *r <= to + 1e-12)
+                .map(|r| (r - from).min(to - r).max(0.0));
+            Interval {
+                from,
+                to,
+                points: b - a + 1,
+                margin,
+                resolution,
+            }
+        })
+        .collect()
+}
+
+/// Result of re-verifying a design.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Verification {
+    /// Stable on the fine grid from both initial states.
+    pub passed: bool,
+    /// Speeds checked per initial state.
+    pub speeds: usize,
+    /// The points that were not stable: `(rpm, start, class, dynamic factor)`.
+    pub failures: Vec<VerifyFailure>,
+}
+
+/// A point that failed re-verification.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct VerifyFailure {
+    /// Speed, rpm.
+    pub rpm: f64,
+    /// `equilibrium` or `kicked`.
+    pub start: String,
+    /// Class found (or the error).
+    pub class: String,
+    /// Dynamic factor (null for an error).
+    pub dynamic_factor: Option<f64>,
+}
+
+/// Re-verifies a design on `verify_factor` times the speeds, from the
+/// equilibrium and from the kicked state.
+pub fn verify(study: &Study, spec: &OptimiseSpec, d: &Design) -> Verification {
+    let n = (spec.space.speeds * spec.verify_factor).max(2);
+    let mut failures = vec![];
+    for (name, kick) in [("equilibrium", 0.0), ("kicked", spec.verify_kick)] {
+        let pts = sweep_design(study, &spec.space, d, n, kick);
+        for (rpm, p) in speeds(d.rpm_lo, d.rpm_hi, n).into_iter().zip(&pts) {
+            let bad = match p {
+                Ok(p) => {
+                    !matches!(p.class, MotionClass::Periodic(_))
+                        || spec
+                            .objective
+                            .max_dynamic_factor
+                            .is_some_and(|l| p.dynamic_factor > l)
+                }
+                Err(_) => true,
+            };
+            if bad {
+                failures.push(VerifyFailure {
+                    rpm,
+                    start: name.into(),
+                    class: match p {
+                        Ok(p) => p.class.to_string(),
+                        Err(e) => format!("failed: {e}"),
+                    },
+                    dynamic_factor: p.as_ref().ok().map(|p| p.dynamic_factor),
+                });
+            }
+        }
+    }
+    Verification {
+        passed: failures.is_empty(),
+        speeds: n,
+        failures,
+    }
+}
+
+/// A stable range of one variable, the others held at the best design.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct VariableWindow {
+    /// The variable.
+    pub key: String,
+    /// Axis label with unit.
+    pub label: String,
+    /// The best design's value.
+    pub best_value: f64,
+    /// Stable intervals.
+    pub intervals: Vec<VerifiedInterval>,
+}
+
+/// An interval with its re-verification (at both ends and the middle).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct VerifiedInterval {
+    /// The interval.
+    #[serde(flatten)]
+    pub interval: Interval,
+    /// For the half backlash: the same interval as total backlash 2b, um.
+    pub total_backlash_um: Option<(f64, f64)>,
+    /// `verified` or `failed`.
+    pub status: String,
+    /// Verification at the lower end, middle and upper end.
+    pub checks: Vec<Verification>,
+}
+
+/// Stable ranges of the first variable for each grid value of the second.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MapRow {
+    /// The second variable's value.
+    pub y: f64,
+    /// Stable intervals along the first variable.
+    pub intervals: Vec<VerifiedInterval>,
+}
+
+/// The coarse 2-D map of the first two variables at the best speed window.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CoarseMap {
+    /// First variable.
+    pub x_key: String,
+    /// Second variable.
+    pub y_key: String,
+    /// Grid values.
+    pub x: Vec<f64>,
+    /// Grid values.
+    pub y: Vec<f64>,
+    /// `scored[j][i]` at `(x[i], y[j])`.
+    #[serde(skip)]
+    pub scored: Vec<Vec<Scored>>,
+    /// Stable x-ranges per y.
+    pub rows: Vec<MapRow>,
+}
+
+/// The widest stable speed window of the nominal design.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SpeedWindow {
+    /// Lower speed, rpm.
+    pub rpm_lo: f64,
+    /// Upper speed, rpm.
+    pub rpm_hi: f64,
+    /// Width, rpm.
+    pub width_rpm: f64,
+    /// Scan spacing, rpm (ends known to within it).
+    pub resolution_rpm: f64,
+    /// Re-verification on a finer grid and from the kicked state.
+    pub verification: Verification,
+    /// `verified` or `failed`.
+    pub status: String,
+}
+
+/// Everything `windows.json` reports.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Windows {
+    /// Stable range of each variable through the best design.
+    pub variables: Vec<VariableWindow>,
+    /// The coarse map of the first two variables (when there are two).
+    pub map: Option<CoarseMap>,
+    /// The nominal design (the study's own values).
+    pub nominal: Vec<(String, f64)>,
+    /// The widest stable speed window of the nominal design (null if none).
+    pub nominal_speed_window: Option<SpeedWindow>,
+}
+
+fn half_backlash_to_total(key: &str, iv: &Interval) -> Option<(f64, f64)> {
+    (key == "mesh.half_backlash_mm").then_some((iv.from * 2e3, iv.to * 2e3))
+}
+
+fn verify_interval(
+    study: &Study,
+    spec: &OptimiseSpec,
+    base: &Design,
+    var: usize,
+    key: &str,
+    iv: Interval,
+    fixed: Option<(usize, f64)>,
+) -> VerifiedInterval {
+    let checks: Vec<Verification> = [iv.from, 0.5 * (iv.from + iv.to), iv.to]
+        .iter()
+        .map(|&v| {
+            let mut d = base.clone();
+            d.values[var] = v;
+            if let Some((j, y)) = fixed {
+                d.values[j] = y;
+            }
+            verify(study, spec, &d)
+        })
+        .collect();
+    let ok = checks.iter().all(|c| c.passed);
+    VerifiedInterval {
+        total_backlash_um: half_backlash_to_total(key, &iv),
+        interval: iv,
+        status: if ok { "verified" } else { "failed" }.into(),
+        checks,
+    }
+}
+
+fn grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
+    speeds(lo, hi, n)
+}
+
+/// The nominal value of each variable (the base study's own value).
+pub fn nominal_values(study: &Study, space: &DesignSpace) -> Vec<f64> {
+    space
+        .vars
+        .iter()
+        .map(|v| lookup(study.table(), &v.key).unwrap_or(0.5 * (v.min + v.max)))
+        .collect()
+}
+
+fn lookup(t: &toml::Table, key: &str) -> Option<f64> {
+    let mut parts = key.split('.').peekable();
+    let mut cur = t;
+    while let Some(p) = parts.next() {
+        let v = cur.get(p)?;
+        if parts.peek().is_none() {
+            return v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
+        }
+        cur = v.as_table()?;
+    }
+    None
+}
+
+/// Computes the stable windows around `best` (module docs).
+pub fn windows(
+    study: &Study,
+    spec: &OptimiseSpec,
+    best: &Design,
+    tick: &(dyn Fn() + Sync),
+) -> Windows {
+    let space = &spec.space;
+    let o = &spec.objective;
+    let score = |d: &Design| {
+        let s = evaluate_design(study, space, o, d);
+        tick();
+        s
+    };
+    let mut variables = vec![];
+    for (i, v) in space.vars.iter().enumerate() {
+        let xs = grid(v.min, v.max, spec.window_points);
+        let stable: Vec<bool> = xs
+            .iter()
+            .map(|&x| {
+                let mut d = best.clone();
+                d.values[i] = x;
+                score(&d).stable
+            })
+            .collect();
+        let intervals = stable_intervals(&xs, &stable, Some(best.values[i]))
+            .into_iter()
+            .map(|iv| verify_interval(study, spec, best, i, &v.key, iv, None))
+            .collect();
+        variables.push(VariableWindow {
+            key: v.key.clone(),
+            label: v.label(),
+            best_value: best.values[i],
+            intervals,
+        });
+    }
+    let map = (space.vars.len() >= 2).then(|| {
+        let (vx, vy) = (&space.vars[0], &space.vars[1]);
+        let xs = grid(vx.min, vx.max, spec.map_points.0);
+        let ys = grid(vy.min, vy.max, spec.map_points.1);
+        let scored: Vec<Vec<Scored>> = ys
+            .iter()
+            .map(|&y| {
+                xs.iter()
+                    .map(|&x| {
+                        let mut d = best.clone();
+                        d.values[0] = x;
+                        d.values[1] = y;
+                        score(&d)
+                    })
+                    .collect()
+            })
+            .collect();
+        let rows = ys
+            .iter()
+            .zip(&scored)
+            .map(|(&y, row)| {
+                let st: Vec<bool> = row.iter().map(|s| s.stable).collect();
+                MapRow {
+                    y,
+                    intervals: stable_intervals(&xs, &st, None)
+                        .into_iter()
+                        .map(|iv| verify_interval(study, spec, best, 0, &vx.key, iv, Some((1, y))))
+                        .collect(),
+                }
+            })
+            .collect();
+        CoarseMap {
+            x_key: vx.key.clone(),
+            y_key: vy.key.clone(),
+            x: xs,
+            y: ys,
+            scored,
+            rows,
+        }
+    });
+    let nominal = nominal_values(study, space);
+    let nominal_speed_window = widest_speed_window(study, spec, &nominal);
+    Windows {
+        variables,
+        map,
+        nominal: space
+            .vars
+            .iter()
+            .map(|v| v.key.clone())
+            .zip(nominal)
+            .collect(),
+        nominal_speed_window,
+    }
+}
+
+/// The widest contiguous stable speed range of the design with variable
+/// values `values`, scanned over the allowed range, then re-verified.
+pub fn widest_speed_window(
+    study: &Study,
+    spec: &OptimiseSpec,
+    values: &[f64],
+) -> Option<SpeedWindow> {
+    let (a, b) = spec.space.speed_range_rpm;
+    let n = spec.speed_scan_points.max(2);
+    let scan = Design {
+        values: values.to_vec(),
+        rpm_lo: a,
+        rpm_hi: b,
+    };
+    let pts = sweep_design(study, &spec.space, &scan, n, 0.0);
+    let ok: Vec<bool> = pts
+        .iter()
+        .map(|p| match p {
+            Ok(p) => {
+                matches!(p.class, MotionClass::Periodic(_))
+                    && spec
+                        .objective
+                        .max_dynamic_factor
+                        .is_none_or(|l| p.dynamic_factor <= l)
+            }
+            Err(_) => false,
+        })
+        .collect();
+    let rpms = speeds(a, b, n);
+    let best = stable_intervals(&rpms, &ok, None)
+        .into_iter()
+        .max_by(|x, y| (x.to - x.from).total_cmp(&(y.to - y.from)))?;
+    let d = Design {
+        values: values.to_vec(),
+        rpm_lo: best.from,
+        rpm_hi: best.to,
+    };
+    let verification = verify(study, spec, &d);
+    Some(SpeedWindow {
+        rpm_lo: best.from,
+        rpm_hi: best.to,
+        width_rpm: best.to - best.from,
+        resolution_rpm: best.resolution,
+        status: if verification.passed {
+            "verified"
+        } else {
+            "failed"
+        }
+        .into(),
+        verification,
+    })
+}
+
+/// Number of design evaluations [`windows`] makes (for a progress bar).
+pub fn window_evaluations(spec: &OptimiseSpec) -> usize {
+    let n = spec.space.vars.len();
+    n * spec.window_points
+        + if n >= 2 {
+            spec.map_points.0 * spec.map_points.1
+        } else {
+            0
+        }
+}

@@ -1,0 +1,325 @@
+//! Derivative-free global search on the unit box: particle swarm (argmin's
+//! `ParticleSwarm`) followed by a Nelder–Mead polish (argmin's `NelderMead`),
+//! seeded, within an evaluation budget, with every evaluation cached and
+//! recorded in a deterministic order.
+//!
+//! ## Why these solvers
+//! The objective of a gear design is built from Lyapunov exponents and motion
+//! classes over a speed window: it is piecewise constant in places (the
+//! non-periodic fraction jumps when one speed changes class), has jumps where
+//! attractors appear or vanish, and is noisy on the scale of the LLE's
+//! convergence. Gradients are meaningless there. A particle swarm samples the
+//! whole box and is not trapped by one jump; Nelder–Mead then refines the best
+//! region using only comparisons of values, which a rough landscape does not
+//! mislead as much as finite-difference gradients would. Both need only cost
+//! values; the swarm evaluates a generation as one batch, which runs in
+//! parallel.
+//!
+//! ## Budget and bounds
+//! `budget` counts *distinct* evaluations (the cache serves repeats for free).
+//! The swarm gets `global_fraction` of it; the polish gets the rest and its
+//! iteration count is chosen so that even the worst case (a shrink step every
+//! iteration) stays inside the budget. The search runs on the unit box
+//! `[0, 1]^d`; the swarm clamps to it, and Nelder–Mead points outside it are
+//! evaluated at their projection plus a distance penalty, so no evaluation
+//! ever leaves the box.
+//!
+//! ## References
+//! * J. Kennedy, R. Eberhart, *Particle swarm optimization*, ICNN 1995.
+//! * J. A. Nelder, R. Mead, *A simplex method for function minimization*,
+//!   Computer Journal 7 (1965) 308–313.
+
+use argmin::core::{CostFunction, Error as ArgminError, Executor, State};
+use argmin::solver::neldermead::NelderMead;
+use argmin::solver::particleswarm::ParticleSwarm;
+use rand::SeedableRng;
+use rayon::prelude::*;
+use std::collections::HashMap;
+use std::sync::Mutex;
+
+/// A cost on the unit box `[0, 1]^dim` (lower is better).
+pub trait Objective: Sync {
+    /// What one evaluation yields besides its cost (kept in the history).
+    type Detail: Clone + Send;
+    /// Dimension of the box.
+    fn dim(&self) -> usize;
+    /// Cost and detail at `u` (every component in `[0, 1]`).
+    fn evaluate(&self, u: &[f64]) -> (f64, Self::Detail);
+}
+
+/// Search settings.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct SearchSettings {
+    /// Distinct evaluations allowed.
+    pub budget: usize,
+    /// Seed of the swarm's random numbers.
+    pub seed: u64,
+    /// Swarm size.
+    pub particles: usize,
+    /// Share of the budget for the swarm.
+    pub global_fraction: f64,
+}
+
+/// Which stage made an evaluation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Phase {
+    /// Particle swarm.
+    Global,
+    /// Nelder–Mead polish.
+    Local,
+}
+
+impl Phase {
+    /// Name for files.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Phase::Global => "global",
+            Phase::Local => "local",
+        }
+    }
+}
+
+/// One distinct evaluation.
+#[derive(Debug, Clone)]
+pub struct Evaluation<D> {
+    /// Point in the unit box.
+    pub u: Vec<f64>,
+    /// Cost.
+    pub cost: f64,
+    /// Detail.
+    pub detail: D,
+    /// Stage.
+    pub phase: Phase,
+}
+
+/// The search outcome.
+#[derive(Debug, Clone)]
+pub struct SearchResult<D> {
+    /// Best point found.
+    pub best_u: Vec<f64>,
+    /// Its cost.
+    pub best_cost: f64,
+    /// Its detail.
+    pub best_detail: D,
+    /// Every distinct evaluation in a deterministic order.
+    pub history: Vec<Evaluation<D>>,
+    /// Requests served from the cache.
+    pub cache_hits: usize,
+}
+
+/// Cost and detail by the exact bits of the point.
+type Cache<D> = HashMap<Vec<u64>, (f64, D)>;
+
+fn key(u: &[f64]) -> Vec<u64> {
+    u.iter().map(|x| x.to_bits()).collect()
+}
+
+/// Caches evaluations by exact coordinates and records them in request order.
+pub struct Evaluator<'o, O: Objective> {
+    objective: &'o O,
+    cache: Mutex<Cache<O::Detail>>,
+    history: Mutex<Vec<Evaluation<O::Detail>>>,
+    phase: Mutex<Phase>,
+    hits: Mutex<usize>,
+    tick: &'o (dyn Fn() + Sync),
+}
+
+impl<'o, O: Objective> Evaluator<'o, O> {
+    /// An empty cache over `objective`; `tick` is called per distinct evaluation.
+    pub fn new(objective: &'o O, tick: &'o (dyn Fn() + Sync)) -> Self {
+        Self {
+            objective,
+            cache: Mutex::new(HashMap::new()),
+            history: Mutex::new(Vec::new()),
+            phase: Mutex::new(Phase::Global),
+            hits: Mutex::new(0),
+            tick,
+        }
+    }
+
+    fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+        // A poisoned lock only means another evaluation panicked; the data is
+        // still consistent (inserts are single statements).
+        m.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Distinct evaluations so far.
+    pub fn count(&self) -> usize {
+        Self::lock(&self.history).len()
+    }
+
+    /// Evaluates a batch: uncached points in parallel, recorded in input order.
+    pub fn batch(&self, points: &[Vec<f64>]) -> Vec<(f64, O::Detail)> {
+        let phase = *Self::lock(&self.phase);
+        let mut todo: Vec<Vec<f64>> = Vec::new();
+        {
+            let cache = Self::lock(&self.cache);
+            for p in points {
+                if !cache.contains_key(&key(p)) && !todo.iter().any(|q| key(q) == key(p)) {
+                    todo.push(p.clone());
+                }
+            }
+        }
+        *Self::lock(&self.hits) += points.len() - todo.len();
+        let fresh: Vec<(f64, O::Detail)> = todo
+            .par_iter()
+            .map(|u| {
+                let r = self.objective.evaluate(u);
+                (self.tick)();
+                r
+            })
+            .collect();
+        {
+            let mut cache = Self::lock(&self.cache);
+            let mut hist = Self::lock(&self.history);
+            for (u, (c, d)) in todo.into_iter().zip(fresh) {
+                cache.insert(key(&u), (c, d.clone()));
+                hist.push(Evaluation {
+                    u,
+                    cost: c,
+                    detail: d,
+                    phase,
+                });
+            }
+        }
+        let cache = Self::lock(&self.cache);
+        points
+            .iter()
+            .map(|p| cache.get(&key(p)).cloned().expect("evaluated above"))
+            .collect()
+    }
+
+    /// Evaluates one point (cached).
+    pub fn one(&self, u: &[f64]) -> (f64, O::Detail) {
+        self.batch(&[u.to_vec()]).remove(0)
+    }
+
+    fn set_phase(&self, p: Phase) {
+        *Self::lock(&self.phase) = p;
+    }
+
+    /// The recorded evaluations.
+    pub fn history(&self) -> Vec<Evaluation<O::Detail>> {
+        Self::lock(&self.history).clone()
+    }
+}
+
+struct Problem<'e, 'o, O: Objective> {
+    eval: &'e Evaluator<'o, O>,
+}
+
+fn project(u: &[f64]) -> (Vec<f64>, f64) {
+    let p: Vec<f64> = u.iter().map(|x| x.clamp(0.0, 1.0)).collect();
+    let d = u
+        .iter()
+        .zip(&p)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    (p, d)
+}
+
+/// Added per unit distance outside the box for Nelder–Mead trial points.
+const OUTSIDE_PENALTY: f64 = 1e3;
+
+impl<O: Objective> CostFunction for Problem<'_, '_, O> {
+    type Param = Vec<f64>;
+    type Output = f64;
+
+    fn cost(&self, u: &Vec<f64>) -> Result<f64, ArgminError> {
+        let (p, d) = project(u);
+        Ok(self.eval.one(&p).0 + OUTSIDE_PENALTY * d)
+    }
+
+    fn bulk_cost<P>(&self, params: &[P]) -> Result<Vec<f64>, ArgminError>
+    where
+        P: std::borrow::Borrow<Vec<f64>> + argmin::core::SyncAlias,
+        f64: argmin::core::SendAlias,
+        Self: argmin::core::SyncAlias,
+    {
+        let proj: Vec<(Vec<f64>, f64)> = params.iter().map(|p| project(p.borrow())).collect();
+        let pts: Vec<Vec<f64>> = proj.iter().map(|(p, _)| p.clone()).collect();
+        let costs = self.eval.batch(&pts);
+        Ok(costs
+            .iter()
+            .zip(&proj)
+            .map(|((c, _), (_, d))| c + OUTSIDE_PENALTY * d)
+            .collect())
+    }
+}
+
+/// Runs the global search and the local polish on `objective`.
+pub fn search<O: Objective>(
+    objective: &O,
+    s: &SearchSettings,
+    tick: &(dyn Fn() + Sync),
+) -> Result<SearchResult<O::Detail>, String> {
+    let d = objective.dim();
+    let eval = Evaluator::new(objective, tick);
+    if d == 0 {
+        let (c, det) = eval.one(&[]);
+        return Ok(SearchResult {
+            best_u: vec![],
+            best_cost: c,
+            best_detail: det.clone(),
+            history: eval.history(),
+            cache_hits: 0,
+        });
+    }
+    let particles = s.particles.max(2);
+    let global_budget = ((s.budget as f64 * s.global_fraction).floor() as usize).max(particles);
+    let iters = (global_budget / particles).saturating_sub(1) as u64;
+    let problem = Problem { eval: &eval };
+    let rng = rand_chacha::ChaCha8Rng::seed_from_u64(s.seed);
+    let pso = ParticleSwarm::new((vec![0.0; d], vec![1.0; d]), particles).with_rng_generator(rng);
+    let res = Executor::new(problem, pso)
+        .configure(|st| st.max_iters(iters))
+        .run()
+        .map_err(|e| format!("particle swarm: {e}"))?;
+    let global_best = res
+        .state()
+        .get_best_param()
+        .map(|p| p.position.clone())
+        .ok_or("particle swarm returned no best point")?;
+
+    eval.set_phase(Phase::Local);
+    let used = eval.count();
+    let remaining = s.budget.saturating_sub(used);
+    if remaining > d + 1 {
+        let nm_iters = ((remaining - (d + 1)) / (d + 2)) as u64;
+        let step = 0.1;
+        let simplex: Vec<Vec<f64>> = std::iter::once(global_best.clone())
+            .chain((0..d).map(|i| {
+                let mut v = global_best.clone();
+                // Step inwards so the start simplex lies in the box.
+                v[i] = if v[i] + step <= 1.0 {
+                    v[i] + step
+                } else {
+                    v[i] - step
+                };
+                v
+            }))
+            .collect();
+        let nm = NelderMead::new(simplex)
+            .with_sd_tolerance(1e-6)
+            .map_err(|e| format!("Nelder-Mead: {e}"))?;
+        Executor::new(Problem { eval: &eval }, nm)
+            .configure(|st| st.max_iters(nm_iters))
+            .run()
+            .map_err(|e| format!("Nelder-Mead: {e}"))?;
+    }
+    let history = eval.history();
+    let best = history
+        .iter()
+        .min_by(|a, b| a.cost.total_cmp(&b.cost))
+        .ok_or("no evaluation was made")?;
+    let hits = *Evaluator::<O>::lock(&eval.hits);
+    Ok(SearchResult {
+        best_u: best.u.clone(),
+        best_cost: best.cost,
+        best_detail: best.detail.clone(),
+        history: history.clone(),
+        cache_hits: hits,
+    })
+}

@@ -1,0 +1,280 @@
+//! Result files of a design optimisation: `history.csv` (every evaluation),
+//! `best.json`, `windows.json`, and the figures `convergence` and
+//! `designs_map` (evaluated designs over the coarse stability map).
+
+use super::{create_dir, write_fig, write_text, OutputError, ParameterRecord};
+use crate::optimise::search::SearchResult;
+use crate::optimise::{evaluate_design, Design, OptimiseSpec, Scored, Verification, Windows};
+use crate::plot::{write_heatmap, Figure, HeatMap, Mark, Panel, Series, PALETTE};
+use crate::study::Study;
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// A design in reporting form: named values and both speed units.
+#[derive(Debug, Clone, Serialize)]
+pub struct DesignReport {
+    /// Variable values by key.
+    pub values: Vec<(String, f64)>,
+    /// Total backlash 2b, um (when the half backlash is a variable).
+    pub total_backlash_um: Option<f64>,
+    /// Speed window, rpm.
+    pub rpm_lo: f64,
+    /// See `rpm_lo`.
+    pub rpm_hi: f64,
+    /// The window in Omega.
+    pub omega_lo: f64,
+    /// See `omega_lo`.
+    pub omega_hi: f64,
+}
+
+impl DesignReport {
+    /// Reporting form of `d`.
+    pub fn new(study: &Study, spec: &OptimiseSpec, d: &Design) -> Self {
+        let per = study.rpm_per_omega().unwrap_or(1.0);
+        let values: Vec<(String, f64)> = spec
+            .space
+            .vars
+            .iter()
+            .map(|v| v.key.clone())
+            .zip(d.values.iter().copied())
+            .collect();
+        Self {
+            total_backlash_um: values
+                .iter()
+                .find(|(k, _)| k == "mesh.half_backlash_mm")
+                .map(|(_, v)| v * 2e3),
+            values,
+            rpm_lo: d.rpm_lo,
+            rpm_hi: d.rpm_hi,
+            omega_lo: d.rpm_lo / per,
+            omega_hi: d.rpm_hi / per,
+        }
+    }
+}
+
+/// `best.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct BestReport {
+    /// Study name.
+    pub study: String,
+    /// The best design.
+    pub design: DesignReport,
+    /// Its scores and cost.
+    pub scored: Scored,
+    /// The cost when the best design is simulated again from scratch.
+    pub resimulated_objective: f64,
+    /// Re-verification on the finer grid and from the kicked state.
+    pub verification: Verification,
+    /// `verified` or `failed`.
+    pub status: String,
+    /// The nominal design (the study's own values) on the same speed window.
+    pub nominal: Scored,
+    /// Distinct model evaluations of the search (each = one design = `speeds` operating points).
+    pub evaluations: usize,
+    /// Requests the cache served.
+    pub cache_hits: usize,
+    /// The optimisation settings.
+    pub settings: OptimiseSpec,
+    /// Parameters of the base study.
+    pub parameters: ParameterRecord,
+}
+
+/// `history.csv` text.
+pub fn history_csv(spec: &OptimiseSpec, r: &SearchResult<Scored>) -> String {
+    let mut s = String::from("evaluation,phase");
+    for v in &spec.space.vars {
+        let _ = write!(s, ",{}", v.key);
+    }
+    s.push_str(",rpm_lo,rpm_hi,max_lle,nonperiodic_fraction,max_dynamic_factor,rms_dynamic_factor,contact_loss_fraction,failed,stable,objective,best_so_far\n");
+    let mut best = f64::INFINITY;
+    for (i, e) in r.history.iter().enumerate() {
+        best = best.min(e.cost);
+        let d = &e.detail;
+        let _ = write!(s, "{i},{}", e.phase.name());
+        for v in &d.design.values {
+            let _ = write!(s, ",{v:.9e}");
+        }
+        let m = &d.metrics;
+        let _ = writeln!(
+            s,
+            ",{:.6},{:.6},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{},{:.9e},{best:.9e}",
+            d.design.rpm_lo,
+            d.design.rpm_hi,
+            m.max_lle,
+            m.nonperiodic_fraction,
+            m.max_dynamic_factor,
+            m.rms_dynamic_factor,
+            m.contact_loss_fraction,
+            m.failed,
+            d.stable,
+            e.cost
+        );
+    }
+    s
+}
+
+fn convergence_figure(study: &Study, r: &SearchResult<Scored>) -> Figure {
+    let mut best = f64::INFINITY;
+    let best_line: Vec<(f64, f64)> = r
+        .history
+        .iter()
+        .enumerate()
+        .map(|(i, e)| {
+            best = best.min(e.cost);
+            (i as f64, best)
+        })
+        .collect();
+    let phase_series = |name: &str, colour, phase| Series {
+        label: name.into(),
+        points: r
+            .history
+            .iter()
+            .enumerate()
+            .filter(|(_, e)| e.phase == phase)
+            .map(|(i, e)| (i as f64, e.cost))
+            .collect(),
+        color: colour,
+        mark: Mark::Dots(3),
+    };
+    Figure {
+        title: format!("{} — design search convergence", study.name),
+        size: (1000, 600),
+        panels: vec![Panel {
+            caption: "objective of every evaluated design (lower is better)".into(),
+            x_label: "evaluation".into(),
+            y_label: "objective".into(),
+            series: vec![
+                phase_series(
+                    "particle swarm",
+                    PALETTE[5],
+                    crate::optimise::search::Phase::Global,
+                ),
+                phase_series(
+                    "Nelder-Mead polish",
+                    PALETTE[1],
+                    crate::optimise::search::Phase::Local,
+                ),
+                Series {
+                    label: "best so far".into(),
+                    points: best_line,
+                    color: PALETTE[6],
+                    mark: Mark::Line(2),
+                },
+            ],
+            x_range: None,
+            weight: 1.0,
+        }],
+    }
+}
+
+fn designs_map(
+    study: &Study,
+    spec: &OptimiseSpec,
+    w: &Windows,
+    r: &SearchResult<Scored>,
+    best: &Design,
+) -> Option<HeatMap> {
+    let m = w.map.as_ref()?;
+    let stable_c = (0, 158, 115);
+    let chaotic_c = (240, 190, 190);
+    Some(HeatMap {
+        title: format!(
+            "{} — stable designs at {:.0}-{:.0} rpm (dots: evaluated designs)",
+            study.name, best.rpm_lo, best.rpm_hi
+        ),
+        x_label: spec.space.vars[0].label(),
+        y_label: spec.space.vars[1].label(),
+        x: m.x.clone(),
+        y: m.y.clone(),
+        cells: m
+            .scored
+            .iter()
+            .map(|row| {
+                row.iter()
+                    .map(|s| Some(if s.stable { stable_c } else { chaotic_c }))
+                    .collect()
+            })
+            .collect(),
+        legend: vec![
+            ("stable window".into(), stable_c),
+            ("not stable".into(), chaotic_c),
+            ("evaluated design".into(), (0, 0, 0)),
+            ("best design".into(), (213, 40, 40)),
+        ],
+        overlay: r
+            .history
+            .iter()
+            .map(|e| (e.detail.design.values[0], e.detail.design.values[1]))
+            .collect(),
+        highlight: Some((best.values[0], best.values[1])),
+    })
+}
+
+/// Writes `history.csv`, `best.json`, `windows.json` and the figures.
+pub fn write_optimise(
+    dir: &Path,
+    study: &Study,
+    spec: &OptimiseSpec,
+    r: &SearchResult<Scored>,
+    verification: Verification,
+    windows: &Windows,
+) -> Result<BestReport, OutputError> {
+    create_dir(dir)?;
+    let best = &r.best_detail;
+    let again = evaluate_design(study, &spec.space, &spec.objective, &best.design);
+    let nominal_design = Design {
+        values: crate::optimise::nominal_values(study, &spec.space),
+        ..best.design.clone()
+    };
+    let report = BestReport {
+        study: study.name.clone(),
+        design: DesignReport::new(study, spec, &best.design),
+        scored: best.clone(),
+        resimulated_objective: again.objective,
+        status: if verification.passed && best.stable {
+            "verified"
+        } else {
+            "failed"
+        }
+        .into(),
+        verification,
+        nominal: evaluate_design(study, &spec.space, &spec.objective, &nominal_design),
+        evaluations: r.history.len(),
+        cache_hits: r.cache_hits,
+        settings: spec.clone(),
+        parameters: ParameterRecord::of(study),
+    };
+    let json = |v: &dyn erased::Ser, name: &str| -> Result<String, OutputError> {
+        v.to_json().map_err(|e| OutputError {
+            path: dir.join(name).display().to_string(),
+            message: e,
+        })
+    };
+    write_text(dir, "history.csv", &history_csv(spec, r))?;
+    write_fig(dir, "convergence", &convergence_figure(study, r))?;
+    if let Some(h) = designs_map(study, spec, windows, r, &best.design) {
+        let p = dir.join("designs_map");
+        write_heatmap(&p, &h, (1100, 800)).map_err(|message| OutputError {
+            path: p.display().to_string(),
+            message,
+        })?;
+    }
+    write_text(dir, "windows.json", &json(windows, "windows.json")?)?;
+    write_text(dir, "best.json", &json(&report, "best.json")?)?;
+    Ok(report)
+}
+
+mod erased {
+    /// Pretty JSON of any serialisable value (object-safe helper).
+    pub trait Ser {
+        fn to_json(&self) -> Result<String, String>;
+    }
+    impl<T: serde::Serialize> Ser for T {
+        fn to_json(&self) -> Result<String, String> {
+            serde_json::to_string_pretty(self)
+                .map(|s| s + "\n")
+                .map_err(|e| e.to_string())
+        }
+    }
+}
