@@ -396,6 +396,9 @@ fn do_optimise(study: &Study, spec: OptimiseSpec, out: &OutArgs) -> anyhow::Resu
             "  widest stable speed window of the nominal design: {:.0} .. {:.0} rpm ({})",
             sw.rpm_lo, sw.rpm_hi, sw.status
         );
+        if let Some((a, b)) = sw.verified_subwindow {
+            println!("    of which {a:.0} .. {b:.0} rpm passed re-verification");
+        }
     }
     println!(
         "  {:.1} s; results in {}",

@@ -544,6 +544,9 @@ pub struct SpeedWindow {
     pub verification: Verification,
     /// `verified` or `failed`.
     pub status: String,
+    /// When the scanned window failed: the widest sub-window clear of the
+    /// failing speeds that then passed re-verification (null if none did).
+    pub verified_subwindow: Option<(f64, f64)>,
 }
 
 /// Everything `windows.json` reports.
@@ -747,6 +750,11 @@ pub fn widest_speed_window(
         rpm_hi: best.to,
     };
     let verification = verify(study, spec, &d);
+    let verified_subwindow = if verification.passed {
+        None
+    } else {
+        shrink_to_verified(study, spec, values, &d, &verification)
+    };
     Some(SpeedWindow {
         rpm_lo: best.from,
         rpm_hi: best.to,
@@ -759,6 +767,7 @@ pub fn widest_speed_window(
         }
         .into(),
         verification,
+        verified_subwindow,
     })
 }
 
@@ -771,4 +780,40 @@ pub fn window_evaluations(spec: &OptimiseSpec) -> usize {
         } else {
             0
         }
+}
+
+/// Cuts the failing speeds (with one verification spacing around each) out
+/// of a window and re-verifies the widest remaining part, a few times.
+fn shrink_to_verified(
+    study: &Study,
+    spec: &OptimiseSpec,
+    values: &[f64],
+    window: &Design,
+    first: &Verification,
+) -> Option<(f64, f64)> {
+    let mut d = window.clone();
+    let mut v = first.clone();
+    for _ in 0..4 {
+        let step = (d.rpm_hi - d.rpm_lo) / (v.speeds.max(2) - 1) as f64;
+        let mut cuts: Vec<f64> = v.failures.iter().map(|f| f.rpm).collect();
+        cuts.sort_by(f64::total_cmp);
+        let mut edges = vec![d.rpm_lo - step];
+        edges.extend(cuts);
+        edges.push(d.rpm_hi + step);
+        let (lo, hi) = edges
+            .windows(2)
+            .map(|w| (w[0] + step, w[1] - step))
+            .filter(|(a, b)| b > a)
+            .max_by(|x, y| (x.1 - x.0).total_cmp(&(y.1 - y.0)))?;
+        d = Design {
+            values: values.to_vec(),
+            rpm_lo: lo,
+            rpm_hi: hi,
+        };
+        v = verify(study, spec, &d);
+        if v.passed {
+            return Some((lo, hi));
+        }
+    }
+    None
 }
