@@ -28,6 +28,7 @@ pub mod optimise;
 pub mod output;
 pub mod params;
 pub mod plot;
+pub mod report;
 pub mod spectrum;
 pub mod study;
 pub mod sweep;

@@ -7,7 +7,8 @@ use gearchaos::output::optimise::write_optimise;
 use gearchaos::output::sweep::{write_map, write_sweep};
 use gearchaos::output::{write_point, PointSummary};
 use gearchaos::params;
-use gearchaos::study::{AnalysisKind, Study, StudyError};
+use gearchaos::report::write_report;
+use gearchaos::study::{AnalysisKind, Study, StudyError, Suite};
 use gearchaos::sweep::{
     map, sweep, sweep_size, Axis, Direction, MapSpec, Param, Spacing, Start, SweepSpec,
 };
@@ -103,6 +104,11 @@ enum Command {
         seed: Option<u64>,
         #[command(flatten)]
         out: OutArgs,
+    },
+    /// Write report.html and report.md from the results in DIR (and its sub-folders).
+    Report {
+        /// Results folder.
+        dir: PathBuf,
     },
     /// Run whatever the study declares (`analysis.kind`: simulate, sweep, map, optimise).
     Run {
@@ -408,6 +414,58 @@ fn do_optimise(study: &Study, spec: OptimiseSpec, out: &OutArgs) -> anyhow::Resu
     Ok(())
 }
 
+fn run_study(study: &Study, dir: &Path, quiet: bool) -> anyhow::Result<()> {
+    let out = OutArgs {
+        out: Some(dir.to_path_buf()),
+        quiet,
+    };
+    match study.kind {
+        AnalysisKind::Simulate => do_simulate(study, Some(dir.to_path_buf()), false),
+        AnalysisKind::Sweep => {
+            let spec = study
+                .sweep
+                .clone()
+                .ok_or_else(|| cli_err("analysis.kind", "no [sweep] section"))?;
+            do_sweep(study, &spec, &out)
+        }
+        AnalysisKind::Map => {
+            let spec = study
+                .map
+                .clone()
+                .ok_or_else(|| cli_err("analysis.kind", "no [map] section"))?;
+            do_map(study, &spec, &out)
+        }
+        AnalysisKind::Optimise => {
+            let spec = study
+                .optimise
+                .clone()
+                .ok_or_else(|| cli_err("analysis.kind", "no [optimise] section"))?;
+            do_optimise(study, spec, &out)
+        }
+    }
+}
+
+/// Runs every study of a suite into `results/<suite>/<study>/`, then one report.
+fn run_suite(suite: &Suite, set: &[String], out: &OutArgs) -> anyhow::Result<()> {
+    let base = out
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("results").join(&suite.name));
+    // Validate every member before running any, so a typo fails fast.
+    let studies: Vec<Study> = suite
+        .studies
+        .iter()
+        .map(|p| Study::load(p, set))
+        .collect::<Result<_, _>>()?;
+    for s in &studies {
+        println!("== {} ({})", s.name, s.file);
+        run_study(s, &base.join(&s.name), out.quiet)?;
+    }
+    let r = write_report(&base)?;
+    println!("{}: {}", r.title, base.join("report.html").display());
+    Ok(())
+}
+
 fn do_simulate(study: &Study, out: Option<PathBuf>, json: bool) -> anyhow::Result<()> {
     let r = analyse_point(
         &study.groups,
@@ -512,32 +570,25 @@ fn run() -> anyhow::Result<()> {
             }
             do_optimise(&study, spec, &out)?;
         }
+        Command::Report { dir } => {
+            let r = write_report(&dir)?;
+            println!(
+                "{}: report.html and report.md in {} ({} sections)",
+                r.title,
+                dir.display(),
+                r.sections.len()
+            );
+        }
         Command::Run { common, out } => {
-            let study = load(&common)?;
-            match study.kind {
-                AnalysisKind::Simulate => do_simulate(&study, out.out, false)?,
-                AnalysisKind::Sweep => {
-                    let spec = study
-                        .sweep
-                        .clone()
-                        .ok_or_else(|| cli_err("analysis.kind", "no [sweep] section"))?;
-                    do_sweep(&study, &spec, &out)?;
-                }
-                AnalysisKind::Optimise => {
-                    let spec = study
-                        .optimise
-                        .clone()
-                        .ok_or_else(|| cli_err("analysis.kind", "no [optimise] section"))?;
-                    do_optimise(&study, spec, &out)?;
-                }
-                AnalysisKind::Map => {
-                    let spec = study
-                        .map
-                        .clone()
-                        .ok_or_else(|| cli_err("analysis.kind", "no [map] section"))?;
-                    do_map(&study, &spec, &out)?;
-                }
+            if let Some(suite) = Suite::load(&common.study)? {
+                return run_suite(&suite, &common.set, &out);
             }
+            let study = load(&common)?;
+            let dir = out.out.clone().unwrap_or_else(|| default_out(&study));
+            run_study(&study, &dir, out.quiet)?;
+            let r = write_report(&dir)?;
+            println!("  report: {}", dir.join("report.html").display());
+            let _ = r;
         }
     }
     Ok(())

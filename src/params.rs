@@ -206,7 +206,7 @@ impl ParamsReport {
             self.modes.slowest_decay_rate
         );
         if !self.assumed.is_empty() {
-            let _ = writeln!(s, "assumed values (not given in the study file)");
+            let _ = writeln!(s, "assumed values (defaults and declared assumptions)");
             for (k, v) in &self.assumed {
                 let _ = writeln!(s, "  {k} = {v}");
             }

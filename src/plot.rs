@@ -98,12 +98,39 @@ fn data_range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
     if !lo.is_finite() {
         return (0.0, 1.0);
     }
-    let pad = if hi > lo {
-        0.04 * (hi - lo)
-    } else {
-        0.5 * lo.abs().max(1e-9)
-    };
+    // A spread far below the values' size (e.g. the Poincaré points of a
+    // settled periodic orbit) is shown as what it is: one spot.
+    let min_span = 1e-2 * lo.abs().max(hi.abs()).max(1.0);
+    if hi - lo < min_span {
+        let mid = 0.5 * (lo + hi);
+        return (mid - 0.5 * min_span, mid + 0.5 * min_span);
+    }
+    let pad = 0.04 * (hi - lo);
     (lo - pad, hi + pad)
+}
+
+/// Drops dots that would land on the same spot (1/2000 of the x range,
+/// 1/1000 of the y range): a periodic orbit's hundreds of identical Poincaré
+/// points become one element, which keeps SVG files small.
+fn dedupe_pixels(
+    points: Vec<(f64, f64)>,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> Vec<(f64, f64)> {
+    let (sx, sy) = (
+        2000.0 / (x1 - x0).max(1e-300),
+        1000.0 / (y1 - y0).max(1e-300),
+    );
+    let mut seen = std::collections::HashSet::new();
+    points
+        .into_iter()
+        .filter(|(x, y)| {
+            seen.insert((
+                ((x - x0) * sx).round() as i64,
+                ((y - y0) * sy).round() as i64,
+            ))
+        })
+        .collect()
 }
 
 fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<(), String> {
@@ -140,7 +167,11 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
                 .draw_series(LineSeries::new(finite, c.stroke_width(w)))
                 .map_err(|e| e.to_string())?,
             Mark::Dots(r) => chart
-                .draw_series(finite.into_iter().map(|q| Circle::new(q, r, c.filled())))
+                .draw_series(
+                    dedupe_pixels(finite, (x0, x1), (y0, y1))
+                        .into_iter()
+                        .map(|q| Circle::new(q, r, c.filled())),
+                )
                 .map_err(|e| e.to_string())?,
         };
         if !s.label.is_empty() {

@@ -52,6 +52,7 @@ impl std::error::Error for StudyError {}
 struct RawStudy {
     name: Option<String>,
     description: Option<String>,
+    assumptions: Option<Vec<String>>,
     analysis: Option<RawAnalysis>,
     geometry: Option<RawGeometry>,
     mesh: Option<RawMesh>,
@@ -268,6 +269,90 @@ struct RawClassify {
 }
 
 // -------------------------------------------------------------- typed layer
+
+/// A suite: several study files run into one folder with one report
+/// (`analysis.kind = "suite"`, `[suite] studies = [...]`, paths relative to
+/// the suite file).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Suite {
+    /// Suite name (`name`, or the file stem): the output folder.
+    pub name: String,
+    /// The member study files.
+    pub studies: Vec<std::path::PathBuf>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSuiteFile {
+    name: Option<String>,
+    description: Option<String>,
+    analysis: RawAnalysis,
+    suite: RawSuite,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSuite {
+    studies: Vec<String>,
+}
+
+impl Suite {
+    /// The suite in `path`, or None when the file is an ordinary study.
+    pub fn load(path: &Path) -> Result<Option<Suite>, StudyError> {
+        let file = path.display().to_string();
+        let source = std::fs::read_to_string(path).map_err(|e| StudyError {
+            file: file.clone(),
+            key: None,
+            message: format!("cannot read the study file: {e}"),
+        })?;
+        let table = parse_table(&source, &file)?;
+        let is_suite = table
+            .get("analysis")
+            .and_then(|a| a.get("kind"))
+            .and_then(|k| k.as_str())
+            .is_some_and(|k| k == "suite");
+        if !is_suite {
+            return Ok(None);
+        }
+        let raw: RawSuiteFile = serde_path_to_error::deserialize(toml::Value::Table(table))
+            .map_err(|e| StudyError {
+                file: file.clone(),
+                key: Some(e.path().to_string()),
+                message: format!(
+                    "key `{}`: {}",
+                    e.path(),
+                    one_paragraph(&e.inner().to_string())
+                ),
+            })?;
+        let _ = (&raw.description, &raw.analysis.kind);
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let studies: Vec<std::path::PathBuf> =
+            raw.suite.studies.iter().map(|s| dir.join(s)).collect();
+        if studies.is_empty() {
+            return Err(StudyError {
+                file,
+                key: Some("suite.studies".into()),
+                message: "key `suite.studies`: the list is empty; name at least one study file"
+                    .into(),
+            });
+        }
+        for s in &studies {
+            if !s.is_file() {
+                return Err(StudyError {
+                    file: file.clone(),
+                    key: Some("suite.studies".into()),
+                    message: format!("key `suite.studies`: `{}` is not a file", s.display()),
+                });
+            }
+        }
+        let name = raw.name.unwrap_or_else(|| {
+            path.file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "suite".into())
+        });
+        Ok(Some(Suite { name, studies }))
+    }
+}
 
 /// What a study asks for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -847,6 +932,18 @@ impl Study {
                 })
             }
         };
+        for key in raw.assumptions.iter().flatten() {
+            let v = lookup_value(&table, key).ok_or_else(|| {
+                ctx.err(
+                    "assumptions",
+                    format!("`{key}` is listed as an assumption but the study has no such key"),
+                )
+            })?;
+            if !ctx.assumed.iter().any(|(k, _)| k == key) {
+                ctx.assumed
+                    .push((key.clone(), format!("{v} (declared assumption)")));
+            }
+        }
         let omega = operating(&ctx, raw.operating.as_ref(), &groups)?;
         let solver = solver(&ctx, raw.solver.as_ref())?;
         let classify = classify(&ctx, raw.classify.as_ref())?;
@@ -1125,6 +1222,20 @@ impl Study {
         s.omega = omega;
         s
     }
+}
+
+/// The value at a dotted key, as TOML text.
+fn lookup_value(t: &toml::Table, key: &str) -> Option<String> {
+    let mut cur = t;
+    let parts: Vec<&str> = key.split('.').collect();
+    for (i, p) in parts.iter().enumerate() {
+        let v = cur.get(*p)?;
+        if i + 1 == parts.len() {
+            return Some(v.to_string());
+        }
+        cur = v.as_table()?;
+    }
+    None
 }
 
 /// A bound as a person writes it: `1e16`, not sixteen zeros.

@@ -450,6 +450,22 @@ impl Parametric<10> for GearSweep<'_> {
     }
 }
 
+/// The start state that a continuation along `values` hands to its last
+/// value (dimensionless, for that value's scales): runs the path up to the
+/// last-but-one value exactly as a `continue` sweep does. None if the path is
+/// shorter than two values or its last-but-one point failed.
+pub fn continuation_start(study: &Study, param: &Param, values: &[f64]) -> Option<GearState> {
+    let (last, before) = values.split_last()?;
+    if before.is_empty() {
+        return None;
+    }
+    let model = GearSweep::new(study, param);
+    let pts = run_path(&model, before, Start::Continue, &|| {});
+    let handover = pts.last()?.as_ref().ok()?.handover;
+    let s = param.apply(study, *last).ok()?;
+    Some(from_physical(&handover, s.groups.scale.as_ref()))
+}
+
 /// One direction of a sweep.
 #[derive(Debug, Clone)]
 pub struct DirectionRun {

@@ -115,6 +115,9 @@ pub fn history_csv(spec: &OptimiseSpec, r: &SearchResult<Scored>) -> String {
 }
 
 fn convergence_figure(study: &Study, r: &SearchResult<Scored>) -> Figure {
+    // Penalties make the costs span decades: plot log10 when all are positive.
+    let log = r.history.iter().all(|e| e.cost > 0.0);
+    let y = |c: f64| if log { c.log10() } else { c };
     let mut best = f64::INFINITY;
     let best_line: Vec<(f64, f64)> = r
         .history
@@ -122,7 +125,7 @@ fn convergence_figure(study: &Study, r: &SearchResult<Scored>) -> Figure {
         .enumerate()
         .map(|(i, e)| {
             best = best.min(e.cost);
-            (i as f64, best)
+            (i as f64, y(best))
         })
         .collect();
     let phase_series = |name: &str, colour, phase| Series {
@@ -132,7 +135,7 @@ fn convergence_figure(study: &Study, r: &SearchResult<Scored>) -> Figure {
             .iter()
             .enumerate()
             .filter(|(_, e)| e.phase == phase)
-            .map(|(i, e)| (i as f64, e.cost))
+            .map(|(i, e)| (i as f64, y(e.cost)))
             .collect(),
         color: colour,
         mark: Mark::Dots(3),
@@ -143,7 +146,7 @@ fn convergence_figure(study: &Study, r: &SearchResult<Scored>) -> Figure {
         panels: vec![Panel {
             caption: "objective of every evaluated design (lower is better)".into(),
             x_label: "evaluation".into(),
-            y_label: "objective".into(),
+            y_label: if log { "log10 objective" } else { "objective" }.into(),
             series: vec![
                 phase_series(
                     "particle swarm",

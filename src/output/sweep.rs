@@ -135,6 +135,10 @@ pub struct SweepSummary {
     pub sweep: SweepSpec,
     /// Axis label with unit.
     pub parameter_label: String,
+    /// Operating point of the base study (the fixed speed of a non-speed sweep).
+    pub base_omega: f64,
+    /// The same in rpm.
+    pub base_rpm: Option<f64>,
     /// Contiguous class ranges, per direction.
     pub regime_intervals: Vec<RegimeInterval>,
     /// Points per class, per direction.
@@ -175,6 +179,8 @@ impl SweepSummary {
             study: study.name.clone(),
             sweep: spec.clone(),
             parameter_label: spec.axis.param.label(),
+            base_omega: study.omega,
+            base_rpm: study.rpm_per_omega().map(|k| k * study.omega),
             regime_intervals: regime,
             class_counts,
             failed_points,
@@ -249,6 +255,10 @@ fn sorted_labels<'a>(labels: impl Iterator<Item = &'a String>) -> Vec<String> {
     v
 }
 
+/// Poincaré points per swept value drawn in the bifurcation diagram (the
+/// last ones recorded; `bifurcation.csv` keeps them all).
+pub const BIFURCATION_POINTS: usize = 100;
+
 /// The bifurcation diagram of X over the LLE curve.
 pub fn bifurcation_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]) -> Figure {
     let both = runs.len() > 1;
@@ -268,7 +278,13 @@ pub fn bifurcation_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]
                     .iter()
                     .zip(&run.points)
                     .filter_map(|(v, p)| p.as_ref().ok().map(|p| (v, p)))
-                    .flat_map(|(v, p)| p.poincare.iter().map(move |q| (*v, q.0)))
+                    .flat_map(|(v, p)| {
+                        p.poincare
+                            .iter()
+                            .rev()
+                            .take(BIFURCATION_POINTS)
+                            .map(move |q| (*v, q.0))
+                    })
                     .collect(),
                 color: PALETTE[d],
                 mark: Mark::Dots(1),
@@ -290,7 +306,13 @@ pub fn bifurcation_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]
                         .zip(&run.points)
                         .filter(|(_, p)| class_label(p) == l)
                         .filter_map(|(v, p)| p.as_ref().ok().map(|p| (v, p)))
-                        .flat_map(|(v, p)| p.poincare.iter().map(move |q| (*v, q.0)))
+                        .flat_map(|(v, p)| {
+                            p.poincare
+                                .iter()
+                                .rev()
+                                .take(BIFURCATION_POINTS)
+                                .map(move |q| (*v, q.0))
+                        })
                         .collect(),
                     color: class_colour(&l),
                     mark: Mark::Dots(1),

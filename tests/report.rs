@@ -1,0 +1,213 @@
+//! The design report of a small bundled run: every section, figures that
+//! parse as SVG, a regime table that matches summary.json, no external URL.
+use std::path::Path;
+use std::process::Command;
+
+fn gearchaos(args: &[&str]) {
+    let o = Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+        .args(args)
+        .output()
+        .expect("runs");
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+const FAST: [&str; 4] = [
+    "--set",
+    "solver.record_periods=40",
+    "--set",
+    "solver.transient_periods_max=150",
+];
+
+fn small_run(dir: &Path) {
+    let d = |n: &str| dir.join(n).to_str().unwrap().to_string();
+    let speed = d("speed");
+    let mut a = vec![
+        "sweep",
+        "studies/seed.toml",
+        "--param",
+        "omega",
+        "--from",
+        "0.55",
+        "--to",
+        "0.85",
+    ];
+    a.extend([
+        "--points",
+        "6",
+        "--direction",
+        "both",
+        "--quiet",
+        "--out",
+        &speed,
+    ]);
+    a.extend(FAST);
+    gearchaos(&a);
+    let map = d("map");
+    let mut a = vec![
+        "map",
+        "studies/seed.toml",
+        "--x",
+        "omega:0.5:1.0:3",
+        "--y",
+        "backlash:0.05:0.15:2",
+    ];
+    a.extend(["--quiet", "--out", &map]);
+    a.extend(FAST);
+    gearchaos(&a);
+    let design = d("design");
+    let mut a = vec![
+        "optimise",
+        "studies/design-seed.toml",
+        "--budget",
+        "6",
+        "--quiet",
+        "--out",
+        &design,
+    ];
+    a.extend([
+        "--set",
+        "optimise.speeds=3",
+        "--set",
+        "optimise.window_points=3",
+        "--set",
+        "optimise.speed_scan_points=5",
+    ]);
+    a.extend(FAST);
+    gearchaos(&a);
+    gearchaos(&["report", dir.to_str().unwrap()]);
+}
+
+fn svg_blocks(html: &str) -> Vec<&str> {
+    let mut out = vec![];
+    let mut rest = html;
+    while let Some(i) = rest.find("<svg") {
+        let j = rest[i..].find("</svg>").expect("closed svg") + i + 6;
+        out.push(&rest[i..j]);
+        rest = &rest[j..];
+    }
+    out
+}
+
+fn attr<'a>(row: &'a str, name: &str) -> &'a str {
+    let k = format!("{name}=\"");
+    let i = row
+        .find(&k)
+        .unwrap_or_else(|| panic!("{name} missing in {row}"))
+        + k.len();
+    let j = row[i..].find('"').unwrap() + i;
+    &row[i..j]
+}
+
+#[test]
+fn report_of_a_small_bundled_run() {
+    let dir = tempfile::tempdir().unwrap();
+    small_run(dir.path());
+    let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
+    for id in [
+        "findings",
+        "gear-pair",
+        "regimes",
+        "maps",
+        "design",
+        "motions",
+        "reproduce",
+    ] {
+        assert!(
+            html.contains(&format!("<section id=\"{id}\">")),
+            "section {id} missing"
+        );
+    }
+    assert!(
+        html.contains("Avoid") || html.contains("Runs smoothly"),
+        "no plain-language finding"
+    );
+    assert!(html.contains("Recommended design"));
+    assert!(html.contains("assumed"), "assumed values not flagged");
+    assert!(
+        html.contains(env!("CARGO_PKG_VERSION")),
+        "tool version missing"
+    );
+
+    // Offline: no URL of any kind, no external resource.
+    assert!(
+        !html.contains("http://") && !html.contains("https://"),
+        "external URL in report.html"
+    );
+    assert!(
+        !html.contains(" src=") && !html.contains("<link"),
+        "external resource in report.html"
+    );
+
+    // Every inline figure parses as SVG (XML with an <svg> root and text).
+    let svgs = svg_blocks(&html);
+    assert!(svgs.len() >= 8, "{} figures", svgs.len());
+    for s in &svgs {
+        let doc =
+            roxmltree::Document::parse(s).unwrap_or_else(|e| panic!("figure does not parse: {e}"));
+        assert_eq!(doc.root_element().tag_name().name(), "svg");
+        assert!(
+            doc.descendants().any(|n| n.has_tag_name("text")),
+            "figure without text"
+        );
+    }
+
+    // The regime table is the summary's regime intervals, row for row.
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("speed/summary.json")).unwrap(),
+    )
+    .unwrap();
+    let intervals = summary["regime_intervals"].as_array().unwrap();
+    let rows: Vec<&str> = html.split("<tr class=\"regime\"").skip(1).collect();
+    assert_eq!(rows.len(), intervals.len());
+    for (row, iv) in rows.iter().zip(intervals) {
+        assert_eq!(attr(row, "data-class"), iv["class"].as_str().unwrap());
+        assert_eq!(
+            attr(row, "data-direction"),
+            iv["direction"].as_str().unwrap()
+        );
+        let from: f64 = attr(row, "data-from").parse().unwrap();
+        let to: f64 = attr(row, "data-to").parse().unwrap();
+        assert!((from - iv["from"].as_f64().unwrap()).abs() < 1e-12);
+        assert!((to - iv["to"].as_f64().unwrap()).abs() < 1e-12);
+    }
+
+    // Markdown: same sections, figures as files beside it.
+    let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    for t in [
+        "## Findings",
+        "## The gear pair",
+        "## Motion regimes",
+        "## Stability maps",
+        "## Design windows",
+        "## Representative motions",
+    ] {
+        assert!(md.contains(t), "{t} missing from report.md");
+    }
+    let mut figs = 0;
+    for part in md.split("](").skip(1) {
+        let path = &part[..part.find(')').unwrap()];
+        assert!(
+            dir.path().join(path).is_file(),
+            "report.md references missing {path}"
+        );
+        figs += 1;
+    }
+    assert!(figs >= 8, "{figs} figures in report.md");
+}
+
+#[test]
+fn report_of_an_empty_folder_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+        .args(["report"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("no results found"), "{e}");
+}
