@@ -1,5 +1,5 @@
 //! The bundled studies load, `extends` composes studies, `run` dispatches.
-use gearchaos::study::{AnalysisKind, Study};
+use gearchaos::study::{AnalysisKind, Study, Suite};
 use gearchaos::sweep::{Direction, Param, Start};
 use std::path::Path;
 use std::process::Command;
@@ -10,7 +10,16 @@ fn every_bundled_study_is_valid() {
     for e in std::fs::read_dir("studies").unwrap() {
         let p = e.unwrap().path();
         if p.extension().is_some_and(|x| x == "toml") {
-            Study::load(&p, &[]).unwrap_or_else(|e| panic!("{e}"));
+            match Suite::load(&p).unwrap_or_else(|e| panic!("{e}")) {
+                Some(suite) => {
+                    for m in &suite.studies {
+                        Study::load(m, &[]).unwrap_or_else(|e| panic!("{e}"));
+                    }
+                }
+                None => {
+                    Study::load(&p, &[]).unwrap_or_else(|e| panic!("{e}"));
+                }
+            }
             n += 1;
         }
     }
