@@ -171,11 +171,9 @@ fn continuation_and_fresh_starts_pick_different_duffing_branches() {
     );
 }
 
-#[test]
-fn cli_sweep_round_trip() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("sw");
-    let o = Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+/// A 4-point two-way speed sweep through the CLI on `threads` threads.
+fn short_sweep(out: &std::path::Path, threads: &str) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_gearchaos"))
         .args([
             "sweep",
             "studies/seed.toml",
@@ -185,19 +183,19 @@ fn cli_sweep_round_trip() {
             "0.6",
             "--to",
             "0.9",
-            "--points",
-            "4",
         ])
-        .args([
-            "--direction",
-            "both",
-            "--quiet",
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .env("RAYON_NUM_THREADS", "2")
+        .args(["--points", "4", "--direction", "both", "--quiet", "--out"])
+        .arg(out)
+        .env("RAYON_NUM_THREADS", threads)
         .output()
-        .unwrap();
+        .unwrap()
+}
+
+#[test]
+fn cli_sweep_round_trip() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sw");
+    let o = short_sweep(&out, "2");
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for f in [
         "points.csv",
@@ -237,29 +235,7 @@ fn cli_sweep_round_trip() {
 
     // Same sweep on one thread: identical files.
     let out1 = dir.path().join("sw1");
-    let o = Command::new(env!("CARGO_BIN_EXE_gearchaos"))
-        .args([
-            "sweep",
-            "studies/seed.toml",
-            "--param",
-            "omega",
-            "--from",
-            "0.6",
-            "--to",
-            "0.9",
-            "--points",
-            "4",
-        ])
-        .args([
-            "--direction",
-            "both",
-            "--quiet",
-            "--out",
-            out1.to_str().unwrap(),
-        ])
-        .env("RAYON_NUM_THREADS", "1")
-        .output()
-        .unwrap();
+    let o = short_sweep(&out1, "1");
     assert!(o.status.success());
     for f in ["points.csv", "bifurcation.csv", "summary.json"] {
         assert_eq!(

@@ -259,6 +259,50 @@ fn sorted_labels<'a>(labels: impl Iterator<Item = &'a String>) -> Vec<String> {
 /// last ones recorded; `bifurcation.csv` keeps them all).
 pub const BIFURCATION_POINTS: usize = 100;
 
+/// The class labels of a run, in legend order.
+fn run_labels(run: &DirectionRun) -> Vec<String> {
+    sorted_labels(
+        run.points
+            .iter()
+            .map(class_label)
+            .collect::<Vec<_>>()
+            .iter(),
+    )
+}
+
+/// `(value, X)` of the last Poincaré points of the kept points of a run.
+fn cloud(
+    run: &DirectionRun,
+    keep: impl Fn(&Result<SweepPoint, String>) -> bool,
+) -> Vec<(f64, f64)> {
+    run.values
+        .iter()
+        .zip(&run.points)
+        .filter(|(_, p)| keep(p))
+        .filter_map(|(v, p)| p.as_ref().ok().map(|p| (v, p)))
+        .flat_map(|(v, p)| {
+            p.poincare
+                .iter()
+                .rev()
+                .take(BIFURCATION_POINTS)
+                .map(move |q| (*v, q.0))
+        })
+        .collect()
+}
+
+/// `(value, LLE)` of the kept points of a run.
+fn lle_curve(
+    run: &DirectionRun,
+    keep: impl Fn(&Result<SweepPoint, String>) -> bool,
+) -> Vec<(f64, f64)> {
+    run.values
+        .iter()
+        .zip(&run.points)
+        .filter(|(_, p)| keep(p))
+        .filter_map(|(v, p)| p.as_ref().ok().and_then(|p| p.lle.map(|l| (*v, l))))
+        .collect()
+}
+
 /// The bifurcation diagram of X over the LLE curve.
 pub fn bifurcation_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]) -> Figure {
     let both = runs.len() > 1;
@@ -273,88 +317,37 @@ pub fn bifurcation_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]
         if both {
             top.push(Series {
                 label: format!("Poincaré X, sweep {dname}"),
-                points: run
-                    .values
-                    .iter()
-                    .zip(&run.points)
-                    .filter_map(|(v, p)| p.as_ref().ok().map(|p| (v, p)))
-                    .flat_map(|(v, p)| {
-                        p.poincare
-                            .iter()
-                            .rev()
-                            .take(BIFURCATION_POINTS)
-                            .map(move |q| (*v, q.0))
-                    })
-                    .collect(),
+                points: cloud(run, |_| true),
                 color: PALETTE[d],
                 mark: Mark::Dots(1),
             });
         } else {
-            let labels = sorted_labels(
-                run.points
-                    .iter()
-                    .map(class_label)
-                    .collect::<Vec<_>>()
-                    .iter(),
-            );
-            for l in labels {
+            for l in run_labels(run) {
                 top.push(Series {
                     label: l.clone(),
-                    points: run
-                        .values
-                        .iter()
-                        .zip(&run.points)
-                        .filter(|(_, p)| class_label(p) == l)
-                        .filter_map(|(v, p)| p.as_ref().ok().map(|p| (v, p)))
-                        .flat_map(|(v, p)| {
-                            p.poincare
-                                .iter()
-                                .rev()
-                                .take(BIFURCATION_POINTS)
-                                .map(move |q| (*v, q.0))
-                        })
-                        .collect(),
+                    points: cloud(run, |p| class_label(p) == l),
                     color: class_colour(&l),
                     mark: Mark::Dots(1),
                 });
             }
         }
-        let curve: Vec<(f64, f64)> = run
-            .values
-            .iter()
-            .zip(&run.points)
-            .filter_map(|(v, p)| p.as_ref().ok().and_then(|p| p.lle.map(|l| (*v, l))))
-            .collect();
         bottom.push(Series {
             label: if both {
                 format!("LLE, sweep {dname}")
             } else {
                 "LLE".into()
             },
-            points: curve,
+            points: lle_curve(run, |_| true),
             color: if both { PALETTE[d] } else { PALETTE[6] },
             mark: Mark::Line(if both { 2 } else { 1 }),
         });
     }
     if !both {
         if let Some(run) = runs.first() {
-            let labels = sorted_labels(
-                run.points
-                    .iter()
-                    .map(class_label)
-                    .collect::<Vec<_>>()
-                    .iter(),
-            );
-            for l in labels {
+            for l in run_labels(run) {
                 bottom.push(Series {
                     label: String::new(),
-                    points: run
-                        .values
-                        .iter()
-                        .zip(&run.points)
-                        .filter(|(_, p)| class_label(p) == l)
-                        .filter_map(|(v, p)| p.as_ref().ok().and_then(|p| p.lle.map(|x| (*v, x))))
-                        .collect(),
+                    points: lle_curve(run, |p| class_label(p) == l),
                     color: class_colour(&l),
                     mark: Mark::Dots(3),
                 });
@@ -487,6 +480,21 @@ fn binned_legend(
         .collect()
 }
 
+/// Cell colours of a map from the computed points (failed cells stay empty).
+fn paint(
+    m: &MapResult,
+    colour: impl Fn(&SweepPoint) -> Option<(u8, u8, u8)>,
+) -> Vec<Vec<Option<(u8, u8, u8)>>> {
+    m.cells
+        .iter()
+        .map(|r| {
+            r.iter()
+                .map(|p| p.as_ref().ok().and_then(&colour))
+                .collect()
+        })
+        .collect()
+}
+
 /// The three heat maps of a map: class, LLE, dynamic factor.
 pub fn map_figures(study: &Study, spec: &MapSpec, m: &MapResult) -> Vec<(String, HeatMap)> {
     let mut class = heat(study, spec, m, "motion class");
@@ -521,20 +529,7 @@ pub fn map_figures(study: &Study, spec: &MapSpec, m: &MapResult) -> Vec<(String,
         .fold(0.0, f64::max)
         .max(1e-6);
     let mut lle = heat(study, spec, m, "largest Lyapunov exponent (per tau)");
-    lle.cells = m
-        .cells
-        .iter()
-        .map(|r| {
-            r.iter()
-                .map(|p| {
-                    p.as_ref()
-                        .ok()
-                        .and_then(|p| p.lle)
-                        .map(|l| diverging(l, amax))
-                })
-                .collect()
-        })
-        .collect();
+    lle.cells = paint(m, |p| p.lle.map(|l| diverging(l, amax)));
     lle.legend = binned_legend(-amax, amax, |v| diverging(v, amax), 4);
 
     let dmax = ok().map(|p| p.dynamic_factor).fold(0.0, f64::max);
@@ -543,19 +538,7 @@ pub fn map_figures(study: &Study, spec: &MapSpec, m: &MapResult) -> Vec<(String,
         .fold(f64::INFINITY, f64::min)
         .min(dmax);
     let mut df = heat(study, spec, m, "dynamic factor max F_n / F_n,static");
-    df.cells = m
-        .cells
-        .iter()
-        .map(|r| {
-            r.iter()
-                .map(|p| {
-                    p.as_ref()
-                        .ok()
-                        .map(|p| sequential(p.dynamic_factor, dmin, dmax))
-                })
-                .collect()
-        })
-        .collect();
+    df.cells = paint(m, |p| Some(sequential(p.dynamic_factor, dmin, dmax)));
     df.legend = binned_legend(dmin, dmax, |v| sequential(v, dmin, dmax), 2);
     vec![
         ("map_class".into(), class),
