@@ -14,7 +14,21 @@
 //!   sampling, Benettin LLE, power spectra and motion classes for any system;
 //! * [`model`]: the gear pair; [`analysis`]: one operating point of it;
 //! * [`study`]: TOML study files validated into typed parameters;
-//! * [`output`], [`plot`]: result files and figures.
+//! * [`sweep`], [`optimise`]: parallel parameter studies and the design search;
+//! * [`output`], [`plot`], [`report`]: result files, figures, design reports.
+//!
+//! ```
+//! use gearchaos::analysis::analyse_point;
+//! use gearchaos::study::Study;
+//! use std::path::Path;
+//!
+//! // The seed pair at Omega = 0.9: period-1 motion with contact loss.
+//! let s = Study::load(Path::new("studies/seed.toml"), &[]).unwrap();
+//! let r = analyse_point(&s.groups, 0.9, None, &s.solver, &s.classify).unwrap();
+//! assert_eq!(r.class.to_string(), "period-1");
+//! assert!(r.lle.unwrap().per_time < 0.0);
+//! assert!(r.load.contact_loss_fraction > 0.3);
+//! ```
 #![deny(missing_docs)]
 #![deny(clippy::float_cmp)]
 
