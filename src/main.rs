@@ -354,7 +354,8 @@ fn do_optimise(study: &Study, spec: OptimiseSpec, out: &OutArgs) -> anyhow::Resu
         search_designs(study, &spec, &tick).map_err(|m| anyhow::anyhow!("design search: {m}"))?;
     let best = result.best_detail.design.clone();
     let verification = verify(study, &spec, &best);
-    let win = windows(study, &spec, &best, &tick);
+    let evaluated: Vec<_> = result.history.iter().map(|e| e.detail.clone()).collect();
+    let win = windows(study, &spec, &best, &evaluated, &tick);
     pb.finish_and_clear();
     let dir = out.out.clone().unwrap_or_else(|| default_out(study));
     let report = write_optimise(&dir, study, &spec, &result, verification, &win)?;

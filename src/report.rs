@@ -1125,6 +1125,26 @@ fn design_section(sets: &[ResultSet]) -> Option<Section> {
                 ));
             }
         }
+        let seen: Vec<String> = w["evaluated"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .filter_map(|e| {
+                Some(format!(
+                    "{}: {}–{} over {} stable evaluated designs",
+                    s(e, "key"),
+                    sig(f(e, "min")?, 3),
+                    sig(f(e, "max")?, 3),
+                    e["stable_designs"]
+                ))
+            })
+            .collect();
+        if !seen.is_empty() {
+            blocks.push(Block::Para(format!(
+                "What the search itself saw (each design on its own speed window, not re-verified): {}.",
+                seen.join("; ")
+            )));
+        }
         blocks.push(Block::Para("Stable design windows: ranges over which the whole speed window stays periodic within the load limit; margin = distance of the best design to the nearer end; each window re-verified at both ends and the middle on a finer speed grid and from a kicked start.".into()));
         blocks.push(Block::Table {
             header: vec![

@@ -233,7 +233,13 @@ fn end_to_end_best_design_resimulates_to_its_reported_objective() {
 
     let verification = verify(&study, &spec, &best.design);
     assert_eq!(verification.speeds, 6);
-    let win = windows(&study, &spec, &best.design, &|| {});
+    let evaluated: Vec<_> = r.history.iter().map(|e| e.detail.clone()).collect();
+    let win = windows(&study, &spec, &best.design, &evaluated, &|| {});
+    assert_eq!(win.evaluated.len(), 2);
+    assert_eq!(
+        win.evaluated[0].stable_designs,
+        evaluated.iter().filter(|s| s.stable).count()
+    );
     assert_eq!(win.variables.len(), 2);
     let dir = tempfile::tempdir().unwrap();
     let report = write_optimise(dir.path(), &study, &spec, &r, verification, &win).unwrap();

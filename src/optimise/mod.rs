@@ -549,9 +549,26 @@ pub struct SpeedWindow {
     pub verified_subwindow: Option<(f64, f64)>,
 }
 
+/// What the search itself saw of one variable: the range of its values
+/// among the evaluated designs that were stable.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EvaluatedRange {
+    /// The variable.
+    pub key: String,
+    /// Stable evaluated designs.
+    pub stable_designs: usize,
+    /// Smallest value among them (null if none).
+    pub min: Option<f64>,
+    /// Largest value among them.
+    pub max: Option<f64>,
+}
+
 /// Everything `windows.json` reports.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Windows {
+    /// Ranges of the variables among the stable designs the search evaluated
+    /// (each on its own speed window; not re-verified, for orientation).
+    pub evaluated: Vec<EvaluatedRange>,
     /// Stable range of each variable through the best design.
     pub variables: Vec<VariableWindow>,
     /// The coarse map of the first two variables (when there are two).
@@ -626,6 +643,7 @@ pub fn windows(
     study: &Study,
     spec: &OptimiseSpec,
     best: &Design,
+    evaluated: &[Scored],
     tick: &(dyn Fn() + Sync),
 ) -> Windows {
     let space = &spec.space;
@@ -699,7 +717,26 @@ pub fn windows(
     });
     let nominal = nominal_values(study, space);
     let nominal_speed_window = widest_speed_window(study, spec, &nominal);
+    let evaluated = space
+        .vars
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let vals: Vec<f64> = evaluated
+                .iter()
+                .filter(|s| s.stable)
+                .map(|s| s.design.values[i])
+                .collect();
+            EvaluatedRange {
+                key: v.key.clone(),
+                stable_designs: vals.len(),
+                min: vals.iter().copied().reduce(f64::min),
+                max: vals.iter().copied().reduce(f64::max),
+            }
+        })
+        .collect();
     Windows {
+        evaluated,
         variables,
         map,
         nominal: space
