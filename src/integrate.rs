@@ -68,7 +68,9 @@ pub struct Rk4Events<'s, S: OdeSystem<N>, const N: usize> {
     seg: u64,
     node: usize,
     on_grid: bool,
-    t: f64,
+    /// Time since the start of the current segment: kept small so step
+    /// lengths and forcing arguments do not lose digits at large t.
+    tl: f64,
     x: State<N>,
     v: State<N>,
     side: [bool; MAX_SWITCHES],
@@ -126,7 +128,7 @@ impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
             seg: 0,
             node: 0,
             on_grid: true,
-            t: t0,
+            tl: 0.0,
             x: x0,
             v: State::<N>::zeros(),
             side: [false; MAX_SWITCHES],
@@ -151,7 +153,22 @@ impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
 
     /// Current time.
     pub fn time(&self) -> f64 {
-        self.t
+        self.seg_start() + self.tl
+    }
+
+    fn seg_start(&self) -> f64 {
+        self.t_start + self.seg as f64 * self.seg_len
+    }
+
+    /// Forcing at local time `tl` of the current segment. Periodic forcing
+    /// (the tabulated case) is evaluated one period from the start, so its
+    /// argument stays small however long the run.
+    fn force_at(&self, tl: f64) -> S::Forcing {
+        if self.table.is_some() {
+            self.sys.forcing(self.t_start + tl)
+        } else {
+            self.sys.forcing(self.seg_start() + tl)
+        }
     }
 
     /// Current state.
@@ -204,15 +221,16 @@ impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
         self.node
     }
 
-    fn node_time(&self, seg: u64, node: usize) -> f64 {
+    /// Local time of grid node `node` of a segment.
+    fn node_local(&self, node: usize) -> f64 {
         if node >= self.m {
-            self.t_start + (seg + 1) as f64 * self.seg_len
+            self.seg_len
         } else {
-            self.t_start + seg as f64 * self.seg_len + node as f64 * self.h
+            node as f64 * self.h
         }
     }
 
-    /// Stage forcings for a step from the current time to `tb`.
+    /// Stage forcings for a step from the current local time to `tb`.
     fn stage_forcings(&self, tb: f64) -> (S::Forcing, S::Forcing, S::Forcing) {
         match (&self.table, self.on_grid) {
             (Some(tab), true) => {
@@ -220,12 +238,8 @@ impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
                 (tab[k], tab[k + 1], tab[k + 2])
             }
             _ => {
-                let ta = self.t;
-                (
-                    self.sys.forcing(ta),
-                    self.sys.forcing(0.5 * (ta + tb)),
-                    self.sys.forcing(tb),
-                )
+                let ta = self.tl;
+                (self.force_at(ta), self.force_at(0.5 * (ta + tb)), self.force_at(tb))
             }
         }
     }
@@ -233,22 +247,21 @@ impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
     /// Advances by one (sub-)step: to the next grid node, or to the first
     /// switch before it. With `TAN` the tangent vector is carried along.
     pub fn step<const TAN: bool>(&mut self) -> StepOutcome {
-        let tb = self.node_time(self.seg, self.node + 1);
-        let hh = (tb - self.t).max(0.0);
+        let tb = self.node_local(self.node + 1);
+        let hh = (tb - self.tl).max(0.0);
         let (fa, fm, fb) = self.stage_forcings(tb);
         let (xn, vn) = rk4::<S, N, TAN>(self.sys, &fa, &fm, &fb, hh, &self.x, &self.v);
 
         if let Some((idx, theta)) = self.first_crossing(&fb, &xn, hh) {
+            // The same sub-step the root finder tried (switch_at), with the
+            // stage times it used, so the committed state is the bracket end.
             let h_sub = theta * hh;
-            let t_new = (self.t + h_sub).min(tb);
-            let fa2 = self.sys.forcing(self.t);
-            let fm2 = self.sys.forcing(0.5 * (self.t + t_new));
-            let fb2 = self.sys.forcing(t_new);
+            let (fa2, fm2, fb2) = self.sub_forcings(h_sub);
             let (xs, vs) = rk4::<S, N, TAN>(self.sys, &fa2, &fm2, &fb2, h_sub, &self.x, &self.v);
             self.x = xs;
             self.v = vs;
-            self.last_h = t_new - self.t;
-            self.t = t_new;
+            self.last_h = h_sub;
+            self.tl = (self.tl + h_sub).min(tb);
             self.on_grid = false;
             self.last_forcing = fb2;
             self.refresh_switches(&fb2);
@@ -260,7 +273,7 @@ impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
         self.x = xn;
         self.v = vn;
         self.last_h = hh;
-        self.t = tb;
+        self.tl = tb;
         self.on_grid = true;
         self.last_forcing = fb;
         self.steps += 1;
@@ -273,6 +286,7 @@ impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
         if self.node >= self.m {
             self.node = 0;
             self.seg += 1;
+            self.tl = 0.0;
             StepOutcome::SectionReached
         } else {
             StepOutcome::Node
@@ -342,11 +356,13 @@ impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
         hi
     }
 
+    fn sub_forcings(&self, h_sub: f64) -> (S::Forcing, S::Forcing, S::Forcing) {
+        let ta = self.tl;
+        (self.force_at(ta), self.force_at(ta + 0.5 * h_sub), self.force_at(ta + h_sub))
+    }
+
     fn switch_at(&self, i: usize, h_sub: f64) -> f64 {
-        let t1 = self.t + h_sub;
-        let fa = self.sys.forcing(self.t);
-        let fm = self.sys.forcing(self.t + 0.5 * h_sub);
-        let fb = self.sys.forcing(t1);
+        let (fa, fm, fb) = self.sub_forcings(h_sub);
         let (x1, _) = rk4::<S, N, false>(self.sys, &fa, &fm, &fb, h_sub, &self.x, &self.v);
         self.sys.switch(i, &fb, &x1)
     }
