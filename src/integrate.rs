@@ -239,7 +239,11 @@ impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
             }
             _ => {
                 let ta = self.tl;
-                (self.force_at(ta), self.force_at(0.5 * (ta + tb)), self.force_at(tb))
+                (
+                    self.force_at(ta),
+                    self.force_at(0.5 * (ta + tb)),
+                    self.force_at(tb),
+                )
             }
         }
     }
@@ -358,7 +362,11 @@ impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
 
     fn sub_forcings(&self, h_sub: f64) -> (S::Forcing, S::Forcing, S::Forcing) {
         let ta = self.tl;
-        (self.force_at(ta), self.force_at(ta + 0.5 * h_sub), self.force_at(ta + h_sub))
+        (
+            self.force_at(ta),
+            self.force_at(ta + 0.5 * h_sub),
+            self.force_at(ta + h_sub),
+        )
     }
 
     fn switch_at(&self, i: usize, h_sub: f64) -> f64 {

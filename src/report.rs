@@ -301,6 +301,8 @@ struct Range {
     to: f64,
     from_rpm: Option<f64>,
     to_rpm: Option<f64>,
+    from_omega: f64,
+    to_omega: f64,
     classes: BTreeMap<String, Vec<String>>,
     max_df: f64,
 }
@@ -320,6 +322,11 @@ fn merge_ranges(intervals: &[&Value], gap: f64) -> Vec<Range> {
             (Some(x), Some(y)) => (Some(x.min(y)), Some(x.max(y))),
             _ => (None, None),
         };
+        let (oa, ob) = (
+            f(v, "from_omega").unwrap_or(f64::NAN),
+            f(v, "to_omega").unwrap_or(f64::NAN),
+        );
+        let (olo, ohi) = (oa.min(ob), oa.max(ob));
         let class = s(v, "class").to_string();
         let dir = s(v, "direction").to_string();
         let df = f(v, "max_dynamic_factor").unwrap_or(0.0);
@@ -328,6 +335,7 @@ fn merge_ranges(intervals: &[&Value], gap: f64) -> Vec<Range> {
                 if hi > r.to {
                     r.to = hi;
                     r.to_rpm = rhi;
+                    r.to_omega = ohi;
                 }
                 r.classes.entry(class).or_default().push(dir);
                 r.max_df = r.max_df.max(df);
@@ -337,6 +345,8 @@ fn merge_ranges(intervals: &[&Value], gap: f64) -> Vec<Range> {
                 to: hi,
                 from_rpm: rlo,
                 to_rpm: rhi,
+                from_omega: olo,
+                to_omega: ohi,
                 classes: BTreeMap::from([(class, vec![dir])]),
                 max_df: df,
             }),
@@ -351,8 +361,8 @@ fn range_text(r: &Range, unit_label: &str) -> String {
             "{}–{} rpm (Omega {:.3}–{:.3})",
             rpm(a),
             rpm(b),
-            r.from,
-            r.to
+            r.from_omega,
+            r.to_omega
         ),
         _ => format!("{}–{} {unit_label}", sig(r.from, 3), sig(r.to, 3)),
     }
@@ -1192,6 +1202,7 @@ fn representatives(set: &ResultSet) -> Vec<(String, f64, String)> {
         .lines()
         .skip(1)
         .map(|l| l.split(',').map(str::to_string).collect())
+        .filter(|r: &Vec<String>| r.len() >= 7)
         .collect();
     let mut best: BTreeMap<String, (usize, f64, String)> = BTreeMap::new();
     let mut i = 0;
@@ -1247,7 +1258,13 @@ fn representative_section(out_dir: &Path, sets: &[ResultSet]) -> Option<Section>
         .to_string();
     let param = param_of(&set.summary["sweep"]["axis"]["param"])?;
     let mut blocks = vec![];
-    let study = match Study::load(Path::new(&file), &[]) {
+    let overrides: Vec<String> = set.summary["parameters"]["overrides"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter_map(|v| v.as_str().map(str::to_string))
+        .collect();
+    let study = match Study::load(Path::new(&file), &overrides) {
         Ok(s) => s,
         Err(e) => {
             return Some(Section {
@@ -1357,9 +1374,16 @@ fn reproduce_section(sets: &[ResultSet]) -> Section {
     let mut cmds: Vec<String> = sets
         .iter()
         .filter_map(|s| {
-            s.summary["parameters"]["study_file"]
+            let p = &s.summary["parameters"];
+            let sets: String = p["overrides"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .filter_map(|o| o.as_str().map(|o| format!(" --set {o}")))
+                .collect();
+            p["study_file"]
                 .as_str()
-                .map(|f| format!("gearchaos run {f}   # -> {}", s.rel))
+                .map(|f| format!("gearchaos run {f}{sets}   # -> {}", s.rel))
         })
         .collect();
     cmds.dedup();

@@ -391,6 +391,9 @@ pub struct Study {
     pub assumed: Vec<(String, String)>,
     /// What to run.
     pub kind: AnalysisKind,
+    /// The `KEY=VALUE` overrides applied on top of the file (command line,
+    /// speed options), in order, so a result can be reproduced.
+    pub overrides: Vec<String>,
     /// The declared sweep (`[sweep]`), validated.
     pub sweep: Option<SweepSpec>,
     /// The declared map (`[map]`), validated.
@@ -549,11 +552,31 @@ fn resolve_extends(
     let base_file = base_path.display().to_string();
     let source = std::fs::read_to_string(&base_path)
         .map_err(|e| err(format!("cannot read `{base_file}`: {e}")))?;
-    let base = resolve_extends(parse_table(&source, &base_file)?, &base_file, depth + 1)?;
+    let mut base = resolve_extends(parse_table(&source, &base_file)?, &base_file, depth + 1)?;
+    // A derived study is its own study: it is named after its own file unless
+    // it says otherwise, so it never writes into the base study's results.
+    base.remove("name");
+    base.remove("description");
     Ok(merge(base, table, ""))
 }
 
+/// The other key of an alternative pair.
+fn alternate_of(key: &str) -> Option<&'static str> {
+    ALTERNATES.iter().find_map(|(a, b)| {
+        if *a == key {
+            Some(*b)
+        } else if *b == key {
+            Some(*a)
+        } else {
+            None
+        }
+    })
+}
+
 fn merge(mut base: toml::Table, over: toml::Table, prefix: &str) -> toml::Table {
+    // A key given at this level replaces its alternative from the base only;
+    // both alternatives in the same file stay, so validation reports them.
+    let own: Vec<String> = over.keys().cloned().collect();
     for (k, v) in over {
         let path = if prefix.is_empty() {
             k.clone()
@@ -565,15 +588,8 @@ fn merge(mut base: toml::Table, over: toml::Table, prefix: &str) -> toml::Table 
                 base.insert(k, toml::Value::Table(merge(b, o, &path)));
             }
             (_, v) => {
-                for (a, b) in ALTERNATES {
-                    let other = if a == path {
-                        b
-                    } else if b == path {
-                        a
-                    } else {
-                        continue;
-                    };
-                    if let Some((_, leaf)) = other.rsplit_once('.') {
+                if let Some((_, leaf)) = alternate_of(&path).and_then(|o| o.rsplit_once('.')) {
+                    if !own.iter().any(|o| o == leaf) {
                         base.remove(leaf);
                     }
                 }
@@ -644,15 +660,7 @@ pub fn set_key(table: &mut toml::Table, key: &str, value: toml::Value) -> Result
     }
     let leaf = parts[parts.len() - 1];
     // Setting one of two alternative keys replaces the other.
-    if let Some(alt) = ALTERNATES.iter().find_map(|(a, b)| {
-        if *a == key {
-            Some(*b)
-        } else if *b == key {
-            Some(*a)
-        } else {
-            None
-        }
-    }) {
+    if let Some(alt) = alternate_of(key) {
         if let Some((_, alt_leaf)) = alt.rsplit_once('.') {
             t.remove(alt_leaf);
         }
@@ -706,6 +714,7 @@ impl Study {
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_else(|| "study".into());
         let mut study = Self::from_table(table, file, Some(source), &stem)?;
+        study.overrides = overrides.to_vec();
         study.attach_specs(Some(source))?;
         Ok(study)
     }
@@ -839,6 +848,9 @@ impl Study {
         s.sweep.clone_from(&self.sweep);
         s.map.clone_from(&self.map);
         s.optimise.clone_from(&self.optimise);
+        s.overrides.clone_from(&self.overrides);
+        s.overrides
+            .extend(overrides.iter().map(|(k, v)| format!("{k}={v}")));
         Ok(s)
     }
 
@@ -917,11 +929,12 @@ impl Study {
                         ));
                     }
                 }
-                (None, dimensionless(&ctx, d)?)
+                (None, dimensionless(&mut ctx, d)?)
             }
             (None, Some(g)) => {
                 let p = physical(&mut ctx, &raw, g)?;
                 let groups = p.groups();
+                check_groups(&ctx, &groups)?;
                 (Some(p), groups)
             }
             (None, None) => {
@@ -933,15 +946,23 @@ impl Study {
             }
         };
         for key in raw.assumptions.iter().flatten() {
-            let v = lookup_value(&table, key).ok_or_else(|| {
+            // The value may be given through the key's alternative (e.g. an
+            // override replaced the torque by a tangential force).
+            let found = lookup_value(&table, key)
+                .map(|v| (key.clone(), v))
+                .or_else(|| {
+                    alternate_of(key)
+                        .and_then(|a| lookup_value(&table, a).map(|v| (a.to_string(), v)))
+                });
+            let (key, v) = found.ok_or_else(|| {
                 ctx.err(
                     "assumptions",
                     format!("`{key}` is listed as an assumption but the study has no such key"),
                 )
             })?;
-            if !ctx.assumed.iter().any(|(k, _)| k == key) {
+            if !ctx.assumed.iter().any(|(k, _)| *k == key) {
                 ctx.assumed
-                    .push((key.clone(), format!("{v} (declared assumption)")));
+                    .push((key, format!("{v} (declared assumption)")));
             }
         }
         let omega = operating(&ctx, raw.operating.as_ref(), &groups)?;
@@ -958,6 +979,7 @@ impl Study {
             classify,
             assumed: ctx.assumed,
             kind,
+            overrides: vec![],
             sweep: None,
             map: None,
             optimise: None,
@@ -984,10 +1006,11 @@ impl Study {
         };
         let [a, b] = r.speed_range_rpm;
         let max_rpm = 100.0 * per;
-        if !(a.is_finite() && b.is_finite() && a > 0.0 && a < b && b <= max_rpm) {
+        let min_rpm = OMEGA_MIN * per;
+        if !(a.is_finite() && b.is_finite() && a >= min_rpm && a < b && b <= max_rpm) {
             return Err(ctx.err(
                 "optimise.speed_range_rpm",
-                format!("[{a}, {b}] is not an accepted speed range; accepted: 0 < min < max <= {max_rpm:.0} rpm"),
+                format!("[{a}, {b}] is not an accepted speed range; accepted: {min_rpm:.1} <= min < max <= {max_rpm:.0} rpm"),
             ));
         }
         let [wmin, wmax] = r
@@ -1166,31 +1189,66 @@ impl Study {
         })
     }
 
+    /// The numeric value of a dotted key in this study: as written, through
+    /// its alternative key (half <-> total backlash, torque <-> force,
+    /// deg <-> rad, Omega <-> rpm), or the assumed default.
+    pub fn value_of(&self, key: &str) -> Option<f64> {
+        let num = |k: &str| lookup_value(&self.table, k).and_then(|v| v.trim().parse::<f64>().ok());
+        if let Some(v) = num(key) {
+            return Some(v);
+        }
+        let r1 = self.physical.as_ref().map(|p| p.mesh_radius_m[0]);
+        let converted = alternate_of(key).and_then(|alt| {
+            let a = num(alt)?;
+            Some(match key {
+                "mesh.half_backlash_mm" => a / 2000.0,
+                "mesh.total_backlash_um" => a * 2000.0,
+                "load.pinion_torque_nm" => a * r1?,
+                "load.tangential_force_n" => a / r1?,
+                "transmission_error.phase_deg" => a.to_degrees(),
+                "transmission_error.phase_rad" => a.to_radians(),
+                "operating.omega" => a / self.rpm_per_omega()?,
+                "operating.pinion_speed_rpm" => a * self.rpm_per_omega()?,
+                _ => return None,
+            })
+        });
+        converted.or_else(|| {
+            self.assumed
+                .iter()
+                .find(|(k, _)| k == key)
+                .and_then(|(_, v)| v.split_whitespace().next()?.parse().ok())
+        })
+    }
+
     /// Pinion rpm per unit Omega, when the study has physical scales.
     pub fn rpm_per_omega(&self) -> Option<f64> {
         self.groups.scale.as_ref().map(Scale::rpm_per_omega)
     }
 
-    /// Replaces the operating point by a command-line `--omega` or `--rpm`.
+    /// Replaces the operating point by a command-line `--omega` or `--rpm`
+    /// (also in the study's table, so later overrides keep it).
     pub fn set_speed(&mut self, omega: Option<f64>, rpm: Option<f64>) -> Result<(), StudyError> {
         let err = |key: &str, m: String| StudyError {
             file: "<command line>".into(),
             key: Some(key.into()),
             message: format!("option `{key}`: {m}"),
         };
-        match (omega, rpm) {
-            (Some(_), Some(_)) => Err(err(
-                "--rpm",
-                "give either --omega or --rpm, not both".into(),
-            )),
-            (Some(w), None) if w.is_finite() && w > 0.0 && w <= 100.0 => {
-                self.omega = w;
-                Ok(())
+        let w = match (omega, rpm) {
+            (Some(_), Some(_)) => {
+                return Err(err(
+                    "--rpm",
+                    "give either --omega or --rpm, not both".into(),
+                ))
             }
-            (Some(w), None) => Err(err(
-                "--omega",
-                format!("Omega = {w} is out of range; accepted: 0 < Omega <= 100"),
-            )),
+            (Some(w), None) => {
+                if !(w.is_finite() && (OMEGA_MIN..=OMEGA_MAX).contains(&w)) {
+                    return Err(err(
+                        "--omega",
+                        format!("Omega = {w} is out of range; accepted: {OMEGA_MIN} <= Omega <= {OMEGA_MAX}"),
+                    ));
+                }
+                w
+            }
             (None, Some(r)) => {
                 let per = self.rpm_per_omega().ok_or_else(|| {
                     err(
@@ -1199,21 +1257,24 @@ impl Study {
                     )
                 })?;
                 let w = r / per;
-                if r.is_finite() && r > 0.0 && w <= 100.0 {
-                    self.omega = w;
-                    Ok(())
-                } else {
-                    Err(err(
+                if !(r.is_finite() && (OMEGA_MIN..=OMEGA_MAX).contains(&w)) {
+                    return Err(err(
                         "--rpm",
                         format!(
-                            "speed = {r} rpm is out of range; accepted: 0 < rpm <= {:.0}",
-                            100.0 * per
+                            "speed = {r} rpm is out of range; accepted: {:.1} <= rpm <= {:.0} (Omega {OMEGA_MIN} to {OMEGA_MAX})",
+                            OMEGA_MIN * per,
+                            OMEGA_MAX * per
                         ),
-                    ))
+                    ));
                 }
+                w
             }
-            (None, None) => Ok(()),
-        }
+            (None, None) => return Ok(()),
+        };
+        self.omega = w;
+        set_key(&mut self.table, "operating.omega", toml::Value::Float(w))?;
+        self.overrides.push(format!("operating.omega={w}"));
+        Ok(())
     }
 
     /// A copy of this study at another operating point.
@@ -1252,6 +1313,13 @@ fn one_paragraph(s: &str) -> String {
 }
 
 const MAX_STIFFNESS: f64 = 1e16;
+
+/// Smallest accepted Omega: below it a mesh period holds more than ~70,000
+/// steps of the fastest mode and a point costs minutes (the seed's range
+/// starts at 0.0273).
+pub const OMEGA_MIN: f64 = 1e-3;
+/// Largest accepted Omega.
+pub const OMEGA_MAX: f64 = 100.0;
 
 /// `(gear, direction, stiffness key, value, damping key, value)`.
 type BearingEntry<'a> = (usize, usize, &'a str, Option<f64>, &'a str, Option<f64>);
@@ -1541,6 +1609,62 @@ fn physical(ctx: &mut Ctx<'_>, raw: &RawStudy, g: &RawGeometry) -> Result<Physic
     })
 }
 
+/// The dimensionless groups of physical parameters must lie where the
+/// dimensionless form accepts them (extreme but individually valid inputs,
+/// e.g. a mesh stiffness of 1e-300 N/m, would otherwise give infinities).
+fn check_groups(ctx: &Ctx<'_>, g: &Groups) -> Result<(), StudyError> {
+    let checks: [(&str, &str, f64, f64, f64); 5] = [
+        (
+            "mesh.stiffness_n_per_m",
+            "natural frequency w_n (rad/s)",
+            g.scale.as_ref().map_or(1.0, |s| s.natural_frequency_rad_s),
+            1e-6,
+            1e12,
+        ),
+        (
+            "bearings.stiffness_n_per_m",
+            "bearing frequency ratio r = sqrt(k_b/m) / w_n",
+            g.r.iter().copied().fold(0.0, f64::max),
+            1e-6,
+            1e4,
+        ),
+        (
+            "geometry.mass_pinion_kg",
+            "mass ratio mu = m_e / m",
+            g.mu[0].max(g.mu[1]),
+            1e-9,
+            1e3,
+        ),
+        (
+            "load.pinion_torque_nm",
+            "dimensionless load F_m = F_T / (k_m b)",
+            g.f_m,
+            1e-12,
+            1e6,
+        ),
+        (
+            "transmission_error.amplitude_um",
+            "dimensionless error amplitude e_a / b",
+            g.e_a,
+            0.0,
+            1e6,
+        ),
+    ];
+    for (key, what, v, lo, hi) in checks {
+        if !(v.is_finite() && v >= lo && v <= hi) {
+            return Err(ctx.err(
+                key,
+                format!("the parameters give {what} = {v:e}, outside {lo:e} ... {hi:e}; check the stiffnesses, masses, load and backlash"),
+            ));
+        }
+    }
+    let r_min = g.r.iter().copied().fold(f64::INFINITY, f64::min);
+    if !(r_min.is_finite() && r_min >= 1e-6) {
+        return Err(ctx.err("bearings.stiffness_n_per_m", format!("the parameters give a bearing frequency ratio {r_min:e} < 1e-6; check the bearing stiffnesses and masses")));
+    }
+    Ok(())
+}
+
 /// Stiffness harmonics (relative to k_m), padded to equal length; the
 /// stiffness must stay positive: `sum |a_n| + |b_n| < 1`.
 fn harmonics(
@@ -1582,12 +1706,7 @@ fn harmonics(
     Ok((c, s))
 }
 
-fn dimensionless(ctx: &Ctx<'_>, d: &RawDimensionless) -> Result<Groups, StudyError> {
-    let mut c = Ctx {
-        file: ctx.file,
-        source: ctx.source,
-        assumed: vec![],
-    };
+fn dimensionless(c: &mut Ctx<'_>, d: &RawDimensionless) -> Result<Groups, StudyError> {
     let (cc, cs) = match (d.cc, d.cs, d.pressure_angle_deg, d.helix_angle_deg) {
         (Some(cc), Some(cs), None, None) => (
             c.range("dimensionless.cc", cc, 0.0, false, 1.0, "tangential direction cosine cc")?,
@@ -1659,9 +1778,12 @@ fn dimensionless(ctx: &Ctx<'_>, d: &RawDimensionless) -> Result<Groups, StudyErr
         "mesh damping ratio",
     )?;
     let f_m = c.positive("dimensionless.f_m", d.f_m, 1e6, "dimensionless load F_m")?;
+    let e_0_in = c.default_f("dimensionless.e_0", d.e_0, 0.0);
+    let e_a_in = c.default_f("dimensionless.e_a", d.e_a, 0.0);
+    let phase_rad_in = c.default_f("dimensionless.phase_rad", d.phase_rad, 0.0);
     let e_0 = c.range(
         "dimensionless.e_0",
-        d.e_0.unwrap_or(0.0),
+        e_0_in,
         -1e6,
         true,
         1e6,
@@ -1669,7 +1791,7 @@ fn dimensionless(ctx: &Ctx<'_>, d: &RawDimensionless) -> Result<Groups, StudyErr
     )?;
     let e_a = c.range(
         "dimensionless.e_a",
-        d.e_a.unwrap_or(0.0),
+        e_a_in,
         0.0,
         true,
         1e6,
@@ -1677,14 +1799,14 @@ fn dimensionless(ctx: &Ctx<'_>, d: &RawDimensionless) -> Result<Groups, StudyErr
     )?;
     let phase = c.range(
         "dimensionless.phase_rad",
-        d.phase_rad.unwrap_or(0.0),
+        phase_rad_in,
         -100.0,
         true,
         100.0,
         "phase (rad)",
     )?;
     let (kc, ks) = harmonics(
-        &mut c,
+        c,
         ("dimensionless.kappa_cos", d.kappa_cos.as_deref()),
         ("dimensionless.kappa_sin", d.kappa_sin.as_deref()),
         &[],
@@ -1734,16 +1856,25 @@ fn operating(ctx: &Ctx<'_>, op: Option<&RawOperating>, groups: &Groups) -> Resul
         ("operating.omega", op.omega),
         ("operating.pinion_speed_rpm", op.pinion_speed_rpm),
     )? {
-        Some((0, w)) => ctx.positive("operating.omega", w, 100.0, "mesh frequency ratio Omega"),
+        Some((0, w)) => ctx.range(
+            "operating.omega",
+            w,
+            OMEGA_MIN,
+            true,
+            OMEGA_MAX,
+            "mesh frequency ratio Omega",
+        ),
         Some((_, rpm)) => {
             let rpm = ctx.positive("operating.pinion_speed_rpm", rpm, 1e7, "pinion speed (rpm)")?;
             let per = groups.scale.as_ref().map(Scale::rpm_per_omega).ok_or_else(|| {
                 ctx.err("operating.pinion_speed_rpm", "a speed in rpm needs physical scales; this dimensionless study has none (give `omega`)")
             })?;
-            ctx.positive(
+            ctx.range(
                 "operating.pinion_speed_rpm",
                 rpm / per,
-                100.0,
+                OMEGA_MIN,
+                true,
+                OMEGA_MAX,
                 "resulting Omega",
             )?;
             Ok(rpm / per)

@@ -58,6 +58,14 @@ impl Param {
             "damping" => Param::Key("dimensionless.zeta_m".into()),
             "backlash" if physical => Param::Key("mesh.half_backlash_mm".into()),
             "backlash" => return Err("`backlash` needs a physical study (in a dimensionless one, b is the length unit)".into()),
+            "dimensionless.half_backlash_mm"
+            | "dimensionless.mesh_stiffness_n_per_m"
+            | "dimensionless.natural_frequency_rad_s"
+            | "dimensionless.teeth_pinion" => {
+                return Err(format!(
+                    "`{name}` only sets the physical units of a dimensionless study, not its dynamics; sweep a dimensionless group instead"
+                ))
+            }
             key if key.contains('.') => Param::Key(key.to_string()),
             other => {
                 return Err(format!(
@@ -205,9 +213,18 @@ impl Axis {
         (0..n)
             .map(|i| {
                 let f = i as f64 / (n - 1) as f64;
-                match self.spacing {
-                    Spacing::Lin => self.from + f * (self.to - self.from),
-                    Spacing::Log => (self.from.ln() + f * (self.to.ln() - self.from.ln())).exp(),
+                // The ends exactly as given: they are the validated values.
+                if i == 0 {
+                    self.from
+                } else if i == n - 1 {
+                    self.to
+                } else {
+                    match self.spacing {
+                        Spacing::Lin => self.from + f * (self.to - self.from),
+                        Spacing::Log => {
+                            (self.from.ln() + f * (self.to.ln() - self.from.ln())).exp()
+                        }
+                    }
                 }
             })
             .collect()

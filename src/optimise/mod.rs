@@ -262,6 +262,13 @@ pub fn is_stable(m: &Metrics, o: &ObjectiveSpec) -> bool {
             .is_none_or(|l| m.max_dynamic_factor <= l)
 }
 
+/// LLE (per tau) charged for a speed whose simulation failed (diverged or
+/// invalid): above any chaotic LLE of a gear pair, so failing is never
+/// cheaper than chaos.
+pub const FAILED_LLE: f64 = 1.0;
+/// Dynamic factor charged for a failed speed.
+pub const FAILED_DYNAMIC_FACTOR: f64 = 100.0;
+
 fn metrics(points: &[Result<SweepPoint, String>]) -> Metrics {
     let n = points.len().max(1) as f64;
     let ok: Vec<&SweepPoint> = points.iter().filter_map(|p| p.as_ref().ok()).collect();
@@ -272,14 +279,14 @@ fn metrics(points: &[Result<SweepPoint, String>]) -> Metrics {
         .count()
         + failed;
     let dfs = ok.iter().map(|p| p.dynamic_factor);
+    let penal = |v: f64, failed_value: f64| if failed > 0 { v.max(failed_value) } else { v };
     Metrics {
-        max_lle: ok
-            .iter()
-            .filter_map(|p| p.lle)
-            .fold(f64::NEG_INFINITY, f64::max)
-            .max(-1e3),
+        max_lle: penal(
+            ok.iter().filter_map(|p| p.lle).fold(-1e3, f64::max),
+            FAILED_LLE,
+        ),
         nonperiodic_fraction: nonper as f64 / n,
-        max_dynamic_factor: dfs.clone().fold(0.0, f64::max),
+        max_dynamic_factor: penal(dfs.clone().fold(0.0, f64::max), FAILED_DYNAMIC_FACTOR),
         rms_dynamic_factor: (dfs.map(|d| d * d).sum::<f64>() / ok.len().max(1) as f64).sqrt(),
         contact_loss_fraction: ok.iter().map(|p| p.contact_loss_fraction).sum::<f64>()
             / ok.len().max(1) as f64,
@@ -294,7 +301,15 @@ pub fn design_study(study: &Study, space: &DesignSpace, d: &Design) -> Result<St
         .vars
         .iter()
         .zip(&d.values)
-        .map(|(v, x)| (v.key.clone(), toml::Value::Float(*x)))
+        .map(|(v, x)| {
+            // A whole-number key (teeth) takes the nearest whole number.
+            let value = if lookup_raw(study.table(), &v.key).is_some_and(|t| t.is_integer()) {
+                toml::Value::Integer(x.round() as i64)
+            } else {
+                toml::Value::Float(*x)
+            };
+            (v.key.clone(), value)
+        })
         .collect();
     study.with_overrides(&o)
 }
@@ -616,22 +631,24 @@ fn grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     speeds(lo, hi, n)
 }
 
-/// The nominal value of each variable (the base study's own value).
+/// The nominal value of each variable: the base study's own value, through
+/// the key's alternative (total backlash for the half backlash, ...) or the
+/// assumed default when the file does not give it.
 pub fn nominal_values(study: &Study, space: &DesignSpace) -> Vec<f64> {
     space
         .vars
         .iter()
-        .map(|v| lookup(study.table(), &v.key).unwrap_or(0.5 * (v.min + v.max)))
+        .map(|v| study.value_of(&v.key).unwrap_or(0.5 * (v.min + v.max)))
         .collect()
 }
 
-fn lookup(t: &toml::Table, key: &str) -> Option<f64> {
+fn lookup_raw<'t>(t: &'t toml::Table, key: &str) -> Option<&'t toml::Value> {
     let mut parts = key.split('.').peekable();
     let mut cur = t;
     while let Some(p) = parts.next() {
         let v = cur.get(p)?;
         if parts.peek().is_none() {
-            return v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
+            return Some(v);
         }
         cur = v.as_table()?;
     }

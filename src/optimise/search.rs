@@ -267,7 +267,8 @@ pub fn search<O: Objective>(
             cache_hits: 0,
         });
     }
-    let particles = s.particles.max(2);
+    // A budget smaller than the swarm shrinks the swarm: the budget is a cap.
+    let particles = s.particles.min(s.budget).max(1);
     let global_budget = ((s.budget as f64 * s.global_fraction).floor() as usize).max(particles);
     let iters = (global_budget / particles).saturating_sub(1) as u64;
     let problem = Problem { eval: &eval };

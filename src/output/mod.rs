@@ -51,6 +51,8 @@ pub struct ParameterRecord {
     pub dimensionless: crate::model::Groups,
     /// Keys that took assumed default values, with those values.
     pub assumed: Vec<(String, String)>,
+    /// `KEY=VALUE` overrides applied on top of the study file.
+    pub overrides: Vec<String>,
     /// Solver settings.
     pub solver: SolverSettings,
     /// Classification thresholds.
@@ -67,6 +69,7 @@ impl ParameterRecord {
             physical: study.physical.clone(),
             dimensionless: study.groups.clone(),
             assumed: study.assumed.clone(),
+            overrides: study.overrides.clone(),
             solver: study.solver.clone(),
             classify: study.classify,
             gearchaos_version: env!("CARGO_PKG_VERSION"),
