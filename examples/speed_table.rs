@@ -1,3 +1,6 @@
+//! Prints motion class, LLE, dynamic factor, contact statistics and the
+//! integration rate of the seed pair at the Omega values given on the command
+//! line: `cargo run --release --example speed_table -- 0.5 0.9 1.6`.
 use gearchaos::analysis::analyse_point;
 use gearchaos::study::Study;
 use std::path::Path;
