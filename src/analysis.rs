@@ -24,7 +24,6 @@
 use crate::classify::{classify, ClassifySettings, MotionClass};
 use crate::lyapunov::LleEstimate;
 use crate::model::{Contact, GearState, GearSystem, Groups, Modes};
-use crate::ode::OdeSystem;
 use crate::spectrum::{power_spectrum, Peak, Spectrum};
 use crate::trajectory::{run, DynamicsError, RunConfig};
 use serde::Serialize;
@@ -286,7 +285,9 @@ pub fn analyse_point_with(
     };
     let mut acc = LoadAccumulator::default();
     let out = run(&sys, x0, &cfg, |st| {
-        let c0 = sys.contact(st.f_start, st.x_start);
+        // A step starts where the previous one ended: its start contact is
+        // the previous end contact, computed once.
+        let c0 = acc.last.unwrap_or_else(|| sys.contact(st.f_start, st.x_start));
         let c1 = sys.contact(st.f_end, st.x_end);
         acc.add(c0, st.h, sys.mesh_force(st.f_end, st.x_end), c1);
     })?;
@@ -325,14 +326,4 @@ pub fn analyse_point_with(
         steps: out.steps,
         switches: out.switches,
     })
-}
-
-/// Builds the system for `groups` at `omega` (convenience for tests and tools).
-pub fn system(groups: &Groups, omega: f64) -> GearSystem {
-    GearSystem::new(groups, omega)
-}
-
-/// Checks a system's forcing at `tau` (used to report the mesh force of a sample).
-pub fn mesh_force_at(sys: &GearSystem, tau: f64, x: &GearState) -> f64 {
-    sys.mesh_force(&sys.forcing(tau), x)
 }

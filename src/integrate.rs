@@ -256,7 +256,13 @@ impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
         let (fa, fm, fb) = self.stage_forcings(tb);
         let (xn, vn) = rk4::<S, N, TAN>(self.sys, &fa, &fm, &fb, hh, &self.x, &self.v);
 
-        if let Some((idx, theta)) = self.first_crossing(&fb, &xn, hh) {
+        // Switch values at the trial end: they decide whether the step crosses
+        // and, if it does not, they are the new step start's values.
+        let mut sb = [0.0; MAX_SWITCHES];
+        for (i, v) in sb.iter_mut().enumerate().take(self.n_sw) {
+            *v = self.sys.switch(i, &fb, &xn);
+        }
+        if let Some((idx, theta)) = self.first_crossing(&sb, hh) {
             // The same sub-step the root finder tried (switch_at), with the
             // stage times it used, so the committed state is the bracket end.
             let h_sub = theta * hh;
@@ -281,10 +287,9 @@ impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
         self.on_grid = true;
         self.last_forcing = fb;
         self.steps += 1;
-        for i in 0..self.n_sw {
-            let s = self.sys.switch(i, &fb, &self.x);
-            self.sval[i] = s;
-            self.side[i] = s > 0.0;
+        for (i, &v) in sb.iter().enumerate().take(self.n_sw) {
+            self.sval[i] = v;
+            self.side[i] = v > 0.0;
         }
         self.node += 1;
         if self.node >= self.m {
@@ -307,12 +312,11 @@ impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
 
     /// The earliest switching function that changes sign over the trial step,
     /// with the step fraction (bracket end past the root) at which it does.
-    fn first_crossing(&self, fb: &S::Forcing, xn: &State<N>, hh: f64) -> Option<(usize, f64)> {
+    fn first_crossing(&self, sb: &[f64; MAX_SWITCHES], hh: f64) -> Option<(usize, f64)> {
         let mut best: Option<(usize, f64)> = None;
-        for i in 0..self.n_sw {
-            let sb = self.sys.switch(i, fb, xn);
-            if (sb > 0.0) != self.side[i] {
-                let theta = self.locate(i, self.sval[i], sb, hh);
+        for (i, &sbi) in sb.iter().enumerate().take(self.n_sw) {
+            if (sbi > 0.0) != self.side[i] {
+                let theta = self.locate(i, self.sval[i], sbi, hh);
                 if best.is_none_or(|(_, b)| theta < b) {
                     best = Some((i, theta));
                 }

@@ -219,19 +219,31 @@ fn draw_figure<DB: DrawingBackend>(
 
 /// Writes `fig` to `<stem>.svg` and `<stem>.png`.
 pub fn write_figure(stem: &Path, fig: &Figure) -> Result<(), String> {
+    write_svg_png(
+        stem,
+        fig.size,
+        |root| draw_figure(root, fig),
+        |root| draw_figure(root, fig),
+    )
+}
+
+/// Draws into `<stem>.svg` and `<stem>.png` through temporary files renamed
+/// into place (one closure per backend: plotters' backends are distinct types).
+fn write_svg_png(
+    stem: &Path,
+    size: (u32, u32),
+    svg_draw: impl FnOnce(DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>,
+    png_draw: impl FnOnce(DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String>,
+) -> Result<(), String> {
     ensure_font();
     let svg = stem.with_extension("svg");
     let png = stem.with_extension("png");
     let svg_tmp = stem.with_extension("svg.tmp");
     let png_tmp = stem.with_extension("tmp.png");
-    {
-        let root = SVGBackend::new(&svg_tmp, fig.size).into_drawing_area();
-        draw_figure(root, fig).map_err(|e| format!("{}: {e}", svg.display()))?;
-    }
-    {
-        let root = BitMapBackend::new(&png_tmp, fig.size).into_drawing_area();
-        draw_figure(root, fig).map_err(|e| format!("{}: {e}", png.display()))?;
-    }
+    svg_draw(SVGBackend::new(&svg_tmp, size).into_drawing_area())
+        .map_err(|e| format!("{}: {e}", svg.display()))?;
+    png_draw(BitMapBackend::new(&png_tmp, size).into_drawing_area())
+        .map_err(|e| format!("{}: {e}", png.display()))?;
     std::fs::rename(&svg_tmp, &svg).map_err(|e| format!("{}: {e}", svg.display()))?;
     std::fs::rename(&png_tmp, &png).map_err(|e| format!("{}: {e}", png.display()))?;
     Ok(())
@@ -347,18 +359,12 @@ fn draw_heatmap<DB: DrawingBackend>(
 
 /// Writes a heat map to `<stem>.svg` and `<stem>.png`.
 pub fn write_heatmap(stem: &Path, h: &HeatMap, size: (u32, u32)) -> Result<(), String> {
-    ensure_font();
-    let svg = stem.with_extension("svg");
-    let png = stem.with_extension("png");
-    let svg_tmp = stem.with_extension("svg.tmp");
-    let png_tmp = stem.with_extension("tmp.png");
-    draw_heatmap(SVGBackend::new(&svg_tmp, size).into_drawing_area(), h)
-        .map_err(|e| format!("{}: {e}", svg.display()))?;
-    draw_heatmap(BitMapBackend::new(&png_tmp, size).into_drawing_area(), h)
-        .map_err(|e| format!("{}: {e}", png.display()))?;
-    std::fs::rename(&svg_tmp, &svg).map_err(|e| format!("{}: {e}", svg.display()))?;
-    std::fs::rename(&png_tmp, &png).map_err(|e| format!("{}: {e}", png.display()))?;
-    Ok(())
+    write_svg_png(
+        stem,
+        size,
+        |root| draw_heatmap(root, h),
+        |root| draw_heatmap(root, h),
+    )
 }
 
 /// Colour of `v` on a sequential scale over `[lo, hi]` (dark blue -> yellow).

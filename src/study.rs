@@ -1276,27 +1276,21 @@ impl Study {
         self.overrides.push(format!("operating.omega={w}"));
         Ok(())
     }
+}
 
-    /// A copy of this study at another operating point.
-    pub fn at_omega(&self, omega: f64) -> Study {
-        let mut s = self.clone();
-        s.omega = omega;
-        s
+/// The value at a dotted key of a study table.
+pub fn lookup_key<'t>(t: &'t toml::Table, key: &str) -> Option<&'t toml::Value> {
+    let (path, leaf) = key.rsplit_once('.').unwrap_or(("", key));
+    let mut cur = t;
+    for p in path.split('.').filter(|p| !p.is_empty()) {
+        cur = cur.get(p)?.as_table()?;
     }
+    cur.get(leaf)
 }
 
 /// The value at a dotted key, as TOML text.
 fn lookup_value(t: &toml::Table, key: &str) -> Option<String> {
-    let mut cur = t;
-    let parts: Vec<&str> = key.split('.').collect();
-    for (i, p) in parts.iter().enumerate() {
-        let v = cur.get(*p)?;
-        if i + 1 == parts.len() {
-            return Some(v.to_string());
-        }
-        cur = v.as_table()?;
-    }
-    None
+    lookup_key(t, key).map(toml::Value::to_string)
 }
 
 /// A bound as a person writes it: `1e16`, not sixteen zeros.

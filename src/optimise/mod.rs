@@ -25,7 +25,7 @@
 pub mod search;
 
 use crate::classify::MotionClass;
-use crate::study::{Study, StudyError};
+use crate::study::{lookup_key, Study, StudyError};
 use crate::sweep::{run_path, runs_of, GearSweep, Param, Start, SweepPoint};
 use search::{Objective, SearchResult, SearchSettings};
 use serde::Serialize;
@@ -262,6 +262,14 @@ pub fn is_stable(m: &Metrics, o: &ObjectiveSpec) -> bool {
             .is_none_or(|l| m.max_dynamic_factor <= l)
 }
 
+/// Whether one speed is stable: periodic and within the load limit.
+fn point_stable(p: &Result<SweepPoint, String>, o: &ObjectiveSpec) -> bool {
+    p.as_ref().is_ok_and(|p| {
+        matches!(p.class, MotionClass::Periodic(_))
+            && o.max_dynamic_factor.is_none_or(|l| p.dynamic_factor <= l)
+    })
+}
+
 /// LLE (per tau) charged for a speed whose simulation failed (diverged or
 /// invalid): above any chaotic LLE of a gear pair, so failing is never
 /// cheaper than chaos.
@@ -303,7 +311,7 @@ pub fn design_study(study: &Study, space: &DesignSpace, d: &Design) -> Result<St
         .zip(&d.values)
         .map(|(v, x)| {
             // A whole-number key (teeth) takes the nearest whole number.
-            let value = if lookup_raw(study.table(), &v.key).is_some_and(|t| t.is_integer()) {
+            let value = if lookup_key(study.table(), &v.key).is_some_and(|t| t.is_integer()) {
                 toml::Value::Integer(x.round() as i64)
             } else {
                 toml::Value::Float(*x)
@@ -460,16 +468,7 @@ pub fn verify(study: &Study, spec: &OptimiseSpec, d: &Design) -> Verification {
     for (name, kick) in [("equilibrium", 0.0), ("kicked", spec.verify_kick)] {
         let pts = sweep_design(study, &spec.space, d, n, kick);
         for (rpm, p) in speeds(d.rpm_lo, d.rpm_hi, n).into_iter().zip(&pts) {
-            let bad = match p {
-                Ok(p) => {
-                    !matches!(p.class, MotionClass::Periodic(_))
-                        || spec
-                            .objective
-                            .max_dynamic_factor
-                            .is_some_and(|l| p.dynamic_factor > l)
-                }
-                Err(_) => true,
-            };
+            let bad = !point_stable(p, &spec.objective);
             if bad {
                 failures.push(VerifyFailure {
                     rpm,
@@ -627,10 +626,6 @@ fn verify_interval(
     }
 }
 
-fn grid(lo: f64, hi: f64, n: usize) -> Vec<f64> {
-    speeds(lo, hi, n)
-}
-
 /// The nominal value of each variable: the base study's own value, through
 /// the key's alternative (total backlash for the half backlash, ...) or the
 /// assumed default when the file does not give it.
@@ -640,19 +635,6 @@ pub fn nominal_values(study: &Study, space: &DesignSpace) -> Vec<f64> {
         .iter()
         .map(|v| study.value_of(&v.key).unwrap_or(0.5 * (v.min + v.max)))
         .collect()
-}
-
-fn lookup_raw<'t>(t: &'t toml::Table, key: &str) -> Option<&'t toml::Value> {
-    let mut parts = key.split('.').peekable();
-    let mut cur = t;
-    while let Some(p) = parts.next() {
-        let v = cur.get(p)?;
-        if parts.peek().is_none() {
-            return Some(v);
-        }
-        cur = v.as_table()?;
-    }
-    None
 }
 
 /// Computes the stable windows around `best` (module docs).
@@ -672,7 +654,7 @@ pub fn windows(
     };
     let mut variables = vec![];
     for (i, v) in space.vars.iter().enumerate() {
-        let xs = grid(v.min, v.max, spec.window_points);
+        let xs = speeds(v.min, v.max, spec.window_points);
         let stable: Vec<bool> = xs
             .iter()
             .map(|&x| {
@@ -694,8 +676,8 @@ pub fn windows(
     }
     let map = (space.vars.len() >= 2).then(|| {
         let (vx, vy) = (&space.vars[0], &space.vars[1]);
-        let xs = grid(vx.min, vx.max, spec.map_points.0);
-        let ys = grid(vy.min, vy.max, spec.map_points.1);
+        let xs = speeds(vx.min, vx.max, spec.map_points.0);
+        let ys = speeds(vy.min, vy.max, spec.map_points.1);
         let scored: Vec<Vec<Scored>> = ys
             .iter()
             .map(|&y| {
@@ -783,16 +765,7 @@ pub fn widest_speed_window(
     let pts = sweep_design(study, &spec.space, &scan, n, 0.0);
     let ok: Vec<bool> = pts
         .iter()
-        .map(|p| match p {
-            Ok(p) => {
-                matches!(p.class, MotionClass::Periodic(_))
-                    && spec
-                        .objective
-                        .max_dynamic_factor
-                        .is_none_or(|l| p.dynamic_factor <= l)
-            }
-            Err(_) => false,
-        })
+        .map(|p| point_stable(p, &spec.objective))
         .collect();
     let rpms = speeds(a, b, n);
     let best = stable_intervals(&rpms, &ok, None)
