@@ -287,7 +287,9 @@ pub fn analyse_point_with(
     let out = run(&sys, x0, &cfg, |st| {
         // A step starts where the previous one ended: its start contact is
         // the previous end contact, computed once.
-        let c0 = acc.last.unwrap_or_else(|| sys.contact(st.f_start, st.x_start));
+        let c0 = acc
+            .last
+            .unwrap_or_else(|| sys.contact(st.f_start, st.x_start));
         let c1 = sys.contact(st.f_end, st.x_end);
         acc.add(c0, st.h, sys.mesh_force(st.f_end, st.x_end), c1);
     })?;
