@@ -11,8 +11,8 @@
 //! `cargo bench --bench overhead`
 use gearchaos::analysis::analyse_point_with;
 use gearchaos::model::GearSystem;
-use gearchaos::study::Study;
-use gearchaos::sweep::{sweep, Axis, Direction, Param, Spacing, Start, SweepSpec};
+use gearchaos::study::{Knob, Study};
+use gearchaos::sweep::{sweep, Axis, Direction, Spacing, Start, SweepSpec};
 use gearchaos::trajectory::{run, RunConfig};
 use std::path::Path;
 use std::time::Instant;
@@ -49,8 +49,8 @@ fn main() {
         ],
     )
     .expect("seed study");
-    let param = Param::Key("mesh.damping_ratio".into());
-    let axis = Axis::new(param, 0.03, 0.17, POINTS, Spacing::Lin, &study).expect("axis");
+    let knob = Knob::resolve("mesh.damping_ratio", &study.case).expect("knob");
+    let axis = Axis::new(knob, 0.03, 0.17, POINTS, Spacing::Lin, &study.case).expect("axis");
     let values = axis.values();
     let spec = SweepSpec {
         axis,
@@ -63,27 +63,34 @@ fn main() {
         .expect("pool");
     let t_sweep = pool.install(|| {
         time(|| {
-            let r = sweep(&study, &spec, &|| {});
+            let r = sweep(&study.case, &spec, &|| {});
             assert!(r[0].points.iter().all(|p| p.is_ok()));
         })
     });
     let t_analysis = time(|| {
         for &z in &values {
-            let mut g = study.groups.clone();
+            let mut g = study.case.groups.clone();
             g.zeta_m = z;
-            analyse_point_with(&g, study.omega, None, &study.solver, &study.classify, false)
-                .expect("point");
+            analyse_point_with(
+                &g,
+                study.case.omega,
+                None,
+                &study.case.solver,
+                &study.case.classify,
+                false,
+            )
+            .expect("point");
         }
     });
     let plan = {
-        let sys = GearSystem::new(&study.groups, study.omega);
-        gearchaos::analysis::plan(&sys.modes(), study.omega, &study.solver)
+        let sys = GearSystem::new(&study.case.groups, study.case.omega);
+        gearchaos::analysis::plan(&sys.modes(), study.case.omega, &study.case.solver)
     };
     let t_run = time(|| {
         for &z in &values {
-            let mut g = study.groups.clone();
+            let mut g = study.case.groups.clone();
             g.zeta_m = z;
-            let sys = GearSystem::new(&g, study.omega);
+            let sys = GearSystem::new(&g, study.case.omega);
             let cfg = RunConfig {
                 t0: 0.0,
                 segment: plan.mesh_period,

@@ -14,9 +14,9 @@ fn bench_point(c: &mut Criterion) {
         transient_periods_min: 300,
         transient_periods_max: 300,
         record_periods: 200,
-        ..s.solver.clone()
+        ..s.case.solver.clone()
     };
-    let r = analyse_point(&s.groups, 0.5, None, &solver, &s.classify).expect("runs");
+    let r = analyse_point(&s.case.groups, 0.5, None, &solver, &s.case.classify).expect("runs");
     eprintln!(
         "seed Omega=0.5: {} steps ({} per period, {} switches), class {}",
         r.steps, r.plan.steps_per_period, r.switches, r.class
@@ -24,14 +24,16 @@ fn bench_point(c: &mut Criterion) {
     let mut g = c.benchmark_group("point");
     g.sample_size(20);
     g.bench_function("seed_omega_0.5_300+200_lle", |b| {
-        b.iter(|| analyse_point(&s.groups, 0.5, None, &solver, &s.classify).expect("runs"))
+        b.iter(|| {
+            analyse_point(&s.case.groups, 0.5, None, &solver, &s.case.classify).expect("runs")
+        })
     });
     let plain = SolverSettings {
         lyapunov: false,
         ..solver.clone()
     };
     g.bench_function("seed_omega_0.5_300+200_no_lle", |b| {
-        b.iter(|| analyse_point(&s.groups, 0.5, None, &plain, &s.classify).expect("runs"))
+        b.iter(|| analyse_point(&s.case.groups, 0.5, None, &plain, &s.case.classify).expect("runs"))
     });
     g.finish();
 }

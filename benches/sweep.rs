@@ -4,8 +4,8 @@
 //! per second and integration steps per second.
 //!
 //! `cargo bench --bench sweep`
-use gearchaos::study::Study;
-use gearchaos::sweep::{sweep, Axis, Direction, Param, Spacing, Start, SweepSpec};
+use gearchaos::study::{Knob, Study};
+use gearchaos::sweep::{sweep, Axis, Direction, Spacing, Start, SweepSpec};
 use std::path::Path;
 use std::time::Instant;
 
@@ -37,7 +37,8 @@ fn main() {
             Start::Continue,
         ),
     ] {
-        let axis = Axis::new(Param::Omega, 0.0273, 1.637, 400, Spacing::Lin, &study).expect("axis");
+        let axis =
+            Axis::new(Knob::Omega, 0.0273, 1.637, 400, Spacing::Lin, &study.case).expect("axis");
         let spec = SweepSpec {
             axis,
             direction,
@@ -53,7 +54,7 @@ fn main() {
             let times: Vec<f64> = (0..reps)
                 .map(|_| {
                     let t = Instant::now();
-                    let runs = pool.install(|| sweep(&study, &spec, &|| {}));
+                    let runs = pool.install(|| sweep(&study.case, &spec, &|| {}));
                     steps = runs
                         .iter()
                         .flat_map(|r| r.points.iter())
@@ -80,5 +81,5 @@ fn main() {
 }
 
 fn runs_points(spec: &SweepSpec) -> usize {
-    gearchaos::sweep::sweep_size(spec)
+    spec.size()
 }

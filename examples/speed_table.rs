@@ -8,7 +8,7 @@ fn main() {
     let s = Study::load(Path::new("studies/seed.toml"), &[]).unwrap();
     for w in std::env::args().skip(1).map(|a| a.parse::<f64>().unwrap()) {
         let t = std::time::Instant::now();
-        let r = analyse_point(&s.groups, w, None, &s.solver, &s.classify).unwrap();
+        let r = analyse_point(&s.case.groups, w, None, &s.case.solver, &s.case.classify).unwrap();
         let el = t.elapsed().as_secs_f64();
         let l = r.lle.as_ref().unwrap();
         println!("omega {w} class {} lle {:.5} conv {:.2e} df {:.3} cl {:.3} bs {:.3} steps {} sw {} plan {:?} time {:.3}s rate {:.2}M/s bb {:.3}",

@@ -26,11 +26,11 @@ use crate::lyapunov::LleEstimate;
 use crate::model::{Contact, GearState, GearSystem, Groups, Modes};
 use crate::spectrum::{power_spectrum, Peak, Spectrum};
 use crate::trajectory::{run, DynamicsError, RunConfig};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 /// Integration settings of an operating point (validated by the study).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SolverSettings {
     /// Least RK4 steps per mesh period.
     pub min_steps_per_period: usize,
@@ -66,7 +66,7 @@ impl Default for SolverSettings {
 }
 
 /// The grid and transient chosen for one point.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PointPlan {
     /// Mesh period in tau.
     pub mesh_period: f64,
@@ -109,7 +109,7 @@ pub fn plan(modes: &Modes, omega: f64, s: &SolverSettings) -> PointPlan {
 }
 
 /// Impact regime of the mesh over the recorded motion.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ImpactRegime {
     /// Permanent drive-side contact.
@@ -118,6 +118,20 @@ pub enum ImpactRegime {
     SingleSided,
     /// Back-side contact occurs.
     DoubleSided,
+}
+
+impl std::str::FromStr for ImpactRegime {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "no-impact" => Ok(ImpactRegime::NoImpact),
+            "single-sided" => Ok(ImpactRegime::SingleSided),
+            "double-sided" => Ok(ImpactRegime::DoubleSided),
+            other => Err(format!(
+                "`{other}` is not an impact regime (no-impact, single-sided, double-sided)"
+            )),
+        }
+    }
 }
 
 impl std::fmt::Display for ImpactRegime {
@@ -247,6 +261,43 @@ pub struct PointResult {
     pub switches: u64,
 }
 
+/// Where a point's integration starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum InitialState {
+    /// The static equilibrium at mean stiffness.
+    Equilibrium,
+    /// The equilibrium with this added to X' (dimensionless): a kick of the
+    /// order of 1 opens the mesh, so the start can land on another attractor
+    /// where several coexist.
+    Kicked(f64),
+    /// A given state (dimensionless, for this point's scales).
+    State(GearState),
+}
+
+impl InitialState {
+    /// The start state for `sys`.
+    pub fn state(&self, sys: &GearSystem) -> GearState {
+        match self {
+            InitialState::Equilibrium => sys.static_equilibrium(),
+            InitialState::Kicked(k) => {
+                let mut x = sys.static_equilibrium();
+                x[5] += k;
+                x
+            }
+            InitialState::State(x) => *x,
+        }
+    }
+
+    /// `Equilibrium` for a zero kick, else `Kicked`.
+    pub fn kicked(kick: f64) -> Self {
+        if kick == 0.0 {
+            InitialState::Equilibrium
+        } else {
+            InitialState::Kicked(kick)
+        }
+    }
+}
+
 /// Analyses the gear pair of `groups` at `omega`, from `x0` (default: the
 /// static equilibrium at mean stiffness), with time history and spectrum.
 pub fn analyse_point(
@@ -270,10 +321,24 @@ pub fn analyse_point_with(
     classify_settings: &ClassifySettings,
     history: bool,
 ) -> Result<PointResult, DynamicsError> {
+    let init = x0.map_or(InitialState::Equilibrium, InitialState::State);
+    analyse(groups, omega, &init, solver, classify_settings, history)
+}
+
+/// Analyses one operating point from `init`; with `history = false` no time
+/// history is stored and no spectrum computed.
+pub fn analyse(
+    groups: &Groups,
+    omega: f64,
+    init: &InitialState,
+    solver: &SolverSettings,
+    classify_settings: &ClassifySettings,
+    history: bool,
+) -> Result<PointResult, DynamicsError> {
     let sys = GearSystem::new(groups, omega);
     let modes = sys.modes();
     let plan = plan(&modes, omega, solver);
-    let x0 = x0.unwrap_or_else(|| sys.static_equilibrium());
+    let x0 = init.state(&sys);
     let cfg = RunConfig {
         t0: 0.0,
         segment: plan.mesh_period,
@@ -312,7 +377,7 @@ pub fn analyse_point_with(
     };
     Ok(PointResult {
         omega,
-        rpm: groups.scale.as_ref().map(|s| omega * s.rpm_per_omega()),
+        rpm: groups.scale.as_ref().map(|s| s.rpm(omega)),
         plan,
         modes,
         lle: out.lle,

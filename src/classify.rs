@@ -21,7 +21,7 @@ use serde::{Serialize, Serializer};
 use std::fmt;
 
 /// Thresholds of the classification.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct ClassifySettings {
     /// Largest period searched for in the Poincaré points.
     pub max_period: usize,
@@ -87,6 +87,34 @@ impl fmt::Display for MotionClass {
 impl Serialize for MotionClass {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         s.collect_str(self)
+    }
+}
+
+impl std::str::FromStr for MotionClass {
+    type Err = String;
+    /// The inverse of `Display`: `period-n`, `quasi-periodic`, `chaotic`,
+    /// `unresolved`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "quasi-periodic" => Ok(MotionClass::QuasiPeriodic),
+            "chaotic" => Ok(MotionClass::Chaotic),
+            "unresolved" => Ok(MotionClass::Unresolved),
+            _ => s
+                .strip_prefix("period-")
+                .and_then(|n| n.parse::<usize>().ok())
+                .filter(|&n| n >= 1)
+                .map(MotionClass::Periodic)
+                .ok_or_else(|| {
+                    format!("`{s}` is not a motion class (period-n, quasi-periodic, chaotic, unresolved)")
+                }),
+        }
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for MotionClass {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        s.parse().map_err(serde::de::Error::custom)
     }
 }
 

@@ -6,16 +6,19 @@
 //! stiffness, backlash, static transmission error and mesh damping
 //! (`MODEL.md` in the project's shared folder is the physics contract).
 //!
-//! Layers, bottom up:
-//! * [`ode`]: the generic non-autonomous ODE-system trait (gear model, Lorenz,
-//!   Duffing all implement it);
-//! * [`integrate`]: fixed-grid RK4 with backlash-switch location;
-//! * [`trajectory`], [`lyapunov`], [`spectrum`], [`classify`]: Poincaré
-//!   sampling, Benettin LLE, power spectra and motion classes for any system;
+//! Layers, bottom up (a module imports only from layers below it; the
+//! README's "Layout" table is the full list, and `tests/layering.rs` checks it):
+//! * core — [`ode`] (the generic non-autonomous ODE-system trait: gear model,
+//!   Lorenz, Duffing all implement it), [`integrate`] (fixed-grid RK4 with
+//!   switch location), [`trajectory`], [`lyapunov`], [`spectrum`],
+//!   [`classify`], [`grid`], [`progress`];
 //! * [`model`]: the gear pair; [`analysis`]: one operating point of it;
-//! * [`study`]: TOML study files validated into typed parameters;
+//! * [`study`]: TOML study files validated into a typed [`study::Case`],
+//!   and [`study::Knob`]s that move one parameter of it;
 //! * [`sweep`], [`optimise`]: parallel parameter studies and the design search;
-//! * [`output`], [`plot`], [`report`]: result files, figures, design reports.
+//! * [`results`], [`plot`], [`params`]: the results schema (files written and
+//!   read back), figures, parameter reports;
+//! * [`report`]: design reports; [`app`]: one entry point per analysis.
 //!
 //! ```
 //! use gearchaos::analysis::analyse_point;
@@ -24,7 +27,8 @@
 //!
 //! // The seed pair at Omega = 0.9: period-1 motion with contact loss.
 //! let s = Study::load(Path::new("studies/seed.toml"), &[]).unwrap();
-//! let r = analyse_point(&s.groups, 0.9, None, &s.solver, &s.classify).unwrap();
+//! let c = &s.case;
+//! let r = analyse_point(&c.groups, 0.9, None, &c.solver, &c.classify).unwrap();
 //! assert_eq!(r.class.to_string(), "period-1");
 //! assert!(r.lle.unwrap().per_time < 0.0);
 //! assert!(r.load.contact_loss_fraction > 0.3);
@@ -33,16 +37,19 @@
 #![deny(clippy::float_cmp)]
 
 pub mod analysis;
+pub mod app;
 pub mod classify;
+pub mod grid;
 pub mod integrate;
 pub mod lyapunov;
 pub mod model;
 pub mod ode;
 pub mod optimise;
-pub mod output;
 pub mod params;
 pub mod plot;
+pub mod progress;
 pub mod report;
+pub mod results;
 pub mod spectrum;
 pub mod study;
 pub mod sweep;

@@ -1,17 +1,16 @@
-//! The `gearchaos` command line: parses, calls the library, prints.
-use anyhow::Context as _;
+//! The `gearchaos` command line: parses arguments, calls the library's entry
+//! points ([`gearchaos::app`]), prints, and sets the exit status.
+//!
+//! Options that set study values (`--omega`, `--param`, `--x`, `--budget`,
+//! ...) become overrides of the corresponding study keys, labelled with the
+//! option, so they go through the same validation as a file and errors name
+//! the option.
 use clap::{Parser, Subcommand};
-use gearchaos::analysis::analyse_point;
-use gearchaos::optimise::{search_designs, verify, window_evaluations, windows, OptimiseSpec};
-use gearchaos::output::optimise::write_optimise;
-use gearchaos::output::sweep::{write_map, write_sweep};
-use gearchaos::output::{write_point, PointSummary};
+use gearchaos::app::{self, Job, Outcome};
 use gearchaos::params;
+use gearchaos::progress::Progress;
 use gearchaos::report::write_report;
-use gearchaos::study::{AnalysisKind, Study, StudyError, Suite};
-use gearchaos::sweep::{
-    map, sweep, sweep_size, Axis, Direction, MapSpec, Param, Spacing, Start, SweepSpec,
-};
+use gearchaos::study::{Document, ErrorKind, Location, Origin, Override, Study, StudyError};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
@@ -52,7 +51,7 @@ enum Command {
     Sweep {
         #[command(flatten)]
         common: Common,
-        /// Parameter: omega, rpm, damping, backlash (half, mm) or a dotted study key.
+        /// Parameter: omega, rpm, damping, backlash (half, mm), total_backlash (um) or a dotted study key.
         #[arg(long)]
         param: Option<String>,
         /// First value.
@@ -61,9 +60,9 @@ enum Command {
         /// Last value.
         #[arg(long, allow_negative_numbers = true)]
         to: Option<f64>,
-        /// Number of values.
-        #[arg(long)]
-        points: Option<usize>,
+        /// Number of values (default 100).
+        #[arg(long, allow_negative_numbers = true)]
+        points: Option<i64>,
         /// Grid spacing.
         #[arg(long, value_enum)]
         spacing: Option<SpacingArg>,
@@ -97,11 +96,11 @@ enum Command {
         #[command(flatten)]
         common: Common,
         /// Distinct design evaluations (overrides optimise.budget).
-        #[arg(long)]
-        budget: Option<usize>,
+        #[arg(long, allow_negative_numbers = true)]
+        budget: Option<i64>,
         /// Seed of the search (overrides optimise.seed).
-        #[arg(long)]
-        seed: Option<u64>,
+        #[arg(long, allow_negative_numbers = true)]
+        seed: Option<i64>,
         #[command(flatten)]
         out: OutArgs,
     },
@@ -110,7 +109,7 @@ enum Command {
         /// Results folder.
         dir: PathBuf,
     },
-    /// Run whatever the study declares (`analysis.kind`: simulate, sweep, map, optimise).
+    /// Run whatever the study declares (`analysis.kind`: simulate, sweep, map, optimise, suite), then the report.
     Run {
         #[command(flatten)]
         common: Common,
@@ -165,200 +164,157 @@ enum StartArg {
     Fresh,
 }
 
-impl From<StartArg> for Start {
-    fn from(s: StartArg) -> Start {
-        match s {
-            StartArg::Continue => Start::Continue,
-            StartArg::Fresh => Start::Fresh,
+fn word<T: clap::ValueEnum>(v: T) -> String {
+    v.to_possible_value()
+        .map(|p| p.get_name().to_string())
+        .unwrap_or_default()
+}
+
+/// A progress bar on a terminal's stderr.
+struct Bar(ProgressBar);
+
+impl Bar {
+    fn new(quiet: bool) -> Self {
+        if quiet || !std::io::stderr().is_terminal() {
+            return Bar(ProgressBar::hidden());
         }
+        let pb = ProgressBar::new(0);
+        pb.set_style(
+            ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} {msg}  {per_sec}  elapsed {elapsed}  ETA {eta}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        Bar(pb)
     }
 }
 
-fn cli_err(key: &str, message: impl std::fmt::Display) -> StudyError {
+impl Progress for Bar {
+    fn begin(&self, total: u64, what: &str) {
+        self.0.set_length(total);
+        self.0.set_position(0);
+        self.0.set_message(what.to_string());
+    }
+    fn tick(&self) {
+        self.0.inc(1);
+    }
+    fn end(&self) {
+        self.0.finish_and_clear();
+    }
+}
+
+/// An override set by a command-line option.
+fn opt_override(key: &str, value: toml::Value, option: &str) -> Override {
+    Override::new(key, value, &format!("option `{option}`"))
+}
+
+fn option_error(option: &str, message: String) -> StudyError {
     StudyError {
-        file: "<command line>".into(),
-        key: Some(key.into()),
-        message: format!("option `{key}`: {message}"),
+        location: Box::new(Location {
+            origin: Origin::Override {
+                label: format!("option `{option}`"),
+            },
+            key: None,
+        }),
+        kind: ErrorKind::Invalid(message),
     }
 }
 
-fn progress(n: usize, quiet: bool) -> ProgressBar {
-    if quiet || !std::io::stderr().is_terminal() {
-        return ProgressBar::hidden();
-    }
-    let pb = ProgressBar::new(n as u64);
-    pb.set_style(
-        ProgressStyle::with_template(
-            "{bar:40} {pos}/{len} points  {per_sec}  elapsed {elapsed}  ETA {eta}",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    pb
+/// The `--set` overrides, then the options' overrides.
+fn overrides(set: &[String], options: Vec<Override>) -> Result<Vec<Override>, StudyError> {
+    let mut out = set
+        .iter()
+        .map(|s| Override::parse(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    out.extend(options);
+    Ok(out)
 }
 
-#[allow(clippy::too_many_arguments)]
-fn sweep_spec(
-    study: &Study,
-    param: Option<String>,
-    from: Option<f64>,
-    to: Option<f64>,
-    points: Option<usize>,
-    spacing: Option<SpacingArg>,
-    direction: Option<DirectionArg>,
-    start: Option<StartArg>,
-) -> Result<SweepSpec, StudyError> {
-    let base = study.sweep.clone();
-    let axis = match (&param, &base) {
-        (None, Some(b))
-            if from.is_none() && to.is_none() && points.is_none() && spacing.is_none() =>
-        {
-            b.axis.clone()
-        }
-        _ => {
-            let name = param
-                .or_else(|| base.as_ref().map(|b| b.axis.param.name()))
-                .ok_or_else(|| cli_err("--param", "no parameter: give --param (omega, rpm, damping, backlash or a dotted key), or a [sweep] section in the study"))?;
-            let p = Param::parse(&name, study).map_err(|m| cli_err("--param", m))?;
-            let b = base.as_ref().map(|b| &b.axis);
-            let from = from
-                .or(b.map(|a| a.from))
-                .ok_or_else(|| cli_err("--from", "missing first value"))?;
-            let to = to
-                .or(b.map(|a| a.to))
-                .ok_or_else(|| cli_err("--to", "missing last value"))?;
-            let points = points.or(b.map(|a| a.points)).unwrap_or(100);
-            let spacing = match spacing {
-                Some(SpacingArg::Log) => Spacing::Log,
-                Some(SpacingArg::Lin) => Spacing::Lin,
-                None => b.map_or(Spacing::Lin, |a| a.spacing),
-            };
-            Axis::new(p, from, to, points, spacing, study).map_err(|m| cli_err("--from", m))?
-        }
-    };
-    let direction = match direction {
-        Some(DirectionArg::Up) => Direction::Up,
-        Some(DirectionArg::Down) => Direction::Down,
-        Some(DirectionArg::Both) => Direction::Both,
-        None => base.as_ref().map_or(Direction::Up, |b| b.direction),
-    };
-    let start = start
-        .map(Start::from)
-        .or(base.as_ref().map(|b| b.start))
-        .unwrap_or(Start::Continue);
-    Ok(SweepSpec {
-        axis,
-        direction,
-        start,
-    })
-}
-
-fn map_axis(study: &Study, key: &str, spec: &str) -> Result<Axis, StudyError> {
+/// Overrides of one map axis from `NAME:FROM:TO:POINTS`.
+fn axis_overrides(axis: &str, option: &str, spec: &str) -> Result<Vec<Override>, StudyError> {
     let parts: Vec<&str> = spec.split(':').collect();
     let bad = || {
-        cli_err(
-            key,
+        option_error(
+            option,
             format!("`{spec}` must be NAME:FROM:TO:POINTS, e.g. omega:0.1:1.6:60"),
         )
     };
     if parts.len() != 4 {
         return Err(bad());
     }
-    let p = Param::parse(parts[0], study).map_err(|m| cli_err(key, m))?;
-    let from: f64 = parts[1].parse().map_err(|_| bad())?;
-    let to: f64 = parts[2].parse().map_err(|_| bad())?;
-    let n: usize = parts[3].parse().map_err(|_| bad())?;
-    Axis::new(p, from, to, n, Spacing::Lin, study).map_err(|m| cli_err(key, m))
+    let from: f64 = parts[1].trim().parse().map_err(|_| bad())?;
+    let to: f64 = parts[2].trim().parse().map_err(|_| bad())?;
+    let n: i64 = parts[3].trim().parse().map_err(|_| bad())?;
+    Ok(vec![
+        opt_override(
+            &format!("map.{axis}_param"),
+            toml::Value::String(parts[0].trim().into()),
+            option,
+        ),
+        opt_override(
+            &format!("map.{axis}_from"),
+            toml::Value::Float(from),
+            option,
+        ),
+        opt_override(&format!("map.{axis}_to"), toml::Value::Float(to), option),
+        opt_override(
+            &format!("map.{axis}_points"),
+            toml::Value::Integer(n),
+            option,
+        ),
+        opt_override(
+            &format!("map.{axis}_spacing"),
+            toml::Value::String("lin".into()),
+            option,
+        ),
+    ])
 }
 
-fn map_spec(
-    study: &Study,
-    x: Option<String>,
-    y: Option<String>,
-    start: Option<StartArg>,
-) -> Result<MapSpec, StudyError> {
-    let base = study.map.clone();
-    let x = match x {
-        Some(s) => map_axis(study, "--x", &s)?,
-        None => base.as_ref().map(|b| b.x.clone()).ok_or_else(|| {
-            cli_err(
-                "--x",
-                "missing: give --x NAME:FROM:TO:POINTS or a [map] section",
-            )
-        })?,
-    };
-    let y = match y {
-        Some(s) => map_axis(study, "--y", &s)?,
-        None => base.as_ref().map(|b| b.y.clone()).ok_or_else(|| {
-            cli_err(
-                "--y",
-                "missing: give --y NAME:FROM:TO:POINTS or a [map] section",
-            )
-        })?,
-    };
-    let start = start
-        .map(Start::from)
-        .or(base.map(|b| b.start))
-        .unwrap_or(Start::Fresh);
-    Ok(MapSpec { x, y, start })
+fn kind_override(kind: &str) -> Override {
+    Override::new(
+        "analysis.kind",
+        toml::Value::String(kind.into()),
+        &format!("the `{kind}` command"),
+    )
 }
 
-fn do_sweep(study: &Study, spec: &SweepSpec, out: &OutArgs) -> anyhow::Result<()> {
-    let pb = progress(sweep_size(spec), out.quiet);
-    let t0 = Instant::now();
-    let runs = sweep(study, spec, &|| pb.inc(1));
-    pb.finish_and_clear();
-    let dir = out.out.clone().unwrap_or_else(|| default_out(study));
-    let summary = write_sweep(&dir, study, spec, &runs)?;
-    print!("{}", summary.human());
-    println!(
-        "  {} points in {:.1} s, {:.2e} integration steps; results in {}",
-        sweep_size(spec),
-        t0.elapsed().as_secs_f64(),
-        summary.total_steps as f64,
-        dir.display()
-    );
-    Ok(())
-}
-
-fn do_map(study: &Study, spec: &MapSpec, out: &OutArgs) -> anyhow::Result<()> {
-    let pb = progress(spec.x.points * spec.y.points, out.quiet);
-    let t0 = Instant::now();
-    let m = map(study, spec, &|| pb.inc(1))?;
-    pb.finish_and_clear();
-    let dir = out.out.clone().unwrap_or_else(|| default_out(study));
-    let summary = write_map(&dir, study, spec, &m)?;
-    println!(
-        "{}: map of {} x {}",
-        study.name,
-        spec.x.param.label(),
-        spec.y.param.label()
-    );
-    for (c, n) in &summary.class_counts {
-        println!("  {c:<15} {n} cells");
+fn print_outcome(study: &Study, o: &Outcome, dir: &Path, seconds: f64) {
+    match o {
+        Outcome::Point(s) => {
+            println!("{}", s.human());
+            println!("  results in      {}", dir.display());
+        }
+        Outcome::Sweep(s) => {
+            print!("{}", s.human());
+            println!(
+                "  {} points in {seconds:.1} s, {:.2e} integration steps; results in {}",
+                s.sweep.size(),
+                s.total_steps as f64,
+                dir.display()
+            );
+        }
+        Outcome::Map(m) => {
+            println!(
+                "{}: map of {} x {}",
+                study.name,
+                m.map.x.param.label(),
+                m.map.y.param.label()
+            );
+            for (c, n) in &m.class_counts {
+                println!("  {c:<15} {n} cells");
+            }
+            println!(
+                "  {} cells in {seconds:.1} s; results in {}",
+                m.map.size(),
+                dir.display()
+            );
+        }
+        Outcome::Optimise(o) => print_optimise(study, o, dir, seconds),
     }
-    println!(
-        "  {} cells in {:.1} s; results in {}",
-        spec.x.points * spec.y.points,
-        t0.elapsed().as_secs_f64(),
-        dir.display()
-    );
-    Ok(())
 }
 
-fn do_optimise(study: &Study, spec: OptimiseSpec, out: &OutArgs) -> anyhow::Result<()> {
-    let total = spec.search.budget + window_evaluations(&spec);
-    let pb = progress(total, out.quiet);
-    let t0 = Instant::now();
-    let tick = || pb.inc(1);
-    let result =
-        search_designs(study, &spec, &tick).map_err(|m| anyhow::anyhow!("design search: {m}"))?;
-    let best = result.best_detail.design.clone();
-    let verification = verify(study, &spec, &best);
-    let evaluated: Vec<_> = result.history.iter().map(|e| e.detail.clone()).collect();
-    let win = windows(study, &spec, &best, &evaluated, &tick);
-    pb.finish_and_clear();
-    let dir = out.out.clone().unwrap_or_else(|| default_out(study));
-    let report = write_optimise(&dir, study, &spec, &result, verification, &win)?;
+fn print_optimise(study: &Study, o: &app::OptimiseOutcome, dir: &Path, seconds: f64) {
+    let report = &o.best;
     println!(
         "{}: best design after {} evaluations ({} from cache)",
         study.name, report.evaluations, report.cache_hits
@@ -386,7 +342,7 @@ fn do_optimise(study: &Study, spec: OptimiseSpec, out: &OutArgs) -> anyhow::Resu
         "  nominal design on that window: objective {:.5}, max dyn. factor {:.3}",
         report.nominal.objective, report.nominal.metrics.max_dynamic_factor
     );
-    for v in &win.variables {
+    for v in &o.windows.variables {
         for iv in &v.intervals {
             let tb = iv
                 .total_backlash_um
@@ -398,7 +354,7 @@ fn do_optimise(study: &Study, spec: OptimiseSpec, out: &OutArgs) -> anyhow::Resu
             );
         }
     }
-    if let Some(sw) = &win.nominal_speed_window {
+    if let Some(sw) = &o.windows.nominal_speed_window {
         println!(
             "  widest stable speed window of the nominal design: {:.0} .. {:.0} rpm ({})",
             sw.rpm_lo, sw.rpm_hi, sw.status
@@ -407,102 +363,41 @@ fn do_optimise(study: &Study, spec: OptimiseSpec, out: &OutArgs) -> anyhow::Resu
             println!("    of which {a:.0} .. {b:.0} rpm passed re-verification");
         }
     }
-    println!(
-        "  {:.1} s; results in {}",
-        t0.elapsed().as_secs_f64(),
-        dir.display()
-    );
-    Ok(())
+    println!("  {seconds:.1} s; results in {}", dir.display());
 }
 
-fn run_study(study: &Study, dir: &Path, quiet: bool) -> anyhow::Result<()> {
-    let out = OutArgs {
-        out: Some(dir.to_path_buf()),
-        quiet,
+/// Runs one job (not a suite) and prints its outcome.
+fn run_job(job: &Job, out: Option<PathBuf>, quiet: bool) -> Result<PathBuf, app::Error> {
+    let dir = out.unwrap_or_else(|| job.default_out());
+    let t0 = Instant::now();
+    let bar = Bar::new(quiet);
+    let o = app::run(job, &dir, &bar)?;
+    let study = match job {
+        Job::Simulate(s) | Job::Sweep(s, _) | Job::Map(s, _) | Job::Optimise(s, _) => s,
+        Job::Suite(..) => unreachable!("suites run through app::suite"),
     };
-    match study.kind {
-        AnalysisKind::Simulate => do_simulate(study, Some(dir.to_path_buf()), false),
-        AnalysisKind::Sweep => {
-            let spec = study
-                .sweep
-                .clone()
-                .ok_or_else(|| cli_err("analysis.kind", "no [sweep] section"))?;
-            do_sweep(study, &spec, &out)
-        }
-        AnalysisKind::Map => {
-            let spec = study
-                .map
-                .clone()
-                .ok_or_else(|| cli_err("analysis.kind", "no [map] section"))?;
-            do_map(study, &spec, &out)
-        }
-        AnalysisKind::Optimise => {
-            let spec = study
-                .optimise
-                .clone()
-                .ok_or_else(|| cli_err("analysis.kind", "no [optimise] section"))?;
-            do_optimise(study, spec, &out)
-        }
-    }
+    print_outcome(study, &o, &dir, t0.elapsed().as_secs_f64());
+    Ok(dir)
 }
 
-/// Runs every study of a suite into `results/<suite>/<study>/`, then one report.
-fn run_suite(suite: &Suite, set: &[String], out: &OutArgs) -> anyhow::Result<()> {
-    let base = out
-        .out
-        .clone()
-        .unwrap_or_else(|| Path::new("results").join(&suite.name));
-    // Validate every member before running any, so a typo fails fast.
-    let studies: Vec<Study> = suite
-        .studies
-        .iter()
-        .map(|p| Study::load(p, set))
-        .collect::<Result<_, _>>()?;
-    for s in &studies {
-        println!("== {} ({})", s.name, s.file);
-        run_study(s, &base.join(&s.name), out.quiet)?;
-    }
-    let r = write_report(&base)?;
-    println!("{}: {}", r.title, base.join("report.html").display());
-    Ok(())
+fn load_job(c: &Common, options: Vec<Override>) -> Result<Job, app::Error> {
+    Ok(app::load(&c.study, &overrides(&c.set, options)?)?)
 }
 
-fn do_simulate(study: &Study, out: Option<PathBuf>, json: bool) -> anyhow::Result<()> {
-    let r = analyse_point(
-        &study.groups,
-        study.omega,
-        None,
-        &study.solver,
-        &study.classify,
-    )
-    .with_context(|| format!("simulating {} at Omega = {}", study.file, study.omega))?;
-    let dir = out.unwrap_or_else(|| default_out(study));
-    let summary: PointSummary = write_point(&dir, study, &r)?;
-    if json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
-    } else {
-        println!("{}", summary.human());
-        println!("  results in      {}", dir.display());
-    }
-    Ok(())
-}
-
-fn load(c: &Common) -> Result<Study, StudyError> {
-    Study::load(&c.study, &c.set)
-}
-
-fn default_out(study: &Study) -> PathBuf {
-    Path::new("results").join(&study.name)
-}
-
-fn run() -> anyhow::Result<()> {
+fn run() -> Result<(), app::Error> {
     let cli = Cli::parse();
     match cli.command {
         Command::Params { common, json } => {
-            let study = load(&common)?;
+            let study = Study::from_document(
+                Document::load(&common.study)?,
+                &overrides(&common.set, vec![])?,
+            )?;
             let p = params::ParamsReport::new(&study);
             if json {
-                println!("{}", serde_json::to_string_pretty(&p)?);
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&p).expect("a parameter report serialises")
+                );
             } else {
                 print!("{}", p.human());
             }
@@ -514,9 +409,42 @@ fn run() -> anyhow::Result<()> {
             out,
             json,
         } => {
-            let mut study = load(&common)?;
-            study.set_speed(omega, rpm)?;
-            do_simulate(&study, out, json)?;
+            let mut opts = vec![kind_override("simulate")];
+            match (omega, rpm) {
+                (Some(_), Some(_)) => {
+                    return Err(option_error(
+                        "--rpm",
+                        "give either --omega or --rpm, not both".into(),
+                    )
+                    .into())
+                }
+                (Some(w), None) => opts.push(opt_override(
+                    "operating.omega",
+                    toml::Value::Float(w),
+                    "--omega",
+                )),
+                (None, Some(r)) => opts.push(opt_override(
+                    "operating.pinion_speed_rpm",
+                    toml::Value::Float(r),
+                    "--rpm",
+                )),
+                (None, None) => {}
+            }
+            let job = load_job(&common, opts)?;
+            let Job::Simulate(study) = &job else {
+                unreachable!("the simulate command sets analysis.kind")
+            };
+            let dir = out.unwrap_or_else(|| job.default_out());
+            let summary = app::simulate(study, &dir)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&summary).expect("a summary serialises")
+                );
+            } else {
+                println!("{}", summary.human());
+                println!("  results in      {}", dir.display());
+            }
         }
         Command::Sweep {
             common,
@@ -529,9 +457,34 @@ fn run() -> anyhow::Result<()> {
             start,
             out,
         } => {
-            let study = load(&common)?;
-            let spec = sweep_spec(&study, param, from, to, points, spacing, direction, start)?;
-            do_sweep(&study, &spec, &out)?;
+            let mut opts = vec![kind_override("sweep")];
+            let s = |v: String| toml::Value::String(v);
+            if let Some(p) = param {
+                opts.push(opt_override("sweep.param", s(p), "--param"));
+            }
+            if let Some(v) = from {
+                opts.push(opt_override("sweep.from", toml::Value::Float(v), "--from"));
+            }
+            if let Some(v) = to {
+                opts.push(opt_override("sweep.to", toml::Value::Float(v), "--to"));
+            }
+            if let Some(v) = points {
+                opts.push(opt_override(
+                    "sweep.points",
+                    toml::Value::Integer(v),
+                    "--points",
+                ));
+            }
+            if let Some(v) = spacing {
+                opts.push(opt_override("sweep.spacing", s(word(v)), "--spacing"));
+            }
+            if let Some(v) = direction {
+                opts.push(opt_override("sweep.direction", s(word(v)), "--direction"));
+            }
+            if let Some(v) = start {
+                opts.push(opt_override("sweep.start", s(word(v)), "--start"));
+            }
+            run_job(&load_job(&common, opts)?, out.out, out.quiet)?;
         }
         Command::Map {
             common,
@@ -540,9 +493,21 @@ fn run() -> anyhow::Result<()> {
             start,
             out,
         } => {
-            let study = load(&common)?;
-            let spec = map_spec(&study, x, y, start)?;
-            do_map(&study, &spec, &out)?;
+            let mut opts = vec![kind_override("map")];
+            if let Some(x) = x {
+                opts.extend(axis_overrides("x", "--x", &x)?);
+            }
+            if let Some(y) = y {
+                opts.extend(axis_overrides("y", "--y", &y)?);
+            }
+            if let Some(v) = start {
+                opts.push(opt_override(
+                    "map.start",
+                    toml::Value::String(word(v)),
+                    "--start",
+                ));
+            }
+            run_job(&load_job(&common, opts)?, out.out, out.quiet)?;
         }
         Command::Optimise {
             common,
@@ -550,26 +515,22 @@ fn run() -> anyhow::Result<()> {
             seed,
             out,
         } => {
-            let study = load(&common)?;
-            let mut spec = study.optimise.clone().ok_or_else(|| {
-                cli_err(
-                    "optimise",
-                    format!(
-                        "{} has no [optimise] section (speed_range_rpm, [[optimise.variable]])",
-                        study.file
-                    ),
-                )
-            })?;
+            let mut opts = vec![kind_override("optimise")];
             if let Some(b) = budget {
-                if b == 0 {
-                    return Err(cli_err("--budget", "accepted: a whole number >= 1").into());
-                }
-                spec.search.budget = b;
+                opts.push(opt_override(
+                    "optimise.budget",
+                    toml::Value::Integer(b),
+                    "--budget",
+                ));
             }
             if let Some(s) = seed {
-                spec.search.seed = s;
+                opts.push(opt_override(
+                    "optimise.seed",
+                    toml::Value::Integer(s),
+                    "--seed",
+                ));
             }
-            do_optimise(&study, spec, &out)?;
+            run_job(&load_job(&common, opts)?, out.out, out.quiet)?;
         }
         Command::Report { dir } => {
             let r = write_report(&dir)?;
@@ -581,15 +542,20 @@ fn run() -> anyhow::Result<()> {
             );
         }
         Command::Run { common, out } => {
-            if let Some(suite) = Suite::load(&common.study)? {
-                return run_suite(&suite, &common.set, &out);
+            let job = load_job(&common, vec![])?;
+            let dir = out.out.clone().unwrap_or_else(|| job.default_out());
+            if let Job::Suite(suite, ov) = &job {
+                let bar = Bar::new(out.quiet);
+                let r = app::suite(suite, ov, &dir, &bar, |s, o| {
+                    println!("== {} ({})", s.name, s.file);
+                    print_outcome(s, o, &dir.join(&s.name), f64::NAN);
+                })?;
+                println!("{}: {}", r.title, dir.join("report.html").display());
+            } else {
+                run_job(&job, Some(dir.clone()), out.quiet)?;
+                write_report(&dir)?;
+                println!("  report: {}", dir.join("report.html").display());
             }
-            let study = load(&common)?;
-            let dir = out.out.clone().unwrap_or_else(|| default_out(&study));
-            run_study(&study, &dir, out.quiet)?;
-            let r = write_report(&dir)?;
-            println!("  report: {}", dir.join("report.html").display());
-            let _ = r;
         }
     }
     Ok(())
@@ -599,12 +565,8 @@ fn main() -> ExitCode {
     match run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
-            if e.chain().any(|c| c.downcast_ref::<StudyError>().is_some()) {
-                ExitCode::from(2)
-            } else {
-                ExitCode::FAILURE
-            }
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code())
         }
     }
 }

@@ -21,7 +21,7 @@
 
 use crate::ode::{OdeSystem, State};
 use nalgebra::{SMatrix, SVector};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 /// Number of first-order states of the reduced gear model.
@@ -31,7 +31,7 @@ pub const DIM: usize = 10;
 pub type GearState = State<DIM>;
 
 /// Validated physical parameters of a helical gear pair (SI units).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Physical {
     /// Teeth of pinion and gear.
     pub teeth: [u32; 2],
@@ -76,7 +76,7 @@ pub struct Physical {
 }
 
 /// Physical scales that tie the dimensionless model to physical units.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Scale {
     /// Half backlash b, m (the length scale).
     pub half_backlash_m: f64,
@@ -96,6 +96,16 @@ impl Scale {
         self.natural_frequency_rad_s * 60.0 / (2.0 * PI * self.teeth_pinion as f64)
     }
 
+    /// Pinion speed at `omega`, rpm.
+    pub fn rpm(&self, omega: f64) -> f64 {
+        omega * self.rpm_per_omega()
+    }
+
+    /// Mesh frequency at `omega`, Hz: `Omega w_n / 2 pi`.
+    pub fn mesh_frequency_hz(&self, omega: f64) -> f64 {
+        omega * self.natural_frequency_rad_s / (2.0 * PI)
+    }
+
     /// Force scale k_m b, N.
     pub fn force_n(&self) -> f64 {
         self.mesh_stiffness_n_m * self.half_backlash_m
@@ -103,7 +113,7 @@ impl Scale {
 }
 
 /// Dimensionless groups of MODEL.md section 3.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Groups {
     /// cos(alpha) cos(beta): tangential direction cosine.
     pub cc: f64,
@@ -368,7 +378,7 @@ impl GearSystem {
 
 /// Linear modes in permanent contact (frequencies in units of w_n, i.e. the
 /// Omega at which the mesh excitation meets them).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Modes {
     /// Damped natural frequencies (imaginary parts, positive), ascending.
     pub damped_frequencies: Vec<f64>,

@@ -46,22 +46,23 @@ pub struct ParamsReport {
 impl ParamsReport {
     /// The report of `study`.
     pub fn new(study: &Study) -> Self {
-        let g = &study.groups;
+        let c = &study.case;
+        let g = &c.groups;
         let sc = g.scale.as_ref();
         let wn = sc.map(|s| s.natural_frequency_rad_s);
-        let modes = GearSystem::new(g, study.omega).modes();
+        let modes = GearSystem::new(g, c.omega).modes();
         Self {
             study: study.name.clone(),
             file: study.file.clone(),
-            physical: study.physical.clone(),
+            physical: c.physical.clone(),
             equivalent_mass_kg: sc.map(|s| s.equivalent_mass_kg),
             natural_frequency_rad_s: wn,
             natural_frequency_hz: wn.map(|w| w / (2.0 * PI)),
             dimensionless: g.clone(),
-            omega: study.omega,
-            rpm: study.rpm_per_omega().map(|k| k * study.omega),
-            mesh_frequency_hz: wn.map(|w| study.omega * w / (2.0 * PI)),
-            rpm_per_omega: study.rpm_per_omega(),
+            omega: c.omega,
+            rpm: c.rpm(),
+            mesh_frequency_hz: sc.map(|s| s.mesh_frequency_hz(c.omega)),
+            rpm_per_omega: c.rpm_per_omega(),
             natural_frequencies_hz: wn.map(|w| {
                 modes
                     .damped_frequencies

@@ -26,7 +26,7 @@ pub struct Spectrum {
 }
 
 /// A spectral line.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct Peak {
     /// Frequency of the line.
     pub frequency: f64,

@@ -14,7 +14,7 @@ use std::f64::consts::PI;
 
 /// Seed groups with constant stiffness and no transmission error.
 fn smooth_groups() -> Groups {
-    let mut g = seed(&[]).groups;
+    let mut g = seed(&[]).case.groups;
     g.kappa_cos.clear();
     g.kappa_sin.clear();
     g.e_a = 0.0;
@@ -168,8 +168,8 @@ impl OdeSystem<10> for NoSwitches {
 fn seed_period_one_orbit_converges_at_fourth_order() {
     // Omega = 0.9: period-1 with about 60 % of the time in contact loss.
     let s = seed(&[]);
-    let (g, omega) = (&s.groups, 0.9);
-    let r = analyse_point(g, omega, None, &s.solver, &s.classify).unwrap();
+    let (g, omega) = (&s.case.groups, 0.9);
+    let r = analyse_point(g, omega, None, &s.case.solver, &s.case.classify).unwrap();
     assert_eq!(r.class, MotionClass::Periodic(1));
     assert!(r.load.contact_loss_fraction > 0.1);
     // 1000 periods: the slowest mode has decayed by exp(-32).
@@ -198,7 +198,7 @@ fn seed_period_one_orbit_converges_at_fourth_order() {
 /// Largest |X_6dof - X_1dof| over the recorded steady state, and the
 /// peak-to-peak X, with the bearings `factor` times stiffer than the seed's.
 fn stiff_bearing_gap(factor: f64, omega: f64) -> (f64, f64) {
-    let mut g = seed(&[]).groups;
+    let mut g = seed(&[]).case.groups;
     for r in &mut g.r {
         *r *= factor.sqrt();
     }
@@ -248,8 +248,8 @@ fn stiff_bearings_reduce_to_the_torsional_model() {
 #[test]
 fn same_input_same_output_bit_for_bit() {
     let s = seed(&[]);
-    let a = analyse_point(&s.groups, 0.75, None, &s.solver, &s.classify).unwrap();
-    let b = analyse_point(&s.groups, 0.75, None, &s.solver, &s.classify).unwrap();
+    let a = analyse_point(&s.case.groups, 0.75, None, &s.case.solver, &s.case.classify).unwrap();
+    let b = analyse_point(&s.case.groups, 0.75, None, &s.case.solver, &s.case.classify).unwrap();
     assert_eq!(a.class, MotionClass::Chaotic);
     assert_eq!(
         a.lle.unwrap().per_time.to_bits(),

@@ -2,12 +2,14 @@
 //! (same interface as the gear problem), window extraction, an end-to-end
 //! optimisation whose best design re-simulates to its reported cost, and bad
 //! bounds.
+use gearchaos::app::load;
 use gearchaos::optimise::search::{search, Objective, Phase, SearchSettings};
 use gearchaos::optimise::{
     evaluate_design, search_designs, stable_intervals, verify, windows, DesignSpace, DesignVar,
 };
-use gearchaos::output::optimise::write_optimise;
-use gearchaos::study::Study;
+use gearchaos::optimise::{OptimiseSpec, Status};
+use gearchaos::results::optimise::write_optimise;
+use gearchaos::study::{Knob, Study};
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -159,12 +161,12 @@ fn design_space_maps_the_unit_box_and_back() {
     let space = DesignSpace {
         vars: vec![
             DesignVar {
-                key: "mesh.half_backlash_mm".into(),
+                knob: Knob::by_name("mesh.half_backlash_mm").unwrap(),
                 min: 0.01,
                 max: 0.2,
             },
             DesignVar {
-                key: "mesh.damping_ratio".into(),
+                knob: Knob::by_name("mesh.damping_ratio").unwrap(),
                 min: 0.05,
                 max: 0.05,
             },
@@ -190,7 +192,7 @@ fn design_space_maps_the_unit_box_and_back() {
     );
 }
 
-fn small_study() -> Study {
+fn small_study() -> (Study, OptimiseSpec) {
     let o: Vec<String> = [
         "optimise.budget=10",
         "optimise.particles=4",
@@ -203,15 +205,16 @@ fn small_study() -> Study {
     .iter()
     .map(|s| s.to_string())
     .collect();
-    Study::load(Path::new("studies/design-seed.toml"), &o).unwrap()
+    let study = Study::load(Path::new("studies/design-seed.toml"), &o).unwrap();
+    let spec = OptimiseSpec::from_study(&study).unwrap().unwrap();
+    (study, spec)
 }
 
 #[test]
 fn end_to_end_best_design_resimulates_to_its_reported_objective() {
-    let study = small_study();
-    let mut spec = study.optimise.clone().unwrap();
+    let (study, mut spec) = small_study();
     spec.map_points = (2, 2);
-    let r = search_designs(&study, &spec, &|| {}).unwrap();
+    let r = search_designs(&study.case, &spec, &|| {}).unwrap();
     assert!(!r.history.is_empty() && r.history.len() <= 10);
     let best = &r.best_detail;
     assert!(r.history.iter().all(|e| e.cost >= best.objective));
@@ -221,20 +224,20 @@ fn end_to_end_best_design_resimulates_to_its_reported_objective() {
         assert!(
             *x >= v.min && *x <= v.max,
             "{} = {x} outside its box",
-            v.key
+            v.key()
         );
     }
-    let again = evaluate_design(&study, &spec.space, &spec.objective, &best.design);
+    let again = evaluate_design(&study.case, &spec.space, &spec.objective, &best.design);
     assert_eq!(
         again.objective.to_bits(),
         best.objective.to_bits(),
         "re-simulation differs"
     );
 
-    let verification = verify(&study, &spec, &best.design);
+    let verification = verify(&study.case, &spec, &best.design);
     assert_eq!(verification.speeds, 6);
     let evaluated: Vec<_> = r.history.iter().map(|e| e.detail.clone()).collect();
-    let win = windows(&study, &spec, &best.design, &evaluated, &|| {});
+    let win = windows(&study.case, &spec, &best.design, &evaluated, &|| {});
     assert_eq!(win.evaluated.len(), 2);
     assert_eq!(
         win.evaluated[0].stable_designs,
@@ -267,14 +270,21 @@ fn end_to_end_best_design_resimulates_to_its_reported_objective() {
     // A window reported as stable must have passed its re-verification.
     for v in &win.variables {
         for iv in &v.intervals {
-            assert_eq!(iv.status == "verified", iv.checks.iter().all(|c| c.passed));
+            assert_eq!(
+                iv.status == Status::Verified,
+                iv.checks.iter().all(|c| c.passed)
+            );
         }
     }
 }
 
 fn opt_error(extra: &[&str]) -> String {
     let o: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
-    match Study::load(Path::new("studies/design-seed.toml"), &o) {
+    let o: Vec<_> = o
+        .iter()
+        .map(|s| gearchaos::study::Override::parse(s).unwrap())
+        .collect();
+    match load(Path::new("studies/design-seed.toml"), &o) {
         Ok(_) => panic!("accepted {extra:?}"),
         Err(e) => e.to_string(),
     }
@@ -288,7 +298,7 @@ fn bad_bounds_are_rejected_with_the_key_and_range() {
     let write = |text: String| {
         let p = dir.path().join("bad.toml");
         std::fs::write(&p, text).unwrap();
-        Study::load(&p, &[]).map(|_| ()).unwrap_err().to_string()
+        load(&p, &[]).map(|_| ()).unwrap_err().to_string()
     };
     let e = write(src.replacen("min = 0.01\nmax = 0.20", "min = 0.20\nmax = 0.01", 1));
     assert!(

@@ -16,8 +16,8 @@ fn close(name: &str, got: f64, want: f64, rel: f64) {
 #[test]
 fn seed_derived_values_match_model_md() {
     let s = seed();
-    let p = s.physical.as_ref().unwrap();
-    let g = &s.groups;
+    let p = s.case.physical.as_ref().unwrap();
+    let g = &s.case.groups;
     let sc = g.scale.as_ref().unwrap();
     // MODEL.md quotes 4-5 significant digits.
     close("m1", p.mass_kg[0], 19.857, 2e-4);
@@ -48,7 +48,7 @@ fn seed_derived_values_match_model_md() {
 #[test]
 fn seed_highest_natural_frequency_is_1_084() {
     let s = seed();
-    let sys = gearchaos::model::GearSystem::new(&s.groups, 0.5);
+    let sys = gearchaos::model::GearSystem::new(&s.case.groups, 0.5);
     let modes = sys.modes();
     let top = *modes.damped_frequencies.last().unwrap();
     assert!(

@@ -1,10 +1,10 @@
 //! Regression tests for defects found in review.
 use gearchaos::optimise::search::{search, Objective, SearchSettings};
 use gearchaos::optimise::{
-    design_study, evaluate_design, nominal_values, Design, DesignSpace, DesignVar,
+    design_case, evaluate_design, nominal_values, Design, DesignSpace, DesignVar, OptimiseSpec,
 };
-use gearchaos::study::Study;
-use gearchaos::sweep::{Axis, Param, Spacing};
+use gearchaos::study::{Knob, Study};
+use gearchaos::sweep::{Axis, Spacing};
 use std::path::Path;
 
 fn seed(o: &[&str]) -> Study {
@@ -15,7 +15,7 @@ fn seed(o: &[&str]) -> Study {
 fn space(key: &str, min: f64, max: f64) -> DesignSpace {
     DesignSpace {
         vars: vec![DesignVar {
-            key: key.into(),
+            knob: Knob::by_name(key).unwrap(),
             min,
             max,
         }],
@@ -32,17 +32,20 @@ fn a_design_that_fails_everywhere_costs_more_than_any_real_one() {
         "solver.transient_periods_max=40",
     ]);
     let sp = space("mesh.damping_ratio", 0.03, 0.17);
-    let o = s.optimise.clone().map(|o| o.objective).unwrap_or_default();
+    let o = OptimiseSpec::from_study(&s)
+        .unwrap()
+        .map(|o| o.objective)
+        .unwrap_or_default();
     let bad = Design {
         values: vec![-1.0],
         rpm_lo: 2000.0,
         rpm_hi: 3000.0,
     };
-    let e = evaluate_design(&s, &sp, &o, &bad);
+    let e = evaluate_design(&s.case, &sp, &o, &bad);
     assert_eq!(e.metrics.failed, 2);
     assert!(e.objective > 10.0, "failed design cost {}", e.objective);
     let good = evaluate_design(
-        &s,
+        &s.case,
         &sp,
         &o,
         &Design {
@@ -57,8 +60,8 @@ fn a_design_that_fails_everywhere_costs_more_than_any_real_one() {
 fn whole_number_design_variables_are_rounded() {
     let s = seed(&[]);
     let sp = space("geometry.teeth_pinion", 30.0, 40.0);
-    let d = design_study(
-        &s,
+    let d = design_case(
+        &s.case,
         &sp,
         &Design {
             values: vec![33.7],
@@ -73,8 +76,9 @@ fn whole_number_design_variables_are_rounded() {
 #[test]
 fn a_speed_set_before_a_key_override_survives_it() {
     let s = seed(&[]);
-    let fast = Param::Omega.apply(&s, 0.7).unwrap();
-    let damped = Param::Key("mesh.damping_ratio".into())
+    let fast = Knob::Omega.apply(&s.case, 0.7).unwrap();
+    let damped = Knob::resolve("mesh.damping_ratio", &s.case)
+        .unwrap()
         .apply(&fast, 0.1)
         .unwrap();
     assert!((damped.omega - 0.7).abs() < 1e-15, "Omega {}", damped.omega);
@@ -83,8 +87,8 @@ fn a_speed_set_before_a_key_override_survives_it() {
 #[test]
 fn nominal_values_read_alternative_keys_and_defaults() {
     let s = Study::load(Path::new("studies/design-seed.toml"), &[]).unwrap();
-    let spec = s.optimise.clone().unwrap();
-    let v = nominal_values(&s, &spec.space);
+    let spec = OptimiseSpec::from_study(&s).unwrap().unwrap();
+    let v = nominal_values(&s.case, &spec.space);
     assert!(
         (v[0] - 0.11).abs() < 1e-12,
         "nominal half backlash {}",
@@ -96,7 +100,7 @@ fn nominal_values_read_alternative_keys_and_defaults() {
 #[test]
 fn overriding_the_alternative_of_a_declared_assumption_works() {
     let s = seed(&["load.tangential_force_n=50000"]);
-    assert!((s.physical.unwrap().tangential_force_n - 5e4).abs() < 1e-9);
+    assert!((s.case.physical.unwrap().tangential_force_n - 5e4).abs() < 1e-9);
     assert!(s
         .assumed
         .iter()
@@ -122,21 +126,12 @@ fn extends_gives_the_child_its_own_name_and_keeps_both_alternatives_an_error() {
 #[test]
 fn log_sweeps_end_exactly_on_their_bounds() {
     let s = seed(&[]);
-    let a = Axis::new(
-        Param::Key("mesh.damping_ratio".into()),
-        0.01,
-        10.0,
-        7,
-        Spacing::Log,
-        &s,
-    )
-    .unwrap();
+    let k = Knob::resolve("mesh.damping_ratio", &s.case).unwrap();
+    let a = Axis::new(k, 0.01, 10.0, 7, Spacing::Log, &s.case).unwrap();
     let v = a.values();
     assert_eq!(v[0].to_bits(), 0.01f64.to_bits());
     assert_eq!(v[6].to_bits(), 10.0f64.to_bits());
-    assert!(v.iter().all(|x| Param::Key("mesh.damping_ratio".into())
-        .apply(&s, *x)
-        .is_ok()));
+    assert!(v.iter().all(|x| k.apply(&s.case, *x).is_ok()));
 }
 
 struct Bowl;
@@ -172,11 +167,10 @@ fn a_budget_below_the_swarm_size_is_respected() {
 
 #[test]
 fn tiny_omega_and_degenerate_stiffness_are_rejected() {
-    let mut s = seed(&[]);
-    assert!(s
-        .set_speed(Some(1e-6), None)
+    let s = seed(&[]);
+    assert!(Knob::Omega
+        .apply(&s.case, 1e-6)
         .unwrap_err()
-        .to_string()
         .contains("0.001"));
     let e = Study::load(
         Path::new("studies/seed.toml"),

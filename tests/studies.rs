@@ -1,6 +1,7 @@
 //! The bundled studies load, `extends` composes studies, `run` dispatches.
-use gearchaos::study::{AnalysisKind, Study, Suite};
-use gearchaos::sweep::{Direction, Param, Start};
+use gearchaos::app::{load, Job};
+use gearchaos::study::{AnalysisKind, Knob, Study, Suite};
+use gearchaos::sweep::{Direction, Start};
 use std::path::Path;
 use std::process::Command;
 
@@ -13,11 +14,11 @@ fn every_bundled_study_is_valid() {
             match Suite::load(&p).unwrap_or_else(|e| panic!("{e}")) {
                 Some(suite) => {
                     for m in &suite.studies {
-                        Study::load(m, &[]).unwrap_or_else(|e| panic!("{e}"));
+                        load(m, &[]).unwrap_or_else(|e| panic!("{e}"));
                     }
                 }
                 None => {
-                    Study::load(&p, &[]).unwrap_or_else(|e| panic!("{e}"));
+                    load(&p, &[]).unwrap_or_else(|e| panic!("{e}"));
                 }
             }
             n += 1;
@@ -28,15 +29,19 @@ fn every_bundled_study_is_valid() {
 
 #[test]
 fn the_speed_study_covers_the_seed_range_both_ways() {
-    let s = Study::load(Path::new("studies/seed-speed.toml"), &[]).unwrap();
+    let Job::Sweep(s, sw) = load(Path::new("studies/seed-speed.toml"), &[]).unwrap() else {
+        panic!("the speed study is a sweep")
+    };
     assert_eq!(s.kind, AnalysisKind::Sweep);
-    let sw = s.sweep.unwrap();
-    assert_eq!(sw.axis.param, Param::Omega);
+    assert_eq!(sw.axis.param, Knob::Omega);
     assert!((sw.axis.from - 0.0273).abs() < 1e-12 && (sw.axis.to - 1.637).abs() < 1e-12);
     assert_eq!((sw.direction, sw.start), (Direction::Both, Start::Continue));
     // Inherited from seed.toml.
     let seed = Study::load(Path::new("studies/seed.toml"), &[]).unwrap();
-    assert_eq!(format!("{:?}", s.groups), format!("{:?}", seed.groups));
+    assert_eq!(
+        format!("{:?}", s.case.groups),
+        format!("{:?}", seed.case.groups)
+    );
 }
 
 #[test]
@@ -50,7 +55,7 @@ fn extends_overrides_and_replaces_alternative_keys() {
     )
     .unwrap();
     let s = Study::load(&child, &[]).unwrap();
-    let p = s.physical.unwrap();
+    let p = s.case.physical.unwrap();
     assert!((p.half_backlash_m - 0.05e-3).abs() < 1e-15);
     assert!((p.mesh_stiffness_n_m - 5.968e9).abs() < 1.0);
     std::fs::write(&child, "extends = \"missing.toml\"\n").unwrap();

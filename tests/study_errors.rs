@@ -19,7 +19,7 @@ fn error_of(src: &str, overrides: &[&str]) -> String {
 
 fn assert_names(msg: &str, parts: &[&str]) {
     assert!(
-        msg.starts_with("bad.toml") || msg.starts_with("<--set>"),
+        msg.starts_with("bad.toml") || msg.starts_with("--set "),
         "no file in: {msg}"
     );
     for p in parts {
@@ -153,14 +153,14 @@ fn overrides_change_the_value() {
         &["mesh.damping_ratio=0.1".into(), "operating.omega=1".into()],
     )
     .unwrap();
-    assert!((s.groups.zeta_m - 0.1).abs() < 1e-15);
-    assert!((s.omega - 1.0).abs() < 1e-15);
+    assert!((s.case.groups.zeta_m - 0.1).abs() < 1e-15);
+    assert!((s.case.omega - 1.0).abs() < 1e-15);
 }
 
 #[test]
 fn dimensionless_study_is_accepted_and_matches_the_physical_one() {
     let phys = Study::from_source(SEED, "seed.toml", &[]).unwrap();
-    let g = &phys.groups;
+    let g = &phys.case.groups;
     let src = format!(
         "[dimensionless]\ncc = {}\ncs = {}\nmu_1 = {}\nmu_2 = {}\nr_1y = {}\nr_1z = {}\nr_2y = {}\nr_2z = {}\n\
          zeta_bearing = 0.049\nzeta_m = 0.03\nf_m = {}\ne_a = {}\nphase_rad = {}\nkappa_cos = [0.19, 0.066]\n\
@@ -168,11 +168,11 @@ fn dimensionless_study_is_accepted_and_matches_the_physical_one() {
         g.cc, g.cs, g.mu[0], g.mu[1], g.r[0], g.r[1], g.r[2], g.r[3], g.f_m, g.e_a, g.phase
     );
     let d = Study::from_source(&src, "dimless.toml", &[]).unwrap();
-    assert!(d.groups.scale.is_none());
+    assert!(d.case.groups.scale.is_none());
     let mut a = g.clone();
     a.scale = None;
     a.kappa_sin = vec![0.0, 0.0];
-    assert_eq!(format!("{:?}", d.groups), format!("{a:?}"));
+    assert_eq!(format!("{:?}", d.case.groups), format!("{a:?}"));
     let m = error_of(&src.replace("omega = 0.5", "pinion_speed_rpm = 3000"), &[]);
     assert_names(&m, &["operating.pinion_speed_rpm", "omega"]);
 }

@@ -6,10 +6,10 @@ use common::Duffing;
 use gearchaos::classify::MotionClass;
 use gearchaos::model::GearSystem;
 use gearchaos::ode::State;
-use gearchaos::output::sweep::{bifurcation_csv, points_csv};
-use gearchaos::study::Study;
+use gearchaos::results::sweep::{bifurcation_csv, points_csv};
+use gearchaos::study::{Knob, Study};
 use gearchaos::sweep::{
-    regime_intervals, run_path, runs_of, sweep, Axis, Direction, Param, Parametric, Spacing, Start,
+    regime_intervals, run_path, runs_of, sweep, Axis, Direction, Parametric, Spacing, Start,
     SweepSpec,
 };
 use gearchaos::trajectory::{run, RunConfig};
@@ -27,9 +27,9 @@ fn spec(
     direction: Direction,
     start: Start,
 ) -> SweepSpec {
-    let p = Param::parse(param, study).unwrap();
+    let p = Knob::resolve(param, &study.case).unwrap();
     SweepSpec {
-        axis: Axis::new(p, from, to, n, Spacing::Lin, study).unwrap(),
+        axis: Axis::new(p, from, to, n, Spacing::Lin, &study.case).unwrap(),
         direction,
         start,
     }
@@ -46,11 +46,11 @@ fn permanent_contact_sweep_is_period_one_with_the_modal_decay_everywhere() {
             "record_periods = 10000\nsettle_factor = 1e-40",
         );
     let study = Study::from_source(&src, "contact.toml", &[]).unwrap();
-    let sigma = GearSystem::new(&study.groups, 1.0)
+    let sigma = GearSystem::new(&study.case.groups, 1.0)
         .modes()
         .slowest_decay_rate;
     let s = spec(&study, "omega", 0.3, 1.5, 4, Direction::Up, Start::Fresh);
-    let runs = sweep(&study, &s, &|| {});
+    let runs = sweep(&study.case, &s, &|| {});
     for p in &runs[0].points {
         let p = p.as_ref().unwrap();
         assert_eq!(p.class, MotionClass::Periodic(1), "at Omega {}", p.value);
@@ -81,8 +81,8 @@ fn one_and_two_threads_give_identical_bytes() {
         (Direction::Both, Start::Continue),
     ] {
         let s = spec(&study, "omega", 0.6, 1.2, 8, direction, start);
-        let one = in_pool(1, || sweep(&study, &s, &|| {}));
-        let two = in_pool(2, || sweep(&study, &s, &|| {}));
+        let one = in_pool(1, || sweep(&study.case, &s, &|| {}));
+        let two = in_pool(2, || sweep(&study.case, &s, &|| {}));
         assert_eq!(points_csv(&one), points_csv(&two));
         assert_eq!(bifurcation_csv(&one), bifurcation_csv(&two));
     }
@@ -108,10 +108,10 @@ fn regime_intervals_of_a_synthetic_class_sequence() {
     // Through the gear interval builder: failed points form their own interval.
     let study = Study::from_source(SEED, "seed.toml", &[]).unwrap();
     let s = spec(&study, "omega", 0.5, 0.9, 3, Direction::Up, Start::Fresh);
-    let mut run = sweep(&study, &s, &|| {}).remove(0);
+    let mut run = sweep(&study.case, &s, &|| {}).remove(0);
     run.points[1] = Err("diverged".into());
     let iv = regime_intervals(&run, &s.axis.param);
-    let classes: Vec<&str> = iv.iter().map(|i| i.class.as_str()).collect();
+    let classes: Vec<String> = iv.iter().map(|i| i.class.to_string()).collect();
     assert_eq!(classes, vec!["period-1", "failed", "period-1"]);
     assert!((iv[0].from - 0.5).abs() < 1e-12 && (iv[2].to - 0.9).abs() < 1e-12);
     assert!((iv[0].from_rpm.unwrap() - 0.5 * 7416.6).abs() < 1.0);
@@ -301,11 +301,11 @@ fn bad_sweep_arguments_are_rejected_with_exit_2() {
 #[test]
 fn backlash_sweep_recomputes_the_groups_that_contain_b() {
     let study = Study::from_source(SEED, "seed.toml", &[]).unwrap();
-    let p = Param::parse("backlash", &study).unwrap();
-    let s = p.apply(&study, 0.055).unwrap(); // half of the seed's 0.110 mm
-    let (g0, g1) = (&study.groups, &s.groups);
+    let p = Knob::resolve("backlash", &study.case).unwrap();
+    let s = p.apply(&study.case, 0.055).unwrap(); // half of the seed's 0.110 mm
+    let (g0, g1) = (&study.case.groups, &s.groups);
     assert!((g1.f_m / g0.f_m - 2.0).abs() < 1e-12);
     assert!((g1.e_a / g0.e_a - 2.0).abs() < 1e-12);
     assert!((g1.mu[0] - g0.mu[0]).abs() < 1e-15 && (g1.r[0] - g0.r[0]).abs() < 1e-15);
-    assert!((s.omega - study.omega).abs() < 1e-15);
+    assert!((s.omega - study.case.omega).abs() < 1e-15);
 }

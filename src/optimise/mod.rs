@@ -23,18 +23,21 @@
 //!   state; a window that fails is reported as failed.
 
 pub mod search;
+pub mod spec;
 
 use crate::classify::MotionClass;
-use crate::study::{lookup_key, Study, StudyError};
-use crate::sweep::{run_path, runs_of, GearSweep, Param, Start, SweepPoint};
+use crate::grid::linspace;
+use crate::study::{Case, Knob};
+use crate::sweep::{run_path, runs_of, GearSweep, PointClass, PointOutcome, Start};
 use search::{Objective, SearchResult, SearchSettings};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-/// One design variable: a study key and its box.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// One design variable: a knob and its box.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DesignVar {
-    /// Dotted study key.
-    pub key: String,
+    /// The study key moved (recorded by its dotted name).
+    #[serde(rename = "key", with = "knob_name")]
+    pub knob: Knob,
     /// Lower bound (the key's unit).
     pub min: f64,
     /// Upper bound.
@@ -42,14 +45,65 @@ pub struct DesignVar {
 }
 
 impl DesignVar {
+    /// Dotted study key.
+    pub fn key(&self) -> &'static str {
+        self.knob.name()
+    }
+
     /// Axis label with unit.
     pub fn label(&self) -> String {
-        Param::Key(self.key.clone()).label()
+        self.knob.label()
+    }
+}
+
+/// A knob recorded by its name (`mesh.half_backlash_mm`).
+mod knob_name {
+    use crate::study::Knob;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(k: &Knob, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(k.name())
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Knob, D::Error> {
+        let name = String::deserialize(d)?;
+        Knob::by_name(&name)
+            .ok_or_else(|| serde::de::Error::custom(format!("unknown study key `{name}`")))
+    }
+}
+
+/// Whether a verification passed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Status {
+    /// Passed on the finer grid from both starts.
+    Verified,
+    /// Some point was not stable.
+    Failed,
+}
+
+impl Status {
+    /// `Verified` when `passed`.
+    pub fn of(passed: bool) -> Status {
+        if passed {
+            Status::Verified
+        } else {
+            Status::Failed
+        }
+    }
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Status::Verified => "verified",
+            Status::Failed => "failed",
+        })
     }
 }
 
 /// The decision box.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DesignSpace {
     /// Declared variables (the first two span the coarse map).
     pub vars: Vec<DesignVar>,
@@ -62,7 +116,7 @@ pub struct DesignSpace {
 }
 
 /// How the metrics become one cost.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ObjectiveSpec {
     /// Weight of the non-periodic fraction of the window (0..1).
     pub w_nonperiodic: f64,
@@ -99,7 +153,7 @@ impl Default for ObjectiveSpec {
 }
 
 /// Everything `gearchaos optimise` needs.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct OptimiseSpec {
     /// The box.
     pub space: DesignSpace,
@@ -120,7 +174,7 @@ pub struct OptimiseSpec {
 }
 
 /// A concrete design.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Design {
     /// Variable values, in the order of [`DesignSpace::vars`].
     pub values: Vec<f64>,
@@ -207,7 +261,7 @@ impl DesignSpace {
 }
 
 /// The scores of one design.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     /// Largest LLE over the window (per tau).
     pub max_lle: f64,
@@ -226,7 +280,7 @@ pub struct Metrics {
 }
 
 /// A scored design.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Scored {
     /// The design.
     pub design: Design,
@@ -263,7 +317,7 @@ pub fn is_stable(m: &Metrics, o: &ObjectiveSpec) -> bool {
 }
 
 /// Whether one speed is stable: periodic and within the load limit.
-fn point_stable(p: &Result<SweepPoint, String>, o: &ObjectiveSpec) -> bool {
+fn point_stable(p: &PointOutcome, o: &ObjectiveSpec) -> bool {
     p.as_ref().is_ok_and(|p| {
         matches!(p.class, MotionClass::Periodic(_))
             && o.max_dynamic_factor.is_none_or(|l| p.dynamic_factor <= l)
@@ -277,9 +331,9 @@ pub const FAILED_LLE: f64 = 1.0;
 /// Dynamic factor charged for a failed speed.
 pub const FAILED_DYNAMIC_FACTOR: f64 = 100.0;
 
-fn metrics(points: &[Result<SweepPoint, String>]) -> Metrics {
+fn metrics(points: &[PointOutcome]) -> Metrics {
     let n = points.len().max(1) as f64;
-    let ok: Vec<&SweepPoint> = points.iter().filter_map(|p| p.as_ref().ok()).collect();
+    let ok: Vec<_> = points.iter().filter_map(|p| p.as_ref().ok()).collect();
     let failed = points.len() - ok.len();
     let nonper = ok
         .iter()
@@ -303,60 +357,46 @@ fn metrics(points: &[Result<SweepPoint, String>]) -> Metrics {
     }
 }
 
-/// The study with the design's variables set.
-pub fn design_study(study: &Study, space: &DesignSpace, d: &Design) -> Result<Study, StudyError> {
-    let o: Vec<(String, toml::Value)> = space
-        .vars
-        .iter()
-        .zip(&d.values)
-        .map(|(v, x)| {
-            // A whole-number key (teeth) takes the nearest whole number.
-            let value = if lookup_key(study.table(), &v.key).is_some_and(|t| t.is_integer()) {
-                toml::Value::Integer(x.round() as i64)
-            } else {
-                toml::Value::Float(*x)
-            };
-            (v.key.clone(), value)
-        })
-        .collect();
-    study.with_overrides(&o)
+/// The case with the design's variables set; a whole-number key (teeth)
+/// takes the nearest whole number.
+pub fn design_case(case: &Case, space: &DesignSpace, d: &Design) -> Result<Case, String> {
+    let mut c = case.clone();
+    for (v, x) in space.vars.iter().zip(&d.values) {
+        let x = if v.knob.is_whole() { x.round() } else { *x };
+        c = v.knob.apply(&c, x)?;
+    }
+    Ok(c)
 }
 
+/// `n` speeds across a window (its middle for `n = 1`).
 fn speeds(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     if n == 1 {
         return vec![0.5 * (lo + hi)];
     }
-    (0..n)
-        .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
-        .collect()
+    linspace(lo, hi, n)
 }
 
 /// Sweeps the design's window at `n` speeds from equilibrium plus `kick`.
 fn sweep_design(
-    study: &Study,
+    case: &Case,
     space: &DesignSpace,
     d: &Design,
     n: usize,
     kick: f64,
-) -> Vec<Result<SweepPoint, String>> {
-    match design_study(study, space, d) {
-        Ok(s) => {
-            let mut model = GearSweep::new(&s, &Param::Rpm);
+) -> Vec<PointOutcome> {
+    match design_case(case, space, d) {
+        Ok(c) => {
+            let mut model = GearSweep::new(&c, Knob::Rpm);
             model.kick = kick;
             run_path(&model, &speeds(d.rpm_lo, d.rpm_hi, n), Start::Fresh, &|| {})
         }
-        Err(e) => vec![Err(e.to_string()); n],
+        Err(e) => vec![Err(e); n],
     }
 }
 
 /// Scores a design on its window's `space.speeds` speeds.
-pub fn evaluate_design(
-    study: &Study,
-    space: &DesignSpace,
-    o: &ObjectiveSpec,
-    d: &Design,
-) -> Scored {
-    let m = metrics(&sweep_design(study, space, d, space.speeds, 0.0));
+pub fn evaluate_design(case: &Case, space: &DesignSpace, o: &ObjectiveSpec, d: &Design) -> Scored {
+    let m = metrics(&sweep_design(case, space, d, space.speeds, 0.0));
     Scored {
         design: d.clone(),
         objective: cost(&m, o),
@@ -367,8 +407,8 @@ pub fn evaluate_design(
 
 /// The gear design problem as a unit-box [`Objective`].
 pub struct DesignObjective<'a> {
-    /// Base study.
-    pub study: &'a Study,
+    /// Base case.
+    pub case: &'a Case,
     /// What is optimised.
     pub spec: &'a OptimiseSpec,
 }
@@ -380,22 +420,22 @@ impl Objective for DesignObjective<'_> {
     }
     fn evaluate(&self, u: &[f64]) -> (f64, Scored) {
         let d = self.spec.space.design(u);
-        let s = evaluate_design(self.study, &self.spec.space, &self.spec.objective, &d);
+        let s = evaluate_design(self.case, &self.spec.space, &self.spec.objective, &d);
         (s.objective, s)
     }
 }
 
 /// Runs the search on the gear design problem.
 pub fn search_designs(
-    study: &Study,
+    case: &Case,
     spec: &OptimiseSpec,
     tick: &(dyn Fn() + Sync),
 ) -> Result<SearchResult<Scored>, String> {
-    search::search(&DesignObjective { study, spec }, &spec.search, tick)
+    search::search(&DesignObjective { case, spec }, &spec.search, tick)
 }
 
 /// A contiguous range of stable values.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Interval {
     /// Lower end.
     pub from: f64,
@@ -437,7 +477,7 @@ pub fn stable_intervals(values: &[f64], stable: &[bool], reference: Option<f64>)
 }
 
 /// Result of re-verifying a design.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Verification {
     /// Stable on the fine grid from both initial states.
     pub passed: bool,
@@ -447,37 +487,51 @@ pub struct Verification {
     pub failures: Vec<VerifyFailure>,
 }
 
+/// The start of a verification run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum VerifyStart {
+    /// The static equilibrium.
+    Equilibrium,
+    /// The equilibrium with X' kicked by `verify_kick`.
+    Kicked,
+}
+
 /// A point that failed re-verification.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct VerifyFailure {
     /// Speed, rpm.
     pub rpm: f64,
-    /// `equilibrium` or `kicked`.
-    pub start: String,
-    /// Class found (or the error).
-    pub class: String,
+    /// Which start.
+    pub start: VerifyStart,
+    /// Class found (`failed` when it could not be computed).
+    pub class: PointClass,
     /// Dynamic factor (null for an error).
     pub dynamic_factor: Option<f64>,
+    /// Why the point could not be computed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
 }
 
 /// Re-verifies a design on `verify_factor` times the speeds, from the
 /// equilibrium and from the kicked state.
-pub fn verify(study: &Study, spec: &OptimiseSpec, d: &Design) -> Verification {
+pub fn verify(case: &Case, spec: &OptimiseSpec, d: &Design) -> Verification {
     let n = (spec.space.speeds * spec.verify_factor).max(2);
     let mut failures = vec![];
-    for (name, kick) in [("equilibrium", 0.0), ("kicked", spec.verify_kick)] {
-        let pts = sweep_design(study, &spec.space, d, n, kick);
+    for (start, kick) in [
+        (VerifyStart::Equilibrium, 0.0),
+        (VerifyStart::Kicked, spec.verify_kick),
+    ] {
+        let pts = sweep_design(case, &spec.space, d, n, kick);
         for (rpm, p) in speeds(d.rpm_lo, d.rpm_hi, n).into_iter().zip(&pts) {
             let bad = !point_stable(p, &spec.objective);
             if bad {
                 failures.push(VerifyFailure {
                     rpm,
-                    start: name.into(),
-                    class: match p {
-                        Ok(p) => p.class.to_string(),
-                        Err(e) => format!("failed: {e}"),
-                    },
+                    start,
+                    class: PointClass::of(p),
                     dynamic_factor: p.as_ref().ok().map(|p| p.dynamic_factor),
+                    error: p.as_ref().err().cloned(),
                 });
             }
         }
@@ -490,7 +544,7 @@ pub fn verify(study: &Study, spec: &OptimiseSpec, d: &Design) -> Verification {
 }
 
 /// A stable range of one variable, the others held at the best design.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct VariableWindow {
     /// The variable.
     pub key: String,
@@ -503,21 +557,21 @@ pub struct VariableWindow {
 }
 
 /// An interval with its re-verification (at both ends and the middle).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct VerifiedInterval {
     /// The interval.
     #[serde(flatten)]
     pub interval: Interval,
     /// For the half backlash: the same interval as total backlash 2b, um.
     pub total_backlash_um: Option<(f64, f64)>,
-    /// `verified` or `failed`.
-    pub status: String,
+    /// Verified at all three checks, or failed.
+    pub status: Status,
     /// Verification at the lower end, middle and upper end.
     pub checks: Vec<Verification>,
 }
 
 /// Stable ranges of the first variable for each grid value of the second.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MapRow {
     /// The second variable's value.
     pub y: f64,
@@ -526,7 +580,7 @@ pub struct MapRow {
 }
 
 /// The coarse 2-D map of the first two variables at the best speed window.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CoarseMap {
     /// First variable.
     pub x_key: String,
@@ -536,7 +590,7 @@ pub struct CoarseMap {
     pub x: Vec<f64>,
     /// Grid values.
     pub y: Vec<f64>,
-    /// `scored[j][i]` at `(x[i], y[j])`.
+    /// `scored[j][i]` at `(x[i], y[j])` (not written to `windows.json`).
     #[serde(skip)]
     pub scored: Vec<Vec<Scored>>,
     /// Stable x-ranges per y.
@@ -544,7 +598,7 @@ pub struct CoarseMap {
 }
 
 /// The widest stable speed window of the nominal design.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SpeedWindow {
     /// Lower speed, rpm.
     pub rpm_lo: f64,
@@ -556,8 +610,8 @@ pub struct SpeedWindow {
     pub resolution_rpm: f64,
     /// Re-verification on a finer grid and from the kicked state.
     pub verification: Verification,
-    /// `verified` or `failed`.
-    pub status: String,
+    /// Verified, or failed.
+    pub status: Status,
     /// When the scanned window failed: the widest sub-window clear of the
     /// failing speeds that then passed re-verification (null if none did).
     pub verified_subwindow: Option<(f64, f64)>,
@@ -565,7 +619,7 @@ pub struct SpeedWindow {
 
 /// What the search itself saw of one variable: the range of its values
 /// among the evaluated designs that were stable.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EvaluatedRange {
     /// The variable.
     pub key: String,
@@ -578,7 +632,7 @@ pub struct EvaluatedRange {
 }
 
 /// Everything `windows.json` reports.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Windows {
     /// Ranges of the variables among the stable designs the search evaluated
     /// (each on its own speed window; not re-verified, for orientation).
@@ -598,7 +652,7 @@ fn half_backlash_to_total(key: &str, iv: &Interval) -> Option<(f64, f64)> {
 }
 
 fn verify_interval(
-    study: &Study,
+    case: &Case,
     spec: &OptimiseSpec,
     base: &Design,
     var: usize,
@@ -614,14 +668,14 @@ fn verify_interval(
             if let Some((j, y)) = fixed {
                 d.values[j] = y;
             }
-            verify(study, spec, &d)
+            verify(case, spec, &d)
         })
         .collect();
     let ok = checks.iter().all(|c| c.passed);
     VerifiedInterval {
         total_backlash_um: half_backlash_to_total(key, &iv),
         interval: iv,
-        status: if ok { "verified" } else { "failed" }.into(),
+        status: Status::of(ok),
         checks,
     }
 }
@@ -629,17 +683,17 @@ fn verify_interval(
 /// The nominal value of each variable: the base study's own value, through
 /// the key's alternative (total backlash for the half backlash, ...) or the
 /// assumed default when the file does not give it.
-pub fn nominal_values(study: &Study, space: &DesignSpace) -> Vec<f64> {
+pub fn nominal_values(case: &Case, space: &DesignSpace) -> Vec<f64> {
     space
         .vars
         .iter()
-        .map(|v| study.value_of(&v.key).unwrap_or(0.5 * (v.min + v.max)))
+        .map(|v| v.knob.get(case).unwrap_or(0.5 * (v.min + v.max)))
         .collect()
 }
 
 /// Computes the stable windows around `best` (module docs).
 pub fn windows(
-    study: &Study,
+    case: &Case,
     spec: &OptimiseSpec,
     best: &Design,
     evaluated: &[Scored],
@@ -648,7 +702,7 @@ pub fn windows(
     let space = &spec.space;
     let o = &spec.objective;
     let score = |d: &Design| {
-        let s = evaluate_design(study, space, o, d);
+        let s = evaluate_design(case, space, o, d);
         tick();
         s
     };
@@ -665,10 +719,10 @@ pub fn windows(
             .collect();
         let intervals = stable_intervals(&xs, &stable, Some(best.values[i]))
             .into_iter()
-            .map(|iv| verify_interval(study, spec, best, i, &v.key, iv, None))
+            .map(|iv| verify_interval(case, spec, best, i, v.key(), iv, None))
             .collect();
         variables.push(VariableWindow {
-            key: v.key.clone(),
+            key: v.key().to_string(),
             label: v.label(),
             best_value: best.values[i],
             intervals,
@@ -700,22 +754,22 @@ pub fn windows(
                     y,
                     intervals: stable_intervals(&xs, &st, None)
                         .into_iter()
-                        .map(|iv| verify_interval(study, spec, best, 0, &vx.key, iv, Some((1, y))))
+                        .map(|iv| verify_interval(case, spec, best, 0, vx.key(), iv, Some((1, y))))
                         .collect(),
                 }
             })
             .collect();
         CoarseMap {
-            x_key: vx.key.clone(),
-            y_key: vy.key.clone(),
+            x_key: vx.key().to_string(),
+            y_key: vy.key().to_string(),
             x: xs,
             y: ys,
             scored,
             rows,
         }
     });
-    let nominal = nominal_values(study, space);
-    let nominal_speed_window = widest_speed_window(study, spec, &nominal);
+    let nominal = nominal_values(case, space);
+    let nominal_speed_window = widest_speed_window(case, spec, &nominal);
     let evaluated = space
         .vars
         .iter()
@@ -727,7 +781,7 @@ pub fn windows(
                 .map(|s| s.design.values[i])
                 .collect();
             EvaluatedRange {
-                key: v.key.clone(),
+                key: v.key().to_string(),
                 stable_designs: vals.len(),
                 min: vals.iter().copied().reduce(f64::min),
                 max: vals.iter().copied().reduce(f64::max),
@@ -741,7 +795,7 @@ pub fn windows(
         nominal: space
             .vars
             .iter()
-            .map(|v| v.key.clone())
+            .map(|v| v.key().to_string())
             .zip(nominal)
             .collect(),
         nominal_speed_window,
@@ -751,7 +805,7 @@ pub fn windows(
 /// The widest contiguous stable speed range of the design with variable
 /// values `values`, scanned over the allowed range, then re-verified.
 pub fn widest_speed_window(
-    study: &Study,
+    case: &Case,
     spec: &OptimiseSpec,
     values: &[f64],
 ) -> Option<SpeedWindow> {
@@ -762,7 +816,7 @@ pub fn widest_speed_window(
         rpm_lo: a,
         rpm_hi: b,
     };
-    let pts = sweep_design(study, &spec.space, &scan, n, 0.0);
+    let pts = sweep_design(case, &spec.space, &scan, n, 0.0);
     let ok: Vec<bool> = pts
         .iter()
         .map(|p| point_stable(p, &spec.objective))
@@ -776,23 +830,18 @@ pub fn widest_speed_window(
         rpm_lo: best.from,
         rpm_hi: best.to,
     };
-    let verification = verify(study, spec, &d);
+    let verification = verify(case, spec, &d);
     let verified_subwindow = if verification.passed {
         None
     } else {
-        shrink_to_verified(study, spec, values, &d, &verification)
+        shrink_to_verified(case, spec, values, &d, &verification)
     };
     Some(SpeedWindow {
         rpm_lo: best.from,
         rpm_hi: best.to,
         width_rpm: best.to - best.from,
         resolution_rpm: best.resolution,
-        status: if verification.passed {
-            "verified"
-        } else {
-            "failed"
-        }
-        .into(),
+        status: Status::of(verification.passed),
         verification,
         verified_subwindow,
     })
@@ -812,7 +861,7 @@ pub fn window_evaluations(spec: &OptimiseSpec) -> usize {
 /// Cuts the failing speeds (with one verification spacing around each) out
 /// of a window and re-verifies the widest remaining part, a few times.
 fn shrink_to_verified(
-    study: &Study,
+    case: &Case,
     spec: &OptimiseSpec,
     values: &[f64],
     window: &Design,
@@ -837,7 +886,7 @@ fn shrink_to_verified(
             rpm_lo: lo,
             rpm_hi: hi,
         };
-        v = verify(study, spec, &d);
+        v = verify(case, spec, &d);
         if v.passed {
             return Some((lo, hi));
         }

@@ -48,7 +48,7 @@ pub trait Objective: Sync {
 }
 
 /// Search settings.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SearchSettings {
     /// Distinct evaluations allowed.
     pub budget: usize,
@@ -61,7 +61,7 @@ pub struct SearchSettings {
 }
 
 /// Which stage made an evaluation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Phase {
     /// Particle swarm.

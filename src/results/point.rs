@@ -10,75 +10,21 @@
 //! parameters used (with the assumed ones flagged), the grid and transient
 //! actually used, and the tool version, so a result can be reproduced.
 
-use crate::analysis::SolverSettings;
-pub mod optimise;
-pub mod sweep;
-
-use crate::analysis::{PointPlan, PointResult};
-use crate::classify::ClassifySettings;
-use crate::model::{GearSystem, Modes, Physical};
+use super::{create_dir, write_fig, write_json, write_text, OutputError, ParameterRecord};
+use crate::analysis::{ImpactRegime, PointPlan, PointResult};
+use crate::classify::MotionClass;
+use crate::grid::finite;
+use crate::model::{GearSystem, Modes};
 use crate::ode::OdeSystem;
-use crate::plot::{write_figure, Figure, Mark, Panel, Series, PALETTE};
+use crate::plot::{Figure, Mark, Panel, Series, PALETTE};
 use crate::spectrum::Peak;
 use crate::study::Study;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
-use std::io::Write as _;
-use std::path::{Path, PathBuf};
-
-/// Writes `bytes` to `path` through a temporary file in the same folder.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let tmp = path.with_extension(format!(
-        "{}.tmp",
-        path.extension().and_then(|e| e.to_str()).unwrap_or("out")
-    ));
-    {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-    }
-    std::fs::rename(&tmp, path)
-}
-
-/// The parameters a result was computed with.
-#[derive(Debug, Clone, Serialize)]
-pub struct ParameterRecord {
-    /// Study file.
-    pub study_file: String,
-    /// Physical parameters (SI), when given.
-    pub physical: Option<Physical>,
-    /// Dimensionless groups.
-    pub dimensionless: crate::model::Groups,
-    /// Keys that took assumed default values, with those values.
-    pub assumed: Vec<(String, String)>,
-    /// `KEY=VALUE` overrides applied on top of the study file.
-    pub overrides: Vec<String>,
-    /// Solver settings.
-    pub solver: SolverSettings,
-    /// Classification thresholds.
-    pub classify: ClassifySettings,
-    /// Tool version.
-    pub gearchaos_version: &'static str,
-}
-
-impl ParameterRecord {
-    /// The record of `study`.
-    pub fn of(study: &Study) -> Self {
-        Self {
-            study_file: study.file.clone(),
-            physical: study.physical.clone(),
-            dimensionless: study.groups.clone(),
-            assumed: study.assumed.clone(),
-            overrides: study.overrides.clone(),
-            solver: study.solver.clone(),
-            classify: study.classify,
-            gearchaos_version: env!("CARGO_PKG_VERSION"),
-        }
-    }
-}
+use std::path::Path;
 
 /// `summary.json` of one operating point.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PointSummary {
     /// Study name.
     pub study: String,
@@ -97,7 +43,7 @@ pub struct PointSummary {
     /// How much the running LLE still moves (per unit tau).
     pub lle_convergence: Option<f64>,
     /// Motion class (`period-n`, `quasi-periodic`, `chaotic`, `unresolved`).
-    pub class: String,
+    pub class: MotionClass,
     /// Period n, null unless periodic.
     pub period: Option<usize>,
     /// `max(F_n) / F_n,static`.
@@ -117,7 +63,7 @@ pub struct PointSummary {
     /// Fraction of time in back-side contact.
     pub backside_contact_fraction: f64,
     /// `no-impact`, `single-sided`, `double-sided`.
-    pub impact_regime: String,
+    pub impact_regime: ImpactRegime,
     /// Drive-side impacts per mesh period.
     pub drive_impacts_per_period: f64,
     /// Back-side impacts per mesh period.
@@ -138,14 +84,10 @@ pub struct PointSummary {
     pub parameters: ParameterRecord,
 }
 
-fn finite(v: f64) -> Option<f64> {
-    v.is_finite().then_some(v)
-}
-
 impl PointSummary {
     /// The summary of `r` computed for `study`.
     pub fn new(study: &Study, r: &PointResult) -> Self {
-        let scale = study.groups.scale.as_ref();
+        let scale = study.case.groups.scale.as_ref();
         let force = |p: f64| scale.map(|s| p * s.force_n());
         let wn = scale.map(|s| s.natural_frequency_rad_s);
         let lle = r.lle.as_ref();
@@ -153,12 +95,12 @@ impl PointSummary {
             study: study.name.clone(),
             omega: r.omega,
             rpm: r.rpm,
-            mesh_frequency_hz: wn.map(|w| r.omega * w / (2.0 * std::f64::consts::PI)),
+            mesh_frequency_hz: scale.map(|s| s.mesh_frequency_hz(r.omega)),
             lle: lle.and_then(|l| finite(l.per_time)),
             lle_per_period: lle.and_then(|l| finite(l.per_segment)),
             lle_per_second: lle.and_then(|l| wn.and_then(|w| finite(l.per_time * w))),
             lle_convergence: lle.and_then(|l| finite(l.convergence)),
-            class: r.class.to_string(),
+            class: r.class,
             period: r.class.period(),
             dynamic_factor: r.load.dynamic_factor,
             max_mesh_force_n: force(r.load.max_force),
@@ -168,7 +110,7 @@ impl PointSummary {
             rms_mesh_force: r.load.rms_force,
             contact_loss_fraction: r.load.contact_loss_fraction,
             backside_contact_fraction: r.load.backside_contact_fraction,
-            impact_regime: r.load.impact_regime.to_string(),
+            impact_regime: r.load.impact_regime,
             drive_impacts_per_period: r.load.drive_impacts_per_period,
             back_impacts_per_period: r.load.back_impacts_per_period,
             spectral_peaks: r.peaks.clone(),
@@ -215,44 +157,6 @@ impl PointSummary {
     }
 }
 
-/// Error writing results.
-#[derive(Debug, thiserror::Error)]
-#[error("writing {path}: {message}")]
-pub struct OutputError {
-    /// The file or folder.
-    pub path: String,
-    /// What went wrong.
-    pub message: String,
-}
-
-fn io_err(path: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
-    move |e| OutputError {
-        path: path.display().to_string(),
-        message: e.to_string(),
-    }
-}
-
-/// Creates the output folder.
-pub fn create_dir(dir: &Path) -> Result<(), OutputError> {
-    std::fs::create_dir_all(dir).map_err(io_err(dir))
-}
-
-/// Writes `text` to `dir/name` atomically.
-pub fn write_text(dir: &Path, name: &str, text: &str) -> Result<PathBuf, OutputError> {
-    let p = dir.join(name);
-    write_atomic(&p, text.as_bytes()).map_err(io_err(&p))?;
-    Ok(p)
-}
-
-/// Writes a figure, mapping plot errors to [`OutputError`].
-pub fn write_fig(dir: &Path, stem: &str, fig: &Figure) -> Result<(), OutputError> {
-    let p = dir.join(stem);
-    write_figure(&p, fig).map_err(|m| OutputError {
-        path: p.display().to_string(),
-        message: m,
-    })
-}
-
 const STATE_NAMES: [&str; 10] = [
     "X", "Y1", "Z1", "Y2", "Z2", "dX", "dY1", "dZ1", "dY2", "dZ2",
 ];
@@ -265,8 +169,8 @@ pub fn write_point(
 ) -> Result<PointSummary, OutputError> {
     create_dir(dir)?;
     let summary = PointSummary::new(study, r);
-    let sys = GearSystem::new(&study.groups, r.omega);
-    let scale = study.groups.scale.as_ref();
+    let sys = GearSystem::new(&study.case.groups, r.omega);
+    let scale = study.case.groups.scale.as_ref();
     let wn = scale.map(|s| s.natural_frequency_rad_s);
     let fscale = scale.map(|s| s.force_n());
 
@@ -310,18 +214,14 @@ pub fn write_point(
     write_text(dir, "poincare.csv", &pc)?;
 
     let mut sp = String::from("mesh_order,frequency_hz,power\n");
-    let fmesh = wn.map(|w| r.omega * w / (2.0 * std::f64::consts::PI));
+    let fmesh = scale.map(|s| s.mesh_frequency_hz(r.omega));
     for (o, p) in r.spectrum.frequency.iter().zip(&r.spectrum.power) {
         let _ = writeln!(sp, "{o:.6},{},{p:.6e}", opt(fmesh.map(|f| o * f)));
     }
     write_text(dir, "spectrum.csv", &sp)?;
 
-    let json = serde_json::to_string_pretty(&summary).map_err(|e| OutputError {
-        path: dir.join("summary.json").display().to_string(),
-        message: e.to_string(),
-    })?;
     point_figures(dir, study, r)?;
-    write_text(dir, "summary.json", &(json + "\n"))?;
+    write_json(dir, "summary.json", &summary)?;
     Ok(summary)
 }
 
@@ -341,7 +241,7 @@ pub fn point_figures(dir: &Path, study: &Study, r: &PointResult) -> Result<(), O
     // Last 20 mesh periods of the time history, in mesh periods.
     let n_show = (20 * r.plan.samples_per_period).min(r.samples.len());
     let tail = &r.samples[r.samples.len() - n_show..];
-    let sys = GearSystem::new(&study.groups, r.omega);
+    let sys = GearSystem::new(&study.case.groups, r.omega);
     let th = Figure {
         title: title.clone(),
         size: (1000, 700),

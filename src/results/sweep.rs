@@ -2,16 +2,20 @@
 //! the bifurcation / LLE figure) and maps (`map.csv`, `summary.json`, heat maps
 //! of class, LLE and dynamic factor).
 
-use super::{create_dir, write_fig, write_text, OutputError, ParameterRecord};
+use super::{
+    cell, create_dir, csv_text, parse_cell, parse_req, write_fig, write_json, write_text, CsvRow,
+    OutputError, ParameterRecord,
+};
+use crate::analysis::ImpactRegime;
 use crate::plot::{
     diverging, sequential, write_heatmap, Figure, HeatMap, Mark, Panel, Series, PALETTE,
 };
 use crate::study::Study;
 use crate::sweep::{
-    class_label, regime_intervals, DirectionRun, MapResult, MapSpec, RegimeInterval, SweepPoint,
-    SweepSpec,
+    regime_intervals, Direction, DirectionRun, MapResult, MapSpec, PointClass, PointOutcome,
+    RegimeInterval, Start, SweepPoint, SweepSpec,
 };
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -41,93 +45,271 @@ fn class_rank(label: &str) -> (usize, usize) {
     }
 }
 
-fn direction_name(d: crate::sweep::Direction) -> &'static str {
-    match d {
-        crate::sweep::Direction::Up => "up",
-        crate::sweep::Direction::Down => "down",
-        crate::sweep::Direction::Both => "both",
+fn class_label(p: &PointOutcome) -> String {
+    PointClass::of(p).to_string()
+}
+
+/// The per-point columns shared by `points.csv` and `map.csv`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PointColumns {
+    /// Omega (empty for a failed point).
+    pub omega: Option<f64>,
+    /// Pinion speed, rpm.
+    pub rpm: Option<f64>,
+    /// LLE per tau.
+    pub lle: Option<f64>,
+    /// LLE per mesh period.
+    pub lle_per_period: Option<f64>,
+    /// Class, or `failed`.
+    pub class: PointClass,
+    /// Period n of a periodic point.
+    pub period: Option<usize>,
+    /// Dynamic factor.
+    pub dynamic_factor: Option<f64>,
+    /// Fraction of time in contact loss.
+    pub contact_loss_fraction: Option<f64>,
+    /// Fraction of time in back-side contact.
+    pub backside_contact_fraction: Option<f64>,
+    /// Impact regime.
+    pub impact_regime: Option<ImpactRegime>,
+}
+
+const POINT_HEADER: &str = "omega,rpm,lle,lle_per_period,class,period,dynamic_factor,contact_loss_fraction,backside_contact_fraction,impact_regime";
+
+impl PointColumns {
+    /// The columns of a computed (or failed) point.
+    pub fn of(p: &PointOutcome) -> Self {
+        match p {
+            Ok(p) => Self {
+                omega: Some(p.omega),
+                rpm: p.rpm,
+                lle: p.lle,
+                lle_per_period: p.lle_per_period,
+                class: PointClass::Motion(p.class),
+                period: p.class.period(),
+                dynamic_factor: Some(p.dynamic_factor),
+                contact_loss_fraction: Some(p.contact_loss_fraction),
+                backside_contact_fraction: Some(p.backside_contact_fraction),
+                impact_regime: Some(p.impact_regime),
+            },
+            Err(_) => Self {
+                omega: None,
+                rpm: None,
+                lle: None,
+                lle_per_period: None,
+                class: PointClass::Failed,
+                period: None,
+                dynamic_factor: None,
+                contact_loss_fraction: None,
+                backside_contact_fraction: None,
+                impact_regime: None,
+            },
+        }
+    }
+
+    fn to_csv(&self) -> String {
+        format!(
+            "{},{},{},{},{},{},{},{},{},{}",
+            cell(self.omega),
+            cell(self.rpm),
+            cell(self.lle),
+            cell(self.lle_per_period),
+            self.class,
+            self.period.map(|n| n.to_string()).unwrap_or_default(),
+            cell(self.dynamic_factor),
+            cell(self.contact_loss_fraction),
+            cell(self.backside_contact_fraction),
+            self.impact_regime
+                .map(|r| r.to_string())
+                .unwrap_or_default()
+        )
+    }
+
+    fn from_csv(f: &[&str]) -> Result<Self, String> {
+        Ok(Self {
+            omega: parse_cell(f[0], "Omega")?,
+            rpm: parse_cell(f[1], "speed")?,
+            lle: parse_cell(f[2], "LLE")?,
+            lle_per_period: parse_cell(f[3], "LLE per period")?,
+            class: f[4].parse()?,
+            period: parse_cell(f[5], "period")?,
+            dynamic_factor: parse_cell(f[6], "dynamic factor")?,
+            contact_loss_fraction: parse_cell(f[7], "contact-loss fraction")?,
+            backside_contact_fraction: parse_cell(f[8], "back-side fraction")?,
+            impact_regime: match f[9] {
+                "" => None,
+                r => Some(r.parse()?),
+            },
+        })
     }
 }
 
-fn num(v: Option<f64>) -> String {
-    v.filter(|x| x.is_finite())
-        .map(|x| format!("{x:.9e}"))
-        .unwrap_or_default()
+/// One row of `points.csv`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PointRow {
+    /// Swept value.
+    pub value: f64,
+    /// Direction of the path.
+    pub direction: Direction,
+    /// The point.
+    #[serde(flatten)]
+    pub point: PointColumns,
 }
 
-const POINT_HEADER: &str = "lle,lle_per_period,class,period,dynamic_factor,contact_loss_fraction,backside_contact_fraction,impact_regime";
-
-fn point_columns(p: &Result<SweepPoint, String>) -> String {
-    match p {
-        Ok(p) => format!(
-            "{},{},{},{},{:.9e},{:.9e},{:.9e},{}",
-            num(p.lle),
-            num(p.lle_per_period),
-            p.class,
-            p.class.period().map(|n| n.to_string()).unwrap_or_default(),
-            p.dynamic_factor,
-            p.contact_loss_fraction,
-            p.backside_contact_fraction,
-            p.impact_regime
-        ),
-        Err(_) => ",,failed,,,,,".into(),
+impl CsvRow for PointRow {
+    fn header() -> String {
+        format!("value,direction,{POINT_HEADER}")
     }
+    fn to_csv(&self) -> String {
+        format!(
+            "{:.9e},{},{}",
+            self.value,
+            self.direction.name(),
+            self.point.to_csv()
+        )
+    }
+    fn from_csv(f: &[&str]) -> Result<Self, String> {
+        Ok(Self {
+            value: parse_req(f[0], "swept value")?,
+            direction: parse_direction(f[1])?,
+            point: PointColumns::from_csv(&f[2..])?,
+        })
+    }
+}
+
+fn parse_direction(s: &str) -> Result<Direction, String> {
+    match s {
+        "up" => Ok(Direction::Up),
+        "down" => Ok(Direction::Down),
+        other => Err(format!("`{other}` is not a sweep direction (up, down)")),
+    }
+}
+
+/// One row of `bifurcation.csv`: a recorded Poincaré point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BifurcationRow {
+    /// Swept value.
+    pub value: f64,
+    /// Direction.
+    pub direction: Direction,
+    /// Index of the Poincaré point.
+    pub k: usize,
+    /// X at the section.
+    pub x: f64,
+    /// X' at the section.
+    pub dx: f64,
+}
+
+impl CsvRow for BifurcationRow {
+    fn header() -> String {
+        "value,direction,k,X,dX".into()
+    }
+    fn to_csv(&self) -> String {
+        format!(
+            "{:.9e},{},{},{:.9e},{:.9e}",
+            self.value,
+            self.direction.name(),
+            self.k,
+            self.x,
+            self.dx
+        )
+    }
+    fn from_csv(f: &[&str]) -> Result<Self, String> {
+        Ok(Self {
+            value: parse_req(f[0], "swept value")?,
+            direction: parse_direction(f[1])?,
+            k: parse_req(f[2], "index")?,
+            x: parse_req(f[3], "X")?,
+            dx: parse_req(f[4], "dX")?,
+        })
+    }
+}
+
+/// One cell of `map.csv`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MapCell {
+    /// X value.
+    pub x: f64,
+    /// Y value.
+    pub y: f64,
+    /// The point.
+    #[serde(flatten)]
+    pub point: PointColumns,
+}
+
+impl CsvRow for MapCell {
+    fn header() -> String {
+        format!("x,y,{POINT_HEADER}")
+    }
+    fn to_csv(&self) -> String {
+        format!("{:.9e},{:.9e},{}", self.x, self.y, self.point.to_csv())
+    }
+    fn from_csv(f: &[&str]) -> Result<Self, String> {
+        Ok(Self {
+            x: parse_req(f[0], "x")?,
+            y: parse_req(f[1], "y")?,
+            point: PointColumns::from_csv(&f[2..])?,
+        })
+    }
+}
+
+/// The rows of `points.csv`.
+pub fn point_rows(runs: &[DirectionRun]) -> Vec<PointRow> {
+    runs.iter()
+        .flat_map(|run| {
+            run.values.iter().zip(&run.points).map(|(v, p)| PointRow {
+                value: *v,
+                direction: run.direction,
+                point: PointColumns::of(p),
+            })
+        })
+        .collect()
 }
 
 /// `points.csv` text of a sweep.
 pub fn points_csv(runs: &[DirectionRun]) -> String {
-    let mut s = format!("value,direction,omega,rpm,{POINT_HEADER}\n");
-    for run in runs {
-        for (v, p) in run.values.iter().zip(&run.points) {
-            let (omega, rpm) = match p {
-                Ok(p) => (Some(p.omega), p.rpm),
-                Err(_) => (None, None),
-            };
-            let _ = writeln!(
-                s,
-                "{v:.9e},{},{},{},{}",
-                direction_name(run.direction),
-                num(omega),
-                num(rpm),
-                point_columns(p)
-            );
-        }
-    }
-    s
+    csv_text(&point_rows(runs))
 }
 
-/// `bifurcation.csv` text: every recorded Poincaré point `(X, X')`.
-pub fn bifurcation_csv(runs: &[DirectionRun]) -> String {
-    let mut s = String::from("value,direction,k,X,dX\n");
+/// The rows of `bifurcation.csv`: every recorded Poincaré point `(X, X')`.
+pub fn bifurcation_rows(runs: &[DirectionRun]) -> Vec<BifurcationRow> {
+    let mut out = vec![];
     for run in runs {
         for (v, p) in run.values.iter().zip(&run.points) {
             if let Ok(p) = p {
                 for (k, (x, dx)) in p.poincare.iter().enumerate() {
-                    let _ = writeln!(
-                        s,
-                        "{v:.9e},{},{k},{x:.9e},{dx:.9e}",
-                        direction_name(run.direction)
-                    );
+                    out.push(BifurcationRow {
+                        value: *v,
+                        direction: run.direction,
+                        k,
+                        x: *x,
+                        dx: *dx,
+                    });
                 }
             }
         }
     }
-    s
+    out
+}
+
+/// `bifurcation.csv` text.
+pub fn bifurcation_csv(runs: &[DirectionRun]) -> String {
+    csv_text(&bifurcation_rows(runs))
 }
 
 /// A point that failed, as reported.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FailedPoint {
-    /// Direction.
+    /// Direction (or `y = ...` for a map row).
     pub direction: String,
-    /// Swept value.
+    /// Value (x for a map).
     pub value: f64,
     /// Why.
     pub error: String,
 }
 
 /// `summary.json` of a sweep.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SweepSummary {
     /// Study name.
     pub study: String,
@@ -160,14 +342,14 @@ impl SweepSummary {
         let mut total_steps = 0;
         for run in runs {
             let counts: &mut BTreeMap<String, usize> = class_counts
-                .entry(direction_name(run.direction).to_string())
+                .entry(run.direction.name().to_string())
                 .or_default();
             for (v, p) in run.values.iter().zip(&run.points) {
                 *counts.entry(class_label(p)).or_default() += 1;
                 match p {
                     Ok(p) => total_steps += p.steps,
                     Err(e) => failed_points.push(FailedPoint {
-                        direction: direction_name(run.direction).into(),
+                        direction: run.direction.name().into(),
                         value: *v,
                         error: e.clone(),
                     }),
@@ -179,8 +361,8 @@ impl SweepSummary {
             study: study.name.clone(),
             sweep: spec.clone(),
             parameter_label: spec.axis.param.label(),
-            base_omega: study.omega,
-            base_rpm: study.rpm_per_omega().map(|k| k * study.omega),
+            base_omega: study.case.omega,
+            base_rpm: study.case.rpm(),
             regime_intervals: regime,
             class_counts,
             failed_points,
@@ -208,10 +390,10 @@ impl SweepSummary {
             let _ = writeln!(
                 s,
                 "  {:>4} {:>10.5} .. {:<10.5}{rpm} {:<15} {} pts{lle}{df}",
-                direction_name(r.direction),
+                r.direction.name(),
                 r.from,
                 r.to,
-                r.class,
+                r.class.to_string(),
                 r.points
             );
         }
@@ -271,10 +453,7 @@ fn run_labels(run: &DirectionRun) -> Vec<String> {
 }
 
 /// `(value, X)` of the last Poincaré points of the kept points of a run.
-fn cloud(
-    run: &DirectionRun,
-    keep: impl Fn(&Result<SweepPoint, String>) -> bool,
-) -> Vec<(f64, f64)> {
+fn cloud(run: &DirectionRun, keep: impl Fn(&PointOutcome) -> bool) -> Vec<(f64, f64)> {
     run.values
         .iter()
         .zip(&run.points)
@@ -291,10 +470,7 @@ fn cloud(
 }
 
 /// `(value, LLE)` of the kept points of a run.
-fn lle_curve(
-    run: &DirectionRun,
-    keep: impl Fn(&Result<SweepPoint, String>) -> bool,
-) -> Vec<(f64, f64)> {
+fn lle_curve(run: &DirectionRun, keep: impl Fn(&PointOutcome) -> bool) -> Vec<(f64, f64)> {
     run.values
         .iter()
         .zip(&run.points)
@@ -313,7 +489,7 @@ pub fn bifurcation_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]
     let mut top = vec![];
     let mut bottom = vec![];
     for (d, run) in runs.iter().enumerate() {
-        let dname = direction_name(run.direction);
+        let dname = run.direction.name();
         if both {
             top.push(Series {
                 label: format!("Poincaré X, sweep {dname}"),
@@ -363,8 +539,8 @@ pub fn bifurcation_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]
         });
     }
     let start = match spec.start {
-        crate::sweep::Start::Continue => "continuation",
-        crate::sweep::Start::Fresh => "fresh start per point",
+        Start::Continue => "continuation",
+        Start::Fresh => "fresh start per point",
     };
     Figure {
         title: format!(
@@ -406,39 +582,32 @@ pub fn write_sweep(
     write_text(dir, "points.csv", &points_csv(runs))?;
     write_text(dir, "bifurcation.csv", &bifurcation_csv(runs))?;
     write_fig(dir, "bifurcation", &bifurcation_figure(study, spec, runs))?;
-    let json = serde_json::to_string_pretty(&summary).map_err(|e| OutputError {
-        path: dir.join("summary.json").display().to_string(),
-        message: e.to_string(),
-    })?;
-    write_text(dir, "summary.json", &(json + "\n"))?;
+    write_json(dir, "summary.json", &summary)?;
     Ok(summary)
+}
+
+/// The cells of `map.csv`, row by row.
+pub fn map_cells(m: &MapResult) -> Vec<MapCell> {
+    m.cells
+        .iter()
+        .enumerate()
+        .flat_map(|(j, row)| {
+            row.iter().enumerate().map(move |(i, p)| MapCell {
+                x: m.x[i],
+                y: m.y[j],
+                point: PointColumns::of(p),
+            })
+        })
+        .collect()
 }
 
 /// `map.csv` text.
 pub fn map_csv(m: &MapResult) -> String {
-    let mut s = format!("x,y,omega,rpm,{POINT_HEADER}\n");
-    for (j, row) in m.cells.iter().enumerate() {
-        for (i, p) in row.iter().enumerate() {
-            let (omega, rpm) = match p {
-                Ok(p) => (Some(p.omega), p.rpm),
-                Err(_) => (None, None),
-            };
-            let _ = writeln!(
-                s,
-                "{:.9e},{:.9e},{},{},{}",
-                m.x[i],
-                m.y[j],
-                num(omega),
-                num(rpm),
-                point_columns(p)
-            );
-        }
-    }
-    s
+    csv_text(&map_cells(m))
 }
 
 /// `summary.json` of a map.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct MapSummary {
     /// Study name.
     pub study: String,
@@ -584,10 +753,6 @@ pub fn write_map(
             message,
         })?;
     }
-    let json = serde_json::to_string_pretty(&summary).map_err(|e| OutputError {
-        path: dir.join("summary.json").display().to_string(),
-        message: e.to_string(),
-    })?;
-    write_text(dir, "summary.json", &(json + "\n"))?;
+    write_json(dir, "summary.json", &summary)?;
     Ok(summary)
 }

@@ -2,17 +2,19 @@
 //! `best.json`, `windows.json`, and the figures `convergence` and
 //! `designs_map` (evaluated designs over the coarse stability map).
 
-use super::{create_dir, write_fig, write_text, OutputError, ParameterRecord};
-use crate::optimise::search::SearchResult;
-use crate::optimise::{evaluate_design, Design, OptimiseSpec, Scored, Verification, Windows};
+use super::{create_dir, write_fig, write_json, write_text, OutputError, ParameterRecord};
+use crate::optimise::search::{Phase, SearchResult};
+use crate::optimise::{
+    evaluate_design, Design, Metrics, OptimiseSpec, Scored, Status, Verification, Windows,
+};
 use crate::plot::{write_heatmap, Figure, HeatMap, Mark, Panel, Series, PALETTE};
 use crate::study::Study;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::Path;
 
 /// A design in reporting form: named values and both speed units.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct DesignReport {
     /// Variable values by key.
     pub values: Vec<(String, f64)>,
@@ -36,7 +38,7 @@ impl DesignReport {
             .space
             .vars
             .iter()
-            .map(|v| v.key.clone())
+            .map(|v| v.key().to_string())
             .zip(d.values.iter().copied())
             .collect();
         Self {
@@ -54,7 +56,7 @@ impl DesignReport {
 }
 
 /// `best.json`.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct BestReport {
     /// Study name.
     pub study: String,
@@ -66,8 +68,8 @@ pub struct BestReport {
     pub resimulated_objective: f64,
     /// Re-verification on the finer grid and from the kicked state.
     pub verification: Verification,
-    /// `verified` or `failed`.
-    pub status: String,
+    /// Verified (stable and passed re-verification), or failed.
+    pub status: Status,
     /// The nominal design (the study's own values) on the same speed window.
     pub nominal: Scored,
     /// Distinct model evaluations of the search (each = one design = `speeds` operating points).
@@ -80,35 +82,79 @@ pub struct BestReport {
     pub parameters: ParameterRecord,
 }
 
-/// `history.csv` text.
+/// One row of `history.csv`: one distinct evaluation, in search order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HistoryRow {
+    /// Evaluation number.
+    pub evaluation: usize,
+    /// Search stage.
+    pub phase: Phase,
+    /// Variable values (columns named by their keys).
+    pub values: Vec<f64>,
+    /// Speed window, rpm.
+    pub rpm_lo: f64,
+    /// See `rpm_lo`.
+    pub rpm_hi: f64,
+    /// Scores.
+    pub metrics: Metrics,
+    /// Whether the design was stable.
+    pub stable: bool,
+    /// Cost.
+    pub objective: f64,
+    /// Best cost so far.
+    pub best_so_far: f64,
+}
+
+/// The rows of `history.csv`.
+pub fn history_rows(r: &SearchResult<Scored>) -> Vec<HistoryRow> {
+    let mut best = f64::INFINITY;
+    r.history
+        .iter()
+        .enumerate()
+        .map(|(i, e)| {
+            best = best.min(e.cost);
+            HistoryRow {
+                evaluation: i,
+                phase: e.phase,
+                values: e.detail.design.values.clone(),
+                rpm_lo: e.detail.design.rpm_lo,
+                rpm_hi: e.detail.design.rpm_hi,
+                metrics: e.detail.metrics.clone(),
+                stable: e.detail.stable,
+                objective: e.cost,
+                best_so_far: best,
+            }
+        })
+        .collect()
+}
+
+/// `history.csv` text (the header names the variables by key).
 pub fn history_csv(spec: &OptimiseSpec, r: &SearchResult<Scored>) -> String {
     let mut s = String::from("evaluation,phase");
     for v in &spec.space.vars {
-        let _ = write!(s, ",{}", v.key);
+        let _ = write!(s, ",{}", v.key());
     }
     s.push_str(",rpm_lo,rpm_hi,max_lle,nonperiodic_fraction,max_dynamic_factor,rms_dynamic_factor,contact_loss_fraction,failed,stable,objective,best_so_far\n");
-    let mut best = f64::INFINITY;
-    for (i, e) in r.history.iter().enumerate() {
-        best = best.min(e.cost);
-        let d = &e.detail;
-        let _ = write!(s, "{i},{}", e.phase.name());
-        for v in &d.design.values {
+    for h in history_rows(r) {
+        let _ = write!(s, "{},{}", h.evaluation, h.phase.name());
+        for v in &h.values {
             let _ = write!(s, ",{v:.9e}");
         }
-        let m = &d.metrics;
+        let m = &h.metrics;
         let _ = writeln!(
             s,
-            ",{:.6},{:.6},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{},{:.9e},{best:.9e}",
-            d.design.rpm_lo,
-            d.design.rpm_hi,
+            ",{:.6},{:.6},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{},{:.9e},{:.9e}",
+            h.rpm_lo,
+            h.rpm_hi,
             m.max_lle,
             m.nonperiodic_fraction,
             m.max_dynamic_factor,
             m.rms_dynamic_factor,
             m.contact_loss_fraction,
             m.failed,
-            d.stable,
-            e.cost
+            h.stable,
+            h.objective,
+            h.best_so_far
         );
     }
     s
@@ -148,16 +194,8 @@ fn convergence_figure(study: &Study, r: &SearchResult<Scored>) -> Figure {
             x_label: "evaluation".into(),
             y_label: if log { "log10 objective" } else { "objective" }.into(),
             series: vec![
-                phase_series(
-                    "particle swarm",
-                    PALETTE[5],
-                    crate::optimise::search::Phase::Global,
-                ),
-                phase_series(
-                    "Nelder-Mead polish",
-                    PALETTE[1],
-                    crate::optimise::search::Phase::Local,
-                ),
+                phase_series("particle swarm", PALETTE[5], Phase::Global),
+                phase_series("Nelder-Mead polish", PALETTE[1], Phase::Local),
                 Series {
                     label: "best so far".into(),
                     points: best_line,
@@ -225,9 +263,10 @@ pub fn write_optimise(
 ) -> Result<BestReport, OutputError> {
     create_dir(dir)?;
     let best = &r.best_detail;
-    let again = evaluate_design(study, &spec.space, &spec.objective, &best.design);
+    let case = &study.case;
+    let again = evaluate_design(case, &spec.space, &spec.objective, &best.design);
     let nominal_design = Design {
-        values: crate::optimise::nominal_values(study, &spec.space),
+        values: crate::optimise::nominal_values(case, &spec.space),
         ..best.design.clone()
     };
     let report = BestReport {
@@ -235,24 +274,13 @@ pub fn write_optimise(
         design: DesignReport::new(study, spec, &best.design),
         scored: best.clone(),
         resimulated_objective: again.objective,
-        status: if verification.passed && best.stable {
-            "verified"
-        } else {
-            "failed"
-        }
-        .into(),
+        status: Status::of(verification.passed && best.stable),
         verification,
-        nominal: evaluate_design(study, &spec.space, &spec.objective, &nominal_design),
+        nominal: evaluate_design(case, &spec.space, &spec.objective, &nominal_design),
         evaluations: r.history.len(),
         cache_hits: r.cache_hits,
         settings: spec.clone(),
         parameters: ParameterRecord::of(study),
-    };
-    let json = |v: &dyn erased::Ser, name: &str| -> Result<String, OutputError> {
-        v.to_json().map_err(|e| OutputError {
-            path: dir.join(name).display().to_string(),
-            message: e,
-        })
     };
     write_text(dir, "history.csv", &history_csv(spec, r))?;
     write_fig(dir, "convergence", &convergence_figure(study, r))?;
@@ -263,21 +291,7 @@ pub fn write_optimise(
             message,
         })?;
     }
-    write_text(dir, "windows.json", &json(windows, "windows.json")?)?;
-    write_text(dir, "best.json", &json(&report, "best.json")?)?;
+    write_json(dir, "windows.json", windows)?;
+    write_json(dir, "best.json", &report)?;
     Ok(report)
-}
-
-mod erased {
-    /// Pretty JSON of any serialisable value (object-safe helper).
-    pub trait Ser {
-        fn to_json(&self) -> Result<String, String>;
-    }
-    impl<T: serde::Serialize> Ser for T {
-        fn to_json(&self) -> Result<String, String> {
-            serde_json::to_string_pretty(self)
-                .map(|s| s + "\n")
-                .map_err(|e| e.to_string())
-        }
-    }
 }

@@ -1,0 +1,368 @@
+//! # Optimisation specification: schema, defaults, validation
+//!
+//! Owns what an `[optimise]` section may say, its defaults and its
+//! validation against the study's case: the design variables resolve to
+//! [`Knob`]s whose bounds are valid values of the case, the speed range lies
+//! in the accepted Omega range, weights and budgets are in range.
+
+use super::search::SearchSettings;
+use super::{DesignSpace, DesignVar, ObjectiveSpec, OptimiseSpec};
+use crate::study::{ErrorKind, Knob, Study, StudyError, OMEGA_MAX, OMEGA_MIN};
+use serde::Deserialize;
+
+/// The `[optimise]` section as written.
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct RawOptimise {
+    budget: Option<i64>,
+    seed: Option<i64>,
+    particles: Option<i64>,
+    global_fraction: Option<f64>,
+    speeds: Option<i64>,
+    speed_range_rpm: [f64; 2],
+    window_width_rpm: Option<[f64; 2]>,
+    window_points: Option<i64>,
+    map_points: Option<[i64; 2]>,
+    verify_factor: Option<i64>,
+    speed_scan_points: Option<i64>,
+    verify_kick: Option<f64>,
+    #[serde(default)]
+    variable: Vec<RawVariable>,
+    objective: Option<RawObjective>,
+    constraints: Option<RawConstraints>,
+}
+
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+struct RawVariable {
+    key: String,
+    min: f64,
+    max: f64,
+}
+
+#[derive(Debug, Deserialize, Clone, Default)]
+#[serde(deny_unknown_fields)]
+struct RawObjective {
+    nonperiodic: Option<f64>,
+    max_lle: Option<f64>,
+    max_dynamic_factor: Option<f64>,
+    rms_dynamic_factor: Option<f64>,
+    contact_loss: Option<f64>,
+}
+
+#[derive(Debug, Deserialize, Clone, Default)]
+#[serde(deny_unknown_fields)]
+struct RawConstraints {
+    all_periodic: Option<bool>,
+    max_dynamic_factor: Option<f64>,
+    penalty: Option<f64>,
+}
+
+/// Defaults of the settings the section may omit.
+pub mod defaults {
+    /// Distinct design evaluations.
+    pub const BUDGET: usize = 300;
+    /// Seed of the search.
+    pub const SEED: u64 = 1;
+    /// Swarm size.
+    pub const PARTICLES: usize = 12;
+    /// Share of the budget for the swarm.
+    pub const GLOBAL_FRACTION: f64 = 0.75;
+    /// Speeds per window evaluation.
+    pub const SPEEDS: usize = 12;
+    /// Points of each 1-D variable scan.
+    pub const WINDOW_POINTS: usize = 16;
+    /// Points of the coarse 2-D map.
+    pub const MAP_POINTS: (usize, usize) = (10, 8);
+    /// Verification grid factor.
+    pub const VERIFY_FACTOR: usize = 2;
+    /// Speeds of the nominal design's speed scan.
+    pub const SPEED_SCAN_POINTS: usize = 60;
+    /// X' kick of the second verification start.
+    pub const VERIFY_KICK: f64 = -1.5;
+}
+
+struct Check<'s>(&'s Study);
+
+/// `(lo, lo inclusive, hi)`: accepted `lo <(=) value <= hi`.
+#[derive(Clone, Copy)]
+struct Bounds(f64, bool, f64);
+
+impl Check<'_> {
+    fn err(&self, key: &str, m: impl Into<String>) -> StudyError {
+        self.0.error(key, ErrorKind::Invalid(m.into()))
+    }
+
+    fn range(&self, key: &str, what: &str, v: f64, b: Bounds) -> Result<f64, StudyError> {
+        let Bounds(lo, lo_incl, hi) = b;
+        let ok_lo = if lo_incl { v >= lo } else { v > lo };
+        if v.is_finite() && ok_lo && v <= hi {
+            Ok(v)
+        } else {
+            Err(self.0.error(
+                key,
+                ErrorKind::OutOfRange {
+                    what: what.into(),
+                    value: format!("{v}"),
+                    accepted: format!("{lo} {} value <= {hi}", if lo_incl { "<=" } else { "<" }),
+                },
+            ))
+        }
+    }
+
+    fn real(
+        &self,
+        key: &str,
+        what: &str,
+        v: Option<f64>,
+        d: f64,
+        b: Bounds,
+    ) -> Result<f64, StudyError> {
+        v.map_or(Ok(d), |v| self.range(key, what, v, b))
+    }
+
+    fn count(
+        &self,
+        key: &str,
+        what: &str,
+        v: Option<i64>,
+        d: usize,
+        lo: i64,
+        hi: i64,
+    ) -> Result<usize, StudyError> {
+        match v {
+            None => Ok(d),
+            Some(v) if (lo..=hi).contains(&v) => Ok(v as usize),
+            Some(v) => Err(self.0.error(
+                key,
+                ErrorKind::OutOfRange {
+                    what: what.into(),
+                    value: v.to_string(),
+                    accepted: format!("whole number {lo} <= value <= {hi}"),
+                },
+            )),
+        }
+    }
+}
+
+impl OptimiseSpec {
+    /// The study's `[optimise]` section, validated (None without one).
+    pub fn from_study(study: &Study) -> Result<Option<OptimiseSpec>, StudyError> {
+        let Some(r) = study.section::<RawOptimise>("optimise")? else {
+            return Ok(None);
+        };
+        let c = Check(study);
+        let per = study.rpm_per_omega().ok_or_else(|| {
+            c.err("optimise", "the optimiser works on speed windows in rpm and needs physical scales; this dimensionless study has none")
+        })?;
+        let [a, b] = r.speed_range_rpm;
+        let (min_rpm, max_rpm) = (OMEGA_MIN * per, OMEGA_MAX * per);
+        if !(a.is_finite() && b.is_finite() && a >= min_rpm && a < b && b <= max_rpm) {
+            return Err(c.err(
+                "optimise.speed_range_rpm",
+                format!("[{a}, {b}] is not an accepted speed range; accepted: {min_rpm:.1} <= min < max <= {max_rpm:.0} rpm"),
+            ));
+        }
+        let [wmin, wmax] = r
+            .window_width_rpm
+            .unwrap_or([0.25 * (b - a), 0.25 * (b - a)]);
+        if !(wmin.is_finite() && wmax.is_finite() && wmin > 0.0 && wmin <= wmax && wmax <= b - a) {
+            return Err(c.err(
+                "optimise.window_width_rpm",
+                format!("[{wmin}, {wmax}] is not an accepted width range; accepted: 0 < min <= max <= {} rpm (the speed range)", b - a),
+            ));
+        }
+        if r.variable.is_empty() {
+            return Err(c.err("optimise.variable", "no design variable: add [[optimise.variable]] entries with key, min, max (e.g. key = \"backlash\")"));
+        }
+        let mut vars: Vec<DesignVar> = vec![];
+        for (i, v) in r.variable.iter().enumerate() {
+            let key = format!("optimise.variable[{i}]");
+            let knob = Knob::resolve(&v.key, &study.case).map_err(|m| c.err(&key, m))?;
+            if knob.is_speed() {
+                return Err(c.err(&key, "the speed is optimised through speed_range_rpm and window_width_rpm, not as a variable"));
+            }
+            if !(v.min.is_finite() && v.max.is_finite() && v.min <= v.max) {
+                return Err(c.err(
+                    &key,
+                    format!(
+                        "`{}`: min = {} and max = {} must be finite with min <= max",
+                        knob.name(),
+                        v.min,
+                        v.max
+                    ),
+                ));
+            }
+            if vars
+                .iter()
+                .any(|d| crate::sweep::spec::same_quantity(&d.knob, &knob))
+            {
+                return Err(c.err(&key, format!("`{}` is declared twice", knob.name())));
+            }
+            for x in [v.min, v.max] {
+                knob.apply(&study.case, x).map_err(|e| {
+                    c.err(
+                        &key,
+                        format!(
+                            "bound {x} of `{}` is outside the accepted range: {e}",
+                            knob.name()
+                        ),
+                    )
+                })?;
+            }
+            vars.push(DesignVar {
+                knob,
+                min: v.min,
+                max: v.max,
+            });
+        }
+        let ob = r.objective.clone().unwrap_or_default();
+        let co = r.constraints.clone().unwrap_or_default();
+        let d = ObjectiveSpec::default();
+        let w = |key: &str, v: Option<f64>, dv: f64| {
+            c.real(key, "weight", v, dv, Bounds(0.0, true, 1e6))
+        };
+        let objective = ObjectiveSpec {
+            w_nonperiodic: w(
+                "optimise.objective.nonperiodic",
+                ob.nonperiodic,
+                d.w_nonperiodic,
+            )?,
+            w_max_lle: w("optimise.objective.max_lle", ob.max_lle, d.w_max_lle)?,
+            w_max_dynamic_factor: w(
+                "optimise.objective.max_dynamic_factor",
+                ob.max_dynamic_factor,
+                d.w_max_dynamic_factor,
+            )?,
+            w_rms_dynamic_factor: w(
+                "optimise.objective.rms_dynamic_factor",
+                ob.rms_dynamic_factor,
+                d.w_rms_dynamic_factor,
+            )?,
+            w_contact_loss: w(
+                "optimise.objective.contact_loss",
+                ob.contact_loss,
+                d.w_contact_loss,
+            )?,
+            all_periodic: co.all_periodic.unwrap_or(d.all_periodic),
+            max_dynamic_factor: match co.max_dynamic_factor {
+                Some(v) => Some(c.range(
+                    "optimise.constraints.max_dynamic_factor",
+                    "dynamic factor limit",
+                    v,
+                    Bounds(0.0, false, 1e6),
+                )?),
+                None => None,
+            },
+            penalty: c.real(
+                "optimise.constraints.penalty",
+                "penalty",
+                co.penalty,
+                d.penalty,
+                Bounds(0.0, true, 1e12),
+            )?,
+        };
+        let map_points = match r.map_points {
+            Some([x, y]) => (
+                c.count(
+                    "optimise.map_points",
+                    "map points along x",
+                    Some(x),
+                    0,
+                    2,
+                    200,
+                )?,
+                c.count(
+                    "optimise.map_points",
+                    "map points along y",
+                    Some(y),
+                    0,
+                    2,
+                    200,
+                )?,
+            ),
+            None => defaults::MAP_POINTS,
+        };
+        Ok(Some(OptimiseSpec {
+            space: DesignSpace {
+                vars,
+                speed_range_rpm: (a, b),
+                window_width_rpm: (wmin, wmax),
+                speeds: c.count(
+                    "optimise.speeds",
+                    "speeds per window",
+                    r.speeds,
+                    defaults::SPEEDS,
+                    1,
+                    1000,
+                )?,
+            },
+            objective,
+            search: SearchSettings {
+                budget: c.count(
+                    "optimise.budget",
+                    "evaluation budget",
+                    r.budget,
+                    defaults::BUDGET,
+                    1,
+                    1_000_000,
+                )?,
+                seed: c.count(
+                    "optimise.seed",
+                    "seed",
+                    r.seed,
+                    defaults::SEED as usize,
+                    0,
+                    i64::MAX,
+                )? as u64,
+                particles: c.count(
+                    "optimise.particles",
+                    "swarm size",
+                    r.particles,
+                    defaults::PARTICLES,
+                    2,
+                    1000,
+                )?,
+                global_fraction: c.real(
+                    "optimise.global_fraction",
+                    "share of the budget for the swarm",
+                    r.global_fraction,
+                    defaults::GLOBAL_FRACTION,
+                    Bounds(0.0, false, 1.0),
+                )?,
+            },
+            window_points: c.count(
+                "optimise.window_points",
+                "points per variable scan",
+                r.window_points,
+                defaults::WINDOW_POINTS,
+                2,
+                1000,
+            )?,
+            map_points,
+            verify_factor: c.count(
+                "optimise.verify_factor",
+                "verification grid factor",
+                r.verify_factor,
+                defaults::VERIFY_FACTOR,
+                1,
+                20,
+            )?,
+            speed_scan_points: c.count(
+                "optimise.speed_scan_points",
+                "speed-scan points",
+                r.speed_scan_points,
+                defaults::SPEED_SCAN_POINTS,
+                2,
+                100_000,
+            )?,
+            verify_kick: c.real(
+                "optimise.verify_kick",
+                "kick of the second initial state",
+                r.verify_kick,
+                defaults::VERIFY_KICK,
+                Bounds(-1e3, true, 1e3),
+            )?,
+        }))
+    }
+}

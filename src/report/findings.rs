@@ -1,0 +1,380 @@
+//! Plain-language findings: ranges to avoid, heavily loaded ranges, smooth
+//! ranges, hysteresis between run-up and run-down, map shares, and the
+//! recommended design.
+
+use super::format::{rpm, sig, signed};
+use super::render::{Block, Section};
+use super::{Content, Kind, ResultSet, DEFAULT_LOAD_LIMIT};
+use crate::optimise::Status;
+use crate::results::sweep::PointRow;
+use crate::sweep::{Direction, PointClass, RegimeInterval};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// A merged range of the swept value with what happens in it.
+struct Range {
+    from: f64,
+    to: f64,
+    from_rpm: Option<f64>,
+    to_rpm: Option<f64>,
+    from_omega: f64,
+    to_omega: f64,
+    classes: BTreeMap<String, Vec<Direction>>,
+    max_df: f64,
+}
+
+fn merge_ranges(intervals: &[&RegimeInterval], gap: f64) -> Vec<Range> {
+    let mut items: Vec<&RegimeInterval> = intervals.to_vec();
+    items.sort_by(|a, b| a.from.min(a.to).total_cmp(&b.from.min(b.to)));
+    let mut out: Vec<Range> = vec![];
+    for v in items {
+        let (lo, hi) = (v.from.min(v.to), v.from.max(v.to));
+        let (rlo, rhi) = match (v.from_rpm, v.to_rpm) {
+            (Some(x), Some(y)) => (Some(x.min(y)), Some(x.max(y))),
+            _ => (None, None),
+        };
+        let (oa, ob) = (
+            v.from_omega.unwrap_or(f64::NAN),
+            v.to_omega.unwrap_or(f64::NAN),
+        );
+        let (olo, ohi) = (oa.min(ob), oa.max(ob));
+        let class = v.class.to_string();
+        let df = v.max_dynamic_factor.unwrap_or(0.0);
+        match out.last_mut() {
+            Some(r) if lo <= r.to + gap => {
+                if hi > r.to {
+                    r.to = hi;
+                    r.to_rpm = rhi;
+                    r.to_omega = ohi;
+                }
+                r.classes.entry(class).or_default().push(v.direction);
+                r.max_df = r.max_df.max(df);
+            }
+            _ => out.push(Range {
+                from: lo,
+                to: hi,
+                from_rpm: rlo,
+                to_rpm: rhi,
+                from_omega: olo,
+                to_omega: ohi,
+                classes: BTreeMap::from([(class, vec![v.direction])]),
+                max_df: df,
+            }),
+        }
+    }
+    out
+}
+
+fn range_text(r: &Range, unit_label: &str) -> String {
+    match (r.from_rpm, r.to_rpm) {
+        (Some(a), Some(b)) => format!(
+            "{}–{} rpm (Omega {:.3}–{:.3})",
+            rpm(a),
+            rpm(b),
+            r.from_omega,
+            r.to_omega
+        ),
+        _ => format!("{}–{} {unit_label}", sig(r.from, 3), sig(r.to, 3)),
+    }
+}
+
+/// `run-up` / `run-down`.
+pub(super) fn run_name(d: Direction) -> &'static str {
+    if d == Direction::Up {
+        "run-up"
+    } else {
+        "run-down"
+    }
+}
+
+fn class_text(classes: &BTreeMap<String, Vec<Direction>>) -> String {
+    classes
+        .iter()
+        .map(|(c, dirs)| {
+            let mut d: Vec<&str> = dirs.iter().map(|x| run_name(*x)).collect();
+            d.sort();
+            d.dedup();
+            let d = if d.len() > 1 {
+                "both directions".to_string()
+            } else {
+                d.join("")
+            };
+            format!("{c} ({d})")
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn load_limit(sets: &[ResultSet]) -> f64 {
+    sets.iter()
+        .find_map(|s| match &s.content {
+            Content::Optimise { best, .. } => best.settings.objective.max_dynamic_factor,
+            _ => None,
+        })
+        .unwrap_or(DEFAULT_LOAD_LIMIT)
+}
+
+fn sweep_findings(set: &ResultSet, limit: f64) -> Vec<String> {
+    let Some((sum, points)) = set.sweep() else {
+        return vec![];
+    };
+    let label = sum.parameter_label.clone();
+    let ivs: Vec<&RegimeInterval> = sum.regime_intervals.iter().collect();
+    let axis = &sum.sweep.axis;
+    let n = (axis.points as f64).max(2.0);
+    let step = (axis.to - axis.from).abs() / (n - 1.0);
+    let gap = 1.01 * step;
+    let speed = set.is_speed_sweep();
+    let what = if speed {
+        "speed".to_string()
+    } else {
+        label.clone()
+    };
+    let periodic = |v: &RegimeInterval| v.class.is_periodic();
+    let mut out = vec![];
+    let bad: Vec<&RegimeInterval> = ivs.iter().copied().filter(|v| !periodic(v)).collect();
+    for r in merge_ranges(&bad, gap) {
+        out.push(format!(
+            "Avoid {}: {}, dynamic factor up to {:.2}.",
+            range_text(&r, &label),
+            class_text(&r.classes),
+            r.max_df
+        ));
+    }
+    let heavy: Vec<&RegimeInterval> = ivs
+        .iter()
+        .copied()
+        .filter(|v| periodic(v) && v.max_dynamic_factor.unwrap_or(0.0) > limit)
+        .collect();
+    for r in merge_ranges(&heavy, gap) {
+        out.push(format!(
+            "Periodic but heavily loaded at {}: {}, dynamic factor up to {:.2} (limit {:.1}).",
+            range_text(&r, &label),
+            class_text(&r.classes),
+            r.max_df,
+            limit
+        ));
+    }
+    let good: Vec<&RegimeInterval> = ivs
+        .iter()
+        .copied()
+        .filter(|v| periodic(v) && v.max_dynamic_factor.unwrap_or(f64::INFINITY) <= limit)
+        .collect();
+    for r in merge_ranges(&good, gap) {
+        if r.to - r.from >= 2.0 * step {
+            out.push(format!(
+                "Runs smoothly over {}: {}, dynamic factor at most {:.2}.",
+                range_text(&r, &label),
+                class_text(&r.classes),
+                r.max_df
+            ));
+        }
+    }
+    if let Some(h) = hysteresis(points, speed) {
+        out.push(format!(
+            "Run-up and run-down settle into different motions over {} of the {what} points: coexisting attractors, so the history of the operation matters there{}.",
+            h.0, h.1
+        ));
+    }
+    out
+}
+
+/// Points where the two directions disagree: `(count, " (e.g. ...)")`.
+fn hysteresis(points: &[PointRow], speed: bool) -> Option<(usize, String)> {
+    // Keyed by the value's bits: the two directions visit the same grid.
+    let mut up = BTreeMap::new();
+    let mut down = BTreeMap::new();
+    for p in points {
+        let target = if p.direction == Direction::Up {
+            &mut up
+        } else {
+            &mut down
+        };
+        target.insert(p.value.to_bits(), p);
+    }
+    let diff: Vec<(&PointRow, &PointRow)> = up
+        .iter()
+        .filter_map(|(k, u)| {
+            down.get(k)
+                .filter(|d| d.point.class != u.point.class)
+                .map(|d| (*u, *d))
+        })
+        .collect();
+    let mut diff = diff;
+    diff.sort_by(|a, b| a.0.value.total_cmp(&b.0.value));
+    if diff.is_empty() {
+        return None;
+    }
+    let (u, d) = diff[diff.len() / 2];
+    let at = if speed {
+        u.point
+            .rpm
+            .map(|r| format!("{} rpm", rpm(r)))
+            .unwrap_or_default()
+    } else {
+        sig(u.value, 3)
+    };
+    Some((
+        diff.len(),
+        format!(
+            " (e.g. at {at}: {} on run-up, {} on run-down)",
+            u.point.class, d.point.class
+        ),
+    ))
+}
+
+/// Shares of the map cells by class family: `(periodic, chaotic, other, total)`.
+pub(super) fn map_shares(counts: &BTreeMap<String, usize>) -> (f64, f64, f64, f64) {
+    let total: usize = counts.values().sum();
+    let by = |pred: &dyn Fn(PointClass) -> bool| -> f64 {
+        counts
+            .iter()
+            .filter(|(k, _)| k.parse::<PointClass>().is_ok_and(pred))
+            .map(|(_, n)| *n as f64)
+            .sum()
+    };
+    let periodic = by(&|c| c.is_periodic());
+    let chaotic = by(&|c| c == PointClass::Motion(crate::classify::MotionClass::Chaotic));
+    let other = total as f64 - periodic - chaotic;
+    (periodic, chaotic, other, total as f64)
+}
+
+fn map_findings(set: &ResultSet) -> Vec<String> {
+    let Content::Map { summary, .. } = &set.content else {
+        return vec![];
+    };
+    let (periodic, chaotic, other, total) = map_shares(&summary.class_counts);
+    let pct = |x: f64| 100.0 * x / total.max(1.0);
+    vec![format!(
+        "{:.0} % of the {} map cells are periodic, {:.0} % chaotic, {:.0} % quasi-periodic or unresolved (see the class map).",
+        pct(periodic),
+        total,
+        pct(chaotic),
+        pct(other)
+    )]
+}
+
+/// A design variable in words.
+pub(super) fn variable_text(key: &str, v: f64) -> String {
+    match key {
+        "mesh.half_backlash_mm" => {
+            format!("half backlash {:.3} mm (total 2b = {:.0} um)", v, 2e3 * v)
+        }
+        "mesh.damping_ratio" => format!("mesh damping ratio {v:.3}"),
+        other => format!("{other} = {}", sig(v, 4)),
+    }
+}
+
+fn design_findings(set: &ResultSet) -> Vec<String> {
+    let Content::Optimise { best: b, windows } = &set.content else {
+        return vec![];
+    };
+    let d = &b.design;
+    let parts: Vec<String> = d.values.iter().map(|(k, v)| variable_text(k, *v)).collect();
+    let m = &b.scored.metrics;
+    let mut out = vec![format!(
+        "Recommended design: {}, operated at {}–{} rpm: {} of the window periodic, dynamic factor at most {:.2}, largest LLE {} per tau — re-verification {}.",
+        parts.join(", "),
+        rpm(d.rpm_lo),
+        rpm(d.rpm_hi),
+        format!("{:.0} %", 100.0 * (1.0 - m.nonperiodic_fraction)),
+        m.max_dynamic_factor,
+        signed(m.max_lle, 3),
+        if b.status == Status::Verified { "passed" } else { "FAILED" }
+    )];
+    let nm = &b.nominal.metrics;
+    out.push(format!(
+        "The nominal design on the same window: {:.0} % periodic, dynamic factor up to {:.2}.",
+        100.0 * (1.0 - nm.nonperiodic_fraction),
+        nm.max_dynamic_factor
+    ));
+    if let Some(sw) = &windows.nominal_speed_window {
+        let mut t = format!(
+            "The nominal design's widest stable speed window on the scan is {}–{} rpm ({}).",
+            rpm(sw.rpm_lo),
+            rpm(sw.rpm_hi),
+            if sw.status == Status::Verified {
+                "re-verified"
+            } else {
+                "it FAILED re-verification"
+            }
+        );
+        if let Some((a, b)) = sw.verified_subwindow {
+            let _ = write!(t, " The part {}–{} rpm passed.", rpm(a), rpm(b));
+        }
+        out.push(t);
+    }
+    out
+}
+
+fn point_findings(set: &ResultSet) -> Vec<String> {
+    let Content::Point(p) = &set.content else {
+        return vec![];
+    };
+    vec![format!(
+        "At Omega = {:.3}{}: {}, dynamic factor {:.2}, {}.",
+        p.omega,
+        p.rpm
+            .map(|r| format!(" ({} rpm)", rpm(r)))
+            .unwrap_or_default(),
+        p.class,
+        p.dynamic_factor,
+        p.impact_regime
+    )]
+}
+
+/// The findings section.
+pub(super) fn section(_dir: &Path, sets: &[ResultSet]) -> Section {
+    let limit = load_limit(sets);
+    let mut blocks = vec![];
+    let order = |s: &ResultSet| match s.kind() {
+        Kind::Optimise => 0,
+        Kind::Sweep if s.is_speed_sweep() => 1,
+        Kind::Sweep => 2,
+        Kind::Point => 3,
+        Kind::Map => 4,
+    };
+    let mut ordered: Vec<&ResultSet> = sets.iter().collect();
+    ordered.sort_by_key(|s| order(s));
+    for set in ordered {
+        let name = set.study();
+        let (title, items) = match set.kind() {
+            Kind::Optimise => (format!("Recommendation ({name}):"), design_findings(set)),
+            Kind::Sweep => {
+                let title = if set.is_speed_sweep() {
+                    format!("Over speed ({name}, run-up and run-down):")
+                } else {
+                    let sum = set.sweep().map(|s| s.0);
+                    let at = match sum.map(|s| (s.base_rpm, s.base_omega)) {
+                        Some((Some(r), w)) => format!(" at {} rpm (Omega {w:.3})", rpm(r)),
+                        Some((None, w)) => format!(" at Omega {w:.3}"),
+                        None => String::new(),
+                    };
+                    let label = sum.map(|s| s.parameter_label.as_str()).unwrap_or("");
+                    format!("Over {label}{at} ({name}):")
+                };
+                (title, sweep_findings(set, limit))
+            }
+            Kind::Point => (format!("Operating point ({name}):"), point_findings(set)),
+            Kind::Map => (format!("Stability map ({name}):"), map_findings(set)),
+        };
+        if !items.is_empty() {
+            blocks.push(Block::Para(title));
+            blocks.push(Block::Bullets(items));
+        }
+    }
+    let names: Vec<&str> = sets.iter().map(ResultSet::study).collect();
+    blocks.insert(
+        0,
+        Block::Para(format!(
+            "Is this gear pair dynamically safe, and where? Studies in this report: {}. Findings first, the evidence in the sections below.",
+            names.join(", ")
+        )),
+    );
+    Section {
+        id: "findings".into(),
+        title: "Findings".into(),
+        blocks,
+    }
+}

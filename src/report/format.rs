@@ -1,0 +1,68 @@
+//! Numbers for engineers: thousands separators, rpm to 10 rpm, significant
+//! digits, HTML escaping.
+
+/// Thousands separators: 12141.3 -> "12,141".
+pub fn thousands(x: f64) -> String {
+    if !x.is_finite() {
+        return "–".into();
+    }
+    let neg = x < 0.0;
+    let digits = format!("{:.0}", x.abs());
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i) % 3 == 0 {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    if neg {
+        format!("-{out}")
+    } else {
+        out
+    }
+}
+
+/// Speed for engineers: nearest 10 rpm above 1,000 rpm, with separators.
+pub fn rpm(x: f64) -> String {
+    if x.abs() >= 1000.0 {
+        thousands((x / 10.0).round() * 10.0)
+    } else {
+        thousands(x)
+    }
+}
+
+/// `x` to `digits` significant digits (at least as many integer digits).
+pub fn sig(x: f64, digits: usize) -> String {
+    if !x.is_finite() {
+        return "–".into();
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let mag = x.abs().log10().floor() as i32;
+    let dec = (digits as i32 - 1 - mag).max(0) as usize;
+    format!("{x:.dec$}")
+}
+
+/// As [`sig`] with a leading `+` for positive values.
+pub fn signed(x: f64, digits: usize) -> String {
+    let s = sig(x, digits);
+    if x > 0.0 {
+        format!("+{s}")
+    } else {
+        s
+    }
+}
+
+/// An optional number, `–` when absent.
+pub fn opt(x: Option<f64>, f: impl Fn(f64) -> String) -> String {
+    x.map(f).unwrap_or_else(|| "–".into())
+}
+
+/// HTML-escaped text.
+pub fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}

@@ -1,0 +1,275 @@
+//! # Automated design reports
+//!
+//! Owns `report.html` (one self-contained file: inline SVG figures, inline
+//! CSS, no network) and `report.md` (figures as PNG files beside it) built
+//! from the result folders of `simulate`, `sweep`, `map` and `optimise` runs
+//! found in a directory (the directory itself and its sub-folders).
+//!
+//! Results are read through the typed results schema ([`crate::results`]):
+//! a folder whose files are missing, truncated or from another schema
+//! version is an error naming the file (and line), and no report is written.
+//!
+//! Order: plain-language findings first, then the evidence — the gear pair
+//! (assumed values flagged), the motion-regime table over speed, the
+//! bifurcation diagram with the LLE, the stability maps, the design windows
+//! and the recommended design, one representative motion per regime (phase
+//! portrait, Poincaré map, spectrum; simulated afresh from the study file
+//! through the library's analysis entry points), and how to reproduce the
+//! results (solver settings, tool version).
+//!
+//! "Heavily loaded" in the findings means a dynamic factor above the
+//! optimisation's `max_dynamic_factor` when a design study is part of the
+//! report, else above [`DEFAULT_LOAD_LIMIT`].
+
+mod findings;
+pub mod format;
+pub mod render;
+mod sections;
+
+pub use render::{Block, Report, Section, TableRow};
+
+use crate::optimise::Windows;
+use crate::results::optimise::BestReport;
+use crate::results::point::PointSummary;
+use crate::results::sweep::{MapCell, MapSummary, PointRow, SweepSummary};
+use crate::results::{read_csv, read_json, write_atomic, ParameterRecord, ReadError};
+use std::path::{Path, PathBuf};
+
+/// Dynamic factor above which findings call a periodic range heavily loaded
+/// when no design study sets a limit.
+pub const DEFAULT_LOAD_LIMIT: f64 = 2.0;
+
+/// Kind of a result folder.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// `simulate`.
+    Point,
+    /// `sweep`.
+    Sweep,
+    /// `map`.
+    Map,
+    /// `optimise`.
+    Optimise,
+}
+
+/// What a result folder holds, typed.
+#[derive(Debug, Clone)]
+pub enum Content {
+    /// `summary.json` of one point.
+    Point(Box<PointSummary>),
+    /// `summary.json` and `points.csv` of a sweep.
+    Sweep {
+        /// The summary.
+        summary: Box<SweepSummary>,
+        /// Every point, in run order per direction.
+        points: Vec<PointRow>,
+    },
+    /// `summary.json` and `map.csv` of a map.
+    Map {
+        /// The summary.
+        summary: Box<MapSummary>,
+        /// Every cell.
+        cells: Vec<MapCell>,
+    },
+    /// `best.json` and `windows.json` of an optimisation.
+    Optimise {
+        /// The best design.
+        best: Box<BestReport>,
+        /// The stable windows.
+        windows: Box<Windows>,
+    },
+}
+
+/// One result folder.
+#[derive(Debug, Clone)]
+pub struct ResultSet {
+    /// Folder.
+    pub dir: PathBuf,
+    /// Folder relative to the report (`.` for the report folder itself).
+    pub rel: String,
+    /// What it holds.
+    pub content: Content,
+}
+
+impl ResultSet {
+    /// The kind of analysis.
+    pub fn kind(&self) -> Kind {
+        match self.content {
+            Content::Point(_) => Kind::Point,
+            Content::Sweep { .. } => Kind::Sweep,
+            Content::Map { .. } => Kind::Map,
+            Content::Optimise { .. } => Kind::Optimise,
+        }
+    }
+
+    /// The study name.
+    pub fn study(&self) -> &str {
+        match &self.content {
+            Content::Point(p) => &p.study,
+            Content::Sweep { summary, .. } => &summary.study,
+            Content::Map { summary, .. } => &summary.study,
+            Content::Optimise { best, .. } => &best.study,
+        }
+    }
+
+    /// The parameters the results were computed with.
+    pub fn parameters(&self) -> &ParameterRecord {
+        match &self.content {
+            Content::Point(p) => &p.parameters,
+            Content::Sweep { summary, .. } => &summary.parameters,
+            Content::Map { summary, .. } => &summary.parameters,
+            Content::Optimise { best, .. } => &best.parameters,
+        }
+    }
+
+    /// The sweep summary, for a sweep.
+    pub fn sweep(&self) -> Option<(&SweepSummary, &[PointRow])> {
+        match &self.content {
+            Content::Sweep { summary, points } => Some((summary, points)),
+            _ => None,
+        }
+    }
+
+    /// Whether this is a sweep over speed.
+    pub fn is_speed_sweep(&self) -> bool {
+        self.sweep()
+            .is_some_and(|(s, _)| s.sweep.axis.param.is_speed())
+    }
+}
+
+/// Report errors.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// Nothing to report.
+    #[error("{0}: no results found (expected summary.json or best.json from simulate, sweep, map or optimise, in the folder or its sub-folders)")]
+    Empty(String),
+    /// A result file is missing, truncated, damaged or of another version.
+    #[error(transparent)]
+    Results(#[from] ReadError),
+    /// The folder could not be listed, or the report not written.
+    #[error("{path}: {message}")]
+    Io {
+        /// File or folder.
+        path: String,
+        /// What went wrong.
+        message: String,
+    },
+}
+
+impl ReportError {
+    /// Whether the error is in the input (result files the report cannot
+    /// read) rather than in writing the report.
+    pub fn is_input(&self) -> bool {
+        !matches!(self, ReportError::Io { .. })
+    }
+}
+
+fn load_dir(dir: &Path, rel: String) -> Result<Option<ResultSet>, ReportError> {
+    let best = dir.join("best.json");
+    let content = if best.is_file() {
+        Content::Optimise {
+            best: Box::new(read_json(&best)?),
+            windows: Box::new(read_json(&dir.join("windows.json"))?),
+        }
+    } else {
+        let sum = dir.join("summary.json");
+        if !sum.is_file() {
+            return Ok(None);
+        }
+        let probe: serde_json::Value = read_json(&sum)?;
+        if probe.get("regime_intervals").is_some() {
+            Content::Sweep {
+                summary: Box::new(read_json(&sum)?),
+                points: read_csv(&dir.join("points.csv"))?,
+            }
+        } else if probe.get("map").is_some() {
+            Content::Map {
+                summary: Box::new(read_json(&sum)?),
+                cells: read_csv(&dir.join("map.csv"))?,
+            }
+        } else if probe.get("plan").is_some() {
+            Content::Point(Box::new(read_json(&sum)?))
+        } else {
+            return Err(ReadError {
+                path: sum.display().to_string(),
+                line: None,
+                message: "not the summary of a simulate, sweep or map run".into(),
+            }
+            .into());
+        }
+    };
+    Ok(Some(ResultSet {
+        dir: dir.to_path_buf(),
+        rel,
+        content,
+    }))
+}
+
+/// Result folders in `dir` and its immediate sub-folders (sorted by name).
+pub fn discover(dir: &Path) -> Result<Vec<ResultSet>, ReportError> {
+    let mut sets = vec![];
+    if let Some(s) = load_dir(dir, ".".into())? {
+        sets.push(s);
+    }
+    let mut subs: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| ReportError::Io {
+            path: dir.display().to_string(),
+            message: e.to_string(),
+        })?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir() && p.file_name().is_some_and(|n| n != "report_points"))
+        .collect();
+    subs.sort();
+    for s in subs {
+        let rel = s
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        if let Some(r) = load_dir(&s, rel)? {
+            sets.push(r);
+        }
+    }
+    if sets.is_empty() {
+        return Err(ReportError::Empty(dir.display().to_string()));
+    }
+    Ok(sets)
+}
+
+/// Builds the report of the result sets in `dir`; representative points are
+/// simulated into `dir/report_points/`.
+pub fn build(dir: &Path, sets: &[ResultSet]) -> Report {
+    let mut sections = vec![findings::section(dir, sets)];
+    sections.push(sections::gear(sets));
+    sections.extend(sections::regimes(sets));
+    sections.extend(sections::maps(sets));
+    sections.extend(sections::design(sets));
+    sections.extend(sections::representatives(dir, sets));
+    sections.push(sections::reproduce(sets));
+    let folder = dir
+        .canonicalize()
+        .ok()
+        .and_then(|d| d.file_name().map(|n| n.to_string_lossy().into_owned()))
+        .unwrap_or_else(|| "results".into());
+    Report {
+        title: format!("Dynamic design report — {folder}"),
+        sections,
+    }
+}
+
+/// Builds and writes `report.html` and `report.md` into `dir`. Nothing is
+/// written when a result file cannot be read.
+pub fn write_report(dir: &Path) -> Result<Report, ReportError> {
+    let sets = discover(dir)?;
+    let report = build(dir, &sets);
+    let io = |p: PathBuf| {
+        move |e: std::io::Error| ReportError::Io {
+            path: p.display().to_string(),
+            message: e.to_string(),
+        }
+    };
+    let html = dir.join("report.html");
+    write_atomic(&html, render::render_html(&report).as_bytes()).map_err(io(html.clone()))?;
+    let md = dir.join("report.md");
+    write_atomic(&md, render::render_md(&report, dir).as_bytes()).map_err(io(md.clone()))?;
+    Ok(report)
+}

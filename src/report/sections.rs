@@ -1,0 +1,747 @@
+//! The evidence sections of the report: the gear pair, motion regimes,
+//! stability maps, design windows, representative motions, reproduction.
+
+use super::findings::{map_shares, run_name};
+use super::format::{opt, rpm, sig, signed, thousands};
+use super::render::{Block, Section, TableRow};
+use super::{Content, ResultSet};
+use crate::analysis::{analyse, InitialState, PointResult};
+use crate::optimise::spec::defaults::VERIFY_KICK;
+use crate::optimise::{OptimiseSpec, VerifiedInterval};
+use crate::results::point::write_point;
+use crate::results::sweep::PointRow;
+use crate::study::{Knob, Study};
+use crate::sweep::{continuation_start, Direction, Start};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The gear pair: physical parameters (given / assumed) and groups.
+pub(super) fn gear(sets: &[ResultSet]) -> Section {
+    let p = sets[0].parameters();
+    let assumed: BTreeMap<&str, &str> = p
+        .assumed
+        .iter()
+        .map(|(k, v)| (k.as_str(), v.as_str()))
+        .collect();
+    let flag = |keys: &[&str]| {
+        if keys.iter().any(|k| assumed.contains_key(*k)) {
+            "assumed".to_string()
+        } else {
+            "given".to_string()
+        }
+    };
+    let mut rows = vec![];
+    if let Some(ph) = &p.physical {
+        let mut row = |name: &str, value: String, keys: &[&str]| {
+            rows.push((vec![name.to_string(), value, flag(keys)], vec![]));
+        };
+        row(
+            "teeth z1 / z2",
+            format!("{} / {}", ph.teeth[0], ph.teeth[1]),
+            &[],
+        );
+        row(
+            "mesh radius R1 / R2",
+            format!(
+                "{:.3} / {:.3} mm",
+                1e3 * ph.mesh_radius_m[0],
+                1e3 * ph.mesh_radius_m[1]
+            ),
+            &[],
+        );
+        row(
+            "normal module",
+            format!("{:.2} mm", 1e3 * ph.normal_module_m),
+            &[],
+        );
+        row(
+            "pressure / helix angle",
+            format!(
+                "{:.1} / {:.1} deg",
+                ph.pressure_angle_rad.to_degrees(),
+                ph.helix_angle_rad.to_degrees()
+            ),
+            &[],
+        );
+        row(
+            "face width",
+            format!("{:.1} mm", 1e3 * ph.face_width_m),
+            &[],
+        );
+        row(
+            "density",
+            format!("{:.0} kg/m³", ph.density_kg_m3),
+            &["geometry.density_kg_m3"],
+        );
+        row(
+            "mass m1 / m2",
+            format!("{:.3} / {:.2} kg", ph.mass_kg[0], ph.mass_kg[1]),
+            &["geometry.mass_pinion_kg", "geometry.mass_gear_kg"],
+        );
+        row(
+            "inertia J1 / J2",
+            format!(
+                "{:.4} / {:.3} kg m²",
+                ph.inertia_kg_m2[0], ph.inertia_kg_m2[1]
+            ),
+            &[
+                "geometry.inertia_pinion_kg_m2",
+                "geometry.inertia_gear_kg_m2",
+            ],
+        );
+        row(
+            "mean mesh stiffness k_m",
+            format!("{:.4e} N/m", ph.mesh_stiffness_n_m),
+            &[],
+        );
+        row(
+            "stiffness harmonics a_n/k_m, b_n/k_m",
+            format!("{:?} / {:?}", ph.stiffness_cos, ph.stiffness_sin),
+            &["mesh.stiffness_cos", "mesh.stiffness_sin"],
+        );
+        let b = ph.half_backlash_m;
+        row(
+            "backlash b / 2b",
+            format!("{:.1} / {:.1} µm", 1e6 * b, 2e6 * b),
+            &[],
+        );
+        row(
+            "mesh damping ratio ζ_m",
+            format!("{:.3}", ph.mesh_damping_ratio),
+            &["mesh.damping_ratio"],
+        );
+        row(
+            "transmission error e0 / ea / phase",
+            format!(
+                "{:.1} / {:.1} µm / {:.0} deg",
+                1e6 * ph.te_mean_m,
+                1e6 * ph.te_amplitude_m,
+                ph.te_phase_rad.to_degrees()
+            ),
+            &[
+                "transmission_error.mean_um",
+                "transmission_error.amplitude_um",
+                "transmission_error.phase_deg",
+            ],
+        );
+        let k = &ph.bearing_stiffness_n_m;
+        row(
+            "bearing stiffness (pinion y, z; gear y, z)",
+            format!(
+                "{:.3e}, {:.3e}; {:.3e}, {:.3e} N/m",
+                k[0][0], k[0][1], k[1][0], k[1][1]
+            ),
+            &["bearings.stiffness_n_per_m"],
+        );
+        row(
+            "bearing damping ratio",
+            format!("{:?}", ph.bearing_damping_ratio),
+            &["bearings.damping_ratio"],
+        );
+        let ft = ph.tangential_force_n;
+        row(
+            "tangential load F_T / pinion torque",
+            format!(
+                "{} N / {} N m",
+                thousands(ft),
+                thousands(ft * ph.mesh_radius_m[0])
+            ),
+            &["load.pinion_torque_nm", "load.tangential_force_n"],
+        );
+    }
+    let g = &p.dimensionless;
+    let mut drows = vec![];
+    let mut d = |name: &str, value: String| drows.push((vec![name.to_string(), value], vec![]));
+    d(
+        "cc, cs (direction cosines)",
+        format!("{}, {}", sig(g.cc, 5), sig(g.cs, 5)),
+    );
+    d(
+        "μ1, μ2 = m_e / m_i",
+        format!("{}, {}", sig(g.mu[0], 5), sig(g.mu[1], 5)),
+    );
+    d(
+        "r_1y, r_1z, r_2y, r_2z",
+        g.r.iter()
+            .map(|x| sig(*x, 5))
+            .collect::<Vec<_>>()
+            .join(", "),
+    );
+    d("ζ_m", sig(g.zeta_m, 3));
+    d("F_m = F_T / (k_m b)", sig(g.f_m, 5));
+    d(
+        "E_0, E_a = e / b",
+        format!("{}, {}", sig(g.e_0, 4), sig(g.e_a, 5)),
+    );
+    if let Some(sc) = &g.scale {
+        let wn = sc.natural_frequency_rad_s;
+        d(
+            "natural frequency w_n",
+            format!(
+                "{} rad/s ({} Hz)",
+                thousands(wn),
+                thousands(wn / std::f64::consts::TAU)
+            ),
+        );
+        d(
+            "equivalent mass m_e",
+            format!("{:.4} kg", sc.equivalent_mass_kg),
+        );
+        d(
+            "pinion rpm per unit Omega",
+            format!("{:.1} rpm", sc.rpm_per_omega()),
+        );
+    }
+    let mut blocks = vec![Block::Para(format!(
+        "Study file {}. The seed's 6-DOF bending–torsion–axial lumped model (5 DOF after removing the rigid-body rotation). Values marked “assumed” were not given by the seed study and are defaults or declared assumptions.",
+        p.study_file
+    ))];
+    if !rows.is_empty() {
+        blocks.push(Block::Table {
+            header: vec!["physical parameter".into(), "value".into(), "source".into()],
+            rows,
+            row_class: "param".into(),
+        });
+    }
+    blocks.push(Block::Table {
+        header: vec!["dimensionless group".into(), "value".into()],
+        rows: drows,
+        row_class: "group".into(),
+    });
+    if !assumed.is_empty() {
+        blocks.push(Block::Bullets(
+            assumed
+                .iter()
+                .map(|(k, v)| format!("assumed: {k} = {v}"))
+                .collect(),
+        ));
+    }
+    Section {
+        id: "gear-pair".into(),
+        title: "The gear pair".into(),
+        blocks,
+    }
+}
+
+/// Regime tables and bifurcation diagrams of every sweep.
+pub(super) fn regimes(sets: &[ResultSet]) -> Option<Section> {
+    let sweeps: Vec<&ResultSet> = sets.iter().filter(|s| s.sweep().is_some()).collect();
+    if sweeps.is_empty() {
+        return None;
+    }
+    let mut blocks = vec![];
+    for set in sweeps {
+        let Some((sum, _)) = set.sweep() else {
+            continue;
+        };
+        let speed = set.is_speed_sweep();
+        let label = &sum.parameter_label;
+        let mut header = vec!["direction".to_string()];
+        if speed {
+            header.extend(["Omega".into(), "speed (rpm)".into()]);
+        } else {
+            header.push(label.to_string());
+        }
+        header.extend([
+            "class".into(),
+            "points".into(),
+            "LLE per tau".into(),
+            "max dynamic factor".into(),
+        ]);
+        let rows = sum
+            .regime_intervals
+            .iter()
+            .map(|v| {
+                let mut cells = vec![run_name(v.direction).to_string()];
+                if speed {
+                    cells.push(format!(
+                        "{:.3}–{:.3}",
+                        v.from_omega.unwrap_or(f64::NAN),
+                        v.to_omega.unwrap_or(f64::NAN)
+                    ));
+                    cells.push(format!(
+                        "{}–{}",
+                        rpm(v.from_rpm.unwrap_or(f64::NAN)),
+                        rpm(v.to_rpm.unwrap_or(f64::NAN))
+                    ));
+                } else {
+                    cells.push(format!("{}–{}", sig(v.from, 4), sig(v.to, 4)));
+                }
+                cells.push(v.class.to_string());
+                cells.push(v.points.to_string());
+                cells.push(match (v.lle_min, v.lle_max) {
+                    (Some(lo), Some(hi)) => format!("{} … {}", signed(lo, 2), signed(hi, 2)),
+                    _ => "–".into(),
+                });
+                cells.push(opt(v.max_dynamic_factor, |d| format!("{d:.2}")));
+                let attrs = vec![
+                    ("data-from".to_string(), format!("{:e}", v.from)),
+                    ("data-to".to_string(), format!("{:e}", v.to)),
+                    ("data-class".to_string(), v.class.to_string()),
+                    ("data-direction".to_string(), v.direction.name().to_string()),
+                ];
+                (cells, attrs)
+            })
+            .collect();
+        let start = match sum.sweep.start {
+            Start::Continue => "continue",
+            Start::Fresh => "fresh",
+        };
+        blocks.push(Block::Para(format!(
+            "{} — sweep of {} ({} points per direction, {}); classes from the Poincaré points backed by the LLE.",
+            set.rel, label, sum.sweep.axis.points, start
+        )));
+        blocks.push(Block::Table {
+            header,
+            rows,
+            row_class: "regime".into(),
+        });
+        let fig = set.dir.join("bifurcation.svg");
+        if fig.is_file() {
+            blocks.push(Block::Figure {
+                svg: fig,
+                caption: format!(
+                    "Bifurcation diagram of the dynamic transmission error X (Poincaré section once per mesh period) over {label}, with the largest Lyapunov exponent beneath."
+                ),
+            });
+        }
+    }
+    Some(Section {
+        id: "regimes".into(),
+        title: "Motion regimes and bifurcation diagrams".into(),
+        blocks,
+    })
+}
+
+/// The stability maps.
+pub(super) fn maps(sets: &[ResultSet]) -> Option<Section> {
+    let maps: Vec<&ResultSet> = sets
+        .iter()
+        .filter(|s| matches!(s.content, Content::Map { .. }))
+        .collect();
+    if maps.is_empty() {
+        return None;
+    }
+    let mut blocks = vec![];
+    for set in maps {
+        let Content::Map { summary, .. } = &set.content else {
+            continue;
+        };
+        let (periodic, _, _, total) = map_shares(&summary.class_counts);
+        blocks.push(Block::Para(format!(
+            "{}: {:.0} % of the {} cells periodic.",
+            set.rel,
+            100.0 * periodic / total.max(1.0),
+            total
+        )));
+        for (f, c) in [
+            ("map_class.svg", "motion class"),
+            ("map_lle.svg", "largest Lyapunov exponent"),
+            ("map_dynamic_factor.svg", "dynamic factor"),
+        ] {
+            let svg = set.dir.join(f);
+            if svg.is_file() {
+                blocks.push(Block::Figure {
+                    svg,
+                    caption: format!("Stability map: {c}."),
+                });
+            }
+        }
+    }
+    Some(Section {
+        id: "maps".into(),
+        title: "Stability maps".into(),
+        blocks,
+    })
+}
+
+fn interval_rows(list: &[VerifiedInterval], prefix: &str) -> Vec<TableRow> {
+    list.iter()
+        .map(|iv| {
+            let tb = iv
+                .total_backlash_um
+                .map(|(a, b)| format!(" (2b = {a:.0}–{b:.0} µm)"))
+                .unwrap_or_default();
+            let i = &iv.interval;
+            (
+                vec![
+                    prefix.to_string(),
+                    format!("{}–{}{tb}", sig(i.from, 3), sig(i.to, 3)),
+                    opt(i.margin, |m| sig(m, 2)),
+                    sig(i.resolution, 2),
+                    iv.status.to_string(),
+                ],
+                vec![("data-status".into(), iv.status.to_string())],
+            )
+        })
+        .collect()
+}
+
+/// The recommended design and the stable windows.
+pub(super) fn design(sets: &[ResultSet]) -> Option<Section> {
+    let (set, b, w) = sets.iter().find_map(|s| match &s.content {
+        Content::Optimise { best, windows } => Some((s, best, windows)),
+        _ => None,
+    })?;
+    let d = &b.design;
+    let m = &b.scored.metrics;
+    let mut rows = vec![];
+    for (k, v) in &d.values {
+        let shown = if k == "mesh.half_backlash_mm" {
+            format!("{v:.4} mm (2b = {:.1} µm)", 2e3 * v)
+        } else {
+            sig(*v, 4)
+        };
+        rows.push((vec![k.to_string(), shown], vec![]));
+    }
+    rows.push((
+        vec![
+            "speed window".into(),
+            format!(
+                "{}–{} rpm (Omega {:.3}–{:.3})",
+                rpm(d.rpm_lo),
+                rpm(d.rpm_hi),
+                d.omega_lo,
+                d.omega_hi
+            ),
+        ],
+        vec![],
+    ));
+    for (name, v, digits) in [
+        ("largest LLE (per tau)", m.max_lle, 3),
+        ("non-periodic fraction", m.nonperiodic_fraction, 2),
+        ("max dynamic factor", m.max_dynamic_factor, 3),
+        ("RMS dynamic factor", m.rms_dynamic_factor, 3),
+        ("mean contact-loss fraction", m.contact_loss_fraction, 2),
+    ] {
+        rows.push((vec![name.into(), sig(v, digits)], vec![]));
+    }
+    rows.push((
+        vec![
+            "objective (re-simulated)".into(),
+            format!(
+                "{} ({})",
+                sig(b.scored.objective, 5),
+                sig(b.resimulated_objective, 5)
+            ),
+        ],
+        vec![],
+    ));
+    rows.push((
+        vec![
+            "re-verification".into(),
+            format!(
+                "{} ({} speeds, equilibrium and kicked starts)",
+                b.status, b.verification.speeds
+            ),
+        ],
+        vec![],
+    ));
+    rows.push((
+        vec![
+            "evaluations".into(),
+            format!("{} distinct ({} from cache)", b.evaluations, b.cache_hits),
+        ],
+        vec![],
+    ));
+    let mut blocks = vec![
+        Block::Para("Recommended design (best of the search), its scores over its speed window and its re-verification:".into()),
+        Block::Table {
+            header: vec!["quantity".into(), "value".into()],
+            rows,
+            row_class: "design".into(),
+        },
+    ];
+    let mut irows = vec![];
+    for v in &w.variables {
+        irows.extend(interval_rows(
+            &v.intervals,
+            &format!("{} (others at best)", v.key),
+        ));
+    }
+    if let Some(map) = &w.map {
+        for row in &map.rows {
+            irows.extend(interval_rows(
+                &row.intervals,
+                &format!("{} at {} = {}", map.x_key, map.y_key, sig(row.y, 3)),
+            ));
+        }
+    }
+    let seen: Vec<String> = w
+        .evaluated
+        .iter()
+        .filter_map(|e| {
+            Some(format!(
+                "{}: {}–{} over {} stable evaluated designs",
+                e.key,
+                sig(e.min?, 3),
+                sig(e.max?, 3),
+                e.stable_designs
+            ))
+        })
+        .collect();
+    if !seen.is_empty() {
+        blocks.push(Block::Para(format!(
+            "What the search itself saw (each design on its own speed window, not re-verified): {}.",
+            seen.join("; ")
+        )));
+    }
+    blocks.push(Block::Para("Stable design windows: ranges over which the whole speed window stays periodic within the load limit; margin = distance of the best design to the nearer end; each window re-verified at both ends and the middle on a finer speed grid and from a kicked start.".into()));
+    blocks.push(Block::Table {
+        header: vec![
+            "variable".into(),
+            "stable range".into(),
+            "margin".into(),
+            "grid resolution".into(),
+            "status".into(),
+        ],
+        rows: irows,
+        row_class: "window".into(),
+    });
+    for (file, caption) in [
+        (
+            "designs_map.svg",
+            "Evaluated designs over the coarse stability map at the best speed window.",
+        ),
+        (
+            "convergence.svg",
+            "Objective of every evaluated design and the best so far.",
+        ),
+    ] {
+        let p = set.dir.join(file);
+        if p.is_file() {
+            blocks.push(Block::Figure {
+                svg: p,
+                caption: caption.into(),
+            });
+        }
+    }
+    Some(Section {
+        id: "design".into(),
+        title: "Design windows and recommended design".into(),
+        blocks,
+    })
+}
+
+/// Representative points: `(class label, value in the swept unit, direction)`:
+/// the middle of the longest run of each class (at most 8 classes).
+fn representative_points(set: &ResultSet) -> Vec<(String, f64, Direction)> {
+    let Some((_, rows)) = set.sweep() else {
+        return vec![];
+    };
+    let mut best: BTreeMap<String, (usize, f64, Direction)> = BTreeMap::new();
+    let mut i = 0;
+    while i < rows.len() {
+        let mut j = i;
+        while j + 1 < rows.len()
+            && rows[j + 1].point.class == rows[i].point.class
+            && rows[j + 1].direction == rows[i].direction
+        {
+            j += 1;
+        }
+        let class = rows[i].point.class.to_string();
+        let len = j - i + 1;
+        let mid = rows[(i + j) / 2].value;
+        if class != "failed" && best.get(&class).is_none_or(|b| len > b.0) {
+            best.insert(class.clone(), (len, mid, rows[i].direction));
+        }
+        i = j + 1;
+    }
+    let mut v: Vec<(String, f64, Direction, usize)> = best
+        .into_iter()
+        .map(|(c, (n, x, d))| (c, x, d, n))
+        .collect();
+    v.sort_by_key(|x| std::cmp::Reverse(x.3));
+    v.truncate(8);
+    v.into_iter().map(|(c, x, d, _)| (c, x, d)).collect()
+}
+
+/// The values of one direction of a sweep, in run order, up to `value`.
+fn path_to(rows: &[PointRow], direction: Direction, value: f64) -> Vec<f64> {
+    let mut out = vec![];
+    for r in rows.iter().filter(|r| r.direction == direction) {
+        out.push(r.value);
+        if (r.value - value).abs() <= 1e-12 * value.abs().max(1.0) {
+            break;
+        }
+    }
+    out
+}
+
+/// How a representative motion was started.
+enum Found {
+    /// From the equilibrium with this kick (0: the equilibrium itself).
+    Kick(f64),
+    /// By replaying the sweep's continuation path.
+    Replayed,
+}
+
+/// Simulates a representative point until the sweep's class is found:
+/// equilibrium, then kicked starts (the study's `verify_kick`, both signs),
+/// then the sweep's own continuation path.
+fn find_motion(
+    study: &Study,
+    knob: Knob,
+    class: &str,
+    value: f64,
+    replay: Option<Vec<f64>>,
+) -> Option<(Study, PointResult, Found)> {
+    let st = study.with_knob(&knob, value).ok()?;
+    let kick = OptimiseSpec::from_study(study)
+        .ok()
+        .flatten()
+        .map_or(VERIFY_KICK, |o| o.verify_kick);
+    let c = &st.case;
+    let run =
+        |init: InitialState| analyse(&c.groups, c.omega, &init, &c.solver, &c.classify, true).ok();
+    let mut found: Option<(PointResult, Found)> = None;
+    for k in [0.0, kick, -kick] {
+        if let Some(r) = run(InitialState::kicked(k)) {
+            let matched = r.class.to_string() == class;
+            if matched || found.is_none() {
+                found = Some((r, Found::Kick(k)));
+            }
+            if matched {
+                break;
+            }
+        }
+    }
+    let matched = found
+        .as_ref()
+        .is_some_and(|(r, _)| r.class.to_string() == class);
+    if !matched {
+        if let Some(path) = replay {
+            if let Some(x0) = continuation_start(&study.case, knob, &path) {
+                if let Some(r) = run(InitialState::State(x0)) {
+                    if r.class.to_string() == class || found.is_none() {
+                        found = Some((r, Found::Replayed));
+                    }
+                }
+            }
+        }
+    }
+    found.map(|(r, f)| (st, r, f))
+}
+
+/// One representative motion per regime of the (speed) sweep.
+pub(super) fn representatives(out_dir: &Path, sets: &[ResultSet]) -> Option<Section> {
+    let set = sets
+        .iter()
+        .find(|s| s.is_speed_sweep())
+        .or_else(|| sets.iter().find(|s| s.sweep().is_some()))?;
+    let (sum, rows) = set.sweep()?;
+    let knob = sum.sweep.axis.param;
+    let params = &sum.parameters;
+    let study = match Study::load(Path::new(&params.study_file), &params.overrides) {
+        Ok(s) => s,
+        Err(e) => {
+            return Some(Section {
+                id: "motions".into(),
+                title: "Representative motions".into(),
+                blocks: vec![Block::Para(format!("The study file could not be re-loaded, so no representative motions are shown: {e}"))],
+            })
+        }
+    };
+    let mut blocks = vec![];
+    for (class, value, direction) in representative_points(set) {
+        let replay = (sum.sweep.start == Start::Continue).then(|| path_to(rows, direction, value));
+        let Some((st, r, how)) = find_motion(&study, knob, &class, value, replay) else {
+            continue;
+        };
+        let slug = format!(
+            "{}-{}",
+            class.replace(' ', "-"),
+            thousands(value * 1e4).replace(',', "")
+        );
+        let dir = out_dir.join("report_points").join(&slug);
+        if write_point(&dir, &st, &r).is_err() {
+            continue;
+        }
+        let speed = r
+            .rpm
+            .map(|x| format!("{} rpm, ", rpm(x)))
+            .unwrap_or_default();
+        let dname = direction.name();
+        let note = if r.class.to_string() == class {
+            String::new()
+        } else {
+            format!(" The sweep found {class} here on its run-{dname} path; simulated again the pair settles into {} (coexisting attractors).", r.class)
+        };
+        let start = match how {
+            Found::Replayed => format!("the sweep's run-{dname} path replayed up to this point"),
+            Found::Kick(k) => {
+                if k == 0.0 {
+                    "static equilibrium".to_string()
+                } else {
+                    format!("equilibrium with X' + {k}")
+                }
+            }
+        };
+        blocks.push(Block::Para(format!(
+            "{class}: {speed}Omega = {:.4}, LLE {} per tau, dynamic factor {:.2}, {} (from {start}).{note}",
+            r.omega,
+            opt(r.lle.as_ref().map(|l| l.per_time), |l| signed(l, 3)),
+            r.load.dynamic_factor,
+            r.load.impact_regime
+        )));
+        blocks.push(Block::Row(vec![
+            (
+                dir.join("phase_portrait.svg"),
+                format!("{class}: phase portrait"),
+            ),
+            (dir.join("poincare.svg"), format!("{class}: Poincaré map")),
+            (dir.join("spectrum.svg"), format!("{class}: spectrum of X")),
+        ]));
+    }
+    Some(Section {
+        id: "motions".into(),
+        title: "Representative motions".into(),
+        blocks,
+    })
+}
+
+/// Settings and commands that reproduce the results.
+pub(super) fn reproduce(sets: &[ResultSet]) -> Section {
+    let p = sets[0].parameters();
+    let mut rows = vec![];
+    let as_rows = |prefix: &str, v: serde_json::Value, rows: &mut Vec<TableRow>| {
+        for (k, v) in v.as_object().into_iter().flatten() {
+            rows.push((vec![format!("{prefix}.{k}"), v.to_string()], vec![]));
+        }
+    };
+    as_rows(
+        "solver",
+        serde_json::to_value(&p.solver).unwrap_or_default(),
+        &mut rows,
+    );
+    as_rows(
+        "classify",
+        serde_json::to_value(p.classify).unwrap_or_default(),
+        &mut rows,
+    );
+    let mut cmds: Vec<String> = sets
+        .iter()
+        .map(|s| {
+            let p = s.parameters();
+            let sets: String = p.overrides.iter().map(|o| format!(" --set {o}")).collect();
+            format!("gearchaos run {}{sets}   # -> {}", p.study_file, s.rel)
+        })
+        .collect();
+    cmds.dedup();
+    Section {
+        id: "reproduce".into(),
+        title: "Reproducing these results".into(),
+        blocks: vec![
+            Block::Para(format!(
+                "gearchaos {} — results are deterministic (same input, same output, any thread count). Integration: RK4 with steps ending on every backlash switch; the grid and the transient of each point follow from the settings below (transient long enough in tau for the slowest mode to decay by settle_factor).",
+                p.gearchaos_version
+            )),
+            Block::Table {
+                header: vec!["setting".into(), "value".into()],
+                rows,
+                row_class: "setting".into(),
+            },
+            Block::Bullets(cmds),
+        ],
+    }
+}

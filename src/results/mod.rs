@@ -1,0 +1,303 @@
+//! # The results schema: every record written, and reading it back
+//!
+//! Owns the files that analyses write and the report reads. Every record is
+//! a `Serialize + Deserialize` type defined here (or in the module that
+//! computes it and re-exported here): `summary.json` of a point, sweep or
+//! map ([`point::PointSummary`], [`sweep::SweepSummary`],
+//! [`sweep::MapSummary`]), the rows of `points.csv`, `bifurcation.csv`,
+//! `map.csv` ([`sweep::PointRow`], [`sweep::BifurcationRow`],
+//! [`sweep::MapCell`]), `best.json`, `windows.json` and the rows of
+//! `history.csv` ([`optimise::BestReport`], [`crate::optimise::Windows`],
+//! [`optimise::HistoryRow`]). Writers and readers use the same types.
+//!
+//! Every JSON file carries `schema_version` ([`SCHEMA_VERSION`]); a reader
+//! refuses a file without it or from another version, and a CSV file with
+//! a different header, a short or unparsable row — each with an error naming
+//! the file and line ([`ReadError`]).
+//!
+//! Files are written to a temporary name and renamed into place
+//! ([`write_atomic`]), so an interrupted run never leaves a file that looks
+//! complete but is not.
+
+pub mod optimise;
+pub mod point;
+pub mod sweep;
+
+use crate::analysis::SolverSettings;
+use crate::classify::ClassifySettings;
+use crate::model::{Groups, Physical};
+use crate::plot::{write_figure, Figure};
+use crate::study::Study;
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Version of the result files' schema; bumped when a field changes meaning
+/// or disappears (added fields keep the version).
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// Writes `bytes` to `path` through a temporary file in the same folder.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = path.with_extension(format!(
+        "{}.tmp",
+        path.extension().and_then(|e| e.to_str()).unwrap_or("out")
+    ));
+    {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+    }
+    std::fs::rename(&tmp, path)
+}
+
+/// Error writing results.
+#[derive(Debug, thiserror::Error)]
+#[error("writing {path}: {message}")]
+pub struct OutputError {
+    /// The file or folder.
+    pub path: String,
+    /// What went wrong.
+    pub message: String,
+}
+
+fn io_err(path: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
+    move |e| OutputError {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// Creates the output folder.
+pub fn create_dir(dir: &Path) -> Result<(), OutputError> {
+    std::fs::create_dir_all(dir).map_err(io_err(dir))
+}
+
+/// Writes `text` to `dir/name` atomically.
+pub fn write_text(dir: &Path, name: &str, text: &str) -> Result<PathBuf, OutputError> {
+    let p = dir.join(name);
+    write_atomic(&p, text.as_bytes()).map_err(io_err(&p))?;
+    Ok(p)
+}
+
+/// Writes a figure (SVG + PNG), mapping plot errors to [`OutputError`].
+pub fn write_fig(dir: &Path, stem: &str, fig: &Figure) -> Result<(), OutputError> {
+    let p = dir.join(stem);
+    write_figure(&p, fig).map_err(|m| OutputError {
+        path: p.display().to_string(),
+        message: m,
+    })
+}
+
+/// A JSON record with the schema version in front.
+#[derive(Serialize, Deserialize)]
+struct Versioned<T> {
+    schema_version: u32,
+    #[serde(flatten)]
+    record: T,
+}
+
+/// Writes `record` as pretty JSON with `schema_version` to `dir/name`.
+pub fn write_json<T: Serialize>(dir: &Path, name: &str, record: &T) -> Result<(), OutputError> {
+    let v = Versioned {
+        schema_version: SCHEMA_VERSION,
+        record,
+    };
+    let json = serde_json::to_string_pretty(&v).map_err(|e| OutputError {
+        path: dir.join(name).display().to_string(),
+        message: e.to_string(),
+    })?;
+    write_text(dir, name, &(json + "\n")).map(|_| ())
+}
+
+/// A result file that cannot be read as the schema says.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{path}{}: {message}", line.map(|l| format!(" (line {l})")).unwrap_or_default())]
+pub struct ReadError {
+    /// The file.
+    pub path: String,
+    /// The line at fault, when known.
+    pub line: Option<usize>,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl ReadError {
+    fn new(path: &Path, line: Option<usize>, message: impl Into<String>) -> Self {
+        Self {
+            path: path.display().to_string(),
+            line,
+            message: message.into(),
+        }
+    }
+}
+
+fn read_text(path: &Path) -> Result<String, ReadError> {
+    std::fs::read_to_string(path).map_err(|e| {
+        ReadError::new(
+            path,
+            None,
+            if e.kind() == std::io::ErrorKind::NotFound {
+                "missing (the result folder is incomplete: run the analysis again)".to_string()
+            } else {
+                format!("cannot be read: {e}")
+            },
+        )
+    })
+}
+
+/// Reads a JSON record written by [`write_json`], checking its version.
+pub fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T, ReadError> {
+    let text = read_text(path)?;
+    let value: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+        ReadError::new(
+            path,
+            Some(e.line()),
+            format!("not valid JSON (truncated or damaged?): {e}"),
+        )
+    })?;
+    match value.get("schema_version").and_then(serde_json::Value::as_u64) {
+        Some(v) if v == u64::from(SCHEMA_VERSION) => {}
+        Some(v) => {
+            return Err(ReadError::new(
+                path,
+                None,
+                format!("written with results schema {v}; this gearchaos {} reads schema {SCHEMA_VERSION} (re-run the analysis with this version)", env!("CARGO_PKG_VERSION")),
+            ))
+        }
+        None => {
+            return Err(ReadError::new(
+                path,
+                None,
+                format!("no `schema_version`: not a gearchaos result file, or written by a version before schema {SCHEMA_VERSION}"),
+            ))
+        }
+    }
+    serde_path_to_error::deserialize::<_, Versioned<T>>(value)
+        .map(|v| v.record)
+        .map_err(|e| ReadError::new(path, None, format!("field `{}`: {}", e.path(), e.inner())))
+}
+
+/// A row of a CSV result file.
+pub trait CsvRow: Sized {
+    /// The header line (column names).
+    fn header() -> String;
+    /// The row as a CSV line (no newline).
+    fn to_csv(&self) -> String;
+    /// Parses the fields of one line.
+    fn from_csv(fields: &[&str]) -> Result<Self, String>;
+}
+
+/// CSV text of rows: the header, then one line per row.
+pub fn csv_text<R: CsvRow>(rows: &[R]) -> String {
+    let mut s = R::header();
+    s.push('\n');
+    for r in rows {
+        s.push_str(&r.to_csv());
+        s.push('\n');
+    }
+    s
+}
+
+/// Reads a CSV file of rows `R`: same header, every line complete.
+pub fn read_csv<R: CsvRow>(path: &Path) -> Result<Vec<R>, ReadError> {
+    let text = read_text(path)?;
+    if !text.ends_with('\n') {
+        return Err(ReadError::new(
+            path,
+            Some(text.lines().count()),
+            "the last line is incomplete (the file is truncated)",
+        ));
+    }
+    let mut lines = text.lines();
+    let header = R::header();
+    match lines.next() {
+        Some(h) if h == header => {}
+        Some(h) => {
+            return Err(ReadError::new(
+                path,
+                Some(1),
+                format!(
+                "unexpected header `{h}`; expected `{header}` (a file of another kind or version)"
+            ),
+            ))
+        }
+        None => return Err(ReadError::new(path, Some(1), "empty file")),
+    }
+    let columns = header.split(',').count();
+    lines
+        .enumerate()
+        .map(|(i, line)| {
+            let fields: Vec<&str> = line.split(',').collect();
+            if fields.len() != columns {
+                return Err(ReadError::new(
+                    path,
+                    Some(i + 2),
+                    format!("{} fields, expected {columns}", fields.len()),
+                ));
+            }
+            R::from_csv(&fields).map_err(|m| ReadError::new(path, Some(i + 2), m))
+        })
+        .collect()
+}
+
+/// `{:.9e}` of a present finite value, else empty (a CSV cell).
+pub(crate) fn cell(v: Option<f64>) -> String {
+    v.filter(|x| x.is_finite())
+        .map(|x| format!("{x:.9e}"))
+        .unwrap_or_default()
+}
+
+/// Parses a CSV cell: empty is None.
+pub(crate) fn parse_cell<T: std::str::FromStr>(s: &str, what: &str) -> Result<Option<T>, String> {
+    if s.is_empty() {
+        Ok(None)
+    } else {
+        s.parse()
+            .map(Some)
+            .map_err(|_| format!("`{s}` is not a valid {what}"))
+    }
+}
+
+/// Parses a required CSV cell.
+pub(crate) fn parse_req<T: std::str::FromStr>(s: &str, what: &str) -> Result<T, String> {
+    parse_cell(s, what)?.ok_or_else(|| format!("the {what} is missing"))
+}
+
+/// The parameters a result was computed with.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ParameterRecord {
+    /// Study file.
+    pub study_file: String,
+    /// Physical parameters (SI), when given.
+    pub physical: Option<Physical>,
+    /// Dimensionless groups.
+    pub dimensionless: Groups,
+    /// Keys that took assumed default values, with those values.
+    pub assumed: Vec<(String, String)>,
+    /// `KEY=VALUE` overrides applied on top of the study file.
+    pub overrides: Vec<String>,
+    /// Solver settings.
+    pub solver: SolverSettings,
+    /// Classification thresholds.
+    pub classify: ClassifySettings,
+    /// Tool version.
+    pub gearchaos_version: String,
+}
+
+impl ParameterRecord {
+    /// The record of `study`.
+    pub fn of(study: &Study) -> Self {
+        let c = &study.case;
+        Self {
+            study_file: study.file.clone(),
+            physical: c.physical.clone(),
+            dimensionless: c.groups.clone(),
+            assumed: study.assumed.clone(),
+            overrides: study.overrides.clone(),
+            solver: c.solver.clone(),
+            classify: c.classify,
+            gearchaos_version: env!("CARGO_PKG_VERSION").to_string(),
+        }
+    }
+}

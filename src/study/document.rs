@@ -1,0 +1,519 @@
+//! # Study documents: files, `extends`, overrides, and where each value came from
+//!
+//! Owns the operations on the TOML text of a study before any meaning is
+//! attached: parsing, `extends = "base.toml"` chains (the base's table is
+//! merged under the child's), `KEY=VALUE` overrides by dotted path, look-up
+//! by dotted key, and the *origin* of every value (file and line, or the
+//! label of the override that set it), so an error names the place the user
+//! must edit — the base file for a value inherited from it, the override for
+//! a value given on the command line.
+
+use super::error::{one_paragraph, ErrorKind, Location, Origin, StudyError};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Longest accepted `extends` chain.
+pub const MAX_EXTENDS_DEPTH: usize = 64;
+
+/// Pairs of keys that give the same quantity; a study uses one of each.
+pub const ALTERNATES: [(&str, &str); 4] = [
+    ("mesh.half_backlash_mm", "mesh.total_backlash_um"),
+    ("operating.omega", "operating.pinion_speed_rpm"),
+    ("load.pinion_torque_nm", "load.tangential_force_n"),
+    (
+        "transmission_error.phase_deg",
+        "transmission_error.phase_rad",
+    ),
+];
+
+/// The other key of an alternative pair.
+pub fn alternate_of(key: &str) -> Option<&'static str> {
+    ALTERNATES.iter().find_map(|(a, b)| {
+        if *a == key {
+            Some(*b)
+        } else if *b == key {
+            Some(*a)
+        } else {
+            None
+        }
+    })
+}
+
+/// One `KEY=VALUE` override.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Override {
+    /// Dotted key.
+    pub key: String,
+    /// The value.
+    pub value: toml::Value,
+    /// How errors name it (`--set KEY=VALUE`, or a label the caller chose).
+    pub label: String,
+    /// `KEY=VALUE` as given (how results record it).
+    text: String,
+}
+
+impl Override {
+    /// Parses `KEY=VALUE` (integers, floats, booleans, else a string); errors
+    /// are labelled `--set KEY=VALUE`.
+    pub fn parse(spec: &str) -> Result<Override, StudyError> {
+        Self::parse_labelled(spec, &format!("--set {spec}"))
+    }
+
+    /// As [`Override::parse`] with the caller's label for errors.
+    pub fn parse_labelled(spec: &str, label: &str) -> Result<Override, StudyError> {
+        let bad = |m: String| StudyError {
+            location: Box::new(Location {
+                origin: Origin::Override {
+                    label: label.to_string(),
+                },
+                key: None,
+            }),
+            kind: ErrorKind::Invalid(m),
+        };
+        let (k, v) = spec.split_once('=').ok_or_else(|| {
+            bad(format!(
+                "override `{spec}` must have the form KEY=VALUE (e.g. mesh.damping_ratio=0.05)"
+            ))
+        })?;
+        let (k, v) = (k.trim(), v.trim());
+        if k.is_empty() || k.split('.').any(str::is_empty) {
+            return Err(bad(format!(
+                "override `{spec}`: the key must be a dotted path such as mesh.damping_ratio"
+            )));
+        }
+        let value = if let Ok(i) = v.parse::<i64>() {
+            toml::Value::Integer(i)
+        } else if let Ok(f) = v.parse::<f64>() {
+            toml::Value::Float(f)
+        } else if let Ok(b) = v.parse::<bool>() {
+            toml::Value::Boolean(b)
+        } else {
+            toml::Value::String(v.to_string())
+        };
+        Ok(Override {
+            key: k.to_string(),
+            value,
+            label: label.to_string(),
+            text: spec.trim().to_string(),
+        })
+    }
+
+    /// An override of `key` with a typed value and a label.
+    pub fn new(key: &str, value: toml::Value, label: &str) -> Override {
+        let text = match &value {
+            toml::Value::String(s) => format!("{key}={s}"),
+            v => format!("{key}={v}"),
+        };
+        Override {
+            key: key.to_string(),
+            value,
+            label: label.to_string(),
+            text,
+        }
+    }
+
+    /// `KEY=VALUE` text (how results record it; parsing it gives the same
+    /// override).
+    pub fn spec(&self) -> String {
+        self.text.clone()
+    }
+}
+
+/// A study's merged TOML table with the origin of every value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Document {
+    file: String,
+    table: toml::Table,
+    origins: BTreeMap<String, Origin>,
+}
+
+impl Document {
+    /// Reads `path` and resolves its `extends` chain.
+    pub fn load(path: &Path) -> Result<Document, StudyError> {
+        let file = path.display().to_string();
+        let source = std::fs::read_to_string(path)
+            .map_err(|e| StudyError::of_file(&file, ErrorKind::Read(e.to_string())))?;
+        Self::from_source(&source, &file)
+    }
+
+    /// The document of study text `source`; `file` names it in errors and
+    /// relative `extends` paths start from its folder.
+    pub fn from_source(source: &str, file: &str) -> Result<Document, StudyError> {
+        let mut chain = vec![canonical(Path::new(file))];
+        resolve(source, file, &mut chain)
+    }
+
+    /// The file the document was loaded from.
+    pub fn file(&self) -> &str {
+        &self.file
+    }
+
+    /// The merged table.
+    pub fn table(&self) -> &toml::Table {
+        &self.table
+    }
+
+    /// Applies an override: creates tables on the way, replaces the key's
+    /// alternative (setting the rpm drops Omega), keeps a float key a float
+    /// when given an integer, and refuses to set a list.
+    pub fn apply(&mut self, o: &Override) -> Result<(), StudyError> {
+        let key = o.key.as_str();
+        let bad = |m: String| StudyError {
+            location: Box::new(Location {
+                origin: Origin::Override {
+                    label: o.label.clone(),
+                },
+                key: Some(key.to_string()),
+            }),
+            kind: ErrorKind::Invalid(m),
+        };
+        let parts: Vec<&str> = key.split('.').collect();
+        let mut t = &mut self.table;
+        for p in &parts[..parts.len() - 1] {
+            let entry = t
+                .entry(p.to_string())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            t = entry
+                .as_table_mut()
+                .ok_or_else(|| bad(format!("`{p}` is not a table")))?;
+        }
+        let leaf = parts[parts.len() - 1];
+        if let Some(alt) = alternate_of(key) {
+            if let Some((_, alt_leaf)) = alt.rsplit_once('.') {
+                t.remove(alt_leaf);
+            }
+            self.origins.remove(alt);
+        }
+        let value = match (t.get(leaf), o.value.clone()) {
+            (Some(toml::Value::Float(_)), toml::Value::Integer(i)) => toml::Value::Float(i as f64),
+            (Some(toml::Value::Integer(_)), toml::Value::Float(f))
+                if f.fract() == 0.0 && f.abs() < 9e15 =>
+            {
+                toml::Value::Integer(f as i64)
+            }
+            (Some(toml::Value::Array(_)), _) => {
+                return Err(bad(
+                    "the key is a list; lists cannot be set with an override".into(),
+                ))
+            }
+            (_, v) => v,
+        };
+        t.insert(leaf.to_string(), value);
+        self.origins.insert(
+            key.to_string(),
+            Origin::Override {
+                label: o.label.clone(),
+            },
+        );
+        Ok(())
+    }
+
+    /// The value at a dotted key.
+    pub fn lookup(&self, key: &str) -> Option<&toml::Value> {
+        lookup_key(&self.table, key)
+    }
+
+    /// Where the value of `key` came from: the key itself, else its nearest
+    /// enclosing section, else the top file (list indices are ignored).
+    pub fn origin_of(&self, key: &str) -> Origin {
+        let mut k: String = strip_indices(key);
+        loop {
+            if let Some(o) = self.origins.get(&k) {
+                return o.clone();
+            }
+            match k.rsplit_once('.') {
+                Some((parent, _)) => k = parent.to_string(),
+                None => {
+                    return Origin::File {
+                        path: self.file.clone(),
+                        line: None,
+                    }
+                }
+            }
+        }
+    }
+
+    /// An error at `key`, located where its value came from.
+    pub fn error(&self, key: &str, kind: ErrorKind) -> StudyError {
+        StudyError {
+            location: Box::new(Location {
+                origin: self.origin_of(key),
+                key: Some(key.to_string()),
+            }),
+            kind,
+        }
+    }
+
+    /// An error of the document as a whole (the top file).
+    pub fn error_of_file(&self, kind: ErrorKind) -> StudyError {
+        StudyError::of_file(&self.file, kind)
+    }
+
+    /// Deserialises the table at `key` (or the whole document for `""`)
+    /// into a raw schema type; unknown keys and wrong types name their
+    /// dotted path and its origin.
+    pub fn section<T: serde::de::DeserializeOwned>(&self, key: &str) -> Result<T, StudyError> {
+        let value = if key.is_empty() {
+            toml::Value::Table(self.table.clone())
+        } else {
+            self.lookup(key)
+                .cloned()
+                .unwrap_or(toml::Value::Table(toml::Table::new()))
+        };
+        serde_path_to_error::deserialize(value).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = one_paragraph(&e.inner().to_string());
+            let full = match (key.is_empty(), path.as_str()) {
+                (true, "." | "") => String::new(),
+                (true, p) => p.to_string(),
+                (false, "." | "") => key.to_string(),
+                (false, p) => format!("{key}.{p}"),
+            };
+            if full.is_empty() {
+                self.error_of_file(ErrorKind::Schema(inner))
+            } else {
+                self.error(&full, ErrorKind::Schema(inner))
+            }
+        })
+    }
+}
+
+/// `a.b[2].c` -> `a.b.c`.
+fn strip_indices(key: &str) -> String {
+    let mut out = String::with_capacity(key.len());
+    let mut depth = 0;
+    for c in key.chars() {
+        match c {
+            '[' => depth += 1,
+            ']' => depth -= 1,
+            _ if depth == 0 => out.push(c),
+            _ => {}
+        }
+    }
+    out
+}
+
+fn canonical(p: &Path) -> PathBuf {
+    p.canonicalize().unwrap_or_else(|_| p.to_path_buf())
+}
+
+fn parse_table(source: &str, file: &str) -> Result<toml::Table, StudyError> {
+    source.parse().map_err(|e: toml::de::Error| {
+        StudyError::of_file(file, ErrorKind::Syntax(one_paragraph(&e.to_string())))
+    })
+}
+
+/// The document of one file's text, with its `extends` base merged under it.
+fn resolve(source: &str, file: &str, chain: &mut Vec<PathBuf>) -> Result<Document, StudyError> {
+    let mut table = parse_table(source, file)?;
+    let mut origins = BTreeMap::new();
+    record_origins(&table, "", file, source, &mut origins);
+    let Some(ext) = table.remove("extends") else {
+        return Ok(Document {
+            file: file.to_string(),
+            table,
+            origins,
+        });
+    };
+    let line = line_of(source, "extends");
+    let err = |m: String| StudyError {
+        location: Box::new(Location {
+            origin: Origin::File {
+                path: file.to_string(),
+                line,
+            },
+            key: Some("extends".into()),
+        }),
+        kind: ErrorKind::Invalid(m),
+    };
+    let name = ext
+        .as_str()
+        .ok_or_else(|| err("must be the path of another study file (a string)".into()))?;
+    let base_path = Path::new(file)
+        .parent()
+        .unwrap_or(Path::new("."))
+        .join(name);
+    let base_file = base_path.display().to_string();
+    let canon = canonical(&base_path);
+    if chain.contains(&canon) {
+        let names: Vec<String> = chain
+            .iter()
+            .chain(std::iter::once(&canon))
+            .map(|p| p.display().to_string())
+            .collect();
+        return Err(err(format!(
+            "`extends` forms a cycle: {}",
+            names.join(" -> ")
+        )));
+    }
+    if chain.len() >= MAX_EXTENDS_DEPTH {
+        return Err(err(format!(
+            "more than {MAX_EXTENDS_DEPTH} levels of `extends`; accepted: at most {MAX_EXTENDS_DEPTH}"
+        )));
+    }
+    let base_source = std::fs::read_to_string(&base_path)
+        .map_err(|e| err(format!("cannot read `{base_file}`: {e}")))?;
+    chain.push(canon);
+    let mut base = resolve(&base_source, &base_file, chain)?;
+    chain.pop();
+    // A derived study is its own study: it is named after its own file unless
+    // it says otherwise, so it never writes into the base study's results.
+    base.table.remove("name");
+    base.table.remove("description");
+    let mut merged_origins = base.origins;
+    let own: Vec<String> = origins.keys().cloned().collect();
+    let table = merge(base.table, table, "", &own, &mut merged_origins);
+    merged_origins.extend(origins);
+    Ok(Document {
+        file: file.to_string(),
+        table,
+        origins: merged_origins,
+    })
+}
+
+/// Records the origin of every key of `t` (sections and leaves).
+fn record_origins(
+    t: &toml::Table,
+    prefix: &str,
+    file: &str,
+    source: &str,
+    out: &mut BTreeMap<String, Origin>,
+) {
+    for (k, v) in t {
+        let path = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        out.insert(
+            path.clone(),
+            Origin::File {
+                path: file.to_string(),
+                line: line_of(source, &path),
+            },
+        );
+        if let toml::Value::Table(sub) = v {
+            record_origins(sub, &path, file, source, out);
+        }
+    }
+}
+
+/// `over` merged onto `base`; a key given at this level replaces its
+/// alternative from the base (both alternatives in one file stay, so
+/// validation reports them).
+fn merge(
+    mut base: toml::Table,
+    over: toml::Table,
+    prefix: &str,
+    own: &[String],
+    origins: &mut BTreeMap<String, Origin>,
+) -> toml::Table {
+    for (k, v) in over {
+        let path = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        match (base.remove(&k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => {
+                base.insert(k, toml::Value::Table(merge(b, o, &path, own, origins)));
+            }
+            (_, v) => {
+                if let Some(alt) = alternate_of(&path) {
+                    if !own.iter().any(|o| o == alt) {
+                        if let Some((_, leaf)) = alt.rsplit_once('.') {
+                            base.remove(leaf);
+                        }
+                        origins.remove(alt);
+                    }
+                }
+                base.insert(k, v);
+            }
+        }
+    }
+    base
+}
+
+/// The value at a dotted key of a table.
+pub fn lookup_key<'t>(t: &'t toml::Table, key: &str) -> Option<&'t toml::Value> {
+    let (path, leaf) = key.rsplit_once('.').unwrap_or(("", key));
+    let mut cur = t;
+    for p in path.split('.').filter(|p| !p.is_empty()) {
+        cur = cur.get(p)?.as_table()?;
+    }
+    cur.get(leaf)
+}
+
+/// Line (1-based) of a dotted key in TOML source: a leaf `section.leaf`, or
+/// a section header `[section]` / `[[section]]`.
+pub fn line_of(source: &str, key: &str) -> Option<usize> {
+    let (section, leaf) = match key.rsplit_once('.') {
+        Some((s, l)) => (s, l),
+        None => ("", key),
+    };
+    let mut current = String::new();
+    for (i, line) in source.lines().enumerate() {
+        let t = line.trim();
+        let header = t
+            .strip_prefix("[[")
+            .and_then(|h| h.split_once("]]").map(|x| x.0))
+            .or_else(|| {
+                t.strip_prefix('[')
+                    .and_then(|h| h.split_once(']').map(|x| x.0))
+            });
+        if let Some(h) = header {
+            current = h.trim().to_string();
+            if current == key {
+                return Some(i + 1);
+            }
+            continue;
+        }
+        if current == section {
+            if let Some(rest) = t.strip_prefix(leaf) {
+                if rest.trim_start().starts_with('=') {
+                    return Some(i + 1);
+                }
+            }
+        }
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lines_of_leaves_and_headers() {
+        let src = "name = \"x\"\n[mesh]\ndamping_ratio = 0.1\n[[optimise.variable]]\nkey = \"b\"\n";
+        assert_eq!(line_of(src, "name"), Some(1));
+        assert_eq!(line_of(src, "mesh"), Some(2));
+        assert_eq!(line_of(src, "mesh.damping_ratio"), Some(3));
+        assert_eq!(line_of(src, "optimise.variable"), Some(4));
+        assert_eq!(line_of(src, "mesh.stiffness"), None);
+    }
+
+    #[test]
+    fn overrides_are_located_at_their_label() {
+        let mut d = Document::from_source("[mesh]\ndamping_ratio = 0.1\n", "a.toml").unwrap();
+        assert_eq!(
+            d.origin_of("mesh.damping_ratio"),
+            Origin::File {
+                path: "a.toml".into(),
+                line: Some(2)
+            }
+        );
+        d.apply(&Override::parse("mesh.damping_ratio=3").unwrap())
+            .unwrap();
+        assert_eq!(
+            d.origin_of("mesh.damping_ratio"),
+            Origin::Override {
+                label: "--set mesh.damping_ratio=3".into()
+            }
+        );
+        assert_eq!(
+            strip_indices("optimise.variable[2].key"),
+            "optimise.variable.key"
+        );
+    }
+}

@@ -1,0 +1,193 @@
+//! # The raw study schema (serde)
+//!
+//! Owns the shape of a study file as deserialised, before any range check:
+//! one struct per section, unknown keys rejected, enums read directly. The
+//! `[sweep]`, `[map]` and `[optimise]` sections are kept as TOML here and
+//! read by the modules that run them (their schemas live beside their code).
+
+use serde::Deserialize;
+
+/// What a study asks for (`analysis.kind`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AnalysisKind {
+    /// One operating point.
+    Simulate,
+    /// A one-parameter sweep (`[sweep]`).
+    Sweep,
+    /// A two-parameter map (`[map]`).
+    Map,
+    /// A design optimisation (`[optimise]`).
+    #[serde(alias = "optimize")]
+    Optimise,
+    /// Several studies and one report (`[suite]`).
+    Suite,
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawStudy {
+    pub name: Option<String>,
+    pub description: Option<String>,
+    pub assumptions: Option<Vec<String>>,
+    pub analysis: Option<RawAnalysis>,
+    pub geometry: Option<RawGeometry>,
+    pub mesh: Option<RawMesh>,
+    pub transmission_error: Option<RawTe>,
+    pub bearings: Option<RawBearings>,
+    pub load: Option<RawLoad>,
+    pub dimensionless: Option<RawDimensionless>,
+    pub operating: Option<RawOperating>,
+    pub solver: Option<RawSolver>,
+    pub classify: Option<RawClassify>,
+    // Accepted here so the top level rejects unknown sections; their
+    // contents are read by the modules that run them (`Study::section`).
+    #[allow(dead_code)]
+    pub sweep: Option<toml::Value>,
+    #[allow(dead_code)]
+    pub map: Option<toml::Value>,
+    #[allow(dead_code)]
+    pub optimise: Option<toml::Value>,
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawAnalysis {
+    pub kind: Option<AnalysisKind>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawGeometry {
+    pub teeth_pinion: i64,
+    pub teeth_gear: i64,
+    pub mesh_radius_pinion_mm: f64,
+    pub mesh_radius_gear_mm: f64,
+    pub normal_module_mm: f64,
+    pub pressure_angle_deg: f64,
+    pub helix_angle_deg: f64,
+    pub face_width_mm: f64,
+    pub density_kg_m3: Option<f64>,
+    pub mass_pinion_kg: Option<f64>,
+    pub mass_gear_kg: Option<f64>,
+    pub inertia_pinion_kg_m2: Option<f64>,
+    pub inertia_gear_kg_m2: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawMesh {
+    pub stiffness_n_per_m: f64,
+    pub stiffness_cos: Option<Vec<f64>>,
+    pub stiffness_sin: Option<Vec<f64>>,
+    pub half_backlash_mm: Option<f64>,
+    pub total_backlash_um: Option<f64>,
+    pub damping_ratio: Option<f64>,
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawTe {
+    pub mean_um: Option<f64>,
+    pub amplitude_um: Option<f64>,
+    pub phase_deg: Option<f64>,
+    pub phase_rad: Option<f64>,
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawBearings {
+    pub stiffness_n_per_m: Option<f64>,
+    pub damping_ratio: Option<f64>,
+    pub pinion_y_stiffness_n_per_m: Option<f64>,
+    pub pinion_z_stiffness_n_per_m: Option<f64>,
+    pub gear_y_stiffness_n_per_m: Option<f64>,
+    pub gear_z_stiffness_n_per_m: Option<f64>,
+    pub pinion_y_damping_ratio: Option<f64>,
+    pub pinion_z_damping_ratio: Option<f64>,
+    pub gear_y_damping_ratio: Option<f64>,
+    pub gear_z_damping_ratio: Option<f64>,
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawLoad {
+    pub pinion_torque_nm: Option<f64>,
+    pub tangential_force_n: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawDimensionless {
+    pub cc: Option<f64>,
+    pub cs: Option<f64>,
+    pub pressure_angle_deg: Option<f64>,
+    pub helix_angle_deg: Option<f64>,
+    pub mu_1: f64,
+    pub mu_2: f64,
+    pub r_1y: f64,
+    pub r_1z: f64,
+    pub r_2y: f64,
+    pub r_2z: f64,
+    pub zeta_bearing: Option<f64>,
+    pub zeta_1y: Option<f64>,
+    pub zeta_1z: Option<f64>,
+    pub zeta_2y: Option<f64>,
+    pub zeta_2z: Option<f64>,
+    pub zeta_m: f64,
+    pub f_m: f64,
+    pub e_0: Option<f64>,
+    pub e_a: Option<f64>,
+    pub phase_rad: Option<f64>,
+    pub kappa_cos: Option<Vec<f64>>,
+    pub kappa_sin: Option<Vec<f64>>,
+    pub natural_frequency_rad_s: Option<f64>,
+    pub teeth_pinion: Option<i64>,
+    pub half_backlash_mm: Option<f64>,
+    pub mesh_stiffness_n_per_m: Option<f64>,
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawOperating {
+    pub omega: Option<f64>,
+    pub pinion_speed_rpm: Option<f64>,
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawSolver {
+    pub min_steps_per_period: Option<i64>,
+    pub steps_per_mode: Option<i64>,
+    pub transient_periods_min: Option<i64>,
+    pub transient_periods_max: Option<i64>,
+    pub settle_factor: Option<f64>,
+    pub record_periods: Option<i64>,
+    pub min_samples_per_period: Option<i64>,
+    pub lyapunov: Option<bool>,
+}
+
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawClassify {
+    pub max_period: Option<i64>,
+    pub poincare_tolerance: Option<f64>,
+    pub lle_tolerance: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawSuiteFile {
+    pub name: Option<String>,
+    #[allow(dead_code)]
+    pub description: Option<String>,
+    #[allow(dead_code)]
+    pub analysis: RawAnalysis,
+    pub suite: RawSuite,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawSuite {
+    pub studies: Vec<String>,
+}

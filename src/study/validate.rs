@@ -1,0 +1,553 @@
+//! # Validation: raw schema values into a typed [`Case`]
+//!
+//! Owns the rules of a valid gear pair: every number checked against its key
+//! definition ([`super::keys`]), alternatives (half or total backlash, torque
+//! or force, ...) resolved, defaults applied and recorded as assumptions,
+//! then the case derived and its derived groups checked. Errors are located
+//! through the study's [`Document`].
+
+use super::case::{Backlash, Case, DimInputs, GearInputs, Load, Pair, Phase, Speed};
+use super::document::Document;
+use super::error::{ErrorKind, StudyError};
+use super::keys::def;
+use super::schema::{
+    RawBearings, RawClassify, RawDimensionless, RawGeometry, RawOperating, RawSolver, RawStudy,
+};
+use crate::analysis::SolverSettings;
+use crate::classify::ClassifySettings;
+use crate::model::Scale;
+use std::f64::consts::PI;
+
+/// Validation context: the document (for error locations) and the keys
+/// that took assumed values.
+pub(crate) struct Ctx<'a> {
+    pub doc: &'a Document,
+    pub assumed: Vec<(String, String)>,
+}
+
+impl Ctx<'_> {
+    pub fn err(&self, key: &str, kind: ErrorKind) -> StudyError {
+        self.doc.error(key, kind)
+    }
+
+    pub fn invalid(&self, key: &str, msg: impl Into<String>) -> StudyError {
+        self.err(key, ErrorKind::Invalid(msg.into()))
+    }
+
+    /// A real value of a registered key, range-checked.
+    pub fn real(&self, key: &str, v: f64) -> Result<f64, StudyError> {
+        let d = def(key).unwrap_or_else(|| panic!("unregistered study key {key}"));
+        d.check(v).map_err(|k| self.err(key, k))
+    }
+
+    /// A whole value of a registered key, range-checked.
+    pub fn whole(&self, key: &str, v: i64) -> Result<usize, StudyError> {
+        self.real(key, v as f64).map(|x| x as usize)
+    }
+
+    fn whole_or(&self, key: &str, v: Option<i64>, default: usize) -> Result<usize, StudyError> {
+        v.map_or(Ok(default), |v| self.whole(key, v))
+    }
+
+    fn real_or(&self, key: &str, v: Option<f64>, default: f64) -> Result<f64, StudyError> {
+        v.map_or(Ok(default), |v| self.real(key, v))
+    }
+
+    /// The value, or `default` recorded as an assumption.
+    fn assume(&mut self, key: &str, v: Option<f64>, default: f64) -> f64 {
+        v.unwrap_or_else(|| {
+            self.assumed.push((key.to_string(), format!("{default}")));
+            default
+        })
+    }
+
+    /// At most one of two alternative keys: `(index, value)`.
+    fn one_of(
+        &self,
+        a: (&str, Option<f64>),
+        b: (&str, Option<f64>),
+    ) -> Result<Option<(usize, f64)>, StudyError> {
+        match (a.1, b.1) {
+            (Some(_), Some(_)) => {
+                Err(self.invalid(b.0, format!("give either `{}` or `{}`, not both", a.0, b.0)))
+            }
+            (Some(x), None) => Ok(Some((0, x))),
+            (None, Some(x)) => Ok(Some((1, x))),
+            (None, None) => Ok(None),
+        }
+    }
+}
+
+/// `(gear, direction, stiffness key, value, damping key, value)`.
+type BearingEntry<'a> = (usize, usize, &'a str, Option<f64>, &'a str, Option<f64>);
+
+/// Validates the gear pair, speed and settings of a raw study.
+pub(crate) fn case(ctx: &mut Ctx<'_>, raw: &RawStudy) -> Result<Case, StudyError> {
+    let pair = match (&raw.dimensionless, &raw.geometry) {
+        (Some(_), Some(_)) => {
+            return Err(ctx.invalid(
+                "dimensionless",
+                "a study gives either physical parameters ([geometry], [mesh], ...) or [dimensionless] groups, not both",
+            ))
+        }
+        (Some(d), None) => {
+            for (sec, present) in [
+                ("mesh", raw.mesh.is_some()),
+                ("transmission_error", raw.transmission_error.is_some()),
+                ("bearings", raw.bearings.is_some()),
+                ("load", raw.load.is_some()),
+            ] {
+                if present {
+                    return Err(ctx.invalid(
+                        sec,
+                        format!("[{sec}] is a physical section and cannot be combined with [dimensionless]; give the groups there"),
+                    ));
+                }
+            }
+            Pair::Dimensionless(dimensionless(ctx, d)?)
+        }
+        (None, Some(g)) => Pair::Physical(physical(ctx, raw, g)?),
+        (None, None) => {
+            return Err(ctx.invalid(
+                "geometry",
+                "the study gives no gear pair: add [geometry], [mesh], [load] (physical parameters) or [dimensionless] (groups)",
+            ))
+        }
+    };
+    let speed = speed(ctx, raw.operating.as_ref())?;
+    let solver = solver(ctx, raw.solver.as_ref())?;
+    let classify = classify(ctx, raw.classify.as_ref())?;
+    Case::new(pair, speed, solver, classify).map_err(|e| ctx.invalid(e.key, e.message))
+}
+
+fn physical(ctx: &mut Ctx<'_>, raw: &RawStudy, g: &RawGeometry) -> Result<GearInputs, StudyError> {
+    let teeth = [
+        ctx.whole("geometry.teeth_pinion", g.teeth_pinion)? as u32,
+        ctx.whole("geometry.teeth_gear", g.teeth_gear)? as u32,
+    ];
+    let r1 = ctx.real("geometry.mesh_radius_pinion_mm", g.mesh_radius_pinion_mm)? * 1e-3;
+    let r2 = ctx.real("geometry.mesh_radius_gear_mm", g.mesh_radius_gear_mm)? * 1e-3;
+    let mn = ctx.real("geometry.normal_module_mm", g.normal_module_mm)? * 1e-3;
+    let alpha = ctx.real("geometry.pressure_angle_deg", g.pressure_angle_deg)?;
+    let beta = ctx.real("geometry.helix_angle_deg", g.helix_angle_deg)?;
+    let width = ctx.real("geometry.face_width_mm", g.face_width_mm)? * 1e-3;
+    let rho_in = ctx.assume("geometry.density_kg_m3", g.density_kg_m3, 7850.0);
+    let rho = ctx.real("geometry.density_kg_m3", rho_in)?;
+    let disc = |r: f64| crate::model::Physical::disc_mass(rho, r, width);
+    let disc_mass = [disc(r1), disc(r2)];
+    let mut mass = [None, None];
+    let mut inertia = [None, None];
+    for (i, (mk, jk, m_raw, j_raw, r)) in [
+        (
+            "geometry.mass_pinion_kg",
+            "geometry.inertia_pinion_kg_m2",
+            g.mass_pinion_kg,
+            g.inertia_pinion_kg_m2,
+            r1,
+        ),
+        (
+            "geometry.mass_gear_kg",
+            "geometry.inertia_gear_kg_m2",
+            g.mass_gear_kg,
+            g.inertia_gear_kg_m2,
+            r2,
+        ),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        match m_raw {
+            Some(m) => mass[i] = Some(ctx.real(mk, m)?),
+            None => ctx
+                .assumed
+                .push((mk.to_string(), format!("{:.4} (solid disc)", disc_mass[i]))),
+        }
+        match j_raw {
+            Some(j) => inertia[i] = Some(ctx.real(jk, j)?),
+            None => ctx.assumed.push((
+                jk.to_string(),
+                format!("{:.4} (solid disc)", disc_mass[i] * r * r / 2.0),
+            )),
+        }
+    }
+
+    let mesh = raw.mesh.as_ref().ok_or_else(|| {
+        ctx.invalid(
+            "mesh",
+            "the [mesh] section is missing (stiffness_n_per_m, backlash, damping_ratio)",
+        )
+    })?;
+    let km = ctx.real("mesh.stiffness_n_per_m", mesh.stiffness_n_per_m)?;
+    let (cos, sin) = harmonics(
+        ctx,
+        ("mesh.stiffness_cos", mesh.stiffness_cos.as_deref()),
+        ("mesh.stiffness_sin", mesh.stiffness_sin.as_deref()),
+        &[0.19, 0.066],
+    )?;
+    let backlash = match ctx.one_of(
+        ("mesh.half_backlash_mm", mesh.half_backlash_mm),
+        ("mesh.total_backlash_um", mesh.total_backlash_um),
+    )? {
+        Some((0, v)) => Backlash::HalfMm(ctx.real("mesh.half_backlash_mm", v)?),
+        Some((_, v)) => Backlash::TotalUm(ctx.real("mesh.total_backlash_um", v)?),
+        None => {
+            return Err(ctx.invalid(
+                "mesh.half_backlash_mm",
+                "the backlash is missing: give `half_backlash_mm` or `total_backlash_um` (> 0)",
+            ))
+        }
+    };
+    let zm_in = ctx.assume("mesh.damping_ratio", mesh.damping_ratio, 0.03);
+    let zeta_m = ctx.real("mesh.damping_ratio", zm_in)?;
+
+    let te = raw.transmission_error.as_ref();
+    let te_mean = ctx.assume(
+        "transmission_error.mean_um",
+        te.and_then(|t| t.mean_um),
+        0.0,
+    );
+    let te_mean = ctx.real("transmission_error.mean_um", te_mean)?;
+    let te_amp = ctx.assume(
+        "transmission_error.amplitude_um",
+        te.and_then(|t| t.amplitude_um),
+        24.0,
+    );
+    let te_amp = ctx.real("transmission_error.amplitude_um", te_amp)?;
+    let te_phase = match ctx.one_of(
+        ("transmission_error.phase_deg", te.and_then(|t| t.phase_deg)),
+        ("transmission_error.phase_rad", te.and_then(|t| t.phase_rad)),
+    )? {
+        Some((0, v)) => Phase::Deg(ctx.real("transmission_error.phase_deg", v)?),
+        Some((_, v)) => Phase::Rad(ctx.real("transmission_error.phase_rad", v)?),
+        None => {
+            ctx.assumed
+                .push(("transmission_error.phase_deg".into(), "270".into()));
+            Phase::Rad(1.5 * PI)
+        }
+    };
+
+    let br = raw.bearings.as_ref();
+    let get = |f: fn(&RawBearings) -> Option<f64>| br.and_then(f);
+    let k_all = ctx.assume(
+        "bearings.stiffness_n_per_m",
+        get(|b| b.stiffness_n_per_m),
+        9.1e8,
+    );
+    let z_all = ctx.assume("bearings.damping_ratio", get(|b| b.damping_ratio), 0.049);
+    let k_all = ctx.real("bearings.stiffness_n_per_m", k_all)?;
+    let z_all = ctx.real("bearings.damping_ratio", z_all)?;
+    let mut ks = [[None; 2]; 2];
+    let mut zs = [[None; 2]; 2];
+    let each: [BearingEntry<'_>; 4] = [
+        (
+            0,
+            0,
+            "bearings.pinion_y_stiffness_n_per_m",
+            get(|b| b.pinion_y_stiffness_n_per_m),
+            "bearings.pinion_y_damping_ratio",
+            get(|b| b.pinion_y_damping_ratio),
+        ),
+        (
+            0,
+            1,
+            "bearings.pinion_z_stiffness_n_per_m",
+            get(|b| b.pinion_z_stiffness_n_per_m),
+            "bearings.pinion_z_damping_ratio",
+            get(|b| b.pinion_z_damping_ratio),
+        ),
+        (
+            1,
+            0,
+            "bearings.gear_y_stiffness_n_per_m",
+            get(|b| b.gear_y_stiffness_n_per_m),
+            "bearings.gear_y_damping_ratio",
+            get(|b| b.gear_y_damping_ratio),
+        ),
+        (
+            1,
+            1,
+            "bearings.gear_z_stiffness_n_per_m",
+            get(|b| b.gear_z_stiffness_n_per_m),
+            "bearings.gear_z_damping_ratio",
+            get(|b| b.gear_z_damping_ratio),
+        ),
+    ];
+    for (i, j, kk, kv, zk, zv) in each {
+        if let Some(k) = kv {
+            ks[i][j] = Some(ctx.real(kk, k)?);
+        }
+        if let Some(z) = zv {
+            zs[i][j] = Some(ctx.real(zk, z)?);
+        }
+    }
+
+    let load = raw.load.as_ref();
+    let load = match ctx.one_of(
+        (
+            "load.pinion_torque_nm",
+            load.and_then(|l| l.pinion_torque_nm),
+        ),
+        (
+            "load.tangential_force_n",
+            load.and_then(|l| l.tangential_force_n),
+        ),
+    )? {
+        Some((0, t)) => Load::TorqueNm(ctx.real("load.pinion_torque_nm", t)?),
+        Some((_, f)) => Load::ForceN(ctx.real("load.tangential_force_n", f)?),
+        None => {
+            ctx.assumed
+                .push(("load.tangential_force_n".into(), "88625".into()));
+            Load::ForceN(88_625.0)
+        }
+    };
+
+    Ok(GearInputs {
+        teeth,
+        mesh_radius_m: [r1, r2],
+        normal_module_m: mn,
+        pressure_angle_rad: alpha.to_radians(),
+        helix_angle_rad: beta.to_radians(),
+        face_width_m: width,
+        density_kg_m3: rho,
+        mass_kg: mass,
+        inertia_kg_m2: inertia,
+        mesh_stiffness_n_m: km,
+        stiffness_cos: cos,
+        stiffness_sin: sin,
+        backlash,
+        mesh_damping_ratio: zeta_m,
+        te_mean_m: te_mean * 1e-6,
+        te_amplitude_m: te_amp * 1e-6,
+        te_phase,
+        bearing_stiffness_all: k_all,
+        bearing_damping_all: z_all,
+        bearing_stiffness_each: ks,
+        bearing_damping_each: zs,
+        load,
+    })
+}
+
+/// Stiffness harmonics (relative to k_m), padded to equal length; the
+/// stiffness must stay positive: `sum |a_n| + |b_n| < 1`.
+fn harmonics(
+    ctx: &mut Ctx<'_>,
+    cos: (&str, Option<&[f64]>),
+    sin: (&str, Option<&[f64]>),
+    default_cos: &[f64],
+) -> Result<(Vec<f64>, Vec<f64>), StudyError> {
+    let mut c: Vec<f64> = match cos.1 {
+        Some(v) => v.to_vec(),
+        None => {
+            ctx.assumed.push((cos.0.into(), format!("{default_cos:?}")));
+            default_cos.to_vec()
+        }
+    };
+    let mut s: Vec<f64> = sin.1.map(<[f64]>::to_vec).unwrap_or_default();
+    let n = c.len().max(s.len());
+    if n > 64 {
+        return Err(ctx.invalid(cos.0, format!("{n} harmonics given; accepted: at most 64")));
+    }
+    c.resize(n, 0.0);
+    s.resize(n, 0.0);
+    for (key, list) in [(cos.0, &c), (sin.0, &s)] {
+        if let Some(bad) = list.iter().find(|v| !v.is_finite()) {
+            return Err(ctx.invalid(
+                key,
+                format!("harmonic amplitude {bad} is not a finite number"),
+            ));
+        }
+    }
+    let sum: f64 = c.iter().chain(&s).map(|v| v.abs()).sum();
+    if sum >= 1.0 {
+        return Err(ctx.invalid(
+            cos.0,
+            format!("the harmonic amplitudes (relative to the mean stiffness) sum to {sum:.4}; accepted: sum of |a_n| + |b_n| < 1, so that the mesh stiffness stays positive"),
+        ));
+    }
+    Ok((c, s))
+}
+
+fn dimensionless(c: &mut Ctx<'_>, d: &RawDimensionless) -> Result<DimInputs, StudyError> {
+    let (cc, cs, angles) = match (d.cc, d.cs, d.pressure_angle_deg, d.helix_angle_deg) {
+        (Some(cc), Some(cs), None, None) => (
+            c.real("dimensionless.cc", cc)?,
+            c.real("dimensionless.cs", cs)?,
+            None,
+        ),
+        (None, None, Some(a), Some(b)) => {
+            let a = c.real("dimensionless.pressure_angle_deg", a)?;
+            let b = c.real("dimensionless.helix_angle_deg", b)?;
+            (f64::NAN, f64::NAN, Some((a, b)))
+        }
+        _ => {
+            return Err(c.invalid(
+                "dimensionless.cc",
+                "give the direction cosines either as `cc` and `cs` or as `pressure_angle_deg` and `helix_angle_deg`",
+            ))
+        }
+    };
+    let mu = [
+        c.real("dimensionless.mu_1", d.mu_1)?,
+        c.real("dimensionless.mu_2", d.mu_2)?,
+    ];
+    let r = [
+        c.real("dimensionless.r_1y", d.r_1y)?,
+        c.real("dimensionless.r_1z", d.r_1z)?,
+        c.real("dimensionless.r_2y", d.r_2y)?,
+        c.real("dimensionless.r_2z", d.r_2z)?,
+    ];
+    let zb_all = c.assume("dimensionless.zeta_bearing", d.zeta_bearing, 0.049);
+    let zb_all = c.real("dimensionless.zeta_bearing", zb_all)?;
+    let mut zb = [None; 4];
+    for (i, (k, v)) in [
+        ("dimensionless.zeta_1y", d.zeta_1y),
+        ("dimensionless.zeta_1z", d.zeta_1z),
+        ("dimensionless.zeta_2y", d.zeta_2y),
+        ("dimensionless.zeta_2z", d.zeta_2z),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        if let Some(z) = v {
+            zb[i] = Some(c.real(k, z)?);
+        }
+    }
+    let zeta_m = c.real("dimensionless.zeta_m", d.zeta_m)?;
+    let f_m = c.real("dimensionless.f_m", d.f_m)?;
+    let e_0 = c.assume("dimensionless.e_0", d.e_0, 0.0);
+    let e_a = c.assume("dimensionless.e_a", d.e_a, 0.0);
+    let phase = c.assume("dimensionless.phase_rad", d.phase_rad, 0.0);
+    let e_0 = c.real("dimensionless.e_0", e_0)?;
+    let e_a = c.real("dimensionless.e_a", e_a)?;
+    let phase = c.real("dimensionless.phase_rad", phase)?;
+    let (kc, ks) = harmonics(
+        c,
+        ("dimensionless.kappa_cos", d.kappa_cos.as_deref()),
+        ("dimensionless.kappa_sin", d.kappa_sin.as_deref()),
+        &[],
+    )?;
+    let units = |key: &str, v: Option<f64>, what: &str| {
+        v.ok_or_else(|| {
+            c.invalid(
+                key,
+                format!("{what} is needed with natural_frequency_rad_s for physical units"),
+            )
+        })
+        .and_then(|v| c.real(key, v))
+    };
+    let scale = match (d.natural_frequency_rad_s, d.teeth_pinion) {
+        (Some(wn), Some(z1)) => {
+            let wn = c.real("dimensionless.natural_frequency_rad_s", wn)?;
+            let z1 = c.whole("dimensionless.teeth_pinion", z1)? as u32;
+            let b = units(
+                "dimensionless.half_backlash_mm",
+                d.half_backlash_mm,
+                "the half backlash (mm)",
+            )? * 1e-3;
+            let km = units(
+                "dimensionless.mesh_stiffness_n_per_m",
+                d.mesh_stiffness_n_per_m,
+                "the mesh stiffness (N/m)",
+            )?;
+            Some(Scale {
+                half_backlash_m: b,
+                natural_frequency_rad_s: wn,
+                mesh_stiffness_n_m: km,
+                teeth_pinion: z1,
+                equivalent_mass_kg: km / (wn * wn),
+            })
+        }
+        (None, None) => None,
+        _ => {
+            return Err(c.invalid(
+                "dimensionless.natural_frequency_rad_s",
+                "give `natural_frequency_rad_s` and `teeth_pinion` together (with `half_backlash_mm` and `mesh_stiffness_n_per_m`) to get physical units, or none of them",
+            ))
+        }
+    };
+    Ok(DimInputs {
+        cc,
+        cs,
+        angles_deg: angles,
+        mu,
+        r,
+        zeta_bearing_all: zb_all,
+        zeta_bearing_each: zb,
+        zeta_m,
+        f_m,
+        e_0,
+        e_a,
+        phase,
+        kappa_cos: kc,
+        kappa_sin: ks,
+        scale,
+    })
+}
+
+fn speed(ctx: &Ctx<'_>, op: Option<&RawOperating>) -> Result<Speed, StudyError> {
+    let op = op.ok_or_else(|| ctx.invalid("operating", "the [operating] section is missing: give `omega` (mesh frequency / natural frequency) or `pinion_speed_rpm`"))?;
+    match ctx.one_of(
+        ("operating.omega", op.omega),
+        ("operating.pinion_speed_rpm", op.pinion_speed_rpm),
+    )? {
+        Some((0, w)) => Ok(Speed::Omega(ctx.real("operating.omega", w)?)),
+        Some((_, rpm)) => Ok(Speed::Rpm(ctx.real("operating.pinion_speed_rpm", rpm)?)),
+        None => Err(ctx.invalid(
+            "operating.omega",
+            "no operating point: give `omega` or `pinion_speed_rpm`",
+        )),
+    }
+}
+
+fn solver(ctx: &Ctx<'_>, s: Option<&RawSolver>) -> Result<SolverSettings, StudyError> {
+    let d = SolverSettings::default();
+    let Some(s) = s else { return Ok(d) };
+    Ok(SolverSettings {
+        min_steps_per_period: ctx.whole_or(
+            "solver.min_steps_per_period",
+            s.min_steps_per_period,
+            d.min_steps_per_period,
+        )?,
+        steps_per_mode: ctx.whole_or(
+            "solver.steps_per_mode",
+            s.steps_per_mode,
+            d.steps_per_mode,
+        )?,
+        transient_periods_min: ctx.whole_or(
+            "solver.transient_periods_min",
+            s.transient_periods_min,
+            d.transient_periods_min,
+        )?,
+        transient_periods_max: ctx.whole_or(
+            "solver.transient_periods_max",
+            s.transient_periods_max,
+            d.transient_periods_max,
+        )?,
+        settle_factor: ctx.real_or("solver.settle_factor", s.settle_factor, d.settle_factor)?,
+        record_periods: ctx.whole_or(
+            "solver.record_periods",
+            s.record_periods,
+            d.record_periods,
+        )?,
+        min_samples_per_period: ctx.whole_or(
+            "solver.min_samples_per_period",
+            s.min_samples_per_period,
+            d.min_samples_per_period,
+        )?,
+        lyapunov: s.lyapunov.unwrap_or(d.lyapunov),
+    })
+}
+
+fn classify(ctx: &Ctx<'_>, c: Option<&RawClassify>) -> Result<ClassifySettings, StudyError> {
+    let d = ClassifySettings::default();
+    let Some(c) = c else { return Ok(d) };
+    Ok(ClassifySettings {
+        max_period: ctx.whole_or("classify.max_period", c.max_period, d.max_period)?,
+        poincare_tolerance: ctx.real_or(
+            "classify.poincare_tolerance",
+            c.poincare_tolerance,
+            d.poincare_tolerance,
+        )?,
+        lle_tolerance: ctx.real_or("classify.lle_tolerance", c.lle_tolerance, d.lle_tolerance)?,
+    })
+}

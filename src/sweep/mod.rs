@@ -1,0 +1,475 @@
+//! # Parameter sweeps and 2-D stability maps
+//!
+//! Owns the parameter studies: the specifications ([`spec`]: which
+//! [`Knob`] moves over which [`Axis`], in which [`Direction`], from which
+//! [`Start`]), the generic engine that runs families of problems in parallel
+//! ([`Parametric`], [`run_paths`]), its gear-pair implementation
+//! ([`GearSweep`]), and the regime intervals of a sweep.
+//!
+//! The engine is generic: anything that analyses one parameter value from an
+//! optional start state implements [`Parametric`] (the gear pair through
+//! [`GearSweep`], a Duffing oscillator in the tests).
+//!
+//! ## Parallelism and reproducibility
+//! * `fresh` paths: every point starts from the same initial state, so all
+//!   points run in parallel (rayon `par_iter`, collected in order).
+//! * `continue` paths (run-up / run-down): each point starts from the final
+//!   state of the previous one, so a path is sequential; independent paths
+//!   (the two directions of `both`, the rows of a map) run in parallel.
+//!
+//! No point depends on which thread computes it or in which order, so results
+//! are bit-identical for any thread count.
+//!
+//! ## Continuation across a change of scale
+//! The gear state is dimensionless (lengths / b, time tau = w_n t). When the
+//! swept parameter changes b or w_n (backlash, stiffness, masses), the state
+//! handed to the next point is converted through physical units (m, m/s), so
+//! the next point starts from the same physical state.
+
+pub mod spec;
+
+pub use spec::{Axis, Direction, MapSpec, Spacing, Start, SweepSpec};
+
+use crate::analysis::{analyse, ImpactRegime, InitialState};
+use crate::classify::MotionClass;
+use crate::grid::finite;
+use crate::model::{GearState, Scale};
+use crate::ode::State;
+use crate::study::{Case, Knob};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+// ------------------------------------------------------------------ engine
+
+/// A family of problems indexed by one parameter value.
+pub trait Parametric<const N: usize>: Sync {
+    /// What one point yields.
+    type Point: Send;
+    /// Why a point failed (a failed point does not stop the sweep).
+    type Error: Send;
+    /// Analyses the point at `value`, from `x0` (None: the default start).
+    fn analyse(&self, value: f64, x0: Option<&State<N>>) -> Result<Self::Point, Self::Error>;
+    /// The state a continuation hands to the next point.
+    fn final_state(point: &Self::Point) -> State<N>;
+}
+
+/// Runs one path of values; `tick` is called after every point.
+pub fn run_path<P: Parametric<N>, const N: usize>(
+    model: &P,
+    values: &[f64],
+    start: Start,
+    tick: &(dyn Fn() + Sync),
+) -> Vec<Result<P::Point, P::Error>> {
+    match start {
+        // One task per point: point costs differ tenfold (low Omega needs
+        // more steps per mesh period), so coarse chunks would leave a thread idle.
+        Start::Fresh => values
+            .par_iter()
+            .with_max_len(1)
+            .map(|&v| {
+                let r = model.analyse(v, None);
+                tick();
+                r
+            })
+            .collect(),
+        Start::Continue => {
+            let mut out = Vec::with_capacity(values.len());
+            let mut x0: Option<State<N>> = None;
+            for &v in values {
+                let r = model.analyse(v, x0.as_ref());
+                // After a failed point the path restarts from the default state.
+                x0 = r.as_ref().ok().map(P::final_state);
+                out.push(r);
+                tick();
+            }
+            out
+        }
+    }
+}
+
+/// Runs independent paths in parallel (each as [`run_path`]).
+pub fn run_paths<P: Parametric<N>, const N: usize>(
+    model: &P,
+    paths: &[Vec<f64>],
+    start: Start,
+    tick: &(dyn Fn() + Sync),
+) -> Vec<Vec<Result<P::Point, P::Error>>> {
+    paths
+        .par_iter()
+        .map(|p| run_path(model, p, start, tick))
+        .collect()
+}
+
+/// Contiguous runs of equal labels: `(first index, last index, label)`.
+pub fn runs_of<T: PartialEq + Clone>(labels: &[T]) -> Vec<(usize, usize, T)> {
+    let mut out: Vec<(usize, usize, T)> = Vec::new();
+    for (i, l) in labels.iter().enumerate() {
+        match out.last_mut() {
+            Some((_, end, last)) if last == l => *end = i,
+            _ => out.push((i, i, l.clone())),
+        }
+    }
+    out
+}
+
+// -------------------------------------------------------------- gear model
+
+/// What a sweep keeps of one gear operating point.
+#[derive(Debug, Clone)]
+pub struct SweepPoint {
+    /// Swept value.
+    pub value: f64,
+    /// Omega of the point.
+    pub omega: f64,
+    /// Pinion speed, rpm.
+    pub rpm: Option<f64>,
+    /// LLE per tau.
+    pub lle: Option<f64>,
+    /// LLE per mesh period.
+    pub lle_per_period: Option<f64>,
+    /// LLE convergence figure.
+    pub lle_convergence: Option<f64>,
+    /// Motion class.
+    pub class: MotionClass,
+    /// Dynamic factor.
+    pub dynamic_factor: f64,
+    /// RMS mesh force / (k_m b).
+    pub rms_force: f64,
+    /// Largest mesh force, N.
+    pub max_force_n: Option<f64>,
+    /// Fraction of time in contact loss.
+    pub contact_loss_fraction: f64,
+    /// Fraction of time in back-side contact.
+    pub backside_contact_fraction: f64,
+    /// Impact regime.
+    pub impact_regime: ImpactRegime,
+    /// Poincaré points `(X, X')`.
+    pub poincare: Vec<(f64, f64)>,
+    /// Steps per mesh period used.
+    pub steps_per_period: usize,
+    /// Transient mesh periods used.
+    pub transient_periods: usize,
+    /// Committed integration steps.
+    pub steps: u64,
+    /// Final state in continuation units (physical when scales exist).
+    pub handover: GearState,
+}
+
+/// A point's result in a sweep: the point, or why it failed.
+pub type PointOutcome = Result<SweepPoint, String>;
+
+/// The gear pair of a case as a [`Parametric`] family along one knob.
+pub struct GearSweep<'a> {
+    /// Base case.
+    pub case: &'a Case,
+    /// Swept parameter.
+    pub knob: Knob,
+    /// Default start: the static equilibrium with this added to X' (0: the
+    /// equilibrium itself).
+    pub kick: f64,
+}
+
+impl<'a> GearSweep<'a> {
+    /// The family of `case` along `knob`, started at equilibrium.
+    pub fn new(case: &'a Case, knob: Knob) -> Self {
+        Self {
+            case,
+            knob,
+            kick: 0.0,
+        }
+    }
+}
+
+fn to_physical(x: &GearState, scale: Option<&Scale>) -> GearState {
+    match scale {
+        Some(s) => {
+            let b = s.half_backlash_m;
+            let bw = b * s.natural_frequency_rad_s;
+            GearState::from_fn(|i, _| if i < 5 { x[i] * b } else { x[i] * bw })
+        }
+        None => *x,
+    }
+}
+
+fn from_physical(x: &GearState, scale: Option<&Scale>) -> GearState {
+    match scale {
+        Some(s) => {
+            let b = s.half_backlash_m;
+            let bw = b * s.natural_frequency_rad_s;
+            GearState::from_fn(|i, _| if i < 5 { x[i] / b } else { x[i] / bw })
+        }
+        None => *x,
+    }
+}
+
+/// Analyses one case as a sweep point (no time history).
+pub fn sweep_point(case: &Case, value: f64, init: &InitialState) -> Result<SweepPoint, String> {
+    let scale = case.groups.scale.as_ref();
+    let r = analyse(
+        &case.groups,
+        case.omega,
+        init,
+        &case.solver,
+        &case.classify,
+        false,
+    )
+    .map_err(|e| e.to_string())?;
+    let lle = r.lle.as_ref();
+    Ok(SweepPoint {
+        value,
+        omega: r.omega,
+        rpm: r.rpm,
+        lle: lle.and_then(|l| finite(l.per_time)),
+        lle_per_period: lle.and_then(|l| finite(l.per_segment)),
+        lle_convergence: lle.and_then(|l| finite(l.convergence)),
+        class: r.class,
+        dynamic_factor: r.load.dynamic_factor,
+        rms_force: r.load.rms_force,
+        max_force_n: scale.map(|sc| r.load.max_force * sc.force_n()),
+        contact_loss_fraction: r.load.contact_loss_fraction,
+        backside_contact_fraction: r.load.backside_contact_fraction,
+        impact_regime: r.load.impact_regime,
+        poincare: r.poincare.iter().map(|p| (p[0], p[5])).collect(),
+        steps_per_period: r.plan.steps_per_period,
+        transient_periods: r.plan.transient_periods,
+        steps: r.steps,
+        handover: to_physical(&r.final_state, scale),
+    })
+}
+
+impl Parametric<10> for GearSweep<'_> {
+    type Point = SweepPoint;
+    type Error = String;
+
+    fn analyse(&self, value: f64, x0: Option<&GearState>) -> Result<SweepPoint, String> {
+        let c = self.knob.apply(self.case, value)?;
+        let init = match x0 {
+            Some(x) => InitialState::State(from_physical(x, c.groups.scale.as_ref())),
+            None => InitialState::kicked(self.kick),
+        };
+        sweep_point(&c, value, &init)
+    }
+
+    fn final_state(point: &SweepPoint) -> GearState {
+        point.handover
+    }
+}
+
+/// The start state that a continuation along `values` hands to its last
+/// value (dimensionless, for that value's scales): runs the path up to the
+/// last-but-one value exactly as a `continue` sweep does. None if the path is
+/// shorter than two values or its last-but-one point failed.
+pub fn continuation_start(case: &Case, knob: Knob, values: &[f64]) -> Option<GearState> {
+    let (last, before) = values.split_last()?;
+    if before.is_empty() {
+        return None;
+    }
+    let model = GearSweep::new(case, knob);
+    let pts = run_path(&model, before, Start::Continue, &|| {});
+    let handover = pts.last()?.as_ref().ok()?.handover;
+    let c = knob.apply(case, *last).ok()?;
+    Some(from_physical(&handover, c.groups.scale.as_ref()))
+}
+
+/// One direction of a sweep.
+#[derive(Debug, Clone)]
+pub struct DirectionRun {
+    /// `up` or `down`.
+    pub direction: Direction,
+    /// Values in run order.
+    pub values: Vec<f64>,
+    /// Points in run order (a failed point keeps its error message).
+    pub points: Vec<PointOutcome>,
+}
+
+/// The run order of a sweep's directions: `(direction, values)`.
+pub fn direction_paths(spec: &SweepSpec) -> Vec<(Direction, Vec<f64>)> {
+    let up = spec.axis.values();
+    let down: Vec<f64> = up.iter().rev().copied().collect();
+    match spec.direction {
+        Direction::Up => vec![(Direction::Up, up)],
+        Direction::Down => vec![(Direction::Down, down)],
+        Direction::Both => vec![(Direction::Up, up), (Direction::Down, down)],
+    }
+}
+
+/// Runs a sweep of `case`; `tick` is called once per finished point.
+pub fn sweep(case: &Case, spec: &SweepSpec, tick: &(dyn Fn() + Sync)) -> Vec<DirectionRun> {
+    let dirs = direction_paths(spec);
+    let model = GearSweep::new(case, spec.axis.param);
+    let paths: Vec<Vec<f64>> = dirs.iter().map(|(_, v)| v.clone()).collect();
+    let results = run_paths(&model, &paths, spec.start, tick);
+    dirs.into_iter()
+        .zip(results)
+        .map(|((direction, values), points)| DirectionRun {
+            direction,
+            values,
+            points,
+        })
+        .collect()
+}
+
+/// A computed map: `cells[j][i]` at `(x[i], y[j])`.
+#[derive(Debug, Clone)]
+pub struct MapResult {
+    /// X values.
+    pub x: Vec<f64>,
+    /// Y values.
+    pub y: Vec<f64>,
+    /// Rows (one per y), cells in x order.
+    pub cells: Vec<Vec<PointOutcome>>,
+}
+
+/// Runs a 2-D map: rows over y (in parallel), cells along x. A row whose
+/// y value makes the case invalid has every cell failed with the reason.
+pub fn map(case: &Case, spec: &MapSpec, tick: &(dyn Fn() + Sync)) -> MapResult {
+    let xs = spec.x.values();
+    let ys = spec.y.values();
+    let cells: Vec<Vec<PointOutcome>> = ys
+        .par_iter()
+        .map(|&y| match spec.y.param.apply(case, y) {
+            Ok(row) => {
+                let model = GearSweep::new(&row, spec.x.param);
+                run_path(&model, &xs, spec.start, tick)
+            }
+            Err(e) => xs
+                .iter()
+                .map(|_| {
+                    tick();
+                    Err(e.clone())
+                })
+                .collect(),
+        })
+        .collect();
+    MapResult {
+        x: xs,
+        y: ys,
+        cells,
+    }
+}
+
+/// The class of a sweep point: a motion class, or failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PointClass {
+    /// The motion class found.
+    Motion(MotionClass),
+    /// The point could not be computed.
+    Failed,
+}
+
+impl PointClass {
+    /// The class of a point outcome.
+    pub fn of(p: &PointOutcome) -> PointClass {
+        match p {
+            Ok(p) => PointClass::Motion(p.class),
+            Err(_) => PointClass::Failed,
+        }
+    }
+
+    /// Whether the class is periodic motion.
+    pub fn is_periodic(&self) -> bool {
+        matches!(self, PointClass::Motion(MotionClass::Periodic(_)))
+    }
+}
+
+impl fmt::Display for PointClass {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            PointClass::Motion(m) => m.fmt(f),
+            PointClass::Failed => f.write_str("failed"),
+        }
+    }
+}
+
+impl std::str::FromStr for PointClass {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        if s == "failed" {
+            Ok(PointClass::Failed)
+        } else {
+            s.parse().map(PointClass::Motion)
+        }
+    }
+}
+
+impl Serialize for PointClass {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
+impl<'de> Deserialize<'de> for PointClass {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        String::deserialize(d)?
+            .parse()
+            .map_err(serde::de::Error::custom)
+    }
+}
+
+/// A contiguous range of one motion class along a sweep direction.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RegimeInterval {
+    /// `up` or `down`.
+    pub direction: Direction,
+    /// Class (`period-n`, `quasi-periodic`, `chaotic`, `unresolved`, `failed`).
+    pub class: PointClass,
+    /// First value (in run order).
+    pub from: f64,
+    /// Last value (in run order).
+    pub to: f64,
+    /// The same bounds in rpm, for speed sweeps (or sweeps at one speed: null).
+    pub from_rpm: Option<f64>,
+    /// See `from_rpm`.
+    pub to_rpm: Option<f64>,
+    /// Omega bounds (null for a failed interval).
+    pub from_omega: Option<f64>,
+    /// See `from_omega`.
+    pub to_omega: Option<f64>,
+    /// Points in the interval.
+    pub points: usize,
+    /// Smallest LLE per tau in the interval.
+    pub lle_min: Option<f64>,
+    /// Largest LLE per tau in the interval.
+    pub lle_max: Option<f64>,
+    /// Largest dynamic factor in the interval.
+    pub max_dynamic_factor: Option<f64>,
+}
+
+/// The regime intervals of one direction.
+pub fn regime_intervals(run: &DirectionRun, knob: &Knob) -> Vec<RegimeInterval> {
+    let labels: Vec<PointClass> = run.points.iter().map(PointClass::of).collect();
+    runs_of(&labels)
+        .into_iter()
+        .map(|(a, b, class)| {
+            let ok: Vec<&SweepPoint> = run.points[a..=b]
+                .iter()
+                .filter_map(|p| p.as_ref().ok())
+                .collect();
+            let lles = ok.iter().filter_map(|p| p.lle);
+            let fold = |init: f64, f: fn(f64, f64) -> f64| finite(lles.clone().fold(init, f));
+            let omega_at = |i: usize| run.points[i].as_ref().map(|p| p.omega).ok();
+            let rpm_at = |i: usize| {
+                if knob.is_speed() {
+                    run.points[i].as_ref().ok().and_then(|p| p.rpm)
+                } else {
+                    None
+                }
+            };
+            RegimeInterval {
+                direction: run.direction,
+                class,
+                from: run.values[a],
+                to: run.values[b],
+                from_rpm: rpm_at(a),
+                to_rpm: rpm_at(b),
+                from_omega: omega_at(a),
+                to_omega: omega_at(b),
+                points: b - a + 1,
+                lle_min: fold(f64::INFINITY, f64::min),
+                lle_max: fold(f64::NEG_INFINITY, f64::max),
+                max_dynamic_factor: ok.iter().map(|p| p.dynamic_factor).reduce(f64::max),
+            }
+        })
+        .collect()
+}
