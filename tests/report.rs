@@ -211,3 +211,96 @@ fn report_of_an_empty_folder_is_a_clear_error() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("no results found"), "{e}");
 }
+
+/// `gearchaos report DIR`: exit status, stderr.
+fn report_status(dir: &Path) -> (Option<i32>, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+        .args(["report", dir.to_str().unwrap()])
+        .output()
+        .expect("runs");
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+/// A small sweep's result folder.
+fn sweep_folder(dir: &Path) -> std::path::PathBuf {
+    let out = dir.join("speed");
+    let mut a = vec![
+        "sweep",
+        "studies/seed.toml",
+        "--param",
+        "omega",
+        "--from",
+        "0.5",
+        "--to",
+        "0.9",
+        "--points",
+        "3",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    a.extend(FAST);
+    gearchaos(&a);
+    out
+}
+
+#[test]
+fn a_truncated_points_file_is_an_input_error_and_no_report_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = sweep_folder(dir.path());
+    let p = out.join("points.csv");
+    let text = std::fs::read_to_string(&p).unwrap();
+    // Cut in the middle of the last row (the class column "pe...").
+    let cut = text.rfind("period").unwrap() + 2;
+    std::fs::write(&p, &text[..cut]).unwrap();
+    let (code, err) = report_status(&out);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("points.csv") && err.contains("line 4"),
+        "{err}"
+    );
+    assert!(!out.join("report.html").exists() && !out.join("report.md").exists());
+}
+
+#[test]
+fn a_missing_points_file_is_an_input_error_and_no_report_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = sweep_folder(dir.path());
+    std::fs::remove_file(out.join("points.csv")).unwrap();
+    let (code, err) = report_status(&out);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("points.csv") && err.contains("missing"),
+        "{err}"
+    );
+    assert!(!out.join("report.html").exists());
+}
+
+#[test]
+fn a_summary_of_another_schema_version_is_an_input_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = sweep_folder(dir.path());
+    let p = out.join("summary.json");
+    let text = std::fs::read_to_string(&p).unwrap();
+    assert!(text.contains("\"schema_version\": 1"));
+    std::fs::write(
+        &p,
+        text.replace("\"schema_version\": 1", "\"schema_version\": 99"),
+    )
+    .unwrap();
+    let (code, err) = report_status(&out);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("summary.json") && err.contains("schema 99"),
+        "{err}"
+    );
+    assert!(!out.join("report.html").exists());
+    // And one without any version (an older tool's file).
+    std::fs::write(&p, text.replace("\"schema_version\": 1,", "")).unwrap();
+    let (code, err) = report_status(&out);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("schema_version"), "{err}");
+}

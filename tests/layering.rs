@@ -1,0 +1,123 @@
+//! No module cycles: every module of `src/` imports only modules of a lower
+//! rank in the layering the README's "Layout" table documents. A new module
+//! must be given its place here.
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// `(module, rank)`: a module may use `crate::m` only for lower ranks.
+const RANKS: &[(&str, u32)] = &[
+    ("ode", 0),
+    ("grid", 0),
+    ("progress", 0),
+    ("plot", 0),
+    ("spectrum", 0),
+    ("integrate", 1),
+    ("classify", 1),
+    ("lyapunov", 2),
+    ("trajectory", 3),
+    ("model", 4),
+    ("analysis", 5),
+    ("study", 6),
+    ("sweep", 7),
+    ("optimise", 8),
+    ("results", 9),
+    ("params", 9),
+    ("report", 10),
+    ("app", 11),
+];
+
+fn rank(m: &str) -> Option<u32> {
+    RANKS.iter().find(|(n, _)| *n == m).map(|r| r.1)
+}
+
+/// The top-level module a source file belongs to (`src/sweep/spec.rs` -> `sweep`).
+fn module_of(path: &Path) -> String {
+    let rel = path.strip_prefix("src").unwrap();
+    let first = rel
+        .components()
+        .next()
+        .unwrap()
+        .as_os_str()
+        .to_string_lossy();
+    first.trim_end_matches(".rs").to_string()
+}
+
+/// `crate::x` references in code (comments and doc comments excluded).
+fn uses(text: &str) -> Vec<(usize, String)> {
+    let mut out = vec![];
+    for (i, line) in text.lines().enumerate() {
+        let code = line.split("//").next().unwrap_or("");
+        let mut rest = code;
+        while let Some(p) = rest.find("crate::") {
+            let after = &rest[p + 7..];
+            let name: String = after
+                .chars()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                .collect();
+            if !name.is_empty() {
+                out.push((i + 1, name));
+            }
+            rest = &after[..];
+        }
+    }
+    out
+}
+
+fn files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn modules_import_only_lower_layers() {
+    let mut all = vec![];
+    files(Path::new("src"), &mut all);
+    let mut bad = vec![];
+    let mut seen = BTreeMap::new();
+    for f in &all {
+        let m = module_of(f);
+        if m == "lib" || m == "main" {
+            continue;
+        }
+        let Some(r) = rank(&m) else {
+            bad.push(format!(
+                "{}: module `{m}` has no place in the layering",
+                f.display()
+            ));
+            continue;
+        };
+        seen.insert(m.clone(), r);
+        let text = std::fs::read_to_string(f).unwrap();
+        for (line, used) in uses(&text) {
+            if used == m {
+                continue;
+            }
+            match rank(&used) {
+                Some(u) if u < r => {}
+                Some(u) => bad.push(format!(
+                    "{}:{line}: `{m}` (rank {r}) uses `crate::{used}` (rank {u})",
+                    f.display()
+                )),
+                None => bad.push(format!(
+                    "{}:{line}: `crate::{used}` is not a known module",
+                    f.display()
+                )),
+            }
+        }
+    }
+    assert!(seen.len() >= 15, "only {} modules found", seen.len());
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
+}
+
+#[test]
+fn the_checker_sees_uses_and_ignores_comments() {
+    let u = uses("use crate::model::Groups;\n/// see [`crate::report`]\nlet x = crate::grid::linspace(0.0, 1.0, 2); // crate::app\n");
+    let names: Vec<&str> = u.iter().map(|(_, n)| n.as_str()).collect();
+    assert_eq!(names, vec!["model", "grid"]);
+}
