@@ -57,7 +57,7 @@ fn uses(text: &str) -> Vec<(usize, String)> {
             if !name.is_empty() {
                 out.push((i + 1, name));
             }
-            rest = &after[..];
+            rest = after;
         }
     }
     out
