@@ -224,7 +224,7 @@ fn option_error(option: &str, message: String) -> StudyError {
 fn overrides(set: &[String], options: Vec<Override>) -> Result<Vec<Override>, StudyError> {
     let mut out = set
         .iter()
-        .map(|s| Override::parse(s))
+        .map(|s| Override::parse_labelled(s, &format!("--set {s}")))
         .collect::<Result<Vec<_>, _>>()?;
     out.extend(options);
     Ok(out)

@@ -19,7 +19,7 @@ fn error_of(src: &str, overrides: &[&str]) -> String {
 
 fn assert_names(msg: &str, parts: &[&str]) {
     assert!(
-        msg.starts_with("bad.toml") || msg.starts_with("--set "),
+        msg.starts_with("bad.toml") || msg.starts_with("override `"),
         "no file in: {msg}"
     );
     for p in parts {

@@ -46,7 +46,7 @@ pub struct Override {
     pub key: String,
     /// The value.
     pub value: toml::Value,
-    /// How errors name it (`--set KEY=VALUE`, or a label the caller chose).
+    /// How errors name it (``override `KEY=VALUE` ``, or a label the caller chose).
     pub label: String,
     /// `KEY=VALUE` as given (how results record it).
     text: String,
@@ -54,9 +54,9 @@ pub struct Override {
 
 impl Override {
     /// Parses `KEY=VALUE` (integers, floats, booleans, else a string); errors
-    /// are labelled `--set KEY=VALUE`.
+    /// are labelled ``override `KEY=VALUE` ``.
     pub fn parse(spec: &str) -> Result<Override, StudyError> {
-        Self::parse_labelled(spec, &format!("--set {spec}"))
+        Self::parse_labelled(spec, &format!("override `{spec}`"))
     }
 
     /// As [`Override::parse`] with the caller's label for errors.
@@ -508,7 +508,7 @@ mod tests {
         assert_eq!(
             d.origin_of("mesh.damping_ratio"),
             Origin::Override {
-                label: "--set mesh.damping_ratio=3".into()
+                label: "override `mesh.damping_ratio=3`".into()
             }
         );
         assert_eq!(

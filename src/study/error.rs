@@ -20,7 +20,7 @@ pub enum Origin {
         line: Option<usize>,
     },
     /// A `KEY=VALUE` override applied on top of the files, with its label
-    /// (e.g. `--set mesh.damping_ratio=2` or ``option `--from` ``).
+    /// (e.g. ``override `mesh.damping_ratio=2` ``, or what a front end calls it).
     Override {
         /// How the caller names this override.
         label: String,

@@ -58,8 +58,7 @@ pub struct Study {
 }
 
 impl Study {
-    /// Reads and validates a study file, applying `--set` style overrides
-    /// (`KEY=VALUE`).
+    /// Reads and validates a study file, applying overrides (`KEY=VALUE`).
     pub fn load(path: &Path, overrides: &[String]) -> Result<Study, StudyError> {
         let ov = overrides
             .iter()
