@@ -19,10 +19,22 @@
 //! step to the grid node follows. Each smooth piece is then integrated at full
 //! fourth order; the convergence test in `tests/` shows it.
 //!
-//! Grazing contacts that enter and leave a region inside one step are not
-//! detected; with the default grid (>= 256 steps per mesh period and >= 64
-//! per period of the fastest mode) such an excursion is at most a few 1e-6 b
-//! deep and its effect on the trajectory is below the integration error.
+//! ## Grazing-safe stepping
+//! A switch can be crossed twice inside one step (a short contact dip), so
+//! equal signs at both ends do not prove that none was crossed. When the
+//! system gives the rate of its switching function
+//! ([`OdeSystem::switch_rate`]), the integrator models `s` over the trial
+//! step by the cubic Hermite interpolant of its values and rates at both
+//! ends; at an interior extremum whose sign differs, the actual RK4 sub-step
+//! is evaluated there, and if its sign differs too, the first root in
+//! `[0, extremum]` is located like any other switch. The dip is then entered
+//! and left by two located switches whatever the step length.
+//!
+//! ## Tangents
+//! The tangent advanced with the state is a vector (Lyapunov exponents) or
+//! an `N x N` matrix (the monodromy of shooting and Floquet analysis): any
+//! [`Tangent`]. At a located switch it is multiplied by the system's
+//! saltation matrix ([`OdeSystem::saltation`], the identity by default).
 //!
 //! The forcing of a system whose forcing period equals the segment length is
 //! tabulated once at the 2M+1 half-step phases of a segment, so grid steps do
@@ -34,6 +46,67 @@
 //! * Dowell & Jarratt (1972), the Illinois algorithm.
 
 use crate::ode::{OdeSystem, State};
+use nalgebra::SMatrix;
+
+/// What the integrator can carry along the variational equation: a tangent
+/// vector or a matrix of tangent directions.
+pub trait Tangent<const N: usize>: Copy + Send + Sync {
+    /// The zero tangent.
+    fn zero() -> Self;
+    /// `(df/dx) self` at `(f, x)`.
+    fn apply<S: OdeSystem<N>>(&self, sys: &S, f: &S::Forcing, x: &State<N>) -> Self;
+    /// `self + a d`.
+    fn axpy(&self, a: f64, d: &Self) -> Self;
+    /// `self <- s self` (a saltation jump).
+    fn jump(&mut self, s: &SMatrix<f64, N, N>);
+}
+
+impl<const N: usize> Tangent<N> for State<N> {
+    fn zero() -> Self {
+        State::<N>::zeros()
+    }
+    #[inline(always)]
+    fn apply<S: OdeSystem<N>>(&self, sys: &S, f: &S::Forcing, x: &State<N>) -> Self {
+        sys.jvp(f, x, self)
+    }
+    #[inline(always)]
+    fn axpy(&self, a: f64, d: &Self) -> Self {
+        self + d * a
+    }
+    fn jump(&mut self, s: &SMatrix<f64, N, N>) {
+        *self = s * *self;
+    }
+}
+
+/// All `N` tangent directions at once: the columns of a matrix (the
+/// monodromy after one period when started from the identity). A newtype,
+/// so that a 1-D system's vector and matrix tangents stay distinct types.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Directions<const N: usize>(pub SMatrix<f64, N, N>);
+
+impl<const N: usize> Directions<N> {
+    /// The identity: every direction a unit vector.
+    pub fn identity() -> Self {
+        Directions(SMatrix::<f64, N, N>::identity())
+    }
+}
+
+impl<const N: usize> Tangent<N> for Directions<N> {
+    fn zero() -> Self {
+        Directions(SMatrix::<f64, N, N>::zeros())
+    }
+    #[inline(always)]
+    fn apply<S: OdeSystem<N>>(&self, sys: &S, f: &S::Forcing, x: &State<N>) -> Self {
+        Directions(sys.jmp(f, x, &self.0))
+    }
+    #[inline(always)]
+    fn axpy(&self, a: f64, d: &Self) -> Self {
+        Directions(self.0 + d.0 * a)
+    }
+    fn jump(&mut self, s: &SMatrix<f64, N, N>) {
+        self.0 = s * self.0;
+    }
+}
 
 /// Largest number of switching functions a system may declare.
 pub const MAX_SWITCHES: usize = 8;
@@ -57,8 +130,9 @@ pub enum IntegrateError {
     Setup(String),
 }
 
-/// Fixed-grid RK4 integrator with switch location for one system.
-pub struct Rk4Events<'s, S: OdeSystem<N>, const N: usize> {
+/// Fixed-grid RK4 integrator with switch location for one system, carrying
+/// a tangent of type `V` (a vector by default).
+pub struct Rk4Events<'s, S: OdeSystem<N>, const N: usize, V: Tangent<N> = State<N>> {
     sys: &'s S,
     t_start: f64,
     seg_len: f64,
@@ -72,17 +146,20 @@ pub struct Rk4Events<'s, S: OdeSystem<N>, const N: usize> {
     /// lengths and forcing arguments do not lose digits at large t.
     tl: f64,
     x: State<N>,
-    v: State<N>,
+    v: V,
     side: [bool; MAX_SWITCHES],
     sval: [f64; MAX_SWITCHES],
+    /// Rates of the switching functions at the step start (NaN: unknown).
+    srate: [f64; MAX_SWITCHES],
     n_sw: usize,
+    grazing: bool,
     last_h: f64,
     last_forcing: S::Forcing,
     steps: u64,
     switches: u64,
 }
 
-impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
+impl<'s, S: OdeSystem<N>, const N: usize, V: Tangent<N>> Rk4Events<'s, S, N, V> {
     /// An integrator at `(t0, x0)` with `steps_per_segment` steps on every
     /// segment of length `segment`.
     pub fn new(
@@ -130,10 +207,12 @@ impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
             on_grid: true,
             tl: 0.0,
             x: x0,
-            v: State::<N>::zeros(),
+            v: V::zero(),
             side: [false; MAX_SWITCHES],
             sval: [0.0; MAX_SWITCHES],
+            srate: [f64::NAN; MAX_SWITCHES],
             n_sw,
+            grazing: n_sw > 0 && sys.switch_rate(0, &f0, &x0).is_some(),
             last_h: 0.0,
             last_forcing: f0,
             steps: 0,
@@ -148,6 +227,15 @@ impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
             let s = self.sys.switch(i, f, &self.x);
             self.sval[i] = s;
             self.side[i] = s > 0.0;
+            self.srate[i] = self.rate(i, f, &self.x);
+        }
+    }
+
+    fn rate(&self, i: usize, f: &S::Forcing, x: &State<N>) -> f64 {
+        if self.grazing {
+            self.sys.switch_rate(i, f, x).unwrap_or(f64::NAN)
+        } else {
+            f64::NAN
         }
     }
 
@@ -176,13 +264,13 @@ impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
         &self.x
     }
 
-    /// Current tangent vector.
-    pub fn tangent(&self) -> &State<N> {
+    /// Current tangent.
+    pub fn tangent(&self) -> &V {
         &self.v
     }
 
-    /// Replaces the tangent vector (e.g. after renormalisation).
-    pub fn set_tangent(&mut self, v: State<N>) {
+    /// Replaces the tangent (e.g. after renormalisation).
+    pub fn set_tangent(&mut self, v: V) {
         self.v = v;
     }
 
@@ -249,25 +337,33 @@ impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
     }
 
     /// Advances by one (sub-)step: to the next grid node, or to the first
-    /// switch before it. With `TAN` the tangent vector is carried along.
+    /// switch before it. With `TAN` the tangent is carried along.
     pub fn step<const TAN: bool>(&mut self) -> StepOutcome {
         let tb = self.node_local(self.node + 1);
         let hh = (tb - self.tl).max(0.0);
         let (fa, fm, fb) = self.stage_forcings(tb);
-        let (xn, vn) = rk4::<S, N, TAN>(self.sys, &fa, &fm, &fb, hh, &self.x, &self.v);
+        let (xn, vn) = rk4::<S, N, V, TAN>(self.sys, &fa, &fm, &fb, hh, &self.x, &self.v);
 
         // Switch values at the trial end: they decide whether the step crosses
         // and, if it does not, they are the new step start's values.
         let mut sb = [0.0; MAX_SWITCHES];
-        for (i, v) in sb.iter_mut().enumerate().take(self.n_sw) {
-            *v = self.sys.switch(i, &fb, &xn);
+        let mut rb = [f64::NAN; MAX_SWITCHES];
+        for i in 0..self.n_sw {
+            sb[i] = self.sys.switch(i, &fb, &xn);
+            rb[i] = self.rate(i, &fb, &xn);
         }
-        if let Some((idx, theta)) = self.first_crossing(&sb, hh) {
+        if let Some((idx, theta)) = self.first_crossing(&sb, &rb, hh) {
             // The same sub-step the root finder tried (switch_at), with the
             // stage times it used, so the committed state is the bracket end.
             let h_sub = theta * hh;
             let (fa2, fm2, fb2) = self.sub_forcings(h_sub);
-            let (xs, vs) = rk4::<S, N, TAN>(self.sys, &fa2, &fm2, &fb2, h_sub, &self.x, &self.v);
+            let (xs, mut vs) =
+                rk4::<S, N, V, TAN>(self.sys, &fa2, &fm2, &fb2, h_sub, &self.x, &self.v);
+            if TAN {
+                if let Some(j) = self.sys.saltation(idx, &fb2, &xs, self.side[idx]) {
+                    vs.jump(&j);
+                }
+            }
             self.x = xs;
             self.v = vs;
             self.last_h = h_sub;
@@ -287,9 +383,10 @@ impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
         self.on_grid = true;
         self.last_forcing = fb;
         self.steps += 1;
-        for (i, &v) in sb.iter().enumerate().take(self.n_sw) {
-            self.sval[i] = v;
-            self.side[i] = v > 0.0;
+        for i in 0..self.n_sw {
+            self.sval[i] = sb[i];
+            self.side[i] = sb[i] > 0.0;
+            self.srate[i] = rb[i];
         }
         self.node += 1;
         if self.node >= self.m {
@@ -310,13 +407,23 @@ impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
         self.switches - before
     }
 
-    /// The earliest switching function that changes sign over the trial step,
-    /// with the step fraction (bracket end past the root) at which it does.
-    fn first_crossing(&self, sb: &[f64; MAX_SWITCHES], hh: f64) -> Option<(usize, f64)> {
+    /// The earliest switching function that changes sign over the trial step
+    /// (at its end, or twice inside it), with the step fraction (bracket end
+    /// past the root) at which it does.
+    fn first_crossing(
+        &self,
+        sb: &[f64; MAX_SWITCHES],
+        rb: &[f64; MAX_SWITCHES],
+        hh: f64,
+    ) -> Option<(usize, f64)> {
         let mut best: Option<(usize, f64)> = None;
-        for (i, &sbi) in sb.iter().enumerate().take(self.n_sw) {
-            if (sbi > 0.0) != self.side[i] {
-                let theta = self.locate(i, self.sval[i], sbi, hh);
+        for i in 0..self.n_sw {
+            let theta = if (sb[i] > 0.0) != self.side[i] {
+                Some(self.locate(i, self.sval[i], 1.0, sb[i], hh))
+            } else {
+                self.inner_crossing(i, sb[i], rb[i], hh)
+            };
+            if let Some(theta) = theta {
                 if best.is_none_or(|(_, b)| theta < b) {
                     best = Some((i, theta));
                 }
@@ -325,11 +432,27 @@ impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
         best
     }
 
-    /// Illinois iteration for the root of switch `i` along the RK4 sub-step;
+    /// A double crossing of switch `i` inside the trial step (equal signs at
+    /// both ends): the cubic Hermite model of `s` over the step has an
+    /// interior extremum of the other sign, and so does the RK4 sub-step
+    /// there. Returns the bracket end past the first root.
+    fn inner_crossing(&self, i: usize, sb: f64, rb: f64, hh: f64) -> Option<f64> {
+        let (sa, ra) = (self.sval[i], self.srate[i]);
+        if !(ra.is_finite() && rb.is_finite()) || hh <= 0.0 {
+            return None;
+        }
+        let theta = hermite_extremum(sa, hh * ra, sb, hh * rb)?;
+        let side = sa > 0.0;
+        let st = self.switch_at(i, theta * hh);
+        ((st > 0.0) != side).then(|| self.locate(i, sa, theta, st, hh))
+    }
+
+    /// Illinois iteration for the root of switch `i` along the RK4 sub-step
+    /// in the bracket `[0, hi]` of step fractions (values `sa`, `shi`);
     /// returns the bracket end on the far side of the root.
-    fn locate(&self, i: usize, sa: f64, sb: f64, hh: f64) -> f64 {
+    fn locate(&self, i: usize, sa: f64, hi: f64, shi: f64, hh: f64) -> f64 {
         let side_a = sa > 0.0;
-        let (mut lo, mut flo, mut hi, mut fhi) = (0.0_f64, sa, 1.0_f64, sb);
+        let (mut lo, mut flo, mut hi, mut fhi) = (0.0_f64, sa, hi, shi);
         let mut last_moved: i8 = 0;
         for _ in 0..100 {
             if fhi.abs() <= 1e-13 || (hi - lo) <= 1e-15 {
@@ -375,23 +498,59 @@ impl<'s, S: OdeSystem<N>, const N: usize> Rk4Events<'s, S, N> {
 
     fn switch_at(&self, i: usize, h_sub: f64) -> f64 {
         let (fa, fm, fb) = self.sub_forcings(h_sub);
-        let (x1, _) = rk4::<S, N, false>(self.sys, &fa, &fm, &fb, h_sub, &self.x, &self.v);
+        let (x1, _) = rk4::<S, N, V, false>(self.sys, &fa, &fm, &fb, h_sub, &self.x, &self.v);
         self.sys.switch(i, &fb, &x1)
     }
 }
 
+/// The interior extremum `theta` in (0, 1) of the cubic Hermite interpolant
+/// with values `a`, `b` and scaled slopes `da = h s'(0)`, `db = h s'(1)` at
+/// which the interpolant has the other sign than `a` (and `b`), if any.
+pub fn hermite_extremum(a: f64, da: f64, b: f64, db: f64) -> Option<f64> {
+    // p(t) = a h00 + da h10 + b h01 + db h11; p'(t) = c2 t^2 + c1 t + c0.
+    let c2 = 6.0 * a + 3.0 * da - 6.0 * b + 3.0 * db;
+    let c1 = -6.0 * a - 4.0 * da + 6.0 * b - 2.0 * db;
+    let c0 = da;
+    let p = |t: f64| {
+        let t2 = t * t;
+        let t3 = t2 * t;
+        a * (2.0 * t3 - 3.0 * t2 + 1.0)
+            + da * (t3 - 2.0 * t2 + t)
+            + b * (-2.0 * t3 + 3.0 * t2)
+            + db * (t3 - t2)
+    };
+    let mut roots = [f64::NAN; 2];
+    if c2.abs() > 1e-300 {
+        let disc = c1 * c1 - 4.0 * c2 * c0;
+        if disc < 0.0 {
+            return None;
+        }
+        let q = -0.5 * (c1 + c1.signum() * disc.sqrt());
+        roots = [q / c2, if q != 0.0 { c0 / q } else { f64::NAN }];
+    } else if c1.abs() > 1e-300 {
+        roots[0] = -c0 / c1;
+    }
+    let side = a > 0.0;
+    roots
+        .into_iter()
+        .filter(|t| *t > 0.0 && *t < 1.0)
+        .filter(|t| (p(*t) > 0.0) != side)
+        .min_by(f64::total_cmp)
+}
+
 /// One classical RK4 step of length `h` with stage forcings at the start,
-/// middle and end; with `TAN` the tangent `v` is advanced by the same stages.
+/// middle and end; with `TAN` the tangent `v` is advanced by the same stages
+/// (so it is the exact derivative of the discrete step).
 #[inline(always)]
-pub fn rk4<S: OdeSystem<N>, const N: usize, const TAN: bool>(
+pub fn rk4<S: OdeSystem<N>, const N: usize, V: Tangent<N>, const TAN: bool>(
     sys: &S,
     fa: &S::Forcing,
     fm: &S::Forcing,
     fb: &S::Forcing,
     h: f64,
     x: &State<N>,
-    v: &State<N>,
-) -> (State<N>, State<N>) {
+    v: &V,
+) -> (State<N>, V) {
     let h2 = 0.5 * h;
     let k1 = sys.rhs(fa, x);
     let x2 = x + k1 * h2;
@@ -402,12 +561,13 @@ pub fn rk4<S: OdeSystem<N>, const N: usize, const TAN: bool>(
     let k4 = sys.rhs(fb, &x4);
     let xn = x + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
     if TAN {
-        let l1 = sys.jvp(fa, x, v);
-        let l2 = sys.jvp(fm, &x2, &(v + l1 * h2));
-        let l3 = sys.jvp(fm, &x3, &(v + l2 * h2));
-        let l4 = sys.jvp(fb, &x4, &(v + l3 * h));
-        let vn = v + (l1 + (l2 + l3) * 2.0 + l4) * (h / 6.0);
-        (xn, vn)
+        let l1 = v.apply(sys, fa, x);
+        let l2 = v.axpy(h2, &l1).apply(sys, fm, &x2);
+        let l3 = v.axpy(h2, &l2).apply(sys, fm, &x3);
+        let l4 = v.axpy(h, &l3).apply(sys, fb, &x4);
+        // l1 + (l2 + l3) 2 + l4, in this order (bit-identical to the vector form).
+        let sum = l1.axpy(2.0, &l2.axpy(1.0, &l3)).axpy(1.0, &l4);
+        (xn, v.axpy(h / 6.0, &sum))
     } else {
         (xn, *v)
     }

@@ -53,6 +53,17 @@ pub trait OdeSystem<const N: usize>: Sync {
         self.jacobian(f, x) * v
     }
 
+    /// Matrix product `(df/dx) M` (the variational equation of all
+    /// directions at once); by default one [`OdeSystem::jvp`] per column.
+    fn jmp(&self, f: &Self::Forcing, x: &State<N>, m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+        let mut out = *m;
+        for c in 0..N {
+            let col: State<N> = m.column(c).into_owned();
+            out.set_column(c, &self.jvp(f, x, &col));
+        }
+        out
+    }
+
     /// Number of switching functions (0 for smooth systems).
     fn num_switches(&self) -> usize {
         0
@@ -62,6 +73,30 @@ pub trait OdeSystem<const N: usize>: Sync {
     /// where no switching function changes sign.
     fn switch(&self, _i: usize, _f: &Self::Forcing, _x: &State<N>) -> f64 {
         1.0
+    }
+
+    /// Rate `d s_i / dt` of switching function `i` along the flow at
+    /// `(t, x)`, when the system can give it: with it the integrator also
+    /// finds a switch that is crossed twice inside one step (a grazing
+    /// excursion), from a cubic Hermite model of `s_i` over the step.
+    fn switch_rate(&self, _i: usize, _f: &Self::Forcing, _x: &State<N>) -> Option<f64> {
+        None
+    }
+
+    /// Saltation matrix applied to the tangent when switching function `i`
+    /// changes sign at `(t, x)` (`from_positive`: the side before).
+    /// `None` means the identity, which is exact when the vector field is
+    /// continuous across `s_i = 0` (the gear model: mesh damping acts in the
+    /// gap too). A discontinuous field must return
+    /// `I + (f+ - f-) grad(s)^T / (grad(s) . f- + ds/dt)`.
+    fn saltation(
+        &self,
+        _i: usize,
+        _f: &Self::Forcing,
+        _x: &State<N>,
+        _from_positive: bool,
+    ) -> Option<SMatrix<f64, N, N>> {
+        None
     }
 
     /// A state is treated as diverged when any component exceeds this bound
