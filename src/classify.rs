@@ -1,20 +1,38 @@
-//! # Motion classes from the Poincaré section and the LLE
+//! # Motion classes: the decision and its evidence
 //!
-//! Owns the decision *periodic / quasi-periodic / chaotic*. Every decision is
-//! backed by the largest Lyapunov exponent `lambda` (per unit time):
+//! Owns the decision *periodic / quasi-periodic / chaotic / unresolved* and
+//! the indicators behind it (MODEL.md section 5, now measured):
 //!
-//! | Poincaré points | `lambda` | class |
-//! |---|---|---|
-//! | repeat with period n <= `max_period` | `<= lle_tolerance` | `period-n` |
-//! | do not repeat | `> lle_tolerance` and `> 2 x` its convergence | `chaotic` |
-//! | do not repeat | `abs <= lle_tolerance` (or not clearly positive) | `quasi-periodic` |
-//! | anything else (stable but no repeat, or repeating with `lambda > tol`) | | `unresolved` |
+//! | class | evidence required |
+//! |---|---|
+//! | `period-n` | a periodic orbit of period n found by shooting, every Floquet multiplier inside the unit circle, and the trajectory contracting onto it (the analysis decides this; the long-run method: Poincaré points repeating with period n and LLE <= `lle_tolerance`) |
+//! | `quasi-periodic` | no periodic orbit up to `max_period`, `abs(LLE) <= lle_tolerance`, and the Poincaré points on a closed invariant curve ([`closed_curve`]) |
+//! | `chaotic` | LLE > `lle_tolerance` and > 2 x its convergence, **and** a second indicator: the 0–1 test `K >= zero_one_threshold` ([`zero_one`]) or, with a time history, the broadband spectral fraction `>= broadband_threshold` |
+//! | `unresolved` | anything else, with the reason (never a guess) |
+//!
+//! A positive LLE above the tolerance never gives `quasi-periodic`.
 //!
 //! "Repeat with period n" means: over the second half of the recorded section
 //! points, `max_k |P_{k+n} - P_k|_inf <= poincare_tolerance * (1 + max|P|)`,
-//! with n the smallest such period. `unresolved` is reported honestly instead
-//! of forcing a class: it is a period longer than `max_period` or a transient
-//! that has not died out (lengthen the transient).
+//! with n the smallest such period.
+//!
+//! ## The closed-curve test
+//! Points on an invariant circle of a map that is conjugate to a rotation
+//! keep their cyclic order under the map. The points are projected on their
+//! two principal axes, ordered by angle about their centroid, and for every k
+//! the step in that order from point k to point k+1 is taken: on a closed
+//! curve it is the same step (mod the number of points) for all but a few k
+//! (the three-gap theorem), so the test passes when at least
+//! `curve_order_fraction` of the steps are equal. The rotation number is the
+//! mean angle advance per iteration / 2 pi.
+//!
+//! ## References
+//! * G. A. Gottwald, I. Melbourne, *A new test for chaos in deterministic
+//!   systems*, Proc. R. Soc. A 460 (2004) 603–611; *On the implementation of
+//!   the 0–1 test for chaos*, SIAM J. Appl. Dyn. Syst. 8 (2009) 129–145 (the
+//!   correlation method used here).
+//! * M. Herman, *Sur la conjugaison différentiable des difféomorphismes du
+//!   cercle à des rotations*, Publ. Math. IHES 49 (1979) (circle maps).
 
 use crate::ode::State;
 use serde::{Serialize, Serializer};
@@ -29,6 +47,27 @@ pub struct ClassifySettings {
     pub poincare_tolerance: f64,
     /// LLE (per unit time) below which the motion is not chaotic.
     pub lle_tolerance: f64,
+    /// 0–1 test K at or above which the second chaos indicator fires.
+    #[serde(default = "defaults::zero_one")]
+    pub zero_one_threshold: f64,
+    /// Broadband spectral fraction at or above which it fires.
+    #[serde(default = "defaults::broadband")]
+    pub broadband_threshold: f64,
+    /// Share of order-preserving steps for a closed invariant curve.
+    #[serde(default = "defaults::curve")]
+    pub curve_order_fraction: f64,
+}
+
+mod defaults {
+    pub fn zero_one() -> f64 {
+        0.5
+    }
+    pub fn broadband() -> f64 {
+        0.5
+    }
+    pub fn curve() -> f64 {
+        0.9
+    }
 }
 
 impl Default for ClassifySettings {
@@ -37,6 +76,9 @@ impl Default for ClassifySettings {
             max_period: 32,
             poincare_tolerance: 1e-4,
             lle_tolerance: 1e-3,
+            zero_one_threshold: defaults::zero_one(),
+            broadband_threshold: defaults::broadband(),
+            curve_order_fraction: defaults::curve(),
         }
     }
 }
@@ -132,21 +174,286 @@ pub fn poincare_period<const N: usize>(
     })
 }
 
-/// Classifies from the Poincaré points and the LLE (`lle`, `lle_convergence`
-/// per unit time).
+/// Classifies from the Poincaré points and the LLE alone (`lle`,
+/// `lle_convergence` per unit time): the long-run rules without the second
+/// indicators (kept for callers that have no record of the motion).
 pub fn classify<const N: usize>(
     points: &[State<N>],
     lle: f64,
     lle_convergence: f64,
     settings: &ClassifySettings,
 ) -> MotionClass {
-    let period = poincare_period(points, settings.max_period, settings.poincare_tolerance);
-    let tol = settings.lle_tolerance;
-    match period {
-        Some(n) if lle <= tol => MotionClass::Periodic(n),
-        Some(_) => MotionClass::Unresolved,
-        None if lle > tol && lle > 2.0 * lle_convergence => MotionClass::Chaotic,
-        None if lle >= -tol => MotionClass::QuasiPeriodic,
-        None => MotionClass::Unresolved,
+    let ind = Indicators {
+        lle,
+        lle_convergence,
+        repeat_period: poincare_period(points, settings.max_period, settings.poincare_tolerance),
+        zero_one: Some(1.0),
+        broadband: None,
+        curve: closed_curve(points),
+    };
+    decide(&ind, settings).class
+}
+
+/// The measured indicators of a recorded motion.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct Indicators {
+    /// LLE per unit time (NaN when not computed).
+    pub lle: f64,
+    /// How far the running LLE still moves.
+    pub lle_convergence: f64,
+    /// Smallest period with which the Poincaré points repeat.
+    pub repeat_period: Option<usize>,
+    /// 0–1 test K of the Poincaré X samples.
+    pub zero_one: Option<f64>,
+    /// Broadband spectral fraction (with a time history).
+    pub broadband: Option<f64>,
+    /// Closed-curve test of the Poincaré points.
+    pub curve: Option<CurveTest>,
+}
+
+/// A decision with the tests that fired and, when unresolved, why.
+#[derive(Debug, Clone, PartialEq, Serialize, serde::Deserialize)]
+pub struct Decision {
+    /// The class.
+    pub class: MotionClass,
+    /// The tests that support it.
+    pub fired: Vec<String>,
+    /// Why nothing was decided (unresolved only).
+    pub reason: Option<String>,
+}
+
+/// The long-run decision from measured indicators (module docs).
+pub fn decide(ind: &Indicators, s: &ClassifySettings) -> Decision {
+    let tol = s.lle_tolerance;
+    let lle = ind.lle;
+    let mut fired = vec![];
+    if !lle.is_finite() {
+        return Decision {
+            class: MotionClass::Unresolved,
+            fired,
+            reason: Some("no Lyapunov exponent (solver.lyapunov = false)".into()),
+        };
     }
+    let clearly_positive = lle > tol && lle > 2.0 * ind.lle_convergence;
+    if let Some(n) = ind.repeat_period {
+        fired.push(format!("poincare-repeat (period {n})"));
+        if lle <= tol {
+            fired.push(format!("lle {lle:+.2e} <= tolerance"));
+            return Decision {
+                class: MotionClass::Periodic(n),
+                fired,
+                reason: None,
+            };
+        }
+        return Decision {
+            class: MotionClass::Unresolved,
+            fired,
+            reason: Some(format!(
+                "the Poincaré points repeat with period {n} but the LLE {lle:+.2e} exceeds the tolerance {tol:e}"
+            )),
+        };
+    }
+    let zero_one = ind.zero_one.filter(|k| *k >= s.zero_one_threshold);
+    let broad = ind.broadband.filter(|b| *b >= s.broadband_threshold);
+    if clearly_positive {
+        fired.push(format!(
+            "lle {lle:+.2e} > tolerance and > 2 x convergence {:.1e}",
+            ind.lle_convergence
+        ));
+        if let Some(k) = zero_one {
+            fired.push(format!("zero-one K = {k:.2}"));
+        }
+        if let Some(b) = broad {
+            fired.push(format!("broadband fraction {b:.2}"));
+        }
+        if zero_one.is_some() || broad.is_some() {
+            return Decision {
+                class: MotionClass::Chaotic,
+                fired,
+                reason: None,
+            };
+        }
+        return Decision {
+            class: MotionClass::Unresolved,
+            fired,
+            reason: Some(format!(
+                "the LLE {lle:+.2e} is positive but no second chaos indicator agrees (0-1 test K = {}, broadband fraction {})",
+                ind.zero_one.map_or("n/a".into(), |k| format!("{k:.2}")),
+                ind.broadband.map_or("n/a".into(), |b| format!("{b:.2}"))
+            )),
+        };
+    }
+    if lle.abs() <= tol {
+        fired.push(format!("|lle| {:.2e} <= tolerance", lle.abs()));
+        match &ind.curve {
+            Some(c) if c.order_fraction >= s.curve_order_fraction => {
+                fired.push(format!(
+                    "closed curve (order kept {:.0} %, rotation number {:.4})",
+                    100.0 * c.order_fraction,
+                    c.rotation_number
+                ));
+                return Decision {
+                    class: MotionClass::QuasiPeriodic,
+                    fired,
+                    reason: None,
+                };
+            }
+            c => {
+                return Decision {
+                    class: MotionClass::Unresolved,
+                    fired,
+                    reason: Some(format!(
+                        "the LLE is near 0 but the Poincaré points are not on a closed curve (order kept {})",
+                        c.as_ref().map_or("n/a".into(), |c| format!("{:.0} %", 100.0 * c.order_fraction))
+                    )),
+                };
+            }
+        }
+    }
+    let reason = if lle > tol {
+        format!(
+            "the LLE {lle:+.2e} exceeds the tolerance but not twice its convergence {:.1e} (not settled)",
+            ind.lle_convergence
+        )
+    } else {
+        format!("the LLE {lle:+.2e} is negative but the Poincaré points do not repeat with a period up to {} (a longer period, or an unfinished transient)", s.max_period)
+    };
+    Decision {
+        class: MotionClass::Unresolved,
+        fired,
+        reason: Some(reason),
+    }
+}
+
+/// The 0–1 test for chaos (Gottwald & Melbourne 2009, correlation method)
+/// of an observable sampled once per forcing period: K near 1 for chaos,
+/// near 0 for regular motion. The 100 frequencies `c` are
+/// `pi/5 + (3 pi/5) frac(j g)`, j = 1..100, `g` the golden ratio conjugate
+/// (deterministic, evenly spread over (pi/5, 4 pi/5)). None for fewer than
+/// 50 samples.
+pub fn zero_one(phi: &[f64]) -> Option<f64> {
+    let n_tot = phi.len();
+    if n_tot < 50 {
+        return None;
+    }
+    let n_cut = n_tot / 10;
+    let mean = phi.iter().sum::<f64>() / n_tot as f64;
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let mut ks: Vec<f64> = (1..=100)
+        .map(|j| {
+            let c = std::f64::consts::PI * (0.2 + 0.6 * (j as f64 * g).fract());
+            let (mut p, mut q) = (vec![0.0; n_tot + 1], vec![0.0; n_tot + 1]);
+            for (k, v) in phi.iter().enumerate() {
+                let (sn, cs) = ((k + 1) as f64 * c).sin_cos();
+                p[k + 1] = p[k] + v * cs;
+                q[k + 1] = q[k] + v * sn;
+            }
+            let d: Vec<f64> = (1..=n_cut)
+                .map(|n| {
+                    let m: f64 = (1..=n_tot - n)
+                        .map(|j| (p[j + n] - p[j]).powi(2) + (q[j + n] - q[j]).powi(2))
+                        .sum::<f64>()
+                        / (n_tot - n) as f64;
+                    m - mean * mean * (1.0 - (n as f64 * c).cos()) / (1.0 - c.cos())
+                })
+                .collect();
+            correlation(&d)
+        })
+        .filter(|k| k.is_finite())
+        .collect();
+    if ks.is_empty() {
+        return Some(0.0);
+    }
+    ks.sort_by(f64::total_cmp);
+    Some(ks[ks.len() / 2])
+}
+
+/// Correlation of `d` with its index `1, 2, ...`.
+fn correlation(d: &[f64]) -> f64 {
+    let n = d.len() as f64;
+    let xm = (n + 1.0) / 2.0;
+    let ym = d.iter().sum::<f64>() / n;
+    let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+    for (i, y) in d.iter().enumerate() {
+        let x = (i + 1) as f64 - xm;
+        let y = y - ym;
+        sxy += x * y;
+        sxx += x * x;
+        syy += y * y;
+    }
+    if syy <= 1e-300 * sxx {
+        // A constant displacement: bounded, regular.
+        return 0.0;
+    }
+    sxy / (sxx * syy).sqrt()
+}
+
+/// Result of the closed-curve test.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
+pub struct CurveTest {
+    /// Share of steps k -> k+1 that keep the cyclic order.
+    pub order_fraction: f64,
+    /// Mean angle advance per iteration / 2 pi, in [0, 1).
+    pub rotation_number: f64,
+}
+
+/// The closed-curve test of Poincaré points (module docs); None for fewer
+/// than 16 points or points that do not spread in two directions.
+pub fn closed_curve<const N: usize>(points: &[State<N>]) -> Option<CurveTest> {
+    let m = points.len();
+    if m < 16 {
+        return None;
+    }
+    let mean: State<N> = points.iter().fold(State::<N>::zeros(), |a, p| a + p) / m as f64;
+    let mut cov = nalgebra::DMatrix::<f64>::zeros(N, N);
+    for p in points {
+        let d = p - mean;
+        for i in 0..N {
+            for j in 0..N {
+                cov[(i, j)] += d[i] * d[j];
+            }
+        }
+    }
+    let eig = cov.symmetric_eigen();
+    let mut order: Vec<usize> = (0..N).collect();
+    order.sort_by(|a, b| eig.eigenvalues[*b].total_cmp(&eig.eigenvalues[*a]));
+    let (e1, e2) = (order[0], order[1]);
+    if eig.eigenvalues[e2] <= 1e-24 * eig.eigenvalues[e1].max(1e-300) {
+        return None;
+    }
+    let angle: Vec<f64> = points
+        .iter()
+        .map(|p| {
+            let d = p - mean;
+            let (u, v) = (
+                (0..N)
+                    .map(|i| d[i] * eig.eigenvectors[(i, e1)])
+                    .sum::<f64>(),
+                (0..N)
+                    .map(|i| d[i] * eig.eigenvectors[(i, e2)])
+                    .sum::<f64>(),
+            );
+            v.atan2(u)
+        })
+        .collect();
+    let mut by_angle: Vec<usize> = (0..m).collect();
+    by_angle.sort_by(|a, b| angle[*a].total_cmp(&angle[*b]));
+    let mut rank = vec![0usize; m];
+    for (r, &k) in by_angle.iter().enumerate() {
+        rank[k] = r;
+    }
+    let mut steps: std::collections::BTreeMap<usize, usize> = Default::default();
+    for k in 0..m - 1 {
+        *steps.entry((rank[k + 1] + m - rank[k]) % m).or_default() += 1;
+    }
+    let mode = steps.values().copied().max().unwrap_or(0);
+    let tau = std::f64::consts::TAU;
+    let advance: f64 = (0..m - 1)
+        .map(|k| (angle[k + 1] - angle[k]).rem_euclid(tau))
+        .sum::<f64>()
+        / (m - 1) as f64;
+    Some(CurveTest {
+        order_fraction: mode as f64 / (m - 1) as f64,
+        rotation_number: advance / tau,
+    })
 }

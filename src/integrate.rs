@@ -239,6 +239,21 @@ impl<'s, S: OdeSystem<N>, const N: usize, V: Tangent<N>> Rk4Events<'s, S, N, V> 
         }
     }
 
+    /// Restarts at the first section time (`t0`) from `x` with tangent `v`,
+    /// keeping the tabulated forcing (for maps evaluated many times). The
+    /// step and switch counters keep counting.
+    pub fn restart(&mut self, x: State<N>, v: V) {
+        self.seg = 0;
+        self.node = 0;
+        self.on_grid = true;
+        self.tl = 0.0;
+        self.x = x;
+        self.v = v;
+        let f0 = self.force_at(0.0);
+        self.last_forcing = f0;
+        self.refresh_switches(&f0);
+    }
+
     /// Current time.
     pub fn time(&self) -> f64 {
         self.seg_start() + self.tl
@@ -503,38 +518,44 @@ impl<'s, S: OdeSystem<N>, const N: usize, V: Tangent<N>> Rk4Events<'s, S, N, V> 
     }
 }
 
-/// The interior extremum `theta` in (0, 1) of the cubic Hermite interpolant
-/// with values `a`, `b` and scaled slopes `da = h s'(0)`, `db = h s'(1)` at
-/// which the interpolant has the other sign than `a` (and `b`), if any.
-pub fn hermite_extremum(a: f64, da: f64, b: f64, db: f64) -> Option<f64> {
-    // p(t) = a h00 + da h10 + b h01 + db h11; p'(t) = c2 t^2 + c1 t + c0.
+/// The cubic Hermite interpolant on `[0, 1]` with values `a`, `b` and
+/// scaled slopes `da = h s'(0)`, `db = h s'(1)`, at `t`.
+#[inline]
+pub fn hermite(a: f64, da: f64, b: f64, db: f64, t: f64) -> f64 {
+    let t2 = t * t;
+    let t3 = t2 * t;
+    a * (2.0 * t3 - 3.0 * t2 + 1.0)
+        + da * (t3 - 2.0 * t2 + t)
+        + b * (-2.0 * t3 + 3.0 * t2)
+        + db * (t3 - t2)
+}
+
+/// The critical points of [`hermite`] inside (0, 1) (NaN where none).
+pub fn hermite_critical(a: f64, da: f64, b: f64, db: f64) -> [f64; 2] {
+    // p'(t) = c2 t^2 + c1 t + c0.
     let c2 = 6.0 * a + 3.0 * da - 6.0 * b + 3.0 * db;
     let c1 = -6.0 * a - 4.0 * da + 6.0 * b - 2.0 * db;
     let c0 = da;
-    let p = |t: f64| {
-        let t2 = t * t;
-        let t3 = t2 * t;
-        a * (2.0 * t3 - 3.0 * t2 + 1.0)
-            + da * (t3 - 2.0 * t2 + t)
-            + b * (-2.0 * t3 + 3.0 * t2)
-            + db * (t3 - t2)
-    };
     let mut roots = [f64::NAN; 2];
     if c2.abs() > 1e-300 {
         let disc = c1 * c1 - 4.0 * c2 * c0;
-        if disc < 0.0 {
-            return None;
+        if disc >= 0.0 {
+            let q = -0.5 * (c1 + c1.signum() * disc.sqrt());
+            roots = [q / c2, if q != 0.0 { c0 / q } else { f64::NAN }];
         }
-        let q = -0.5 * (c1 + c1.signum() * disc.sqrt());
-        roots = [q / c2, if q != 0.0 { c0 / q } else { f64::NAN }];
     } else if c1.abs() > 1e-300 {
         roots[0] = -c0 / c1;
     }
+    roots.map(|t| if t > 0.0 && t < 1.0 { t } else { f64::NAN })
+}
+
+/// The first interior extremum `theta` in (0, 1) of [`hermite`] at which the
+/// interpolant has the other sign than `a`, if any.
+pub fn hermite_extremum(a: f64, da: f64, b: f64, db: f64) -> Option<f64> {
     let side = a > 0.0;
-    roots
+    hermite_critical(a, da, b, db)
         .into_iter()
-        .filter(|t| *t > 0.0 && *t < 1.0)
-        .filter(|t| (p(*t) > 0.0) != side)
+        .filter(|t| t.is_finite() && (hermite(a, da, b, db, *t) > 0.0) != side)
         .min_by(f64::total_cmp)
 }
 

@@ -11,7 +11,8 @@
 //! * core — [`ode`] (the generic non-autonomous ODE-system trait: gear model,
 //!   Lorenz, Duffing all implement it), [`integrate`] (fixed-grid RK4 with
 //!   switch location), [`trajectory`], [`lyapunov`], [`spectrum`],
-//!   [`classify`], [`grid`], [`progress`];
+//!   [`classify`], [`grid`], [`progress`], [`shooting`] (stroboscopic map,
+//!   periodic orbits, Floquet multipliers);
 //! * [`model`]: the gear pair; [`analysis`]: one operating point of it;
 //! * [`study`]: TOML study files validated into a typed [`study::Case`],
 //!   and [`study::Knob`]s that move one parameter of it;
@@ -50,6 +51,7 @@ pub mod plot;
 pub mod progress;
 pub mod report;
 pub mod results;
+pub mod shooting;
 pub mod spectrum;
 pub mod study;
 pub mod sweep;

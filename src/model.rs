@@ -462,6 +462,37 @@ impl OdeSystem<DIM> for GearSystem {
         ])
     }
 
+    /// All ten directions at once: the contact slope is computed once.
+    fn jmp(
+        &self,
+        f: &MeshForcing,
+        x: &GearState,
+        m: &SMatrix<f64, DIM, DIM>,
+    ) -> SMatrix<f64, DIM, DIM> {
+        let g = &self.groups;
+        let slope = f.kappa * gap_slope(self.deflection(f, x));
+        let (tz, r2) = (&self.two_zeta_r, &self.r2);
+        let mut out = SMatrix::<f64, DIM, DIM>::zeros();
+        for c in 0..DIM {
+            let v = m.column(c);
+            let dd = g.cc * (v[0] + v[1] - v[3]) + g.cs * (v[2] - v[4]);
+            let ddr = g.cc * (v[5] + v[6] - v[8]) + g.cs * (v[7] - v[9]);
+            let dp = slope * dd + self.two_zeta_m * ddr;
+            let mut o = out.column_mut(c);
+            o[0] = v[5];
+            o[1] = v[6];
+            o[2] = v[7];
+            o[3] = v[8];
+            o[4] = v[9];
+            o[5] = -g.cc * dp;
+            o[6] = -tz[0] * v[6] - r2[0] * v[1] - g.mu[0] * g.cc * dp;
+            o[7] = -tz[1] * v[7] - r2[1] * v[2] - g.mu[0] * g.cs * dp;
+            o[8] = -tz[2] * v[8] - r2[2] * v[3] + g.mu[1] * g.cc * dp;
+            o[9] = -tz[3] * v[9] - r2[3] * v[4] + g.mu[1] * g.cs * dp;
+        }
+        out
+    }
+
     fn num_switches(&self) -> usize {
         2
     }
@@ -474,6 +505,12 @@ impl OdeSystem<DIM> for GearSystem {
         } else {
             d + 1.0
         }
+    }
+
+    /// Both switches are `Delta -+ 1`: their rate is `dDelta/dtau`.
+    #[inline(always)]
+    fn switch_rate(&self, _i: usize, f: &MeshForcing, x: &GearState) -> Option<f64> {
+        Some(self.deflection_rate(f, x))
     }
 
     fn divergence_bound(&self) -> f64 {

@@ -87,7 +87,7 @@ fn simulate_writes_every_documented_file() {
     }
     let th = read(&out.join("time_history.csv"));
     assert!(
-        th.starts_with("tau,t_s,X,Y1,Z1,Y2,Z2,dX,dY1,dZ1,dY2,dZ2,delta,mesh_force,mesh_force_n\n")
+        th.starts_with("tau,t_s,X,Y1,Z1,Y2,Z2,dX,dY1,dZ1,dY2,dZ2,delta,mesh_force,mesh_force_n,contact_force,damping_force\n")
     );
     let svg = read(&out.join("poincare.svg"));
     assert!(

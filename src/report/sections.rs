@@ -12,6 +12,7 @@ use crate::results::point::write_point;
 use crate::results::sweep::PointRow;
 use crate::study::{Knob, Study};
 use crate::sweep::{continuation_start, Direction, Start};
+use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -642,62 +643,118 @@ pub(super) fn representatives(out_dir: &Path, sets: &[ResultSet]) -> Option<Sect
             })
         }
     };
-    let mut blocks = vec![];
-    for (class, value, direction) in representative_points(set) {
-        let replay = (sum.sweep.start == Start::Continue).then(|| path_to(rows, direction, value));
-        let Some((st, r, how)) = find_motion(&study, knob, &class, value, replay) else {
-            continue;
-        };
-        let slug = format!(
-            "{}-{}",
-            class.replace(' ', "-"),
-            thousands(value * 1e4).replace(',', "")
-        );
-        let dir = out_dir.join("report_points").join(&slug);
-        if write_point(&dir, &st, &r).is_err() {
-            continue;
-        }
-        let speed = r
-            .rpm
-            .map(|x| format!("{} rpm, ", rpm(x)))
-            .unwrap_or_default();
-        let dname = direction.name();
-        let note = if r.class.to_string() == class {
-            String::new()
-        } else {
-            format!(" The sweep found {class} here on its run-{dname} path; simulated again the pair settles into {} (coexisting attractors).", r.class)
-        };
-        let start = match how {
-            Found::Replayed => format!("the sweep's run-{dname} path replayed up to this point"),
-            Found::Kick(k) => {
-                if k == 0.0 {
-                    "static equilibrium".to_string()
-                } else {
-                    format!("equilibrium with X' + {k}")
-                }
+    // Each representative is simulated on its own (in parallel); the blocks
+    // keep the order of the list.
+    let reps = representative_points(set);
+    let blocks: Vec<Block> = reps
+        .par_iter()
+        .map(|(class, value, direction)| {
+            representative_blocks(
+                out_dir,
+                &study,
+                knob,
+                sum.sweep.start,
+                rows,
+                class,
+                *value,
+                *direction,
+            )
+        })
+        .collect::<Vec<_>>()
+        .into_iter()
+        .flatten()
+        .collect();
+    Some(Section {
+        id: "motions".into(),
+        title: "Representative motions".into(),
+        blocks,
+    })
+}
+
+/// The paragraph and figures of one representative motion (none when it
+/// cannot be simulated or written).
+#[allow(clippy::too_many_arguments)]
+fn representative_blocks(
+    out_dir: &Path,
+    study: &Study,
+    knob: Knob,
+    start: Start,
+    rows: &[PointRow],
+    class: &str,
+    value: f64,
+    direction: Direction,
+) -> Vec<Block> {
+    let replay = (start == Start::Continue).then(|| path_to(rows, direction, value));
+    let Some((st, r, how)) = find_motion(study, knob, class, value, replay) else {
+        return vec![];
+    };
+    let slug = format!(
+        "{}-{}",
+        class.replace(' ', "-"),
+        thousands(value * 1e4).replace(',', "")
+    );
+    let dir = out_dir.join("report_points").join(&slug);
+    if write_point(&dir, &st, &r).is_err() {
+        return vec![];
+    }
+    let speed = r
+        .rpm
+        .map(|x| format!("{} rpm, ", rpm(x)))
+        .unwrap_or_default();
+    let dname = direction.name();
+    let note = if r.class.to_string() == class {
+        String::new()
+    } else {
+        format!(" The sweep found {class} here on its run-{dname} path; simulated again the pair settles into {} (coexisting attractors).", r.class)
+    };
+    let start = match how {
+        Found::Replayed => format!("the sweep's run-{dname} path replayed up to this point"),
+        Found::Kick(k) => {
+            if k == 0.0 {
+                "static equilibrium".to_string()
+            } else {
+                format!("equilibrium with X' + {k}")
             }
-        };
-        blocks.push(Block::Para(format!(
-            "{class}: {speed}Omega = {:.4}, LLE {} per tau, dynamic factor {:.2}, {} (from {start}).{note}",
+        }
+    };
+    let multipliers = r
+        .orbit
+        .as_ref()
+        .map(|o| {
+            let f = &o.floquet;
+            format!(
+                " Floquet multipliers (period {}): largest modulus {:.4}, nearest the unit circle {:.4}{:+.4}i ({:?}); stability exponent {} per tau.",
+                o.period,
+                f.max_modulus,
+                f.nearest[0],
+                f.nearest[1],
+                f.nearest_kind,
+                signed(f.exponent, 3)
+            )
+        })
+        .unwrap_or_default();
+    vec![
+        Block::Para(format!(
+            "{class}: {speed}Omega = {:.4}, LLE {} per tau ({}), dynamic factor {:.2}, {} (from {start}).{multipliers}{note}",
             r.omega,
             opt(r.lle.as_ref().map(|l| l.per_time), |l| signed(l, 3)),
+            match r.lle_method {
+                crate::analysis::LleMethod::Floquet => "Floquet",
+                crate::analysis::LleMethod::Benettin => "Benettin",
+                crate::analysis::LleMethod::None => "not computed",
+            },
             r.load.dynamic_factor,
             r.load.impact_regime
-        )));
-        blocks.push(Block::Row(vec![
+        )),
+        Block::Row(vec![
             (
                 dir.join("phase_portrait.svg"),
                 format!("{class}: phase portrait"),
             ),
             (dir.join("poincare.svg"), format!("{class}: Poincaré map")),
             (dir.join("spectrum.svg"), format!("{class}: spectrum of X")),
-        ]));
-    }
-    Some(Section {
-        id: "motions".into(),
-        title: "Representative motions".into(),
-        blocks,
-    })
+        ]),
+    ]
 }
 
 /// Settings and commands that reproduce the results.

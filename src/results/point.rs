@@ -11,7 +11,9 @@
 //! actually used, and the tool version, so a result can be reproduced.
 
 use super::{create_dir, write_fig, write_json, write_text, OutputError, ParameterRecord};
-use crate::analysis::{ImpactRegime, PointPlan, PointResult};
+use crate::analysis::{
+    forces, Evidence, ImpactRegime, LleMethod, OrbitReport, PointPlan, PointResult,
+};
 use crate::classify::MotionClass;
 use crate::grid::finite;
 use crate::model::{GearSystem, Modes};
@@ -54,10 +56,32 @@ pub struct PointSummary {
     pub rms_mesh_force_n: Option<f64>,
     /// Static mesh force, N.
     pub static_mesh_force_n: Option<f64>,
-    /// Largest mesh force / (k_m b).
+    /// Largest total mesh force / (k_m b).
     pub max_mesh_force: f64,
     /// RMS mesh force / (k_m b).
     pub rms_mesh_force: f64,
+    /// Largest tooth contact force `kappa g(Delta)`, N (the dynamic factor's numerator).
+    pub max_contact_force_n: Option<f64>,
+    /// Largest contact force / (k_m b).
+    pub max_contact_force: f64,
+    /// RMS contact force / (k_m b).
+    pub rms_contact_force: f64,
+    /// Largest magnitude of the mesh damping force, N.
+    pub max_damping_force_n: Option<f64>,
+    /// Largest magnitude of the damping force / (k_m b).
+    pub max_damping_force: f64,
+    /// How the LLE was obtained (`floquet`: the exact exponent of a stable
+    /// periodic orbit; `benettin`: the average over the record).
+    pub lle_method: LleMethod,
+    /// The periodic orbit of a periodic verdict: Floquet multipliers,
+    /// exponent, Newton residual and iterations.
+    pub floquet: Option<OrbitReport>,
+    /// Smallest `|Delta| - 1` of a motion without impact (distance to
+    /// grazing, units of b); null when the mesh opens.
+    pub grazing_margin: Option<f64>,
+    /// What the verdict rests on: the tests that fired, the reason when
+    /// unresolved, orbits found (stable and unstable), extensions.
+    pub classification_evidence: Evidence,
     /// Fraction of time in contact loss.
     pub contact_loss_fraction: f64,
     /// Fraction of time in back-side contact.
@@ -108,6 +132,15 @@ impl PointSummary {
             static_mesh_force_n: force(r.load.static_force),
             max_mesh_force: r.load.max_force,
             rms_mesh_force: r.load.rms_force,
+            max_contact_force_n: force(r.load.max_contact_force),
+            max_contact_force: r.load.max_contact_force,
+            rms_contact_force: r.load.rms_contact_force,
+            max_damping_force_n: force(r.load.max_damping_force),
+            max_damping_force: r.load.max_damping_force,
+            lle_method: r.lle_method,
+            floquet: r.orbit.clone(),
+            grazing_margin: r.load.grazing_margin,
+            classification_evidence: r.evidence.clone(),
             contact_loss_fraction: r.load.contact_loss_fraction,
             backside_contact_fraction: r.load.backside_contact_fraction,
             impact_regime: r.load.impact_regime,
@@ -132,13 +165,32 @@ impl PointSummary {
             .unwrap_or_default();
         let _ = writeln!(s, "{}: Omega = {:.4}{rpm}", self.study, self.omega);
         let _ = writeln!(s, "  motion          {}", self.class);
-        if let (Some(l), Some(lp), Some(c)) = (self.lle, self.lle_per_period, self.lle_convergence)
-        {
-            let _ = writeln!(s, "  LLE             {l:+.5} per tau, {lp:+.5} per mesh period (settled to +-{c:.1e})");
+        match (
+            self.lle,
+            self.lle_per_period,
+            self.lle_convergence,
+            &self.floquet,
+        ) {
+            (Some(l), Some(lp), _, Some(o)) => {
+                let f = &o.floquet;
+                let _ = writeln!(s, "  LLE             {l:+.5} per tau, {lp:+.5} per mesh period (Floquet exponent: exact)");
+                let _ = writeln!(
+                    s,
+                    "  Floquet         |mu|max {:.5}; nearest the unit circle {:.5}{:+.5}i ({:?}); Newton residual {:.1e} in {} iterations",
+                    f.max_modulus, f.nearest[0], f.nearest[1], f.nearest_kind, o.residual, o.iterations
+                );
+            }
+            (Some(l), Some(lp), Some(c), None) => {
+                let _ = writeln!(s, "  LLE             {l:+.5} per tau, {lp:+.5} per mesh period (Benettin, settled to +-{c:.1e})");
+            }
+            _ => {}
+        }
+        if let Some(r) = &self.classification_evidence.decision.reason {
+            let _ = writeln!(s, "  unresolved      {r}");
         }
         let fmax = self
-            .max_mesh_force_n
-            .map(|f| format!(", max F_n {:.1} kN", f / 1e3))
+            .max_contact_force_n
+            .map(|f| format!(", max contact force {:.1} kN", f / 1e3))
             .unwrap_or_default();
         let _ = writeln!(s, "  dynamic factor  {:.3}{fmax}", self.dynamic_factor);
         let _ = writeln!(
@@ -179,7 +231,10 @@ pub fn write_point(
     for n in STATE_NAMES {
         let _ = write!(th, ",{n}");
     }
-    let _ = writeln!(th, ",delta,mesh_force,mesh_force_n");
+    let _ = writeln!(
+        th,
+        ",delta,mesh_force,mesh_force_n,contact_force,damping_force"
+    );
     for (tau, x) in &r.samples {
         let f = sys.forcing(*tau);
         let p = sys.mesh_force(&f, x);
@@ -187,9 +242,10 @@ pub fn write_point(
         for v in x.iter() {
             let _ = write!(th, ",{v:.9e}");
         }
+        let (pc, pd) = forces(&sys, &f, x);
         let _ = writeln!(
             th,
-            ",{:.9e},{p:.9e},{}",
+            ",{:.9e},{p:.9e},{},{pc:.9e},{pd:.9e}",
             sys.deflection(&f, x),
             opt(fscale.map(|s| p * s))
         );

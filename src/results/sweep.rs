@@ -6,7 +6,7 @@ use super::{
     cell, create_dir, csv_text, parse_cell, parse_req, write_fig, write_json, write_text, CsvRow,
     OutputError, ParameterRecord,
 };
-use crate::analysis::ImpactRegime;
+use crate::analysis::{ImpactRegime, LleMethod};
 use crate::plot::{
     diverging, sequential, write_heatmap, Figure, HeatMap, Mark, Panel, Series, PALETTE,
 };
@@ -72,9 +72,17 @@ pub struct PointColumns {
     pub backside_contact_fraction: Option<f64>,
     /// Impact regime.
     pub impact_regime: Option<ImpactRegime>,
+    /// How the LLE was obtained.
+    pub lle_method: Option<LleMethod>,
+    /// Floquet stability exponent per tau of a periodic point's orbit.
+    pub stability_exponent: Option<f64>,
+    /// Its largest multiplier modulus.
+    pub max_multiplier: Option<f64>,
+    /// Distance to grazing (no-impact motion), units of b.
+    pub grazing_margin: Option<f64>,
 }
 
-const POINT_HEADER: &str = "omega,rpm,lle,lle_per_period,class,period,dynamic_factor,contact_loss_fraction,backside_contact_fraction,impact_regime";
+const POINT_HEADER: &str = "omega,rpm,lle,lle_per_period,class,period,dynamic_factor,contact_loss_fraction,backside_contact_fraction,impact_regime,lle_method,stability_exponent,max_multiplier,grazing_margin";
 
 impl PointColumns {
     /// The columns of a computed (or failed) point.
@@ -91,6 +99,10 @@ impl PointColumns {
                 contact_loss_fraction: Some(p.contact_loss_fraction),
                 backside_contact_fraction: Some(p.backside_contact_fraction),
                 impact_regime: Some(p.impact_regime),
+                lle_method: Some(p.lle_method),
+                stability_exponent: p.stability_exponent,
+                max_multiplier: p.max_multiplier,
+                grazing_margin: p.grazing_margin,
             },
             Err(_) => Self {
                 omega: None,
@@ -103,13 +115,22 @@ impl PointColumns {
                 contact_loss_fraction: None,
                 backside_contact_fraction: None,
                 impact_regime: None,
+                lle_method: None,
+                stability_exponent: None,
+                max_multiplier: None,
+                grazing_margin: None,
             },
         }
     }
 
     fn to_csv(&self) -> String {
+        let method = |m: LleMethod| match m {
+            LleMethod::Floquet => "floquet",
+            LleMethod::Benettin => "benettin",
+            LleMethod::None => "none",
+        };
         format!(
-            "{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             cell(self.omega),
             cell(self.rpm),
             cell(self.lle),
@@ -121,7 +142,11 @@ impl PointColumns {
             cell(self.backside_contact_fraction),
             self.impact_regime
                 .map(|r| r.to_string())
-                .unwrap_or_default()
+                .unwrap_or_default(),
+            self.lle_method.map(method).unwrap_or_default(),
+            cell(self.stability_exponent),
+            cell(self.max_multiplier),
+            cell(self.grazing_margin)
         )
     }
 
@@ -140,6 +165,16 @@ impl PointColumns {
                 "" => None,
                 r => Some(r.parse()?),
             },
+            lle_method: match f[10] {
+                "" => None,
+                "floquet" => Some(LleMethod::Floquet),
+                "benettin" => Some(LleMethod::Benettin),
+                "none" => Some(LleMethod::None),
+                other => return Err(format!("`{other}` is not an LLE method")),
+            },
+            stability_exponent: parse_cell(f[11], "stability exponent")?,
+            max_multiplier: parse_cell(f[12], "multiplier modulus")?,
+            grazing_margin: parse_cell(f[13], "grazing margin")?,
         })
     }
 }

@@ -161,6 +161,13 @@ pub enum Field {
     MaxPeriod,
     PoincareTolerance,
     LleTolerance,
+    ZeroOneThreshold,
+    BroadbandThreshold,
+    CurveOrderFraction,
+    ShootingTolerance,
+    ShootingIterations,
+    SettlePeriods,
+    RecordPeriodsMax,
 }
 
 /// Which part of a study a key belongs to.
@@ -896,6 +903,13 @@ fn set(c: &mut Case, knob: &Knob, v: f64) -> Result<(), String> {
         Field::MaxPeriod => c.classify.max_period = v as usize,
         Field::PoincareTolerance => c.classify.poincare_tolerance = v,
         Field::LleTolerance => c.classify.lle_tolerance = v,
+        Field::ZeroOneThreshold => c.classify.zero_one_threshold = v,
+        Field::BroadbandThreshold => c.classify.broadband_threshold = v,
+        Field::CurveOrderFraction => c.classify.curve_order_fraction = v,
+        Field::ShootingTolerance => c.solver.shooting_tolerance = v,
+        Field::ShootingIterations => c.solver.shooting_iterations = v as usize,
+        Field::SettlePeriods => c.solver.settle_periods = v as usize,
+        Field::RecordPeriodsMax => c.solver.record_periods_max = v as usize,
         _ => match &mut c.pair {
             Pair::Physical(p) => match f {
                 Field::TeethPinion => p.teeth[0] = v as u32,
@@ -982,6 +996,13 @@ fn get(c: &Case, knob: &Knob) -> Option<f64> {
         Field::MaxPeriod => c.classify.max_period as f64,
         Field::PoincareTolerance => c.classify.poincare_tolerance,
         Field::LleTolerance => c.classify.lle_tolerance,
+        Field::ZeroOneThreshold => c.classify.zero_one_threshold,
+        Field::BroadbandThreshold => c.classify.broadband_threshold,
+        Field::CurveOrderFraction => c.classify.curve_order_fraction,
+        Field::ShootingTolerance => c.solver.shooting_tolerance,
+        Field::ShootingIterations => c.solver.shooting_iterations as f64,
+        Field::SettlePeriods => c.solver.settle_periods as f64,
+        Field::RecordPeriodsMax => c.solver.record_periods_max as f64,
         _ => match &c.pair {
             Pair::Physical(p) => {
                 let ph = c.physical.as_ref()?;

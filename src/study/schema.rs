@@ -165,6 +165,11 @@ pub(crate) struct RawSolver {
     pub record_periods: Option<i64>,
     pub min_samples_per_period: Option<i64>,
     pub lyapunov: Option<bool>,
+    pub method: Option<crate::analysis::Method>,
+    pub shooting_tolerance: Option<f64>,
+    pub shooting_iterations: Option<i64>,
+    pub settle_periods: Option<i64>,
+    pub record_periods_max: Option<i64>,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -173,6 +178,9 @@ pub(crate) struct RawClassify {
     pub max_period: Option<i64>,
     pub poincare_tolerance: Option<f64>,
     pub lle_tolerance: Option<f64>,
+    pub zero_one_threshold: Option<f64>,
+    pub broadband_threshold: Option<f64>,
+    pub curve_order_fraction: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]

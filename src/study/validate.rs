@@ -535,6 +535,27 @@ fn solver(ctx: &Ctx<'_>, s: Option<&RawSolver>) -> Result<SolverSettings, StudyE
             d.min_samples_per_period,
         )?,
         lyapunov: s.lyapunov.unwrap_or(d.lyapunov),
+        method: s.method.unwrap_or(d.method),
+        shooting_tolerance: ctx.real_or(
+            "solver.shooting_tolerance",
+            s.shooting_tolerance,
+            d.shooting_tolerance,
+        )?,
+        shooting_iterations: ctx.whole_or(
+            "solver.shooting_iterations",
+            s.shooting_iterations,
+            d.shooting_iterations,
+        )?,
+        settle_periods: ctx.whole_or(
+            "solver.settle_periods",
+            s.settle_periods,
+            d.settle_periods,
+        )?,
+        record_periods_max: ctx.whole_or(
+            "solver.record_periods_max",
+            s.record_periods_max,
+            d.record_periods_max,
+        )?,
     })
 }
 
@@ -549,5 +570,20 @@ fn classify(ctx: &Ctx<'_>, c: Option<&RawClassify>) -> Result<ClassifySettings, 
             d.poincare_tolerance,
         )?,
         lle_tolerance: ctx.real_or("classify.lle_tolerance", c.lle_tolerance, d.lle_tolerance)?,
+        zero_one_threshold: ctx.real_or(
+            "classify.zero_one_threshold",
+            c.zero_one_threshold,
+            d.zero_one_threshold,
+        )?,
+        broadband_threshold: ctx.real_or(
+            "classify.broadband_threshold",
+            c.broadband_threshold,
+            d.broadband_threshold,
+        )?,
+        curve_order_fraction: ctx.real_or(
+            "classify.curve_order_fraction",
+            c.curve_order_fraction,
+            d.curve_order_fraction,
+        )?,
     })
 }

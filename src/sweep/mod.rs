@@ -30,7 +30,7 @@ pub mod spec;
 
 pub use spec::{Axis, Direction, MapSpec, Spacing, Start, SweepSpec};
 
-use crate::analysis::{analyse, ImpactRegime, InitialState};
+use crate::analysis::{analyse, ImpactRegime, InitialState, LleMethod};
 use crate::classify::MotionClass;
 use crate::grid::finite;
 use crate::model::{GearState, Scale};
@@ -144,6 +144,15 @@ pub struct SweepPoint {
     pub backside_contact_fraction: f64,
     /// Impact regime.
     pub impact_regime: ImpactRegime,
+    /// How the LLE was obtained.
+    pub lle_method: LleMethod,
+    /// Floquet stability exponent `ln |mu|_max / (n T)` per tau of the
+    /// periodic orbit shooting found (the attractor's, for a periodic point).
+    pub stability_exponent: Option<f64>,
+    /// Its largest multiplier modulus.
+    pub max_multiplier: Option<f64>,
+    /// Distance to grazing of a motion without impact (units of b).
+    pub grazing_margin: Option<f64>,
     /// Poincaré points `(X, X')`.
     pub poincare: Vec<(f64, f64)>,
     /// Steps per mesh period used.
@@ -230,6 +239,10 @@ pub fn sweep_point(case: &Case, value: f64, init: &InitialState) -> Result<Sweep
         contact_loss_fraction: r.load.contact_loss_fraction,
         backside_contact_fraction: r.load.backside_contact_fraction,
         impact_regime: r.load.impact_regime,
+        lle_method: r.lle_method,
+        stability_exponent: r.orbit.as_ref().map(|o| o.floquet.exponent),
+        max_multiplier: r.orbit.as_ref().map(|o| o.floquet.max_modulus),
+        grazing_margin: r.load.grazing_margin,
         poincare: r.poincare.iter().map(|p| (p[0], p[5])).collect(),
         steps_per_period: r.plan.steps_per_period,
         transient_periods: r.plan.transient_periods,
