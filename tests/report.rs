@@ -253,8 +253,9 @@ fn a_truncated_points_file_is_an_input_error_and_no_report_is_written() {
     let out = sweep_folder(dir.path());
     let p = out.join("points.csv");
     let text = std::fs::read_to_string(&p).unwrap();
-    // Cut in the middle of the last row (the class column "pe...").
-    let cut = text.rfind("period").unwrap() + 2;
+    // Cut in the middle of the last row (after its direction column).
+    let last = text[..text.len() - 1].rfind('\n').unwrap() + 1;
+    let cut = last + text[last..].find(",up,").unwrap() + 5;
     std::fs::write(&p, &text[..cut]).unwrap();
     let (code, err) = report_status(&out);
     assert_eq!(code, Some(2), "{err}");
