@@ -1,41 +1,50 @@
-use gearchaos::grid::linspace;
-use gearchaos::study::{Knob, Study};
-use gearchaos::sweep::{GearSweep, Parametric};
-use std::collections::BTreeMap;
+use gearchaos::model::GearSystem;
+use gearchaos::ode::OdeSystem;
+use gearchaos::shooting::{shoot, ShootingSettings, StrobeMap};
+use gearchaos::study::Study;
+use std::f64::consts::PI;
 use std::path::Path;
-use std::time::Instant;
 
 fn main() {
     let s = Study::load(Path::new("studies/seed.toml"), &[]).unwrap();
-    let vals = linspace(0.0273, 1.637, 400);
-    let g = GearSweep::new(&s.case, Knob::Omega);
-    for (dir, vs) in [
-        ("up", vals.clone()),
-        ("down", vals.iter().rev().copied().collect::<Vec<_>>()),
-    ] {
-        let mut x0 = None;
-        let mut by: BTreeMap<String, (usize, f64, u64)> = BTreeMap::new();
-        for v in vs {
-            let t = Instant::now();
-            let r = g.analyse(v, x0.as_ref());
-            let dt = t.elapsed().as_secs_f64();
-            let (c, st) = match &r {
-                Ok(p) => (p.class.to_string(), p.steps),
-                Err(_) => ("failed".into(), 0),
-            };
-            let e = by.entry(c).or_default();
-            e.0 += 1;
-            e.1 += dt;
-            e.2 += st;
-            x0 = r.ok().map(|p| GearSweep::final_state(&p));
-        }
-        for (c, (n, t, st)) in by {
-            println!(
-                "{dir} {c:15} {n:4} pts {:7.3} s  {:.1} ms/pt  {:.2e} steps/pt",
-                t,
-                1e3 * t / n as f64,
-                st as f64 / n as f64
-            );
+    let base = s.case.groups.clone();
+    let omega = 0.5;
+    let t = 2.0 * PI / omega;
+    for (name, scale_e, scale_f) in [("e_a", true, false), ("f_m", false, true)] {
+        let mut x = None;
+        for k in 0..40 {
+            let mut g = base.clone();
+            if scale_e {
+                g.e_a *= 1.0 + 0.1 * k as f64;
+            }
+            if scale_f {
+                g.f_m *= 1.0 - 0.025 * k as f64;
+            }
+            let sys = GearSystem::new(&g, omega);
+            let mut map = StrobeMap::new(&sys, 0.0, t, 1024).unwrap();
+            let start = x.unwrap_or_else(|| map.map(&sys.static_equilibrium(), 40).unwrap());
+            match shoot(&mut map, &start, 1, &ShootingSettings::default()) {
+                Ok(o) => {
+                    // min Delta over one period sampled finely
+                    let mut it: gearchaos::integrate::Rk4Events<GearSystem, 10> =
+                        gearchaos::integrate::Rk4Events::new(&sys, 0.0, o.points[0], t, 1024)
+                            .unwrap();
+                    let mut md = f64::INFINITY;
+                    for _ in 0..1100 {
+                        if it.step::<false>() == gearchaos::integrate::StepOutcome::SectionReached {
+                            break;
+                        }
+                        let f = sys.forcing(it.time());
+                        md = md.min(sys.deflection(&f, it.state()));
+                    }
+                    println!("{name} k {k}: min Delta - 1 = {:.4}", md - 1.0);
+                    x = Some(o.points[0]);
+                }
+                Err(e) => {
+                    println!("{name} k {k}: {e}");
+                    break;
+                }
+            }
         }
     }
 }

@@ -357,7 +357,8 @@ impl<'s, S: OdeSystem<N>, const N: usize, V: Tangent<N>> Rk4Events<'s, S, N, V> 
         let tb = self.node_local(self.node + 1);
         let hh = (tb - self.tl).max(0.0);
         let (fa, fm, fb) = self.stage_forcings(tb);
-        let (xn, vn) = rk4::<S, N, V, TAN>(self.sys, &fa, &fm, &fb, hh, &self.x, &self.v);
+        let (xn, vn) =
+            rk4::<S, N, V, TAN>(self.sys, &fa, &fm, &fb, hh, &self.x, &self.v, self.sides());
 
         // Switch values at the trial end: they decide whether the step crosses
         // and, if it does not, they are the new step start's values.
@@ -372,8 +373,16 @@ impl<'s, S: OdeSystem<N>, const N: usize, V: Tangent<N>> Rk4Events<'s, S, N, V> 
             // stage times it used, so the committed state is the bracket end.
             let h_sub = theta * hh;
             let (fa2, fm2, fb2) = self.sub_forcings(h_sub);
-            let (xs, mut vs) =
-                rk4::<S, N, V, TAN>(self.sys, &fa2, &fm2, &fb2, h_sub, &self.x, &self.v);
+            let (xs, mut vs) = rk4::<S, N, V, TAN>(
+                self.sys,
+                &fa2,
+                &fm2,
+                &fb2,
+                h_sub,
+                &self.x,
+                &self.v,
+                self.sides(),
+            );
             if TAN {
                 if let Some(j) = self.sys.saltation(idx, &fb2, &xs, self.side[idx]) {
                     vs.jump(&j);
@@ -513,8 +522,29 @@ impl<'s, S: OdeSystem<N>, const N: usize, V: Tangent<N>> Rk4Events<'s, S, N, V> 
 
     fn switch_at(&self, i: usize, h_sub: f64) -> f64 {
         let (fa, fm, fb) = self.sub_forcings(h_sub);
-        let (x1, _) = rk4::<S, N, V, false>(self.sys, &fa, &fm, &fb, h_sub, &self.x, &self.v);
+        let (x1, _) = rk4::<S, N, V, false>(
+            self.sys,
+            &fa,
+            &fm,
+            &fb,
+            h_sub,
+            &self.x,
+            &self.v,
+            self.sides(),
+        );
         self.sys.switch(i, &fb, &x1)
+    }
+
+    /// The sides of the switching functions at the step start, as bits.
+    #[inline(always)]
+    fn sides(&self) -> u32 {
+        let mut b = 0;
+        for i in 0..self.n_sw {
+            if self.side[i] {
+                b |= 1 << i;
+            }
+        }
+        b
     }
 }
 
@@ -563,6 +593,7 @@ pub fn hermite_extremum(a: f64, da: f64, b: f64, db: f64) -> Option<f64> {
 /// middle and end; with `TAN` the tangent `v` is advanced by the same stages
 /// (so it is the exact derivative of the discrete step).
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub fn rk4<S: OdeSystem<N>, const N: usize, V: Tangent<N>, const TAN: bool>(
     sys: &S,
     fa: &S::Forcing,
@@ -571,15 +602,16 @@ pub fn rk4<S: OdeSystem<N>, const N: usize, V: Tangent<N>, const TAN: bool>(
     h: f64,
     x: &State<N>,
     v: &V,
+    sides: u32,
 ) -> (State<N>, V) {
     let h2 = 0.5 * h;
-    let k1 = sys.rhs(fa, x);
+    let k1 = sys.rhs_on(fa, x, sides);
     let x2 = x + k1 * h2;
-    let k2 = sys.rhs(fm, &x2);
+    let k2 = sys.rhs_on(fm, &x2, sides);
     let x3 = x + k2 * h2;
-    let k3 = sys.rhs(fm, &x3);
+    let k3 = sys.rhs_on(fm, &x3, sides);
     let x4 = x + k3 * h;
-    let k4 = sys.rhs(fb, &x4);
+    let k4 = sys.rhs_on(fb, &x4, sides);
     let xn = x + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
     if TAN {
         let l1 = v.apply(sys, fa, x);

@@ -44,6 +44,19 @@ pub trait OdeSystem<const N: usize>: Sync {
     /// Right-hand side `f(t, x)` with the forcing already evaluated at `t`.
     fn rhs(&self, f: &Self::Forcing, x: &State<N>) -> State<N>;
 
+    /// Right-hand side on given sides of the switching functions (bit `i`
+    /// of `sides` set: `s_i > 0`). The integrator evaluates every stage of a
+    /// step on the sides of the step's start, so a field that is
+    /// *discontinuous* across a switch must override this with the smooth
+    /// extension of the field of those sides: then a step cut at the switch
+    /// is integrated on one smooth piece, and the map and its derivative
+    /// (with [`OdeSystem::saltation`]) stay consistent. The default — the
+    /// field where the stage is — is right for a continuous field.
+    #[inline(always)]
+    fn rhs_on(&self, f: &Self::Forcing, x: &State<N>, _sides: u32) -> State<N> {
+        self.rhs(f, x)
+    }
+
     /// Jacobian `df/dx` at `(t, x)`.
     fn jacobian(&self, f: &Self::Forcing, x: &State<N>) -> SMatrix<f64, N, N>;
 

@@ -169,7 +169,8 @@ pub enum ShootFailure {
 }
 
 /// Damped Newton on `P^n(x) - x = 0` from `x0`: the step `-(M - I)^-1 r` is
-/// halved (up to 8 times) until the residual decreases.
+/// halved (up to 8 times) until the residual decreases; when no step
+/// decreases it, the next iterate is `P^n(x)` itself.
 pub fn shoot<S: OdeSystem<N>, const N: usize>(
     map: &mut StrobeMap<'_, S, N>,
     x0: &State<N>,
@@ -223,9 +224,11 @@ pub fn shoot<S: OdeSystem<N>, const N: usize>(
             lambda *= 0.5;
         }
         if !accepted {
-            // No decrease along the Newton direction: take the smallest step
-            // tried, so the next iteration re-linearises elsewhere.
-            x += dx * lambda;
+            // No decrease along the Newton direction (the linearisation of
+            // a piecewise-smooth map can point across a switch): iterate the
+            // map instead, which moves towards a stable orbit, and
+            // re-linearise there.
+            x = p;
         }
     }
 }

@@ -171,3 +171,131 @@ pub fn seed(overrides: &[&str]) -> Study {
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     Study::load(Path::new("studies/seed.toml"), &o).expect("seed study is valid")
 }
+
+/// Damped Mathieu equation x'' + 2 zeta x' + (delta + eps cos t) x = 0
+/// (period 2 pi).
+pub struct Mathieu {
+    pub zeta: f64,
+    pub delta: f64,
+    pub eps: f64,
+}
+
+impl Mathieu {
+    /// The system matrix at time t.
+    pub fn a(&self, t: f64) -> SMatrix<f64, 2, 2> {
+        SMatrix::<f64, 2, 2>::new(
+            0.0,
+            1.0,
+            -(self.delta + self.eps * t.cos()),
+            -2.0 * self.zeta,
+        )
+    }
+}
+
+impl OdeSystem<2> for Mathieu {
+    type Forcing = f64;
+    fn forcing(&self, t: f64) -> f64 {
+        t.cos()
+    }
+    fn forcing_period(&self) -> Option<f64> {
+        Some(2.0 * std::f64::consts::PI)
+    }
+    fn rhs(&self, c: &f64, x: &State<2>) -> State<2> {
+        SVector::from([
+            x[1],
+            -2.0 * self.zeta * x[1] - (self.delta + self.eps * c) * x[0],
+        ])
+    }
+    fn jacobian(&self, c: &f64, _x: &State<2>) -> SMatrix<f64, 2, 2> {
+        SMatrix::<f64, 2, 2>::new(0.0, 1.0, -(self.delta + self.eps * c), -2.0 * self.zeta)
+    }
+}
+
+/// A first-order relay-forced system with a discontinuous vector field:
+/// x' = -k x - c sign(x) + a cos(w t). Crossing x = 0 the field jumps by
+/// 2c, so the tangent needs the saltation `f_after / f_before`.
+pub struct Relay {
+    pub k: f64,
+    pub c: f64,
+    pub a: f64,
+    pub w: f64,
+    /// Give the saltation matrix (false: the identity, wrong here).
+    pub saltation: bool,
+}
+
+impl Relay {
+    /// The field on the side `positive` at forcing `f`, `x = 0`.
+    pub fn field_at_zero(&self, f: f64, positive: bool) -> f64 {
+        f - if positive { self.c } else { -self.c }
+    }
+}
+
+impl OdeSystem<1> for Relay {
+    type Forcing = f64;
+    fn forcing(&self, t: f64) -> f64 {
+        self.a * (self.w * t).cos()
+    }
+    fn forcing_period(&self) -> Option<f64> {
+        Some(2.0 * std::f64::consts::PI / self.w)
+    }
+    fn rhs(&self, f: &f64, x: &State<1>) -> State<1> {
+        self.rhs_on(f, x, u32::from(x[0] > 0.0))
+    }
+    /// The field of the side the step started on, continued across x = 0.
+    fn rhs_on(&self, f: &f64, x: &State<1>, sides: u32) -> State<1> {
+        let s = if sides & 1 == 1 { 1.0 } else { -1.0 };
+        SVector::from([-self.k * x[0] - self.c * s + f])
+    }
+    fn jacobian(&self, _f: &f64, _x: &State<1>) -> SMatrix<f64, 1, 1> {
+        SMatrix::<f64, 1, 1>::new(-self.k)
+    }
+    fn num_switches(&self) -> usize {
+        1
+    }
+    fn switch(&self, _i: usize, _f: &f64, x: &State<1>) -> f64 {
+        x[0]
+    }
+    fn saltation(
+        &self,
+        _i: usize,
+        f: &f64,
+        _x: &State<1>,
+        from_positive: bool,
+    ) -> Option<SMatrix<f64, 1, 1>> {
+        // s = x: grad s = 1, ds/dt = 0; S = 1 + (f+ - f-) / f- = f+ / f-.
+        self.saltation.then(|| {
+            let before = self.field_at_zero(*f, from_positive);
+            let after = self.field_at_zero(*f, !from_positive);
+            SMatrix::<f64, 1, 1>::new(after / before)
+        })
+    }
+}
+
+/// x' = 1 with the switch `s = cos(t) - (1 - depth)` ... as a function of
+/// the state: x = t, s = cos(x) - level: positive only in a short window
+/// around each multiple of 2 pi (a "dip" into s > 0 shorter than a step).
+pub struct Dip {
+    pub level: f64,
+    /// Give the switch rate (the grazing-safe test needs it).
+    pub rate: bool,
+}
+
+impl OdeSystem<1> for Dip {
+    type Forcing = ();
+    fn forcing(&self, _t: f64) {}
+    fn rhs(&self, _f: &(), _x: &State<1>) -> State<1> {
+        SVector::from([1.0])
+    }
+    fn jacobian(&self, _f: &(), _x: &State<1>) -> SMatrix<f64, 1, 1> {
+        SMatrix::<f64, 1, 1>::zeros()
+    }
+    fn num_switches(&self) -> usize {
+        1
+    }
+    fn switch(&self, _i: usize, _f: &(), x: &State<1>) -> f64 {
+        x[0].cos() - self.level
+    }
+    fn switch_rate(&self, _i: usize, _f: &(), x: &State<1>) -> Option<f64> {
+        self.rate.then(|| -x[0].sin())
+    }
+}
