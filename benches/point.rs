@@ -1,39 +1,83 @@
-//! One operating point of studies/seed.toml: Omega = 0.5, 300 transient +
-//! 200 recorded mesh periods, with the tangent vector (LLE).
+//! One operating point of studies/seed.toml: Omega = 0.5 (period-1).
+//! * `verdict_shooting`: the default verdict — settle, shooting, Floquet
+//!   multipliers (the exact LLE), one pass of the orbit for the load;
+//! * `verdict_long_run_300+200`: the earlier method — 300 transient + 200
+//!   recorded mesh periods with the tangent vector (Benettin LLE);
+//! * the same long run without the tangent.
 //!
-//! `cargo bench --bench point` prints the median time; the steps per second
-//! follow from the step count printed first.
+//! `cargo bench --bench point` prints the median times; the steps per
+//! second follow from the step counts printed first.
 use criterion::{criterion_group, criterion_main, Criterion};
-use gearchaos::analysis::{analyse_point, SolverSettings};
+use gearchaos::analysis::{analyse, analyse_point, InitialState, Method, SolverSettings};
 use gearchaos::study::Study;
 use std::path::Path;
 
 fn bench_point(c: &mut Criterion) {
     let s = Study::load(Path::new("studies/seed.toml"), &[]).expect("seed study");
-    let solver = SolverSettings {
+    let case = &s.case;
+    let shooting = case.solver.clone();
+    let long_run = SolverSettings {
+        method: Method::LongRun,
         transient_periods_min: 300,
         transient_periods_max: 300,
         record_periods: 200,
-        ..s.case.solver.clone()
+        record_periods_max: 200,
+        ..case.solver.clone()
     };
-    let r = analyse_point(&s.case.groups, 0.5, None, &solver, &s.case.classify).expect("runs");
-    eprintln!(
-        "seed Omega=0.5: {} steps ({} per period, {} switches), class {}",
-        r.steps, r.plan.steps_per_period, r.switches, r.class
-    );
+    for (name, solver) in [("shooting", &shooting), ("long run", &long_run)] {
+        let r = analyse(
+            &case.groups,
+            0.5,
+            &InitialState::Equilibrium,
+            solver,
+            &case.classify,
+            false,
+        )
+        .expect("runs");
+        eprintln!(
+            "seed Omega=0.5, {name}: {} steps ({} per period, {} switches), class {}, LLE {:?} ({:?})",
+            r.steps,
+            r.plan.steps_per_period,
+            r.switches,
+            r.class,
+            r.lle.as_ref().map(|l| l.per_time),
+            r.lle_method
+        );
+    }
     let mut g = c.benchmark_group("point");
     g.sample_size(20);
-    g.bench_function("seed_omega_0.5_300+200_lle", |b| {
+    g.bench_function("verdict_shooting", |b| {
         b.iter(|| {
-            analyse_point(&s.case.groups, 0.5, None, &solver, &s.case.classify).expect("runs")
+            analyse(
+                &case.groups,
+                0.5,
+                &InitialState::Equilibrium,
+                &shooting,
+                &case.classify,
+                false,
+            )
+            .expect("runs")
+        })
+    });
+    g.bench_function("verdict_long_run_300+200", |b| {
+        b.iter(|| {
+            analyse(
+                &case.groups,
+                0.5,
+                &InitialState::Equilibrium,
+                &long_run,
+                &case.classify,
+                false,
+            )
+            .expect("runs")
         })
     });
     let plain = SolverSettings {
         lyapunov: false,
-        ..solver.clone()
+        ..long_run.clone()
     };
-    g.bench_function("seed_omega_0.5_300+200_no_lle", |b| {
-        b.iter(|| analyse_point(&s.case.groups, 0.5, None, &plain, &s.case.classify).expect("runs"))
+    g.bench_function("long_run_300+200_no_lle", |b| {
+        b.iter(|| analyse_point(&case.groups, 0.5, None, &plain, &case.classify).expect("runs"))
     });
     g.finish();
 }

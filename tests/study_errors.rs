@@ -182,3 +182,37 @@ fn physical_and_dimensionless_together_are_rejected() {
     let m = error_of(&format!("{SEED}\n[dimensionless]\nmu_1 = 1\n"), &[]);
     assert!(m.contains("dimensionless"), "{m}");
 }
+
+#[test]
+fn every_numeric_solver_and_classify_key_is_accepted_at_its_default() {
+    // Each key the validation reads has a definition in the key registry.
+    let d = gearchaos::analysis::SolverSettings::default();
+    let c = gearchaos::classify::ClassifySettings::default();
+    let o: Vec<String> = vec![
+        format!("solver.min_steps_per_period={}", d.min_steps_per_period),
+        format!("solver.steps_per_mode={}", d.steps_per_mode),
+        format!("solver.transient_periods_min={}", d.transient_periods_min),
+        format!("solver.transient_periods_max={}", d.transient_periods_max),
+        format!("solver.settle_factor={}", d.settle_factor),
+        format!("solver.record_periods={}", d.record_periods),
+        format!("solver.min_samples_per_period={}", d.min_samples_per_period),
+        "solver.method=long-run".into(),
+        format!("solver.shooting_tolerance={}", d.shooting_tolerance),
+        format!("solver.shooting_iterations={}", d.shooting_iterations),
+        format!("solver.settle_periods={}", d.settle_periods),
+        format!("solver.record_periods_max={}", d.record_periods_max),
+        format!("classify.max_period={}", c.max_period),
+        format!("classify.poincare_tolerance={}", c.poincare_tolerance),
+        format!("classify.lle_tolerance={}", c.lle_tolerance),
+        format!("classify.zero_one_threshold={}", c.zero_one_threshold),
+        format!("classify.broadband_threshold={}", c.broadband_threshold),
+        format!("classify.curve_order_fraction={}", c.curve_order_fraction),
+    ];
+    let s = Study::from_source(SEED, "seed.toml", &o).unwrap();
+    assert_eq!(s.case.solver.method, gearchaos::analysis::Method::LongRun);
+    assert_eq!(s.case.classify, c);
+    let e = error_of(SEED, &["solver.shooting_iterations=0"]);
+    assert_names(&e, &["solver.shooting_iterations", "1 <= value"]);
+    let e = error_of(SEED, &["solver.method=fast"]);
+    assert_names(&e, &["solver.method", "shooting"]);
+}

@@ -735,6 +735,61 @@ pub static KEYS: &[KeyDef] = &[
         Field::LleTolerance,
         Any
     ),
+    key!(
+        "classify.zero_one_threshold",
+        "0-1 test threshold K",
+        Range::closed(0.0, 1.0),
+        Field::ZeroOneThreshold,
+        Any
+    ),
+    key!(
+        "classify.broadband_threshold",
+        "broadband fraction threshold",
+        Range::closed(0.0, 1.0),
+        Field::BroadbandThreshold,
+        Any
+    ),
+    key!(
+        "classify.curve_order_fraction",
+        "closed-curve order fraction",
+        Range::closed(0.0, 1.0),
+        Field::CurveOrderFraction,
+        Any
+    ),
+    key!(
+        "solver.shooting_tolerance",
+        "shooting residual tolerance (units of b)",
+        Range::open_closed(0.0, 1.0),
+        Field::ShootingTolerance,
+        Any
+    ),
+    key!(
+        "solver.shooting_iterations",
+        "most Newton iterations",
+        Range::Whole { lo: 1, hi: 1000 },
+        Field::ShootingIterations,
+        Any
+    ),
+    key!(
+        "solver.settle_periods",
+        "mesh periods settled before shooting",
+        Range::Whole {
+            lo: 1,
+            hi: 1_000_000
+        },
+        Field::SettlePeriods,
+        Any
+    ),
+    key!(
+        "solver.record_periods_max",
+        "most recorded mesh periods after extensions",
+        Range::Whole {
+            lo: 8,
+            hi: 10_000_000
+        },
+        Field::RecordPeriodsMax,
+        Any
+    ),
 ];
 
 /// The definition of a numeric key.

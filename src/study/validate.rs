@@ -34,10 +34,16 @@ impl Ctx<'_> {
         self.err(key, ErrorKind::Invalid(msg.into()))
     }
 
-    /// A real value of a registered key, range-checked.
+    /// A real value of a registered key, range-checked. (Every key read
+    /// here is in the registry: `tests/study_errors.rs` sets each one.)
     pub fn real(&self, key: &str, v: f64) -> Result<f64, StudyError> {
-        let d = def(key).unwrap_or_else(|| panic!("unregistered study key {key}"));
-        d.check(v).map_err(|k| self.err(key, k))
+        match def(key) {
+            Some(d) => d.check(v).map_err(|k| self.err(key, k)),
+            None => Err(self.invalid(
+                key,
+                format!("internal error: `{key}` has no key definition; please report this"),
+            )),
+        }
     }
 
     /// A whole value of a registered key, range-checked.
