@@ -546,9 +546,11 @@ fn run() -> Result<(), app::Error> {
             let dir = out.out.clone().unwrap_or_else(|| job.default_out());
             if let Job::Suite(suite, ov) = &job {
                 let bar = Bar::new(out.quiet);
+                let mut t = Instant::now();
                 let r = app::suite(suite, ov, &dir, &bar, |s, o| {
                     println!("== {} ({})", s.name, s.file);
-                    print_outcome(s, o, &dir.join(&s.name), f64::NAN);
+                    print_outcome(s, o, &dir.join(&s.name), t.elapsed().as_secs_f64());
+                    t = Instant::now();
                 })?;
                 println!("{}: {}", r.title, dir.join("report.html").display());
             } else {
