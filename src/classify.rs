@@ -17,14 +17,15 @@
 //! with n the smallest such period.
 //!
 //! ## The closed-curve test
-//! Points on an invariant circle of a map that is conjugate to a rotation
-//! keep their cyclic order under the map. The points are projected on their
-//! two principal axes, ordered by angle about their centroid, and for every k
-//! the step in that order from point k to point k+1 is taken: on a closed
-//! curve it is the same step (mod the number of points) for all but a few k
-//! (the three-gap theorem), so the test passes when at least
-//! `curve_order_fraction` of the steps are equal. The rotation number is the
-//! mean angle advance per iteration / 2 pi.
+//! On an invariant circle the map is a circle homeomorphism, which keeps
+//! the cyclic order of points. The Poincaré points are projected on their
+//! two principal axes and ordered by angle about their centroid; the images
+//! of the points (point k -> point k+1), taken in that order, must be in
+//! angular order again up to one wrap-around. `order_fraction` is
+//! `1 - (descents - 1) / points` of the images' ranks around the cycle (1 for
+//! a kept order, about 0.5 for scrambled points); the test passes at
+//! `curve_order_fraction`. The rotation number is the mean angle advance per
+//! iteration / 2 pi.
 //!
 //! ## References
 //! * G. A. Gottwald, I. Melbourne, *A new test for chaos in deterministic
@@ -442,18 +443,25 @@ pub fn closed_curve<const N: usize>(points: &[State<N>]) -> Option<CurveTest> {
     for (r, &k) in by_angle.iter().enumerate() {
         rank[k] = r;
     }
-    let mut steps: std::collections::BTreeMap<usize, usize> = Default::default();
-    for k in 0..m - 1 {
-        *steps.entry((rank[k + 1] + m - rank[k]) % m).or_default() += 1;
-    }
-    let mode = steps.values().copied().max().unwrap_or(0);
+    // The images (k -> k+1) of the points, taken in angular order, must be
+    // in angular order again up to one wrap-around: count the descents of
+    // their ranks around the cycle (exactly one when the order is kept).
+    let images: Vec<usize> = by_angle
+        .iter()
+        .filter(|&&k| k + 1 < m)
+        .map(|&k| rank[k + 1])
+        .collect();
+    let len = images.len();
+    let descents = (0..len)
+        .filter(|&j| images[(j + 1) % len] < images[j])
+        .count();
     let tau = std::f64::consts::TAU;
     let advance: f64 = (0..m - 1)
         .map(|k| (angle[k + 1] - angle[k]).rem_euclid(tau))
         .sum::<f64>()
         / (m - 1) as f64;
     Some(CurveTest {
-        order_fraction: mode as f64 / (m - 1) as f64,
+        order_fraction: 1.0 - descents.saturating_sub(1) as f64 / len as f64,
         rotation_number: advance / tau,
     })
 }

@@ -1,6 +1,6 @@
 //! Spectrum against a naive DFT and known lines; classification on synthetic
 //! Poincaré sequences.
-use gearchaos::classify::{classify, poincare_period, ClassifySettings, MotionClass};
+use gearchaos::classify::{classify, closed_curve, poincare_period, ClassifySettings, MotionClass};
 use gearchaos::ode::State;
 use gearchaos::spectrum::power_spectrum;
 use nalgebra::SVector;
@@ -71,8 +71,30 @@ fn period_detection_on_synthetic_sequences() {
     assert_eq!(classify(&p3, -0.01, 1e-4, &s), MotionClass::Periodic(3));
     assert_eq!(classify(&qp, 1e-5, 1e-4, &s), MotionClass::QuasiPeriodic);
     assert_eq!(classify(&qp, 0.05, 1e-3, &s), MotionClass::Chaotic);
-    // Positive but not settled (2x convergence) is not called chaotic.
-    assert_eq!(classify(&qp, 0.002, 1e-3, &s), MotionClass::QuasiPeriodic);
+    // Positive but not settled (2x convergence) is not called chaotic, and a
+    // positive LLE above the tolerance is never quasi-periodic.
+    assert_eq!(classify(&qp, 0.002, 1e-3, &s), MotionClass::Unresolved);
+    // The closed-curve test: the points of an irrational rotation keep their
+    // cyclic order (rotation number (sqrt 5 - 1) / 2 mod 1); scrambled ones do not.
+    let c = closed_curve(&qp).unwrap();
+    assert!(c.order_fraction > 0.95, "{c:?}");
+    let rho = (5f64.sqrt() - 1.0) / 2.0;
+    assert!(
+        (c.rotation_number - rho).abs() < 1e-3 || (c.rotation_number - (1.0 - rho)).abs() < 1e-3,
+        "{c:?}"
+    );
+    let logistic: Vec<f64> = (0..=200)
+        .scan(0.3f64, |x, _| {
+            *x = 4.0 * *x * (1.0 - *x);
+            Some(*x)
+        })
+        .collect();
+    let scrambled = seq(|k| logistic[k], 200);
+    assert!(closed_curve(&scrambled).unwrap().order_fraction < 0.5);
+    assert_eq!(
+        classify(&scrambled, 1e-5, 1e-4, &s),
+        MotionClass::Unresolved
+    );
     assert_eq!(classify(&qp, -0.01, 1e-4, &s), MotionClass::Unresolved);
     assert_eq!(MotionClass::Periodic(4).to_string(), "period-4");
 }

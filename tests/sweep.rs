@@ -210,15 +210,30 @@ fn cli_sweep_round_trip() {
     let mut lines = pts.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "value,direction,omega,rpm,lle,lle_per_period,class,period,dynamic_factor,contact_loss_fraction,backside_contact_fraction,impact_regime"
+        "value,direction,omega,rpm,lle,lle_per_period,class,period,dynamic_factor,contact_loss_fraction,backside_contact_fraction,impact_regime,lle_method,stability_exponent,max_multiplier,grazing_margin"
     );
     assert_eq!(lines.clone().count(), 8);
-    for l in lines {
-        assert_eq!(l.split(',').count(), 12, "{l}");
-    }
     let bif = std::fs::read_to_string(out.join("bifurcation.csv")).unwrap();
     assert!(bif.starts_with("value,direction,k,X,dX\n"));
-    assert_eq!(bif.lines().count(), 1 + 8 * 200);
+    let mut rows = std::collections::BTreeMap::<(String, String), usize>::new();
+    for l in bif.lines().skip(1) {
+        let c: Vec<&str> = l.split(',').collect();
+        *rows
+            .entry((c[0].to_string(), c[1].to_string()))
+            .or_default() += 1;
+    }
+    // A periodic verdict by shooting records its orbit's n points, any
+    // other its record: 200 periods, or 400 or 800 after extensions.
+    for l in lines {
+        let c: Vec<&str> = l.split(',').collect();
+        assert_eq!(c.len(), 16, "{l}");
+        let n = rows[&(c[0].to_string(), c[1].to_string())];
+        if c[12] == "floquet" {
+            assert_eq!(n, c[7].parse::<usize>().unwrap(), "{l}");
+        } else {
+            assert!([200, 400, 800].contains(&n), "{n} points: {l}");
+        }
+    }
     let sum = std::fs::read_to_string(out.join("summary.json")).unwrap();
     assert!(!pts.to_lowercase().contains("nan") && !sum.to_lowercase().contains("nan"));
     let v: serde_json::Value = serde_json::from_str(&sum).unwrap();
