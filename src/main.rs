@@ -15,7 +15,25 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Mutex;
 use std::time::Instant;
+
+/// Staging folders of the run in progress: removed when interrupted.
+static STAGING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// On SIGINT / SIGTERM / SIGHUP: remove the staging folders (an earlier
+/// complete result stays untouched) and exit with status 130.
+fn install_interrupt_handler() {
+    let _ = ctrlc::set_handler(|| {
+        if let Ok(dirs) = STAGING.lock() {
+            for d in dirs.iter() {
+                let _ = std::fs::remove_dir_all(d);
+            }
+        }
+        eprintln!("interrupted: no partial results were kept");
+        std::process::exit(130);
+    });
+}
 
 #[derive(Parser)]
 #[command(
@@ -143,6 +161,28 @@ struct OutArgs {
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
+    /// Refuse runs whose results would need more memory than this (e.g. 4G,
+    /// 500M; default: the memory available).
+    #[arg(long, value_name = "BYTES", value_parser = parse_bytes)]
+    max_memory: Option<f64>,
+}
+
+/// `4G`, `500M`, `64k` or a plain number of bytes.
+fn parse_bytes(s: &str) -> Result<f64, String> {
+    let t = s.trim();
+    let (num, mult) = match t.chars().last() {
+        Some('k' | 'K') => (&t[..t.len() - 1], 1e3),
+        Some('m' | 'M') => (&t[..t.len() - 1], 1e6),
+        Some('g' | 'G') => (&t[..t.len() - 1], 1e9),
+        Some('t' | 'T') => (&t[..t.len() - 1], 1e12),
+        _ => (t, 1.0),
+    };
+    match num.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v * mult),
+        _ => Err(format!(
+            "`{s}` is not a memory size; accepted: a positive number with an optional k, M, G or T"
+        )),
+    }
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -200,6 +240,16 @@ impl Progress for Bar {
     }
     fn end(&self) {
         self.0.finish_and_clear();
+    }
+    fn staging(&self, dir: Option<&Path>) {
+        if let Ok(mut dirs) = STAGING.lock() {
+            match dir {
+                Some(d) => dirs.push(d.to_path_buf()),
+                None => {
+                    dirs.pop();
+                }
+            }
+        }
     }
 }
 
@@ -366,12 +416,26 @@ fn print_optimise(study: &Study, o: &app::OptimiseOutcome, dir: &Path, seconds: 
     println!("  {seconds:.1} s; results in {}", dir.display());
 }
 
-/// Runs one job (not a suite) and prints its outcome.
-fn run_job(job: &Job, out: Option<PathBuf>, quiet: bool) -> Result<PathBuf, app::Error> {
-    let dir = out.unwrap_or_else(|| job.default_out());
+/// Checks the job's memory and announces a long run.
+fn check_resources(job: &Job, max_memory: Option<f64>) -> Result<(), app::Error> {
+    let e = job.check_memory(max_memory)?;
+    if e.steps > app::resources::LONG_RUN_STEPS {
+        eprintln!(
+            "note: this run integrates up to {:.1e} RK4 steps (about {:.0} core-minutes at 1e7 steps/s); it can be interrupted with Ctrl-C without leaving partial results",
+            e.steps,
+            e.steps / 1e7 / 60.0
+        );
+    }
+    Ok(())
+}
+
+/// Runs one job (not a suite) as one result set and prints its outcome.
+fn run_job(job: &Job, out: &OutArgs, report: bool) -> Result<PathBuf, app::Error> {
+    let dir = out.out.clone().unwrap_or_else(|| job.default_out());
+    check_resources(job, out.max_memory)?;
     let t0 = Instant::now();
-    let bar = Bar::new(quiet);
-    let o = app::run(job, &dir, &bar)?;
+    let bar = Bar::new(out.quiet);
+    let o = app::run_staged(job, &dir, report, &bar)?;
     let study = match job {
         Job::Simulate(s) | Job::Sweep(s, _) | Job::Map(s, _) | Job::Optimise(s, _) => s,
         Job::Suite(..) => unreachable!("suites run through app::suite"),
@@ -435,7 +499,8 @@ fn run() -> Result<(), app::Error> {
                 unreachable!("the simulate command sets analysis.kind")
             };
             let dir = out.unwrap_or_else(|| job.default_out());
-            let summary = app::simulate(study, &dir)?;
+            check_resources(&job, None)?;
+            let summary = app::staged(&dir, &Bar::new(true), |d| app::simulate(study, d))?;
             if json {
                 println!(
                     "{}",
@@ -484,7 +549,7 @@ fn run() -> Result<(), app::Error> {
             if let Some(v) = start {
                 opts.push(opt_override("sweep.start", s(word(v)), "--start"));
             }
-            run_job(&load_job(&common, opts)?, out.out, out.quiet)?;
+            run_job(&load_job(&common, opts)?, &out, false)?;
         }
         Command::Map {
             common,
@@ -507,7 +572,7 @@ fn run() -> Result<(), app::Error> {
                     "--start",
                 ));
             }
-            run_job(&load_job(&common, opts)?, out.out, out.quiet)?;
+            run_job(&load_job(&common, opts)?, &out, false)?;
         }
         Command::Optimise {
             common,
@@ -530,7 +595,7 @@ fn run() -> Result<(), app::Error> {
                     "--seed",
                 ));
             }
-            run_job(&load_job(&common, opts)?, out.out, out.quiet)?;
+            run_job(&load_job(&common, opts)?, &out, false)?;
         }
         Command::Report { dir } => {
             let r = write_report(&dir)?;
@@ -549,13 +614,13 @@ fn run() -> Result<(), app::Error> {
                 let mut t = Instant::now();
                 let r = app::suite(suite, ov, &dir, &bar, |s, o| {
                     println!("== {} ({})", s.name, s.file);
-                    print_outcome(s, o, &dir.join(&s.name), t.elapsed().as_secs_f64());
+                    let member = dir.join(app::folder_name(&s.name));
+                    print_outcome(s, o, &member, t.elapsed().as_secs_f64());
                     t = Instant::now();
                 })?;
                 println!("{}: {}", r.title, dir.join("report.html").display());
             } else {
-                run_job(&job, Some(dir.clone()), out.quiet)?;
-                write_report(&dir)?;
+                run_job(&job, &out, true)?;
                 println!("  report: {}", dir.join("report.html").display());
             }
         }
@@ -564,6 +629,7 @@ fn run() -> Result<(), app::Error> {
 }
 
 fn main() -> ExitCode {
+    install_interrupt_handler();
     match run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

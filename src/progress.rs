@@ -12,6 +12,10 @@ pub trait Progress: Sync {
     fn tick(&self) {}
     /// The stage ended.
     fn end(&self) {}
+    /// Results are being written into this staging folder (`Some`) until it
+    /// is moved into place (`None`): a front end that is interrupted should
+    /// remove it, so no partial result set is left.
+    fn staging(&self, _dir: Option<&std::path::Path>) {}
 }
 
 /// Reports nothing.

@@ -205,11 +205,36 @@ fn load_dir(dir: &Path, rel: String) -> Result<Option<ResultSet>, ReportError> {
     }))
 }
 
-/// Result folders in `dir` and its immediate sub-folders (sorted by name).
+/// Deepest sub-folder level searched for results.
+pub const DISCOVERY_DEPTH: usize = 4;
+
+/// Result folders in `dir` and its sub-folders down to [`DISCOVERY_DEPTH`]
+/// levels (sorted by path; `report_points` and hidden folders skipped).
 pub fn discover(dir: &Path) -> Result<Vec<ResultSet>, ReportError> {
     let mut sets = vec![];
-    if let Some(s) = load_dir(dir, ".".into())? {
+    walk(dir, dir, 0, &mut sets)?;
+    if sets.is_empty() {
+        return Err(ReportError::Empty(dir.display().to_string()));
+    }
+    Ok(sets)
+}
+
+fn walk(
+    root: &Path,
+    dir: &Path,
+    depth: usize,
+    sets: &mut Vec<ResultSet>,
+) -> Result<(), ReportError> {
+    let rel = if depth == 0 {
+        ".".to_string()
+    } else {
+        dir.strip_prefix(root).unwrap_or(dir).display().to_string()
+    };
+    if let Some(s) = load_dir(dir, rel)? {
         sets.push(s);
+    }
+    if depth >= DISCOVERY_DEPTH {
+        return Ok(());
     }
     let mut subs: Vec<PathBuf> = std::fs::read_dir(dir)
         .map_err(|e| ReportError::Io {
@@ -217,22 +242,19 @@ pub fn discover(dir: &Path) -> Result<Vec<ResultSet>, ReportError> {
             message: e.to_string(),
         })?
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.is_dir() && p.file_name().is_some_and(|n| n != "report_points"))
+        .filter(|p| {
+            p.is_dir()
+                && p.file_name().is_some_and(|n| {
+                    let n = n.to_string_lossy();
+                    n != "report_points" && !n.starts_with('.')
+                })
+        })
         .collect();
     subs.sort();
     for s in subs {
-        let rel = s
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        if let Some(r) = load_dir(&s, rel)? {
-            sets.push(r);
-        }
+        walk(root, &s, depth + 1, sets)?;
     }
-    if sets.is_empty() {
-        return Err(ReportError::Empty(dir.display().to_string()));
-    }
-    Ok(sets)
+    Ok(())
 }
 
 /// Builds the report of the result sets in `dir`; representative points are

@@ -155,7 +155,8 @@ impl Document {
 
     /// Applies an override: creates tables on the way, replaces the key's
     /// alternative (setting the rpm drops Omega), keeps a float key a float
-    /// when given an integer, and refuses to set a list.
+    /// when given an integer (but never turns a float into an integer), and
+    /// refuses to set a list.
     pub fn apply(&mut self, o: &Override) -> Result<(), StudyError> {
         let key = o.key.as_str();
         let bad = |m: String| StudyError {
@@ -184,13 +185,10 @@ impl Document {
             }
             self.origins.remove(alt);
         }
+        // `x=1` works for a float key; a float for a whole-number key is
+        // refused exactly as in a file.
         let value = match (t.get(leaf), o.value.clone()) {
             (Some(toml::Value::Float(_)), toml::Value::Integer(i)) => toml::Value::Float(i as f64),
-            (Some(toml::Value::Integer(_)), toml::Value::Float(f))
-                if f.fract() == 0.0 && f.abs() < 9e15 =>
-            {
-                toml::Value::Integer(f as i64)
-            }
             (Some(toml::Value::Array(_)), _) => {
                 return Err(bad(
                     "the key is a list; lists cannot be set with an override".into(),

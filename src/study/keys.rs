@@ -204,7 +204,7 @@ impl KeyDef {
         } else {
             Err(ErrorKind::OutOfRange {
                 what: self.what.to_string(),
-                value: format!("{v}"),
+                value: num(v),
                 accepted: self.range.accepted(),
             })
         }
@@ -693,7 +693,7 @@ pub static KEYS: &[KeyDef] = &[
     key!(
         "solver.settle_factor",
         "settle factor",
-        Range::open_closed(0.0, 1.0),
+        Range::open(0.0, 1.0),
         Field::SettleFactor,
         Any
     ),
@@ -912,8 +912,9 @@ impl Knob {
     pub fn apply(&self, case: &Case, v: f64) -> Result<Case, String> {
         if !self.range().accepts(v) {
             return Err(format!(
-                "{} = {v} is out of range; accepted: {}",
+                "{} = {} is out of range; accepted: {}",
                 self.what(),
+                num(v),
                 self.range().accepted()
             ));
         }

@@ -296,9 +296,13 @@ pub struct DirectionRun {
     pub points: Vec<PointOutcome>,
 }
 
-/// The run order of a sweep's directions: `(direction, values)`.
+/// The run order of a sweep's directions: `(direction, values)`; `up` is
+/// always increasing values, whichever end the axis names first.
 pub fn direction_paths(spec: &SweepSpec) -> Vec<(Direction, Vec<f64>)> {
-    let up = spec.axis.values();
+    let mut up = spec.axis.values();
+    if spec.axis.from > spec.axis.to {
+        up.reverse();
+    }
     let down: Vec<f64> = up.iter().rev().copied().collect();
     match spec.direction {
         Direction::Up => vec![(Direction::Up, up)],

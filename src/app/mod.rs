@@ -1,0 +1,511 @@
+//! # Library entry points: one per analysis
+//!
+//! Owns the top of the library: load a study file into a [`Job`] (the
+//! validated study plus the validated specification of what it asks for),
+//! run it ([`simulate`], [`sweep`], [`map`], [`optimise`], [`suite`]) into an
+//! output folder, and return a typed outcome. Progress goes to a
+//! [`Progress`] observer; nothing here prints. The command line is a thin
+//! layer over these functions; so is any other front end.
+//!
+//! Errors are an [`Error`] whose [`Error::exit_code`] separates bad input
+//! (2) from computation failures (1).
+//!
+//! ## Result sets are all-or-nothing
+//! Every run writes into a staging folder beside its output folder
+//! (`.<name>.partial-<pid>`), announced to the [`Progress`] observer, and
+//! moves it into place when complete: an earlier result in the output folder
+//! is replaced as a whole (never mixed with new files), a failed run leaves
+//! the earlier result, and an interrupted one at most the clearly named
+//! staging folder (which a front end removes on SIGINT / SIGTERM).
+//!
+//! ## Resource bounds
+//! Before a job runs, [`resources`] estimates its memory and integration
+//! steps from the validated study; a job whose memory would exceed the
+//! available memory (or a given limit) is refused as bad input.
+
+pub mod resources;
+
+use crate::analysis::analyse;
+use crate::optimise::{search_designs, verify, window_evaluations, windows, OptimiseSpec, Windows};
+use crate::progress::Progress;
+use crate::report::{write_report, Report, ReportError};
+use crate::results::optimise::{write_optimise, BestReport};
+use crate::results::point::{write_point, PointSummary};
+use crate::results::sweep::{write_map, write_sweep, MapSummary, SweepSummary};
+use crate::results::OutputError;
+use crate::study::suite::is_suite;
+use crate::study::{AnalysisKind, Document, ErrorKind, Override, Study, StudyError, Suite};
+use crate::sweep::{MapSpec, SweepSpec};
+use crate::trajectory::DynamicsError;
+use std::path::{Path, PathBuf};
+
+/// Any error of an entry point.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// Bad study input (file, key, value).
+    #[error(transparent)]
+    Study(#[from] StudyError),
+    /// The simulation of a single point failed (diverged).
+    #[error("simulating {file} at Omega = {omega}: {source}")]
+    Dynamics {
+        /// The study file.
+        file: String,
+        /// The operating point.
+        omega: f64,
+        /// Why.
+        source: DynamicsError,
+    },
+    /// The design search could not run.
+    #[error("design search: {0}")]
+    Search(String),
+    /// Result files could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// The report could not be built or written.
+    #[error(transparent)]
+    Report(#[from] ReportError),
+    /// Every point of a sweep or map failed: there is nothing to report.
+    #[error("every one of the {points} points failed, so no results were written; the first failure: {first}")]
+    AllFailed {
+        /// Points computed.
+        points: usize,
+        /// The first failure's reason.
+        first: String,
+    },
+    /// The job needs more memory than allowed.
+    #[error("{file}: the {what} would hold about {need} of results in memory, more than the {limit} {source_of_limit}; reduce the points, record_periods or samples per period")]
+    TooLarge {
+        /// The study file.
+        file: String,
+        /// What is run.
+        what: String,
+        /// Memory needed.
+        need: String,
+        /// The limit.
+        limit: String,
+        /// Where the limit comes from.
+        source_of_limit: String,
+    },
+}
+
+impl Error {
+    /// Process exit status: 2 for bad input (study files, keys, values,
+    /// result folders the report cannot read), 1 for a failed computation or
+    /// a failed write.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Error::Study(_) | Error::TooLarge { .. } => 2,
+            Error::Report(r) if r.is_input() => 2,
+            _ => 1,
+        }
+    }
+}
+
+/// A loaded study and what it asks for.
+#[derive(Debug, Clone)]
+pub enum Job {
+    /// One operating point.
+    Simulate(Study),
+    /// A sweep.
+    Sweep(Study, SweepSpec),
+    /// A map.
+    Map(Study, MapSpec),
+    /// A design optimisation.
+    Optimise(Study, Box<OptimiseSpec>),
+    /// Several studies, one report (overrides apply to every member).
+    Suite(Suite, Vec<Override>),
+}
+
+impl Job {
+    /// The output folder when none is given: `results/<name>` (the name as
+    /// one safe path component, [`folder_name`]).
+    pub fn default_out(&self) -> PathBuf {
+        let name = match self {
+            Job::Simulate(s) | Job::Sweep(s, _) | Job::Map(s, _) | Job::Optimise(s, _) => &s.name,
+            Job::Suite(s, _) => &s.name,
+        };
+        Path::new("results").join(folder_name(name))
+    }
+
+    /// The study of a single job (None for a suite).
+    pub fn study(&self) -> Option<&Study> {
+        match self {
+            Job::Simulate(s) | Job::Sweep(s, _) | Job::Map(s, _) | Job::Optimise(s, _) => Some(s),
+            Job::Suite(..) => None,
+        }
+    }
+
+    /// What the job holds in memory and integrates, at most.
+    pub fn estimate(&self) -> resources::Estimate {
+        match self {
+            Job::Simulate(s) => resources::simulate(&s.case),
+            Job::Sweep(s, spec) => resources::sweep(&s.case, spec),
+            Job::Map(s, spec) => resources::map(&s.case, spec),
+            Job::Optimise(s, spec) => {
+                // A design evaluation is a fresh sweep of `speeds` points.
+                let per = resources::simulate(&s.case).steps / 2.0;
+                let n = (spec.search.budget + window_evaluations(spec)) * spec.space.speeds;
+                resources::Estimate {
+                    memory_bytes: 1e6 + n as f64 * 2e3,
+                    steps: per * n as f64 * (1.0 + 2.0 * spec.verify_factor as f64),
+                }
+            }
+            Job::Suite(..) => resources::Estimate::default(),
+        }
+    }
+
+    /// Refuses the job when its memory estimate exceeds `limit` bytes (or,
+    /// without a limit, the memory the system has available).
+    pub fn check_memory(&self, limit: Option<f64>) -> Result<resources::Estimate, Error> {
+        let e = self.estimate();
+        let (cap, source) = match limit {
+            Some(l) => (Some(l), "limit given (--max-memory)"),
+            None => (
+                resources::available_memory(),
+                "memory available on this machine",
+            ),
+        };
+        if let (Some(cap), Some(study)) = (cap, self.study()) {
+            if e.memory_bytes > cap {
+                let what = match self {
+                    Job::Simulate(_) => "simulation",
+                    Job::Sweep(..) => "sweep",
+                    Job::Map(..) => "map",
+                    _ => "run",
+                };
+                return Err(Error::TooLarge {
+                    file: study.file.clone(),
+                    what: what.into(),
+                    need: resources::bytes(e.memory_bytes),
+                    limit: resources::bytes(cap),
+                    source_of_limit: source.into(),
+                });
+            }
+        }
+        Ok(e)
+    }
+}
+
+/// A name as one safe path component: path separators and control
+/// characters become `_`, leading dots and surrounding blanks go, and an
+/// empty result is `study` — so `../../x` cannot leave the results folder.
+pub fn folder_name(name: &str) -> String {
+    let s: String = name
+        .chars()
+        .map(|c| {
+            if c.is_control() || matches!(c, '/' | '\\' | ':') {
+                '_'
+            } else {
+                c
+            }
+        })
+        .collect();
+    let s = s.trim().trim_start_matches('.').trim();
+    if s.is_empty() {
+        "study".into()
+    } else {
+        s.to_string()
+    }
+}
+
+fn out_err(path: &Path, message: impl Into<String>) -> Error {
+    Error::Output(OutputError {
+        path: path.display().to_string(),
+        message: message.into(),
+    })
+}
+
+/// Runs `write` into a fresh staging folder beside `out` and moves the
+/// complete result into place (module docs).
+pub fn staged<T>(
+    out: &Path,
+    progress: &dyn Progress,
+    write: impl FnOnce(&Path) -> Result<T, Error>,
+) -> Result<T, Error> {
+    if out.exists() && !out.is_dir() {
+        return Err(out_err(
+            out,
+            "exists and is not a folder; give another --out or remove the file",
+        ));
+    }
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "results".into());
+    let parent = match out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&parent)
+        .map_err(|e| out_err(&parent, format!("cannot create the folder: {e}")))?;
+    let pid = std::process::id();
+    let stage = parent.join(format!(".{name}.partial-{pid}"));
+    if stage.exists() {
+        let _ = std::fs::remove_dir_all(&stage);
+    }
+    std::fs::create_dir(&stage)
+        .map_err(|e| out_err(&stage, format!("cannot create the staging folder: {e}")))?;
+    progress.staging(Some(&stage));
+    let result = write(&stage).and_then(|t| {
+        let old = parent.join(format!(".{name}.old-{pid}"));
+        if out.exists() {
+            std::fs::rename(out, &old)
+                .map_err(|e| out_err(out, format!("cannot replace the earlier result: {e}")))?;
+        }
+        match std::fs::rename(&stage, out) {
+            Ok(()) => {
+                let _ = std::fs::remove_dir_all(&old);
+                Ok(t)
+            }
+            Err(e) => {
+                let _ = std::fs::rename(&old, out);
+                Err(out_err(
+                    out,
+                    format!("cannot move the results into place: {e}"),
+                ))
+            }
+        }
+    });
+    if result.is_err() {
+        let _ = std::fs::remove_dir_all(&stage);
+    }
+    progress.staging(None);
+    result
+}
+
+/// The first failure of a run whose every point failed.
+fn all_failed<'a>(
+    mut points: impl Iterator<Item = &'a crate::sweep::PointOutcome>,
+) -> Option<Error> {
+    let mut n = 0;
+    let mut first = None;
+    for p in points.by_ref() {
+        n += 1;
+        match p {
+            Ok(_) => return None,
+            Err(e) if first.is_none() => first = Some(e.clone()),
+            Err(_) => {}
+        }
+    }
+    first.map(|first| Error::AllFailed { points: n, first })
+}
+
+/// Loads `path` with `overrides` and validates everything it declares: the
+/// study, and its `[sweep]`, `[map]` and `[optimise]` sections whenever
+/// present (so a typo fails before anything runs).
+pub fn load(path: &Path, overrides: &[Override]) -> Result<Job, StudyError> {
+    let doc = Document::load(path)?;
+    if is_suite(&doc) {
+        return Ok(Job::Suite(Suite::from_document(&doc)?, overrides.to_vec()));
+    }
+    job_of(Study::from_document(doc, overrides)?)
+}
+
+/// The job of a validated study.
+pub fn job_of(study: Study) -> Result<Job, StudyError> {
+    let sweep = SweepSpec::from_study(&study)?;
+    let map = MapSpec::from_study(&study)?;
+    let optimise = OptimiseSpec::from_study(&study)?;
+    let missing = |section: &str, what: &str| {
+        study.error(
+            section,
+            ErrorKind::Invalid(format!(
+                "analysis.kind = \"{section}\" needs a [{section}] section ({what})"
+            )),
+        )
+    };
+    Ok(match study.kind {
+        AnalysisKind::Simulate => Job::Simulate(study),
+        AnalysisKind::Sweep => {
+            let s = sweep.ok_or_else(|| missing("sweep", "param, from, to, points"))?;
+            Job::Sweep(study, s)
+        }
+        AnalysisKind::Map => {
+            let m = map.ok_or_else(|| missing("map", "x_param, x_from, x_to, x_points, y_..."))?;
+            Job::Map(study, m)
+        }
+        AnalysisKind::Optimise => {
+            let o = optimise.ok_or_else(|| {
+                missing(
+                    "optimise",
+                    "speed_range_rpm and [[optimise.variable]] entries",
+                )
+            })?;
+            Job::Optimise(study, Box::new(o))
+        }
+        AnalysisKind::Suite => unreachable!("suites are loaded by `load`"),
+    })
+}
+
+/// Simulates the study's operating point into `out`.
+pub fn simulate(study: &Study, out: &Path) -> Result<PointSummary, Error> {
+    let c = &study.case;
+    let init = crate::analysis::InitialState::Equilibrium;
+    let r = analyse(&c.groups, c.omega, &init, &c.solver, &c.classify, true).map_err(|e| {
+        Error::Dynamics {
+            file: study.file.clone(),
+            omega: c.omega,
+            source: e,
+        }
+    })?;
+    Ok(write_point(out, study, &r)?)
+}
+
+/// Runs a sweep into `out`.
+pub fn sweep(
+    study: &Study,
+    spec: &SweepSpec,
+    out: &Path,
+    progress: &dyn Progress,
+) -> Result<SweepSummary, Error> {
+    progress.begin(spec.size() as u64, "points");
+    let runs = crate::sweep::sweep(&study.case, spec, &|| progress.tick());
+    progress.end();
+    if let Some(e) = all_failed(runs.iter().flat_map(|r| r.points.iter())) {
+        return Err(e);
+    }
+    Ok(write_sweep(out, study, spec, &runs)?)
+}
+
+/// Runs a map into `out`.
+pub fn map(
+    study: &Study,
+    spec: &MapSpec,
+    out: &Path,
+    progress: &dyn Progress,
+) -> Result<MapSummary, Error> {
+    progress.begin(spec.size() as u64, "cells");
+    let m = crate::sweep::map(&study.case, spec, &|| progress.tick());
+    progress.end();
+    if let Some(e) = all_failed(m.cells.iter().flatten()) {
+        return Err(e);
+    }
+    Ok(write_map(out, study, spec, &m)?)
+}
+
+/// What an optimisation found.
+#[derive(Debug, Clone)]
+pub struct OptimiseOutcome {
+    /// `best.json`.
+    pub best: BestReport,
+    /// `windows.json`.
+    pub windows: Windows,
+}
+
+/// Runs the design search, the windows and the re-verification into `out`.
+pub fn optimise(
+    study: &Study,
+    spec: &OptimiseSpec,
+    out: &Path,
+    progress: &dyn Progress,
+) -> Result<OptimiseOutcome, Error> {
+    let case = &study.case;
+    progress.begin(
+        (spec.search.budget + window_evaluations(spec)) as u64,
+        "designs",
+    );
+    let tick = || progress.tick();
+    let result = search_designs(case, spec, &tick).map_err(Error::Search)?;
+    let best = result.best_detail.design.clone();
+    let verification = verify(case, spec, &best);
+    let evaluated: Vec<_> = result.history.iter().map(|e| e.detail.clone()).collect();
+    let win = windows(case, spec, &best, &evaluated, &tick);
+    progress.end();
+    let best = write_optimise(out, study, spec, &result, verification, &win)?;
+    Ok(OptimiseOutcome { best, windows: win })
+}
+
+/// The outcome of one study of a run.
+#[derive(Debug, Clone)]
+pub enum Outcome {
+    /// A point.
+    Point(Box<PointSummary>),
+    /// A sweep.
+    Sweep(Box<SweepSummary>),
+    /// A map.
+    Map(Box<MapSummary>),
+    /// An optimisation.
+    Optimise(Box<OptimiseOutcome>),
+}
+
+/// Runs one (non-suite) job into `out`.
+pub fn run(job: &Job, out: &Path, progress: &dyn Progress) -> Result<Outcome, Error> {
+    Ok(match job {
+        Job::Simulate(s) => Outcome::Point(Box::new(simulate(s, out)?)),
+        Job::Sweep(s, spec) => Outcome::Sweep(Box::new(sweep(s, spec, out, progress)?)),
+        Job::Map(s, spec) => Outcome::Map(Box::new(map(s, spec, out, progress)?)),
+        Job::Optimise(s, spec) => Outcome::Optimise(Box::new(optimise(s, spec, out, progress)?)),
+        Job::Suite(..) => unreachable!("suites run through `suite`"),
+    })
+}
+
+/// Runs one (non-suite) job into `out` as one result set, with the design
+/// report when `report` is set.
+pub fn run_staged(
+    job: &Job,
+    out: &Path,
+    report: bool,
+    progress: &dyn Progress,
+) -> Result<Outcome, Error> {
+    staged(out, progress, |dir| {
+        let o = run(job, dir, progress)?;
+        if report {
+            write_report(dir)?;
+        }
+        Ok(o)
+    })
+}
+
+/// Every member of a suite run into `out/<member>/`, then one report, all
+/// as one result set. Members with the same output folder are an error.
+pub fn suite(
+    suite: &Suite,
+    overrides: &[Override],
+    out: &Path,
+    progress: &dyn Progress,
+    mut each: impl FnMut(&Study, &Outcome),
+) -> Result<Report, Error> {
+    // Validate every member before running any, so a typo fails fast.
+    let jobs: Vec<Job> = suite
+        .studies
+        .iter()
+        .map(|p| load(p, overrides))
+        .collect::<Result<_, _>>()?;
+    let mut names: Vec<(String, String)> = vec![];
+    for job in &jobs {
+        let study = match job {
+            Job::Simulate(s) | Job::Sweep(s, _) | Job::Map(s, _) | Job::Optimise(s, _) => s,
+            Job::Suite(s, _) => {
+                return Err(StudyError::of_file(
+                    &suite.file,
+                    ErrorKind::Invalid(format!(
+                        "key `suite.studies`: `{}` is itself a suite; a suite lists studies, not suites",
+                        s.file
+                    )),
+                )
+                .into())
+            }
+        };
+        let folder = folder_name(&study.name);
+        if let Some((_, other)) = names.iter().find(|(f, _)| *f == folder) {
+            return Err(StudyError::of_file(
+                &suite.file,
+                ErrorKind::Invalid(format!(
+                    "key `suite.studies`: `{}` and `{other}` both write into `{folder}/` (the same study name); give each member its own `name`",
+                    study.file
+                )),
+            )
+            .into());
+        }
+        names.push((folder, study.file.clone()));
+    }
+    staged(out, progress, |dir| {
+        for (job, (folder, _)) in jobs.iter().zip(&names) {
+            let o = run(job, &dir.join(folder), progress)?;
+            if let Some(study) = job.study() {
+                each(study, &o);
+            }
+        }
+        Ok(write_report(dir)?)
+    })
+}

@@ -1,0 +1,141 @@
+//! # Resource bounds, checked before work starts
+//!
+//! Owns the estimate of what a job will hold in memory and how many
+//! integration steps it will take, from the validated study alone (the grid
+//! and transient rules of every point), so that a run that cannot fit is
+//! refused with a clear error before it starts, and a long one is announced.
+//!
+//! Memory counted: per operating point of a sweep or map the Poincaré
+//! points kept for `bifurcation.csv` (up to `record_periods_max`, 16 bytes
+//! each, and about 60 bytes of CSV text each) and a few hundred bytes of
+//! record; for `simulate` the time history (`record_periods x samples per
+//! period` samples of 88 bytes, and about 230 bytes of CSV text each) and the
+//! Poincaré points (80 bytes each). Steps counted: the transient and the
+//! longest record of every point, doubled with the tangent, as an upper
+//! bound (shooting usually needs far fewer).
+
+use crate::analysis::plan;
+use crate::model::GearSystem;
+use crate::study::Case;
+use crate::study::Knob;
+use crate::sweep::{direction_paths, MapSpec, SweepSpec};
+
+/// What a job needs, at most.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Estimate {
+    /// Peak memory of the results held, bytes.
+    pub memory_bytes: f64,
+    /// Integration steps (an upper bound).
+    pub steps: f64,
+}
+
+impl Estimate {
+    fn add(&mut self, o: Estimate) {
+        self.memory_bytes += o.memory_bytes;
+        self.steps += o.steps;
+    }
+}
+
+/// Steps and kept Poincaré points of one operating point.
+fn point(case: &Case) -> (f64, f64, f64) {
+    let sys = GearSystem::new(&case.groups, case.omega);
+    let s = &case.solver;
+    let p = plan(&sys.modes(), case.omega, s);
+    let record = s.record_periods_max.max(s.record_periods) as f64;
+    let tangent = if s.lyapunov { 2.0 } else { 1.0 };
+    let steps = (p.transient_periods as f64 + record) * p.steps_per_period as f64 * tangent;
+    (steps, record, p.samples_per_period as f64)
+}
+
+/// One simulated point with its time history.
+pub fn simulate(case: &Case) -> Estimate {
+    let (steps, record, samples) = point(case);
+    let history = case.solver.record_periods as f64 * samples;
+    Estimate {
+        memory_bytes: history * (88.0 + 230.0) + record * 80.0,
+        steps,
+    }
+}
+
+/// A point of a sweep or map at `v` of `knob` (the base case when `v` is
+/// invalid: the sweep records it as failed).
+fn sweep_point(case: &Case, knob: Knob, v: f64) -> Estimate {
+    let c = knob.apply(case, v).unwrap_or_else(|_| case.clone());
+    let (steps, record, _) = point(&c);
+    Estimate {
+        memory_bytes: 400.0 + record * (16.0 + 60.0),
+        steps,
+    }
+}
+
+/// Points sampled along an axis for the estimate (the ends and between).
+fn sample(values: &[f64]) -> Vec<f64> {
+    let n = values.len();
+    let k = n.min(16);
+    (0..k)
+        .map(|i| values[if k == 1 { 0 } else { i * (n - 1) / (k - 1) }])
+        .collect()
+}
+
+/// Mean over sampled values, scaled to all `count` points.
+fn scaled(count: usize, values: &[f64], each: impl Fn(f64) -> Estimate) -> Estimate {
+    let s = sample(values);
+    let mut total = Estimate::default();
+    for v in &s {
+        total.add(each(*v));
+    }
+    let f = count as f64 / s.len().max(1) as f64;
+    Estimate {
+        memory_bytes: total.memory_bytes * f,
+        steps: total.steps * f,
+    }
+}
+
+/// A sweep.
+pub fn sweep(case: &Case, spec: &SweepSpec) -> Estimate {
+    let mut e = Estimate::default();
+    for (_, values) in direction_paths(spec) {
+        e.add(scaled(values.len(), &values, |v| {
+            sweep_point(case, spec.axis.param, v)
+        }));
+    }
+    e
+}
+
+/// A map (the y values sampled, each row's x values sampled).
+pub fn map(case: &Case, spec: &MapSpec) -> Estimate {
+    let xs = spec.x.values();
+    let ys = spec.y.values();
+    let per_row = |y: f64| {
+        let row = spec.y.param.apply(case, y).unwrap_or_else(|_| case.clone());
+        scaled(xs.len(), &xs, |x| sweep_point(&row, spec.x.param, x))
+    };
+    let mut e = scaled(ys.len(), &ys, per_row);
+    // The cell table itself.
+    e.memory_bytes += (xs.len() * ys.len()) as f64 * 200.0;
+    e
+}
+
+/// Memory the system has available, bytes (Linux `MemAvailable`), if known.
+pub fn available_memory() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024.0)
+}
+
+/// Integration steps above which a run is announced as long (about 20
+/// minutes on one core at 1e7 steps per second).
+pub const LONG_RUN_STEPS: f64 = 1.2e10;
+
+/// Human form of a byte count.
+pub fn bytes(b: f64) -> String {
+    let units = ["B", "kB", "MB", "GB", "TB", "PB"];
+    let mut v = b;
+    let mut i = 0;
+    while v >= 1000.0 && i + 1 < units.len() {
+        v /= 1000.0;
+        i += 1;
+    }
+    format!("{v:.1} {}", units[i])
+}
