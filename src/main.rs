@@ -633,7 +633,10 @@ fn main() -> ExitCode {
     match run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            eprintln!(
+                "error: {}",
+                gearchaos::study::error::escape_controls(&e.to_string())
+            );
             ExitCode::from(e.exit_code())
         }
     }

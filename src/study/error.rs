@@ -101,14 +101,39 @@ pub enum ErrorKind {
     Invalid(String),
 }
 
-/// A study-input error: where, and what, in one paragraph.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{location}: {kind}")]
+/// A study-input error: where, and what, in one paragraph (control
+/// characters of user text, e.g. a newline in a value, are shown escaped).
+#[derive(Debug, Clone, PartialEq)]
 pub struct StudyError {
     /// Where (boxed: errors travel in `Result`s on every path).
     pub location: Box<Location>,
     /// What.
     pub kind: ErrorKind,
+}
+
+impl fmt::Display for StudyError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&escape_controls(&format!(
+            "{}: {}",
+            self.location, self.kind
+        )))
+    }
+}
+
+impl std::error::Error for StudyError {}
+
+/// `s` with control characters (newlines, NUL, ...) escaped, so a message
+/// that quotes user text stays one line.
+pub fn escape_controls(s: &str) -> String {
+    s.chars()
+        .flat_map(|c| {
+            if c.is_control() {
+                c.escape_debug().collect::<Vec<_>>()
+            } else {
+                vec![c]
+            }
+        })
+        .collect()
 }
 
 impl StudyError {
