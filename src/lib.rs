@@ -13,6 +13,7 @@
 //!   switch location), [`trajectory`], [`lyapunov`], [`spectrum`],
 //!   [`classify`], [`grid`], [`progress`], [`shooting`] (stroboscopic map,
 //!   periodic orbits, Floquet multipliers);
+//! * [`geometry`]: ISO 21771 / 6336 / 1328 gear geometry, stiffness, K_v;
 //! * [`model`]: the gear pair; [`analysis`]: one operating point of it;
 //! * [`study`]: TOML study files validated into a typed [`study::Case`],
 //!   and [`study::Knob`]s that move one parameter of it;
@@ -40,6 +41,7 @@
 pub mod analysis;
 pub mod app;
 pub mod classify;
+pub mod geometry;
 pub mod grid;
 pub mod integrate;
 pub mod lyapunov;

@@ -41,6 +41,8 @@ pub struct ParamsReport {
     pub natural_frequencies_hz: Option<Vec<f64>>,
     /// Assumed (defaulted) keys and values.
     pub assumed: Vec<(String, String)>,
+    /// What the `[gear]` drawing gave.
+    pub gear: Option<crate::geometry::GearReport>,
 }
 
 impl ParamsReport {
@@ -72,6 +74,7 @@ impl ParamsReport {
             }),
             modes,
             assumed: study.assumed.clone(),
+            gear: study.gear.as_deref().cloned(),
         }
     }
 
@@ -80,6 +83,28 @@ impl ParamsReport {
         let mut s = String::new();
         let g = &self.dimensionless;
         let _ = writeln!(s, "study {} ({})", self.study, self.file);
+        if let Some(gear) = &self.gear {
+            let _ = writeln!(
+                s,
+                "gear pair from the drawing (ISO 21771 / 6336-1 / 1328-1)"
+            );
+            for (k, v) in gear.rows(self.rpm) {
+                let _ = writeln!(s, "  {k:<52} {v}");
+            }
+            if let Some(kv) = &gear.kv {
+                for c in &kv.caveats {
+                    let _ = writeln!(s, "  K_v caveat: {c}");
+                }
+            }
+            if let Some(p) = &self.physical {
+                let _ = writeln!(
+                    s,
+                    "  model mean mesh stiffness k_m = {:.4e} N/m ({:.3} x the ISO value)",
+                    p.mesh_stiffness_n_m,
+                    p.mesh_stiffness_n_m / gear.iso_mesh_stiffness_n_m
+                );
+            }
+        }
         if let Some(p) = &self.physical {
             let _ = writeln!(s, "physical parameters");
             let _ = writeln!(

@@ -11,6 +11,7 @@ const RANKS: &[(&str, u32)] = &[
     ("progress", 0),
     ("plot", 0),
     ("spectrum", 0),
+    ("geometry", 0),
     ("integrate", 1),
     ("classify", 1),
     ("lyapunov", 2),

@@ -210,7 +210,7 @@ fn cli_sweep_round_trip() {
     let mut lines = pts.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "value,direction,omega,rpm,lle,lle_per_period,class,period,dynamic_factor,contact_loss_fraction,backside_contact_fraction,impact_regime,lle_method,stability_exponent,max_multiplier,grazing_margin"
+        "value,direction,omega,rpm,lle,lle_per_period,class,period,dynamic_factor,contact_loss_fraction,backside_contact_fraction,impact_regime,lle_method,stability_exponent,max_multiplier,grazing_margin,kv_iso"
     );
     assert_eq!(lines.clone().count(), 8);
     let bif = std::fs::read_to_string(out.join("bifurcation.csv")).unwrap();
@@ -226,7 +226,7 @@ fn cli_sweep_round_trip() {
     // other its record: 200 periods, or 400 or 800 after extensions.
     for l in lines {
         let c: Vec<&str> = l.split(',').collect();
-        assert_eq!(c.len(), 16, "{l}");
+        assert_eq!(c.len(), 17, "{l}");
         let n = rows[&(c[0].to_string(), c[1].to_string())];
         if c[12] == "floquet" {
             assert_eq!(n, c[7].parse::<usize>().unwrap(), "{l}");

@@ -283,6 +283,10 @@ pub struct ParameterRecord {
     pub classify: ClassifySettings,
     /// Tool version.
     pub gearchaos_version: String,
+    /// What the `[gear]` drawing gave (geometry, ISO 6336 stiffness and K_v
+    /// model, tolerances, backlash), when the study has one.
+    #[serde(default)]
+    pub gear: Option<crate::geometry::GearReport>,
 }
 
 impl ParameterRecord {
@@ -298,6 +302,7 @@ impl ParameterRecord {
             solver: c.solver.clone(),
             classify: c.classify,
             gearchaos_version: env!("CARGO_PKG_VERSION").to_string(),
+            gear: study.gear.as_deref().cloned(),
         }
     }
 }

@@ -82,6 +82,10 @@ pub struct PointSummary {
     /// What the verdict rests on: the tests that fired, the reason when
     /// unresolved, orbits found (stable and unstable), extensions.
     pub classification_evidence: Evidence,
+    /// ISO 6336-1 method B dynamic factor at this speed (studies with a
+    /// `[gear]` drawing and an accuracy grade).
+    #[serde(default)]
+    pub kv_iso: Option<crate::geometry::Kv>,
     /// Fraction of time in contact loss.
     pub contact_loss_fraction: f64,
     /// Fraction of time in back-side contact.
@@ -141,6 +145,12 @@ impl PointSummary {
             floquet: r.orbit.clone(),
             grazing_margin: r.load.grazing_margin,
             classification_evidence: r.evidence.clone(),
+            kv_iso: study
+                .gear
+                .as_ref()
+                .and_then(|g| g.kv.as_ref())
+                .zip(r.rpm)
+                .map(|(k, n)| k.at(n)),
             contact_loss_fraction: r.load.contact_loss_fraction,
             backside_contact_fraction: r.load.backside_contact_fraction,
             impact_regime: r.load.impact_regime,

@@ -7,6 +7,7 @@ use super::{
     OutputError, ParameterRecord,
 };
 use crate::analysis::{ImpactRegime, LleMethod};
+use crate::geometry::KvModel;
 use crate::plot::{
     diverging, sequential, write_heatmap, Figure, HeatMap, Mark, Panel, Series, PALETTE,
 };
@@ -80,13 +81,18 @@ pub struct PointColumns {
     pub max_multiplier: Option<f64>,
     /// Distance to grazing (no-impact motion), units of b.
     pub grazing_margin: Option<f64>,
+    /// ISO 6336-1 method B dynamic factor at the point's speed (studies
+    /// with a `[gear]` drawing and an accuracy grade).
+    pub kv_iso: Option<f64>,
 }
 
-const POINT_HEADER: &str = "omega,rpm,lle,lle_per_period,class,period,dynamic_factor,contact_loss_fraction,backside_contact_fraction,impact_regime,lle_method,stability_exponent,max_multiplier,grazing_margin";
+const POINT_HEADER: &str = "omega,rpm,lle,lle_per_period,class,period,dynamic_factor,contact_loss_fraction,backside_contact_fraction,impact_regime,lle_method,stability_exponent,max_multiplier,grazing_margin,kv_iso";
 
 impl PointColumns {
-    /// The columns of a computed (or failed) point.
-    pub fn of(p: &PointOutcome) -> Self {
+    /// The columns of a computed (or failed) point; `kv` gives the ISO
+    /// dynamic factor at its speed.
+    pub fn of(p: &PointOutcome, kv: Option<&KvModel>) -> Self {
+        let kv_iso = |rpm: Option<f64>| kv.zip(rpm).map(|(k, r)| k.at(r).kv);
         match p {
             Ok(p) => Self {
                 omega: Some(p.omega),
@@ -103,6 +109,7 @@ impl PointColumns {
                 stability_exponent: p.stability_exponent,
                 max_multiplier: p.max_multiplier,
                 grazing_margin: p.grazing_margin,
+                kv_iso: kv_iso(p.rpm),
             },
             Err(_) => Self {
                 omega: None,
@@ -119,6 +126,7 @@ impl PointColumns {
                 stability_exponent: None,
                 max_multiplier: None,
                 grazing_margin: None,
+                kv_iso: None,
             },
         }
     }
@@ -130,7 +138,7 @@ impl PointColumns {
             LleMethod::None => "none",
         };
         format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             cell(self.omega),
             cell(self.rpm),
             cell(self.lle),
@@ -146,7 +154,8 @@ impl PointColumns {
             self.lle_method.map(method).unwrap_or_default(),
             cell(self.stability_exponent),
             cell(self.max_multiplier),
-            cell(self.grazing_margin)
+            cell(self.grazing_margin),
+            cell(self.kv_iso)
         )
     }
 
@@ -175,6 +184,7 @@ impl PointColumns {
             stability_exponent: parse_cell(f[11], "stability exponent")?,
             max_multiplier: parse_cell(f[12], "multiplier modulus")?,
             grazing_margin: parse_cell(f[13], "grazing margin")?,
+            kv_iso: parse_cell(f[14], "K_v")?,
         })
     }
 }
@@ -288,22 +298,30 @@ impl CsvRow for MapCell {
     }
 }
 
-/// The rows of `points.csv`.
-pub fn point_rows(runs: &[DirectionRun]) -> Vec<PointRow> {
+/// The rows of `points.csv` (with the ISO K_v of `kv` at each speed).
+pub fn point_rows(runs: &[DirectionRun], kv: Option<&KvModel>) -> Vec<PointRow> {
     runs.iter()
         .flat_map(|run| {
-            run.values.iter().zip(&run.points).map(|(v, p)| PointRow {
-                value: *v,
-                direction: run.direction,
-                point: PointColumns::of(p),
-            })
+            run.values
+                .iter()
+                .zip(&run.points)
+                .map(move |(v, p)| PointRow {
+                    value: *v,
+                    direction: run.direction,
+                    point: PointColumns::of(p, kv),
+                })
         })
         .collect()
 }
 
-/// `points.csv` text of a sweep.
+/// `points.csv` text of a sweep (without ISO K_v).
 pub fn points_csv(runs: &[DirectionRun]) -> String {
-    csv_text(&point_rows(runs))
+    csv_text(&point_rows(runs, None))
+}
+
+/// The ISO K_v model of a study's drawing, when it has one.
+pub fn kv_model(study: &Study) -> Option<&KvModel> {
+    study.gear.as_ref().and_then(|g| g.kv.as_ref())
 }
 
 /// The rows of `bifurcation.csv`: every recorded Poincaré point `(X, X')`.
@@ -605,6 +623,55 @@ pub fn bifurcation_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]
     }
 }
 
+/// Dynamic factor over speed per direction, with ISO 6336-1 K_v (method B)
+/// when the study has a drawing with an accuracy grade.
+pub fn dynamic_factor_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]) -> Figure {
+    let mut series = vec![];
+    for (d, run) in runs.iter().enumerate() {
+        series.push(Series {
+            label: format!("nonlinear model, sweep {}", run.direction.name()),
+            points: run
+                .values
+                .iter()
+                .zip(&run.points)
+                .filter_map(|(v, p)| p.as_ref().ok().map(|p| (*v, p.dynamic_factor)))
+                .collect(),
+            color: PALETTE[d],
+            mark: Mark::Line(2),
+        });
+    }
+    if let (Some(kv), Some(run)) = (kv_model(study), runs.first()) {
+        series.push(Series {
+            label: "ISO 6336-1 K_v (method B)".into(),
+            points: run
+                .values
+                .iter()
+                .zip(&run.points)
+                .filter_map(|(v, p)| {
+                    p.as_ref()
+                        .ok()
+                        .and_then(|p| p.rpm)
+                        .map(|r| (*v, kv.at(r).kv))
+                })
+                .collect(),
+            color: PALETTE[6],
+            mark: Mark::Line(1),
+        });
+    }
+    Figure {
+        title: format!("{} — dynamic factor over speed", study.name),
+        size: (1100, 600),
+        panels: vec![Panel {
+            caption: "max tooth contact force / static force".into(),
+            x_label: spec.axis.param.label(),
+            y_label: "dynamic factor".into(),
+            series,
+            x_range: None,
+            weight: 1.0,
+        }],
+    }
+}
+
 /// Writes every sweep file into `dir`.
 pub fn write_sweep(
     dir: &Path,
@@ -614,7 +681,18 @@ pub fn write_sweep(
 ) -> Result<SweepSummary, OutputError> {
     create_dir(dir)?;
     let summary = SweepSummary::new(study, spec, runs);
-    write_text(dir, "points.csv", &points_csv(runs))?;
+    write_text(
+        dir,
+        "points.csv",
+        &csv_text(&point_rows(runs, kv_model(study))),
+    )?;
+    if spec.axis.param.is_speed() {
+        write_fig(
+            dir,
+            "dynamic_factor",
+            &dynamic_factor_figure(study, spec, runs),
+        )?;
+    }
     write_text(dir, "bifurcation.csv", &bifurcation_csv(runs))?;
     write_fig(dir, "bifurcation", &bifurcation_figure(study, spec, runs))?;
     write_json(dir, "summary.json", &summary)?;
@@ -622,7 +700,7 @@ pub fn write_sweep(
 }
 
 /// The cells of `map.csv`, row by row.
-pub fn map_cells(m: &MapResult) -> Vec<MapCell> {
+pub fn map_cells(m: &MapResult, kv: Option<&KvModel>) -> Vec<MapCell> {
     m.cells
         .iter()
         .enumerate()
@@ -630,15 +708,15 @@ pub fn map_cells(m: &MapResult) -> Vec<MapCell> {
             row.iter().enumerate().map(move |(i, p)| MapCell {
                 x: m.x[i],
                 y: m.y[j],
-                point: PointColumns::of(p),
+                point: PointColumns::of(p, kv),
             })
         })
         .collect()
 }
 
-/// `map.csv` text.
+/// `map.csv` text (without ISO K_v).
 pub fn map_csv(m: &MapResult) -> String {
-    csv_text(&map_cells(m))
+    csv_text(&map_cells(m, None))
 }
 
 /// `summary.json` of a map.
@@ -780,7 +858,7 @@ pub fn write_map(
         failed_points,
         parameters: ParameterRecord::of(study),
     };
-    write_text(dir, "map.csv", &map_csv(m))?;
+    write_text(dir, "map.csv", &csv_text(&map_cells(m, kv_model(study))))?;
     for (stem, h) in map_figures(study, spec, m) {
         let p = dir.join(&stem);
         write_heatmap(&p, &h, (1100, 800)).map_err(|message| OutputError {

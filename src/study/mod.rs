@@ -54,6 +54,9 @@ pub struct Study {
     /// The `KEY=VALUE` overrides applied on top of the file, in order, so a
     /// result can be reproduced.
     pub overrides: Vec<String>,
+    /// What the `[gear]` drawing gave (geometry, ISO stiffness, K_v model),
+    /// when the study has one.
+    pub gear: Option<Box<crate::geometry::GearReport>>,
     doc: Document,
 }
 
@@ -89,6 +92,7 @@ impl Study {
         let mut ctx = validate::Ctx {
             doc: &doc,
             assumed: vec![],
+            gear: None,
         };
         let kind = raw
             .analysis
@@ -104,6 +108,7 @@ impl Study {
         let case = validate::case(&mut ctx, &raw)?;
         declared_assumptions(&mut ctx, raw.assumptions.as_deref().unwrap_or(&[]))?;
         let assumed = ctx.assumed;
+        let gear = ctx.gear.map(Box::new);
         let stem = Path::new(doc.file())
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -116,6 +121,7 @@ impl Study {
             case,
             assumed,
             overrides: overrides.iter().map(Override::spec).collect(),
+            gear,
             doc,
         })
     }

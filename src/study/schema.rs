@@ -32,6 +32,7 @@ pub(crate) struct RawStudy {
     pub assumptions: Option<Vec<String>>,
     pub analysis: Option<RawAnalysis>,
     pub geometry: Option<RawGeometry>,
+    pub gear: Option<RawGear>,
     pub mesh: Option<RawMesh>,
     pub transmission_error: Option<RawTe>,
     pub bearings: Option<RawBearings>,
@@ -74,10 +75,59 @@ pub(crate) struct RawGeometry {
     pub inertia_gear_kg_m2: Option<f64>,
 }
 
+/// The `[gear]` section: a drawing and data sheet in ISO vocabulary.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawGear {
+    pub teeth: [i64; 2],
+    pub normal_module_mm: f64,
+    pub normal_pressure_angle_deg: f64,
+    pub helix_angle_deg: f64,
+    pub hand: crate::geometry::Hand,
+    pub face_width_mm: f64,
+    pub profile_shift_pinion: Option<f64>,
+    pub profile_shift_gear: Option<f64>,
+    pub centre_distance_mm: Option<f64>,
+    pub tip_diameter_mm: Option<[f64; 2]>,
+    pub rack_addendum: Option<f64>,
+    pub rack_dedendum: Option<f64>,
+    pub rack_root_radius: Option<f64>,
+    pub rim_diameter_mm: Option<[f64; 2]>,
+    pub bore_diameter_mm: Option<[f64; 2]>,
+    pub youngs_modulus_gpa: Option<f64>,
+    pub poisson_ratio: Option<f64>,
+    pub density_kg_m3: Option<f64>,
+    pub thermal_expansion_per_k: Option<f64>,
+    pub accuracy_grade: Option<i64>,
+    pub tip_relief_um: Option<f64>,
+    pub application_factor: Option<f64>,
+    pub harmonics: Option<i64>,
+    pub backlash: Option<RawGearBacklash>,
+    pub thermal: Option<RawThermal>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawGearBacklash {
+    pub total_normal_um: Option<f64>,
+    pub tooth_thickness_allowance_pinion_um: Option<[f64; 2]>,
+    pub tooth_thickness_allowance_gear_um: Option<[f64; 2]>,
+    pub centre_distance_allowance_um: Option<[f64; 2]>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawThermal {
+    pub gear_temperature_c: f64,
+    pub housing_temperature_c: f64,
+    pub reference_temperature_c: Option<f64>,
+    pub housing_expansion_per_k: Option<f64>,
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawMesh {
-    pub stiffness_n_per_m: f64,
+    pub stiffness_n_per_m: Option<f64>,
     pub stiffness_cos: Option<Vec<f64>>,
     pub stiffness_sin: Option<Vec<f64>>,
     pub half_backlash_mm: Option<f64>,

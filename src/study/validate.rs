@@ -11,10 +11,14 @@ use super::document::Document;
 use super::error::{ErrorKind, StudyError};
 use super::keys::def;
 use super::schema::{
-    RawBearings, RawClassify, RawDimensionless, RawGeometry, RawOperating, RawSolver, RawStudy,
+    RawBearings, RawClassify, RawDimensionless, RawGear, RawGeometry, RawMesh, RawOperating,
+    RawSolver, RawStudy,
 };
 use crate::analysis::SolverSettings;
 use crate::classify::ClassifySettings;
+use crate::geometry::{
+    BacklashSpec, Drawing, GearReport, Hand, Material, PairInput, Rack, Thermal,
+};
 use crate::model::Scale;
 use std::f64::consts::PI;
 
@@ -23,6 +27,8 @@ use std::f64::consts::PI;
 pub(crate) struct Ctx<'a> {
     pub doc: &'a Document,
     pub assumed: Vec<(String, String)>,
+    /// What a `[gear]` drawing gave, when the study has one.
+    pub gear: Option<GearReport>,
 }
 
 impl Ctx<'_> {
@@ -98,6 +104,7 @@ pub(crate) fn case(ctx: &mut Ctx<'_>, raw: &RawStudy) -> Result<Case, StudyError
         }
         (Some(d), None) => {
             for (sec, present) in [
+                ("gear", raw.gear.is_some()),
                 ("mesh", raw.mesh.is_some()),
                 ("transmission_error", raw.transmission_error.is_some()),
                 ("bearings", raw.bearings.is_some()),
@@ -112,7 +119,22 @@ pub(crate) fn case(ctx: &mut Ctx<'_>, raw: &RawStudy) -> Result<Case, StudyError
             }
             Pair::Dimensionless(dimensionless(ctx, d)?)
         }
-        (None, Some(g)) => Pair::Physical(physical(ctx, raw, g)?),
+        (None, Some(g)) => {
+            if raw.gear.is_some() {
+                return Err(ctx.invalid(
+                    "gear",
+                    "a study gives the pair either as [geometry] (with [mesh] numbers) or as a [gear] drawing, not both",
+                ));
+            }
+            let geo = geometry_part(ctx, g)?;
+            Pair::Physical(physical(ctx, raw, geo, None)?)
+        }
+        (None, None) if raw.gear.is_some() => {
+            let rg = raw.gear.as_ref().expect("checked");
+            let (geo, drawn, report) = gear_part(ctx, raw, rg)?;
+            ctx.gear = Some(report);
+            Pair::Physical(physical(ctx, raw, geo, Some(drawn))?)
+        }
         (None, None) => {
             return Err(ctx.invalid(
                 "geometry",
@@ -126,7 +148,28 @@ pub(crate) fn case(ctx: &mut Ctx<'_>, raw: &RawStudy) -> Result<Case, StudyError
     Case::new(pair, speed, solver, classify).map_err(|e| ctx.invalid(e.key, e.message))
 }
 
-fn physical(ctx: &mut Ctx<'_>, raw: &RawStudy, g: &RawGeometry) -> Result<GearInputs, StudyError> {
+/// Geometry and masses of the pair, as the physical model needs them.
+struct Geo {
+    teeth: [u32; 2],
+    r: [f64; 2],
+    mn: f64,
+    alpha_deg: f64,
+    beta_deg: f64,
+    width: f64,
+    rho: f64,
+    mass: [Option<f64>; 2],
+    inertia: [Option<f64>; 2],
+}
+
+/// The mesh numbers a drawing gives (each overridable in `[mesh]`).
+struct Drawn {
+    stiffness: f64,
+    harmonics: (Vec<f64>, Vec<f64>),
+    total_backlash_um: f64,
+    te_amplitude_um: Option<f64>,
+}
+
+fn geometry_part(ctx: &mut Ctx<'_>, g: &RawGeometry) -> Result<Geo, StudyError> {
     let teeth = [
         ctx.whole("geometry.teeth_pinion", g.teeth_pinion)? as u32,
         ctx.whole("geometry.teeth_gear", g.teeth_gear)? as u32,
@@ -176,33 +219,88 @@ fn physical(ctx: &mut Ctx<'_>, raw: &RawStudy, g: &RawGeometry) -> Result<GearIn
             )),
         }
     }
+    Ok(Geo {
+        teeth,
+        r: [r1, r2],
+        mn,
+        alpha_deg: alpha,
+        beta_deg: beta,
+        width,
+        rho,
+        mass,
+        inertia,
+    })
+}
 
-    let mesh = raw.mesh.as_ref().ok_or_else(|| {
-        ctx.invalid(
-            "mesh",
-            "the [mesh] section is missing (stiffness_n_per_m, backlash, damping_ratio)",
-        )
-    })?;
-    let km = ctx.real("mesh.stiffness_n_per_m", mesh.stiffness_n_per_m)?;
-    let (cos, sin) = harmonics(
-        ctx,
-        ("mesh.stiffness_cos", mesh.stiffness_cos.as_deref()),
-        ("mesh.stiffness_sin", mesh.stiffness_sin.as_deref()),
-        &[0.19, 0.066],
-    )?;
-    let backlash = match ctx.one_of(
-        ("mesh.half_backlash_mm", mesh.half_backlash_mm),
-        ("mesh.total_backlash_um", mesh.total_backlash_um),
-    )? {
-        Some((0, v)) => Backlash::HalfMm(ctx.real("mesh.half_backlash_mm", v)?),
-        Some((_, v)) => Backlash::TotalUm(ctx.real("mesh.total_backlash_um", v)?),
-        None => {
+fn physical(
+    ctx: &mut Ctx<'_>,
+    raw: &RawStudy,
+    geo: Geo,
+    drawn: Option<Drawn>,
+) -> Result<GearInputs, StudyError> {
+    let Geo {
+        teeth,
+        r: [r1, r2],
+        mn,
+        alpha_deg: alpha,
+        beta_deg: beta,
+        width,
+        rho,
+        mass,
+        inertia,
+    } = geo;
+    let empty = RawMesh {
+        stiffness_n_per_m: None,
+        stiffness_cos: None,
+        stiffness_sin: None,
+        half_backlash_mm: None,
+        total_backlash_um: None,
+        damping_ratio: None,
+    };
+    let mesh = match (raw.mesh.as_ref(), &drawn) {
+        (Some(m), _) => m,
+        (None, Some(_)) => &empty,
+        (None, None) => {
             return Err(ctx.invalid(
-                "mesh.half_backlash_mm",
-                "the backlash is missing: give `half_backlash_mm` or `total_backlash_um` (> 0)",
+                "mesh",
+                "the [mesh] section is missing (stiffness_n_per_m, backlash, damping_ratio)",
             ))
         }
     };
+    let km = match (mesh.stiffness_n_per_m, &drawn) {
+        (Some(k), _) => ctx.real("mesh.stiffness_n_per_m", k)?,
+        (None, Some(d)) => d.stiffness,
+        (None, None) => {
+            return Err(ctx.invalid(
+                "mesh.stiffness_n_per_m",
+                "the mean mesh stiffness is missing (N/m); give it, or a [gear] section to derive it (ISO 6336-1)",
+            ))
+        }
+    };
+    let (cos, sin) = match (&drawn, &mesh.stiffness_cos, &mesh.stiffness_sin) {
+        (Some(d), None, None) => d.harmonics.clone(),
+        _ => harmonics(
+            ctx,
+            ("mesh.stiffness_cos", mesh.stiffness_cos.as_deref()),
+            ("mesh.stiffness_sin", mesh.stiffness_sin.as_deref()),
+            &[0.19, 0.066],
+        )?,
+    };
+    let backlash =
+        match ctx.one_of(
+            ("mesh.half_backlash_mm", mesh.half_backlash_mm),
+            ("mesh.total_backlash_um", mesh.total_backlash_um),
+        )? {
+            Some((0, v)) => Backlash::HalfMm(ctx.real("mesh.half_backlash_mm", v)?),
+            Some((_, v)) => Backlash::TotalUm(ctx.real("mesh.total_backlash_um", v)?),
+            None => match &drawn {
+                Some(d) => Backlash::TotalUm(d.total_backlash_um),
+                None => return Err(ctx.invalid(
+                    "mesh.half_backlash_mm",
+                    "the backlash is missing: give `half_backlash_mm` or `total_backlash_um` (> 0)",
+                )),
+            },
+        };
     let zm_in = ctx.assume("mesh.damping_ratio", mesh.damping_ratio, 0.03);
     let zeta_m = ctx.real("mesh.damping_ratio", zm_in)?;
 
@@ -213,11 +311,20 @@ fn physical(ctx: &mut Ctx<'_>, raw: &RawStudy, g: &RawGeometry) -> Result<GearIn
         0.0,
     );
     let te_mean = ctx.real("transmission_error.mean_um", te_mean)?;
-    let te_amp = ctx.assume(
-        "transmission_error.amplitude_um",
+    let te_amp = match (
         te.and_then(|t| t.amplitude_um),
-        24.0,
-    );
+        drawn.as_ref().and_then(|d| d.te_amplitude_um),
+    ) {
+        (Some(v), _) => v,
+        (None, Some(est)) => {
+            ctx.assumed.push((
+                "transmission_error.amplitude_um".into(),
+                format!("{est:.2} (estimate: half the tooth-to-tooth composite deviation of the accuracy grade, ISO 1328-1:1995)"),
+            ));
+            est
+        }
+        (None, None) => ctx.assume("transmission_error.amplitude_um", None, 24.0),
+    };
     let te_amp = ctx.real("transmission_error.amplitude_um", te_amp)?;
     let te_phase = match ctx.one_of(
         ("transmission_error.phase_deg", te.and_then(|t| t.phase_deg)),
@@ -592,4 +699,211 @@ fn classify(ctx: &Ctx<'_>, c: Option<&RawClassify>) -> Result<ClassifySettings, 
             d.curve_order_fraction,
         )?,
     })
+}
+
+/// The `[gear]` drawing: validated, derived (ISO 21771 / 6336-1 / 1328-1),
+/// and turned into the model's geometry and mesh numbers.
+fn gear_part(
+    ctx: &mut Ctx<'_>,
+    raw: &RawStudy,
+    g: &RawGear,
+) -> Result<(Geo, Drawn, GearReport), StudyError> {
+    let teeth = [
+        ctx.whole("gear.teeth", g.teeth[0])? as u32,
+        ctx.whole("gear.teeth", g.teeth[1])? as u32,
+    ];
+    let mn = ctx.real("gear.normal_module_mm", g.normal_module_mm)?;
+    let alpha = ctx.real(
+        "gear.normal_pressure_angle_deg",
+        g.normal_pressure_angle_deg,
+    )?;
+    let beta = ctx.real("gear.helix_angle_deg", g.helix_angle_deg)?;
+    let width = ctx.real("gear.face_width_mm", g.face_width_mm)?;
+    let opt = |ctx: &Ctx<'_>, key: &str, v: Option<f64>| v.map(|v| ctx.real(key, v)).transpose();
+    let x1 = opt(ctx, "gear.profile_shift_pinion", g.profile_shift_pinion)?;
+    let x2 = opt(ctx, "gear.profile_shift_gear", g.profile_shift_gear)?;
+    let a = opt(ctx, "gear.centre_distance_mm", g.centre_distance_mm)?;
+    let tip = match g.tip_diameter_mm {
+        Some([d1, d2]) => [
+            Some(ctx.real("gear.tip_diameter_mm", d1)?),
+            Some(ctx.real("gear.tip_diameter_mm", d2)?),
+        ],
+        None => [None, None],
+    };
+    let rack = Rack {
+        addendum: ctx.real("gear.rack_addendum", g.rack_addendum.unwrap_or(1.0))?,
+        dedendum: ctx.real("gear.rack_dedendum", g.rack_dedendum.unwrap_or(1.25))?,
+        root_radius: ctx.real("gear.rack_root_radius", g.rack_root_radius.unwrap_or(0.38))?,
+    };
+    let pick = |ctx: &mut Ctx<'_>, key: &str, v: Option<f64>, d: f64| -> Result<f64, StudyError> {
+        let v = ctx.assume(key, v, d);
+        ctx.real(key, v)
+    };
+    let material = Material {
+        youngs_modulus: 1e3 * pick(ctx, "gear.youngs_modulus_gpa", g.youngs_modulus_gpa, 206.0)?,
+        poisson: pick(ctx, "gear.poisson_ratio", g.poisson_ratio, 0.3)?,
+        density: pick(ctx, "gear.density_kg_m3", g.density_kg_m3, 7850.0)?,
+        thermal_expansion: pick(
+            ctx,
+            "gear.thermal_expansion_per_k",
+            g.thermal_expansion_per_k,
+            11.5e-6,
+        )?,
+    };
+    let rim = match g.rim_diameter_mm {
+        Some([a1, a2]) => [
+            Some(ctx.real("gear.rim_diameter_mm", a1)?),
+            Some(ctx.real("gear.rim_diameter_mm", a2)?),
+        ],
+        None => [None, None],
+    };
+    let bore = match g.bore_diameter_mm {
+        Some([b1, b2]) => [
+            ctx.real("gear.bore_diameter_mm", b1)?,
+            ctx.real("gear.bore_diameter_mm", b2)?,
+        ],
+        None => [0.0, 0.0],
+    };
+    let grade = g
+        .accuracy_grade
+        .map(|q| ctx.whole("gear.accuracy_grade", q).map(|q| q as u32))
+        .transpose()?;
+    let backlash = match &g.backlash {
+        Some(bk) => match (
+            bk.total_normal_um,
+            bk.tooth_thickness_allowance_pinion_um,
+            bk.tooth_thickness_allowance_gear_um,
+        ) {
+            (Some(j), None, None) => BacklashSpec::Given(ctx.real("gear.backlash.total_normal_um", j)?),
+            (None, Some(p), Some(q)) => {
+                let cd = bk.centre_distance_allowance_um.unwrap_or([0.0, 0.0]);
+                for (key, pair) in [
+                    ("gear.backlash.tooth_thickness_allowance_pinion_um", p),
+                    ("gear.backlash.tooth_thickness_allowance_gear_um", q),
+                    ("gear.backlash.centre_distance_allowance_um", cd),
+                ] {
+                    for v in pair {
+                        ctx.real(key, v)?;
+                    }
+                }
+                BacklashSpec::Allowances {
+                    thickness: [p, q],
+                    centre_distance: cd,
+                }
+            }
+            _ => {
+                return Err(ctx.invalid(
+                    "gear.backlash",
+                    "give either `total_normal_um`, or both `tooth_thickness_allowance_pinion_um` and `tooth_thickness_allowance_gear_um` ([upper, lower], um) with an optional `centre_distance_allowance_um` ([lower, upper], um)",
+                ))
+            }
+        },
+        // The [mesh] backlash overrides the drawing's; report that value.
+        None if raw.mesh.as_ref().is_some_and(|m| m.half_backlash_mm.is_some() || m.total_backlash_um.is_some()) => {
+            let m = raw.mesh.as_ref().expect("checked");
+            let total = m
+                .total_backlash_um
+                .or(m.half_backlash_mm.map(|h| 2000.0 * h))
+                .unwrap_or(f64::NAN);
+            BacklashSpec::Given(if total.is_finite() && total > 0.0 { total } else { 1.0 })
+        }
+        None => {
+            return Err(ctx.invalid(
+                "gear.backlash",
+                "the backlash is missing: give [gear.backlash] (total_normal_um, or the tooth-thickness allowances) or mesh.total_backlash_um",
+            ))
+        }
+    };
+    let thermal = g
+        .thermal
+        .as_ref()
+        .map(|t| -> Result<Thermal, StudyError> {
+            Ok(Thermal {
+                gear_c: ctx.real("gear.thermal.gear_temperature_c", t.gear_temperature_c)?,
+                housing_c: ctx.real(
+                    "gear.thermal.housing_temperature_c",
+                    t.housing_temperature_c,
+                )?,
+                reference_c: ctx.real(
+                    "gear.thermal.reference_temperature_c",
+                    t.reference_temperature_c.unwrap_or(20.0),
+                )?,
+                housing_expansion: ctx.real(
+                    "gear.thermal.housing_expansion_per_k",
+                    t.housing_expansion_per_k.unwrap_or(11.5e-6),
+                )?,
+            })
+        })
+        .transpose()?;
+    let drawing = Drawing {
+        pair: PairInput {
+            teeth,
+            normal_module: mn,
+            normal_pressure_angle: alpha.to_radians(),
+            helix_angle: beta.to_radians(),
+            face_width: width,
+            profile_shift: [x1, x2],
+            centre_distance: a,
+            tip_diameter: tip,
+            rack: [rack; 2],
+        },
+        hand: g.hand,
+        material,
+        rim_diameter: rim,
+        bore_diameter: bore,
+        accuracy_grade: grade,
+        tip_relief: opt(ctx, "gear.tip_relief_um", g.tip_relief_um)?,
+        application_factor: ctx.real(
+            "gear.application_factor",
+            g.application_factor.unwrap_or(1.0),
+        )?,
+        harmonics: ctx.whole("gear.harmonics", g.harmonics.unwrap_or(4))?,
+        backlash,
+        thermal,
+    };
+    // The load at which the stiffness is evaluated (its low-load factor).
+    let load = raw.load.as_ref();
+    let d1 = mn * teeth[0] as f64 / beta.to_radians().cos();
+    let torque = match (
+        load.and_then(|l| l.pinion_torque_nm),
+        load.and_then(|l| l.tangential_force_n),
+    ) {
+        (Some(t), _) => t,
+        (None, Some(f)) => f * 0.5e-3 * d1,
+        (None, None) => 88_625.0 * 0.5e-3 * d1,
+    };
+    let report = drawing.derive(torque).map_err(|e| {
+        let key = format!("gear.{}", e.keys.first().copied().unwrap_or("teeth"));
+        ctx.invalid(
+            &key,
+            format!(
+                "{} (keys: {})",
+                e.message,
+                e.keys
+                    .iter()
+                    .map(|k| format!("gear.{k}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        )
+    })?;
+    let sign = if g.hand == Hand::Left { -1.0 } else { 1.0 };
+    let geo = Geo {
+        teeth,
+        r: [report.lever_arm_mm[0] * 1e-3, report.lever_arm_mm[1] * 1e-3],
+        mn: mn * 1e-3,
+        alpha_deg: alpha,
+        beta_deg: sign * beta,
+        width: width * 1e-3,
+        rho: material.density,
+        mass: [Some(report.mass_kg[0]), Some(report.mass_kg[1])],
+        inertia: [Some(report.inertia_kg_m2[0]), Some(report.inertia_kg_m2[1])],
+    };
+    let drawn = Drawn {
+        stiffness: report.iso_mesh_stiffness_n_m,
+        harmonics: (report.harmonics_cos.clone(), report.harmonics_sin.clone()),
+        total_backlash_um: report.backlash.used_um,
+        te_amplitude_um: report.te_amplitude_estimate_um,
+    };
+    Ok((geo, drawn, report))
 }
