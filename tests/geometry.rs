@@ -577,3 +577,100 @@ fn negative_backlash_after_tolerances_is_an_error() {
         &["gear.backlash", "smallest backlash", "jam", "accepted: > 0"],
     );
 }
+
+// ---- the optimiser's least-backlash constraint ----
+
+fn optimise_study(base: &str, constraint: &str, variable: &str) -> String {
+    let src = base.replace("kind = \"simulate\"", "kind = \"optimise\"");
+    format!(
+        "{src}\n[optimise]\nbudget = 10\nspeed_range_rpm = [500, 5000]\n\n[[optimise.variable]]\n{variable}\n\n[optimise.constraints]\n{constraint}\n"
+    )
+}
+
+fn spec_of(src: &str) -> Result<gearchaos::optimise::OptimiseSpec, String> {
+    let s = Study::from_source(src, "opt.toml", &[]).map_err(|e| e.to_string())?;
+    gearchaos::optimise::OptimiseSpec::from_study(&s)
+        .map(|o| o.expect("has [optimise]"))
+        .map_err(|e| e.to_string())
+}
+
+#[test]
+fn iso_least_backlash_raises_the_backlash_bound() {
+    let spec = spec_of(&optimise_study(
+        SEED_GEOMETRY,
+        "min_backlash = \"iso\"",
+        "key = \"backlash\"\nmin = 0.01\nmax = 0.2",
+    ))
+    .unwrap();
+    // j_bn,min = (2/3) (0.06 + 0.0005 a + 0.03 m_n) mm for a = 375.372 mm,
+    // m_n = 6 mm; the variable is the half backlash in mm.
+    let a = 0.5 * 6.0 * (34.0 + 85.0) / 18f64.to_radians().cos();
+    let jmin_mm = 2.0 / 3.0 * (0.06 + 0.0005 * a + 0.03 * 6.0);
+    let v = &spec.space.vars[0];
+    assert!((v.min - 0.5 * jmin_mm).abs() < 1e-12, "{}", v.min);
+    let mb = spec.min_backlash.unwrap();
+    assert!((mb.total_um - 1e3 * jmin_mm).abs() < 1e-9);
+    assert_eq!(mb.raised_bound.map(|r| r.0), Some(0.01));
+    assert!(mb.source.contains("ISO/TR 10064-2"));
+    // A value in um on the total-backlash variable.
+    let spec = spec_of(&optimise_study(
+        SEED_GEOMETRY,
+        "min_backlash_um = 250",
+        "key = \"total_backlash\"\nmin = 100\nmax = 400",
+    ))
+    .unwrap();
+    assert_eq!(spec.space.vars[0].min, 250.0);
+}
+
+#[test]
+fn least_backlash_that_no_design_meets_is_an_error() {
+    let e = spec_of(&optimise_study(
+        SEED_GEOMETRY,
+        "min_backlash_um = 300",
+        "key = \"total_backlash\"\nmin = 100\nmax = 250",
+    ))
+    .unwrap_err();
+    assert_names_opt(
+        &e,
+        &["optimise.constraints.min_backlash", "no design can meet it"],
+    );
+    // Backlash not a variable, the study's 220 um below ISO's 285 um.
+    let e = spec_of(&optimise_study(
+        SEED_GEOMETRY,
+        "min_backlash = \"iso\"",
+        "key = \"damping\"\nmin = 0.03\nmax = 0.1",
+    ))
+    .unwrap_err();
+    assert_names_opt(
+        &e,
+        &[
+            "min_backlash",
+            "220.0 um",
+            "285.1 um",
+            "not a design variable",
+        ],
+    );
+    // "iso" needs a drawing.
+    let seed = include_str!("../studies/seed.toml");
+    let e = spec_of(&optimise_study(
+        seed,
+        "min_backlash = \"iso\"",
+        "key = \"backlash\"\nmin = 0.01\nmax = 0.2",
+    ))
+    .unwrap_err();
+    assert_names_opt(&e, &["min_backlash", "[gear] drawing", "min_backlash_um"]);
+    let e = spec_of(&optimise_study(
+        SEED_GEOMETRY,
+        "min_backlash = 250",
+        "key = \"backlash\"\nmin = 0.01\nmax = 0.2",
+    ))
+    .unwrap_err();
+    assert_names_opt(&e, &["min_backlash", "\"iso\"", "min_backlash_um"]);
+}
+
+fn assert_names_opt(msg: &str, parts: &[&str]) {
+    assert!(msg.starts_with("opt.toml"), "no file in: {msg}");
+    for p in parts {
+        assert!(msg.contains(p), "`{p}` missing from: {msg}");
+    }
+}

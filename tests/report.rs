@@ -305,3 +305,117 @@ fn a_summary_of_another_schema_version_is_an_input_error() {
     assert_eq!(code, Some(2), "{err}");
     assert!(err.contains("schema_version"), "{err}");
 }
+
+/// A suite of the seed pair stated and derived from its drawing: the report
+/// compares their inputs, rates the dynamic factor against ISO K_v, and is
+/// titled after its final folder (not the staging folder).
+#[test]
+fn geometry_suite_report_compares_the_pairs_and_rates_kv() {
+    let dir = tempfile::tempdir().unwrap();
+    let studies = std::fs::canonicalize("studies").unwrap();
+    let sweep = dir.path().join("geo-speed.toml");
+    std::fs::write(
+        &sweep,
+        format!(
+            "extends = \"{}\"\nname = \"geo-speed\"\n[analysis]\nkind = \"sweep\"\n[sweep]\nparam = \"rpm\"\nfrom = 500\nto = 5000\npoints = 10\ndirection = \"up\"\n",
+            studies.join("seed-geometry.toml").display()
+        ),
+    )
+    .unwrap();
+    let suite = dir.path().join("geo.toml");
+    std::fs::write(
+        &suite,
+        format!(
+            "name = \"geo\"\n[analysis]\nkind = \"suite\"\n[suite]\nstudies = [\"{}\", \"{}\", \"geo-speed.toml\"]\n",
+            studies.join("seed.toml").display(),
+            studies.join("seed-geometry.toml").display()
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("geo");
+    let mut a = vec![
+        "run",
+        suite.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    a.extend(FAST);
+    gearchaos(&a);
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("Dynamic design report — geo<"), "title");
+    assert!(
+        !html.contains("partial"),
+        "staging folder name in the report"
+    );
+    // One drawing table for the two studies of the derived pair.
+    let drawn: Vec<&str> = html.split("From the gear drawing of ").skip(1).collect();
+    assert_eq!(drawn.len(), 1);
+    let names = &drawn[0][..drawn[0].find(" (").unwrap()];
+    assert!(
+        names.contains("seed-geometry") && names.contains("geo-speed"),
+        "{names}"
+    );
+    // The stiffness ratio of the comparison is the drawing's over the
+    // seed's stated 5.968e9 N/m.
+    let summary = |p: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(out.join(p)).unwrap()).unwrap()
+    };
+    let geo = summary("seed-geometry/summary.json");
+    let k_iso = geo["parameters"]["gear"]["iso_mesh_stiffness_n_m"]
+        .as_f64()
+        .unwrap();
+    let row = html
+        .split("<tr")
+        .find(|r| r.contains("mean mesh stiffness k_m, N/m"))
+        .expect("comparison row");
+    assert!(
+        row.contains(&format!("<td>{:.3}</td>", k_iso / 5.968e9)),
+        "{row}"
+    );
+    // points.csv carries ISO K_v: linear in speed below N_S n_E1
+    // (K_v = N K + 1), and the finding quotes the largest excess over it.
+    let kv = &geo["parameters"]["gear"]["kv"];
+    let n_sub = kv["n_s"].as_f64().unwrap() * kv["resonance_speed_rpm"].as_f64().unwrap();
+    let pts = std::fs::read_to_string(out.join("geo-speed/points.csv")).unwrap();
+    let mut lines = pts.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
+    let (rpm, df, kvc) = (col("rpm"), col("dynamic_factor"), col("kv_iso"));
+    let rows: Vec<(f64, f64, f64)> = lines
+        .map(|l| {
+            let c: Vec<f64> = l
+                .split(',')
+                .map(|x| x.parse().unwrap_or(f64::NAN))
+                .collect();
+            (c[rpm], c[df], c[kvc])
+        })
+        .collect();
+    assert_eq!(rows.len(), 10);
+    let slopes: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.0 <= n_sub)
+        .map(|r| (r.2 - 1.0) / r.0)
+        .collect();
+    assert!(slopes.len() >= 3);
+    for s in &slopes {
+        // points.csv keeps 10 significant digits.
+        assert!((s / slopes[0] - 1.0).abs() < 1e-6, "{slopes:?}");
+    }
+    let worst = rows
+        .iter()
+        .map(|r| r.1 - r.2)
+        .fold(f64::NEG_INFINITY, f64::max);
+    if worst > 0.0 {
+        assert!(html.contains(&format!(
+            "exceeds ISO 6336-1 K_v (method B) by up to {worst:.2}"
+        )));
+    } else {
+        assert!(html.contains("stays below ISO 6336-1 K_v"));
+    }
+    let svg = std::fs::read_to_string(out.join("geo-speed/dynamic_factor.svg")).unwrap();
+    let doc = roxmltree::Document::parse(&svg).unwrap();
+    assert!(doc
+        .descendants()
+        .any(|n| n.text().is_some_and(|t| t.contains("ISO 6336-1 K_v"))));
+}

@@ -28,7 +28,7 @@ pub mod resources;
 use crate::analysis::analyse;
 use crate::optimise::{search_designs, verify, window_evaluations, windows, OptimiseSpec, Windows};
 use crate::progress::Progress;
-use crate::report::{write_report, Report, ReportError};
+use crate::report::{write_report_as, Report, ReportError};
 use crate::results::optimise::{write_optimise, BestReport};
 use crate::results::point::{write_point, PointSummary};
 use crate::results::sweep::{write_map, write_sweep, MapSummary, SweepSummary};
@@ -439,6 +439,13 @@ pub fn run(job: &Job, out: &Path, progress: &dyn Progress) -> Result<Outcome, Er
     })
 }
 
+/// The name a result folder will have once moved into place.
+fn final_name(out: &Path) -> String {
+    out.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "results".into())
+}
+
 /// Runs one (non-suite) job into `out` as one result set, with the design
 /// report when `report` is set.
 pub fn run_staged(
@@ -450,7 +457,7 @@ pub fn run_staged(
     staged(out, progress, |dir| {
         let o = run(job, dir, progress)?;
         if report {
-            write_report(dir)?;
+            write_report_as(dir, &final_name(out))?;
         }
         Ok(o)
     })
@@ -506,6 +513,6 @@ pub fn suite(
                 each(study, &o);
             }
         }
-        Ok(write_report(dir)?)
+        Ok(write_report_as(dir, &final_name(out))?)
     })
 }

@@ -171,6 +171,23 @@ pub struct OptimiseSpec {
     pub speed_scan_points: usize,
     /// X' kick of the second initial state of the verification.
     pub verify_kick: f64,
+    /// Constraint `constraints.min_backlash`: how it entered the search.
+    #[serde(default)]
+    pub min_backlash: Option<MinBacklash>,
+}
+
+/// The least operating (model) backlash a design may have, and how the
+/// search honours it: by raising the lower bound of the backlash variable.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MinBacklash {
+    /// Least total normal backlash 2b, um.
+    pub total_um: f64,
+    /// Where the value comes from.
+    pub source: String,
+    /// The backlash variable's lower bound before and after, in its unit
+    /// (None: the bound already satisfied it, or backlash is not a
+    /// variable and the study's value satisfies it).
+    pub raised_bound: Option<(f64, f64)>,
 }
 
 /// A concrete design.

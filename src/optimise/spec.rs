@@ -6,7 +6,7 @@
 //! in the accepted Omega range, weights and budgets are in range.
 
 use super::search::SearchSettings;
-use super::{DesignSpace, DesignVar, ObjectiveSpec, OptimiseSpec};
+use super::{DesignSpace, DesignVar, MinBacklash, ObjectiveSpec, OptimiseSpec};
 use crate::study::{ErrorKind, Knob, Study, StudyError, OMEGA_MAX, OMEGA_MIN};
 use serde::Deserialize;
 
@@ -56,6 +56,8 @@ struct RawConstraints {
     all_periodic: Option<bool>,
     max_dynamic_factor: Option<f64>,
     penalty: Option<f64>,
+    min_backlash: Option<toml::Value>,
+    min_backlash_um: Option<f64>,
 }
 
 /// Defaults of the settings the section may omit.
@@ -143,6 +145,99 @@ impl Check<'_> {
             )),
         }
     }
+}
+
+/// `constraints.min_backlash = "iso"` (the ISO/TR 10064-2 guidance of the
+/// study's `[gear]` drawing) or `constraints.min_backlash_um` (total normal
+/// backlash, um): raises the lower bound of the backlash variable, or checks
+/// the study's backlash when it is not a variable.
+fn min_backlash(
+    c: &Check<'_>,
+    study: &Study,
+    co: &RawConstraints,
+    vars: &mut [DesignVar],
+) -> Result<Option<MinBacklash>, StudyError> {
+    const KEY: &str = "optimise.constraints.min_backlash";
+    let (total_um, source) = match (&co.min_backlash, co.min_backlash_um) {
+        (None, None) => return Ok(None),
+        (Some(_), Some(_)) => {
+            return Err(c.err(KEY, "give either `min_backlash = \"iso\"` or `min_backlash_um`, not both"))
+        }
+        (Some(toml::Value::String(s)), None) if s == "iso" => match &study.gear {
+            Some(g) => (
+                g.backlash.iso_minimum_um,
+                format!(
+                    "ISO/TR 10064-2 guidance for a = {:.2} mm, m_n = {} mm",
+                    g.geometry.centre_distance, g.geometry.normal_module
+                ),
+            ),
+            None => {
+                return Err(c.err(KEY, "`\"iso\"` needs the [gear] drawing (centre distance and module); give `min_backlash_um` (total normal backlash, um) instead"))
+            }
+        },
+        (Some(_), None) => {
+            return Err(c.err(KEY, "accepted: the string \"iso\" (ISO/TR 10064-2 guidance of the [gear] drawing); for a value use `min_backlash_um` (total normal backlash 2b, um)"))
+        }
+        (None, Some(v)) => (
+            c.range(
+                "optimise.constraints.min_backlash_um",
+                "least total normal backlash (um)",
+                v,
+                Bounds(0.0, false, 2e4),
+            )?,
+            "given".to_string(),
+        ),
+    };
+    // The variable's unit: half backlash in mm or total in um.
+    let bound_of = |key: &str| match key {
+        "mesh.half_backlash_mm" => Some(total_um * 5e-4),
+        "mesh.total_backlash_um" => Some(total_um),
+        _ => None,
+    };
+    let mut raised_bound = None;
+    match vars
+        .iter_mut()
+        .find_map(|v| bound_of(v.key()).map(|b| (v, b)))
+    {
+        Some((v, lo)) => {
+            if v.max < lo {
+                return Err(c.err(
+                    KEY,
+                    format!(
+                        "the least backlash {total_um:.1} um ({source}) is above the whole range of `{}` ({} to {}): no design can meet it; raise its max to at least {lo:.4}",
+                        v.key(),
+                        v.min,
+                        v.max
+                    ),
+                ));
+            }
+            if v.min < lo {
+                raised_bound = Some((v.min, lo));
+                v.min = lo;
+            }
+        }
+        None => {
+            let have = 2e6
+                * study
+                    .case
+                    .physical
+                    .as_ref()
+                    .map_or(f64::INFINITY, |p| p.half_backlash_m);
+            if have < total_um {
+                return Err(c.err(
+                    KEY,
+                    format!(
+                        "the study's backlash 2b = {have:.1} um is below the least {total_um:.1} um ({source}) and backlash is not a design variable; add a variable `backlash` or `total_backlash` with min >= the least value"
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(Some(MinBacklash {
+        total_um,
+        source,
+        raised_bound,
+    }))
 }
 
 impl OptimiseSpec {
@@ -262,6 +357,7 @@ impl OptimiseSpec {
                 Bounds(0.0, true, 1e12),
             )?,
         };
+        let min_backlash = min_backlash(&c, study, &co, &mut vars)?;
         let map_points = match r.map_points {
             Some([x, y]) => (
                 c.count(
@@ -363,6 +459,7 @@ impl OptimiseSpec {
                 defaults::VERIFY_KICK,
                 Bounds(-1e3, true, 1e3),
             )?,
+            min_backlash,
         }))
     }
 }

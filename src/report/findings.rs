@@ -171,10 +171,93 @@ fn sweep_findings(set: &ResultSet, limit: f64) -> Vec<String> {
             ));
         }
     }
+    out.extend(kv_findings(points, gap));
     if let Some(h) = hysteresis(points, speed) {
         out.push(format!(
             "Run-up and run-down settle into different motions over {} of the {what} points: coexisting attractors, so the history of the operation matters there{}.",
             h.0, h.1
+        ));
+    }
+    out
+}
+
+/// How much the dynamic factor of a computed point exceeds ISO K_v (when
+/// the study has a drawing).
+fn kv_excess(r: &PointRow) -> Option<(f64, f64, f64)> {
+    let p = &r.point;
+    match (p.dynamic_factor, p.kv_iso) {
+        (Some(df), Some(kv)) if p.class != PointClass::Failed => Some((df - kv, df, kv)),
+        _ => None,
+    }
+}
+
+/// The nonlinear dynamic factor against ISO 6336-1 K_v (method B) over a
+/// speed sweep: the largest excess, where the model exceeds K_v, and where
+/// K_v is the larger.
+fn kv_findings(points: &[PointRow], gap: f64) -> Vec<String> {
+    let rows: Vec<(&PointRow, (f64, f64, f64))> = points
+        .iter()
+        .filter_map(|r| kv_excess(r).map(|e| (r, e)))
+        .collect();
+    let Some((worst, (dx, df, kv))) = rows
+        .iter()
+        .copied()
+        .max_by(|a, b| a.1 .0.total_cmp(&b.1 .0))
+    else {
+        return vec![];
+    };
+    let at = |r: &PointRow| {
+        format!(
+            "{} rpm (Omega {:.3}, {})",
+            r.point.rpm.map(rpm).unwrap_or_else(|| "?".into()),
+            r.point.omega.unwrap_or(r.value),
+            run_name(r.direction)
+        )
+    };
+    // Speeds where either direction's model exceeds K_v, merged on the grid.
+    let spans = |exceeds: bool| {
+        let mut v: Vec<(f64, Option<f64>)> = rows
+            .iter()
+            .filter(|(_, e)| (e.0 > 0.0) == exceeds)
+            .map(|(r, _)| (r.value, r.point.rpm))
+            .collect();
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // (value, rpm) of each span's first and last point.
+        type Ends = (f64, Option<f64>);
+        let mut out: Vec<(Ends, Ends)> = vec![];
+        for p in v {
+            match out.last_mut() {
+                Some(s) if p.0 <= s.1 .0 + gap => s.1 = p,
+                _ => out.push((p, p)),
+            }
+        }
+        out.iter()
+            .map(|(a, b)| match (a.1, b.1) {
+                (Some(x), Some(y)) => format!("{}–{} rpm", rpm(x), rpm(y)),
+                _ => format!("Omega {:.3}–{:.3}", a.0, b.0),
+            })
+            .collect::<Vec<_>>()
+    };
+    let mut out = vec![];
+    if dx > 0.0 {
+        let over = spans(true);
+        out.push(format!(
+            "The nonlinear model's dynamic factor exceeds ISO 6336-1 K_v (method B) by up to {dx:.2} ({df:.2} against {kv:.3}, {:.2} times) at {}; it exceeds K_v over {}. Method B assumes permanent contact: rate these speeds by the model, not by K_v.",
+            df / kv,
+            at(worst),
+            over.join(", ")
+        ));
+    } else {
+        out.push(format!(
+            "The nonlinear model's dynamic factor stays below ISO 6336-1 K_v (method B) at every computed speed (closest: {df:.2} against {kv:.3} at {}): K_v is the conservative rating here.",
+            at(worst)
+        ));
+    }
+    let under = spans(false);
+    if dx > 0.0 && !under.is_empty() {
+        out.push(format!(
+            "ISO K_v is the larger (conservative) over {}.",
+            under.join(", ")
         ));
     }
     out
@@ -312,8 +395,17 @@ fn point_findings(set: &ResultSet) -> Vec<String> {
     let Content::Point(p) = &set.content else {
         return vec![];
     };
+    let kv = p
+        .kv_iso
+        .map(|k| {
+            format!(
+                " (ISO 6336-1 K_v {:.3}, resonance ratio N = {:.3})",
+                k.kv, k.ratio
+            )
+        })
+        .unwrap_or_default();
     vec![format!(
-        "At Omega = {:.3}{}: {}, dynamic factor {:.2}, {}.",
+        "At Omega = {:.3}{}: {}, dynamic factor {:.2}{kv}, {}.",
         p.omega,
         p.rpm
             .map(|r| format!(" ({} rpm)", rpm(r)))

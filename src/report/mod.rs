@@ -260,6 +260,17 @@ fn walk(
 /// Builds the report of the result sets in `dir`; representative points are
 /// simulated into `dir/report_points/`.
 pub fn build(dir: &Path, sets: &[ResultSet]) -> Report {
+    let folder = dir
+        .canonicalize()
+        .ok()
+        .and_then(|d| d.file_name().map(|n| n.to_string_lossy().into_owned()))
+        .unwrap_or_else(|| "results".into());
+    build_named(dir, sets, &folder)
+}
+
+/// [`build`] with the report titled after `folder` (a result set built in
+/// a staging folder is titled after its final name).
+pub fn build_named(dir: &Path, sets: &[ResultSet], folder: &str) -> Report {
     let mut sections = vec![findings::section(dir, sets)];
     sections.push(sections::gear(sets));
     sections.extend(sections::regimes(sets));
@@ -267,11 +278,6 @@ pub fn build(dir: &Path, sets: &[ResultSet]) -> Report {
     sections.extend(sections::design(sets));
     sections.extend(sections::representatives(dir, sets));
     sections.push(sections::reproduce(sets));
-    let folder = dir
-        .canonicalize()
-        .ok()
-        .and_then(|d| d.file_name().map(|n| n.to_string_lossy().into_owned()))
-        .unwrap_or_else(|| "results".into());
     Report {
         title: format!("Dynamic design report — {folder}"),
         sections,
@@ -281,8 +287,21 @@ pub fn build(dir: &Path, sets: &[ResultSet]) -> Report {
 /// Builds and writes `report.html` and `report.md` into `dir`. Nothing is
 /// written when a result file cannot be read.
 pub fn write_report(dir: &Path) -> Result<Report, ReportError> {
+    write_report_inner(dir, None)
+}
+
+/// [`write_report`] titled after `folder` (the final name of a result set
+/// being built in a staging folder).
+pub fn write_report_as(dir: &Path, folder: &str) -> Result<Report, ReportError> {
+    write_report_inner(dir, Some(folder))
+}
+
+fn write_report_inner(dir: &Path, folder: Option<&str>) -> Result<Report, ReportError> {
     let sets = discover(dir)?;
-    let report = build(dir, &sets);
+    let report = match folder {
+        Some(f) => build_named(dir, &sets, f),
+        None => build(dir, &sets),
+    };
     let io = |p: PathBuf| {
         move |e: std::io::Error| ReportError::Io {
             path: p.display().to_string(),

@@ -10,6 +10,7 @@ use crate::optimise::spec::defaults::VERIFY_KICK;
 use crate::optimise::{OptimiseSpec, VerifiedInterval};
 use crate::results::point::write_point;
 use crate::results::sweep::PointRow;
+use crate::results::ParameterRecord;
 use crate::study::{Knob, Study};
 use crate::sweep::{continuation_start, Direction, Start};
 use rayon::prelude::*;
@@ -33,8 +34,32 @@ pub(super) fn gear(sets: &[ResultSet]) -> Section {
     };
     let mut rows = vec![];
     if let Some(ph) = &p.physical {
+        // Quantities a [gear] drawing gave (unless the study overrides them).
+        let drawn = |name: &str| -> bool {
+            let Some(g) = &p.gear else { return false };
+            let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1e-300);
+            match name {
+                "teeth z1 / z2"
+                | "mesh radius R1 / R2"
+                | "normal module"
+                | "pressure / helix angle"
+                | "face width"
+                | "mass m1 / m2"
+                | "inertia J1 / J2" => true,
+                "mean mesh stiffness k_m" => close(ph.mesh_stiffness_n_m, g.iso_mesh_stiffness_n_m),
+                "stiffness harmonics a_n/k_m, b_n/k_m" => {
+                    ph.stiffness_cos == g.harmonics_cos && ph.stiffness_sin == g.harmonics_sin
+                }
+                "backlash b / 2b" => close(2e6 * ph.half_backlash_m, g.backlash.used_um),
+                _ => false,
+            }
+        };
         let mut row = |name: &str, value: String, keys: &[&str]| {
-            rows.push((vec![name.to_string(), value, flag(keys)], vec![]));
+            let source = match flag(keys) {
+                f if f == "given" && drawn(name) => "from the drawing".to_string(),
+                f => f,
+            };
+            rows.push((vec![name.to_string(), value, source], vec![]));
         };
         row(
             "teeth z1 / z2",
@@ -217,11 +242,183 @@ pub(super) fn gear(sets: &[ResultSet]) -> Section {
                 .collect(),
         ));
     }
+    blocks.extend(drawing_blocks(sets));
+    if let Some(b) = comparison(sets) {
+        blocks.extend(b);
+    }
     Section {
         id: "gear-pair".into(),
         title: "The gear pair".into(),
         blocks,
     }
+}
+
+/// One parameter record per distinct gear pair (the same physical
+/// parameters and drawing), named after its studies, in the order they
+/// first appear.
+fn studies(sets: &[ResultSet]) -> Vec<(String, &ParameterRecord)> {
+    let mut out: Vec<(Vec<&str>, &ParameterRecord)> = vec![];
+    for s in sets {
+        let p = s.parameters();
+        let same = |q: &ParameterRecord| {
+            q.physical == p.physical && q.gear == p.gear && q.dimensionless == p.dimensionless
+        };
+        match out.iter_mut().find(|(_, q)| same(q)) {
+            Some((names, _)) if !names.contains(&s.study()) => names.push(s.study()),
+            Some(_) => {}
+            None => out.push((vec![s.study()], p)),
+        }
+    }
+    out.into_iter().map(|(n, p)| (n.join(", "), p)).collect()
+}
+
+/// Five significant digits, exponent form for large values.
+fn value5(x: f64) -> String {
+    if x.abs() >= 1e5 {
+        format!("{x:.4e}")
+    } else {
+        sig(x, 5)
+    }
+}
+
+/// What each study's `[gear]` drawing gave: the ISO 21771 geometry, ISO
+/// 6336-1 method B stiffness and K_v, tolerances and backlash, beside the
+/// model's values.
+fn drawing_blocks(sets: &[ResultSet]) -> Vec<Block> {
+    let mut blocks = vec![];
+    for (name, p) in studies(sets) {
+        let Some(g) = &p.gear else { continue };
+        // K_v at the operating point of a single-point study.
+        let speed = sets.iter().find_map(|s| match &s.content {
+            Content::Point(pt) if name.split(", ").any(|n| n == s.study()) => pt.rpm,
+            _ => None,
+        });
+        let mut rows: Vec<TableRow> = g
+            .rows(speed)
+            .into_iter()
+            .map(|(k, v)| (vec![k, v], vec![]))
+            .collect();
+        if let Some(ph) = &p.physical {
+            let k = ph.mesh_stiffness_n_m;
+            rows.push((
+                vec![
+                    "model mean mesh stiffness k_m (to ISO c_γα b)".into(),
+                    format!(
+                        "{k:.4e} N/m ({:.3} × the ISO value{})",
+                        k / g.iso_mesh_stiffness_n_m,
+                        if (k / g.iso_mesh_stiffness_n_m - 1.0).abs() < 1e-9 {
+                            ", the ISO value is used"
+                        } else {
+                            ": stated in the study, overriding ISO"
+                        }
+                    ),
+                ],
+                vec![],
+            ));
+        }
+        blocks.push(Block::Para(format!(
+            "From the gear drawing of {name} (ISO 21771 geometry, ISO 6336-1 method B stiffness and dynamic factor, ISO 1328-1:1995 tolerances, ISO/TR 10064-2 backlash guidance). The transmission-error amplitude from the accuracy grade is an estimate."
+        )));
+        blocks.push(Block::Table {
+            header: vec!["derived quantity".into(), "value".into()],
+            rows,
+            row_class: "param".into(),
+        });
+        let mut notes: Vec<String> =
+            g.kv.iter()
+                .flat_map(|k| k.caveats.iter().map(|c| format!("ISO K_v caveat: {c}.")))
+                .collect();
+        let b = &g.backlash;
+        if b.min_um < b.iso_minimum_um {
+            notes.push(format!(
+                "The smallest normal backlash {:.1} µm is below the ISO/TR 10064-2 guidance minimum {:.1} µm for this centre distance and module.",
+                b.min_um, b.iso_minimum_um
+            ));
+        }
+        notes.push(format!("Lever arm: {}", g.lever_arm_note));
+        blocks.push(Block::Bullets(notes));
+    }
+    blocks
+}
+
+/// The studies' model inputs side by side (with the ratio of two), when the
+/// report holds more than one study of a pair: e.g. the seed stated against
+/// the seed derived from its drawing.
+fn comparison(sets: &[ResultSet]) -> Option<Vec<Block>> {
+    let all = studies(sets);
+    let mut list: Vec<(&str, &crate::model::Physical, &ParameterRecord)> = all
+        .iter()
+        .filter_map(|(n, p)| p.physical.as_ref().map(|ph| (n.as_str(), ph, *p)))
+        .collect();
+    // Stated pairs first, so a ratio reads "drawing / stated".
+    list.sort_by_key(|(_, _, p)| p.gear.is_some());
+    if list.len() < 2 || !list.iter().any(|(_, _, p)| p.gear.is_some()) {
+        return None;
+    }
+    type Pick = fn(&crate::model::Physical, &ParameterRecord) -> Option<f64>;
+    let quantities: [(&str, Pick); 12] = [
+        ("mean mesh stiffness k_m, N/m", |ph, _| {
+            Some(ph.mesh_stiffness_n_m)
+        }),
+        ("first stiffness harmonic |a_1, b_1| / k_m", |ph, _| {
+            Some(ph.stiffness_cos.first()?.hypot(*ph.stiffness_sin.first()?))
+        }),
+        ("mesh radius R1, mm", |ph, _| {
+            Some(1e3 * ph.mesh_radius_m[0])
+        }),
+        ("mesh radius R2, mm", |ph, _| {
+            Some(1e3 * ph.mesh_radius_m[1])
+        }),
+        ("mass m1, kg", |ph, _| Some(ph.mass_kg[0])),
+        ("mass m2, kg", |ph, _| Some(ph.mass_kg[1])),
+        ("inertia J1, kg m²", |ph, _| Some(ph.inertia_kg_m2[0])),
+        ("inertia J2, kg m²", |ph, _| Some(ph.inertia_kg_m2[1])),
+        ("total backlash 2b, µm", |ph, _| {
+            Some(2e6 * ph.half_backlash_m)
+        }),
+        ("TE amplitude e_a, µm", |ph, _| {
+            Some(1e6 * ph.te_amplitude_m)
+        }),
+        ("natural frequency w_n, rad/s", |_, p| {
+            p.dimensionless
+                .scale
+                .as_ref()
+                .map(|s| s.natural_frequency_rad_s)
+        }),
+        ("load F_m = F_T / (k_m b)", |_, p| Some(p.dimensionless.f_m)),
+    ];
+    let two = list.len() == 2;
+    let mut header = vec!["model input".to_string()];
+    header.extend(list.iter().map(|(n, _, _)| n.to_string()));
+    if two {
+        header.push("ratio (right / left)".into());
+    }
+    let rows: Vec<TableRow> = quantities
+        .iter()
+        .map(|(name, pick)| {
+            let vals: Vec<Option<f64>> = list.iter().map(|(_, ph, p)| pick(ph, p)).collect();
+            let mut cells = vec![name.to_string()];
+            cells.extend(vals.iter().map(|v| opt(*v, value5)));
+            if two {
+                cells.push(match (vals[0], vals[1]) {
+                    (Some(a), Some(b)) if a != 0.0 => format!("{:.3}", b / a),
+                    _ => "–".into(),
+                });
+            }
+            (cells, vec![])
+        })
+        .collect();
+    Some(vec![
+        Block::Para(
+            "The studies' model inputs side by side: what the drawing derives against what a study states."
+                .into(),
+        ),
+        Block::Table {
+            header,
+            rows,
+            row_class: "param".into(),
+        },
+    ])
 }
 
 /// Regime tables and bifurcation diagrams of every sweep.
@@ -445,6 +642,26 @@ pub(super) fn design(sets: &[ResultSet]) -> Option<Section> {
         ],
         vec![],
     ));
+    if let Some(mb) = &b.settings.min_backlash {
+        rows.push((
+            vec![
+                "constraint: least backlash 2b".into(),
+                format!(
+                    "{:.1} µm ({}){}",
+                    mb.total_um,
+                    mb.source,
+                    mb.raised_bound
+                        .map(|(from, to)| format!(
+                            "; the backlash variable's lower bound raised from {} to {}",
+                            sig(from, 4),
+                            sig(to, 4)
+                        ))
+                        .unwrap_or_default()
+                ),
+            ],
+            vec![],
+        ));
+    }
     let mut blocks = vec![
         Block::Para("Recommended design (best of the search), its scores over its speed window and its re-verification:".into()),
         Block::Table {
