@@ -884,6 +884,10 @@ pub struct GearReport {
     pub mass_kg: [f64; 2],
     /// Polar moments of inertia, kg m^2.
     pub inertia_kg_m2: [f64; 2],
+    /// Whether the masses and inertias were given (else rings of the rim
+    /// and bore diameters).
+    #[serde(default)]
+    pub masses_given: bool,
     /// The model's lever arms `R_i` (mm) and how they are chosen.
     pub lever_arm_mm: [f64; 2],
     /// Why `R` is the reference radius.
@@ -1029,6 +1033,7 @@ impl Drawing {
             },
             mass_kg: mass,
             inertia_kg_m2: inertia,
+            masses_given: false,
             lever_arm_mm: [0.5 * g.reference_diameter[0], 0.5 * g.reference_diameter[1]],
             lever_arm_note: LEVER_ARM_NOTE.into(),
             kv,
@@ -1175,7 +1180,11 @@ impl GearReport {
                 ),
             ),
             (
-                "masses m1 / m2 (rings of rim and bore)".into(),
+                if self.masses_given {
+                    "masses m1 / m2 (given)".into()
+                } else {
+                    "masses m1 / m2 (rings of rim and bore)".into()
+                },
                 pair(self.mass_kg, "kg", 4),
             ),
             (
@@ -1234,6 +1243,13 @@ impl GearReport {
                     format!("{:.4} (N = {:.4}, {:?})", kv.kv, kv.ratio, kv.range),
                 ));
             }
+        }
+        if let Some(n) = speed_rpm {
+            let fz = g.teeth[0] as f64 * n / 60.0;
+            r.push((
+                format!("mesh frequency / period at {n:.0} rpm"),
+                format!("{fz:.2} Hz / {:.4} ms", 1e3 / fz),
+            ));
         }
         r
     }

@@ -674,3 +674,21 @@ fn assert_names_opt(msg: &str, parts: &[&str]) {
         assert!(msg.contains(p), "`{p}` missing from: {msg}");
     }
 }
+
+#[test]
+fn given_masses_replace_the_rings_and_need_both() {
+    let src = with(
+        "rack_root_radius = 0.38",
+        "rack_root_radius = 0.38\nmass_kg = [20.5, 130]\ninertia_kg_m2 = [0.12, 4.7]",
+    );
+    let s = Study::from_source(&src, "m.toml", &[]).unwrap();
+    let ph = s.case.physical.as_ref().unwrap();
+    assert_eq!(ph.mass_kg, [20.5, 130.0]);
+    assert_eq!(ph.inertia_kg_m2, [0.12, 4.7]);
+    assert!(s.gear.as_ref().unwrap().masses_given);
+    let m = error_of(&with(
+        "rack_root_radius = 0.38",
+        "rack_root_radius = 0.38\nmass_kg = [20.5, 130]",
+    ));
+    assert_names(&m, &["gear.mass_kg", "inertia_kg_m2", "both"]);
+}

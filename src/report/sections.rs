@@ -43,9 +43,8 @@ pub(super) fn gear(sets: &[ResultSet]) -> Section {
                 | "mesh radius R1 / R2"
                 | "normal module"
                 | "pressure / helix angle"
-                | "face width"
-                | "mass m1 / m2"
-                | "inertia J1 / J2" => true,
+                | "face width" => true,
+                "mass m1 / m2" | "inertia J1 / J2" => !g.masses_given,
                 "mean mesh stiffness k_m" => close(ph.mesh_stiffness_n_m, g.iso_mesh_stiffness_n_m),
                 "stiffness harmonics a_n/k_m, b_n/k_m" => {
                     ph.stiffness_cos == g.harmonics_cos && ph.stiffness_sin == g.harmonics_sin

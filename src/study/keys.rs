@@ -356,6 +356,20 @@ pub static KEYS: &[KeyDef] = &[
         Physical
     ),
     key!(
+        "gear.mass_kg",
+        "mass (kg)",
+        Range::open_closed(0.0, 1e7),
+        Field::GearDrawing,
+        Physical
+    ),
+    key!(
+        "gear.inertia_kg_m2",
+        "polar moment of inertia (kg m^2)",
+        Range::open_closed(0.0, 1e7),
+        Field::GearDrawing,
+        Physical
+    ),
+    key!(
         "gear.rim_diameter_mm",
         "rim diameter (mm)",
         Range::open_closed(0.0, 1e5),

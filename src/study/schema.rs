@@ -93,6 +93,8 @@ pub(crate) struct RawGear {
     pub rack_dedendum: Option<f64>,
     pub rack_root_radius: Option<f64>,
     pub rim_diameter_mm: Option<[f64; 2]>,
+    pub mass_kg: Option<[f64; 2]>,
+    pub inertia_kg_m2: Option<[f64; 2]>,
     pub bore_diameter_mm: Option<[f64; 2]>,
     pub youngs_modulus_gpa: Option<f64>,
     pub poisson_ratio: Option<f64>,

@@ -887,6 +887,25 @@ fn gear_part(
             ),
         )
     })?;
+    let mut report = report;
+    // Given masses and inertias replace the rings of rim and bore (both or
+    // neither: a ring's inertia follows from its mass).
+    match (g.mass_kg, g.inertia_kg_m2) {
+        (Some(m), Some(j)) => {
+            for (i, (mi, ji)) in m.iter().zip(&j).enumerate() {
+                report.mass_kg[i] = ctx.real("gear.mass_kg", *mi)?;
+                report.inertia_kg_m2[i] = ctx.real("gear.inertia_kg_m2", *ji)?;
+            }
+            report.masses_given = true;
+        }
+        (None, None) => {}
+        _ => {
+            return Err(ctx.invalid(
+                "gear.mass_kg",
+                "give both `mass_kg` and `inertia_kg_m2` ([pinion, gear], kg and kg m^2), or neither (rings of `rim_diameter_mm` and `bore_diameter_mm`)",
+            ))
+        }
+    }
     let sign = if g.hand == Hand::Left { -1.0 } else { 1.0 };
     let geo = Geo {
         teeth,
