@@ -40,6 +40,7 @@
 
 pub mod analysis;
 pub mod app;
+pub mod basins;
 pub mod classify;
 pub mod geometry;
 pub mod grid;

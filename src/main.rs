@@ -11,6 +11,7 @@ use gearchaos::params;
 use gearchaos::progress::Progress;
 use gearchaos::report::write_report;
 use gearchaos::study::{Document, ErrorKind, Location, Origin, Override, Study, StudyError};
+use gearchaos::sweep::basins::BasinSpec;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
@@ -134,6 +135,31 @@ enum Command {
         #[command(flatten)]
         out: OutArgs,
     },
+    /// Coexisting attractors at one operating point: many starts, their attractors and basin fractions.
+    Basins {
+        #[command(flatten)]
+        common: Common,
+        /// Mesh frequency ratio Omega = w_h / w_n (overrides the study).
+        #[arg(long, allow_negative_numbers = true)]
+        omega: Option<f64>,
+        /// Pinion speed in rpm (overrides the study).
+        #[arg(long, allow_negative_numbers = true)]
+        rpm: Option<f64>,
+        /// Seeded random starts in the box around the equilibrium (default 32).
+        #[arg(long, allow_negative_numbers = true)]
+        starts: Option<i64>,
+        /// Seed of the random starts (default 1).
+        #[arg(long, allow_negative_numbers = true)]
+        seed: Option<i64>,
+        /// Skip the continuation starts from the neighbouring speeds.
+        #[arg(long)]
+        no_neighbours: bool,
+        /// Dynamic factor above which a periodic attractor counts as bad.
+        #[arg(long, allow_negative_numbers = true)]
+        max_dynamic_factor: Option<f64>,
+        #[command(flatten)]
+        out: OutArgs,
+    },
     /// Simulate one operating point: motion class, LLE, dynamic load, files and plots.
     Simulate {
         #[command(flatten)]
@@ -251,6 +277,63 @@ impl Progress for Bar {
             }
         }
     }
+}
+
+/// `--omega` / `--rpm` as overrides of the operating point.
+fn speed_overrides(omega: Option<f64>, rpm: Option<f64>) -> Result<Vec<Override>, StudyError> {
+    Ok(match (omega, rpm) {
+        (Some(_), Some(_)) => {
+            return Err(option_error(
+                "--rpm",
+                "give either --omega or --rpm, not both".into(),
+            ))
+        }
+        (Some(w), None) => vec![opt_override(
+            "operating.omega",
+            toml::Value::Float(w),
+            "--omega",
+        )],
+        (None, Some(r)) => vec![opt_override(
+            "operating.pinion_speed_rpm",
+            toml::Value::Float(r),
+            "--rpm",
+        )],
+        (None, None) => vec![],
+    })
+}
+
+/// The attractors of a basin study as text.
+fn basins_text(s: &gearchaos::results::basins::BasinSummary) -> String {
+    let b = &s.basins;
+    let mut t = format!(
+        "{}: {} attractor(s) at Omega = {:.5}{}\n",
+        s.study,
+        b.attractors.len(),
+        b.omega,
+        b.rpm.map(|r| format!(" ({r:.0} rpm)")).unwrap_or_default()
+    );
+    for (i, a) in b.attractors.iter().enumerate() {
+        t.push_str(&format!(
+            "  {}. {:<15} basin {:5.1} % ({} starts), dyn. factor {}, LLE {}, reached from {}\n",
+            i + 1,
+            a.class.to_string(),
+            100.0 * a.fraction,
+            a.starts,
+            a.dynamic_factor
+                .map(|d| format!("{d:.2}"))
+                .unwrap_or("-".into()),
+            a.lle.map(|l| format!("{l:+.4}")).unwrap_or("-".into()),
+            a.reached_from.join(", ")
+        ));
+    }
+    t.push_str(&format!(
+        "  share of starts on non-periodic{} attractors: {:.1} %\n",
+        s.load_limit
+            .map(|l| format!(" or overloaded (dynamic factor > {l})"))
+            .unwrap_or_default(),
+        100.0 * s.bad_basin_fraction
+    ));
+    t
 }
 
 /// An override set by a command-line option.
@@ -466,6 +549,69 @@ fn run() -> Result<(), app::Error> {
                 print!("{}", p.human());
             }
         }
+        Command::Basins {
+            common,
+            omega,
+            rpm,
+            starts,
+            seed,
+            no_neighbours,
+            max_dynamic_factor,
+            out,
+        } => {
+            let mut opts = vec![kind_override("simulate")];
+            opts.extend(speed_overrides(omega, rpm)?);
+            let job = load_job(&common, opts)?;
+            let Job::Simulate(study) = &job else {
+                unreachable!("the basins command sets analysis.kind")
+            };
+            let mut spec = BasinSpec::default();
+            if let Some(n) = starts {
+                if !(0..=100_000).contains(&n) {
+                    return Err(option_error(
+                        "--starts",
+                        format!("{n} random starts; accepted: whole number 0 <= starts <= 100000"),
+                    )
+                    .into());
+                }
+                spec.random_starts = n as usize;
+            }
+            if let Some(s) = seed {
+                if s < 0 {
+                    return Err(option_error(
+                        "--seed",
+                        format!("{s}; accepted: a whole number >= 0"),
+                    )
+                    .into());
+                }
+                spec.seed = s as u64;
+            }
+            spec.neighbours = !no_neighbours;
+            if let Some(l) = max_dynamic_factor {
+                if !(l.is_finite() && l > 0.0) {
+                    return Err(option_error(
+                        "--max-dynamic-factor",
+                        format!("{l}; accepted: a dynamic factor > 0"),
+                    )
+                    .into());
+                }
+            }
+            let dir = out.out.clone().unwrap_or_else(|| {
+                Path::new("results").join(format!("{}-basins", app::folder_name(&study.name)))
+            });
+            let t0 = Instant::now();
+            let bar = Bar::new(out.quiet);
+            let s = app::staged(&dir, &bar, |d| {
+                app::basins(study, &spec, max_dynamic_factor, d, &bar)
+            })?;
+            print!("{}", basins_text(&s));
+            println!(
+                "  {} starts in {:.1} s; results in {}",
+                s.basins.starts.len(),
+                t0.elapsed().as_secs_f64(),
+                dir.display()
+            );
+        }
         Command::Simulate {
             common,
             omega,
@@ -474,26 +620,7 @@ fn run() -> Result<(), app::Error> {
             json,
         } => {
             let mut opts = vec![kind_override("simulate")];
-            match (omega, rpm) {
-                (Some(_), Some(_)) => {
-                    return Err(option_error(
-                        "--rpm",
-                        "give either --omega or --rpm, not both".into(),
-                    )
-                    .into())
-                }
-                (Some(w), None) => opts.push(opt_override(
-                    "operating.omega",
-                    toml::Value::Float(w),
-                    "--omega",
-                )),
-                (None, Some(r)) => opts.push(opt_override(
-                    "operating.pinion_speed_rpm",
-                    toml::Value::Float(r),
-                    "--rpm",
-                )),
-                (None, None) => {}
-            }
+            opts.extend(speed_overrides(omega, rpm)?);
             let job = load_job(&common, opts)?;
             let Job::Simulate(study) = &job else {
                 unreachable!("the simulate command sets analysis.kind")

@@ -14,6 +14,7 @@ const RANKS: &[(&str, u32)] = &[
     ("geometry", 0),
     ("integrate", 1),
     ("classify", 1),
+    ("basins", 4),
     ("lyapunov", 2),
     ("trajectory", 3),
     ("shooting", 4),

@@ -29,12 +29,14 @@ use crate::analysis::analyse;
 use crate::optimise::{search_designs, verify, window_evaluations, windows, OptimiseSpec, Windows};
 use crate::progress::Progress;
 use crate::report::{write_report_as, Report, ReportError};
+use crate::results::basins::{write_basins, BasinSummary};
 use crate::results::optimise::{write_optimise, BestReport};
 use crate::results::point::{write_point, PointSummary};
 use crate::results::sweep::{write_map, write_sweep, MapSummary, SweepSummary};
 use crate::results::OutputError;
 use crate::study::suite::is_suite;
 use crate::study::{AnalysisKind, Document, ErrorKind, Override, Study, StudyError, Suite};
+use crate::sweep::basins::{point_basins, BasinSpec};
 use crate::sweep::{MapSpec, SweepSpec};
 use crate::trajectory::DynamicsError;
 use std::path::{Path, PathBuf};
@@ -349,6 +351,29 @@ pub fn simulate(study: &Study, out: &Path) -> Result<PointSummary, Error> {
         }
     })?;
     Ok(write_point(out, study, &r)?)
+}
+
+/// Runs the basin study of the study's operating point into `out`
+/// (`basins.json`, `starts.csv`, `basins.svg/png`); `load_limit` is the
+/// dynamic factor above which a periodic attractor counts as bad.
+pub fn basins(
+    study: &Study,
+    spec: &BasinSpec,
+    load_limit: Option<f64>,
+    out: &Path,
+    progress: &dyn Progress,
+) -> Result<BasinSummary, Error> {
+    progress.begin(spec.starts() as u64, "starts");
+    let b = point_basins(&study.case, spec);
+    progress.end();
+    if b.starts.iter().all(|s| s.error.is_some()) {
+        let why = b.starts[0].error.clone().unwrap_or_default();
+        return Err(Error::AllFailed {
+            points: b.starts.len(),
+            first: why,
+        });
+    }
+    Ok(write_basins(out, study, spec, &b, load_limit)?)
 }
 
 /// Runs a sweep into `out`.

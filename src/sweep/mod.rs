@@ -26,6 +26,7 @@
 //! handed to the next point is converted through physical units (m, m/s), so
 //! the next point starts from the same physical state.
 
+pub mod basins;
 pub mod spec;
 
 pub use spec::{Axis, Direction, MapSpec, Spacing, Start, SweepSpec};

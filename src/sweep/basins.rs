@@ -1,0 +1,365 @@
+//! # Coexisting attractors of the gear pair at one operating point
+//!
+//! Owns the gear-pair basin study: which starts are tried at one operating
+//! point ([`BasinSpec`]), running them in parallel, grouping the end states
+//! into attractors ([`crate::basins::group`] on the `(X, X')` Poincaré sets)
+//! and what is kept of each attractor ([`GearAttractor`]).
+//!
+//! ## The starts
+//! 1. the static equilibrium;
+//! 2. the equilibrium kicked in X' by each of `kicks` (a kick of the order
+//!    of 1 opens the mesh);
+//! 3. `random_starts` seeded random states in a box around the equilibrium,
+//!    physically scaled: the mesh displacement X within `+-box_displacement`
+//!    (units of the half backlash b) and its velocity X' within
+//!    `+-box_velocity * Omega` (the velocity of a mesh vibration of that
+//!    amplitude at the mesh frequency); the bearing coordinates stay at
+//!    equilibrium. The random generator is ChaCha8 seeded with `seed` and
+//!    the point's Omega, so a point's starts do not depend on which other
+//!    points are computed, or in which order;
+//! 4. with `neighbours`, continuation from the neighbouring speeds both ways:
+//!    a run-up over `neighbour_points` speeds from `(1 - neighbour_span)
+//!    Omega` and a run-down from `(1 + neighbour_span) Omega`, each handing
+//!    its final state to this point (as a `continue` sweep does).
+//!
+//! Every start is analysed with the full verdict pipeline (shooting,
+//! Floquet multipliers, long-run tests), so a start that lands on a stable
+//! periodic orbit reports that orbit's exact points.
+
+use super::{continuation_start, sweep_point, PointClass, SweepPoint};
+use crate::analysis::InitialState;
+use crate::basins::{group, EndState};
+use crate::grid::linspace;
+use crate::model::GearSystem;
+use crate::study::{Case, Knob, OMEGA_MAX, OMEGA_MIN};
+use nalgebra::SVector;
+use rand::{Rng, SeedableRng};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Which starts a basin study tries (module docs).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BasinSpec {
+    /// Seeded random starts in the box.
+    pub random_starts: usize,
+    /// Kicks added to X' of the equilibrium (one start each).
+    pub kicks: Vec<f64>,
+    /// Seed of the random starts.
+    pub seed: u64,
+    /// Half width of the box in X, units of b.
+    pub box_displacement: f64,
+    /// Half width of the box in X', units of b Omega.
+    pub box_velocity: f64,
+    /// Continuation from the neighbouring speeds (run-up and run-down).
+    pub neighbours: bool,
+    /// Relative distance of the neighbouring speed the continuation starts at.
+    pub neighbour_span: f64,
+    /// Speeds of each continuation path (including this one).
+    pub neighbour_points: usize,
+    /// Relative tolerance for two periodic Poincaré sets to be the same orbit.
+    pub tolerance: f64,
+}
+
+/// Defaults of a basin study.
+pub mod defaults {
+    /// Random starts.
+    pub const RANDOM_STARTS: usize = 32;
+    /// Kicks.
+    pub const KICKS: [f64; 2] = [1.5, -1.5];
+    /// Seed.
+    pub const SEED: u64 = 1;
+    /// Box half width in X (b).
+    pub const BOX_DISPLACEMENT: f64 = 2.0;
+    /// Box half width in X' (b Omega).
+    pub const BOX_VELOCITY: f64 = 2.0;
+    /// Neighbouring speed, relative.
+    pub const NEIGHBOUR_SPAN: f64 = 0.1;
+    /// Speeds per continuation path.
+    pub const NEIGHBOUR_POINTS: usize = 8;
+}
+
+impl Default for BasinSpec {
+    fn default() -> Self {
+        BasinSpec {
+            random_starts: defaults::RANDOM_STARTS,
+            kicks: defaults::KICKS.to_vec(),
+            seed: defaults::SEED,
+            box_displacement: defaults::BOX_DISPLACEMENT,
+            box_velocity: defaults::BOX_VELOCITY,
+            neighbours: true,
+            neighbour_span: defaults::NEIGHBOUR_SPAN,
+            neighbour_points: defaults::NEIGHBOUR_POINTS,
+            tolerance: crate::basins::DEFAULT_TOLERANCE,
+        }
+    }
+}
+
+impl BasinSpec {
+    /// Number of starts per point (continuation paths count once each).
+    pub fn starts(&self) -> usize {
+        1 + self.kicks.len() + self.random_starts + if self.neighbours { 2 } else { 0 }
+    }
+
+    /// Point analyses per operating point (a continuation path runs all its
+    /// speeds).
+    pub fn analyses(&self) -> usize {
+        1 + self.kicks.len()
+            + self.random_starts
+            + if self.neighbours {
+                2 * self.neighbour_points.max(1)
+            } else {
+                0
+            }
+    }
+}
+
+/// How one start was made.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case", tag = "kind", content = "value")]
+pub enum StartKind {
+    /// The static equilibrium.
+    Equilibrium,
+    /// The equilibrium with this added to X'.
+    Kicked(f64),
+    /// Random start number k.
+    Random(usize),
+    /// Continuation from the lower neighbouring speed.
+    RunUp,
+    /// Continuation from the upper neighbouring speed.
+    RunDown,
+}
+
+impl std::fmt::Display for StartKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StartKind::Equilibrium => write!(f, "equilibrium"),
+            StartKind::Kicked(k) => write!(f, "kick {k:+}"),
+            StartKind::Random(k) => write!(f, "random {k}"),
+            StartKind::RunUp => write!(f, "run-up"),
+            StartKind::RunDown => write!(f, "run-down"),
+        }
+    }
+}
+
+/// One start and where it went.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StartRecord {
+    /// How it was made.
+    pub kind: StartKind,
+    /// Initial `(X, X')` (dimensionless; None for continuation).
+    pub x0: Option<(f64, f64)>,
+    /// Index of the attractor reached.
+    pub attractor: usize,
+    /// Class reached.
+    pub class: PointClass,
+    /// Dynamic factor of the motion reached.
+    pub dynamic_factor: Option<f64>,
+    /// LLE per tau.
+    pub lle: Option<f64>,
+    /// Why the run failed.
+    pub error: Option<String>,
+}
+
+/// One attractor of the point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GearAttractor {
+    /// Class.
+    pub class: PointClass,
+    /// Basin fraction: share of the starts that reached it.
+    pub fraction: f64,
+    /// Starts that reached it.
+    pub starts: usize,
+    /// Largest dynamic factor among them.
+    pub dynamic_factor: Option<f64>,
+    /// Largest LLE per tau among them.
+    pub lle: Option<f64>,
+    /// Its Poincaré points `(X, X')` (from its first start).
+    pub poincare: Vec<(f64, f64)>,
+    /// The starts that reached it, by kind (e.g. `equilibrium`, `run-down`).
+    pub reached_from: Vec<String>,
+}
+
+impl GearAttractor {
+    /// Periodic and within the load limit (`None`: no limit).
+    pub fn is_good(&self, limit: Option<f64>) -> bool {
+        self.class.is_periodic()
+            && limit.is_none_or(|l| self.dynamic_factor.is_some_and(|d| d <= l))
+    }
+}
+
+/// The attractors at one operating point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PointBasins {
+    /// Omega.
+    pub omega: f64,
+    /// Pinion speed, rpm.
+    pub rpm: Option<f64>,
+    /// Attractors in order of first appearance.
+    pub attractors: Vec<GearAttractor>,
+    /// Every start.
+    pub starts: Vec<StartRecord>,
+}
+
+impl PointBasins {
+    /// Share of the starts that reached an attractor that is not periodic,
+    /// failed, or exceeds the load limit.
+    pub fn bad_fraction(&self, limit: Option<f64>) -> f64 {
+        self.attractors
+            .iter()
+            .filter(|a| !a.is_good(limit))
+            .map(|a| a.fraction)
+            .sum()
+    }
+}
+
+/// Seed of the random starts of the point at `omega`.
+fn point_seed(seed: u64, omega: f64) -> u64 {
+    seed ^ omega.to_bits().rotate_left(17)
+}
+
+/// The starts of `case`'s operating point, except the continuations.
+fn direct_starts(case: &Case, spec: &BasinSpec) -> Vec<(StartKind, InitialState)> {
+    let sys = GearSystem::new(&case.groups, case.omega);
+    let eq = sys.static_equilibrium();
+    let mut out = vec![(StartKind::Equilibrium, InitialState::Equilibrium)];
+    for &k in &spec.kicks {
+        out.push((StartKind::Kicked(k), InitialState::Kicked(k)));
+    }
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(point_seed(spec.seed, case.omega));
+    for k in 0..spec.random_starts {
+        let mut x = eq;
+        x[0] += spec.box_displacement * rng.random_range(-1.0..=1.0);
+        x[5] += spec.box_velocity * case.omega * rng.random_range(-1.0..=1.0);
+        out.push((StartKind::Random(k), InitialState::State(x)));
+    }
+    out
+}
+
+/// The continuation starts: `(kind, start state or None if its path failed)`.
+fn neighbour_starts(case: &Case, spec: &BasinSpec) -> Vec<(StartKind, Option<InitialState>)> {
+    if !spec.neighbours {
+        return vec![];
+    }
+    let w = case.omega;
+    let n = spec.neighbour_points.max(2);
+    let lo = ((1.0 - spec.neighbour_span) * w).max(OMEGA_MIN);
+    let hi = ((1.0 + spec.neighbour_span) * w).min(OMEGA_MAX);
+    let paths = [(StartKind::RunUp, lo), (StartKind::RunDown, hi)];
+    paths
+        .par_iter()
+        .map(|&(kind, from)| {
+            // At the end of the Omega range there is no neighbour that side.
+            let start = ((from - w).abs() > 1e-12 * w)
+                .then(|| continuation_start(case, Knob::Omega, &linspace(from, w, n)))
+                .flatten()
+                .map(InitialState::State);
+            (kind, start)
+        })
+        .collect()
+}
+
+/// A start's kind, its initial `(X, X')` and its outcome.
+type Run = (StartKind, Option<(f64, f64)>, Result<SweepPoint, String>);
+
+/// Runs every start of the operating point of `case` and groups the ends.
+pub fn point_basins(case: &Case, spec: &BasinSpec) -> PointBasins {
+    let mut jobs: Vec<(StartKind, Option<InitialState>)> = direct_starts(case, spec)
+        .into_iter()
+        .map(|(k, s)| (k, Some(s)))
+        .collect();
+    jobs.extend(neighbour_starts(case, spec));
+    let runs: Vec<Run> = jobs
+        .par_iter()
+        .with_max_len(1)
+        .map(|(kind, init)| {
+            let x0 = match init {
+                Some(InitialState::State(x)) => Some((x[0], x[5])),
+                _ => None,
+            };
+            let r = match init {
+                Some(i) => sweep_point(case, case.omega, i),
+                None => Err("the continuation path failed before this speed".to_string()),
+            };
+            (*kind, x0, r)
+        })
+        .collect();
+    let ends: Vec<EndState<2>> = runs
+        .iter()
+        .map(|(_, _, r)| match r {
+            Ok(p) => EndState {
+                class: Some(p.class),
+                poincare: p
+                    .poincare
+                    .iter()
+                    .map(|&(x, v)| SVector::from([x, v]))
+                    .collect(),
+            },
+            Err(_) => EndState {
+                class: None,
+                poincare: vec![],
+            },
+        })
+        .collect();
+    let groups = group(&ends, spec.tolerance);
+    let mut index = vec![0; runs.len()];
+    for (a, g) in groups.iter().enumerate() {
+        for &m in &g.members {
+            index[m] = a;
+        }
+    }
+    let starts: Vec<StartRecord> = runs
+        .iter()
+        .zip(&index)
+        .map(|((kind, x0, r), &a)| StartRecord {
+            kind: *kind,
+            x0: *x0,
+            attractor: a,
+            class: match r {
+                Ok(p) => PointClass::Motion(p.class),
+                Err(_) => PointClass::Failed,
+            },
+            dynamic_factor: r.as_ref().ok().map(|p| p.dynamic_factor),
+            lle: r.as_ref().ok().and_then(|p| p.lle),
+            error: r.as_ref().err().cloned(),
+        })
+        .collect();
+    let attractors = groups
+        .iter()
+        .map(|g| {
+            let members: Vec<&StartRecord> = g.members.iter().map(|&m| &starts[m]).collect();
+            let first = &runs[g.members[0]].2;
+            let mut reached_from: Vec<String> = vec![];
+            for s in &members {
+                let name = match s.kind {
+                    StartKind::Random(_) => "random".to_string(),
+                    k => k.to_string(),
+                };
+                if !reached_from.contains(&name) {
+                    reached_from.push(name);
+                }
+            }
+            GearAttractor {
+                class: g.class.map_or(PointClass::Failed, PointClass::Motion),
+                fraction: g.fraction,
+                starts: g.members.len(),
+                dynamic_factor: members
+                    .iter()
+                    .filter_map(|s| s.dynamic_factor)
+                    .reduce(f64::max),
+                lle: members.iter().filter_map(|s| s.lle).reduce(f64::max),
+                poincare: first
+                    .as_ref()
+                    .map(|p| p.poincare.clone())
+                    .unwrap_or_default(),
+                reached_from,
+            }
+        })
+        .collect();
+    let rpm = case.groups.scale.as_ref().map(|s| s.rpm(case.omega));
+    PointBasins {
+        omega: case.omega,
+        rpm,
+        attractors,
+        starts,
+    }
+}

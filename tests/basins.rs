@@ -1,0 +1,206 @@
+//! Basins of attraction against a brute-force grid (forced Duffing double
+//! well with two coexisting period-1 orbits) and on the seed pair where
+//! run-up and run-down differ.
+
+use gearchaos::basins::{end_states, group, EndState, DEFAULT_TOLERANCE};
+use gearchaos::classify::{ClassifySettings, MotionClass};
+use gearchaos::ode::{OdeSystem, State};
+use gearchaos::study::Study;
+use gearchaos::sweep::basins::{point_basins, BasinSpec, StartKind};
+use gearchaos::trajectory::RunConfig;
+use nalgebra::{SMatrix, SVector};
+use rand::{Rng, SeedableRng};
+use std::f64::consts::PI;
+
+/// x'' + d x' - x + x^3 = g cos(w t): the forced double well.
+struct DoubleWell {
+    d: f64,
+    g: f64,
+    w: f64,
+}
+
+impl OdeSystem<2> for DoubleWell {
+    type Forcing = f64;
+    fn forcing(&self, t: f64) -> f64 {
+        self.g * (self.w * t).cos()
+    }
+    fn forcing_period(&self) -> Option<f64> {
+        Some(2.0 * PI / self.w)
+    }
+    fn rhs(&self, f: &f64, x: &State<2>) -> State<2> {
+        SVector::from([x[1], f - self.d * x[1] + x[0] - x[0].powi(3)])
+    }
+    fn jacobian(&self, _f: &f64, x: &State<2>) -> SMatrix<f64, 2, 2> {
+        SMatrix::<f64, 2, 2>::new(0.0, 1.0, 1.0 - 3.0 * x[0] * x[0], -self.d)
+    }
+}
+
+// d = 0.25, g = 0.2, w = 1.2: one stable period-1 orbit in each well.
+const SYS: DoubleWell = DoubleWell {
+    d: 0.25,
+    g: 0.2,
+    w: 1.2,
+};
+
+fn cfg() -> RunConfig {
+    RunConfig {
+        t0: 0.0,
+        segment: 2.0 * PI / SYS.w,
+        steps_per_segment: 64,
+        transient_segments: 150,
+        record_segments: 32,
+        samples_per_segment: 0,
+        lyapunov: true,
+    }
+}
+
+fn settings() -> ClassifySettings {
+    ClassifySettings {
+        max_period: 16,
+        poincare_tolerance: 1e-4,
+        lle_tolerance: 1e-3,
+        zero_one_threshold: 0.5,
+        broadband_threshold: 0.5,
+        curve_order_fraction: 0.9,
+    }
+}
+
+/// The box of starts: x in [-1.5, 1.5], v in [-1, 1].
+fn in_box(u: f64, v: f64) -> State<2> {
+    SVector::from([-1.5 + 3.0 * u, -1.0 + 2.0 * v])
+}
+
+/// Which well an end state's orbit lies in: the grouping criterion of the
+/// brute-force grid, written independently of `basins::group`.
+fn well(e: &EndState<2>) -> i32 {
+    assert_eq!(e.class, Some(MotionClass::Periodic(1)), "{:?}", e.class);
+    if e.poincare[0][0] < 0.0 {
+        -1
+    } else {
+        1
+    }
+}
+
+#[test]
+fn double_well_basin_fractions_match_a_brute_force_grid() {
+    // Brute force: a 40 x 40 grid of starts (cell centres).
+    let n = 40;
+    let grid: Vec<State<2>> = (0..n * n)
+        .map(|k| {
+            in_box(
+                ((k / n) as f64 + 0.5) / n as f64,
+                ((k % n) as f64 + 0.5) / n as f64,
+            )
+        })
+        .collect();
+    let ends = end_states(&SYS, &grid, &cfg(), &settings());
+    let left = ends.iter().filter(|e| well(e) < 0).count() as f64 / ends.len() as f64;
+    // The grouping finds exactly the grid's two attractors, member for member.
+    let g = group(&ends, DEFAULT_TOLERANCE);
+    assert_eq!(g.len(), 2, "{g:?}");
+    for a in &g {
+        let w = well(&ends[a.members[0]]);
+        assert!(a.members.iter().all(|&m| well(&ends[m]) == w));
+    }
+    assert!(left > 0.3 && left < 0.7, "{left}");
+
+    // 400 seeded random starts: the fractions agree within the sampling
+    // error (3 standard errors).
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let starts: Vec<State<2>> = (0..400)
+        .map(|_| in_box(rng.random_range(0.0..1.0), rng.random_range(0.0..1.0)))
+        .collect();
+    let ends_r = end_states(&SYS, &starts, &cfg(), &settings());
+    let g_r = group(&ends_r, DEFAULT_TOLERANCE);
+    assert_eq!(g_r.len(), 2);
+    let a_left = g_r
+        .iter()
+        .find(|a| well(&ends_r[a.members[0]]) < 0)
+        .unwrap();
+    let sigma = a_left.standard_error(400);
+    assert!(
+        (a_left.fraction - left).abs() <= 3.0 * sigma + 1.0 / n as f64,
+        "random {} vs grid {left} (sigma {sigma})",
+        a_left.fraction
+    );
+    // The same orbit as the grid's (its Poincaré point within tolerance).
+    let grid_left = g.iter().find(|a| well(&ends[a.members[0]]) < 0).unwrap();
+    let (p, q) = (
+        ends[grid_left.members[0]].poincare[0],
+        ends_r[a_left.members[0]].poincare[0],
+    );
+    assert!((p - q).amax() < 1e-6, "{p} {q}");
+    // Deterministic: the same starts give the same grouping.
+    assert_eq!(
+        group(
+            &end_states(&SYS, &starts, &cfg(), &settings()),
+            DEFAULT_TOLERANCE
+        ),
+        g_r
+    );
+}
+
+#[test]
+fn the_seed_pair_at_a_hysteresis_speed_has_both_attractors() {
+    // At Omega = 0.822 (6,100 rpm) the seed speed sweep is chaotic on
+    // run-up and period-1 on run-down (README): the basin study must find
+    // both, the run-up continuation on the chaotic one and the run-down on
+    // the periodic one.
+    let src = include_str!("../studies/seed.toml").replace("omega = 0.5", "omega = 0.822");
+    let study = Study::from_source(&src, "seed.toml", &[]).unwrap();
+    let spec = BasinSpec {
+        random_starts: 12,
+        ..BasinSpec::default()
+    };
+    let b = point_basins(&study.case, &spec);
+    assert_eq!(b.starts.len(), spec.starts());
+    let class_of = |k: StartKind| {
+        let s = b.starts.iter().find(|s| s.kind == k).unwrap();
+        b.attractors[s.attractor].class
+    };
+    assert_eq!(class_of(StartKind::RunUp).to_string(), "chaotic");
+    assert!(class_of(StartKind::RunDown).is_periodic());
+    let total: f64 = b.attractors.iter().map(|a| a.fraction).sum();
+    assert!((total - 1.0).abs() < 1e-12);
+    assert!(b.bad_fraction(None) > 0.0 && b.bad_fraction(None) < 1.0);
+    // The same spec gives the same answer (seeded starts, ordered results).
+    assert_eq!(point_basins(&study.case, &spec), b);
+}
+
+#[test]
+fn basins_command_writes_its_files_and_refuses_bad_options() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("b");
+    let run = |extra: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+            .args(["basins", "studies/seed.toml", "--quiet", "--out"])
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let o = run(&[
+        "--omega",
+        "0.822",
+        "--starts",
+        "6",
+        "--max-dynamic-factor",
+        "6",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("attractor(s) at Omega = 0.82200"), "{text}");
+    for f in ["basins.json", "starts.csv", "basins.svg", "basins.png"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let csv = std::fs::read_to_string(out.join("starts.csv")).unwrap();
+    // Equilibrium, two kicks, 6 random, run-up, run-down.
+    assert_eq!(csv.lines().count(), 1 + 11);
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("basins.json")).unwrap()).unwrap();
+    assert_eq!(j["load_limit"].as_f64(), Some(6.0));
+    let o = run(&["--starts", "-3"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("--starts") && e.contains("accepted"), "{e}");
+}
