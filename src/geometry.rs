@@ -128,6 +128,10 @@ fn fail(keys: &[&'static str], message: String) -> GeometryError {
     }
 }
 
+/// How far a given centre distance may lie from the one the given shifts
+/// make, mm (a drawing states x to three or four decimals).
+pub const CENTRE_DISTANCE_MATCH_MM: f64 = 0.01;
+
 /// The study keys of the pinion's and the gear's profile shift.
 const SHIFT_KEY: [&str; 2] = ["profile_shift_pinion", "profile_shift_gear"];
 
@@ -189,6 +193,12 @@ pub struct PairGeometry {
     pub virtual_teeth: [f64; 2],
     /// Normal tooth thickness at the tip, mm.
     pub tip_thickness: [f64; 2],
+    /// Root form diameters `d_Ff` (where the generated involute starts), mm.
+    #[serde(default)]
+    pub root_form_diameter: [f64; 2],
+    /// Active root diameters `d_Nf` (where the mating tip meets the flank), mm.
+    #[serde(default)]
+    pub active_root_diameter: [f64; 2],
 }
 
 /// Derives and checks the geometry of a pair (module docs).
@@ -207,16 +217,32 @@ pub fn geometry(p: &PairInput) -> Result<PairGeometry, GeometryError> {
     let db = [d[0] * at.cos(), d[1] * at.cos()];
     let a0 = 0.5 * (d[0] + d[1]);
     // Shifts and centre distance: any two determine the third.
-    let (x, a, awt) = match (p.profile_shift, p.centre_distance) {
+    // Without a centre distance, a shift not given is zero.
+    let shifts = match (p.profile_shift, p.centre_distance) {
+        ([x1, x2], None) => [Some(x1.unwrap_or(0.0)), Some(x2.unwrap_or(0.0))],
+        (s, Some(_)) => s,
+    };
+    let (x, a, awt) = match (shifts, p.centre_distance) {
         ([Some(x1), Some(x2)], given) => {
-            let awt = inv_inverse(inv(at) + 2.0 * an.tan() * (x1 + x2) / (z1 + z2));
+            let inv_wt = inv(at) + 2.0 * an.tan() * (x1 + x2) / (z1 + z2);
+            if inv_wt <= 0.0 {
+                return Err(fail(
+                    &["profile_shift_pinion", "profile_shift_gear"],
+                    format!(
+                        "the profile shift sum x1 + x2 = {} leaves no working pressure angle (inv alpha_wt = {inv_wt:.5} <= 0); accepted: x1 + x2 > {:.4}",
+                        x1 + x2,
+                        -inv(at) * (z1 + z2) / (2.0 * an.tan())
+                    ),
+                ));
+            }
+            let awt = inv_inverse(inv_wt);
             let a = a0 * at.cos() / awt.cos();
             if let Some(g) = given {
-                if (g - a).abs() > 1e-3 {
+                if (g - a).abs() > CENTRE_DISTANCE_MATCH_MM {
                     return Err(fail(
                         &["profile_shift_pinion", "profile_shift_gear", "centre_distance_mm"],
                         format!(
-                            "the profile shifts {x1} + {x2} give a centre distance of {a:.4} mm, not the {g} mm given; give one of them (or shifts that match)"
+                            "the profile shifts {x1} + {x2} give a centre distance of {a:.4} mm, not the {g} mm given; accepted: within {CENTRE_DISTANCE_MATCH_MM} mm (give one of them, or shifts that match)"
                         ),
                     ));
                 }
@@ -243,7 +269,7 @@ pub fn geometry(p: &PairInput) -> Result<PairGeometry, GeometryError> {
             };
             (x, a, awt)
         }
-        _ => ([0.0, 0.0], a0, at),
+        (_, None) => unreachable!("both shifts are set without a centre distance"),
     };
     for (i, xi) in x.iter().enumerate() {
         if !(SHIFT_RANGE.0..=SHIFT_RANGE.1).contains(xi) {
@@ -302,33 +328,65 @@ pub fn geometry(p: &PairInput) -> Result<PairGeometry, GeometryError> {
     let g_alpha = reach[0] + reach[1] - line;
     let eps_alpha = g_alpha / pbt;
     let eps_beta = b * beta.sin() / (PI * mn);
-    // Tip interference: the contact must not run past the tangent point of
-    // the mating base circle.
+    // Undercut by the generating rack: the straight flank of the tool ends
+    // h_FfP = h_fP - rho_fP (1 - sin alpha_n) above the reference line, so
+    // the involute reaches down to the base circle only if
+    // x >= h_FfP* - z sin^2(alpha_t) / (2 cos beta). Then the involute
+    // starts at the root form circle of roll length
+    // rho_Ff = d sin(alpha_t) / 2 - (h_FfP* - x) m_n / sin(alpha_t).
+    let mut roll_form = [0.0; 2];
+    let mut root_form_diameter = [0.0; 2];
     for i in 0..2 {
-        if reach[i] > line {
+        let z = [z1, z2][i];
+        let r = &p.rack[i];
+        let h_ffp = r.dedendum - r.root_radius * (1.0 - an.sin());
+        let x_min = h_ffp - z * at.sin().powi(2) / (2.0 * beta.cos());
+        if x[i] < x_min - 1e-9 {
             return Err(fail(
-                &[SHIFT_KEY[i], SHIFT_KEY[1 - i], "tip_diameter_mm"],
+                &[SHIFT_KEY[i], "teeth", "rack_dedendum"],
                 format!(
-                    "tip interference: the {} tip reaches past the tangent point of the {} base circle (path {:.3} mm > {:.3} mm along the line of action)",
+                    "the {} is undercut: x = {:.4} below the limit {x_min:.4} for {z} teeth (h_FfP* = {h_ffp:.4} of the basic rack); accepted: x >= {x_min:.4}",
+                    ["pinion", "gear"][i],
+                    x[i]
+                ),
+            ));
+        }
+        roll_form[i] = (0.5 * d[i] * at.sin() - (h_ffp - x[i]) * mn / at.sin()).max(0.0);
+        root_form_diameter[i] = 2.0 * (rb[i] * rb[i] + roll_form[i] * roll_form[i]).sqrt();
+    }
+    // Bottom clearance: a tip must not reach the mating root circle.
+    for i in 0..2 {
+        let c = a - 0.5 * (da[i] + df[1 - i]);
+        if c < 0.0 {
+            return Err(fail(
+                &["tip_diameter_mm", "rack_dedendum", "rack_addendum"],
+                format!(
+                    "the {} tip runs into the {} root: bottom clearance a - (d_a + d_f) / 2 = {c:.3} mm; accepted: >= 0 (the basic rack's is (h_fP* - h_aP*) m_n)",
                     ["pinion", "gear"][i],
                     ["gear", "pinion"][i],
-                    reach[i],
-                    line
                 ),
             ));
         }
     }
-    // Undercut by the generating rack (no tip radius): x >= h_aP* - z sin^2(alpha_t) / (2 cos beta).
+    // Tip interference: the mating tip must meet the flank on its involute,
+    // at or above the root form circle (roll length from the tangent point
+    // of the line of action: line - reach of the mate).
+    let mut active_root_diameter = [0.0; 2];
     for i in 0..2 {
-        let z = [z1, z2][i];
-        let x_min = p.rack[i].addendum - z * at.sin().powi(2) / (2.0 * beta.cos());
-        if x[i] < x_min - 1e-9 {
+        let start = line - reach[1 - i];
+        active_root_diameter[i] = 2.0 * (rb[i] * rb[i] + start.max(0.0).powi(2)).sqrt();
+        if start < roll_form[i] - 1e-9 {
             return Err(fail(
-                &[SHIFT_KEY[i], "teeth"],
+                &[SHIFT_KEY[i], SHIFT_KEY[1 - i], "tip_diameter_mm"],
                 format!(
-                    "the {} is undercut: x = {:.4} below the limit {x_min:.4} for {z} teeth",
+                    "tip interference: the {} tip meets the {} below its root form diameter (d_Nf = {:.3} mm < d_Ff = {:.3} mm{}), in the fillet; accepted: d_Nf >= d_Ff (less {} tip diameter or more {} profile shift)",
+                    ["gear", "pinion"][i],
                     ["pinion", "gear"][i],
-                    x[i]
+                    if start >= 0.0 { active_root_diameter[i] } else { db[i] },
+                    root_form_diameter[i],
+                    if start < 0.0 { ", past the tangent point of its base circle" } else { "" },
+                    ["gear", "pinion"][i],
+                    ["pinion", "gear"][i],
                 ),
             ));
         }
@@ -345,9 +403,13 @@ pub fn geometry(p: &PairInput) -> Result<PairGeometry, GeometryError> {
             return Err(fail(
                 &[SHIFT_KEY[i], "tip_diameter_mm"],
                 format!(
-                    "the {} teeth are (nearly) pointed: normal tip thickness {:.3} mm; accepted: >= {MIN_TIP_THICKNESS} m_n = {:.3} mm",
+                    "the {} teeth are {}; accepted: normal tip thickness >= {MIN_TIP_THICKNESS} m_n = {:.3} mm",
                     ["pinion", "gear"][i],
-                    tip_thickness[i],
+                    if tip_thickness[i] > 0.0 {
+                        format!("(nearly) pointed: normal tip thickness {:.3} mm", tip_thickness[i])
+                    } else {
+                        "pointed below the tip circle (the flanks cross inside it)".to_string()
+                    },
                     MIN_TIP_THICKNESS * mn
                 ),
             ));
@@ -386,6 +448,8 @@ pub fn geometry(p: &PairInput) -> Result<PairGeometry, GeometryError> {
         eps_gamma: eps_alpha + eps_beta,
         virtual_teeth: [zn(z1), zn(z2)],
         tip_thickness,
+        root_form_diameter,
+        active_root_diameter,
     })
 }
 
@@ -423,8 +487,11 @@ pub fn stiffness(g: &PairGeometry, rack: &[Rack; 2], w: f64, e: f64) -> Stiffnes
     const C: [f64; 9] = [
         0.04723, 0.15551, 0.25791, -0.00635, -0.11654, -0.00193, -0.24188, 0.00529, 0.00182,
     ];
-    let [zn1, zn2] = g.virtual_teeth;
-    let [x1, x2] = g.profile_shift;
+    // ISO's index 1 is the smaller gear (the pinion of a speed-reducing
+    // pair); a pair given larger gear first is evaluated the same way.
+    let small = usize::from(g.teeth[0] > g.teeth[1]);
+    let (zn1, zn2) = (g.virtual_teeth[small], g.virtual_teeth[1 - small]);
+    let (x1, x2) = (g.profile_shift[small], g.profile_shift[1 - small]);
     let q = C[0]
         + C[1] / zn1
         + C[2] / zn2
@@ -633,6 +700,9 @@ pub struct KvModel {
     pub c_v: [f64; 7],
     /// Where method B's assumptions do not hold.
     pub caveats: Vec<String>,
+    /// Pinion speed above which ISO recommends method A, rpm.
+    #[serde(default)]
+    pub method_a_above_rpm: Option<f64>,
 }
 
 /// Reduced mass per unit face width of two solid steel-like gears
@@ -689,6 +759,7 @@ impl KvModel {
             b,
             c_v,
             caveats: vec![],
+            method_a_above_rpm: None,
         }
     }
 
@@ -743,13 +814,15 @@ pub fn thermal_backlash_change(
 
 /// Normal backlash (mm) from the normal tooth-thickness allowances of both
 /// gears (`E_sn`, mm, negative = thinner) and the centre-distance deviation
-/// `da` (mm): the transverse circular backlash
-/// `j_wt = -(E_sn1 + E_sn2) / cos(beta) + 2 da tan(alpha_wt)` projected on
-/// the normal, `j_bn = j_wt cos(alpha_wt) cos(beta_b)`.
+/// `da` (mm). A change of the transverse tooth thickness at the reference
+/// circle changes the thickness along the base tangent by its
+/// `cos(alpha_t)` share, whatever the working circle; in the normal plane
+/// that is `cos(alpha_t) cos(beta_b) / cos(beta) = cos(alpha_n)`. A centre
+/// distance grown by `da` opens the normal backlash by `2 da sin(alpha_wn)`:
+/// `j_bn = -(E_sn1 + E_sn2) cos(alpha_n) + 2 da sin(alpha_wn)`.
 pub fn backlash_from_allowances(g: &PairGeometry, thickness: [f64; 2], da: f64) -> f64 {
-    let jwt = -(thickness[0] + thickness[1]) / g.helix_angle.cos()
-        + 2.0 * da * g.working_pressure_angle.tan();
-    jwt * g.working_pressure_angle.cos() * g.base_helix_angle.cos()
+    -(thickness[0] + thickness[1]) * g.normal_pressure_angle.cos()
+        + 2.0 * da * working_normal_pressure_angle(g).sin()
 }
 
 /// The working normal pressure angle, `tan alpha_wn = tan alpha_wt cos beta_w`.
@@ -818,7 +891,7 @@ pub struct Drawing {
     /// The pair's geometry inputs.
     pub pair: PairInput,
     /// Hand of the pinion.
-    pub hand: Hand,
+    pub hand: Option<Hand>,
     /// Material.
     pub material: Material,
     /// Rim (outer) diameters for masses and inertias, mm (None: reference diameter).
@@ -838,6 +911,12 @@ pub struct Drawing {
     pub backlash: BacklashSpec,
     /// Operating temperatures.
     pub thermal: Option<Thermal>,
+    /// Given masses (kg) and polar moments of inertia (kg m^2), instead of
+    /// the rings of rim and bore.
+    pub masses: Option<([f64; 2], [f64; 2])>,
+    /// The model's backlash as stated in `[mesh]` (um), overriding the
+    /// drawing's (the thermal change is then not added).
+    pub backlash_override_um: Option<f64>,
 }
 
 /// Backlash of the pair: as used by the model and the guidance values.
@@ -854,6 +933,9 @@ pub struct BacklashReport {
     pub thermal_change_um: f64,
     /// ISO/TR 10064-2 guidance minimum, um.
     pub iso_minimum_um: f64,
+    /// Whether the used value is stated in `[mesh]` (overriding the drawing).
+    #[serde(default)]
+    pub stated_in_mesh: bool,
 }
 
 /// Everything derived from a drawing, as reported.
@@ -862,7 +944,7 @@ pub struct GearReport {
     /// Geometry.
     pub geometry: PairGeometry,
     /// Hand of the pinion.
-    pub hand: Hand,
+    pub hand: Option<Hand>,
     /// ISO 6336-1 method B stiffness at the nominal load.
     pub stiffness: Stiffness,
     /// `c_gamma_alpha b`, N/m: the model's mean mesh stiffness unless the
@@ -894,6 +976,9 @@ pub struct GearReport {
     pub lever_arm_note: String,
     /// ISO 6336-1 method B dynamic-factor model.
     pub kv: Option<KvModel>,
+    /// Where the drawing strains the standards or the model.
+    #[serde(default)]
+    pub notes: Vec<String>,
 }
 
 /// The lever-arm choice, stated once.
@@ -909,30 +994,32 @@ impl Drawing {
         let e = self.material.youngs_modulus;
         let s = stiffness(&g, &self.pair.rack, w, e);
         let (hc, hs) = contact_harmonics(g.eps_alpha, g.eps_beta, self.harmonics);
-        // Masses of rings of the rim and bore diameters and the face width.
-        let rho = self.material.density;
-        let mut mass = [0.0; 2];
-        let mut inertia = [0.0; 2];
-        for i in 0..2 {
-            let outer = self.rim_diameter[i].unwrap_or(g.reference_diameter[i]) * 1e-3;
-            let inner = self.bore_diameter[i] * 1e-3;
-            if inner >= outer {
-                return Err(fail(
-                    &["bore_diameter_mm", "rim_diameter_mm"],
-                    format!(
-                        "the {} bore {:.1} mm is not inside its rim {:.1} mm",
-                        ["pinion", "gear"][i],
-                        inner * 1e3,
-                        outer * 1e3
-                    ),
-                ));
-            }
-            mass[i] = rho * PI * (outer * outer - inner * inner) / 4.0 * g.face_width * 1e-3;
-            inertia[i] = mass[i] * (outer * outer + inner * inner) / 8.0;
+        let sum: f64 = hc.iter().chain(&hs).map(|c| c.abs()).sum();
+        if sum >= 1.0 {
+            return Err(fail(
+                &["harmonics"],
+                format!(
+                    "the {} contact-line harmonics sum to sum |a_n| + |b_n| = {sum:.3} >= 1 (the stiffness could turn negative; a spur pair's stepped contact length needs many terms); accepted: fewer harmonics, sum < 1",
+                    self.harmonics
+                ),
+            ));
         }
+        let mut notes = vec![];
+        let (mass, inertia) = self.masses(&g)?;
         let tolerances = self
             .accuracy_grade
             .map(|q| [0, 1].map(|i| tolerances_1995(q, g.reference_diameter[i], g.normal_module)));
+        if self.accuracy_grade.is_some() {
+            let d = g.reference_diameter;
+            if g.normal_module < M_BOUNDS[0]
+                || d.iter().any(|d| !(D_BOUNDS[0]..=D_BOUNDS[12]).contains(d))
+            {
+                notes.push(format!(
+                    "ISO 1328-1:1995 covers 0.5 <= m_n <= 70 mm and 5 <= d <= 10,000 mm; the tolerances of this pair (m_n = {} mm, d = {:.1} / {:.1} mm) are extrapolated from the nearest range",
+                    g.normal_module, d[0], d[1]
+                ));
+            }
+        }
         let composite = self.accuracy_grade.map(|q| {
             (0..2)
                 .map(|i| {
@@ -945,77 +1032,22 @@ impl Drawing {
                 })
                 .fold(0.0, f64::max)
         });
-        let (min_um, max_um) = match self.backlash {
-            BacklashSpec::Given(j) => (j, j),
-            BacklashSpec::Allowances {
-                thickness,
-                centre_distance,
-            } => {
-                let lo = backlash_from_allowances(
-                    &g,
-                    [thickness[0][0] * 1e-3, thickness[1][0] * 1e-3],
-                    centre_distance[0] * 1e-3,
-                ) * 1e3;
-                let hi = backlash_from_allowances(
-                    &g,
-                    [thickness[0][1] * 1e-3, thickness[1][1] * 1e-3],
-                    centre_distance[1] * 1e-3,
-                ) * 1e3;
-                (lo.min(hi), lo.max(hi))
-            }
-        };
-        let thermal_change_um = self.thermal.map_or(0.0, |t| {
-            1e3 * thermal_backlash_change(
-                g.centre_distance,
-                working_normal_pressure_angle(&g),
-                (t.housing_expansion, t.housing_c - t.reference_c),
-                (self.material.thermal_expansion, t.gear_c - t.reference_c),
-            )
-        });
-        let used_um = 0.5 * (min_um + max_um) + thermal_change_um;
-        if min_um + thermal_change_um <= 0.0 {
-            return Err(fail(
-                &["backlash"],
-                format!(
-                    "the smallest backlash after the tolerances{} is {:.1} um: the teeth would jam; accepted: > 0",
-                    if thermal_change_um != 0.0 {
-                        " and the thermal change"
-                    } else {
-                        ""
-                    },
-                    min_um + thermal_change_um
-                ),
+        let backlash = self.backlash_report(&g)?;
+        if backlash.min_um < backlash.iso_minimum_um {
+            notes.push(format!(
+                "the smallest operating normal backlash {:.1} um is below the ISO/TR 10064-2 guidance minimum {:.1} um for a = {:.1} mm, m_n = {} mm",
+                backlash.min_um, backlash.iso_minimum_um, g.centre_distance, g.normal_module
             ));
         }
-        let kv = self.accuracy_grade.map(|_| {
-            let tol = tolerances.expect("with a grade");
-            let fpb = tol[0].single_pitch.max(tol[1].single_pitch) * g.transverse_pressure_angle.cos();
-            let ffa = tol[0].profile_form.max(tol[1].profile_form);
-            // Running-in allowances of case-hardened steel (ISO 6336-1):
-            // y_alpha = 0.075 f_pb, y_f = 0.075 f_f_alpha.
-            let input = KvInput {
-                reduced_mass: reduced_mass(&g, [rho * 1e-9; 2]),
-                tangential_load: ft,
-                application_factor: self.application_factor,
-                base_pitch_dev: 0.925 * fpb,
-                profile_form_dev: 0.925 * ffa,
-                tip_relief: self.tip_relief.unwrap_or(2.0),
-            };
-            let mut m = KvModel::new(&g, &s, &input);
-            let v = PI * g.reference_diameter[0] * 1e-3 * m.resonance_speed_rpm / 60.0;
-            let u = g.ratio;
-            let applicability = v * g.teeth[0] as f64 / 100.0 * (u * u / (1.0 + u * u)).sqrt();
-            if applicability >= 3.0 {
-                m.caveats.push(format!(
-                    "at the resonance speed (v z1 / 100) sqrt(u^2 / (1 + u^2)) = {applicability:.1} m/s >= 3 m/s: ISO 6336-1 recommends method A (a dynamic analysis) there"
-                ));
-            }
-            if w < 100.0 {
-                m.caveats.push(format!("the line load {w:.0} N/mm is below 100 N/mm: method B is less reliable at light loads"));
-            }
-            m.caveats.push("method B assumes permanent contact: it does not see contact loss, impacts or chaos, which the nonlinear model does".into());
-            m
-        });
+        let ratio_b = g.face_width / g.reference_diameter[0];
+        if !(0.05..=2.0).contains(&ratio_b) {
+            notes.push(format!(
+                "face width / pinion diameter b / d1 = {ratio_b:.3} is outside 0.05 ... 2: the lumped model (one mesh spring, rigid blanks) and ISO 6336's load distribution assumptions are strained"
+            ));
+        }
+        let kv = self
+            .accuracy_grade
+            .map(|_| self.kv_model(&g, &s, &tolerances.expect("with a grade"), ft, w, &inertia));
         Ok(GearReport {
             iso_mesh_stiffness_n_m: s.c_gamma_alpha * g.face_width * 1e6,
             stiffness: s,
@@ -1024,22 +1056,167 @@ impl Drawing {
             tolerances,
             composite_deviation_um: composite,
             te_amplitude_estimate_um: composite.map(|c| 0.5 * c),
-            backlash: BacklashReport {
-                min_um,
-                max_um,
-                used_um,
-                thermal_change_um,
-                iso_minimum_um: 1e3 * min_backlash(g.centre_distance, g.normal_module),
-            },
+            backlash,
             mass_kg: mass,
             inertia_kg_m2: inertia,
-            masses_given: false,
+            masses_given: self.masses.is_some(),
             lever_arm_mm: [0.5 * g.reference_diameter[0], 0.5 * g.reference_diameter[1]],
             lever_arm_note: LEVER_ARM_NOTE.into(),
             kv,
             hand: self.hand,
+            notes,
             geometry: g,
         })
+    }
+
+    /// Masses and inertias: given, or rings of the rim and bore diameters
+    /// and the face width.
+    fn masses(&self, g: &PairGeometry) -> Result<([f64; 2], [f64; 2]), GeometryError> {
+        if let Some(m) = self.masses {
+            return Ok(m);
+        }
+        let rho = self.material.density;
+        let mut mass = [0.0; 2];
+        let mut inertia = [0.0; 2];
+        for i in 0..2 {
+            let name = ["pinion", "gear"][i];
+            let outer_mm = self.rim_diameter[i].unwrap_or(g.reference_diameter[i]);
+            let (df, da) = (g.root_diameter[i], g.tip_diameter[i]);
+            if !(df - 1e-9..=da + 1e-9).contains(&outer_mm) {
+                return Err(fail(
+                    &["rim_diameter_mm"],
+                    format!(
+                        "the {name} rim diameter {outer_mm:.1} mm lies outside its teeth (root {df:.1} mm, tip {da:.1} mm); accepted: d_f <= rim <= d_a (give mass_kg and inertia_kg_m2 for other bodies)"
+                    ),
+                ));
+            }
+            let (outer, inner) = (outer_mm * 1e-3, self.bore_diameter[i] * 1e-3);
+            if inner >= outer {
+                return Err(fail(
+                    &["bore_diameter_mm", "rim_diameter_mm"],
+                    format!(
+                        "the {name} bore {:.1} mm is not inside its rim {outer_mm:.1} mm; accepted: bore < rim",
+                        inner * 1e3
+                    ),
+                ));
+            }
+            mass[i] = rho * PI * (outer * outer - inner * inner) / 4.0 * g.face_width * 1e-3;
+            inertia[i] = mass[i] * (outer * outer + inner * inner) / 8.0;
+        }
+        Ok((mass, inertia))
+    }
+
+    /// Smallest, largest and used normal backlash, with the thermal change.
+    fn backlash_report(&self, g: &PairGeometry) -> Result<BacklashReport, GeometryError> {
+        let (min_um, max_um) = match self.backlash {
+            BacklashSpec::Given(j) => (j, j),
+            BacklashSpec::Allowances {
+                thickness,
+                centre_distance,
+            } => {
+                // Thickest teeth on the shortest centre distance, and the reverse.
+                let at = |k: usize, cd: f64| {
+                    1e3 * backlash_from_allowances(
+                        g,
+                        [thickness[0][k] * 1e-3, thickness[1][k] * 1e-3],
+                        cd * 1e-3,
+                    )
+                };
+                (at(0, centre_distance[0]), at(1, centre_distance[1]))
+            }
+        };
+        let thermal_change_um = self.thermal.map_or(0.0, |t| {
+            1e3 * thermal_backlash_change(
+                g.centre_distance,
+                working_normal_pressure_angle(g),
+                (t.housing_expansion, t.housing_c - t.reference_c),
+                (self.material.thermal_expansion, t.gear_c - t.reference_c),
+            )
+        });
+        let (min_op, max_op) = (min_um + thermal_change_um, max_um + thermal_change_um);
+        if min_op <= 0.0 {
+            let mut keys = vec!["backlash"];
+            if thermal_change_um != 0.0 {
+                keys.push("thermal");
+            }
+            return Err(fail(
+                &keys,
+                format!(
+                    "the smallest backlash after the tolerances{} is {min_op:.1} um: the teeth would jam; accepted: > 0",
+                    if thermal_change_um != 0.0 {
+                        format!(" and the thermal change ({thermal_change_um:+.1} um)")
+                    } else {
+                        String::new()
+                    },
+                ),
+            ));
+        }
+        Ok(BacklashReport {
+            min_um: min_op,
+            max_um: max_op,
+            used_um: self.backlash_override_um.unwrap_or(0.5 * (min_op + max_op)),
+            thermal_change_um,
+            iso_minimum_um: 1e3 * min_backlash(g.centre_distance, g.normal_module),
+            stated_in_mesh: self.backlash_override_um.is_some(),
+        })
+    }
+
+    /// ISO 6336-1 method B: reduced mass from the solid-gear formula for
+    /// solid discs of the reference diameter, from the actual inertias
+    /// (`m* = J* / r_b^2` per unit face width) otherwise.
+    fn kv_model(
+        &self,
+        g: &PairGeometry,
+        s: &Stiffness,
+        tol: &[Tolerances; 2],
+        ft: f64,
+        w: f64,
+        inertia: &[f64; 2],
+    ) -> KvModel {
+        let solid = self.masses.is_none()
+            && self.rim_diameter.iter().all(Option::is_none)
+            && self.bore_diameter.iter().all(|&d| d == 0.0);
+        let m_red = if solid {
+            reduced_mass(g, [self.material.density * 1e-9; 2])
+        } else {
+            // J* in kg mm^2 per mm of face width, r_b in mm.
+            let m = [0, 1]
+                .map(|i| inertia[i] * 1e6 / g.face_width / (0.5 * g.base_diameter[i]).powi(2));
+            m[0] * m[1] / (m[0] + m[1])
+        };
+        let fpb = tol[0].single_pitch.max(tol[1].single_pitch) * g.transverse_pressure_angle.cos();
+        let ffa = tol[0].profile_form.max(tol[1].profile_form);
+        // Running-in allowances of case-hardened steel (ISO 6336-1):
+        // y_alpha = 0.075 f_pb, y_f = 0.075 f_f_alpha.
+        let input = KvInput {
+            reduced_mass: m_red,
+            tangential_load: ft,
+            application_factor: self.application_factor,
+            base_pitch_dev: 0.925 * fpb,
+            profile_form_dev: 0.925 * ffa,
+            tip_relief: self.tip_relief.unwrap_or(2.0),
+        };
+        let mut m = KvModel::new(g, s, &input);
+        // ISO 6336-1 recommends method A where (v z1 / 100) sqrt(u^2 / (1 + u^2))
+        // reaches 3 m/s; v grows with the speed, so this is a speed limit.
+        let u = g.ratio;
+        let per_rpm = PI * g.reference_diameter[0] * 1e-3 / 60.0 * g.teeth[0] as f64 / 100.0
+            * (u * u / (1.0 + u * u)).sqrt();
+        m.method_a_above_rpm = Some(3.0 / per_rpm);
+        m.caveats.push(format!(
+            "above {:.0} rpm, (v z1 / 100) sqrt(u^2 / (1 + u^2)) >= 3 m/s: ISO 6336-1 recommends method A (a dynamic analysis) there",
+            3.0 / per_rpm
+        ));
+        if !solid {
+            m.caveats.push(format!(
+                "reduced mass {m_red:.5} kg/mm from the actual inertias (ISO 6336-1, m* = J* / r_b^2); C_R = 1 (no web)"
+            ));
+        }
+        if w < 100.0 {
+            m.caveats.push(format!("the line load {w:.0} N/mm is below 100 N/mm: method B is less reliable at light loads"));
+        }
+        m.caveats.push("method B assumes permanent contact: it does not see contact loss, impacts or chaos, which the nonlinear model does".into());
+        m
     }
 }
 
@@ -1076,9 +1253,13 @@ impl GearReport {
             (
                 "helix angle (pinion hand) / base helix angle".into(),
                 format!(
-                    "{} ({:?}) / {}",
+                    "{} ({}) / {}",
                     deg(g.helix_angle),
-                    self.hand,
+                    match self.hand {
+                        Some(Hand::Left) => "left hand",
+                        Some(Hand::Right) => "right hand",
+                        None => "spur",
+                    },
                     deg(g.base_helix_angle)
                 ),
             ),
@@ -1108,6 +1289,16 @@ impl GearReport {
             (
                 "root diameter d_f1 / d_f2".into(),
                 pair(g.root_diameter, "mm", 4),
+            ),
+            (
+                "root form / active root diameter d_Ff1, d_Nf1".into(),
+                format!(
+                    "{:.3}, {:.3} mm (gear {:.3}, {:.3} mm)",
+                    g.root_form_diameter[0],
+                    g.active_root_diameter[0],
+                    g.root_form_diameter[1],
+                    g.active_root_diameter[1]
+                ),
             ),
             (
                 "working diameter d_w1 / d_w2".into(),
@@ -1214,11 +1405,22 @@ impl GearReport {
         }
         let b = &self.backlash;
         r.push((
-            "normal backlash used (min / max, thermal change)".into(),
+            "operating normal backlash min / max (thermal change included)".into(),
             format!(
-                "{:.1} um ({:.1} / {:.1} um, {:+.1} um)",
-                b.used_um, b.min_um, b.max_um, b.thermal_change_um
+                "{:.1} / {:.1} um ({:+.1} um)",
+                b.min_um, b.max_um, b.thermal_change_um
             ),
+        ));
+        r.push((
+            "model backlash 2b".into(),
+            if b.stated_in_mesh {
+                format!(
+                    "{:.1} um (stated in [mesh], overriding the drawing)",
+                    b.used_um
+                )
+            } else {
+                format!("{:.1} um (mean of min and max)", b.used_um)
+            },
         ));
         r.push((
             "ISO/TR 10064-2 guidance minimum j_bn,min".into(),
@@ -1250,6 +1452,9 @@ impl GearReport {
                 format!("mesh frequency / period at {n:.0} rpm"),
                 format!("{fz:.2} Hz / {:.4} ms", 1e3 / fz),
             ));
+        }
+        for n in &self.notes {
+            r.push(("note".into(), n.clone()));
         }
         r
     }

@@ -90,7 +90,7 @@ fn tr_6336_30_example_1_stiffness_and_contact_ratios() {
 fn example_1_drawing() -> Drawing {
     Drawing {
         pair: example_1(),
-        hand: Hand::Left,
+        hand: Some(Hand::Left),
         material: Material {
             youngs_modulus: E_STEEL,
             poisson: 0.3,
@@ -105,6 +105,8 @@ fn example_1_drawing() -> Drawing {
         harmonics: 4,
         backlash: BacklashSpec::Given(300.0),
         thermal: None,
+        masses: None,
+        backlash_override_um: None,
     }
 }
 
@@ -389,30 +391,39 @@ fn contact_line_harmonics_closed_form_against_a_sweep_of_the_lines() {
 }
 
 #[test]
-fn backlash_from_a_centre_distance_change_matches_the_normal_projection() {
-    // Two derivations: the transverse circular backlash projected on the
-    // normal (allowances) and 2 da sin(alpha_wn) (thermal): one identity,
-    // sin(alpha_wn) = sin(alpha_wt) cos(beta_b).
+fn backlash_from_allowances_matches_the_working_circle_derivation() {
+    // Independent path: a transverse thickness change at the reference
+    // circle ds_t moves the involute; at the working circle the thickness
+    // changes by ds_t d_w / d (s_w = d_w (s / d + inv alpha_t - inv
+    // alpha_wt)), the circular backlash there is -(ds_w1 + ds_w2), and its
+    // normal projection is j_wt cos(alpha_wt) cos(beta_b). A centre distance
+    // grown by da opens the transverse circular backlash on the working
+    // circle by 2 da tan(alpha_wt).
+    let mut shifted = example_1();
+    shifted.centre_distance = None;
+    shifted.profile_shift = [Some(1.0), Some(0.8)];
+    shifted.tip_diameter = [None, None];
+    for input in [example_1(), shifted] {
+        let g = geometry(&input).unwrap();
+        let (e1, e2, da) = (-0.1, -0.12, 0.02);
+        let dst = |e: f64| e / g.helix_angle.cos();
+        let ratio = g.working_diameter[0] / g.reference_diameter[0];
+        let jwt = -(dst(e1) + dst(e2)) * ratio + 2.0 * da * g.working_pressure_angle.tan();
+        let want = jwt * g.working_pressure_angle.cos() * g.base_helix_angle.cos();
+        let got = backlash_from_allowances(&g, [e1, e2], da);
+        assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+    }
+    // The thermal change uses the same normal projection: 2 a sin(alpha_wn)
+    // times the strain difference, sin(alpha_wn) = sin(alpha_wt) cos(beta_b).
     let g = geometry(&example_1()).unwrap();
-    let da = 0.05;
-    let j = backlash_from_allowances(&g, [0.0, 0.0], da);
     let alpha_wn = working_normal_pressure_angle(&g);
-    assert!((j - 2.0 * da * alpha_wn.sin()).abs() < 1e-14, "{j}");
-    // Same expansion and temperature of housing and gears: no change.
+    assert!(
+        (alpha_wn.sin() - g.working_pressure_angle.sin() * g.base_helix_angle.cos()).abs() < 1e-14
+    );
     let same = thermal_backlash_change(500.0, alpha_wn, (11.5e-6, 60.0), (11.5e-6, 60.0));
     assert_eq!(same, 0.0);
-    // A cold steel housing on hot gears takes backlash.
     let hot = thermal_backlash_change(500.0, alpha_wn, (11.5e-6, 20.0), (11.5e-6, 60.0));
-    assert!(hot < 0.0);
-    // A thinner spur tooth: j_bn = -E_sn cos(alpha_wt) (beta = 0).
-    let mut spur = example_1();
-    spur.helix_angle = 0.0;
-    spur.centre_distance = None;
-    spur.profile_shift = [Some(0.1), Some(-0.1)];
-    spur.tip_diameter = [None, None];
-    let gs = geometry(&spur).unwrap();
-    let j = backlash_from_allowances(&gs, [-0.1, -0.05], 0.0);
-    assert!((j - 0.15 * 20f64.to_radians().cos()).abs() < 1e-14);
+    assert!((hot - 2.0 * 500.0 * alpha_wn.sin() * (-11.5e-6 * 40.0)).abs() < 1e-15);
 }
 
 #[test]
@@ -487,7 +498,7 @@ fn contact_ratio_below_one_is_an_error() {
 
 #[test]
 fn tip_interference_is_an_error() {
-    // A 9-tooth pinion under a large gear with full-depth teeth.
+    // A 9-tooth pinion under a large gear: its involute would need x >= 0.47.
     let m = error_of(
         &with("teeth = [34, 85]", "teeth = [9, 85]")
             .replace("helix_angle_deg = 18", "helix_angle_deg = 0")
@@ -496,7 +507,13 @@ fn tip_interference_is_an_error() {
                 "normal_pressure_angle_deg = 20",
             ),
     );
-    assert_names(&m, &["gear.profile_shift", "tip interference"]);
+    assert_names(&m, &["gear.profile_shift_pinion", "undercut"]);
+    // Longer gear teeth meet the pinion below its root form circle.
+    let m = error_of(&with("rack_addendum = 1.0", "rack_addendum = 1.2"));
+    assert_names(
+        &m,
+        &["gear.profile_shift", "tip interference", "d_Nf", "d_Ff"],
+    );
 }
 
 #[test]
@@ -691,4 +708,173 @@ fn given_masses_replace_the_rings_and_need_both() {
         "rack_root_radius = 0.38\nmass_kg = [20.5, 130]",
     ));
     assert_names(&m, &["gear.mass_kg", "inertia_kg_m2", "both"]);
+}
+
+#[test]
+fn a_tip_in_the_mating_root_or_fillet_is_an_error() {
+    // Larger pinion tip: bottom clearance a - (d_a1 + d_f2) / 2 < 0.
+    let m = error_of(&with(
+        "rack_root_radius = 0.38",
+        "rack_root_radius = 0.38\ntip_diameter_mm = [230, 548.2457]",
+    ));
+    assert_names(
+        &m,
+        &["gear.tip_diameter_mm", "root", "clearance", "accepted"],
+    );
+    // A longer gear addendum reaches below the pinion's root form circle.
+    let m = error_of(&with("rack_addendum = 1.0", "rack_addendum = 1.2"));
+    assert_names(
+        &m,
+        &["tip interference", "d_Ff", "gear.profile_shift_pinion"],
+    );
+}
+
+#[test]
+fn the_undercut_limit_follows_the_tool_flank() {
+    // 14 teeth, 20 deg, spur: h_FfP* = 1.25 - 0.38 (1 - sin 20 deg) = 1.0;
+    // x_min = 1.0 - 14 sin^2(20 deg) / 2 = 0.181 whatever the addendum.
+    let src = with("teeth = [34, 85]", "teeth = [14, 60]")
+        .replace("helix_angle_deg = 18", "helix_angle_deg = 0")
+        .replace(
+            "normal_pressure_angle_deg = 25",
+            "normal_pressure_angle_deg = 20",
+        )
+        .replace("rack_addendum = 1.0", "rack_addendum = 0.8");
+    let m = error_of(&src);
+    let x_min = 1.25
+        - 0.38 * (1.0 - 20f64.to_radians().sin())
+        - 14.0 * 20f64.to_radians().sin().powi(2) / 2.0;
+    assert_names(&m, &["undercut", &format!("{x_min:.4}")]);
+    // A spur pair needs no hand.
+    let ok = src
+        .replace(
+            "rack_addendum = 0.8",
+            "rack_addendum = 0.8\nprofile_shift_pinion = 0.2",
+        )
+        .replace("hand = \"left\"", "");
+    let s = Study::from_source(&ok, "spur.toml", &[]).unwrap();
+    assert_eq!(s.case.physical.as_ref().unwrap().helix_angle_rad, 0.0);
+}
+
+#[test]
+fn a_shift_sum_below_the_involute_limit_is_an_error() {
+    let src = with("teeth = [34, 85]", "teeth = [10, 10]")
+        .replace("helix_angle_deg = 18", "helix_angle_deg = 0")
+        .replace(
+            "normal_pressure_angle_deg = 25",
+            "normal_pressure_angle_deg = 20",
+        )
+        .replace(
+            "rack_addendum = 1.0",
+            "rack_addendum = 1.0\nprofile_shift_pinion = -1\nprofile_shift_gear = -1",
+        );
+    let m = error_of(&src);
+    assert_names(
+        &m,
+        &[
+            "x1 + x2 = -2",
+            "accepted: x1 + x2 >",
+            "gear.profile_shift_pinion",
+        ],
+    );
+}
+
+#[test]
+fn allowances_in_the_wrong_order_are_an_error() {
+    let m = error_of(&with(
+        "total_normal_um = 220",
+        "tooth_thickness_allowance_pinion_um = [-100, -200]\ntooth_thickness_allowance_gear_um = [-100, -200]\ncentre_distance_allowance_um = [20, -20]",
+    ));
+    assert_names(
+        &m,
+        &[
+            "gear.backlash.centre_distance_allowance_um",
+            "[lower, upper]",
+        ],
+    );
+    let m = error_of(&with(
+        "total_normal_um = 220",
+        "tooth_thickness_allowance_pinion_um = [-200, -100]\ntooth_thickness_allowance_gear_um = [-100, -200]",
+    ));
+    assert_names(
+        &m,
+        &["tooth_thickness_allowance_pinion_um", "[upper, lower]"],
+    );
+}
+
+#[test]
+fn a_mesh_backlash_is_the_model_backlash_and_is_reported_so() {
+    let src = with(
+        "[gear.backlash]\ntotal_normal_um = 220             # the seed's 2b\n",
+        "[gear.thermal]\ngear_temperature_c = 80\nhousing_temperature_c = 50\n",
+    )
+    .replace(
+        "damping_ratio = 0.03              # assumption (as seed.toml)",
+        "damping_ratio = 0.03\ntotal_backlash_um = 300",
+    );
+    let s = Study::from_source(&src, "m.toml", &[]).unwrap();
+    let ph = s.case.physical.as_ref().unwrap();
+    assert!((2e6 * ph.half_backlash_m - 300.0).abs() < 1e-9);
+    let b = &s.gear.as_ref().unwrap().backlash;
+    assert!(b.stated_in_mesh);
+    assert_eq!(b.used_um, 300.0);
+    assert!(b.thermal_change_um < 0.0);
+}
+
+#[test]
+fn stiffness_does_not_depend_on_which_gear_is_listed_first() {
+    let a = Study::from_source(SEED_GEOMETRY, "a.toml", &[]).unwrap();
+    let b =
+        Study::from_source(&with("teeth = [34, 85]", "teeth = [85, 34]"), "b.toml", &[]).unwrap();
+    let (sa, sb) = (&a.gear.unwrap().stiffness, &b.gear.unwrap().stiffness);
+    assert!((sa.c_prime - sb.c_prime).abs() < 1e-12);
+}
+
+#[test]
+fn kv_uses_the_actual_inertias_when_the_blanks_are_not_solid() {
+    // Solid discs given as masses: ISO's m* = J* / r_b^2 form, checked
+    // here against the disc formula (J* = rho pi d^4 / 32 per unit width).
+    let base = Study::from_source(SEED_GEOMETRY, "a.toml", &[]).unwrap();
+    let g = base.gear.as_ref().unwrap();
+    let src = with(
+        "rack_root_radius = 0.38",
+        &format!(
+            "rack_root_radius = 0.38\nmass_kg = [{}, {}]\ninertia_kg_m2 = [{}, {}]",
+            g.mass_kg[0], g.mass_kg[1], g.inertia_kg_m2[0], g.inertia_kg_m2[1]
+        ),
+    );
+    let s = Study::from_source(&src, "b.toml", &[]).unwrap();
+    let gg = s.gear.as_ref().unwrap();
+    let geo = &gg.geometry;
+    let m = [0, 1].map(|i| {
+        let d = geo.reference_diameter[i];
+        7850e-9 * PI * d.powi(4) / 32.0 / (0.5 * geo.base_diameter[i]).powi(2)
+    });
+    let m_red = m[0] * m[1] / (m[0] + m[1]);
+    let n_e = 30_000.0 / (PI * 34.0) * (gg.stiffness.c_gamma_alpha / m_red).sqrt();
+    let kv = gg.kv.as_ref().unwrap();
+    assert!(
+        (kv.resonance_speed_rpm - n_e).abs() < 1e-6 * n_e,
+        "{} vs {n_e}",
+        kv.resonance_speed_rpm
+    );
+    // A bored pinion is lighter: its resonance moves up.
+    let bored = Study::from_source(
+        &with(
+            "rack_root_radius = 0.38",
+            "rack_root_radius = 0.38\nbore_diameter_mm = [150, 0]",
+        ),
+        "c.toml",
+        &[],
+    )
+    .unwrap();
+    assert!(bored.gear.unwrap().kv.unwrap().resonance_speed_rpm > n_e);
+}
+
+#[test]
+fn too_many_spur_harmonics_are_an_error() {
+    let src = with("teeth = [34, 85]", "teeth = [34, 85]\nharmonics = 64")
+        .replace("helix_angle_deg = 18", "helix_angle_deg = 0");
+    let m = error_of(&src);
+    assert_names(&m, &["gear.harmonics", "sum", "accepted"]);
 }

@@ -327,13 +327,7 @@ fn drawing_blocks(sets: &[ResultSet]) -> Vec<Block> {
             g.kv.iter()
                 .flat_map(|k| k.caveats.iter().map(|c| format!("ISO K_v caveat: {c}.")))
                 .collect();
-        let b = &g.backlash;
-        if b.min_um < b.iso_minimum_um {
-            notes.push(format!(
-                "The smallest normal backlash {:.1} µm is below the ISO/TR 10064-2 guidance minimum {:.1} µm for this centre distance and module.",
-                b.min_um, b.iso_minimum_um
-            ));
-        }
+        notes.extend(g.notes.iter().map(|n| format!("Note: {n}.")));
         notes.push(format!("Lever arm: {}", g.lever_arm_note));
         blocks.push(Block::Bullets(notes));
     }

@@ -83,7 +83,7 @@ pub(crate) struct RawGear {
     pub normal_module_mm: f64,
     pub normal_pressure_angle_deg: f64,
     pub helix_angle_deg: f64,
-    pub hand: crate::geometry::Hand,
+    pub hand: Option<crate::geometry::Hand>,
     pub face_width_mm: f64,
     pub profile_shift_pinion: Option<f64>,
     pub profile_shift_gear: Option<f64>,

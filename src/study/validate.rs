@@ -768,6 +768,40 @@ fn gear_part(
         .accuracy_grade
         .map(|q| ctx.whole("gear.accuracy_grade", q).map(|q| q as u32))
         .transpose()?;
+    let hand = match (g.hand, beta > 0.0) {
+        (_, false) => None,
+        (Some(h), true) => Some(h),
+        (None, true) => return Err(ctx.invalid(
+            "gear.hand",
+            "a helical pair needs the hand of the pinion's helix; accepted: \"left\" or \"right\"",
+        )),
+    };
+    let masses = match (g.mass_kg, g.inertia_kg_m2) {
+        (Some(m), Some(j)) => {
+            let mut mj = ([0.0; 2], [0.0; 2]);
+            for i in 0..2 {
+                mj.0[i] = ctx.real("gear.mass_kg", m[i])?;
+                mj.1[i] = ctx.real("gear.inertia_kg_m2", j[i])?;
+            }
+            Some(mj)
+        }
+        (None, None) => None,
+        _ => {
+            return Err(ctx.invalid(
+                "gear.mass_kg",
+                "give both `mass_kg` and `inertia_kg_m2` ([pinion, gear], kg and kg m^2), or neither (rings of `rim_diameter_mm` and `bore_diameter_mm`)",
+            ))
+        }
+    };
+    // The [mesh] backlash, when stated, is the model's operating backlash.
+    let mesh_backlash_um = match raw.mesh.as_ref() {
+        Some(m) => match (m.total_backlash_um, m.half_backlash_mm) {
+            (Some(t), None) => Some(ctx.real("mesh.total_backlash_um", t)?),
+            (None, Some(h)) => Some(2000.0 * ctx.real("mesh.half_backlash_mm", h)?),
+            _ => None,
+        },
+        None => None,
+    };
     let backlash = match &g.backlash {
         Some(bk) => match (
             bk.total_normal_um,
@@ -777,13 +811,20 @@ fn gear_part(
             (Some(j), None, None) => BacklashSpec::Given(ctx.real("gear.backlash.total_normal_um", j)?),
             (None, Some(p), Some(q)) => {
                 let cd = bk.centre_distance_allowance_um.unwrap_or([0.0, 0.0]);
-                for (key, pair) in [
-                    ("gear.backlash.tooth_thickness_allowance_pinion_um", p),
-                    ("gear.backlash.tooth_thickness_allowance_gear_um", q),
-                    ("gear.backlash.centre_distance_allowance_um", cd),
+                for (key, pair, order) in [
+                    ("gear.backlash.tooth_thickness_allowance_pinion_um", p, "[upper, lower]"),
+                    ("gear.backlash.tooth_thickness_allowance_gear_um", q, "[upper, lower]"),
+                    ("gear.backlash.centre_distance_allowance_um", cd, "[lower, upper]"),
                 ] {
                     for v in pair {
                         ctx.real(key, v)?;
+                    }
+                    let ok = if order == "[upper, lower]" { pair[0] >= pair[1] } else { pair[0] <= pair[1] };
+                    if !ok {
+                        return Err(ctx.invalid(
+                            key,
+                            format!("{pair:?} is not in the order {order}; accepted: {order} (um)"),
+                        ));
                     }
                 }
                 BacklashSpec::Allowances {
@@ -798,14 +839,8 @@ fn gear_part(
                 ))
             }
         },
-        // The [mesh] backlash overrides the drawing's; report that value.
-        None if raw.mesh.as_ref().is_some_and(|m| m.half_backlash_mm.is_some() || m.total_backlash_um.is_some()) => {
-            let m = raw.mesh.as_ref().expect("checked");
-            let total = m
-                .total_backlash_um
-                .or(m.half_backlash_mm.map(|h| 2000.0 * h))
-                .unwrap_or(f64::NAN);
-            BacklashSpec::Given(if total.is_finite() && total > 0.0 { total } else { 1.0 })
+        None if mesh_backlash_um.is_some() => {
+            BacklashSpec::Given(mesh_backlash_um.expect("checked"))
         }
         None => {
             return Err(ctx.invalid(
@@ -847,7 +882,7 @@ fn gear_part(
             tip_diameter: tip,
             rack: [rack; 2],
         },
-        hand: g.hand,
+        hand,
         material,
         rim_diameter: rim,
         bore_diameter: bore,
@@ -860,6 +895,8 @@ fn gear_part(
         harmonics: ctx.whole("gear.harmonics", g.harmonics.unwrap_or(4))?,
         backlash,
         thermal,
+        masses,
+        backlash_override_um: mesh_backlash_um,
     };
     // The load at which the stiffness is evaluated (its low-load factor).
     let load = raw.load.as_ref();
@@ -887,26 +924,9 @@ fn gear_part(
             ),
         )
     })?;
-    let mut report = report;
-    // Given masses and inertias replace the rings of rim and bore (both or
-    // neither: a ring's inertia follows from its mass).
-    match (g.mass_kg, g.inertia_kg_m2) {
-        (Some(m), Some(j)) => {
-            for (i, (mi, ji)) in m.iter().zip(&j).enumerate() {
-                report.mass_kg[i] = ctx.real("gear.mass_kg", *mi)?;
-                report.inertia_kg_m2[i] = ctx.real("gear.inertia_kg_m2", *ji)?;
-            }
-            report.masses_given = true;
-        }
-        (None, None) => {}
-        _ => {
-            return Err(ctx.invalid(
-                "gear.mass_kg",
-                "give both `mass_kg` and `inertia_kg_m2` ([pinion, gear], kg and kg m^2), or neither (rings of `rim_diameter_mm` and `bore_diameter_mm`)",
-            ))
-        }
-    }
-    let sign = if g.hand == Hand::Left { -1.0 } else { 1.0 };
+    // A left-hand pinion has a negative helix angle in the model (the seed's
+    // -18 deg); a spur pair has none.
+    let sign = if hand == Some(Hand::Left) { -1.0 } else { 1.0 };
     let geo = Geo {
         teeth,
         r: [report.lever_arm_mm[0] * 1e-3, report.lever_arm_mm[1] * 1e-3],
