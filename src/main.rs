@@ -443,6 +443,19 @@ fn print_outcome(study: &Study, o: &Outcome, dir: &Path, seconds: f64) {
             );
         }
         Outcome::Optimise(o) => print_optimise(study, o, dir, seconds),
+        Outcome::Robust(r) => {
+            println!("{}: robust design ({})", study.name, r.status);
+            println!("  {}", r.answer);
+            println!(
+                "  search: {} distinct designs ({} from cache), {} point analyses in {:.1} s ({:.2} s per design); with re-verification, margins and the nominal design {seconds:.1} s; results in {}",
+                r.evaluations,
+                r.cache_hits,
+                r.analyses,
+                r.search_seconds,
+                r.search_seconds / r.evaluations.max(1) as f64,
+                dir.display()
+            );
+        }
     }
 }
 

@@ -26,7 +26,14 @@
 pub mod resources;
 
 use crate::analysis::analyse;
-use crate::optimise::{search_designs, verify, window_evaluations, windows, OptimiseSpec, Windows};
+use crate::optimise::robust::{
+    band_margins, evaluate_robust, pareto, search_robust, RobustDesign, RobustObjective,
+    RobustScore,
+};
+use crate::optimise::{
+    search_designs, verify, window_evaluations, windows, OptimiseSpec, Status, Windows,
+};
+use crate::results::robust::{write_robust, RobustReport};
 use crate::progress::Progress;
 use crate::report::{write_report_as, Report, ReportError};
 use crate::results::basins::{write_basins, BasinSummary};
@@ -417,6 +424,68 @@ pub struct OptimiseOutcome {
     pub windows: Windows,
 }
 
+/// Runs a robust design study into `out`: the search over bands, the
+/// re-verification of the recommended band (twice the speeds, uncertain
+/// samples and starts), its band margins, the nominal design, the Pareto set.
+pub fn robust(
+    study: &Study,
+    spec: &OptimiseSpec,
+    out: &Path,
+    progress: &dyn Progress,
+) -> Result<RobustReport, Error> {
+    let case = &study.case;
+    let rs = spec.robust.as_ref().expect("a robust study");
+    let vars = &spec.space.vars;
+    let limit = spec.objective.max_dynamic_factor;
+    let bands = vars.iter().filter(|v| v.band.is_some()).count();
+    progress.begin((spec.search.budget + 3 + 8 * bands) as u64, "designs");
+    let tick = || progress.tick();
+    let objective = RobustObjective {
+        case,
+        vars,
+        robust: rs,
+        limit,
+    };
+    let t0 = std::time::Instant::now();
+    let result = search_robust(&objective, &spec.search, &tick).map_err(Error::Search)?;
+    let search_seconds = t0.elapsed().as_secs_f64();
+    let best = result.best_detail.clone();
+    let verification = evaluate_robust(case, vars, rs, limit, &best.design, 2, &rs.starts.doubled());
+    tick();
+    let margins = if best.feasible {
+        band_margins(case, vars, rs, limit, &best.design, 4)
+    } else {
+        vec![]
+    };
+    let nominal_design = RobustDesign {
+        centres: crate::optimise::nominal_values(case, &spec.space),
+        widths: vars.iter().map(|v| v.band.map_or(0.0, |b| b.width_min)).collect(),
+    };
+    let nominal = evaluate_robust(case, vars, rs, limit, &nominal_design, 1, &rs.starts);
+    progress.end();
+    let scores: Vec<RobustScore> = result.history.iter().map(|e| e.detail.clone()).collect();
+    let front = pareto(&scores);
+    let status = Status::of(best.feasible && verification.feasible);
+    let report = RobustReport {
+        study: study.name.clone(),
+        answer: crate::results::robust::answer(spec, &best, &verification, &margins),
+        status,
+        analyses: scores.iter().map(|s| s.analyses).sum(),
+        best,
+        verification,
+        margins,
+        nominal,
+        pareto: front,
+        evaluations: result.history.len(),
+        cache_hits: result.cache_hits,
+        settings: spec.clone(),
+        parameters: crate::results::ParameterRecord::of(study),
+        search_seconds,
+    };
+    write_robust(out, study, &report, &result)?;
+    Ok(report)
+}
+
 /// Runs the design search, the windows and the re-verification into `out`.
 pub fn optimise(
     study: &Study,
@@ -451,6 +520,8 @@ pub enum Outcome {
     Map(Box<MapSummary>),
     /// An optimisation.
     Optimise(Box<OptimiseOutcome>),
+    /// A robust design study.
+    Robust(Box<RobustReport>),
 }
 
 /// Runs one (non-suite) job into `out`.
@@ -459,6 +530,9 @@ pub fn run(job: &Job, out: &Path, progress: &dyn Progress) -> Result<Outcome, Er
         Job::Simulate(s) => Outcome::Point(Box::new(simulate(s, out)?)),
         Job::Sweep(s, spec) => Outcome::Sweep(Box::new(sweep(s, spec, out, progress)?)),
         Job::Map(s, spec) => Outcome::Map(Box::new(map(s, spec, out, progress)?)),
+        Job::Optimise(s, spec) if spec.robust.is_some() => {
+            Outcome::Robust(Box::new(robust(s, spec, out, progress)?))
+        }
         Job::Optimise(s, spec) => Outcome::Optimise(Box::new(optimise(s, spec, out, progress)?)),
         Job::Suite(..) => unreachable!("suites run through `suite`"),
     })

@@ -22,6 +22,7 @@
 //!   ([`verify`]) on a finer speed grid and from a second, kicked initial
 //!   state; a window that fails is reported as failed.
 
+pub mod robust;
 pub mod search;
 pub mod spec;
 
@@ -42,6 +43,9 @@ pub struct DesignVar {
     pub min: f64,
     /// Upper bound.
     pub max: f64,
+    /// A band (robust design): `min` and `max` bound its centre.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub band: Option<robust::Band>,
 }
 
 impl DesignVar {
@@ -174,6 +178,10 @@ pub struct OptimiseSpec {
     /// Constraint `constraints.min_backlash`: how it entered the search.
     #[serde(default)]
     pub min_backlash: Option<MinBacklash>,
+    /// Robust design (bands, uncertain parameters, several starts), when
+    /// the study asks for a required speed window.
+    #[serde(default)]
+    pub robust: Option<robust::RobustSpec>,
 }
 
 /// The least operating (model) backlash a design may have, and how the

@@ -6,6 +6,7 @@
 //! in the accepted Omega range, weights and budgets are in range.
 
 use super::search::SearchSettings;
+use super::robust::{Band, Continuation, Distribution, RobustSpec, Starts, Uncertain};
 use super::{DesignSpace, DesignVar, MinBacklash, ObjectiveSpec, OptimiseSpec};
 use crate::study::{ErrorKind, Knob, Study, StudyError, OMEGA_MAX, OMEGA_MIN};
 use serde::Deserialize;
@@ -30,6 +31,10 @@ pub struct RawOptimise {
     variable: Vec<RawVariable>,
     objective: Option<RawObjective>,
     constraints: Option<RawConstraints>,
+    required_window_rpm: Option<[f64; 2]>,
+    #[serde(default)]
+    uncertain: Vec<RawUncertain>,
+    robust: Option<RawRobust>,
 }
 
 #[derive(Debug, Deserialize, Clone)]
@@ -38,6 +43,31 @@ struct RawVariable {
     key: String,
     min: f64,
     max: f64,
+    width: Option<f64>,
+    width_min: Option<f64>,
+    width_max: Option<f64>,
+    band_samples: Option<i64>,
+}
+
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+struct RawUncertain {
+    key: String,
+    range: Option<[f64; 2]>,
+    normal: Option<[f64; 2]>,
+    bounds: Option<[f64; 2]>,
+    values: Option<Vec<f64>>,
+}
+
+#[derive(Debug, Deserialize, Clone, Default)]
+#[serde(deny_unknown_fields)]
+struct RawRobust {
+    scan_speeds: Option<i64>,
+    uncertain_samples: Option<i64>,
+    continuation: Option<Continuation>,
+    equilibrium: Option<bool>,
+    kicks: Option<Vec<f64>>,
+    random_starts: Option<i64>,
 }
 
 #[derive(Debug, Deserialize, Clone, Default)]
@@ -58,6 +88,7 @@ struct RawConstraints {
     penalty: Option<f64>,
     min_backlash: Option<toml::Value>,
     min_backlash_um: Option<f64>,
+    max_bad_basin: Option<f64>,
 }
 
 /// Defaults of the settings the section may omit.
@@ -188,16 +219,20 @@ fn min_backlash(
             "given".to_string(),
         ),
     };
-    // The variable's unit: half backlash in mm or total in um.
-    let bound_of = |key: &str| match key {
-        "mesh.half_backlash_mm" => Some(total_um * 5e-4),
-        "mesh.total_backlash_um" => Some(total_um),
-        _ => None,
+    // The variable's unit: half backlash in mm or total in um; a band's
+    // centre must keep its whole (widest) band above the minimum.
+    let bound_of = |v: &DesignVar| {
+        let half = v.band.map_or(0.0, |b| 0.5 * b.width_max);
+        match v.key() {
+            "mesh.half_backlash_mm" => Some(total_um * 5e-4 + half),
+            "mesh.total_backlash_um" => Some(total_um + half),
+            _ => None,
+        }
     };
     let mut raised_bound = None;
     match vars
         .iter_mut()
-        .find_map(|v| bound_of(v.key()).map(|b| (v, b)))
+        .find_map(|v| bound_of(v).map(|b| (v, b)))
     {
         Some((v, lo)) => {
             if v.max < lo {
@@ -238,6 +273,257 @@ fn min_backlash(
         source,
         raised_bound,
     }))
+}
+
+/// A variable's band (`width`, or `width_min` .. `width_max`), checked:
+/// positive widths, whole bands inside the key's accepted values.
+fn band_of(
+    c: &Check<'_>,
+    study: &Study,
+    key: &str,
+    knob: &Knob,
+    v: &RawVariable,
+) -> Result<Option<Band>, StudyError> {
+    let (lo, hi) = match (v.width, v.width_min, v.width_max) {
+        (None, None, None) => {
+            if v.band_samples.is_some() {
+                return Err(c.err(
+                    key,
+                    "`band_samples` needs a band: give `width` or `width_min`",
+                ));
+            }
+            return Ok(None);
+        }
+        (Some(w), None, None) => (w, w),
+        (None, Some(a), b) => (a, b.unwrap_or(a)),
+        _ => {
+            return Err(c.err(
+                key,
+                "give either `width` (a fixed band) or `width_min` with an optional `width_max`, not both",
+            ))
+        }
+    };
+    if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi) {
+        return Err(c.err(
+            key,
+            format!(
+                "band widths {lo} .. {hi} of `{}`: accepted 0 < width_min <= width_max",
+                knob.name()
+            ),
+        ));
+    }
+    let samples = c.count(
+        &format!("{key}.band_samples"),
+        "band samples",
+        v.band_samples,
+        3,
+        2,
+        9,
+    )?;
+    for x in [v.min - 0.5 * hi, v.max + 0.5 * hi] {
+        knob.apply(&study.case, x).map_err(|e| {
+            c.err(
+                key,
+                format!(
+                    "the band reaches {x} of `{}` (centre {} .. {}, width up to {hi}), outside the accepted range: {e}",
+                    knob.name(),
+                    v.min,
+                    v.max
+                ),
+            )
+        })?;
+    }
+    Ok(Some(Band {
+        width_min: lo,
+        width_max: hi,
+        samples,
+    }))
+}
+
+/// One uncertain parameter, checked.
+fn uncertain_of(
+    c: &Check<'_>,
+    study: &Study,
+    key: &str,
+    u: &RawUncertain,
+) -> Result<Uncertain, StudyError> {
+    let knob = Knob::resolve(&u.key, &study.case).map_err(|m| c.err(key, m))?;
+    if knob.is_speed() {
+        return Err(c.err(key, "the speed is not uncertain here: it is scanned"));
+    }
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    let distribution = match (u.range, u.normal, u.bounds, &u.values) {
+        (Some([a, b]), None, None, None) if finite(&[a, b]) && a <= b => {
+            Distribution::Uniform { lo: a, hi: b }
+        }
+        (None, Some([m, sd]), bounds, None) if finite(&[m, sd]) && sd > 0.0 => {
+            let [a, b] = bounds.unwrap_or([m - 3.0 * sd, m + 3.0 * sd]);
+            if !(finite(&[a, b]) && a < b && a <= m && m <= b) {
+                return Err(c.err(
+                    key,
+                    format!("bounds [{a}, {b}] must be finite, increasing and hold the mean {m}"),
+                ));
+            }
+            Distribution::Normal {
+                mean: m,
+                sd,
+                lo: a,
+                hi: b,
+            }
+        }
+        (None, None, None, Some(v)) if !v.is_empty() && v.len() <= 64 && finite(v) => {
+            Distribution::Values(v.clone())
+        }
+        _ => {
+            return Err(c.err(
+                key,
+                "give one of: range = [min, max] (uniform, min <= max), normal = [mean, sd > 0] with optional bounds = [min, max] (default mean +- 3 sd), or values = [...] (1 to 64 values)",
+            ))
+        }
+    };
+    for x in distribution.grid() {
+        knob.apply(&study.case, x).map_err(|e| {
+            c.err(
+                key,
+                format!(
+                    "value {x} of `{}` is outside the accepted range: {e}",
+                    knob.name()
+                ),
+            )
+        })?;
+    }
+    Ok(Uncertain { knob, distribution })
+}
+
+/// The robust settings, when `required_window_rpm` asks for them; an error
+/// when bands, uncertain parameters, `[optimise.robust]` or
+/// `max_bad_basin` are given without it.
+fn robust_of(
+    c: &Check<'_>,
+    study: &Study,
+    r: &RawOptimise,
+    co: &RawConstraints,
+    vars: &[DesignVar],
+    scan: (f64, f64),
+) -> Result<Option<RobustSpec>, StudyError> {
+    let Some([lo, hi]) = r.required_window_rpm else {
+        let robust_only = vars.iter().any(|v| v.band.is_some())
+            || !r.uncertain.is_empty()
+            || r.robust.is_some()
+            || co.max_bad_basin.is_some();
+        if robust_only {
+            return Err(c.err(
+                "optimise.required_window_rpm",
+                "bands, [[optimise.uncertain]], [optimise.robust] and constraints.max_bad_basin judge a required speed window: give required_window_rpm = [min, max] (rpm)",
+            ));
+        }
+        return Ok(None);
+    };
+    if !(lo.is_finite() && hi.is_finite() && scan.0 <= lo && lo < hi && hi <= scan.1) {
+        return Err(c.err(
+            "optimise.required_window_rpm",
+            format!(
+                "[{lo}, {hi}] is not an accepted required window; accepted: {} <= min < max <= {} rpm (inside speed_range_rpm)",
+                scan.0, scan.1
+            ),
+        ));
+    }
+    if r.window_width_rpm.is_some() {
+        return Err(c.err(
+            "optimise.window_width_rpm",
+            "a robust study (required_window_rpm) finds the stable window around the required one; the window width is its outcome, not an input: remove window_width_rpm",
+        ));
+    }
+    let mut uncertain: Vec<Uncertain> = vec![];
+    for (i, u) in r.uncertain.iter().enumerate() {
+        let key = format!("optimise.uncertain[{i}]");
+        let un = uncertain_of(c, study, &key, u)?;
+        let taken = vars
+            .iter()
+            .map(|v| &v.knob)
+            .chain(uncertain.iter().map(|x| &x.knob))
+            .any(|k| crate::sweep::spec::same_quantity(k, &un.knob));
+        if taken {
+            return Err(c.err(
+                &key,
+                format!(
+                    "`{}` is already a design variable or uncertain",
+                    un.knob.name()
+                ),
+            ));
+        }
+        uncertain.push(un);
+    }
+    let rr = r.robust.clone().unwrap_or_default();
+    let kicks = rr
+        .kicks
+        .unwrap_or_else(|| robust_defaults::KICKS.to_vec());
+    if kicks.iter().any(|k| !k.is_finite() || k.abs() > 1e3) || kicks.len() > 16 {
+        return Err(c.err(
+            "optimise.robust.kicks",
+            "accepted: at most 16 finite kicks, -1e3 <= kick <= 1e3",
+        ));
+    }
+    let starts = Starts {
+        continuation: rr.continuation.unwrap_or(Continuation::Neighbour),
+        equilibrium: rr.equilibrium.unwrap_or(true),
+        kicks,
+        random: c.count(
+            "optimise.robust.random_starts",
+            "random starts",
+            rr.random_starts,
+            0,
+            0,
+            1000,
+        )?,
+    };
+    if starts.count() == 0 {
+        return Err(c.err(
+            "optimise.robust",
+            "no start left: give continuation = \"neighbour\" or \"path\", equilibrium = true, kicks or random_starts",
+        ));
+    }
+    let max_bad_basin = c.real(
+        "optimise.constraints.max_bad_basin",
+        "largest share of bad starts",
+        co.max_bad_basin,
+        0.0,
+        Bounds(0.0, true, 1.0),
+    )?;
+    Ok(Some(RobustSpec {
+        required_rpm: (lo, hi),
+        scan_rpm: scan,
+        scan_speeds: c.count(
+            "optimise.robust.scan_speeds",
+            "scan speeds",
+            rr.scan_speeds,
+            robust_defaults::SCAN_SPEEDS,
+            2,
+            10_000,
+        )?,
+        uncertain,
+        uncertain_samples: c.count(
+            "optimise.robust.uncertain_samples",
+            "Latin-hypercube samples",
+            rr.uncertain_samples,
+            robust_defaults::UNCERTAIN_SAMPLES,
+            0,
+            10_000,
+        )?,
+        starts,
+        max_bad_basin,
+        seed: r.seed.map_or(defaults::SEED, |s| s.max(0) as u64),
+    }))
+}
+
+/// Defaults of `[optimise.robust]`.
+pub mod robust_defaults {
+    /// Speeds across the scan range.
+    pub const SCAN_SPEEDS: usize = 16;
+    /// Latin-hypercube samples of the uncertain parameters.
+    pub const UNCERTAIN_SAMPLES: usize = 2;
+    /// Kicks of the fresh starts.
+    pub const KICKS: [f64; 1] = [-1.5];
 }
 
 impl OptimiseSpec {
@@ -305,10 +591,12 @@ impl OptimiseSpec {
                     )
                 })?;
             }
+            let band = band_of(&c, study, &key, &knob, v)?;
             vars.push(DesignVar {
                 knob,
                 min: v.min,
                 max: v.max,
+                band,
             });
         }
         let ob = r.objective.clone().unwrap_or_default();
@@ -379,11 +667,21 @@ impl OptimiseSpec {
             ),
             None => defaults::MAP_POINTS,
         };
+        let robust = robust_of(&c, study, &r, &co, &vars, (a, b))?;
+        let (space_range, space_width) = match &robust {
+            // The required window is the design's window; the stable
+            // window around it is the outcome, not a search dimension.
+            Some(rs) => (rs.required_rpm, {
+                let w = rs.required_rpm.1 - rs.required_rpm.0;
+                (w, w)
+            }),
+            None => ((a, b), (wmin, wmax)),
+        };
         Ok(Some(OptimiseSpec {
             space: DesignSpace {
                 vars,
-                speed_range_rpm: (a, b),
-                window_width_rpm: (wmin, wmax),
+                speed_range_rpm: space_range,
+                window_width_rpm: space_width,
                 speeds: c.count(
                     "optimise.speeds",
                     "speeds per window",
@@ -460,6 +758,7 @@ impl OptimiseSpec {
                 Bounds(-1e3, true, 1e3),
             )?,
             min_backlash,
+            robust,
         }))
     }
 }

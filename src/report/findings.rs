@@ -110,6 +110,7 @@ fn load_limit(sets: &[ResultSet]) -> f64 {
     sets.iter()
         .find_map(|s| match &s.content {
             Content::Optimise { best, .. } => best.settings.objective.max_dynamic_factor,
+            Content::Robust(r) => r.settings.objective.max_dynamic_factor,
             _ => None,
         })
         .unwrap_or(DEFAULT_LOAD_LIMIT)
@@ -421,6 +422,7 @@ pub(super) fn section(_dir: &Path, sets: &[ResultSet]) -> Section {
     let limit = load_limit(sets);
     let mut blocks = vec![];
     let order = |s: &ResultSet| match s.kind() {
+        Kind::Robust => 0,
         Kind::Optimise => 0,
         Kind::Sweep if s.is_speed_sweep() => 1,
         Kind::Sweep => 2,
@@ -433,6 +435,13 @@ pub(super) fn section(_dir: &Path, sets: &[ResultSet]) -> Section {
         let name = set.study();
         let (title, items) = match set.kind() {
             Kind::Optimise => (format!("Recommendation ({name}):"), design_findings(set)),
+            Kind::Robust => (
+                format!("Robust recommendation ({name}):"),
+                match &set.content {
+                    Content::Robust(r) => vec![r.answer.clone()],
+                    _ => vec![],
+                },
+            ),
             Kind::Sweep => {
                 let title = if set.is_speed_sweep() {
                     format!("Over speed ({name}, run-up and run-down):")

@@ -50,6 +50,8 @@ pub enum Kind {
     Map,
     /// `optimise`.
     Optimise,
+    /// `optimise` of a robust study.
+    Robust,
 }
 
 /// What a result folder holds, typed.
@@ -71,6 +73,8 @@ pub enum Content {
         /// Every cell.
         cells: Vec<MapCell>,
     },
+    /// `robust.json` of a robust design study.
+    Robust(Box<crate::results::robust::RobustReport>),
     /// `best.json` and `windows.json` of an optimisation.
     Optimise {
         /// The best design.
@@ -99,6 +103,7 @@ impl ResultSet {
             Content::Sweep { .. } => Kind::Sweep,
             Content::Map { .. } => Kind::Map,
             Content::Optimise { .. } => Kind::Optimise,
+            Content::Robust(_) => Kind::Robust,
         }
     }
 
@@ -109,6 +114,7 @@ impl ResultSet {
             Content::Sweep { summary, .. } => &summary.study,
             Content::Map { summary, .. } => &summary.study,
             Content::Optimise { best, .. } => &best.study,
+            Content::Robust(r) => &r.study,
         }
     }
 
@@ -119,6 +125,7 @@ impl ResultSet {
             Content::Sweep { summary, .. } => &summary.parameters,
             Content::Map { summary, .. } => &summary.parameters,
             Content::Optimise { best, .. } => &best.parameters,
+            Content::Robust(r) => &r.parameters,
         }
     }
 
@@ -166,7 +173,10 @@ impl ReportError {
 
 fn load_dir(dir: &Path, rel: String) -> Result<Option<ResultSet>, ReportError> {
     let best = dir.join("best.json");
-    let content = if best.is_file() {
+    let robust = dir.join("robust.json");
+    let content = if robust.is_file() {
+        Content::Robust(Box::new(read_json(&robust)?))
+    } else if best.is_file() {
         Content::Optimise {
             best: Box::new(read_json(&best)?),
             windows: Box::new(read_json(&dir.join("windows.json"))?),
@@ -276,6 +286,7 @@ pub fn build_named(dir: &Path, sets: &[ResultSet], folder: &str) -> Report {
     sections.extend(sections::regimes(sets));
     sections.extend(sections::maps(sets));
     sections.extend(sections::design(sets));
+    sections.extend(sections::robust(sets));
     sections.extend(sections::representatives(dir, sets));
     sections.push(sections::reproduce(sets));
     Report {

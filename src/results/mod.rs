@@ -22,6 +22,7 @@
 pub mod basins;
 pub mod optimise;
 pub mod point;
+pub mod robust;
 pub mod sweep;
 
 use crate::analysis::SolverSettings;

@@ -207,8 +207,7 @@ impl PointBasins {
         self.attractors
             .iter()
             .filter(|a| !a.is_good(limit))
-            .map(|a| a.fraction)
-            .sum()
+            .fold(0.0, |s, a| s + a.fraction)
     }
 }
 

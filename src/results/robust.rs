@@ -1,0 +1,323 @@
+//! Result files of a robust design study: `robust.json` (the answer, the
+//! recommended band, its re-verification and margins, the nominal design,
+//! the Pareto set), `pareto.csv`, `history.csv` and the `pareto` figure.
+
+use super::{write_fig, write_json, write_text, OutputError, ParameterRecord};
+use crate::optimise::robust::{BandMargin, Distribution, RobustDesign, RobustScore, RobustSpec};
+use crate::optimise::search::SearchResult;
+use crate::optimise::{DesignVar, OptimiseSpec, Status};
+use crate::plot::{Figure, Mark, Panel, Series, PALETTE};
+use crate::study::Study;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// `robust.json`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct RobustReport {
+    /// Study name.
+    pub study: String,
+    /// The answer in the designer's terms.
+    pub answer: String,
+    /// Verified (feasible and passed re-verification), or failed.
+    pub status: Status,
+    /// The recommended design as evaluated by the search.
+    pub best: RobustScore,
+    /// Its re-verification: twice the speeds, uncertain samples and starts.
+    pub verification: RobustScore,
+    /// Distance in each band variable to the nearest unstable centre.
+    pub margins: Vec<BandMargin>,
+    /// The study's own values (bands of the least width around them).
+    pub nominal: RobustScore,
+    /// Feasible evaluated designs not dominated in (window width,
+    /// worst-case dynamic factor, band centre).
+    pub pareto: Vec<RobustScore>,
+    /// Distinct design evaluations.
+    pub evaluations: usize,
+    /// Requests the cache served.
+    pub cache_hits: usize,
+    /// Point analyses of the search (all evaluations).
+    pub analyses: usize,
+    /// The settings.
+    pub settings: OptimiseSpec,
+    /// Parameters of the base study.
+    pub parameters: ParameterRecord,
+    /// Wall time of the search, s (printed, not written: results do not
+    /// depend on the machine).
+    #[serde(skip)]
+    pub search_seconds: f64,
+}
+
+/// How a variable's value or band reads: backlash in um of 2b, others in
+/// their key's unit.
+pub fn band_text(v: &DesignVar, centre: f64, width: f64) -> String {
+    let (lo, hi) = (centre - 0.5 * width, centre + 0.5 * width);
+    match v.key() {
+        "mesh.total_backlash_um" if width > 0.0 => {
+            format!("total backlash {lo:.0}–{hi:.0} µm")
+        }
+        "mesh.total_backlash_um" => format!("total backlash {centre:.0} µm"),
+        "mesh.half_backlash_mm" if width > 0.0 => format!(
+            "total backlash {:.0}–{:.0} µm (b = {lo:.4}–{hi:.4} mm)",
+            2e3 * lo,
+            2e3 * hi
+        ),
+        "mesh.half_backlash_mm" => format!("total backlash {:.0} µm", 2e3 * centre),
+        key if width > 0.0 => format!("{key} {lo:.4}–{hi:.4}"),
+        key => format!("{key} = {centre:.4}"),
+    }
+}
+
+/// The design as text.
+pub fn design_text(vars: &[DesignVar], d: &RobustDesign) -> String {
+    vars.iter()
+        .zip(d.centres.iter().zip(&d.widths))
+        .map(|(v, (&c, &w))| band_text(v, c, w))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn uncertain_text(r: &RobustSpec) -> String {
+    if r.uncertain.is_empty() {
+        return String::new();
+    }
+    let parts: Vec<String> = r
+        .uncertain
+        .iter()
+        .map(|u| {
+            let label = u.knob.label();
+            match &u.distribution {
+                Distribution::Uniform { lo, hi } => format!("every {label} {lo}–{hi}"),
+                Distribution::Normal { mean, sd, lo, hi } => {
+                    format!("{label} {mean} ± {sd} (within {lo}–{hi})")
+                }
+                Distribution::Values(v) => format!(
+                    "each {label} of {}",
+                    v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(", ")
+                ),
+            }
+        })
+        .collect();
+    format!(" for {}", parts.join(" and "))
+}
+
+fn scenario_text(vars: &[DesignVar], r: &RobustSpec, f: &crate::optimise::robust::RobustFailure) -> String {
+    let mut parts: Vec<String> = vars
+        .iter()
+        .zip(&f.scenario.values)
+        .map(|(v, &x)| band_text(v, x, 0.0))
+        .collect();
+    parts.extend(
+        r.uncertain
+            .iter()
+            .zip(&f.scenario.uncertain)
+            .map(|(u, x)| format!("{} = {x:.4}", u.knob.label())),
+    );
+    parts.join(", ")
+}
+
+fn failure_text(vars: &[DesignVar], r: &RobustSpec, f: &crate::optimise::robust::RobustFailure) -> String {
+    format!(
+        "{}{} at {:.0} rpm (from the {} start, {})",
+        f.class,
+        f.dynamic_factor
+            .map(|d| format!(" with dynamic factor {d:.2}"))
+            .unwrap_or_default(),
+        f.rpm,
+        f.start,
+        scenario_text(vars, r, f)
+    )
+}
+
+/// The answer in the designer's terms (module docs of `optimise::robust`).
+pub fn answer(
+    spec: &OptimiseSpec,
+    best: &RobustScore,
+    verification: &RobustScore,
+    margins: &[BandMargin],
+) -> String {
+    let r = spec.robust.as_ref().expect("a robust study");
+    let vars = &spec.space.vars;
+    let limit = spec
+        .objective
+        .max_dynamic_factor
+        .map(|l| format!(" with dynamic factor ≤ {l}"))
+        .unwrap_or_default();
+    let minimum = spec
+        .min_backlash
+        .as_ref()
+        .map(|m| format!(" (least allowed {:.0} µm: {})", m.total_um, m.source))
+        .unwrap_or_default();
+    let starts = format!(
+        "every start tried ({} per speed and case: {}; {} cases of band and uncertain values)",
+        r.starts.count(),
+        r.starts.names().join(", "),
+        best.scenarios
+    );
+    let (rlo, rhi) = r.required_rpm;
+    if !best.feasible {
+        let why = best
+            .first_failure
+            .as_ref()
+            .map(|f| failure_text(vars, r, f))
+            .unwrap_or_else(|| "no speed checked".into());
+        return format!(
+            "No design in the searched range keeps the required window {rlo:.0}–{rhi:.0} rpm periodic{limit}{}: the best found ({}{minimum}) fails first as {why}; {:.0} % of its checks in the required window fail.",
+            uncertain_text(r),
+            design_text(vars, &best.design),
+            100.0 * best.violation
+        );
+    }
+    let (a, b) = best.window.expect("feasible");
+    let mut text = format!(
+        "Specify {}{minimum}: periodic{limit} from {a:.0} to {b:.0} rpm{} and {starts}",
+        design_text(vars, &best.design),
+        uncertain_text(r)
+    );
+    if best.nearest_instability.is_empty() {
+        text.push_str("; stable over the whole scanned range.");
+    } else {
+        let near: Vec<String> = best
+            .nearest_instability
+            .iter()
+            .map(|f| failure_text(vars, r, f))
+            .collect();
+        text.push_str(&format!("; the nearest instability is {}.", near.join("; and ")));
+    }
+    for m in margins {
+        let side = |d: Option<f64>| {
+            d.map(|x| format!("{x:.3}"))
+                .unwrap_or_else(|| format!("more than {:.3}", m.searched))
+        };
+        text.push_str(&format!(
+            " Band margin of {}: the band can move down by {} and up by {} before the required window loses stability.",
+            m.key,
+            side(m.below),
+            side(m.above)
+        ));
+    }
+    if verification.feasible {
+        let (va, vb) = verification.window.expect("feasible");
+        text.push_str(&format!(
+            " Re-verified on twice the speeds, uncertain samples and starts: stable from {va:.0} to {vb:.0} rpm."
+        ));
+    } else {
+        let why = verification
+            .first_failure
+            .as_ref()
+            .map(|f| failure_text(vars, r, f))
+            .unwrap_or_default();
+        text.push_str(&format!(
+            " FAILED re-verification on twice the speeds, uncertain samples and starts: {why}; do not rely on this band."
+        ));
+    }
+    text
+}
+
+/// `pareto.csv`: every feasible evaluated design with its scores, marking
+/// the Pareto set.
+pub fn pareto_csv(vars: &[DesignVar], scores: &[RobustScore], front: &[RobustScore]) -> String {
+    let mut out = String::new();
+    for v in vars {
+        out.push_str(&format!("{}_centre,{}_width,", v.key(), v.key()));
+    }
+    out.push_str("window_lo_rpm,window_hi_rpm,width_rpm,margin_rpm,worst_dynamic_factor,pareto\n");
+    let mut rows: Vec<&RobustScore> = scores.iter().filter(|s| s.feasible).collect();
+    rows.sort_by(|a, b| b.width_rpm.total_cmp(&a.width_rpm));
+    rows.dedup_by(|a, b| a.design == b.design);
+    for s in rows {
+        for (c, w) in s.design.centres.iter().zip(&s.design.widths) {
+            out.push_str(&format!("{c:.9e},{w:.9e},"));
+        }
+        let (a, b) = s.window.unwrap_or((f64::NAN, f64::NAN));
+        out.push_str(&format!(
+            "{a:.6e},{b:.6e},{:.6e},{:.6e},{:.6e},{}\n",
+            s.width_rpm,
+            s.margin_rpm,
+            s.worst_dynamic_factor,
+            front.iter().any(|f| f.design == s.design)
+        ));
+    }
+    out
+}
+
+/// The Pareto figure: window width against worst-case dynamic factor, and
+/// against the first band centre.
+pub fn pareto_figure(study: &Study, spec: &OptimiseSpec, scores: &[RobustScore], front: &[RobustScore]) -> Figure {
+    let feasible: Vec<&RobustScore> = scores.iter().filter(|s| s.feasible).collect();
+    let centre_label = spec
+        .space
+        .vars
+        .first()
+        .map(|v| format!("band centre: {}", v.label()))
+        .unwrap_or_default();
+    let pts = |set: &[&RobustScore], x: &dyn Fn(&RobustScore) -> f64| -> Vec<(f64, f64)> {
+        set.iter().map(|s| (x(s), s.width_rpm)).collect()
+    };
+    let front_refs: Vec<&RobustScore> = front.iter().collect();
+    let df = |s: &RobustScore| s.worst_dynamic_factor;
+    let centre = |s: &RobustScore| s.design.centres.first().copied().unwrap_or(0.0);
+    let panel = |caption: &str, x_label: String, x: &dyn Fn(&RobustScore) -> f64| Panel {
+        caption: caption.into(),
+        x_label,
+        y_label: "stable speed window width (rpm)".into(),
+        series: vec![
+            Series {
+                label: format!("feasible designs ({})", feasible.len()),
+                points: pts(&feasible, x),
+                color: (160, 160, 160),
+                mark: Mark::Dots(3),
+            },
+            Series {
+                label: format!("Pareto set ({})", front.len()),
+                points: pts(&front_refs, x),
+                color: PALETTE[1],
+                mark: Mark::Dots(6),
+            },
+        ],
+        x_range: None,
+        weight: 1.0,
+    };
+    Figure {
+        title: format!("{} — robust designs: stable window against load and band", study.name),
+        size: (900, 1000),
+        panels: vec![
+            panel(
+                "window width against the worst-case dynamic factor over it",
+                "worst-case dynamic factor".into(),
+                &df,
+            ),
+            panel("window width against the band centre", centre_label, &centre),
+        ],
+    }
+}
+
+/// `history.csv` of a robust search: every distinct evaluation.
+pub fn robust_history_csv(vars: &[DesignVar], r: &SearchResult<RobustScore>) -> String {
+    let mut out = String::from("evaluation,phase,");
+    for v in vars {
+        out.push_str(&format!("{}_centre,{}_width,", v.key(), v.key()));
+    }
+    out.push_str("feasible,violation,width_rpm,margin_rpm,worst_dynamic_factor,cost\n");
+    for (i, e) in r.history.iter().enumerate() {
+        out.push_str(&format!("{i},{},", e.phase.name()));
+        for (c, w) in e.detail.design.centres.iter().zip(&e.detail.design.widths) {
+            out.push_str(&format!("{c:.9e},{w:.9e},"));
+        }
+        let s = &e.detail;
+        out.push_str(&format!(
+            "{},{:.6e},{:.6e},{:.6e},{:.6e},{:.9e}\n",
+            s.feasible, s.violation, s.width_rpm, s.margin_rpm, s.worst_dynamic_factor, e.cost
+        ));
+    }
+    out
+}
+
+/// Writes the robust study's files into `dir`.
+pub fn write_robust(dir: &Path, study: &Study, report: &RobustReport, result: &SearchResult<RobustScore>) -> Result<(), OutputError> {
+    let vars = &report.settings.space.vars;
+    let scores: Vec<RobustScore> = result.history.iter().map(|e| e.detail.clone()).collect();
+    write_text(dir, "pareto.csv", &pareto_csv(vars, &scores, &report.pareto))?;
+    write_text(dir, "history.csv", &robust_history_csv(vars, result))?;
+    write_fig(dir, "pareto", &pareto_figure(study, &report.settings, &scores, &report.pareto))?;
+    write_json(dir, "robust.json", report)
+}
