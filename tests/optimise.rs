@@ -164,11 +164,13 @@ fn design_space_maps_the_unit_box_and_back() {
                 knob: Knob::by_name("mesh.half_backlash_mm").unwrap(),
                 min: 0.01,
                 max: 0.2,
+                band: None,
             },
             DesignVar {
                 knob: Knob::by_name("mesh.damping_ratio").unwrap(),
                 min: 0.05,
                 max: 0.05,
+                band: None,
             },
         ],
         speed_range_rpm: (1000.0, 9000.0),

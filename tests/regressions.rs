@@ -18,6 +18,7 @@ fn space(key: &str, min: f64, max: f64) -> DesignSpace {
             knob: Knob::by_name(key).unwrap(),
             min,
             max,
+            band: None,
         }],
         speed_range_rpm: (2000.0, 4000.0),
         window_width_rpm: (1000.0, 1000.0),

@@ -33,12 +33,12 @@ use crate::optimise::robust::{
 use crate::optimise::{
     search_designs, verify, window_evaluations, windows, OptimiseSpec, Status, Windows,
 };
-use crate::results::robust::{write_robust, RobustReport};
 use crate::progress::Progress;
 use crate::report::{write_report_as, Report, ReportError};
 use crate::results::basins::{write_basins, BasinSummary};
 use crate::results::optimise::{write_optimise, BestReport};
 use crate::results::point::{write_point, PointSummary};
+use crate::results::robust::{write_robust, RobustReport};
 use crate::results::sweep::{write_map, write_sweep, MapSummary, SweepSummary};
 use crate::results::OutputError;
 use crate::study::suite::is_suite;
@@ -450,7 +450,8 @@ pub fn robust(
     let result = search_robust(&objective, &spec.search, &tick).map_err(Error::Search)?;
     let search_seconds = t0.elapsed().as_secs_f64();
     let best = result.best_detail.clone();
-    let verification = evaluate_robust(case, vars, rs, limit, &best.design, 2, &rs.starts.doubled());
+    let verification =
+        evaluate_robust(case, vars, rs, limit, &best.design, 2, &rs.starts.doubled());
     tick();
     let margins = if best.feasible {
         band_margins(case, vars, rs, limit, &best.design, 4)
@@ -459,7 +460,10 @@ pub fn robust(
     };
     let nominal_design = RobustDesign {
         centres: crate::optimise::nominal_values(case, &spec.space),
-        widths: vars.iter().map(|v| v.band.map_or(0.0, |b| b.width_min)).collect(),
+        widths: vars
+            .iter()
+            .map(|v| v.band.map_or(0.0, |b| b.width_min))
+            .collect(),
     };
     let nominal = evaluate_robust(case, vars, rs, limit, &nominal_design, 1, &rs.starts);
     progress.end();

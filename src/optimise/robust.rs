@@ -47,11 +47,11 @@
 
 use super::search::{search, Objective, SearchResult, SearchSettings};
 use super::{DesignVar, FAILED_DYNAMIC_FACTOR};
+use crate::analysis::InitialState;
 use crate::classify::MotionClass;
 use crate::grid::linspace;
 use crate::study::{Case, Knob};
 use crate::sweep::{sweep_point, GearSweep, Parametric, PointClass, PointOutcome};
-use crate::analysis::InitialState;
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
@@ -100,7 +100,7 @@ impl Distribution {
     pub fn grid(&self) -> Vec<f64> {
         match self {
             Distribution::Uniform { lo, hi } | Distribution::Normal { lo, hi, .. } => {
-                if lo == hi {
+                if hi <= lo {
                     vec![*lo]
                 } else {
                     vec![*lo, *hi]
@@ -140,7 +140,8 @@ pub fn normal_cdf(x: f64) -> f64 {
     let t = 1.0 / (1.0 + 0.327_591_1 * z);
     let poly = t
         * (0.254_829_592
-            + t * (-0.284_496_736 + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+            + t * (-0.284_496_736
+                + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
     let erfc = poly * (-z * z).exp();
     if x >= 0.0 {
         1.0 - 0.5 * erfc
@@ -511,7 +512,11 @@ pub fn design_scenarios(
         .map(|(v, (&c, &w))| band_points(c, w, v.band.map_or(1, |b| b.samples)))
         .collect();
     let dists: Vec<Distribution> = r.uncertain.iter().map(|u| u.distribution.clone()).collect();
-    let unc = scenarios(&dists, r.uncertain_samples * sample_factor, r.seed ^ 0x5EED_0F_u64.wrapping_mul(sample_factor as u64));
+    let unc = scenarios(
+        &dists,
+        r.uncertain_samples * sample_factor,
+        r.seed ^ 0x005E_ED0F_u64.wrapping_mul(sample_factor as u64),
+    );
     combinations(&bands)
         .into_iter()
         .flat_map(|values| {
@@ -551,7 +556,11 @@ fn fresh(grid: &[f64], f: impl Fn(usize, f64) -> PointOutcome + Sync) -> Vec<Poi
 }
 
 /// A continuation path along `order` (indices into the grid).
-fn path(model: &GearSweep<'_>, grid: &[f64], order: impl Iterator<Item = usize>) -> Vec<PointOutcome> {
+fn path(
+    model: &GearSweep<'_>,
+    grid: &[f64],
+    order: impl Iterator<Item = usize>,
+) -> Vec<PointOutcome> {
     let mut out: Vec<Option<PointOutcome>> = vec![None; grid.len()];
     let mut x0 = None;
     for i in order {
@@ -559,7 +568,9 @@ fn path(model: &GearSweep<'_>, grid: &[f64], order: impl Iterator<Item = usize>)
         x0 = r.as_ref().ok().map(GearSweep::final_state);
         out[i] = Some(r);
     }
-    out.into_iter().map(|p| p.expect("every speed run")).collect()
+    out.into_iter()
+        .map(|p| p.expect("every speed run"))
+        .collect()
 }
 
 /// A seeded random start at `rpm` (the basin box of `sweep::basins`).
@@ -603,7 +614,11 @@ fn scenario_runs(
                     let eq = eq.as_ref().expect("computed");
                     let up = matches!(job, StartJob::Up);
                     fresh(grid, |i, v| {
-                        let from = if up { i.checked_sub(1) } else { Some(i + 1).filter(|&j| j < n) };
+                        let from = if up {
+                            i.checked_sub(1)
+                        } else {
+                            Some(i + 1).filter(|&j| j < n)
+                        };
                         match from.map(|j| &eq[j]) {
                             Some(Ok(p)) => model.analyse(v, Some(&GearSweep::final_state(p))),
                             // No neighbour (or it failed): the equilibrium's own result.
@@ -792,7 +807,9 @@ pub fn evaluate_robust(
 /// The robust search box: the variables with a non-empty range, then the
 /// widths of bands with a bounded width.
 pub fn robust_dims(vars: &[DesignVar]) -> (Vec<usize>, Vec<usize>) {
-    let centres = (0..vars.len()).filter(|&i| vars[i].max > vars[i].min).collect();
+    let centres = (0..vars.len())
+        .filter(|&i| vars[i].max > vars[i].min)
+        .collect();
     let widths = (0..vars.len())
         .filter(|&i| vars[i].band.is_some_and(|b| b.width_max > b.width_min))
         .collect();
@@ -883,7 +900,11 @@ pub fn pareto(scores: &[RobustScore]) -> Vec<RobustScore> {
         .filter(|s| !feasible.iter().any(|o| dominates(o, s)))
         .map(|s| (*s).clone())
         .collect();
-    front.sort_by(|a, b| key(a).partial_cmp(&key(b)).unwrap_or(std::cmp::Ordering::Equal));
+    front.sort_by(|a, b| {
+        key(a)
+            .partial_cmp(&key(b))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
     front.dedup_by(|a, b| key(a) == key(b));
     front
 }
@@ -920,19 +941,20 @@ pub fn band_margins(
         .map(|(i, v)| {
             let step = 0.25 * d.widths[i].max(1e-12);
             let side = |sign: f64| -> Option<f64> {
-                (1..=steps).find_map(|k| {
-                    let mut dd = d.clone();
-                    dd.centres[i] += sign * step * k as f64;
-                    // Stop where the band leaves the key's accepted values.
-                    let ends = band_points(dd.centres[i], dd.widths[i], 2);
-                    let valid = ends.iter().all(|&x| v.knob.apply(case, x).is_ok());
-                    if !valid {
-                        return Some(None);
-                    }
-                    let s = evaluate_robust(case, vars, r, limit, &dd, 1, &r.starts);
-                    (!s.feasible).then_some(Some(step * k as f64))
-                })
-                .flatten()
+                (1..=steps)
+                    .find_map(|k| {
+                        let mut dd = d.clone();
+                        dd.centres[i] += sign * step * k as f64;
+                        // Stop where the band leaves the key's accepted values.
+                        let ends = band_points(dd.centres[i], dd.widths[i], 2);
+                        let valid = ends.iter().all(|&x| v.knob.apply(case, x).is_ok());
+                        if !valid {
+                            return Some(None);
+                        }
+                        let s = evaluate_robust(case, vars, r, limit, &dd, 1, &r.starts);
+                        (!s.feasible).then_some(Some(step * k as f64))
+                    })
+                    .flatten()
             };
             BandMargin {
                 key: v.key().to_string(),

@@ -5,8 +5,8 @@
 //! [`Knob`]s whose bounds are valid values of the case, the speed range lies
 //! in the accepted Omega range, weights and budgets are in range.
 
-use super::search::SearchSettings;
 use super::robust::{Band, Continuation, Distribution, RobustSpec, Starts, Uncertain};
+use super::search::SearchSettings;
 use super::{DesignSpace, DesignVar, MinBacklash, ObjectiveSpec, OptimiseSpec};
 use crate::study::{ErrorKind, Knob, Study, StudyError, OMEGA_MAX, OMEGA_MIN};
 use serde::Deserialize;
@@ -230,10 +230,7 @@ fn min_backlash(
         }
     };
     let mut raised_bound = None;
-    match vars
-        .iter_mut()
-        .find_map(|v| bound_of(v).map(|b| (v, b)))
-    {
+    match vars.iter_mut().find_map(|v| bound_of(v).map(|b| (v, b))) {
         Some((v, lo)) => {
             if v.max < lo {
                 return Err(c.err(
@@ -455,9 +452,7 @@ fn robust_of(
         uncertain.push(un);
     }
     let rr = r.robust.clone().unwrap_or_default();
-    let kicks = rr
-        .kicks
-        .unwrap_or_else(|| robust_defaults::KICKS.to_vec());
+    let kicks = rr.kicks.unwrap_or_else(|| robust_defaults::KICKS.to_vec());
     if kicks.iter().any(|k| !k.is_finite() || k.abs() > 1e3) || kicks.len() > 16 {
         return Err(c.err(
             "optimise.robust.kicks",

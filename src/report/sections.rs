@@ -632,7 +632,11 @@ pub(super) fn robust(sets: &[ResultSet]) -> Option<Section> {
             ),
             row(
                 "nominal design (the study's own values)",
-                format!("{}: stable window {}", design_text(vars, &r.nominal.design), window(&r.nominal)),
+                format!(
+                    "{}: stable window {}",
+                    design_text(vars, &r.nominal.design),
+                    window(&r.nominal)
+                ),
             ),
             row(
                 "search",

@@ -92,7 +92,10 @@ fn uncertain_text(r: &RobustSpec) -> String {
                 }
                 Distribution::Values(v) => format!(
                     "each {label} of {}",
-                    v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(", ")
+                    v.iter()
+                        .map(|x| x.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 ),
             }
         })
@@ -100,7 +103,11 @@ fn uncertain_text(r: &RobustSpec) -> String {
     format!(" for {}", parts.join(" and "))
 }
 
-fn scenario_text(vars: &[DesignVar], r: &RobustSpec, f: &crate::optimise::robust::RobustFailure) -> String {
+fn scenario_text(
+    vars: &[DesignVar],
+    r: &RobustSpec,
+    f: &crate::optimise::robust::RobustFailure,
+) -> String {
     let mut parts: Vec<String> = vars
         .iter()
         .zip(&f.scenario.values)
@@ -115,7 +122,11 @@ fn scenario_text(vars: &[DesignVar], r: &RobustSpec, f: &crate::optimise::robust
     parts.join(", ")
 }
 
-fn failure_text(vars: &[DesignVar], r: &RobustSpec, f: &crate::optimise::robust::RobustFailure) -> String {
+fn failure_text(
+    vars: &[DesignVar],
+    r: &RobustSpec,
+    f: &crate::optimise::robust::RobustFailure,
+) -> String {
     format!(
         "{}{} at {:.0} rpm (from the {} start, {})",
         f.class,
@@ -181,7 +192,10 @@ pub fn answer(
             .iter()
             .map(|f| failure_text(vars, r, f))
             .collect();
-        text.push_str(&format!("; the nearest instability is {}.", near.join("; and ")));
+        text.push_str(&format!(
+            "; the nearest instability is {}.",
+            near.join("; and ")
+        ));
     }
     for m in margins {
         let side = |d: Option<f64>| {
@@ -242,7 +256,12 @@ pub fn pareto_csv(vars: &[DesignVar], scores: &[RobustScore], front: &[RobustSco
 
 /// The Pareto figure: window width against worst-case dynamic factor, and
 /// against the first band centre.
-pub fn pareto_figure(study: &Study, spec: &OptimiseSpec, scores: &[RobustScore], front: &[RobustScore]) -> Figure {
+pub fn pareto_figure(
+    study: &Study,
+    spec: &OptimiseSpec,
+    scores: &[RobustScore],
+    front: &[RobustScore],
+) -> Figure {
     let feasible: Vec<&RobustScore> = scores.iter().filter(|s| s.feasible).collect();
     let centre_label = spec
         .space
@@ -278,7 +297,10 @@ pub fn pareto_figure(study: &Study, spec: &OptimiseSpec, scores: &[RobustScore],
         weight: 1.0,
     };
     Figure {
-        title: format!("{} — robust designs: stable window against load and band", study.name),
+        title: format!(
+            "{} — robust designs: stable window against load and band",
+            study.name
+        ),
         size: (900, 1000),
         panels: vec![
             panel(
@@ -286,7 +308,11 @@ pub fn pareto_figure(study: &Study, spec: &OptimiseSpec, scores: &[RobustScore],
                 "worst-case dynamic factor".into(),
                 &df,
             ),
-            panel("window width against the band centre", centre_label, &centre),
+            panel(
+                "window width against the band centre",
+                centre_label,
+                &centre,
+            ),
         ],
     }
 }
@@ -313,11 +339,24 @@ pub fn robust_history_csv(vars: &[DesignVar], r: &SearchResult<RobustScore>) -> 
 }
 
 /// Writes the robust study's files into `dir`.
-pub fn write_robust(dir: &Path, study: &Study, report: &RobustReport, result: &SearchResult<RobustScore>) -> Result<(), OutputError> {
+pub fn write_robust(
+    dir: &Path,
+    study: &Study,
+    report: &RobustReport,
+    result: &SearchResult<RobustScore>,
+) -> Result<(), OutputError> {
     let vars = &report.settings.space.vars;
     let scores: Vec<RobustScore> = result.history.iter().map(|e| e.detail.clone()).collect();
-    write_text(dir, "pareto.csv", &pareto_csv(vars, &scores, &report.pareto))?;
+    write_text(
+        dir,
+        "pareto.csv",
+        &pareto_csv(vars, &scores, &report.pareto),
+    )?;
     write_text(dir, "history.csv", &robust_history_csv(vars, result))?;
-    write_fig(dir, "pareto", &pareto_figure(study, &report.settings, &scores, &report.pareto))?;
+    write_fig(
+        dir,
+        "pareto",
+        &pareto_figure(study, &report.settings, &scores, &report.pareto),
+    )?;
     write_json(dir, "robust.json", report)
 }
