@@ -463,6 +463,10 @@ pub struct RobustScore {
     pub worst_dynamic_factor: f64,
     /// The first failing check inside the required window (lowest speed).
     pub first_failure: Option<RobustFailure>,
+    /// When infeasible: the stable grid speeds from the required window's
+    /// lower end upward, rpm (None if that end itself fails).
+    #[serde(default)]
+    pub partial_window: Option<(f64, f64)>,
     /// The failures just outside the stable window (below and above).
     pub nearest_instability: Vec<RobustFailure>,
     /// Scenarios judged.
@@ -778,6 +782,16 @@ pub fn evaluate_robust(
     } else {
         (None, inside.clone(), vec![])
     };
+    let partial_window = if feasible || inside.is_empty() || !stable[inside[0]] {
+        None
+    } else {
+        let a = inside[0];
+        let mut b = a;
+        while b + 1 < grid.len() && stable[b + 1] {
+            b += 1;
+        }
+        Some((grid[a], grid[b]))
+    };
     let width_rpm = window.map_or(0.0, |(a, b)| b - a);
     let margin_rpm = window.map_or(0.0, |(a, b)| (rlo - a).min(b - rhi));
     let mut score = RobustScore {
@@ -793,6 +807,7 @@ pub fn evaluate_robust(
         margin_rpm,
         worst_dynamic_factor: worst(&span),
         first_failure: inside.iter().find_map(|&i| failure(i)),
+        partial_window,
         nearest_instability: nearest,
         scenarios: scen.len(),
         starts: jobs.len(),

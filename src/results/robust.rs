@@ -171,8 +171,12 @@ pub fn answer(
             .as_ref()
             .map(|f| failure_text(vars, r, f))
             .unwrap_or_else(|| "no speed checked".into());
+        let held = best
+            .partial_window
+            .map(|(a, b)| format!(" It holds from {a:.0} to {b:.0} rpm for every case and start."))
+            .unwrap_or_default();
         return format!(
-            "No design in the searched range keeps the required window {rlo:.0}–{rhi:.0} rpm periodic{limit}{}: the best found ({}{minimum}) fails first as {why}; {:.0} % of its checks in the required window fail.",
+            "No design in the searched range keeps the required window {rlo:.0}–{rhi:.0} rpm periodic{limit}{} from {starts}: the best found ({}{minimum}) fails first as {why}; {:.1} % of its checks in the required window fail.{held}",
             uncertain_text(r),
             design_text(vars, &best.design),
             100.0 * best.violation

@@ -1,0 +1,346 @@
+//! Robust design: a synthetic objective whose robust optimum differs from
+//! its nominal one, the sampling of bands and uncertain parameters, the
+//! gear pair's robust evaluation (a coexisting impact orbit seen from
+//! random starts), thread-count independence, and the CLI end to end.
+use gearchaos::optimise::robust::{
+    band_points, combinations, evaluate_robust, normal_cdf, normal_quantile, scenarios,
+    Continuation, Distribution, RobustDesign, RobustSpec, Starts, WorstCase,
+};
+use gearchaos::optimise::search::{search, SearchSettings};
+use gearchaos::optimise::{DesignVar, OptimiseSpec};
+use gearchaos::study::{Knob, Study};
+
+/// A narrow deep well at 0.2 (the nominal optimum) and a broad shallow one
+/// at 0.7: over a band of width 0.1 the narrow well's worst case is near 0,
+/// the broad one's about -0.56, so the robust optimum is 0.7.
+fn wells(x: &[f64], s: &[f64]) -> f64 {
+    let shift = s.first().copied().unwrap_or(0.0);
+    let x = x[0] + shift;
+    -(-((x - 0.2) / 0.01).powi(2)).exp() - 0.6 * (-((x - 0.7) / 0.2).powi(2)).exp()
+}
+
+fn settings(seed: u64) -> SearchSettings {
+    SearchSettings {
+        budget: 80,
+        seed,
+        particles: 8,
+        global_fraction: 0.75,
+    }
+}
+
+fn best_centre(width: f64, threads: usize) -> (f64, f64) {
+    let obj = WorstCase {
+        boxes: vec![(0.0, 1.0, width)],
+        samples: 5,
+        scenarios: vec![vec![0.0]],
+        f: wells,
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    let r = pool.install(|| search(&obj, &settings(3), &|| {})).unwrap();
+    (r.best_detail[0], r.best_cost)
+}
+
+#[test]
+fn the_search_finds_the_robust_optimum_not_the_nominal_one() {
+    let (nominal, _) = best_centre(0.0, 2);
+    assert!((nominal - 0.2).abs() < 0.01, "nominal optimum {nominal}");
+    let (robust, cost) = best_centre(0.1, 2);
+    assert!((robust - 0.7).abs() < 0.02, "robust optimum {robust}");
+    // Its cost is the worst over the band: the band ends 0.65 and 0.75.
+    let worst = -0.6 * (-(0.05f64 / 0.2).powi(2)).exp();
+    assert!((cost - worst).abs() < 0.01, "{cost} vs {worst}");
+    // Same seed, any thread count: the same bits.
+    let (one, c1) = best_centre(0.1, 1);
+    assert_eq!(
+        (one.to_bits(), c1.to_bits()),
+        (robust.to_bits(), cost.to_bits())
+    );
+}
+
+#[test]
+fn an_uncertain_shift_moves_the_worst_case() {
+    // The uncertain parameter shifts the landscape by 0 or +0.1: the worst
+    // case over both puts the centre between the two positions of the
+    // broad well (0.7 and 0.6).
+    let obj = WorstCase {
+        boxes: vec![(0.0, 1.0, 0.0)],
+        samples: 1,
+        scenarios: scenarios(&[Distribution::Values(vec![0.0, 0.1])], 0, 1),
+        f: wells,
+    };
+    let r = search(&obj, &settings(5), &|| {}).unwrap();
+    assert!(
+        (r.best_detail[0] - 0.65).abs() < 0.02,
+        "{}",
+        r.best_detail[0]
+    );
+}
+
+#[test]
+fn bands_grids_and_latin_hypercube_samples() {
+    assert_eq!(band_points(300.0, 40.0, 3), vec![280.0, 300.0, 320.0]);
+    assert_eq!(band_points(300.0, 0.0, 3), vec![300.0]);
+    assert_eq!(
+        combinations(&[vec![1.0, 2.0], vec![3.0, 4.0]]),
+        vec![
+            vec![1.0, 3.0],
+            vec![1.0, 4.0],
+            vec![2.0, 3.0],
+            vec![2.0, 4.0]
+        ]
+    );
+    // Worst-case grid (2 x 3 corners) then 10 samples, one per stratum of
+    // each parameter.
+    let d = [
+        Distribution::Uniform { lo: 0.03, hi: 0.08 },
+        Distribution::Values(vec![1.0, 2.0, 3.0]),
+    ];
+    let s = scenarios(&d, 10, 7);
+    assert_eq!(s.len(), 6 + 10);
+    let mut strata: Vec<usize> = s[6..]
+        .iter()
+        .map(|v| ((v[0] - 0.03) / 0.005).floor() as usize)
+        .collect();
+    strata.sort();
+    assert_eq!(strata, (0..10).collect::<Vec<_>>());
+    assert_eq!(scenarios(&d, 10, 7), s, "seeded");
+    // Truncated normal: inside its bounds; symmetric bounds keep the
+    // median at the mean.
+    let n = Distribution::Normal {
+        mean: 0.05,
+        sd: 0.01,
+        lo: 0.03,
+        hi: 0.07,
+    };
+    assert!((n.quantile(0.5) - 0.05).abs() < 1e-9, "{}", n.quantile(0.5));
+    for p in [0.0, 0.3, 0.999] {
+        let q = n.quantile(p);
+        assert!((0.03..=0.07).contains(&q));
+    }
+    for x in [-3.0, -1.0, 0.0, 0.5, 2.5] {
+        // The CDF is good to 1.5e-7 absolute: a few 1e-5 in x in the tails.
+        assert!((normal_quantile(normal_cdf(x)) - x).abs() < 1e-4, "{x}");
+    }
+}
+
+fn seed_study() -> Study {
+    Study::load(std::path::Path::new("studies/seed.toml"), &[]).unwrap()
+}
+
+fn small_robust(required: (f64, f64), random: usize) -> RobustSpec {
+    RobustSpec {
+        required_rpm: required,
+        scan_rpm: (2000.0, 4000.0),
+        scan_speeds: 3,
+        uncertain: vec![],
+        uncertain_samples: 0,
+        starts: Starts {
+            continuation: Continuation::Neighbour,
+            equilibrium: true,
+            kicks: vec![],
+            random,
+        },
+        max_bad_basin: 0.0,
+        seed: 1,
+    }
+}
+
+fn backlash_band(study: &Study) -> Vec<DesignVar> {
+    vec![DesignVar {
+        knob: Knob::resolve("total_backlash", &study.case).unwrap(),
+        min: 300.0,
+        max: 500.0,
+        band: Some(gearchaos::optimise::robust::Band {
+            width_min: 40.0,
+            width_max: 40.0,
+            samples: 2,
+        }),
+    }]
+}
+
+#[test]
+fn random_starts_find_the_coexisting_impact_orbit_at_the_window_end() {
+    // `gearchaos basins` at 4,000 rpm finds a single-sided impact orbit
+    // (dynamic factor 6.2) beside the contact orbit (1.47); from
+    // equilibrium and its neighbours only, 2,000 - 4,000 rpm looks stable.
+    let study = seed_study();
+    let vars = backlash_band(&study);
+    let d = RobustDesign {
+        centres: vec![392.0],
+        widths: vec![40.0],
+    };
+    let calm = evaluate_robust(
+        &study.case,
+        &vars,
+        &small_robust((2000.0, 4000.0), 0),
+        Some(4.0),
+        &d,
+        1,
+        &small_robust((2000.0, 4000.0), 0).starts,
+    );
+    assert!(calm.feasible, "{:?}", calm.first_failure);
+    assert_eq!(calm.window, Some((2000.0, 4000.0)));
+    assert!(calm.worst_dynamic_factor < 2.0);
+    assert_eq!((calm.scenarios, calm.starts, calm.speeds), (2, 3, 3));
+    let spec = small_robust((2000.0, 4000.0), 8);
+    let rough = evaluate_robust(&study.case, &vars, &spec, Some(4.0), &d, 1, &spec.starts);
+    assert!(!rough.feasible);
+    let f = rough.first_failure.as_ref().unwrap();
+    assert_eq!(f.rpm, 4000.0);
+    assert!(f.start.starts_with("random"), "{}", f.start);
+    assert!((f.dynamic_factor.unwrap() - 6.21).abs() < 0.01);
+    // The lower part of the window stays certifiable from the same starts.
+    let low = small_robust((2000.0, 3000.0), 8);
+    let ok = evaluate_robust(&study.case, &vars, &low, Some(4.0), &d, 1, &low.starts);
+    assert!(ok.feasible);
+    assert_eq!(ok.window, Some((2000.0, 3000.0)));
+    assert!(!ok.nearest_instability.is_empty());
+    // Any thread count: the same scores.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let one =
+        pool.install(|| evaluate_robust(&study.case, &vars, &spec, Some(4.0), &d, 1, &spec.starts));
+    assert_eq!(one, rough);
+}
+
+#[test]
+fn robust_settings_are_validated() {
+    let base = include_str!("../studies/design-seed-robust.toml");
+    let load = |find: &str, replace: &str| -> Result<OptimiseSpec, String> {
+        assert!(base.contains(find), "{find}");
+        let src = base.replacen(find, replace, 1).replace(
+            "extends = \"seed-geometry.toml\"",
+            &format!(
+                "extends = \"{}\"",
+                std::fs::canonicalize("studies/seed-geometry.toml")
+                    .unwrap()
+                    .display()
+            ),
+        );
+        let s = Study::from_source(&src, "r.toml", &[]).map_err(|e| e.to_string())?;
+        OptimiseSpec::from_study(&s)
+            .map(|o| o.unwrap())
+            .map_err(|e| e.to_string())
+    };
+    let spec = load("seed = 1", "seed = 1").unwrap();
+    let r = spec.robust.as_ref().unwrap();
+    assert_eq!(r.required_rpm, (2000.0, 4000.0));
+    // The ISO minimum 285.1 um raises the band centre's bound by half the band.
+    let v = &spec.space.vars[0];
+    assert!((v.min - (285.1 + 20.0)).abs() < 0.1, "{}", v.min);
+    let e = load("required_window_rpm = [2000, 4000]", "").unwrap_err();
+    assert!(
+        e.contains("required_window_rpm") && e.contains("bands"),
+        "{e}"
+    );
+    let e = load(
+        "required_window_rpm = [2000, 4000]",
+        "required_window_rpm = [100, 4000]",
+    )
+    .unwrap_err();
+    assert!(e.contains("accepted: 203 <= min"), "{e}");
+    let e = load(
+        "range = [0.03, 0.08]",
+        "range = [0.03, 0.08]\nvalues = [0.1]",
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("optimise.uncertain[0]") && e.contains("give one of"),
+        "{e}"
+    );
+    let e = load(
+        "range = [0.03, 0.08]",
+        "normal = [0.05, 0.01]\nbounds = [0.06, 0.08]",
+    )
+    .unwrap_err();
+    assert!(e.contains("hold the mean"), "{e}");
+    let e = load("width = 40 ", "width = 40\nwidth_min = 10 ").unwrap_err();
+    assert!(e.contains("not both"), "{e}");
+    let e = load("max = 700", "max = 19990").unwrap_err();
+    assert!(e.contains("band reaches"), "{e}");
+    let e = load(
+        "speed_range_rpm = [203, 12141]",
+        "speed_range_rpm = [203, 12141]\nwindow_width_rpm = [1000, 2000]",
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("window_width_rpm") && e.contains("outcome"),
+        "{e}"
+    );
+    let e = load(
+        "random_starts = 2",
+        "random_starts = 2\ncontinuation = \"sometimes\"",
+    )
+    .unwrap_err();
+    assert!(e.contains("continuation") || e.contains("sometimes"), "{e}");
+}
+
+#[test]
+fn a_small_robust_study_end_to_end() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rob");
+    let study = dir.path().join("rob.toml");
+    let base = std::fs::canonicalize("studies/design-seed-robust.toml").unwrap();
+    std::fs::write(
+        &study,
+        format!(
+            "extends = \"{}\"\nname = \"rob\"\n[optimise]\nspeed_range_rpm = [1500, 4500]\n",
+            base.display()
+        ),
+    )
+    .unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+        .arg("run")
+        .arg(&study)
+        .args(["--quiet", "--out"])
+        .arg(&out)
+        .args([
+            "--set",
+            "optimise.budget=3",
+            "--set",
+            "optimise.robust.scan_speeds=3",
+            "--set",
+            "optimise.robust.uncertain_samples=0",
+            "--set",
+            "optimise.robust.random_starts=0",
+            "--set",
+            "solver.record_periods=40",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("robust design"), "{text}");
+    for f in [
+        "robust.json",
+        "pareto.csv",
+        "history.csv",
+        "pareto.svg",
+        "report.html",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("robust.json")).unwrap()).unwrap();
+    let (b, v) = (&r["best"], &r["verification"]);
+    // Re-verified on twice the speeds (plus the window's ends), twice the
+    // uncertain samples (the grid stays) and twice the starts.
+    assert!(v["speeds"].as_u64().unwrap() > b["speeds"].as_u64().unwrap());
+    assert!(v["starts"].as_u64().unwrap() >= 2 * b["starts"].as_u64().unwrap() - 1);
+    let status = r["status"].as_str().unwrap();
+    let answer = r["answer"].as_str().unwrap();
+    assert_eq!(
+        status == "verified",
+        !answer.contains("FAILED") && !answer.starts_with("No design"),
+        "{answer}"
+    );
+    assert_eq!(r["evaluations"].as_u64(), Some(3));
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("<section id=\"robust\">"));
+    assert!(html.contains("Robust recommendation"));
+}
