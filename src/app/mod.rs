@@ -150,6 +150,33 @@ impl Job {
             Job::Simulate(s) => resources::simulate(&s.case),
             Job::Sweep(s, spec) => resources::sweep(&s.case, spec),
             Job::Map(s, spec) => resources::map(&s.case, spec),
+            Job::Optimise(s, spec) if spec.robust.is_some() => {
+                // A robust evaluation: scenarios x starts x grid speeds;
+                // the re-verification about 4 times one evaluation, the
+                // band margins 8 per band.
+                let r = spec.robust.as_ref().expect("checked");
+                let per = resources::simulate(&s.case).steps / 2.0;
+                let bands: usize = spec
+                    .space
+                    .vars
+                    .iter()
+                    .map(|v| v.band.map_or(1, |b| b.samples))
+                    .product();
+                let grid: usize = r
+                    .uncertain
+                    .iter()
+                    .map(|u| u.distribution.grid().len())
+                    .product();
+                let one = bands
+                    * (grid + r.uncertain_samples)
+                    * (r.starts.count() + 1)
+                    * (r.scan_speeds + 2);
+                let evals = spec.search.budget + 5 + 8 * spec.space.vars.len();
+                resources::Estimate {
+                    memory_bytes: 1e6 + (evals * one) as f64 * 64.0,
+                    steps: per * (evals * one) as f64,
+                }
+            }
             Job::Optimise(s, spec) => {
                 // A design evaluation is a fresh sweep of `speeds` points.
                 let per = resources::simulate(&s.case).steps / 2.0;

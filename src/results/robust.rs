@@ -159,10 +159,11 @@ pub fn answer(
         .map(|m| format!(" (least allowed {:.0} µm: {})", m.total_um, m.source))
         .unwrap_or_default();
     let starts = format!(
-        "every start tried ({} per speed and case: {}; {} cases of band and uncertain values)",
+        "every start tried ({} per speed and case: {}; {} cases of band and uncertain values; speeds every {:.0} rpm)",
         r.starts.count(),
         r.starts.names().join(", "),
-        best.scenarios
+        best.scenarios,
+        (r.scan_rpm.1 - r.scan_rpm.0) / (r.scan_speeds.max(2) - 1) as f64
     );
     let (rlo, rhi) = r.required_rpm;
     if !best.feasible {
