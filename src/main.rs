@@ -154,6 +154,12 @@ enum Command {
         /// Skip the continuation starts from the neighbouring speeds.
         #[arg(long)]
         no_neighbours: bool,
+        /// Scan instead of one point: NAME:FROM:TO:POINTS (e.g. rpm:2000:6000:9).
+        #[arg(long)]
+        x: Option<String>,
+        /// Second scan axis (a map), NAME:FROM:TO:POINTS (e.g. total_backlash:200:600:5).
+        #[arg(long)]
+        y: Option<String>,
         /// Dynamic factor above which a periodic attractor counts as bad.
         #[arg(long, allow_negative_numbers = true)]
         max_dynamic_factor: Option<f64>,
@@ -277,6 +283,46 @@ impl Progress for Bar {
             }
         }
     }
+}
+
+/// A scan axis `NAME:FROM:TO:POINTS` of the basins command, checked
+/// against the case: the knob and its values.
+fn scan_axis(
+    case: &gearchaos::study::Case,
+    option: &str,
+    spec: &str,
+) -> Result<(gearchaos::study::Knob, Vec<f64>), StudyError> {
+    let parts: Vec<&str> = spec.split(':').collect();
+    let bad = || {
+        option_error(
+            option,
+            format!("`{spec}` must be NAME:FROM:TO:POINTS, e.g. rpm:2000:6000:9"),
+        )
+    };
+    if parts.len() != 4 {
+        return Err(bad());
+    }
+    let knob = gearchaos::study::Knob::resolve(parts[0].trim(), case)
+        .map_err(|m| option_error(option, m))?;
+    let from: f64 = parts[1].trim().parse().map_err(|_| bad())?;
+    let to: f64 = parts[2].trim().parse().map_err(|_| bad())?;
+    let n: i64 = parts[3].trim().parse().map_err(|_| bad())?;
+    if !(from.is_finite() && to.is_finite() && (1..=10_000).contains(&n)) {
+        return Err(option_error(
+            option,
+            format!("`{spec}`: accepted finite FROM and TO and 1 <= POINTS <= 10000"),
+        ));
+    }
+    let values = if n == 1 {
+        vec![from]
+    } else {
+        gearchaos::grid::linspace(from, to, n as usize)
+    };
+    for v in [from, to] {
+        knob.apply(case, v)
+            .map_err(|e| option_error(option, format!("{} = {v}: {e}", knob.name())))?;
+    }
+    Ok((knob, values))
 }
 
 /// `--omega` / `--rpm` as overrides of the operating point.
@@ -570,6 +616,8 @@ fn run() -> Result<(), app::Error> {
             seed,
             no_neighbours,
             max_dynamic_factor,
+            x,
+            y,
             out,
         } => {
             let mut opts = vec![kind_override("simulate")];
@@ -614,6 +662,65 @@ fn run() -> Result<(), app::Error> {
             });
             let t0 = Instant::now();
             let bar = Bar::new(out.quiet);
+            if y.is_some() && x.is_none() {
+                return Err(option_error("--y", "a second scan axis needs --x".into()).into());
+            }
+            if let Some(xs) = x {
+                let ax = scan_axis(&study.case, "--x", &xs)?;
+                let ay = y.map(|ys| scan_axis(&study.case, "--y", &ys)).transpose()?;
+                if ay.as_ref().is_some_and(|ay| ay.0.name() == ax.0.name()) {
+                    return Err(option_error(
+                        "--y",
+                        "the two scan axes are the same parameter".into(),
+                    )
+                    .into());
+                }
+                let s = app::staged(&dir, &bar, |d| {
+                    app::basin_scan(
+                        study,
+                        &spec,
+                        (&ax.0, &ax.1),
+                        ay.as_ref().map(|a| (&a.0, a.1.as_slice())),
+                        max_dynamic_factor,
+                        d,
+                        &bar,
+                    )
+                })?;
+                let worst = s
+                    .points
+                    .iter()
+                    .filter_map(|p| {
+                        p.basins
+                            .as_ref()
+                            .ok()
+                            .map(|b| (p, b.bad_fraction(max_dynamic_factor)))
+                    })
+                    .max_by(|a, b| a.1.total_cmp(&b.1));
+                println!(
+                    "{}: basin scan of {} points{}",
+                    s.study,
+                    s.points.len(),
+                    worst
+                        .map(|(p, f)| format!(
+                            "; largest bad basin fraction {:.1} % at {} = {}{}",
+                            100.0 * f,
+                            s.x_param,
+                            p.x,
+                            p.y.map(|v| format!(
+                                ", {} = {v}",
+                                s.y_param.clone().unwrap_or_default()
+                            ))
+                            .unwrap_or_default()
+                        ))
+                        .unwrap_or_default()
+                );
+                println!(
+                    "  {:.1} s; results in {}",
+                    t0.elapsed().as_secs_f64(),
+                    dir.display()
+                );
+                return Ok(());
+            }
             let s = app::staged(&dir, &bar, |d| {
                 app::basins(study, &spec, max_dynamic_factor, d, &bar)
             })?;

@@ -204,3 +204,53 @@ fn basins_command_writes_its_files_and_refuses_bad_options() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("--starts") && e.contains("accepted"), "{e}");
 }
+
+#[test]
+fn basin_scans_over_speed_and_over_speed_and_backlash() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |out: &std::path::Path, extra: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+            .args([
+                "basins",
+                "studies/seed.toml",
+                "--quiet",
+                "--starts",
+                "6",
+                "--out",
+            ])
+            .arg(out)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let one = dir.path().join("one");
+    let o = run(
+        &one,
+        &["--x", "rpm:3000:4000:2", "--max-dynamic-factor", "4"],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(one.join("basin_scan.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 2);
+    // 3,000 rpm: one contact orbit; 4,000 rpm: the impact orbit coexists.
+    assert_eq!((rows[0][4], rows[0][5]), ("1", "0.000000"));
+    assert_eq!(rows[1][4], "2");
+    assert!(rows[1][5].parse::<f64>().unwrap() > 0.0);
+    assert!(one.join("basin_scan.svg").is_file());
+    let two = dir.path().join("two");
+    let o = run(
+        &two,
+        &["--x", "rpm:3000:4000:2", "--y", "total_backlash:300:500:2"],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(two.join("basin_scan.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 4);
+    assert!(two.join("basin_scan.svg").is_file());
+    let o = run(&dir.path().join("bad"), &["--x", "rpm:3000:4000:0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--x"));
+}

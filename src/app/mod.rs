@@ -35,13 +35,14 @@ use crate::optimise::{
 };
 use crate::progress::Progress;
 use crate::report::{write_report_as, Report, ReportError};
-use crate::results::basins::{write_basins, BasinSummary};
+use crate::results::basins::{write_basin_scan, write_basins, BasinScanSummary, BasinSummary};
 use crate::results::optimise::{write_optimise, BestReport};
 use crate::results::point::{write_point, PointSummary};
 use crate::results::robust::{write_robust, RobustReport};
 use crate::results::sweep::{write_map, write_sweep, MapSummary, SweepSummary};
 use crate::results::OutputError;
 use crate::study::suite::is_suite;
+use crate::study::Knob;
 use crate::study::{AnalysisKind, Document, ErrorKind, Override, Study, StudyError, Suite};
 use crate::sweep::basins::{point_basins, BasinSpec};
 use crate::sweep::{MapSpec, SweepSpec};
@@ -408,6 +409,43 @@ pub fn basins(
         });
     }
     Ok(write_basins(out, study, spec, &b, load_limit)?)
+}
+
+/// A basin scan along `x` (and over a grid with `y`) into `out`
+/// (`basin_scan.json`, `basin_scan.csv`, figure).
+pub fn basin_scan(
+    study: &Study,
+    spec: &BasinSpec,
+    x: (&Knob, &[f64]),
+    y: Option<(&Knob, &[f64])>,
+    load_limit: Option<f64>,
+    out: &Path,
+    progress: &dyn Progress,
+) -> Result<BasinScanSummary, Error> {
+    let n = x.1.len() * y.map_or(1, |y| y.1.len());
+    progress.begin(n as u64, "points");
+    let points = crate::sweep::basins::basin_scan(&study.case, x, y, spec, &|| progress.tick());
+    progress.end();
+    if let Some(first) = points.iter().find_map(|p| p.basins.as_ref().err()) {
+        if points.iter().all(|p| p.basins.is_err()) {
+            return Err(Error::AllFailed {
+                points: n,
+                first: first.clone(),
+            });
+        }
+    }
+    let summary = BasinScanSummary {
+        study: study.name.clone(),
+        spec: spec.clone(),
+        x_param: x.0.name().to_string(),
+        y_param: y.map(|y| y.0.name().to_string()),
+        load_limit,
+        points,
+        parameters: crate::results::ParameterRecord::of(study),
+    };
+    let yl = y.map(|y| y.0.label());
+    write_basin_scan(out, study, &summary, &x.0.label(), yl.as_deref())?;
+    Ok(summary)
 }
 
 /// Runs a sweep into `out`.

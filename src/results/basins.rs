@@ -1,7 +1,7 @@
 //! `basins.json`, `starts.csv` and the basin figure of `gearchaos basins`.
 
 use super::{write_fig, write_json, write_text, OutputError, ParameterRecord};
-use crate::plot::{Figure, Mark, Panel, Series, PALETTE};
+use crate::plot::{sequential, write_heatmap, Figure, HeatMap, Mark, Panel, Series, PALETTE};
 use crate::study::Study;
 use crate::sweep::basins::{BasinSpec, PointBasins, StartKind};
 use serde::{Deserialize, Serialize};
@@ -128,4 +128,147 @@ pub fn write_basins(
     write_fig(dir, "basins", &basin_figure(study, b))?;
     write_json(dir, "basins.json", &summary)?;
     Ok(summary)
+}
+
+/// `basin_scan.json`: the attractors at every point of a scan.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct BasinScanSummary {
+    /// Study name.
+    pub study: String,
+    /// The starts tried at each point.
+    pub spec: BasinSpec,
+    /// The x parameter (dotted key or `omega` / `rpm`).
+    pub x_param: String,
+    /// The y parameter, for a map.
+    pub y_param: Option<String>,
+    /// Load limit applied.
+    pub load_limit: Option<f64>,
+    /// Every point.
+    pub points: Vec<crate::sweep::basins::ScanPoint>,
+    /// Parameters.
+    pub parameters: ParameterRecord,
+}
+
+/// `basin_scan.csv`: one row per point.
+pub fn scan_csv(points: &[crate::sweep::basins::ScanPoint], limit: Option<f64>) -> String {
+    let mut out = String::from("x,y,omega,rpm,attractors,bad_basin_fraction,attractor_classes\n");
+    for p in points {
+        let y = p.y.map(|v| format!("{v:.9e}")).unwrap_or_default();
+        match &p.basins {
+            Ok(b) => {
+                let classes: Vec<String> = b
+                    .attractors
+                    .iter()
+                    .map(|a| format!("{}:{:.4}", a.class, a.fraction))
+                    .collect();
+                out.push_str(&format!(
+                    "{:.9e},{y},{:.9e},{},{},{:.6},{}\n",
+                    p.x,
+                    b.omega,
+                    b.rpm.map(|r| format!("{r:.6e}")).unwrap_or_default(),
+                    b.attractors.len(),
+                    b.bad_fraction(limit),
+                    classes.join(";")
+                ));
+            }
+            Err(_) => out.push_str(&format!("{:.9e},{y},,,0,1.000000,failed\n", p.x)),
+        }
+    }
+    out
+}
+
+/// Writes `basin_scan.json`, `basin_scan.csv` and the figure (bad-basin
+/// fraction and number of attractors along x; a heat map for a grid).
+pub fn write_basin_scan(
+    dir: &Path,
+    study: &Study,
+    summary: &BasinScanSummary,
+    x_label: &str,
+    y_label: Option<&str>,
+) -> Result<(), OutputError> {
+    let limit = summary.load_limit;
+    write_text(dir, "basin_scan.csv", &scan_csv(&summary.points, limit))?;
+    let bad = |p: &crate::sweep::basins::ScanPoint| {
+        p.basins.as_ref().map_or(1.0, |b| b.bad_fraction(limit))
+    };
+    match y_label {
+        None => {
+            let series = |f: &dyn Fn(&crate::sweep::basins::ScanPoint) -> f64, colour| Series {
+                label: String::new(),
+                points: summary.points.iter().map(|p| (p.x, f(p))).collect(),
+                color: colour,
+                mark: Mark::Line(2),
+            };
+            let count = |p: &crate::sweep::basins::ScanPoint| {
+                p.basins.as_ref().map_or(0.0, |b| b.attractors.len() as f64)
+            };
+            let fig = Figure {
+                title: format!("{} — coexisting attractors", study.name),
+                size: (1000, 800),
+                panels: vec![
+                    Panel {
+                        caption:
+                            "share of the starts on non-periodic, failed or overloaded attractors"
+                                .into(),
+                        x_label: x_label.into(),
+                        y_label: "bad basin fraction".into(),
+                        series: vec![series(&bad, PALETTE[1])],
+                        x_range: None,
+                        weight: 1.0,
+                    },
+                    Panel {
+                        caption: "attractors found".into(),
+                        x_label: x_label.into(),
+                        y_label: "attractors".into(),
+                        series: vec![series(&count, PALETTE[0])],
+                        x_range: None,
+                        weight: 0.6,
+                    },
+                ],
+            };
+            write_fig(dir, "basin_scan", &fig)?;
+        }
+        Some(yl) => {
+            let mut xs: Vec<f64> = summary.points.iter().map(|p| p.x).collect();
+            xs.dedup();
+            xs.truncate(
+                summary
+                    .points
+                    .iter()
+                    .take_while(|p| p.y == summary.points[0].y)
+                    .count(),
+            );
+            let mut ys: Vec<f64> = summary.points.iter().filter_map(|p| p.y).collect();
+            ys.dedup();
+            let cells: Vec<Vec<Option<(u8, u8, u8)>>> = summary
+                .points
+                .chunks(xs.len().max(1))
+                .map(|row| {
+                    row.iter()
+                        .map(|p| Some(sequential(bad(p), 0.0, 1.0)))
+                        .collect()
+                })
+                .collect();
+            let legend = [0.0, 0.25, 0.5, 0.75, 1.0]
+                .iter()
+                .map(|&v| (format!("{v:.2} bad"), sequential(v, 0.0, 1.0)))
+                .collect();
+            let h = HeatMap {
+                title: format!("{} — bad basin fraction", study.name),
+                x_label: x_label.into(),
+                y_label: yl.into(),
+                x: xs,
+                y: ys,
+                cells,
+                legend,
+                overlay: vec![],
+                highlight: None,
+            };
+            write_heatmap(&dir.join("basin_scan"), &h, (1000, 700)).map_err(|e| OutputError {
+                path: dir.join("basin_scan.svg").display().to_string(),
+                message: e,
+            })?;
+        }
+    }
+    write_json(dir, "basin_scan.json", summary)
 }

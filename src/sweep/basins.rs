@@ -362,3 +362,49 @@ pub fn point_basins(case: &Case, spec: &BasinSpec) -> PointBasins {
         starts,
     }
 }
+
+/// One point of a basin scan: where, and its attractors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ScanPoint {
+    /// Value of the first (x) parameter.
+    pub x: f64,
+    /// Value of the second (y) parameter, for a map.
+    pub y: Option<f64>,
+    /// The attractors (or why the point could not be set up).
+    pub basins: Result<PointBasins, String>,
+}
+
+/// Basin studies along one axis, or over a grid of two (`y`), each point
+/// from the case with the parameters set. Points run one after the other,
+/// each with its starts in parallel.
+pub fn basin_scan(
+    case: &Case,
+    x: (&Knob, &[f64]),
+    y: Option<(&Knob, &[f64])>,
+    spec: &BasinSpec,
+    tick: &(dyn Fn() + Sync),
+) -> Vec<ScanPoint> {
+    let ys: Vec<Option<f64>> = match y {
+        Some((_, v)) => v.iter().map(|&v| Some(v)).collect(),
+        None => vec![None],
+    };
+    let mut out = vec![];
+    for yv in ys {
+        for &xv in x.1 {
+            let c = (|| {
+                let c = match (y, yv) {
+                    (Some((k, _)), Some(v)) => k.apply(case, v)?,
+                    _ => case.clone(),
+                };
+                x.0.apply(&c, xv)
+            })();
+            out.push(ScanPoint {
+                x: xv,
+                y: yv,
+                basins: c.map(|c| point_basins(&c, spec)),
+            });
+            tick();
+        }
+    }
+    out
+}
