@@ -344,3 +344,39 @@ fn a_small_robust_study_end_to_end() {
     assert!(html.contains("<section id=\"robust\">"));
     assert!(html.contains("Robust recommendation"));
 }
+
+/// In a suite each member writes into its own (new) sub-folder of the
+/// staging folder: the robust writer must create it (it once did not, and
+/// the bundled report suite failed after three minutes).
+#[test]
+fn a_robust_study_in_a_suite_writes_its_own_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = std::fs::canonicalize("studies/design-seed-robust.toml").unwrap();
+    std::fs::write(
+        dir.path().join("rob.toml"),
+        format!(
+            "extends = \"{}\"\nname = \"rob\"\n[optimise]\nspeed_range_rpm = [1500, 4500]\nbudget = 2\n[optimise.robust]\nscan_speeds = 3\nuncertain_samples = 0\n",
+            base.display()
+        ),
+    )
+    .unwrap();
+    let suite = dir.path().join("s.toml");
+    std::fs::write(
+        &suite,
+        "name = \"s\"\n[analysis]\nkind = \"suite\"\n[suite]\nstudies = [\"rob.toml\"]\n",
+    )
+    .unwrap();
+    let out = dir.path().join("s");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+        .arg("run")
+        .arg(&suite)
+        .args(["--quiet", "--out"])
+        .arg(&out)
+        .args(["--set", "solver.record_periods=40"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in ["rob/robust.json", "rob/pareto.csv", "report.html"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+}

@@ -1,6 +1,6 @@
 //! `basins.json`, `starts.csv` and the basin figure of `gearchaos basins`.
 
-use super::{write_fig, write_json, write_text, OutputError, ParameterRecord};
+use super::{create_dir, write_fig, write_json, write_text, OutputError, ParameterRecord};
 use crate::plot::{sequential, write_heatmap, Figure, HeatMap, Mark, Panel, Series, PALETTE};
 use crate::study::Study;
 use crate::sweep::basins::{BasinSpec, PointBasins, StartKind};
@@ -116,6 +116,7 @@ pub fn write_basins(
     b: &PointBasins,
     load_limit: Option<f64>,
 ) -> Result<BasinSummary, OutputError> {
+    create_dir(dir)?;
     let summary = BasinSummary {
         study: study.name.clone(),
         spec: spec.clone(),
@@ -186,6 +187,7 @@ pub fn write_basin_scan(
     x_label: &str,
     y_label: Option<&str>,
 ) -> Result<(), OutputError> {
+    create_dir(dir)?;
     let limit = summary.load_limit;
     write_text(dir, "basin_scan.csv", &scan_csv(&summary.points, limit))?;
     let bad = |p: &crate::sweep::basins::ScanPoint| {

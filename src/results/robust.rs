@@ -2,7 +2,7 @@
 //! recommended band, its re-verification and margins, the nominal design,
 //! the Pareto set), `pareto.csv`, `history.csv` and the `pareto` figure.
 
-use super::{write_fig, write_json, write_text, OutputError, ParameterRecord};
+use super::{create_dir, write_fig, write_json, write_text, OutputError, ParameterRecord};
 use crate::optimise::robust::{BandMargin, Distribution, RobustDesign, RobustScore, RobustSpec};
 use crate::optimise::search::SearchResult;
 use crate::optimise::{DesignVar, OptimiseSpec, Status};
@@ -350,6 +350,7 @@ pub fn write_robust(
     report: &RobustReport,
     result: &SearchResult<RobustScore>,
 ) -> Result<(), OutputError> {
+    create_dir(dir)?;
     let vars = &report.settings.space.vars;
     let scores: Vec<RobustScore> = result.history.iter().map(|e| e.detail.clone()).collect();
     write_text(
