@@ -42,6 +42,7 @@ pub mod analysis;
 pub mod app;
 pub mod basins;
 pub mod classify;
+pub mod continuation;
 pub mod geometry;
 pub mod grid;
 pub mod integrate;

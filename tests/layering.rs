@@ -18,6 +18,7 @@ const RANKS: &[(&str, u32)] = &[
     ("lyapunov", 2),
     ("trajectory", 3),
     ("shooting", 4),
+    ("continuation", 5),
     ("model", 5),
     ("analysis", 6),
     ("study", 7),

@@ -4,7 +4,8 @@
 use gearchaos::model::{gap, gap_slope, Groups};
 use gearchaos::ode::{OdeSystem, State};
 use gearchaos::study::Study;
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{DMatrix, SMatrix, SVector};
+use std::f64::consts::PI;
 use std::path::Path;
 
 /// Lorenz (1963) with (sigma, rho, beta).
@@ -298,4 +299,58 @@ impl OdeSystem<1> for Dip {
     fn switch_rate(&self, _i: usize, _f: &(), x: &State<1>) -> Option<f64> {
         self.rate.then(|| -x[0].sin())
     }
+}
+
+/// Monodromy of the damped Mathieu equation by the 3-stage Gauss–Legendre
+/// method (order 6), written here independently of the library.
+pub fn gauss_legendre_monodromy(m: &Mathieu, steps: usize) -> SMatrix<f64, 2, 2> {
+    let r = 15f64.sqrt();
+    let c = [0.5 - r / 10.0, 0.5, 0.5 + r / 10.0];
+    let a = [
+        [5.0 / 36.0, 2.0 / 9.0 - r / 15.0, 5.0 / 36.0 - r / 30.0],
+        [5.0 / 36.0 + r / 24.0, 2.0 / 9.0, 5.0 / 36.0 - r / 24.0],
+        [5.0 / 36.0 + r / 30.0, 2.0 / 9.0 + r / 15.0, 5.0 / 36.0],
+    ];
+    let b = [5.0 / 18.0, 4.0 / 9.0, 5.0 / 18.0];
+    let h = 2.0 * PI / steps as f64;
+    let mut y = SMatrix::<f64, 2, 2>::identity();
+    for k in 0..steps {
+        let t0 = k as f64 * h;
+        let ai: Vec<SMatrix<f64, 2, 2>> = c.iter().map(|ci| m.a(t0 + ci * h)).collect();
+        // Stages K_i = A_i (Y + h sum_j a_ij K_j): a 6 x 6 linear system per column.
+        let mut lhs = DMatrix::<f64>::identity(6, 6);
+        for i in 0..3 {
+            for j in 0..3 {
+                let blk = ai[i] * (h * a[i][j]);
+                for p in 0..2 {
+                    for q in 0..2 {
+                        lhs[(2 * i + p, 2 * j + q)] -= blk[(p, q)];
+                    }
+                }
+            }
+        }
+        let lu = lhs.lu();
+        let mut next = y;
+        for col in 0..2 {
+            let yc = y.column(col).into_owned();
+            let mut rhs = nalgebra::DVector::<f64>::zeros(6);
+            for i in 0..3 {
+                let v = ai[i] * yc;
+                rhs[2 * i] = v[0];
+                rhs[2 * i + 1] = v[1];
+            }
+            let kk = lu.solve(&rhs).unwrap();
+            for i in 0..3 {
+                next[(0, col)] += h * b[i] * kk[2 * i];
+                next[(1, col)] += h * b[i] * kk[2 * i + 1];
+            }
+        }
+        y = next;
+    }
+    y
+}
+
+/// `1 + tr M + det M`: zero where a multiplier is -1.
+pub fn pd_function(m: &SMatrix<f64, 2, 2>) -> f64 {
+    1.0 + m.trace() + m.determinant()
 }

@@ -1,0 +1,874 @@
+//! # Continuation of periodic orbits with located, typed bifurcations
+//!
+//! Owns pseudo-arclength continuation of the fixed points of the
+//! stroboscopic map `P^n(x; p)` of any periodically forced [`OdeSystem`] in
+//! one parameter `p`, for a [`Family`] of systems, and the detection and
+//! location of the bifurcations met on the way:
+//! * **fold** (saddle-node, turning point): the parameter component of the
+//!   branch tangent changes sign (a real multiplier passes +1);
+//! * **period doubling**: `det(M + I)` changes sign (a real multiplier passes
+//!   −1); [`switch_to_doubled`] starts the period-2n branch from it;
+//! * **Neimark–Sacker**: a complex pair passes `|mu| = 1` (the count of
+//!   complex multipliers outside the unit circle changes), with its rotation
+//!   number `arg(mu) / 2 pi`;
+//! * **grazing**: the extreme value of a switching function over the orbit
+//!   (the orbit's minimum or maximum of `s_i`) passes 0 — for the gear pair
+//!   the orbit starts or stops losing contact (`Delta - 1`) or hitting the
+//!   back flank (`Delta + 1`); the orbit's segment structure changes and the
+//!   continuation goes on across it.
+//!
+//! Each is located by the Illinois (regula falsi) method on its test
+//! function along the arclength between the two branch points that bracket
+//! it, every trial point corrected onto the branch, to a set tolerance in
+//! the parameter. A branch ends when it leaves the parameter range, when the
+//! step budget is spent, or when the corrector fails at the smallest step
+//! (with the reason).
+//!
+//! The derivative `dP^n/dp` is a central difference of two maps (the
+//! corrector converges to an exact point of the branch whatever the
+//! accuracy of this column; it only affects the rate). The monodromy comes
+//! from the variational equation ([`StrobeMap::map_with_jacobian`]).
+//!
+//! ## References
+//! * H. B. Keller, "Numerical solution of bifurcation and nonlinear
+//!   eigenvalue problems" (1977): pseudo-arclength continuation.
+//! * Yu. A. Kuznetsov, *Elements of Applied Bifurcation Theory*, 3rd ed.
+//!   (Springer, 2004), ch. 10: test functions for codimension-one
+//!   bifurcations of maps.
+//! * R. Seydel, *Practical Bifurcation and Stability Analysis*, 3rd ed.
+//!   (Springer, 2010), ch. 4 and 7: step control, branch switching.
+//! * M. di Bernardo et al., *Piecewise-smooth Dynamical Systems* (Springer,
+//!   2008), ch. 8: grazing bifurcations of periodic orbits.
+
+use crate::integrate::{hermite, hermite_critical, Rk4Events, StepOutcome};
+use crate::ode::{OdeSystem, State};
+use crate::shooting::{Floquet, StrobeMap};
+use nalgebra::{DMatrix, DVector, SMatrix};
+use serde::{Deserialize, Serialize};
+
+/// A one-parameter family of periodically forced systems.
+pub trait Family<const N: usize>: Sync {
+    /// The system type.
+    type System: OdeSystem<N>;
+    /// The system at parameter value `p` (an error names why `p` is not
+    /// admissible).
+    fn system(&self, p: f64) -> Result<Self::System, String>;
+    /// The forcing period at `p` (the section interval).
+    fn period(&self, p: f64) -> f64;
+    /// RK4 steps per period to use at `p`.
+    fn steps(&self, p: f64) -> usize;
+}
+
+/// Settings of [`continue_branch`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ContinuationSettings {
+    /// Parameter range `[from, to]` (either order): the branch ends when it
+    /// leaves it.
+    pub range: (f64, f64),
+    /// First arclength step.
+    pub ds: f64,
+    /// Smallest step before the branch is declared ended.
+    pub ds_min: f64,
+    /// Largest step.
+    pub ds_max: f64,
+    /// Most branch points.
+    pub max_steps: usize,
+    /// Scale of the parameter in the arclength norm: the arclength is
+    /// measured in `(x, p / param_scale)`.
+    pub param_scale: f64,
+    /// Corrector residual `max |P^n(x) - x|` (state units).
+    pub tolerance: f64,
+    /// Most corrector iterations per step.
+    pub max_iterations: usize,
+    /// Tolerance of the located bifurcations in the parameter.
+    pub locate_tolerance: f64,
+}
+
+impl ContinuationSettings {
+    /// Defaults for a range: steps of 1/200 of its width (in the scaled
+    /// norm), at most 1/20, at least 1e-7 of it.
+    pub fn for_range(from: f64, to: f64) -> Self {
+        let w = (to - from).abs().max(1e-300);
+        Self {
+            range: (from, to),
+            ds: 0.005,
+            ds_min: 1e-7,
+            ds_max: 0.05,
+            max_steps: 2000,
+            param_scale: w,
+            tolerance: 1e-10,
+            max_iterations: 8,
+            locate_tolerance: 1e-8,
+        }
+    }
+}
+
+/// One point of a branch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BranchPoint<const N: usize> {
+    /// Parameter value.
+    pub p: f64,
+    /// The fixed point of `P^n` at the section.
+    pub x: State<N>,
+    /// Arclength from the branch start (scaled norm).
+    pub s: f64,
+    /// Floquet multipliers.
+    pub floquet: Floquet,
+    /// Per switching function, the orbit's `[min, max]` of `s_i`.
+    pub extrema: Vec<[f64; 2]>,
+    /// Unit tangent in the scaled coordinates `(x, p / param_scale)`.
+    tangent: DVector<f64>,
+}
+
+impl<const N: usize> BranchPoint<N> {
+    /// Whether the orbit is stable (every multiplier inside the unit circle).
+    pub fn stable(&self) -> bool {
+        self.floquet.is_stable()
+    }
+}
+
+/// The type of a located bifurcation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case", tag = "type")]
+pub enum BifurcationKind {
+    /// A turning point in the parameter (a real multiplier at +1).
+    Fold,
+    /// A real multiplier at −1.
+    PeriodDoubling,
+    /// A complex pair on the unit circle.
+    NeimarkSacker {
+        /// `arg(mu) / (2 pi)` of the critical pair, in (0, 1/2).
+        rotation: f64,
+    },
+    /// The orbit's extreme value of switching function `switch` reaches 0.
+    Grazing {
+        /// The switching function.
+        switch: usize,
+        /// Whether it is the orbit's minimum (else its maximum) of `s_i`.
+        minimum: bool,
+    },
+}
+
+impl BifurcationKind {
+    /// A short name: `fold`, `period-doubling`, `neimark-sacker`, `grazing`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Fold => "fold",
+            Self::PeriodDoubling => "period-doubling",
+            Self::NeimarkSacker { .. } => "neimark-sacker",
+            Self::Grazing { .. } => "grazing",
+        }
+    }
+}
+
+/// A located bifurcation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bifurcation<const N: usize> {
+    /// Its type.
+    pub kind: BifurcationKind,
+    /// Parameter value.
+    pub p: f64,
+    /// The orbit's section point there.
+    pub x: State<N>,
+    /// Multipliers there.
+    pub floquet: Floquet,
+    /// The critical eigenvector (period doubling: the eigenvector of −1).
+    pub eigenvector: Option<State<N>>,
+    /// Index of the branch point before it.
+    pub after_point: usize,
+    /// Parameter bracket `|p_hi - p_lo|` when location stopped.
+    pub bracket: f64,
+}
+
+/// Why a branch ended.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case", tag = "reason")]
+pub enum BranchEnd {
+    /// The parameter left the range.
+    LeftRange {
+        /// The range end it passed.
+        at: f64,
+    },
+    /// The step budget is spent.
+    MaxSteps,
+    /// The corrector failed at the smallest step.
+    CorrectorFailed {
+        /// Why.
+        message: String,
+    },
+}
+
+impl std::fmt::Display for BranchEnd {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::LeftRange { at } => write!(f, "left the range at {at}"),
+            Self::MaxSteps => write!(f, "step budget spent"),
+            Self::CorrectorFailed { message } => write!(f, "corrector failed: {message}"),
+        }
+    }
+}
+
+/// A continued branch of period-`period` orbits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Branch<const N: usize> {
+    /// Period n (forcing periods).
+    pub period: usize,
+    /// Points in arclength order.
+    pub points: Vec<BranchPoint<N>>,
+    /// Located bifurcations, in arclength order.
+    pub bifurcations: Vec<Bifurcation<N>>,
+    /// Why it ended.
+    pub end: BranchEnd,
+    /// RK4 steps spent (all map evaluations).
+    pub rk4_steps: u64,
+}
+
+/// Why a branch could not be started.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ContinuationError {
+    /// The family refused the parameter.
+    #[error("parameter {p}: {message}")]
+    Parameter {
+        /// Parameter value.
+        p: f64,
+        /// Why.
+        message: String,
+    },
+    /// The starting orbit was not found.
+    #[error("no period-{period} orbit at the start {p}: {message}")]
+    Start {
+        /// Parameter.
+        p: f64,
+        /// Period.
+        period: usize,
+        /// Why.
+        message: String,
+    },
+}
+
+/// Evaluations of `G(x, p) = P^n(x; p) - x` and its derivatives.
+struct Problem<'f, F: Family<N>, const N: usize> {
+    family: &'f F,
+    n: usize,
+    scale: f64,
+    steps: u64,
+}
+
+/// `G`, `dG/dx = M - I`, `dG/dp` (per unit scaled parameter) and `M`.
+struct Linearised<const N: usize> {
+    g: State<N>,
+    gx: SMatrix<f64, N, N>,
+    gq: State<N>,
+    monodromy: SMatrix<f64, N, N>,
+}
+
+impl<F: Family<N>, const N: usize> Problem<'_, F, N> {
+    fn system(&self, p: f64) -> Result<F::System, String> {
+        self.family.system(p)
+    }
+
+    fn map(&mut self, x: &State<N>, p: f64, steps: usize) -> Result<State<N>, String> {
+        let sys = self.system(p)?;
+        let mut m =
+            StrobeMap::new(&sys, 0.0, self.family.period(p), steps).map_err(|e| e.to_string())?;
+        let r = m.map(x, self.n).map_err(|e| e.to_string());
+        self.steps += m.steps();
+        r
+    }
+
+    fn linearise(&mut self, x: &State<N>, p: f64) -> Result<Linearised<N>, String> {
+        let steps = self.family.steps(p);
+        let sys = self.system(p)?;
+        let mut m =
+            StrobeMap::new(&sys, 0.0, self.family.period(p), steps).map_err(|e| e.to_string())?;
+        let (px, mono) = m.map_with_jacobian(x, self.n).map_err(|e| e.to_string())?;
+        self.steps += m.steps();
+        // Central difference in p with the same step count on both sides,
+        // so the discretisation is the same smooth map.
+        let h = 1e-6 * self.scale.max(p.abs() * 1e-3);
+        let plus = self.map(x, p + h, steps)?;
+        let minus = self.map(x, p - h, steps)?;
+        let gp = (plus - minus) / (2.0 * h);
+        Ok(Linearised {
+            g: px - x,
+            gx: mono - SMatrix::<f64, N, N>::identity(),
+            gq: gp * self.scale,
+            monodromy: mono,
+        })
+    }
+
+    /// The extended Jacobian `[G_x | G_q]` (N x N+1).
+    fn jacobian(l: &Linearised<N>) -> DMatrix<f64> {
+        let mut j = DMatrix::<f64>::zeros(N, N + 1);
+        for r in 0..N {
+            for c in 0..N {
+                j[(r, c)] = l.gx[(r, c)];
+            }
+            j[(r, N)] = l.gq[r];
+        }
+        j
+    }
+
+    fn pack(&self, x: &State<N>, p: f64) -> DVector<f64> {
+        let mut z = DVector::<f64>::zeros(N + 1);
+        z.rows_mut(0, N).copy_from(x);
+        z[N] = p / self.scale;
+        z
+    }
+
+    fn unpack(&self, z: &DVector<f64>) -> (State<N>, f64) {
+        (
+            State::<N>::from_iterator(z.rows(0, N).iter().copied()),
+            z[N] * self.scale,
+        )
+    }
+
+    /// The unit tangent of the branch at a linearisation, oriented along
+    /// `reference`.
+    fn tangent(l: &Linearised<N>, reference: &DVector<f64>) -> Option<DVector<f64>> {
+        let j = Self::jacobian(l);
+        let mut a = DMatrix::<f64>::zeros(N + 1, N + 1);
+        a.rows_mut(0, N).copy_from(&j);
+        a.row_mut(N).copy_from(&reference.transpose());
+        let mut rhs = DVector::<f64>::zeros(N + 1);
+        rhs[N] = 1.0;
+        let t = a.lu().solve(&rhs)?;
+        let norm = t.norm();
+        (norm.is_finite() && norm > 0.0).then(|| t / norm)
+    }
+
+    /// Newton's method on `G = 0` with the constraint
+    /// `t . (z - z_pred) = 0`; the converged point, its linearisation and
+    /// the iterations used.
+    fn correct(
+        &mut self,
+        z_pred: &DVector<f64>,
+        t: &DVector<f64>,
+        tol: f64,
+        max_it: usize,
+    ) -> Result<(DVector<f64>, Linearised<N>, usize), String> {
+        let mut z = z_pred.clone();
+        let mut last = f64::INFINITY;
+        for it in 0..=max_it {
+            let (x, p) = self.unpack(&z);
+            let l = self.linearise(&x, p)?;
+            let res = l.g.amax();
+            if !res.is_finite() {
+                return Err("the map is not finite".into());
+            }
+            if res <= tol && it > 0 {
+                return Ok((z, l, it));
+            }
+            if it == max_it {
+                return Err(format!(
+                    "residual {res:.3e} after {max_it} iterations (tolerance {tol:.1e})"
+                ));
+            }
+            if it > 2 && res > 0.5 * last {
+                return Err(format!("residual stalls at {res:.3e}"));
+            }
+            last = res;
+            let j = Self::jacobian(&l);
+            let mut a = DMatrix::<f64>::zeros(N + 1, N + 1);
+            a.rows_mut(0, N).copy_from(&j);
+            a.row_mut(N).copy_from(&t.transpose());
+            let mut rhs = DVector::<f64>::zeros(N + 1);
+            for r in 0..N {
+                rhs[r] = -l.g[r];
+            }
+            rhs[N] = -t.dot(&(&z - z_pred));
+            let dz = a
+                .lu()
+                .solve(&rhs)
+                .ok_or_else(|| "singular extended Jacobian".to_string())?;
+            if !dz.iter().all(|v| v.is_finite()) {
+                return Err("singular extended Jacobian".into());
+            }
+            z += dz;
+        }
+        unreachable!("the loop returns")
+    }
+}
+
+/// Per switching function, the `[min, max]` of `s_i` over the orbit of `n`
+/// periods from `x`, refined inside each step by the cubic Hermite model of
+/// `s_i` from its values and rates at the step ends (4th-order accurate,
+/// like the steps themselves).
+pub fn switch_extrema<S: OdeSystem<N>, const N: usize>(
+    sys: &S,
+    period: f64,
+    steps: usize,
+    x: &State<N>,
+    n: usize,
+) -> Result<Vec<[f64; 2]>, String> {
+    let k = sys.num_switches();
+    if k == 0 {
+        return Ok(vec![]);
+    }
+    let mut it = Rk4Events::<S, N>::new(sys, 0.0, *x, period, steps).map_err(|e| e.to_string())?;
+    let value = |it: &Rk4Events<S, N>, i: usize| {
+        let f = it.last_forcing();
+        let x = it.state();
+        (
+            sys.switch(i, f, x),
+            sys.switch_rate(i, f, x).unwrap_or(f64::NAN),
+        )
+    };
+    let mut prev: Vec<(f64, f64)> = (0..k).map(|i| value(&it, i)).collect();
+    let mut out: Vec<[f64; 2]> = prev.iter().map(|&(s, _)| [s, s]).collect();
+    let mut done = 0;
+    while done < n {
+        let outcome = it.step::<false>();
+        let h = it.last_step();
+        for i in 0..k {
+            let (s1, r1) = value(&it, i);
+            let (s0, r0) = prev[i];
+            let mut lo = s1.min(out[i][0]);
+            let mut hi = s1.max(out[i][1]);
+            if r0.is_finite() && r1.is_finite() && h > 0.0 {
+                for t in hermite_critical(s0, h * r0, s1, h * r1) {
+                    if t.is_finite() {
+                        let v = hermite(s0, h * r0, s1, h * r1, t);
+                        lo = lo.min(v);
+                        hi = hi.max(v);
+                    }
+                }
+            }
+            out[i] = [lo, hi];
+            prev[i] = (s1, r1);
+        }
+        if !it.state().iter().all(|v| v.is_finite()) {
+            return Err("the orbit is not finite".into());
+        }
+        if outcome == StepOutcome::SectionReached {
+            done += 1;
+        }
+    }
+    Ok(out)
+}
+
+/// The test functions of one branch point.
+#[derive(Debug, Clone, Copy)]
+enum Test {
+    Fold,
+    PeriodDoubling,
+    NeimarkSacker,
+    Grazing(usize, bool),
+}
+
+fn complex_outside(f: &Floquet) -> usize {
+    f.multipliers
+        .iter()
+        .filter(|m| m[1].abs() > 1e-9 && m[0].hypot(m[1]) > 1.0)
+        .count()
+}
+
+/// `|mu| - 1` of the complex multiplier nearest the unit circle.
+fn ns_value(f: &Floquet) -> f64 {
+    f.multipliers
+        .iter()
+        .filter(|m| m[1].abs() > 1e-9)
+        .map(|m| m[0].hypot(m[1]) - 1.0)
+        .min_by(|a, b| a.abs().total_cmp(&b.abs()))
+        .unwrap_or(f64::NAN)
+}
+
+fn det<const N: usize>(m: &SMatrix<f64, N, N>) -> f64 {
+    DMatrix::from_iterator(N, N, m.iter().copied())
+        .lu()
+        .determinant()
+}
+
+impl Test {
+    fn value<const N: usize>(&self, pt: &BranchPoint<N>, mono: &SMatrix<f64, N, N>) -> f64 {
+        match *self {
+            Test::Fold => pt.tangent[N],
+            Test::PeriodDoubling => det(&(mono + SMatrix::<f64, N, N>::identity())),
+            Test::NeimarkSacker => ns_value(&pt.floquet),
+            Test::Grazing(i, min) => pt.extrema[i][if min { 0 } else { 1 }],
+        }
+    }
+
+    fn kind<const N: usize>(&self, pt: &BranchPoint<N>) -> BifurcationKind {
+        match *self {
+            Test::Fold => BifurcationKind::Fold,
+            Test::PeriodDoubling => BifurcationKind::PeriodDoubling,
+            Test::NeimarkSacker => {
+                let m = pt
+                    .floquet
+                    .multipliers
+                    .iter()
+                    .filter(|m| m[1].abs() > 1e-9)
+                    .min_by(|a, b| {
+                        (a[0].hypot(a[1]) - 1.0)
+                            .abs()
+                            .total_cmp(&(b[0].hypot(b[1]) - 1.0).abs())
+                    })
+                    .copied()
+                    .unwrap_or([1.0, 0.0]);
+                BifurcationKind::NeimarkSacker {
+                    rotation: m[1].atan2(m[0]).abs() / (2.0 * std::f64::consts::PI),
+                }
+            }
+            Test::Grazing(switch, minimum) => BifurcationKind::Grazing { switch, minimum },
+        }
+    }
+}
+
+/// A branch point with its monodromy (kept while continuing).
+struct Found<const N: usize> {
+    point: BranchPoint<N>,
+    z: DVector<f64>,
+    monodromy: SMatrix<f64, N, N>,
+}
+
+impl<F: Family<N>, const N: usize> Problem<'_, F, N> {
+    /// A branch point from a converged linearisation.
+    fn found(
+        &mut self,
+        z: DVector<f64>,
+        l: Linearised<N>,
+        reference: &DVector<f64>,
+        s: f64,
+    ) -> Result<Found<N>, String> {
+        let (x, p) = self.unpack(&z);
+        let tangent = Self::tangent(&l, reference).ok_or("no tangent (singular)")?;
+        let period = self.family.period(p);
+        let sys = self.system(p)?;
+        let extrema = switch_extrema(&sys, period, self.family.steps(p), &x, self.n)?;
+        Ok(Found {
+            point: BranchPoint {
+                p,
+                x,
+                s,
+                floquet: Floquet::of(&l.monodromy, self.n as f64 * period),
+                extrema,
+                tangent,
+            },
+            z,
+            monodromy: l.monodromy,
+        })
+    }
+
+    /// The point at arclength `sigma` from `a` along `a`'s tangent,
+    /// corrected onto the branch.
+    fn at_arclength(
+        &mut self,
+        a: &Found<N>,
+        sigma: f64,
+        tol: f64,
+        max_it: usize,
+    ) -> Result<Found<N>, String> {
+        let t = a.point.tangent.clone();
+        let pred = &a.z + &t * sigma;
+        let (z, l, _) = self.correct(&pred, &t, tol, max_it)?;
+        self.found(z, l, &t, a.point.s + sigma)
+    }
+
+    /// Locates the zero of `test` between `a` and `b` (opposite signs) by
+    /// the Illinois method in the arclength along `a`'s tangent.
+    fn locate(
+        &mut self,
+        test: Test,
+        a: &Found<N>,
+        b: &Found<N>,
+        settings: &ContinuationSettings,
+    ) -> Result<(Found<N>, f64), String> {
+        let (mut s0, mut f0) = (0.0, test.value(&a.point, &a.monodromy));
+        let mut s1 = a.point.tangent.dot(&(&b.z - &a.z));
+        let mut f1 = test.value(&b.point, &b.monodromy);
+        let (mut p0, mut p1) = (a.point.p, b.point.p);
+        let mut best: Option<Found<N>> = None;
+        let mut side = 0i8;
+        for _ in 0..60 {
+            if (p1 - p0).abs() <= settings.locate_tolerance && best.is_some() {
+                break;
+            }
+            let mut s = if (f1 - f0).abs() > 0.0 {
+                s1 - f1 * (s1 - s0) / (f1 - f0)
+            } else {
+                0.5 * (s0 + s1)
+            };
+            if !(s.is_finite() && (s - s0) * (s - s1) <= 0.0) {
+                s = 0.5 * (s0 + s1);
+            }
+            let c = self.at_arclength(a, s, settings.tolerance, settings.max_iterations)?;
+            let fc = test.value(&c.point, &c.monodromy);
+            let pc = c.point.p;
+            if fc == 0.0 {
+                return Ok((c, 0.0));
+            }
+            if (fc > 0.0) == (f1 > 0.0) {
+                s1 = s;
+                f1 = fc;
+                p1 = pc;
+                if side == 1 {
+                    f0 *= 0.5;
+                }
+                side = 1;
+            } else {
+                s0 = s;
+                f0 = fc;
+                p0 = pc;
+                if side == -1 {
+                    f1 *= 0.5;
+                }
+                side = -1;
+            }
+            best = Some(c);
+            // A fold is flat in p: the arclength bracket decides.
+            if (s1 - s0).abs() < 1e-13 {
+                break;
+            }
+        }
+        let c = best.ok_or("no point in the bracket")?;
+        Ok((c, (p1 - p0).abs()))
+    }
+
+    fn tests(&self, k: usize) -> Vec<Test> {
+        let mut t = vec![Test::Fold, Test::PeriodDoubling];
+        for i in 0..k {
+            t.push(Test::Grazing(i, true));
+            t.push(Test::Grazing(i, false));
+        }
+        t
+    }
+
+    /// The bifurcations between consecutive branch points `a` and `b`.
+    fn detect(
+        &mut self,
+        a: &Found<N>,
+        b: &Found<N>,
+        index: usize,
+        settings: &ContinuationSettings,
+    ) -> Vec<Bifurcation<N>> {
+        let mut out = vec![];
+        let mut tests = self.tests(a.point.extrema.len());
+        if complex_outside(&a.point.floquet) != complex_outside(&b.point.floquet) {
+            tests.push(Test::NeimarkSacker);
+        }
+        for test in tests {
+            let va = test.value(&a.point, &a.monodromy);
+            let vb = test.value(&b.point, &b.monodromy);
+            let crossed = match test {
+                Test::NeimarkSacker => va.is_finite() && vb.is_finite() && va * vb < 0.0,
+                _ => (va > 0.0) != (vb > 0.0),
+            };
+            if !crossed {
+                continue;
+            }
+            // Location failures keep the bracket's nearer end.
+            let (c, bracket) = match self.locate(test, a, b, settings) {
+                Ok(r) => r,
+                Err(_) => continue,
+            };
+            let eigenvector = match test {
+                Test::PeriodDoubling => minus_one_eigenvector(&c.monodromy),
+                _ => None,
+            };
+            out.push(Bifurcation {
+                kind: test.kind(&c.point),
+                p: c.point.p,
+                x: c.point.x,
+                floquet: c.point.floquet.clone(),
+                eigenvector,
+                after_point: index,
+                bracket,
+            });
+        }
+        out.sort_by(|x, y| {
+            let sx = (x.p - a.point.p).abs();
+            let sy = (y.p - a.point.p).abs();
+            sx.total_cmp(&sy)
+        });
+        out
+    }
+}
+
+/// The eigenvector of the real multiplier nearest −1 (inverse iteration on
+/// `M + I`), normalised to unit max-norm.
+fn minus_one_eigenvector<const N: usize>(m: &SMatrix<f64, N, N>) -> Option<State<N>> {
+    let a = DMatrix::from_iterator(
+        N,
+        N,
+        (m + SMatrix::<f64, N, N>::identity() * (1.0 + 1e-9))
+            .iter()
+            .copied(),
+    );
+    let lu = a.lu();
+    let mut v = DVector::<f64>::from_element(N, 1.0);
+    for _ in 0..6 {
+        let w = lu.solve(&v)?;
+        let norm = w.amax();
+        if !(norm.is_finite() && norm > 0.0) {
+            return None;
+        }
+        v = w / norm;
+    }
+    Some(State::<N>::from_iterator(v.iter().copied()))
+}
+
+/// Continues the period-`n` orbit through `x0` at `p0` (a guess: it is
+/// corrected first) in the direction of increasing parameter when
+/// `direction > 0`, until it leaves `settings.range`, spends
+/// `settings.max_steps` points, or the corrector fails at `ds_min`.
+pub fn continue_branch<F: Family<N>, const N: usize>(
+    family: &F,
+    x0: &State<N>,
+    p0: f64,
+    n: usize,
+    direction: f64,
+    settings: &ContinuationSettings,
+) -> Result<Branch<N>, ContinuationError> {
+    let mut pb = Problem {
+        family,
+        n,
+        scale: settings.param_scale,
+        steps: 0,
+    };
+    family
+        .system(p0)
+        .map_err(|message| ContinuationError::Parameter { p: p0, message })?;
+    // Start: correct at fixed p (constraint along the parameter axis).
+    let mut axis = DVector::<f64>::zeros(N + 1);
+    axis[N] = direction.signum();
+    let z0 = pb.pack(x0, p0);
+    let start = pb
+        .correct(&z0, &axis, settings.tolerance, 4 * settings.max_iterations)
+        .and_then(|(z, l, _)| pb.found(z, l, &axis, 0.0))
+        .map_err(|message| ContinuationError::Start {
+            p: p0,
+            period: n,
+            message,
+        })?;
+    Ok(run(&mut pb, start, settings))
+}
+
+/// Continues from an already corrected start point.
+fn run<F: Family<N>, const N: usize>(
+    pb: &mut Problem<'_, F, N>,
+    start: Found<N>,
+    settings: &ContinuationSettings,
+) -> Branch<N> {
+    let (lo, hi) = (
+        settings.range.0.min(settings.range.1),
+        settings.range.0.max(settings.range.1),
+    );
+    let mut cur = start;
+    let mut points = vec![];
+    let mut bifurcations = vec![];
+    let mut ds = settings.ds;
+    let end = loop {
+        if points.len() + 1 >= settings.max_steps {
+            points.push(cur.point.clone());
+            break BranchEnd::MaxSteps;
+        }
+        let t = cur.point.tangent.clone();
+        let pred = &cur.z + &t * ds;
+        let attempt = pb
+            .correct(&pred, &t, settings.tolerance, settings.max_iterations)
+            .and_then(|(z, l, it)| {
+                let f = pb.found(z, l, &t, cur.point.s + ds)?;
+                // A sharp turn of the tangent means the corrector jumped
+                // (to another branch, or across a kink): refuse.
+                if f.point.tangent.dot(&t) < 0.9 {
+                    return Err(format!(
+                        "the tangent turned by {:.0} deg",
+                        f.point.tangent.dot(&t).clamp(-1.0, 1.0).acos().to_degrees()
+                    ));
+                }
+                Ok((f, it))
+            });
+        match attempt {
+            Ok((next, it)) => {
+                let index = points.len();
+                bifurcations.extend(pb.detect(&cur, &next, index, settings));
+                points.push(cur.point.clone());
+                let p = next.point.p;
+                cur = next;
+                if p < lo || p > hi {
+                    points.push(cur.point.clone());
+                    bifurcations.retain(|b: &Bifurcation<N>| b.p >= lo && b.p <= hi);
+                    break BranchEnd::LeftRange {
+                        at: if p < lo { lo } else { hi },
+                    };
+                }
+                if it <= 2 {
+                    ds = (ds * 1.5).min(settings.ds_max);
+                } else if it >= 5 {
+                    ds *= 0.6;
+                }
+            }
+            Err(message) => {
+                ds *= 0.5;
+                if ds < settings.ds_min {
+                    points.push(cur.point.clone());
+                    break BranchEnd::CorrectorFailed { message };
+                }
+            }
+        }
+    };
+    Branch {
+        period: pb.n,
+        points,
+        bifurcations,
+        end,
+        rk4_steps: pb.steps,
+    }
+}
+
+/// Starts the period-`2n` branch at a period doubling of a period-`n`
+/// branch: the point of `P^2n = x` at distance `offset` (max-norm) from the
+/// period-`n` orbit along the critical eigenvector, and continues it in
+/// both directions. Fails when the corrector falls back onto the period-`n`
+/// orbit.
+pub fn switch_to_doubled<F: Family<N>, const N: usize>(
+    family: &F,
+    bif: &Bifurcation<N>,
+    n: usize,
+    offset: f64,
+    settings: &ContinuationSettings,
+) -> Result<Branch<N>, ContinuationError> {
+    let fail = |message: String| ContinuationError::Start {
+        p: bif.p,
+        period: 2 * n,
+        message,
+    };
+    let v = bif
+        .eigenvector
+        .ok_or_else(|| fail("no eigenvector of -1".into()))?;
+    let mut pb = Problem {
+        family,
+        n: 2 * n,
+        scale: settings.param_scale,
+        steps: 0,
+    };
+    // The constraint v . (x - x_pd) = offset |v|^2 picks the doubled orbit
+    // off the period-n one (which satisfies P^2n = x too).
+    let mut t = DVector::<f64>::zeros(N + 1);
+    t.rows_mut(0, N).copy_from(&v);
+    let norm = t.norm();
+    let t = t / norm;
+    let z_pd = pb.pack(&bif.x, bif.p);
+    let pred = &z_pd + &t * (offset * norm);
+    let (z, _, _) = pb
+        .correct(&pred, &t, settings.tolerance, 4 * settings.max_iterations)
+        .map_err(fail)?;
+    let (x, p) = pb.unpack(&z);
+    // Not the period-n orbit: P^n(x) differs from x.
+    let sys = family.system(p).map_err(fail)?;
+    let mut half = StrobeMap::new(&sys, 0.0, family.period(p), family.steps(p))
+        .map_err(|e| fail(e.to_string()))?;
+    let pn = half.map(&x, n).map_err(|e| fail(e.to_string()))?;
+    if (pn - x).amax() < 1e3 * settings.tolerance {
+        return Err(fail(
+            "the corrector fell back onto the period-n orbit".into(),
+        ));
+    }
+    // Continue away from the period-n orbit (along +v): the other way
+    // leads back to the branch point, and the orbit through x_pd - offset v
+    // is the same doubled orbit shifted by n periods.
+    let l = pb.linearise(&x, p).map_err(fail)?;
+    let first = pb.found(z, l, &t, 0.0).map_err(fail)?;
+    Ok(run(&mut pb, first, settings))
+}

@@ -1,0 +1,325 @@
+//! Continuation of periodic orbits against independent references: the
+//! folds of the forced hardening Duffing oscillator against a harmonic
+//! balance written here, the period doubling of the damped Mathieu equation
+//! against an independent Gauss–Legendre monodromy, and the branch switch
+//! onto the doubled orbit.
+mod common;
+
+use common::{gauss_legendre_monodromy, pd_function, Duffing, Mathieu};
+use gearchaos::continuation::{
+    continue_branch, switch_to_doubled, BifurcationKind, BranchEnd, ContinuationSettings, Family,
+};
+use gearchaos::ode::{OdeSystem, State};
+use nalgebra::{DMatrix, DVector, SMatrix, SVector};
+use std::f64::consts::PI;
+
+const ZETA: f64 = 0.05;
+const GAMMA: f64 = 0.3;
+const FORCE: f64 = 0.1;
+
+/// `x'' + 2 zeta x' + x + gamma x^3 = F cos(Omega t)` over Omega.
+struct DuffingFamily;
+
+impl Family<2> for DuffingFamily {
+    type System = Duffing;
+    fn system(&self, p: f64) -> Result<Duffing, String> {
+        if p > 0.0 {
+            Ok(Duffing {
+                c: 2.0 * ZETA,
+                k3: GAMMA,
+                a: FORCE,
+                big_w: p,
+            })
+        } else {
+            Err("Omega must be > 0".into())
+        }
+    }
+    fn period(&self, p: f64) -> f64 {
+        2.0 * PI / p
+    }
+    fn steps(&self, _p: f64) -> usize {
+        600
+    }
+}
+
+/// Harmonic balance of the Duffing equation in `tau = Omega t` with the odd
+/// harmonics 1, 3, ..., 2H-1: `x = sum a_k cos(k tau) + b_k sin(k tau)`.
+/// The residual is projected on each harmonic by a trapezoidal rule on
+/// `Q` points, exact for the cubic's harmonics up to 3(2H-1).
+struct Hb {
+    h: usize,
+    q: usize,
+}
+
+impl Hb {
+    fn residual(&self, c: &DVector<f64>, omega: f64) -> DVector<f64> {
+        let mut r = DVector::<f64>::zeros(2 * self.h);
+        for j in 0..self.q {
+            let tau = 2.0 * PI * j as f64 / self.q as f64;
+            let (mut x, mut dx, mut ddx) = (0.0, 0.0, 0.0);
+            for k in 0..self.h {
+                let m = (2 * k + 1) as f64;
+                let (s, co) = (m * tau).sin_cos();
+                let (a, b) = (c[2 * k], c[2 * k + 1]);
+                x += a * co + b * s;
+                dx += m * (-a * s + b * co);
+                ddx -= m * m * (a * co + b * s);
+            }
+            let e = omega * omega * ddx + 2.0 * ZETA * omega * dx + x + GAMMA * x.powi(3)
+                - FORCE * tau.cos();
+            for k in 0..self.h {
+                let m = (2 * k + 1) as f64;
+                let (s, co) = (m * tau).sin_cos();
+                r[2 * k] += 2.0 * e * co / self.q as f64;
+                r[2 * k + 1] += 2.0 * e * s / self.q as f64;
+            }
+        }
+        r
+    }
+
+    /// Solves for the coefficients and Omega at a fixed phase lag `phi`
+    /// of the first harmonic behind the force (`a_1 sin phi = b_1 cos phi`):
+    /// along the whole response curve the lag grows monotonically from 0 to
+    /// pi, so it parametrises the curve through both folds. Newton with a
+    /// central-difference Jacobian.
+    fn at_phase(&self, phi: f64, guess: &DVector<f64>) -> DVector<f64> {
+        let n = 2 * self.h + 1;
+        let f = |u: &DVector<f64>| {
+            let c = u.rows(0, 2 * self.h).into_owned();
+            let r = self.residual(&c, u[2 * self.h]);
+            let mut out = DVector::<f64>::zeros(n);
+            out.rows_mut(0, 2 * self.h).copy_from(&r);
+            out[2 * self.h] = c[0] * phi.sin() - c[1] * phi.cos();
+            out
+        };
+        let mut u = guess.clone();
+        for _ in 0..60 {
+            let r = f(&u);
+            if r.amax() < 1e-14 {
+                break;
+            }
+            let mut j = DMatrix::<f64>::zeros(n, n);
+            for c in 0..n {
+                let h = 1e-7 * (1.0 + u[c].abs());
+                let mut a = u.clone();
+                let mut b = u.clone();
+                a[c] += h;
+                b[c] -= h;
+                j.set_column(c, &((f(&a) - f(&b)) / (2.0 * h)));
+            }
+            u -= j.lu().solve(&r).unwrap();
+        }
+        assert!(f(&u).amax() < 1e-12, "harmonic balance did not converge");
+        assert!(
+            u[0] * phi.cos() + u[1] * phi.sin() > 0.0,
+            "negative amplitude"
+        );
+        u
+    }
+}
+
+/// The two folds of the frequency response by harmonic balance: along the
+/// curve parametrised by the phase lag, Omega has a local maximum (the
+/// jump-down fold) and then a local minimum (the jump-up fold), found by
+/// golden-section search on the lag.
+fn hb_folds() -> (f64, f64) {
+    let hb = Hb { h: 8, q: 96 };
+    let n = 2 * hb.h + 1;
+    let phis: Vec<f64> = (0..=305).map(|k| 0.03 + 0.01 * k as f64).collect();
+    let mut u = DVector::<f64>::zeros(n);
+    u[0] = FORCE;
+    u[2 * hb.h] = 0.3;
+    let mut curve = vec![];
+    for &phi in &phis {
+        u = hb.at_phase(phi, &u);
+        curve.push((phi, u[2 * hb.h], u.clone()));
+    }
+    let extremum = |k: usize, sign: f64| {
+        let (mut lo, mut hi) = (curve[k - 1].0, curve[k + 1].0);
+        let guess = curve[k].2.clone();
+        let omega_at = |phi: f64| hb.at_phase(phi, &guess)[2 * hb.h];
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        for _ in 0..70 {
+            let a1 = hi - g * (hi - lo);
+            let a2 = lo + g * (hi - lo);
+            if sign * omega_at(a1) < sign * omega_at(a2) {
+                hi = a2;
+            } else {
+                lo = a1;
+            }
+        }
+        omega_at(0.5 * (lo + hi))
+    };
+    let kmax = (1..curve.len() - 1)
+        .find(|&k| curve[k].1 > curve[k - 1].1 && curve[k].1 >= curve[k + 1].1)
+        .expect("a local maximum of Omega(phase)");
+    let kmin = (kmax + 1..curve.len() - 1)
+        .find(|&k| curve[k].1 < curve[k - 1].1 && curve[k].1 <= curve[k + 1].1)
+        .expect("a local minimum of Omega(phase)");
+    (extremum(kmin, 1.0), extremum(kmax, -1.0))
+}
+
+#[test]
+fn duffing_folds_agree_with_harmonic_balance() {
+    let (hb_low, hb_high) = hb_folds();
+    assert!(hb_low < hb_high, "{hb_low} {hb_high}");
+    // From the small-amplitude orbit at Omega = 1.6, downwards in Omega.
+    let mut s = ContinuationSettings::for_range(0.6, 1.6);
+    s.ds = 0.01;
+    s.ds_max = 0.03;
+    let b = continue_branch(&DuffingFamily, &State::<2>::zeros(), 1.6, 1, -1.0, &s).unwrap();
+    assert!(
+        matches!(b.end, BranchEnd::LeftRange { at } if at == 0.6),
+        "{:?}",
+        b.end
+    );
+    let folds: Vec<f64> = b
+        .bifurcations
+        .iter()
+        .filter(|f| f.kind == BifurcationKind::Fold)
+        .map(|f| f.p)
+        .collect();
+    assert_eq!(folds.len(), 2, "{:?}", b.bifurcations);
+    // Coming down from high Omega the branch first turns back at the
+    // jump-up (lower) fold, then at the jump-down (upper) one.
+    let (low, high) = (folds[0], folds[1]);
+    println!(
+        "folds: continuation {low:.10} {high:.10}, harmonic balance {hb_low:.10} {hb_high:.10}; {} points, {} RK4 steps",
+        b.points.len(),
+        b.rk4_steps
+    );
+    assert!(
+        (low - hb_low).abs() < 1e-5,
+        "lower fold: continuation {low}, harmonic balance {hb_low}"
+    );
+    assert!(
+        (high - hb_high).abs() < 1e-5,
+        "upper fold: continuation {high}, harmonic balance {hb_high}"
+    );
+    // The middle branch between the folds is unstable (a multiplier > 1),
+    // the outer ones stable.
+    let i_low = b.bifurcations[0].after_point;
+    let i_high = b.bifurcations[1].after_point;
+    let middle = &b.points[(i_low + i_high) / 2];
+    assert!(!middle.stable(), "middle branch at {}", middle.p);
+    assert!(middle.floquet.max_modulus > 1.0);
+    assert!(b.points[i_low / 2].stable() && b.points[b.points.len() - 2].stable());
+    // No other bifurcation on a smooth single-well Duffing response.
+    assert!(b
+        .bifurcations
+        .iter()
+        .all(|f| f.kind == BifurcationKind::Fold));
+}
+
+/// `x'' + 2 zeta x' + (delta + eps cos t) x + x^3 = 0` over delta: the
+/// trivial orbit's stability is the linear Mathieu equation's, and the cubic
+/// term gives the doubled orbit a finite amplitude.
+struct MathieuFamily;
+
+const MZ: f64 = 0.05;
+const MEPS: f64 = 0.4;
+
+struct CubicMathieu {
+    delta: f64,
+}
+
+impl OdeSystem<2> for CubicMathieu {
+    type Forcing = f64;
+    fn forcing(&self, t: f64) -> f64 {
+        t.cos()
+    }
+    fn forcing_period(&self) -> Option<f64> {
+        Some(2.0 * PI)
+    }
+    fn rhs(&self, c: &f64, x: &State<2>) -> State<2> {
+        SVector::from([
+            x[1],
+            -2.0 * MZ * x[1] - (self.delta + MEPS * c) * x[0] - x[0].powi(3),
+        ])
+    }
+    fn jacobian(&self, c: &f64, x: &State<2>) -> SMatrix<f64, 2, 2> {
+        SMatrix::<f64, 2, 2>::new(
+            0.0,
+            1.0,
+            -(self.delta + MEPS * c) - 3.0 * x[0] * x[0],
+            -2.0 * MZ,
+        )
+    }
+}
+
+impl Family<2> for MathieuFamily {
+    type System = CubicMathieu;
+    fn system(&self, p: f64) -> Result<CubicMathieu, String> {
+        Ok(CubicMathieu { delta: p })
+    }
+    fn period(&self, _p: f64) -> f64 {
+        2.0 * PI
+    }
+    fn steps(&self, _p: f64) -> usize {
+        1024
+    }
+}
+
+fn bisect(mut lo: f64, mut hi: f64, f: impl Fn(f64) -> f64) -> f64 {
+    let flo = f(lo);
+    assert!(flo * f(hi) < 0.0);
+    while hi - lo > 1e-13 {
+        let mid = 0.5 * (lo + hi);
+        if (f(mid) > 0.0) == (flo > 0.0) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+#[test]
+fn mathieu_period_doubling_matches_the_stability_boundary_and_switches_branch() {
+    // The upper edge of the first tongue around delta = 1/4, independently.
+    let reference = bisect(0.3, 0.5, |d| {
+        pd_function(&gauss_legendre_monodromy(
+            &Mathieu {
+                zeta: MZ,
+                delta: d,
+                eps: MEPS,
+            },
+            600,
+        ))
+    });
+    let mut s = ContinuationSettings::for_range(0.2, 0.6);
+    s.ds = 0.02;
+    let b = continue_branch(&MathieuFamily, &State::<2>::zeros(), 0.6, 1, -1.0, &s).unwrap();
+    let pd: Vec<_> = b
+        .bifurcations
+        .iter()
+        .filter(|f| f.kind == BifurcationKind::PeriodDoubling)
+        .collect();
+    assert!(!pd.is_empty(), "{:?}", b.bifurcations);
+    let first = pd[0];
+    println!(
+        "period doubling: continuation {:.12}, reference {reference:.12}",
+        first.p
+    );
+    assert!(
+        (first.p - reference).abs() < 1e-6,
+        "period doubling at delta = {}, reference {reference}",
+        first.p
+    );
+    assert!(first.bracket <= 1e-8, "bracket {}", first.bracket);
+    let mu = first.floquet.multipliers[0];
+    assert!((mu[0] + 1.0).abs() < 1e-6 && mu[1].abs() < 1e-9, "{mu:?}");
+    // The doubled branch: a genuine period-2 orbit (P(x) != x) that grows
+    // from the trivial one into the tongue (delta below the boundary),
+    // stable (the supercritical side of the cubic's period doubling).
+    let mut s2 = ContinuationSettings::for_range(0.2, 0.6);
+    s2.ds = 0.005;
+    s2.max_steps = 60;
+    let d = switch_to_doubled(&MathieuFamily, first, 1, 0.02, &s2).unwrap();
+    assert_eq!(d.period, 2);
+    assert!(d.points.len() > 10, "{:?}", d.end);
+    let inside = d.points.iter().find(|p| p.p < reference - 0.02).unwrap();
+    assert!(inside.x.amax() > 0.05, "amplitude {}", inside.x.amax());
+    assert!(inside.stable(), "{:?}", inside.floquet.multipliers);
+    assert!(d.points.iter().all(|p| p.p <= reference + 1e-6));
+}
