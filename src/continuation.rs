@@ -221,6 +221,8 @@ pub struct Branch<const N: usize> {
     pub end: BranchEnd,
     /// RK4 steps spent (all map evaluations).
     pub rk4_steps: u64,
+    /// Bifurcations detected but not located (with the reason).
+    pub warnings: Vec<String>,
 }
 
 /// Why a branch could not be started.
@@ -252,6 +254,7 @@ struct Problem<'f, F: Family<N>, const N: usize> {
     n: usize,
     scale: f64,
     steps: u64,
+    warnings: Vec<String>,
 }
 
 /// `G`, `dG/dx = M - I`, `dG/dp` (per unit scaled parameter) and `M`.
@@ -364,7 +367,7 @@ impl<F: Family<N>, const N: usize> Problem<'_, F, N> {
                     "residual {res:.3e} after {max_it} iterations (tolerance {tol:.1e})"
                 ));
             }
-            if it > 2 && res > 0.5 * last {
+            if it > 3 && res > 0.9 * last {
                 return Err(format!("residual stalls at {res:.3e}"));
             }
             last = res;
@@ -660,7 +663,15 @@ impl<F: Family<N>, const N: usize> Problem<'_, F, N> {
             // Location failures keep the bracket's nearer end.
             let (c, bracket) = match self.locate(test, a, b, settings) {
                 Ok(r) => r,
-                Err(_) => continue,
+                Err(e) => {
+                    self.warnings.push(format!(
+                        "a {} between p = {} and {} was not located: {e}",
+                        test.kind(&a.point).name(),
+                        a.point.p,
+                        b.point.p
+                    ));
+                    continue;
+                }
             };
             let eigenvector = match test {
                 Test::PeriodDoubling => minus_one_eigenvector(&c.monodromy),
@@ -725,6 +736,7 @@ pub fn continue_branch<F: Family<N>, const N: usize>(
         n,
         scale: settings.param_scale,
         steps: 0,
+        warnings: vec![],
     };
     family
         .system(p0)
@@ -814,6 +826,7 @@ fn run<F: Family<N>, const N: usize>(
         bifurcations,
         end,
         rk4_steps: pb.steps,
+        warnings: std::mem::take(&mut pb.warnings),
     }
 }
 
@@ -842,6 +855,7 @@ pub fn switch_to_doubled<F: Family<N>, const N: usize>(
         n: 2 * n,
         scale: settings.param_scale,
         steps: 0,
+        warnings: vec![],
     };
     // The constraint v . (x - x_pd) = offset |v|^2 picks the doubled orbit
     // off the period-n one (which satisfies P^2n = x too).

@@ -323,3 +323,101 @@ fn mathieu_period_doubling_matches_the_stability_boundary_and_switches_branch() 
     assert!(inside.stable(), "{:?}", inside.floquet.multipliers);
     assert!(d.points.iter().all(|p| p.p <= reference + 1e-6));
 }
+
+/// The seed pair with constant mesh stiffness responds linearly while in
+/// permanent contact; its `Delta` over a period is the static deflection
+/// `1 + F_m / cc` minus the modulus of the complex response of `Delta` to
+/// the transmission error. Written here from MODEL.md section 3 (not from
+/// the library's equations): q = (X, Y1, Z1, Y2, Z2),
+/// `q'' + (D_b + 2 zeta_m g w^T) q' + (K_b + g w^T) q = F_m e_X + g (1 + E + 2 zeta_m E')`
+/// with `Delta = w.q - E`.
+fn linear_delta_amplitude(g: &gearchaos::model::Groups, omega: f64) -> f64 {
+    use nalgebra::Complex;
+    let (cc, cs) = (g.cc, g.cs);
+    let w = [cc, cc, cs, -cc, -cs];
+    let gv = [cc, g.mu[0] * cc, g.mu[0] * cs, -g.mu[1] * cc, -g.mu[1] * cs];
+    let mut a = nalgebra::DMatrix::<Complex<f64>>::zeros(5, 5);
+    for i in 0..5 {
+        for j in 0..5 {
+            let k = gv[i] * w[j];
+            let c = 2.0 * g.zeta_m * gv[i] * w[j];
+            a[(i, j)] = Complex::new(k, omega * c);
+        }
+        a[(i, i)] -= Complex::new(omega * omega, 0.0);
+        if i > 0 {
+            let (r, z) = (g.r[i - 1], g.zeta_b[i - 1]);
+            a[(i, i)] += Complex::new(r * r, omega * 2.0 * z * r);
+        }
+    }
+    let e = Complex::from_polar(g.e_a, g.phase);
+    let rhs = nalgebra::DVector::<Complex<f64>>::from_iterator(
+        5,
+        gv.iter()
+            .map(|&gi| e * Complex::new(gi, 2.0 * g.zeta_m * omega * gi)),
+    );
+    let q = a.lu().solve(&rhs).unwrap();
+    let wq: Complex<f64> = (0..5).map(|i| q[i] * w[i]).sum();
+    (wq - e).norm()
+}
+
+#[test]
+fn grazing_of_the_no_impact_branch_matches_the_linear_frequency_response() {
+    use gearchaos::study::Knob;
+    use gearchaos::sweep::continuation::GearFamily;
+    let src = include_str!("../studies/seed.toml").replace(
+        "stiffness_cos = [0.19, 0.066]",
+        "stiffness_cos = [0.0, 0.0]",
+    );
+    assert!(src.contains("[0.0, 0.0]"));
+    let study = gearchaos::study::Study::from_source(
+        &src,
+        "seed-constant-stiffness.toml",
+        &["solver.min_steps_per_period=256".to_string()],
+    )
+    .unwrap();
+    let case = &study.case;
+    let g = &case.groups;
+    assert_eq!(g.e_0, 0.0);
+    let margin = g.f_m / g.cc;
+    // The first speed at which the linear response's Delta dips to 1.
+    let f = |om: f64| linear_delta_amplitude(g, om) - margin;
+    assert!(f(0.3) < 0.0);
+    let hi = (1..200)
+        .map(|k| 0.3 + 0.005 * k as f64)
+        .find(|&om| f(om) > 0.0)
+        .expect("contact loss below resonance");
+    let reference = bisect(hi - 0.005, hi, f);
+    let family = GearFamily {
+        case,
+        knob: Knob::Omega,
+    };
+    let mut s = ContinuationSettings::for_range(0.3, hi + 0.05);
+    s.ds = 0.02;
+    let sys = family.system(0.3).unwrap();
+    let b = continue_branch(&family, &sys.static_equilibrium(), 0.3, 1, 1.0, &s).unwrap();
+    let graze = b
+        .bifurcations
+        .iter()
+        .find(|b| {
+            b.kind
+                == BifurcationKind::Grazing {
+                    switch: 0,
+                    minimum: true,
+                }
+        })
+        .unwrap_or_else(|| panic!("no grazing: {:?}", b.bifurcations));
+    println!(
+        "grazing: continuation {:.10}, linear response {reference:.10}",
+        graze.p
+    );
+    assert!(
+        (graze.p - reference).abs() < 1e-6,
+        "grazing at Omega = {}, linear response {reference}",
+        graze.p
+    );
+    // Before it the orbit is in permanent contact, after it it loses contact.
+    let k = graze.after_point;
+    assert!(b.points[k].extrema[0][0] > 0.0);
+    assert!(b.points[k + 1].extrema[0][0] < 0.0);
+    assert!(b.warnings.is_empty(), "{:?}", b.warnings);
+}

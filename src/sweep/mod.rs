@@ -27,6 +27,7 @@
 //! the next point starts from the same physical state.
 
 pub mod basins;
+pub mod continuation;
 pub mod spec;
 
 pub use spec::{Axis, Direction, MapSpec, Spacing, Start, SweepSpec};
