@@ -85,15 +85,17 @@ pub struct ContinuationSettings {
 }
 
 impl ContinuationSettings {
-    /// Defaults for a range: steps of 1/200 of its width (in the scaled
-    /// norm), at most 1/20, at least 1e-7 of it.
+    /// Defaults for a range: first step 1/500 of its width (in the scaled
+    /// norm), at most 1/100 — small enough that two bifurcations close
+    /// together (a test function changing sign twice in one step would go
+    /// unseen) are resolved on the seed pair — at least 1e-7 of it.
     pub fn for_range(from: f64, to: f64) -> Self {
         let w = (to - from).abs().max(1e-300);
         Self {
             range: (from, to),
-            ds: 0.005,
+            ds: 0.002,
             ds_min: 1e-7,
-            ds_max: 0.05,
+            ds_max: 0.01,
             max_steps: 2000,
             param_scale: w,
             tolerance: 1e-10,
@@ -191,6 +193,16 @@ pub enum BranchEnd {
     },
     /// The step budget is spent.
     MaxSteps,
+    /// The branch came back to its start (a closed curve, e.g. an isola).
+    ClosedLoop,
+    /// A doubled branch met its period-`n` branch again (at the period
+    /// doubling that ends it).
+    Merged {
+        /// Parameter value of the branch point nearest the meeting (within
+        /// one step; [`crate::continuation`] callers that know the parent
+        /// snap it to the parent's located period doubling).
+        at: f64,
+    },
     /// The corrector failed at the smallest step.
     CorrectorFailed {
         /// Why.
@@ -203,6 +215,8 @@ impl std::fmt::Display for BranchEnd {
         match self {
             Self::LeftRange { at } => write!(f, "left the range at {at}"),
             Self::MaxSteps => write!(f, "step budget spent"),
+            Self::ClosedLoop => write!(f, "closed loop (back at its start)"),
+            Self::Merged { at } => write!(f, "merged with the period-n branch at {at}"),
             Self::CorrectorFailed { message } => write!(f, "corrector failed: {message}"),
         }
     }
@@ -255,6 +269,8 @@ struct Problem<'f, F: Family<N>, const N: usize> {
     scale: f64,
     steps: u64,
     warnings: Vec<String>,
+    /// For a doubled branch, the period of its parent.
+    half: Option<usize>,
 }
 
 /// `G`, `dG/dx = M - I`, `dG/dp` (per unit scaled parameter) and `M`.
@@ -270,11 +286,18 @@ impl<F: Family<N>, const N: usize> Problem<'_, F, N> {
         self.family.system(p)
     }
 
-    fn map(&mut self, x: &State<N>, p: f64, steps: usize) -> Result<State<N>, String> {
+    /// `P^periods(x; p)`.
+    fn map(
+        &mut self,
+        x: &State<N>,
+        p: f64,
+        steps: usize,
+        periods: usize,
+    ) -> Result<State<N>, String> {
         let sys = self.system(p)?;
         let mut m =
             StrobeMap::new(&sys, 0.0, self.family.period(p), steps).map_err(|e| e.to_string())?;
-        let r = m.map(x, self.n).map_err(|e| e.to_string());
+        let r = m.map(x, periods).map_err(|e| e.to_string());
         self.steps += m.steps();
         r
     }
@@ -289,8 +312,8 @@ impl<F: Family<N>, const N: usize> Problem<'_, F, N> {
         // Central difference in p with the same step count on both sides,
         // so the discretisation is the same smooth map.
         let h = 1e-6 * self.scale.max(p.abs() * 1e-3);
-        let plus = self.map(x, p + h, steps)?;
-        let minus = self.map(x, p - h, steps)?;
+        let plus = self.map(x, p + h, steps, self.n)?;
+        let minus = self.map(x, p - h, steps, self.n)?;
         let gp = (plus - minus) / (2.0 * h);
         Ok(Linearised {
             g: px - x,
@@ -367,7 +390,7 @@ impl<F: Family<N>, const N: usize> Problem<'_, F, N> {
                     "residual {res:.3e} after {max_it} iterations (tolerance {tol:.1e})"
                 ));
             }
-            if it > 3 && res > 0.9 * last {
+            if it > 5 && res > 0.95 * last {
                 return Err(format!("residual stalls at {res:.3e}"));
             }
             last = res;
@@ -572,19 +595,22 @@ impl<F: Family<N>, const N: usize> Problem<'_, F, N> {
     /// the Illinois method in the arclength along `a`'s tangent.
     fn locate(
         &mut self,
-        test: Test,
+        value: &mut dyn FnMut(&mut Self, &Found<N>) -> f64,
         a: &Found<N>,
         b: &Found<N>,
         settings: &ContinuationSettings,
     ) -> Result<(Found<N>, f64), String> {
-        let (mut s0, mut f0) = (0.0, test.value(&a.point, &a.monodromy));
+        let (mut s0, mut f0) = (0.0, value(self, a));
         let mut s1 = a.point.tangent.dot(&(&b.z - &a.z));
-        let mut f1 = test.value(&b.point, &b.monodromy);
+        let mut f1 = value(self, b);
         let (mut p0, mut p1) = (a.point.p, b.point.p);
         let mut best: Option<Found<N>> = None;
         let mut side = 0i8;
         for _ in 0..60 {
-            if (p1 - p0).abs() <= settings.locate_tolerance && best.is_some() {
+            // |dp/ds| <= param_scale (unit tangent in the scaled norm), so
+            // this arclength bracket bounds the error in p, also where p is
+            // flat in s (folds, branch points).
+            if (s1 - s0).abs() * self.scale <= settings.locate_tolerance && best.is_some() {
                 break;
             }
             let mut s = if (f1 - f0).abs() > 0.0 {
@@ -595,8 +621,8 @@ impl<F: Family<N>, const N: usize> Problem<'_, F, N> {
             if !(s.is_finite() && (s - s0) * (s - s1) <= 0.0) {
                 s = 0.5 * (s0 + s1);
             }
-            let c = self.at_arclength(a, s, settings.tolerance, settings.max_iterations)?;
-            let fc = test.value(&c.point, &c.monodromy);
+            let c = self.at_arclength(a, s, settings.tolerance, 3 * settings.max_iterations)?;
+            let fc = value(self, &c);
             let pc = c.point.p;
             if fc == 0.0 {
                 return Ok((c, 0.0));
@@ -619,13 +645,10 @@ impl<F: Family<N>, const N: usize> Problem<'_, F, N> {
                 side = -1;
             }
             best = Some(c);
-            // A fold is flat in p: the arclength bracket decides.
-            if (s1 - s0).abs() < 1e-13 {
-                break;
-            }
         }
         let c = best.ok_or("no point in the bracket")?;
-        Ok((c, (p1 - p0).abs()))
+        let _ = (p0, p1);
+        Ok((c, (s1 - s0).abs() * self.scale))
     }
 
     fn tests(&self, k: usize) -> Vec<Test> {
@@ -661,7 +684,8 @@ impl<F: Family<N>, const N: usize> Problem<'_, F, N> {
                 continue;
             }
             // Location failures keep the bracket's nearer end.
-            let (c, bracket) = match self.locate(test, a, b, settings) {
+            let mut value = |_: &mut Self, f: &Found<N>| test.value(&f.point, &f.monodromy);
+            let (c, bracket) = match self.locate(&mut value, a, b, settings) {
                 Ok(r) => r,
                 Err(e) => {
                     self.warnings.push(format!(
@@ -737,6 +761,7 @@ pub fn continue_branch<F: Family<N>, const N: usize>(
         scale: settings.param_scale,
         steps: 0,
         warnings: vec![],
+        half: None,
     };
     family
         .system(p0)
@@ -770,6 +795,15 @@ fn run<F: Family<N>, const N: usize>(
     let mut points = vec![];
     let mut bifurcations = vec![];
     let mut ds = settings.ds;
+    let z_start = cur.z.clone();
+    let mut far: f64 = 0.0;
+    let mut gap_max: f64 = 0.0;
+    let mut half_gap: Option<State<N>> = pb.half.and_then(|h| {
+        let p = cur.point.p;
+        pb.map(&cur.point.x, p, pb.family.steps(p), h)
+            .map(|y| y - cur.point.x)
+            .ok()
+    });
     let end = loop {
         if points.len() + 1 >= settings.max_steps {
             points.push(cur.point.clone());
@@ -794,10 +828,50 @@ fn run<F: Family<N>, const N: usize>(
         match attempt {
             Ok((next, it)) => {
                 let index = points.len();
-                bifurcations.extend(pb.detect(&cur, &next, index, settings));
+                let found = pb.detect(&cur, &next, index, settings);
                 points.push(cur.point.clone());
+                // A doubled branch ends where it passes through its parent
+                // (the branch point at the parent's period doubling): there
+                // the half-period difference w = P^h x - x passes through 0
+                // and reverses.
+                if let Some(h) = pb.half {
+                    let p = next.point.p;
+                    let w = pb
+                        .map(&next.point.x, p, pb.family.steps(p), h)
+                        .map(|y| y - next.point.x)
+                        .ok();
+                    if let Some(w1) = &w {
+                        gap_max = gap_max.max(w1.norm());
+                    }
+                    if let (Some(w0), Some(w1)) = (&half_gap, &w) {
+                        let (a0, a1) = (w0.norm(), w1.norm());
+                        // Through zero, w reverses (antiparallel ends) and is
+                        // small against its size elsewhere on the branch.
+                        if w0.dot(w1) < -0.9 * a0 * a1 && a0.min(a1) < 0.2 * gap_max {
+                            // The nearer end: a located root of w would be
+                            // ambiguous (the corrector may land on the
+                            // parent, where w = 0 too); callers snap this to
+                            // the parent's located period doubling.
+                            let at = if a0 <= a1 { cur.point.p } else { p };
+                            bifurcations.extend(
+                                found
+                                    .into_iter()
+                                    .filter(|b| b.kind != BifurcationKind::Fold),
+                            );
+                            points.push(next.point);
+                            break BranchEnd::Merged { at };
+                        }
+                    }
+                    half_gap = w;
+                }
+                bifurcations.extend(found);
                 let p = next.point.p;
                 cur = next;
+                far = far.max((&cur.z - &z_start).norm());
+                if far > 4.0 * ds && (&cur.z - &z_start).norm() < 0.5 * ds {
+                    points.push(cur.point.clone());
+                    break BranchEnd::ClosedLoop;
+                }
                 if p < lo || p > hi {
                     points.push(cur.point.clone());
                     bifurcations.retain(|b: &Bifurcation<N>| b.p >= lo && b.p <= hi);
@@ -856,6 +930,7 @@ pub fn switch_to_doubled<F: Family<N>, const N: usize>(
         scale: settings.param_scale,
         steps: 0,
         warnings: vec![],
+        half: Some(n),
     };
     // The constraint v . (x - x_pd) = offset |v|^2 picks the doubled orbit
     // off the period-n one (which satisfies P^2n = x too).

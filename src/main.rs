@@ -94,6 +94,35 @@ enum Command {
         #[command(flatten)]
         out: OutArgs,
     },
+    /// Continue periodic orbits in one parameter and locate their
+    /// bifurcations (folds, period doublings, Neimark-Sacker, grazing).
+    Continue {
+        #[command(flatten)]
+        common: Common,
+        /// Parameter: omega, rpm, damping, backlash (half, mm), total_backlash (um) or a dotted study key.
+        #[arg(long)]
+        param: Option<String>,
+        /// Range start.
+        #[arg(long, allow_negative_numbers = true)]
+        from: Option<f64>,
+        /// Range end.
+        #[arg(long, allow_negative_numbers = true)]
+        to: Option<f64>,
+        /// Values at which branches start (comma separated; default: the range start).
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+        starts: Option<Vec<f64>>,
+        /// Period n of the orbits started (mesh periods).
+        #[arg(long, allow_negative_numbers = true)]
+        period: Option<i64>,
+        /// Most points per branch.
+        #[arg(long, allow_negative_numbers = true)]
+        max_steps: Option<i64>,
+        /// Period doublings followed (0: none).
+        #[arg(long, allow_negative_numbers = true)]
+        depth: Option<i64>,
+        #[command(flatten)]
+        out: OutArgs,
+    },
     /// Two-parameter stability map (e.g. Omega x backlash).
     Map {
         #[command(flatten)]
@@ -489,6 +518,10 @@ fn print_outcome(study: &Study, o: &Outcome, dir: &Path, seconds: f64) {
             );
         }
         Outcome::Optimise(o) => print_optimise(study, o, dir, seconds),
+        Outcome::Continuation(c) => {
+            println!("{}", c.human());
+            println!("  results in {}", dir.display());
+        }
         Outcome::Robust(r) => {
             println!("{}: robust design ({})", study.name, r.status);
             println!("  {}", r.answer);
@@ -578,10 +611,9 @@ fn run_job(job: &Job, out: &OutArgs, report: bool) -> Result<PathBuf, app::Error
     let t0 = Instant::now();
     let bar = Bar::new(out.quiet);
     let o = app::run_staged(job, &dir, report, &bar)?;
-    let study = match job {
-        Job::Simulate(s) | Job::Sweep(s, _) | Job::Map(s, _) | Job::Optimise(s, _) => s,
-        Job::Suite(..) => unreachable!("suites run through app::suite"),
-    };
+    let study = job
+        .study()
+        .expect("suites run through app::suite, not run_job");
     print_outcome(study, &o, &dir, t0.elapsed().as_secs_f64());
     Ok(dir)
 }
@@ -795,6 +827,48 @@ fn run() -> Result<(), app::Error> {
             }
             if let Some(v) = start {
                 opts.push(opt_override("sweep.start", s(word(v)), "--start"));
+            }
+            run_job(&load_job(&common, opts)?, &out, false)?;
+        }
+        Command::Continue {
+            common,
+            param,
+            from,
+            to,
+            starts,
+            period,
+            max_steps,
+            depth,
+            out,
+        } => {
+            let mut opts = vec![kind_override("continuation")];
+            let f = toml::Value::Float;
+            let i = toml::Value::Integer;
+            if let Some(p) = param {
+                opts.push(opt_override(
+                    "continuation.param",
+                    toml::Value::String(p),
+                    "--param",
+                ));
+            }
+            if let Some(v) = from {
+                opts.push(opt_override("continuation.from", f(v), "--from"));
+            }
+            if let Some(v) = to {
+                opts.push(opt_override("continuation.to", f(v), "--to"));
+            }
+            if let Some(v) = starts {
+                let list = toml::Value::Array(v.into_iter().map(f).collect());
+                opts.push(opt_override("continuation.starts", list, "--starts"));
+            }
+            if let Some(v) = period {
+                opts.push(opt_override("continuation.period", i(v), "--period"));
+            }
+            if let Some(v) = max_steps {
+                opts.push(opt_override("continuation.max_steps", i(v), "--max-steps"));
+            }
+            if let Some(v) = depth {
+                opts.push(opt_override("continuation.doubling_depth", i(v), "--depth"));
             }
             run_job(&load_job(&common, opts)?, &out, false)?;
         }

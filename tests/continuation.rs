@@ -421,3 +421,261 @@ fn grazing_of_the_no_impact_branch_matches_the_linear_frequency_response() {
     assert!(b.points[k + 1].extrema[0][0] < 0.0);
     assert!(b.warnings.is_empty(), "{:?}", b.warnings);
 }
+
+/// Over the bundled seed speed range (sweep at 120 speeds each way): every
+/// jump of the run-up or run-down that leaves a periodic orbit lies within
+/// 1.5 grid spacings of a located bifurcation of an orbit of that period
+/// (or a divisor), and every period doubling of the period-1 branch that the
+/// sweep passes on a period-1 orbit is followed by period-2 motion in the
+/// sweep within two grid spacings. The sweep and the continuation are
+/// independent computations (brute-force integration vs shooting).
+#[test]
+fn seed_bifurcations_explain_the_jumps_of_the_speed_sweep() {
+    let dir = tempfile::tempdir().unwrap();
+    let studies = std::fs::canonicalize("studies").unwrap();
+    std::fs::write(
+        dir.path().join("speed.toml"),
+        format!(
+            "extends = \"{}\"\nname = \"speed\"\n[sweep]\npoints = 120\n",
+            studies.join("seed-speed.toml").display()
+        ),
+    )
+    .unwrap();
+    let suite = dir.path().join("s.toml");
+    std::fs::write(
+        &suite,
+        format!(
+            "name = \"s\"\n[analysis]\nkind = \"suite\"\n[suite]\nstudies = [\"speed.toml\", \"{}\"]\n",
+            studies.join("seed-continuation.toml").display()
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+        .arg("run")
+        .arg(&suite)
+        .args(["--quiet", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // The sweep's points: direction, Omega, least period (periodic only).
+    let text = std::fs::read_to_string(out.join("speed/points.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (cd, co, cc, cp, cf) = (
+        col("direction"),
+        col("omega"),
+        col("class"),
+        col("period"),
+        col("dynamic_factor"),
+    );
+    struct Pt {
+        dir: String,
+        omega: f64,
+        class: String,
+        period: Option<usize>,
+        df: f64,
+    }
+    let pts: Vec<Pt> = lines
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let class = f[cc].to_string();
+            Pt {
+                dir: f[cd].into(),
+                omega: f[co].parse().unwrap(),
+                period: if class.starts_with("period") {
+                    f[cp].parse().ok()
+                } else {
+                    None
+                },
+                class,
+                df: f[cf].parse().unwrap_or(0.0),
+            }
+        })
+        .collect();
+    let bif: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("seed-continuation/bifurcations.json")).unwrap(),
+    )
+    .unwrap();
+    let bifs: Vec<(String, f64, usize)> = bif["bifurcations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| {
+            (
+                b["kind"]["type"].as_str().unwrap().to_string(),
+                b["omega"].as_f64().unwrap(),
+                b["period"].as_u64().unwrap() as usize,
+            )
+        })
+        .collect();
+    assert!(bifs.iter().any(|b| b.0 == "fold"));
+    assert!(bifs.iter().any(|b| b.0 == "period-doubling"));
+    let mut jumps = 0;
+    for w in pts.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        let Some(n) = a.period else { continue };
+        if a.dir != b.dir {
+            continue;
+        }
+        let df = a.df > 0.0 && b.df > 0.0 && (a.df / b.df).max(b.df / a.df) > 1.2;
+        if !(a.class != b.class || a.period != b.period || df) {
+            continue;
+        }
+        jumps += 1;
+        let (lo, hi) = (a.omega.min(b.omega), a.omega.max(b.omega));
+        let slack = 1.5 * (hi - lo);
+        assert!(
+            bifs.iter()
+                .any(|(_, w, p)| *w >= lo - slack && *w <= hi + slack && n % p == 0),
+            "the {} jump {} -> {} between Omega {lo:.4} and {hi:.4} has no bifurcation of a period-{n} orbit near it: {bifs:?}",
+            a.dir,
+            a.class,
+            b.class
+        );
+    }
+    assert!(jumps >= 10, "only {jumps} jumps off periodic orbits");
+    let spacing = (1.637 - 0.0273) / 119.0;
+    let mut doublings = 0;
+    for (_, w, _) in bifs.iter().filter(|b| b.0 == "period-doubling" && b.2 == 1) {
+        let near = |p: &Pt| (p.omega - w).abs() <= 2.0 * spacing;
+        if !pts.iter().any(|p| near(p) && p.period == Some(1)) {
+            continue;
+        }
+        doublings += 1;
+        assert!(
+            pts.iter().any(|p| near(p) && p.period == Some(2)),
+            "no period-2 motion in the sweep within two grid spacings of the period doubling at Omega {w}"
+        );
+    }
+    assert!(doublings >= 2, "{doublings}");
+}
+
+fn continue_cli(args: &[&str]) -> (Option<i32>, String, String) {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+        .arg("continue")
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn continue_command_writes_its_files_and_refuses_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("c");
+    let (code, stdout, err) = continue_cli(&[
+        "studies/seed.toml",
+        "--param",
+        "rpm",
+        "--from",
+        "3300",
+        "--to",
+        "5600",
+        "--depth",
+        "0",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    assert!(stdout.contains("fold"), "{stdout}");
+    for f in [
+        "bifurcations.json",
+        "branches.csv",
+        "branches.svg",
+        "branches.png",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let csv = std::fs::read_to_string(out.join("branches.csv")).unwrap();
+    let row: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    // Value in rpm, Omega = rpm / 7416.5 (MODEL.md), X in b and in um (b = 110 um).
+    let (rpm, omega, x, x_um): (f64, f64, f64, f64) = (
+        row[2].parse().unwrap(),
+        row[3].parse().unwrap(),
+        row[6].parse().unwrap(),
+        row[7].parse().unwrap(),
+    );
+    assert!((rpm - 3300.0).abs() < 1e-9);
+    assert!((omega - 3300.0 / 7416.5).abs() < 1e-4, "{omega}");
+    // The same folds continued in Omega instead of rpm (another scaling of
+    // the arclength, other steps): the same Omega to 1e-7.
+    let folds = |dir: &std::path::Path| -> Vec<f64> {
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("bifurcations.json")).unwrap())
+                .unwrap();
+        v["bifurcations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|b| b["kind"]["type"] == "fold")
+            .map(|b| b["omega"].as_f64().unwrap())
+            .collect()
+    };
+    let out2 = dir.path().join("c2");
+    let (code, _, err) = continue_cli(&[
+        "studies/seed.toml",
+        "--param",
+        "omega",
+        "--from",
+        &format!("{}", 3300.0 / 7416.495),
+        "--to",
+        &format!("{}", 5600.0 / 7416.495),
+        "--depth",
+        "0",
+        "--quiet",
+        "--out",
+        out2.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let (a, b) = (folds(&out), folds(&out2));
+    assert!(a.len() >= 2 && a.len() == b.len(), "{a:?} {b:?}");
+    for (x, y) in a.iter().zip(&b) {
+        assert!(
+            (x - y).abs() < 1e-7,
+            "fold at Omega {x} (rpm) vs {y} (Omega)"
+        );
+    }
+    assert!((x_um - 110.0 * x).abs() < 1e-3 * x_um.abs(), "{x} {x_um}");
+    for (args, key) in [
+        (
+            vec!["--param", "omega", "--from", "0.5", "--to", "0.5"],
+            "continuation.to",
+        ),
+        (
+            vec![
+                "--param", "omega", "--from", "0.5", "--to", "0.9", "--period", "0",
+            ],
+            "--period",
+        ),
+        (
+            vec![
+                "--param", "omega", "--from", "0.5", "--to", "0.9", "--starts", "1.2",
+            ],
+            "--starts",
+        ),
+        (
+            vec!["--param", "omega", "--from", "-1", "--to", "0.9"],
+            "--from",
+        ),
+        (
+            vec!["--param", "nonsense", "--from", "0.5", "--to", "0.9"],
+            "--param",
+        ),
+    ] {
+        let mut a = vec!["studies/seed.toml"];
+        a.extend(args);
+        a.extend(["--out", out.to_str().unwrap()]);
+        let (code, _, err) = continue_cli(&a);
+        assert_eq!(code, Some(2), "{a:?}: {err}");
+        assert!(err.contains(key), "{a:?} should name {key}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
+}

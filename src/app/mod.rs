@@ -36,6 +36,7 @@ use crate::optimise::{
 use crate::progress::Progress;
 use crate::report::{write_report_as, Report, ReportError};
 use crate::results::basins::{write_basin_scan, write_basins, BasinScanSummary, BasinSummary};
+use crate::results::continuation::{write_continuation, ContinuationReport};
 use crate::results::optimise::{write_optimise, BestReport};
 use crate::results::point::{write_point, PointSummary};
 use crate::results::robust::{write_robust, RobustReport};
@@ -45,6 +46,7 @@ use crate::study::suite::is_suite;
 use crate::study::Knob;
 use crate::study::{AnalysisKind, Document, ErrorKind, Override, Study, StudyError, Suite};
 use crate::sweep::basins::{point_basins, BasinSpec};
+use crate::sweep::continuation::{continue_gear, ContinuationSpec};
 use crate::sweep::{MapSpec, SweepSpec};
 use crate::trajectory::DynamicsError;
 use std::path::{Path, PathBuf};
@@ -74,6 +76,14 @@ pub enum Error {
     /// The report could not be built or written.
     #[error(transparent)]
     Report(#[from] ReportError),
+    /// A continuation found no branch.
+    #[error("{study}: no periodic branch could be started, so no results were written ({}); start where the motion is periodic (continuation.starts), or give the period of the orbit there (continuation.period)", reasons.join("; "))]
+    NoBranch {
+        /// Study name.
+        study: String,
+        /// Why each start failed.
+        reasons: Vec<String>,
+    },
     /// Every point of a sweep or map failed: there is nothing to report.
     #[error("every one of the {points} points failed, so no results were written; the first failure: {first}")]
     AllFailed {
@@ -122,6 +132,8 @@ pub enum Job {
     Map(Study, MapSpec),
     /// A design optimisation.
     Optimise(Study, Box<OptimiseSpec>),
+    /// A continuation of periodic branches.
+    Continuation(Study, ContinuationSpec),
     /// Several studies, one report (overrides apply to every member).
     Suite(Suite, Vec<Override>),
 }
@@ -131,7 +143,11 @@ impl Job {
     /// one safe path component, [`folder_name`]).
     pub fn default_out(&self) -> PathBuf {
         let name = match self {
-            Job::Simulate(s) | Job::Sweep(s, _) | Job::Map(s, _) | Job::Optimise(s, _) => &s.name,
+            Job::Simulate(s)
+            | Job::Sweep(s, _)
+            | Job::Map(s, _)
+            | Job::Optimise(s, _)
+            | Job::Continuation(s, _) => &s.name,
             Job::Suite(s, _) => &s.name,
         };
         Path::new("results").join(folder_name(name))
@@ -140,7 +156,11 @@ impl Job {
     /// The study of a single job (None for a suite).
     pub fn study(&self) -> Option<&Study> {
         match self {
-            Job::Simulate(s) | Job::Sweep(s, _) | Job::Map(s, _) | Job::Optimise(s, _) => Some(s),
+            Job::Simulate(s)
+            | Job::Sweep(s, _)
+            | Job::Map(s, _)
+            | Job::Optimise(s, _)
+            | Job::Continuation(s, _) => Some(s),
             Job::Suite(..) => None,
         }
     }
@@ -150,6 +170,7 @@ impl Job {
         match self {
             Job::Simulate(s) => resources::simulate(&s.case),
             Job::Sweep(s, spec) => resources::sweep(&s.case, spec),
+            Job::Continuation(s, spec) => resources::continuation(&s.case, spec),
             Job::Map(s, spec) => resources::map(&s.case, spec),
             Job::Optimise(s, spec) if spec.robust.is_some() => {
                 // A robust evaluation: scenarios x starts x grid speeds;
@@ -370,6 +391,11 @@ pub fn job_of(study: Study) -> Result<Job, StudyError> {
             })?;
             Job::Optimise(study, Box::new(o))
         }
+        AnalysisKind::Continuation => {
+            let c = ContinuationSpec::from_study(&study)?
+                .ok_or_else(|| missing("continuation", "param, from, to"))?;
+            Job::Continuation(study, c)
+        }
         AnalysisKind::Suite => unreachable!("suites are loaded by `load`"),
     })
 }
@@ -446,6 +472,31 @@ pub fn basin_scan(
     let yl = y.map(|y| y.0.label());
     write_basin_scan(out, study, &summary, &x.0.label(), yl.as_deref())?;
     Ok(summary)
+}
+
+/// Runs a continuation into `out`: branches from every start, the
+/// period-doubling cascade, bifurcations; fails only when no branch is
+/// found.
+pub fn continuation(
+    study: &Study,
+    spec: &ContinuationSpec,
+    out: &Path,
+    progress: &dyn Progress,
+) -> Result<ContinuationReport, Error> {
+    let starts = spec.starts.len().max(1);
+    progress.begin((2 * starts * (1 + spec.doubling_depth)) as u64, "branches");
+    let t0 = std::time::Instant::now();
+    let (branches, notes) = continue_gear(&study.case, spec, &|| progress.tick());
+    progress.end();
+    if branches.is_empty() {
+        return Err(Error::NoBranch {
+            study: study.name.clone(),
+            reasons: notes,
+        });
+    }
+    let report = ContinuationReport::new(study, spec, &branches, notes, t0.elapsed().as_secs_f64());
+    write_continuation(out, study, &report, &branches)?;
+    Ok(report)
 }
 
 /// Runs a sweep into `out`.
@@ -591,6 +642,8 @@ pub enum Outcome {
     Optimise(Box<OptimiseOutcome>),
     /// A robust design study.
     Robust(Box<RobustReport>),
+    /// A continuation.
+    Continuation(Box<ContinuationReport>),
 }
 
 /// Runs one (non-suite) job into `out`.
@@ -603,6 +656,9 @@ pub fn run(job: &Job, out: &Path, progress: &dyn Progress) -> Result<Outcome, Er
             Outcome::Robust(Box::new(robust(s, spec, out, progress)?))
         }
         Job::Optimise(s, spec) => Outcome::Optimise(Box::new(optimise(s, spec, out, progress)?)),
+        Job::Continuation(s, spec) => {
+            Outcome::Continuation(Box::new(continuation(s, spec, out, progress)?))
+        }
         Job::Suite(..) => unreachable!("suites run through `suite`"),
     })
 }
@@ -649,7 +705,11 @@ pub fn suite(
     let mut names: Vec<(String, String)> = vec![];
     for job in &jobs {
         let study = match job {
-            Job::Simulate(s) | Job::Sweep(s, _) | Job::Map(s, _) | Job::Optimise(s, _) => s,
+            Job::Simulate(s)
+            | Job::Sweep(s, _)
+            | Job::Map(s, _)
+            | Job::Optimise(s, _)
+            | Job::Continuation(s, _) => s,
             Job::Suite(s, _) => {
                 return Err(StudyError::of_file(
                     &suite.file,

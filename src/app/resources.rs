@@ -139,3 +139,28 @@ pub fn bytes(b: f64) -> String {
     }
     format!("{v:.1} {}", units[i])
 }
+
+/// A continuation: every branch point costs a few corrector iterations of
+/// `P^n` with its monodromy (N + 1 tangent directions) and two
+/// parameter-difference maps, about 40 n periods; counted at the most
+/// steps per period of the range ends, for every branch the starts and the
+/// doubling cascade can give (2 per start, doubled per level), each of at
+/// most `max_steps` points and at most 400 (the largest arclength step is
+/// 1/100 of the range: a branch crossing it with a few turns).
+pub fn continuation(case: &Case, spec: &crate::sweep::continuation::ContinuationSpec) -> Estimate {
+    let steps_at = |v: f64| {
+        spec.param.apply(case, v).map_or(0.0, |c| {
+            let sys = GearSystem::new(&c.groups, c.omega);
+            plan(&sys.modes(), c.omega, &c.solver).steps_per_period as f64
+        })
+    };
+    let per_period = steps_at(spec.from).max(steps_at(spec.to));
+    let starts = spec.starts.len().max(1) as f64;
+    let branches = 2.0 * starts * 2f64.powi(spec.doubling_depth as i32);
+    let points = branches * spec.max_steps.min(400) as f64;
+    let periods = 40.0 * spec.period as f64 * 2f64.powi(spec.doubling_depth as i32);
+    Estimate {
+        memory_bytes: points * 600.0,
+        steps: points * periods * per_period,
+    }
+}

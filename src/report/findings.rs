@@ -424,6 +424,7 @@ pub(super) fn section(_dir: &Path, sets: &[ResultSet]) -> Section {
     let order = |s: &ResultSet| match s.kind() {
         Kind::Robust => 0,
         Kind::Optimise => 0,
+        Kind::Continuation => 2,
         Kind::Sweep if s.is_speed_sweep() => 1,
         Kind::Sweep => 2,
         Kind::Point => 3,
@@ -458,6 +459,10 @@ pub(super) fn section(_dir: &Path, sets: &[ResultSet]) -> Section {
                 (title, sweep_findings(set, limit))
             }
             Kind::Point => (format!("Operating point ({name}):"), point_findings(set)),
+            Kind::Continuation => (
+                format!("Bifurcations ({name}):"),
+                continuation_findings(set, sets),
+            ),
             Kind::Map => (format!("Stability map ({name}):"), map_findings(set)),
         };
         if !items.is_empty() {
@@ -478,4 +483,68 @@ pub(super) fn section(_dir: &Path, sets: &[ResultSet]) -> Section {
         title: "Findings".into(),
         blocks,
     }
+}
+
+/// What a continuation says: its bifurcations in a line per type, and for
+/// a speed sweep of the same pair in the same report, which fold each jump
+/// of the run-up or run-down sits at.
+fn continuation_findings(set: &ResultSet, sets: &[ResultSet]) -> Vec<String> {
+    use crate::results::continuation::{jump_at, stability_folds, sweep_jumps};
+    let Content::Continuation(c) = &set.content else {
+        return vec![];
+    };
+    let at = |b: &crate::results::continuation::BifurcationRecord| match b.rpm {
+        Some(r) if c.spec.param.is_speed() => format!("{} rpm", rpm(r)),
+        _ => format!("{} = {}", c.spec.param.name(), sig(b.value, 6)),
+    };
+    let mut out = vec![];
+    for kind in ["fold", "period-doubling", "neimark-sacker", "grazing"] {
+        let list: Vec<String> = c
+            .bifurcations
+            .iter()
+            .filter(|b| b.kind.name() == kind)
+            .map(|b| format!("{} (period {})", at(b), b.period))
+            .collect();
+        if !list.is_empty() {
+            out.push(format!("{kind}: {}.", list.join(", ")));
+        }
+    }
+    if !c.spec.param.is_speed() {
+        return out;
+    }
+    // The same pair's speed sweep, if the report has one.
+    let sweep = sets.iter().find_map(|s| {
+        let (_, points) = s.sweep()?;
+        (s.is_speed_sweep() && s.parameters().dimensionless == set.parameters().dimensionless)
+            .then_some(points)
+    });
+    let Some(points) = sweep else {
+        return out;
+    };
+    let jumps = sweep_jumps(points);
+    let mut matched = 0;
+    let folds = stability_folds(c);
+    for f in &folds {
+        if let Some(j) = jump_at(&jumps, f.omega, f.period, 1.5) {
+            matched += 1;
+            out.push(format!(
+                "The {} jumps at the fold at {} (period-{} branch).",
+                if j.direction == crate::sweep::Direction::Up {
+                    "run-up"
+                } else {
+                    "run-down"
+                },
+                at(f),
+                f.period
+            ));
+        }
+    }
+    if folds.len() > matched {
+        out.push(format!(
+            "{} of the {} folds that end a stable part lie at no jump of the speed sweep: the sweep is on another attractor there.",
+            folds.len() - matched,
+            folds.len()
+        ));
+    }
+    out
 }

@@ -52,6 +52,8 @@ pub enum Kind {
     Optimise,
     /// `optimise` of a robust study.
     Robust,
+    /// `continuation`.
+    Continuation,
 }
 
 /// What a result folder holds, typed.
@@ -75,6 +77,8 @@ pub enum Content {
     },
     /// `robust.json` of a robust design study.
     Robust(Box<crate::results::robust::RobustReport>),
+    /// `bifurcations.json` of a continuation.
+    Continuation(Box<crate::results::continuation::ContinuationReport>),
     /// `best.json` and `windows.json` of an optimisation.
     Optimise {
         /// The best design.
@@ -104,6 +108,7 @@ impl ResultSet {
             Content::Map { .. } => Kind::Map,
             Content::Optimise { .. } => Kind::Optimise,
             Content::Robust(_) => Kind::Robust,
+            Content::Continuation(_) => Kind::Continuation,
         }
     }
 
@@ -115,6 +120,7 @@ impl ResultSet {
             Content::Map { summary, .. } => &summary.study,
             Content::Optimise { best, .. } => &best.study,
             Content::Robust(r) => &r.study,
+            Content::Continuation(c) => &c.study,
         }
     }
 
@@ -126,6 +132,7 @@ impl ResultSet {
             Content::Map { summary, .. } => &summary.parameters,
             Content::Optimise { best, .. } => &best.parameters,
             Content::Robust(r) => &r.parameters,
+            Content::Continuation(c) => &c.parameters,
         }
     }
 
@@ -148,7 +155,7 @@ impl ResultSet {
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
     /// Nothing to report.
-    #[error("{0}: no results found (expected summary.json or best.json from simulate, sweep, map or optimise, in the folder or its sub-folders)")]
+    #[error("{0}: no results found (expected summary.json, best.json, robust.json or bifurcations.json from simulate, sweep, map, optimise or continue, in the folder or its sub-folders)")]
     Empty(String),
     /// A result file is missing, truncated, damaged or of another version.
     #[error(transparent)]
@@ -174,7 +181,10 @@ impl ReportError {
 fn load_dir(dir: &Path, rel: String) -> Result<Option<ResultSet>, ReportError> {
     let best = dir.join("best.json");
     let robust = dir.join("robust.json");
-    let content = if robust.is_file() {
+    let bifurcations = dir.join("bifurcations.json");
+    let content = if bifurcations.is_file() {
+        Content::Continuation(Box::new(read_json(&bifurcations)?))
+    } else if robust.is_file() {
         Content::Robust(Box::new(read_json(&robust)?))
     } else if best.is_file() {
         Content::Optimise {
@@ -287,6 +297,7 @@ pub fn build_named(dir: &Path, sets: &[ResultSet], folder: &str) -> Report {
     sections.extend(sections::maps(sets));
     sections.extend(sections::design(sets));
     sections.extend(sections::robust(sets));
+    sections.extend(sections::continuation(sets));
     sections.extend(sections::representatives(dir, sets));
     sections.push(sections::reproduce(sets));
     Report {

@@ -1145,3 +1145,110 @@ pub(super) fn reproduce(sets: &[ResultSet]) -> Section {
         ],
     }
 }
+
+/// The continuations: the bifurcation table and the branch figure.
+pub(super) fn continuation(sets: &[ResultSet]) -> Option<Section> {
+    let studies: Vec<(
+        &ResultSet,
+        &crate::results::continuation::ContinuationReport,
+    )> = sets
+        .iter()
+        .filter_map(|s| match &s.content {
+            Content::Continuation(c) => Some((s, c.as_ref())),
+            _ => None,
+        })
+        .collect();
+    if studies.is_empty() {
+        return None;
+    }
+    let mut blocks = vec![];
+    for (set, c) in studies {
+        blocks.push(Block::Para(format!(
+            "{}: {} branch(es) of periodic orbits continued over {} = {} .. {}; {} bifurcation(s) located (to {:.0e} in the parameter), multipliers from the monodromy of each orbit.",
+            set.rel,
+            c.branches.len(),
+            c.spec.param.name(),
+            sig(c.spec.from, 4),
+            sig(c.spec.to, 4),
+            c.bifurcations.len(),
+            1e-8
+        )));
+        let rows = c
+            .bifurcations
+            .iter()
+            .map(|b| {
+                let mu = b
+                    .multipliers
+                    .first()
+                    .map(|m| format!("{:.4}{:+.4}i", m[0], m[1]))
+                    .unwrap_or_default();
+                (
+                    vec![
+                        b.kind.name().to_string(),
+                        sig(b.value, 8),
+                        format!("{:.6}", b.omega),
+                        b.rpm.map(rpm).unwrap_or_else(|| "–".into()),
+                        b.period.to_string(),
+                        b.branch.to_string(),
+                        mu,
+                        b.meaning.clone(),
+                    ],
+                    vec![("data-kind".into(), b.kind.name().to_string())],
+                )
+            })
+            .collect();
+        blocks.push(Block::Table {
+            header: [
+                c.param_label.as_str(),
+                "Omega",
+                "rpm",
+                "period",
+                "branch",
+                "largest multiplier",
+                "meaning",
+            ]
+            .iter()
+            .fold(vec!["bifurcation".to_string()], |mut v, h| {
+                v.push(h.to_string());
+                v
+            }),
+            rows,
+            row_class: "bifurcation".into(),
+        });
+        let ends: Vec<String> = c
+            .branches
+            .iter()
+            .map(|b| {
+                format!(
+                    "branch {} (period {}{}): {} points, {:.0} % stable, {}",
+                    b.id,
+                    b.period,
+                    b.parent
+                        .map(|p| format!(", from branch {p}"))
+                        .unwrap_or_default(),
+                    b.points,
+                    100.0 * b.stable_fraction,
+                    match &b.end {
+                        crate::continuation::BranchEnd::LeftRange { at } =>
+                            format!("left the range at {}", sig(*at, 6)),
+                        e => e.to_string(),
+                    }
+                )
+            })
+            .chain(c.notes.iter().map(|n| format!("note: {n}")))
+            .collect();
+        blocks.push(Block::Bullets(ends));
+        let fig = set.dir.join("branches.svg");
+        if fig.is_file() {
+            blocks.push(Block::Figure {
+                svg: fig,
+                caption: "Continued branches: X at the Poincaré section, stable parts as lines, unstable parts as dots, bifurcations as markers.".into(),
+            });
+        }
+    }
+    Some(Section {
+        id: "bifurcations".into(),
+        title: "Bifurcation points".into(),
+        blocks,
+    })
+}

@@ -20,6 +20,7 @@
 //! complete but is not.
 
 pub mod basins;
+pub mod continuation;
 pub mod optimise;
 pub mod point;
 pub mod robust;

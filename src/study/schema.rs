@@ -20,6 +20,9 @@ pub enum AnalysisKind {
     /// A design optimisation (`[optimise]`).
     #[serde(alias = "optimize")]
     Optimise,
+    /// Continuation of periodic branches with located bifurcations
+    /// (`[continuation]`).
+    Continuation,
     /// Several studies and one report (`[suite]`).
     Suite,
 }
@@ -49,6 +52,8 @@ pub(crate) struct RawStudy {
     pub map: Option<toml::Value>,
     #[allow(dead_code)]
     pub optimise: Option<toml::Value>,
+    #[allow(dead_code)]
+    pub continuation: Option<toml::Value>,
 }
 
 #[derive(Debug, Deserialize, Default)]

@@ -5,12 +5,12 @@
 
 use crate::analysis::{plan, ImpactRegime};
 use crate::continuation::{
-    continue_branch, switch_to_doubled, Bifurcation, BifurcationKind, Branch, ContinuationSettings,
-    Family,
+    continue_branch, switch_to_doubled, Bifurcation, BifurcationKind, Branch, BranchEnd,
+    ContinuationSettings, Family,
 };
 use crate::model::{GearState, GearSystem};
 use crate::shooting::StrobeMap;
-use crate::study::{Case, Knob};
+use crate::study::{Case, ErrorKind, Knob, Study, StudyError};
 use serde::{Deserialize, Serialize};
 
 /// The gear pair of a case with one knob turned.
@@ -56,19 +56,19 @@ impl Family<10> for GearFamily<'_> {
     }
 }
 
-/// What a gear continuation does.
+/// What a gear continuation does (`[continuation]`, validated).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ContinuationSpec {
-    /// The parameter (a knob name).
-    pub param: String,
-    /// Range start (study units).
+    /// The parameter.
+    pub param: Knob,
+    /// Range start (study units of the parameter).
     pub from: f64,
     /// Range end.
     pub to: f64,
     /// Parameter values at which a branch is started from the settled
     /// motion (the range start when empty).
     pub starts: Vec<f64>,
-    /// Period n of the orbits started.
+    /// Period n of the orbits started (mesh periods).
     pub period: usize,
     /// Most points per branch.
     pub max_steps: usize,
@@ -77,6 +77,94 @@ pub struct ContinuationSpec {
     pub doubling_depth: usize,
     /// Mesh periods run from the static equilibrium before shooting a start.
     pub settle_periods: usize,
+}
+
+/// `[continuation]` as written.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawContinuation {
+    param: Option<String>,
+    from: Option<f64>,
+    to: Option<f64>,
+    starts: Option<Vec<f64>>,
+    period: Option<i64>,
+    max_steps: Option<i64>,
+    doubling_depth: Option<i64>,
+    settle_periods: Option<i64>,
+}
+
+/// Accepted ranges of the whole-number keys: (key, default, min, max).
+const WHOLE: [(&str, usize, usize, usize); 4] = [
+    ("continuation.period", 1, 1, 16),
+    ("continuation.max_steps", 2000, 10, 100_000),
+    ("continuation.doubling_depth", 1, 0, 4),
+    ("continuation.settle_periods", 400, 1, 1_000_000),
+];
+
+impl ContinuationSpec {
+    /// The study's `[continuation]` section, validated (None without one).
+    pub fn from_study(study: &Study) -> Result<Option<ContinuationSpec>, StudyError> {
+        let Some(r) = study.section::<RawContinuation>("continuation")? else {
+            return Ok(None);
+        };
+        let err = |key: &str, m: String| study.error(key, ErrorKind::Invalid(m));
+        let name = r.param.as_deref().ok_or_else(|| {
+            err(
+                "continuation.param",
+                "missing: name the parameter (omega, rpm, damping, backlash, total_backlash or a numeric dotted key)".into(),
+            )
+        })?;
+        let knob = Knob::resolve(name, &study.case).map_err(|m| err("continuation.param", m))?;
+        let value = |key: &str, v: Option<f64>, what: &str| -> Result<f64, StudyError> {
+            let v = v.ok_or_else(|| err(key, format!("missing: give the {what}")))?;
+            knob.apply(&study.case, v)
+                .map_err(|m| err(key, format!("{} = {v}: {m}", knob.name())))?;
+            Ok(v)
+        };
+        let from = value("continuation.from", r.from, "range start")?;
+        let to = value("continuation.to", r.to, "range end")?;
+        if (from - to).abs() <= 1e-12 * from.abs().max(to.abs()) {
+            return Err(err(
+                "continuation.to",
+                format!("the range is empty (from = to = {from}); give two different values"),
+            ));
+        }
+        let (lo, hi) = (from.min(to), from.max(to));
+        let starts = r.starts.unwrap_or_default();
+        for &v in &starts {
+            if !(lo..=hi).contains(&v) {
+                return Err(err(
+                    "continuation.starts",
+                    format!("start {v} is outside the range; accepted: {lo} <= value <= {hi}"),
+                ));
+            }
+        }
+        let whole = |i: usize, v: Option<i64>| -> Result<usize, StudyError> {
+            let (key, default, min, max) = WHOLE[i];
+            match v {
+                None => Ok(default),
+                Some(n) if (min as i64..=max as i64).contains(&n) => Ok(n as usize),
+                Some(n) => Err(study.error(
+                    key,
+                    ErrorKind::OutOfRange {
+                        what: key.trim_start_matches("continuation.").replace('_', " "),
+                        value: n.to_string(),
+                        accepted: format!("whole number {min} <= value <= {max}"),
+                    },
+                )),
+            }
+        };
+        Ok(Some(ContinuationSpec {
+            param: knob,
+            from,
+            to,
+            starts,
+            period: whole(0, r.period)?,
+            max_steps: whole(1, r.max_steps)?,
+            doubling_depth: whole(2, r.doubling_depth)?,
+            settle_periods: whole(3, r.settle_periods)?,
+        }))
+    }
 }
 
 /// One branch of the gear study, with its id and parent.
@@ -137,10 +225,10 @@ fn settled(family: &GearFamily<'_>, p: f64, settle: usize) -> Result<GearState, 
 /// fatal; the study fails only when no branch is found.
 pub fn continue_gear(
     case: &Case,
-    knob: &Knob,
     spec: &ContinuationSpec,
     tick: &(dyn Fn() + Sync),
 ) -> (Vec<GearBranch>, Vec<String>) {
+    let knob = &spec.param;
     let family = GearFamily { case, knob: *knob };
     let mut settings = ContinuationSettings::for_range(spec.from, spec.to);
     settings.max_steps = spec.max_steps;
@@ -199,12 +287,42 @@ pub fn continue_gear(
                 .cloned()
                 .collect();
             let n = branches[id].branch.period;
+            let parent_pds: Vec<f64> = pds.iter().map(|b| b.p).collect();
             for pd in pds {
-                if on_branch(&branches, pd.p, &pd.x, 2 * n) {
+                // A doubled branch joins two period doublings of its parent:
+                // the second one is the first one's end.
+                let known = branches.iter().any(|b| {
+                    b.branch.period == 2 * n
+                        && b.parent == Some(id)
+                        && (matches!(b.branch.end, BranchEnd::Merged { at } if (at - pd.p).abs() <= 1e-6 * (1.0 + pd.p.abs()))
+                            || (b.branch.points[0].p - pd.p).abs() <= 1e-3 * (1.0 + pd.p.abs()))
+                });
+                if known {
                     continue;
                 }
-                match switch_to_doubled(&family, &pd, n, 0.05, &settings) {
-                    Ok(b) if b.points.len() > 1 => {
+                // Smaller offsets when the orbit is strongly unstable (the
+                // first guess falls off the doubled branch).
+                let switched = [0.05, 0.01, 0.002]
+                    .iter()
+                    .map(|&o| switch_to_doubled(&family, &pd, n, o, &settings))
+                    .find(|r| r.is_ok())
+                    .unwrap_or_else(|| switch_to_doubled(&family, &pd, n, 0.05, &settings));
+                match switched {
+                    Ok(mut b) if b.points.len() > 1 => {
+                        // Snap the meeting point to the parent's located
+                        // period doubling nearest it (within the last step).
+                        if let BranchEnd::Merged { at } = b.end {
+                            let k = b.points.len();
+                            let step = (b.points[k - 1].p - b.points[k.saturating_sub(2)].p).abs();
+                            if let Some(q) = parent_pds
+                                .iter()
+                                .copied()
+                                .filter(|q| (q - at).abs() <= 2.0 * step + 1e-6)
+                                .min_by(|x, y| (x - at).abs().total_cmp(&(y - at).abs()))
+                            {
+                                b.end = BranchEnd::Merged { at: q };
+                            }
+                        }
                         let nid = branches.len();
                         branches.push(GearBranch {
                             id: nid,

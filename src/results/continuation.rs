@@ -1,0 +1,488 @@
+//! `bifurcations.json`, `branches.csv` and the branch figure of a
+//! continuation (`gearchaos continue`).
+//!
+//! Parameter values are in the study units of the continued knob, with
+//! Omega and (for a physical study) the pinion rpm beside them; the orbit
+//! is shown by `X` (dynamic transmission error over the half backlash b) at
+//! the Poincaré section, with the physical value in µm when b is known.
+
+use super::{create_dir, write_fig, write_json, write_text, OutputError, ParameterRecord};
+use crate::analysis::ImpactRegime;
+use crate::continuation::{BifurcationKind, BranchEnd};
+use crate::plot::{Figure, Mark, Panel, Series, PALETTE};
+use crate::study::{Knob, Study};
+use crate::sweep::continuation::{regime, ContinuationSpec, GearBranch, GearFamily};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Omega and rpm of a parameter value.
+fn speeds(study: &Study, knob: &Knob, p: f64) -> (f64, Option<f64>) {
+    let family = GearFamily {
+        case: &study.case,
+        knob: *knob,
+    };
+    let omega = family.case_at(p).map_or(study.case.omega, |c| c.omega);
+    (omega, study.rpm_per_omega().map(|r| r * omega))
+}
+
+/// One located bifurcation.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct BifurcationRecord {
+    /// The branch it lies on.
+    pub branch: usize,
+    /// Its type (with the rotation number of a Neimark–Sacker point, the
+    /// switching function of a grazing).
+    pub kind: BifurcationKind,
+    /// Parameter value (study units).
+    pub value: f64,
+    /// Omega there.
+    pub omega: f64,
+    /// Pinion speed there, rpm (physical studies).
+    pub rpm: Option<f64>,
+    /// Period of the orbit (mesh periods).
+    pub period: usize,
+    /// Every multiplier `[re, im]`, by decreasing modulus.
+    pub multipliers: Vec<[f64; 2]>,
+    /// X at the section (units of b).
+    pub x_section: f64,
+    /// Bracket of the location in the parameter.
+    pub bracket: f64,
+    /// The branch started from it (period doubling).
+    pub child: Option<usize>,
+    /// What it means, in words.
+    pub meaning: String,
+}
+
+/// One branch.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct BranchRecord {
+    /// Id.
+    pub id: usize,
+    /// The branch it was switched from.
+    pub parent: Option<usize>,
+    /// Period (mesh periods).
+    pub period: usize,
+    /// Points.
+    pub points: usize,
+    /// First and last parameter value.
+    pub range: [f64; 2],
+    /// Share of its points that are stable.
+    pub stable_fraction: f64,
+    /// Why it ended.
+    pub end: BranchEnd,
+    /// Bifurcations detected but not located.
+    pub warnings: Vec<String>,
+    /// RK4 steps spent.
+    pub rk4_steps: u64,
+}
+
+/// `bifurcations.json`: the continuation's answer.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ContinuationReport {
+    /// Study name.
+    pub study: String,
+    /// What was continued.
+    pub spec: ContinuationSpec,
+    /// Axis label of the parameter.
+    pub param_label: String,
+    /// Branches.
+    pub branches: Vec<BranchRecord>,
+    /// Bifurcations, by parameter value.
+    pub bifurcations: Vec<BifurcationRecord>,
+    /// Starts or switches that failed.
+    pub notes: Vec<String>,
+    /// Total RK4 steps.
+    pub rk4_steps: u64,
+    /// Wall time, s (not part of the result: left out of the file).
+    #[serde(skip)]
+    pub seconds: f64,
+    /// Parameters.
+    pub parameters: ParameterRecord,
+}
+
+/// The words for a bifurcation.
+pub fn meaning(kind: &BifurcationKind, period: usize) -> String {
+    match kind {
+        BifurcationKind::Fold => format!(
+            "fold of the period-{period} branch: a stable and an unstable orbit meet and vanish (a jump in a run-up or run-down)"
+        ),
+        BifurcationKind::PeriodDoubling => format!(
+            "period doubling: the period-{period} orbit changes stability and a period-{} orbit is born",
+            2 * period
+        ),
+        BifurcationKind::NeimarkSacker { rotation } => format!(
+            "Neimark-Sacker: a torus (quasi-periodic motion) branches off, rotation number {rotation:.4}"
+        ),
+        BifurcationKind::Grazing { switch, minimum } => match (switch, minimum) {
+            (0, true) => "grazing: the orbit starts (or stops) losing tooth contact".into(),
+            (0, false) => "grazing: the orbit starts (or stops) being in contact at all".into(),
+            (1, true) => "grazing: the orbit starts (or stops) hitting the back flank".into(),
+            _ => "grazing: the orbit starts (or stops) leaving the back flank".into(),
+        },
+    }
+}
+
+impl ContinuationReport {
+    /// The record of a finished continuation.
+    pub fn new(
+        study: &Study,
+        spec: &ContinuationSpec,
+        branches: &[GearBranch],
+        notes: Vec<String>,
+        seconds: f64,
+    ) -> Self {
+        let knob = &spec.param;
+        let mut bifurcations = vec![];
+        for b in branches {
+            for f in &b.branch.bifurcations {
+                let (omega, rpm) = speeds(study, knob, f.p);
+                let child = branches
+                    .iter()
+                    .find(|c| {
+                        c.parent == Some(b.id)
+                            && f.kind == BifurcationKind::PeriodDoubling
+                            && (c.branch.points[0].p - f.p).abs()
+                                <= 0.1 * (spec.to - spec.from).abs()
+                            && c.branch.period == 2 * b.branch.period
+                    })
+                    .map(|c| c.id);
+                bifurcations.push(BifurcationRecord {
+                    branch: b.id,
+                    kind: f.kind,
+                    value: f.p,
+                    omega,
+                    rpm,
+                    period: b.branch.period,
+                    multipliers: f.floquet.multipliers.clone(),
+                    x_section: f.x[0],
+                    bracket: f.bracket,
+                    child,
+                    meaning: meaning(&f.kind, b.branch.period),
+                });
+            }
+        }
+        bifurcations.sort_by(|a, b| a.value.total_cmp(&b.value).then(a.branch.cmp(&b.branch)));
+        // The two halves of a doubled orbit (or a branch met twice) give the
+        // same bifurcation: keep it once.
+        bifurcations.dedup_by(|b, a| {
+            a.kind.name() == b.kind.name()
+                && a.period == b.period
+                && (a.value - b.value).abs() <= 1e-6 * (1.0 + a.value.abs())
+        });
+        let records = branches
+            .iter()
+            .map(|b| {
+                let pts = &b.branch.points;
+                BranchRecord {
+                    id: b.id,
+                    parent: b.parent,
+                    period: b.branch.period,
+                    points: pts.len(),
+                    range: [pts[0].p, pts[pts.len() - 1].p],
+                    stable_fraction: pts.iter().filter(|p| p.stable()).count() as f64
+                        / pts.len() as f64,
+                    end: b.branch.end.clone(),
+                    warnings: b.branch.warnings.clone(),
+                    rk4_steps: b.branch.rk4_steps,
+                }
+            })
+            .collect();
+        Self {
+            study: study.name.clone(),
+            spec: spec.clone(),
+            param_label: knob.label(),
+            branches: records,
+            bifurcations,
+            notes,
+            rk4_steps: branches.iter().map(|b| b.branch.rk4_steps).sum(),
+            seconds,
+            parameters: ParameterRecord::of(study),
+        }
+    }
+
+    /// The console summary.
+    pub fn human(&self) -> String {
+        let mut s = format!(
+            "{}: {} branch(es), {} bifurcation(s) over {} = {} .. {}\n",
+            self.study,
+            self.branches.len(),
+            self.bifurcations.len(),
+            self.spec.param.name(),
+            self.spec.from,
+            self.spec.to
+        );
+        for b in &self.bifurcations {
+            let rpm = b.rpm.map(|r| format!(", {r:.0} rpm")).unwrap_or_default();
+            s.push_str(&format!(
+                "  {:<16} {} = {:.8} (Omega {:.6}{rpm}) on branch {} (period {})\n",
+                b.kind.name(),
+                self.spec.param.name(),
+                b.value,
+                b.omega,
+                b.branch,
+                b.period
+            ));
+        }
+        for n in &self.notes {
+            s.push_str(&format!("  note: {n}\n"));
+        }
+        s.push_str(&format!(
+            "  {:.1} s, {:.3e} RK4 steps",
+            self.seconds, self.rk4_steps as f64
+        ));
+        s
+    }
+}
+
+fn regime_name(r: ImpactRegime) -> &'static str {
+    match r {
+        ImpactRegime::NoImpact => "no-impact",
+        ImpactRegime::SingleSided => "single-sided",
+        ImpactRegime::DoubleSided => "double-sided",
+    }
+}
+
+/// `branches.csv`: one row per branch point.
+pub fn branches_csv(study: &Study, knob: &Knob, branches: &[GearBranch]) -> String {
+    let family = GearFamily {
+        case: &study.case,
+        knob: *knob,
+    };
+    // b may be the continued parameter: the scale of each point's own case.
+    let b_um = |p: f64| {
+        family
+            .case_at(p)
+            .ok()
+            .and_then(|c| c.groups.scale.map(|s| s.half_backlash_m * 1e6))
+    };
+    let mut out = String::from(
+        "branch,parent,value,omega,rpm,period,x_section_b,x_section_um,max_multiplier,stable,impact_regime\n",
+    );
+    for b in branches {
+        for p in &b.branch.points {
+            let (omega, rpm) = speeds(study, knob, p.p);
+            out.push_str(&format!(
+                "{},{},{:.12e},{:.12e},{},{},{:.9e},{},{:.9e},{},{}\n",
+                b.id,
+                b.parent.map(|v| v.to_string()).unwrap_or_default(),
+                p.p,
+                omega,
+                rpm.map(|r| format!("{r:.6e}")).unwrap_or_default(),
+                b.branch.period,
+                p.x[0],
+                b_um(p.p)
+                    .map(|u| format!("{:.6e}", p.x[0] * u))
+                    .unwrap_or_default(),
+                p.floquet.max_modulus,
+                p.stable(),
+                regime_name(regime(&p.extrema))
+            ));
+        }
+    }
+    out
+}
+
+/// The branch figure: X at the section over the parameter, stable parts as
+/// lines, unstable parts as dots, bifurcations as large markers (one
+/// colour per type). `cloud`: Poincaré points of a sweep to draw beneath.
+pub fn branch_figure(
+    study: &Study,
+    report: &ContinuationReport,
+    branches: &[GearBranch],
+    cloud: &[(f64, f64)],
+) -> Figure {
+    let mut series = vec![];
+    if !cloud.is_empty() {
+        series.push(Series {
+            label: "sweep (Poincaré points)".into(),
+            points: cloud.to_vec(),
+            color: (190, 190, 190),
+            mark: Mark::Dots(1),
+        });
+    }
+    for b in branches {
+        let colour = PALETTE[b.id % PALETTE.len()];
+        // Stable runs as separate line series (a line must not bridge an
+        // unstable stretch).
+        let mut run: Vec<(f64, f64)> = vec![];
+        let mut first = true;
+        let mut flush = |run: &mut Vec<(f64, f64)>, series: &mut Vec<Series>| {
+            if run.len() > 1 {
+                series.push(Series {
+                    label: if first {
+                        format!("branch {} (period {}), stable", b.id, b.branch.period)
+                    } else {
+                        String::new()
+                    },
+                    points: std::mem::take(run),
+                    color: colour,
+                    mark: Mark::Line(2),
+                });
+                first = false;
+            }
+            run.clear();
+        };
+        let mut unstable = vec![];
+        for p in &b.branch.points {
+            if p.stable() {
+                run.push((p.p, p.x[0]));
+            } else {
+                flush(&mut run, &mut series);
+                unstable.push((p.p, p.x[0]));
+            }
+        }
+        flush(&mut run, &mut series);
+        if !unstable.is_empty() {
+            series.push(Series {
+                label: format!("branch {}, unstable", b.id),
+                points: unstable,
+                color: colour,
+                mark: Mark::Dots(1),
+            });
+        }
+    }
+    let kinds = [
+        ("fold", (200, 30, 30)),
+        ("period-doubling", (30, 30, 200)),
+        ("neimark-sacker", (20, 150, 20)),
+        ("grazing", (0, 0, 0)),
+    ];
+    for (name, colour) in kinds {
+        let pts: Vec<(f64, f64)> = report
+            .bifurcations
+            .iter()
+            .filter(|b| b.kind.name() == name)
+            .map(|b| (b.value, b.x_section))
+            .collect();
+        if !pts.is_empty() {
+            series.push(Series {
+                label: name.into(),
+                points: pts,
+                color: colour,
+                mark: Mark::Dots(5),
+            });
+        }
+    }
+    Figure {
+        title: format!("{} — continued periodic branches", study.name),
+        size: (1100, 700),
+        panels: vec![Panel {
+            caption:
+                "X at the Poincaré section: stable (lines), unstable (dots), bifurcations (markers)"
+                    .into(),
+            x_label: report.param_label.clone(),
+            y_label: "X = x / b at the section".into(),
+            series,
+            x_range: None,
+            weight: 1.0,
+        }],
+    }
+}
+
+/// Writes `bifurcations.json`, `branches.csv` and the `branches` figure.
+pub fn write_continuation(
+    dir: &Path,
+    study: &Study,
+    report: &ContinuationReport,
+    branches: &[GearBranch],
+) -> Result<(), OutputError> {
+    create_dir(dir)?;
+    write_text(
+        dir,
+        "branches.csv",
+        &branches_csv(study, &report.spec.param, branches),
+    )?;
+    write_fig(
+        dir,
+        "branches",
+        &branch_figure(study, report, branches, &[]),
+    )?;
+    write_json(dir, "bifurcations.json", report)
+}
+
+/// A jump of a run-up or run-down sweep: between two consecutive points of
+/// one direction the motion class changes or the dynamic factor changes by
+/// more than 20 %.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Jump {
+    /// Run-up or run-down.
+    pub direction: crate::sweep::Direction,
+    /// The two Omega values (run order; the parameter values when the
+    /// points have no Omega).
+    pub between: (f64, f64),
+    /// The least periods of the two points (None: not periodic).
+    pub periods: (Option<usize>, Option<usize>),
+}
+
+/// The jumps of a sweep's points (in run order per direction).
+pub fn sweep_jumps(points: &[super::sweep::PointRow]) -> Vec<Jump> {
+    let mut out = vec![];
+    for w in points.windows(2) {
+        let (a, b) = (&w[0], &w[1]);
+        if a.direction != b.direction {
+            continue;
+        }
+        let class = a.point.class != b.point.class || a.point.period != b.point.period;
+        let df = match (a.point.dynamic_factor, b.point.dynamic_factor) {
+            (Some(x), Some(y)) if x > 0.0 && y > 0.0 => (x / y).max(y / x) > 1.2,
+            _ => false,
+        };
+        if class || df {
+            let omega = |p: &super::sweep::PointRow| p.point.omega.unwrap_or(p.value);
+            let per = |p: &super::sweep::PointRow| {
+                if p.point.class.is_periodic() {
+                    p.point.period
+                } else {
+                    None
+                }
+            };
+            out.push(Jump {
+                direction: a.direction,
+                between: (omega(a), omega(b)),
+                periods: (per(a), per(b)),
+            });
+        }
+    }
+    out
+}
+
+/// Folds that end a stable part of their branch (a turning point with a
+/// stable side): the ones a run-up or run-down on that branch must jump at.
+pub fn stability_folds(report: &ContinuationReport) -> Vec<&BifurcationRecord> {
+    report
+        .bifurcations
+        .iter()
+        .filter(|b| {
+            // Every multiplier but the critical one (nearest +1) inside.
+            let critical = b
+                .multipliers
+                .iter()
+                .enumerate()
+                .min_by(|x, y| {
+                    let d = |m: &[f64; 2]| (m[0] - 1.0).hypot(m[1]);
+                    d(x.1).total_cmp(&d(y.1))
+                })
+                .map(|(i, _)| i);
+            b.kind == BifurcationKind::Fold
+                && b.multipliers
+                    .iter()
+                    .enumerate()
+                    .all(|(i, m)| Some(i) == critical || m[0].hypot(m[1]) < 1.0)
+        })
+        .collect()
+}
+
+/// The first jump of `jumps` off or onto a period-`period` orbit whose
+/// interval, widened by `widen` times its own length (the sweep's grid
+/// spacing) on each side, holds `omega`.
+pub fn jump_at(jumps: &[Jump], omega: f64, period: usize, widen: f64) -> Option<Jump> {
+    jumps.iter().copied().find(|j| {
+        let on = |p: Option<usize>| p.is_some_and(|q| period % q == 0);
+        if !(on(j.periods.0) || on(j.periods.1)) {
+            return false;
+        }
+        let (lo, hi) = (j.between.0.min(j.between.1), j.between.0.max(j.between.1));
+        let slack = widen * (hi - lo);
+        omega >= lo - slack && omega <= hi + slack
+    })
+}
