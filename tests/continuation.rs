@@ -459,6 +459,14 @@ fn seed_bifurcations_explain_the_jumps_of_the_speed_sweep() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // The report: the bifurcation table, the branches over the sweep's
+    // Poincaré points, and findings naming the fold at a jump.
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("## Bifurcation points"), "no bifurcation section");
+    assert!(md.contains("jumps at the fold at"), "no fold named at a jump");
+    assert!(out
+        .join("report_points/seed-continuation-over-speed.svg")
+        .is_file());
     // The sweep's points: direction, Omega, least period (periodic only).
     let text = std::fs::read_to_string(out.join("speed/points.csv")).unwrap();
     let mut lines = text.lines();

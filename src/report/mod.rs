@@ -297,7 +297,7 @@ pub fn build_named(dir: &Path, sets: &[ResultSet], folder: &str) -> Report {
     sections.extend(sections::maps(sets));
     sections.extend(sections::design(sets));
     sections.extend(sections::robust(sets));
-    sections.extend(sections::continuation(sets));
+    sections.extend(sections::continuation(dir, sets));
     sections.extend(sections::representatives(dir, sets));
     sections.push(sections::reproduce(sets));
     Report {

@@ -1146,8 +1146,52 @@ pub(super) fn reproduce(sets: &[ResultSet]) -> Section {
     }
 }
 
-/// The continuations: the bifurcation table and the branch figure.
-pub(super) fn continuation(sets: &[ResultSet]) -> Option<Section> {
+/// The continued branches over a speed sweep's Poincaré cloud of the same
+/// pair in the same report, written into `dir/report_points/`.
+fn overlay(
+    dir: &Path,
+    set: &ResultSet,
+    c: &crate::results::continuation::ContinuationReport,
+    sets: &[ResultSet],
+) -> Option<std::path::PathBuf> {
+    use crate::results::continuation::{branch_figure, BranchRow};
+    use crate::results::sweep::BifurcationRow;
+    if !c.spec.param.is_speed() {
+        return None;
+    }
+    let groups = &set.parameters().dimensionless;
+    let sweep = sets
+        .iter()
+        .find(|s| s.is_speed_sweep() && &s.parameters().dimensionless == groups)?;
+    let (sum, _) = sweep.sweep()?;
+    let per_rpm = groups.scale.as_ref().map(|s| s.rpm_per_omega());
+    let omega_of = |v: f64| match sum.sweep.axis.param {
+        Knob::Rpm => per_rpm.map(|r| v / r),
+        _ => Some(v),
+    };
+    let to_param = |w: f64| match c.spec.param {
+        Knob::Rpm => per_rpm.map(|r| w * r),
+        _ => Some(w),
+    };
+    let cloud: Vec<(f64, f64)> =
+        crate::results::read_csv::<BifurcationRow>(&sweep.dir.join("bifurcation.csv"))
+            .ok()?
+            .iter()
+            .filter_map(|r| Some((to_param(omega_of(r.value)?)?, r.x)))
+            .collect();
+    let rows: Vec<BranchRow> = crate::results::read_csv(&set.dir.join("branches.csv")).ok()?;
+    let title = format!("{} over the Poincaré points of {}", c.study, sum.study);
+    let fig = branch_figure(&title, c, &rows, &cloud);
+    let out = dir.join("report_points");
+    std::fs::create_dir_all(&out).ok()?;
+    let stem = out.join(format!("{}-over-{}", c.study, sum.study).replace(['/', ' '], "_"));
+    crate::plot::write_figure(&stem, &fig).ok()?;
+    Some(stem.with_extension("svg"))
+}
+
+/// The continuations: the bifurcation table and the branch figure (over a
+/// speed sweep's Poincaré points when the report has one of the same pair).
+pub(super) fn continuation(dir: &Path, sets: &[ResultSet]) -> Option<Section> {
     let studies: Vec<(
         &ResultSet,
         &crate::results::continuation::ContinuationReport,
@@ -1238,11 +1282,11 @@ pub(super) fn continuation(sets: &[ResultSet]) -> Option<Section> {
             .chain(c.notes.iter().map(|n| format!("note: {n}")))
             .collect();
         blocks.push(Block::Bullets(ends));
-        let fig = set.dir.join("branches.svg");
+        let fig = overlay(dir, set, c, sets).unwrap_or_else(|| set.dir.join("branches.svg"));
         if fig.is_file() {
             blocks.push(Block::Figure {
                 svg: fig,
-                caption: "Continued branches: X at the Poincaré section, stable parts as lines, unstable parts as dots, bifurcations as markers.".into(),
+                caption: "Continued branches: X at the Poincaré section, stable parts as lines, unstable parts as dots, bifurcations as markers (over the speed sweep's Poincaré points, grey, when the report has one).".into(),
             });
         }
     }

@@ -6,7 +6,10 @@
 //! is shown by `X` (dynamic transmission error over the half backlash b) at
 //! the Poincaré section, with the physical value in µm when b is known.
 
-use super::{create_dir, write_fig, write_json, write_text, OutputError, ParameterRecord};
+use super::{
+    create_dir, csv_text, parse_cell, parse_req, write_fig, write_json, write_text, CsvRow,
+    OutputError, ParameterRecord,
+};
 use crate::analysis::ImpactRegime;
 use crate::continuation::{BifurcationKind, BranchEnd};
 use crate::plot::{Figure, Mark, Panel, Series, PALETTE};
@@ -234,16 +237,76 @@ impl ContinuationReport {
     }
 }
 
-fn regime_name(r: ImpactRegime) -> &'static str {
-    match r {
-        ImpactRegime::NoImpact => "no-impact",
-        ImpactRegime::SingleSided => "single-sided",
-        ImpactRegime::DoubleSided => "double-sided",
+/// One row of `branches.csv`: a branch point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BranchRow {
+    /// Branch id.
+    pub branch: usize,
+    /// Parent branch (period doubling).
+    pub parent: Option<usize>,
+    /// Parameter value (study units).
+    pub value: f64,
+    /// Omega.
+    pub omega: f64,
+    /// Pinion speed, rpm (physical studies).
+    pub rpm: Option<f64>,
+    /// Period (mesh periods).
+    pub period: usize,
+    /// X at the section (units of b).
+    pub x_section_b: f64,
+    /// X at the section, µm (physical studies).
+    pub x_section_um: Option<f64>,
+    /// Largest multiplier modulus.
+    pub max_multiplier: f64,
+    /// Stable.
+    pub stable: bool,
+    /// Impact regime of the orbit.
+    pub impact_regime: ImpactRegime,
+}
+
+impl CsvRow for BranchRow {
+    fn header() -> String {
+        "branch,parent,value,omega,rpm,period,x_section_b,x_section_um,max_multiplier,stable,impact_regime".into()
+    }
+    fn to_csv(&self) -> String {
+        let opt = |v: Option<f64>| v.map(|x| format!("{x:.9e}")).unwrap_or_default();
+        format!(
+            "{},{},{:.12e},{:.12e},{},{},{:.9e},{},{:.9e},{},{}",
+            self.branch,
+            self.parent.map(|v| v.to_string()).unwrap_or_default(),
+            self.value,
+            self.omega,
+            opt(self.rpm),
+            self.period,
+            self.x_section_b,
+            opt(self.x_section_um),
+            self.max_multiplier,
+            self.stable,
+            self.impact_regime
+        )
+    }
+    fn from_csv(f: &[&str]) -> Result<Self, String> {
+        if f.len() != 11 {
+            return Err(format!("{} fields, expected 11", f.len()));
+        }
+        Ok(Self {
+            branch: parse_req(f[0], "branch id")?,
+            parent: parse_cell(f[1], "parent id")?,
+            value: parse_req(f[2], "value")?,
+            omega: parse_req(f[3], "Omega")?,
+            rpm: parse_cell(f[4], "rpm")?,
+            period: parse_req(f[5], "period")?,
+            x_section_b: parse_req(f[6], "X")?,
+            x_section_um: parse_cell(f[7], "X in um")?,
+            max_multiplier: parse_req(f[8], "multiplier")?,
+            stable: parse_req(f[9], "stable flag")?,
+            impact_regime: parse_req(f[10], "impact regime")?,
+        })
     }
 }
 
-/// `branches.csv`: one row per branch point.
-pub fn branches_csv(study: &Study, knob: &Knob, branches: &[GearBranch]) -> String {
+/// The rows of `branches.csv`.
+pub fn branch_rows(study: &Study, knob: &Knob, branches: &[GearBranch]) -> Vec<BranchRow> {
     let family = GearFamily {
         case: &study.case,
         knob: *knob,
@@ -255,28 +318,23 @@ pub fn branches_csv(study: &Study, knob: &Knob, branches: &[GearBranch]) -> Stri
             .ok()
             .and_then(|c| c.groups.scale.map(|s| s.half_backlash_m * 1e6))
     };
-    let mut out = String::from(
-        "branch,parent,value,omega,rpm,period,x_section_b,x_section_um,max_multiplier,stable,impact_regime\n",
-    );
+    let mut out = vec![];
     for b in branches {
         for p in &b.branch.points {
             let (omega, rpm) = speeds(study, knob, p.p);
-            out.push_str(&format!(
-                "{},{},{:.12e},{:.12e},{},{},{:.9e},{},{:.9e},{},{}\n",
-                b.id,
-                b.parent.map(|v| v.to_string()).unwrap_or_default(),
-                p.p,
+            out.push(BranchRow {
+                branch: b.id,
+                parent: b.parent,
+                value: p.p,
                 omega,
-                rpm.map(|r| format!("{r:.6e}")).unwrap_or_default(),
-                b.branch.period,
-                p.x[0],
-                b_um(p.p)
-                    .map(|u| format!("{:.6e}", p.x[0] * u))
-                    .unwrap_or_default(),
-                p.floquet.max_modulus,
-                p.stable(),
-                regime_name(regime(&p.extrema))
-            ));
+                rpm,
+                period: b.branch.period,
+                x_section_b: p.x[0],
+                x_section_um: b_um(p.p).map(|u| p.x[0] * u),
+                max_multiplier: p.floquet.max_modulus,
+                stable: p.stable(),
+                impact_regime: regime(&p.extrema),
+            });
         }
     }
     out
@@ -284,11 +342,12 @@ pub fn branches_csv(study: &Study, knob: &Knob, branches: &[GearBranch]) -> Stri
 
 /// The branch figure: X at the section over the parameter, stable parts as
 /// lines, unstable parts as dots, bifurcations as large markers (one
-/// colour per type). `cloud`: Poincaré points of a sweep to draw beneath.
+/// colour per type). `cloud`: Poincaré points of a sweep (in the same
+/// parameter) to draw beneath.
 pub fn branch_figure(
-    study: &Study,
+    title: &str,
     report: &ContinuationReport,
-    branches: &[GearBranch],
+    rows: &[BranchRow],
     cloud: &[(f64, f64)],
 ) -> Figure {
     let mut series = vec![];
@@ -300,41 +359,39 @@ pub fn branch_figure(
             mark: Mark::Dots(1),
         });
     }
-    for b in branches {
-        let colour = PALETTE[b.id % PALETTE.len()];
+    let mut ids: Vec<usize> = rows.iter().map(|r| r.branch).collect();
+    ids.dedup();
+    for id in ids {
+        let colour = PALETTE[id % PALETTE.len()];
+        let pts: Vec<&BranchRow> = rows.iter().filter(|r| r.branch == id).collect();
+        let period = pts.first().map_or(1, |r| r.period);
         // Stable runs as separate line series (a line must not bridge an
         // unstable stretch).
-        let mut run: Vec<(f64, f64)> = vec![];
-        let mut first = true;
-        let mut flush = |run: &mut Vec<(f64, f64)>, series: &mut Vec<Series>| {
+        let mut labelled = false;
+        let mut unstable = vec![];
+        for run in pts.split(|r| !r.stable) {
             if run.len() > 1 {
                 series.push(Series {
-                    label: if first {
-                        format!("branch {} (period {}), stable", b.id, b.branch.period)
-                    } else {
+                    label: if labelled {
                         String::new()
+                    } else {
+                        format!("branch {id} (period {period}), stable")
                     },
-                    points: std::mem::take(run),
+                    points: run.iter().map(|r| (r.value, r.x_section_b)).collect(),
                     color: colour,
                     mark: Mark::Line(2),
                 });
-                first = false;
-            }
-            run.clear();
-        };
-        let mut unstable = vec![];
-        for p in &b.branch.points {
-            if p.stable() {
-                run.push((p.p, p.x[0]));
-            } else {
-                flush(&mut run, &mut series);
-                unstable.push((p.p, p.x[0]));
+                labelled = true;
             }
         }
-        flush(&mut run, &mut series);
+        unstable.extend(
+            pts.iter()
+                .filter(|r| !r.stable)
+                .map(|r| (r.value, r.x_section_b)),
+        );
         if !unstable.is_empty() {
             series.push(Series {
-                label: format!("branch {}, unstable", b.id),
+                label: format!("branch {id}, unstable"),
                 points: unstable,
                 color: colour,
                 mark: Mark::Dots(1),
@@ -364,7 +421,7 @@ pub fn branch_figure(
         }
     }
     Figure {
-        title: format!("{} — continued periodic branches", study.name),
+        title: title.into(),
         size: (1100, 700),
         panels: vec![Panel {
             caption:
@@ -387,16 +444,10 @@ pub fn write_continuation(
     branches: &[GearBranch],
 ) -> Result<(), OutputError> {
     create_dir(dir)?;
-    write_text(
-        dir,
-        "branches.csv",
-        &branches_csv(study, &report.spec.param, branches),
-    )?;
-    write_fig(
-        dir,
-        "branches",
-        &branch_figure(study, report, branches, &[]),
-    )?;
+    let rows = branch_rows(study, &report.spec.param, branches);
+    write_text(dir, "branches.csv", &csv_text(&rows))?;
+    let title = format!("{} — continued periodic branches", study.name);
+    write_fig(dir, "branches", &branch_figure(&title, report, &rows, &[]))?;
     write_json(dir, "bifurcations.json", report)
 }
 
