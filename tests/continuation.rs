@@ -462,8 +462,14 @@ fn seed_bifurcations_explain_the_jumps_of_the_speed_sweep() {
     // The report: the bifurcation table, the branches over the sweep's
     // Poincaré points, and findings naming the fold at a jump.
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    assert!(md.contains("## Bifurcation points"), "no bifurcation section");
-    assert!(md.contains("jumps at the fold at"), "no fold named at a jump");
+    assert!(
+        md.contains("## Bifurcation points"),
+        "no bifurcation section"
+    );
+    assert!(
+        md.contains("jumps at the fold at"),
+        "no fold named at a jump"
+    );
     assert!(out
         .join("report_points/seed-continuation-over-speed.svg")
         .is_file());
