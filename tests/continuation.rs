@@ -470,6 +470,10 @@ fn seed_bifurcations_explain_the_jumps_of_the_speed_sweep() {
         md.contains("jumps at the fold at"),
         "no fold named at a jump"
     );
+    assert!(
+        md.contains("non-periodic band") && md.contains("begins at the fold at"),
+        "no bifurcation named at a chaotic band's end"
+    );
     assert!(out
         .join("report_points/seed-continuation-over-speed.svg")
         .is_file());

@@ -539,12 +539,78 @@ fn continuation_findings(set: &ResultSet, sets: &[ResultSet]) -> Vec<String> {
             ));
         }
     }
+    out.extend(band_ends(c, points, &at));
     if folds.len() > matched {
         out.push(format!(
             "{} of the {} folds that end a stable part lie at no jump of the speed sweep: the sweep is on another attractor there.",
             folds.len() - matched,
             folds.len()
         ));
+    }
+    out
+}
+
+/// For every non-periodic band of the run-up and run-down (two or more
+/// consecutive non-periodic points), the located bifurcation nearest each
+/// end within 1.5 grid spacings: "the run-up's non-periodic band 5,320 –
+/// 6,130 rpm begins at the fold at 5,292 rpm and ends at ...".
+fn band_ends(
+    c: &crate::results::continuation::ContinuationReport,
+    points: &[crate::results::sweep::PointRow],
+    at: &dyn Fn(&crate::results::continuation::BifurcationRecord) -> String,
+) -> Vec<String> {
+    let omega = |p: &crate::results::sweep::PointRow| p.point.omega.unwrap_or(p.value);
+    let bad = |p: &crate::results::sweep::PointRow| {
+        !p.point.class.is_periodic() && p.point.class != crate::sweep::PointClass::Failed
+    };
+    let mut out = vec![];
+    let mut i = 0;
+    while i < points.len() {
+        if !bad(&points[i]) {
+            i += 1;
+            continue;
+        }
+        let mut j = i;
+        while j + 1 < points.len()
+            && points[j + 1].direction == points[i].direction
+            && bad(&points[j + 1])
+        {
+            j += 1;
+        }
+        if j > i {
+            let (first, last) = (&points[i], &points[j]);
+            let spacing = (omega(&points[i + 1]) - omega(first)).abs();
+            let nearest = |w: f64| {
+                c.bifurcations
+                    .iter()
+                    .filter(|b| (b.omega - w).abs() <= 1.5 * spacing)
+                    .min_by(|a, b| (a.omega - w).abs().total_cmp(&(b.omega - w).abs()))
+            };
+            let end = |w: f64, edge: bool| match nearest(w) {
+                Some(b) => format!("the {} at {} (period {})", b.kind.name(), at(b), b.period),
+                None if edge => "the end of the swept range".into(),
+                None => "no located bifurcation (a crisis, or an orbit not continued)".into(),
+            };
+            let starts_run = i == 0 || points[i - 1].direction != first.direction;
+            let ends_run = j + 1 == points.len() || points[j + 1].direction != first.direction;
+            let show = |p: &crate::results::sweep::PointRow| match p.point.rpm {
+                Some(r) => format!("{} rpm", rpm(r)),
+                None => format!("Omega {:.4}", omega(p)),
+            };
+            out.push(format!(
+                "The {}'s non-periodic band {} – {} begins at {} and ends at {}.",
+                if first.direction == crate::sweep::Direction::Up {
+                    "run-up"
+                } else {
+                    "run-down"
+                },
+                show(first),
+                show(last),
+                end(omega(first), starts_run),
+                end(omega(last), ends_run)
+            ));
+        }
+        i = j + 1;
     }
     out
 }
