@@ -55,6 +55,7 @@ pub mod plot;
 pub mod progress;
 pub mod report;
 pub mod results;
+pub mod runup;
 pub mod shooting;
 pub mod spectrum;
 pub mod study;

@@ -123,6 +123,29 @@ enum Command {
         #[command(flatten)]
         out: OutArgs,
     },
+    /// Transient run-up / run-down through the speed range (response,
+    /// dynamic factor, Campbell diagram).
+    Runup {
+        #[command(flatten)]
+        common: Common,
+        /// Start speed, rpm.
+        #[arg(long, allow_negative_numbers = true)]
+        from_rpm: Option<f64>,
+        /// End speed, rpm.
+        #[arg(long, allow_negative_numbers = true)]
+        to_rpm: Option<f64>,
+        /// Ramp time, s.
+        #[arg(long, allow_negative_numbers = true)]
+        time_s: Option<f64>,
+        /// Then back down to the start speed in the same time.
+        #[arg(long)]
+        back: bool,
+        /// A family of ramp times, s (comma separated): the peak dynamic factor of each.
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+        times_s: Option<Vec<f64>>,
+        #[command(flatten)]
+        out: OutArgs,
+    },
     /// Two-parameter stability map (e.g. Omega x backlash).
     Map {
         #[command(flatten)]
@@ -522,6 +545,10 @@ fn print_outcome(study: &Study, o: &Outcome, dir: &Path, seconds: f64) {
             println!("{}", c.human());
             println!("  results in {}", dir.display());
         }
+        Outcome::Runup(r) => {
+            println!("{}", r.human());
+            println!("  results in {}", dir.display());
+        }
         Outcome::Robust(r) => {
             println!("{}: robust design ({})", study.name, r.status);
             println!("  {}", r.answer);
@@ -869,6 +896,39 @@ fn run() -> Result<(), app::Error> {
             }
             if let Some(v) = depth {
                 opts.push(opt_override("continuation.doubling_depth", i(v), "--depth"));
+            }
+            run_job(&load_job(&common, opts)?, &out, false)?;
+        }
+        Command::Runup {
+            common,
+            from_rpm,
+            to_rpm,
+            time_s,
+            back,
+            times_s,
+            out,
+        } => {
+            let mut opts = vec![kind_override("runup")];
+            let f = toml::Value::Float;
+            for (key, v, flag) in [
+                ("runup.from_rpm", from_rpm, "--from-rpm"),
+                ("runup.to_rpm", to_rpm, "--to-rpm"),
+                ("runup.time_s", time_s, "--time-s"),
+            ] {
+                if let Some(v) = v {
+                    opts.push(opt_override(key, f(v), flag));
+                }
+            }
+            if back {
+                opts.push(opt_override(
+                    "runup.back",
+                    toml::Value::Boolean(true),
+                    "--back",
+                ));
+            }
+            if let Some(v) = times_s {
+                let list = toml::Value::Array(v.into_iter().map(f).collect());
+                opts.push(opt_override("runup.times_s", list, "--times-s"));
             }
             run_job(&load_job(&common, opts)?, &out, false)?;
         }

@@ -517,3 +517,27 @@ impl OdeSystem<DIM> for GearSystem {
         1e6
     }
 }
+
+impl crate::runup::PhaseForced<DIM> for GearSystem {
+    /// Stiffness and transmission error at mesh phase `theta`, with
+    /// `dE/dtau = E_a omega cos(theta + phi)` at the instantaneous mesh
+    /// frequency ratio `omega`.
+    fn forcing_at(&self, theta: f64, omega: f64) -> MeshForcing {
+        let g = &self.groups;
+        let mut kappa = 1.0;
+        for (n, (a, b)) in g.kappa_cos.iter().zip(&g.kappa_sin).enumerate() {
+            let (s, c) = ((n + 1) as f64 * theta).sin_cos();
+            kappa += a * c + b * s;
+        }
+        let (s, c) = (theta + g.phase).sin_cos();
+        MeshForcing {
+            kappa,
+            e: g.e_0 + g.e_a * s,
+            de: g.e_a * omega * c,
+        }
+    }
+
+    fn frequency(&self) -> f64 {
+        self.omega
+    }
+}

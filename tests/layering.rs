@@ -19,6 +19,7 @@ const RANKS: &[(&str, u32)] = &[
     ("trajectory", 3),
     ("shooting", 4),
     ("continuation", 5),
+    ("runup", 4),
     ("model", 5),
     ("analysis", 6),
     ("study", 7),

@@ -40,6 +40,7 @@ use crate::results::continuation::{write_continuation, ContinuationReport};
 use crate::results::optimise::{write_optimise, BestReport};
 use crate::results::point::{write_point, PointSummary};
 use crate::results::robust::{write_robust, RobustReport};
+use crate::results::runup::{write_runup, Peak, RampResult, RunupReport};
 use crate::results::sweep::{write_map, write_sweep, MapSummary, SweepSummary};
 use crate::results::OutputError;
 use crate::study::suite::is_suite;
@@ -47,6 +48,7 @@ use crate::study::Knob;
 use crate::study::{AnalysisKind, Document, ErrorKind, Override, Study, StudyError, Suite};
 use crate::sweep::basins::{point_basins, BasinSpec};
 use crate::sweep::continuation::{continue_gear, ContinuationSpec};
+use crate::sweep::runup::{inertia_share, run_gear, RunupSpec};
 use crate::sweep::{MapSpec, SweepSpec};
 use crate::trajectory::DynamicsError;
 use std::path::{Path, PathBuf};
@@ -76,6 +78,14 @@ pub enum Error {
     /// The report could not be built or written.
     #[error(transparent)]
     Report(#[from] ReportError),
+    /// A transient run failed (diverged).
+    #[error("{study}: the transient run failed, so no results were written: {message}")]
+    Runup {
+        /// Study name.
+        study: String,
+        /// Why.
+        message: String,
+    },
     /// A continuation found no branch.
     #[error("{study}: no periodic branch could be started, so no results were written ({}); start where the motion is periodic (continuation.starts), or give the period of the orbit there (continuation.period)", reasons.join("; "))]
     NoBranch {
@@ -134,6 +144,8 @@ pub enum Job {
     Optimise(Study, Box<OptimiseSpec>),
     /// A continuation of periodic branches.
     Continuation(Study, ContinuationSpec),
+    /// A transient run-up / run-down.
+    Runup(Study, RunupSpec),
     /// Several studies, one report (overrides apply to every member).
     Suite(Suite, Vec<Override>),
 }
@@ -147,7 +159,8 @@ impl Job {
             | Job::Sweep(s, _)
             | Job::Map(s, _)
             | Job::Optimise(s, _)
-            | Job::Continuation(s, _) => &s.name,
+            | Job::Continuation(s, _)
+            | Job::Runup(s, _) => &s.name,
             Job::Suite(s, _) => &s.name,
         };
         Path::new("results").join(folder_name(name))
@@ -160,7 +173,8 @@ impl Job {
             | Job::Sweep(s, _)
             | Job::Map(s, _)
             | Job::Optimise(s, _)
-            | Job::Continuation(s, _) => Some(s),
+            | Job::Continuation(s, _)
+            | Job::Runup(s, _) => Some(s),
             Job::Suite(..) => None,
         }
     }
@@ -171,6 +185,7 @@ impl Job {
             Job::Simulate(s) => resources::simulate(&s.case),
             Job::Sweep(s, spec) => resources::sweep(&s.case, spec),
             Job::Continuation(s, spec) => resources::continuation(&s.case, spec),
+            Job::Runup(s, spec) => resources::runup(&s.case, spec),
             Job::Map(s, spec) => resources::map(&s.case, spec),
             Job::Optimise(s, spec) if spec.robust.is_some() => {
                 // A robust evaluation: scenarios x starts x grid speeds;
@@ -396,6 +411,15 @@ pub fn job_of(study: Study) -> Result<Job, StudyError> {
                 .ok_or_else(|| missing("continuation", "param, from, to"))?;
             Job::Continuation(study, c)
         }
+        AnalysisKind::Runup => {
+            let r = RunupSpec::from_study(&study)?.ok_or_else(|| {
+                missing(
+                    "runup",
+                    "from_rpm, to_rpm, time_s or profile = [[time_s, rpm], ...]",
+                )
+            })?;
+            Job::Runup(study, r)
+        }
         AnalysisKind::Suite => unreachable!("suites are loaded by `load`"),
     })
 }
@@ -496,6 +520,74 @@ pub fn continuation(
     }
     let report = ContinuationReport::new(study, spec, &branches, notes, t0.elapsed().as_secs_f64());
     write_continuation(out, study, &report, &branches)?;
+    Ok(report)
+}
+
+/// Runs a transient run-up into `out`: the profile, then the ramp family
+/// (in parallel, one ramp per task).
+pub fn runup(
+    study: &Study,
+    spec: &RunupSpec,
+    out: &Path,
+    progress: &dyn Progress,
+) -> Result<RunupReport, Error> {
+    use rayon::prelude::*;
+    let case = &study.case;
+    progress.begin(1 + spec.times_s.len() as u64, "runs");
+    let fail = |e: crate::runup::RunError| Error::Runup {
+        study: study.name.clone(),
+        message: e.to_string(),
+    };
+    let main = run_gear(case, &spec.profile).map_err(fail)?;
+    progress.tick();
+    let ramps: Vec<RampResult> = spec
+        .times_s
+        .par_iter()
+        .map(|&t| {
+            let r = run_gear(case, &spec.ramp(t)).map_err(fail)?;
+            progress.tick();
+            let peak = Peak::of(&r.cycles).expect("a ramp has mesh cycles");
+            let loss = r.cycles.iter().filter(|c| c.contact_loss).count();
+            Ok(RampResult {
+                time_s: t,
+                peak,
+                contact_loss_share: loss as f64 / r.cycles.len().max(1) as f64,
+            })
+        })
+        .collect::<Result<_, Error>>()?;
+    progress.end();
+    let share = |f: &dyn Fn(&crate::sweep::runup::Cycle) -> bool| {
+        main.cycles.iter().filter(|c| f(c)).count() as f64 / main.cycles.len().max(1) as f64
+    };
+    let report = RunupReport {
+        study: study.name.clone(),
+        spec: spec.clone(),
+        peak: Peak::of(&main.cycles).ok_or_else(|| Error::Runup {
+            study: study.name.clone(),
+            message: "the run has no mesh cycle".into(),
+        })?,
+        cycles: main.cycles.len(),
+        contact_loss_share: share(&|c| c.contact_loss),
+        back_contact_share: share(&|c| c.back_contact),
+        inertia_torque_share: inertia_share(case, &spec.profile),
+        ramps,
+        steps: main.steps,
+        seconds: main.seconds,
+        parameters: crate::results::ParameterRecord::of(study),
+    };
+    let sys = crate::model::GearSystem::new(&case.groups, case.omega);
+    let wn = case
+        .groups
+        .scale
+        .as_ref()
+        .map_or(1.0, |s| s.natural_frequency_rad_s);
+    let natural: Vec<f64> = sys
+        .modes()
+        .damped_frequencies
+        .iter()
+        .map(|w| w * wn / (2.0 * std::f64::consts::PI))
+        .collect();
+    write_runup(out, study, &report, &main, &natural)?;
     Ok(report)
 }
 
@@ -644,6 +736,8 @@ pub enum Outcome {
     Robust(Box<RobustReport>),
     /// A continuation.
     Continuation(Box<ContinuationReport>),
+    /// A transient run.
+    Runup(Box<RunupReport>),
 }
 
 /// Runs one (non-suite) job into `out`.
@@ -659,6 +753,7 @@ pub fn run(job: &Job, out: &Path, progress: &dyn Progress) -> Result<Outcome, Er
         Job::Continuation(s, spec) => {
             Outcome::Continuation(Box::new(continuation(s, spec, out, progress)?))
         }
+        Job::Runup(s, spec) => Outcome::Runup(Box::new(runup(s, spec, out, progress)?)),
         Job::Suite(..) => unreachable!("suites run through `suite`"),
     })
 }
@@ -709,7 +804,8 @@ pub fn suite(
             | Job::Sweep(s, _)
             | Job::Map(s, _)
             | Job::Optimise(s, _)
-            | Job::Continuation(s, _) => s,
+            | Job::Continuation(s, _)
+            | Job::Runup(s, _) => s,
             Job::Suite(s, _) => {
                 return Err(StudyError::of_file(
                     &suite.file,

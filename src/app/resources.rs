@@ -164,3 +164,39 @@ pub fn continuation(case: &Case, spec: &crate::sweep::continuation::Continuation
         steps: points * periods * per_period,
     }
 }
+
+/// A transient run: steps per mesh cycle at the top speed of the profile,
+/// scaled to the time at each speed (the step is set by the top speed of
+/// each piece), over the profile and the ramp family; per mesh cycle a
+/// record of about 200 bytes of CSV and 120 in memory, and 6 samples of X
+/// per top-speed mesh period for the Campbell diagram.
+pub fn runup(case: &Case, spec: &crate::sweep::runup::RunupSpec) -> Estimate {
+    let Some(per_rpm) = case.rpm_per_omega() else {
+        return Estimate::default();
+    };
+    let wn = case
+        .groups
+        .scale
+        .as_ref()
+        .map_or(1.0, |s| s.natural_frequency_rad_s);
+    let sys = GearSystem::new(&case.groups, case.omega);
+    let modes = sys.modes();
+    let mut e = Estimate::default();
+    let mut add = |profile: &[(f64, f64)]| {
+        let top = profile.iter().map(|k| k.1).fold(0.0, f64::max) / per_rpm;
+        let p = plan(&modes, top, &case.solver);
+        let h = p.mesh_period / p.steps_per_period as f64;
+        let span = (profile[profile.len() - 1].0 - profile[0].0) * wn;
+        let samples = span / (p.mesh_period / 6.0);
+        e.add(Estimate {
+            memory_bytes: samples * 8.0,
+            steps: span / h,
+        });
+    };
+    add(&spec.profile);
+    for &t in &spec.times_s {
+        add(&spec.ramp(t));
+    }
+    e.memory_bytes += spec.cycles(case) * 320.0;
+    e
+}

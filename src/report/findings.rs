@@ -425,6 +425,7 @@ pub(super) fn section(_dir: &Path, sets: &[ResultSet]) -> Section {
         Kind::Robust => 0,
         Kind::Optimise => 0,
         Kind::Continuation => 2,
+        Kind::Runup => 2,
         Kind::Sweep if s.is_speed_sweep() => 1,
         Kind::Sweep => 2,
         Kind::Point => 3,
@@ -462,6 +463,10 @@ pub(super) fn section(_dir: &Path, sets: &[ResultSet]) -> Section {
             Kind::Continuation => (
                 format!("Bifurcations ({name}):"),
                 continuation_findings(set, sets),
+            ),
+            Kind::Runup => (
+                format!("Transient run ({name}):"),
+                runup_findings(set, sets),
             ),
             Kind::Map => (format!("Stability map ({name}):"), map_findings(set)),
         };
@@ -612,5 +617,110 @@ fn band_ends(
         }
         i = j + 1;
     }
+    out
+}
+
+/// The speed sweep of the same pair in the report, if any.
+fn same_pair_speed_sweep<'a>(
+    set: &ResultSet,
+    sets: &'a [ResultSet],
+) -> Option<(
+    &'a crate::results::sweep::SweepSummary,
+    &'a [crate::results::sweep::PointRow],
+)> {
+    sets.iter().find_map(|s| {
+        let (sum, points) = s.sweep()?;
+        (s.is_speed_sweep() && s.parameters().dimensionless == set.parameters().dimensionless)
+            .then_some((sum, points))
+    })
+}
+
+/// What a transient run says: its peak and where, against the steady worst
+/// case over the same speeds (with a speed sweep of the same pair), the ramp
+/// family ("pass it faster than"), and the time spent in each steady regime.
+fn runup_findings(set: &ResultSet, sets: &[ResultSet]) -> Vec<String> {
+    let Content::Runup { report, cycles } = &set.content else {
+        return vec![];
+    };
+    let mut out = vec![format!(
+        "Peak dynamic factor during the run {:.2} at {} rpm (t = {:.2} s); contact lost in {:.0} % of the mesh cycles.",
+        report.peak.dynamic_factor,
+        rpm(report.peak.rpm),
+        report.peak.time_s,
+        100.0 * report.contact_loss_share
+    )];
+    if let Some(i) = report.inertia_torque_share {
+        out.push(format!(
+            "The inertia torque of the steepest ramp is {:.1} % of the gear torque; the model leaves it out of the transmitted load{}.",
+            100.0 * i,
+            if i > 0.05 { " — too fast a ramp for that assumption" } else { "" }
+        ));
+    }
+    if !report.ramps.is_empty() {
+        let list: Vec<String> = report
+            .ramps
+            .iter()
+            .map(|r| {
+                format!(
+                    "{} s: {:.2} at {} rpm",
+                    sig(r.time_s, 3),
+                    r.peak.dynamic_factor,
+                    rpm(r.peak.rpm)
+                )
+            })
+            .collect();
+        out.push(format!(
+            "Peak dynamic factor by ramp time — {}.",
+            list.join("; ")
+        ));
+    }
+    let Some((_, points)) = same_pair_speed_sweep(set, sets) else {
+        return out;
+    };
+    let (lo, hi) = cycles
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| {
+            (a.min(c.rpm), b.max(c.rpm))
+        });
+    let steady = points
+        .iter()
+        .filter(|p| p.point.rpm.is_some_and(|r| r >= lo && r <= hi))
+        .filter_map(|p| Some((p.point.dynamic_factor?, p.point.rpm?)))
+        .max_by(|a, b| a.0.total_cmp(&b.0));
+    if let Some((df, at)) = steady {
+        out.push(format!(
+            "The steady sweep's worst dynamic factor over the same speeds is {df:.2} at {} rpm: the run's peak is {:.0} % of it.",
+            rpm(at),
+            100.0 * report.peak.dynamic_factor / df
+        ));
+    }
+    // Time in each steady regime: the run's time at speeds whose nearest
+    // run-up sweep point has that class.
+    let up: Vec<&crate::results::sweep::PointRow> = points
+        .iter()
+        .filter(|p| p.direction == crate::sweep::Direction::Up && p.point.rpm.is_some())
+        .collect();
+    if up.is_empty() {
+        return out;
+    }
+    let mut time: BTreeMap<String, f64> = BTreeMap::new();
+    let mut prev_t = 0.0;
+    for c in cycles {
+        let near = up
+            .iter()
+            .min_by(|a, b| {
+                (a.point.rpm.unwrap_or(0.0) - c.rpm)
+                    .abs()
+                    .total_cmp(&(b.point.rpm.unwrap_or(0.0) - c.rpm).abs())
+            })
+            .expect("not empty");
+        *time.entry(near.point.class.to_string()).or_default() += c.time_s - prev_t;
+        prev_t = c.time_s;
+    }
+    let list: Vec<String> = time.iter().map(|(k, t)| format!("{k} {t:.2} s")).collect();
+    out.push(format!(
+        "Time spent at speeds of each steady (run-up) regime: {}.",
+        list.join(", ")
+    ));
     out
 }

@@ -54,6 +54,8 @@ pub enum Kind {
     Robust,
     /// `continuation`.
     Continuation,
+    /// `runup`.
+    Runup,
 }
 
 /// What a result folder holds, typed.
@@ -79,6 +81,13 @@ pub enum Content {
     Robust(Box<crate::results::robust::RobustReport>),
     /// `bifurcations.json` of a continuation.
     Continuation(Box<crate::results::continuation::ContinuationReport>),
+    /// `runup.json` and `runup.csv` of a transient run.
+    Runup {
+        /// The summary.
+        report: Box<crate::results::runup::RunupReport>,
+        /// Every mesh cycle.
+        cycles: Vec<crate::sweep::runup::Cycle>,
+    },
     /// `best.json` and `windows.json` of an optimisation.
     Optimise {
         /// The best design.
@@ -109,6 +118,7 @@ impl ResultSet {
             Content::Optimise { .. } => Kind::Optimise,
             Content::Robust(_) => Kind::Robust,
             Content::Continuation(_) => Kind::Continuation,
+            Content::Runup { .. } => Kind::Runup,
         }
     }
 
@@ -121,6 +131,7 @@ impl ResultSet {
             Content::Optimise { best, .. } => &best.study,
             Content::Robust(r) => &r.study,
             Content::Continuation(c) => &c.study,
+            Content::Runup { report, .. } => &report.study,
         }
     }
 
@@ -133,6 +144,7 @@ impl ResultSet {
             Content::Optimise { best, .. } => &best.parameters,
             Content::Robust(r) => &r.parameters,
             Content::Continuation(c) => &c.parameters,
+            Content::Runup { report, .. } => &report.parameters,
         }
     }
 
@@ -155,7 +167,7 @@ impl ResultSet {
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
     /// Nothing to report.
-    #[error("{0}: no results found (expected summary.json, best.json, robust.json or bifurcations.json from simulate, sweep, map, optimise or continue, in the folder or its sub-folders)")]
+    #[error("{0}: no results found (expected summary.json, best.json, robust.json, bifurcations.json or runup.json from simulate, sweep, map, optimise, continue or runup, in the folder or its sub-folders)")]
     Empty(String),
     /// A result file is missing, truncated, damaged or of another version.
     #[error(transparent)]
@@ -182,7 +194,13 @@ fn load_dir(dir: &Path, rel: String) -> Result<Option<ResultSet>, ReportError> {
     let best = dir.join("best.json");
     let robust = dir.join("robust.json");
     let bifurcations = dir.join("bifurcations.json");
-    let content = if bifurcations.is_file() {
+    let runup = dir.join("runup.json");
+    let content = if runup.is_file() {
+        Content::Runup {
+            report: Box::new(read_json(&runup)?),
+            cycles: read_csv(&dir.join("runup.csv"))?,
+        }
+    } else if bifurcations.is_file() {
         Content::Continuation(Box::new(read_json(&bifurcations)?))
     } else if robust.is_file() {
         Content::Robust(Box::new(read_json(&robust)?))
@@ -298,6 +316,7 @@ pub fn build_named(dir: &Path, sets: &[ResultSet], folder: &str) -> Report {
     sections.extend(sections::design(sets));
     sections.extend(sections::robust(sets));
     sections.extend(sections::continuation(dir, sets));
+    sections.extend(sections::runup(dir, sets));
     sections.extend(sections::representatives(dir, sets));
     sections.push(sections::reproduce(sets));
     Report {

@@ -24,6 +24,7 @@ pub mod continuation;
 pub mod optimise;
 pub mod point;
 pub mod robust;
+pub mod runup;
 pub mod sweep;
 
 use crate::analysis::SolverSettings;

@@ -23,6 +23,8 @@ pub enum AnalysisKind {
     /// Continuation of periodic branches with located bifurcations
     /// (`[continuation]`).
     Continuation,
+    /// A transient run through a speed profile (`[runup]`).
+    Runup,
     /// Several studies and one report (`[suite]`).
     Suite,
 }
@@ -54,6 +56,8 @@ pub(crate) struct RawStudy {
     pub optimise: Option<toml::Value>,
     #[allow(dead_code)]
     pub continuation: Option<toml::Value>,
+    #[allow(dead_code)]
+    pub runup: Option<toml::Value>,
 }
 
 #[derive(Debug, Deserialize, Default)]

@@ -28,6 +28,7 @@
 
 pub mod basins;
 pub mod continuation;
+pub mod runup;
 pub mod spec;
 
 pub use spec::{Axis, Direction, MapSpec, Spacing, Start, SweepSpec};
