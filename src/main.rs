@@ -159,8 +159,44 @@ enum Command {
         /// `fresh` (default) or `continue` (each row a run-up along x).
         #[arg(long, value_enum)]
         start: Option<StartArg>,
+        /// Compute only shard K of N (rows K, K+N, ...) into OUT/shard-K-of-N.json; `merge` joins them.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
         #[command(flatten)]
         out: OutArgs,
+    },
+    /// Merge the shard files of a map (`map --shard K/N`) into the files one machine writes.
+    Merge {
+        #[command(flatten)]
+        common: Common,
+        /// Folders holding shard files (or the files).
+        #[arg(required = true, num_args = 1..)]
+        shards: Vec<PathBuf>,
+        #[command(flatten)]
+        out: OutArgs,
+    },
+    /// Write (and with --submit, submit) a Slurm job array that runs a map in shards, and its merge job.
+    Slurm {
+        #[command(flatten)]
+        common: Common,
+        /// Number of shards (array tasks).
+        #[arg(long)]
+        shards: usize,
+        /// Slurm partition.
+        #[arg(long)]
+        partition: Option<String>,
+        /// Time limit per task (Slurm syntax, e.g. 01:00:00).
+        #[arg(long, default_value = "01:00:00")]
+        time: String,
+        /// CPUs per task (RAYON_NUM_THREADS follows the allocation).
+        #[arg(long, default_value_t = 1)]
+        cpus_per_task: usize,
+        /// Run folder: scripts in OUT/slurm, shards in OUT/shards, the merged map in OUT/result.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Submit with sbatch (the array, then the merge with afterok).
+        #[arg(long)]
+        submit: bool,
     },
     /// Optimise backlash, damping (any declared keys) and the speed window; report stable windows.
     Optimise {
@@ -375,6 +411,26 @@ fn scan_axis(
             .map_err(|e| option_error(option, format!("{} = {v}: {e}", knob.name())))?;
     }
     Ok((knob, values))
+}
+
+/// `--shard K/N`: 1 <= K <= N.
+fn parse_shard(s: &str) -> Result<(usize, usize), StudyError> {
+    let bad = || {
+        option_error(
+            "--shard",
+            format!("`{s}` must be K/N with whole numbers 1 <= K <= N, e.g. 2/8"),
+        )
+    };
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let (k, n): (usize, usize) = (
+        k.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if k >= 1 && k <= n {
+        Ok((k, n))
+    } else {
+        Err(bad())
+    }
 }
 
 /// `--omega` / `--rpm` as overrides of the operating point.
@@ -932,11 +988,89 @@ fn run() -> Result<(), app::Error> {
             }
             run_job(&load_job(&common, opts)?, &out, false)?;
         }
+        Command::Merge {
+            common,
+            shards,
+            out,
+        } => {
+            // The overrides the shards ran with (their axes given as
+            // options): the study is loaded with them, and every shard's
+            // fingerprint must then match.
+            let files = gearchaos::results::shard::find_shards(&shards);
+            let first: Option<gearchaos::results::shard::ShardFile> = match files.first() {
+                Some(f) => Some(
+                    gearchaos::results::read_json(f)
+                        .map_err(|e| app::Error::Merge(e.to_string()))?,
+                ),
+                None => None,
+            };
+            let opts = first
+                .map(|f| f.overrides)
+                .unwrap_or_default()
+                .iter()
+                .filter(|o| !common.set.contains(o))
+                .map(|o| Override::parse_labelled(o, "the shard files' overrides"))
+                .collect::<Result<Vec<_>, _>>()?;
+            let job = load_job(&common, opts)?;
+            let Job::Map(study, spec) = &job else {
+                return Err(app::Error::Merge(format!(
+                    "{}: shards are of map studies; this study is not a map (analysis.kind = \"map\")",
+                    common.study.display()
+                )));
+            };
+            let dir = out.out.clone().unwrap_or_else(|| job.default_out());
+            let t0 = Instant::now();
+            let m = app::staged(&dir, &Bar::new(true), |d| {
+                app::merge(study, spec, &shards, d)
+            })?;
+            print_outcome(
+                study,
+                &Outcome::Map(Box::new(m)),
+                &dir,
+                t0.elapsed().as_secs_f64(),
+            );
+        }
+        Command::Slurm {
+            common,
+            shards,
+            partition,
+            time,
+            cpus_per_task,
+            out,
+            submit,
+        } => {
+            let job = load_job(&common, vec![])?;
+            let Job::Map(..) = &job else {
+                return Err(app::Error::Merge(format!(
+                    "{}: the Slurm array runs map studies in shards; this study is not a map",
+                    common.study.display()
+                )));
+            };
+            let dir = out.unwrap_or_else(|| job.default_out());
+            let scripts = slurm::write_scripts(&slurm::Plan {
+                exe: std::env::current_exe().map_err(|e| app::Error::Merge(e.to_string()))?,
+                study: std::fs::canonicalize(&common.study)
+                    .map_err(|e| app::Error::Merge(format!("{}: {e}", common.study.display())))?,
+                set: common.set.clone(),
+                shards,
+                partition,
+                time,
+                cpus_per_task,
+                dir: std::path::absolute(&dir).map_err(|e| app::Error::Merge(e.to_string()))?,
+            })
+            .map_err(app::Error::Merge)?;
+            println!("{}", scripts.command);
+            if submit {
+                let id = slurm::submit(&scripts).map_err(app::Error::Merge)?;
+                println!("submitted: {id}");
+            }
+        }
         Command::Map {
             common,
             x,
             y,
             start,
+            shard,
             out,
         } => {
             let mut opts = vec![kind_override("map")];
@@ -953,7 +1087,29 @@ fn run() -> Result<(), app::Error> {
                     "--start",
                 ));
             }
-            run_job(&load_job(&common, opts)?, &out, false)?;
+            let job = load_job(&common, opts)?;
+            match shard {
+                None => {
+                    run_job(&job, &out, false)?;
+                }
+                Some(sh) => {
+                    let (k, n) = parse_shard(&sh)?;
+                    let Job::Map(study, spec) = &job else {
+                        unreachable!("the map command sets analysis.kind")
+                    };
+                    let dir = out.out.clone().unwrap_or_else(|| job.default_out());
+                    let t0 = Instant::now();
+                    let (file, rows) =
+                        app::map_shard(study, spec, k, n, &dir, &Bar::new(out.quiet))?;
+                    println!(
+                        "{}: shard {k} of {n}, {rows} of {} rows in {:.1} s: {}",
+                        study.name,
+                        spec.y.points,
+                        t0.elapsed().as_secs_f64(),
+                        file.display()
+                    );
+                }
+            }
         }
         Command::Optimise {
             common,
@@ -1008,6 +1164,8 @@ fn run() -> Result<(), app::Error> {
     }
     Ok(())
 }
+
+mod slurm;
 
 fn main() -> ExitCode {
     install_interrupt_handler();

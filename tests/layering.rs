@@ -87,7 +87,9 @@ fn modules_import_only_lower_layers() {
     let mut seen = BTreeMap::new();
     for f in &all {
         let m = module_of(f);
-        if m == "lib" || m == "main" {
+        // The crate roots and the command line's own module (`slurm`, of
+        // `main.rs`): above every layer.
+        if m == "lib" || m == "main" || m == "slurm" {
             continue;
         }
         let Some(r) = rank(&m) else {

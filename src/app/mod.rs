@@ -78,6 +78,9 @@ pub enum Error {
     /// The report could not be built or written.
     #[error(transparent)]
     Report(#[from] ReportError),
+    /// Shards could not be merged.
+    #[error("cannot merge: {0}")]
+    Merge(String),
     /// A transient run failed (diverged).
     #[error("{study}: the transient run failed, so no results were written: {message}")]
     Runup {
@@ -124,7 +127,7 @@ impl Error {
     /// a failed write.
     pub fn exit_code(&self) -> u8 {
         match self {
-            Error::Study(_) | Error::TooLarge { .. } => 2,
+            Error::Study(_) | Error::TooLarge { .. } | Error::Merge(_) => 2,
             Error::Report(r) if r.is_input() => 2,
             _ => 1,
         }
@@ -617,6 +620,49 @@ pub fn map(
     progress.begin(spec.size() as u64, "cells");
     let m = crate::sweep::map(&study.case, spec, &|| progress.tick());
     progress.end();
+    if let Some(e) = all_failed(m.cells.iter().flatten()) {
+        return Err(e);
+    }
+    Ok(write_map(out, study, spec, &m)?)
+}
+
+/// Runs shard `k` of `n` of a map into `out/shard-k-of-n.json` (its rows:
+/// every n-th from row k - 1). Returns the file and the rows computed.
+pub fn map_shard(
+    study: &Study,
+    spec: &MapSpec,
+    k: usize,
+    n: usize,
+    out: &Path,
+    progress: &dyn Progress,
+) -> Result<(PathBuf, usize), Error> {
+    use crate::results::shard::{fingerprint, write_shard, ShardFile};
+    let rows = crate::sweep::shard_rows(spec.y.points, k, n);
+    progress.begin((rows.len() * spec.x.points) as u64, "cells");
+    let cells = crate::sweep::map_rows(&study.case, spec, &rows, &|| progress.tick());
+    progress.end();
+    let file = ShardFile {
+        study: study.name.clone(),
+        fingerprint: fingerprint(study, spec),
+        shard: k,
+        shards: n,
+        rows: spec.y.points,
+        overrides: study.overrides.clone(),
+        cells,
+    };
+    Ok((write_shard(out, &file)?, rows.len()))
+}
+
+/// Merges shard files in `dirs` into `out`: exactly the files a single
+/// `map` run writes.
+pub fn merge(
+    study: &Study,
+    spec: &MapSpec,
+    dirs: &[PathBuf],
+    out: &Path,
+) -> Result<MapSummary, Error> {
+    let m =
+        crate::results::shard::merge(study, spec, dirs).map_err(|e| Error::Merge(e.to_string()))?;
     if let Some(e) = all_failed(m.cells.iter().flatten()) {
         return Err(e);
     }

@@ -25,6 +25,7 @@ pub mod optimise;
 pub mod point;
 pub mod robust;
 pub mod runup;
+pub mod shard;
 pub mod sweep;
 
 use crate::analysis::SolverSettings;

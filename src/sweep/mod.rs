@@ -118,8 +118,22 @@ pub fn runs_of<T: PartialEq + Clone>(labels: &[T]) -> Vec<(usize, usize, T)> {
 
 // -------------------------------------------------------------- gear model
 
-/// What a sweep keeps of one gear operating point.
-#[derive(Debug, Clone)]
+/// `GearState` as a plain array in files (nalgebra is built without serde).
+mod state_serde {
+    use crate::model::GearState;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+    pub fn serialize<S: Serializer>(x: &GearState, s: S) -> Result<S::Ok, S::Error> {
+        let a: [f64; 10] = (*x).into();
+        a.serialize(s)
+    }
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<GearState, D::Error> {
+        Ok(GearState::from(<[f64; 10]>::deserialize(d)?))
+    }
+}
+
+/// What a sweep keeps of one gear operating point (serialisable exactly:
+/// shard files carry it between machines).
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SweepPoint {
     /// Swept value.
     pub value: f64,
@@ -165,6 +179,7 @@ pub struct SweepPoint {
     /// Committed integration steps.
     pub steps: u64,
     /// Final state in continuation units (physical when scales exist).
+    #[serde(with = "state_serde")]
     pub handover: GearState,
 }
 
@@ -344,29 +359,56 @@ pub struct MapResult {
 /// Runs a 2-D map: rows over y (in parallel), cells along x. A row whose
 /// y value makes the case invalid has every cell failed with the reason.
 pub fn map(case: &Case, spec: &MapSpec, tick: &(dyn Fn() + Sync)) -> MapResult {
-    let xs = spec.x.values();
-    let ys = spec.y.values();
-    let cells: Vec<Vec<PointOutcome>> = ys
-        .par_iter()
-        .map(|&y| match spec.y.param.apply(case, y) {
-            Ok(row) => {
-                let model = GearSweep::new(&row, spec.x.param);
-                run_path(&model, &xs, spec.start, tick)
-            }
-            Err(e) => xs
-                .iter()
-                .map(|_| {
-                    tick();
-                    Err(e.clone())
-                })
-                .collect(),
-        })
+    let rows: Vec<usize> = (0..spec.y.points).collect();
+    let cells = map_rows(case, spec, &rows, tick)
+        .into_iter()
+        .map(|(_, r)| r)
         .collect();
     MapResult {
-        x: xs,
-        y: ys,
+        x: spec.x.values(),
+        y: spec.y.values(),
         cells,
     }
+}
+
+/// The rows of a shard `k` of `n` (1-based `k`): every `n`-th row from
+/// row `k - 1`, interleaved so that each shard gets its share of the slow
+/// and the fast rows.
+pub fn shard_rows(rows: usize, k: usize, n: usize) -> Vec<usize> {
+    (k - 1..rows).step_by(n).collect()
+}
+
+/// Runs the map rows `rows` (indices into the y values), in parallel; a
+/// row is a unit of work (a continuation path along x stays whole).
+pub fn map_rows(
+    case: &Case,
+    spec: &MapSpec,
+    rows: &[usize],
+    tick: &(dyn Fn() + Sync),
+) -> Vec<(usize, Vec<PointOutcome>)> {
+    let xs = spec.x.values();
+    let ys = spec.y.values();
+    rows.par_iter()
+        .map(|&j| (j, ys[j]))
+        .map(|(j, y)| {
+            (
+                j,
+                match spec.y.param.apply(case, y) {
+                    Ok(row) => {
+                        let model = GearSweep::new(&row, spec.x.param);
+                        run_path(&model, &xs, spec.start, tick)
+                    }
+                    Err(e) => xs
+                        .iter()
+                        .map(|_| {
+                            tick();
+                            Err(e.clone())
+                        })
+                        .collect(),
+                },
+            )
+        })
+        .collect()
 }
 
 /// The class of a sweep point: a motion class, or failed.

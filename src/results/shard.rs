@@ -1,0 +1,212 @@
+//! Shard files of a map run on several machines (`--shard K/N`) and their
+//! merge: `shard-K-of-N.json` holds the finished rows of one shard with a
+//! fingerprint of the study (every parameter, the solver, the map spec and
+//! the tool version), so that shards of another study, another version or
+//! another shard count are refused by `gearchaos merge`.
+
+use super::{read_json, write_json, OutputError, ParameterRecord, ReadError};
+use crate::study::Study;
+use crate::sweep::{MapResult, MapSpec, PointOutcome};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// One shard's rows.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ShardFile {
+    /// Study name.
+    pub study: String,
+    /// Fingerprint of the study and the map ([`fingerprint`]).
+    pub fingerprint: String,
+    /// This shard (1-based).
+    pub shard: usize,
+    /// Shard count.
+    pub shards: usize,
+    /// Rows of the whole map.
+    pub rows: usize,
+    /// `KEY=VALUE` overrides the shard ran with (command-line axes and
+    /// `--set`): `merge` loads the study with them.
+    pub overrides: Vec<String>,
+    /// `(row index, cells along x)`.
+    pub cells: Vec<(usize, Vec<PointOutcome>)>,
+}
+
+/// FNV-1a (64 bit) of the study's parameter record and the map spec as
+/// JSON: equal exactly when every input of the computation is equal.
+pub fn fingerprint(study: &Study, spec: &MapSpec) -> String {
+    let text =
+        serde_json::to_string(&(ParameterRecord::of(study), spec)).expect("parameters serialise");
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// The file name of shard `k` of `n`.
+pub fn shard_name(k: usize, n: usize) -> String {
+    format!("shard-{k}-of-{n}.json")
+}
+
+/// Writes a shard file into `dir`.
+pub fn write_shard(dir: &Path, s: &ShardFile) -> Result<PathBuf, OutputError> {
+    super::create_dir(dir)?;
+    let name = shard_name(s.shard, s.shards);
+    write_json(dir, &name, s)?;
+    Ok(dir.join(name))
+}
+
+/// Why shards cannot be merged.
+#[derive(Debug, thiserror::Error)]
+pub enum MergeError {
+    /// A file could not be read.
+    #[error(transparent)]
+    Read(#[from] ReadError),
+    /// No shard file in the folders.
+    #[error("no shard files (shard-K-of-N.json) in {0}")]
+    None(String),
+    /// A shard of another study, version or shard count.
+    #[error("{file}: {message}")]
+    Foreign {
+        /// The file.
+        file: String,
+        /// What differs.
+        message: String,
+    },
+    /// The same shard twice.
+    #[error("shard {shard} of {shards} is given twice: {first} and {second}")]
+    Duplicate {
+        /// Shard.
+        shard: usize,
+        /// Count.
+        shards: usize,
+        /// One file.
+        first: String,
+        /// The other.
+        second: String,
+    },
+    /// Shards missing.
+    #[error("shard(s) {missing:?} of {shards} missing; the folders given hold shards {present:?}")]
+    Missing {
+        /// The missing ones.
+        missing: Vec<usize>,
+        /// Count.
+        shards: usize,
+        /// Those found.
+        present: Vec<usize>,
+    },
+}
+
+/// The shard files in `dirs` (each a folder holding shard files, or a
+/// shard file itself), sorted by path.
+pub fn find_shards(dirs: &[PathBuf]) -> Vec<PathBuf> {
+    let mut out = vec![];
+    for d in dirs {
+        if d.is_file() {
+            out.push(d.clone());
+        } else if let Ok(rd) = std::fs::read_dir(d) {
+            for e in rd.flatten() {
+                let p = e.path();
+                let n = p
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                if n.starts_with("shard-") && n.ends_with(".json") {
+                    out.push(p);
+                }
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// Merges the shards in `dirs` into the map of `study`: every shard of one
+/// count present once, all of this study's fingerprint, every row once.
+pub fn merge(study: &Study, spec: &MapSpec, dirs: &[PathBuf]) -> Result<MapResult, MergeError> {
+    let files = find_shards(dirs);
+    if files.is_empty() {
+        return Err(MergeError::None(
+            dirs.iter()
+                .map(|d| d.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+        ));
+    }
+    let want = fingerprint(study, spec);
+    let mut shards: Vec<(PathBuf, ShardFile)> = vec![];
+    for f in files {
+        let s: ShardFile = read_json(&f)?;
+        let foreign = |message: String| MergeError::Foreign {
+            file: f.display().to_string(),
+            message,
+        };
+        if s.fingerprint != want {
+            return Err(foreign(format!(
+                "a shard of another study or settings (`{}`, fingerprint {}; this study `{}` has {want}): merge the shards with the study file and --set options they were run with",
+                s.study, s.fingerprint, study.name
+            )));
+        }
+        if let Some((p, first)) = shards.first() {
+            if s.shards != first.shards {
+                return Err(foreign(format!(
+                    "one of {} shards, but {} is one of {}",
+                    s.shards,
+                    p.display(),
+                    first.shards
+                )));
+            }
+        }
+        if let Some((p, _)) = shards.iter().find(|(_, o)| o.shard == s.shard) {
+            return Err(MergeError::Duplicate {
+                shard: s.shard,
+                shards: s.shards,
+                first: p.display().to_string(),
+                second: f.display().to_string(),
+            });
+        }
+        shards.push((f, s));
+    }
+    let n = shards[0].1.shards;
+    let present: Vec<usize> = {
+        let mut v: Vec<usize> = shards.iter().map(|s| s.1.shard).collect();
+        v.sort_unstable();
+        v
+    };
+    let missing: Vec<usize> = (1..=n).filter(|k| !present.contains(k)).collect();
+    if !missing.is_empty() {
+        return Err(MergeError::Missing {
+            missing,
+            shards: n,
+            present,
+        });
+    }
+    let rows = spec.y.points;
+    let mut cells: Vec<Option<Vec<PointOutcome>>> = vec![None; rows];
+    for (f, s) in shards {
+        for (j, row) in s.cells {
+            let bad = j >= rows || cells[j].is_some() || row.len() != spec.x.points;
+            if bad {
+                return Err(MergeError::Foreign {
+                    file: f.display().to_string(),
+                    message: format!(
+                        "row {j} is out of place (duplicated, out of range or of the wrong length)"
+                    ),
+                });
+            }
+            cells[j] = Some(row);
+        }
+    }
+    if let Some(j) = cells.iter().position(Option::is_none) {
+        return Err(MergeError::Missing {
+            missing: vec![j % n + 1],
+            shards: n,
+            present: (1..=n).collect(),
+        });
+    }
+    Ok(MapResult {
+        x: spec.x.values(),
+        y: spec.y.values(),
+        cells: cells.into_iter().map(|c| c.expect("checked")).collect(),
+    })
+}

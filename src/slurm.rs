@@ -1,0 +1,135 @@
+//! Slurm job-array scripts for a sharded map (`gearchaos slurm`): one array
+//! task per shard (`RAYON_NUM_THREADS` from the allocation), a merge job
+//! that depends on the whole array (`afterok`), and the `sbatch` commands.
+//! Part of the command-line tool, not the library: it writes scripts that
+//! call this executable.
+
+use std::path::{Path, PathBuf};
+
+/// What to write.
+pub struct Plan {
+    /// This executable (absolute).
+    pub exe: PathBuf,
+    /// The study file (absolute).
+    pub study: PathBuf,
+    /// `--set` overrides, passed on to every task and the merge.
+    pub set: Vec<String>,
+    /// Shards (array tasks).
+    pub shards: usize,
+    /// Partition.
+    pub partition: Option<String>,
+    /// Time limit per task.
+    pub time: String,
+    /// CPUs per task.
+    pub cpus_per_task: usize,
+    /// Run folder (absolute).
+    pub dir: PathBuf,
+}
+
+/// The written scripts.
+pub struct Scripts {
+    /// The array script.
+    pub array: PathBuf,
+    /// The merge script.
+    pub merge: PathBuf,
+    /// The shell command that submits both.
+    pub command: String,
+}
+
+/// Single-quoted for sh.
+fn quote(s: &str) -> String {
+    format!("'{}'", s.replace('\'', "'\\''"))
+}
+
+fn q(p: &Path) -> String {
+    quote(&p.display().to_string())
+}
+
+/// Writes `dir/slurm/array.sbatch` and `dir/slurm/merge.sbatch`.
+pub fn write_scripts(p: &Plan) -> Result<Scripts, String> {
+    if p.shards == 0 || p.shards > 100_000 {
+        return Err(format!(
+            "option `--shards`: {} is out of range; accepted: whole number 1 <= value <= 100000",
+            p.shards
+        ));
+    }
+    if p.cpus_per_task == 0 {
+        return Err("option `--cpus-per-task`: accepted: whole number >= 1".into());
+    }
+    let sdir = p.dir.join("slurm");
+    std::fs::create_dir_all(&sdir).map_err(|e| format!("{}: {e}", sdir.display()))?;
+    let sets: String = p
+        .set
+        .iter()
+        .map(|s| format!(" --set {}", quote(s)))
+        .collect();
+    let part = p
+        .partition
+        .as_ref()
+        .map(|x| format!("#SBATCH --partition={x}\n"))
+        .unwrap_or_default();
+    let head = |name: &str, log: &str| {
+        format!(
+            "#!/bin/sh\n#SBATCH --job-name={name}\n{part}#SBATCH --time={}\n#SBATCH --output={}\n",
+            p.time,
+            p.dir.join("slurm").join(log).display()
+        )
+    };
+    let array = format!(
+        "{}#SBATCH --array=1-{n}\n#SBATCH --cpus-per-task={c}\n#SBATCH --ntasks=1\nset -eu\nexport RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-{c}}}\"\nexec {exe} map {study}{sets} --quiet --shard \"$SLURM_ARRAY_TASK_ID/{n}\" --out {shards}\n",
+        head("gearchaos-shards", "shard-%a.log"),
+        n = p.shards,
+        c = p.cpus_per_task,
+        exe = q(&p.exe),
+        study = q(&p.study),
+        shards = q(&p.dir.join("shards")),
+    );
+    let merge = format!(
+        "{}#SBATCH --cpus-per-task=1\n#SBATCH --ntasks=1\nset -eu\nexport RAYON_NUM_THREADS=1\nexec {exe} merge {study}{sets} {shards} --quiet --out {result}\n",
+        head("gearchaos-merge", "merge.log"),
+        exe = q(&p.exe),
+        study = q(&p.study),
+        shards = q(&p.dir.join("shards")),
+        result = q(&p.dir.join("result")),
+    );
+    let (a, m) = (sdir.join("array.sbatch"), sdir.join("merge.sbatch"));
+    std::fs::write(&a, array).map_err(|e| format!("{}: {e}", a.display()))?;
+    std::fs::write(&m, merge).map_err(|e| format!("{}: {e}", m.display()))?;
+    let command = format!(
+        "jid=$(sbatch --parsable {}) && sbatch --dependency=afterok:\"${{jid%%;*}}\" {}",
+        q(&a),
+        q(&m)
+    );
+    Ok(Scripts {
+        array: a,
+        merge: m,
+        command,
+    })
+}
+
+/// Submits the array, then the merge depending on it; returns the job ids.
+pub fn submit(s: &Scripts) -> Result<String, String> {
+    let run = |args: &[&str]| -> Result<String, String> {
+        let o = std::process::Command::new("sbatch")
+            .args(args)
+            .output()
+            .map_err(|e| format!("cannot run sbatch (is Slurm installed here?): {e}"))?;
+        if !o.status.success() {
+            return Err(format!(
+                "sbatch failed: {}",
+                String::from_utf8_lossy(&o.stderr).trim()
+            ));
+        }
+        Ok(String::from_utf8_lossy(&o.stdout)
+            .trim()
+            .split(';')
+            .next()
+            .unwrap_or("")
+            .to_string())
+    };
+    let a = s.array.display().to_string();
+    let m = s.merge.display().to_string();
+    let array = run(&["--parsable", &a])?;
+    let merge = run(&["--parsable", &format!("--dependency=afterok:{array}"), &m])?;
+    Ok(format!("array job {array}, merge job {merge}"))
+}

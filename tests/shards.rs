@@ -1,0 +1,214 @@
+//! Maps in shards: `map --shard K/N` on several machines (here: processes)
+//! and `merge` give exactly the files of one run, byte for byte; missing,
+//! duplicated and foreign shards are clear errors; the Slurm scripts run
+//! the same shards (executed here with the array variables a Slurm node
+//! would set) and their merge.
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const AXES: [&str; 4] = ["--x", "omega:0.3:1.2:9", "--y", "backlash:0.05:0.15:6"];
+
+fn gearchaos(args: &[&str], threads: &str) -> (bool, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+        .args(args)
+        .env("RAYON_NUM_THREADS", threads)
+        .output()
+        .unwrap();
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .map(|e| {
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+fn shard(k: usize, n: usize, out: &Path, extra: &[&str]) {
+    let s = format!("{k}/{n}");
+    let mut a = vec!["map", "studies/seed-map.toml"];
+    a.extend(AXES);
+    a.extend(extra);
+    a.extend(["--shard", &s, "--quiet", "--out", out.to_str().unwrap()]);
+    let (ok, err) = gearchaos(&a, "1");
+    assert!(ok, "{err}");
+}
+
+fn single(out: &Path) {
+    let mut a = vec!["map", "studies/seed-map.toml"];
+    a.extend(AXES);
+    a.extend(["--quiet", "--out", out.to_str().unwrap()]);
+    let (ok, err) = gearchaos(&a, "2");
+    assert!(ok, "{err}");
+}
+
+fn merge(dirs: &[&Path], out: &Path) -> (bool, String) {
+    let mut a = vec!["merge".to_string(), "studies/seed-map.toml".to_string()];
+    a.extend(dirs.iter().map(|d| d.display().to_string()));
+    a.extend(["--quiet".into(), "--out".into(), out.display().to_string()]);
+    let r: Vec<&str> = a.iter().map(String::as_str).collect();
+    gearchaos(&r, "1")
+}
+
+#[test]
+fn four_shards_merge_into_the_single_run_byte_for_byte() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    single(&d.join("single"));
+    // Shards in separate folders, as separate machines would write them.
+    for k in 1..=4 {
+        shard(k, 4, &d.join(format!("s{k}")), &[]);
+    }
+    let dirs: Vec<PathBuf> = (1..=4).map(|k| d.join(format!("s{k}"))).collect();
+    let refs: Vec<&Path> = dirs.iter().map(PathBuf::as_path).collect();
+    let (ok, err) = merge(&refs, &d.join("merged"));
+    assert!(ok, "{err}");
+    let (a, b) = (files(&d.join("single")), files(&d.join("merged")));
+    assert_eq!(
+        a.iter().map(|f| &f.0).collect::<Vec<_>>(),
+        b.iter().map(|f| &f.0).collect::<Vec<_>>()
+    );
+    for (x, y) in a.iter().zip(&b) {
+        assert!(x.1 == y.1, "{} differs", x.0);
+    }
+    // The interleaved rows: shard 1 of 4 holds rows 0 and 4 of 6.
+    let s1: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("s1/shard-1-of-4.json")).unwrap())
+            .unwrap();
+    let rows: Vec<u64> = s1["cells"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c[0].as_u64().unwrap())
+        .collect();
+    assert_eq!(rows, vec![0, 4]);
+
+    // Missing shard.
+    let (ok, err) = merge(&refs[..3], &d.join("m2"));
+    assert!(!ok && err.contains("shard(s) [4] of 4 missing"), "{err}");
+    assert!(!d.join("m2").exists());
+    // Duplicated shard: shard 2 given twice (a copy in another folder).
+    std::fs::create_dir_all(d.join("dup")).unwrap();
+    std::fs::copy(
+        d.join("s2/shard-2-of-4.json"),
+        d.join("dup/shard-2-of-4.json"),
+    )
+    .unwrap();
+    let mut with_dup = refs.clone();
+    let dup = d.join("dup");
+    with_dup.push(&dup);
+    let (ok, err) = merge(&with_dup, &d.join("m3"));
+    assert!(!ok && err.contains("shard 2 of 4 is given twice"), "{err}");
+    // A shard of other settings (another damping ratio).
+    let other = d.join("other");
+    shard(3, 4, &other, &["--set", "mesh.damping_ratio=0.05"]);
+    let mut foreign = refs[..2].to_vec();
+    foreign.push(&other);
+    foreign.push(refs[3]);
+    let (ok, err) = merge(&foreign, &d.join("m4"));
+    assert!(!ok && err.contains("another study or settings"), "{err}");
+    // Mixed shard counts.
+    let three = d.join("three");
+    shard(1, 3, &three, &[]);
+    let (ok, err) = merge(&[refs[0], &three], &d.join("m5"));
+    assert!(!ok && err.contains("shards"), "{err}");
+    // A bad --shard.
+    let mut a = vec!["map", "studies/seed-map.toml"];
+    a.extend(AXES);
+    a.extend(["--shard", "5/4", "--out", d.to_str().unwrap()]);
+    let (ok, err) = gearchaos(&a, "1");
+    assert!(!ok && err.contains("--shard"), "{err}");
+}
+
+/// The generated Slurm scripts, run the way Slurm runs them: the array
+/// script once per task with SLURM_ARRAY_TASK_ID and SLURM_CPUS_PER_TASK
+/// set, then the merge script. (A real single-node cluster is not started
+/// here; see the README.)
+#[test]
+fn slurm_scripts_run_the_shards_and_the_merge() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let study = d.join("m.toml");
+    let base = std::fs::canonicalize("studies/seed-map.toml").unwrap();
+    std::fs::write(
+        &study,
+        format!(
+            "extends = \"{}\"\nname = \"m\"\n[map]\nx_from = 0.3\nx_to = 1.2\nx_points = 7\ny_from = 0.05\ny_to = 0.15\ny_points = 5\n",
+            base.display()
+        ),
+    )
+    .unwrap();
+    let run = d.join("run");
+    let o = Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+        .args([
+            "slurm",
+            study.to_str().unwrap(),
+            "--shards",
+            "3",
+            "--cpus-per-task",
+            "2",
+            "--partition",
+            "debug",
+            "--out",
+        ])
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let cmd = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        cmd.contains("sbatch --parsable") && cmd.contains("--dependency=afterok:"),
+        "{cmd}"
+    );
+    let array = std::fs::read_to_string(run.join("slurm/array.sbatch")).unwrap();
+    for s in [
+        "#SBATCH --array=1-3",
+        "#SBATCH --cpus-per-task=2",
+        "#SBATCH --partition=debug",
+        "RAYON_NUM_THREADS",
+    ] {
+        assert!(array.contains(s), "{s} missing:\n{array}");
+    }
+    for k in 1..=3 {
+        let st = Command::new("sh")
+            .arg(run.join("slurm/array.sbatch"))
+            .env("SLURM_ARRAY_TASK_ID", k.to_string())
+            .env("SLURM_CPUS_PER_TASK", "1")
+            .status()
+            .unwrap();
+        assert!(st.success());
+    }
+    let st = Command::new("sh")
+        .arg(run.join("slurm/merge.sbatch"))
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let single = d.join("single");
+    let (ok, err) = gearchaos(
+        &[
+            "map",
+            study.to_str().unwrap(),
+            "--quiet",
+            "--out",
+            single.to_str().unwrap(),
+        ],
+        "2",
+    );
+    assert!(ok, "{err}");
+    let (a, b) = (files(&single), files(&run.join("result")));
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert!(x.0 == y.0 && x.1 == y.1, "{} differs", x.0);
+    }
+}
