@@ -162,6 +162,9 @@ enum Command {
         /// Compute only shard K of N (rows K, K+N, ...) into OUT/shard-K-of-N.json; `merge` joins them.
         #[arg(long, value_name = "K/N")]
         shard: Option<String>,
+        /// Skip the rows an interrupted run (or shard) has journalled.
+        #[arg(long)]
+        resume: bool,
         #[command(flatten)]
         out: OutArgs,
     },
@@ -1071,6 +1074,7 @@ fn run() -> Result<(), app::Error> {
             y,
             start,
             shard,
+            resume,
             out,
         } => {
             let mut opts = vec![kind_override("map")];
@@ -1088,21 +1092,35 @@ fn run() -> Result<(), app::Error> {
                 ));
             }
             let job = load_job(&common, opts)?;
+            let Job::Map(study, spec) = &job else {
+                unreachable!("the map command sets analysis.kind")
+            };
+            let dir = out.out.clone().unwrap_or_else(|| job.default_out());
+            check_resources(&job, out.max_memory)?;
+            let t0 = Instant::now();
+            let bar = Bar::new(out.quiet);
             match shard {
                 None => {
-                    run_job(&job, &out, false)?;
+                    let (m, from_journal, computed) =
+                        app::map_journaled(study, spec, &dir, resume, &bar)?;
+                    if resume {
+                        println!(
+                            "resumed: {from_journal} rows from the journal, {computed} computed"
+                        );
+                    }
+                    print_outcome(
+                        study,
+                        &Outcome::Map(Box::new(m)),
+                        &dir,
+                        t0.elapsed().as_secs_f64(),
+                    );
                 }
                 Some(sh) => {
                     let (k, n) = parse_shard(&sh)?;
-                    let Job::Map(study, spec) = &job else {
-                        unreachable!("the map command sets analysis.kind")
-                    };
-                    let dir = out.out.clone().unwrap_or_else(|| job.default_out());
-                    let t0 = Instant::now();
-                    let (file, rows) =
-                        app::map_shard(study, spec, k, n, &dir, &Bar::new(out.quiet))?;
+                    let (file, rows, computed) =
+                        app::map_shard(study, spec, (k, n), &dir, resume, &bar)?;
                     println!(
-                        "{}: shard {k} of {n}, {rows} of {} rows in {:.1} s: {}",
+                        "{}: shard {k} of {n}, {rows} of {} rows ({computed} computed now) in {:.1} s: {}",
                         study.name,
                         spec.y.points,
                         t0.elapsed().as_secs_f64(),

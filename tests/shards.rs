@@ -212,3 +212,84 @@ fn slurm_scripts_run_the_shards_and_the_merge() {
         assert!(x.0 == y.0 && x.1 == y.1, "{} differs", x.0);
     }
 }
+
+/// Complete lines of a journal (a torn last line does not count).
+fn journal_rows(path: &Path) -> usize {
+    std::fs::read_to_string(path)
+        .map(|t| {
+            t.split_inclusive('\n')
+                .filter(|l| l.ends_with('\n'))
+                .count()
+        })
+        .unwrap_or(0)
+}
+
+/// A map killed (SIGKILL) three times at seeded random moments and
+/// resumed each time equals the uninterrupted run byte for byte, and no
+/// resumed run recomputes a journalled row.
+#[test]
+fn a_map_killed_and_resumed_equals_the_uninterrupted_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let axes = ["--x", "omega:0.2:1.6:48", "--y", "backlash:0.02:0.2:16"];
+    let whole = d.join("whole");
+    let mut a = vec!["map", "studies/seed-map.toml"];
+    a.extend(axes);
+    a.extend(["--quiet", "--out", whole.to_str().unwrap()]);
+    let (ok, err) = gearchaos(&a, "1");
+    assert!(ok, "{err}");
+    let out = d.join("killed");
+    let journal = d.join(".killed.journal");
+    let spawn = |resume: bool| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_gearchaos"));
+        c.args(["map", "studies/seed-map.toml"])
+            .args(axes)
+            .args(["--quiet", "--out"])
+            .arg(&out)
+            .env("RAYON_NUM_THREADS", "1")
+            .stdout(std::process::Stdio::piped());
+        if resume {
+            c.arg("--resume");
+        }
+        c.spawn().unwrap()
+    };
+    // Seeded kill moments (LCG), 300 - 700 ms into each run (the whole map
+    // takes about 5 s on one thread here).
+    let mut state: u64 = 12345;
+    let mut next = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        300 + (state >> 33) % 400
+    };
+    let mut killed = 0;
+    for round in 0..3 {
+        let mut child = spawn(round > 0);
+        std::thread::sleep(std::time::Duration::from_millis(next()));
+        if child.try_wait().unwrap().is_none() {
+            child.kill().unwrap();
+            killed += 1;
+        }
+        let _ = child.wait();
+    }
+    assert!(killed >= 2, "only {killed} runs were killed mid-run");
+    let before = journal_rows(&journal);
+    assert!(before > 0 && before < 16, "{before} rows journalled");
+    let o = spawn(true).wait_with_output().unwrap();
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    let want = format!(
+        "resumed: {before} rows from the journal, {} computed",
+        16 - before
+    );
+    assert!(text.contains(&want), "{text} (expected `{want}`)");
+    assert!(
+        !journal.exists(),
+        "the journal is removed once the results are in place"
+    );
+    let (x, y) = (files(&whole), files(&out));
+    assert_eq!(x.len(), y.len());
+    for (p, q) in x.iter().zip(&y) {
+        assert!(p.0 == q.0 && p.1 == q.1, "{} differs", p.0);
+    }
+}

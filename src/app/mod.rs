@@ -626,21 +626,102 @@ pub fn map(
     Ok(write_map(out, study, spec, &m)?)
 }
 
+/// Rows of a journalled map run.
+struct JournaledRows {
+    journal: crate::results::journal::Journal,
+    rows: Vec<(usize, Vec<crate::sweep::PointOutcome>)>,
+    computed: usize,
+}
+
+/// The rows of `rows` not in the journal at `journal`, computed and
+/// journalled as they finish; with the journalled ones, every row of
+/// `rows` in order, and how many were computed now.
+fn journaled_rows(
+    study: &Study,
+    spec: &MapSpec,
+    rows: &[usize],
+    journal: &Path,
+    resume: bool,
+    progress: &dyn Progress,
+) -> Result<JournaledRows, Error> {
+    use crate::results::journal::Journal;
+    let fp = crate::results::shard::fingerprint(study, spec);
+    let (j, mut done) =
+        Journal::open(journal, &fp, resume).map_err(|m| Error::Merge(format!("journal {m}")))?;
+    done.retain(|r, _| rows.contains(r));
+    let todo: Vec<usize> = rows
+        .iter()
+        .copied()
+        .filter(|r| !done.contains_key(r))
+        .collect();
+    progress.begin((todo.len() * spec.x.points) as u64, "cells");
+    let fresh = crate::sweep::map_rows(
+        &study.case,
+        spec,
+        &todo,
+        &|| progress.tick(),
+        &|r, cells| j.append(r, cells),
+    );
+    progress.end();
+    let computed = fresh.len();
+    done.extend(fresh);
+    Ok(JournaledRows {
+        journal: j,
+        rows: done.into_iter().collect(),
+        computed,
+    })
+}
+
+/// A map run with its checkpoint journal beside `out`
+/// ([`crate::results::journal`]): with `resume`, the rows journalled by an
+/// interrupted run are not recomputed. Returns the summary, the rows taken
+/// from the journal and the rows computed.
+pub fn map_journaled(
+    study: &Study,
+    spec: &MapSpec,
+    out: &Path,
+    resume: bool,
+    progress: &dyn Progress,
+) -> Result<(MapSummary, usize, usize), Error> {
+    let rows: Vec<usize> = (0..spec.y.points).collect();
+    let journal = crate::results::journal::journal_path(out);
+    let JournaledRows {
+        journal: j,
+        rows: cells,
+        computed,
+    } = journaled_rows(study, spec, &rows, &journal, resume, progress)?;
+    let m = crate::sweep::MapResult {
+        x: spec.x.values(),
+        y: spec.y.values(),
+        cells: cells.into_iter().map(|(_, c)| c).collect(),
+    };
+    if let Some(e) = all_failed(m.cells.iter().flatten()) {
+        return Err(e);
+    }
+    let summary = staged(out, progress, |d| Ok(write_map(d, study, spec, &m)?))?;
+    j.remove();
+    Ok((summary, rows.len() - computed, computed))
+}
+
 /// Runs shard `k` of `n` of a map into `out/shard-k-of-n.json` (its rows:
-/// every n-th from row k - 1). Returns the file and the rows computed.
+/// every n-th from row k - 1), journalled in `out/shard-k-of-n.journal`.
+/// Returns the file, the rows of the shard and the rows computed now.
 pub fn map_shard(
     study: &Study,
     spec: &MapSpec,
-    k: usize,
-    n: usize,
+    (k, n): (usize, usize),
     out: &Path,
+    resume: bool,
     progress: &dyn Progress,
-) -> Result<(PathBuf, usize), Error> {
+) -> Result<(PathBuf, usize, usize), Error> {
     use crate::results::shard::{fingerprint, write_shard, ShardFile};
     let rows = crate::sweep::shard_rows(spec.y.points, k, n);
-    progress.begin((rows.len() * spec.x.points) as u64, "cells");
-    let cells = crate::sweep::map_rows(&study.case, spec, &rows, &|| progress.tick());
-    progress.end();
+    let journal = out.join(format!("shard-{k}-of-{n}.journal"));
+    let JournaledRows {
+        journal: j,
+        rows: cells,
+        computed,
+    } = journaled_rows(study, spec, &rows, &journal, resume, progress)?;
     let file = ShardFile {
         study: study.name.clone(),
         fingerprint: fingerprint(study, spec),
@@ -650,7 +731,9 @@ pub fn map_shard(
         overrides: study.overrides.clone(),
         cells,
     };
-    Ok((write_shard(out, &file)?, rows.len()))
+    let path = write_shard(out, &file)?;
+    j.remove();
+    Ok((path, rows.len(), computed))
 }
 
 /// Merges shard files in `dirs` into `out`: exactly the files a single

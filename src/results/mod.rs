@@ -21,6 +21,7 @@
 
 pub mod basins;
 pub mod continuation;
+pub mod journal;
 pub mod optimise;
 pub mod point;
 pub mod robust;

@@ -360,7 +360,7 @@ pub struct MapResult {
 /// y value makes the case invalid has every cell failed with the reason.
 pub fn map(case: &Case, spec: &MapSpec, tick: &(dyn Fn() + Sync)) -> MapResult {
     let rows: Vec<usize> = (0..spec.y.points).collect();
-    let cells = map_rows(case, spec, &rows, tick)
+    let cells = map_rows(case, spec, &rows, tick, &|_, _| {})
         .into_iter()
         .map(|(_, r)| r)
         .collect();
@@ -379,12 +379,14 @@ pub fn shard_rows(rows: usize, k: usize, n: usize) -> Vec<usize> {
 }
 
 /// Runs the map rows `rows` (indices into the y values), in parallel; a
-/// row is a unit of work (a continuation path along x stays whole).
+/// row is a unit of work (a continuation path along x stays whole), handed
+/// to `on_row` as soon as it is finished (the checkpoint journal).
 pub fn map_rows(
     case: &Case,
     spec: &MapSpec,
     rows: &[usize],
     tick: &(dyn Fn() + Sync),
+    on_row: &(dyn Fn(usize, &[PointOutcome]) + Sync),
 ) -> Vec<(usize, Vec<PointOutcome>)> {
     let xs = spec.x.values();
     let ys = spec.y.values();
@@ -408,6 +410,7 @@ pub fn map_rows(
                 },
             )
         })
+        .inspect(|(j, row)| on_row(*j, row))
         .collect()
 }
 

@@ -1,0 +1,125 @@
+//! The checkpoint journal of a map run: every finished row (the unit of
+//! work: a continuation path along x stays whole) is appended as one JSON
+//! line and flushed to disk, so a run killed at any moment (SIGKILL
+//! included) and started again with `--resume` skips the journalled rows
+//! and recomputes only the rest. The final files are written only from the
+//! complete set of rows, so a resumed run's files are byte for byte those
+//! of an uninterrupted run.
+//!
+//! The journal is `.<out name>.journal` beside the output folder (the
+//! staging folder of a run is per process; the journal must outlive it),
+//! or `shard-K-of-N.journal` inside a shard's folder. Lines carry the
+//! study fingerprint; lines of another study, and a torn last line, are
+//! ignored. It is removed once the results are in place.
+
+use crate::sweep::PointOutcome;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+#[derive(Serialize, Deserialize)]
+struct Line {
+    fingerprint: String,
+    row: usize,
+    cells: Vec<PointOutcome>,
+}
+
+/// An open journal.
+pub struct Journal {
+    path: PathBuf,
+    fingerprint: String,
+    file: Mutex<std::fs::File>,
+}
+
+/// The journal beside output folder `out`.
+pub fn journal_path(out: &Path) -> PathBuf {
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "results".into());
+    let parent = match out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    parent.join(format!(".{name}.journal"))
+}
+
+impl Journal {
+    /// Opens the journal at `path`: with `resume`, the rows already in it
+    /// (of this fingerprint) are returned and new rows appended; without,
+    /// it starts empty.
+    pub fn open(
+        path: &Path,
+        fingerprint: &str,
+        resume: bool,
+    ) -> Result<(Journal, BTreeMap<usize, Vec<PointOutcome>>), String> {
+        let mut done = BTreeMap::new();
+        if resume {
+            if let Ok(text) = std::fs::read_to_string(path) {
+                for l in text.split_inclusive('\n') {
+                    // A line without its newline was torn by the kill.
+                    if !l.ends_with('\n') {
+                        break;
+                    }
+                    if let Ok(line) = serde_json::from_str::<Line>(l) {
+                        if line.fingerprint == fingerprint {
+                            done.insert(line.row, line.cells);
+                        }
+                    }
+                }
+            }
+        }
+        if let Some(p) = path.parent() {
+            std::fs::create_dir_all(p).map_err(|e| format!("{}: {e}", p.display()))?;
+        }
+        // Rewrite the valid lines (dropping a torn tail), then append.
+        let mut file =
+            std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        for (row, cells) in &done {
+            let line = Line {
+                fingerprint: fingerprint.to_string(),
+                row: *row,
+                cells: cells.clone(),
+            };
+            writeln!(
+                file,
+                "{}",
+                serde_json::to_string(&line).expect("serialises")
+            )
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        }
+        file.sync_all()
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok((
+            Journal {
+                path: path.to_path_buf(),
+                fingerprint: fingerprint.to_string(),
+                file: Mutex::new(file),
+            },
+            done,
+        ))
+    }
+
+    /// Appends a finished row (one write of one line, then fsync).
+    pub fn append(&self, row: usize, cells: &[PointOutcome]) {
+        let line = Line {
+            fingerprint: self.fingerprint.clone(),
+            row,
+            cells: cells.to_vec(),
+        };
+        let mut text = serde_json::to_string(&line).expect("serialises");
+        text.push('\n');
+        let mut f = self.file.lock().expect("journal lock");
+        // A failed append only costs the recomputation of this row.
+        if f.write_all(text.as_bytes()).is_ok() {
+            let _ = f.sync_data();
+        }
+    }
+
+    /// Removes the journal (the results are in place).
+    pub fn remove(self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
+}

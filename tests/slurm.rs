@@ -1,0 +1,119 @@
+//! A real single-node Slurm cluster (started by `.ci/slurm-up`, which
+//! `.ci/run` calls after installing `slurm-wlm` and `munge`): `gearchaos
+//! slurm --submit` runs a 4-shard array of a small map and its merge job;
+//! the merged files equal a single-machine run byte for byte.
+//!
+//! With `GEARCHAOS_SLURM=1` (set by `.ci/run` once the cluster is up) a
+//! missing or broken cluster fails the test; without it the test prints why
+//! it is skipped (the packages could not be installed) and passes.
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .map(|e| {
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn a_four_shard_array_on_slurm_merges_into_the_single_run() {
+    let expected = std::env::var("GEARCHAOS_SLURM").is_ok_and(|v| v == "1");
+    let up = Command::new("sinfo")
+        .args(["-h", "-o", "%T"])
+        .output()
+        .map(|o| o.status.success() && !o.stdout.is_empty())
+        .unwrap_or(false);
+    if !up {
+        assert!(
+            !expected,
+            "GEARCHAOS_SLURM=1 but no Slurm cluster answers (sinfo); see .ci/slurm-up"
+        );
+        println!("skipped: no Slurm cluster here (sinfo does not answer); .ci/run installs and starts one");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let study = d.join("m.toml");
+    let base = std::fs::canonicalize("studies/seed-map.toml").unwrap();
+    std::fs::write(
+        &study,
+        format!(
+            "extends = \"{}\"\nname = \"m\"\n[map]\nx_from = 0.3\nx_to = 1.2\nx_points = 8\ny_from = 0.05\ny_to = 0.15\ny_points = 6\n",
+            base.display()
+        ),
+    )
+    .unwrap();
+    let run = d.join("run");
+    let o = Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+        .args([
+            "slurm",
+            study.to_str().unwrap(),
+            "--shards",
+            "4",
+            "--time",
+            "00:10:00",
+            "--submit",
+            "--out",
+        ])
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("submitted: array job"), "{out}");
+    let result = run.join("result");
+    let t0 = Instant::now();
+    while !result.join("summary.json").is_file() {
+        if t0.elapsed() > Duration::from_secs(300) {
+            let logs: String = std::fs::read_dir(run.join("slurm"))
+                .map(|rd| {
+                    rd.flatten()
+                        .filter(|e| e.path().extension().is_some_and(|x| x == "log"))
+                        .map(|e| std::fs::read_to_string(e.path()).unwrap_or_default())
+                        .collect()
+                })
+                .unwrap_or_default();
+            let q = Command::new("squeue")
+                .output()
+                .map(|o| String::from_utf8_lossy(&o.stdout).into_owned());
+            panic!("the merge did not finish in 300 s; squeue: {q:?}; logs: {logs}");
+        }
+        std::thread::sleep(Duration::from_millis(500));
+    }
+    // The merge job moves its staging folder into place last: wait for it
+    // to leave the queue.
+    std::thread::sleep(Duration::from_secs(1));
+    for k in 1..=4 {
+        assert!(run.join(format!("shards/shard-{k}-of-4.json")).is_file());
+    }
+    let single = d.join("single");
+    let st = Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+        .args(["map", study.to_str().unwrap(), "--quiet", "--out"])
+        .arg(&single)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let (a, b) = (files(&single), files(&result));
+    assert_eq!(
+        a.iter().map(|f| &f.0).collect::<Vec<_>>(),
+        b.iter().map(|f| &f.0).collect::<Vec<_>>()
+    );
+    for (x, y) in a.iter().zip(&b) {
+        assert!(x.1 == y.1, "{} differs", x.0);
+    }
+}
