@@ -1,0 +1,26 @@
+#!/usr/bin/env python3
+# Sharding overhead: total CPU time (user + sys, one thread each) of N = 1, 2,
+# 4, 8 shards of one map run one after another, plus their merge, against the
+# unsharded run; medians of 3. Run from the repository after
+# `cargo build --release`: python3 benches/shard_overhead.py
+import os, resource, subprocess, shutil, statistics
+G='target/release/gearchaos'; S='studies/seed-map.toml'
+AX=['--x','omega:0.1:1.637:40','--y','backlash:0.01:0.2:16']
+env=dict(os.environ, RAYON_NUM_THREADS='1')
+def cpu(cmds):
+    r0=resource.getrusage(resource.RUSAGE_CHILDREN)
+    for c in cmds: subprocess.run(c, env=env, check=True, stdout=subprocess.DEVNULL)
+    r1=resource.getrusage(resource.RUSAGE_CHILDREN)
+    return (r1.ru_utime-r0.ru_utime)+(r1.ru_stime-r0.ru_stime)
+res={k:[] for k in ['u',1,2,4,8]}
+for rep in range(3):
+    shutil.rmtree('/tmp/bs', ignore_errors=True); os.makedirs('/tmp/bs')
+    res['u'].append(cpu([[G,'map',S,*AX,'--quiet','--out','/tmp/bs/single']]))
+    for n in [1,2,4,8]:
+        cmds=[[G,'map',S,*AX,'--quiet','--shard',f'{k}/{n}','--out',f'/tmp/bs/s{n}'] for k in range(1,n+1)]
+        cmds.append([G,'merge',S,f'/tmp/bs/s{n}','--quiet','--out',f'/tmp/bs/m{n}'])
+        res[n].append(cpu(cmds))
+u=statistics.median(res['u'])
+print(f"unsharded median CPU {u:.3f} s ({res['u']})")
+for n in [1,2,4,8]:
+    m=statistics.median(res[n]); print(f"N={n}: median CPU {m:.3f} s, ratio {m/u:.3f} ({[round(x,3) for x in res[n]]})")
