@@ -156,6 +156,9 @@ enum Command {
         /// Vertical axis NAME:FROM:TO:POINTS (e.g. backlash:0.01:0.2:20).
         #[arg(long)]
         y: Option<String>,
+        /// Third axis NAME:FROM:TO:POINTS of a 3-D map (one x-y slice per value, e.g. damping:0.03:0.17:5).
+        #[arg(long)]
+        z: Option<String>,
         /// `fresh` (default) or `continue` (each row a run-up along x).
         #[arg(long, value_enum)]
         start: Option<StartArg>,
@@ -1072,6 +1075,7 @@ fn run() -> Result<(), app::Error> {
             common,
             x,
             y,
+            z,
             start,
             shard,
             resume,
@@ -1084,6 +1088,9 @@ fn run() -> Result<(), app::Error> {
             if let Some(y) = y {
                 opts.extend(axis_overrides("y", "--y", &y)?);
             }
+            if let Some(z) = z {
+                opts.extend(axis_overrides("z", "--z", &z)?);
+            }
             if let Some(v) = start {
                 opts.push(opt_override(
                     "map.start",
@@ -1095,6 +1102,15 @@ fn run() -> Result<(), app::Error> {
             let Job::Map(study, spec) = &job else {
                 unreachable!("the map command sets analysis.kind")
             };
+            if spec.z.is_some() {
+                if shard.is_some() || resume {
+                    return Err(app::Error::Merge(
+                        "--shard and --resume are for 2-D maps; a 3-D map runs its slices in one go (run each slice as a 2-D map to shard it)".into(),
+                    ));
+                }
+                run_job(&job, &out, false)?;
+                return Ok(());
+            }
             let dir = out.out.clone().unwrap_or_else(|| job.default_out());
             check_resources(&job, out.max_memory)?;
             let t0 = Instant::now();

@@ -617,6 +617,9 @@ pub fn map(
     out: &Path,
     progress: &dyn Progress,
 ) -> Result<MapSummary, Error> {
+    if spec.z.is_some() {
+        return map3d(study, spec, out, progress);
+    }
     progress.begin(spec.size() as u64, "cells");
     let m = crate::sweep::map(&study.case, spec, &|| progress.tick());
     progress.end();
@@ -624,6 +627,81 @@ pub fn map(
         return Err(e);
     }
     Ok(write_map(out, study, spec, &m)?)
+}
+
+/// A 3-D map: one complete x-y map per z value in `out/z-KK/` (its
+/// `map.csv`, class / LLE / dynamic-factor figures and `summary.json`),
+/// `out/map.csv` with all three coordinates, and `out/map3d.json` (the
+/// axes and each slice's class counts and periodic fraction). Returns the
+/// summary of the whole (class counts over every slice).
+pub fn map3d(
+    study: &Study,
+    spec: &MapSpec,
+    out: &Path,
+    progress: &dyn Progress,
+) -> Result<MapSummary, Error> {
+    use crate::results::sweep::{map3d_csv, Map3dSummary, SliceSummary};
+    let z = spec.z.as_ref().expect("a 3-D map");
+    let slice = spec.slice();
+    progress.begin(spec.size() as u64, "cells");
+    let mut slices = vec![];
+    let mut tables = vec![];
+    let mut all = vec![];
+    for (k, zv) in z.values().into_iter().enumerate() {
+        let sk = study.with_knob(&z.param, zv).map_err(|m| {
+            Error::Study(study.error(
+                "map.z_from",
+                ErrorKind::Invalid(format!("{} = {zv}: {m}", z.param.name())),
+            ))
+        })?;
+        let m = crate::sweep::map(&sk.case, &slice, &|| progress.tick());
+        let folder = format!("z-{k:02}");
+        let summary = write_map(&out.join(&folder), &sk, &slice, &m)?;
+        let (periodic, total) = summary.class_counts.iter().fold((0, 0), |(p, t), (c, n)| {
+            let per = c
+                .parse::<crate::sweep::PointClass>()
+                .is_ok_and(|c| c.is_periodic());
+            (p + if per { *n } else { 0 }, t + n)
+        });
+        slices.push(SliceSummary {
+            index: k,
+            z: zv,
+            folder,
+            periodic_fraction: periodic as f64 / total.max(1) as f64,
+            class_counts: summary.class_counts.clone(),
+        });
+        tables.push((
+            zv,
+            crate::results::sweep::map_cells(&m, crate::results::sweep::kv_model(&sk)),
+        ));
+        all.extend(m.cells.into_iter().flatten());
+    }
+    progress.end();
+    if let Some(e) = all_failed(all.iter()) {
+        return Err(e);
+    }
+    let mut class_counts = std::collections::BTreeMap::new();
+    for s in &slices {
+        for (c, n) in &s.class_counts {
+            *class_counts.entry(c.clone()).or_insert(0) += n;
+        }
+    }
+    crate::results::write_text(out, "map.csv", &map3d_csv(&tables))?;
+    let summary = Map3dSummary {
+        study: study.name.clone(),
+        map: spec.clone(),
+        class_counts: class_counts.clone(),
+        slices,
+        parameters: crate::results::ParameterRecord::of(study),
+    };
+    crate::results::write_json(out, "map3d.json", &summary)?;
+    Ok(MapSummary {
+        study: study.name.clone(),
+        map: spec.clone(),
+        class_counts,
+        failed_points: vec![],
+        parameters: crate::results::ParameterRecord::of(study),
+    })
 }
 
 /// Rows of a journalled map run.

@@ -113,6 +113,12 @@ pub fn map(case: &Case, spec: &MapSpec) -> Estimate {
     let mut e = scaled(ys.len(), &ys, per_row);
     // The cell table itself.
     e.memory_bytes += (xs.len() * ys.len()) as f64 * 200.0;
+    // A 3-D map: the slices one after another (the memory of one slice
+    // held at a time, plus the combined table).
+    if let Some(z) = &spec.z {
+        e.steps *= z.points as f64;
+        e.memory_bytes += (xs.len() * ys.len() * z.points) as f64 * 200.0;
+    }
     e
 }
 

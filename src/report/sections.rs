@@ -514,10 +514,74 @@ pub(super) fn maps(sets: &[ResultSet]) -> Option<Section> {
         return None;
     }
     let mut blocks = vec![];
+    // Slices of 3-D maps: one paragraph with every slice's periodic share
+    // and a row of their class maps, per 3-D map.
+    let mut done3d: Vec<std::path::PathBuf> = vec![];
+    for set in &maps {
+        let Some(parent) = set.dir.parent() else {
+            continue;
+        };
+        let Ok(m3) = crate::results::read_json::<crate::results::sweep::Map3dSummary>(
+            &parent.join("map3d.json"),
+        ) else {
+            continue;
+        };
+        if done3d.iter().any(|d| d == parent) {
+            continue;
+        }
+        done3d.push(parent.to_path_buf());
+        let z = m3
+            .map
+            .z
+            .as_ref()
+            .map(|z| z.param.label())
+            .unwrap_or_default();
+        let shares: Vec<String> = m3
+            .slices
+            .iter()
+            .map(|sl| {
+                format!(
+                    "{} = {}: {:.0} %",
+                    z,
+                    sig(sl.z, 4),
+                    100.0 * sl.periodic_fraction
+                )
+            })
+            .collect();
+        blocks.push(Block::Para(format!(
+            "3-D map {} ({} x {} x {} cells): periodic share per slice — {}.",
+            m3.study,
+            m3.map.x.points,
+            m3.map.y.points,
+            m3.slices.len(),
+            shares.join("; ")
+        )));
+        let figs: Vec<(std::path::PathBuf, String)> = m3
+            .slices
+            .iter()
+            .map(|sl| {
+                (
+                    parent.join(&sl.folder).join("map_class.svg"),
+                    format!("{z} = {}", sig(sl.z, 4)),
+                )
+            })
+            .filter(|(p, _)| p.is_file())
+            .collect();
+        if !figs.is_empty() {
+            blocks.push(Block::Row(figs));
+        }
+    }
     for set in maps {
         let Content::Map { summary, .. } = &set.content else {
             continue;
         };
+        if set
+            .dir
+            .parent()
+            .is_some_and(|p| done3d.iter().any(|d| d == p))
+        {
+            continue;
+        }
         let (periodic, _, _, total) = map_shares(&summary.class_counts);
         blocks.push(Block::Para(format!(
             "{}: {:.0} % of the {} cells periodic.",

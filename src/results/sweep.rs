@@ -869,3 +869,44 @@ pub fn write_map(
     write_json(dir, "summary.json", &summary)?;
     Ok(summary)
 }
+
+/// One z slice of a 3-D map in `map3d.json`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SliceSummary {
+    /// Slice index.
+    pub index: usize,
+    /// Its z value.
+    pub z: f64,
+    /// Its folder (a complete x-y map).
+    pub folder: String,
+    /// Share of its cells that are periodic.
+    pub periodic_fraction: f64,
+    /// Cells per class.
+    pub class_counts: BTreeMap<String, usize>,
+}
+
+/// `map3d.json`: the axes, the slices, the class counts over all of them.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Map3dSummary {
+    /// Study name.
+    pub study: String,
+    /// The axes (with z).
+    pub map: MapSpec,
+    /// Cells per class over every slice.
+    pub class_counts: BTreeMap<String, usize>,
+    /// Every slice.
+    pub slices: Vec<SliceSummary>,
+    /// Parameters of the base study.
+    pub parameters: ParameterRecord,
+}
+
+/// The `map.csv` of a 3-D map: `z` then the columns of a 2-D map's cells.
+pub fn map3d_csv(tables: &[(f64, Vec<MapCell>)]) -> String {
+    let mut s = format!("z,{}\n", MapCell::header());
+    for (z, cells) in tables {
+        for c in cells {
+            s.push_str(&format!("{z:.9e},{}\n", c.to_csv()));
+        }
+    }
+    s
+}

@@ -166,6 +166,9 @@ pub struct MapSpec {
     pub x: Axis,
     /// Vertical axis.
     pub y: Axis,
+    /// Third axis of a 3-D map: one x-y slice per z value.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub z: Option<Axis>,
     /// `fresh`: every cell from the same state; `continue`: each row is a
     /// run-up along x.
     pub start: Start,
@@ -215,6 +218,16 @@ pub struct RawMap {
     pub y_points: Option<i64>,
     /// Spacing along y.
     pub y_spacing: Option<Spacing>,
+    /// Third parameter (a 3-D map).
+    pub z_param: Option<String>,
+    /// First z.
+    pub z_from: Option<f64>,
+    /// Last z.
+    pub z_to: Option<f64>,
+    /// Points along z.
+    pub z_points: Option<i64>,
+    /// Spacing along z.
+    pub z_spacing: Option<Spacing>,
     /// Start (default fresh).
     pub start: Option<Start>,
 }
@@ -353,16 +366,58 @@ impl MapSpec {
                 )),
             ));
         }
+        let z = if r.z_param.is_some()
+            || r.z_from.is_some()
+            || r.z_to.is_some()
+            || r.z_points.is_some()
+        {
+            let z = axis(
+                study,
+                AxisKeys([
+                    "map.z_param",
+                    "map.z_from",
+                    "map.z_to",
+                    "map.z_points",
+                    "map.z_spacing",
+                ]),
+                r.z_param.as_deref(),
+                r.z_from,
+                r.z_to,
+                r.z_points,
+                r.z_spacing,
+            )?;
+            if same_quantity(&z.param, &x.param) || same_quantity(&z.param, &y.param) {
+                return Err(study.error(
+                    "map.z_param",
+                    ErrorKind::Invalid(format!(
+                        "`{}` moves the same quantity as x or y; a 3-D map needs three different parameters",
+                        z.param.name()
+                    )),
+                ));
+            }
+            Some(z)
+        } else {
+            None
+        };
         Ok(Some(MapSpec {
             x,
             y,
+            z,
             start: r.start.unwrap_or(Start::Fresh),
         }))
     }
 
     /// Cells computed.
     pub fn size(&self) -> usize {
-        self.x.points * self.y.points
+        self.x.points * self.y.points * self.z.as_ref().map_or(1, |z| z.points)
+    }
+
+    /// The x-y map of one slice (the spec without z).
+    pub fn slice(&self) -> MapSpec {
+        MapSpec {
+            z: None,
+            ..self.clone()
+        }
     }
 }
 
