@@ -91,6 +91,9 @@ enum Command {
         /// Start of each point: from the previous point (run-up) or fresh.
         #[arg(long, value_enum)]
         start: Option<StartArg>,
+        /// Compute only shard K of N (fresh points interleaved, continued directions whole) into OUT/shard-K-of-N.json.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
         #[command(flatten)]
         out: OutArgs,
     },
@@ -888,6 +891,7 @@ fn run() -> Result<(), app::Error> {
             spacing,
             direction,
             start,
+            shard,
             out,
         } => {
             let mut opts = vec![kind_override("sweep")];
@@ -917,7 +921,28 @@ fn run() -> Result<(), app::Error> {
             if let Some(v) = start {
                 opts.push(opt_override("sweep.start", s(word(v)), "--start"));
             }
-            run_job(&load_job(&common, opts)?, &out, false)?;
+            let job = load_job(&common, opts)?;
+            match shard {
+                None => {
+                    run_job(&job, &out, false)?;
+                }
+                Some(sh) => {
+                    let (k, n) = parse_shard(&sh)?;
+                    let Job::Sweep(study, spec) = &job else {
+                        unreachable!("the sweep command sets analysis.kind")
+                    };
+                    let dir = out.out.clone().unwrap_or_else(|| job.default_out());
+                    let t0 = Instant::now();
+                    let (file, units) =
+                        app::sweep_shard(study, spec, (k, n), &dir, &Bar::new(out.quiet))?;
+                    println!(
+                        "{}: shard {k} of {n}, {units} units in {:.1} s: {}",
+                        study.name,
+                        t0.elapsed().as_secs_f64(),
+                        file.display()
+                    );
+                }
+            }
         }
         Command::Continue {
             common,
@@ -1018,23 +1043,35 @@ fn run() -> Result<(), app::Error> {
                 .map(|o| Override::parse_labelled(o, "the shard files' overrides"))
                 .collect::<Result<Vec<_>, _>>()?;
             let job = load_job(&common, opts)?;
-            let Job::Map(study, spec) = &job else {
-                return Err(app::Error::Merge(format!(
-                    "{}: shards are of map studies; this study is not a map (analysis.kind = \"map\")",
-                    common.study.display()
-                )));
-            };
             let dir = out.out.clone().unwrap_or_else(|| job.default_out());
             let t0 = Instant::now();
-            let m = app::staged(&dir, &Bar::new(true), |d| {
-                app::merge(study, spec, &shards, d)
-            })?;
-            print_outcome(
-                study,
-                &Outcome::Map(Box::new(m)),
-                &dir,
-                t0.elapsed().as_secs_f64(),
-            );
+            let bar = Bar::new(true);
+            match &job {
+                Job::Map(study, spec) => {
+                    let m = app::staged(&dir, &bar, |d| app::merge(study, spec, &shards, d))?;
+                    print_outcome(
+                        study,
+                        &Outcome::Map(Box::new(m)),
+                        &dir,
+                        t0.elapsed().as_secs_f64(),
+                    );
+                }
+                Job::Sweep(study, spec) => {
+                    let m = app::staged(&dir, &bar, |d| app::merge_sweep(study, spec, &shards, d))?;
+                    print_outcome(
+                        study,
+                        &Outcome::Sweep(Box::new(m)),
+                        &dir,
+                        t0.elapsed().as_secs_f64(),
+                    );
+                }
+                _ => {
+                    return Err(app::Error::Merge(format!(
+                        "{}: shards are of map or sweep studies; this study is neither",
+                        common.study.display()
+                    )))
+                }
+            }
         }
         Command::Slurm {
             common,
@@ -1046,14 +1083,19 @@ fn run() -> Result<(), app::Error> {
             submit,
         } => {
             let job = load_job(&common, vec![])?;
-            let Job::Map(..) = &job else {
-                return Err(app::Error::Merge(format!(
-                    "{}: the Slurm array runs map studies in shards; this study is not a map",
-                    common.study.display()
-                )));
+            let command = match &job {
+                Job::Map(_, spec) if spec.z.is_none() => "map",
+                Job::Sweep(..) => "sweep",
+                _ => {
+                    return Err(app::Error::Merge(format!(
+                        "{}: the Slurm array runs 2-D map and sweep studies in shards; this study is neither",
+                        common.study.display()
+                    )))
+                }
             };
             let dir = out.unwrap_or_else(|| job.default_out());
             let scripts = slurm::write_scripts(&slurm::Plan {
+                command,
                 exe: std::env::current_exe().map_err(|e| app::Error::Merge(e.to_string()))?,
                 study: std::fs::canonicalize(&common.study)
                     .map_err(|e| app::Error::Merge(format!("{}: {e}", common.study.display())))?,

@@ -8,6 +8,8 @@ use std::path::{Path, PathBuf};
 
 /// What to write.
 pub struct Plan {
+    /// The sharded command: `map` or `sweep`.
+    pub command: &'static str,
     /// This executable (absolute).
     pub exe: PathBuf,
     /// The study file (absolute).
@@ -76,10 +78,11 @@ pub fn write_scripts(p: &Plan) -> Result<Scripts, String> {
         )
     };
     let array = format!(
-        "{}#SBATCH --array=1-{n}\n#SBATCH --cpus-per-task={c}\n#SBATCH --ntasks=1\nset -eu\nexport RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-{c}}}\"\nexec {exe} map {study}{sets} --quiet --shard \"$SLURM_ARRAY_TASK_ID/{n}\" --out {shards}\n",
+        "{}#SBATCH --array=1-{n}\n#SBATCH --cpus-per-task={c}\n#SBATCH --ntasks=1\nset -eu\nexport RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-{c}}}\"\nexec {exe} {cmd} {study}{sets} --quiet --shard \"$SLURM_ARRAY_TASK_ID/{n}\" --out {shards}\n",
         head("gearchaos-shards", "shard-%a.log"),
         n = p.shards,
         c = p.cpus_per_task,
+        cmd = p.command,
         exe = q(&p.exe),
         study = q(&p.study),
         shards = q(&p.dir.join("shards")),

@@ -293,3 +293,55 @@ fn a_map_killed_and_resumed_equals_the_uninterrupted_run() {
         assert!(p.0 == q.0 && p.1 == q.1, "{} differs", p.0);
     }
 }
+
+/// Sweeps in shards: fresh points interleaved over both directions, and
+/// continued directions kept whole, merge into the single run byte for
+/// byte (this also needs exact float round trips through the JSON of the
+/// shard files).
+#[test]
+fn sweep_shards_merge_into_the_single_run_byte_for_byte() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for start in ["fresh", "continue"] {
+        let single = d.join(format!("{start}-single"));
+        let base = [
+            "sweep",
+            "studies/seed-speed.toml",
+            "--points",
+            "24",
+            "--start",
+            start,
+            "--quiet",
+        ];
+        let mut a = base.to_vec();
+        a.extend(["--out", single.to_str().unwrap()]);
+        let (ok, err) = gearchaos(&a, "2");
+        assert!(ok, "{err}");
+        let shards = d.join(format!("{start}-shards"));
+        for k in 1..=3 {
+            let s = format!("{k}/3");
+            let mut b = base.to_vec();
+            b.extend(["--shard", &s, "--out", shards.to_str().unwrap()]);
+            let (ok, err) = gearchaos(&b, "1");
+            assert!(ok, "{err}");
+        }
+        let merged = d.join(format!("{start}-merged"));
+        let (ok, err) = gearchaos(
+            &[
+                "merge",
+                "studies/seed-speed.toml",
+                shards.to_str().unwrap(),
+                "--quiet",
+                "--out",
+                merged.to_str().unwrap(),
+            ],
+            "1",
+        );
+        assert!(ok, "{err}");
+        let (x, y) = (files(&single), files(&merged));
+        assert_eq!(x.len(), y.len());
+        for (p, q) in x.iter().zip(&y) {
+            assert!(p.0 == q.0 && p.1 == q.1, "{start}: {} differs", p.0);
+        }
+    }
+}

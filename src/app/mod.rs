@@ -801,6 +801,7 @@ pub fn map_shard(
         computed,
     } = journaled_rows(study, spec, &rows, &journal, resume, progress)?;
     let file = ShardFile {
+        kind: "map".into(),
         study: study.name.clone(),
         fingerprint: fingerprint(study, spec),
         shard: k,
@@ -812,6 +813,53 @@ pub fn map_shard(
     let path = write_shard(out, &file)?;
     j.remove();
     Ok((path, rows.len(), computed))
+}
+
+/// Runs shard `k` of `n` of a sweep into `out/shard-k-of-n.json`: every
+/// n-th unit (fresh points interleaved over both directions; continued
+/// directions whole). Returns the file and the units computed.
+pub fn sweep_shard(
+    study: &Study,
+    spec: &SweepSpec,
+    (k, n): (usize, usize),
+    out: &Path,
+    progress: &dyn Progress,
+) -> Result<(PathBuf, usize), Error> {
+    use crate::results::shard::{fingerprint, sweep_units, write_shard, ShardFile};
+    let all = sweep_units(spec);
+    let mine: Vec<usize> = crate::sweep::shard_rows(all.len(), k, n);
+    let units: Vec<(usize, Option<usize>)> = mine.iter().map(|&u| all[u]).collect();
+    progress.begin(spec.size() as u64, "points");
+    let cells = crate::sweep::sweep_units_run(&study.case, spec, &units, &|| progress.tick());
+    progress.end();
+    let file = ShardFile {
+        kind: "sweep".into(),
+        study: study.name.clone(),
+        fingerprint: fingerprint(study, spec),
+        shard: k,
+        shards: n,
+        rows: all.len(),
+        overrides: study.overrides.clone(),
+        cells: mine.into_iter().zip(cells).collect(),
+    };
+    let count = file.cells.len();
+    Ok((write_shard(out, &file)?, count))
+}
+
+/// Merges the shard files of a sweep in `dirs` into `out`: exactly the
+/// files a single `sweep` run writes.
+pub fn merge_sweep(
+    study: &Study,
+    spec: &SweepSpec,
+    dirs: &[PathBuf],
+    out: &Path,
+) -> Result<SweepSummary, Error> {
+    let runs = crate::results::shard::merge_sweep(study, spec, dirs)
+        .map_err(|e| Error::Merge(e.to_string()))?;
+    if let Some(e) = all_failed(runs.iter().flat_map(|r| r.points.iter())) {
+        return Err(e);
+    }
+    Ok(write_sweep(out, study, spec, &runs)?)
 }
 
 /// Merges shard files in `dirs` into `out`: exactly the files a single

@@ -6,13 +6,17 @@
 
 use super::{read_json, write_json, OutputError, ParameterRecord, ReadError};
 use crate::study::Study;
-use crate::sweep::{MapResult, MapSpec, PointOutcome};
+use crate::sweep::{DirectionRun, MapResult, MapSpec, PointOutcome, Start, SweepSpec};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// One shard's rows.
+/// One shard's units: rows of a map, or points (fresh) / direction paths
+/// (continued) of a sweep.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ShardFile {
+    /// `map` or `sweep`.
+    #[serde(default = "map_kind")]
+    pub kind: String,
     /// Study name.
     pub study: String,
     /// Fingerprint of the study and the map ([`fingerprint`]).
@@ -30,9 +34,14 @@ pub struct ShardFile {
     pub cells: Vec<(usize, Vec<PointOutcome>)>,
 }
 
-/// FNV-1a (64 bit) of the study's parameter record and the map spec as
-/// JSON: equal exactly when every input of the computation is equal.
-pub fn fingerprint(study: &Study, spec: &MapSpec) -> String {
+fn map_kind() -> String {
+    "map".into()
+}
+
+/// FNV-1a (64 bit) of the study's parameter record and the map or sweep
+/// spec as JSON: equal exactly when every input of the computation is
+/// equal.
+pub fn fingerprint<T: Serialize>(study: &Study, spec: &T) -> String {
     let text =
         serde_json::to_string(&(ParameterRecord::of(study), spec)).expect("parameters serialise");
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
@@ -121,9 +130,13 @@ pub fn find_shards(dirs: &[PathBuf]) -> Vec<PathBuf> {
     out
 }
 
-/// Merges the shards in `dirs` into the map of `study`: every shard of one
-/// count present once, all of this study's fingerprint, every row once.
-pub fn merge(study: &Study, spec: &MapSpec, dirs: &[PathBuf]) -> Result<MapResult, MergeError> {
+/// The checked shard files of `dirs`: one count, this fingerprint, each
+/// shard once, none missing.
+fn checked(
+    study: &Study,
+    want: &str,
+    dirs: &[PathBuf],
+) -> Result<Vec<(PathBuf, ShardFile)>, MergeError> {
     let files = find_shards(dirs);
     if files.is_empty() {
         return Err(MergeError::None(
@@ -133,7 +146,6 @@ pub fn merge(study: &Study, spec: &MapSpec, dirs: &[PathBuf]) -> Result<MapResul
                 .join(", "),
         ));
     }
-    let want = fingerprint(study, spec);
     let mut shards: Vec<(PathBuf, ShardFile)> = vec![];
     for f in files {
         let s: ShardFile = read_json(&f)?;
@@ -168,11 +180,8 @@ pub fn merge(study: &Study, spec: &MapSpec, dirs: &[PathBuf]) -> Result<MapResul
         shards.push((f, s));
     }
     let n = shards[0].1.shards;
-    let present: Vec<usize> = {
-        let mut v: Vec<usize> = shards.iter().map(|s| s.1.shard).collect();
-        v.sort_unstable();
-        v
-    };
+    let mut present: Vec<usize> = shards.iter().map(|s| s.1.shard).collect();
+    present.sort_unstable();
     let missing: Vec<usize> = (1..=n).filter(|k| !present.contains(k)).collect();
     if !missing.is_empty() {
         return Err(MergeError::Missing {
@@ -181,16 +190,24 @@ pub fn merge(study: &Study, spec: &MapSpec, dirs: &[PathBuf]) -> Result<MapResul
             present,
         });
     }
-    let rows = spec.y.points;
-    let mut cells: Vec<Option<Vec<PointOutcome>>> = vec![None; rows];
+    Ok(shards)
+}
+
+/// Every unit `0..units` exactly once, each of the length `len(unit)`.
+fn units(
+    shards: Vec<(PathBuf, ShardFile)>,
+    units: usize,
+    len: &dyn Fn(usize) -> usize,
+) -> Result<Vec<Vec<PointOutcome>>, MergeError> {
+    let n = shards[0].1.shards;
+    let mut cells: Vec<Option<Vec<PointOutcome>>> = vec![None; units];
     for (f, s) in shards {
         for (j, row) in s.cells {
-            let bad = j >= rows || cells[j].is_some() || row.len() != spec.x.points;
-            if bad {
+            if j >= units || cells[j].is_some() || row.len() != len(j) {
                 return Err(MergeError::Foreign {
                     file: f.display().to_string(),
                     message: format!(
-                        "row {j} is out of place (duplicated, out of range or of the wrong length)"
+                        "unit {j} is out of place (duplicated, out of range or of the wrong length)"
                     ),
                 });
             }
@@ -204,9 +221,59 @@ pub fn merge(study: &Study, spec: &MapSpec, dirs: &[PathBuf]) -> Result<MapResul
             present: (1..=n).collect(),
         });
     }
+    Ok(cells.into_iter().map(|c| c.expect("checked")).collect())
+}
+
+/// Merges the shards in `dirs` into the map of `study`.
+pub fn merge(study: &Study, spec: &MapSpec, dirs: &[PathBuf]) -> Result<MapResult, MergeError> {
+    let shards = checked(study, &fingerprint(study, spec), dirs)?;
+    let cells = units(shards, spec.y.points, &|_| spec.x.points)?;
     Ok(MapResult {
         x: spec.x.values(),
         y: spec.y.values(),
-        cells: cells.into_iter().map(|c| c.expect("checked")).collect(),
+        cells,
     })
+}
+
+/// The units of a sweep: every point of every direction for fresh starts
+/// (`(direction, index)` flattened), every direction path for continued
+/// ones.
+pub fn sweep_units(spec: &SweepSpec) -> Vec<(usize, Option<usize>)> {
+    let dirs = crate::sweep::direction_paths(spec).len();
+    match spec.start {
+        Start::Fresh => (0..dirs)
+            .flat_map(|d| (0..spec.axis.points).map(move |i| (d, Some(i))))
+            .collect(),
+        Start::Continue => (0..dirs).map(|d| (d, None)).collect(),
+    }
+}
+
+/// Merges the shards in `dirs` into the sweep of `study`.
+pub fn merge_sweep(
+    study: &Study,
+    spec: &SweepSpec,
+    dirs: &[PathBuf],
+) -> Result<Vec<DirectionRun>, MergeError> {
+    let shards = checked(study, &fingerprint(study, spec), dirs)?;
+    let u = sweep_units(spec);
+    let points = spec.axis.points;
+    let cells = units(shards, u.len(), &|j| {
+        if u[j].1.is_some() {
+            1
+        } else {
+            points
+        }
+    })?;
+    let mut runs: Vec<DirectionRun> = crate::sweep::direction_paths(spec)
+        .into_iter()
+        .map(|(direction, values)| DirectionRun {
+            direction,
+            values,
+            points: vec![],
+        })
+        .collect();
+    for ((d, _), c) in u.iter().zip(cells) {
+        runs[*d].points.extend(c);
+    }
+    Ok(runs)
 }

@@ -345,6 +345,28 @@ pub fn sweep(case: &Case, spec: &SweepSpec, tick: &(dyn Fn() + Sync)) -> Vec<Dir
         .collect()
 }
 
+/// Runs the sweep units `units` (see `results::shard::sweep_units`: a
+/// `(direction, Some(point))` is one fresh point, `(direction, None)` a
+/// whole continued path), in parallel: exactly the points a full sweep
+/// computes for them.
+pub fn sweep_units_run(
+    case: &Case,
+    spec: &SweepSpec,
+    units: &[(usize, Option<usize>)],
+    tick: &(dyn Fn() + Sync),
+) -> Vec<Vec<PointOutcome>> {
+    let dirs = direction_paths(spec);
+    let model = GearSweep::new(case, spec.axis.param);
+    units
+        .par_iter()
+        .with_max_len(1)
+        .map(|&(d, i)| match i {
+            Some(i) => run_path(&model, &dirs[d].1[i..=i], Start::Fresh, tick),
+            None => run_path(&model, &dirs[d].1, spec.start, tick),
+        })
+        .collect()
+}
+
 /// A computed map: `cells[j][i]` at `(x[i], y[j])`.
 #[derive(Debug, Clone)]
 pub struct MapResult {
