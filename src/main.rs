@@ -94,6 +94,9 @@ enum Command {
         /// Compute only shard K of N (fresh points interleaved, continued directions whole) into OUT/shard-K-of-N.json.
         #[arg(long, value_name = "K/N")]
         shard: Option<String>,
+        /// Skip the points (fresh) or directions (continued) an interrupted run has journalled.
+        #[arg(long)]
+        resume: bool,
         #[command(flatten)]
         out: OutArgs,
     },
@@ -892,6 +895,7 @@ fn run() -> Result<(), app::Error> {
             direction,
             start,
             shard,
+            resume,
             out,
         } => {
             let mut opts = vec![kind_override("sweep")];
@@ -924,7 +928,25 @@ fn run() -> Result<(), app::Error> {
             let job = load_job(&common, opts)?;
             match shard {
                 None => {
-                    run_job(&job, &out, false)?;
+                    let Job::Sweep(study, spec) = &job else {
+                        unreachable!("the sweep command sets analysis.kind")
+                    };
+                    let dir = out.out.clone().unwrap_or_else(|| job.default_out());
+                    check_resources(&job, out.max_memory)?;
+                    let t0 = Instant::now();
+                    let (m, from_journal, computed) =
+                        app::sweep_journaled(study, spec, &dir, resume, &Bar::new(out.quiet))?;
+                    if resume {
+                        println!(
+                            "resumed: {from_journal} units from the journal, {computed} computed"
+                        );
+                    }
+                    print_outcome(
+                        study,
+                        &Outcome::Sweep(Box::new(m)),
+                        &dir,
+                        t0.elapsed().as_secs_f64(),
+                    );
                 }
                 Some(sh) => {
                     let (k, n) = parse_shard(&sh)?;

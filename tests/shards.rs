@@ -345,3 +345,63 @@ fn sweep_shards_merge_into_the_single_run_byte_for_byte() {
         }
     }
 }
+
+/// A fresh sweep killed (SIGKILL) mid-run and resumed equals the
+/// uninterrupted run byte for byte; the resumed run takes exactly the
+/// journalled points and computes the others.
+#[test]
+fn a_sweep_killed_and_resumed_equals_the_uninterrupted_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // About 2 s on one thread here; killed at 400 ms.
+    let base = [
+        "sweep",
+        "studies/seed-speed.toml",
+        "--points",
+        "100",
+        "--start",
+        "fresh",
+        "--quiet",
+    ];
+    let whole = d.join("whole");
+    let mut a = base.to_vec();
+    a.extend(["--out", whole.to_str().unwrap()]);
+    let (ok, err) = gearchaos(&a, "1");
+    assert!(ok, "{err}");
+    let out = d.join("killed");
+    let spawn = |resume: bool| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_gearchaos"));
+        c.args(base)
+            .arg("--out")
+            .arg(&out)
+            .env("RAYON_NUM_THREADS", "1")
+            .stdout(std::process::Stdio::piped());
+        if resume {
+            c.arg("--resume");
+        }
+        c.spawn().unwrap()
+    };
+    let mut child = spawn(false);
+    std::thread::sleep(std::time::Duration::from_millis(400));
+    let killed = child.try_wait().unwrap().is_none();
+    child.kill().ok();
+    let _ = child.wait();
+    assert!(killed, "the sweep finished before the kill");
+    let journal = d.join(".killed.journal");
+    let before = journal_rows(&journal);
+    assert!(before > 0 && before < 200, "{before} points journalled");
+    let o = spawn(true).wait_with_output().unwrap();
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    let want = format!(
+        "resumed: {before} units from the journal, {} computed",
+        200 - before
+    );
+    assert!(text.contains(&want), "{text} (expected `{want}`)");
+    let (x, y) = (files(&whole), files(&out));
+    assert_eq!(x.len(), y.len());
+    for (p, q) in x.iter().zip(&y) {
+        // `--resume` is not a study key: summary.json matches too.
+        assert!(p.0 == q.0 && p.1 == q.1, "{} differs", p.0);
+    }
+}

@@ -774,6 +774,7 @@ pub fn map_journaled(
         cells: cells.into_iter().map(|(_, c)| c).collect(),
     };
     if let Some(e) = all_failed(m.cells.iter().flatten()) {
+        j.remove();
         return Err(e);
     }
     let summary = staged(out, progress, |d| Ok(write_map(d, study, spec, &m)?))?;
@@ -815,6 +816,54 @@ pub fn map_shard(
     Ok((path, rows.len(), computed))
 }
 
+/// A sweep run with its checkpoint journal beside `out` (units as in the
+/// shards: fresh points, or whole continued directions): with `resume`,
+/// journalled units are not recomputed. Returns the summary, the units
+/// taken from the journal and the units computed.
+pub fn sweep_journaled(
+    study: &Study,
+    spec: &SweepSpec,
+    out: &Path,
+    resume: bool,
+    progress: &dyn Progress,
+) -> Result<(SweepSummary, usize, usize), Error> {
+    use crate::results::journal::{journal_path, Journal};
+    let all = crate::results::shard::sweep_units(spec);
+    let fp = crate::results::shard::fingerprint(study, spec);
+    let (j, mut done) = Journal::open(&journal_path(out), &fp, resume)
+        .map_err(|m| Error::Merge(format!("journal {m}")))?;
+    done.retain(|u, _| *u < all.len());
+    let todo: Vec<usize> = (0..all.len()).filter(|u| !done.contains_key(u)).collect();
+    let units: Vec<(usize, Option<usize>)> = todo.iter().map(|&u| all[u]).collect();
+    progress.begin(spec.size() as u64, "points");
+    let cells =
+        crate::sweep::sweep_units_run(&study.case, spec, &units, &|| progress.tick(), &|k, c| {
+            j.append(todo[k], c)
+        });
+    progress.end();
+    let computed = cells.len();
+    done.extend(todo.into_iter().zip(cells));
+    let mut runs: Vec<crate::sweep::DirectionRun> = crate::sweep::direction_paths(spec)
+        .into_iter()
+        .map(|(direction, values)| crate::sweep::DirectionRun {
+            direction,
+            values,
+            points: vec![],
+        })
+        .collect();
+    for (u, c) in done {
+        runs[all[u].0].points.extend(c);
+    }
+    if let Some(e) = all_failed(runs.iter().flat_map(|r| r.points.iter())) {
+        // Nothing to resume towards: leave nothing behind.
+        j.remove();
+        return Err(e);
+    }
+    let summary = staged(out, progress, |d| Ok(write_sweep(d, study, spec, &runs)?))?;
+    j.remove();
+    Ok((summary, all.len() - computed, computed))
+}
+
 /// Runs shard `k` of `n` of a sweep into `out/shard-k-of-n.json`: every
 /// n-th unit (fresh points interleaved over both directions; continued
 /// directions whole). Returns the file and the units computed.
@@ -830,7 +879,8 @@ pub fn sweep_shard(
     let mine: Vec<usize> = crate::sweep::shard_rows(all.len(), k, n);
     let units: Vec<(usize, Option<usize>)> = mine.iter().map(|&u| all[u]).collect();
     progress.begin(spec.size() as u64, "points");
-    let cells = crate::sweep::sweep_units_run(&study.case, spec, &units, &|| progress.tick());
+    let cells =
+        crate::sweep::sweep_units_run(&study.case, spec, &units, &|| progress.tick(), &|_, _| {});
     progress.end();
     let file = ShardFile {
         kind: "sweep".into(),

@@ -354,15 +354,21 @@ pub fn sweep_units_run(
     spec: &SweepSpec,
     units: &[(usize, Option<usize>)],
     tick: &(dyn Fn() + Sync),
+    on_unit: &(dyn Fn(usize, &[PointOutcome]) + Sync),
 ) -> Vec<Vec<PointOutcome>> {
     let dirs = direction_paths(spec);
     let model = GearSweep::new(case, spec.axis.param);
     units
         .par_iter()
+        .enumerate()
         .with_max_len(1)
-        .map(|&(d, i)| match i {
-            Some(i) => run_path(&model, &dirs[d].1[i..=i], Start::Fresh, tick),
-            None => run_path(&model, &dirs[d].1, spec.start, tick),
+        .map(|(k, &(d, i))| {
+            let r = match i {
+                Some(i) => run_path(&model, &dirs[d].1[i..=i], Start::Fresh, tick),
+                None => run_path(&model, &dirs[d].1, spec.start, tick),
+            };
+            on_unit(k, &r);
+            r
         })
         .collect()
 }
