@@ -3,6 +3,7 @@
 //! duplicated and foreign shards are clear errors; the Slurm scripts run
 //! the same shards (executed here with the array variables a Slurm node
 //! would set) and their merge.
+mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -20,20 +21,7 @@ fn gearchaos(args: &[&str], threads: &str) -> (bool, String) {
     )
 }
 
-fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
-        .unwrap()
-        .flatten()
-        .map(|e| {
-            (
-                e.file_name().to_string_lossy().into_owned(),
-                std::fs::read(e.path()).unwrap(),
-            )
-        })
-        .collect();
-    v.sort();
-    v
-}
+use common::dir_files as files;
 
 fn shard(k: usize, n: usize, out: &Path, extra: &[&str]) {
     let s = format!("{k}/{n}");

@@ -6,24 +6,11 @@
 //! With `GEARCHAOS_SLURM=1` (set by `.ci/run` once the cluster is up) a
 //! missing or broken cluster fails the test; without it the test prints why
 //! it is skipped (the packages could not be installed) and passes.
-use std::path::Path;
+mod common;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
-        .unwrap()
-        .flatten()
-        .map(|e| {
-            (
-                e.file_name().to_string_lossy().into_owned(),
-                std::fs::read(e.path()).unwrap(),
-            )
-        })
-        .collect();
-    v.sort();
-    v
-}
+use common::dir_files as files;
 
 #[test]
 fn a_four_shard_array_on_slurm_merges_into_the_single_run() {

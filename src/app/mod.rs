@@ -704,16 +704,51 @@ pub fn map3d(
     })
 }
 
-/// Rows of a journalled map run.
+/// Units of a journalled run (map rows, or sweep points / directions).
 struct JournaledRows {
     journal: crate::results::journal::Journal,
     rows: Vec<(usize, Vec<crate::sweep::PointOutcome>)>,
     computed: usize,
 }
 
-/// The rows of `rows` not in the journal at `journal`, computed and
-/// journalled as they finish; with the journalled ones, every row of
-/// `rows` in order, and how many were computed now.
+/// Appends a finished unit (by its index) to the journal.
+type OnUnit<'a> = &'a (dyn Fn(usize, &[crate::sweep::PointOutcome]) + Sync);
+
+/// Computes the given units, handing each finished one to the journal.
+type Compute<'a> = &'a dyn Fn(&[usize], OnUnit<'_>) -> Vec<Vec<crate::sweep::PointOutcome>>;
+
+/// The units of `units` not in the journal at `journal` (fingerprint
+/// `fp`), computed by `compute` (which hands each finished unit to the
+/// journal); with the journalled ones, every unit of `units` in order, and
+/// how many were computed now. One mechanism for maps, map shards and
+/// sweeps.
+fn journaled_units(
+    fp: &str,
+    units: &[usize],
+    journal: &Path,
+    resume: bool,
+    compute: Compute<'_>,
+) -> Result<JournaledRows, Error> {
+    use crate::results::journal::Journal;
+    let (j, mut done) =
+        Journal::open(journal, fp, resume).map_err(|m| Error::Merge(format!("journal {m}")))?;
+    done.retain(|r, _| units.contains(r));
+    let todo: Vec<usize> = units
+        .iter()
+        .copied()
+        .filter(|r| !done.contains_key(r))
+        .collect();
+    let fresh = compute(&todo, &|u, cells| j.append(u, cells));
+    let computed = fresh.len();
+    done.extend(todo.into_iter().zip(fresh));
+    Ok(JournaledRows {
+        journal: j,
+        rows: done.into_iter().collect(),
+        computed,
+    })
+}
+
+/// [`journaled_units`] for map rows.
 fn journaled_rows(
     study: &Study,
     spec: &MapSpec,
@@ -722,31 +757,12 @@ fn journaled_rows(
     resume: bool,
     progress: &dyn Progress,
 ) -> Result<JournaledRows, Error> {
-    use crate::results::journal::Journal;
     let fp = crate::results::shard::fingerprint(study, spec);
-    let (j, mut done) =
-        Journal::open(journal, &fp, resume).map_err(|m| Error::Merge(format!("journal {m}")))?;
-    done.retain(|r, _| rows.contains(r));
-    let todo: Vec<usize> = rows
-        .iter()
-        .copied()
-        .filter(|r| !done.contains_key(r))
-        .collect();
-    progress.begin((todo.len() * spec.x.points) as u64, "cells");
-    let fresh = crate::sweep::map_rows(
-        &study.case,
-        spec,
-        &todo,
-        &|| progress.tick(),
-        &|r, cells| j.append(r, cells),
-    );
-    progress.end();
-    let computed = fresh.len();
-    done.extend(fresh);
-    Ok(JournaledRows {
-        journal: j,
-        rows: done.into_iter().collect(),
-        computed,
+    journaled_units(&fp, rows, journal, resume, &|todo, on| {
+        progress.begin((todo.len() * spec.x.points) as u64, "cells");
+        let r = crate::sweep::map_rows(&study.case, spec, todo, &|| progress.tick(), on);
+        progress.end();
+        r.into_iter().map(|(_, c)| c).collect()
     })
 }
 
@@ -827,33 +843,29 @@ pub fn sweep_journaled(
     resume: bool,
     progress: &dyn Progress,
 ) -> Result<(SweepSummary, usize, usize), Error> {
-    use crate::results::journal::{journal_path, Journal};
-    let all = crate::results::shard::sweep_units(spec);
+    use crate::results::shard::{runs_from_units, sweep_units};
+    let all = sweep_units(spec);
     let fp = crate::results::shard::fingerprint(study, spec);
-    let (j, mut done) = Journal::open(&journal_path(out), &fp, resume)
-        .map_err(|m| Error::Merge(format!("journal {m}")))?;
-    done.retain(|u, _| *u < all.len());
-    let todo: Vec<usize> = (0..all.len()).filter(|u| !done.contains_key(u)).collect();
-    let units: Vec<(usize, Option<usize>)> = todo.iter().map(|&u| all[u]).collect();
-    progress.begin(spec.size() as u64, "points");
-    let cells =
-        crate::sweep::sweep_units_run(&study.case, spec, &units, &|| progress.tick(), &|k, c| {
-            j.append(todo[k], c)
-        });
-    progress.end();
-    let computed = cells.len();
-    done.extend(todo.into_iter().zip(cells));
-    let mut runs: Vec<crate::sweep::DirectionRun> = crate::sweep::direction_paths(spec)
-        .into_iter()
-        .map(|(direction, values)| crate::sweep::DirectionRun {
-            direction,
-            values,
-            points: vec![],
-        })
-        .collect();
-    for (u, c) in done {
-        runs[all[u].0].points.extend(c);
-    }
+    let ids: Vec<usize> = (0..all.len()).collect();
+    let journal = crate::results::journal::journal_path(out);
+    let JournaledRows {
+        journal: j,
+        rows,
+        computed,
+    } = journaled_units(&fp, &ids, &journal, resume, &|todo, on| {
+        let units: Vec<(usize, Option<usize>)> = todo.iter().map(|&u| all[u]).collect();
+        progress.begin(spec.size() as u64, "points");
+        let cells = crate::sweep::sweep_units_run(
+            &study.case,
+            spec,
+            &units,
+            &|| progress.tick(),
+            &|k, c| on(todo[k], c),
+        );
+        progress.end();
+        cells
+    })?;
+    let runs = runs_from_units(spec, rows);
     if let Some(e) = all_failed(runs.iter().flat_map(|r| r.points.iter())) {
         // Nothing to resume towards: leave nothing behind.
         j.remove();

@@ -264,6 +264,16 @@ pub fn merge_sweep(
             points
         }
     })?;
+    Ok(runs_from_units(spec, cells.into_iter().enumerate()))
+}
+
+/// The direction runs of a sweep from its units' points `(unit, points)`
+/// in unit order ([`sweep_units`]): what a full sweep returns.
+pub fn runs_from_units(
+    spec: &SweepSpec,
+    cells: impl IntoIterator<Item = (usize, Vec<PointOutcome>)>,
+) -> Vec<DirectionRun> {
+    let u = sweep_units(spec);
     let mut runs: Vec<DirectionRun> = crate::sweep::direction_paths(spec)
         .into_iter()
         .map(|(direction, values)| DirectionRun {
@@ -272,8 +282,8 @@ pub fn merge_sweep(
             points: vec![],
         })
         .collect();
-    for ((d, _), c) in u.iter().zip(cells) {
-        runs[*d].points.extend(c);
+    for (k, c) in cells {
+        runs[u[k].0].points.extend(c);
     }
-    Ok(runs)
+    runs
 }

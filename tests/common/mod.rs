@@ -354,3 +354,20 @@ pub fn gauss_legendre_monodromy(m: &Mathieu, steps: usize) -> SMatrix<f64, 2, 2>
 pub fn pd_function(m: &SMatrix<f64, 2, 2>) -> f64 {
     1.0 + m.trace() + m.determinant()
 }
+
+/// Every file of a folder (not recursive) with its bytes, sorted by name:
+/// for byte-for-byte comparisons of result folders.
+pub fn dir_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .map(|e| {
+            (
+                e.file_name().to_string_lossy().into_owned(),
+                std::fs::read(e.path()).unwrap(),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
