@@ -24,3 +24,27 @@ u=statistics.median(res['u'])
 print(f"unsharded median CPU {u:.3f} s ({res['u']})")
 for n in [1,2,4,8]:
     m=statistics.median(res[n]); print(f"N={n}: median CPU {m:.3f} s, ratio {m/u:.3f} ({[round(x,3) for x in res[n]]})")
+
+# Balance: each shard's CPU time against its expected share of the cost (the
+# cost model the units were balanced by, `expected_share` in the shard file),
+# for the map above with the speed along x and along y (the low speeds take
+# the most steps per mesh period), continued (a unit is a row: 16 or 40
+# units) and fresh (a unit is a cell: 640). Medians of 3 per shard; max/mean
+# of the measured per-shard times.
+import json
+AY=['--x','backlash:0.01:0.2:16','--y','omega:0.1:1.637:40']
+for start in ['continue', 'fresh']:
+  for name, ax in [('omega along x', AX), ('omega along y', AY)]:
+    for n in [4, 8]:
+        times = {k: [] for k in range(1, n+1)}
+        for rep in range(3):
+            shutil.rmtree('/tmp/bs', ignore_errors=True); os.makedirs('/tmp/bs')
+            for k in range(1, n+1):
+                times[k].append(cpu([[G,'map',S,*ax,'--start',start,'--quiet','--shard',f'{k}/{n}','--out','/tmp/bs/b']]))
+        med = [statistics.median(times[k]) for k in range(1, n+1)]
+        f = [json.load(open(f'/tmp/bs/b/shard-{k}-of-{n}.json')) for k in range(1, n+1)]
+        share = [x['expected_share'] for x in f]
+        mean = sum(med)/n
+        print(f"{start}, {name}, N={n} ({f[0]['rows']} units): per-shard CPU {[round(t,2) for t in med]} s, "
+              f"max/mean {max(med)/mean:.3f}; expected max/mean {max(share)*n:.3f}; "
+              f"measured vs expected share {[round(t/sum(med)/e,2) for t, e in zip(med, share)]}")

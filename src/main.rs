@@ -91,10 +91,10 @@ enum Command {
         /// Start of each point: from the previous point (run-up) or fresh.
         #[arg(long, value_enum)]
         start: Option<StartArg>,
-        /// Compute only shard K of N (fresh points interleaved, continued directions whole) into OUT/shard-K-of-N.json.
+        /// Compute only shard K of N (fresh points balanced by expected cost, continued directions whole) into OUT/shard-K-of-N.json.
         #[arg(long, value_name = "K/N")]
         shard: Option<String>,
-        /// Skip the points (fresh) or directions (continued) an interrupted run has journalled.
+        /// Skip the points (fresh) or directions (continued) an interrupted run or shard has journalled.
         #[arg(long)]
         resume: bool,
         #[command(flatten)]
@@ -168,16 +168,16 @@ enum Command {
         /// `fresh` (default) or `continue` (each row a run-up along x).
         #[arg(long, value_enum)]
         start: Option<StartArg>,
-        /// Compute only shard K of N (rows K, K+N, ...) into OUT/shard-K-of-N.json; `merge` joins them.
+        /// Compute only shard K of N (fresh cells or continued rows, of every slice, balanced by expected cost) into OUT/shard-K-of-N.json; `merge` joins them.
         #[arg(long, value_name = "K/N")]
         shard: Option<String>,
-        /// Skip the rows an interrupted run (or shard) has journalled.
+        /// Skip the cells (fresh) or rows (continued) an interrupted run or shard has journalled.
         #[arg(long)]
         resume: bool,
         #[command(flatten)]
         out: OutArgs,
     },
-    /// Merge the shard files of a map (`map --shard K/N`) into the files one machine writes.
+    /// Merge the shard files of a map or sweep (`--shard K/N`) into the files one machine writes.
     Merge {
         #[command(flatten)]
         common: Common,
@@ -187,7 +187,7 @@ enum Command {
         #[command(flatten)]
         out: OutArgs,
     },
-    /// Write (and with --submit, submit) a Slurm job array that runs a map in shards, and its merge job.
+    /// Write (and with --submit, submit) a Slurm job array that runs a map or sweep in shards, and its merge job.
     Slurm {
         #[command(flatten)]
         common: Common,
@@ -203,7 +203,7 @@ enum Command {
         /// CPUs per task (RAYON_NUM_THREADS follows the allocation).
         #[arg(long, default_value_t = 1)]
         cpus_per_task: usize,
-        /// Run folder: scripts in OUT/slurm, shards in OUT/shards, the merged map in OUT/result.
+        /// Run folder: scripts in OUT/slurm, shards in OUT/shards, the merged results in OUT/result.
         #[arg(long)]
         out: Option<PathBuf>,
         /// Submit with sbatch (the array, then the merge with afterok).
@@ -593,8 +593,14 @@ fn print_outcome(study: &Study, o: &Outcome, dir: &Path, seconds: f64) {
             );
         }
         Outcome::Map(m) => {
+            let z = m
+                .map
+                .z
+                .as_ref()
+                .map(|z| format!(" x {} ({} slices)", z.param.label(), z.points))
+                .unwrap_or_default();
             println!(
-                "{}: map of {} x {}",
+                "{}: map of {} x {}{z}",
                 study.name,
                 m.map.x.param.label(),
                 m.map.y.param.label()
@@ -955,10 +961,10 @@ fn run() -> Result<(), app::Error> {
                     };
                     let dir = out.out.clone().unwrap_or_else(|| job.default_out());
                     let t0 = Instant::now();
-                    let (file, units) =
-                        app::sweep_shard(study, spec, (k, n), &dir, &Bar::new(out.quiet))?;
+                    let (file, units, computed) =
+                        app::sweep_shard(study, spec, (k, n), &dir, resume, &Bar::new(out.quiet))?;
                     println!(
-                        "{}: shard {k} of {n}, {units} units in {:.1} s: {}",
+                        "{}: shard {k} of {n}, {units} units ({computed} computed now) in {:.1} s: {}",
                         study.name,
                         t0.elapsed().as_secs_f64(),
                         file.display()
@@ -1106,11 +1112,11 @@ fn run() -> Result<(), app::Error> {
         } => {
             let job = load_job(&common, vec![])?;
             let command = match &job {
-                Job::Map(_, spec) if spec.z.is_none() => "map",
+                Job::Map(..) => "map",
                 Job::Sweep(..) => "sweep",
                 _ => {
                     return Err(app::Error::Merge(format!(
-                        "{}: the Slurm array runs 2-D map and sweep studies in shards; this study is neither",
+                        "{}: the Slurm array runs map (2-D or 3-D) and sweep studies in shards; this study is neither",
                         common.study.display()
                     )))
                 }
@@ -1166,15 +1172,6 @@ fn run() -> Result<(), app::Error> {
             let Job::Map(study, spec) = &job else {
                 unreachable!("the map command sets analysis.kind")
             };
-            if spec.z.is_some() {
-                if shard.is_some() || resume {
-                    return Err(app::Error::Merge(
-                        "--shard and --resume are for 2-D maps; a 3-D map runs its slices in one go (run each slice as a 2-D map to shard it)".into(),
-                    ));
-                }
-                run_job(&job, &out, false)?;
-                return Ok(());
-            }
             let dir = out.out.clone().unwrap_or_else(|| job.default_out());
             check_resources(&job, out.max_memory)?;
             let t0 = Instant::now();
@@ -1185,7 +1182,7 @@ fn run() -> Result<(), app::Error> {
                         app::map_journaled(study, spec, &dir, resume, &bar)?;
                     if resume {
                         println!(
-                            "resumed: {from_journal} rows from the journal, {computed} computed"
+                            "resumed: {from_journal} units from the journal, {computed} computed"
                         );
                     }
                     print_outcome(
@@ -1197,12 +1194,11 @@ fn run() -> Result<(), app::Error> {
                 }
                 Some(sh) => {
                     let (k, n) = parse_shard(&sh)?;
-                    let (file, rows, computed) =
+                    let (file, units, computed) =
                         app::map_shard(study, spec, (k, n), &dir, resume, &bar)?;
                     println!(
-                        "{}: shard {k} of {n}, {rows} of {} rows ({computed} computed now) in {:.1} s: {}",
+                        "{}: shard {k} of {n}, {units} units ({computed} computed now) in {:.1} s: {}",
                         study.name,
-                        spec.y.points,
                         t0.elapsed().as_secs_f64(),
                         file.display()
                     );

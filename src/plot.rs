@@ -291,6 +291,14 @@ fn draw_heatmap<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     h: &HeatMap,
 ) -> Result<(), String> {
+    heatmap_in(&root, h)?;
+    root.present().map_err(|e| e.to_string())
+}
+
+fn heatmap_in<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    h: &HeatMap,
+) -> Result<(), String> {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let (ex, ey) = (edges(&h.x), edges(&h.y));
     let span = |e: &[f64]| {
@@ -354,7 +362,7 @@ fn draw_heatmap<DB: DrawingBackend>(
             .draw(&Text::new(label.clone(), (34, y + 1), ("sans-serif", 14)))
             .map_err(|e| e.to_string())?;
     }
-    root.present().map_err(|e| e.to_string())
+    Ok(())
 }
 
 /// Writes a heat map to `<stem>.svg` and `<stem>.png`.
@@ -364,6 +372,42 @@ pub fn write_heatmap(stem: &Path, h: &HeatMap, size: (u32, u32)) -> Result<(), S
         size,
         |root| draw_heatmap(root, h),
         |root| draw_heatmap(root, h),
+    )
+}
+
+/// Heat maps side by side under one title, `cols` to a row, each panel
+/// `panel` px (e.g. the slices of a 3-D map), written to `<stem>.svg` and
+/// `<stem>.png`.
+pub fn write_heatmap_grid(
+    stem: &Path,
+    title: &str,
+    maps: &[HeatMap],
+    cols: usize,
+    panel: (u32, u32),
+) -> Result<(), String> {
+    let cols = cols.clamp(1, maps.len().max(1));
+    let rows = maps.len().div_ceil(cols).max(1);
+    let size = (panel.0 * cols as u32, panel.1 * rows as u32 + 40);
+    fn draw<DB: DrawingBackend>(
+        root: DrawingArea<DB, Shift>,
+        title: &str,
+        maps: &[HeatMap],
+        (rows, cols): (usize, usize),
+    ) -> Result<(), String> {
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let root = root
+            .titled(title, ("sans-serif", 22))
+            .map_err(|e| e.to_string())?;
+        for (area, h) in root.split_evenly((rows, cols)).iter().zip(maps) {
+            heatmap_in(area, h)?;
+        }
+        root.present().map_err(|e| e.to_string())
+    }
+    write_svg_png(
+        stem,
+        size,
+        |root| draw(root, title, maps, (rows, cols)),
+        |root| draw(root, title, maps, (rows, cols)),
     )
 }
 

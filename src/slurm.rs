@@ -2,7 +2,9 @@
 //! task per shard (`RAYON_NUM_THREADS` from the allocation), a merge job
 //! that depends on the whole array (`afterok`), and the `sbatch` commands.
 //! Part of the command-line tool, not the library: it writes scripts that
-//! call this executable.
+//! call this executable. Tasks run with `--resume` and are requeueable, so
+//! a pre-empted or requeued task continues from its shard's journal instead
+//! of starting over.
 
 use std::path::{Path, PathBuf};
 
@@ -78,7 +80,7 @@ pub fn write_scripts(p: &Plan) -> Result<Scripts, String> {
         )
     };
     let array = format!(
-        "{}#SBATCH --array=1-{n}\n#SBATCH --cpus-per-task={c}\n#SBATCH --ntasks=1\nset -eu\nexport RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-{c}}}\"\nexec {exe} {cmd} {study}{sets} --quiet --shard \"$SLURM_ARRAY_TASK_ID/{n}\" --out {shards}\n",
+        "{}#SBATCH --array=1-{n}\n#SBATCH --cpus-per-task={c}\n#SBATCH --ntasks=1\n#SBATCH --requeue\nset -eu\nexport RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-{c}}}\"\nexec {exe} {cmd} {study}{sets} --quiet --shard \"$SLURM_ARRAY_TASK_ID/{n}\" --resume --out {shards}\n",
         head("gearchaos-shards", "shard-%a.log"),
         n = p.shards,
         c = p.cpus_per_task,

@@ -80,6 +80,14 @@ fn slices_are_the_two_dimensional_maps_at_each_z() {
         let share = slices[k]["periodic_fraction"].as_f64().unwrap();
         assert!((share - periodic as f64 / 60.0).abs() < 1e-12, "{share}");
     }
+    // One figure grid per quantity, a panel per slice titled with its z.
+    for f in ["map3d_class", "map3d_lle", "map3d_dynamic_factor"] {
+        let svg = std::fs::read_to_string(m3.join(format!("{f}.svg"))).unwrap();
+        for z in ["0.03", "0.09", "0.15"] {
+            assert!(svg.contains(&format!("= {z}\n")), "{f}: no panel for {z}");
+        }
+        assert!(m3.join(format!("{f}.png")).is_file());
+    }
     // The z axis must move a third quantity.
     let bad = d.join("bad");
     let mut c = vec!["map", "studies/seed-map.toml"];

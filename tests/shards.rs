@@ -214,12 +214,11 @@ fn journal_rows(path: &Path) -> usize {
 
 /// A map killed (SIGKILL) three times at seeded random moments and
 /// resumed each time equals the uninterrupted run byte for byte, and no
-/// resumed run recomputes a journalled row.
-#[test]
-fn a_map_killed_and_resumed_equals_the_uninterrupted_run() {
+/// resumed run recomputes a journalled unit (a continued row, or a fresh
+/// cell). `units` is the map's unit count.
+fn kill_and_resume(axes: &[&str], units: usize, seed: u64) {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let axes = ["--x", "omega:0.2:1.6:48", "--y", "backlash:0.02:0.2:16"];
     let whole = d.join("whole");
     let mut a = vec!["map", "studies/seed-map.toml"];
     a.extend(axes);
@@ -242,8 +241,8 @@ fn a_map_killed_and_resumed_equals_the_uninterrupted_run() {
         c.spawn().unwrap()
     };
     // Seeded kill moments (LCG), 300 - 700 ms into each run (the whole map
-    // takes about 5 s on one thread here).
-    let mut state: u64 = 12345;
+    // takes a few seconds on one thread here).
+    let mut state: u64 = seed;
     let mut next = || {
         state = state
             .wrapping_mul(6364136223846793005)
@@ -262,13 +261,13 @@ fn a_map_killed_and_resumed_equals_the_uninterrupted_run() {
     }
     assert!(killed >= 2, "only {killed} runs were killed mid-run");
     let before = journal_rows(&journal);
-    assert!(before > 0 && before < 16, "{before} rows journalled");
+    assert!(before > 0 && before < units, "{before} units journalled");
     let o = spawn(true).wait_with_output().unwrap();
     assert!(o.status.success());
     let text = String::from_utf8_lossy(&o.stdout);
     let want = format!(
-        "resumed: {before} rows from the journal, {} computed",
-        16 - before
+        "resumed: {before} units from the journal, {} computed",
+        units - before
     );
     assert!(text.contains(&want), "{text} (expected `{want}`)");
     assert!(
@@ -280,6 +279,36 @@ fn a_map_killed_and_resumed_equals_the_uninterrupted_run() {
     for (p, q) in x.iter().zip(&y) {
         assert!(p.0 == q.0 && p.1 == q.1, "{} differs", p.0);
     }
+}
+
+/// A continued 2-D map: a unit is a row (16).
+#[test]
+fn a_map_killed_and_resumed_equals_the_uninterrupted_run() {
+    kill_and_resume(
+        &["--x", "omega:0.2:1.6:48", "--y", "backlash:0.02:0.2:16"],
+        16,
+        12345,
+    );
+}
+
+/// A fresh 3-D map: a unit is a cell (24 x 4 x 3 = 288), slices and the
+/// combined files included.
+#[test]
+fn a_fresh_three_dimensional_map_killed_and_resumed_equals_the_uninterrupted_run() {
+    kill_and_resume(
+        &[
+            "--x",
+            "omega:0.2:1.6:24",
+            "--y",
+            "backlash:0.02:0.2:4",
+            "--z",
+            "damping:0.03:0.1:3",
+            "--start",
+            "fresh",
+        ],
+        288,
+        777,
+    );
 }
 
 /// Sweeps in shards: fresh points interleaved over both directions, and
@@ -391,5 +420,113 @@ fn a_sweep_killed_and_resumed_equals_the_uninterrupted_run() {
     for (p, q) in x.iter().zip(&y) {
         // `--resume` is not a study key: summary.json matches too.
         assert!(p.0 == q.0 && p.1 == q.1, "{} differs", p.0);
+    }
+}
+
+/// A 3-D map in three shards (fresh cells of every slice, balanced by
+/// expected cost) merges into exactly the files of one run: the slice
+/// folders, the combined `map.csv` and `map3d.json`.
+#[test]
+fn three_dimensional_map_shards_merge_into_the_single_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let axes = [
+        "--x",
+        "omega:0.3:1.5:8",
+        "--y",
+        "backlash:0.05:0.15:3",
+        "--z",
+        "damping:0.04:0.1:3",
+        "--start",
+        "fresh",
+    ];
+    let run = |extra: &[&str], out: &Path| {
+        let mut a = vec!["map", "studies/seed-map.toml"];
+        a.extend(axes);
+        a.extend(extra);
+        a.extend(["--quiet", "--out", out.to_str().unwrap()]);
+        let (ok, err) = gearchaos(&a, "2");
+        assert!(ok, "{err}");
+    };
+    run(&[], &d.join("single"));
+    let mut units = vec![];
+    let mut shares = 0.0;
+    for k in 1..=3 {
+        let s = format!("{k}/3");
+        run(&["--shard", &s], &d.join("shards"));
+        let f: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(d.join(format!("shards/shard-{k}-of-3.json"))).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(f["rows"].as_u64(), Some(72));
+        units.extend(
+            f["cells"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|c| c[0].as_u64().unwrap()),
+        );
+        let share = f["expected_share"].as_f64().unwrap();
+        assert!((share - 1.0 / 3.0).abs() < 0.05, "shard {k}: share {share}");
+        shares += share;
+    }
+    units.sort_unstable();
+    assert_eq!(units, (0..72).collect::<Vec<u64>>());
+    assert!((shares - 1.0).abs() < 1e-12);
+    let (ok, err) = merge(&[&d.join("shards")], &d.join("merged"));
+    assert!(ok, "{err}");
+    let (a, b) = (files(&d.join("single")), files(&d.join("merged")));
+    assert!(a.iter().any(|f| f.0.ends_with("map3d.json")));
+    assert!(a.iter().any(|f| f.0.contains("z-02")));
+    assert_eq!(
+        a.iter().map(|f| &f.0).collect::<Vec<_>>(),
+        b.iter().map(|f| &f.0).collect::<Vec<_>>()
+    );
+    for (x, y) in a.iter().zip(&b) {
+        assert!(x.1 == y.1, "{} differs", x.0);
+    }
+}
+
+/// The balancing rule: every unit in exactly one shard; equal costs dealt
+/// in their key order (interleaved); and the greedy bound of list
+/// scheduling, largest load <= mean load + largest unit, on seeded random
+/// costs; with costs decreasing, LPT's own bound 4/3 - 1/(3n) of the best.
+#[test]
+fn shard_balancing_covers_every_unit_once_within_the_greedy_bound() {
+    use gearchaos::sweep::{shard_owners, shard_units};
+    let keys: Vec<usize> = (0..10).collect();
+    assert_eq!(shard_units(&[1.0; 10], &keys, 1, 4), vec![0, 4, 8]);
+    assert_eq!(shard_units(&[1.0; 10], &keys, 4, 4), vec![3, 7]);
+    let mut state: u64 = 99;
+    let mut rnd = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((state >> 11) as f64) / ((1u64 << 53) as f64)
+    };
+    for n in [2, 3, 5, 8] {
+        let costs: Vec<f64> = (0..200).map(|_| 0.1 + 10.0 * rnd().powi(3)).collect();
+        let keys: Vec<usize> = (0..costs.len()).collect();
+        let owner = shard_owners(&costs, &keys, n);
+        let mut load = vec![0.0; n];
+        for (u, &o) in owner.iter().enumerate() {
+            assert!((1..=n).contains(&o));
+            load[o - 1] += costs[u];
+        }
+        let total: f64 = costs.iter().sum();
+        let max_unit = costs.iter().cloned().fold(0.0, f64::max);
+        let max_load = load.iter().cloned().fold(0.0, f64::max);
+        assert!(max_load <= total / n as f64 + max_unit + 1e-9);
+        // The best possible is at least the mean and the largest unit.
+        let lower = (total / n as f64).max(max_unit);
+        assert!(
+            max_load <= (4.0 / 3.0 - 1.0 / (3.0 * n as f64)) * lower + 1e-9,
+            "n = {n}: {max_load} vs {lower}"
+        );
+        let mut all: Vec<usize> = (1..=n)
+            .flat_map(|k| shard_units(&costs, &keys, k, n))
+            .collect();
+        all.sort_unstable();
+        assert_eq!(all, keys);
     }
 }

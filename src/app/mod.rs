@@ -610,60 +610,89 @@ pub fn sweep(
     Ok(write_sweep(out, study, spec, &runs)?)
 }
 
-/// Runs a map into `out`.
+/// Runs a map into `out` (a 3-D map as [`write_map3d`] lays it out).
 pub fn map(
     study: &Study,
     spec: &MapSpec,
     out: &Path,
     progress: &dyn Progress,
 ) -> Result<MapSummary, Error> {
-    if spec.z.is_some() {
-        return map3d(study, spec, out, progress);
-    }
+    let slices = map_slices(study, spec)?;
+    let cases: Vec<crate::study::Case> = slices.iter().map(|s| s.case.clone()).collect();
+    let units = crate::sweep::map_units(spec, cases.len());
     progress.begin(spec.size() as u64, "cells");
-    let m = crate::sweep::map(&study.case, spec, &|| progress.tick());
+    let cells = crate::sweep::map_units_run(&cases, spec, &units, &|| progress.tick(), &|_, _| {});
     progress.end();
-    if let Some(e) = all_failed(m.cells.iter().flatten()) {
+    let maps = crate::sweep::maps_from_units(spec, cases.len(), cells.into_iter().enumerate());
+    write_maps(out, study, spec, &slices, &maps)
+}
+
+/// The study of every slice of a map: the study at each z value of a 3-D
+/// map, the study itself for a 2-D one.
+fn map_slices(study: &Study, spec: &MapSpec) -> Result<Vec<Study>, Error> {
+    let Some(z) = &spec.z else {
+        return Ok(vec![study.clone()]);
+    };
+    z.values()
+        .into_iter()
+        .map(|zv| {
+            study.with_knob(&z.param, zv).map_err(|m| {
+                Error::Study(study.error(
+                    "map.z_from",
+                    ErrorKind::Invalid(format!("{} = {zv}: {m}", z.param.name())),
+                ))
+            })
+        })
+        .collect()
+}
+
+/// Writes computed maps (one per slice) into `out`: a 2-D map's files, or a
+/// 3-D map ([`write_map3d`]). Refused when every cell failed.
+fn write_maps(
+    out: &Path,
+    study: &Study,
+    spec: &MapSpec,
+    slices: &[Study],
+    maps: &[crate::sweep::MapResult],
+) -> Result<MapSummary, Error> {
+    if let Some(e) = all_failed(maps.iter().flat_map(|m| m.cells.iter().flatten())) {
         return Err(e);
     }
-    Ok(write_map(out, study, spec, &m)?)
+    if spec.z.is_some() {
+        write_map3d(out, study, spec, slices, maps)
+    } else {
+        Ok(write_map(out, study, spec, &maps[0])?)
+    }
 }
 
 /// A 3-D map: one complete x-y map per z value in `out/z-KK/` (its
 /// `map.csv`, class / LLE / dynamic-factor figures and `summary.json`),
-/// `out/map.csv` with all three coordinates, and `out/map3d.json` (the
-/// axes and each slice's class counts and periodic fraction). Returns the
-/// summary of the whole (class counts over every slice).
-pub fn map3d(
+/// `out/map.csv` with all three coordinates, `out/map3d.json` (the axes and
+/// each slice's class counts and periodic fraction) and the figure grid of
+/// the slices' classes. Returns the summary of the whole (class counts over
+/// every slice).
+fn write_map3d(
+    out: &Path,
     study: &Study,
     spec: &MapSpec,
-    out: &Path,
-    progress: &dyn Progress,
+    slices: &[Study],
+    maps: &[crate::sweep::MapResult],
 ) -> Result<MapSummary, Error> {
     use crate::results::sweep::{map3d_csv, Map3dSummary, SliceSummary};
     let z = spec.z.as_ref().expect("a 3-D map");
     let slice = spec.slice();
-    progress.begin(spec.size() as u64, "cells");
-    let mut slices = vec![];
+    let mut summaries = vec![];
     let mut tables = vec![];
-    let mut all = vec![];
-    for (k, zv) in z.values().into_iter().enumerate() {
-        let sk = study.with_knob(&z.param, zv).map_err(|m| {
-            Error::Study(study.error(
-                "map.z_from",
-                ErrorKind::Invalid(format!("{} = {zv}: {m}", z.param.name())),
-            ))
-        })?;
-        let m = crate::sweep::map(&sk.case, &slice, &|| progress.tick());
+    for (k, ((zv, sk), m)) in z.values().into_iter().zip(slices).zip(maps).enumerate() {
         let folder = format!("z-{k:02}");
-        let summary = write_map(&out.join(&folder), &sk, &slice, &m)?;
+        let summary = write_map(&out.join(&folder), sk, &slice, m)?;
         let (periodic, total) = summary.class_counts.iter().fold((0, 0), |(p, t), (c, n)| {
             let per = c
                 .parse::<crate::sweep::PointClass>()
                 .is_ok_and(|c| c.is_periodic());
             (p + if per { *n } else { 0 }, t + n)
         });
-        slices.push(SliceSummary {
+        summaries.push(SliceSummary {
             index: k,
             z: zv,
             folder,
@@ -672,26 +701,29 @@ pub fn map3d(
         });
         tables.push((
             zv,
-            crate::results::sweep::map_cells(&m, crate::results::sweep::kv_model(&sk)),
+            crate::results::sweep::map_cells(m, crate::results::sweep::kv_model(sk)),
         ));
-        all.extend(m.cells.into_iter().flatten());
-    }
-    progress.end();
-    if let Some(e) = all_failed(all.iter()) {
-        return Err(e);
     }
     let mut class_counts = std::collections::BTreeMap::new();
-    for s in &slices {
+    for s in &summaries {
         for (c, n) in &s.class_counts {
             *class_counts.entry(c.clone()).or_insert(0) += n;
         }
     }
     crate::results::write_text(out, "map.csv", &map3d_csv(&tables))?;
+    let zs = z.values();
+    let figures: Vec<(f64, &Study, &crate::sweep::MapResult)> = zs
+        .iter()
+        .zip(slices)
+        .zip(maps)
+        .map(|((zv, sk), m)| (*zv, sk, m))
+        .collect();
+    crate::results::sweep::write_map3d_figures(out, study, spec, &figures)?;
     let summary = Map3dSummary {
         study: study.name.clone(),
         map: spec.clone(),
         class_counts: class_counts.clone(),
-        slices,
+        slices: summaries,
         parameters: crate::results::ParameterRecord::of(study),
     };
     crate::results::write_json(out, "map3d.json", &summary)?;
@@ -748,28 +780,40 @@ fn journaled_units(
     })
 }
 
-/// [`journaled_units`] for map rows.
-fn journaled_rows(
+/// [`journaled_units`] for map units ([`crate::sweep::map_units`]; slice
+/// `z` on `slices[z]`).
+fn journaled_map_units(
     study: &Study,
     spec: &MapSpec,
-    rows: &[usize],
+    slices: &[Study],
+    units: &[usize],
     journal: &Path,
     resume: bool,
     progress: &dyn Progress,
 ) -> Result<JournaledRows, Error> {
     let fp = crate::results::shard::fingerprint(study, spec);
-    journaled_units(&fp, rows, journal, resume, &|todo, on| {
-        progress.begin((todo.len() * spec.x.points) as u64, "cells");
-        let r = crate::sweep::map_rows(&study.case, spec, todo, &|| progress.tick(), on);
+    let cases: Vec<crate::study::Case> = slices.iter().map(|s| s.case.clone()).collect();
+    let all = crate::sweep::map_units(spec, cases.len());
+    journaled_units(&fp, units, journal, resume, &|todo, on| {
+        let mine: Vec<crate::sweep::MapUnit> = todo.iter().map(|&u| all[u]).collect();
+        let cells: usize = mine
+            .iter()
+            .map(|u| if u.cell.is_some() { 1 } else { spec.x.points })
+            .sum();
+        progress.begin(cells as u64, "cells");
+        let r = crate::sweep::map_units_run(&cases, spec, &mine, &|| progress.tick(), &|i, c| {
+            on(todo[i], c)
+        });
         progress.end();
-        r.into_iter().map(|(_, c)| c).collect()
+        r
     })
 }
 
-/// A map run with its checkpoint journal beside `out`
-/// ([`crate::results::journal`]): with `resume`, the rows journalled by an
-/// interrupted run are not recomputed. Returns the summary, the rows taken
-/// from the journal and the rows computed.
+/// A map run (2-D or 3-D) with its checkpoint journal beside `out`
+/// ([`crate::results::journal`]): every finished unit (a fresh cell, or a
+/// continued row) is journalled, and with `resume` the units journalled by
+/// an interrupted run are not recomputed. Returns the summary, the units
+/// taken from the journal and the units computed.
 pub fn map_journaled(
     study: &Study,
     spec: &MapSpec,
@@ -777,30 +821,42 @@ pub fn map_journaled(
     resume: bool,
     progress: &dyn Progress,
 ) -> Result<(MapSummary, usize, usize), Error> {
-    let rows: Vec<usize> = (0..spec.y.points).collect();
+    let slices = map_slices(study, spec)?;
+    let units: Vec<usize> = (0..crate::sweep::map_units(spec, slices.len()).len()).collect();
     let journal = crate::results::journal::journal_path(out);
     let JournaledRows {
         journal: j,
         rows: cells,
         computed,
-    } = journaled_rows(study, spec, &rows, &journal, resume, progress)?;
-    let m = crate::sweep::MapResult {
-        x: spec.x.values(),
-        y: spec.y.values(),
-        cells: cells.into_iter().map(|(_, c)| c).collect(),
-    };
-    if let Some(e) = all_failed(m.cells.iter().flatten()) {
+    } = journaled_map_units(study, spec, &slices, &units, &journal, resume, progress)?;
+    let maps = crate::sweep::maps_from_units(spec, slices.len(), cells);
+    if let Some(e) = all_failed(maps.iter().flat_map(|m| m.cells.iter().flatten())) {
+        // Nothing to resume towards: leave nothing behind.
         j.remove();
         return Err(e);
     }
-    let summary = staged(out, progress, |d| Ok(write_map(d, study, spec, &m)?))?;
+    let summary = staged(out, progress, |d| {
+        write_maps(d, study, spec, &slices, &maps)
+    })?;
     j.remove();
-    Ok((summary, rows.len() - computed, computed))
+    Ok((summary, units.len() - computed, computed))
 }
 
-/// Runs shard `k` of `n` of a map into `out/shard-k-of-n.json` (its rows:
-/// every n-th from row k - 1), journalled in `out/shard-k-of-n.journal`.
-/// Returns the file, the rows of the shard and the rows computed now.
+/// The share of the total cost `costs` of the units `mine`.
+fn share(costs: &[f64], mine: &[usize]) -> f64 {
+    let total: f64 = costs.iter().sum();
+    if total > 0.0 {
+        mine.iter().map(|&u| costs[u]).sum::<f64>() / total
+    } else {
+        mine.len() as f64 / costs.len().max(1) as f64
+    }
+}
+
+/// Runs shard `k` of `n` of a map (2-D or 3-D) into
+/// `out/shard-k-of-n.json`: its units balanced by expected cost
+/// ([`crate::sweep::shard_units`]), journalled in
+/// `out/shard-k-of-n.journal`. Returns the file, the units of the shard and
+/// the units computed now.
 pub fn map_shard(
     study: &Study,
     spec: &MapSpec,
@@ -810,26 +866,31 @@ pub fn map_shard(
     progress: &dyn Progress,
 ) -> Result<(PathBuf, usize, usize), Error> {
     use crate::results::shard::{fingerprint, write_shard, ShardFile};
-    let rows = crate::sweep::shard_rows(spec.y.points, k, n);
+    let slices = map_slices(study, spec)?;
+    let cases: Vec<crate::study::Case> = slices.iter().map(|s| s.case.clone()).collect();
+    let costs = resources::map_unit_costs(&cases, spec);
+    let deal = crate::sweep::map_deal(spec, cases.len());
+    let mine = crate::sweep::shard_units(&costs, &deal, k, n);
     let journal = out.join(format!("shard-{k}-of-{n}.journal"));
     let JournaledRows {
         journal: j,
         rows: cells,
         computed,
-    } = journaled_rows(study, spec, &rows, &journal, resume, progress)?;
+    } = journaled_map_units(study, spec, &slices, &mine, &journal, resume, progress)?;
     let file = ShardFile {
         kind: "map".into(),
         study: study.name.clone(),
         fingerprint: fingerprint(study, spec),
         shard: k,
         shards: n,
-        rows: spec.y.points,
+        rows: costs.len(),
         overrides: study.overrides.clone(),
+        expected_share: share(&costs, &mine),
         cells,
     };
     let path = write_shard(out, &file)?;
     j.remove();
-    Ok((path, rows.len(), computed))
+    Ok((path, mine.len(), computed))
 }
 
 /// A sweep run with its checkpoint journal beside `out` (units as in the
@@ -876,36 +937,61 @@ pub fn sweep_journaled(
     Ok((summary, all.len() - computed, computed))
 }
 
-/// Runs shard `k` of `n` of a sweep into `out/shard-k-of-n.json`: every
-/// n-th unit (fresh points interleaved over both directions; continued
-/// directions whole). Returns the file and the units computed.
+/// Runs shard `k` of `n` of a sweep into `out/shard-k-of-n.json`: its
+/// units balanced by expected cost ([`crate::sweep::shard_units`]; fresh
+/// points of both directions, continued directions whole), journalled in
+/// `out/shard-k-of-n.journal`. Returns the file, the units of the shard
+/// and the units computed now.
 pub fn sweep_shard(
     study: &Study,
     spec: &SweepSpec,
     (k, n): (usize, usize),
     out: &Path,
+    resume: bool,
     progress: &dyn Progress,
-) -> Result<(PathBuf, usize), Error> {
+) -> Result<(PathBuf, usize, usize), Error> {
     use crate::results::shard::{fingerprint, sweep_units, write_shard, ShardFile};
     let all = sweep_units(spec);
-    let mine: Vec<usize> = crate::sweep::shard_rows(all.len(), k, n);
-    let units: Vec<(usize, Option<usize>)> = mine.iter().map(|&u| all[u]).collect();
-    progress.begin(spec.size() as u64, "points");
-    let cells =
-        crate::sweep::sweep_units_run(&study.case, spec, &units, &|| progress.tick(), &|_, _| {});
-    progress.end();
+    let costs = resources::sweep_unit_costs(&study.case, spec);
+    let deal: Vec<usize> = (0..costs.len()).collect();
+    let mine: Vec<usize> = crate::sweep::shard_units(&costs, &deal, k, n);
+    let fp = fingerprint(study, spec);
+    let journal = out.join(format!("shard-{k}-of-{n}.journal"));
+    let JournaledRows {
+        journal: j,
+        rows: cells,
+        computed,
+    } = journaled_units(&fp, &mine, &journal, resume, &|todo, on| {
+        let units: Vec<(usize, Option<usize>)> = todo.iter().map(|&u| all[u]).collect();
+        let points: usize = units
+            .iter()
+            .map(|u| if u.1.is_some() { 1 } else { spec.axis.points })
+            .sum();
+        progress.begin(points as u64, "points");
+        let cells = crate::sweep::sweep_units_run(
+            &study.case,
+            spec,
+            &units,
+            &|| progress.tick(),
+            &|i, c| on(todo[i], c),
+        );
+        progress.end();
+        cells
+    })?;
     let file = ShardFile {
         kind: "sweep".into(),
         study: study.name.clone(),
-        fingerprint: fingerprint(study, spec),
+        fingerprint: fp,
         shard: k,
         shards: n,
         rows: all.len(),
         overrides: study.overrides.clone(),
-        cells: mine.into_iter().zip(cells).collect(),
+        expected_share: share(&costs, &mine),
+        cells,
     };
-    let count = file.cells.len();
-    Ok((write_shard(out, &file)?, count))
+    let path = write_shard(out, &file)?;
+    j.remove();
+    Ok((path, mine.len(), computed))
 }
 
 /// Merges the shard files of a sweep in `dirs` into `out`: exactly the
@@ -925,19 +1011,17 @@ pub fn merge_sweep(
 }
 
 /// Merges shard files in `dirs` into `out`: exactly the files a single
-/// `map` run writes.
+/// `map` run (2-D or 3-D) writes.
 pub fn merge(
     study: &Study,
     spec: &MapSpec,
     dirs: &[PathBuf],
     out: &Path,
 ) -> Result<MapSummary, Error> {
-    let m =
-        crate::results::shard::merge(study, spec, dirs).map_err(|e| Error::Merge(e.to_string()))?;
-    if let Some(e) = all_failed(m.cells.iter().flatten()) {
-        return Err(e);
-    }
-    Ok(write_map(out, study, spec, &m)?)
+    let slices = map_slices(study, spec)?;
+    let maps = crate::results::shard::merge(study, spec, slices.len(), dirs)
+        .map_err(|e| Error::Merge(e.to_string()))?;
+    write_maps(out, study, spec, &slices, &maps)
 }
 
 /// What an optimisation found.

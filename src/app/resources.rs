@@ -122,6 +122,77 @@ pub fn map(case: &Case, spec: &MapSpec) -> Estimate {
     e
 }
 
+/// Expected integration steps of one operating point: the cost model of
+/// shard balancing. The motion a point turns out to have sets most of its
+/// cost (a non-periodic record costs several times a shooting verdict) and
+/// is not known before the run, so the model counts the periods every
+/// point integrates plus half the long record: with shooting (the default)
+/// the settling `min(settle_periods, n_tr)`, about four Newton iterations
+/// of the orbit with its `DIM + 1` tangent directions, and half of the
+/// second settle and the record (with its tangent); with the long-run
+/// method the transient and the record. Periods times the point's steps per
+/// mesh period, which is what varies from point to point (a low speed
+/// takes more steps per period). The bench `benches/shard_overhead.py`
+/// measures it against the shard times.
+pub fn expected_steps(case: &Case) -> f64 {
+    let sys = GearSystem::new(&case.groups, case.omega);
+    let s = &case.solver;
+    let p = plan(&sys.modes(), case.omega, s);
+    let tangent = if s.lyapunov { 2.0 } else { 1.0 };
+    let record = s.record_periods as f64 * tangent;
+    let periods = match s.method {
+        crate::analysis::Method::Shooting => {
+            let settle = s.settle_periods.min(p.transient_periods) as f64;
+            let shooting = 4.0 * (crate::model::DIM + 1) as f64;
+            settle + shooting + 0.5 * (settle + record)
+        }
+        crate::analysis::Method::LongRun => p.transient_periods as f64 + record,
+    };
+    periods * p.steps_per_period as f64
+}
+
+/// [`expected_steps`] at `v` of `knob` (0 where the value is invalid: the
+/// point fails at once).
+fn expected_at(case: &Case, knob: Knob, v: f64) -> f64 {
+    knob.apply(case, v).map_or(0.0, |c| expected_steps(&c))
+}
+
+/// Expected steps of each unit of a map ([`crate::sweep::map_units`]; slice
+/// `z` of a unit on `slices[z]`): a fresh cell, or every cell of a
+/// continued row.
+pub fn map_unit_costs(slices: &[Case], spec: &MapSpec) -> Vec<f64> {
+    let xs = spec.x.values();
+    let ys = spec.y.values();
+    crate::sweep::map_units(spec, slices.len())
+        .into_iter()
+        .map(|u| match spec.y.param.apply(&slices[u.z], ys[u.row]) {
+            Ok(row) => match u.cell {
+                Some(i) => expected_at(&row, spec.x.param, xs[i]),
+                None => xs.iter().map(|&x| expected_at(&row, spec.x.param, x)).sum(),
+            },
+            Err(_) => 0.0,
+        })
+        .collect()
+}
+
+/// Expected steps of each unit of a sweep
+/// ([`crate::results::shard::sweep_units`]: a fresh point, or a whole
+/// continued direction).
+pub fn sweep_unit_costs(case: &Case, spec: &SweepSpec) -> Vec<f64> {
+    let paths = direction_paths(spec);
+    crate::results::shard::sweep_units(spec)
+        .into_iter()
+        .map(|(d, i)| match i {
+            Some(i) => expected_at(case, spec.axis.param, paths[d].1[i]),
+            None => paths[d]
+                .1
+                .iter()
+                .map(|&v| expected_at(case, spec.axis.param, v))
+                .sum(),
+        })
+        .collect()
+}
+
 /// Memory the system has available, bytes (Linux `MemAvailable`), if known.
 pub fn available_memory() -> Option<f64> {
     let text = std::fs::read_to_string("/proc/meminfo").ok()?;

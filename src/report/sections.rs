@@ -515,7 +515,7 @@ pub(super) fn maps(sets: &[ResultSet]) -> Option<Section> {
     }
     let mut blocks = vec![];
     // Slices of 3-D maps: one paragraph with every slice's periodic share
-    // and a row of their class maps, per 3-D map.
+    // and the figure grids of the slices, per 3-D map.
     let mut done3d: Vec<std::path::PathBuf> = vec![];
     for set in &maps {
         let Some(parent) = set.dir.parent() else {
@@ -556,20 +556,43 @@ pub(super) fn maps(sets: &[ResultSet]) -> Option<Section> {
             m3.slices.len(),
             shares.join("; ")
         )));
-        let figs: Vec<(std::path::PathBuf, String)> = m3
-            .slices
-            .iter()
-            .map(|sl| {
-                (
-                    parent.join(&sl.folder).join("map_class.svg"),
-                    format!("{z} = {}", sig(sl.z, 4)),
-                )
-            })
-            .filter(|(p, _)| p.is_file())
-            .collect();
-        if !figs.is_empty() {
-            blocks.push(Block::Row(figs));
+        let grids: Vec<Block> = [
+            ("map3d_class.svg", "motion class"),
+            (
+                "map3d_lle.svg",
+                "largest Lyapunov exponent, one colour scale over the slices",
+            ),
+            (
+                "map3d_dynamic_factor.svg",
+                "dynamic factor, one colour scale over the slices",
+            ),
+        ]
+        .into_iter()
+        .map(|(f, c)| (parent.join(f), c))
+        .filter(|(p, _)| p.is_file())
+        .map(|(svg, c)| Block::Figure {
+            svg,
+            caption: format!("3-D map {}, one panel per {z} slice: {c}.", m3.study),
+        })
+        .collect();
+        if grids.is_empty() {
+            // Results written before the figure grids: the slices' own maps.
+            let figs: Vec<(std::path::PathBuf, String)> = m3
+                .slices
+                .iter()
+                .map(|sl| {
+                    (
+                        parent.join(&sl.folder).join("map_class.svg"),
+                        format!("{z} = {}", sig(sl.z, 4)),
+                    )
+                })
+                .filter(|(p, _)| p.is_file())
+                .collect();
+            if !figs.is_empty() {
+                blocks.push(Block::Row(figs));
+            }
         }
+        blocks.extend(grids);
     }
     for set in maps {
         let Content::Map { summary, .. } = &set.content else {

@@ -1,5 +1,6 @@
-//! Shard files of a map run on several machines (`--shard K/N`) and their
-//! merge: `shard-K-of-N.json` holds the finished rows of one shard with a
+//! Shard files of a map or sweep run on several machines (`--shard K/N`)
+//! and their merge: `shard-K-of-N.json` holds the finished units of one
+//! shard with a
 //! fingerprint of the study (every parameter, the solver, the map spec and
 //! the tool version), so that shards of another study, another version or
 //! another shard count are refused by `gearchaos merge`.
@@ -10,7 +11,7 @@ use crate::sweep::{DirectionRun, MapResult, MapSpec, PointOutcome, Start, SweepS
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// One shard's units: rows of a map, or points (fresh) / direction paths
+/// One shard's units: fresh cells or continued rows of a map, or points (fresh) / direction paths
 /// (continued) of a sweep.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ShardFile {
@@ -25,12 +26,18 @@ pub struct ShardFile {
     pub shard: usize,
     /// Shard count.
     pub shards: usize,
-    /// Rows of the whole map.
+    /// Units of the whole run.
     pub rows: usize,
     /// `KEY=VALUE` overrides the shard ran with (command-line axes and
     /// `--set`): `merge` loads the study with them.
     pub overrides: Vec<String>,
-    /// `(row index, cells along x)`.
+    /// This shard's share of the expected cost of the whole run (the cost
+    /// model the units were balanced by), for checking the balance against
+    /// the measured times.
+    #[serde(default)]
+    pub expected_share: f64,
+    /// `(unit index, its points)`: a map row's cells along x, a sweep's
+    /// point or continued direction.
     pub cells: Vec<(usize, Vec<PointOutcome>)>,
 }
 
@@ -93,6 +100,14 @@ pub enum MergeError {
         first: String,
         /// The other.
         second: String,
+    },
+    /// A unit in no shard file although every shard is present.
+    #[error("unit {unit} of the run is in none of the shard files (all {shards} present): a shard file was cut short or edited; run its shard again")]
+    Incomplete {
+        /// The unit.
+        unit: usize,
+        /// Count.
+        shards: usize,
     },
     /// Shards missing.
     #[error("shard(s) {missing:?} of {shards} missing; the folders given hold shards {present:?}")]
@@ -215,24 +230,33 @@ fn units(
         }
     }
     if let Some(j) = cells.iter().position(Option::is_none) {
-        return Err(MergeError::Missing {
-            missing: vec![j % n + 1],
-            shards: n,
-            present: (1..=n).collect(),
-        });
+        return Err(MergeError::Incomplete { unit: j, shards: n });
     }
     Ok(cells.into_iter().map(|c| c.expect("checked")).collect())
 }
 
-/// Merges the shards in `dirs` into the map of `study`.
-pub fn merge(study: &Study, spec: &MapSpec, dirs: &[PathBuf]) -> Result<MapResult, MergeError> {
+/// Merges the shards in `dirs` into the maps of `study`, one per slice
+/// (`slices` z values; 1 for a 2-D map).
+pub fn merge(
+    study: &Study,
+    spec: &MapSpec,
+    slices: usize,
+    dirs: &[PathBuf],
+) -> Result<Vec<MapResult>, MergeError> {
     let shards = checked(study, &fingerprint(study, spec), dirs)?;
-    let cells = units(shards, spec.y.points, &|_| spec.x.points)?;
-    Ok(MapResult {
-        x: spec.x.values(),
-        y: spec.y.values(),
-        cells,
-    })
+    let all = crate::sweep::map_units(spec, slices);
+    let cells = units(shards, all.len(), &|j| {
+        if all[j].cell.is_some() {
+            1
+        } else {
+            spec.x.points
+        }
+    })?;
+    Ok(crate::sweep::maps_from_units(
+        spec,
+        slices,
+        cells.into_iter().enumerate(),
+    ))
 }
 
 /// The units of a sweep: every point of every direction for fresh starts

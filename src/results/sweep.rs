@@ -777,8 +777,51 @@ fn paint(
         .collect()
 }
 
-/// The three heat maps of a map: class, LLE, dynamic factor.
+/// The colour scales of map figures: the |LLE| bound of the diverging
+/// scale and the dynamic-factor range, so that the slices of a 3-D map can
+/// share one scale.
+#[derive(Debug, Clone, Copy)]
+pub struct MapScales {
+    /// Largest |LLE| (per tau), at least 1e-6.
+    pub lle: f64,
+    /// Smallest and largest dynamic factor.
+    pub dynamic_factor: (f64, f64),
+}
+
+impl MapScales {
+    /// The scales of the computed points among `points`.
+    pub fn of<'a>(points: impl Iterator<Item = &'a PointOutcome> + Clone) -> MapScales {
+        let ok = || points.clone().filter_map(|p| p.as_ref().ok());
+        let lle = ok()
+            .filter_map(|p| p.lle)
+            .map(f64::abs)
+            .fold(0.0, f64::max)
+            .max(1e-6);
+        let dmax = ok().map(|p| p.dynamic_factor).fold(0.0, f64::max);
+        let dmin = ok()
+            .map(|p| p.dynamic_factor)
+            .fold(f64::INFINITY, f64::min)
+            .min(dmax);
+        MapScales {
+            lle,
+            dynamic_factor: (dmin, dmax),
+        }
+    }
+}
+
+/// The three heat maps of a map: class, LLE, dynamic factor, on the map's
+/// own colour scales.
 pub fn map_figures(study: &Study, spec: &MapSpec, m: &MapResult) -> Vec<(String, HeatMap)> {
+    map_figures_on(study, spec, m, MapScales::of(m.cells.iter().flatten()))
+}
+
+/// [`map_figures`] on given colour scales.
+pub fn map_figures_on(
+    study: &Study,
+    spec: &MapSpec,
+    m: &MapResult,
+    scales: MapScales,
+) -> Vec<(String, HeatMap)> {
     let mut class = heat(study, spec, m, "motion class");
     class.cells = m
         .cells
@@ -804,21 +847,12 @@ pub fn map_figures(study: &Study, spec: &MapSpec, m: &MapResult) -> Vec<(String,
     })
     .collect();
 
-    let ok = || m.cells.iter().flatten().filter_map(|p| p.as_ref().ok());
-    let amax = ok()
-        .filter_map(|p| p.lle)
-        .map(f64::abs)
-        .fold(0.0, f64::max)
-        .max(1e-6);
+    let amax = scales.lle;
     let mut lle = heat(study, spec, m, "largest Lyapunov exponent (per tau)");
     lle.cells = paint(m, |p| p.lle.map(|l| diverging(l, amax)));
     lle.legend = binned_legend(-amax, amax, |v| diverging(v, amax), 4);
 
-    let dmax = ok().map(|p| p.dynamic_factor).fold(0.0, f64::max);
-    let dmin = ok()
-        .map(|p| p.dynamic_factor)
-        .fold(f64::INFINITY, f64::min)
-        .min(dmax);
+    let (dmin, dmax) = scales.dynamic_factor;
     let mut df = heat(study, spec, m, "dynamic factor max F_n / F_n,static");
     df.cells = paint(m, |p| Some(sequential(p.dynamic_factor, dmin, dmax)));
     df.legend = binned_legend(dmin, dmax, |v| sequential(v, dmin, dmax), 2);
@@ -898,6 +932,67 @@ pub struct Map3dSummary {
     pub slices: Vec<SliceSummary>,
     /// Parameters of the base study.
     pub parameters: ParameterRecord,
+}
+
+/// The figure grids of a 3-D map in `dir`: `map3d_class`, `map3d_lle` and
+/// `map3d_dynamic_factor` (SVG and PNG), one panel per z slice, the LLE and
+/// dynamic factor on one colour scale over every slice so that the slices
+/// compare. `slices`: each slice's z value, study and map.
+pub fn write_map3d_figures(
+    dir: &Path,
+    study: &Study,
+    spec: &MapSpec,
+    slices: &[(f64, &Study, &MapResult)],
+) -> Result<(), OutputError> {
+    let Some(z) = &spec.z else {
+        return Ok(());
+    };
+    let scales = MapScales::of(slices.iter().flat_map(|s| s.2.cells.iter().flatten()));
+    let slice = spec.slice();
+    let mut grids: Vec<(String, Vec<HeatMap>)> = vec![];
+    for (zv, sk, m) in slices {
+        for (k, (stem, mut h)) in map_figures_on(sk, &slice, m, scales)
+            .into_iter()
+            .enumerate()
+        {
+            h.title = format!("{} = {}", z.param.label(), short(*zv));
+            if grids.len() <= k {
+                grids.push((stem.replace("map_", "map3d_"), vec![]));
+            }
+            grids[k].1.push(h);
+        }
+    }
+    let what = [
+        "motion class",
+        "largest Lyapunov exponent (per tau, one scale)",
+        "dynamic factor (one scale)",
+    ];
+    for ((stem, maps), what) in grids.iter().zip(what) {
+        let p = dir.join(stem);
+        let cols = if maps.len() <= 4 {
+            maps.len()
+        } else {
+            maps.len().div_ceil(2).min(4)
+        };
+        crate::plot::write_heatmap_grid(
+            &p,
+            &format!("{} — {what} per slice", study.name),
+            maps,
+            cols,
+            (620, 440),
+        )
+        .map_err(|message| OutputError {
+            path: p.display().to_string(),
+            message,
+        })?;
+    }
+    Ok(())
+}
+
+/// `v` to 4 significant digits, trailing zeros dropped (a panel title).
+fn short(v: f64) -> String {
+    let t = format!("{:.*e}", 3, v);
+    t.parse::<f64>().map_or(t, |x| format!("{x}"))
 }
 
 /// The `map.csv` of a 3-D map: `z` then the columns of a 2-D map's cells.

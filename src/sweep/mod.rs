@@ -384,61 +384,175 @@ pub struct MapResult {
     pub cells: Vec<Vec<PointOutcome>>,
 }
 
-/// Runs a 2-D map: rows over y (in parallel), cells along x. A row whose
-/// y value makes the case invalid has every cell failed with the reason.
+/// Runs a 2-D map: its units ([`map_units`]: fresh cells, or continued
+/// rows along x) in parallel. A row whose y value makes the case invalid
+/// has every cell failed with the reason.
 pub fn map(case: &Case, spec: &MapSpec, tick: &(dyn Fn() + Sync)) -> MapResult {
-    let rows: Vec<usize> = (0..spec.y.points).collect();
-    let cells = map_rows(case, spec, &rows, tick, &|_, _| {})
-        .into_iter()
-        .map(|(_, r)| r)
-        .collect();
-    MapResult {
-        x: spec.x.values(),
-        y: spec.y.values(),
-        cells,
+    let units = map_units(spec, 1);
+    let cells = map_units_run(std::slice::from_ref(case), spec, &units, tick, &|_, _| {});
+    maps_from_units(spec, 1, cells.into_iter().enumerate())
+        .pop()
+        .expect("one slice")
+}
+
+/// The units of shard `k` of `n` (1-based `k`), balanced by the expected
+/// cost of each unit (longest processing time first): units in decreasing
+/// cost, each to the least loaded shard so far (ties to the lowest shard).
+/// Units of equal cost are dealt in increasing `deal` key (distinct keys),
+/// so that equal costs give every `n`-th unit in that order: interleaved
+/// along a sweep, and along the diagonals of a map ([`map_deal`]), so that
+/// a cost the model does not see (the motion a point turns out to have)
+/// is spread over the shards rather than aliased with a grid axis.
+/// Deterministic: a function of the costs and keys alone. Returned in
+/// increasing order.
+pub fn shard_units(costs: &[f64], deal: &[usize], k: usize, n: usize) -> Vec<usize> {
+    let owner = shard_owners(costs, deal, n);
+    (0..costs.len()).filter(|&u| owner[u] == k).collect()
+}
+
+/// The shard (1-based) of every unit under [`shard_units`].
+pub fn shard_owners(costs: &[f64], deal: &[usize], n: usize) -> Vec<usize> {
+    let n = n.max(1);
+    let mut order: Vec<usize> = (0..costs.len()).collect();
+    order.sort_by(|&a, &b| costs[b].total_cmp(&costs[a]).then(deal[a].cmp(&deal[b])));
+    let mut load = vec![0.0f64; n];
+    let mut owner = vec![0; costs.len()];
+    for u in order {
+        let s = (0..n)
+            .min_by(|&a, &b| load[a].total_cmp(&load[b]).then(a.cmp(&b)))
+            .expect("n >= 1");
+        load[s] += costs[u].max(0.0);
+        owner[u] = s + 1;
     }
+    owner
 }
 
-/// The rows of a shard `k` of `n` (1-based `k`): every `n`-th row from
-/// row `k - 1`, interleaved so that each shard gets its share of the slow
-/// and the fast rows.
-pub fn shard_rows(rows: usize, k: usize, n: usize) -> Vec<usize> {
-    (k - 1..rows).step_by(n).collect()
+/// The dealing keys of a map's units ([`map_units`]) for [`shard_units`]:
+/// row by row, each row's cells rotated by the row and slice index, so
+/// that dealing equal-cost cells round-robin gives every shard cells of
+/// every row *and* every column (a Latin-square pattern when the shard
+/// count divides the row length) instead of whole columns.
+pub fn map_deal(spec: &MapSpec, slices: usize) -> Vec<usize> {
+    let nx = spec.x.points;
+    map_units(spec, slices)
+        .into_iter()
+        .enumerate()
+        .map(|(k, u)| match u.cell {
+            Some(i) => (k - i) + (i + u.row + u.z) % nx,
+            None => k,
+        })
+        .collect()
 }
 
-/// Runs the map rows `rows` (indices into the y values), in parallel; a
-/// row is a unit of work (a continuation path along x stays whole), handed
-/// to `on_row` as soon as it is finished (the checkpoint journal).
-pub fn map_rows(
-    case: &Case,
+/// A unit of work of a map: one cell of a fresh map, or a whole row of a
+/// continued one (a continuation path along x stays whole), in slice `z`
+/// (0 for a 2-D map).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MapUnit {
+    /// Slice (index into the z values; 0 for a 2-D map).
+    pub z: usize,
+    /// Row (index into the y values).
+    pub row: usize,
+    /// Cell along x of a fresh map; `None` for a whole row.
+    pub cell: Option<usize>,
+}
+
+/// Every unit of a map (`slices` = z values, 1 for a 2-D map), slice by
+/// slice, row by row, cell by cell: the order the merge and the journal
+/// index them by.
+pub fn map_units(spec: &MapSpec, slices: usize) -> Vec<MapUnit> {
+    let (ny, nx) = (spec.y.points, spec.x.points);
+    let fresh = spec.start == Start::Fresh;
+    (0..slices)
+        .flat_map(|z| (0..ny).map(move |row| (z, row)))
+        .flat_map(|(z, row)| {
+            let cells: Vec<Option<usize>> = if fresh {
+                (0..nx).map(Some).collect()
+            } else {
+                vec![None]
+            };
+            cells.into_iter().map(move |cell| MapUnit { z, row, cell })
+        })
+        .collect()
+}
+
+/// Runs the map units `units` in parallel, slice `z` of a unit on
+/// `slices[z]` (the case at that z value; the study's case for a 2-D map),
+/// each unit handed to `on_unit` with its position in `units` as soon as it
+/// is finished (the checkpoint journal). A row whose y value makes the case
+/// invalid has every cell failed with the reason.
+pub fn map_units_run(
+    slices: &[Case],
     spec: &MapSpec,
-    rows: &[usize],
+    units: &[MapUnit],
     tick: &(dyn Fn() + Sync),
-    on_row: &(dyn Fn(usize, &[PointOutcome]) + Sync),
-) -> Vec<(usize, Vec<PointOutcome>)> {
+    on_unit: &(dyn Fn(usize, &[PointOutcome]) + Sync),
+) -> Vec<Vec<PointOutcome>> {
     let xs = spec.x.values();
     let ys = spec.y.values();
-    rows.par_iter()
-        .map(|&j| (j, ys[j]))
-        .map(|(j, y)| {
-            (
-                j,
-                match spec.y.param.apply(case, y) {
-                    Ok(row) => {
-                        let model = GearSweep::new(&row, spec.x.param);
-                        run_path(&model, &xs, spec.start, tick)
-                    }
-                    Err(e) => xs
-                        .iter()
-                        .map(|_| {
-                            tick();
-                            Err(e.clone())
-                        })
-                        .collect(),
-                },
-            )
+    units
+        .par_iter()
+        .enumerate()
+        .with_max_len(1)
+        .map(|(k, u)| {
+            let values = match u.cell {
+                Some(i) => &xs[i..=i],
+                None => &xs[..],
+            };
+            let r = match spec.y.param.apply(&slices[u.z], ys[u.row]) {
+                Ok(row) => {
+                    let model = GearSweep::new(&row, spec.x.param);
+                    let start = if u.cell.is_some() {
+                        Start::Fresh
+                    } else {
+                        spec.start
+                    };
+                    run_path(&model, values, start, tick)
+                }
+                Err(e) => values
+                    .iter()
+                    .map(|_| {
+                        tick();
+                        Err(e.clone())
+                    })
+                    .collect(),
+            };
+            on_unit(k, &r);
+            r
         })
-        .inspect(|(j, row)| on_row(*j, row))
+        .collect()
+}
+
+/// The maps of every slice from their units' points `(unit, points)`, every
+/// unit of [`map_units`] once (in any order).
+pub fn maps_from_units(
+    spec: &MapSpec,
+    slices: usize,
+    cells: impl IntoIterator<Item = (usize, Vec<PointOutcome>)>,
+) -> Vec<MapResult> {
+    let all = map_units(spec, slices);
+    let mut grid: Vec<Vec<Vec<Option<PointOutcome>>>> =
+        vec![vec![vec![None; spec.x.points]; spec.y.points]; slices];
+    for (k, points) in cells {
+        let u = all[k];
+        let first = u.cell.unwrap_or(0);
+        for (i, p) in points.into_iter().enumerate() {
+            grid[u.z][u.row][first + i] = Some(p);
+        }
+    }
+    grid.into_iter()
+        .map(|rows| MapResult {
+            x: spec.x.values(),
+            y: spec.y.values(),
+            cells: rows
+                .into_iter()
+                .map(|r| {
+                    r.into_iter()
+                        .map(|c| c.expect("every unit given"))
+                        .collect()
+                })
+                .collect(),
+        })
         .collect()
 }
 

@@ -355,19 +355,22 @@ pub fn pd_function(m: &SMatrix<f64, 2, 2>) -> f64 {
     1.0 + m.trace() + m.determinant()
 }
 
-/// Every file of a folder (not recursive) with its bytes, sorted by name:
-/// for byte-for-byte comparisons of result folders.
+/// Every file of a folder and its subfolders with its bytes, sorted by
+/// relative path: for byte-for-byte comparisons of result folders.
 pub fn dir_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
-        .unwrap()
-        .flatten()
-        .map(|e| {
-            (
-                e.file_name().to_string_lossy().into_owned(),
-                std::fs::read(e.path()).unwrap(),
-            )
-        })
-        .collect();
+    fn walk(root: &Path, dir: &Path, out: &mut Vec<(String, Vec<u8>)>) {
+        for e in std::fs::read_dir(dir).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                walk(root, &p, out);
+            } else {
+                let rel = p.strip_prefix(root).unwrap().to_string_lossy().into_owned();
+                out.push((rel, std::fs::read(&p).unwrap()));
+            }
+        }
+    }
+    let mut v = vec![];
+    walk(dir, dir, &mut v);
     v.sort();
     v
 }
