@@ -11,7 +11,7 @@ use gearchaos::params;
 use gearchaos::progress::Progress;
 use gearchaos::report::write_report;
 use gearchaos::study::{Document, ErrorKind, Location, Origin, Override, Study, StudyError};
-use gearchaos::sweep::basins::BasinSpec;
+use gearchaos::sweep::basins::{BasinSpec, BasinTask, ScanAxis};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
@@ -209,6 +209,10 @@ enum Command {
         /// Submit with sbatch (the array, then the merge with afterok).
         #[arg(long)]
         submit: bool,
+        /// Run a basin study in shards instead: the `basins` options, as one
+        /// word list (values without spaces), e.g. "--x rpm:2000:6000:41 --starts 64".
+        #[arg(long, value_name = "OPTIONS", allow_hyphen_values = true)]
+        basins: Option<String>,
     },
     /// Optimise backlash, damping (any declared keys) and the speed window; report stable windows.
     Optimise {
@@ -263,6 +267,12 @@ enum Command {
         /// Dynamic factor above which a periodic attractor counts as bad.
         #[arg(long, allow_negative_numbers = true)]
         max_dynamic_factor: Option<f64>,
+        /// Compute only shard K of N (starts of the point, or points of the scan, balanced by expected cost) into OUT/shard-K-of-N.json; `merge` joins them.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+        /// Skip the starts (or scan points) an interrupted run or shard has journalled.
+        #[arg(long)]
+        resume: bool,
         #[command(flatten)]
         out: OutArgs,
     },
@@ -577,6 +587,43 @@ fn kind_override(kind: &str) -> Override {
     )
 }
 
+/// The console summary of a basin run.
+fn print_basins(o: &app::BasinOutcome, limit: Option<f64>, dir: &Path, seconds: f64) {
+    match o {
+        app::BasinOutcome::Scan(s) => {
+            let worst = s
+                .points
+                .iter()
+                .filter_map(|p| p.basins.as_ref().ok().map(|b| (p, b.bad_fraction(limit))))
+                .max_by(|a, b| a.1.total_cmp(&b.1));
+            println!(
+                "{}: basin scan of {} points{}",
+                s.study,
+                s.points.len(),
+                worst
+                    .map(|(p, f)| format!(
+                        "; largest bad basin fraction {:.1} % at {} = {}{}",
+                        100.0 * f,
+                        s.x_param,
+                        p.x,
+                        p.y.map(|v| format!(", {} = {v}", s.y_param.clone().unwrap_or_default()))
+                            .unwrap_or_default()
+                    ))
+                    .unwrap_or_default()
+            );
+            println!("  {seconds:.1} s; results in {}", dir.display());
+        }
+        app::BasinOutcome::Point(s) => {
+            print!("{}", basins_text(s));
+            println!(
+                "  {} starts in {seconds:.1} s; results in {}",
+                s.basins.starts.len(),
+                dir.display()
+            );
+        }
+    }
+}
+
 fn print_outcome(study: &Study, o: &Outcome, dir: &Path, seconds: f64) {
     match o {
         Outcome::Point(s) => {
@@ -751,6 +798,8 @@ fn run() -> Result<(), app::Error> {
             max_dynamic_factor,
             x,
             y,
+            shard,
+            resume,
             out,
         } => {
             let mut opts = vec![kind_override("simulate")];
@@ -798,6 +847,12 @@ fn run() -> Result<(), app::Error> {
             if y.is_some() && x.is_none() {
                 return Err(option_error("--y", "a second scan axis needs --x".into()).into());
             }
+            let mut task = BasinTask {
+                spec,
+                x: None,
+                y: None,
+                load_limit: max_dynamic_factor,
+            };
             if let Some(xs) = x {
                 let ax = scan_axis(&study.case, "--x", &xs)?;
                 let ay = y.map(|ys| scan_axis(&study.case, "--y", &ys)).transpose()?;
@@ -808,62 +863,31 @@ fn run() -> Result<(), app::Error> {
                     )
                     .into());
                 }
-                let s = app::staged(&dir, &bar, |d| {
-                    app::basin_scan(
-                        study,
-                        &spec,
-                        (&ax.0, &ax.1),
-                        ay.as_ref().map(|a| (&a.0, a.1.as_slice())),
-                        max_dynamic_factor,
-                        d,
-                        &bar,
-                    )
-                })?;
-                let worst = s
-                    .points
-                    .iter()
-                    .filter_map(|p| {
-                        p.basins
-                            .as_ref()
-                            .ok()
-                            .map(|b| (p, b.bad_fraction(max_dynamic_factor)))
-                    })
-                    .max_by(|a, b| a.1.total_cmp(&b.1));
+                let axis = |a: (gearchaos::study::Knob, Vec<f64>)| ScanAxis {
+                    param: a.0.name().to_string(),
+                    values: a.1,
+                };
+                task.x = Some(axis(ax));
+                task.y = ay.map(axis);
+            }
+            if let Some(sh) = shard {
+                let (k, n) = parse_shard(&sh)?;
+                let (file, units, computed) =
+                    app::basins_shard(study, &task, (k, n), &dir, resume, &bar)?;
                 println!(
-                    "{}: basin scan of {} points{}",
-                    s.study,
-                    s.points.len(),
-                    worst
-                        .map(|(p, f)| format!(
-                            "; largest bad basin fraction {:.1} % at {} = {}{}",
-                            100.0 * f,
-                            s.x_param,
-                            p.x,
-                            p.y.map(|v| format!(
-                                ", {} = {v}",
-                                s.y_param.clone().unwrap_or_default()
-                            ))
-                            .unwrap_or_default()
-                        ))
-                        .unwrap_or_default()
-                );
-                println!(
-                    "  {:.1} s; results in {}",
+                    "{}: shard {k} of {n}, {units} units ({computed} computed now) in {:.1} s: {}",
+                    study.name,
                     t0.elapsed().as_secs_f64(),
-                    dir.display()
+                    file.display()
                 );
                 return Ok(());
             }
-            let s = app::staged(&dir, &bar, |d| {
-                app::basins(study, &spec, max_dynamic_factor, d, &bar)
-            })?;
-            print!("{}", basins_text(&s));
-            println!(
-                "  {} starts in {:.1} s; results in {}",
-                s.basins.starts.len(),
-                t0.elapsed().as_secs_f64(),
-                dir.display()
-            );
+            let (o, from_journal, computed) =
+                app::basins_journaled(study, &task, &dir, resume, &bar)?;
+            if resume {
+                println!("resumed: {from_journal} units from the journal, {computed} computed");
+            }
+            print_basins(&o, max_dynamic_factor, &dir, t0.elapsed().as_secs_f64());
         }
         Command::Simulate {
             common,
@@ -1063,6 +1087,7 @@ fn run() -> Result<(), app::Error> {
                 ),
                 None => None,
             };
+            let task = first.as_ref().and_then(|f| f.basins.clone());
             let opts = first
                 .map(|f| f.overrides)
                 .unwrap_or_default()
@@ -1075,6 +1100,17 @@ fn run() -> Result<(), app::Error> {
             let t0 = Instant::now();
             let bar = Bar::new(true);
             match &job {
+                Job::Simulate(study) if task.is_some() => {
+                    let task = task.expect("checked");
+                    let dir = out.out.clone().unwrap_or_else(|| {
+                        Path::new("results")
+                            .join(format!("{}-basins", app::folder_name(&study.name)))
+                    });
+                    let o = app::staged(&dir, &bar, |d| {
+                        app::merge_basins(study, &task, &shards, d)
+                    })?;
+                    print_basins(&o, task.load_limit, &dir, t0.elapsed().as_secs_f64());
+                }
                 Job::Map(study, spec) => {
                     let m = app::staged(&dir, &bar, |d| app::merge(study, spec, &shards, d))?;
                     print_outcome(
@@ -1095,7 +1131,7 @@ fn run() -> Result<(), app::Error> {
                 }
                 _ => {
                     return Err(app::Error::Merge(format!(
-                        "{}: shards are of map or sweep studies; this study is neither",
+                        "{}: shards are of map, sweep or basin runs; this study is neither (basin shards carry their task)",
                         common.study.display()
                     )))
                 }
@@ -1109,14 +1145,20 @@ fn run() -> Result<(), app::Error> {
             cpus_per_task,
             out,
             submit,
+            basins,
         } => {
             let job = load_job(&common, vec![])?;
+            let extra: Vec<String> = basins
+                .as_deref()
+                .map(|b| b.split_whitespace().map(String::from).collect())
+                .unwrap_or_default();
             let command = match &job {
+                _ if basins.is_some() => "basins",
                 Job::Map(..) => "map",
                 Job::Sweep(..) => "sweep",
                 _ => {
                     return Err(app::Error::Merge(format!(
-                        "{}: the Slurm array runs map (2-D or 3-D) and sweep studies in shards; this study is neither",
+                        "{}: the Slurm array runs map (2-D or 3-D) and sweep studies in shards, or a basin study with --basins; this study is neither",
                         common.study.display()
                     )))
                 }
@@ -1124,6 +1166,7 @@ fn run() -> Result<(), app::Error> {
             let dir = out.unwrap_or_else(|| job.default_out());
             let scripts = slurm::write_scripts(&slurm::Plan {
                 command,
+                extra,
                 exe: std::env::current_exe().map_err(|e| app::Error::Merge(e.to_string()))?,
                 study: std::fs::canonicalize(&common.study)
                     .map_err(|e| app::Error::Merge(format!("{}: {e}", common.study.display())))?,

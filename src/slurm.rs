@@ -10,8 +10,10 @@ use std::path::{Path, PathBuf};
 
 /// What to write.
 pub struct Plan {
-    /// The sharded command: `map` or `sweep`.
+    /// The sharded command: `map`, `sweep` or `basins`.
     pub command: &'static str,
+    /// Options of the sharded command after the study (the basin task).
+    pub extra: Vec<String>,
     /// This executable (absolute).
     pub exe: PathBuf,
     /// The study file (absolute).
@@ -67,6 +69,7 @@ pub fn write_scripts(p: &Plan) -> Result<Scripts, String> {
         .iter()
         .map(|s| format!(" --set {}", quote(s)))
         .collect();
+    let extra: String = p.extra.iter().map(|a| format!(" {}", quote(a))).collect();
     let part = p
         .partition
         .as_ref()
@@ -80,7 +83,7 @@ pub fn write_scripts(p: &Plan) -> Result<Scripts, String> {
         )
     };
     let array = format!(
-        "{}#SBATCH --array=1-{n}\n#SBATCH --cpus-per-task={c}\n#SBATCH --ntasks=1\n#SBATCH --requeue\nset -eu\nexport RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-{c}}}\"\nexec {exe} {cmd} {study}{sets} --quiet --shard \"$SLURM_ARRAY_TASK_ID/{n}\" --resume --out {shards}\n",
+        "{}#SBATCH --array=1-{n}\n#SBATCH --cpus-per-task={c}\n#SBATCH --ntasks=1\n#SBATCH --requeue\nset -eu\nexport RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-{c}}}\"\nexec {exe} {cmd} {study}{sets}{extra} --quiet --shard \"$SLURM_ARRAY_TASK_ID/{n}\" --resume --out {shards}\n",
         head("gearchaos-shards", "shard-%a.log"),
         n = p.shards,
         c = p.cpus_per_task,

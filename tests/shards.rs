@@ -199,6 +199,51 @@ fn slurm_scripts_run_the_shards_and_the_merge() {
     for (x, y) in a.iter().zip(&b) {
         assert!(x.0 == y.0 && x.1 == y.1, "{} differs", x.0);
     }
+    // A basin study through the same scripts (`--basins` options).
+    let brun = d.join("brun");
+    let o = Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+        .args(["slurm", study.to_str().unwrap(), "--shards", "2"])
+        .args(["--basins", "--omega 0.822 --starts 6", "--out"])
+        .arg(&brun)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for k in 1..=2 {
+        let st = Command::new("sh")
+            .arg(brun.join("slurm/array.sbatch"))
+            .env("SLURM_ARRAY_TASK_ID", k.to_string())
+            .env("SLURM_CPUS_PER_TASK", "1")
+            .status()
+            .unwrap();
+        assert!(st.success());
+    }
+    let st = Command::new("sh")
+        .arg(brun.join("slurm/merge.sbatch"))
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let bsingle = d.join("bsingle");
+    let (ok, err) = gearchaos(
+        &[
+            "basins",
+            study.to_str().unwrap(),
+            "--omega",
+            "0.822",
+            "--starts",
+            "6",
+            "--quiet",
+            "--out",
+            bsingle.to_str().unwrap(),
+        ],
+        "2",
+    );
+    assert!(ok, "{err}");
+    let (a, b) = (files(&bsingle), files(&brun.join("result")));
+    assert!(a.iter().any(|f| f.0 == "basins.json"));
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert!(x.0 == y.0 && x.1 == y.1, "{} differs", x.0);
+    }
 }
 
 /// Complete lines of a journal (a torn last line does not count).
@@ -529,4 +574,125 @@ fn shard_balancing_covers_every_unit_once_within_the_greedy_bound() {
         all.sort_unstable();
         assert_eq!(all, keys);
     }
+}
+
+/// Basin studies in shards: the starts of one operating point, and the
+/// points of a scan, merge into exactly the files of one run; a shard of
+/// another basin task (other starts) is refused; a scan killed (SIGKILL)
+/// once a point is journalled and resumed equals the uninterrupted run.
+#[test]
+fn basin_shards_merge_and_resume_into_the_single_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let merge_speed = |dirs: &[&Path], out: &Path| {
+        let mut a = vec!["merge".to_string(), "studies/seed-speed.toml".to_string()];
+        a.extend(dirs.iter().map(|d| d.display().to_string()));
+        a.extend(["--quiet".into(), "--out".into(), out.display().to_string()]);
+        let r: Vec<&str> = a.iter().map(String::as_str).collect();
+        gearchaos(&r, "1")
+    };
+    let run = |args: &[&str], out: &Path| {
+        let mut a = vec!["basins", "studies/seed-speed.toml"];
+        a.extend(args);
+        a.extend(["--quiet", "--out", out.to_str().unwrap()]);
+        let (ok, err) = gearchaos(&a, "2");
+        assert!(ok, "{err}");
+    };
+    let same = |a: &Path, b: &Path| {
+        let (x, y) = (files(a), files(b));
+        assert!(!x.is_empty());
+        assert_eq!(
+            x.iter().map(|f| &f.0).collect::<Vec<_>>(),
+            y.iter().map(|f| &f.0).collect::<Vec<_>>()
+        );
+        for (p, q) in x.iter().zip(&y) {
+            assert!(p.1 == q.1, "{} differs", p.0);
+        }
+    };
+    // One point: its 17 starts (equilibrium, 2 kicks, 12 random, run-up,
+    // run-down) in 3 shards.
+    let point = ["--omega", "0.822", "--starts", "12"];
+    run(&point, &d.join("single"));
+    for k in 1..=3 {
+        let s = format!("{k}/3");
+        let mut a = point.to_vec();
+        a.extend(["--shard", &s]);
+        run(&a, &d.join("shards"));
+    }
+    let (ok, err) = merge_speed(&[&d.join("shards")], &d.join("merged"));
+    assert!(ok, "{err}");
+    same(&d.join("single"), &d.join("merged"));
+    // A shard of another task (other random starts) is refused.
+    run(
+        &["--omega", "0.822", "--starts", "11", "--shard", "2/3"],
+        &d.join("other"),
+    );
+    let (ok, err) = merge_speed(
+        &[
+            &d.join("shards/shard-1-of-3.json"),
+            &d.join("other/shard-2-of-3.json"),
+            &d.join("shards/shard-3-of-3.json"),
+        ],
+        &d.join("m2"),
+    );
+    assert!(!ok && err.contains("another study or settings"), "{err}");
+
+    // A scan over speed x total backlash in 2 shards.
+    let scan = [
+        "--x",
+        "rpm:3000:5000:3",
+        "--y",
+        "total_backlash:300:500:2",
+        "--starts",
+        "4",
+    ];
+    run(&scan, &d.join("scan"));
+    for k in 1..=2 {
+        let s = format!("{k}/2");
+        let mut a = scan.to_vec();
+        a.extend(["--shard", &s]);
+        run(&a, &d.join("scan-shards"));
+    }
+    let (ok, err) = merge_speed(&[&d.join("scan-shards")], &d.join("scan-merged"));
+    assert!(ok, "{err}");
+    same(&d.join("scan"), &d.join("scan-merged"));
+
+    // Killed once the first point is journalled, then resumed.
+    let out = d.join("killed");
+    let journal = d.join(".killed.journal");
+    let spawn = |resume: bool| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_gearchaos"));
+        c.args(["basins", "studies/seed-speed.toml"])
+            .args(scan)
+            .args(["--quiet", "--out"])
+            .arg(&out)
+            .env("RAYON_NUM_THREADS", "1")
+            .stdout(std::process::Stdio::piped());
+        if resume {
+            c.arg("--resume");
+        }
+        c.spawn().unwrap()
+    };
+    let mut child = spawn(false);
+    while journal_rows(&journal) == 0 && child.try_wait().unwrap().is_none() {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "finished before the kill"
+    );
+    child.kill().unwrap();
+    let _ = child.wait();
+    let before = journal_rows(&journal);
+    assert!((1..6).contains(&before), "{before} points journalled");
+    let o = spawn(true).wait_with_output().unwrap();
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    let want = format!(
+        "resumed: {before} units from the journal, {} computed",
+        6 - before
+    );
+    assert!(text.contains(&want), "{text} (expected `{want}`)");
+    assert!(!journal.exists());
+    same(&d.join("scan"), &out);
 }

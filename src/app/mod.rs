@@ -23,7 +23,10 @@
 //! steps from the validated study; a job whose memory would exceed the
 //! available memory (or a given limit) is refused as bad input.
 
+pub mod basins;
 pub mod resources;
+
+pub use basins::{basins_journaled, basins_shard, merge_basins, BasinOutcome};
 
 use crate::analysis::analyse;
 use crate::optimise::robust::{
@@ -35,7 +38,6 @@ use crate::optimise::{
 };
 use crate::progress::Progress;
 use crate::report::{write_report_as, Report, ReportError};
-use crate::results::basins::{write_basin_scan, write_basins, BasinScanSummary, BasinSummary};
 use crate::results::continuation::{write_continuation, ContinuationReport};
 use crate::results::optimise::{write_optimise, BestReport};
 use crate::results::point::{write_point, PointSummary};
@@ -44,9 +46,7 @@ use crate::results::runup::{write_runup, Peak, RampResult, RunupReport};
 use crate::results::sweep::{write_map, write_sweep, MapSummary, SweepSummary};
 use crate::results::OutputError;
 use crate::study::suite::is_suite;
-use crate::study::Knob;
 use crate::study::{AnalysisKind, Document, ErrorKind, Override, Study, StudyError, Suite};
-use crate::sweep::basins::{point_basins, BasinSpec};
 use crate::sweep::continuation::{continue_gear, ContinuationSpec};
 use crate::sweep::runup::{inertia_share, run_gear, RunupSpec};
 use crate::sweep::{MapSpec, SweepSpec};
@@ -441,66 +441,6 @@ pub fn simulate(study: &Study, out: &Path) -> Result<PointSummary, Error> {
     Ok(write_point(out, study, &r)?)
 }
 
-/// Runs the basin study of the study's operating point into `out`
-/// (`basins.json`, `starts.csv`, `basins.svg/png`); `load_limit` is the
-/// dynamic factor above which a periodic attractor counts as bad.
-pub fn basins(
-    study: &Study,
-    spec: &BasinSpec,
-    load_limit: Option<f64>,
-    out: &Path,
-    progress: &dyn Progress,
-) -> Result<BasinSummary, Error> {
-    progress.begin(spec.starts() as u64, "starts");
-    let b = point_basins(&study.case, spec);
-    progress.end();
-    if b.starts.iter().all(|s| s.error.is_some()) {
-        let why = b.starts[0].error.clone().unwrap_or_default();
-        return Err(Error::AllFailed {
-            points: b.starts.len(),
-            first: why,
-        });
-    }
-    Ok(write_basins(out, study, spec, &b, load_limit)?)
-}
-
-/// A basin scan along `x` (and over a grid with `y`) into `out`
-/// (`basin_scan.json`, `basin_scan.csv`, figure).
-pub fn basin_scan(
-    study: &Study,
-    spec: &BasinSpec,
-    x: (&Knob, &[f64]),
-    y: Option<(&Knob, &[f64])>,
-    load_limit: Option<f64>,
-    out: &Path,
-    progress: &dyn Progress,
-) -> Result<BasinScanSummary, Error> {
-    let n = x.1.len() * y.map_or(1, |y| y.1.len());
-    progress.begin(n as u64, "points");
-    let points = crate::sweep::basins::basin_scan(&study.case, x, y, spec, &|| progress.tick());
-    progress.end();
-    if let Some(first) = points.iter().find_map(|p| p.basins.as_ref().err()) {
-        if points.iter().all(|p| p.basins.is_err()) {
-            return Err(Error::AllFailed {
-                points: n,
-                first: first.clone(),
-            });
-        }
-    }
-    let summary = BasinScanSummary {
-        study: study.name.clone(),
-        spec: spec.clone(),
-        x_param: x.0.name().to_string(),
-        y_param: y.map(|y| y.0.name().to_string()),
-        load_limit,
-        points,
-        parameters: crate::results::ParameterRecord::of(study),
-    };
-    let yl = y.map(|y| y.0.label());
-    write_basin_scan(out, study, &summary, &x.0.label(), yl.as_deref())?;
-    Ok(summary)
-}
-
 /// Runs a continuation into `out`: branches from every start, the
 /// period-doubling cascade, bifurcations; fails only when no branch is
 /// found.
@@ -886,6 +826,7 @@ pub fn map_shard(
         rows: costs.len(),
         overrides: study.overrides.clone(),
         expected_share: share(&costs, &mine),
+        basins: None,
         cells,
     };
     let path = write_shard(out, &file)?;
@@ -987,6 +928,7 @@ pub fn sweep_shard(
         rows: all.len(),
         overrides: study.overrides.clone(),
         expected_share: share(&costs, &mine),
+        basins: None,
         cells,
     };
     let path = write_shard(out, &file)?;

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 /// (continued) of a sweep.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ShardFile {
-    /// `map` or `sweep`.
+    /// `map`, `sweep` or `basins`.
     #[serde(default = "map_kind")]
     pub kind: String,
     /// Study name.
@@ -36,6 +36,10 @@ pub struct ShardFile {
     /// the measured times.
     #[serde(default)]
     pub expected_share: f64,
+    /// The basin task a `basins` shard ran (its starts, scan axes and load
+    /// limit: command-line options, not study keys).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub basins: Option<crate::sweep::basins::BasinTask>,
     /// `(unit index, its points)`: a map row's cells along x, a sweep's
     /// point or continued direction.
     pub cells: Vec<(usize, Vec<PointOutcome>)>,
@@ -208,17 +212,18 @@ fn checked(
     Ok(shards)
 }
 
-/// Every unit `0..units` exactly once, each of the length `len(unit)`.
+/// Every unit `0..units` exactly once, each of the length `len(unit)`
+/// (when it is known).
 fn units(
     shards: Vec<(PathBuf, ShardFile)>,
     units: usize,
-    len: &dyn Fn(usize) -> usize,
+    len: &dyn Fn(usize) -> Option<usize>,
 ) -> Result<Vec<Vec<PointOutcome>>, MergeError> {
     let n = shards[0].1.shards;
     let mut cells: Vec<Option<Vec<PointOutcome>>> = vec![None; units];
     for (f, s) in shards {
         for (j, row) in s.cells {
-            if j >= units || cells[j].is_some() || row.len() != len(j) {
+            if j >= units || cells[j].is_some() || len(j).is_some_and(|l| row.len() != l) {
                 return Err(MergeError::Foreign {
                     file: f.display().to_string(),
                     message: format!(
@@ -246,17 +251,29 @@ pub fn merge(
     let shards = checked(study, &fingerprint(study, spec), dirs)?;
     let all = crate::sweep::map_units(spec, slices);
     let cells = units(shards, all.len(), &|j| {
-        if all[j].cell.is_some() {
+        Some(if all[j].cell.is_some() {
             1
         } else {
             spec.x.points
-        }
+        })
     })?;
     Ok(crate::sweep::maps_from_units(
         spec,
         slices,
         cells.into_iter().enumerate(),
     ))
+}
+
+/// The units `0..count` of the checked shards in `dirs` (fingerprint
+/// `want`), each once, of the length `len(unit)` where it is known.
+pub fn merge_units(
+    study: &Study,
+    want: &str,
+    dirs: &[PathBuf],
+    count: usize,
+    len: &dyn Fn(usize) -> Option<usize>,
+) -> Result<Vec<Vec<PointOutcome>>, MergeError> {
+    units(checked(study, want, dirs)?, count, len)
 }
 
 /// The units of a sweep: every point of every direction for fresh starts
@@ -282,11 +299,7 @@ pub fn merge_sweep(
     let u = sweep_units(spec);
     let points = spec.axis.points;
     let cells = units(shards, u.len(), &|j| {
-        if u[j].1.is_some() {
-            1
-        } else {
-            points
-        }
+        Some(if u[j].1.is_some() { 1 } else { points })
     })?;
     Ok(runs_from_units(spec, cells.into_iter().enumerate()))
 }

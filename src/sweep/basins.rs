@@ -234,26 +234,59 @@ fn direct_starts(case: &Case, spec: &BasinSpec) -> Vec<(StartKind, InitialState)
     out
 }
 
-/// The continuation starts: `(kind, start state or None if its path failed)`.
-fn neighbour_starts(case: &Case, spec: &BasinSpec) -> Vec<(StartKind, Option<InitialState>)> {
-    if !spec.neighbours {
-        return vec![];
+/// A start of a basin study before it runs.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BasinJob {
+    /// From a given state (equilibrium, kicked, random).
+    Direct(InitialState),
+    /// Continuation over the speeds `path` (ending at the point), its final
+    /// state the start; `None` at the end of the Omega range, where that
+    /// side has no neighbour.
+    Neighbour(Option<Vec<f64>>),
+}
+
+/// Every start of the operating point of `case`, in the order of the
+/// records: the direct starts, then the run-up and run-down continuations.
+/// A function of the case and the spec alone (a shard recomputes it).
+pub fn basin_jobs(case: &Case, spec: &BasinSpec) -> Vec<(StartKind, BasinJob)> {
+    let mut jobs: Vec<(StartKind, BasinJob)> = direct_starts(case, spec)
+        .into_iter()
+        .map(|(k, s)| (k, BasinJob::Direct(s)))
+        .collect();
+    if spec.neighbours {
+        let w = case.omega;
+        let n = spec.neighbour_points.max(2);
+        let lo = ((1.0 - spec.neighbour_span) * w).max(OMEGA_MIN);
+        let hi = ((1.0 + spec.neighbour_span) * w).min(OMEGA_MAX);
+        for (kind, from) in [(StartKind::RunUp, lo), (StartKind::RunDown, hi)] {
+            let path = ((from - w).abs() > 1e-12 * w).then(|| linspace(from, w, n));
+            jobs.push((kind, BasinJob::Neighbour(path)));
+        }
     }
-    let w = case.omega;
-    let n = spec.neighbour_points.max(2);
-    let lo = ((1.0 - spec.neighbour_span) * w).max(OMEGA_MIN);
-    let hi = ((1.0 + spec.neighbour_span) * w).min(OMEGA_MAX);
-    let paths = [(StartKind::RunUp, lo), (StartKind::RunDown, hi)];
-    paths
-        .par_iter()
-        .map(|&(kind, from)| {
-            // At the end of the Omega range there is no neighbour that side.
-            let start = ((from - w).abs() > 1e-12 * w)
-                .then(|| continuation_start(case, Knob::Omega, &linspace(from, w, n)))
-                .flatten()
-                .map(InitialState::State);
-            (kind, start)
-        })
+    jobs
+}
+
+/// Runs one start at the operating point of `case`.
+pub fn run_basin_job(case: &Case, job: &BasinJob) -> Result<SweepPoint, String> {
+    let start = match job {
+        BasinJob::Direct(s) => Some(*s),
+        BasinJob::Neighbour(path) => path
+            .as_ref()
+            .and_then(|p| continuation_start(case, Knob::Omega, p))
+            .map(InitialState::State),
+    };
+    match start {
+        Some(i) => sweep_point(case, case.omega, &i),
+        None => Err("the continuation path failed before this speed".to_string()),
+    }
+}
+
+/// Runs the starts `jobs` in parallel (one task each: a continuation start
+/// costs several points).
+pub fn run_basin_jobs(case: &Case, jobs: &[&BasinJob]) -> Vec<Result<SweepPoint, String>> {
+    jobs.par_iter()
+        .with_max_len(1)
+        .map(|j| run_basin_job(case, j))
         .collect()
 }
 
@@ -262,22 +295,28 @@ type Run = (StartKind, Option<(f64, f64)>, Result<SweepPoint, String>);
 
 /// Runs every start of the operating point of `case` and groups the ends.
 pub fn point_basins(case: &Case, spec: &BasinSpec) -> PointBasins {
-    let mut jobs: Vec<(StartKind, Option<InitialState>)> = direct_starts(case, spec)
-        .into_iter()
-        .map(|(k, s)| (k, Some(s)))
-        .collect();
-    jobs.extend(neighbour_starts(case, spec));
+    let jobs = basin_jobs(case, spec);
+    let refs: Vec<&BasinJob> = jobs.iter().map(|j| &j.1).collect();
+    let outcomes = run_basin_jobs(case, &refs);
+    assemble_basins(case, spec, &jobs, outcomes)
+}
+
+/// The attractors of the operating point of `case` from the outcomes of its
+/// starts `jobs` ([`basin_jobs`], one outcome each, in order): the end
+/// states grouped, each start's record, each attractor's basin.
+pub fn assemble_basins(
+    case: &Case,
+    spec: &BasinSpec,
+    jobs: &[(StartKind, BasinJob)],
+    outcomes: Vec<Result<SweepPoint, String>>,
+) -> PointBasins {
     let runs: Vec<Run> = jobs
-        .par_iter()
-        .with_max_len(1)
-        .map(|(kind, init)| {
-            let x0 = match init {
-                Some(InitialState::State(x)) => Some((x[0], x[5])),
+        .iter()
+        .zip(outcomes)
+        .map(|((kind, job), r)| {
+            let x0 = match job {
+                BasinJob::Direct(InitialState::State(x)) => Some((x[0], x[5])),
                 _ => None,
-            };
-            let r = match init {
-                Some(i) => sweep_point(case, case.omega, i),
-                None => Err("the continuation path failed before this speed".to_string()),
             };
             (*kind, x0, r)
         })
@@ -374,6 +413,31 @@ pub struct ScanPoint {
     pub basins: Result<PointBasins, String>,
 }
 
+/// The axes of a basin scan: `x`, and `y` for a grid.
+pub type ScanAxes<'a> = ((&'a Knob, &'a [f64]), Option<(&'a Knob, &'a [f64])>);
+
+/// The points of a scan, y-major: `(x, y)` of point `p = j * nx + i`.
+pub fn scan_points(axes: ScanAxes<'_>) -> Vec<(f64, Option<f64>)> {
+    let (x, y) = axes;
+    let ys: Vec<Option<f64>> = match y {
+        Some((_, v)) => v.iter().map(|&v| Some(v)).collect(),
+        None => vec![None],
+    };
+    ys.into_iter()
+        .flat_map(|yv| x.1.iter().map(move |&xv| (xv, yv)))
+        .collect()
+}
+
+/// The case at a scan point (why not, if the parameters cannot be set).
+pub fn scan_case(case: &Case, axes: ScanAxes<'_>, at: (f64, Option<f64>)) -> Result<Case, String> {
+    let (x, y) = axes;
+    let c = match (y, at.1) {
+        (Some((k, _)), Some(v)) => k.apply(case, v)?,
+        _ => case.clone(),
+    };
+    x.0.apply(&c, at.0)
+}
+
 /// Basin studies along one axis, or over a grid of two (`y`), each point
 /// from the case with the parameters set. Points run one after the other,
 /// each with its starts in parallel.
@@ -384,27 +448,40 @@ pub fn basin_scan(
     spec: &BasinSpec,
     tick: &(dyn Fn() + Sync),
 ) -> Vec<ScanPoint> {
-    let ys: Vec<Option<f64>> = match y {
-        Some((_, v)) => v.iter().map(|&v| Some(v)).collect(),
-        None => vec![None],
-    };
-    let mut out = vec![];
-    for yv in ys {
-        for &xv in x.1 {
-            let c = (|| {
-                let c = match (y, yv) {
-                    (Some((k, _)), Some(v)) => k.apply(case, v)?,
-                    _ => case.clone(),
-                };
-                x.0.apply(&c, xv)
-            })();
-            out.push(ScanPoint {
-                x: xv,
-                y: yv,
-                basins: c.map(|c| point_basins(&c, spec)),
-            });
+    scan_points((x, y))
+        .into_iter()
+        .map(|at| {
+            let p = ScanPoint {
+                x: at.0,
+                y: at.1,
+                basins: scan_case(case, (x, y), at).map(|c| point_basins(&c, spec)),
+            };
             tick();
-        }
-    }
-    out
+            p
+        })
+        .collect()
+}
+
+/// A scan axis by name (as `gearchaos basins --x NAME:FROM:TO:N` gives it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ScanAxis {
+    /// The knob's name (dotted key, `omega` or `rpm`).
+    pub param: String,
+    /// Its values.
+    pub values: Vec<f64>,
+}
+
+/// Everything a basin run computes from, besides the study: the starts,
+/// the scan axes (none: the study's operating point) and the load limit.
+/// Recorded in the shard files, so that `merge` rebuilds the run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BasinTask {
+    /// The starts tried at each point.
+    pub spec: BasinSpec,
+    /// The first scan axis.
+    pub x: Option<ScanAxis>,
+    /// The second scan axis (a grid).
+    pub y: Option<ScanAxis>,
+    /// Dynamic factor above which a periodic attractor counts as bad.
+    pub load_limit: Option<f64>,
 }
