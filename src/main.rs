@@ -213,6 +213,37 @@ enum Command {
         /// word list (values without spaces), e.g. "--x rpm:2000:6000:41 --starts 64".
         #[arg(long, value_name = "OPTIONS", allow_hyphen_values = true)]
         basins: Option<String>,
+        /// Run the certification of a robust design in shards instead: the `certify` options, as one
+        /// word list, e.g. "--design total_backlash=500 --factor 4".
+        #[arg(
+            long,
+            value_name = "OPTIONS",
+            allow_hyphen_values = true,
+            conflicts_with = "basins"
+        )]
+        certify: Option<String>,
+    },
+    /// Certify one design of a robust study on the full grid: every case of band and uncertain values (Monte Carlo samples included) x every start x every speed.
+    Certify {
+        #[command(flatten)]
+        common: Common,
+        /// Band centre (or value) of a design variable, NAME=VALUE in the key's unit (default: the study's value); repeat per variable.
+        #[arg(long, value_name = "NAME=VALUE")]
+        design: Vec<String>,
+        /// Band width of a band variable, NAME=VALUE (default: its least width).
+        #[arg(long, value_name = "NAME=VALUE")]
+        width: Vec<String>,
+        /// Multiplier of the speeds and uncertain samples; from 2 the starts are doubled too (default 2, the robust study's re-verification).
+        #[arg(long, allow_negative_numbers = true)]
+        factor: Option<i64>,
+        /// Compute only shard K of N (scenarios balanced by expected cost) into OUT/shard-K-of-N.json; `merge` joins them.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+        /// Skip the scenarios an interrupted run or shard has journalled.
+        #[arg(long)]
+        resume: bool,
+        #[command(flatten)]
+        out: OutArgs,
     },
     /// Optimise backlash, damping (any declared keys) and the speed window; report stable windows.
     Optimise {
@@ -585,6 +616,87 @@ fn kind_override(kind: &str) -> Override {
         toml::Value::String(kind.into()),
         &format!("the `{kind}` command"),
     )
+}
+
+/// The design and factor of `gearchaos certify` from its options: every
+/// variable at the study's value (bands of their least width) unless set.
+fn certify_task(
+    study: &Study,
+    spec: &gearchaos::optimise::OptimiseSpec,
+    design: &[String],
+    width: &[String],
+    factor: Option<i64>,
+) -> Result<gearchaos::optimise::robust::CertifyTask, StudyError> {
+    let vars = &spec.space.vars;
+    let names = vars.iter().map(|v| v.key()).collect::<Vec<_>>().join(", ");
+    let mut d = gearchaos::optimise::robust::RobustDesign {
+        centres: gearchaos::optimise::nominal_values(&study.case, &spec.space),
+        widths: vars
+            .iter()
+            .map(|v| v.band.map_or(0.0, |b| b.width_min))
+            .collect(),
+    };
+    let find = |option: &str, item: &str| -> Result<(usize, f64), StudyError> {
+        let (name, value) = item.split_once('=').ok_or_else(|| {
+            option_error(
+                option,
+                format!("`{item}` must be NAME=VALUE (variables: {names})"),
+            )
+        })?;
+        let key = gearchaos::study::Knob::resolve(name.trim(), &study.case)
+            .map(|k| k.name().to_string())
+            .unwrap_or_else(|_| name.trim().to_string());
+        let i = vars.iter().position(|v| v.key() == key).ok_or_else(|| {
+            option_error(
+                option,
+                format!("`{name}` is not a design variable of this study (variables: {names})"),
+            )
+        })?;
+        let v: f64 = value
+            .trim()
+            .parse()
+            .ok()
+            .filter(|v: &f64| v.is_finite())
+            .ok_or_else(|| option_error(option, format!("`{value}` is not a finite number")))?;
+        Ok((i, v))
+    };
+    for item in design {
+        let (i, v) = find("--design", item)?;
+        d.centres[i] = v;
+    }
+    for item in width {
+        let (i, v) = find("--width", item)?;
+        if vars[i].band.is_none() || v < 0.0 {
+            return Err(option_error(
+                "--width",
+                format!(
+                    "`{item}`: accepted only for a band variable (one with `width`), width >= 0"
+                ),
+            ));
+        }
+        d.widths[i] = v;
+    }
+    let factor = factor.unwrap_or(2);
+    if !(1..=16).contains(&factor) {
+        return Err(option_error(
+            "--factor",
+            format!("{factor}; accepted: whole number 1 <= factor <= 16"),
+        ));
+    }
+    Ok(gearchaos::optimise::robust::CertifyTask {
+        design: d,
+        factor: factor as usize,
+    })
+}
+
+/// The console summary of a certification.
+fn print_certify(r: &gearchaos::results::robust::CertifyReport, dir: &Path, seconds: f64) {
+    println!("{}: {}", r.study, r.answer);
+    println!(
+        "  {} point analyses in {seconds:.1} s; results in {}",
+        r.score.analyses,
+        dir.display()
+    );
 }
 
 /// The console summary of a basin run.
@@ -1088,6 +1200,7 @@ fn run() -> Result<(), app::Error> {
                 None => None,
             };
             let task = first.as_ref().and_then(|f| f.basins.clone());
+            let certify = first.as_ref().and_then(|f| f.certify.clone());
             let opts = first
                 .map(|f| f.overrides)
                 .unwrap_or_default()
@@ -1110,6 +1223,17 @@ fn run() -> Result<(), app::Error> {
                         app::merge_basins(study, &task, &shards, d)
                     })?;
                     print_basins(&o, task.load_limit, &dir, t0.elapsed().as_secs_f64());
+                }
+                Job::Optimise(study, spec) if certify.is_some() => {
+                    let task = certify.expect("checked");
+                    let dir = out.out.clone().unwrap_or_else(|| {
+                        Path::new("results")
+                            .join(format!("{}-certify", app::folder_name(&study.name)))
+                    });
+                    let r = app::staged(&dir, &bar, |d| {
+                        app::merge_certify(study, spec, &task, &shards, d)
+                    })?;
+                    print_certify(&r, &dir, t0.elapsed().as_secs_f64());
                 }
                 Job::Map(study, spec) => {
                     let m = app::staged(&dir, &bar, |d| app::merge(study, spec, &shards, d))?;
@@ -1146,19 +1270,22 @@ fn run() -> Result<(), app::Error> {
             out,
             submit,
             basins,
+            certify,
         } => {
             let job = load_job(&common, vec![])?;
             let extra: Vec<String> = basins
                 .as_deref()
+                .or(certify.as_deref())
                 .map(|b| b.split_whitespace().map(String::from).collect())
                 .unwrap_or_default();
             let command = match &job {
                 _ if basins.is_some() => "basins",
+                _ if certify.is_some() => "certify",
                 Job::Map(..) => "map",
                 Job::Sweep(..) => "sweep",
                 _ => {
                     return Err(app::Error::Merge(format!(
-                        "{}: the Slurm array runs map (2-D or 3-D) and sweep studies in shards, or a basin study with --basins; this study is neither",
+                        "{}: the Slurm array runs map (2-D or 3-D) and sweep studies in shards, a basin study with --basins, a certification with --certify; this study is neither",
                         common.study.display()
                     )))
                 }
@@ -1247,6 +1374,53 @@ fn run() -> Result<(), app::Error> {
                     );
                 }
             }
+        }
+        Command::Certify {
+            common,
+            design,
+            width,
+            factor,
+            shard,
+            resume,
+            out,
+        } => {
+            let job = load_job(&common, vec![kind_override("optimise")])?;
+            let Job::Optimise(study, spec) = &job else {
+                unreachable!("the certify command sets analysis.kind")
+            };
+            if spec.robust.is_none() {
+                return Err(app::Error::Study(option_error(
+                    "certify",
+                    format!(
+                        "{} is not a robust design study: give a band (`width`) or [[optimise.uncertain]] and [optimise.robust]",
+                        common.study.display()
+                    ),
+                )));
+            }
+            let task = certify_task(study, spec, &design, &width, factor)?;
+            let dir = out.out.clone().unwrap_or_else(|| {
+                Path::new("results").join(format!("{}-certify", app::folder_name(&study.name)))
+            });
+            let t0 = Instant::now();
+            let bar = Bar::new(out.quiet);
+            if let Some(sh) = shard {
+                let (k, n) = parse_shard(&sh)?;
+                let (file, units, computed) =
+                    app::certify_shard(study, spec, &task, (k, n), &dir, resume, &bar)?;
+                println!(
+                    "{}: shard {k} of {n}, {units} scenarios ({computed} computed now) in {:.1} s: {}",
+                    study.name,
+                    t0.elapsed().as_secs_f64(),
+                    file.display()
+                );
+                return Ok(());
+            }
+            let (r, from_journal, computed) =
+                app::certify_journaled(study, spec, &task, &dir, resume, &bar)?;
+            if resume {
+                println!("resumed: {from_journal} units from the journal, {computed} computed");
+            }
+            print_certify(&r, &dir, t0.elapsed().as_secs_f64());
         }
         Command::Optimise {
             common,

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 /// What to write.
 pub struct Plan {
-    /// The sharded command: `map`, `sweep` or `basins`.
+    /// The sharded command: `map`, `sweep`, `basins` or `certify`.
     pub command: &'static str,
     /// Options of the sharded command after the study (the basin task).
     pub extra: Vec<String>,

@@ -696,3 +696,94 @@ fn basin_shards_merge_and_resume_into_the_single_run() {
     assert!(!journal.exists());
     same(&d.join("scan"), &out);
 }
+
+/// A certification of one robust design (every case of band and uncertain
+/// values x every start x every speed) in three shards of scenarios merges
+/// into exactly the files of one run; its verdict agrees with the basin
+/// study of the failing case (the single-sided impact orbit at 4,000 rpm,
+/// zeta_m = 0.03, a different module's grouping of end states).
+#[test]
+fn certification_shards_merge_into_the_single_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let base = [
+        "certify",
+        "studies/design-seed-robust.toml",
+        "--design",
+        "total_backlash=500",
+        "--factor",
+        "1",
+        "--quiet",
+        "--out",
+    ];
+    let run = |extra: &[&str], out: &Path| {
+        let mut a = base.to_vec();
+        a.push(out.to_str().unwrap());
+        a.extend(extra);
+        let (ok, err) = gearchaos(&a, "2");
+        assert!(ok, "{err}");
+    };
+    run(&[], &d.join("single"));
+    for k in 1..=3 {
+        let s = format!("{k}/3");
+        run(&["--shard", &s], &d.join("shards"));
+    }
+    let mut a = vec!["merge", "studies/design-seed-robust.toml"];
+    let (sh, merged) = (d.join("shards"), d.join("merged"));
+    a.extend([
+        sh.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    let (ok, err) = gearchaos(&a, "1");
+    assert!(ok, "{err}");
+    let (x, y) = (files(&d.join("single")), files(&merged));
+    assert!(x.iter().any(|f| f.0 == "certify.json"));
+    assert_eq!(x.len(), y.len());
+    for (p, q) in x.iter().zip(&y) {
+        assert!(p.0 == q.0 && p.1 == q.1, "{} differs", p.0);
+    }
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("single/certify.json")).unwrap())
+            .unwrap();
+    let s = &r["score"];
+    // Every grid speed has its verdict row; the grid is cases x starts x
+    // speeds (band samples x uncertain values, equilibrium, kicks, random
+    // and neighbour starts).
+    let (cases, starts, speeds) = (
+        s["scenarios"].as_u64().unwrap(),
+        s["starts"].as_u64().unwrap(),
+        s["speeds"].as_u64().unwrap(),
+    );
+    assert_eq!(r["speeds"].as_array().unwrap().len() as u64, speeds);
+    assert!(cases >= 4 && starts >= 4, "{cases} cases, {starts} starts");
+    assert_eq!(s["feasible"], false);
+    let f = &s["first_failure"];
+    assert!((f["rpm"].as_f64().unwrap() - 4000.0).abs() < 1e-9, "{f}");
+    assert!(f["dynamic_factor"].as_f64().unwrap() > 4.0, "{f}");
+    // The same case as a basin study: a bad attractor coexists there.
+    let b = d.join("basins");
+    let (ok, err) = gearchaos(
+        &[
+            "basins",
+            "studies/design-seed-robust.toml",
+            "--rpm",
+            "4000",
+            "--set",
+            "mesh.damping_ratio=0.03",
+            "--set",
+            "mesh.total_backlash_um=500",
+            "--max-dynamic-factor",
+            "4",
+            "--quiet",
+            "--out",
+            b.to_str().unwrap(),
+        ],
+        "2",
+    );
+    assert!(ok, "{err}");
+    let bj: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(b.join("basins.json")).unwrap()).unwrap();
+    assert!(bj["bad_basin_fraction"].as_f64().unwrap() > 0.0, "{bj}");
+}

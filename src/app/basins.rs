@@ -3,10 +3,10 @@
 //! shards (`--shard K/N`), and written from the complete set of units, so
 //! that every way of running gives the same files byte for byte.
 
-use super::{journaled_units, resources, share, Error, JournaledRows};
+use super::{journaled_units, resources, run_shard, Error, JournaledRows, ShardJob};
 use crate::progress::Progress;
 use crate::results::basins::{write_basin_scan, write_basins, BasinScanSummary, BasinSummary};
-use crate::results::shard::{fingerprint, write_shard, ShardFile};
+use crate::results::shard::fingerprint;
 use crate::study::{Case, Knob, Study};
 use crate::sweep::basins::{
     assemble_basins, basin_jobs, run_basin_job, scan_case, scan_points, BasinSpec, BasinTask,
@@ -258,42 +258,27 @@ pub fn basins_journaled(
 pub fn basins_shard(
     study: &Study,
     task: &BasinTask,
-    (k, n): (usize, usize),
+    kn: (usize, usize),
     out: &Path,
     resume: bool,
     progress: &dyn Progress,
 ) -> Result<(PathBuf, usize, usize), Error> {
     let r = resolve(study, task)?;
     let costs = unit_costs(study, task, &r);
-    let deal: Vec<usize> = (0..costs.len()).collect();
-    let mine = crate::sweep::shard_units(&costs, &deal, k, n);
-    let fp = fingerprint(study, task);
-    let journal = out.join(format!("shard-{k}-of-{n}.journal"));
-    let JournaledRows {
-        journal: j,
-        rows: cells,
-        computed,
-    } = journaled_units(&fp, &mine, &journal, resume, &|todo, on| {
+    let job = ShardJob {
+        kind: "basins",
+        fingerprint: fingerprint(study, task),
+        deal: (0..costs.len()).collect(),
+        costs,
+        basins: Some(task.clone()),
+        certify: None,
+    };
+    run_shard(study, job, kn, out, resume, &|todo, on| {
         progress.begin(todo.len() as u64, "units");
         let c = compute(study, task, &r, todo, &|| progress.tick(), on);
         progress.end();
         c
-    })?;
-    let file = ShardFile {
-        kind: "basins".into(),
-        study: study.name.clone(),
-        fingerprint: fp,
-        shard: k,
-        shards: n,
-        rows: costs.len(),
-        overrides: study.overrides.clone(),
-        expected_share: share(&costs, &mine),
-        basins: Some(task.clone()),
-        cells,
-    };
-    let path = write_shard(out, &file)?;
-    j.remove();
-    Ok((path, mine.len(), computed))
+    })
 }
 
 /// Merges the shard files of a basin task in `dirs` into `out`: exactly

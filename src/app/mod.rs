@@ -24,9 +24,11 @@
 //! available memory (or a given limit) is refused as bad input.
 
 pub mod basins;
+pub mod certify;
 pub mod resources;
 
 pub use basins::{basins_journaled, basins_shard, merge_basins, BasinOutcome};
+pub use certify::{certify_journaled, certify_shard, merge_certify};
 
 use crate::analysis::analyse;
 use crate::optimise::robust::{
@@ -720,33 +722,27 @@ fn journaled_units(
     })
 }
 
-/// [`journaled_units`] for map units ([`crate::sweep::map_units`]; slice
-/// `z` on `slices[z]`).
-fn journaled_map_units(
-    study: &Study,
+/// Computes the map units `todo` ([`crate::sweep::map_units`]; slice `z`
+/// on `cases[z]`), each handed to `on` when finished.
+fn map_units_compute(
     spec: &MapSpec,
-    slices: &[Study],
-    units: &[usize],
-    journal: &Path,
-    resume: bool,
+    cases: &[crate::study::Case],
+    todo: &[usize],
+    on: OnUnit<'_>,
     progress: &dyn Progress,
-) -> Result<JournaledRows, Error> {
-    let fp = crate::results::shard::fingerprint(study, spec);
-    let cases: Vec<crate::study::Case> = slices.iter().map(|s| s.case.clone()).collect();
+) -> Vec<Vec<crate::sweep::PointOutcome>> {
     let all = crate::sweep::map_units(spec, cases.len());
-    journaled_units(&fp, units, journal, resume, &|todo, on| {
-        let mine: Vec<crate::sweep::MapUnit> = todo.iter().map(|&u| all[u]).collect();
-        let cells: usize = mine
-            .iter()
-            .map(|u| if u.cell.is_some() { 1 } else { spec.x.points })
-            .sum();
-        progress.begin(cells as u64, "cells");
-        let r = crate::sweep::map_units_run(&cases, spec, &mine, &|| progress.tick(), &|i, c| {
-            on(todo[i], c)
-        });
-        progress.end();
-        r
-    })
+    let mine: Vec<crate::sweep::MapUnit> = todo.iter().map(|&u| all[u]).collect();
+    let cells: usize = mine
+        .iter()
+        .map(|u| if u.cell.is_some() { 1 } else { spec.x.points })
+        .sum();
+    progress.begin(cells as u64, "cells");
+    let r = crate::sweep::map_units_run(cases, spec, &mine, &|| progress.tick(), &|i, c| {
+        on(todo[i], c)
+    });
+    progress.end();
+    r
 }
 
 /// A map run (2-D or 3-D) with its checkpoint journal beside `out`
@@ -764,11 +760,15 @@ pub fn map_journaled(
     let slices = map_slices(study, spec)?;
     let units: Vec<usize> = (0..crate::sweep::map_units(spec, slices.len()).len()).collect();
     let journal = crate::results::journal::journal_path(out);
+    let cases: Vec<crate::study::Case> = slices.iter().map(|s| s.case.clone()).collect();
+    let fp = crate::results::shard::fingerprint(study, spec);
     let JournaledRows {
         journal: j,
         rows: cells,
         computed,
-    } = journaled_map_units(study, spec, &slices, &units, &journal, resume, progress)?;
+    } = journaled_units(&fp, &units, &journal, resume, &|todo, on| {
+        map_units_compute(spec, &cases, todo, on, progress)
+    })?;
     let maps = crate::sweep::maps_from_units(spec, slices.len(), cells);
     if let Some(e) = all_failed(maps.iter().flat_map(|m| m.cells.iter().flatten())) {
         // Nothing to resume towards: leave nothing behind.
@@ -792,6 +792,57 @@ fn share(costs: &[f64], mine: &[usize]) -> f64 {
     }
 }
 
+/// What a shard runs: its kind, the fingerprint of its inputs, the
+/// expected cost and dealing key of every unit of the whole run, and the
+/// task recorded for the merge (basin and certification runs).
+struct ShardJob {
+    kind: &'static str,
+    fingerprint: String,
+    costs: Vec<f64>,
+    deal: Vec<usize>,
+    basins: Option<crate::sweep::basins::BasinTask>,
+    certify: Option<crate::optimise::robust::CertifyTask>,
+}
+
+/// Runs shard `k` of `n` of `job` into `out/shard-k-of-n.json`: its units
+/// balanced by expected cost ([`crate::sweep::shard_units`]), computed by
+/// `compute`, journalled in `out/shard-k-of-n.journal` (with `resume`,
+/// journalled units are not recomputed). Returns the file, the units of
+/// the shard and the units computed now. One mechanism for every kind.
+fn run_shard(
+    study: &Study,
+    job: ShardJob,
+    (k, n): (usize, usize),
+    out: &Path,
+    resume: bool,
+    compute: Compute<'_>,
+) -> Result<(PathBuf, usize, usize), Error> {
+    use crate::results::shard::{write_shard, ShardFile};
+    let mine = crate::sweep::shard_units(&job.costs, &job.deal, k, n);
+    let journal = out.join(format!("shard-{k}-of-{n}.journal"));
+    let JournaledRows {
+        journal: j,
+        rows: cells,
+        computed,
+    } = journaled_units(&job.fingerprint, &mine, &journal, resume, compute)?;
+    let file = ShardFile {
+        kind: job.kind.into(),
+        study: study.name.clone(),
+        fingerprint: job.fingerprint,
+        shard: k,
+        shards: n,
+        rows: job.costs.len(),
+        overrides: study.overrides.clone(),
+        expected_share: share(&job.costs, &mine),
+        basins: job.basins,
+        certify: job.certify,
+        cells,
+    };
+    let path = write_shard(out, &file)?;
+    j.remove();
+    Ok((path, mine.len(), computed))
+}
+
 /// Runs shard `k` of `n` of a map (2-D or 3-D) into
 /// `out/shard-k-of-n.json`: its units balanced by expected cost
 /// ([`crate::sweep::shard_units`]), journalled in
@@ -800,38 +851,48 @@ fn share(costs: &[f64], mine: &[usize]) -> f64 {
 pub fn map_shard(
     study: &Study,
     spec: &MapSpec,
-    (k, n): (usize, usize),
+    kn: (usize, usize),
     out: &Path,
     resume: bool,
     progress: &dyn Progress,
 ) -> Result<(PathBuf, usize, usize), Error> {
-    use crate::results::shard::{fingerprint, write_shard, ShardFile};
     let slices = map_slices(study, spec)?;
     let cases: Vec<crate::study::Case> = slices.iter().map(|s| s.case.clone()).collect();
-    let costs = resources::map_unit_costs(&cases, spec);
-    let deal = crate::sweep::map_deal(spec, cases.len());
-    let mine = crate::sweep::shard_units(&costs, &deal, k, n);
-    let journal = out.join(format!("shard-{k}-of-{n}.journal"));
-    let JournaledRows {
-        journal: j,
-        rows: cells,
-        computed,
-    } = journaled_map_units(study, spec, &slices, &mine, &journal, resume, progress)?;
-    let file = ShardFile {
-        kind: "map".into(),
-        study: study.name.clone(),
-        fingerprint: fingerprint(study, spec),
-        shard: k,
-        shards: n,
-        rows: costs.len(),
-        overrides: study.overrides.clone(),
-        expected_share: share(&costs, &mine),
+    let job = ShardJob {
+        kind: "map",
+        fingerprint: crate::results::shard::fingerprint(study, spec),
+        costs: resources::map_unit_costs(&cases, spec),
+        deal: crate::sweep::map_deal(spec, cases.len()),
         basins: None,
-        cells,
+        certify: None,
     };
-    let path = write_shard(out, &file)?;
-    j.remove();
-    Ok((path, mine.len(), computed))
+    run_shard(study, job, kn, out, resume, &|todo, on| {
+        map_units_compute(spec, &cases, todo, on, progress)
+    })
+}
+
+/// Computes the sweep units `todo` ([`crate::results::shard::sweep_units`]),
+/// each handed to `on` when finished.
+fn sweep_units_compute(
+    study: &Study,
+    spec: &SweepSpec,
+    todo: &[usize],
+    on: OnUnit<'_>,
+    progress: &dyn Progress,
+) -> Vec<Vec<crate::sweep::PointOutcome>> {
+    let all = crate::results::shard::sweep_units(spec);
+    let units: Vec<(usize, Option<usize>)> = todo.iter().map(|&u| all[u]).collect();
+    let points: usize = units
+        .iter()
+        .map(|u| if u.1.is_some() { 1 } else { spec.axis.points })
+        .sum();
+    progress.begin(points as u64, "points");
+    let cells =
+        crate::sweep::sweep_units_run(&study.case, spec, &units, &|| progress.tick(), &|k, c| {
+            on(todo[k], c)
+        });
+    progress.end();
+    cells
 }
 
 /// A sweep run with its checkpoint journal beside `out` (units as in the
@@ -855,17 +916,7 @@ pub fn sweep_journaled(
         rows,
         computed,
     } = journaled_units(&fp, &ids, &journal, resume, &|todo, on| {
-        let units: Vec<(usize, Option<usize>)> = todo.iter().map(|&u| all[u]).collect();
-        progress.begin(spec.size() as u64, "points");
-        let cells = crate::sweep::sweep_units_run(
-            &study.case,
-            spec,
-            &units,
-            &|| progress.tick(),
-            &|k, c| on(todo[k], c),
-        );
-        progress.end();
-        cells
+        sweep_units_compute(study, spec, todo, on, progress)
     })?;
     let runs = runs_from_units(spec, rows);
     if let Some(e) = all_failed(runs.iter().flat_map(|r| r.points.iter())) {
@@ -886,54 +937,23 @@ pub fn sweep_journaled(
 pub fn sweep_shard(
     study: &Study,
     spec: &SweepSpec,
-    (k, n): (usize, usize),
+    kn: (usize, usize),
     out: &Path,
     resume: bool,
     progress: &dyn Progress,
 ) -> Result<(PathBuf, usize, usize), Error> {
-    use crate::results::shard::{fingerprint, sweep_units, write_shard, ShardFile};
-    let all = sweep_units(spec);
     let costs = resources::sweep_unit_costs(&study.case, spec);
-    let deal: Vec<usize> = (0..costs.len()).collect();
-    let mine: Vec<usize> = crate::sweep::shard_units(&costs, &deal, k, n);
-    let fp = fingerprint(study, spec);
-    let journal = out.join(format!("shard-{k}-of-{n}.journal"));
-    let JournaledRows {
-        journal: j,
-        rows: cells,
-        computed,
-    } = journaled_units(&fp, &mine, &journal, resume, &|todo, on| {
-        let units: Vec<(usize, Option<usize>)> = todo.iter().map(|&u| all[u]).collect();
-        let points: usize = units
-            .iter()
-            .map(|u| if u.1.is_some() { 1 } else { spec.axis.points })
-            .sum();
-        progress.begin(points as u64, "points");
-        let cells = crate::sweep::sweep_units_run(
-            &study.case,
-            spec,
-            &units,
-            &|| progress.tick(),
-            &|i, c| on(todo[i], c),
-        );
-        progress.end();
-        cells
-    })?;
-    let file = ShardFile {
-        kind: "sweep".into(),
-        study: study.name.clone(),
-        fingerprint: fp,
-        shard: k,
-        shards: n,
-        rows: all.len(),
-        overrides: study.overrides.clone(),
-        expected_share: share(&costs, &mine),
+    let job = ShardJob {
+        kind: "sweep",
+        fingerprint: crate::results::shard::fingerprint(study, spec),
+        deal: (0..costs.len()).collect(),
+        costs,
         basins: None,
-        cells,
+        certify: None,
     };
-    let path = write_shard(out, &file)?;
-    j.remove();
-    Ok((path, mine.len(), computed))
+    run_shard(study, job, kn, out, resume, &|todo, on| {
+        sweep_units_compute(study, spec, todo, on, progress)
+    })
 }
 
 /// Merges the shard files of a sweep in `dirs` into `out`: exactly the

@@ -532,8 +532,8 @@ pub fn design_scenarios(
         .collect()
 }
 
-/// The case of one scenario.
-fn scenario_case(
+/// The case of one scenario (why not, when a value cannot be set).
+pub fn scenario_case(
     case: &Case,
     vars: &[DesignVar],
     r: &RobustSpec,
@@ -697,6 +697,81 @@ fn dynamic_factor(p: &PointOutcome) -> f64 {
         .unwrap_or(FAILED_DYNAMIC_FACTOR)
 }
 
+/// The checks of a robust evaluation: the speed grid, the scenarios and the
+/// starts. Each scenario is an independent unit of work ([`run_scenario`]),
+/// so an evaluation can be split over machines and assembled
+/// ([`score_runs`]) from the scenarios' outcomes in any grouping.
+#[derive(Debug, Clone)]
+pub struct RobustPlan {
+    /// Speeds, rpm.
+    pub grid: Vec<f64>,
+    /// Scenarios (band samples x uncertain values).
+    pub scenarios: Vec<Scenario>,
+    jobs: Vec<StartJob>,
+    continuation: Continuation,
+}
+
+impl RobustPlan {
+    /// The plan of design `d`: `factor` multiplies the speeds and the
+    /// uncertain samples (re-verification: 2).
+    pub fn new(
+        vars: &[DesignVar],
+        r: &RobustSpec,
+        d: &RobustDesign,
+        factor: usize,
+        starts: &Starts,
+    ) -> RobustPlan {
+        RobustPlan {
+            grid: speed_grid(r, factor),
+            scenarios: design_scenarios(vars, r, d, factor),
+            jobs: start_jobs(starts),
+            continuation: starts.continuation,
+        }
+    }
+
+    /// Starts per speed and scenario.
+    pub fn starts(&self) -> usize {
+        self.jobs.len()
+    }
+
+    /// Outcomes of one scenario ([`run_scenario`]): starts x speeds.
+    pub fn outcomes_per_scenario(&self) -> usize {
+        self.jobs.len() * self.grid.len()
+    }
+
+    /// Point analyses a scenario that can be set up runs (the equilibrium
+    /// once, shared by its start and the neighbour continuations).
+    fn analyses(&self) -> usize {
+        let needs_eq = self.jobs.contains(&StartJob::Kick(0.0))
+            || self.continuation == Continuation::Neighbour;
+        let own = self
+            .jobs
+            .iter()
+            .filter(|j| **j != StartJob::Kick(0.0))
+            .count();
+        (usize::from(needs_eq) + own) * self.grid.len()
+    }
+}
+
+/// Runs scenario `s` of `plan`: every start over the grid, start by start
+/// (each in grid order), flattened.
+pub fn run_scenario(
+    case: &Case,
+    vars: &[DesignVar],
+    r: &RobustSpec,
+    plan: &RobustPlan,
+    s: usize,
+) -> Vec<PointOutcome> {
+    match scenario_case(case, vars, r, &plan.scenarios[s]) {
+        Ok(c) => scenario_runs(&c, &plan.grid, &plan.jobs, plan.continuation, r.seed)
+            .0
+            .into_iter()
+            .flatten()
+            .collect(),
+        Err(e) => vec![Err(e); plan.outcomes_per_scenario()],
+    }
+}
+
 /// Evaluates a robust design (module docs). `factor` multiplies the speeds,
 /// the uncertain samples (re-verification: 2); `starts` may be doubled too.
 pub fn evaluate_robust(
@@ -708,22 +783,65 @@ pub fn evaluate_robust(
     factor: usize,
     starts: &Starts,
 ) -> RobustScore {
-    let grid = speed_grid(r, factor);
-    let scen = design_scenarios(vars, r, d, factor);
-    let jobs = start_jobs(starts);
+    let plan = RobustPlan::new(vars, r, d, factor, starts);
+    let per: Vec<Vec<PointOutcome>> = (0..plan.scenarios.len())
+        .into_par_iter()
+        .with_max_len(1)
+        .map(|s| run_scenario(case, vars, r, &plan, s))
+        .collect();
+    score_runs(case, vars, r, limit, d, &plan, &per)
+}
+
+/// Per grid speed of an evaluation: whether it is stable, the largest share
+/// of bad starts over the scenarios, the worst dynamic factor.
+pub fn speed_verdicts(
+    r: &RobustSpec,
+    limit: Option<f64>,
+    plan: &RobustPlan,
+    per: &[Vec<PointOutcome>],
+) -> Vec<(bool, f64, f64)> {
+    let (n, m) = (plan.grid.len(), plan.jobs.len());
+    (0..n)
+        .map(|i| {
+            let bad =
+                |run: &Vec<PointOutcome>| (0..m).filter(|&j| !good(&run[j * n + i], limit)).count();
+            let worst = per.iter().map(bad).max().unwrap_or(0);
+            let df = per
+                .iter()
+                .flat_map(|run| (0..m).map(move |j| dynamic_factor(&run[j * n + i])))
+                .fold(0.0, f64::max);
+            // The same test as the score's stable speeds.
+            let stable = worst as f64 <= r.max_bad_basin * m as f64 + 1e-12;
+            (stable, worst as f64 / m.max(1) as f64, df)
+        })
+        .collect()
+}
+
+/// The score of design `d` from its scenarios' outcomes `per`
+/// ([`run_scenario`], in scenario order).
+pub fn score_runs(
+    case: &Case,
+    vars: &[DesignVar],
+    r: &RobustSpec,
+    limit: Option<f64>,
+    d: &RobustDesign,
+    plan: &RobustPlan,
+    per: &[Vec<PointOutcome>],
+) -> RobustScore {
+    let (grid, scen, jobs) = (&plan.grid, &plan.scenarios, &plan.jobs);
+    let analyses = scen
+        .iter()
+        .filter(|sc| scenario_case(case, vars, r, sc).is_ok())
+        .count()
+        * plan.analyses();
+    let n = grid.len();
+    let runs: Vec<Vec<PointOutcome>> = per
+        .iter()
+        .flat_map(|p| p.chunks(n.max(1)).map(<[PointOutcome]>::to_vec))
+        .collect();
     let pairs: Vec<(usize, usize)> = (0..scen.len())
         .flat_map(|s| (0..jobs.len()).map(move |j| (s, j)))
         .collect();
-    let per: Vec<(Vec<Vec<PointOutcome>>, usize)> = scen
-        .par_iter()
-        .with_max_len(1)
-        .map(|sc| match scenario_case(case, vars, r, sc) {
-            Ok(c) => scenario_runs(&c, &grid, &jobs, starts.continuation, r.seed),
-            Err(e) => (vec![vec![Err(e); grid.len()]; jobs.len()], 0),
-        })
-        .collect();
-    let analyses = per.iter().map(|p| p.1).sum();
-    let runs: Vec<Vec<PointOutcome>> = per.into_iter().flat_map(|p| p.0).collect();
     let per_scenario = jobs.len().max(1);
     // A speed is stable when every scenario's bad share is within the limit.
     let stable: Vec<bool> = (0..grid.len())
@@ -742,7 +860,7 @@ pub fn evaluate_robust(
             (!good(p, limit)).then(|| RobustFailure {
                 rpm: grid[i],
                 scenario: scen[s].clone(),
-                start: jobs[j].name(starts.continuation),
+                start: jobs[j].name(plan.continuation),
                 class: PointClass::of(p),
                 dynamic_factor: p.as_ref().ok().map(|p| p.dynamic_factor),
             })
@@ -979,4 +1097,26 @@ pub fn band_margins(
             }
         })
         .collect()
+}
+
+/// A certification: one design judged on the full grid (`factor` times
+/// the speeds and uncertain samples; starts doubled from 2). Recorded in
+/// shard files so that `merge` rebuilds the run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CertifyTask {
+    /// The design judged.
+    pub design: RobustDesign,
+    /// Multiplier of speeds and uncertain samples (>= 1).
+    pub factor: usize,
+}
+
+impl CertifyTask {
+    /// The starts of the certification.
+    pub fn starts(&self, r: &RobustSpec) -> Starts {
+        if self.factor >= 2 {
+            r.starts.doubled()
+        } else {
+            r.starts.clone()
+        }
+    }
 }

@@ -366,3 +366,141 @@ pub fn write_robust(
     )?;
     write_json(dir, "robust.json", report)
 }
+
+/// One grid speed of a certification.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SpeedVerdict {
+    /// Speed, rpm.
+    pub rpm: f64,
+    /// Stable: in every scenario the share of bad starts is within
+    /// `max_bad_basin`.
+    pub stable: bool,
+    /// Largest share of bad starts over the scenarios.
+    pub bad_share: f64,
+    /// Worst dynamic factor over scenarios and starts.
+    pub worst_dynamic_factor: f64,
+}
+
+/// `certify.json`: one design judged on the full grid of scenarios (band
+/// samples x uncertain values, Monte Carlo samples included), starts and
+/// speeds.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct CertifyReport {
+    /// Study name.
+    pub study: String,
+    /// The verdict in the designer's terms.
+    pub answer: String,
+    /// Verified (the required window holds), or failed.
+    pub status: Status,
+    /// Multiplier of the speeds and uncertain samples (starts doubled from 2).
+    pub factor: usize,
+    /// The score.
+    pub score: RobustScore,
+    /// Every grid speed.
+    pub speeds: Vec<SpeedVerdict>,
+    /// The settings.
+    pub settings: OptimiseSpec,
+    /// Parameters.
+    pub parameters: ParameterRecord,
+}
+
+/// The verdict sentence of a certification.
+pub fn certify_answer(spec: &OptimiseSpec, s: &RobustScore) -> String {
+    let r = spec.robust.as_ref().expect("a robust study");
+    let vars = &spec.space.vars;
+    let (rlo, rhi) = r.required_rpm;
+    let checks = format!(
+        "{} cases of band and uncertain values x {} starts x {} speeds",
+        s.scenarios, s.starts, s.speeds
+    );
+    match (&s.window, &s.first_failure) {
+        (Some((a, b)), _) if s.feasible => format!(
+            "{} holds the required window {rlo:.0}–{rhi:.0} rpm in every check ({checks}); its stable window is {a:.0}–{b:.0} rpm, worst dynamic factor {:.2}.",
+            design_text(vars, &s.design),
+            s.worst_dynamic_factor
+        ),
+        (_, Some(f)) => format!(
+            "{} does not hold the required window {rlo:.0}–{rhi:.0} rpm ({checks}): it fails first as {}; {:.1} % of the checks in the window fail.",
+            design_text(vars, &s.design),
+            failure_text(vars, r, f),
+            100.0 * s.violation
+        ),
+        _ => format!(
+            "{}: no speed of the required window was checked ({checks}).",
+            design_text(vars, &s.design)
+        ),
+    }
+}
+
+/// `certify.csv`: one row per grid speed.
+pub fn certify_csv(speeds: &[SpeedVerdict]) -> String {
+    let mut s = String::from("rpm,stable,bad_share,worst_dynamic_factor\n");
+    for v in speeds {
+        s.push_str(&format!(
+            "{:.9e},{},{:.9e},{:.9e}\n",
+            v.rpm, v.stable, v.bad_share, v.worst_dynamic_factor
+        ));
+    }
+    s
+}
+
+/// The certification figure: the worst share of bad starts and the worst
+/// dynamic factor against speed.
+fn certify_figure(study: &Study, r: &CertifyReport) -> Figure {
+    let pts = |f: &dyn Fn(&SpeedVerdict) -> f64| -> Vec<(f64, f64)> {
+        r.speeds.iter().map(|v| (v.rpm, f(v))).collect()
+    };
+    let series = |label: &str, points, color| Series {
+        label: label.into(),
+        points,
+        color,
+        mark: Mark::Line(2),
+    };
+    Figure {
+        title: format!("{} — certification: {}", study.name, r.status_word()),
+        panels: vec![
+            Panel {
+                caption: "largest share of bad starts over the cases".into(),
+                x_label: "pinion speed (rpm)".into(),
+                y_label: "bad share".into(),
+                series: vec![series("bad share", pts(&|v| v.bad_share), PALETTE[1])],
+                x_range: None,
+                weight: 1.0,
+            },
+            Panel {
+                caption: "worst dynamic factor over cases and starts".into(),
+                x_label: "pinion speed (rpm)".into(),
+                y_label: "max F_n / F_n,static".into(),
+                series: vec![series(
+                    "dynamic factor",
+                    pts(&|v| {
+                        v.worst_dynamic_factor
+                            .min(crate::optimise::FAILED_DYNAMIC_FACTOR)
+                    }),
+                    PALETTE[0],
+                )],
+                x_range: None,
+                weight: 1.0,
+            },
+        ],
+        size: (1000, 700),
+    }
+}
+
+impl CertifyReport {
+    fn status_word(&self) -> &'static str {
+        if self.score.feasible {
+            "holds"
+        } else {
+            "fails"
+        }
+    }
+}
+
+/// Writes `certify.json`, `certify.csv` and `certify.svg/png` into `dir`.
+pub fn write_certify(dir: &Path, study: &Study, r: &CertifyReport) -> Result<(), OutputError> {
+    create_dir(dir)?;
+    write_text(dir, "certify.csv", &certify_csv(&r.speeds))?;
+    write_fig(dir, "certify", &certify_figure(study, r))?;
+    write_json(dir, "certify.json", r)
+}

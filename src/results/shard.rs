@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 /// (continued) of a sweep.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ShardFile {
-    /// `map`, `sweep` or `basins`.
+    /// `map`, `sweep`, `basins` or `certify`.
     #[serde(default = "map_kind")]
     pub kind: String,
     /// Study name.
@@ -40,6 +40,9 @@ pub struct ShardFile {
     /// limit: command-line options, not study keys).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub basins: Option<crate::sweep::basins::BasinTask>,
+    /// The certification a `certify` shard ran (design and factor).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub certify: Option<crate::optimise::robust::CertifyTask>,
     /// `(unit index, its points)`: a map row's cells along x, a sweep's
     /// point or continued direction.
     pub cells: Vec<(usize, Vec<PointOutcome>)>,
