@@ -255,6 +255,9 @@ enum Command {
         /// Seed of the search (overrides optimise.seed).
         #[arg(long, allow_negative_numbers = true)]
         seed: Option<i64>,
+        /// Take the design evaluations an interrupted run has journalled (the search replays them).
+        #[arg(long)]
+        resume: bool,
         #[command(flatten)]
         out: OutArgs,
     },
@@ -1426,6 +1429,7 @@ fn run() -> Result<(), app::Error> {
             common,
             budget,
             seed,
+            resume,
             out,
         } => {
             let mut opts = vec![kind_override("optimise")];
@@ -1443,7 +1447,21 @@ fn run() -> Result<(), app::Error> {
                     "--seed",
                 ));
             }
-            run_job(&load_job(&common, opts)?, &out, false)?;
+            let job = load_job(&common, opts)?;
+            let Job::Optimise(study, spec) = &job else {
+                unreachable!("the optimise command sets analysis.kind")
+            };
+            let dir = out.out.clone().unwrap_or_else(|| job.default_out());
+            check_resources(&job, out.max_memory)?;
+            let t0 = Instant::now();
+            let (o, from_journal, computed) =
+                app::optimise_journaled(study, spec, &dir, resume, &Bar::new(out.quiet))?;
+            if resume {
+                println!(
+                    "resumed: {from_journal} design evaluations from the journal, {computed} computed"
+                );
+            }
+            print_outcome(study, &o, &dir, t0.elapsed().as_secs_f64());
         }
         Command::Report { dir } => {
             let r = write_report(&dir)?;

@@ -216,7 +216,7 @@ fn small_study() -> (Study, OptimiseSpec) {
 fn end_to_end_best_design_resimulates_to_its_reported_objective() {
     let (study, mut spec) = small_study();
     spec.map_points = (2, 2);
-    let r = search_designs(&study.case, &spec, &|| {}).unwrap();
+    let r = search_designs(&study.case, &spec, &|| {}, None).unwrap();
     assert!(!r.history.is_empty() && r.history.len() <= 10);
     let best = &r.best_detail;
     assert!(r.history.iter().all(|e| e.cost >= best.objective));

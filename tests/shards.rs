@@ -787,3 +787,84 @@ fn certification_shards_merge_into_the_single_run() {
         serde_json::from_str(&std::fs::read_to_string(b.join("basins.json")).unwrap()).unwrap();
     assert!(bj["bad_basin_fraction"].as_f64().unwrap() > 0.0, "{bj}");
 }
+
+/// An optimisation killed (SIGKILL) in its design search, once a few
+/// evaluations are journalled, and resumed equals the uninterrupted run
+/// byte for byte: the search replays its requests, takes the journalled
+/// evaluations and computes only the rest.
+#[test]
+fn an_optimisation_killed_in_its_search_and_resumed_equals_the_uninterrupted_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let sets = [
+        "--budget",
+        "24",
+        "--set",
+        "optimise.particles=4",
+        "--set",
+        "optimise.speeds=4",
+        "--set",
+        "optimise.window_points=3",
+        "--set",
+        "optimise.speed_scan_points=6",
+        "--set",
+        "solver.record_periods=24",
+        "--set",
+        "solver.transient_periods_max=60",
+    ];
+    let whole = d.join("whole");
+    let mut a = vec!["optimise", "studies/design-seed.toml"];
+    a.extend(sets);
+    a.extend(["--quiet", "--out", whole.to_str().unwrap()]);
+    let (ok, err) = gearchaos(&a, "1");
+    assert!(ok, "{err}");
+    let out = d.join("killed");
+    let journal = d.join(".killed.journal");
+    let spawn = |resume: bool| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_gearchaos"));
+        c.args(["optimise", "studies/design-seed.toml"])
+            .args(sets)
+            .args(["--quiet", "--out"])
+            .arg(&out)
+            .env("RAYON_NUM_THREADS", "1")
+            .stdout(std::process::Stdio::piped());
+        if resume {
+            c.arg("--resume");
+        }
+        c.spawn().unwrap()
+    };
+    let mut child = spawn(false);
+    while journal_rows(&journal) < 5 && child.try_wait().unwrap().is_none() {
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "finished before the kill"
+    );
+    child.kill().unwrap();
+    let _ = child.wait();
+    let before = journal_rows(&journal);
+    assert!(before >= 5, "{before} evaluations journalled");
+    let o = spawn(true).wait_with_output().unwrap();
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    let best: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(whole.join("best.json")).unwrap()).unwrap();
+    let total = std::fs::read_to_string(whole.join("history.csv"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert!(before < total, "{before} of {total}: {best}");
+    let want = format!(
+        "resumed: {before} design evaluations from the journal, {} computed",
+        total - before
+    );
+    assert!(text.contains(&want), "{text} (expected `{want}`)");
+    assert!(!journal.exists());
+    let (x, y) = (files(&whole), files(&out));
+    assert_eq!(x.len(), y.len());
+    for (p, q) in x.iter().zip(&y) {
+        assert!(p.0 == q.0 && p.1 == q.1, "{} differs", p.0);
+    }
+}

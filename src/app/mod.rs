@@ -35,6 +35,7 @@ use crate::optimise::robust::{
     band_margins, evaluate_robust, pareto, search_robust, RobustDesign, RobustObjective,
     RobustScore,
 };
+use crate::optimise::search::Checkpoint;
 use crate::optimise::{
     search_designs, verify, window_evaluations, windows, OptimiseSpec, Status, Windows,
 };
@@ -986,6 +987,83 @@ pub fn merge(
     write_maps(out, study, spec, &slices, &maps)
 }
 
+/// An optimisation (plain or robust) whose design search is checkpointed
+/// in a journal beside `out` ([`crate::results::journal`]): every design
+/// evaluation is one fsynced line, and with `resume` a search killed at any
+/// moment replays its requests taking the journalled evaluations, so the
+/// results are byte for byte those of an uninterrupted run. Everything
+/// after the search (verification, windows, margins) is recomputed.
+/// Returns the outcome, the evaluations taken from the journal and those
+/// computed now.
+pub fn optimise_journaled(
+    study: &Study,
+    spec: &OptimiseSpec,
+    out: &Path,
+    resume: bool,
+    progress: &dyn Progress,
+) -> Result<(Outcome, usize, usize), Error> {
+    use crate::results::journal::{journal_path, Journal};
+    use serde::{de::DeserializeOwned, Serialize};
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    type Eval<D> = (Vec<f64>, f64, D);
+    type Known<D> = std::collections::HashMap<Vec<u64>, (f64, D)>;
+    fn open<D: Serialize + DeserializeOwned + Clone>(
+        path: &Path,
+        fp: &str,
+        resume: bool,
+    ) -> Result<(Journal<Eval<D>>, Known<D>), Error> {
+        let (j, done) = Journal::<Eval<D>>::open(path, fp, resume)
+            .map_err(|m| Error::Merge(format!("journal {m}")))?;
+        let known = done
+            .into_values()
+            .map(|(u, c, d)| (crate::optimise::search::point_key(&u), (c, d)))
+            .collect();
+        Ok((j, known))
+    }
+    let fp = crate::results::shard::fingerprint(study, spec);
+    let path = journal_path(out);
+    let count = AtomicUsize::new(0);
+    let (outcome, known, j_remove): (Outcome, usize, Box<dyn FnOnce()>) = if spec.robust.is_some() {
+        let (j, known) = open::<RobustScore>(&path, &fp, resume)?;
+        let n = known.len();
+        let record = |u: &[f64], c: f64, d: &RobustScore| {
+            j.append(count.fetch_add(1, Ordering::SeqCst) + n, &(u, c, d));
+        };
+        let cp = Checkpoint {
+            known,
+            record: &record,
+        };
+        let r = staged(out, progress, |d| {
+            robust_with(study, spec, d, progress, Some(&cp))
+        })?;
+        (
+            Outcome::Robust(Box::new(r)),
+            n,
+            Box::new(move || j.remove()),
+        )
+    } else {
+        let (j, known) = open::<crate::optimise::Scored>(&path, &fp, resume)?;
+        let n = known.len();
+        let record = |u: &[f64], c: f64, d: &crate::optimise::Scored| {
+            j.append(count.fetch_add(1, Ordering::SeqCst) + n, &(u, c, d));
+        };
+        let cp = Checkpoint {
+            known,
+            record: &record,
+        };
+        let r = staged(out, progress, |d| {
+            optimise_with(study, spec, d, progress, Some(&cp))
+        })?;
+        (
+            Outcome::Optimise(Box::new(r)),
+            n,
+            Box::new(move || j.remove()),
+        )
+    };
+    j_remove();
+    Ok((outcome, known, count.into_inner()))
+}
+
 /// What an optimisation found.
 #[derive(Debug, Clone)]
 pub struct OptimiseOutcome {
@@ -1004,6 +1082,17 @@ pub fn robust(
     out: &Path,
     progress: &dyn Progress,
 ) -> Result<RobustReport, Error> {
+    robust_with(study, spec, out, progress, None)
+}
+
+/// [`robust`] with the search's checkpoint.
+fn robust_with(
+    study: &Study,
+    spec: &OptimiseSpec,
+    out: &Path,
+    progress: &dyn Progress,
+    checkpoint: Option<&Checkpoint<'_, RobustScore>>,
+) -> Result<RobustReport, Error> {
     let case = &study.case;
     let rs = spec.robust.as_ref().expect("a robust study");
     let vars = &spec.space.vars;
@@ -1018,7 +1107,8 @@ pub fn robust(
         limit,
     };
     let t0 = std::time::Instant::now();
-    let result = search_robust(&objective, &spec.search, &tick).map_err(Error::Search)?;
+    let result =
+        search_robust(&objective, &spec.search, &tick, checkpoint).map_err(Error::Search)?;
     let search_seconds = t0.elapsed().as_secs_f64();
     let best = result.best_detail.clone();
     let verification =
@@ -1068,13 +1158,24 @@ pub fn optimise(
     out: &Path,
     progress: &dyn Progress,
 ) -> Result<OptimiseOutcome, Error> {
+    optimise_with(study, spec, out, progress, None)
+}
+
+/// [`optimise`] with the search's checkpoint.
+fn optimise_with(
+    study: &Study,
+    spec: &OptimiseSpec,
+    out: &Path,
+    progress: &dyn Progress,
+    checkpoint: Option<&Checkpoint<'_, crate::optimise::Scored>>,
+) -> Result<OptimiseOutcome, Error> {
     let case = &study.case;
     progress.begin(
         (spec.search.budget + window_evaluations(spec)) as u64,
         "designs",
     );
     let tick = || progress.tick();
-    let result = search_designs(case, spec, &tick).map_err(Error::Search)?;
+    let result = search_designs(case, spec, &tick, checkpoint).map_err(Error::Search)?;
     let best = result.best_detail.design.clone();
     let verification = verify(case, spec, &best);
     let evaluated: Vec<_> = result.history.iter().map(|e| e.detail.clone()).collect();

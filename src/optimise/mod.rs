@@ -455,8 +455,14 @@ pub fn search_designs(
     case: &Case,
     spec: &OptimiseSpec,
     tick: &(dyn Fn() + Sync),
+    checkpoint: Option<&search::Checkpoint<'_, Scored>>,
 ) -> Result<SearchResult<Scored>, String> {
-    search::search(&DesignObjective { case, spec }, &spec.search, tick)
+    search::search_with(
+        &DesignObjective { case, spec },
+        &spec.search,
+        tick,
+        checkpoint,
+    )
 }
 
 /// A contiguous range of stable values.

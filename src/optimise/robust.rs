@@ -45,7 +45,7 @@
 //! on any cost function of the variables; a synthetic objective in the tests
 //! uses it as the gear pair does.
 
-use super::search::{search, Objective, SearchResult, SearchSettings};
+use super::search::{Objective, SearchResult, SearchSettings};
 use super::{DesignVar, FAILED_DYNAMIC_FACTOR};
 use crate::analysis::InitialState;
 use crate::classify::MotionClass;
@@ -1008,8 +1008,9 @@ pub fn search_robust(
     o: &RobustObjective<'_>,
     settings: &SearchSettings,
     tick: &(dyn Fn() + Sync),
+    checkpoint: Option<&super::search::Checkpoint<'_, RobustScore>>,
 ) -> Result<SearchResult<RobustScore>, String> {
-    search(o, settings, tick)
+    super::search::search_with(o, settings, tick, checkpoint)
 }
 
 /// The evaluated designs not dominated in (larger window width, smaller

@@ -40,7 +40,7 @@ use std::sync::Mutex;
 /// A cost on the unit box `[0, 1]^dim` (lower is better).
 pub trait Objective: Sync {
     /// What one evaluation yields besides its cost (kept in the history).
-    type Detail: Clone + Send;
+    type Detail: Clone + Send + Sync;
     /// Dimension of the box.
     fn dim(&self) -> usize;
     /// Cost and detail at `u` (every component in `[0, 1]`).
@@ -115,9 +115,27 @@ fn key(u: &[f64]) -> Vec<u64> {
     u.iter().map(|x| x.to_bits()).collect()
 }
 
+/// The evaluations of an interrupted search (its checkpoint journal) and
+/// where new evaluations are recorded: a resumed search replays the same
+/// requests (it is deterministic), takes the known evaluations instead of
+/// computing them, and so ends with exactly the history, best point and
+/// cache hits of an uninterrupted one.
+pub struct Checkpoint<'a, D> {
+    /// Known evaluations by the exact bits of the point: cost and detail.
+    pub known: HashMap<Vec<u64>, (f64, D)>,
+    /// Called with every evaluation computed now (point, cost, detail).
+    pub record: &'a (dyn Fn(&[f64], f64, &D) + Sync),
+}
+
+/// The cache key of a point: its exact bits.
+pub fn point_key(u: &[f64]) -> Vec<u64> {
+    key(u)
+}
+
 /// Caches evaluations by exact coordinates and records them in request order.
 pub struct Evaluator<'o, O: Objective> {
     objective: &'o O,
+    checkpoint: Option<&'o Checkpoint<'o, O::Detail>>,
     cache: Mutex<Cache<O::Detail>>,
     history: Mutex<Vec<Evaluation<O::Detail>>>,
     phase: Mutex<Phase>,
@@ -130,6 +148,7 @@ impl<'o, O: Objective> Evaluator<'o, O> {
     pub fn new(objective: &'o O, tick: &'o (dyn Fn() + Sync)) -> Self {
         Self {
             objective,
+            checkpoint: None,
             cache: Mutex::new(HashMap::new()),
             history: Mutex::new(Vec::new()),
             phase: Mutex::new(Phase::Global),
@@ -165,7 +184,17 @@ impl<'o, O: Objective> Evaluator<'o, O> {
         let fresh: Vec<(f64, O::Detail)> = todo
             .par_iter()
             .map(|u| {
-                let r = self.objective.evaluate(u);
+                let known = self.checkpoint.and_then(|c| c.known.get(&key(u)));
+                let r = match known {
+                    Some(k) => k.clone(),
+                    None => {
+                        let r = self.objective.evaluate(u);
+                        if let Some(c) = self.checkpoint {
+                            (c.record)(u, r.0, &r.1);
+                        }
+                        r
+                    }
+                };
                 (self.tick)();
                 r
             })
@@ -255,8 +284,20 @@ pub fn search<O: Objective>(
     s: &SearchSettings,
     tick: &(dyn Fn() + Sync),
 ) -> Result<SearchResult<O::Detail>, String> {
+    search_with(objective, s, tick, None)
+}
+
+/// [`search`] with a checkpoint: known evaluations are taken, new ones
+/// recorded.
+pub fn search_with<'o, O: Objective>(
+    objective: &'o O,
+    s: &SearchSettings,
+    tick: &'o (dyn Fn() + Sync),
+    checkpoint: Option<&'o Checkpoint<'o, O::Detail>>,
+) -> Result<SearchResult<O::Detail>, String> {
     let d = objective.dim();
-    let eval = Evaluator::new(objective, tick);
+    let mut eval = Evaluator::new(objective, tick);
+    eval.checkpoint = checkpoint;
     if d == 0 {
         let (c, det) = eval.one(&[]);
         return Ok(SearchResult {

@@ -20,17 +20,19 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 #[derive(Serialize, Deserialize)]
-struct Line {
+struct Line<T> {
     fingerprint: String,
     row: usize,
-    cells: Vec<PointOutcome>,
+    cells: T,
 }
 
-/// An open journal.
-pub struct Journal {
+/// An open journal of units of type `T` (by default a unit's points; the
+/// design search journals its evaluations).
+pub struct Journal<T = Vec<PointOutcome>> {
     path: PathBuf,
     fingerprint: String,
     file: Mutex<std::fs::File>,
+    unit: std::marker::PhantomData<fn() -> T>,
 }
 
 /// The journal beside output folder `out`.
@@ -46,7 +48,7 @@ pub fn journal_path(out: &Path) -> PathBuf {
     parent.join(format!(".{name}.journal"))
 }
 
-impl Journal {
+impl<T: Serialize + serde::de::DeserializeOwned + Clone> Journal<T> {
     /// Opens the journal at `path`: with `resume`, the rows already in it
     /// (of this fingerprint) are returned and new rows appended; without,
     /// it starts empty.
@@ -54,7 +56,7 @@ impl Journal {
         path: &Path,
         fingerprint: &str,
         resume: bool,
-    ) -> Result<(Journal, BTreeMap<usize, Vec<PointOutcome>>), String> {
+    ) -> Result<(Journal<T>, BTreeMap<usize, T>), String> {
         let mut done = BTreeMap::new();
         if resume {
             if let Ok(text) = std::fs::read_to_string(path) {
@@ -63,7 +65,7 @@ impl Journal {
                     if !l.ends_with('\n') {
                         break;
                     }
-                    if let Ok(line) = serde_json::from_str::<Line>(l) {
+                    if let Ok(line) = serde_json::from_str::<Line<T>>(l) {
                         if line.fingerprint == fingerprint {
                             done.insert(line.row, line.cells);
                         }
@@ -97,17 +99,19 @@ impl Journal {
                 path: path.to_path_buf(),
                 fingerprint: fingerprint.to_string(),
                 file: Mutex::new(file),
+                unit: std::marker::PhantomData,
             },
             done,
         ))
     }
 
-    /// Appends a finished row (one write of one line, then fsync).
-    pub fn append(&self, row: usize, cells: &[PointOutcome]) {
+    /// Appends a finished unit (one write of one line, then fsync); `cells`
+    /// serialises as a `T` does (a slice for a vector).
+    pub fn append<S: Serialize + ?Sized>(&self, row: usize, cells: &S) {
         let line = Line {
             fingerprint: self.fingerprint.clone(),
             row,
-            cells: cells.to_vec(),
+            cells,
         };
         let mut text = serde_json::to_string(&line).expect("serialises");
         text.push('\n');
