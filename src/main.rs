@@ -258,6 +258,15 @@ enum Command {
         /// Take the design evaluations an interrupted run has journalled (the search replays them).
         #[arg(long)]
         resume: bool,
+        /// Run the design search alone into OUT/search.json (the first stage on a cluster).
+        #[arg(long, conflicts_with = "from_search")]
+        search_only: bool,
+        /// Run the window scans and re-verifications from a search written by --search-only.
+        #[arg(long, value_name = "FILE")]
+        from_search: Option<PathBuf>,
+        /// With --from-search: compute only shard K of N of the window scans (balanced by expected cost) into OUT/shard-K-of-N.json; `merge` joins them.
+        #[arg(long, value_name = "K/N", requires = "from_search")]
+        shard: Option<String>,
         #[command(flatten)]
         out: OutArgs,
     },
@@ -1204,6 +1213,7 @@ fn run() -> Result<(), app::Error> {
             };
             let task = first.as_ref().and_then(|f| f.basins.clone());
             let certify = first.as_ref().and_then(|f| f.certify.clone());
+            let windows = first.as_ref().and_then(|f| f.optimise.clone());
             let opts = first
                 .map(|f| f.overrides)
                 .unwrap_or_default()
@@ -1226,6 +1236,18 @@ fn run() -> Result<(), app::Error> {
                         app::merge_basins(study, &task, &shards, d)
                     })?;
                     print_basins(&o, task.load_limit, &dir, t0.elapsed().as_secs_f64());
+                }
+                Job::Optimise(study, spec) if windows.is_some() => {
+                    let task = windows.expect("checked");
+                    let o = app::staged(&dir, &bar, |d| {
+                        app::merge_windows(study, spec, &task, &shards, d)
+                    })?;
+                    print_outcome(
+                        study,
+                        &Outcome::Optimise(Box::new(o)),
+                        &dir,
+                        t0.elapsed().as_secs_f64(),
+                    );
                 }
                 Job::Optimise(study, spec) if certify.is_some() => {
                     let task = certify.expect("checked");
@@ -1281,22 +1303,42 @@ fn run() -> Result<(), app::Error> {
                 .or(certify.as_deref())
                 .map(|b| b.split_whitespace().map(String::from).collect())
                 .unwrap_or_default();
+            let dir = out.clone().unwrap_or_else(|| job.default_out());
+            let adir = std::path::absolute(&dir).map_err(|e| app::Error::Merge(e.to_string()))?;
+            let mut extra = extra;
+            let mut pre = None;
+            if let (Job::Optimise(_, spec), None, None) = (&job, &basins, &certify) {
+                if spec.robust.is_none() {
+                    // The search first, then its window scans in shards.
+                    let search = adir.join("search");
+                    pre = Some(vec![
+                        "--search-only".to_string(),
+                        "--out".to_string(),
+                        search.display().to_string(),
+                    ]);
+                    extra = vec![
+                        "--from-search".to_string(),
+                        search.join("search.json").display().to_string(),
+                    ];
+                }
+            }
             let command = match &job {
                 _ if basins.is_some() => "basins",
                 _ if certify.is_some() => "certify",
+                Job::Optimise(_, spec) if spec.robust.is_none() => "optimise",
                 Job::Map(..) => "map",
                 Job::Sweep(..) => "sweep",
                 _ => {
                     return Err(app::Error::Merge(format!(
-                        "{}: the Slurm array runs map (2-D or 3-D) and sweep studies in shards, a basin study with --basins, a certification with --certify; this study is neither",
+                        "{}: the Slurm array runs map (2-D or 3-D), sweep and (plain) optimise studies in shards, a basin study with --basins, a certification with --certify; this study is none of them",
                         common.study.display()
                     )))
                 }
             };
-            let dir = out.unwrap_or_else(|| job.default_out());
             let scripts = slurm::write_scripts(&slurm::Plan {
                 command,
                 extra,
+                pre,
                 exe: std::env::current_exe().map_err(|e| app::Error::Merge(e.to_string()))?,
                 study: std::fs::canonicalize(&common.study)
                     .map_err(|e| app::Error::Merge(format!("{}: {e}", common.study.display())))?,
@@ -1305,7 +1347,7 @@ fn run() -> Result<(), app::Error> {
                 partition,
                 time,
                 cpus_per_task,
-                dir: std::path::absolute(&dir).map_err(|e| app::Error::Merge(e.to_string()))?,
+                dir: adir,
             })
             .map_err(app::Error::Merge)?;
             println!("{}", scripts.command);
@@ -1430,6 +1472,9 @@ fn run() -> Result<(), app::Error> {
             budget,
             seed,
             resume,
+            search_only,
+            from_search,
+            shard,
             out,
         } => {
             let mut opts = vec![kind_override("optimise")];
@@ -1454,8 +1499,50 @@ fn run() -> Result<(), app::Error> {
             let dir = out.out.clone().unwrap_or_else(|| job.default_out());
             check_resources(&job, out.max_memory)?;
             let t0 = Instant::now();
+            let bar = Bar::new(out.quiet);
+            if search_only {
+                let (file, from_journal, computed) =
+                    app::search_only(study, spec, &dir, resume, &bar)?;
+                println!(
+                    "{}: design search, {} evaluations ({from_journal} from the journal) in {:.1} s: {}",
+                    study.name,
+                    from_journal + computed,
+                    t0.elapsed().as_secs_f64(),
+                    file.display()
+                );
+                return Ok(());
+            }
+            if let Some(file) = from_search {
+                let task = app::read_search(&file)?;
+                if let Some(sh) = shard {
+                    let (k, n) = parse_shard(&sh)?;
+                    let (f, units, computed) =
+                        app::windows_shard(study, spec, &task, (k, n), &dir, resume, &bar)?;
+                    println!(
+                        "{}: window shard {k} of {n}, {units} designs ({computed} computed now) in {:.1} s: {}",
+                        study.name,
+                        t0.elapsed().as_secs_f64(),
+                        f.display()
+                    );
+                    return Ok(());
+                }
+                let (o, from_journal, computed) =
+                    app::windows_from_search(study, spec, &task, &dir, resume, &bar)?;
+                if resume {
+                    println!(
+                        "resumed: {from_journal} window designs from the journal, {computed} computed"
+                    );
+                }
+                print_outcome(
+                    study,
+                    &Outcome::Optimise(Box::new(o)),
+                    &dir,
+                    t0.elapsed().as_secs_f64(),
+                );
+                return Ok(());
+            }
             let (o, from_journal, computed) =
-                app::optimise_journaled(study, spec, &dir, resume, &Bar::new(out.quiet))?;
+                app::optimise_journaled(study, spec, &dir, resume, &bar)?;
             if resume {
                 println!(
                     "resumed: {from_journal} design evaluations from the journal, {computed} computed"

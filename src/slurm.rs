@@ -14,6 +14,9 @@ pub struct Plan {
     pub command: &'static str,
     /// Options of the sharded command after the study (the basin task).
     pub extra: Vec<String>,
+    /// A first stage the array depends on (`afterok`): its options after
+    /// the command and study (the optimiser's search: `--search-only`).
+    pub pre: Option<Vec<String>>,
     /// This executable (absolute).
     pub exe: PathBuf,
     /// The study file (absolute).
@@ -34,6 +37,8 @@ pub struct Plan {
 
 /// The written scripts.
 pub struct Scripts {
+    /// The first-stage script the array depends on, if any.
+    pub pre: Option<PathBuf>,
     /// The array script.
     pub array: PathBuf,
     /// The merge script.
@@ -103,12 +108,37 @@ pub fn write_scripts(p: &Plan) -> Result<Scripts, String> {
     let (a, m) = (sdir.join("array.sbatch"), sdir.join("merge.sbatch"));
     std::fs::write(&a, array).map_err(|e| format!("{}: {e}", a.display()))?;
     std::fs::write(&m, merge).map_err(|e| format!("{}: {e}", m.display()))?;
+    let pre = match &p.pre {
+        Some(args) => {
+            let opts: String = args.iter().map(|a| format!(" {}", quote(a))).collect();
+            let text = format!(
+                "{}#SBATCH --cpus-per-task={c}\n#SBATCH --ntasks=1\n#SBATCH --requeue\nset -eu\nexport RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-{c}}}\"\nexec {exe} {cmd} {study}{sets}{opts} --quiet --resume\n",
+                head("gearchaos-first", "first.log"),
+                c = p.cpus_per_task,
+                cmd = p.command,
+                exe = q(&p.exe),
+                study = q(&p.study),
+            );
+            let f = sdir.join("first.sbatch");
+            std::fs::write(&f, text).map_err(|e| format!("{}: {e}", f.display()))?;
+            Some(f)
+        }
+        None => None,
+    };
+    let array_submit = match &pre {
+        Some(f) => format!(
+            "fid=$(sbatch --parsable {}) && jid=$(sbatch --parsable --dependency=afterok:\"${{fid%%;*}}\" {})",
+            q(f),
+            q(&a)
+        ),
+        None => format!("jid=$(sbatch --parsable {})", q(&a)),
+    };
     let command = format!(
-        "jid=$(sbatch --parsable {}) && sbatch --dependency=afterok:\"${{jid%%;*}}\" {}",
-        q(&a),
+        "{array_submit} && sbatch --dependency=afterok:\"${{jid%%;*}}\" {}",
         q(&m)
     );
     Ok(Scripts {
+        pre,
         array: a,
         merge: m,
         command,
@@ -137,7 +167,17 @@ pub fn submit(s: &Scripts) -> Result<String, String> {
     };
     let a = s.array.display().to_string();
     let m = s.merge.display().to_string();
-    let array = run(&["--parsable", &a])?;
+    let (first, array) = match &s.pre {
+        Some(f) => {
+            let first = run(&["--parsable", &f.display().to_string()])?;
+            let dep = format!("--dependency=afterok:{first}");
+            (Some(first), run(&["--parsable", &dep, &a])?)
+        }
+        None => (None, run(&["--parsable", &a])?),
+    };
     let merge = run(&["--parsable", &format!("--dependency=afterok:{array}"), &m])?;
-    Ok(format!("array job {array}, merge job {merge}"))
+    let first = first
+        .map(|f| format!("first job {f}, "))
+        .unwrap_or_default();
+    Ok(format!("{first}array job {array}, merge job {merge}"))
 }

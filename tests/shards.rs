@@ -868,3 +868,82 @@ fn an_optimisation_killed_in_its_search_and_resumed_equals_the_uninterrupted_run
         assert!(p.0 == q.0 && p.1 == q.1, "{} differs", p.0);
     }
 }
+
+/// The optimiser in stages: the search alone (`--search-only`), its window
+/// scans in three shards (`--from-search ... --shard K/3`) and `merge`, or
+/// the window stage on one machine (`--from-search`), give exactly the
+/// files of one `optimise` run.
+#[test]
+fn an_optimisation_in_stages_equals_the_single_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let sets = [
+        "--budget",
+        "16",
+        "--set",
+        "optimise.particles=4",
+        "--set",
+        "optimise.speeds=4",
+        "--set",
+        "optimise.window_points=3",
+        "--set",
+        "optimise.speed_scan_points=6",
+        "--set",
+        "solver.record_periods=24",
+        "--set",
+        "solver.transient_periods_max=60",
+    ];
+    let run = |extra: &[&str], out: &Path| {
+        let mut a = vec!["optimise", "studies/design-seed.toml"];
+        a.extend(sets);
+        a.extend(extra);
+        a.extend(["--quiet", "--out", out.to_str().unwrap()]);
+        let (ok, err) = gearchaos(&a, "2");
+        assert!(ok, "{err}");
+    };
+    run(&[], &d.join("single"));
+    run(&["--search-only"], &d.join("search"));
+    let search = d.join("search/search.json");
+    let s = search.to_str().unwrap();
+    for k in 1..=3 {
+        let sh = format!("{k}/3");
+        run(&["--from-search", s, "--shard", &sh], &d.join("shards"));
+    }
+    let mut a = vec!["merge", "studies/design-seed.toml"];
+    let (sh, merged) = (d.join("shards"), d.join("merged"));
+    a.extend([
+        sh.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    let (ok, err) = gearchaos(&a, "1");
+    assert!(ok, "{err}");
+    run(&["--from-search", s], &d.join("one"));
+    let single = files(&d.join("single"));
+    assert!(single.iter().any(|f| f.0 == "windows.json"));
+    for other in [merged, d.join("one")] {
+        let b = files(&other);
+        assert_eq!(single.len(), b.len());
+        for (x, y) in single.iter().zip(&b) {
+            assert!(
+                x.0 == y.0 && x.1 == y.1,
+                "{}: {} differs",
+                other.display(),
+                x.0
+            );
+        }
+    }
+    // A robust study's search is not staged: its grid is `certify`'s.
+    let (ok, err) = gearchaos(
+        &[
+            "optimise",
+            "studies/design-seed-robust.toml",
+            "--search-only",
+            "--out",
+            d.join("r").to_str().unwrap(),
+        ],
+        "1",
+    );
+    assert!(!ok && err.contains("certify"), "{err}");
+}

@@ -272,6 +272,7 @@ pub fn basins_shard(
         costs,
         basins: Some(task.clone()),
         certify: None,
+        optimise: None,
     };
     run_shard(study, job, kn, out, resume, &|todo, on| {
         progress.begin(todo.len() as u64, "units");

@@ -196,6 +196,7 @@ pub fn certify_shard(
         costs,
         basins: None,
         certify: Some(task.clone()),
+        optimise: None,
     };
     run_shard(study, job, kn, out, resume, &|todo, on| {
         compute(study, spec, &p, todo, on, progress)

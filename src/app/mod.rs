@@ -26,9 +26,11 @@
 pub mod basins;
 pub mod certify;
 pub mod resources;
+pub mod windows;
 
 pub use basins::{basins_journaled, basins_shard, merge_basins, BasinOutcome};
 pub use certify::{certify_journaled, certify_shard, merge_certify};
+pub use windows::{merge_windows, read_search, search_only, windows_from_search, windows_shard};
 
 use crate::analysis::analyse;
 use crate::optimise::robust::{
@@ -803,6 +805,7 @@ struct ShardJob {
     deal: Vec<usize>,
     basins: Option<crate::sweep::basins::BasinTask>,
     certify: Option<crate::optimise::robust::CertifyTask>,
+    optimise: Option<crate::optimise::WindowTask>,
 }
 
 /// Runs shard `k` of `n` of `job` into `out/shard-k-of-n.json`: its units
@@ -837,6 +840,7 @@ fn run_shard(
         expected_share: share(&job.costs, &mine),
         basins: job.basins,
         certify: job.certify,
+        optimise: job.optimise,
         cells,
     };
     let path = write_shard(out, &file)?;
@@ -866,6 +870,7 @@ pub fn map_shard(
         deal: crate::sweep::map_deal(spec, cases.len()),
         basins: None,
         certify: None,
+        optimise: None,
     };
     run_shard(study, job, kn, out, resume, &|todo, on| {
         map_units_compute(spec, &cases, todo, on, progress)
@@ -951,6 +956,7 @@ pub fn sweep_shard(
         costs,
         basins: None,
         certify: None,
+        optimise: None,
     };
     run_shard(study, job, kn, out, resume, &|todo, on| {
         sweep_units_compute(study, spec, todo, on, progress)
@@ -1002,66 +1008,58 @@ pub fn optimise_journaled(
     resume: bool,
     progress: &dyn Progress,
 ) -> Result<(Outcome, usize, usize), Error> {
-    use crate::results::journal::{journal_path, Journal};
-    use serde::{de::DeserializeOwned, Serialize};
-    use std::sync::atomic::{AtomicUsize, Ordering};
-    type Eval<D> = (Vec<f64>, f64, D);
-    type Known<D> = std::collections::HashMap<Vec<u64>, (f64, D)>;
-    fn open<D: Serialize + DeserializeOwned + Clone>(
-        path: &Path,
-        fp: &str,
-        resume: bool,
-    ) -> Result<(Journal<Eval<D>>, Known<D>), Error> {
-        let (j, done) = Journal::<Eval<D>>::open(path, fp, resume)
-            .map_err(|m| Error::Merge(format!("journal {m}")))?;
-        let known = done
-            .into_values()
-            .map(|(u, c, d)| (crate::optimise::search::point_key(&u), (c, d)))
-            .collect();
-        Ok((j, known))
-    }
+    let path = crate::results::journal::journal_path(out);
     let fp = crate::results::shard::fingerprint(study, spec);
-    let path = journal_path(out);
-    let count = AtomicUsize::new(0);
-    let (outcome, known, j_remove): (Outcome, usize, Box<dyn FnOnce()>) = if spec.robust.is_some() {
-        let (j, known) = open::<RobustScore>(&path, &fp, resume)?;
-        let n = known.len();
-        let record = |u: &[f64], c: f64, d: &RobustScore| {
-            j.append(count.fetch_add(1, Ordering::SeqCst) + n, &(u, c, d));
-        };
-        let cp = Checkpoint {
-            known,
-            record: &record,
-        };
-        let r = staged(out, progress, |d| {
-            robust_with(study, spec, d, progress, Some(&cp))
+    if spec.robust.is_some() {
+        let (r, n, c) = with_search_journal(&path, &fp, resume, |cp| {
+            staged(out, progress, |d| {
+                robust_with(study, spec, d, progress, Some(cp))
+            })
         })?;
-        (
-            Outcome::Robust(Box::new(r)),
-            n,
-            Box::new(move || j.remove()),
-        )
+        Ok((Outcome::Robust(Box::new(r)), n, c))
     } else {
-        let (j, known) = open::<crate::optimise::Scored>(&path, &fp, resume)?;
-        let n = known.len();
-        let record = |u: &[f64], c: f64, d: &crate::optimise::Scored| {
-            j.append(count.fetch_add(1, Ordering::SeqCst) + n, &(u, c, d));
-        };
-        let cp = Checkpoint {
-            known,
-            record: &record,
-        };
-        let r = staged(out, progress, |d| {
-            optimise_with(study, spec, d, progress, Some(&cp))
+        let (r, n, c) = with_search_journal(&path, &fp, resume, |cp| {
+            staged(out, progress, |d| {
+                optimise_with(study, spec, d, progress, Some(cp))
+            })
         })?;
-        (
-            Outcome::Optimise(Box::new(r)),
-            n,
-            Box::new(move || j.remove()),
-        )
+        Ok((Outcome::Optimise(Box::new(r)), n, c))
+    }
+}
+
+/// Runs `f` with a design search checkpointed in the journal at `path`
+/// (fingerprint `fp`; with `resume`, the evaluations journalled before are
+/// known); the journal is removed when `f` succeeds. Returns what `f`
+/// returned, the evaluations known from the journal and those computed.
+pub(crate) fn with_search_journal<D, R>(
+    path: &Path,
+    fp: &str,
+    resume: bool,
+    f: impl FnOnce(&Checkpoint<'_, D>) -> Result<R, Error>,
+) -> Result<(R, usize, usize), Error>
+where
+    D: serde::Serialize + serde::de::DeserializeOwned + Clone,
+{
+    use crate::results::journal::Journal;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    let (j, done) = Journal::<(Vec<f64>, f64, D)>::open(path, fp, resume)
+        .map_err(|m| Error::Merge(format!("journal {m}")))?;
+    let n = done.len();
+    let known = done
+        .into_values()
+        .map(|(u, c, d)| (crate::optimise::search::point_key(&u), (c, d)))
+        .collect();
+    let count = AtomicUsize::new(0);
+    let record = |u: &[f64], c: f64, d: &D| {
+        j.append(count.fetch_add(1, Ordering::SeqCst) + n, &(u, c, d));
     };
-    j_remove();
-    Ok((outcome, known, count.into_inner()))
+    let cp = Checkpoint {
+        known,
+        record: &record,
+    };
+    let r = f(&cp)?;
+    j.remove();
+    Ok((r, n, count.into_inner()))
 }
 
 /// What an optimisation found.
@@ -1162,7 +1160,7 @@ pub fn optimise(
 }
 
 /// [`optimise`] with the search's checkpoint.
-fn optimise_with(
+pub(crate) fn optimise_with(
     study: &Study,
     spec: &OptimiseSpec,
     out: &Path,
@@ -1177,11 +1175,23 @@ fn optimise_with(
     let tick = || progress.tick();
     let result = search_designs(case, spec, &tick, checkpoint).map_err(Error::Search)?;
     let best = result.best_detail.design.clone();
-    let verification = verify(case, spec, &best);
     let evaluated: Vec<_> = result.history.iter().map(|e| e.detail.clone()).collect();
     let win = windows(case, spec, &best, &evaluated, &tick);
     progress.end();
-    let best = write_optimise(out, study, spec, &result, verification, &win)?;
+    finish_optimise(study, spec, &result, win, out)
+}
+
+/// The end of an optimisation: the best design re-verified, every file
+/// written.
+pub(crate) fn finish_optimise(
+    study: &Study,
+    spec: &OptimiseSpec,
+    result: &crate::optimise::search::SearchResult<crate::optimise::Scored>,
+    win: Windows,
+    out: &Path,
+) -> Result<OptimiseOutcome, Error> {
+    let verification = verify(&study.case, spec, &result.best_detail.design);
+    let best = write_optimise(out, study, spec, result, verification, &win)?;
     Ok(OptimiseOutcome { best, windows: win })
 }
 

@@ -421,7 +421,18 @@ fn sweep_design(
 
 /// Scores a design on its window's `space.speeds` speeds.
 pub fn evaluate_design(case: &Case, space: &DesignSpace, o: &ObjectiveSpec, d: &Design) -> Scored {
-    let m = metrics(&sweep_design(case, space, d, space.speeds, 0.0));
+    score_points(o, d, &design_points(case, space, d))
+}
+
+/// The points a design is scored on ([`evaluate_design`]): its window's
+/// `space.speeds` speeds from equilibrium.
+pub fn design_points(case: &Case, space: &DesignSpace, d: &Design) -> Vec<PointOutcome> {
+    sweep_design(case, space, d, space.speeds, 0.0)
+}
+
+/// The score of a design from its points ([`design_points`]).
+pub fn score_points(o: &ObjectiveSpec, d: &Design, points: &[PointOutcome]) -> Scored {
+    let m = metrics(points);
     Scored {
         design: d.clone(),
         objective: cost(&m, o),
@@ -722,6 +733,34 @@ pub fn nominal_values(case: &Case, space: &DesignSpace) -> Vec<f64> {
         .collect()
 }
 
+/// The designs the windows scan around `best` (module docs): each
+/// variable's 1-D scan in turn, then the coarse map of the first two
+/// (row by row). Each is an independent evaluation (a unit of work of the
+/// window stage).
+pub fn window_designs(spec: &OptimiseSpec, best: &Design) -> Vec<Design> {
+    let space = &spec.space;
+    let mut out = vec![];
+    for (i, v) in space.vars.iter().enumerate() {
+        for x in speeds(v.min, v.max, spec.window_points) {
+            let mut d = best.clone();
+            d.values[i] = x;
+            out.push(d);
+        }
+    }
+    if space.vars.len() >= 2 {
+        let (vx, vy) = (&space.vars[0], &space.vars[1]);
+        for y in speeds(vy.min, vy.max, spec.map_points.1) {
+            for x in speeds(vx.min, vx.max, spec.map_points.0) {
+                let mut d = best.clone();
+                d.values[0] = x;
+                d.values[1] = y;
+                out.push(d);
+            }
+        }
+    }
+    out
+}
+
 /// Computes the stable windows around `best` (module docs).
 pub fn windows(
     case: &Case,
@@ -730,23 +769,37 @@ pub fn windows(
     evaluated: &[Scored],
     tick: &(dyn Fn() + Sync),
 ) -> Windows {
+    use rayon::prelude::*;
+    let scores: Vec<Scored> = window_designs(spec, best)
+        .par_iter()
+        .with_max_len(1)
+        .map(|d| {
+            let s = evaluate_design(case, &spec.space, &spec.objective, d);
+            tick();
+            s
+        })
+        .collect();
+    windows_from(case, spec, best, evaluated, &scores)
+}
+
+/// The windows around `best` from the scores of [`window_designs`] (in
+/// order): the stable intervals, each re-verified, and the nominal design's
+/// widest speed window.
+pub fn windows_from(
+    case: &Case,
+    spec: &OptimiseSpec,
+    best: &Design,
+    evaluated: &[Scored],
+    scores: &[Scored],
+) -> Windows {
     let space = &spec.space;
-    let o = &spec.objective;
-    let score = |d: &Design| {
-        let s = evaluate_design(case, space, o, d);
-        tick();
-        s
-    };
+    let mut next = scores.iter();
     let mut variables = vec![];
     for (i, v) in space.vars.iter().enumerate() {
         let xs = speeds(v.min, v.max, spec.window_points);
         let stable: Vec<bool> = xs
             .iter()
-            .map(|&x| {
-                let mut d = best.clone();
-                d.values[i] = x;
-                score(&d).stable
-            })
+            .map(|_| next.next().expect("a score per window design").stable)
             .collect();
         let intervals = stable_intervals(&xs, &stable, Some(best.values[i]))
             .into_iter()
@@ -765,14 +818,9 @@ pub fn windows(
         let ys = speeds(vy.min, vy.max, spec.map_points.1);
         let scored: Vec<Vec<Scored>> = ys
             .iter()
-            .map(|&y| {
+            .map(|_| {
                 xs.iter()
-                    .map(|&x| {
-                        let mut d = best.clone();
-                        d.values[0] = x;
-                        d.values[1] = y;
-                        score(&d)
-                    })
+                    .map(|_| next.next().expect("a score per map cell").clone())
                     .collect()
             })
             .collect();
@@ -923,4 +971,13 @@ fn shrink_to_verified(
         }
     }
     None
+}
+
+/// The window stage of an optimisation run on its own: the search it
+/// starts from (`optimise --search-only` writes it, `--from-search` reads
+/// it). Recorded in shard files so that `merge` rebuilds the run.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct WindowTask {
+    /// The finished design search.
+    pub search: search::SearchResult<Scored>,
 }

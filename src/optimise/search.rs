@@ -81,7 +81,7 @@ impl Phase {
 }
 
 /// One distinct evaluation.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Evaluation<D> {
     /// Point in the unit box.
     pub u: Vec<f64>,
@@ -93,8 +93,9 @@ pub struct Evaluation<D> {
     pub phase: Phase,
 }
 
-/// The search outcome.
-#[derive(Debug, Clone)]
+/// The search outcome (serialisable: a search run on its own hands it to
+/// the window stage, `optimise --search-only` / `--from-search`).
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct SearchResult<D> {
     /// Best point found.
     pub best_u: Vec<f64>,

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 /// (continued) of a sweep.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ShardFile {
-    /// `map`, `sweep`, `basins` or `certify`.
+    /// `map`, `sweep`, `basins`, `certify` or `optimise` (its window stage).
     #[serde(default = "map_kind")]
     pub kind: String,
     /// Study name.
@@ -43,6 +43,9 @@ pub struct ShardFile {
     /// The certification a `certify` shard ran (design and factor).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub certify: Option<crate::optimise::robust::CertifyTask>,
+    /// The search an `optimise` window shard started from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub optimise: Option<crate::optimise::WindowTask>,
     /// `(unit index, its points)`: a map row's cells along x, a sweep's
     /// point or continued direction.
     pub cells: Vec<(usize, Vec<PointOutcome>)>,
