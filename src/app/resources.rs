@@ -135,9 +135,8 @@ pub fn map(case: &Case, spec: &MapSpec) -> Estimate {
 /// takes more steps per period). The bench `benches/shard_overhead.py`
 /// measures it against the shard times.
 pub fn expected_steps(case: &Case) -> f64 {
-    let sys = GearSystem::new(&case.groups, case.omega);
     let s = &case.solver;
-    let p = plan(&sys.modes(), case.omega, s);
+    let p = plan(&modes_of(&case.groups), case.omega, s);
     let tangent = if s.lyapunov { 2.0 } else { 1.0 };
     let record = s.record_periods as f64 * tangent;
     let periods = match s.method {
@@ -149,6 +148,29 @@ pub fn expected_steps(case: &Case) -> f64 {
         crate::analysis::Method::LongRun => p.transient_periods as f64 + record,
     };
     periods * p.steps_per_period as f64
+}
+
+/// The modes of the pair (they do not depend on the speed), remembered
+/// for the last parameters seen on this thread: a cost model evaluates a
+/// whole row of speeds of one pair, and the eigenvalues are most of its
+/// cost.
+fn modes_of(groups: &crate::model::Groups) -> crate::model::Modes {
+    use std::cell::RefCell;
+    thread_local! {
+        static LAST: RefCell<Option<(crate::model::Groups, crate::model::Modes)>> =
+            const { RefCell::new(None) };
+    }
+    LAST.with(|last| {
+        let mut last = last.borrow_mut();
+        match &*last {
+            Some((g, m)) if g == groups => m.clone(),
+            _ => {
+                let m = GearSystem::new(groups, 1.0).modes();
+                *last = Some((groups.clone(), m.clone()));
+                m
+            }
+        }
+    })
 }
 
 /// [`expected_steps`] at `v` of `knob` (0 where the value is invalid: the
