@@ -711,6 +711,22 @@ fn print_certify(r: &gearchaos::results::robust::CertifyReport, dir: &Path, seco
     );
 }
 
+/// The console line of a finished shard: its units (`what`), those
+/// computed now, the time since `t0`, the file.
+fn print_shard(
+    study: &str,
+    (k, n): (usize, usize),
+    what: &str,
+    (file, units, computed): (&Path, usize, usize),
+    t0: Instant,
+) {
+    println!(
+        "{study}: shard {k} of {n}, {units} {what} ({computed} computed now) in {:.1} s: {}",
+        t0.elapsed().as_secs_f64(),
+        file.display()
+    );
+}
+
 /// The console summary of a basin run.
 fn print_basins(o: &app::BasinOutcome, limit: Option<f64>, dir: &Path, seconds: f64) {
     match o {
@@ -998,12 +1014,7 @@ fn run() -> Result<(), app::Error> {
                 let (k, n) = parse_shard(&sh)?;
                 let (file, units, computed) =
                     app::basins_shard(study, &task, (k, n), &dir, resume, &bar)?;
-                println!(
-                    "{}: shard {k} of {n}, {units} units ({computed} computed now) in {:.1} s: {}",
-                    study.name,
-                    t0.elapsed().as_secs_f64(),
-                    file.display()
-                );
+                print_shard(&study.name, (k, n), "units", (&file, units, computed), t0);
                 return Ok(());
             }
             let (o, from_journal, computed) =
@@ -1111,12 +1122,7 @@ fn run() -> Result<(), app::Error> {
                     let t0 = Instant::now();
                     let (file, units, computed) =
                         app::sweep_shard(study, spec, (k, n), &dir, resume, &Bar::new(out.quiet))?;
-                    println!(
-                        "{}: shard {k} of {n}, {units} units ({computed} computed now) in {:.1} s: {}",
-                        study.name,
-                        t0.elapsed().as_secs_f64(),
-                        file.display()
-                    );
+                    print_shard(&study.name, (k, n), "units", (&file, units, computed), t0);
                 }
             }
         }
@@ -1411,12 +1417,7 @@ fn run() -> Result<(), app::Error> {
                     let (k, n) = parse_shard(&sh)?;
                     let (file, units, computed) =
                         app::map_shard(study, spec, (k, n), &dir, resume, &bar)?;
-                    println!(
-                        "{}: shard {k} of {n}, {units} units ({computed} computed now) in {:.1} s: {}",
-                        study.name,
-                        t0.elapsed().as_secs_f64(),
-                        file.display()
-                    );
+                    print_shard(&study.name, (k, n), "units", (&file, units, computed), t0);
                 }
             }
         }
@@ -1452,11 +1453,12 @@ fn run() -> Result<(), app::Error> {
                 let (k, n) = parse_shard(&sh)?;
                 let (file, units, computed) =
                     app::certify_shard(study, spec, &task, (k, n), &dir, resume, &bar)?;
-                println!(
-                    "{}: shard {k} of {n}, {units} scenarios ({computed} computed now) in {:.1} s: {}",
-                    study.name,
-                    t0.elapsed().as_secs_f64(),
-                    file.display()
+                print_shard(
+                    &study.name,
+                    (k, n),
+                    "scenarios",
+                    (&file, units, computed),
+                    t0,
                 );
                 return Ok(());
             }
@@ -1518,11 +1520,12 @@ fn run() -> Result<(), app::Error> {
                     let (k, n) = parse_shard(&sh)?;
                     let (f, units, computed) =
                         app::windows_shard(study, spec, &task, (k, n), &dir, resume, &bar)?;
-                    println!(
-                        "{}: window shard {k} of {n}, {units} designs ({computed} computed now) in {:.1} s: {}",
-                        study.name,
-                        t0.elapsed().as_secs_f64(),
-                        f.display()
+                    print_shard(
+                        &study.name,
+                        (k, n),
+                        "window designs",
+                        (&f, units, computed),
+                        t0,
                     );
                     return Ok(());
                 }

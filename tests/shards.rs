@@ -119,6 +119,25 @@ fn four_shards_merge_into_the_single_run_byte_for_byte() {
     assert!(!ok && err.contains("--shard"), "{err}");
 }
 
+/// Runs the generated scripts in `run/slurm` as Slurm would: the array
+/// script once per task with the array variables set, then the merge.
+fn run_scripts(run: &Path, shards: usize) {
+    for k in 1..=shards {
+        let st = Command::new("sh")
+            .arg(run.join("slurm/array.sbatch"))
+            .env("SLURM_ARRAY_TASK_ID", k.to_string())
+            .env("SLURM_CPUS_PER_TASK", "1")
+            .status()
+            .unwrap();
+        assert!(st.success());
+    }
+    let st = Command::new("sh")
+        .arg(run.join("slurm/merge.sbatch"))
+        .status()
+        .unwrap();
+    assert!(st.success());
+}
+
 /// The generated Slurm scripts, run the way Slurm runs them: the array
 /// script once per task with SLURM_ARRAY_TASK_ID and SLURM_CPUS_PER_TASK
 /// set, then the merge script. (A real single-node cluster is not started
@@ -168,20 +187,7 @@ fn slurm_scripts_run_the_shards_and_the_merge() {
     ] {
         assert!(array.contains(s), "{s} missing:\n{array}");
     }
-    for k in 1..=3 {
-        let st = Command::new("sh")
-            .arg(run.join("slurm/array.sbatch"))
-            .env("SLURM_ARRAY_TASK_ID", k.to_string())
-            .env("SLURM_CPUS_PER_TASK", "1")
-            .status()
-            .unwrap();
-        assert!(st.success());
-    }
-    let st = Command::new("sh")
-        .arg(run.join("slurm/merge.sbatch"))
-        .status()
-        .unwrap();
-    assert!(st.success());
+    run_scripts(&run, 3);
     let single = d.join("single");
     let (ok, err) = gearchaos(
         &[
@@ -208,20 +214,7 @@ fn slurm_scripts_run_the_shards_and_the_merge() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    for k in 1..=2 {
-        let st = Command::new("sh")
-            .arg(brun.join("slurm/array.sbatch"))
-            .env("SLURM_ARRAY_TASK_ID", k.to_string())
-            .env("SLURM_CPUS_PER_TASK", "1")
-            .status()
-            .unwrap();
-        assert!(st.success());
-    }
-    let st = Command::new("sh")
-        .arg(brun.join("slurm/merge.sbatch"))
-        .status()
-        .unwrap();
-    assert!(st.success());
+    run_scripts(&brun, 2);
     let bsingle = d.join("bsingle");
     let (ok, err) = gearchaos(
         &[
@@ -786,6 +779,18 @@ fn certification_shards_merge_into_the_single_run() {
     let bj: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(b.join("basins.json")).unwrap()).unwrap();
     assert!(bj["bad_basin_fraction"].as_f64().unwrap() > 0.0, "{bj}");
+    // The report of the certification: its section, verdict and figure.
+    let single = d.join("single");
+    let (ok, err) = gearchaos(&["report", single.to_str().unwrap()], "1");
+    assert!(ok, "{err}");
+    let html = std::fs::read_to_string(single.join("report.html")).unwrap();
+    let answer = r["answer"].as_str().unwrap();
+    assert!(html.contains("Certification (design-seed-robust):"));
+    assert!(
+        html.contains("does not hold the required window"),
+        "{answer}"
+    );
+    assert!(html.contains("<svg"));
 }
 
 /// An optimisation killed (SIGKILL) in its design search, once a few

@@ -111,6 +111,7 @@ fn load_limit(sets: &[ResultSet]) -> f64 {
         .find_map(|s| match &s.content {
             Content::Optimise { best, .. } => best.settings.objective.max_dynamic_factor,
             Content::Robust(r) => r.settings.objective.max_dynamic_factor,
+            Content::Certify(r) => r.settings.objective.max_dynamic_factor,
             _ => None,
         })
         .unwrap_or(DEFAULT_LOAD_LIMIT)
@@ -423,6 +424,7 @@ pub(super) fn section(_dir: &Path, sets: &[ResultSet]) -> Section {
     let mut blocks = vec![];
     let order = |s: &ResultSet| match s.kind() {
         Kind::Robust => 0,
+        Kind::Certify => 0,
         Kind::Optimise => 0,
         Kind::Continuation => 2,
         Kind::Runup => 2,
@@ -437,6 +439,13 @@ pub(super) fn section(_dir: &Path, sets: &[ResultSet]) -> Section {
         let name = set.study();
         let (title, items) = match set.kind() {
             Kind::Optimise => (format!("Recommendation ({name}):"), design_findings(set)),
+            Kind::Certify => (
+                format!("Certification ({name}):"),
+                match &set.content {
+                    Content::Certify(r) => vec![r.answer.clone()],
+                    _ => vec![],
+                },
+            ),
             Kind::Robust => (
                 format!("Robust recommendation ({name}):"),
                 match &set.content {

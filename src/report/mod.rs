@@ -56,6 +56,8 @@ pub enum Kind {
     Continuation,
     /// `runup`.
     Runup,
+    /// `certify`.
+    Certify,
 }
 
 /// What a result folder holds, typed.
@@ -79,6 +81,8 @@ pub enum Content {
     },
     /// `robust.json` of a robust design study.
     Robust(Box<crate::results::robust::RobustReport>),
+    /// `certify.json` of a certification.
+    Certify(Box<crate::results::robust::CertifyReport>),
     /// `bifurcations.json` of a continuation.
     Continuation(Box<crate::results::continuation::ContinuationReport>),
     /// `runup.json` and `runup.csv` of a transient run.
@@ -117,6 +121,7 @@ impl ResultSet {
             Content::Map { .. } => Kind::Map,
             Content::Optimise { .. } => Kind::Optimise,
             Content::Robust(_) => Kind::Robust,
+            Content::Certify(_) => Kind::Certify,
             Content::Continuation(_) => Kind::Continuation,
             Content::Runup { .. } => Kind::Runup,
         }
@@ -130,6 +135,7 @@ impl ResultSet {
             Content::Map { summary, .. } => &summary.study,
             Content::Optimise { best, .. } => &best.study,
             Content::Robust(r) => &r.study,
+            Content::Certify(r) => &r.study,
             Content::Continuation(c) => &c.study,
             Content::Runup { report, .. } => &report.study,
         }
@@ -143,6 +149,7 @@ impl ResultSet {
             Content::Map { summary, .. } => &summary.parameters,
             Content::Optimise { best, .. } => &best.parameters,
             Content::Robust(r) => &r.parameters,
+            Content::Certify(r) => &r.parameters,
             Content::Continuation(c) => &c.parameters,
             Content::Runup { report, .. } => &report.parameters,
         }
@@ -167,7 +174,7 @@ impl ResultSet {
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
     /// Nothing to report.
-    #[error("{0}: no results found (expected summary.json, best.json, robust.json, bifurcations.json or runup.json from simulate, sweep, map, optimise, continue or runup, in the folder or its sub-folders)")]
+    #[error("{0}: no results found (expected summary.json, best.json, robust.json, certify.json, bifurcations.json or runup.json from simulate, sweep, map, optimise, certify, continue or runup, in the folder or its sub-folders)")]
     Empty(String),
     /// A result file is missing, truncated, damaged or of another version.
     #[error(transparent)]
@@ -195,7 +202,10 @@ fn load_dir(dir: &Path, rel: String) -> Result<Option<ResultSet>, ReportError> {
     let robust = dir.join("robust.json");
     let bifurcations = dir.join("bifurcations.json");
     let runup = dir.join("runup.json");
-    let content = if runup.is_file() {
+    let certify = dir.join("certify.json");
+    let content = if certify.is_file() {
+        Content::Certify(Box::new(read_json(&certify)?))
+    } else if runup.is_file() {
         Content::Runup {
             report: Box::new(read_json(&runup)?),
             cycles: read_csv(&dir.join("runup.csv"))?,
@@ -315,6 +325,7 @@ pub fn build_named(dir: &Path, sets: &[ResultSet], folder: &str) -> Report {
     sections.extend(sections::maps(sets));
     sections.extend(sections::design(sets));
     sections.extend(sections::robust(sets));
+    sections.extend(sections::certify(sets));
     sections.extend(sections::continuation(dir, sets));
     sections.extend(sections::runup(dir, sets));
     sections.extend(sections::representatives(dir, sets));
