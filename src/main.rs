@@ -1515,7 +1515,13 @@ fn run() -> Result<(), app::Error> {
                 return Ok(());
             }
             if let Some(file) = from_search {
-                let task = app::read_search(&file)?;
+                let task: gearchaos::optimise::WindowTask = gearchaos::results::read_json(&file)
+                    .map_err(|e| {
+                        option_error(
+                            "--from-search",
+                            format!("{e}; write it with `gearchaos optimise STUDY --search-only --out DIR` (DIR/search.json)"),
+                        )
+                    })?;
                 if let Some(sh) = shard {
                     let (k, n) = parse_shard(&sh)?;
                     let (f, units, computed) =

@@ -939,6 +939,21 @@ fn an_optimisation_in_stages_equals_the_single_run() {
             );
         }
     }
+    // A search of other settings is refused, with no result written.
+    let mut a = vec!["optimise", "studies/design-seed.toml"];
+    a.extend(sets);
+    let other = d.join("other");
+    a.extend([
+        "--set",
+        "optimise.window_points=4",
+        "--from-search",
+        s,
+        "--out",
+        other.to_str().unwrap(),
+    ]);
+    let (ok, err) = gearchaos(&a, "1");
+    assert!(!ok && err.contains("another study or settings"), "{err}");
+    assert!(!other.exists());
     // A robust study's search is not staged: its grid is `certify`'s.
     let (ok, err) = gearchaos(
         &[

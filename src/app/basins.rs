@@ -35,7 +35,7 @@ fn resolve(study: &Study, task: &BasinTask) -> Result<Resolved, Error> {
     let knob = |a: &crate::sweep::basins::ScanAxis| {
         Knob::resolve(&a.param, &study.case)
             .map(|k| (k, a.values.clone()))
-            .map_err(|m| Error::Merge(format!("scan axis `{}`: {m}", a.param)))
+            .map_err(|m| Error::Input(format!("scan axis `{}`: {m}", a.param)))
     };
     Ok(Resolved {
         x: task.x.as_ref().map(knob).transpose()?,

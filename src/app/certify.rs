@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 /// The robust settings of a study (a certification needs them).
 fn robust_of(spec: &OptimiseSpec) -> Result<&crate::optimise::robust::RobustSpec, Error> {
     spec.robust.as_ref().ok_or_else(|| {
-        Error::Merge(
+        Error::Input(
             "a certification needs a robust design study ([optimise.robust], bands or [[optimise.uncertain]])".into(),
         )
     })

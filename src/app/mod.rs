@@ -30,7 +30,7 @@ pub mod windows;
 
 pub use basins::{basins_journaled, basins_shard, merge_basins, BasinOutcome};
 pub use certify::{certify_journaled, certify_shard, merge_certify};
-pub use windows::{merge_windows, read_search, search_only, windows_from_search, windows_shard};
+pub use windows::{merge_windows, search_only, windows_from_search, windows_shard};
 
 use crate::analysis::analyse;
 use crate::optimise::robust::{
@@ -86,6 +86,10 @@ pub enum Error {
     /// Shards could not be merged.
     #[error("cannot merge: {0}")]
     Merge(String),
+    /// A run cannot start from what it was given (a search of another
+    /// study, a study without the settings the command needs).
+    #[error("{0}")]
+    Input(String),
     /// A transient run failed (diverged).
     #[error("{study}: the transient run failed, so no results were written: {message}")]
     Runup {
@@ -132,7 +136,7 @@ impl Error {
     /// a failed write.
     pub fn exit_code(&self) -> u8 {
         match self {
-            Error::Study(_) | Error::TooLarge { .. } | Error::Merge(_) => 2,
+            Error::Study(_) | Error::TooLarge { .. } | Error::Merge(_) | Error::Input(_) => 2,
             Error::Report(r) if r.is_input() => 2,
             _ => 1,
         }

@@ -23,9 +23,24 @@ use crate::sweep::PointOutcome;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
+/// A window stage may start from `task` only if its search ran with this
+/// study and these settings.
+fn same_search(study: &Study, spec: &OptimiseSpec, task: &WindowTask) -> Result<(), Error> {
+    plain(spec)?;
+    if task.fingerprint != fingerprint(study, spec) {
+        return Err(Error::Input(format!(
+            "the search (fingerprint {}) is of another study or settings than `{}` ({}): run the window stage with the study file and --set options the search ran with",
+            task.fingerprint,
+            study.name,
+            fingerprint(study, spec)
+        )));
+    }
+    Ok(())
+}
+
 fn plain(spec: &OptimiseSpec) -> Result<(), Error> {
     if spec.robust.is_some() {
-        return Err(Error::Merge(
+        return Err(Error::Input(
             "a robust design study's search is not staged; its verification grid runs in shards as `gearchaos certify --shard K/N`".into(),
         ));
     }
@@ -51,16 +66,15 @@ pub fn search_only(
             let search = search_designs(&study.case, spec, &|| progress.tick(), Some(cp))
                 .map_err(Error::Search)?;
             progress.end();
-            crate::results::write_json(d, "search.json", &WindowTask { search })?;
+            let task = WindowTask {
+                fingerprint: fingerprint(study, spec),
+                search,
+            };
+            crate::results::write_json(d, "search.json", &task)?;
             Ok(())
         })
     })?;
     Ok((out.join("search.json"), n, c))
-}
-
-/// Reads a search written by [`search_only`].
-pub fn read_search(path: &Path) -> Result<WindowTask, Error> {
-    crate::results::read_json(path).map_err(|e| Error::Merge(e.to_string()))
 }
 
 /// Computes the window designs `todo` (indices into
@@ -129,7 +143,7 @@ pub fn windows_from_search(
     resume: bool,
     progress: &dyn Progress,
 ) -> Result<(OptimiseOutcome, usize, usize), Error> {
-    plain(spec)?;
+    same_search(study, spec, task)?;
     let n = window_designs(spec, &task.search.best_detail.design).len();
     let units: Vec<usize> = (0..n).collect();
     let journal = crate::results::journal::journal_path(out);
@@ -179,7 +193,7 @@ pub fn windows_shard(
     resume: bool,
     progress: &dyn Progress,
 ) -> Result<(PathBuf, usize, usize), Error> {
-    plain(spec)?;
+    same_search(study, spec, task)?;
     let costs = design_costs(study, spec, task);
     let job = ShardJob {
         kind: "optimise",
@@ -204,7 +218,7 @@ pub fn merge_windows(
     dirs: &[PathBuf],
     out: &Path,
 ) -> Result<OptimiseOutcome, Error> {
-    plain(spec)?;
+    same_search(study, spec, task)?;
     let n = window_designs(spec, &task.search.best_detail.design).len();
     let speeds = spec.space.speeds;
     let points = crate::results::shard::merge_units(

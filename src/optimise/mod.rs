@@ -978,6 +978,9 @@ fn shrink_to_verified(
 /// it). Recorded in shard files so that `merge` rebuilds the run.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct WindowTask {
+    /// Fingerprint of the study and settings the search ran with (the
+    /// window stage refuses a search of another study).
+    pub fingerprint: String,
     /// The finished design search.
     pub search: search::SearchResult<Scored>,
 }
