@@ -711,6 +711,14 @@ fn print_certify(r: &gearchaos::results::robust::CertifyReport, dir: &Path, seco
     );
 }
 
+/// The console line of a resumed run: the units taken from the journal
+/// and those computed now.
+fn print_resumed(resume: bool, what: &str, from_journal: usize, computed: usize) {
+    if resume {
+        println!("resumed: {from_journal} {what} from the journal, {computed} computed");
+    }
+}
+
 /// The console line of a finished shard: its units (`what`), those
 /// computed now, the time since `t0`, the file.
 fn print_shard(
@@ -1019,9 +1027,7 @@ fn run() -> Result<(), app::Error> {
             }
             let (o, from_journal, computed) =
                 app::basins_journaled(study, &task, &dir, resume, &bar)?;
-            if resume {
-                println!("resumed: {from_journal} units from the journal, {computed} computed");
-            }
+            print_resumed(resume, "units", from_journal, computed);
             print_basins(&o, max_dynamic_factor, &dir, t0.elapsed().as_secs_f64());
         }
         Command::Simulate {
@@ -1101,11 +1107,7 @@ fn run() -> Result<(), app::Error> {
                     let t0 = Instant::now();
                     let (m, from_journal, computed) =
                         app::sweep_journaled(study, spec, &dir, resume, &Bar::new(out.quiet))?;
-                    if resume {
-                        println!(
-                            "resumed: {from_journal} units from the journal, {computed} computed"
-                        );
-                    }
+                    print_resumed(resume, "units", from_journal, computed);
                     print_outcome(
                         study,
                         &Outcome::Sweep(Box::new(m)),
@@ -1401,11 +1403,7 @@ fn run() -> Result<(), app::Error> {
                 None => {
                     let (m, from_journal, computed) =
                         app::map_journaled(study, spec, &dir, resume, &bar)?;
-                    if resume {
-                        println!(
-                            "resumed: {from_journal} units from the journal, {computed} computed"
-                        );
-                    }
+                    print_resumed(resume, "units", from_journal, computed);
                     print_outcome(
                         study,
                         &Outcome::Map(Box::new(m)),
@@ -1464,9 +1462,7 @@ fn run() -> Result<(), app::Error> {
             }
             let (r, from_journal, computed) =
                 app::certify_journaled(study, spec, &task, &dir, resume, &bar)?;
-            if resume {
-                println!("resumed: {from_journal} units from the journal, {computed} computed");
-            }
+            print_resumed(resume, "units", from_journal, computed);
             print_certify(&r, &dir, t0.elapsed().as_secs_f64());
         }
         Command::Optimise {
@@ -1537,11 +1533,7 @@ fn run() -> Result<(), app::Error> {
                 }
                 let (o, from_journal, computed) =
                     app::windows_from_search(study, spec, &task, &dir, resume, &bar)?;
-                if resume {
-                    println!(
-                        "resumed: {from_journal} window designs from the journal, {computed} computed"
-                    );
-                }
+                print_resumed(resume, "window designs", from_journal, computed);
                 print_outcome(
                     study,
                     &Outcome::Optimise(Box::new(o)),
@@ -1552,11 +1544,7 @@ fn run() -> Result<(), app::Error> {
             }
             let (o, from_journal, computed) =
                 app::optimise_journaled(study, spec, &dir, resume, &bar)?;
-            if resume {
-                println!(
-                    "resumed: {from_journal} design evaluations from the journal, {computed} computed"
-                );
-            }
+            print_resumed(resume, "design evaluations", from_journal, computed);
             print_outcome(study, &o, &dir, t0.elapsed().as_secs_f64());
         }
         Command::Report { dir } => {

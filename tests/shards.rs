@@ -21,7 +21,7 @@ fn gearchaos(args: &[&str], threads: &str) -> (bool, String) {
     )
 }
 
-use common::dir_files as files;
+use common::assert_same_files;
 
 fn shard(k: usize, n: usize, out: &Path, extra: &[&str]) {
     let s = format!("{k}/{n}");
@@ -62,14 +62,7 @@ fn four_shards_merge_into_the_single_run_byte_for_byte() {
     let refs: Vec<&Path> = dirs.iter().map(PathBuf::as_path).collect();
     let (ok, err) = merge(&refs, &d.join("merged"));
     assert!(ok, "{err}");
-    let (a, b) = (files(&d.join("single")), files(&d.join("merged")));
-    assert_eq!(
-        a.iter().map(|f| &f.0).collect::<Vec<_>>(),
-        b.iter().map(|f| &f.0).collect::<Vec<_>>()
-    );
-    for (x, y) in a.iter().zip(&b) {
-        assert!(x.1 == y.1, "{} differs", x.0);
-    }
+    assert_same_files(&d.join("single"), &d.join("merged"));
     // The interleaved rows: shard 1 of 4 holds rows 0 and 4 of 6.
     let s1: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("s1/shard-1-of-4.json")).unwrap())
@@ -200,11 +193,7 @@ fn slurm_scripts_run_the_shards_and_the_merge() {
         "2",
     );
     assert!(ok, "{err}");
-    let (a, b) = (files(&single), files(&run.join("result")));
-    assert_eq!(a.len(), b.len());
-    for (x, y) in a.iter().zip(&b) {
-        assert!(x.0 == y.0 && x.1 == y.1, "{} differs", x.0);
-    }
+    assert_same_files(&single, &run.join("result"));
     // A basin study through the same scripts (`--basins` options).
     let brun = d.join("brun");
     let o = Command::new(env!("CARGO_BIN_EXE_gearchaos"))
@@ -231,12 +220,37 @@ fn slurm_scripts_run_the_shards_and_the_merge() {
         "2",
     );
     assert!(ok, "{err}");
-    let (a, b) = (files(&bsingle), files(&brun.join("result")));
+    let a = assert_same_files(&bsingle, &brun.join("result"));
     assert!(a.iter().any(|f| f.0 == "basins.json"));
-    assert_eq!(a.len(), b.len());
-    for (x, y) in a.iter().zip(&b) {
-        assert!(x.0 == y.0 && x.1 == y.1, "{} differs", x.0);
+}
+
+/// Starts `gearchaos ARGS --out OUT` on one thread (stdout piped), with
+/// `--resume` when asked: a run to kill, or its resumption.
+fn spawn_run(args: &[&str], out: &Path, resume: bool) -> std::process::Child {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_gearchaos"));
+    c.args(args)
+        .arg("--out")
+        .arg(out)
+        .env("RAYON_NUM_THREADS", "1")
+        .stdout(std::process::Stdio::piped());
+    if resume {
+        c.arg("--resume");
     }
+    c.spawn().unwrap()
+}
+
+/// Kills `child` (SIGKILL) once `journal` holds `lines` complete lines,
+/// asserting that it was still running then.
+fn kill_when_journalled(mut child: std::process::Child, journal: &Path, lines: usize) {
+    while journal_rows(journal) < lines && child.try_wait().unwrap().is_none() {
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "finished before the kill"
+    );
+    child.kill().unwrap();
+    let _ = child.wait();
 }
 
 /// Complete lines of a journal (a torn last line does not count).
@@ -265,19 +279,10 @@ fn kill_and_resume(axes: &[&str], units: usize, seed: u64) {
     assert!(ok, "{err}");
     let out = d.join("killed");
     let journal = d.join(".killed.journal");
-    let spawn = |resume: bool| {
-        let mut c = Command::new(env!("CARGO_BIN_EXE_gearchaos"));
-        c.args(["map", "studies/seed-map.toml"])
-            .args(axes)
-            .args(["--quiet", "--out"])
-            .arg(&out)
-            .env("RAYON_NUM_THREADS", "1")
-            .stdout(std::process::Stdio::piped());
-        if resume {
-            c.arg("--resume");
-        }
-        c.spawn().unwrap()
-    };
+    let mut args = vec!["map", "studies/seed-map.toml"];
+    args.extend(axes);
+    args.push("--quiet");
+    let spawn = |resume: bool| spawn_run(&args, &out, resume);
     // Seeded kill moments (LCG), 300 - 700 ms into each run (the whole map
     // takes a few seconds on one thread here).
     let mut state: u64 = seed;
@@ -312,11 +317,7 @@ fn kill_and_resume(axes: &[&str], units: usize, seed: u64) {
         !journal.exists(),
         "the journal is removed once the results are in place"
     );
-    let (x, y) = (files(&whole), files(&out));
-    assert_eq!(x.len(), y.len());
-    for (p, q) in x.iter().zip(&y) {
-        assert!(p.0 == q.0 && p.1 == q.1, "{} differs", p.0);
-    }
+    assert_same_files(&whole, &out);
 }
 
 /// A continued 2-D map: a unit is a row (16).
@@ -393,11 +394,7 @@ fn sweep_shards_merge_into_the_single_run_byte_for_byte() {
             "1",
         );
         assert!(ok, "{err}");
-        let (x, y) = (files(&single), files(&merged));
-        assert_eq!(x.len(), y.len());
-        for (p, q) in x.iter().zip(&y) {
-            assert!(p.0 == q.0 && p.1 == q.1, "{start}: {} differs", p.0);
-        }
+        assert_same_files(&single, &merged);
     }
 }
 
@@ -424,18 +421,7 @@ fn a_sweep_killed_and_resumed_equals_the_uninterrupted_run() {
     let (ok, err) = gearchaos(&a, "1");
     assert!(ok, "{err}");
     let out = d.join("killed");
-    let spawn = |resume: bool| {
-        let mut c = Command::new(env!("CARGO_BIN_EXE_gearchaos"));
-        c.args(base)
-            .arg("--out")
-            .arg(&out)
-            .env("RAYON_NUM_THREADS", "1")
-            .stdout(std::process::Stdio::piped());
-        if resume {
-            c.arg("--resume");
-        }
-        c.spawn().unwrap()
-    };
+    let spawn = |resume: bool| spawn_run(&base, &out, resume);
     let mut child = spawn(false);
     std::thread::sleep(std::time::Duration::from_millis(400));
     let killed = child.try_wait().unwrap().is_none();
@@ -453,12 +439,7 @@ fn a_sweep_killed_and_resumed_equals_the_uninterrupted_run() {
         200 - before
     );
     assert!(text.contains(&want), "{text} (expected `{want}`)");
-    let (x, y) = (files(&whole), files(&out));
-    assert_eq!(x.len(), y.len());
-    for (p, q) in x.iter().zip(&y) {
-        // `--resume` is not a study key: summary.json matches too.
-        assert!(p.0 == q.0 && p.1 == q.1, "{} differs", p.0);
-    }
+    assert_same_files(&whole, &out);
 }
 
 /// A 3-D map in three shards (fresh cells of every slice, balanced by
@@ -513,16 +494,9 @@ fn three_dimensional_map_shards_merge_into_the_single_run() {
     assert!((shares - 1.0).abs() < 1e-12);
     let (ok, err) = merge(&[&d.join("shards")], &d.join("merged"));
     assert!(ok, "{err}");
-    let (a, b) = (files(&d.join("single")), files(&d.join("merged")));
+    let a = assert_same_files(&d.join("single"), &d.join("merged"));
     assert!(a.iter().any(|f| f.0.ends_with("map3d.json")));
     assert!(a.iter().any(|f| f.0.contains("z-02")));
-    assert_eq!(
-        a.iter().map(|f| &f.0).collect::<Vec<_>>(),
-        b.iter().map(|f| &f.0).collect::<Vec<_>>()
-    );
-    for (x, y) in a.iter().zip(&b) {
-        assert!(x.1 == y.1, "{} differs", x.0);
-    }
 }
 
 /// The balancing rule: every unit in exactly one shard; equal costs dealt
@@ -591,17 +565,7 @@ fn basin_shards_merge_and_resume_into_the_single_run() {
         let (ok, err) = gearchaos(&a, "2");
         assert!(ok, "{err}");
     };
-    let same = |a: &Path, b: &Path| {
-        let (x, y) = (files(a), files(b));
-        assert!(!x.is_empty());
-        assert_eq!(
-            x.iter().map(|f| &f.0).collect::<Vec<_>>(),
-            y.iter().map(|f| &f.0).collect::<Vec<_>>()
-        );
-        for (p, q) in x.iter().zip(&y) {
-            assert!(p.1 == q.1, "{} differs", p.0);
-        }
-    };
+    let same = |a: &Path, b: &Path| assert!(!assert_same_files(a, b).is_empty());
     // One point: its 17 starts (equilibrium, 2 kicks, 12 random, run-up,
     // run-down) in 3 shards.
     let point = ["--omega", "0.822", "--starts", "12"];
@@ -653,32 +617,13 @@ fn basin_shards_merge_and_resume_into_the_single_run() {
     // Killed once the first point is journalled, then resumed.
     let out = d.join("killed");
     let journal = d.join(".killed.journal");
-    let spawn = |resume: bool| {
-        let mut c = Command::new(env!("CARGO_BIN_EXE_gearchaos"));
-        c.args(["basins", "studies/seed-speed.toml"])
-            .args(scan)
-            .args(["--quiet", "--out"])
-            .arg(&out)
-            .env("RAYON_NUM_THREADS", "1")
-            .stdout(std::process::Stdio::piped());
-        if resume {
-            c.arg("--resume");
-        }
-        c.spawn().unwrap()
-    };
-    let mut child = spawn(false);
-    while journal_rows(&journal) == 0 && child.try_wait().unwrap().is_none() {
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    assert!(
-        child.try_wait().unwrap().is_none(),
-        "finished before the kill"
-    );
-    child.kill().unwrap();
-    let _ = child.wait();
+    let mut args = vec!["basins", "studies/seed-speed.toml"];
+    args.extend(scan);
+    args.push("--quiet");
+    kill_when_journalled(spawn_run(&args, &out, false), &journal, 1);
     let before = journal_rows(&journal);
     assert!((1..6).contains(&before), "{before} points journalled");
-    let o = spawn(true).wait_with_output().unwrap();
+    let o = spawn_run(&args, &out, true).wait_with_output().unwrap();
     assert!(o.status.success());
     let text = String::from_utf8_lossy(&o.stdout);
     let want = format!(
@@ -731,12 +676,8 @@ fn certification_shards_merge_into_the_single_run() {
     ]);
     let (ok, err) = gearchaos(&a, "1");
     assert!(ok, "{err}");
-    let (x, y) = (files(&d.join("single")), files(&merged));
+    let x = assert_same_files(&d.join("single"), &merged);
     assert!(x.iter().any(|f| f.0 == "certify.json"));
-    assert_eq!(x.len(), y.len());
-    for (p, q) in x.iter().zip(&y) {
-        assert!(p.0 == q.0 && p.1 == q.1, "{} differs", p.0);
-    }
     let r: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("single/certify.json")).unwrap())
             .unwrap();
@@ -825,32 +766,13 @@ fn an_optimisation_killed_in_its_search_and_resumed_equals_the_uninterrupted_run
     assert!(ok, "{err}");
     let out = d.join("killed");
     let journal = d.join(".killed.journal");
-    let spawn = |resume: bool| {
-        let mut c = Command::new(env!("CARGO_BIN_EXE_gearchaos"));
-        c.args(["optimise", "studies/design-seed.toml"])
-            .args(sets)
-            .args(["--quiet", "--out"])
-            .arg(&out)
-            .env("RAYON_NUM_THREADS", "1")
-            .stdout(std::process::Stdio::piped());
-        if resume {
-            c.arg("--resume");
-        }
-        c.spawn().unwrap()
-    };
-    let mut child = spawn(false);
-    while journal_rows(&journal) < 5 && child.try_wait().unwrap().is_none() {
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
-    assert!(
-        child.try_wait().unwrap().is_none(),
-        "finished before the kill"
-    );
-    child.kill().unwrap();
-    let _ = child.wait();
+    let mut args = vec!["optimise", "studies/design-seed.toml"];
+    args.extend(sets);
+    args.push("--quiet");
+    kill_when_journalled(spawn_run(&args, &out, false), &journal, 5);
     let before = journal_rows(&journal);
     assert!(before >= 5, "{before} evaluations journalled");
-    let o = spawn(true).wait_with_output().unwrap();
+    let o = spawn_run(&args, &out, true).wait_with_output().unwrap();
     assert!(o.status.success());
     let text = String::from_utf8_lossy(&o.stdout);
     let best: serde_json::Value =
@@ -867,11 +789,7 @@ fn an_optimisation_killed_in_its_search_and_resumed_equals_the_uninterrupted_run
     );
     assert!(text.contains(&want), "{text} (expected `{want}`)");
     assert!(!journal.exists());
-    let (x, y) = (files(&whole), files(&out));
-    assert_eq!(x.len(), y.len());
-    for (p, q) in x.iter().zip(&y) {
-        assert!(p.0 == q.0 && p.1 == q.1, "{} differs", p.0);
-    }
+    assert_same_files(&whole, &out);
 }
 
 /// The optimiser in stages: the search alone (`--search-only`), its window
@@ -925,19 +843,9 @@ fn an_optimisation_in_stages_equals_the_single_run() {
     let (ok, err) = gearchaos(&a, "1");
     assert!(ok, "{err}");
     run(&["--from-search", s], &d.join("one"));
-    let single = files(&d.join("single"));
-    assert!(single.iter().any(|f| f.0 == "windows.json"));
     for other in [merged, d.join("one")] {
-        let b = files(&other);
-        assert_eq!(single.len(), b.len());
-        for (x, y) in single.iter().zip(&b) {
-            assert!(
-                x.0 == y.0 && x.1 == y.1,
-                "{}: {} differs",
-                other.display(),
-                x.0
-            );
-        }
+        let single = assert_same_files(&d.join("single"), &other);
+        assert!(single.iter().any(|f| f.0 == "windows.json"));
     }
     // A search of other settings is refused, with no result written.
     let mut a = vec!["optimise", "studies/design-seed.toml"];

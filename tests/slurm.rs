@@ -10,7 +10,7 @@ mod common;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use common::dir_files as files;
+use common::assert_same_files;
 
 /// Whether a cluster answers; fails when one is expected but missing.
 fn cluster_up() -> bool {
@@ -56,6 +56,25 @@ fn wait_for(file: &std::path::Path, run: &std::path::Path) {
     std::thread::sleep(Duration::from_secs(1));
 }
 
+/// `gearchaos slurm ARGS --time 00:10:00 --submit --out RUN`, which must
+/// succeed; its standard output.
+fn submit(args: &[&str], run: &std::path::Path) -> String {
+    let o = Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+        .arg("slurm")
+        .args(args)
+        .args(["--time", "00:10:00", "--submit", "--out"])
+        .arg(run)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
 #[test]
 fn a_four_shard_array_on_slurm_merges_into_the_single_run() {
     if !cluster_up() {
@@ -74,27 +93,7 @@ fn a_four_shard_array_on_slurm_merges_into_the_single_run() {
     )
     .unwrap();
     let run = d.join("run");
-    let o = Command::new(env!("CARGO_BIN_EXE_gearchaos"))
-        .args([
-            "slurm",
-            study.to_str().unwrap(),
-            "--shards",
-            "4",
-            "--time",
-            "00:10:00",
-            "--submit",
-            "--out",
-        ])
-        .arg(&run)
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let out = String::from_utf8_lossy(&o.stdout);
+    let out = submit(&[study.to_str().unwrap(), "--shards", "4"], &run);
     assert!(out.contains("submitted: array job"), "{out}");
     let result = run.join("result");
     wait_for(&result.join("summary.json"), &run);
@@ -108,14 +107,7 @@ fn a_four_shard_array_on_slurm_merges_into_the_single_run() {
         .status()
         .unwrap();
     assert!(st.success());
-    let (a, b) = (files(&single), files(&result));
-    assert_eq!(
-        a.iter().map(|f| &f.0).collect::<Vec<_>>(),
-        b.iter().map(|f| &f.0).collect::<Vec<_>>()
-    );
-    for (x, y) in a.iter().zip(&b) {
-        assert!(x.1 == y.1, "{} differs", x.0);
-    }
+    assert_same_files(&single, &result);
 }
 
 /// The optimiser in three stages on the cluster: the search job, the array
@@ -142,21 +134,10 @@ fn an_optimisation_in_three_stages_on_slurm_equals_the_single_run() {
         sets.extend(["--set", s]);
     }
     let run = d.join("run");
-    let o = Command::new(env!("CARGO_BIN_EXE_gearchaos"))
-        .arg("slurm")
-        .arg(&study)
-        .args(&sets)
-        .args(["--shards", "3", "--time", "00:10:00", "--submit", "--out"])
-        .arg(&run)
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let out = String::from_utf8_lossy(&o.stdout);
+    let mut args = vec![study.to_str().unwrap()];
+    args.extend(&sets);
+    args.extend(["--shards", "3"]);
+    let out = submit(&args, &run);
     assert!(out.contains("submitted: first job"), "{out}");
     let result = run.join("result");
     wait_for(&result.join("best.json"), &run);
@@ -171,12 +152,5 @@ fn an_optimisation_in_three_stages_on_slurm_equals_the_single_run() {
         .status()
         .unwrap();
     assert!(st.success());
-    let (a, b) = (files(&single), files(&result));
-    assert_eq!(
-        a.iter().map(|f| &f.0).collect::<Vec<_>>(),
-        b.iter().map(|f| &f.0).collect::<Vec<_>>()
-    );
-    for (x, y) in a.iter().zip(&b) {
-        assert!(x.1 == y.1, "{} differs", x.0);
-    }
+    assert_same_files(&single, &result);
 }

@@ -3,7 +3,7 @@
 //! shards (`--shard K/N`), and written from the complete set of units, so
 //! that every way of running gives the same files byte for byte.
 
-use super::{journaled_units, resources, run_shard, Error, JournaledRows, ShardJob};
+use super::{journaled_run, resources, run_shard, Error, ShardJob};
 use crate::progress::Progress;
 use crate::results::basins::{write_basin_scan, write_basins, BasinScanSummary, BasinSummary};
 use crate::results::shard::fingerprint;
@@ -220,18 +220,12 @@ pub fn basins_journaled(
     progress: &dyn Progress,
 ) -> Result<(BasinOutcome, usize, usize), Error> {
     let r = resolve(study, task)?;
-    let n = unit_count(study, task, &r);
-    let units: Vec<usize> = (0..n).collect();
-    let journal = crate::results::journal::journal_path(out);
-    let JournaledRows {
-        journal: j,
-        rows,
-        computed,
-    } = journaled_units(
+    journaled_run(
         &fingerprint(study, task),
-        &units,
-        &journal,
+        unit_count(study, task, &r),
+        out,
         resume,
+        progress,
         &|todo, on| {
             progress.begin(
                 todo.len() as u64,
@@ -241,14 +235,8 @@ pub fn basins_journaled(
             progress.end();
             c
         },
-    )?;
-    let cells: Vec<Vec<PointOutcome>> = rows.into_iter().map(|(_, c)| c).collect();
-    let written = super::staged(out, progress, |d| write(study, task, &r, cells, d));
-    if !matches!(written, Err(Error::Output(_))) {
-        // Done, or nothing to resume towards (every start failed).
-        j.remove();
-    }
-    Ok((written?, n - computed, computed))
+        |cells, d| write(study, task, &r, cells, d),
+    )
 }
 
 /// Runs shard `k` of `n` of a basin task into `out/shard-k-of-n.json` (its

@@ -5,7 +5,7 @@
 //! journalled (`--resume`) or in shards (`--shard K/N`) and assembled into
 //! the same files byte for byte.
 
-use super::{journaled_units, resources, run_shard, staged, Error, JournaledRows, ShardJob};
+use super::{journaled_run, resources, run_shard, Error, ShardJob};
 use crate::optimise::robust::{
     run_scenario, scenario_case, score_runs, speed_verdicts, CertifyTask, RobustPlan,
 };
@@ -158,22 +158,15 @@ pub fn certify_journaled(
     progress: &dyn Progress,
 ) -> Result<(CertifyReport, usize, usize), Error> {
     let p = plan(spec, task)?;
-    let units: Vec<usize> = (0..p.scenarios.len()).collect();
-    let journal = crate::results::journal::journal_path(out);
-    let fp = certify_fingerprint(study, spec, task);
-    let JournaledRows {
-        journal: j,
-        rows,
-        computed,
-    } = journaled_units(&fp, &units, &journal, resume, &|todo, on| {
-        compute(study, spec, &p, todo, on, progress)
-    })?;
-    let per: Vec<Vec<PointOutcome>> = rows.into_iter().map(|(_, c)| c).collect();
-    let written = staged(out, progress, |d| write(study, spec, task, &p, &per, d));
-    if !matches!(written, Err(Error::Output(_))) {
-        j.remove();
-    }
-    Ok((written?, units.len() - computed, computed))
+    journaled_run(
+        &certify_fingerprint(study, spec, task),
+        p.scenarios.len(),
+        out,
+        resume,
+        progress,
+        &|todo, on| compute(study, spec, &p, todo, on, progress),
+        |per, d| write(study, spec, task, &p, &per, d),
+    )
 }
 
 /// Runs shard `k` of `n` of a certification (its scenarios, balanced by

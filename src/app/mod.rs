@@ -313,14 +313,7 @@ pub fn staged<T>(
             "exists and is not a folder; give another --out or remove the file",
         ));
     }
-    let name = out
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "results".into());
-    let parent = match out.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
+    let (parent, name) = crate::results::journal::parent_and_name(out);
     std::fs::create_dir_all(&parent)
         .map_err(|e| out_err(&parent, format!("cannot create the folder: {e}")))?;
     let pid = std::process::id();
@@ -701,8 +694,8 @@ type Compute<'a> = &'a dyn Fn(&[usize], OnUnit<'_>) -> Vec<Vec<crate::sweep::Poi
 /// The units of `units` not in the journal at `journal` (fingerprint
 /// `fp`), computed by `compute` (which hands each finished unit to the
 /// journal); with the journalled ones, every unit of `units` in order, and
-/// how many were computed now. One mechanism for maps, map shards and
-/// sweeps.
+/// how many were computed now. One mechanism for every journalled run and
+/// shard ([`journaled_run`], [`run_shard`]).
 fn journaled_units(
     fp: &str,
     units: &[usize],
@@ -713,7 +706,8 @@ fn journaled_units(
     use crate::results::journal::Journal;
     let (j, mut done) =
         Journal::open(journal, fp, resume).map_err(|m| Error::Merge(format!("journal {m}")))?;
-    done.retain(|r, _| units.contains(r));
+    let wanted: std::collections::HashSet<usize> = units.iter().copied().collect();
+    done.retain(|r, _| wanted.contains(r));
     let todo: Vec<usize> = units
         .iter()
         .copied()
@@ -727,6 +721,37 @@ fn journaled_units(
         rows: done.into_iter().collect(),
         computed,
     })
+}
+
+/// A whole run of the units `0..count`, journalled beside `out`: computes
+/// the units the journal lacks, writes the results with `write` (from every
+/// unit's points, in unit order) as one result set ([`staged`]), and
+/// removes the journal once written, or when nothing can be resumed
+/// towards (any failure but one to write the files). Returns what `write`
+/// returned, the units taken from the journal and those computed. One
+/// mechanism for every journalled analysis.
+fn journaled_run<T>(
+    fp: &str,
+    count: usize,
+    out: &Path,
+    resume: bool,
+    progress: &dyn Progress,
+    compute: Compute<'_>,
+    write: impl FnOnce(Vec<Vec<crate::sweep::PointOutcome>>, &Path) -> Result<T, Error>,
+) -> Result<(T, usize, usize), Error> {
+    let units: Vec<usize> = (0..count).collect();
+    let journal = crate::results::journal::journal_path(out);
+    let JournaledRows {
+        journal: j,
+        rows,
+        computed,
+    } = journaled_units(fp, &units, &journal, resume, compute)?;
+    let cells = rows.into_iter().map(|(_, c)| c).collect();
+    let written = staged(out, progress, |d| write(cells, d));
+    if !matches!(written, Err(Error::Output(_))) {
+        j.remove();
+    }
+    Ok((written?, count - computed, computed))
 }
 
 /// Computes the map units `todo` ([`crate::sweep::map_units`]; slice `z`
@@ -765,28 +790,22 @@ pub fn map_journaled(
     progress: &dyn Progress,
 ) -> Result<(MapSummary, usize, usize), Error> {
     let slices = map_slices(study, spec)?;
-    let units: Vec<usize> = (0..crate::sweep::map_units(spec, slices.len()).len()).collect();
-    let journal = crate::results::journal::journal_path(out);
+    let count = crate::sweep::map_units(spec, slices.len()).len();
     let cases: Vec<crate::study::Case> = slices.iter().map(|s| s.case.clone()).collect();
     let fp = crate::results::shard::fingerprint(study, spec);
-    let JournaledRows {
-        journal: j,
-        rows: cells,
-        computed,
-    } = journaled_units(&fp, &units, &journal, resume, &|todo, on| {
-        map_units_compute(spec, &cases, todo, on, progress)
-    })?;
-    let maps = crate::sweep::maps_from_units(spec, slices.len(), cells);
-    if let Some(e) = all_failed(maps.iter().flat_map(|m| m.cells.iter().flatten())) {
-        // Nothing to resume towards: leave nothing behind.
-        j.remove();
-        return Err(e);
-    }
-    let summary = staged(out, progress, |d| {
-        write_maps(d, study, spec, &slices, &maps)
-    })?;
-    j.remove();
-    Ok((summary, units.len() - computed, computed))
+    journaled_run(
+        &fp,
+        count,
+        out,
+        resume,
+        progress,
+        &|todo, on| map_units_compute(spec, &cases, todo, on, progress),
+        |cells, d| {
+            let maps =
+                crate::sweep::maps_from_units(spec, slices.len(), cells.into_iter().enumerate());
+            write_maps(d, study, spec, &slices, &maps)
+        },
+    )
 }
 
 /// The share of the total cost `costs` of the units `mine`.
@@ -917,26 +936,22 @@ pub fn sweep_journaled(
     progress: &dyn Progress,
 ) -> Result<(SweepSummary, usize, usize), Error> {
     use crate::results::shard::{runs_from_units, sweep_units};
-    let all = sweep_units(spec);
     let fp = crate::results::shard::fingerprint(study, spec);
-    let ids: Vec<usize> = (0..all.len()).collect();
-    let journal = crate::results::journal::journal_path(out);
-    let JournaledRows {
-        journal: j,
-        rows,
-        computed,
-    } = journaled_units(&fp, &ids, &journal, resume, &|todo, on| {
-        sweep_units_compute(study, spec, todo, on, progress)
-    })?;
-    let runs = runs_from_units(spec, rows);
-    if let Some(e) = all_failed(runs.iter().flat_map(|r| r.points.iter())) {
-        // Nothing to resume towards: leave nothing behind.
-        j.remove();
-        return Err(e);
-    }
-    let summary = staged(out, progress, |d| Ok(write_sweep(d, study, spec, &runs)?))?;
-    j.remove();
-    Ok((summary, all.len() - computed, computed))
+    journaled_run(
+        &fp,
+        sweep_units(spec).len(),
+        out,
+        resume,
+        progress,
+        &|todo, on| sweep_units_compute(study, spec, todo, on, progress),
+        |cells, d| {
+            let runs = runs_from_units(spec, cells.into_iter().enumerate());
+            if let Some(e) = all_failed(runs.iter().flat_map(|r| r.points.iter())) {
+                return Err(e);
+            }
+            Ok(write_sweep(d, study, spec, &runs)?)
+        },
+    )
 }
 
 /// Runs shard `k` of `n` of a sweep into `out/shard-k-of-n.json`: its
@@ -1238,9 +1253,7 @@ pub fn run(job: &Job, out: &Path, progress: &dyn Progress) -> Result<Outcome, Er
 
 /// The name a result folder will have once moved into place.
 fn final_name(out: &Path) -> String {
-    out.file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "results".into())
+    crate::results::journal::parent_and_name(out).1
 }
 
 /// Runs one (non-suite) job into `out` as one result set, with the design

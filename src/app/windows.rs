@@ -9,8 +9,8 @@
 //! node.
 
 use super::{
-    finish_optimise, journaled_units, resources, run_shard, staged, with_search_journal, Error,
-    JournaledRows, OptimiseOutcome, ShardJob,
+    finish_optimise, journaled_run, resources, run_shard, staged, with_search_journal, Error,
+    OptimiseOutcome, ShardJob,
 };
 use crate::optimise::{
     design_case, design_points, score_points, search_designs, window_designs, windows_from,
@@ -144,24 +144,15 @@ pub fn windows_from_search(
     progress: &dyn Progress,
 ) -> Result<(OptimiseOutcome, usize, usize), Error> {
     same_search(study, spec, task)?;
-    let n = window_designs(spec, &task.search.best_detail.design).len();
-    let units: Vec<usize> = (0..n).collect();
-    let journal = crate::results::journal::journal_path(out);
-    let JournaledRows {
-        journal: j,
-        rows,
-        computed,
-    } = journaled_units(
+    journaled_run(
         &window_fingerprint(study, spec, task),
-        &units,
-        &journal,
+        window_designs(spec, &task.search.best_detail.design).len(),
+        out,
         resume,
+        progress,
         &|todo, on| compute(study, spec, task, todo, on, progress),
-    )?;
-    let points: Vec<Vec<PointOutcome>> = rows.into_iter().map(|(_, p)| p).collect();
-    let o = staged(out, progress, |d| finish(study, spec, task, &points, d))?;
-    j.remove();
-    Ok((o, n - computed, computed))
+        |points, d| finish(study, spec, task, &points, d),
+    )
 }
 
 /// Expected steps of each window design: its window's speeds.

@@ -35,8 +35,10 @@ pub struct Journal<T = Vec<PointOutcome>> {
     unit: std::marker::PhantomData<fn() -> T>,
 }
 
-/// The journal beside output folder `out`.
-pub fn journal_path(out: &Path) -> PathBuf {
+/// The folder holding output folder `out` (`.` for a bare name) and
+/// `out`'s name (`results` when it has none): where the run's hidden
+/// companions (staging folder, journal) live.
+pub fn parent_and_name(out: &Path) -> (PathBuf, String) {
     let name = out
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -45,6 +47,12 @@ pub fn journal_path(out: &Path) -> PathBuf {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
+    (parent, name)
+}
+
+/// The journal beside output folder `out`.
+pub fn journal_path(out: &Path) -> PathBuf {
+    let (parent, name) = parent_and_name(out);
     parent.join(format!(".{name}.journal"))
 }
 

@@ -374,3 +374,20 @@ pub fn dir_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
     v.sort();
     v
 }
+
+/// Asserts that two result folders hold the same files (relative paths)
+/// with the same bytes; returns the first folder's files.
+pub fn assert_same_files(a: &Path, b: &Path) -> Vec<(String, Vec<u8>)> {
+    let (x, y) = (dir_files(a), dir_files(b));
+    assert_eq!(
+        x.iter().map(|f| &f.0).collect::<Vec<_>>(),
+        y.iter().map(|f| &f.0).collect::<Vec<_>>(),
+        "{} and {} hold different files",
+        a.display(),
+        b.display()
+    );
+    for (p, q) in x.iter().zip(&y) {
+        assert!(p.1 == q.1, "{}: {} differs", b.display(), p.0);
+    }
+    x
+}
