@@ -1,8 +1,9 @@
 //! # Progress of long runs
 //!
 //! Owns the observer that long analyses (sweeps, maps, optimisations)
-//! report their progress to. The library never prints; a front end (the
-//! CLI's progress bar) implements [`Progress`].
+//! report their progress to, and through which a run hands over its console
+//! text. The library never prints; a front end (the CLI's progress bar and
+//! terminal) implements [`Progress`].
 
 /// Receives progress of a long run.
 pub trait Progress: Sync {
@@ -16,6 +17,30 @@ pub trait Progress: Sync {
     /// is moved into place (`None`): a front end that is interrupted should
     /// remove it, so no partial result set is left.
     fn staging(&self, _dir: Option<&std::path::Path>) {}
+    /// Text for the user's console (the run's summary; `text` carries its
+    /// own line ends): a terminal front end prints it on stdout.
+    fn say(&self, _text: &str) {}
+    /// A remark before or while running (a long run announced): a terminal
+    /// front end prints it on stderr.
+    fn note(&self, _text: &str) {}
+}
+
+/// Forwards everything but the progress bar (`begin`, `tick`, `end`) to
+/// the observer it wraps: for quiet runs, which still hand over their
+/// console text and staging folders.
+#[derive(Clone, Copy)]
+pub struct NoBar<'a>(pub &'a dyn Progress);
+
+impl Progress for NoBar<'_> {
+    fn staging(&self, dir: Option<&std::path::Path>) {
+        self.0.staging(dir)
+    }
+    fn say(&self, text: &str) {
+        self.0.say(text)
+    }
+    fn note(&self, text: &str) {
+        self.0.note(text)
+    }
 }
 
 /// Reports nothing.

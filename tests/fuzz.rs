@@ -8,7 +8,7 @@
 //! Cases: `GEARCHAOS_FUZZ_CASES` (default 3,000 in-process and 150 through
 //! the CLI; when set, a tenth of it through the CLI). The long run:
 //! `GEARCHAOS_FUZZ_CASES=100000 cargo test --release --test fuzz -- --nocapture`.
-use gearchaos::app::job_of;
+use gearchaos::app::{prepare, Args};
 use gearchaos::study::{Document, Override, Study};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
@@ -244,9 +244,9 @@ fn mutated_study_files_give_a_job_or_a_clean_error() {
                     .collect();
                 Document::from_source(&text, &file)
                     .and_then(|d| Study::from_document(d, &overrides))
-                    .and_then(job_of)
-                    .map(|job| job.study().map(|s| (s.case.omega, s.case.groups.f_m)))
                     .map_err(|e| e.to_string())
+                    .and_then(|s| prepare(s, &Args::new()).map_err(|e| e.to_string()))
+                    .map(|r| Some((r.study().case.omega, r.study().case.groups.f_m)))
             });
             match outcome {
                 Err(_) => prop_assert!(false, "panic on:\n{text}\n--set {sets:?}"),

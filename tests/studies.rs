@@ -1,7 +1,7 @@
 //! The bundled studies load, `extends` composes studies, `run` dispatches.
-use gearchaos::app::{load, Job};
-use gearchaos::study::{AnalysisKind, Knob, Study, Suite};
-use gearchaos::sweep::{Direction, Start};
+use gearchaos::app::{load, Loaded};
+use gearchaos::study::{Knob, Study, Suite};
+use gearchaos::sweep::{Direction, Start, SweepSpec};
 use std::path::Path;
 use std::process::Command;
 
@@ -29,10 +29,13 @@ fn every_bundled_study_is_valid() {
 
 #[test]
 fn the_speed_study_covers_the_seed_range_both_ways() {
-    let Job::Sweep(s, sw) = load(Path::new("studies/seed-speed.toml"), &[]).unwrap() else {
-        panic!("the speed study is a sweep")
+    let Loaded::Study(s) = load(Path::new("studies/seed-speed.toml"), &[]).unwrap() else {
+        panic!("the speed study is a study, not a suite")
     };
-    assert_eq!(s.kind, AnalysisKind::Sweep);
+    let sw = SweepSpec::from_study(&s)
+        .unwrap()
+        .expect("a [sweep] section");
+    assert_eq!(s.kind, "sweep");
     assert_eq!(sw.axis.param, Knob::Omega);
     assert!((sw.axis.from - 0.0273).abs() < 1e-12 && (sw.axis.to - 1.637).abs() < 1e-12);
     assert_eq!((sw.direction, sw.start), (Direction::Both, Start::Continue));

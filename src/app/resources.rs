@@ -198,11 +198,11 @@ pub fn map_unit_costs(slices: &[Case], spec: &MapSpec) -> Vec<f64> {
 }
 
 /// Expected steps of each unit of a sweep
-/// ([`crate::results::shard::sweep_units`]: a fresh point, or a whole
+/// ([`crate::sweep::sweep_units`]: a fresh point, or a whole
 /// continued direction).
 pub fn sweep_unit_costs(case: &Case, spec: &SweepSpec) -> Vec<f64> {
     let paths = direction_paths(spec);
-    crate::results::shard::sweep_units(spec)
+    crate::sweep::sweep_units(spec)
         .into_iter()
         .map(|(d, i)| match i {
             Some(i) => expected_at(case, spec.axis.param, paths[d].1[i]),

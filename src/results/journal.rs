@@ -1,10 +1,11 @@
-//! The checkpoint journal of a map run: every finished row (the unit of
-//! work: a continuation path along x stays whole) is appended as one JSON
-//! line and flushed to disk, so a run killed at any moment (SIGKILL
-//! included) and started again with `--resume` skips the journalled rows
-//! and recomputes only the rest. The final files are written only from the
-//! complete set of rows, so a resumed run's files are byte for byte those
-//! of an uninterrupted run.
+//! The checkpoint journal of a run: every finished unit of work (a map
+//! cell or row, a sweep point or direction, a basin start, a certification
+//! scenario, a design evaluation) is appended as one JSON line and flushed
+//! to disk, so a run killed at any moment (SIGKILL included) and started
+//! again with `--resume` skips the journalled units and recomputes only the
+//! rest. The final files are written only from the complete set of units,
+//! so a resumed run's files are byte for byte those of an uninterrupted
+//! run.
 //!
 //! The journal is `.<out name>.journal` beside the output folder (the
 //! staging folder of a run is per process; the journal must outlive it),
@@ -12,7 +13,6 @@
 //! study fingerprint; lines of another study, and a torn last line, are
 //! ignored. It is removed once the results are in place.
 
-use crate::sweep::PointOutcome;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -26,9 +26,19 @@ struct Line<T> {
     cells: T,
 }
 
-/// An open journal of units of type `T` (by default a unit's points; the
-/// design search journals its evaluations).
-pub struct Journal<T = Vec<PointOutcome>> {
+/// Why a journal could not be opened.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{path}: {message}")]
+pub struct JournalError {
+    /// The journal (or its folder).
+    pub path: String,
+    /// Why.
+    pub message: String,
+}
+
+/// An open journal of units of type `T` (a unit's points; the design
+/// search journals its evaluations).
+pub struct Journal<T> {
     path: PathBuf,
     fingerprint: String,
     file: Mutex<std::fs::File>,
@@ -64,7 +74,11 @@ impl<T: Serialize + serde::de::DeserializeOwned + Clone> Journal<T> {
         path: &Path,
         fingerprint: &str,
         resume: bool,
-    ) -> Result<(Journal<T>, BTreeMap<usize, T>), String> {
+    ) -> Result<(Journal<T>, BTreeMap<usize, T>), JournalError> {
+        let fail = |p: &Path, e: std::io::Error| JournalError {
+            path: p.display().to_string(),
+            message: e.to_string(),
+        };
         let mut done = BTreeMap::new();
         if resume {
             if let Ok(text) = std::fs::read_to_string(path) {
@@ -82,11 +96,10 @@ impl<T: Serialize + serde::de::DeserializeOwned + Clone> Journal<T> {
             }
         }
         if let Some(p) = path.parent() {
-            std::fs::create_dir_all(p).map_err(|e| format!("{}: {e}", p.display()))?;
+            std::fs::create_dir_all(p).map_err(|e| fail(p, e))?;
         }
         // Rewrite the valid lines (dropping a torn tail), then append.
-        let mut file =
-            std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut file = std::fs::File::create(path).map_err(|e| fail(path, e))?;
         for (row, cells) in &done {
             let line = Line {
                 fingerprint: fingerprint.to_string(),
@@ -98,10 +111,9 @@ impl<T: Serialize + serde::de::DeserializeOwned + Clone> Journal<T> {
                 "{}",
                 serde_json::to_string(&line).expect("serialises")
             )
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+            .map_err(|e| fail(path, e))?;
         }
-        file.sync_all()
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        file.sync_all().map_err(|e| fail(path, e))?;
         Ok((
             Journal {
                 path: path.to_path_buf(),
@@ -133,5 +145,10 @@ impl<T: Serialize + serde::de::DeserializeOwned + Clone> Journal<T> {
     /// Removes the journal (the results are in place).
     pub fn remove(self) {
         let _ = std::fs::remove_file(&self.path);
+    }
+
+    /// Where the journal is.
+    pub fn path(&self) -> &Path {
+        &self.path
     }
 }

@@ -1,26 +1,29 @@
-//! Shard files of a map or sweep run on several machines (`--shard K/N`)
-//! and their merge: `shard-K-of-N.json` holds the finished units of one
-//! shard with a
-//! fingerprint of the study (every parameter, the solver, the map spec and
-//! the tool version), so that shards of another study, another version or
-//! another shard count are refused by `gearchaos merge`.
+//! Shard files of a run split over several machines (`--shard K/N`) and
+//! their merge: `shard-K-of-N.json` holds the finished units of one shard
+//! with a fingerprint of every input (every parameter, the solver, the
+//! kind's settings and task, the tool version), so that shards of another
+//! study, another version or another shard count are refused by
+//! `gearchaos merge`. One file format for every kind: the kind's name, its
+//! task (what the merge needs beyond the study: the starts of a basin
+//! study, the design of a certification, the search of a window stage) as
+//! one tagged value, and the units' records of the kind's own type.
 
 use super::{read_json, write_json, OutputError, ParameterRecord, ReadError};
 use crate::study::Study;
-use crate::sweep::{DirectionRun, MapResult, MapSpec, PointOutcome, Start, SweepSpec};
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// One shard's units: fresh cells or continued rows of a map, or points (fresh) / direction paths
-/// (continued) of a sweep.
+/// One shard's units (records of type `U`) and what they were computed
+/// from.
 #[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct ShardFile {
-    /// `map`, `sweep`, `basins`, `certify` or `optimise` (its window stage).
-    #[serde(default = "map_kind")]
+pub struct ShardFile<U> {
+    /// The kind that ran (`map`, `sweep`, `basins`, `certify`, `optimise`
+    /// for its window stage, ...).
     pub kind: String,
     /// Study name.
     pub study: String,
-    /// Fingerprint of the study and the map ([`fingerprint`]).
+    /// Fingerprint of the study and the kind's settings ([`fingerprint`]).
     pub fingerprint: String,
     /// This shard (1-based).
     pub shard: usize,
@@ -36,23 +39,27 @@ pub struct ShardFile {
     /// the measured times.
     #[serde(default)]
     pub expected_share: f64,
-    /// The basin task a `basins` shard ran (its starts, scan axes and load
-    /// limit: command-line options, not study keys).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub basins: Option<crate::sweep::basins::BasinTask>,
-    /// The certification a `certify` shard ran (design and factor).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub certify: Option<crate::optimise::robust::CertifyTask>,
-    /// The search an `optimise` window shard started from.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub optimise: Option<crate::optimise::WindowTask>,
-    /// `(unit index, its points)`: a map row's cells along x, a sweep's
-    /// point or continued direction.
-    pub cells: Vec<(usize, Vec<PointOutcome>)>,
+    /// The kind's task (null when the study and overrides say everything).
+    #[serde(default, skip_serializing_if = "serde_json::Value::is_null")]
+    pub task: serde_json::Value,
+    /// `(unit index, its record)`.
+    pub cells: Vec<(usize, U)>,
 }
 
-fn map_kind() -> String {
-    "map".into()
+/// What `merge` reads first: a shard file without its units.
+#[derive(Debug, Clone, Deserialize)]
+pub struct ShardHeader {
+    /// The kind that ran.
+    pub kind: String,
+    /// Study name.
+    pub study: String,
+    /// Fingerprint.
+    pub fingerprint: String,
+    /// The overrides the shard ran with.
+    pub overrides: Vec<String>,
+    /// The kind's task.
+    #[serde(default)]
+    pub task: serde_json::Value,
 }
 
 /// FNV-1a (64 bit) of the study's parameter record and the map or sweep
@@ -75,7 +82,7 @@ pub fn shard_name(k: usize, n: usize) -> String {
 }
 
 /// Writes a shard file into `dir`.
-pub fn write_shard(dir: &Path, s: &ShardFile) -> Result<PathBuf, OutputError> {
+pub fn write_shard<U: Serialize>(dir: &Path, s: &ShardFile<U>) -> Result<PathBuf, OutputError> {
     super::create_dir(dir)?;
     let name = shard_name(s.shard, s.shards);
     write_json(dir, &name, s)?;
@@ -157,11 +164,11 @@ pub fn find_shards(dirs: &[PathBuf]) -> Vec<PathBuf> {
 
 /// The checked shard files of `dirs`: one count, this fingerprint, each
 /// shard once, none missing.
-fn checked(
+fn checked<U: DeserializeOwned>(
     study: &Study,
     want: &str,
     dirs: &[PathBuf],
-) -> Result<Vec<(PathBuf, ShardFile)>, MergeError> {
+) -> Result<Vec<(PathBuf, ShardFile<U>)>, MergeError> {
     let files = find_shards(dirs);
     if files.is_empty() {
         return Err(MergeError::None(
@@ -171,9 +178,9 @@ fn checked(
                 .join(", "),
         ));
     }
-    let mut shards: Vec<(PathBuf, ShardFile)> = vec![];
+    let mut shards: Vec<(PathBuf, ShardFile<U>)> = vec![];
     for f in files {
-        let s: ShardFile = read_json(&f)?;
+        let s: ShardFile<U> = read_json(&f)?;
         let foreign = |message: String| MergeError::Foreign {
             file: f.display().to_string(),
             message,
@@ -218,18 +225,18 @@ fn checked(
     Ok(shards)
 }
 
-/// Every unit `0..units` exactly once, each of the length `len(unit)`
-/// (when it is known).
-fn units(
-    shards: Vec<(PathBuf, ShardFile)>,
+/// Every unit `0..units` exactly once, each accepted by `fits(unit,
+/// record)`.
+fn units<U>(
+    shards: Vec<(PathBuf, ShardFile<U>)>,
     units: usize,
-    len: &dyn Fn(usize) -> Option<usize>,
-) -> Result<Vec<Vec<PointOutcome>>, MergeError> {
+    fits: &dyn Fn(usize, &U) -> bool,
+) -> Result<Vec<U>, MergeError> {
     let n = shards[0].1.shards;
-    let mut cells: Vec<Option<Vec<PointOutcome>>> = vec![None; units];
+    let mut cells: Vec<Option<U>> = (0..units).map(|_| None).collect();
     for (f, s) in shards {
         for (j, row) in s.cells {
-            if j >= units || cells[j].is_some() || len(j).is_some_and(|l| row.len() != l) {
+            if j >= units || cells[j].is_some() || !fits(j, &row) {
                 return Err(MergeError::Foreign {
                     file: f.display().to_string(),
                     message: format!(
@@ -246,87 +253,23 @@ fn units(
     Ok(cells.into_iter().map(|c| c.expect("checked")).collect())
 }
 
-/// Merges the shards in `dirs` into the maps of `study`, one per slice
-/// (`slices` z values; 1 for a 2-D map).
-pub fn merge(
-    study: &Study,
-    spec: &MapSpec,
-    slices: usize,
-    dirs: &[PathBuf],
-) -> Result<Vec<MapResult>, MergeError> {
-    let shards = checked(study, &fingerprint(study, spec), dirs)?;
-    let all = crate::sweep::map_units(spec, slices);
-    let cells = units(shards, all.len(), &|j| {
-        Some(if all[j].cell.is_some() {
-            1
-        } else {
-            spec.x.points
-        })
-    })?;
-    Ok(crate::sweep::maps_from_units(
-        spec,
-        slices,
-        cells.into_iter().enumerate(),
-    ))
-}
-
 /// The units `0..count` of the checked shards in `dirs` (fingerprint
-/// `want`), each once, of the length `len(unit)` where it is known.
-pub fn merge_units(
+/// `want`), each once, each accepted by `fits(unit, record)`.
+pub fn merge_units<U: DeserializeOwned>(
     study: &Study,
     want: &str,
     dirs: &[PathBuf],
     count: usize,
-    len: &dyn Fn(usize) -> Option<usize>,
-) -> Result<Vec<Vec<PointOutcome>>, MergeError> {
-    units(checked(study, want, dirs)?, count, len)
+    fits: &dyn Fn(usize, &U) -> bool,
+) -> Result<Vec<U>, MergeError> {
+    units(checked(study, want, dirs)?, count, fits)
 }
 
-/// The units of a sweep: every point of every direction for fresh starts
-/// (`(direction, index)` flattened), every direction path for continued
-/// ones.
-pub fn sweep_units(spec: &SweepSpec) -> Vec<(usize, Option<usize>)> {
-    let dirs = crate::sweep::direction_paths(spec).len();
-    match spec.start {
-        Start::Fresh => (0..dirs)
-            .flat_map(|d| (0..spec.axis.points).map(move |i| (d, Some(i))))
-            .collect(),
-        Start::Continue => (0..dirs).map(|d| (d, None)).collect(),
+/// The header of the first shard file in `dirs` (by path), or None when
+/// there is none.
+pub fn first_header(dirs: &[PathBuf]) -> Result<Option<ShardHeader>, ReadError> {
+    match find_shards(dirs).first() {
+        Some(f) => read_json(f).map(Some),
+        None => Ok(None),
     }
-}
-
-/// Merges the shards in `dirs` into the sweep of `study`.
-pub fn merge_sweep(
-    study: &Study,
-    spec: &SweepSpec,
-    dirs: &[PathBuf],
-) -> Result<Vec<DirectionRun>, MergeError> {
-    let shards = checked(study, &fingerprint(study, spec), dirs)?;
-    let u = sweep_units(spec);
-    let points = spec.axis.points;
-    let cells = units(shards, u.len(), &|j| {
-        Some(if u[j].1.is_some() { 1 } else { points })
-    })?;
-    Ok(runs_from_units(spec, cells.into_iter().enumerate()))
-}
-
-/// The direction runs of a sweep from its units' points `(unit, points)`
-/// in unit order ([`sweep_units`]): what a full sweep returns.
-pub fn runs_from_units(
-    spec: &SweepSpec,
-    cells: impl IntoIterator<Item = (usize, Vec<PointOutcome>)>,
-) -> Vec<DirectionRun> {
-    let u = sweep_units(spec);
-    let mut runs: Vec<DirectionRun> = crate::sweep::direction_paths(spec)
-        .into_iter()
-        .map(|(direction, values)| DirectionRun {
-            direction,
-            values,
-            points: vec![],
-        })
-        .collect();
-    for (k, c) in cells {
-        runs[u[k].0].points.extend(c);
-    }
-    runs
 }

@@ -251,8 +251,30 @@ impl Document {
     /// into a raw schema type; unknown keys and wrong types name their
     /// dotted path and its origin.
     pub fn section<T: serde::de::DeserializeOwned>(&self, key: &str) -> Result<T, StudyError> {
+        self.section_of(key, None)
+    }
+
+    /// The whole document's top-level keys among `fields` only,
+    /// deserialised as [`Document::section`] does (the study's own keys;
+    /// the analysis sections are read by their kinds).
+    pub fn top_level<T: serde::de::DeserializeOwned>(
+        &self,
+        fields: &[&str],
+    ) -> Result<T, StudyError> {
+        self.section_of("", Some(fields))
+    }
+
+    fn section_of<T: serde::de::DeserializeOwned>(
+        &self,
+        key: &str,
+        fields: Option<&[&str]>,
+    ) -> Result<T, StudyError> {
         let value = if key.is_empty() {
-            toml::Value::Table(self.table.clone())
+            let mut t = self.table.clone();
+            if let Some(f) = fields {
+                t.retain(|k, _| f.contains(&k));
+            }
+            toml::Value::Table(t)
         } else {
             self.lookup(key)
                 .cloned()

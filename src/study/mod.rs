@@ -30,7 +30,7 @@ pub use case::Case;
 pub use document::{Document, Override};
 pub use error::{ErrorKind, Location, Origin, StudyError};
 pub use keys::{Knob, OMEGA_MAX, OMEGA_MIN};
-pub use schema::AnalysisKind;
+pub use schema::STUDY_FIELDS;
 pub use suite::Suite;
 
 use document::alternate_of;
@@ -45,8 +45,9 @@ pub struct Study {
     pub description: String,
     /// The file it came from.
     pub file: String,
-    /// What to run.
-    pub kind: AnalysisKind,
+    /// What to run: the `analysis.kind` name (default `simulate`), checked
+    /// against the registry of kinds by the application layer.
+    pub kind: String,
     /// The validated case: pair, speed, solver and classification settings.
     pub case: Case,
     /// Keys that took a default (assumed, not given) value, with the value.
@@ -88,7 +89,7 @@ impl Study {
         for o in overrides {
             doc.apply(o)?;
         }
-        let raw: schema::RawStudy = doc.section("")?;
+        let raw: schema::RawStudy = doc.top_level(STUDY_FIELDS)?;
         let mut ctx = validate::Ctx {
             doc: &doc,
             assumed: vec![],
@@ -97,9 +98,9 @@ impl Study {
         let kind = raw
             .analysis
             .as_ref()
-            .and_then(|a| a.kind)
-            .unwrap_or(AnalysisKind::Simulate);
-        if kind == AnalysisKind::Suite {
+            .and_then(|a| a.kind.clone())
+            .unwrap_or_else(|| "simulate".into());
+        if kind == "suite" {
             return Err(ctx.invalid(
                 "analysis.kind",
                 "this is a suite file (analysis.kind = \"suite\"): run it with `gearchaos run`, which runs its member studies",
@@ -124,6 +125,18 @@ impl Study {
             gear,
             doc,
         })
+    }
+
+    /// The top-level keys of the file that are not the study's own
+    /// ([`STUDY_FIELDS`]): its analysis sections (or typos, which the
+    /// application layer refuses against its registry of kinds).
+    pub fn sections(&self) -> Vec<&str> {
+        self.doc
+            .table()
+            .keys()
+            .map(String::as_str)
+            .filter(|k| !STUDY_FIELDS.contains(k))
+            .collect()
     }
 
     /// The study's document (merged table, origins).

@@ -1,33 +1,13 @@
 //! # The raw study schema (serde)
 //!
 //! Owns the shape of a study file as deserialised, before any range check:
-//! one struct per section, unknown keys rejected, enums read directly. The
-//! `[sweep]`, `[map]` and `[optimise]` sections are kept as TOML here and
-//! read by the modules that run them (their schemas live beside their code).
+//! one struct per section, unknown keys rejected, enums read directly.
+//! Analysis sections (`[sweep]`, `[map]`, `[optimise]`, ...) are not part of
+//! it: they are read by the kinds that run them (their schemas live beside
+//! their code), and the top-level keys outside [`STUDY_FIELDS`] are checked
+//! against the registry of kinds by the application layer.
 
 use serde::Deserialize;
-
-/// What a study asks for (`analysis.kind`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum AnalysisKind {
-    /// One operating point.
-    Simulate,
-    /// A one-parameter sweep (`[sweep]`).
-    Sweep,
-    /// A two-parameter map (`[map]`).
-    Map,
-    /// A design optimisation (`[optimise]`).
-    #[serde(alias = "optimize")]
-    Optimise,
-    /// Continuation of periodic branches with located bifurcations
-    /// (`[continuation]`).
-    Continuation,
-    /// A transient run through a speed profile (`[runup]`).
-    Runup,
-    /// Several studies and one report (`[suite]`).
-    Suite,
-}
 
 #[derive(Debug, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -46,24 +26,37 @@ pub(crate) struct RawStudy {
     pub operating: Option<RawOperating>,
     pub solver: Option<RawSolver>,
     pub classify: Option<RawClassify>,
-    // Accepted here so the top level rejects unknown sections; their
-    // contents are read by the modules that run them (`Study::section`).
-    #[allow(dead_code)]
-    pub sweep: Option<toml::Value>,
-    #[allow(dead_code)]
-    pub map: Option<toml::Value>,
-    #[allow(dead_code)]
-    pub optimise: Option<toml::Value>,
-    #[allow(dead_code)]
-    pub continuation: Option<toml::Value>,
-    #[allow(dead_code)]
-    pub runup: Option<toml::Value>,
 }
+
+/// The top-level keys of a study itself (the fields of `RawStudy`, in
+/// order). Every other top-level key is an analysis section (`[sweep]`,
+/// `[map]`, ...), read by the analysis kind that owns it
+/// ([`crate::study::Study::section`]); which sections exist is the
+/// application layer's registry of kinds, so the study layer neither lists
+/// nor checks them.
+pub const STUDY_FIELDS: &[&str] = &[
+    "name",
+    "description",
+    "assumptions",
+    "analysis",
+    "geometry",
+    "gear",
+    "mesh",
+    "transmission_error",
+    "bearings",
+    "load",
+    "dimensionless",
+    "operating",
+    "solver",
+    "classify",
+];
 
 #[derive(Debug, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawAnalysis {
-    pub kind: Option<AnalysisKind>,
+    /// The kind name, checked against the registry of kinds by the
+    /// application layer.
+    pub kind: Option<String>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -6,7 +6,7 @@
 
 use super::document::Document;
 use super::error::{ErrorKind, StudyError};
-use super::schema::{AnalysisKind, RawSuiteFile};
+use super::schema::RawSuiteFile;
 use std::path::{Path, PathBuf};
 
 /// A suite: several study files run into one folder with one report.
@@ -41,8 +41,8 @@ impl Suite {
     pub fn from_document(doc: &Document) -> Result<Suite, StudyError> {
         let raw: RawSuiteFile = doc.section("")?;
         debug_assert_eq!(
-            raw.analysis.kind,
-            Some(AnalysisKind::Suite),
+            raw.analysis.kind.as_deref(),
+            Some("suite"),
             "checked by is_suite"
         );
         let path = Path::new(doc.file());

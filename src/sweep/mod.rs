@@ -345,7 +345,7 @@ pub fn sweep(case: &Case, spec: &SweepSpec, tick: &(dyn Fn() + Sync)) -> Vec<Dir
         .collect()
 }
 
-/// Runs the sweep units `units` (see `results::shard::sweep_units`: a
+/// Runs the sweep units `units` (see [`sweep_units`]: a
 /// `(direction, Some(point))` is one fresh point, `(direction, None)` a
 /// whole continued path), in parallel: exactly the points a full sweep
 /// computes for them.
@@ -679,4 +679,38 @@ pub fn regime_intervals(run: &DirectionRun, knob: &Knob) -> Vec<RegimeInterval> 
             }
         })
         .collect()
+}
+
+/// The units of a sweep: every point of every direction for fresh starts
+/// (`(direction, index)` flattened), every direction path for continued
+/// ones.
+pub fn sweep_units(spec: &SweepSpec) -> Vec<(usize, Option<usize>)> {
+    let dirs = direction_paths(spec).len();
+    match spec.start {
+        Start::Fresh => (0..dirs)
+            .flat_map(|d| (0..spec.axis.points).map(move |i| (d, Some(i))))
+            .collect(),
+        Start::Continue => (0..dirs).map(|d| (d, None)).collect(),
+    }
+}
+
+/// The direction runs of a sweep from its units' points `(unit, points)`
+/// in unit order ([`sweep_units`]): what a full sweep returns.
+pub fn runs_from_units(
+    spec: &SweepSpec,
+    cells: impl IntoIterator<Item = (usize, Vec<PointOutcome>)>,
+) -> Vec<DirectionRun> {
+    let u = sweep_units(spec);
+    let mut runs: Vec<DirectionRun> = direction_paths(spec)
+        .into_iter()
+        .map(|(direction, values)| DirectionRun {
+            direction,
+            values,
+            points: vec![],
+        })
+        .collect();
+    for (k, c) in cells {
+        runs[u[k].0].points.extend(c);
+    }
+    runs
 }

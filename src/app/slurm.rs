@@ -1,11 +1,16 @@
-//! Slurm job-array scripts for a sharded map (`gearchaos slurm`): one array
-//! task per shard (`RAYON_NUM_THREADS` from the allocation), a merge job
-//! that depends on the whole array (`afterok`), and the `sbatch` commands.
-//! Part of the command-line tool, not the library: it writes scripts that
-//! call this executable. Tasks run with `--resume` and are requeueable, so
-//! a pre-empted or requeued task continues from its shard's journal instead
-//! of starting over.
+//! # Slurm job arrays
+//!
+//! Owns the scripts of a sharded run on a Slurm cluster (`gearchaos
+//! slurm`): one array task per shard (`RAYON_NUM_THREADS` from the
+//! allocation), a merge job that depends on the whole array (`afterok`),
+//! an optional first stage the array depends on, and the `sbatch`
+//! commands. The scripts call the gearchaos executable. Tasks run with
+//! `--resume` and are requeueable, so a pre-empted or requeued task
+//! continues from its shard's journal instead of starting over.
 
+use super::cli::option_error;
+use super::Error;
+use crate::results::OutputError;
 use std::path::{Path, PathBuf};
 
 /// What to write.
@@ -57,18 +62,31 @@ fn q(p: &Path) -> String {
 }
 
 /// Writes `dir/slurm/array.sbatch` and `dir/slurm/merge.sbatch`.
-pub fn write_scripts(p: &Plan) -> Result<Scripts, String> {
+pub fn write_scripts(p: &Plan) -> Result<Scripts, Error> {
     if p.shards == 0 || p.shards > 100_000 {
-        return Err(format!(
-            "option `--shards`: {} is out of range; accepted: whole number 1 <= value <= 100000",
-            p.shards
-        ));
+        return Err(option_error(
+            "--shards",
+            format!(
+                "{} is out of range; accepted: whole number 1 <= value <= 100000",
+                p.shards
+            ),
+        )
+        .into());
     }
     if p.cpus_per_task == 0 {
-        return Err("option `--cpus-per-task`: accepted: whole number >= 1".into());
+        return Err(option_error("--cpus-per-task", "accepted: whole number >= 1".into()).into());
     }
     let sdir = p.dir.join("slurm");
-    std::fs::create_dir_all(&sdir).map_err(|e| format!("{}: {e}", sdir.display()))?;
+    let io = |f: &Path| {
+        let f = f.display().to_string();
+        move |e: std::io::Error| {
+            Error::Output(OutputError {
+                path: f,
+                message: e.to_string(),
+            })
+        }
+    };
+    std::fs::create_dir_all(&sdir).map_err(io(&sdir))?;
     let sets: String = p
         .set
         .iter()
@@ -106,8 +124,8 @@ pub fn write_scripts(p: &Plan) -> Result<Scripts, String> {
         result = q(&p.dir.join("result")),
     );
     let (a, m) = (sdir.join("array.sbatch"), sdir.join("merge.sbatch"));
-    std::fs::write(&a, array).map_err(|e| format!("{}: {e}", a.display()))?;
-    std::fs::write(&m, merge).map_err(|e| format!("{}: {e}", m.display()))?;
+    std::fs::write(&a, array).map_err(io(&a))?;
+    std::fs::write(&m, merge).map_err(io(&m))?;
     let pre = match &p.pre {
         Some(args) => {
             let opts: String = args.iter().map(|a| format!(" {}", quote(a))).collect();
@@ -120,7 +138,7 @@ pub fn write_scripts(p: &Plan) -> Result<Scripts, String> {
                 study = q(&p.study),
             );
             let f = sdir.join("first.sbatch");
-            std::fs::write(&f, text).map_err(|e| format!("{}: {e}", f.display()))?;
+            std::fs::write(&f, text).map_err(io(&f))?;
             Some(f)
         }
         None => None,
@@ -146,17 +164,19 @@ pub fn write_scripts(p: &Plan) -> Result<Scripts, String> {
 }
 
 /// Submits the array, then the merge depending on it; returns the job ids.
-pub fn submit(s: &Scripts) -> Result<String, String> {
-    let run = |args: &[&str]| -> Result<String, String> {
+pub fn submit(s: &Scripts) -> Result<String, Error> {
+    let run = |args: &[&str]| -> Result<String, Error> {
         let o = std::process::Command::new("sbatch")
             .args(args)
             .output()
-            .map_err(|e| format!("cannot run sbatch (is Slurm installed here?): {e}"))?;
+            .map_err(|e| {
+                Error::Slurm(format!("cannot run sbatch (is Slurm installed here?): {e}"))
+            })?;
         if !o.status.success() {
-            return Err(format!(
+            return Err(Error::Slurm(format!(
                 "sbatch failed: {}",
                 String::from_utf8_lossy(&o.stderr).trim()
-            ));
+            )));
         }
         Ok(String::from_utf8_lossy(&o.stdout)
             .trim()

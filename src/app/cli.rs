@@ -1,0 +1,440 @@
+//! # The command line, declared
+//!
+//! Owns what every command accepts, as data: a [`CommandSpec`] per command
+//! (its options, their value types, help texts, and — for options that set
+//! a study value — the study key they override), and [`Args`], the values a
+//! front end parsed. The library declares; a front end (the `gearchaos`
+//! binary builds its `clap` parser from these specs) parses. So a kind adds
+//! its command by declaring it in its own module, and option values reach
+//! the study through the same validation as the file: an option with a
+//! `key` becomes an override labelled ``option `--NAME` ``, so errors name
+//! the option.
+
+use crate::study::{ErrorKind, Location, Origin, Override, StudyError};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// What an option's value is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ValueKind {
+    /// Present or not.
+    Flag,
+    /// A real number (negative numbers accepted).
+    Float,
+    /// A whole number (negative numbers accepted: ranges are checked with
+    /// the study's messages).
+    Int,
+    /// A whole number >= 0 (an unsigned count).
+    Count,
+    /// Free text.
+    Text,
+    /// One of the listed words.
+    Choice(&'static [&'static str]),
+    /// Real numbers separated by commas.
+    Floats,
+    /// Text, the option repeatable (every value kept, in order).
+    Texts,
+    /// A path.
+    Path,
+    /// One or more paths (positional).
+    Paths,
+    /// A memory size: `4G`, `500M`, `64k` or bytes.
+    Bytes,
+}
+
+/// One option (or positional argument) of a command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ArgSpec {
+    /// The long name without dashes (`from-rpm`), or the positional's name.
+    pub id: &'static str,
+    /// Help text.
+    pub help: &'static str,
+    /// Its value.
+    pub kind: ValueKind,
+    /// A positional argument (not `--id`).
+    pub positional: bool,
+    /// Must be given.
+    pub required: bool,
+    /// A one-letter alias.
+    pub short: Option<char>,
+    /// The value's placeholder in help (default: the id in capitals).
+    pub value_name: Option<&'static str>,
+    /// Default value (text, parsed as the kind).
+    pub default: Option<&'static str>,
+    /// An option this one cannot be given with.
+    pub conflicts_with: Option<&'static str>,
+    /// An option this one needs.
+    pub requires: Option<&'static str>,
+    /// Values may start with `-` (a list of options as one word).
+    pub hyphen_values: bool,
+    /// The study key the value overrides (`sweep.from`), if any.
+    pub key: Option<&'static str>,
+}
+
+impl ArgSpec {
+    /// An option `--id` of `kind`.
+    pub const fn new(id: &'static str, kind: ValueKind, help: &'static str) -> Self {
+        ArgSpec {
+            id,
+            help,
+            kind,
+            positional: false,
+            required: false,
+            short: None,
+            value_name: None,
+            default: None,
+            conflicts_with: None,
+            requires: None,
+            hyphen_values: false,
+            key: None,
+        }
+    }
+    /// A flag `--id`.
+    pub const fn flag(id: &'static str, help: &'static str) -> Self {
+        Self::new(id, ValueKind::Flag, help)
+    }
+    /// A real number `--id`.
+    pub const fn float(id: &'static str, help: &'static str) -> Self {
+        Self::new(id, ValueKind::Float, help)
+    }
+    /// A whole number `--id`.
+    pub const fn int(id: &'static str, help: &'static str) -> Self {
+        Self::new(id, ValueKind::Int, help)
+    }
+    /// Text `--id`.
+    pub const fn text(id: &'static str, help: &'static str) -> Self {
+        Self::new(id, ValueKind::Text, help)
+    }
+    /// A positional argument.
+    pub const fn positional(id: &'static str, kind: ValueKind, help: &'static str) -> Self {
+        let mut a = Self::new(id, kind, help);
+        a.positional = true;
+        a.required = true;
+        a
+    }
+    /// Overriding study key `key`.
+    pub const fn key(mut self, key: &'static str) -> Self {
+        self.key = Some(key);
+        self
+    }
+    /// With a value placeholder.
+    pub const fn value_name(mut self, name: &'static str) -> Self {
+        self.value_name = Some(name);
+        self
+    }
+    /// With a default.
+    pub const fn default(mut self, value: &'static str) -> Self {
+        self.default = Some(value);
+        self
+    }
+    /// Required.
+    pub const fn required(mut self) -> Self {
+        self.required = true;
+        self
+    }
+    /// With a one-letter alias.
+    pub const fn short(mut self, c: char) -> Self {
+        self.short = Some(c);
+        self
+    }
+    /// Not with `other`.
+    pub const fn conflicts_with(mut self, other: &'static str) -> Self {
+        self.conflicts_with = Some(other);
+        self
+    }
+    /// Only with `other`.
+    pub const fn requires(mut self, other: &'static str) -> Self {
+        self.requires = Some(other);
+        self
+    }
+    /// Values may begin with `-`.
+    pub const fn hyphen_values(mut self) -> Self {
+        self.hyphen_values = true;
+        self
+    }
+}
+
+/// A command: its name, what it does, its arguments.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CommandSpec {
+    /// The subcommand (`sweep`).
+    pub name: &'static str,
+    /// One line of help.
+    pub about: &'static str,
+    /// Its arguments, in help order.
+    pub args: Vec<ArgSpec>,
+}
+
+/// The study file and `--set`, which every study command takes first.
+pub fn study_args() -> Vec<ArgSpec> {
+    vec![
+        ArgSpec::positional("study", ValueKind::Path, "Study file (TOML)."),
+        ArgSpec::new(
+            "set",
+            ValueKind::Texts,
+            "Override a study key by dotted path, e.g. `--set mesh.damping_ratio=0.05`.",
+        )
+        .value_name("KEY=VALUE"),
+    ]
+}
+
+/// `--out`, `--quiet` and `--max-memory`.
+pub fn out_args() -> Vec<ArgSpec> {
+    vec![
+        ArgSpec::new(
+            "out",
+            ValueKind::Path,
+            "Output folder (default: results/<study name>/).",
+        ),
+        ArgSpec::flag("quiet", "No progress bar.").short('q'),
+        ArgSpec::new(
+            "max-memory",
+            ValueKind::Bytes,
+            "Refuse runs whose results would need more memory than this (e.g. 4G, 500M; default: the memory available).",
+        )
+        .value_name("BYTES"),
+    ]
+}
+
+/// `--shard K/N` (with its help) and `--resume`.
+pub fn shard_args(shard: &'static str, resume: &'static str) -> Vec<ArgSpec> {
+    vec![
+        ArgSpec::text("shard", shard).value_name("K/N"),
+        ArgSpec::flag("resume", resume),
+    ]
+}
+
+/// A parsed value.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    /// A flag that was given.
+    Flag,
+    /// A real number.
+    Float(f64),
+    /// A whole number.
+    Int(i64),
+    /// A count.
+    Count(usize),
+    /// Text (or a choice).
+    Text(String),
+    /// Real numbers.
+    Floats(Vec<f64>),
+    /// Texts of a repeated option.
+    Texts(Vec<String>),
+    /// A path.
+    Path(PathBuf),
+    /// Paths.
+    Paths(Vec<PathBuf>),
+    /// Bytes.
+    Bytes(f64),
+}
+
+/// The values of the arguments that were given (and defaults), by id.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Args(BTreeMap<String, Value>);
+
+impl Args {
+    /// No arguments.
+    pub fn new() -> Self {
+        Self::default()
+    }
+    /// Sets `id` to `v`.
+    pub fn set(&mut self, id: &str, v: Value) {
+        self.0.insert(id.to_string(), v);
+    }
+    /// With `id` set to `v`.
+    pub fn with(mut self, id: &str, v: Value) -> Self {
+        self.set(id, v);
+        self
+    }
+    /// The value of `id`, if given.
+    pub fn get(&self, id: &str) -> Option<&Value> {
+        self.0.get(id)
+    }
+    /// Whether flag `id` was given.
+    pub fn flag(&self, id: &str) -> bool {
+        matches!(self.0.get(id), Some(Value::Flag))
+    }
+    /// A real number.
+    pub fn float(&self, id: &str) -> Option<f64> {
+        match self.0.get(id) {
+            Some(Value::Float(v) | Value::Bytes(v)) => Some(*v),
+            _ => None,
+        }
+    }
+    /// A whole number.
+    pub fn int(&self, id: &str) -> Option<i64> {
+        match self.0.get(id) {
+            Some(Value::Int(v)) => Some(*v),
+            _ => None,
+        }
+    }
+    /// A count.
+    pub fn count(&self, id: &str) -> Option<usize> {
+        match self.0.get(id) {
+            Some(Value::Count(v)) => Some(*v),
+            _ => None,
+        }
+    }
+    /// Text.
+    pub fn text(&self, id: &str) -> Option<&str> {
+        match self.0.get(id) {
+            Some(Value::Text(v)) => Some(v),
+            _ => None,
+        }
+    }
+    /// Every value of a repeated option (none when not given).
+    pub fn texts(&self, id: &str) -> &[String] {
+        match self.0.get(id) {
+            Some(Value::Texts(v)) => v,
+            _ => &[],
+        }
+    }
+    /// A path.
+    pub fn path(&self, id: &str) -> Option<&Path> {
+        match self.0.get(id) {
+            Some(Value::Path(v)) => Some(v),
+            _ => None,
+        }
+    }
+    /// Paths (none when not given).
+    pub fn paths(&self, id: &str) -> &[PathBuf] {
+        match self.0.get(id) {
+            Some(Value::Paths(v)) => v,
+            _ => &[],
+        }
+    }
+    /// The study file.
+    pub fn study(&self) -> Option<&Path> {
+        self.path("study")
+    }
+    /// Whether the progress bar is off.
+    pub fn quiet(&self) -> bool {
+        self.flag("quiet")
+    }
+}
+
+/// `4G`, `500M`, `64k` or a plain number of bytes (a front end's parser of
+/// [`ValueKind::Bytes`]).
+pub fn parse_bytes(s: &str) -> Result<f64, String> {
+    let t = s.trim();
+    let (num, mult) = match t.chars().last() {
+        Some('k' | 'K') => (&t[..t.len() - 1], 1e3),
+        Some('m' | 'M') => (&t[..t.len() - 1], 1e6),
+        Some('g' | 'G') => (&t[..t.len() - 1], 1e9),
+        Some('t' | 'T') => (&t[..t.len() - 1], 1e12),
+        _ => (t, 1.0),
+    };
+    match num.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v * mult),
+        _ => Err(format!(
+            "`{s}` is not a memory size; accepted: a positive number with an optional k, M, G or T"
+        )),
+    }
+}
+
+/// An override set by option `--option`.
+pub fn opt_override(key: &str, value: toml::Value, option: &str) -> Override {
+    Override::new(key, value, &format!("option `{option}`"))
+}
+
+/// A bad value of option `--option` (given as `--NAME`), as study input.
+pub fn option_error(option: &str, message: String) -> StudyError {
+    StudyError {
+        location: Box::new(Location {
+            origin: Origin::Override {
+                label: format!("option `{option}`"),
+            },
+            key: None,
+        }),
+        kind: ErrorKind::Invalid(message),
+    }
+}
+
+/// The override setting `analysis.kind` to `kind`, as a command does.
+pub fn kind_override(kind: &str) -> Override {
+    Override::new(
+        "analysis.kind",
+        toml::Value::String(kind.into()),
+        &format!("the `{kind}` command"),
+    )
+}
+
+/// The overrides of every option of `spec` with a study key that `args`
+/// gives, in the spec's order.
+pub fn key_overrides(spec: &CommandSpec, args: &Args) -> Vec<Override> {
+    let mut out = vec![];
+    for a in &spec.args {
+        let (Some(key), Some(v)) = (a.key, args.get(a.id)) else {
+            continue;
+        };
+        let value = match v {
+            Value::Flag => toml::Value::Boolean(true),
+            Value::Float(x) | Value::Bytes(x) => toml::Value::Float(*x),
+            Value::Int(i) => toml::Value::Integer(*i),
+            Value::Count(n) => toml::Value::Integer(*n as i64),
+            Value::Text(t) => toml::Value::String(t.clone()),
+            Value::Floats(xs) => {
+                toml::Value::Array(xs.iter().map(|x| toml::Value::Float(*x)).collect())
+            }
+            Value::Texts(ts) => {
+                toml::Value::Array(ts.iter().map(|t| toml::Value::String(t.clone())).collect())
+            }
+            Value::Path(p) => toml::Value::String(p.display().to_string()),
+            Value::Paths(_) => continue,
+        };
+        out.push(opt_override(key, value, &format!("--{}", a.id)));
+    }
+    out
+}
+
+/// The `--set` overrides of `args`, each labelled with itself.
+pub fn set_overrides(args: &Args) -> Result<Vec<Override>, StudyError> {
+    args.texts("set")
+        .iter()
+        .map(|s| Override::parse_labelled(s, &format!("--set {s}")))
+        .collect()
+}
+
+/// `--shard K/N`: 1 <= K <= N.
+pub fn parse_shard(s: &str) -> Result<(usize, usize), StudyError> {
+    let bad = || {
+        option_error(
+            "--shard",
+            format!("`{s}` must be K/N with whole numbers 1 <= K <= N, e.g. 2/8"),
+        )
+    };
+    let (k, n) = s.split_once('/').ok_or_else(bad)?;
+    let (k, n): (usize, usize) = (
+        k.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if k >= 1 && k <= n {
+        Ok((k, n))
+    } else {
+        Err(bad())
+    }
+}
+
+/// The parts `NAME:FROM:TO:POINTS` of an axis option, or why not (`e.g.`:
+/// an example for the message).
+pub fn parse_axis(
+    option: &str,
+    spec: &str,
+    eg: &str,
+) -> Result<(String, f64, f64, i64), StudyError> {
+    let parts: Vec<&str> = spec.split(':').collect();
+    let bad = || {
+        option_error(
+            option,
+            format!("`{spec}` must be NAME:FROM:TO:POINTS, e.g. {eg}"),
+        )
+    };
+    if parts.len() != 4 {
+        return Err(bad());
+    }
+    let from: f64 = parts[1].trim().parse().map_err(|_| bad())?;
+    let to: f64 = parts[2].trim().parse().map_err(|_| bad())?;
+    let n: i64 = parts[3].trim().parse().map_err(|_| bad())?;
+    Ok((parts[0].trim().to_string(), from, to, n))
+}

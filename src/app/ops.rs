@@ -1,0 +1,465 @@
+//! # Requests: a command and its arguments, executed
+//!
+//! Owns the one entry point of every front end, [`execute`]: a command of
+//! the registry runs its kind in the mode its options ask for (whole,
+//! `--resume`, `--shard K/N`); the operations over kinds — `run` (what the
+//! study declares, then the report; suites), `merge`, `slurm`, `report`,
+//! `params` — are written once here for every kind. Console text goes to
+//! the [`Progress`] observer; nothing here prints.
+
+use super::cli::{
+    out_args, parse_shard, set_overrides, study_args, ArgSpec, Args, CommandSpec, ValueKind,
+};
+use super::exec::{check_resources, Mode, Runnable};
+use super::kinds::{self, Kind};
+use super::staging::{default_out, final_name, staged};
+use super::Error;
+use crate::progress::{NoBar, Progress};
+use crate::study::suite::is_suite;
+use crate::study::{Document, ErrorKind, Override, Study, StudyError, Suite};
+use std::path::{Path, PathBuf};
+
+/// A command and the arguments a front end parsed for it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Request {
+    /// The command (`sweep`, `run`, ...).
+    pub command: String,
+    /// Its arguments.
+    pub args: Args,
+}
+
+/// Every command: the operations and the registry's kinds, in help order.
+pub fn commands() -> Vec<CommandSpec> {
+    let mut out = vec![params_command()];
+    out.extend(kinds::KINDS.iter().map(|k| (k.command)()));
+    out.extend([
+        run_command(),
+        report_command(),
+        merge_command(),
+        slurm_command(),
+    ]);
+    out
+}
+
+/// Executes a request: console text and staging folders go to `progress`.
+pub fn execute(req: &Request, progress: &dyn Progress) -> Result<(), Error> {
+    let args = &req.args;
+    match req.command.as_str() {
+        "params" => params(args, progress),
+        "run" => run(args, progress),
+        "report" => report(args, progress),
+        "merge" => merge(args, progress),
+        "slurm" => slurm(args, progress),
+        name => match kinds::by_name(name) {
+            Some(kind) => analysis(kind, args, progress),
+            None => Err(Error::Input(format!("`{name}` is not a command"))),
+        },
+    }
+}
+
+/// What a study file holds, validated: a study of a kind, or a suite.
+#[derive(Debug, Clone)]
+pub enum Loaded {
+    /// One study (its kind's settings valid).
+    Study(Box<Study>),
+    /// A suite and the overrides for every member.
+    Suite(Suite, Vec<Override>),
+}
+
+/// Loads `path` with `overrides` and validates everything it declares:
+/// the study, every analysis section present (so a typo fails before
+/// anything runs), and what its `analysis.kind` needs.
+pub fn load(path: &Path, overrides: &[Override]) -> Result<Loaded, Error> {
+    let doc = Document::load(path)?;
+    if is_suite(&doc) {
+        return Ok(Loaded::Suite(
+            Suite::from_document(&doc)?,
+            overrides.to_vec(),
+        ));
+    }
+    let study = Study::from_document(doc, overrides)?;
+    prepare(study.clone(), &Args::new())?;
+    Ok(Loaded::Study(Box::new(study)))
+}
+
+/// A validated study's kind (its sections and `analysis.kind` checked
+/// against the registry), prepared to run with the command's `args`.
+pub fn prepare(study: Study, args: &Args) -> Result<Box<dyn Runnable>, Error> {
+    let kind = kinds::validate(&study)?;
+    (kind.prepare)(study, args)
+}
+
+/// The study of a command: the file with `--set` and the command's own
+/// overrides, validated with its sections and kind.
+fn load_study(args: &Args, options: Vec<Override>) -> Result<(Study, &'static Kind), Error> {
+    let path = args
+        .study()
+        .ok_or_else(|| Error::Input("no study file given".into()))?;
+    let mut ov = set_overrides(args)?;
+    ov.extend(options);
+    let study = Study::from_document(Document::load(path)?, &ov)?;
+    let kind = kinds::validate(&study)?;
+    Ok((study, kind))
+}
+
+/// The output folder: `--out`, else the run's own default.
+fn out_dir(args: &Args, r: &dyn Runnable) -> PathBuf {
+    args.path("out")
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| r.default_out())
+}
+
+/// A kind's own command, in the mode its options ask for.
+fn analysis(kind: &Kind, args: &Args, progress: &dyn Progress) -> Result<(), Error> {
+    let (study, _) = load_study(args, (kind.overrides)(args)?)?;
+    let r = (kind.prepare)(study, args)?;
+    let out = out_dir(args, r.as_ref());
+    let quiet = NoBar(progress);
+    let p: &dyn Progress = if args.quiet() { &quiet } else { progress };
+    let resume = args.flag("resume");
+    let mode = match args.text("shard") {
+        Some(s) => {
+            let (k, n) = parse_shard(s)?;
+            Mode::Shard { k, n, resume }
+        }
+        None => Mode::Whole {
+            resume,
+            report: false,
+        },
+    };
+    check_resources(r.as_ref(), args.float("max-memory"), p)?;
+    r.run(mode, &out, p)
+}
+
+fn params_command() -> CommandSpec {
+    let mut args = study_args();
+    args.push(ArgSpec::flag("json", "Print JSON instead of text."));
+    CommandSpec {
+        name: "params",
+        about: "Physical and dimensionless parameters of a study.",
+        args,
+    }
+}
+
+/// `params`: the physical and dimensionless parameters of a study.
+fn params(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
+    let path = args
+        .study()
+        .ok_or_else(|| Error::Input("no study file given".into()))?;
+    let study = Study::from_document(Document::load(path)?, &set_overrides(args)?)?;
+    let p = crate::params::ParamsReport::new(&study);
+    if args.flag("json") {
+        progress.say(&format!(
+            "{}\n",
+            serde_json::to_string_pretty(&p).expect("a parameter report serialises")
+        ));
+    } else {
+        progress.say(&p.human());
+    }
+    Ok(())
+}
+
+fn report_command() -> CommandSpec {
+    CommandSpec {
+        name: "report",
+        about: "Write report.html and report.md from the results in DIR (and its sub-folders).",
+        args: vec![ArgSpec::positional(
+            "dir",
+            ValueKind::Path,
+            "Results folder.",
+        )],
+    }
+}
+
+/// `report DIR`: the design report of the result sets in a folder.
+fn report(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
+    let dir = args
+        .path("dir")
+        .ok_or_else(|| Error::Input("no results folder given".into()))?;
+    let r = crate::report::write_report(dir)?;
+    progress.say(&format!(
+        "{}: report.html and report.md in {} ({} sections)\n",
+        r.title,
+        dir.display(),
+        r.sections.len()
+    ));
+    Ok(())
+}
+
+fn run_command() -> CommandSpec {
+    let mut args = study_args();
+    args.extend(out_args());
+    CommandSpec {
+        name: "run",
+        about: "Run whatever the study declares (`analysis.kind`: simulate, sweep, map, optimise, continuation, runup, suite), then the report.",
+        args,
+    }
+}
+
+/// `run STUDY`: what the study declares, then the report; a suite runs
+/// every member into one folder with one report.
+fn run(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
+    let path = args
+        .study()
+        .ok_or_else(|| Error::Input("no study file given".into()))?;
+    let quiet = NoBar(progress);
+    let p: &dyn Progress = if args.quiet() { &quiet } else { progress };
+    let doc = Document::load(path)?;
+    if is_suite(&doc) {
+        let suite = Suite::from_document(&doc)?;
+        let out = args
+            .path("out")
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| default_out(&suite.name));
+        return run_suite(&suite, &set_overrides(args)?, &out, p);
+    }
+    let (study, kind) = load_study(args, vec![])?;
+    let r = (kind.prepare)(study, &Args::new())?;
+    let out = out_dir(args, r.as_ref());
+    check_resources(r.as_ref(), args.float("max-memory"), p)?;
+    r.run(
+        Mode::Whole {
+            resume: false,
+            report: true,
+        },
+        &out,
+        p,
+    )
+}
+
+/// Every member of a suite run into `out/<member>/`, then one report, all
+/// as one result set. Members with the same output folder are an error.
+fn run_suite(
+    suite: &Suite,
+    overrides: &[Override],
+    out: &Path,
+    progress: &dyn Progress,
+) -> Result<(), Error> {
+    // Validate every member before running any, so a typo fails fast.
+    let mut members: Vec<(String, Box<dyn Runnable>)> = vec![];
+    for p in &suite.studies {
+        let doc = Document::load(p)?;
+        if is_suite(&doc) {
+            return Err(StudyError::of_file(
+                &suite.file,
+                ErrorKind::Invalid(format!(
+                    "key `suite.studies`: `{}` is itself a suite; a suite lists studies, not suites",
+                    doc.file()
+                )),
+            )
+            .into());
+        }
+        let study = Study::from_document(doc, overrides)?;
+        let r = prepare(study, &Args::new())?;
+        let folder = super::folder_name(&r.study().name);
+        if let Some((_, other)) = members.iter().find(|(f, _)| *f == folder) {
+            return Err(StudyError::of_file(
+                &suite.file,
+                ErrorKind::Invalid(format!(
+                    "key `suite.studies`: `{}` and `{}` both write into `{folder}/` (the same study name); give each member its own `name`",
+                    r.study().file,
+                    other.study().file
+                )),
+            )
+            .into());
+        }
+        members.push((folder, r));
+    }
+    let report = staged(out, progress, |dir| {
+        for (folder, r) in &members {
+            let text = r.run_into(&dir.join(folder), &out.join(folder), progress)?;
+            progress.say(&format!("== {} ({})\n", r.study().name, r.study().file));
+            progress.say(&text);
+        }
+        Ok(crate::report::write_report_as(dir, &final_name(out))?)
+    })?;
+    progress.say(&format!(
+        "{}: {}\n",
+        report.title,
+        out.join("report.html").display()
+    ));
+    Ok(())
+}
+
+fn merge_command() -> CommandSpec {
+    let mut args = study_args();
+    args.push(ArgSpec::positional(
+        "shards",
+        ValueKind::Paths,
+        "Folders holding shard files (or the files).",
+    ));
+    args.extend(out_args());
+    CommandSpec {
+        name: "merge",
+        about: "Merge the shard files of a run in shards (`--shard K/N`) into the files one machine writes.",
+        args,
+    }
+}
+
+/// `merge STUDY DIR...`: the shard files of any kind into the files of one
+/// run. The study is loaded with the overrides the shards ran with (their
+/// axes given as options), and every shard's fingerprint must then match.
+fn merge(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
+    let dirs = args.paths("shards");
+    let Some(header) = crate::results::shard::first_header(dirs)
+        .map_err(crate::results::shard::MergeError::from)?
+    else {
+        return Err(crate::results::shard::MergeError::None(
+            dirs.iter()
+                .map(|d| d.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+        )
+        .into());
+    };
+    let kind = kinds::by_name(&header.kind).ok_or_else(|| {
+        Error::Input(format!(
+            "the shards are of a `{}` run, which this version does not know",
+            header.kind
+        ))
+    })?;
+    let set = args.texts("set");
+    let opts = header
+        .overrides
+        .iter()
+        .filter(|o| !set.contains(o))
+        .map(|o| Override::parse_labelled(o, "the shard files' overrides"))
+        .collect::<Result<Vec<_>, _>>()?;
+    let (study, _) = load_study(args, opts)?;
+    let r = (kind.from_shard)(study, &header.task)?;
+    let out = out_dir(args, r.as_ref());
+    r.run(Mode::Merge { dirs }, &out, &NoBar(progress))
+}
+
+fn slurm_command() -> CommandSpec {
+    let mut args = study_args();
+    args.extend([
+        ArgSpec::new(
+            "shards",
+            ValueKind::Count,
+            "Number of shards (array tasks).",
+        )
+        .required(),
+        ArgSpec::text("partition", "Slurm partition."),
+        ArgSpec::text(
+            "time",
+            "Time limit per task (Slurm syntax, e.g. 01:00:00).",
+        )
+        .default("01:00:00"),
+        ArgSpec::new(
+            "cpus-per-task",
+            ValueKind::Count,
+            "CPUs per task (RAYON_NUM_THREADS follows the allocation).",
+        )
+        .default("1"),
+        ArgSpec::new(
+            "out",
+            ValueKind::Path,
+            "Run folder: scripts in OUT/slurm, shards in OUT/shards, the merged results in OUT/result.",
+        ),
+        ArgSpec::flag(
+            "submit",
+            "Submit with sbatch (the array, then the merge with afterok).",
+        ),
+        ArgSpec::text(
+            "basins",
+            "Run a basin study in shards instead: the `basins` options, as one word list (values without spaces), e.g. \"--x rpm:2000:6000:41 --starts 64\".",
+        )
+        .value_name("OPTIONS")
+        .hyphen_values(),
+        ArgSpec::text(
+            "certify",
+            "Run the certification of a robust design in shards instead: the `certify` options, as one word list, e.g. \"--design total_backlash=500 --factor 4\".",
+        )
+        .value_name("OPTIONS")
+        .hyphen_values()
+        .conflicts_with("basins"),
+    ]);
+    CommandSpec {
+        name: "slurm",
+        about: "Write (and with --submit, submit) a Slurm job array that runs a study in shards, and its merge job.",
+        args,
+    }
+}
+
+/// `slurm STUDY --shards N`: the job-array scripts of a run in shards
+/// (a map, sweep or plain optimise study; a basin study or certification
+/// given as options), and with `--submit` their submission.
+fn slurm(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
+    let (study, kind) = load_study(args, vec![])?;
+    let r = (kind.prepare)(study, &Args::new())?;
+    let dir = out_dir(args, r.as_ref());
+    let adir = std::path::absolute(&dir).map_err(|e| {
+        super::staging::out_err(&dir, format!("cannot make the path absolute: {e}"))
+    })?;
+    let words = |s: &str| s.split_whitespace().map(String::from).collect::<Vec<_>>();
+    let stages = if let Some(b) = args.text("basins") {
+        super::exec::SlurmStages {
+            command: "basins",
+            extra: words(b),
+            pre: None,
+        }
+    } else if let Some(c) = args.text("certify") {
+        super::exec::SlurmStages {
+            command: "certify",
+            extra: words(c),
+            pre: None,
+        }
+    } else {
+        r.slurm(&adir).ok_or_else(|| {
+            Error::Input(format!(
+                "{}: the Slurm array runs map (2-D or 3-D), sweep and (plain) optimise studies in shards, a basin study with --basins, a certification with --certify; this study is none of them",
+                r.study().file
+            ))
+        })?
+    };
+    let study_path = args.study().expect("loaded");
+    let exe = std::env::current_exe()
+        .map_err(|e| Error::Slurm(format!("cannot find this executable: {e}")))?;
+    let scripts = super::slurm::write_scripts(&super::slurm::Plan {
+        command: stages.command,
+        extra: stages.extra,
+        pre: stages.pre,
+        exe,
+        study: std::fs::canonicalize(study_path)
+            .map_err(|e| Error::Input(format!("{}: {e}", study_path.display())))?,
+        set: args.texts("set").to_vec(),
+        shards: args.count("shards").unwrap_or(0),
+        partition: args.text("partition").map(String::from),
+        time: args.text("time").unwrap_or("01:00:00").to_string(),
+        cpus_per_task: args.count("cpus-per-task").unwrap_or(1),
+        dir: adir,
+    })?;
+    progress.say(&format!("{}\n", scripts.command));
+    if args.flag("submit") {
+        let id = super::slurm::submit(&scripts)?;
+        progress.say(&format!("submitted: {id}\n"));
+    }
+    Ok(())
+}
+
+/// The declared arguments of `command`, if it is one.
+pub fn command(name: &str) -> Option<CommandSpec> {
+    commands().into_iter().find(|c| c.name == name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_command_has_a_unique_name_and_unique_options() {
+        let cs = commands();
+        for (i, c) in cs.iter().enumerate() {
+            assert!(cs[..i].iter().all(|o| o.name != c.name), "{}", c.name);
+            for (j, a) in c.args.iter().enumerate() {
+                assert!(
+                    c.args[..j].iter().all(|b| b.id != a.id),
+                    "{} --{}",
+                    c.name,
+                    a.id
+                );
+            }
+        }
+    }
+}
