@@ -1,0 +1,160 @@
+//! The bifurcation points section: the continuations' bifurcation tables,
+//! branch lists and branch figures (over a speed sweep's Poincaré points of
+//! the same pair when the report has one).
+
+use crate::report::format::{rpm, sig};
+use crate::report::render::{Block, Section};
+use crate::report::{Content, ResultSet};
+use crate::study::Knob;
+use std::path::Path;
+
+/// The continued branches over a speed sweep's Poincaré cloud of the same
+/// pair in the same report, written into `dir/report_points/`.
+fn overlay(
+    dir: &Path,
+    set: &ResultSet,
+    c: &crate::results::continuation::ContinuationReport,
+    sets: &[ResultSet],
+) -> Option<std::path::PathBuf> {
+    use crate::results::continuation::{branch_figure, BranchRow};
+    use crate::results::sweep::BifurcationRow;
+    if !c.spec.param.is_speed() {
+        return None;
+    }
+    let groups = &set.parameters().dimensionless;
+    let sweep = sets
+        .iter()
+        .find(|s| s.is_speed_sweep() && &s.parameters().dimensionless == groups)?;
+    let (sum, _) = sweep.sweep()?;
+    let per_rpm = groups.scale.as_ref().map(|s| s.rpm_per_omega());
+    let omega_of = |v: f64| match sum.sweep.axis.param {
+        Knob::Rpm => per_rpm.map(|r| v / r),
+        _ => Some(v),
+    };
+    let to_param = |w: f64| match c.spec.param {
+        Knob::Rpm => per_rpm.map(|r| w * r),
+        _ => Some(w),
+    };
+    let cloud: Vec<(f64, f64)> =
+        crate::results::read_csv::<BifurcationRow>(&sweep.dir.join("bifurcation.csv"))
+            .ok()?
+            .iter()
+            .filter_map(|r| Some((to_param(omega_of(r.value)?)?, r.x)))
+            .collect();
+    let rows: Vec<BranchRow> = crate::results::read_csv(&set.dir.join("branches.csv")).ok()?;
+    let title = format!("{} over the Poincaré points of {}", c.study, sum.study);
+    let fig = branch_figure(&title, c, &rows, &cloud);
+    let out = dir.join("report_points");
+    std::fs::create_dir_all(&out).ok()?;
+    let stem = out.join(format!("{}-over-{}", c.study, sum.study).replace(['/', ' '], "_"));
+    crate::plot::write_figure(&stem, &fig).ok()?;
+    Some(stem.with_extension("svg"))
+}
+
+/// The continuations: the bifurcation table and the branch figure (over a
+/// speed sweep's Poincaré points when the report has one of the same pair).
+pub(in crate::report) fn continuation(dir: &Path, sets: &[ResultSet]) -> Option<Section> {
+    let studies: Vec<(
+        &ResultSet,
+        &crate::results::continuation::ContinuationReport,
+    )> = sets
+        .iter()
+        .filter_map(|s| match &s.content {
+            Content::Continuation(c) => Some((s, c.as_ref())),
+            _ => None,
+        })
+        .collect();
+    if studies.is_empty() {
+        return None;
+    }
+    let mut blocks = vec![];
+    for (set, c) in studies {
+        blocks.push(Block::Para(format!(
+            "{}: {} branch(es) of periodic orbits continued over {} = {} .. {}; {} bifurcation(s) located (to {:.0e} in the parameter), multipliers from the monodromy of each orbit.",
+            set.rel,
+            c.branches.len(),
+            c.spec.param.name(),
+            sig(c.spec.from, 4),
+            sig(c.spec.to, 4),
+            c.bifurcations.len(),
+            1e-8
+        )));
+        let rows = c
+            .bifurcations
+            .iter()
+            .map(|b| {
+                let mu = b
+                    .multipliers
+                    .first()
+                    .map(|m| format!("{:.4}{:+.4}i", m[0], m[1]))
+                    .unwrap_or_default();
+                (
+                    vec![
+                        b.kind.name().to_string(),
+                        sig(b.value, 8),
+                        format!("{:.6}", b.omega),
+                        b.rpm.map(rpm).unwrap_or_else(|| "–".into()),
+                        b.period.to_string(),
+                        b.branch.to_string(),
+                        mu,
+                        b.meaning.clone(),
+                    ],
+                    vec![("data-kind".into(), b.kind.name().to_string())],
+                )
+            })
+            .collect();
+        blocks.push(Block::Table {
+            header: [
+                c.param_label.as_str(),
+                "Omega",
+                "rpm",
+                "period",
+                "branch",
+                "largest multiplier",
+                "meaning",
+            ]
+            .iter()
+            .fold(vec!["bifurcation".to_string()], |mut v, h| {
+                v.push(h.to_string());
+                v
+            }),
+            rows,
+            row_class: "bifurcation".into(),
+        });
+        let ends: Vec<String> = c
+            .branches
+            .iter()
+            .map(|b| {
+                format!(
+                    "branch {} (period {}{}): {} points, {:.0} % stable, {}",
+                    b.id,
+                    b.period,
+                    b.parent
+                        .map(|p| format!(", from branch {p}"))
+                        .unwrap_or_default(),
+                    b.points,
+                    100.0 * b.stable_fraction,
+                    match &b.end {
+                        crate::continuation::BranchEnd::LeftRange { at } =>
+                            format!("left the range at {}", sig(*at, 6)),
+                        e => e.to_string(),
+                    }
+                )
+            })
+            .chain(c.notes.iter().map(|n| format!("note: {n}")))
+            .collect();
+        blocks.push(Block::Bullets(ends));
+        let fig = overlay(dir, set, c, sets).unwrap_or_else(|| set.dir.join("branches.svg"));
+        if fig.is_file() {
+            blocks.push(Block::Figure {
+                svg: fig,
+                caption: "Continued branches: X at the Poincaré section, stable parts as lines, unstable parts as dots, bifurcations as markers (over the speed sweep's Poincaré points, grey, when the report has one).".into(),
+            });
+        }
+    }
+    Some(Section {
+        id: "bifurcations".into(),
+        title: "Bifurcation points".into(),
+        blocks,
+    })
+}

@@ -1,0 +1,139 @@
+//! The robust design section: the recommended band, its scores, its
+//! re-verification and margins, the nominal design and the Pareto set.
+
+use crate::report::format::{rpm, sig};
+use crate::report::render::{Block, Section, TableRow};
+use crate::report::{Content, ResultSet};
+
+/// The robust design studies: the recommended band, its scores, its
+/// re-verification and margins, the nominal design, the Pareto set.
+pub(in crate::report) fn robust(sets: &[ResultSet]) -> Option<Section> {
+    use crate::results::robust::design_text;
+    let studies: Vec<(&ResultSet, &crate::results::robust::RobustReport)> = sets
+        .iter()
+        .filter_map(|s| match &s.content {
+            Content::Robust(r) => Some((s, r.as_ref())),
+            _ => None,
+        })
+        .collect();
+    if studies.is_empty() {
+        return None;
+    }
+    let mut blocks = vec![];
+    for (set, r) in studies {
+        let Some(rs) = r.settings.robust.as_ref() else {
+            continue;
+        };
+        let vars = &r.settings.space.vars;
+        let window = |s: &crate::optimise::robust::RobustScore| {
+            s.window
+                .map(|(a, b)| format!("{}–{} rpm ({} rpm wide)", rpm(a), rpm(b), rpm(b - a)))
+                .unwrap_or_else(|| "none (the required window is not stable)".into())
+        };
+        let row = |name: &str, value: String| (vec![name.to_string(), value], vec![]);
+        let b = &r.best;
+        let v = &r.verification;
+        let mut rows: Vec<TableRow> = vec![
+            row("recommended", design_text(vars, &b.design)),
+            row(
+                "required window",
+                format!("{}–{} rpm", rpm(rs.required_rpm.0), rpm(rs.required_rpm.1)),
+            ),
+            row("stable window (search)", window(b)),
+            row(
+                "margin to the nearest instability",
+                format!("{} rpm", rpm(b.margin_rpm)),
+            ),
+            row(
+                "worst-case dynamic factor over the window",
+                sig(b.worst_dynamic_factor, 3),
+            ),
+            row(
+                "cases x starts x speeds",
+                format!(
+                    "{} x {} x {} ({} point analyses)",
+                    b.scenarios, b.starts, b.speeds, b.analyses
+                ),
+            ),
+            row(
+                "re-verification (2 x speeds, samples, starts)",
+                format!(
+                    "{}: {} x {} x {}, stable window {}",
+                    r.status,
+                    v.scenarios,
+                    v.starts,
+                    v.speeds,
+                    window(v)
+                ),
+            ),
+            row(
+                "nominal design (the study's own values)",
+                format!(
+                    "{}: stable window {}",
+                    design_text(vars, &r.nominal.design),
+                    window(&r.nominal)
+                ),
+            ),
+            row(
+                "search",
+                format!(
+                    "{} distinct designs ({} from cache), {} point analyses",
+                    r.evaluations, r.cache_hits, r.analyses
+                ),
+            ),
+        ];
+        for m in &r.margins {
+            let side = |d: Option<f64>| {
+                d.map(|x| sig(x, 3))
+                    .unwrap_or_else(|| format!("> {}", sig(m.searched, 3)))
+            };
+            rows.push(row(
+                &format!("band margin of {}", m.key),
+                format!("down {}, up {}", side(m.below), side(m.above)),
+            ));
+        }
+        blocks.push(Block::Para(format!("{}: {}", r.study, r.answer)));
+        blocks.push(Block::Table {
+            header: vec!["quantity".into(), "value".into()],
+            rows,
+            row_class: "design".into(),
+        });
+        let prow: Vec<TableRow> = r
+            .pareto
+            .iter()
+            .map(|p| {
+                (
+                    vec![
+                        design_text(vars, &p.design),
+                        window(p),
+                        sig(p.worst_dynamic_factor, 3),
+                    ],
+                    vec![],
+                )
+            })
+            .collect();
+        if !prow.is_empty() {
+            blocks.push(Block::Table {
+                header: vec![
+                    "Pareto design".into(),
+                    "stable window".into(),
+                    "worst-case dynamic factor".into(),
+                ],
+                rows: prow,
+                row_class: "design".into(),
+            });
+        }
+        let fig = set.dir.join("pareto.svg");
+        if fig.is_file() {
+            blocks.push(Block::Figure {
+                svg: fig,
+                caption: "Every feasible evaluated design (grey) and the Pareto set (orange): stable speed window width against the worst-case dynamic factor over it and against the band centre.".into(),
+            });
+        }
+    }
+    Some(Section {
+        id: "robust".into(),
+        title: "Robust design".into(),
+        blocks,
+    })
+}
