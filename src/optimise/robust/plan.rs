@@ -1,0 +1,321 @@
+//! The checks of a robust evaluation and how they run: a design, its
+//! scenarios and speed grid, the starts as jobs over the grid, the plan
+//! ([`RobustPlan`]), one scenario's runs ([`run_scenario`]), and the
+//! certification task.
+
+use super::{band_points, combinations, scenarios, Continuation, Distribution, RobustSpec, Starts};
+use crate::analysis::InitialState;
+use crate::grid::linspace;
+use crate::optimise::DesignVar;
+use crate::study::{Case, Knob};
+use crate::sweep::{sweep_point, GearSweep, Parametric, PointOutcome};
+use rand::{Rng, SeedableRng};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// A robust design: band centres (plain variables: their value) and widths
+/// (0 for plain variables).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobustDesign {
+    /// Centre (or value) per variable.
+    pub centres: Vec<f64>,
+    /// Band width per variable (0: not a band).
+    pub widths: Vec<f64>,
+}
+
+/// One concrete case of a design: variable values and uncertain values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Scenario {
+    /// Value per design variable.
+    pub values: Vec<f64>,
+    /// Value per uncertain parameter.
+    pub uncertain: Vec<f64>,
+}
+
+/// The speed grid: `n` speeds across the scan range plus the required
+/// window's ends, increasing.
+pub fn speed_grid(r: &RobustSpec, factor: usize) -> Vec<f64> {
+    let mut g = linspace(r.scan_rpm.0, r.scan_rpm.1, (r.scan_speeds * factor).max(2));
+    g.extend([r.required_rpm.0, r.required_rpm.1]);
+    g.sort_by(f64::total_cmp);
+    g.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs());
+    g
+}
+
+/// The scenarios of a design: band samples x uncertain values.
+pub fn design_scenarios(
+    vars: &[DesignVar],
+    r: &RobustSpec,
+    d: &RobustDesign,
+    sample_factor: usize,
+) -> Vec<Scenario> {
+    let bands: Vec<Vec<f64>> = vars
+        .iter()
+        .zip(d.centres.iter().zip(&d.widths))
+        .map(|(v, (&c, &w))| band_points(c, w, v.band.map_or(1, |b| b.samples)))
+        .collect();
+    let dists: Vec<Distribution> = r.uncertain.iter().map(|u| u.distribution.clone()).collect();
+    let unc = scenarios(
+        &dists,
+        r.uncertain_samples * sample_factor,
+        r.seed ^ 0x005E_ED0F_u64.wrapping_mul(sample_factor as u64),
+    );
+    combinations(&bands)
+        .into_iter()
+        .flat_map(|values| {
+            unc.iter().map(move |u| Scenario {
+                values: values.clone(),
+                uncertain: u.clone(),
+            })
+        })
+        .collect()
+}
+
+/// The case of one scenario (why not, when a value cannot be set).
+pub fn scenario_case(
+    case: &Case,
+    vars: &[DesignVar],
+    r: &RobustSpec,
+    s: &Scenario,
+) -> Result<Case, String> {
+    let mut c = case.clone();
+    for (v, x) in vars.iter().zip(&s.values) {
+        let x = if v.knob.is_whole() { x.round() } else { *x };
+        c = v.knob.apply(&c, x)?;
+    }
+    for (u, x) in r.uncertain.iter().zip(&s.uncertain) {
+        c = u.knob.apply(&c, *x)?;
+    }
+    Ok(c)
+}
+
+/// A fresh start at every grid speed (in parallel, grid order).
+fn fresh(grid: &[f64], f: impl Fn(usize, f64) -> PointOutcome + Sync) -> Vec<PointOutcome> {
+    grid.par_iter()
+        .enumerate()
+        .with_max_len(1)
+        .map(|(i, &v)| f(i, v))
+        .collect()
+}
+
+/// A continuation path along `order` (indices into the grid).
+fn path(
+    model: &GearSweep<'_>,
+    grid: &[f64],
+    order: impl Iterator<Item = usize>,
+) -> Vec<PointOutcome> {
+    let mut out: Vec<Option<PointOutcome>> = vec![None; grid.len()];
+    let mut x0 = None;
+    for i in order {
+        let r = model.analyse(grid[i], x0.as_ref());
+        x0 = r.as_ref().ok().map(GearSweep::final_state);
+        out[i] = Some(r);
+    }
+    out.into_iter()
+        .map(|p| p.expect("every speed run"))
+        .collect()
+}
+
+/// A seeded random start at `rpm` (the basin box of `sweep::basins`).
+fn random_point(case: &Case, rpm: f64, k: usize, seed: u64) -> PointOutcome {
+    use crate::sweep::basins::defaults::{BOX_DISPLACEMENT, BOX_VELOCITY};
+    let c = Knob::Rpm.apply(case, rpm)?;
+    let sys = crate::model::GearSystem::new(&c.groups, c.omega);
+    let mut x = sys.static_equilibrium();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
+        seed ^ rpm.to_bits().rotate_left(17) ^ (k as u64).wrapping_mul(0x9E37_79B9),
+    );
+    x[0] += BOX_DISPLACEMENT * rng.random_range(-1.0..=1.0);
+    x[5] += BOX_VELOCITY * c.omega * rng.random_range(-1.0..=1.0);
+    sweep_point(&c, rpm, &InitialState::State(x))
+}
+
+/// Every start of one scenario over the grid: outcomes per job, in grid
+/// order, and the point analyses run.
+fn scenario_runs(
+    case: &Case,
+    grid: &[f64],
+    jobs: &[StartJob],
+    continuation: Continuation,
+    seed: u64,
+) -> (Vec<Vec<PointOutcome>>, usize) {
+    let model = GearSweep::new(case, Knob::Rpm);
+    let needs_eq = jobs.contains(&StartJob::Kick(0.0)) || continuation == Continuation::Neighbour;
+    let eq = needs_eq.then(|| fresh(grid, |_, v| model.analyse(v, None)));
+    let mut analyses = eq.as_ref().map_or(0, Vec::len);
+    let n = grid.len();
+    let runs = jobs
+        .iter()
+        .map(|job| {
+            let out = match (job, continuation) {
+                (StartJob::Kick(k), _) if *k == 0.0 => {
+                    return eq.clone().expect("computed");
+                }
+                (StartJob::Up, Continuation::Path) => path(&model, grid, 0..n),
+                (StartJob::Down, Continuation::Path) => path(&model, grid, (0..n).rev()),
+                (StartJob::Up | StartJob::Down, _) => {
+                    let eq = eq.as_ref().expect("computed");
+                    let up = matches!(job, StartJob::Up);
+                    fresh(grid, |i, v| {
+                        let from = if up {
+                            i.checked_sub(1)
+                        } else {
+                            Some(i + 1).filter(|&j| j < n)
+                        };
+                        match from.map(|j| &eq[j]) {
+                            Some(Ok(p)) => model.analyse(v, Some(&GearSweep::final_state(p))),
+                            // No neighbour (or it failed): the equilibrium's own result.
+                            _ => eq[i].clone(),
+                        }
+                    })
+                }
+                (StartJob::Kick(k), _) => {
+                    let m = GearSweep {
+                        case,
+                        knob: Knob::Rpm,
+                        kick: *k,
+                    };
+                    fresh(grid, |_, v| m.analyse(v, None))
+                }
+                (StartJob::Random(k), _) => fresh(grid, |_, v| random_point(case, v, *k, seed)),
+            };
+            analyses += out.len();
+            out
+        })
+        .collect();
+    (runs, analyses)
+}
+
+/// A start as a job over the grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum StartJob {
+    Up,
+    Down,
+    Kick(f64),
+    Random(usize),
+}
+
+impl StartJob {
+    pub(super) fn name(&self, continuation: Continuation) -> String {
+        let path = continuation == Continuation::Path;
+        match self {
+            StartJob::Up if path => "run-up".into(),
+            StartJob::Down if path => "run-down".into(),
+            StartJob::Up => "lower-neighbour".into(),
+            StartJob::Down => "upper-neighbour".into(),
+            StartJob::Kick(k) if *k == 0.0 => "equilibrium".into(),
+            StartJob::Kick(k) => format!("kick {k:+}"),
+            StartJob::Random(k) => format!("random {k}"),
+        }
+    }
+}
+
+fn start_jobs(s: &Starts) -> Vec<StartJob> {
+    let mut v = vec![];
+    if s.continuation != Continuation::None {
+        v.extend([StartJob::Up, StartJob::Down]);
+    }
+    if s.equilibrium {
+        v.push(StartJob::Kick(0.0));
+    }
+    v.extend(s.kicks.iter().map(|&k| StartJob::Kick(k)));
+    v.extend((0..s.random).map(StartJob::Random));
+    v
+}
+
+/// The checks of a robust evaluation: the speed grid, the scenarios and the
+/// starts. Each scenario is an independent unit of work ([`run_scenario`]),
+/// so an evaluation can be split over machines and assembled
+/// ([`score_runs`](super::score_runs)) from the scenarios' outcomes in any grouping.
+#[derive(Debug, Clone)]
+pub struct RobustPlan {
+    /// Speeds, rpm.
+    pub grid: Vec<f64>,
+    /// Scenarios (band samples x uncertain values).
+    pub scenarios: Vec<Scenario>,
+    pub(super) jobs: Vec<StartJob>,
+    pub(super) continuation: Continuation,
+}
+
+impl RobustPlan {
+    /// The plan of design `d`: `factor` multiplies the speeds and the
+    /// uncertain samples (re-verification: 2).
+    pub fn new(
+        vars: &[DesignVar],
+        r: &RobustSpec,
+        d: &RobustDesign,
+        factor: usize,
+        starts: &Starts,
+    ) -> RobustPlan {
+        RobustPlan {
+            grid: speed_grid(r, factor),
+            scenarios: design_scenarios(vars, r, d, factor),
+            jobs: start_jobs(starts),
+            continuation: starts.continuation,
+        }
+    }
+
+    /// Starts per speed and scenario.
+    pub fn starts(&self) -> usize {
+        self.jobs.len()
+    }
+
+    /// Outcomes of one scenario ([`run_scenario`]): starts x speeds.
+    pub fn outcomes_per_scenario(&self) -> usize {
+        self.jobs.len() * self.grid.len()
+    }
+
+    /// Point analyses a scenario that can be set up runs (the equilibrium
+    /// once, shared by its start and the neighbour continuations).
+    pub(super) fn analyses(&self) -> usize {
+        let needs_eq = self.jobs.contains(&StartJob::Kick(0.0))
+            || self.continuation == Continuation::Neighbour;
+        let own = self
+            .jobs
+            .iter()
+            .filter(|j| **j != StartJob::Kick(0.0))
+            .count();
+        (usize::from(needs_eq) + own) * self.grid.len()
+    }
+}
+
+/// Runs scenario `s` of `plan`: every start over the grid, start by start
+/// (each in grid order), flattened.
+pub fn run_scenario(
+    case: &Case,
+    vars: &[DesignVar],
+    r: &RobustSpec,
+    plan: &RobustPlan,
+    s: usize,
+) -> Vec<PointOutcome> {
+    match scenario_case(case, vars, r, &plan.scenarios[s]) {
+        Ok(c) => scenario_runs(&c, &plan.grid, &plan.jobs, plan.continuation, r.seed)
+            .0
+            .into_iter()
+            .flatten()
+            .collect(),
+        Err(e) => vec![Err(e); plan.outcomes_per_scenario()],
+    }
+}
+
+/// A certification: one design judged on the full grid (`factor` times
+/// the speeds and uncertain samples; starts doubled from 2). Recorded in
+/// shard files so that `merge` rebuilds the run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CertifyTask {
+    /// The design judged.
+    pub design: RobustDesign,
+    /// Multiplier of speeds and uncertain samples (>= 1).
+    pub factor: usize,
+}
+
+impl CertifyTask {
+    /// The starts of the certification.
+    pub fn starts(&self, r: &RobustSpec) -> Starts {
+        if self.factor >= 2 {
+            r.starts.doubled()
+        } else {
+            r.starts.clone()
+        }
+    }
+}

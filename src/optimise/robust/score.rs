@@ -1,0 +1,234 @@
+//! Scoring a robust design from its scenarios' outcomes: good starts,
+//! stable speeds, the stable window and its margin, the worst-case dynamic
+//! factor, the failures, and the cost that ranks designs.
+
+use super::{scenario_case, RobustDesign, RobustPlan, RobustSpec, Scenario};
+use crate::classify::MotionClass;
+use crate::optimise::{DesignVar, FAILED_DYNAMIC_FACTOR};
+use crate::study::Case;
+use crate::sweep::{PointClass, PointOutcome};
+use serde::{Deserialize, Serialize};
+
+/// A check that failed: where, in which scenario, from which start.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobustFailure {
+    /// Speed, rpm.
+    pub rpm: f64,
+    /// The scenario.
+    pub scenario: Scenario,
+    /// The start.
+    pub start: String,
+    /// Class reached.
+    pub class: PointClass,
+    /// Dynamic factor reached.
+    pub dynamic_factor: Option<f64>,
+}
+
+/// What a robust evaluation found.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobustScore {
+    /// The design.
+    pub design: RobustDesign,
+    /// Every grid speed stable (in every scenario, from the starts allowed)
+    /// across the required window.
+    pub feasible: bool,
+    /// Share of failing checks (scenario x start) inside the required window.
+    pub violation: f64,
+    /// Widest contiguous stable window containing the required one, rpm.
+    pub window: Option<(f64, f64)>,
+    /// Its width, rpm (0 if none).
+    pub width_rpm: f64,
+    /// Smaller distance from the required window to the window's ends, rpm.
+    pub margin_rpm: f64,
+    /// Largest dynamic factor over the window (or the required window when
+    /// infeasible), every scenario and start.
+    pub worst_dynamic_factor: f64,
+    /// The first failing check inside the required window (lowest speed).
+    pub first_failure: Option<RobustFailure>,
+    /// When infeasible: the stable grid speeds from the required window's
+    /// lower end upward, rpm (None if that end itself fails).
+    #[serde(default)]
+    pub partial_window: Option<(f64, f64)>,
+    /// The failures just outside the stable window (below and above).
+    pub nearest_instability: Vec<RobustFailure>,
+    /// Scenarios judged.
+    pub scenarios: usize,
+    /// Starts per speed and scenario.
+    pub starts: usize,
+    /// Grid speeds.
+    pub speeds: usize,
+    /// Point analyses run.
+    pub analyses: usize,
+    /// Cost (lower is better).
+    pub cost: f64,
+}
+
+/// The cost that ranks designs as the module docs say: feasible designs by
+/// window width, then margin, then worst-case dynamic factor (all below 1);
+/// infeasible ones above 10 by their violation.
+pub fn robust_cost(s: &RobustScore, scan_width: f64) -> f64 {
+    let df = s.worst_dynamic_factor.min(FAILED_DYNAMIC_FACTOR);
+    if s.feasible {
+        -(s.width_rpm / scan_width) - 0.1 * (s.margin_rpm / scan_width) + 1e-3 * df
+    } else {
+        10.0 + 10.0 * s.violation + 1e-3 * df
+    }
+}
+
+/// Whether an outcome is good: periodic within the load limit.
+fn good(p: &PointOutcome, limit: Option<f64>) -> bool {
+    p.as_ref().is_ok_and(|p| {
+        matches!(p.class, MotionClass::Periodic(_)) && limit.is_none_or(|l| p.dynamic_factor <= l)
+    })
+}
+
+fn dynamic_factor(p: &PointOutcome) -> f64 {
+    p.as_ref()
+        .map(|p| p.dynamic_factor)
+        .unwrap_or(FAILED_DYNAMIC_FACTOR)
+}
+
+/// Per grid speed of an evaluation: whether it is stable, the largest share
+/// of bad starts over the scenarios, the worst dynamic factor.
+pub fn speed_verdicts(
+    r: &RobustSpec,
+    limit: Option<f64>,
+    plan: &RobustPlan,
+    per: &[Vec<PointOutcome>],
+) -> Vec<(bool, f64, f64)> {
+    let (n, m) = (plan.grid.len(), plan.jobs.len());
+    (0..n)
+        .map(|i| {
+            let bad =
+                |run: &Vec<PointOutcome>| (0..m).filter(|&j| !good(&run[j * n + i], limit)).count();
+            let worst = per.iter().map(bad).max().unwrap_or(0);
+            let df = per
+                .iter()
+                .flat_map(|run| (0..m).map(move |j| dynamic_factor(&run[j * n + i])))
+                .fold(0.0, f64::max);
+            // The same test as the score's stable speeds.
+            let stable = worst as f64 <= r.max_bad_basin * m as f64 + 1e-12;
+            (stable, worst as f64 / m.max(1) as f64, df)
+        })
+        .collect()
+}
+
+/// The score of design `d` from its scenarios' outcomes `per`
+/// ([`run_scenario`](super::run_scenario), in scenario order).
+pub fn score_runs(
+    case: &Case,
+    vars: &[DesignVar],
+    r: &RobustSpec,
+    limit: Option<f64>,
+    d: &RobustDesign,
+    plan: &RobustPlan,
+    per: &[Vec<PointOutcome>],
+) -> RobustScore {
+    let (grid, scen, jobs) = (&plan.grid, &plan.scenarios, &plan.jobs);
+    let analyses = scen
+        .iter()
+        .filter(|sc| scenario_case(case, vars, r, sc).is_ok())
+        .count()
+        * plan.analyses();
+    let n = grid.len();
+    let runs: Vec<Vec<PointOutcome>> = per
+        .iter()
+        .flat_map(|p| p.chunks(n.max(1)).map(<[PointOutcome]>::to_vec))
+        .collect();
+    let pairs: Vec<(usize, usize)> = (0..scen.len())
+        .flat_map(|s| (0..jobs.len()).map(move |j| (s, j)))
+        .collect();
+    let per_scenario = jobs.len().max(1);
+    // A speed is stable when every scenario's bad share is within the limit.
+    let stable: Vec<bool> = (0..grid.len())
+        .map(|i| {
+            (0..scen.len()).all(|s| {
+                let bad = (0..jobs.len())
+                    .filter(|&j| !good(&runs[s * per_scenario + j][i], limit))
+                    .count();
+                bad as f64 <= r.max_bad_basin * jobs.len() as f64 + 1e-12
+            })
+        })
+        .collect();
+    let failure = |i: usize| -> Option<RobustFailure> {
+        pairs.iter().enumerate().find_map(|(k, &(s, j))| {
+            let p = &runs[k][i];
+            (!good(p, limit)).then(|| RobustFailure {
+                rpm: grid[i],
+                scenario: scen[s].clone(),
+                start: jobs[j].name(plan.continuation),
+                class: PointClass::of(p),
+                dynamic_factor: p.as_ref().ok().map(|p| p.dynamic_factor),
+            })
+        })
+    };
+    let (rlo, rhi) = r.required_rpm;
+    let inside: Vec<usize> = (0..grid.len())
+        .filter(|&i| grid[i] >= rlo - 1e-9 && grid[i] <= rhi + 1e-9)
+        .collect();
+    let checks = inside.len() * pairs.len();
+    let failing = inside
+        .iter()
+        .map(|&i| runs.iter().filter(|run| !good(&run[i], limit)).count())
+        .sum::<usize>();
+    let feasible = inside.iter().all(|&i| stable[i]);
+    let worst = |idx: &[usize]| {
+        idx.iter()
+            .flat_map(|&i| runs.iter().map(move |run| dynamic_factor(&run[i])))
+            .fold(0.0, f64::max)
+    };
+    let (window, span, nearest) = if feasible && !inside.is_empty() {
+        let (mut a, mut b) = (inside[0], *inside.last().expect("non-empty"));
+        while a > 0 && stable[a - 1] {
+            a -= 1;
+        }
+        while b + 1 < grid.len() && stable[b + 1] {
+            b += 1;
+        }
+        let mut near = vec![];
+        if a > 0 {
+            near.extend(failure(a - 1));
+        }
+        if b + 1 < grid.len() {
+            near.extend(failure(b + 1));
+        }
+        (Some((grid[a], grid[b])), (a..=b).collect::<Vec<_>>(), near)
+    } else {
+        (None, inside.clone(), vec![])
+    };
+    let partial_window = if feasible || inside.is_empty() || !stable[inside[0]] {
+        None
+    } else {
+        let a = inside[0];
+        let mut b = a;
+        while b + 1 < grid.len() && stable[b + 1] {
+            b += 1;
+        }
+        Some((grid[a], grid[b]))
+    };
+    let width_rpm = window.map_or(0.0, |(a, b)| b - a);
+    let margin_rpm = window.map_or(0.0, |(a, b)| (rlo - a).min(b - rhi));
+    let mut score = RobustScore {
+        design: d.clone(),
+        feasible,
+        violation: if checks > 0 {
+            failing as f64 / checks as f64
+        } else {
+            0.0
+        },
+        window,
+        width_rpm,
+        margin_rpm,
+        worst_dynamic_factor: worst(&span),
+        first_failure: inside.iter().find_map(|&i| failure(i)),
+        partial_window,
+        nearest_instability: nearest,
+        scenarios: scen.len(),
+        starts: jobs.len(),
+        speeds: grid.len(),
+        analyses,
+        cost: 0.0,
+    };
+    score.cost = robust_cost(&score, r.scan_rpm.1 - r.scan_rpm.0);
+    score
+}
