@@ -1,0 +1,189 @@
+//! The mesh load over a recorded motion: the impact regime, the load
+//! statistics (dynamic factor, RMS forces, contact loss, impacts, grazing
+//! margin) gathered step by step, and the contact and damping forces.
+
+use crate::integrate::{hermite, hermite_critical};
+use crate::model::{gap, Contact, GearState, GearSystem, MeshForcing};
+use crate::trajectory::StepView;
+use serde::{Deserialize, Serialize};
+
+/// Impact regime of the mesh over the recorded motion.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ImpactRegime {
+    /// Permanent drive-side contact.
+    NoImpact,
+    /// Contact loss, but never back-side contact.
+    SingleSided,
+    /// Back-side contact occurs.
+    DoubleSided,
+}
+
+impl std::str::FromStr for ImpactRegime {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "no-impact" => Ok(ImpactRegime::NoImpact),
+            "single-sided" => Ok(ImpactRegime::SingleSided),
+            "double-sided" => Ok(ImpactRegime::DoubleSided),
+            other => Err(format!(
+                "`{other}` is not an impact regime (no-impact, single-sided, double-sided)"
+            )),
+        }
+    }
+}
+
+impl std::fmt::Display for ImpactRegime {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            ImpactRegime::NoImpact => "no-impact",
+            ImpactRegime::SingleSided => "single-sided",
+            ImpactRegime::DoubleSided => "double-sided",
+        })
+    }
+}
+
+/// Mesh-load statistics over the recorded motion (forces per `k_m b`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LoadStats {
+    /// `max(contact force) / F_n,static`.
+    pub dynamic_factor: f64,
+    /// Largest total mesh force (contact + damping).
+    pub max_force: f64,
+    /// RMS of the total mesh force.
+    pub rms_force: f64,
+    /// Largest tooth contact force `kappa g(Delta)` (zero in the gap).
+    pub max_contact_force: f64,
+    /// RMS of the contact force.
+    pub rms_contact_force: f64,
+    /// Largest magnitude of the damping force `2 zeta_m Delta'`.
+    pub max_damping_force: f64,
+    /// Static mesh force `F_m / cc`.
+    pub static_force: f64,
+    /// Fraction of time in contact loss (`|Delta| <= 1`).
+    pub contact_loss_fraction: f64,
+    /// Fraction of time in back-side contact (`Delta < -1`).
+    pub backside_contact_fraction: f64,
+    /// Entries into drive-side contact from the gap, per mesh period.
+    pub drive_impacts_per_period: f64,
+    /// Entries into back-side contact from the gap, per mesh period.
+    pub back_impacts_per_period: f64,
+    /// Impact regime.
+    pub impact_regime: ImpactRegime,
+    /// Smallest `|Delta| - 1` of a motion without impact: the distance to
+    /// grazing (None when the mesh opens).
+    pub grazing_margin: Option<f64>,
+}
+
+/// Load statistics gathered step by step over a record.
+#[derive(Default)]
+pub(super) struct LoadAccumulator {
+    max_total: f64,
+    total2_dt: f64,
+    max_contact: f64,
+    contact2_dt: f64,
+    max_damping: f64,
+    time: f64,
+    gap_time: f64,
+    back_time: f64,
+    drive_impacts: u64,
+    back_impacts: u64,
+    min_margin: f64,
+    last: Option<Contact>,
+}
+
+impl LoadAccumulator {
+    pub(super) fn new() -> Self {
+        Self {
+            min_margin: f64::INFINITY,
+            ..Default::default()
+        }
+    }
+
+    /// Adds one committed step.
+    pub(super) fn step(&mut self, sys: &GearSystem, st: &StepView<'_, GearSystem, 10>) {
+        // A step starts where the previous one ended: its start contact is
+        // the previous end contact, computed once.
+        let c0 = self
+            .last
+            .unwrap_or_else(|| sys.contact(st.f_start, st.x_start));
+        let c1 = sys.contact(st.f_end, st.x_end);
+        let h = st.h;
+        self.time += h;
+        match c0 {
+            Contact::Gap => self.gap_time += h,
+            Contact::Back => self.back_time += h,
+            Contact::Drive => {}
+        }
+        let (pc, pd) = forces(sys, st.f_end, st.x_end);
+        let p = pc + pd;
+        self.max_total = self.max_total.max(p);
+        self.total2_dt += p * p * h;
+        self.max_contact = self.max_contact.max(pc);
+        self.contact2_dt += pc * pc * h;
+        self.max_damping = self.max_damping.max(pd.abs());
+        if self.last == Some(Contact::Gap) {
+            match c1 {
+                Contact::Drive => self.drive_impacts += 1,
+                Contact::Back => self.back_impacts += 1,
+                Contact::Gap => {}
+            }
+        }
+        self.last = Some(c1);
+        // Distance to grazing: |Delta| - 1 at the step end and at interior
+        // minima of the cubic Hermite model of Delta over the step.
+        let (da, db) = (
+            sys.deflection(st.f_start, st.x_start),
+            sys.deflection(st.f_end, st.x_end),
+        );
+        let (ra, rb) = (
+            h * sys.deflection_rate(st.f_start, st.x_start),
+            h * sys.deflection_rate(st.f_end, st.x_end),
+        );
+        let mut m = db.abs() - 1.0;
+        for t in hermite_critical(da, ra, db, rb) {
+            if t.is_finite() {
+                m = m.min(hermite(da, ra, db, rb, t).abs() - 1.0);
+            }
+        }
+        self.min_margin = self.min_margin.min(m);
+    }
+
+    /// The statistics of the steps added, over `periods` mesh periods.
+    pub(super) fn finish(&self, static_force: f64, periods: usize) -> LoadStats {
+        let frac = |x: f64| if self.time > 0.0 { x / self.time } else { 0.0 };
+        let (cl, bs) = (frac(self.gap_time), frac(self.back_time));
+        let impact_regime = if bs > 0.0 {
+            ImpactRegime::DoubleSided
+        } else if cl > 0.0 {
+            ImpactRegime::SingleSided
+        } else {
+            ImpactRegime::NoImpact
+        };
+        let per = |n: u64| n as f64 / periods.max(1) as f64;
+        LoadStats {
+            dynamic_factor: self.max_contact / static_force,
+            max_force: self.max_total,
+            rms_force: frac(self.total2_dt).sqrt(),
+            max_contact_force: self.max_contact,
+            rms_contact_force: frac(self.contact2_dt).sqrt(),
+            max_damping_force: self.max_damping,
+            static_force,
+            contact_loss_fraction: cl,
+            backside_contact_fraction: bs,
+            drive_impacts_per_period: per(self.drive_impacts),
+            back_impacts_per_period: per(self.back_impacts),
+            impact_regime,
+            grazing_margin: (impact_regime == ImpactRegime::NoImpact
+                && self.min_margin.is_finite())
+            .then_some(self.min_margin),
+        }
+    }
+}
+
+/// Contact force `kappa g(Delta)` and damping force `2 zeta_m Delta'`
+/// (dimensionless).
+pub fn forces(sys: &GearSystem, f: &MeshForcing, x: &GearState) -> (f64, f64) {
+    let contact = f.kappa * gap(sys.deflection(f, x));
+    (contact, sys.mesh_force(f, x) - contact)
+}

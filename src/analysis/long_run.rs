@@ -1,0 +1,158 @@
+//! Step 3 of the verdict, the long run: records from the settled state
+//! (step *record*), confirmed by shooting (step *confirm*) and extended
+//! while unresolved (step *extend*), and the result of a verdict the long
+//! run decides.
+
+use super::record::{no_spectrum, observe, Observed, Totals};
+use super::verdict::{approach, confirm, periodic_verdict};
+use super::{Evidence, LleMethod, PointContext, PointResult, Search};
+use crate::classify::{decide, Decision, MotionClass};
+use crate::model::GearState;
+use crate::trajectory::DynamicsError;
+
+/// Where the next record of the long run starts and how long it runs.
+pub(super) struct Schedule {
+    /// Start state.
+    pub(super) start: GearState,
+    /// Transient mesh periods before the record.
+    pub(super) transient: usize,
+    /// Recorded mesh periods.
+    pub(super) periods: usize,
+    /// Times the record was extended.
+    pub(super) extensions: usize,
+}
+
+impl Schedule {
+    /// Step *extend*: the record so far (ending at `end`) becomes
+    /// transient; the record doubles.
+    fn extend(&mut self, end: GearState, totals: &mut Totals) {
+        self.start = end;
+        self.transient = 0;
+        totals.transient += self.periods;
+        self.periods *= 2;
+        self.extensions += 1;
+    }
+}
+
+/// The long run from `start` with `transient_left` transient periods of the
+/// plan (module docs, step 3): recorded, classified, confirmed by shooting
+/// and extended while unresolved, up to `record_periods_max` (and
+/// `transient_periods_max`).
+pub(super) fn long_run(
+    p: PointContext<'_>,
+    mut s: Search<'_>,
+    start: GearState,
+    transient_left: usize,
+) -> Result<PointResult, DynamicsError> {
+    let solver = p.solver;
+    let use_shooting = p.use_shooting();
+    let record_max = solver.record_periods_max.max(solver.record_periods);
+    let periods = solver.record_periods;
+    // After shooting, periodic motion is decided; the long run needs only
+    // to reach a non-periodic attractor, so it keeps a short transient and
+    // relies on extension when its record does not settle.
+    let transient = if use_shooting {
+        transient_left.min(solver.settle_periods)
+    } else {
+        transient_left
+    };
+    let mut run = Schedule {
+        start,
+        transient,
+        periods,
+        extensions: 0,
+    };
+    loop {
+        let obs = observe(&p, &mut s, &run)?;
+        let mut decision = decide(&obs.ind, p.cs);
+        if let (true, MotionClass::Periodic(n)) = (use_shooting, decision.class) {
+            // Confirm by shooting from the end of the record.
+            match confirm(&p, &mut s, &obs.rec, n, decision) {
+                Ok(orbit) => {
+                    s.totals.transient += run.periods;
+                    return periodic_verdict(p, s, orbit, run.extensions);
+                }
+                Err(revised) => decision = revised,
+            }
+        }
+        if use_shooting
+            && decision.class == MotionClass::Unresolved
+            && obs.ind.repeat_period.is_none()
+            && obs.ind.lle <= p.cs.lle_tolerance
+        {
+            if let Some(orbit) = approach(&p, &mut s, &obs.rec)? {
+                s.totals.transient += run.periods;
+                return periodic_verdict(p, s, orbit, run.extensions);
+            }
+        }
+        let room = run.periods * 2 <= record_max
+            && s.totals.transient + run.periods
+                <= solver.transient_periods_max.max(p.plan.transient_periods);
+        if decision.class == MotionClass::Unresolved && room && solver.lyapunov {
+            run.extend(obs.rec.final_state, &mut s.totals);
+            continue;
+        }
+        return Ok(long_run_verdict(p, s, obs, decision, &run));
+    }
+}
+
+/// The result of a verdict the long run decides: the record, its
+/// indicators and spectrum; the plan as run (the transient and the record
+/// actually integrated).
+fn long_run_verdict(
+    p: PointContext<'_>,
+    s: Search<'_>,
+    obs: Observed,
+    decision: Decision,
+    run: &Schedule,
+) -> PointResult {
+    let PointContext {
+        groups,
+        omega,
+        mut plan,
+        modes,
+        ..
+    } = p;
+    let Search {
+        strobe,
+        orbits,
+        failed,
+        totals,
+    } = s;
+    let Observed { rec, ind, spectrum } = obs;
+    let (periods, extensions) = (run.periods, run.extensions);
+    plan.transient_periods = totals.transient;
+    plan.record_periods = periods;
+    let (spectrum, peaks, broadband_fraction) = spectrum.unwrap_or_else(no_spectrum);
+    PointResult {
+        omega,
+        rpm: groups.scale.as_ref().map(|s| s.rpm(omega)),
+        plan,
+        modes,
+        lle_method: if rec.lle.is_some() {
+            LleMethod::Benettin
+        } else {
+            LleMethod::None
+        },
+        lle: rec.lle,
+        class: decision.class,
+        orbit: None,
+        evidence: Evidence {
+            decision,
+            indicators: Some(ind),
+            orbits,
+            failed_shooting: failed,
+            extensions,
+        },
+        poincare: rec.poincare,
+        poincare_tau0: rec.poincare_tau0,
+        samples: rec.samples,
+        load: rec.load,
+        spectrum,
+        peaks,
+        broadband_fraction,
+        final_state: rec.final_state,
+        steps: totals.steps + strobe.steps(),
+        switches: totals.switches,
+    }
+}

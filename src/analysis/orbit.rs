@@ -1,0 +1,136 @@
+//! Periodic orbits by shooting: the candidate periods of settled Poincaré
+//! points, shooting for an orbit (reduced to its least period, with its
+//! Floquet multipliers), and whether a trajectory is attracted by a stable
+//! orbit (step *attract* of the verdict).
+
+use super::OrbitReport;
+use crate::model::{GearState, GearSystem};
+use crate::shooting::{shoot, Floquet, ShootingSettings, StrobeMap};
+use crate::trajectory::DynamicsError;
+
+/// An orbit found by shooting: its report and its Poincaré points.
+pub(super) type Orbit = (OrbitReport, Vec<GearState>);
+
+/// Least period of an orbit's points (a divisor of n with which they repeat).
+fn least_period(points: &[GearState], tol: f64) -> usize {
+    let n = points.len();
+    let scale = 1.0 + points.iter().map(|p| p.amax()).fold(0.0, f64::max);
+    (1..n)
+        .filter(|d| n % d == 0)
+        .find(|&d| (0..n).all(|k| (points[(k + d) % n] - points[k]).amax() <= tol * scale))
+        .unwrap_or(n)
+}
+
+/// Distance of `x` to the nearest of `points`.
+fn distance(x: &GearState, points: &[GearState]) -> f64 {
+    points
+        .iter()
+        .map(|p| (x - p).amax())
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Periods to try shooting with, from settled Poincaré points: 1, then the
+/// (at most two) smallest periods with which the points nearly repeat
+/// (return distance below 5 % of their spread).
+pub(super) fn candidates(points: &[GearState], max_period: usize) -> Vec<usize> {
+    let mut out = vec![1];
+    let m = points.len();
+    if m < 4 {
+        return out;
+    }
+    let mean = points.iter().fold(GearState::zeros(), |a, p| a + p) / m as f64;
+    let spread = points.iter().map(|p| (p - mean).amax()).fold(0.0, f64::max);
+    for n in 2..=max_period.min(m / 2) {
+        let d = (0..m - n)
+            .map(|k| (points[k + n] - points[k]).amax())
+            .fold(0.0, f64::max);
+        if d <= 0.05 * spread && !out.iter().any(|p| n % p == 0 && *p > 1) {
+            out.push(n);
+            if out.len() >= 3 {
+                break;
+            }
+        }
+    }
+    out
+}
+
+/// Shoots for a period-`n` orbit from `x`; on success the report (least
+/// period, multipliers) and the orbit's points.
+pub(super) fn shoot_orbit(
+    strobe: &mut StrobeMap<'_, GearSystem, 10>,
+    x: &GearState,
+    n: usize,
+    settings: &ShootingSettings,
+    tol: f64,
+    mesh_period: f64,
+) -> Result<Orbit, String> {
+    let o = shoot(strobe, x, n, settings).map_err(|e| e.to_string())?;
+    let least = least_period(&o.points, tol);
+    let (points, monodromy) = if least < n {
+        let p = o.points[..least].to_vec();
+        let (_, m) = strobe
+            .map_with_jacobian(&p[0], least)
+            .map_err(|e| e.to_string())?;
+        (p, m)
+    } else {
+        (o.points, o.monodromy)
+    };
+    let floquet = Floquet::of(&monodromy, least as f64 * mesh_period);
+    Ok((
+        OrbitReport {
+            period: least,
+            floquet,
+            residual: o.residual,
+            iterations: o.iterations,
+            attracting: false,
+        },
+        points,
+    ))
+}
+
+/// Whether the trajectory from `x` is attracted by the stable `orbit`:
+/// followed in chunks of 8 periods (at most `budget` periods), it must come
+/// within the Poincaré tolerance of the orbit, or within 1e-3 of it while
+/// shrinking at least as fast as half the rate the largest multiplier
+/// predicts (the linear regime, where a stable orbit's attraction is
+/// certain). It fails when the distance makes no new minimum for three
+/// chunks, or the budget runs out.
+pub(super) fn attracted(
+    strobe: &mut StrobeMap<'_, GearSystem, 10>,
+    x: &GearState,
+    orbit: &[GearState],
+    max_modulus: f64,
+    tol: f64,
+    budget: usize,
+) -> Result<bool, DynamicsError> {
+    let scale = 1.0 + orbit.iter().map(|p| p.amax()).fold(0.0, f64::max);
+    let chunk = 8;
+    // Per chunk of periods the distance shrinks by |mu|max^(chunk / n).
+    let predicted = max_modulus.powf(chunk as f64 / orbit.len() as f64);
+    let mut d = distance(x, orbit);
+    let mut best = d;
+    let mut stale = 0;
+    let mut x = *x;
+    let mut used = 0;
+    loop {
+        if d <= tol * scale {
+            return Ok(true);
+        }
+        if used >= budget || stale >= 3 {
+            return Ok(false);
+        }
+        x = strobe.map(&x, chunk)?;
+        used += chunk;
+        let dn = distance(&x, orbit);
+        if dn <= 1e-3 * scale && dn <= (0.5 + 0.5 * predicted) * d {
+            return Ok(true);
+        }
+        if dn < best {
+            best = dn;
+            stale = 0;
+        } else {
+            stale += 1;
+        }
+        d = dn;
+    }
+}

@@ -1,0 +1,135 @@
+//! What the analysis of a point yields: the [`PointResult`] with its
+//! verdict's [`Evidence`], the [`OrbitReport`] of an orbit found by
+//! shooting, how the LLE was obtained, and where the integration starts
+//! ([`InitialState`]).
+
+use super::{LoadStats, PointPlan};
+use crate::classify::{Decision, Indicators, MotionClass};
+use crate::lyapunov::LleEstimate;
+use crate::model::{GearState, GearSystem, Modes};
+use crate::shooting::Floquet;
+use crate::spectrum::{Peak, Spectrum};
+use serde::{Deserialize, Serialize};
+
+/// How the LLE of a point was obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LleMethod {
+    /// The Floquet exponent of a stable periodic orbit (exact).
+    Floquet,
+    /// Benettin's average over the record.
+    Benettin,
+    /// Not computed.
+    None,
+}
+
+/// A periodic orbit found by shooting, as reported.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct OrbitReport {
+    /// Least period n (mesh periods).
+    pub period: usize,
+    /// Floquet multipliers and exponent.
+    pub floquet: Floquet,
+    /// Final Newton residual `max |P^n(x) - x|`.
+    pub residual: f64,
+    /// Newton iterations.
+    pub iterations: usize,
+    /// Whether the orbit is stable and the trajectory contracts onto it.
+    pub attracting: bool,
+}
+
+/// The evidence behind a verdict.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Evidence {
+    /// The verdict and the tests that fired.
+    pub decision: Decision,
+    /// Indicators of the long-run record (None when shooting decided).
+    pub indicators: Option<Indicators>,
+    /// Every orbit shooting found (the attractor, and unstable ones).
+    pub orbits: Vec<OrbitReport>,
+    /// Shooting attempts that failed: `(period, why)`.
+    pub failed_shooting: Vec<(usize, String)>,
+    /// Times an unresolved record was extended.
+    pub extensions: usize,
+}
+
+/// Where a point's integration starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum InitialState {
+    /// The static equilibrium at mean stiffness.
+    Equilibrium,
+    /// The equilibrium with this added to X' (dimensionless): a kick of the
+    /// order of 1 opens the mesh, so the start can land on another attractor
+    /// where several coexist.
+    Kicked(f64),
+    /// A given state (dimensionless, for this point's scales).
+    State(GearState),
+}
+
+impl InitialState {
+    /// The start state for `sys`.
+    pub fn state(&self, sys: &GearSystem) -> GearState {
+        match self {
+            InitialState::Equilibrium => sys.static_equilibrium(),
+            InitialState::Kicked(k) => {
+                let mut x = sys.static_equilibrium();
+                x[5] += k;
+                x
+            }
+            InitialState::State(x) => *x,
+        }
+    }
+
+    /// `Equilibrium` for a zero kick, else `Kicked`.
+    pub fn kicked(kick: f64) -> Self {
+        if kick == 0.0 {
+            InitialState::Equilibrium
+        } else {
+            InitialState::Kicked(kick)
+        }
+    }
+}
+
+/// Everything computed for one operating point.
+#[derive(Debug, Clone)]
+pub struct PointResult {
+    /// Mesh frequency ratio Omega.
+    pub omega: f64,
+    /// Pinion speed, rpm (when the model has physical scales).
+    pub rpm: Option<f64>,
+    /// Grid and transient used (the transient and record actually run).
+    pub plan: PointPlan,
+    /// Linear modes in contact.
+    pub modes: Modes,
+    /// LLE (when computed): the Floquet exponent of a periodic verdict.
+    pub lle: Option<LleEstimate>,
+    /// How the LLE was obtained.
+    pub lle_method: LleMethod,
+    /// Motion class.
+    pub class: MotionClass,
+    /// The periodic orbit of a periodic verdict (from shooting).
+    pub orbit: Option<OrbitReport>,
+    /// What the verdict rests on.
+    pub evidence: Evidence,
+    /// Poincaré points (one per mesh period; the orbit's n points for a
+    /// periodic verdict by shooting).
+    pub poincare: Vec<GearState>,
+    /// Tau of the first Poincaré point.
+    pub poincare_tau0: f64,
+    /// Time history `(tau, state)`, uniformly sampled.
+    pub samples: Vec<(f64, GearState)>,
+    /// Mesh load.
+    pub load: LoadStats,
+    /// Power spectrum of the dynamic transmission error X, in mesh orders.
+    pub spectrum: Spectrum,
+    /// Strongest spectral lines.
+    pub peaks: Vec<Peak>,
+    /// Fraction of spectral power outside the strongest lines.
+    pub broadband_fraction: f64,
+    /// State at the end (a section time; a continuation start for the next point).
+    pub final_state: GearState,
+    /// Committed RK4 steps.
+    pub steps: u64,
+    /// Located backlash switches.
+    pub switches: u64,
+}
