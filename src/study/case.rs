@@ -10,7 +10,7 @@
 //!
 //! [`Knob`]: super::keys::Knob
 
-use super::keys::{OMEGA_MAX, OMEGA_MIN};
+use super::limits::{OMEGA_MAX, OMEGA_MIN};
 use crate::analysis::SolverSettings;
 use crate::classify::ClassifySettings;
 use crate::model::{Groups, Physical, Scale};

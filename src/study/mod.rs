@@ -22,6 +22,7 @@ pub mod case;
 pub mod document;
 pub mod error;
 pub mod keys;
+mod limits;
 pub mod schema;
 pub mod suite;
 mod validate;
@@ -29,7 +30,8 @@ mod validate;
 pub use case::Case;
 pub use document::{Document, Override};
 pub use error::{ErrorKind, Location, Origin, StudyError};
-pub use keys::{Knob, OMEGA_MAX, OMEGA_MIN};
+pub use keys::Knob;
+pub use limits::{OMEGA_MAX, OMEGA_MIN};
 pub use schema::AnalysisKind;
 pub use suite::Suite;
 

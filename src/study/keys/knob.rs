@@ -1,0 +1,179 @@
+//! The [`Knob`]: a parameter handle resolved once from a name, which sets a
+//! value on a validated [`Case`] and reads it back, and how it is written
+//! to and read from result files.
+
+use super::field::{get, set};
+use super::table::{def, Family, KeyDef, Range};
+use super::{Field, OMEGA_MAX, OMEGA_MIN};
+use crate::study::case::{Case, Pair};
+use crate::study::error::num;
+
+/// A parameter handle: what a sweep, map axis or design variable moves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Knob {
+    /// Mesh frequency ratio Omega.
+    Omega,
+    /// Pinion speed, rpm.
+    Rpm,
+    /// A numeric study key.
+    Key(&'static KeyDef),
+}
+
+impl Knob {
+    /// Resolves a parameter name for `case`: `omega`, `rpm`, `damping` (mesh
+    /// damping ratio), `backlash` (half backlash, mm), `total_backlash` (um),
+    /// or a numeric dotted study key.
+    pub fn resolve(name: &str, case: &Case) -> Result<Knob, String> {
+        let physical = matches!(case.pair, Pair::Physical(_));
+        let key = match name {
+            "omega" => return Ok(Knob::Omega),
+            "rpm" if case.rpm_per_omega().is_some() => return Ok(Knob::Rpm),
+            "rpm" => return Err("`rpm` needs physical scales; this dimensionless study has none (use `omega`)".into()),
+            "damping" if physical => "mesh.damping_ratio",
+            "damping" => "dimensionless.zeta_m",
+            "backlash" if physical => "mesh.half_backlash_mm",
+            "total_backlash" if physical => "mesh.total_backlash_um",
+            "backlash" | "total_backlash" => return Err(format!("`{name}` needs a physical study (in a dimensionless one, b is the length unit)")),
+            key if key.contains('.') => key,
+            other => {
+                return Err(format!(
+                    "unknown parameter `{other}`; accepted: omega, rpm, damping, backlash, total_backlash, or a numeric dotted study key such as mesh.damping_ratio"
+                ))
+            }
+        };
+        let d = def(key).ok_or_else(|| {
+            format!("`{key}` is not a numeric study key; accepted: omega, rpm, damping, backlash, total_backlash, or a numeric key listed in docs/study-keys.md")
+        })?;
+        match (d.family, physical) {
+            (Family::Dimensionless, true) => Err(format!(
+                "`{key}` belongs to [dimensionless] groups; this study gives physical parameters"
+            )),
+            (Family::Physical, false) => Err(format!(
+                "`{key}` is a physical parameter; this study gives [dimensionless] groups"
+            )),
+            _ if d.field == Field::GearDrawing => Err(format!(
+                "`{key}` is a key of the [gear] drawing, which is derived once; sweep a model key instead (e.g. backlash, damping, mesh.stiffness_n_per_m)"
+            )),
+            _ if d.field == Field::DimUnits => Err(format!(
+                "`{key}` only sets the physical units of a dimensionless study, not its dynamics; sweep a dimensionless group instead"
+            )),
+            _ => Ok(Knob::Key(d)),
+        }
+    }
+
+    /// The knob of a dotted key name or `omega` / `rpm`, without a case
+    /// (reading results back).
+    pub fn by_name(name: &str) -> Option<Knob> {
+        match name {
+            "omega" => Some(Knob::Omega),
+            "rpm" => Some(Knob::Rpm),
+            k => def(k).map(Knob::Key),
+        }
+    }
+
+    /// Short name for CSV headers and records (`omega`, `rpm` or the key).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Knob::Omega => "omega",
+            Knob::Rpm => "rpm",
+            Knob::Key(d) => d.key,
+        }
+    }
+
+    /// Axis label with unit.
+    pub fn label(&self) -> String {
+        match self {
+            Knob::Omega => "Omega = w_mesh / w_n".into(),
+            Knob::Rpm => "pinion speed (rpm)".into(),
+            Knob::Key(d) => match d.key {
+                "mesh.damping_ratio" | "dimensionless.zeta_m" => "mesh damping ratio zeta_m".into(),
+                "mesh.half_backlash_mm" => "half backlash b (mm)".into(),
+                "mesh.total_backlash_um" => "total backlash 2b (um)".into(),
+                other => other.to_string(),
+            },
+        }
+    }
+
+    /// Whether the value is a speed (intervals get rpm bounds).
+    pub fn is_speed(&self) -> bool {
+        matches!(self, Knob::Omega | Knob::Rpm)
+    }
+
+    /// Whether the knob takes whole numbers only.
+    pub fn is_whole(&self) -> bool {
+        matches!(self, Knob::Key(d) if d.is_whole())
+    }
+
+    /// The accepted values of the knob itself (before derived checks).
+    pub fn range(&self) -> Range {
+        match self {
+            Knob::Omega => Range::closed(OMEGA_MIN, OMEGA_MAX),
+            Knob::Rpm => Range::open_closed(0.0, 1e7),
+            Knob::Key(d) => d.range,
+        }
+    }
+
+    fn what(&self) -> &'static str {
+        match self {
+            Knob::Omega => "mesh frequency ratio Omega",
+            Knob::Rpm => "pinion speed (rpm)",
+            Knob::Key(d) => d.what,
+        }
+    }
+
+    /// `case` with this knob at `v`, validated: `v` in the knob's range and
+    /// every derived quantity in its own. The error says why, in one line.
+    pub fn apply(&self, case: &Case, v: f64) -> Result<Case, String> {
+        if !self.range().accepts(v) {
+            return Err(format!(
+                "{} = {} is out of range; accepted: {}",
+                self.what(),
+                num(v),
+                self.range().accepted()
+            ));
+        }
+        let mut c = case.clone();
+        set(&mut c, self, v)?;
+        c.derive().map_err(|e| e.message)?;
+        Ok(c)
+    }
+
+    /// The knob's current value in `case` (through the key's alternative
+    /// unit when the study states the other one).
+    pub fn get(&self, case: &Case) -> Option<f64> {
+        get(case, self)
+    }
+}
+
+impl serde::Serialize for Knob {
+    /// `"omega"`, `"rpm"` or `{"key": "<dotted key>"}`.
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        match self {
+            Knob::Omega => s.serialize_str("omega"),
+            Knob::Rpm => s.serialize_str("rpm"),
+            Knob::Key(d) => {
+                let mut m = s.serialize_map(Some(1))?;
+                m.serialize_entry("key", d.key)?;
+                m.end()
+            }
+        }
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Knob {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(serde::Deserialize)]
+        #[serde(untagged)]
+        enum Repr {
+            Name(String),
+            Key { key: String },
+        }
+        let name = match Repr::deserialize(d)? {
+            Repr::Name(n) => n,
+            Repr::Key { key } => key,
+        };
+        Knob::by_name(&name)
+            .ok_or_else(|| serde::de::Error::custom(format!("unknown parameter `{name}`")))
+    }
+}
