@@ -1,0 +1,190 @@
+//! The figures of a sweep: the bifurcation diagram over the LLE curve, and
+//! the dynamic factor over speed with ISO 6336-1 K_v.
+
+use super::classes::{class_colour, class_label, sorted_labels};
+use super::columns::kv_model;
+use crate::plot::{Figure, Mark, Panel, Series, PALETTE};
+use crate::study::Study;
+use crate::sweep::{DirectionRun, PointOutcome, Start, SweepSpec};
+
+/// Poincaré points per swept value drawn in the bifurcation diagram (the
+/// last ones recorded; `bifurcation.csv` keeps them all).
+pub const BIFURCATION_POINTS: usize = 100;
+
+/// The class labels of a run, in legend order.
+fn run_labels(run: &DirectionRun) -> Vec<String> {
+    sorted_labels(
+        run.points
+            .iter()
+            .map(class_label)
+            .collect::<Vec<_>>()
+            .iter(),
+    )
+}
+
+/// `(value, X)` of the last Poincaré points of the kept points of a run.
+fn cloud(run: &DirectionRun, keep: impl Fn(&PointOutcome) -> bool) -> Vec<(f64, f64)> {
+    run.values
+        .iter()
+        .zip(&run.points)
+        .filter(|(_, p)| keep(p))
+        .filter_map(|(v, p)| p.as_ref().ok().map(|p| (v, p)))
+        .flat_map(|(v, p)| {
+            p.poincare
+                .iter()
+                .rev()
+                .take(BIFURCATION_POINTS)
+                .map(move |q| (*v, q.0))
+        })
+        .collect()
+}
+
+/// `(value, LLE)` of the kept points of a run.
+fn lle_curve(run: &DirectionRun, keep: impl Fn(&PointOutcome) -> bool) -> Vec<(f64, f64)> {
+    run.values
+        .iter()
+        .zip(&run.points)
+        .filter(|(_, p)| keep(p))
+        .filter_map(|(v, p)| p.as_ref().ok().and_then(|p| p.lle.map(|l| (*v, l))))
+        .collect()
+}
+
+/// The bifurcation diagram of X over the LLE curve.
+pub fn bifurcation_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]) -> Figure {
+    let both = runs.len() > 1;
+    let vals = runs.iter().flat_map(|r| r.values.iter().copied());
+    let lo = vals.clone().fold(f64::INFINITY, f64::min);
+    let hi = vals.fold(f64::NEG_INFINITY, f64::max);
+    let x_range = if hi > lo { Some((lo, hi)) } else { None };
+    let mut top = vec![];
+    let mut bottom = vec![];
+    for (d, run) in runs.iter().enumerate() {
+        let dname = run.direction.name();
+        if both {
+            top.push(Series {
+                label: format!("Poincaré X, sweep {dname}"),
+                points: cloud(run, |_| true),
+                color: PALETTE[d],
+                mark: Mark::Dots(1),
+            });
+        } else {
+            for l in run_labels(run) {
+                top.push(Series {
+                    label: l.clone(),
+                    points: cloud(run, |p| class_label(p) == l),
+                    color: class_colour(&l),
+                    mark: Mark::Dots(1),
+                });
+            }
+        }
+        bottom.push(Series {
+            label: if both {
+                format!("LLE, sweep {dname}")
+            } else {
+                "LLE".into()
+            },
+            points: lle_curve(run, |_| true),
+            color: if both { PALETTE[d] } else { PALETTE[6] },
+            mark: Mark::Line(if both { 2 } else { 1 }),
+        });
+    }
+    if !both {
+        if let Some(run) = runs.first() {
+            for l in run_labels(run) {
+                bottom.push(Series {
+                    label: String::new(),
+                    points: lle_curve(run, |p| class_label(p) == l),
+                    color: class_colour(&l),
+                    mark: Mark::Dots(3),
+                });
+            }
+        }
+    }
+    if let Some((a, b)) = x_range {
+        bottom.push(Series {
+            label: String::new(),
+            points: vec![(a, 0.0), (b, 0.0)],
+            color: (120, 120, 120),
+            mark: Mark::Line(1),
+        });
+    }
+    let start = match spec.start {
+        Start::Continue => "continuation",
+        Start::Fresh => "fresh start per point",
+    };
+    Figure {
+        title: format!(
+            "{} — bifurcation diagram and LLE over {} ({start})",
+            study.name,
+            spec.axis.param.label()
+        ),
+        size: (1200, 900),
+        panels: vec![
+            Panel {
+                caption: "Poincaré section (once per mesh period)".into(),
+                x_label: spec.axis.param.label(),
+                y_label: "X = x / b".into(),
+                series: top,
+                x_range,
+                weight: 1.6,
+            },
+            Panel {
+                caption: "Largest Lyapunov exponent".into(),
+                x_label: spec.axis.param.label(),
+                y_label: "LLE (per tau = w_n t)".into(),
+                series: bottom,
+                x_range,
+                weight: 1.0,
+            },
+        ],
+    }
+}
+
+/// Dynamic factor over speed per direction, with ISO 6336-1 K_v (method B)
+/// when the study has a drawing with an accuracy grade.
+pub fn dynamic_factor_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]) -> Figure {
+    let mut series = vec![];
+    for (d, run) in runs.iter().enumerate() {
+        series.push(Series {
+            label: format!("nonlinear model, sweep {}", run.direction.name()),
+            points: run
+                .values
+                .iter()
+                .zip(&run.points)
+                .filter_map(|(v, p)| p.as_ref().ok().map(|p| (*v, p.dynamic_factor)))
+                .collect(),
+            color: PALETTE[d],
+            mark: Mark::Line(2),
+        });
+    }
+    if let (Some(kv), Some(run)) = (kv_model(study), runs.first()) {
+        series.push(Series {
+            label: "ISO 6336-1 K_v (method B)".into(),
+            points: run
+                .values
+                .iter()
+                .zip(&run.points)
+                .filter_map(|(v, p)| {
+                    p.as_ref()
+                        .ok()
+                        .and_then(|p| p.rpm)
+                        .map(|r| (*v, kv.at(r).kv))
+                })
+                .collect(),
+            color: PALETTE[6],
+            mark: Mark::Line(1),
+        });
+    }
+    Figure {
+        title: format!("{} — dynamic factor over speed", study.name),
+        size: (1100, 600),
+        panels: vec![Panel {
+            caption: "max tooth contact force / static force".into(),
+            x_label: spec.axis.param.label(),
+            y_label: "dynamic factor".into(),
+            series,
+            x_range: None,
+            weight: 1.0,
+        }],
+    }
+}

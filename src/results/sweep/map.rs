@@ -1,0 +1,249 @@
+//! The result files of a 2-D map: the cells of `map.csv`, `summary.json`,
+//! the heat maps of class, LLE and dynamic factor (on given or the map's own
+//! colour scales), and [`write_map`], which writes them.
+
+use super::classes::{class_colour, class_label, sorted_labels};
+use super::columns::{kv_model, FailedPoint, PointColumns, POINT_HEADER};
+use crate::geometry::KvModel;
+use crate::plot::{diverging, sequential, write_heatmap, HeatMap};
+use crate::results::{
+    create_dir, csv_text, parse_req, write_json, write_text, CsvRow, OutputError, ParameterRecord,
+};
+use crate::study::Study;
+use crate::sweep::{MapResult, MapSpec, PointOutcome, SweepPoint};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// One cell of `map.csv`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MapCell {
+    /// X value.
+    pub x: f64,
+    /// Y value.
+    pub y: f64,
+    /// The point.
+    #[serde(flatten)]
+    pub point: PointColumns,
+}
+
+impl CsvRow for MapCell {
+    fn header() -> String {
+        format!("x,y,{POINT_HEADER}")
+    }
+    fn to_csv(&self) -> String {
+        format!("{:.9e},{:.9e},{}", self.x, self.y, self.point.to_csv())
+    }
+    fn from_csv(f: &[&str]) -> Result<Self, String> {
+        Ok(Self {
+            x: parse_req(f[0], "x")?,
+            y: parse_req(f[1], "y")?,
+            point: PointColumns::from_csv(&f[2..])?,
+        })
+    }
+}
+
+/// The cells of `map.csv`, row by row.
+pub fn map_cells(m: &MapResult, kv: Option<&KvModel>) -> Vec<MapCell> {
+    m.cells
+        .iter()
+        .enumerate()
+        .flat_map(|(j, row)| {
+            row.iter().enumerate().map(move |(i, p)| MapCell {
+                x: m.x[i],
+                y: m.y[j],
+                point: PointColumns::of(p, kv),
+            })
+        })
+        .collect()
+}
+
+/// `map.csv` text (without ISO K_v).
+pub fn map_csv(m: &MapResult) -> String {
+    csv_text(&map_cells(m, None))
+}
+
+/// `summary.json` of a map.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct MapSummary {
+    /// Study name.
+    pub study: String,
+    /// The map axes.
+    pub map: MapSpec,
+    /// Cells per class.
+    pub class_counts: BTreeMap<String, usize>,
+    /// Cells that failed.
+    pub failed_points: Vec<FailedPoint>,
+    /// Parameters of the base study.
+    pub parameters: ParameterRecord,
+}
+
+fn heat(study: &Study, spec: &MapSpec, m: &MapResult, what: &str) -> HeatMap {
+    HeatMap {
+        title: format!("{} — {what}", study.name),
+        x_label: spec.x.param.label(),
+        y_label: spec.y.param.label(),
+        x: m.x.clone(),
+        y: m.y.clone(),
+        cells: vec![],
+        legend: vec![],
+        overlay: vec![],
+        highlight: None,
+    }
+}
+
+fn binned_legend(
+    lo: f64,
+    hi: f64,
+    colour: impl Fn(f64) -> (u8, u8, u8),
+    digits: usize,
+) -> Vec<(String, (u8, u8, u8))> {
+    (0..6)
+        .map(|k| {
+            let v = lo + (hi - lo) * k as f64 / 5.0;
+            (format!("{v:.digits$}"), colour(v))
+        })
+        .collect()
+}
+
+/// Cell colours of a map from the computed points (failed cells stay empty).
+fn paint(
+    m: &MapResult,
+    colour: impl Fn(&SweepPoint) -> Option<(u8, u8, u8)>,
+) -> Vec<Vec<Option<(u8, u8, u8)>>> {
+    m.cells
+        .iter()
+        .map(|r| {
+            r.iter()
+                .map(|p| p.as_ref().ok().and_then(&colour))
+                .collect()
+        })
+        .collect()
+}
+
+/// The colour scales of map figures: the |LLE| bound of the diverging
+/// scale and the dynamic-factor range, so that the slices of a 3-D map can
+/// share one scale.
+#[derive(Debug, Clone, Copy)]
+pub struct MapScales {
+    /// Largest |LLE| (per tau), at least 1e-6.
+    pub lle: f64,
+    /// Smallest and largest dynamic factor.
+    pub dynamic_factor: (f64, f64),
+}
+
+impl MapScales {
+    /// The scales of the computed points among `points`.
+    pub fn of<'a>(points: impl Iterator<Item = &'a PointOutcome> + Clone) -> MapScales {
+        let ok = || points.clone().filter_map(|p| p.as_ref().ok());
+        let lle = ok()
+            .filter_map(|p| p.lle)
+            .map(f64::abs)
+            .fold(0.0, f64::max)
+            .max(1e-6);
+        let dmax = ok().map(|p| p.dynamic_factor).fold(0.0, f64::max);
+        let dmin = ok()
+            .map(|p| p.dynamic_factor)
+            .fold(f64::INFINITY, f64::min)
+            .min(dmax);
+        MapScales {
+            lle,
+            dynamic_factor: (dmin, dmax),
+        }
+    }
+}
+
+/// The three heat maps of a map: class, LLE, dynamic factor, on the map's
+/// own colour scales.
+pub fn map_figures(study: &Study, spec: &MapSpec, m: &MapResult) -> Vec<(String, HeatMap)> {
+    map_figures_on(study, spec, m, MapScales::of(m.cells.iter().flatten()))
+}
+
+/// [`map_figures`] on given colour scales.
+pub fn map_figures_on(
+    study: &Study,
+    spec: &MapSpec,
+    m: &MapResult,
+    scales: MapScales,
+) -> Vec<(String, HeatMap)> {
+    let mut class = heat(study, spec, m, "motion class");
+    class.cells = m
+        .cells
+        .iter()
+        .map(|r| {
+            r.iter()
+                .map(|p| Some(class_colour(&class_label(p))))
+                .collect()
+        })
+        .collect();
+    class.legend = sorted_labels(
+        m.cells
+            .iter()
+            .flatten()
+            .map(class_label)
+            .collect::<Vec<_>>()
+            .iter(),
+    )
+    .into_iter()
+    .map(|l| {
+        let c = class_colour(&l);
+        (l, c)
+    })
+    .collect();
+
+    let amax = scales.lle;
+    let mut lle = heat(study, spec, m, "largest Lyapunov exponent (per tau)");
+    lle.cells = paint(m, |p| p.lle.map(|l| diverging(l, amax)));
+    lle.legend = binned_legend(-amax, amax, |v| diverging(v, amax), 4);
+
+    let (dmin, dmax) = scales.dynamic_factor;
+    let mut df = heat(study, spec, m, "dynamic factor max F_n / F_n,static");
+    df.cells = paint(m, |p| Some(sequential(p.dynamic_factor, dmin, dmax)));
+    df.legend = binned_legend(dmin, dmax, |v| sequential(v, dmin, dmax), 2);
+    vec![
+        ("map_class".into(), class),
+        ("map_lle".into(), lle),
+        ("map_dynamic_factor".into(), df),
+    ]
+}
+
+/// Writes every map file into `dir`.
+pub fn write_map(
+    dir: &Path,
+    study: &Study,
+    spec: &MapSpec,
+    m: &MapResult,
+) -> Result<MapSummary, OutputError> {
+    create_dir(dir)?;
+    let mut class_counts = BTreeMap::new();
+    let mut failed_points = vec![];
+    for (j, row) in m.cells.iter().enumerate() {
+        for (i, p) in row.iter().enumerate() {
+            *class_counts.entry(class_label(p)).or_default() += 1;
+            if let Err(e) = p {
+                failed_points.push(FailedPoint {
+                    direction: format!("y = {}", m.y[j]),
+                    value: m.x[i],
+                    error: e.clone(),
+                });
+            }
+        }
+    }
+    let summary = MapSummary {
+        study: study.name.clone(),
+        map: spec.clone(),
+        class_counts,
+        failed_points,
+        parameters: ParameterRecord::of(study),
+    };
+    write_text(dir, "map.csv", &csv_text(&map_cells(m, kv_model(study))))?;
+    for (stem, h) in map_figures(study, spec, m) {
+        let p = dir.join(&stem);
+        write_heatmap(&p, &h, (1100, 800)).map_err(|message| OutputError {
+            path: p.display().to_string(),
+            message,
+        })?;
+    }
+    write_json(dir, "summary.json", &summary)?;
+    Ok(summary)
+}

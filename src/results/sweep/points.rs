@@ -1,0 +1,273 @@
+//! The result files of a sweep: the rows of `points.csv` and
+//! `bifurcation.csv`, `summary.json`, and [`write_sweep`], which writes them
+//! with the sweep's figures.
+
+use super::classes::class_label;
+use super::columns::{kv_model, FailedPoint, PointColumns, POINT_HEADER};
+use super::figures::{bifurcation_figure, dynamic_factor_figure};
+use crate::geometry::KvModel;
+use crate::results::{
+    create_dir, csv_text, parse_req, write_fig, write_json, write_text, CsvRow, OutputError,
+    ParameterRecord,
+};
+use crate::study::Study;
+use crate::sweep::{regime_intervals, Direction, DirectionRun, RegimeInterval, SweepSpec};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// One row of `points.csv`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PointRow {
+    /// Swept value.
+    pub value: f64,
+    /// Direction of the path.
+    pub direction: Direction,
+    /// The point.
+    #[serde(flatten)]
+    pub point: PointColumns,
+}
+
+impl CsvRow for PointRow {
+    fn header() -> String {
+        format!("value,direction,{POINT_HEADER}")
+    }
+    fn to_csv(&self) -> String {
+        format!(
+            "{:.9e},{},{}",
+            self.value,
+            self.direction.name(),
+            self.point.to_csv()
+        )
+    }
+    fn from_csv(f: &[&str]) -> Result<Self, String> {
+        Ok(Self {
+            value: parse_req(f[0], "swept value")?,
+            direction: parse_direction(f[1])?,
+            point: PointColumns::from_csv(&f[2..])?,
+        })
+    }
+}
+
+fn parse_direction(s: &str) -> Result<Direction, String> {
+    match s {
+        "up" => Ok(Direction::Up),
+        "down" => Ok(Direction::Down),
+        other => Err(format!("`{other}` is not a sweep direction (up, down)")),
+    }
+}
+
+/// One row of `bifurcation.csv`: a recorded Poincaré point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BifurcationRow {
+    /// Swept value.
+    pub value: f64,
+    /// Direction.
+    pub direction: Direction,
+    /// Index of the Poincaré point.
+    pub k: usize,
+    /// X at the section.
+    pub x: f64,
+    /// X' at the section.
+    pub dx: f64,
+}
+
+impl CsvRow for BifurcationRow {
+    fn header() -> String {
+        "value,direction,k,X,dX".into()
+    }
+    fn to_csv(&self) -> String {
+        format!(
+            "{:.9e},{},{},{:.9e},{:.9e}",
+            self.value,
+            self.direction.name(),
+            self.k,
+            self.x,
+            self.dx
+        )
+    }
+    fn from_csv(f: &[&str]) -> Result<Self, String> {
+        Ok(Self {
+            value: parse_req(f[0], "swept value")?,
+            direction: parse_direction(f[1])?,
+            k: parse_req(f[2], "index")?,
+            x: parse_req(f[3], "X")?,
+            dx: parse_req(f[4], "dX")?,
+        })
+    }
+}
+
+/// The rows of `points.csv` (with the ISO K_v of `kv` at each speed).
+pub fn point_rows(runs: &[DirectionRun], kv: Option<&KvModel>) -> Vec<PointRow> {
+    runs.iter()
+        .flat_map(|run| {
+            run.values
+                .iter()
+                .zip(&run.points)
+                .map(move |(v, p)| PointRow {
+                    value: *v,
+                    direction: run.direction,
+                    point: PointColumns::of(p, kv),
+                })
+        })
+        .collect()
+}
+
+/// `points.csv` text of a sweep (without ISO K_v).
+pub fn points_csv(runs: &[DirectionRun]) -> String {
+    csv_text(&point_rows(runs, None))
+}
+
+/// The rows of `bifurcation.csv`: every recorded Poincaré point `(X, X')`.
+pub fn bifurcation_rows(runs: &[DirectionRun]) -> Vec<BifurcationRow> {
+    let mut out = vec![];
+    for run in runs {
+        for (v, p) in run.values.iter().zip(&run.points) {
+            if let Ok(p) = p {
+                for (k, (x, dx)) in p.poincare.iter().enumerate() {
+                    out.push(BifurcationRow {
+                        value: *v,
+                        direction: run.direction,
+                        k,
+                        x: *x,
+                        dx: *dx,
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
+/// `bifurcation.csv` text.
+pub fn bifurcation_csv(runs: &[DirectionRun]) -> String {
+    csv_text(&bifurcation_rows(runs))
+}
+
+/// `summary.json` of a sweep.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SweepSummary {
+    /// Study name.
+    pub study: String,
+    /// What was swept, how.
+    pub sweep: SweepSpec,
+    /// Axis label with unit.
+    pub parameter_label: String,
+    /// Operating point of the base study (the fixed speed of a non-speed sweep).
+    pub base_omega: f64,
+    /// The same in rpm.
+    pub base_rpm: Option<f64>,
+    /// Contiguous class ranges, per direction.
+    pub regime_intervals: Vec<RegimeInterval>,
+    /// Points per class, per direction.
+    pub class_counts: BTreeMap<String, BTreeMap<String, usize>>,
+    /// Points that failed (diverged, or invalid parameters).
+    pub failed_points: Vec<FailedPoint>,
+    /// Integration steps over the whole sweep.
+    pub total_steps: u64,
+    /// Parameters of the base study.
+    pub parameters: ParameterRecord,
+}
+
+impl SweepSummary {
+    /// The summary of `runs`.
+    pub fn new(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]) -> Self {
+        let mut class_counts = BTreeMap::new();
+        let mut failed_points = vec![];
+        let mut regime = vec![];
+        let mut total_steps = 0;
+        for run in runs {
+            let counts: &mut BTreeMap<String, usize> = class_counts
+                .entry(run.direction.name().to_string())
+                .or_default();
+            for (v, p) in run.values.iter().zip(&run.points) {
+                *counts.entry(class_label(p)).or_default() += 1;
+                match p {
+                    Ok(p) => total_steps += p.steps,
+                    Err(e) => failed_points.push(FailedPoint {
+                        direction: run.direction.name().into(),
+                        value: *v,
+                        error: e.clone(),
+                    }),
+                }
+            }
+            regime.extend(regime_intervals(run, &spec.axis.param));
+        }
+        Self {
+            study: study.name.clone(),
+            sweep: spec.clone(),
+            parameter_label: spec.axis.param.label(),
+            base_omega: study.case.omega,
+            base_rpm: study.case.rpm(),
+            regime_intervals: regime,
+            class_counts,
+            failed_points,
+            total_steps,
+            parameters: ParameterRecord::of(study),
+        }
+    }
+
+    /// Short human summary: the regime intervals.
+    pub fn human(&self) -> String {
+        let mut s = format!("{}: sweep of {}\n", self.study, self.parameter_label);
+        for r in &self.regime_intervals {
+            let rpm = match (r.from_rpm, r.to_rpm) {
+                (Some(a), Some(b)) => format!("  ({a:.0} .. {b:.0} rpm)"),
+                _ => String::new(),
+            };
+            let lle = r
+                .lle_max
+                .map(|l| format!(", LLE <= {l:+.4}"))
+                .unwrap_or_default();
+            let df = r
+                .max_dynamic_factor
+                .map(|d| format!(", dyn. factor <= {d:.2}"))
+                .unwrap_or_default();
+            let _ = writeln!(
+                s,
+                "  {:>4} {:>10.5} .. {:<10.5}{rpm} {:<15} {} pts{lle}{df}",
+                r.direction.name(),
+                r.from,
+                r.to,
+                r.class.to_string(),
+                r.points
+            );
+        }
+        if !self.failed_points.is_empty() {
+            let _ = writeln!(
+                s,
+                "  {} point(s) failed, see summary.json",
+                self.failed_points.len()
+            );
+        }
+        s
+    }
+}
+
+/// Writes every sweep file into `dir`.
+pub fn write_sweep(
+    dir: &Path,
+    study: &Study,
+    spec: &SweepSpec,
+    runs: &[DirectionRun],
+) -> Result<SweepSummary, OutputError> {
+    create_dir(dir)?;
+    let summary = SweepSummary::new(study, spec, runs);
+    write_text(
+        dir,
+        "points.csv",
+        &csv_text(&point_rows(runs, kv_model(study))),
+    )?;
+    if spec.axis.param.is_speed() {
+        write_fig(
+            dir,
+            "dynamic_factor",
+            &dynamic_factor_figure(study, spec, runs),
+        )?;
+    }
+    write_text(dir, "bifurcation.csv", &bifurcation_csv(runs))?;
+    write_fig(dir, "bifurcation", &bifurcation_figure(study, spec, runs))?;
+    write_json(dir, "summary.json", &summary)?;
+    Ok(summary)
+}
