@@ -278,3 +278,52 @@ pub(super) fn get(c: &Case, knob: &Knob) -> Option<f64> {
         },
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Family, KEYS};
+    use super::*;
+    use crate::study::Study;
+
+    const SEED: &str = include_str!("../../../studies/seed.toml");
+
+    /// `set` and `get` are two matches over [`Field`]: every knob of `study`
+    /// whose value reads back must take that value and read it again.
+    fn set_and_get_agree(study: &Study, skip: Family) -> usize {
+        let case = &study.case;
+        let mut checked = 0;
+        for d in KEYS.iter().filter(|d| d.family != skip) {
+            if matches!(d.field, Field::GearDrawing | Field::DimUnits) {
+                continue;
+            }
+            let knob = Knob::resolve(d.key, case).unwrap();
+            let Some(v) = knob.get(case) else { continue };
+            let moved = knob
+                .apply(case, v)
+                .unwrap_or_else(|e| panic!("{}: {e}", d.key));
+            let back = knob.get(&moved).unwrap();
+            assert!(
+                (back - v).abs() <= 1e-12 * v.abs(),
+                "{}: set {v}, read {back}",
+                d.key
+            );
+            checked += 1;
+        }
+        checked
+    }
+
+    #[test]
+    fn every_knob_takes_the_value_it_reads() {
+        let phys = Study::from_source(SEED, "seed.toml", &[]).unwrap();
+        assert!(set_and_get_agree(&phys, Family::Dimensionless) > 40);
+        let g = &phys.case.groups;
+        let src = format!(
+            "[dimensionless]\ncc = {}\ncs = {}\nmu_1 = {}\nmu_2 = {}\nr_1y = {}\nr_1z = {}\nr_2y = {}\nr_2z = {}\n\
+             zeta_bearing = 0.049\nzeta_m = 0.03\nf_m = {}\ne_a = {}\nphase_rad = {}\nkappa_cos = [0.19, 0.066]\n\
+             [operating]\nomega = 0.5\n",
+            g.cc, g.cs, g.mu[0], g.mu[1], g.r[0], g.r[1], g.r[2], g.r[3], g.f_m, g.e_a, g.phase
+        );
+        let dimless = Study::from_source(&src, "dimless.toml", &[]).unwrap();
+        assert!(set_and_get_agree(&dimless, Family::Physical) > 20);
+    }
+}
