@@ -294,7 +294,7 @@ fn whole<A: Analysis>(
     let write = |units: Vec<A::Unit>, d: &Path| -> Result<A::Output, Error> {
         let o = a.write(units, d, &ctx)?;
         if report {
-            crate::report::write_report_as(d, &final_name(out))?;
+            crate::report::write_report_as(d, &final_name(out), &super::kinds::report_parts())?;
         }
         Ok(o)
     };

@@ -176,7 +176,7 @@ fn report(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
     let dir = args
         .path("dir")
         .ok_or_else(|| Error::Input("no results folder given".into()))?;
-    let r = crate::report::write_report(dir)?;
+    let r = crate::report::write_report(dir, &kinds::report_parts())?;
     progress.say(&format!(
         "{}: report.html and report.md in {} ({} sections)\n",
         r.title,
@@ -271,7 +271,11 @@ fn run_suite(
             progress.say(&format!("== {} ({})\n", r.study().name, r.study().file));
             progress.say(&text);
         }
-        Ok(crate::report::write_report_as(dir, &final_name(out))?)
+        Ok(crate::report::write_report_as(
+            dir,
+            &final_name(out),
+            &kinds::report_parts(),
+        )?)
     })?;
     progress.say(&format!(
         "{}: {}\n",

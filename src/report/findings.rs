@@ -2,15 +2,18 @@
 //! ranges, hysteresis between run-up and run-down, map shares, and the
 //! recommended design.
 
+use super::content::{
+    CertifyResults, ContinuationResults, MapResults, OptimiseResults, PointResults, RobustResults,
+    RunupResults,
+};
 use super::format::{rpm, sig, signed};
 use super::render::{Block, Section};
-use super::{Content, Kind, ResultSet, DEFAULT_LOAD_LIMIT};
+use super::{Findings, Part, ResultSet, DEFAULT_LOAD_LIMIT};
 use crate::optimise::Status;
 use crate::results::sweep::PointRow;
 use crate::sweep::{Direction, PointClass, RegimeInterval};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::path::Path;
 
 /// A merged range of the swept value with what happens in it.
 struct Range {
@@ -108,12 +111,7 @@ fn class_text(classes: &BTreeMap<String, Vec<Direction>>) -> String {
 
 fn load_limit(sets: &[ResultSet]) -> f64 {
     sets.iter()
-        .find_map(|s| match &s.content {
-            Content::Optimise { best, .. } => best.settings.objective.max_dynamic_factor,
-            Content::Robust(r) => r.settings.objective.max_dynamic_factor,
-            Content::Certify(r) => r.settings.objective.max_dynamic_factor,
-            _ => None,
-        })
+        .find_map(|s| s.content.load_limit())
         .unwrap_or(DEFAULT_LOAD_LIMIT)
 }
 
@@ -326,7 +324,7 @@ pub(super) fn map_shares(counts: &BTreeMap<String, usize>) -> (f64, f64, f64, f6
 }
 
 fn map_findings(set: &ResultSet) -> Vec<String> {
-    let Content::Map { summary, .. } = &set.content else {
+    let Some(MapResults { summary, .. }) = set.get::<MapResults>() else {
         return vec![];
     };
     let (periodic, chaotic, other, total) = map_shares(&summary.class_counts);
@@ -352,7 +350,7 @@ pub(super) fn variable_text(key: &str, v: f64) -> String {
 }
 
 fn design_findings(set: &ResultSet) -> Vec<String> {
-    let Content::Optimise { best: b, windows } = &set.content else {
+    let Some(OptimiseResults { best: b, windows }) = set.get::<OptimiseResults>() else {
         return vec![];
     };
     let d = &b.design;
@@ -394,7 +392,7 @@ fn design_findings(set: &ResultSet) -> Vec<String> {
 }
 
 fn point_findings(set: &ResultSet) -> Vec<String> {
-    let Content::Point(p) = &set.content else {
+    let Some(PointResults(p)) = set.get::<PointResults>() else {
         return vec![];
     };
     let kv = p
@@ -418,70 +416,22 @@ fn point_findings(set: &ResultSet) -> Vec<String> {
     )]
 }
 
-/// The findings section.
-pub(super) fn section(_dir: &Path, sets: &[ResultSet]) -> Section {
-    let limit = load_limit(sets);
+/// The findings section: every result set's findings (by its kind's
+/// part), design answers first, then speed sweeps, then the rest.
+pub(super) fn section(sets: &[ResultSet], parts: &[&Part]) -> Section {
+    let mut all: Vec<Findings> = sets
+        .iter()
+        .filter_map(|set| {
+            let part = parts.iter().find(|p| p.kind == set.kind)?;
+            (part.findings)(set, sets)
+        })
+        .collect();
+    all.sort_by_key(|f| f.rank);
     let mut blocks = vec![];
-    let order = |s: &ResultSet| match s.kind() {
-        Kind::Robust => 0,
-        Kind::Certify => 0,
-        Kind::Optimise => 0,
-        Kind::Continuation => 2,
-        Kind::Runup => 2,
-        Kind::Sweep if s.is_speed_sweep() => 1,
-        Kind::Sweep => 2,
-        Kind::Point => 3,
-        Kind::Map => 4,
-    };
-    let mut ordered: Vec<&ResultSet> = sets.iter().collect();
-    ordered.sort_by_key(|s| order(s));
-    for set in ordered {
-        let name = set.study();
-        let (title, items) = match set.kind() {
-            Kind::Optimise => (format!("Recommendation ({name}):"), design_findings(set)),
-            Kind::Certify => (
-                format!("Certification ({name}):"),
-                match &set.content {
-                    Content::Certify(r) => vec![r.answer.clone()],
-                    _ => vec![],
-                },
-            ),
-            Kind::Robust => (
-                format!("Robust recommendation ({name}):"),
-                match &set.content {
-                    Content::Robust(r) => vec![r.answer.clone()],
-                    _ => vec![],
-                },
-            ),
-            Kind::Sweep => {
-                let title = if set.is_speed_sweep() {
-                    format!("Over speed ({name}, run-up and run-down):")
-                } else {
-                    let sum = set.sweep().map(|s| s.0);
-                    let at = match sum.map(|s| (s.base_rpm, s.base_omega)) {
-                        Some((Some(r), w)) => format!(" at {} rpm (Omega {w:.3})", rpm(r)),
-                        Some((None, w)) => format!(" at Omega {w:.3}"),
-                        None => String::new(),
-                    };
-                    let label = sum.map(|s| s.parameter_label.as_str()).unwrap_or("");
-                    format!("Over {label}{at} ({name}):")
-                };
-                (title, sweep_findings(set, limit))
-            }
-            Kind::Point => (format!("Operating point ({name}):"), point_findings(set)),
-            Kind::Continuation => (
-                format!("Bifurcations ({name}):"),
-                continuation_findings(set, sets),
-            ),
-            Kind::Runup => (
-                format!("Transient run ({name}):"),
-                runup_findings(set, sets),
-            ),
-            Kind::Map => (format!("Stability map ({name}):"), map_findings(set)),
-        };
-        if !items.is_empty() {
-            blocks.push(Block::Para(title));
-            blocks.push(Block::Bullets(items));
+    for f in all {
+        if !f.items.is_empty() {
+            blocks.push(Block::Para(f.title));
+            blocks.push(Block::Bullets(f.items));
         }
     }
     let names: Vec<&str> = sets.iter().map(ResultSet::study).collect();
@@ -499,12 +449,103 @@ pub(super) fn section(_dir: &Path, sets: &[ResultSet]) -> Section {
     }
 }
 
+/// The findings of a design study.
+pub(super) fn of_design(set: &ResultSet, _: &[ResultSet]) -> Option<Findings> {
+    Some(Findings {
+        rank: 0,
+        title: format!("Recommendation ({}):", set.study()),
+        items: design_findings(set),
+    })
+}
+
+/// The findings of a certification.
+pub(super) fn of_certify(set: &ResultSet, _: &[ResultSet]) -> Option<Findings> {
+    Some(Findings {
+        rank: 0,
+        title: format!("Certification ({}):", set.study()),
+        items: set
+            .get::<CertifyResults>()
+            .map(|r| vec![r.0.answer.clone()])
+            .unwrap_or_default(),
+    })
+}
+
+/// The findings of a robust design study.
+pub(super) fn of_robust(set: &ResultSet, _: &[ResultSet]) -> Option<Findings> {
+    Some(Findings {
+        rank: 0,
+        title: format!("Robust recommendation ({}):", set.study()),
+        items: set
+            .get::<RobustResults>()
+            .map(|r| vec![r.0.answer.clone()])
+            .unwrap_or_default(),
+    })
+}
+
+/// The findings of a sweep (a speed sweep ranks before other sweeps).
+pub(super) fn of_sweep(set: &ResultSet, sets: &[ResultSet]) -> Option<Findings> {
+    let name = set.study();
+    let title = if set.is_speed_sweep() {
+        format!("Over speed ({name}, run-up and run-down):")
+    } else {
+        let sum = set.sweep().map(|s| s.0);
+        let at = match sum.map(|s| (s.base_rpm, s.base_omega)) {
+            Some((Some(r), w)) => format!(" at {} rpm (Omega {w:.3})", rpm(r)),
+            Some((None, w)) => format!(" at Omega {w:.3}"),
+            None => String::new(),
+        };
+        let label = sum.map(|s| s.parameter_label.as_str()).unwrap_or("");
+        format!("Over {label}{at} ({name}):")
+    };
+    Some(Findings {
+        rank: if set.is_speed_sweep() { 1 } else { 2 },
+        title,
+        items: sweep_findings(set, load_limit(sets)),
+    })
+}
+
+/// The findings of one operating point.
+pub(super) fn of_point(set: &ResultSet, _: &[ResultSet]) -> Option<Findings> {
+    Some(Findings {
+        rank: 3,
+        title: format!("Operating point ({}):", set.study()),
+        items: point_findings(set),
+    })
+}
+
+/// The findings of a continuation.
+pub(super) fn of_continuation(set: &ResultSet, sets: &[ResultSet]) -> Option<Findings> {
+    Some(Findings {
+        rank: 2,
+        title: format!("Bifurcations ({}):", set.study()),
+        items: continuation_findings(set, sets),
+    })
+}
+
+/// The findings of a transient run.
+pub(super) fn of_runup(set: &ResultSet, sets: &[ResultSet]) -> Option<Findings> {
+    Some(Findings {
+        rank: 2,
+        title: format!("Transient run ({}):", set.study()),
+        items: runup_findings(set, sets),
+    })
+}
+
+/// The findings of a map.
+pub(super) fn of_map(set: &ResultSet, _: &[ResultSet]) -> Option<Findings> {
+    Some(Findings {
+        rank: 4,
+        title: format!("Stability map ({}):", set.study()),
+        items: map_findings(set),
+    })
+}
+
 /// What a continuation says: its bifurcations in a line per type, and for
 /// a speed sweep of the same pair in the same report, which fold each jump
 /// of the run-up or run-down sits at.
 fn continuation_findings(set: &ResultSet, sets: &[ResultSet]) -> Vec<String> {
     use crate::results::continuation::{jump_at, stability_folds, sweep_jumps};
-    let Content::Continuation(c) = &set.content else {
+    let Some(ContinuationResults(c)) = set.get::<ContinuationResults>() else {
         return vec![];
     };
     let at = |b: &crate::results::continuation::BifurcationRecord| match b.rpm {
@@ -648,7 +689,7 @@ fn same_pair_speed_sweep<'a>(
 /// case over the same speeds (with a speed sweep of the same pair), the ramp
 /// family ("pass it faster than"), and the time spent in each steady regime.
 fn runup_findings(set: &ResultSet, sets: &[ResultSet]) -> Vec<String> {
-    let Content::Runup { report, cycles } = &set.content else {
+    let Some(RunupResults { report, cycles }) = set.get::<RunupResults>() else {
         return vec![];
     };
     let mut out = vec![format!(

@@ -21,146 +21,99 @@
 //! optimisation's `max_dynamic_factor` when a design study is part of the
 //! report, else above [`DEFAULT_LOAD_LIMIT`].
 
+pub mod content;
 mod findings;
 pub mod format;
+pub mod parts;
 pub mod render;
 mod sections;
 
+pub use content::Content;
 pub use render::{Block, Report, Section, TableRow};
 
-use crate::optimise::Windows;
-use crate::results::optimise::BestReport;
-use crate::results::point::PointSummary;
-use crate::results::sweep::{MapCell, MapSummary, PointRow, SweepSummary};
-use crate::results::{read_csv, read_json, write_atomic, ParameterRecord, ReadError};
+use crate::results::sweep::{PointRow, SweepSummary};
+use crate::results::{read_json, write_atomic, ParameterRecord, ReadError};
 use std::path::{Path, PathBuf};
 
 /// Dynamic factor above which findings call a periodic range heavily loaded
 /// when no design study sets a limit.
 pub const DEFAULT_LOAD_LIMIT: f64 = 2.0;
 
-/// Kind of a result folder.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Kind {
-    /// `simulate`.
-    Point,
-    /// `sweep`.
-    Sweep,
-    /// `map`.
-    Map,
-    /// `optimise`.
-    Optimise,
-    /// `optimise` of a robust study.
-    Robust,
-    /// `continuation`.
-    Continuation,
-    /// `runup`.
-    Runup,
-    /// `certify`.
-    Certify,
+/// Findings of one result set: their rank among the report's findings
+/// (lower first: design answers, then speed sweeps, then the rest), the
+/// heading and the items.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Findings {
+    /// Rank (0 first).
+    pub rank: u8,
+    /// The heading line.
+    pub title: String,
+    /// The items.
+    pub items: Vec<String>,
 }
 
-/// What a result folder holds, typed.
-#[derive(Debug, Clone)]
-pub enum Content {
-    /// `summary.json` of one point.
-    Point(Box<PointSummary>),
-    /// `summary.json` and `points.csv` of a sweep.
-    Sweep {
-        /// The summary.
-        summary: Box<SweepSummary>,
-        /// Every point, in run order per direction.
-        points: Vec<PointRow>,
-    },
-    /// `summary.json` and `map.csv` of a map.
-    Map {
-        /// The summary.
-        summary: Box<MapSummary>,
-        /// Every cell.
-        cells: Vec<MapCell>,
-    },
-    /// `robust.json` of a robust design study.
-    Robust(Box<crate::results::robust::RobustReport>),
-    /// `certify.json` of a certification.
-    Certify(Box<crate::results::robust::CertifyReport>),
-    /// `bifurcations.json` of a continuation.
-    Continuation(Box<crate::results::continuation::ContinuationReport>),
-    /// `runup.json` and `runup.csv` of a transient run.
-    Runup {
-        /// The summary.
-        report: Box<crate::results::runup::RunupReport>,
-        /// Every mesh cycle.
-        cycles: Vec<crate::sweep::runup::Cycle>,
-    },
-    /// `best.json` and `windows.json` of an optimisation.
-    Optimise {
-        /// The best design.
-        best: Box<BestReport>,
-        /// The stable windows.
-        windows: Box<Windows>,
-    },
+/// What a kind of result set contributes to the report: how to read its
+/// folder, its evidence sections and its findings. Each analysis kind
+/// declares its parts (the registry in the application layer hands them to
+/// [`write_report`]).
+pub struct Part {
+    /// The content kind (`sweep`, `map`, `robust`, ...): the [`ResultSet`]'s
+    /// kind.
+    pub kind: &'static str,
+    /// Reads a result folder of this kind, or None when the folder is not
+    /// one (its marker file is absent).
+    pub read: fn(&Path) -> Result<Option<Box<dyn Content>>, ReadError>,
+    /// Its evidence sections over every result set of the report, each with
+    /// its place in the report (gear pair 10, regimes 20, maps 30, design
+    /// 40, robust 50, certification 60, continuation 70, run-up 80,
+    /// representative motions 90, reproduction 100).
+    pub sections: fn(&Path, &[ResultSet]) -> Vec<(u32, Section)>,
+    /// The findings of one result set of this kind (given every set, for
+    /// cross references).
+    pub findings: fn(&ResultSet, &[ResultSet]) -> Option<Findings>,
 }
 
 /// One result folder.
-#[derive(Debug, Clone)]
 pub struct ResultSet {
     /// Folder.
     pub dir: PathBuf,
     /// Folder relative to the report (`.` for the report folder itself).
     pub rel: String,
+    /// The content kind ([`Part::kind`]).
+    pub kind: &'static str,
     /// What it holds.
-    pub content: Content,
+    pub content: Box<dyn Content>,
+}
+
+impl std::fmt::Debug for ResultSet {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ResultSet")
+            .field("dir", &self.dir)
+            .field("kind", &self.kind)
+            .finish()
+    }
 }
 
 impl ResultSet {
-    /// The kind of analysis.
-    pub fn kind(&self) -> Kind {
-        match self.content {
-            Content::Point(_) => Kind::Point,
-            Content::Sweep { .. } => Kind::Sweep,
-            Content::Map { .. } => Kind::Map,
-            Content::Optimise { .. } => Kind::Optimise,
-            Content::Robust(_) => Kind::Robust,
-            Content::Certify(_) => Kind::Certify,
-            Content::Continuation(_) => Kind::Continuation,
-            Content::Runup { .. } => Kind::Runup,
-        }
+    /// The content, when it is a `T`.
+    pub fn get<T: 'static>(&self) -> Option<&T> {
+        self.content.as_any().downcast_ref::<T>()
     }
 
     /// The study name.
     pub fn study(&self) -> &str {
-        match &self.content {
-            Content::Point(p) => &p.study,
-            Content::Sweep { summary, .. } => &summary.study,
-            Content::Map { summary, .. } => &summary.study,
-            Content::Optimise { best, .. } => &best.study,
-            Content::Robust(r) => &r.study,
-            Content::Certify(r) => &r.study,
-            Content::Continuation(c) => &c.study,
-            Content::Runup { report, .. } => &report.study,
-        }
+        self.content.study()
     }
 
     /// The parameters the results were computed with.
     pub fn parameters(&self) -> &ParameterRecord {
-        match &self.content {
-            Content::Point(p) => &p.parameters,
-            Content::Sweep { summary, .. } => &summary.parameters,
-            Content::Map { summary, .. } => &summary.parameters,
-            Content::Optimise { best, .. } => &best.parameters,
-            Content::Robust(r) => &r.parameters,
-            Content::Certify(r) => &r.parameters,
-            Content::Continuation(c) => &c.parameters,
-            Content::Runup { report, .. } => &report.parameters,
-        }
+        self.content.parameters()
     }
 
-    /// The sweep summary, for a sweep.
+    /// The sweep summary and points, for a sweep.
     pub fn sweep(&self) -> Option<(&SweepSummary, &[PointRow])> {
-        match &self.content {
-            Content::Sweep { summary, points } => Some((summary, points)),
-            _ => None,
-        }
+        self.get::<content::SweepResults>()
+            .map(|s| (&s.summary, s.points.as_slice()))
     }
 
     /// Whether this is a sweep over speed.
@@ -197,60 +150,29 @@ impl ReportError {
     }
 }
 
-fn load_dir(dir: &Path, rel: String) -> Result<Option<ResultSet>, ReportError> {
-    let best = dir.join("best.json");
-    let robust = dir.join("robust.json");
-    let bifurcations = dir.join("bifurcations.json");
-    let runup = dir.join("runup.json");
-    let certify = dir.join("certify.json");
-    let content = if certify.is_file() {
-        Content::Certify(Box::new(read_json(&certify)?))
-    } else if runup.is_file() {
-        Content::Runup {
-            report: Box::new(read_json(&runup)?),
-            cycles: read_csv(&dir.join("runup.csv"))?,
+fn load_dir(dir: &Path, rel: String, parts: &[&Part]) -> Result<Option<ResultSet>, ReportError> {
+    for p in parts {
+        if let Some(content) = (p.read)(dir)? {
+            return Ok(Some(ResultSet {
+                dir: dir.to_path_buf(),
+                rel,
+                kind: p.kind,
+                content,
+            }));
         }
-    } else if bifurcations.is_file() {
-        Content::Continuation(Box::new(read_json(&bifurcations)?))
-    } else if robust.is_file() {
-        Content::Robust(Box::new(read_json(&robust)?))
-    } else if best.is_file() {
-        Content::Optimise {
-            best: Box::new(read_json(&best)?),
-            windows: Box::new(read_json(&dir.join("windows.json"))?),
+    }
+    let sum = dir.join("summary.json");
+    if sum.is_file() {
+        // A summary no part claims: another tool's, or damaged.
+        let _: serde_json::Value = read_json(&sum)?;
+        return Err(ReadError {
+            path: sum.display().to_string(),
+            line: None,
+            message: "not the summary of a simulate, sweep or map run".into(),
         }
-    } else {
-        let sum = dir.join("summary.json");
-        if !sum.is_file() {
-            return Ok(None);
-        }
-        let probe: serde_json::Value = read_json(&sum)?;
-        if probe.get("regime_intervals").is_some() {
-            Content::Sweep {
-                summary: Box::new(read_json(&sum)?),
-                points: read_csv(&dir.join("points.csv"))?,
-            }
-        } else if probe.get("map").is_some() {
-            Content::Map {
-                summary: Box::new(read_json(&sum)?),
-                cells: read_csv(&dir.join("map.csv"))?,
-            }
-        } else if probe.get("plan").is_some() {
-            Content::Point(Box::new(read_json(&sum)?))
-        } else {
-            return Err(ReadError {
-                path: sum.display().to_string(),
-                line: None,
-                message: "not the summary of a simulate, sweep or map run".into(),
-            }
-            .into());
-        }
-    };
-    Ok(Some(ResultSet {
-        dir: dir.to_path_buf(),
-        rel,
-        content,
-    }))
+        .into());
+    }
+    Ok(None)
 }
 
 /// Deepest sub-folder level searched for results.
@@ -258,9 +180,9 @@ pub const DISCOVERY_DEPTH: usize = 4;
 
 /// Result folders in `dir` and its sub-folders down to [`DISCOVERY_DEPTH`]
 /// levels (sorted by path; `report_points` and hidden folders skipped).
-pub fn discover(dir: &Path) -> Result<Vec<ResultSet>, ReportError> {
+pub fn discover(dir: &Path, parts: &[&Part]) -> Result<Vec<ResultSet>, ReportError> {
     let mut sets = vec![];
-    walk(dir, dir, 0, &mut sets)?;
+    walk(dir, dir, 0, parts, &mut sets)?;
     if sets.is_empty() {
         return Err(ReportError::Empty(dir.display().to_string()));
     }
@@ -271,6 +193,7 @@ fn walk(
     root: &Path,
     dir: &Path,
     depth: usize,
+    parts: &[&Part],
     sets: &mut Vec<ResultSet>,
 ) -> Result<(), ReportError> {
     let rel = if depth == 0 {
@@ -278,7 +201,7 @@ fn walk(
     } else {
         dir.strip_prefix(root).unwrap_or(dir).display().to_string()
     };
-    if let Some(s) = load_dir(dir, rel)? {
+    if let Some(s) = load_dir(dir, rel, parts)? {
         sets.push(s);
     }
     if depth >= DISCOVERY_DEPTH {
@@ -300,60 +223,49 @@ fn walk(
         .collect();
     subs.sort();
     for s in subs {
-        walk(root, &s, depth + 1, sets)?;
+        walk(root, &s, depth + 1, parts, sets)?;
     }
     Ok(())
 }
 
-/// Builds the report of the result sets in `dir`; representative points are
-/// simulated into `dir/report_points/`.
-pub fn build(dir: &Path, sets: &[ResultSet]) -> Report {
+/// Builds the report of the result sets in `dir` titled after `folder`
+/// (a result set built in a staging folder is titled after its final
+/// name); representative points are simulated into `dir/report_points/`.
+/// Findings first, then the gear pair, every part's sections in their
+/// places, and how to reproduce the results.
+pub fn build(dir: &Path, sets: &[ResultSet], folder: &str, parts: &[&Part]) -> Report {
+    let mut placed: Vec<(u32, Section)> = vec![(10, sections::gear(sets))];
+    for p in parts {
+        placed.extend((p.sections)(dir, sets));
+    }
+    placed.push((100, sections::reproduce(sets)));
+    // Stable: sections of one place keep the parts' order.
+    placed.sort_by_key(|(at, _)| *at);
+    let mut out = vec![findings::section(sets, parts)];
+    out.extend(placed.into_iter().map(|(_, s)| s));
+    Report {
+        title: format!("Dynamic design report — {folder}"),
+        sections: out,
+    }
+}
+
+/// Builds and writes `report.html` and `report.md` into `dir` from the
+/// result sets the `parts` read there. Nothing is written when a result
+/// file cannot be read.
+pub fn write_report(dir: &Path, parts: &[&Part]) -> Result<Report, ReportError> {
     let folder = dir
         .canonicalize()
         .ok()
         .and_then(|d| d.file_name().map(|n| n.to_string_lossy().into_owned()))
         .unwrap_or_else(|| "results".into());
-    build_named(dir, sets, &folder)
-}
-
-/// [`build`] with the report titled after `folder` (a result set built in
-/// a staging folder is titled after its final name).
-pub fn build_named(dir: &Path, sets: &[ResultSet], folder: &str) -> Report {
-    let mut sections = vec![findings::section(dir, sets)];
-    sections.push(sections::gear(sets));
-    sections.extend(sections::regimes(sets));
-    sections.extend(sections::maps(sets));
-    sections.extend(sections::design(sets));
-    sections.extend(sections::robust(sets));
-    sections.extend(sections::certify(sets));
-    sections.extend(sections::continuation(dir, sets));
-    sections.extend(sections::runup(dir, sets));
-    sections.extend(sections::representatives(dir, sets));
-    sections.push(sections::reproduce(sets));
-    Report {
-        title: format!("Dynamic design report — {folder}"),
-        sections,
-    }
-}
-
-/// Builds and writes `report.html` and `report.md` into `dir`. Nothing is
-/// written when a result file cannot be read.
-pub fn write_report(dir: &Path) -> Result<Report, ReportError> {
-    write_report_inner(dir, None)
+    write_report_as(dir, &folder, parts)
 }
 
 /// [`write_report`] titled after `folder` (the final name of a result set
 /// being built in a staging folder).
-pub fn write_report_as(dir: &Path, folder: &str) -> Result<Report, ReportError> {
-    write_report_inner(dir, Some(folder))
-}
-
-fn write_report_inner(dir: &Path, folder: Option<&str>) -> Result<Report, ReportError> {
-    let sets = discover(dir)?;
-    let report = match folder {
-        Some(f) => build_named(dir, &sets, f),
-        None => build(dir, &sets),
-    };
+pub fn write_report_as(dir: &Path, folder: &str, parts: &[&Part]) -> Result<Report, ReportError> {
+    let sets = discover(dir, parts)?;
+    let report = build(dir, &sets, folder, parts);
     let io = |p: PathBuf| {
         move |e: std::io::Error| ReportError::Io {
             path: p.display().to_string(),

@@ -37,6 +37,7 @@ pub static KIND: Kind = Kind {
     check: no_check,
     prepare,
     from_shard,
+    report: &[],
 };
 
 fn command() -> CommandSpec {

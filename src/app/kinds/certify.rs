@@ -36,6 +36,7 @@ pub static KIND: Kind = Kind {
     check: no_check,
     prepare,
     from_shard,
+    report: &[&crate::report::parts::CERTIFY],
 };
 
 fn command() -> CommandSpec {

@@ -26,6 +26,7 @@ pub static KIND: Kind = Kind {
     check: |s| ContinuationSpec::from_study(s).map(|_| ()),
     prepare,
     from_shard: no_shards,
+    report: &[&crate::report::parts::CONTINUATION],
 };
 
 fn command() -> CommandSpec {

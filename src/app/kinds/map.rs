@@ -29,6 +29,7 @@ pub static KIND: Kind = Kind {
     check: |s| MapSpec::from_study(s).map(|_| ()),
     prepare,
     from_shard: |study, _| prepare(study, &Args::new()),
+    report: &[&crate::report::parts::MAP],
 };
 
 fn command() -> CommandSpec {

@@ -24,6 +24,7 @@ pub use optimise::OptimiseOutcome;
 use super::cli::{option_error, Args, CommandSpec};
 use super::exec::Runnable;
 use super::Error;
+use crate::report::Part;
 use crate::study::{ErrorKind, Override, Study, StudyError, STUDY_FIELDS};
 
 /// A prepared run, or why it cannot be.
@@ -50,6 +51,8 @@ pub struct Kind {
     /// What a shard file of this kind ran, from the study loaded with the
     /// shard's overrides and the shard's task (for `merge`).
     pub from_shard: fn(Study, &serde_json::Value) -> Prepared,
+    /// What its result sets contribute to the design report.
+    pub report: &'static [&'static Part],
 }
 
 /// Every kind, in the order of help and of checks.
@@ -63,6 +66,14 @@ pub static KINDS: &[&Kind] = &[
     &basins::KIND,
     &certify::KIND,
 ];
+
+/// The report parts of every kind, in the registry's order.
+pub fn report_parts() -> Vec<&'static Part> {
+    KINDS
+        .iter()
+        .flat_map(|k| k.report.iter().copied())
+        .collect()
+}
 
 /// The kind whose command is `name`.
 pub fn by_name(name: &str) -> Option<&'static Kind> {

@@ -27,6 +27,7 @@ pub static KIND: Kind = Kind {
     check: |s| RunupSpec::from_study(s).map(|_| ()),
     prepare,
     from_shard: no_shards,
+    report: &[&crate::report::parts::RUNUP],
 };
 
 fn command() -> CommandSpec {

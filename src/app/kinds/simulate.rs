@@ -23,6 +23,7 @@ pub static KIND: Kind = Kind {
     check: no_check,
     prepare,
     from_shard: no_shards,
+    report: &[&crate::report::parts::POINT],
 };
 
 fn command() -> CommandSpec {

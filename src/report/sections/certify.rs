@@ -1,16 +1,17 @@
 //! The certification section: the verdict, the counts, the stable window
 //! and the per-speed figure of every certification.
 
+use crate::report::content::CertifyResults;
 use crate::report::format::{rpm, sig};
 use crate::report::render::{Block, Section, TableRow};
-use crate::report::{Content, ResultSet};
+use crate::report::ResultSet;
 
 /// Certifications: the verdict, the counts, the stable window, the first
 /// failure, and the per-speed figure.
 pub(in crate::report) fn certify(sets: &[ResultSet]) -> Option<Section> {
     let mut blocks = vec![];
     for set in sets {
-        let Content::Certify(r) = &set.content else {
+        let Some(CertifyResults(r)) = set.get::<CertifyResults>() else {
             continue;
         };
         let s = &r.score;

@@ -2,9 +2,10 @@
 //! branch lists and branch figures (over a speed sweep's Poincaré points of
 //! the same pair when the report has one).
 
+use crate::report::content::ContinuationResults;
 use crate::report::format::{rpm, sig};
 use crate::report::render::{Block, Section};
-use crate::report::{Content, ResultSet};
+use crate::report::ResultSet;
 use crate::study::Knob;
 use std::path::Path;
 
@@ -59,10 +60,7 @@ pub(in crate::report) fn continuation(dir: &Path, sets: &[ResultSet]) -> Option<
         &crate::results::continuation::ContinuationReport,
     )> = sets
         .iter()
-        .filter_map(|s| match &s.content {
-            Content::Continuation(c) => Some((s, c.as_ref())),
-            _ => None,
-        })
+        .filter_map(|s| s.get::<ContinuationResults>().map(|c| (s, &c.0)))
         .collect();
     if studies.is_empty() {
         return None;

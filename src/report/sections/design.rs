@@ -2,9 +2,10 @@
 //! scores and re-verification, and the stable design windows.
 
 use crate::optimise::VerifiedInterval;
+use crate::report::content::OptimiseResults;
 use crate::report::format::{opt, rpm, sig};
 use crate::report::render::{Block, Section, TableRow};
-use crate::report::{Content, ResultSet};
+use crate::report::ResultSet;
 
 fn interval_rows(list: &[VerifiedInterval], prefix: &str) -> Vec<TableRow> {
     list.iter()
@@ -30,10 +31,9 @@ fn interval_rows(list: &[VerifiedInterval], prefix: &str) -> Vec<TableRow> {
 
 /// The recommended design and the stable windows.
 pub(in crate::report) fn design(sets: &[ResultSet]) -> Option<Section> {
-    let (set, b, w) = sets.iter().find_map(|s| match &s.content {
-        Content::Optimise { best, windows } => Some((s, best, windows)),
-        _ => None,
-    })?;
+    let (set, b, w) = sets
+        .iter()
+        .find_map(|s| s.get::<OptimiseResults>().map(|o| (s, &o.best, &o.windows)))?;
     let d = &b.design;
     let m = &b.scored.metrics;
     let mut rows = vec![];

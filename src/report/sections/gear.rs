@@ -2,9 +2,10 @@
 //! the drawing), the dimensionless groups, what each `[gear]` drawing gave,
 //! and the studies' model inputs side by side.
 
+use crate::report::content::PointResults;
 use crate::report::format::{opt, sig, thousands};
 use crate::report::render::{Block, Section, TableRow};
-use crate::report::{Content, ResultSet};
+use crate::report::ResultSet;
 use crate::results::ParameterRecord;
 use std::collections::BTreeMap;
 
@@ -279,8 +280,8 @@ fn drawing_blocks(sets: &[ResultSet]) -> Vec<Block> {
     for (name, p) in studies(sets) {
         let Some(g) = &p.gear else { continue };
         // K_v at the operating point of a single-point study.
-        let speed = sets.iter().find_map(|s| match &s.content {
-            Content::Point(pt) if name.split(", ").any(|n| n == s.study()) => pt.rpm,
+        let speed = sets.iter().find_map(|s| match s.get::<PointResults>() {
+            Some(PointResults(pt)) if name.split(", ").any(|n| n == s.study()) => pt.rpm,
             _ => None,
         });
         let mut rows: Vec<TableRow> = g

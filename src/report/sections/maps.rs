@@ -1,16 +1,17 @@
 //! The stability maps section: the periodic share and the figures of every
 //! map (the slices of a 3-D map together).
 
+use crate::report::content::MapResults;
 use crate::report::findings::map_shares;
 use crate::report::format::sig;
 use crate::report::render::{Block, Section};
-use crate::report::{Content, ResultSet};
+use crate::report::ResultSet;
 
 /// The stability maps.
 pub(in crate::report) fn maps(sets: &[ResultSet]) -> Option<Section> {
     let maps: Vec<&ResultSet> = sets
         .iter()
-        .filter(|s| matches!(s.content, Content::Map { .. }))
+        .filter(|s| s.get::<MapResults>().is_some())
         .collect();
     if maps.is_empty() {
         return None;
@@ -97,7 +98,7 @@ pub(in crate::report) fn maps(sets: &[ResultSet]) -> Option<Section> {
         blocks.extend(grids);
     }
     for set in maps {
-        let Content::Map { summary, .. } = &set.content else {
+        let Some(MapResults { summary, .. }) = set.get::<MapResults>() else {
             continue;
         };
         if set

@@ -1,9 +1,10 @@
 //! The robust design section: the recommended band, its scores, its
 //! re-verification and margins, the nominal design and the Pareto set.
 
+use crate::report::content::RobustResults;
 use crate::report::format::{rpm, sig};
 use crate::report::render::{Block, Section, TableRow};
-use crate::report::{Content, ResultSet};
+use crate::report::ResultSet;
 
 /// The robust design studies: the recommended band, its scores, its
 /// re-verification and margins, the nominal design, the Pareto set.
@@ -11,10 +12,7 @@ pub(in crate::report) fn robust(sets: &[ResultSet]) -> Option<Section> {
     use crate::results::robust::design_text;
     let studies: Vec<(&ResultSet, &crate::results::robust::RobustReport)> = sets
         .iter()
-        .filter_map(|s| match &s.content {
-            Content::Robust(r) => Some((s, r.as_ref())),
-            _ => None,
-        })
+        .filter_map(|s| s.get::<RobustResults>().map(|r| (s, &r.0)))
         .collect();
     if studies.is_empty() {
         return None;

@@ -1,9 +1,10 @@
 //! The transient run section: the run-up figures (with the steady sweep of
 //! the same pair overlaid) and the Campbell diagram.
 
+use crate::report::content::RunupResults;
 use crate::report::format::{rpm, sig};
 use crate::report::render::{Block, Section};
-use crate::report::{Content, ResultSet};
+use crate::report::ResultSet;
 use std::path::Path;
 
 /// The transient runs: figures (the dynamic factor over speed with the
@@ -12,14 +13,14 @@ use std::path::Path;
 pub(in crate::report) fn runup(dir: &Path, sets: &[ResultSet]) -> Option<Section> {
     let runs: Vec<&ResultSet> = sets
         .iter()
-        .filter(|s| matches!(s.content, Content::Runup { .. }))
+        .filter(|s| s.get::<RunupResults>().is_some())
         .collect();
     if runs.is_empty() {
         return None;
     }
     let mut blocks = vec![];
     for set in runs {
-        let Content::Runup { report, cycles } = &set.content else {
+        let Some(RunupResults { report, cycles }) = set.get::<RunupResults>() else {
             continue;
         };
         let p = &report.spec.profile;

@@ -42,6 +42,10 @@ pub static KIND: Kind = Kind {
     check: |s| OptimiseSpec::from_study(s).map(|_| ()),
     prepare,
     from_shard: stages::from_shard,
+    report: &[
+        &crate::report::parts::OPTIMISE,
+        &crate::report::parts::ROBUST,
+    ],
 };
 
 fn command() -> CommandSpec {

@@ -1,0 +1,263 @@
+//! # What a result folder holds, typed
+//!
+//! Owns [`Content`], the interface every result set of the report offers
+//! (its study, its parameters, its load limit when it is a design study),
+//! and the typed contents of the kinds whose files the report reads, each
+//! with the reader that recognises its folder by its marker file. Every
+//! file is read through the results schema ([`crate::results`]): a folder
+//! whose files are missing, truncated or of another version is an error
+//! naming the file.
+
+use crate::optimise::Windows;
+use crate::results::continuation::ContinuationReport;
+use crate::results::optimise::BestReport;
+use crate::results::point::PointSummary;
+use crate::results::robust::{CertifyReport, RobustReport};
+use crate::results::runup::RunupReport;
+use crate::results::sweep::{MapCell, MapSummary, PointRow, SweepSummary};
+use crate::results::{read_csv, read_json, ParameterRecord, ReadError};
+use std::any::Any;
+use std::path::Path;
+
+/// A result set's content, as the report's sections and findings use it.
+pub trait Content: Any + Send + Sync {
+    /// The study name.
+    fn study(&self) -> &str;
+    /// The parameters the results were computed with.
+    fn parameters(&self) -> &ParameterRecord;
+    /// The dynamic factor a design study holds its designs to, if it is
+    /// one (the findings call periodic motion above it heavily loaded).
+    fn load_limit(&self) -> Option<f64> {
+        None
+    }
+    /// Itself, for typed access ([`super::ResultSet::get`]).
+    fn as_any(&self) -> &dyn Any;
+}
+
+/// The `Content` methods of a type whose record has `study` and
+/// `parameters` fields.
+macro_rules! content_of {
+    ($t:ty, $f:tt) => {
+        impl Content for $t {
+            fn study(&self) -> &str {
+                &self.$f.study
+            }
+            fn parameters(&self) -> &ParameterRecord {
+                &self.$f.parameters
+            }
+            fn as_any(&self) -> &dyn Any {
+                self
+            }
+        }
+    };
+}
+
+/// The value of `file` in `dir` when it is a file (the folder's marker).
+fn marker(dir: &Path, file: &str) -> Option<std::path::PathBuf> {
+    let p = dir.join(file);
+    p.is_file().then_some(p)
+}
+
+/// The `summary.json` of `dir` when it has the key `key` (sweeps, maps and
+/// points share the file name; the key tells them apart).
+fn summary_with(dir: &Path, key: &str) -> Result<Option<std::path::PathBuf>, ReadError> {
+    let Some(sum) = marker(dir, "summary.json") else {
+        return Ok(None);
+    };
+    let probe: serde_json::Value = read_json(&sum)?;
+    Ok(probe.get(key).is_some().then_some(sum))
+}
+
+/// `summary.json` of one operating point.
+#[derive(Debug, Clone)]
+pub struct PointResults(pub PointSummary);
+content_of!(PointResults, 0);
+
+impl PointResults {
+    /// Reads a `simulate` folder.
+    pub fn read(dir: &Path) -> Result<Option<Box<dyn Content>>, ReadError> {
+        Ok(match summary_with(dir, "plan")? {
+            Some(sum) => Some(Box::new(PointResults(read_json(&sum)?))),
+            None => None,
+        })
+    }
+}
+
+/// `summary.json` and `points.csv` of a sweep.
+#[derive(Debug, Clone)]
+pub struct SweepResults {
+    /// The summary.
+    pub summary: SweepSummary,
+    /// Every point, in run order per direction.
+    pub points: Vec<PointRow>,
+}
+content_of!(SweepResults, summary);
+
+impl SweepResults {
+    /// Reads a `sweep` folder.
+    pub fn read(dir: &Path) -> Result<Option<Box<dyn Content>>, ReadError> {
+        Ok(match summary_with(dir, "regime_intervals")? {
+            Some(sum) => Some(Box::new(SweepResults {
+                summary: read_json(&sum)?,
+                points: read_csv(&dir.join("points.csv"))?,
+            })),
+            None => None,
+        })
+    }
+}
+
+/// `summary.json` and `map.csv` of a map.
+#[derive(Debug, Clone)]
+pub struct MapResults {
+    /// The summary.
+    pub summary: MapSummary,
+    /// Every cell.
+    pub cells: Vec<MapCell>,
+}
+content_of!(MapResults, summary);
+
+impl MapResults {
+    /// Reads a (2-D) `map` folder.
+    pub fn read(dir: &Path) -> Result<Option<Box<dyn Content>>, ReadError> {
+        Ok(match summary_with(dir, "map")? {
+            Some(sum) => Some(Box::new(MapResults {
+                summary: read_json(&sum)?,
+                cells: read_csv(&dir.join("map.csv"))?,
+            })),
+            None => None,
+        })
+    }
+}
+
+/// `best.json` and `windows.json` of an optimisation.
+#[derive(Debug, Clone)]
+pub struct OptimiseResults {
+    /// The best design.
+    pub best: BestReport,
+    /// The stable windows.
+    pub windows: Windows,
+}
+
+impl Content for OptimiseResults {
+    fn study(&self) -> &str {
+        &self.best.study
+    }
+    fn parameters(&self) -> &ParameterRecord {
+        &self.best.parameters
+    }
+    fn load_limit(&self) -> Option<f64> {
+        self.best.settings.objective.max_dynamic_factor
+    }
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+}
+
+impl OptimiseResults {
+    /// Reads a (plain) `optimise` folder.
+    pub fn read(dir: &Path) -> Result<Option<Box<dyn Content>>, ReadError> {
+        Ok(match marker(dir, "best.json") {
+            Some(best) => Some(Box::new(OptimiseResults {
+                best: read_json(&best)?,
+                windows: read_json(&dir.join("windows.json"))?,
+            })),
+            None => None,
+        })
+    }
+}
+
+/// `robust.json` of a robust design study.
+#[derive(Debug, Clone)]
+pub struct RobustResults(pub RobustReport);
+
+impl Content for RobustResults {
+    fn study(&self) -> &str {
+        &self.0.study
+    }
+    fn parameters(&self) -> &ParameterRecord {
+        &self.0.parameters
+    }
+    fn load_limit(&self) -> Option<f64> {
+        self.0.settings.objective.max_dynamic_factor
+    }
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+}
+
+impl RobustResults {
+    /// Reads a robust `optimise` folder.
+    pub fn read(dir: &Path) -> Result<Option<Box<dyn Content>>, ReadError> {
+        Ok(match marker(dir, "robust.json") {
+            Some(f) => Some(Box::new(RobustResults(read_json(&f)?))),
+            None => None,
+        })
+    }
+}
+
+/// `certify.json` of a certification.
+#[derive(Debug, Clone)]
+pub struct CertifyResults(pub CertifyReport);
+
+impl Content for CertifyResults {
+    fn study(&self) -> &str {
+        &self.0.study
+    }
+    fn parameters(&self) -> &ParameterRecord {
+        &self.0.parameters
+    }
+    fn load_limit(&self) -> Option<f64> {
+        self.0.settings.objective.max_dynamic_factor
+    }
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+}
+
+impl CertifyResults {
+    /// Reads a `certify` folder.
+    pub fn read(dir: &Path) -> Result<Option<Box<dyn Content>>, ReadError> {
+        Ok(match marker(dir, "certify.json") {
+            Some(f) => Some(Box::new(CertifyResults(read_json(&f)?))),
+            None => None,
+        })
+    }
+}
+
+/// `bifurcations.json` of a continuation.
+#[derive(Debug, Clone)]
+pub struct ContinuationResults(pub ContinuationReport);
+content_of!(ContinuationResults, 0);
+
+impl ContinuationResults {
+    /// Reads a `continue` folder.
+    pub fn read(dir: &Path) -> Result<Option<Box<dyn Content>>, ReadError> {
+        Ok(match marker(dir, "bifurcations.json") {
+            Some(f) => Some(Box::new(ContinuationResults(read_json(&f)?))),
+            None => None,
+        })
+    }
+}
+
+/// `runup.json` and `runup.csv` of a transient run.
+#[derive(Debug, Clone)]
+pub struct RunupResults {
+    /// The summary.
+    pub report: RunupReport,
+    /// Every mesh cycle.
+    pub cycles: Vec<crate::sweep::runup::Cycle>,
+}
+content_of!(RunupResults, report);
+
+impl RunupResults {
+    /// Reads a `runup` folder.
+    pub fn read(dir: &Path) -> Result<Option<Box<dyn Content>>, ReadError> {
+        Ok(match marker(dir, "runup.json") {
+            Some(f) => Some(Box::new(RunupResults {
+                report: read_json(&f)?,
+                cycles: read_csv(&dir.join("runup.csv"))?,
+            })),
+            None => None,
+        })
+    }
+}
