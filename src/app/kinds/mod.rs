@@ -12,6 +12,7 @@
 mod basins;
 mod certify;
 mod continuation;
+pub mod frf;
 mod map;
 mod optimise;
 mod runup;
@@ -65,6 +66,7 @@ pub static KINDS: &[&Kind] = &[
     &runup::KIND,
     &basins::KIND,
     &certify::KIND,
+    &frf::KIND,
 ];
 
 /// The report parts of every kind, in the registry's order.

@@ -1,0 +1,742 @@
+//! # `frf`: the linear forced response in permanent contact
+//!
+//! The response of the pair linearised in permanent drive-side contact to
+//! its mesh excitation (time-varying stiffness and transmission error) over
+//! a speed range, by harmonic balance of the linear time-periodic equations
+//! ([`solve`]), solved directly at each speed — no time integration.
+//! Outputs: `frf.csv` (per speed: X and contact force per mesh order, the
+//! linear dynamic factor, the grazing margin and whether contact holds,
+//! ISO K_v where the study has a `[gear]` drawing), `frf.json` (the modes
+//! with their names, the resonances located to 1e-6 in Omega with the mode
+//! each meets, the largest dynamic factor, the speed ranges where the
+//! linear answer does not hold because contact is lost) and `frf.svg/png`.
+//! A designer sets it beside the nonlinear sweep: where the two differ,
+//! contact loss changes the answer.
+//!
+//! Study section `[frf]`: `param` (`omega` or `rpm`), `from`, `to`,
+//! `points` (default 200), `spacing` (`lin` / `log`), `harmonics` (H,
+//! default 24: harmonics kept in the balance).
+
+mod section;
+pub mod solve;
+
+use super::{missing, no_shards, Kind};
+use crate::app::cli::{
+    key_overrides, kind_override, out_args, study_args, ArgSpec, Args, CommandSpec, ValueKind,
+};
+use crate::app::exec::{Analysis, Ctx, Runnable};
+use crate::app::Error;
+use crate::plot::{Figure, Mark, Panel, Series};
+use crate::results::{csv_text, write_fig, write_json, write_text, CsvRow, ParameterRecord};
+use crate::study::{ErrorKind, Knob, Override, Study, StudyError};
+use crate::sweep::spec::AxisFault;
+use crate::sweep::{Axis, Spacing};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use solve::{Linear, Mode};
+use std::path::Path;
+
+/// The kind.
+pub static KIND: Kind = Kind {
+    name: "frf",
+    study_kinds: &["frf"],
+    section: Some("frf"),
+    command,
+    overrides,
+    check: |s| FrfSpec::from_study(s).map(|_| ()),
+    prepare,
+    from_shard: no_shards,
+    report: &[&section::PART],
+};
+
+/// Mesh orders written per speed.
+pub const ORDERS: usize = 3;
+/// Samples per mesh period for the extremes of the response.
+const SAMPLES: usize = 2048;
+/// How near (relative) a peak's order times Omega must be to a natural
+/// frequency for the peak to count as a resonance.
+const MODE_MATCH: f64 = 0.05;
+
+fn command() -> CommandSpec {
+    let mut args = study_args();
+    args.extend([
+        ArgSpec::new(
+            "param",
+            ValueKind::Choice(&["omega", "rpm"]),
+            "Speed axis: omega or rpm.",
+        )
+        .key("frf.param"),
+        ArgSpec::float("from", "First speed.").key("frf.from"),
+        ArgSpec::float("to", "Last speed.").key("frf.to"),
+        ArgSpec::int("points", "Number of speeds (default 200).").key("frf.points"),
+        ArgSpec::int("harmonics", "Harmonics kept in the balance (default 24).")
+            .key("frf.harmonics"),
+    ]);
+    args.extend(out_args());
+    CommandSpec {
+        name: "frf",
+        about: "Linear forced response in permanent contact over a speed range (harmonic balance, no time integration): mesh orders, linear dynamic factor, resonances with their modes.",
+        args,
+    }
+}
+
+fn overrides(args: &Args) -> Result<Vec<Override>, StudyError> {
+    let mut o = vec![kind_override("frf")];
+    o.extend(key_overrides(&command(), args));
+    Ok(o)
+}
+
+fn prepare(study: Study, _: &Args) -> Result<Box<dyn Runnable>, Error> {
+    let spec =
+        FrfSpec::from_study(&study)?.ok_or_else(|| missing(&study, "frf", "param, from, to"))?;
+    Ok(Box::new(Frf { study, spec }))
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFrf {
+    param: Option<String>,
+    from: Option<f64>,
+    to: Option<f64>,
+    points: Option<i64>,
+    spacing: Option<Spacing>,
+    harmonics: Option<i64>,
+}
+
+/// The validated `[frf]` section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FrfSpec {
+    /// The speed axis (Omega or rpm).
+    pub axis: Axis,
+    /// Harmonics kept in the balance.
+    pub harmonics: usize,
+}
+
+impl FrfSpec {
+    /// The study's `[frf]` section, validated (None without one).
+    pub fn from_study(study: &Study) -> Result<Option<FrfSpec>, StudyError> {
+        let Some(r) = study.section::<RawFrf>("frf")? else {
+            return Ok(None);
+        };
+        let err = |key: &str, m: String| study.error(key, ErrorKind::Invalid(m));
+        let name = r.param.as_deref().unwrap_or("omega");
+        let knob = Knob::resolve(name, &study.case).map_err(|m| err("frf.param", m))?;
+        if !knob.is_speed() {
+            return Err(err(
+                "frf.param",
+                format!("`{name}`: accepted omega or rpm (a frequency response is over speed)"),
+            ));
+        }
+        let from = r
+            .from
+            .ok_or_else(|| err("frf.from", "missing: give the first speed".into()))?;
+        let to =
+            r.to.ok_or_else(|| err("frf.to", "missing: give the last speed".into()))?;
+        let range = |key: &str, what: &str, v: i64, lo: i64, hi: i64| {
+            study.error(
+                key,
+                ErrorKind::OutOfRange {
+                    what: what.into(),
+                    value: v.to_string(),
+                    accepted: format!("whole number {lo} <= value <= {hi}"),
+                },
+            )
+        };
+        let points = match r.points.unwrap_or(200) {
+            n @ 2..=100_000 => n as usize,
+            n => return Err(range("frf.points", "number of speeds", n, 2, 100_000)),
+        };
+        let harmonics = match r.harmonics.unwrap_or(24) {
+            n @ 3..=64 => n as usize,
+            n => return Err(range("frf.harmonics", "harmonics", n, 3, 64)),
+        };
+        let axis = Axis::new(
+            knob,
+            from,
+            to,
+            points,
+            r.spacing.unwrap_or(Spacing::Lin),
+            &study.case,
+        )
+        .map_err(|f| match f {
+            AxisFault::From(m) => err("frf.from", m),
+            AxisFault::To(m) => err("frf.to", m),
+            AxisFault::Points(m) => err("frf.points", m),
+            AxisFault::Spacing(m) => err("frf.spacing", m),
+        })?;
+        Ok(Some(FrfSpec { axis, harmonics }))
+    }
+}
+
+/// The response at one speed (a row of `frf.csv`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrfRow {
+    /// Mesh frequency ratio.
+    pub omega: f64,
+    /// Pinion speed, rpm (physical studies).
+    pub rpm: Option<f64>,
+    /// Mesh frequency, Hz (physical studies).
+    pub mesh_frequency_hz: Option<f64>,
+    /// Mean X, units of b.
+    pub x_mean: f64,
+    /// Amplitude of X per mesh order 1..=3 (`2 |X_k|`), units of b.
+    pub x: [f64; ORDERS],
+    /// The same in um (physical studies).
+    pub x_um: Option<[f64; ORDERS]>,
+    /// Mean contact force, units of k_m b.
+    pub force_mean: f64,
+    /// Amplitude of the contact force per mesh order, units of k_m b.
+    pub force: [f64; ORDERS],
+    /// The same in N (physical studies).
+    pub force_n: Option<[f64; ORDERS]>,
+    /// Largest contact force over the static force `F_m / cc`.
+    pub dynamic_factor: f64,
+    /// Least `Delta - 1` over the period: contact holds while positive.
+    pub grazing_margin: f64,
+    /// ISO 6336-1 K_v at this speed (studies with a `[gear]` drawing).
+    pub iso_kv: Option<f64>,
+}
+
+impl FrfRow {
+    /// Whether the linear answer holds: contact is never lost.
+    pub fn in_contact(&self) -> bool {
+        self.grazing_margin > 0.0
+    }
+}
+
+fn num(v: f64) -> String {
+    format!("{v}")
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map(num).unwrap_or_default()
+}
+
+fn parse(s: &str, col: &str) -> Result<f64, String> {
+    s.parse::<f64>()
+        .map_err(|_| format!("column `{col}`: `{s}` is not a number"))
+}
+
+fn parse_opt(s: &str, col: &str) -> Result<Option<f64>, String> {
+    if s.is_empty() {
+        Ok(None)
+    } else {
+        parse(s, col).map(Some)
+    }
+}
+
+impl CsvRow for FrfRow {
+    fn header() -> String {
+        "omega,rpm,mesh_frequency_hz,x_mean,x_1,x_2,x_3,x_1_um,x_2_um,x_3_um,force_mean,force_1,force_2,force_3,force_1_n,force_2_n,force_3_n,dynamic_factor,grazing_margin,contact,iso_kv".into()
+    }
+    fn to_csv(&self) -> String {
+        let three = |v: Option<[f64; ORDERS]>| match v {
+            Some(a) => a.map(num).to_vec(),
+            None => vec![String::new(); ORDERS],
+        };
+        let mut f = vec![
+            num(self.omega),
+            opt(self.rpm),
+            opt(self.mesh_frequency_hz),
+            num(self.x_mean),
+        ];
+        f.extend(self.x.map(num));
+        f.extend(three(self.x_um));
+        f.push(num(self.force_mean));
+        f.extend(self.force.map(num));
+        f.extend(three(self.force_n));
+        f.extend([
+            num(self.dynamic_factor),
+            num(self.grazing_margin),
+            (if self.in_contact() { "kept" } else { "lost" }).to_string(),
+            opt(self.iso_kv),
+        ]);
+        f.join(",")
+    }
+    fn from_csv(f: &[&str]) -> Result<Self, String> {
+        let h = Self::header();
+        let cols: Vec<&str> = h.split(',').collect();
+        let p = |i: usize| parse(f[i], cols[i]);
+        let po = |i: usize| parse_opt(f[i], cols[i]);
+        let three = |i: usize| -> Result<Option<[f64; ORDERS]>, String> {
+            Ok(match (po(i)?, po(i + 1)?, po(i + 2)?) {
+                (Some(a), Some(b), Some(c)) => Some([a, b, c]),
+                _ => None,
+            })
+        };
+        let row = FrfRow {
+            omega: p(0)?,
+            rpm: po(1)?,
+            mesh_frequency_hz: po(2)?,
+            x_mean: p(3)?,
+            x: [p(4)?, p(5)?, p(6)?],
+            x_um: three(7)?,
+            force_mean: p(10)?,
+            force: [p(11)?, p(12)?, p(13)?],
+            force_n: three(14)?,
+            dynamic_factor: p(17)?,
+            grazing_margin: p(18)?,
+            iso_kv: po(20)?,
+        };
+        if f[19] != if row.in_contact() { "kept" } else { "lost" } {
+            return Err(format!(
+                "column `contact`: `{}` contradicts grazing_margin {}",
+                f[19], row.grazing_margin
+            ));
+        }
+        if !(row.dynamic_factor.is_finite() && row.dynamic_factor >= 0.0) {
+            return Err(format!(
+                "column `dynamic_factor`: {} is not a dynamic factor",
+                row.dynamic_factor
+            ));
+        }
+        Ok(row)
+    }
+}
+
+/// A located resonance: a peak of one mesh order's X amplitude.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Resonance {
+    /// The mesh order whose amplitude peaks.
+    pub order: usize,
+    /// Where, Omega (located to 1e-6 by golden-section search).
+    pub omega: f64,
+    /// Where, rpm (physical studies).
+    pub rpm: Option<f64>,
+    /// Peak amplitude of X in that order, units of b.
+    pub x_amplitude: f64,
+    /// The same in um.
+    pub x_amplitude_um: Option<f64>,
+    /// The mode met there (index into the modes, by frequency).
+    pub mode: usize,
+    /// Its name.
+    pub mode_name: String,
+    /// The mesh order that meets the mode (`exciting_order * omega` nearest
+    /// its frequency): this peak's own order, or another order whose
+    /// resonance the stiffness variation carries into this one.
+    pub exciting_order: usize,
+    /// `exciting_order * omega / mode frequency`: 1 at the undamped natural
+    /// frequency.
+    pub frequency_ratio: f64,
+    /// Linear dynamic factor at the peak.
+    pub dynamic_factor: f64,
+}
+
+/// A mode in the report: undamped and damped frequency, name, shares.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModeRecord {
+    /// The undamped mode.
+    #[serde(flatten)]
+    pub mode: Mode,
+    /// Damped natural frequency in contact, units of w_n (the imaginary
+    /// part of the contact linearisation's eigenvalue), when it oscillates.
+    pub damped_frequency: Option<f64>,
+    /// The undamped frequency in Hz (physical studies).
+    pub frequency_hz: Option<f64>,
+    /// The pinion speed at which mesh order 1 meets it, rpm.
+    pub order_1_rpm: Option<f64>,
+}
+
+/// A speed range where contact is lost (the linear answer does not hold).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LossRange {
+    /// First and last Omega of the range on the grid.
+    pub omega: (f64, f64),
+    /// The same in rpm.
+    pub rpm: Option<(f64, f64)>,
+    /// Least grazing margin in it (most negative).
+    pub worst_margin: f64,
+}
+
+/// `frf.json`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct FrfReport {
+    /// Study name.
+    pub study: String,
+    /// The settings.
+    pub spec: FrfSpec,
+    /// Speeds computed.
+    pub points: usize,
+    /// The modes in contact, ascending.
+    pub modes: Vec<ModeRecord>,
+    /// Every resonance on the range.
+    pub resonances: Vec<Resonance>,
+    /// The largest linear dynamic factor and where (Omega, rpm).
+    pub max_dynamic_factor: (f64, f64, Option<f64>),
+    /// Where contact is lost.
+    pub contact_lost: Vec<LossRange>,
+    /// The parameters.
+    pub parameters: ParameterRecord,
+}
+
+/// A frequency-response run.
+pub struct Frf {
+    study: Study,
+    spec: FrfSpec,
+}
+
+/// The row of `frf.csv` of one solved response.
+fn row_of(study: &Study, r: &solve::Response) -> FrfRow {
+    let g = &study.case.groups;
+    let scale = g.scale.as_ref();
+    let (margin, fmax) = r.extremes(SAMPLES);
+    let x: [f64; ORDERS] = std::array::from_fn(|k| 2.0 * r.x(k + 1).norm());
+    let force: [f64; ORDERS] = std::array::from_fn(|k| 2.0 * r.contact_force(k + 1).norm());
+    let rpm = scale.map(|s| s.rpm(r.omega));
+    FrfRow {
+        omega: r.omega,
+        rpm,
+        mesh_frequency_hz: scale.map(|s| s.mesh_frequency_hz(r.omega)),
+        x_mean: r.x(0).re,
+        x,
+        x_um: scale.map(|s| x.map(|v| v * s.half_backlash_m * 1e6)),
+        force_mean: r.contact_force(0).re,
+        force,
+        force_n: scale.map(|s| force.map(|v| v * s.force_n())),
+        dynamic_factor: fmax / (g.f_m / g.cc),
+        grazing_margin: margin,
+        iso_kv: rpm.and_then(|n| crate::results::sweep::kv_model(study).map(|m| m.at(n).kv)),
+    }
+}
+
+impl Frf {
+    fn solve(&self, lin: &Linear, omega: f64) -> Result<solve::Response, Error> {
+        lin.solve(omega, self.spec.harmonics).map_err(|e| {
+            Error::Input(format!(
+                "{}: {e}; move the speed grid or give the bearings some damping",
+                self.study.file
+            ))
+        })
+    }
+
+    /// The resonance of `order` near grid point `i` (a local maximum),
+    /// located by golden-section search between its neighbours.
+    fn resonance(
+        &self,
+        lin: &Linear,
+        modes: &[ModeRecord],
+        omegas: &[f64],
+        i: usize,
+        order: usize,
+    ) -> Result<Resonance, Error> {
+        let amp = |w: f64| self.solve(lin, w).map(|r| 2.0 * r.x(order).norm());
+        let (mut a, mut b) = (
+            omegas[i - 1].min(omegas[i + 1]),
+            omegas[i - 1].max(omegas[i + 1]),
+        );
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+        let (mut fc, mut fd) = (amp(c)?, amp(d)?);
+        while b - a > 1e-7 * b {
+            if fc > fd {
+                b = d;
+                d = c;
+                fd = fc;
+                c = b - g * (b - a);
+                fc = amp(c)?;
+            } else {
+                a = c;
+                c = d;
+                fc = fd;
+                d = a + g * (b - a);
+                fd = amp(d)?;
+            }
+        }
+        let w = 0.5 * (a + b);
+        let r = self.solve(lin, w)?;
+        let row = row_of(&self.study, &r);
+        // The (order, mode) pair whose frequencies meet best.
+        let miss = |m: usize, j: usize| (m as f64 * w / modes[j].mode.frequency).ln().abs();
+        let (exciting_order, mode) = (1..=ORDERS)
+            .flat_map(|m| (0..modes.len()).map(move |j| (m, j)))
+            .min_by(|a, b| miss(a.0, a.1).total_cmp(&miss(b.0, b.1)))
+            .expect("the pair has modes");
+        let m = &modes[mode];
+        Ok(Resonance {
+            order,
+            omega: w,
+            rpm: row.rpm,
+            x_amplitude: row.x[order - 1],
+            x_amplitude_um: row.x_um.map(|x| x[order - 1]),
+            mode,
+            mode_name: m.mode.name.clone(),
+            exciting_order,
+            frequency_ratio: exciting_order as f64 * w / m.mode.frequency,
+            dynamic_factor: row.dynamic_factor,
+        })
+    }
+
+    fn modes(&self, lin: &Linear) -> Vec<ModeRecord> {
+        let g = &self.study.case.groups;
+        let damped = crate::model::GearSystem::new(g, self.study.case.omega)
+            .modes()
+            .damped_frequencies;
+        let undamped = lin.modes();
+        let paired = damped.len() == undamped.len();
+        undamped
+            .into_iter()
+            .enumerate()
+            .map(|(j, mode)| ModeRecord {
+                damped_frequency: paired.then(|| damped[j]),
+                frequency_hz: g
+                    .scale
+                    .as_ref()
+                    .map(|s| s.mesh_frequency_hz(mode.frequency)),
+                order_1_rpm: g.scale.as_ref().map(|s| s.rpm(mode.frequency)),
+                mode,
+            })
+            .collect()
+    }
+}
+
+/// The contiguous grid ranges where contact is lost.
+fn loss_ranges(rows: &[FrfRow]) -> Vec<LossRange> {
+    let mut out: Vec<LossRange> = vec![];
+    let mut open = false;
+    for r in rows {
+        if r.in_contact() {
+            open = false;
+            continue;
+        }
+        match (open, out.last_mut()) {
+            (true, Some(l)) => {
+                l.omega.1 = r.omega;
+                l.rpm = l.rpm.zip(r.rpm).map(|(a, b)| (a.0, b));
+                l.worst_margin = l.worst_margin.min(r.grazing_margin);
+            }
+            _ => out.push(LossRange {
+                omega: (r.omega, r.omega),
+                rpm: r.rpm.map(|v| (v, v)),
+                worst_margin: r.grazing_margin,
+            }),
+        }
+        open = true;
+    }
+    out
+}
+
+/// 20 log10 of `v`, or nothing for zero.
+fn db(v: f64) -> f64 {
+    if v > 0.0 {
+        20.0 * v.log10()
+    } else {
+        f64::NAN
+    }
+}
+
+/// The figure: X per mesh order (dB re 1 um, or re b) and the linear
+/// dynamic factor (with ISO K_v) over speed.
+pub fn figure(study: &str, rows: &[FrfRow]) -> Figure {
+    let physical = rows.iter().all(|r| r.rpm.is_some() && r.x_um.is_some());
+    let xs = |r: &FrfRow| {
+        if physical {
+            r.rpm.unwrap_or(r.omega)
+        } else {
+            r.omega
+        }
+    };
+    let colors = [
+        crate::plot::PALETTE[0],
+        crate::plot::PALETTE[1],
+        crate::plot::PALETTE[2],
+    ];
+    let orders: Vec<Series> = (0..ORDERS)
+        .map(|k| Series {
+            label: format!("order {}", k + 1),
+            points: rows
+                .iter()
+                .map(|r| {
+                    let a = if physical {
+                        r.x_um.map_or(f64::NAN, |x| x[k])
+                    } else {
+                        r.x[k]
+                    };
+                    (xs(r), db(a))
+                })
+                .collect(),
+            color: colors[k],
+            mark: Mark::Line(2),
+        })
+        .collect();
+    let mut df = vec![Series {
+        label: "linear dynamic factor".into(),
+        points: rows.iter().map(|r| (xs(r), r.dynamic_factor)).collect(),
+        color: crate::plot::PALETTE[0],
+        mark: Mark::Line(2),
+    }];
+    if rows.iter().any(|r| r.iso_kv.is_some()) {
+        df.push(Series {
+            label: "ISO 6336-1 K_v".into(),
+            points: rows
+                .iter()
+                .filter_map(|r| Some((xs(r), r.iso_kv?)))
+                .collect(),
+            color: crate::plot::PALETTE[3],
+            mark: Mark::Line(2),
+        });
+    }
+    let lost: Vec<(f64, f64)> = rows
+        .iter()
+        .filter(|r| !r.in_contact())
+        .map(|r| (xs(r), r.dynamic_factor))
+        .collect();
+    if !lost.is_empty() {
+        df.push(Series {
+            label: "contact lost (linear answer invalid)".into(),
+            points: lost,
+            color: crate::plot::PALETTE[5],
+            mark: Mark::Dots(3),
+        });
+    }
+    let x_label = if physical {
+        "pinion speed (rpm)"
+    } else {
+        "Omega = w_h / w_n"
+    };
+    Figure {
+        title: format!("{study}: linear response in permanent contact"),
+        panels: vec![
+            Panel {
+                caption: String::new(),
+                x_label: x_label.into(),
+                y_label: if physical {
+                    "X amplitude (dB re 1 um)".into()
+                } else {
+                    "X amplitude (dB re b)".into()
+                },
+                series: orders,
+                x_range: None,
+                weight: 1.0,
+            },
+            Panel {
+                caption: String::new(),
+                x_label: x_label.into(),
+                y_label: "dynamic factor".into(),
+                series: df,
+                x_range: None,
+                weight: 0.8,
+            },
+        ],
+        size: (1100, 820),
+    }
+}
+
+impl Analysis for Frf {
+    type Unit = ();
+    type Output = FrfReport;
+
+    fn kind(&self) -> &'static str {
+        "frf"
+    }
+    fn study(&self) -> &Study {
+        &self.study
+    }
+    fn fingerprint(&self) -> String {
+        crate::results::shard::fingerprint(&self.study, &self.spec)
+    }
+    fn write(&self, _: Vec<()>, dir: &Path, ctx: &Ctx<'_>) -> Result<FrfReport, Error> {
+        let lin = Linear::of(&self.study.case.groups);
+        let c = &self.study.case;
+        let omegas: Vec<f64> = self
+            .spec
+            .axis
+            .values()
+            .into_iter()
+            .map(|v| {
+                self.spec
+                    .axis
+                    .param
+                    .apply(c, v)
+                    .map(|c| c.omega)
+                    .map_err(|m| Error::Input(format!("{}: {m}", self.spec.axis.param.name())))
+            })
+            .collect::<Result<_, _>>()?;
+        ctx.progress.begin(omegas.len() as u64, "speeds");
+        let rows: Vec<FrfRow> = omegas
+            .par_iter()
+            .map(|&w| {
+                let r = self.solve(&lin, w).map(|r| row_of(&self.study, &r));
+                ctx.progress.tick();
+                r
+            })
+            .collect::<Result<_, _>>()?;
+        ctx.progress.end();
+        let modes = self.modes(&lin);
+        let mut resonances = vec![];
+        for order in 1..=ORDERS {
+            for i in 1..rows.len().saturating_sub(1) {
+                let (a, b, n) = (
+                    rows[i - 1].x[order - 1],
+                    rows[i].x[order - 1],
+                    rows[i + 1].x[order - 1],
+                );
+                if b > a && b >= n {
+                    let r = self.resonance(&lin, &modes, &omegas, i, order)?;
+                    // A peak that meets no mode (a shoulder between an
+                    // anti-resonance and a resonance) is not a resonance.
+                    if (r.frequency_ratio - 1.0).abs() <= MODE_MATCH {
+                        resonances.push(r);
+                    }
+                }
+            }
+        }
+        resonances.sort_by(|a, b| a.omega.total_cmp(&b.omega).then(a.order.cmp(&b.order)));
+        let top = rows
+            .iter()
+            .max_by(|a, b| a.dynamic_factor.total_cmp(&b.dynamic_factor))
+            .expect("at least two speeds");
+        let report = FrfReport {
+            study: self.study.name.clone(),
+            spec: self.spec.clone(),
+            points: rows.len(),
+            modes,
+            resonances,
+            max_dynamic_factor: (top.dynamic_factor, top.omega, top.rpm),
+            contact_lost: loss_ranges(&rows),
+            parameters: ParameterRecord::of(&self.study),
+        };
+        write_text(dir, "frf.csv", &csv_text(&rows))?;
+        write_json(dir, "frf.json", &report)?;
+        write_fig(dir, "frf", &figure(&self.study.name, &rows))?;
+        Ok(report)
+    }
+    fn summary(&self, r: &FrfReport, dir: &Path, seconds: f64) -> String {
+        let at = |w: f64, rpm: Option<f64>| match rpm {
+            Some(n) => format!("{n:.0} rpm (Omega {w:.4})"),
+            None => format!("Omega {w:.4}"),
+        };
+        let mut t = format!(
+            "{}: linear response in permanent contact at {} speeds, {} harmonics\n",
+            r.study, r.points, r.spec.harmonics
+        );
+        for m in &r.resonances {
+            let by = if m.exciting_order == m.order {
+                String::new()
+            } else {
+                format!(" by order {}", m.exciting_order)
+            };
+            t.push_str(&format!(
+                "  peak of order {} at {}: mode {} ({}) met{by}, dynamic factor {:.3}\n",
+                m.order,
+                at(m.omega, m.rpm),
+                m.mode + 1,
+                m.mode_name,
+                m.dynamic_factor
+            ));
+        }
+        let (df, w, rpm) = r.max_dynamic_factor;
+        t.push_str(&format!(
+            "  largest linear dynamic factor {df:.3} at {}\n",
+            at(w, rpm)
+        ));
+        for l in &r.contact_lost {
+            t.push_str(&format!(
+                "  contact lost (the linear answer does not hold) over {} – {}\n",
+                at(l.omega.0, l.rpm.map(|x| x.0)),
+                at(l.omega.1, l.rpm.map(|x| x.1))
+            ));
+        }
+        t.push_str(&format!("  {seconds:.1} s; results in {}\n", dir.display()));
+        t
+    }
+}
