@@ -133,11 +133,20 @@ impl Serialize for MotionClass {
     }
 }
 
+/// A word that is not a motion class (`period-n`, `quasi-periodic`,
+/// `chaotic`, `unresolved`).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("`{text}` is not a motion class (period-n, quasi-periodic, chaotic, unresolved)")]
+pub struct ParseClassError {
+    /// The text given.
+    pub text: String,
+}
+
 impl std::str::FromStr for MotionClass {
-    type Err = String;
+    type Err = ParseClassError;
     /// The inverse of `Display`: `period-n`, `quasi-periodic`, `chaotic`,
     /// `unresolved`.
-    fn from_str(s: &str) -> Result<Self, String> {
+    fn from_str(s: &str) -> Result<Self, ParseClassError> {
         match s {
             "quasi-periodic" => Ok(MotionClass::QuasiPeriodic),
             "chaotic" => Ok(MotionClass::Chaotic),
@@ -147,9 +156,7 @@ impl std::str::FromStr for MotionClass {
                 .and_then(|n| n.parse::<usize>().ok())
                 .filter(|&n| n >= 1)
                 .map(MotionClass::Periodic)
-                .ok_or_else(|| {
-                    format!("`{s}` is not a motion class (period-n, quasi-periodic, chaotic, unresolved)")
-                }),
+                .ok_or_else(|| ParseClassError { text: s.into() }),
         }
     }
 }

@@ -50,9 +50,12 @@ use serde::{Deserialize, Serialize};
 pub trait Family<const N: usize>: Sync {
     /// The system type.
     type System: OdeSystem<N>;
+    /// Why a parameter value is not admissible (its text is the reason
+    /// branch ends and [`ContinuationError`]s give).
+    type Error: std::fmt::Display;
     /// The system at parameter value `p` (an error names why `p` is not
     /// admissible).
-    fn system(&self, p: f64) -> Result<Self::System, String>;
+    fn system(&self, p: f64) -> Result<Self::System, Self::Error>;
     /// The forcing period at `p` (the section interval).
     fn period(&self, p: f64) -> f64;
     /// RK4 steps per period to use at `p`.
@@ -283,7 +286,7 @@ struct Linearised<const N: usize> {
 
 impl<F: Family<N>, const N: usize> Problem<'_, F, N> {
     fn system(&self, p: f64) -> Result<F::System, String> {
-        self.family.system(p)
+        self.family.system(p).map_err(|e| e.to_string())
     }
 
     /// `P^periods(x; p)`.
@@ -765,7 +768,10 @@ pub fn continue_branch<F: Family<N>, const N: usize>(
     };
     family
         .system(p0)
-        .map_err(|message| ContinuationError::Parameter { p: p0, message })?;
+        .map_err(|e| ContinuationError::Parameter {
+            p: p0,
+            message: e.to_string(),
+        })?;
     // Start: correct at fixed p (constraint along the parameter axis).
     let mut axis = DVector::<f64>::zeros(N + 1);
     axis[N] = direction.signum();
@@ -945,7 +951,7 @@ pub fn switch_to_doubled<F: Family<N>, const N: usize>(
         .map_err(fail)?;
     let (x, p) = pb.unpack(&z);
     // Not the period-n orbit: P^n(x) differs from x.
-    let sys = family.system(p).map_err(fail)?;
+    let sys = family.system(p).map_err(|e| fail(e.to_string()))?;
     let mut half = StrobeMap::new(&sys, 0.0, family.period(p), family.steps(p))
         .map_err(|e| fail(e.to_string()))?;
     let pn = half.map(&x, n).map_err(|e| fail(e.to_string()))?;

@@ -2,7 +2,8 @@
 //!
 //! Owns the one way the library spaces values (sweep axes, window scans,
 //! speed grids) and the one way it turns non-finite numbers into "absent"
-//! for result files.
+//! for result files ([`finite`]), or keeps them in intermediate files
+//! ([`any_f64`]).
 
 /// `n` values from `a` to `b`, uniformly spaced; the ends exactly as given
 /// (they are validated values). `n = 1` gives `[a]`.
@@ -40,9 +41,53 @@ pub fn finite(v: f64) -> Option<f64> {
     v.is_finite().then_some(v)
 }
 
+/// Serde of an `f64` that may not be finite (`#[serde(with = "any_f64")]`):
+/// JSON numbers cannot be `inf` or `NaN`, so those are written as text
+/// (`"inf"`, `"-inf"`, `"NaN"`) and read back from it; finite values are
+/// plain numbers. For the typed errors that shard files and journals carry.
+pub mod any_f64 {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    /// Writes `v`: a number when finite, else its text.
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if v.is_finite() {
+            s.serialize_f64(*v)
+        } else {
+            s.collect_str(v)
+        }
+    }
+
+    /// Reads a number, or the text of a non-finite one.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Repr {
+            Number(f64),
+            Text(String),
+        }
+        match Repr::deserialize(d)? {
+            Repr::Number(v) => Ok(v),
+            Repr::Text(t) => t
+                .parse()
+                .map_err(|_| serde::de::Error::custom(format!("`{t}` is not a number"))),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn any_f64_keeps_non_finite_values() {
+        #[derive(serde::Serialize, serde::Deserialize)]
+        struct V(#[serde(with = "any_f64")] f64);
+        for v in [0.25, -1e300, f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+            let json = serde_json::to_string(&V(v)).unwrap();
+            let back: V = serde_json::from_str(&json).unwrap();
+            assert_eq!(back.0.to_bits(), v.to_bits(), "{json}");
+        }
+    }
 
     #[test]
     fn ends_are_exact_and_interior_uniform() {

@@ -123,7 +123,8 @@ pub enum StepOutcome {
 }
 
 /// Errors of the integrator set-up.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum IntegrateError {
     /// The grid parameters were not usable.
     #[error("integrator set-up: {0}")]

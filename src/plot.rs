@@ -27,6 +27,28 @@ fn ensure_font() {
     });
 }
 
+/// Why a figure could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// The drawing backend failed (its error's text: plotters' backend
+    /// errors are a distinct type per backend).
+    #[error("{path}: {message}")]
+    Draw {
+        /// The figure file.
+        path: String,
+        /// What the backend reported.
+        message: String,
+    },
+    /// The drawn file could not be moved into place.
+    #[error("{path}: {source}")]
+    Io {
+        /// The figure file.
+        path: String,
+        /// The i/o error.
+        source: std::io::Error,
+    },
+}
+
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Mark {
@@ -218,7 +240,7 @@ fn draw_figure<DB: DrawingBackend>(
 }
 
 /// Writes `fig` to `<stem>.svg` and `<stem>.png`.
-pub fn write_figure(stem: &Path, fig: &Figure) -> Result<(), String> {
+pub fn write_figure(stem: &Path, fig: &Figure) -> Result<(), PlotError> {
     write_svg_png(
         stem,
         fig.size,
@@ -234,18 +256,24 @@ fn write_svg_png(
     size: (u32, u32),
     svg_draw: impl FnOnce(DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>,
     png_draw: impl FnOnce(DrawingArea<BitMapBackend<'_>, Shift>) -> Result<(), String>,
-) -> Result<(), String> {
+) -> Result<(), PlotError> {
     ensure_font();
     let svg = stem.with_extension("svg");
     let png = stem.with_extension("png");
     let svg_tmp = stem.with_extension("svg.tmp");
     let png_tmp = stem.with_extension("tmp.png");
-    svg_draw(SVGBackend::new(&svg_tmp, size).into_drawing_area())
-        .map_err(|e| format!("{}: {e}", svg.display()))?;
-    png_draw(BitMapBackend::new(&png_tmp, size).into_drawing_area())
-        .map_err(|e| format!("{}: {e}", png.display()))?;
-    std::fs::rename(&svg_tmp, &svg).map_err(|e| format!("{}: {e}", svg.display()))?;
-    std::fs::rename(&png_tmp, &png).map_err(|e| format!("{}: {e}", png.display()))?;
+    let draw = |file: &Path| {
+        let path = file.display().to_string();
+        move |message| PlotError::Draw { path, message }
+    };
+    let io = |file: &Path| {
+        let path = file.display().to_string();
+        move |source| PlotError::Io { path, source }
+    };
+    svg_draw(SVGBackend::new(&svg_tmp, size).into_drawing_area()).map_err(draw(&svg))?;
+    png_draw(BitMapBackend::new(&png_tmp, size).into_drawing_area()).map_err(draw(&png))?;
+    std::fs::rename(&svg_tmp, &svg).map_err(io(&svg))?;
+    std::fs::rename(&png_tmp, &png).map_err(io(&png))?;
     Ok(())
 }
 
@@ -366,7 +394,7 @@ fn heatmap_in<DB: DrawingBackend>(
 }
 
 /// Writes a heat map to `<stem>.svg` and `<stem>.png`.
-pub fn write_heatmap(stem: &Path, h: &HeatMap, size: (u32, u32)) -> Result<(), String> {
+pub fn write_heatmap(stem: &Path, h: &HeatMap, size: (u32, u32)) -> Result<(), PlotError> {
     write_svg_png(
         stem,
         size,
@@ -384,7 +412,7 @@ pub fn write_heatmap_grid(
     maps: &[HeatMap],
     cols: usize,
     panel: (u32, u32),
-) -> Result<(), String> {
+) -> Result<(), PlotError> {
     let cols = cols.clamp(1, maps.len().max(1));
     let rows = maps.len().div_ceil(cols).max(1);
     let size = (panel.0 * cols as u32, panel.1 * rows as u32 + 40);

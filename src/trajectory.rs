@@ -73,8 +73,10 @@ pub struct RunOutput<const N: usize> {
     pub switches: u64,
 }
 
-/// Errors of a dynamics run.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+/// Errors of a dynamics run (serialisable: shard files and journals carry
+/// the failed points of a sweep with their reason).
+#[derive(Debug, Clone, PartialEq, thiserror::Error, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum DynamicsError {
     /// The integrator could not be set up.
     #[error(transparent)]
@@ -89,12 +91,15 @@ pub enum DynamicsError {
     )]
     Diverged {
         /// Time of detection.
+        #[serde(with = "crate::grid::any_f64")]
         t: f64,
         /// Segment index of detection.
         segment: u64,
         /// Largest state magnitude seen.
+        #[serde(with = "crate::grid::any_f64")]
         magnitude: f64,
         /// The system's bound.
+        #[serde(with = "crate::grid::any_f64")]
         bound: f64,
     },
 }

@@ -22,6 +22,7 @@ struct DuffingFamily;
 
 impl Family<2> for DuffingFamily {
     type System = Duffing;
+    type Error = String;
     fn system(&self, p: f64) -> Result<Duffing, String> {
         if p > 0.0 {
             Ok(Duffing {
@@ -249,6 +250,7 @@ impl OdeSystem<2> for CubicMathieu {
 
 impl Family<2> for MathieuFamily {
     type System = CubicMathieu;
+    type Error = String;
     fn system(&self, p: f64) -> Result<CubicMathieu, String> {
         Ok(CubicMathieu { delta: p })
     }

@@ -3,7 +3,7 @@
 //! optimisation whose best design re-simulates to its reported cost, and bad
 //! bounds.
 use gearchaos::app::load;
-use gearchaos::optimise::search::{search, Objective, Phase, SearchSettings};
+use gearchaos::optimise::search::{search, Objective, Phase, SearchSettings, StopReason};
 use gearchaos::optimise::{
     evaluate_design, search_designs, stable_intervals, verify, windows, DesignSpace, DesignVar,
 };
@@ -98,6 +98,20 @@ fn finds_the_optimum_of_a_smooth_synthetic_objective_within_budget() {
             .all(|e| e.u.iter().all(|x| (0.0..=1.0).contains(x))),
         "left the box"
     );
+    // argmin's termination status of both stages is recorded.
+    let global = r.termination.global.as_ref().expect("the swarm ran");
+    assert_eq!(global.status, StopReason::MaxItersReached);
+    assert_eq!(global.text, "Maximum number of iterations reached");
+    assert!(global.iterations > 0);
+    let local = r.termination.local.as_ref().expect("the polish ran");
+    assert!(
+        matches!(
+            local.status,
+            StopReason::MaxItersReached | StopReason::SolverConverged
+        ),
+        "{local}"
+    );
+    assert!(!local.text.is_empty());
 }
 
 #[test]
@@ -269,6 +283,12 @@ fn end_to_end_best_design_resimulates_to_its_reported_objective() {
             .unwrap();
     let reported = best_json["scored"]["objective"].as_f64().unwrap();
     assert!((reported - again.objective).abs() <= 1e-12 * reported.abs().max(1.0));
+    // How argmin ended the search is recorded next to the evaluations.
+    let termination = &best_json["termination"];
+    assert!(
+        termination["global"]["text"].is_string() && termination["global"]["iterations"].is_u64(),
+        "{termination}"
+    );
     // A window reported as stable must have passed its re-verification.
     for v in &win.variables {
         for iv in &v.intervals {

@@ -172,6 +172,7 @@ fn tiny_omega_and_degenerate_stiffness_are_rejected() {
     assert!(Knob::Omega
         .apply(&s.case, 1e-6)
         .unwrap_err()
+        .to_string()
         .contains("0.001"));
     let e = Study::load(
         Path::new("studies/seed.toml"),

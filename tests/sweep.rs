@@ -9,10 +9,10 @@ use gearchaos::ode::State;
 use gearchaos::results::sweep::{bifurcation_csv, points_csv};
 use gearchaos::study::{Knob, Study};
 use gearchaos::sweep::{
-    regime_intervals, run_path, runs_of, sweep, Axis, Direction, Parametric, Spacing, Start,
-    SweepSpec,
+    regime_intervals, run_path, runs_of, sweep, Axis, Direction, Parametric, PointFailure, Spacing,
+    Start, SweepSpec,
 };
-use gearchaos::trajectory::{run, RunConfig};
+use gearchaos::trajectory::{run, DynamicsError, RunConfig};
 use std::f64::consts::PI;
 use std::process::Command;
 
@@ -109,7 +109,12 @@ fn regime_intervals_of_a_synthetic_class_sequence() {
     let study = Study::from_source(SEED, "seed.toml", &[]).unwrap();
     let s = spec(&study, "omega", 0.5, 0.9, 3, Direction::Up, Start::Fresh);
     let mut run = sweep(&study.case, &s, &|| {}).remove(0);
-    run.points[1] = Err("diverged".into());
+    run.points[1] = Err(PointFailure::Dynamics(DynamicsError::Diverged {
+        t: 1.0,
+        segment: 1,
+        magnitude: f64::INFINITY,
+        bound: 1e6,
+    }));
     let iv = regime_intervals(&run, &s.axis.param);
     let classes: Vec<String> = iv.iter().map(|i| i.class.to_string()).collect();
     assert_eq!(classes, vec!["period-1", "failed", "period-1"]);

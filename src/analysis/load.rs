@@ -19,16 +19,23 @@ pub enum ImpactRegime {
     DoubleSided,
 }
 
+/// A word that is not an impact regime (`no-impact`, `single-sided`,
+/// `double-sided`).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("`{text}` is not an impact regime (no-impact, single-sided, double-sided)")]
+pub struct ParseRegimeError {
+    /// The text given.
+    pub text: String,
+}
+
 impl std::str::FromStr for ImpactRegime {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = ParseRegimeError;
+    fn from_str(s: &str) -> Result<Self, ParseRegimeError> {
         match s {
             "no-impact" => Ok(ImpactRegime::NoImpact),
             "single-sided" => Ok(ImpactRegime::SingleSided),
             "double-sided" => Ok(ImpactRegime::DoubleSided),
-            other => Err(format!(
-                "`{other}` is not an impact regime (no-impact, single-sided, double-sided)"
-            )),
+            other => Err(ParseRegimeError { text: other.into() }),
         }
     }
 }

@@ -5,7 +5,7 @@
 
 use super::OrbitReport;
 use crate::model::{GearState, GearSystem};
-use crate::shooting::{shoot, Floquet, ShootingSettings, StrobeMap};
+use crate::shooting::{shoot, Floquet, ShootFailure, ShootingSettings, StrobeMap};
 use crate::trajectory::DynamicsError;
 
 /// An orbit found by shooting: its report and its Poincaré points.
@@ -63,14 +63,12 @@ pub(super) fn shoot_orbit(
     settings: &ShootingSettings,
     tol: f64,
     mesh_period: f64,
-) -> Result<Orbit, String> {
-    let o = shoot(strobe, x, n, settings).map_err(|e| e.to_string())?;
+) -> Result<Orbit, ShootFailure> {
+    let o = shoot(strobe, x, n, settings)?;
     let least = least_period(&o.points, tol);
     let (points, monodromy) = if least < n {
         let p = o.points[..least].to_vec();
-        let (_, m) = strobe
-            .map_with_jacobian(&p[0], least)
-            .map_err(|e| e.to_string())?;
+        let (_, m) = strobe.map_with_jacobian(&p[0], least)?;
         (p, m)
     } else {
         (o.points, o.monodromy)

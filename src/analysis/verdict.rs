@@ -110,7 +110,7 @@ pub(super) fn shoot_settled(
                 }
                 s.orbits.push(rep);
             }
-            Err(e) => s.failed.push((n, e)),
+            Err(e) => s.failed.push((n, e.to_string())),
         }
     }
     Ok(None)
@@ -155,7 +155,7 @@ pub(super) fn confirm(
                     "the Poincaré points repeat with period {n}, but shooting did not confirm an orbit: {e}"
                 )),
             };
-            s.failed.push((n, e));
+            s.failed.push((n, e.to_string()));
             Err(decision)
         }
     }
@@ -200,7 +200,7 @@ pub(super) fn approach(
                 }
                 s.orbits.push(rep);
             }
-            Err(e) => s.failed.push((n, e)),
+            Err(e) => s.failed.push((n, e.to_string())),
         }
     }
     Ok(None)

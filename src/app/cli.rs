@@ -314,9 +314,17 @@ impl Args {
     }
 }
 
+/// A memory size that does not parse ([`parse_bytes`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("`{text}` is not a memory size; accepted: a positive number with an optional k, M, G or T")]
+pub struct BytesError {
+    /// The text given.
+    pub text: String,
+}
+
 /// `4G`, `500M`, `64k` or a plain number of bytes (a front end's parser of
 /// [`ValueKind::Bytes`]).
-pub fn parse_bytes(s: &str) -> Result<f64, String> {
+pub fn parse_bytes(s: &str) -> Result<f64, BytesError> {
     let t = s.trim();
     let (num, mult) = match t.chars().last() {
         Some('k' | 'K') => (&t[..t.len() - 1], 1e3),
@@ -327,9 +335,7 @@ pub fn parse_bytes(s: &str) -> Result<f64, String> {
     };
     match num.trim().parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(v * mult),
-        _ => Err(format!(
-            "`{s}` is not a memory size; accepted: a positive number with an optional k, M, G or T"
-        )),
+        _ => Err(BytesError { text: s.into() }),
     }
 }
 

@@ -5,6 +5,7 @@
 //! result folders that cannot be used), 1 for a failed computation or a
 //! failed write.
 
+use crate::optimise::search::SearchError;
 use crate::report::ReportError;
 use crate::results::shard::MergeError;
 use crate::results::OutputError;
@@ -29,7 +30,7 @@ pub enum Error {
     },
     /// The design search could not run.
     #[error("design search: {0}")]
-    Search(String),
+    Search(#[from] SearchError),
     /// Result files could not be written.
     #[error(transparent)]
     Output(#[from] OutputError),

@@ -28,9 +28,9 @@ pub mod spec;
 
 use crate::classify::MotionClass;
 use crate::grid::linspace;
-use crate::study::{Case, Knob};
-use crate::sweep::{run_path, runs_of, GearSweep, PointClass, PointOutcome, Start};
-use search::{Objective, SearchResult, SearchSettings};
+use crate::study::{Case, Knob, KnobError};
+use crate::sweep::{run_path, runs_of, GearSweep, PointClass, PointFailure, PointOutcome, Start};
+use search::{Objective, SearchError, SearchResult, SearchSettings};
 use serde::{Deserialize, Serialize};
 
 /// One design variable: a knob and its box.
@@ -384,7 +384,7 @@ fn metrics(points: &[PointOutcome]) -> Metrics {
 
 /// The case with the design's variables set; a whole-number key (teeth)
 /// takes the nearest whole number.
-pub fn design_case(case: &Case, space: &DesignSpace, d: &Design) -> Result<Case, String> {
+pub fn design_case(case: &Case, space: &DesignSpace, d: &Design) -> Result<Case, KnobError> {
     let mut c = case.clone();
     for (v, x) in space.vars.iter().zip(&d.values) {
         let x = if v.knob.is_whole() { x.round() } else { *x };
@@ -415,7 +415,7 @@ fn sweep_design(
             model.kick = kick;
             run_path(&model, &speeds(d.rpm_lo, d.rpm_hi, n), Start::Fresh, &|| {})
         }
-        Err(e) => vec![Err(e); n],
+        Err(e) => vec![Err(PointFailure::Value(e)); n],
     }
 }
 
@@ -467,7 +467,7 @@ pub fn search_designs(
     spec: &OptimiseSpec,
     tick: &(dyn Fn() + Sync),
     checkpoint: Option<&search::Checkpoint<'_, Scored>>,
-) -> Result<SearchResult<Scored>, String> {
+) -> Result<SearchResult<Scored>, SearchError> {
     search::search_with(
         &DesignObjective { case, spec },
         &spec.search,
@@ -573,7 +573,7 @@ pub fn verify(case: &Case, spec: &OptimiseSpec, d: &Design) -> Verification {
                     start,
                     class: PointClass::of(p),
                     dynamic_factor: p.as_ref().ok().map(|p| p.dynamic_factor),
-                    error: p.as_ref().err().cloned(),
+                    error: p.as_ref().err().map(PointFailure::to_string),
                 });
             }
         }

@@ -24,12 +24,19 @@
 //! evaluated at their projection plus a distance penalty, so no evaluation
 //! ever leaves the box.
 //!
+//! ## What is recorded
+//! Besides every evaluation, the result keeps how argmin ended each stage
+//! ([`Termination`]: its termination status and iterations); a search that
+//! cannot run says why ([`SearchError`]).
+//!
 //! ## References
 //! * J. Kennedy, R. Eberhart, *Particle swarm optimization*, ICNN 1995.
 //! * J. A. Nelder, R. Mead, *A simplex method for function minimization*,
 //!   Computer Journal 7 (1965) 308–313.
 
-use argmin::core::{CostFunction, Error as ArgminError, Executor, State};
+use argmin::core::{
+    CostFunction, Error as ArgminError, Executor, State, TerminationReason, TerminationStatus,
+};
 use argmin::solver::neldermead::NelderMead;
 use argmin::solver::particleswarm::ParticleSwarm;
 use rand::SeedableRng;
@@ -107,6 +114,111 @@ pub struct SearchResult<D> {
     pub history: Vec<Evaluation<D>>,
     /// Requests served from the cache.
     pub cache_hits: usize,
+    /// How the swarm and the polish ended, as argmin reported it (absent
+    /// in a search written before it was recorded).
+    #[serde(default)]
+    pub termination: Termination,
+}
+
+/// How the two stages of a search ended.
+#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Termination {
+    /// The particle swarm (None when nothing was searched: a box of
+    /// dimension 0).
+    pub global: Option<StageEnd>,
+    /// The Nelder–Mead polish (None when the swarm left it no budget).
+    pub local: Option<StageEnd>,
+}
+
+/// How one argmin run ended: its termination status and the iterations
+/// it made.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct StageEnd {
+    /// argmin's termination status.
+    pub status: StopReason,
+    /// Its text, as argmin words it (e.g. `Maximum number of iterations
+    /// reached`).
+    pub text: String,
+    /// Iterations made.
+    pub iterations: u64,
+}
+
+/// argmin's `TerminationStatus` / `TerminationReason`, as recorded.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StopReason {
+    /// The iteration budget was reached.
+    MaxItersReached,
+    /// The target cost was reached.
+    TargetCostReached,
+    /// Interrupted (SIGINT, SIGTERM, SIGHUP).
+    Interrupt,
+    /// The solver's own convergence test passed (Nelder–Mead: the spread
+    /// of the simplex's costs is below its tolerance).
+    SolverConverged,
+    /// The time limit was reached.
+    Timeout,
+    /// The solver stopped for the reason given.
+    SolverExit(String),
+    /// The run ended without a termination status.
+    NotTerminated,
+}
+
+impl StageEnd {
+    fn of(status: &TerminationStatus, iterations: u64) -> Self {
+        let status_of = |r: &TerminationReason| match r {
+            TerminationReason::MaxItersReached => StopReason::MaxItersReached,
+            TerminationReason::TargetCostReached => StopReason::TargetCostReached,
+            TerminationReason::Interrupt => StopReason::Interrupt,
+            TerminationReason::SolverConverged => StopReason::SolverConverged,
+            TerminationReason::Timeout => StopReason::Timeout,
+            TerminationReason::SolverExit(why) => StopReason::SolverExit(why.clone()),
+        };
+        StageEnd {
+            status: match status {
+                TerminationStatus::Terminated(r) => status_of(r),
+                TerminationStatus::NotTerminated => StopReason::NotTerminated,
+            },
+            text: status.to_string(),
+            iterations,
+        }
+    }
+}
+
+impl std::fmt::Display for StageEnd {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} after {} iterations", self.text, self.iterations)
+    }
+}
+
+/// Why a search could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum SearchError {
+    /// argmin's particle swarm failed.
+    #[error("particle swarm: {error}")]
+    Swarm {
+        /// What argmin reported.
+        error: ArgminError,
+    },
+    /// The particle swarm ended without a best point.
+    #[error("particle swarm returned no best point")]
+    NoSwarmBest,
+    /// The Nelder–Mead polish could not be set up from its start simplex
+    /// (a bad setting).
+    #[error("Nelder-Mead: {error}")]
+    PolishSetup {
+        /// What argmin reported.
+        error: ArgminError,
+    },
+    /// argmin's Nelder–Mead polish failed.
+    #[error("Nelder-Mead: {error}")]
+    Polish {
+        /// What argmin reported.
+        error: ArgminError,
+    },
+    /// The search made no evaluation.
+    #[error("no evaluation was made")]
+    NoEvaluation,
 }
 
 /// Cost and detail by the exact bits of the point.
@@ -284,7 +396,7 @@ pub fn search<O: Objective>(
     objective: &O,
     s: &SearchSettings,
     tick: &(dyn Fn() + Sync),
-) -> Result<SearchResult<O::Detail>, String> {
+) -> Result<SearchResult<O::Detail>, SearchError> {
     search_with(objective, s, tick, None)
 }
 
@@ -295,7 +407,7 @@ pub fn search_with<'o, O: Objective>(
     s: &SearchSettings,
     tick: &'o (dyn Fn() + Sync),
     checkpoint: Option<&'o Checkpoint<'o, O::Detail>>,
-) -> Result<SearchResult<O::Detail>, String> {
+) -> Result<SearchResult<O::Detail>, SearchError> {
     let d = objective.dim();
     let mut eval = Evaluator::new(objective, tick);
     eval.checkpoint = checkpoint;
@@ -307,6 +419,7 @@ pub fn search_with<'o, O: Objective>(
             best_detail: det.clone(),
             history: eval.history(),
             cache_hits: 0,
+            termination: Termination::default(),
         });
     }
     // A budget smaller than the swarm shrinks the swarm: the budget is a cap.
@@ -319,16 +432,18 @@ pub fn search_with<'o, O: Objective>(
     let res = Executor::new(problem, pso)
         .configure(|st| st.max_iters(iters))
         .run()
-        .map_err(|e| format!("particle swarm: {e}"))?;
+        .map_err(|error| SearchError::Swarm { error })?;
+    let global = StageEnd::of(res.state().get_termination_status(), res.state().get_iter());
     let global_best = res
         .state()
         .get_best_param()
         .map(|p| p.position.clone())
-        .ok_or("particle swarm returned no best point")?;
+        .ok_or(SearchError::NoSwarmBest)?;
 
     eval.set_phase(Phase::Local);
     let used = eval.count();
     let remaining = s.budget.saturating_sub(used);
+    let mut local = None;
     if remaining > d + 1 {
         let nm_iters = ((remaining - (d + 1)) / (d + 2)) as u64;
         let step = 0.1;
@@ -346,17 +461,21 @@ pub fn search_with<'o, O: Objective>(
             .collect();
         let nm = NelderMead::new(simplex)
             .with_sd_tolerance(1e-6)
-            .map_err(|e| format!("Nelder-Mead: {e}"))?;
-        Executor::new(Problem { eval: &eval }, nm)
+            .map_err(|error| SearchError::PolishSetup { error })?;
+        let res = Executor::new(Problem { eval: &eval }, nm)
             .configure(|st| st.max_iters(nm_iters))
             .run()
-            .map_err(|e| format!("Nelder-Mead: {e}"))?;
+            .map_err(|error| SearchError::Polish { error })?;
+        local = Some(StageEnd::of(
+            res.state().get_termination_status(),
+            res.state().get_iter(),
+        ));
     }
     let history = eval.history();
     let best = history
         .iter()
         .min_by(|a, b| a.cost.total_cmp(&b.cost))
-        .ok_or("no evaluation was made")?;
+        .ok_or(SearchError::NoEvaluation)?;
     let hits = *Evaluator::<O>::lock(&eval.hits);
     Ok(SearchResult {
         best_u: best.u.clone(),
@@ -364,5 +483,9 @@ pub fn search_with<'o, O: Objective>(
         best_detail: best.detail.clone(),
         history: history.clone(),
         cache_hits: hits,
+        termination: Termination {
+            global: Some(global),
+            local,
+        },
     })
 }

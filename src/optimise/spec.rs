@@ -344,7 +344,7 @@ fn uncertain_of(
     key: &str,
     u: &RawUncertain,
 ) -> Result<Uncertain, StudyError> {
-    let knob = Knob::resolve(&u.key, &study.case).map_err(|m| c.err(key, m))?;
+    let knob = Knob::resolve(&u.key, &study.case).map_err(|m| c.err(key, m.to_string()))?;
     if knob.is_speed() {
         return Err(c.err(key, "the speed is not uncertain here: it is scanned"));
     }
@@ -554,7 +554,8 @@ impl OptimiseSpec {
         let mut vars: Vec<DesignVar> = vec![];
         for (i, v) in r.variable.iter().enumerate() {
             let key = format!("optimise.variable[{i}]");
-            let knob = Knob::resolve(&v.key, &study.case).map_err(|m| c.err(&key, m))?;
+            let knob =
+                Knob::resolve(&v.key, &study.case).map_err(|m| c.err(&key, m.to_string()))?;
             if knob.is_speed() {
                 return Err(c.err(&key, "the speed is optimised through speed_range_rpm and window_width_rpm, not as a variable"));
             }

@@ -52,6 +52,14 @@ pub struct Findings {
     pub items: Vec<String>,
 }
 
+/// How a [`Part`] reads a result folder of its kind (None when the folder
+/// is not one).
+pub type ReadFolder = fn(&Path) -> Result<Option<Box<dyn Content>>, ReadError>;
+
+/// How a [`Part`] gives its evidence sections over every result set of the
+/// report, each with its place.
+pub type PartSections = fn(&Path, &[ResultSet]) -> Vec<(u32, Section)>;
+
 /// What a kind of result set contributes to the report: how to read its
 /// folder, its evidence sections and its findings. Each analysis kind
 /// declares its parts (the registry in the application layer hands them to
@@ -62,12 +70,12 @@ pub struct Part {
     pub kind: &'static str,
     /// Reads a result folder of this kind, or None when the folder is not
     /// one (its marker file is absent).
-    pub read: fn(&Path) -> Result<Option<Box<dyn Content>>, ReadError>,
+    pub read: ReadFolder,
     /// Its evidence sections over every result set of the report, each with
     /// its place in the report (gear pair 10, regimes 20, maps 30, design
     /// 40, robust 50, certification 60, continuation 70, run-up 80,
     /// representative motions 90, reproduction 100).
-    pub sections: fn(&Path, &[ResultSet]) -> Vec<(u32, Section)>,
+    pub sections: PartSections,
     /// The findings of one result set of this kind (given every set, for
     /// cross references).
     pub findings: fn(&ResultSet, &[ResultSet]) -> Option<Findings>,

@@ -3,7 +3,7 @@
 use super::{create_dir, write_fig, write_json, write_text, OutputError, ParameterRecord};
 use crate::plot::{sequential, write_heatmap, Figure, HeatMap, Mark, Panel, Series, PALETTE};
 use crate::study::Study;
-use crate::sweep::basins::{BasinSpec, PointBasins, StartKind};
+use crate::sweep::basins::{BasinSpec, PointBasins, ScanPoint, StartKind};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -145,18 +145,64 @@ pub struct BasinScanSummary {
     /// Load limit applied.
     pub load_limit: Option<f64>,
     /// Every point.
-    pub points: Vec<crate::sweep::basins::ScanPoint>,
+    pub points: Vec<ScanRecord>,
     /// Parameters.
     pub parameters: ParameterRecord,
 }
 
+/// One point of `basin_scan.json`: where, and its attractors or why the
+/// point could not be set up (the reason's text).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ScanRecord {
+    /// Value of the first (x) parameter.
+    pub x: f64,
+    /// Value of the second (y) parameter, for a map.
+    pub y: Option<f64>,
+    /// The attractors, or why not.
+    pub basins: ScanBasins,
+}
+
+/// The attractors of a scan point as recorded: `{"Ok": {...}}` or
+/// `{"Err": "why"}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum ScanBasins {
+    /// The attractors found.
+    #[serde(rename = "Ok")]
+    Found(PointBasins),
+    /// Why the point could not be set up.
+    #[serde(rename = "Err")]
+    Failed(String),
+}
+
+impl ScanRecord {
+    /// The record of a computed scan point.
+    pub fn of(p: &ScanPoint) -> Self {
+        ScanRecord {
+            x: p.x,
+            y: p.y,
+            basins: match &p.basins {
+                Ok(b) => ScanBasins::Found(b.clone()),
+                Err(e) => ScanBasins::Failed(e.to_string()),
+            },
+        }
+    }
+
+    /// The attractors, when the point could be set up.
+    pub fn found(&self) -> Option<&PointBasins> {
+        match &self.basins {
+            ScanBasins::Found(b) => Some(b),
+            ScanBasins::Failed(_) => None,
+        }
+    }
+}
+
 /// `basin_scan.csv`: one row per point.
-pub fn scan_csv(points: &[crate::sweep::basins::ScanPoint], limit: Option<f64>) -> String {
+pub fn scan_csv(points: &[ScanRecord], limit: Option<f64>) -> String {
     let mut out = String::from("x,y,omega,rpm,attractors,bad_basin_fraction,attractor_classes\n");
     for p in points {
         let y = p.y.map(|v| format!("{v:.9e}")).unwrap_or_default();
-        match &p.basins {
-            Ok(b) => {
+        match p.found() {
+            Some(b) => {
                 let classes: Vec<String> = b
                     .attractors
                     .iter()
@@ -172,7 +218,7 @@ pub fn scan_csv(points: &[crate::sweep::basins::ScanPoint], limit: Option<f64>) 
                     classes.join(";")
                 ));
             }
-            Err(_) => out.push_str(&format!("{:.9e},{y},,,0,1.000000,failed\n", p.x)),
+            None => out.push_str(&format!("{:.9e},{y},,,0,1.000000,failed\n", p.x)),
         }
     }
     out
@@ -190,20 +236,16 @@ pub fn write_basin_scan(
     create_dir(dir)?;
     let limit = summary.load_limit;
     write_text(dir, "basin_scan.csv", &scan_csv(&summary.points, limit))?;
-    let bad = |p: &crate::sweep::basins::ScanPoint| {
-        p.basins.as_ref().map_or(1.0, |b| b.bad_fraction(limit))
-    };
+    let bad = |p: &ScanRecord| p.found().map_or(1.0, |b| b.bad_fraction(limit));
     match y_label {
         None => {
-            let series = |f: &dyn Fn(&crate::sweep::basins::ScanPoint) -> f64, colour| Series {
+            let series = |f: &dyn Fn(&ScanRecord) -> f64, colour| Series {
                 label: String::new(),
                 points: summary.points.iter().map(|p| (p.x, f(p))).collect(),
                 color: colour,
                 mark: Mark::Line(2),
             };
-            let count = |p: &crate::sweep::basins::ScanPoint| {
-                p.basins.as_ref().map_or(0.0, |b| b.attractors.len() as f64)
-            };
+            let count = |p: &ScanRecord| p.found().map_or(0.0, |b| b.attractors.len() as f64);
             let fig = Figure {
                 title: format!("{} — coexisting attractors", study.name),
                 size: (1000, 800),
@@ -268,7 +310,7 @@ pub fn write_basin_scan(
             };
             write_heatmap(&dir.join("basin_scan"), &h, (1000, 700)).map_err(|e| OutputError {
                 path: dir.join("basin_scan.svg").display().to_string(),
-                message: e,
+                message: e.to_string(),
             })?;
         }
     }

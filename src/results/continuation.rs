@@ -7,8 +7,8 @@
 //! the Poincaré section, with the physical value in µm when b is known.
 
 use super::{
-    create_dir, csv_text, parse_cell, parse_req, write_fig, write_json, write_text, CsvRow,
-    OutputError, ParameterRecord,
+    create_dir, csv_text, fields, parse_cell, parse_req, write_fig, write_json, write_text,
+    CsvError, CsvRow, OutputError, ParameterRecord,
 };
 use crate::analysis::ImpactRegime;
 use crate::continuation::{BifurcationKind, BranchEnd};
@@ -285,10 +285,8 @@ impl CsvRow for BranchRow {
             self.impact_regime
         )
     }
-    fn from_csv(f: &[&str]) -> Result<Self, String> {
-        if f.len() != 11 {
-            return Err(format!("{} fields, expected 11", f.len()));
-        }
+    fn from_csv(f: &[&str]) -> Result<Self, CsvError> {
+        fields(f, 11)?;
         Ok(Self {
             branch: parse_req(f[0], "branch id")?,
             parent: parse_cell(f[1], "parent id")?,

@@ -89,9 +89,9 @@ pub fn write_text(dir: &Path, name: &str, text: &str) -> Result<PathBuf, OutputE
 /// Writes a figure (SVG + PNG), mapping plot errors to [`OutputError`].
 pub fn write_fig(dir: &Path, stem: &str, fig: &Figure) -> Result<(), OutputError> {
     let p = dir.join(stem);
-    write_figure(&p, fig).map_err(|m| OutputError {
+    write_figure(&p, fig).map_err(|e| OutputError {
         path: p.display().to_string(),
-        message: m,
+        message: e.to_string(),
     })
 }
 
@@ -191,7 +191,80 @@ pub trait CsvRow: Sized {
     /// The row as a CSV line (no newline).
     fn to_csv(&self) -> String;
     /// Parses the fields of one line.
-    fn from_csv(fields: &[&str]) -> Result<Self, String>;
+    fn from_csv(fields: &[&str]) -> Result<Self, CsvError>;
+}
+
+/// Why the fields of one CSV line do not make a row ([`read_csv`] gives
+/// it with the file and line, as a [`ReadError`]).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CsvError {
+    /// A cell that does not parse as what its column holds.
+    #[error("`{value}` is not a valid {what}")]
+    Invalid {
+        /// What the column holds (e.g. `dynamic factor`).
+        what: String,
+        /// The cell.
+        value: String,
+    },
+    /// A required cell that is empty.
+    #[error("the {what} is missing")]
+    Missing {
+        /// What the column holds.
+        what: String,
+    },
+    /// A cell that is none of the words its column takes.
+    #[error("`{value}` is not {expected}")]
+    NotOneOf {
+        /// The cell.
+        value: String,
+        /// What it should be, with the words (e.g. `a sweep direction
+        /// (up, down)`).
+        expected: String,
+    },
+    /// A cell of a named column that is not a number.
+    #[error("column `{column}`: `{value}` is not a number")]
+    NotANumber {
+        /// The column's name in the header.
+        column: String,
+        /// The cell.
+        value: String,
+    },
+    /// A cell that contradicts another cell of the row.
+    #[error("column `{column}`: `{value}` contradicts {other} {other_value}")]
+    Contradicts {
+        /// The column's name in the header.
+        column: String,
+        /// The cell.
+        value: String,
+        /// The other column.
+        other: String,
+        /// Its value.
+        other_value: f64,
+    },
+    /// A number outside what its column holds.
+    #[error("column `{column}`: {value} is not {what}")]
+    OutOfRange {
+        /// The column's name in the header.
+        column: String,
+        /// The value.
+        value: f64,
+        /// What the column holds (e.g. `a dynamic factor`).
+        what: String,
+    },
+    /// A class cell that is not a class.
+    #[error(transparent)]
+    Class(#[from] crate::classify::ParseClassError),
+    /// An impact-regime cell that is not an impact regime.
+    #[error(transparent)]
+    Regime(#[from] crate::analysis::ParseRegimeError),
+    /// A line with another number of fields than the row has.
+    #[error("{found} fields, expected {expected}")]
+    Fields {
+        /// Fields on the line.
+        found: usize,
+        /// Fields of a row.
+        expected: usize,
+    },
 }
 
 /// CSV text of rows: the header, then one line per row.
@@ -242,7 +315,7 @@ pub fn read_csv<R: CsvRow>(path: &Path) -> Result<Vec<R>, ReadError> {
                     format!("{} fields, expected {columns}", fields.len()),
                 ));
             }
-            R::from_csv(&fields).map_err(|m| ReadError::new(path, Some(i + 2), m))
+            R::from_csv(&fields).map_err(|e| ReadError::new(path, Some(i + 2), e.to_string()))
         })
         .collect()
 }
@@ -255,19 +328,32 @@ pub(crate) fn cell(v: Option<f64>) -> String {
 }
 
 /// Parses a CSV cell: empty is None.
-pub(crate) fn parse_cell<T: std::str::FromStr>(s: &str, what: &str) -> Result<Option<T>, String> {
+pub(crate) fn parse_cell<T: std::str::FromStr>(s: &str, what: &str) -> Result<Option<T>, CsvError> {
     if s.is_empty() {
         Ok(None)
     } else {
-        s.parse()
-            .map(Some)
-            .map_err(|_| format!("`{s}` is not a valid {what}"))
+        s.parse().map(Some).map_err(|_| CsvError::Invalid {
+            what: what.into(),
+            value: s.into(),
+        })
     }
 }
 
 /// Parses a required CSV cell.
-pub(crate) fn parse_req<T: std::str::FromStr>(s: &str, what: &str) -> Result<T, String> {
-    parse_cell(s, what)?.ok_or_else(|| format!("the {what} is missing"))
+pub(crate) fn parse_req<T: std::str::FromStr>(s: &str, what: &str) -> Result<T, CsvError> {
+    parse_cell(s, what)?.ok_or_else(|| CsvError::Missing { what: what.into() })
+}
+
+/// The number of fields of a row, checked.
+pub(crate) fn fields(f: &[&str], expected: usize) -> Result<(), CsvError> {
+    if f.len() == expected {
+        Ok(())
+    } else {
+        Err(CsvError::Fields {
+            found: f.len(),
+            expected,
+        })
+    }
 }
 
 /// The parameters a result was computed with.

@@ -3,7 +3,7 @@
 //! `designs_map` (evaluated designs over the coarse stability map).
 
 use super::{create_dir, write_fig, write_json, write_text, OutputError, ParameterRecord};
-use crate::optimise::search::{Phase, SearchResult};
+use crate::optimise::search::{Phase, SearchResult, Termination};
 use crate::optimise::{
     evaluate_design, Design, Metrics, OptimiseSpec, Scored, Status, Verification, Windows,
 };
@@ -76,6 +76,10 @@ pub struct BestReport {
     pub evaluations: usize,
     /// Requests the cache served.
     pub cache_hits: usize,
+    /// How the search's swarm and polish ended (argmin's termination
+    /// status and iterations).
+    #[serde(default)]
+    pub termination: Termination,
     /// The optimisation settings.
     pub settings: OptimiseSpec,
     /// Parameters of the base study.
@@ -279,6 +283,7 @@ pub fn write_optimise(
         nominal: evaluate_design(case, &spec.space, &spec.objective, &nominal_design),
         evaluations: r.history.len(),
         cache_hits: r.cache_hits,
+        termination: r.termination.clone(),
         settings: spec.clone(),
         parameters: ParameterRecord::of(study),
     };
@@ -286,9 +291,9 @@ pub fn write_optimise(
     write_fig(dir, "convergence", &convergence_figure(study, r))?;
     if let Some(h) = designs_map(study, spec, windows, r, &best.design) {
         let p = dir.join("designs_map");
-        write_heatmap(&p, &h, (1100, 800)).map_err(|message| OutputError {
+        write_heatmap(&p, &h, (1100, 800)).map_err(|e| OutputError {
             path: p.display().to_string(),
-            message,
+            message: e.to_string(),
         })?;
     }
     write_json(dir, "windows.json", windows)?;

@@ -4,7 +4,7 @@
 
 use super::{create_dir, write_fig, write_json, write_text, OutputError, ParameterRecord};
 use crate::optimise::robust::{BandMargin, Distribution, RobustDesign, RobustScore, RobustSpec};
-use crate::optimise::search::SearchResult;
+use crate::optimise::search::{SearchResult, Termination};
 use crate::optimise::{DesignVar, OptimiseSpec, Status};
 use crate::plot::{Figure, Mark, Panel, Series, PALETTE};
 use crate::study::Study;
@@ -35,6 +35,10 @@ pub struct RobustReport {
     pub evaluations: usize,
     /// Requests the cache served.
     pub cache_hits: usize,
+    /// How the search's swarm and polish ended (argmin's termination
+    /// status and iterations).
+    #[serde(default)]
+    pub termination: Termination,
     /// Point analyses of the search (all evaluations).
     pub analyses: usize,
     /// The settings.

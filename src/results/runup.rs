@@ -3,8 +3,8 @@
 //! over the instantaneous speed, and the Campbell diagram.
 
 use super::{
-    create_dir, csv_text, parse_req, write_fig, write_json, write_text, CsvRow, OutputError,
-    ParameterRecord,
+    create_dir, csv_text, fields, parse_req, write_fig, write_json, write_text, CsvError, CsvRow,
+    OutputError, ParameterRecord,
 };
 use crate::plot::{sequential, write_heatmap, Figure, HeatMap, Mark, Panel, Series, PALETTE};
 use crate::spectrum::power_spectrum;
@@ -33,10 +33,8 @@ impl CsvRow for Cycle {
             self.back_contact
         )
     }
-    fn from_csv(f: &[&str]) -> Result<Self, String> {
-        if f.len() != 11 {
-            return Err(format!("{} fields, expected 11", f.len()));
-        }
+    fn from_csv(f: &[&str]) -> Result<Self, CsvError> {
+        fields(f, 11)?;
         Ok(Self {
             time_s: parse_req(f[0], "time")?,
             rpm: parse_req(f[1], "rpm")?,
@@ -348,7 +346,7 @@ pub fn write_runup(
     if let Some(h) = campbell(study, run, z, natural_hz) {
         write_heatmap(&dir.join("campbell"), &h, (1100, 700)).map_err(|e| OutputError {
             path: dir.join("campbell.svg").display().to_string(),
-            message: e,
+            message: e.to_string(),
         })?;
     }
     write_json(dir, "runup.json", report)

@@ -245,13 +245,36 @@ pub enum Pair {
     Dimensionless(DimInputs),
 }
 
-/// A derived quantity out of its range: the key to blame and why.
-#[derive(Debug, Clone, PartialEq)]
+/// A derived quantity out of its range: the key to blame and why (the
+/// message is the error's text).
+#[derive(Debug, Clone, PartialEq, thiserror::Error, serde::Serialize)]
+#[error("{message}")]
 pub struct DeriveError {
     /// The input key most likely at fault.
     pub key: &'static str,
     /// One-line explanation with the accepted range.
     pub message: String,
+}
+
+impl<'de> serde::Deserialize<'de> for DeriveError {
+    /// As written; the key is read back as the key of the table.
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(serde::Deserialize)]
+        struct Record {
+            key: String,
+            message: String,
+        }
+        let r = Record::deserialize(d)?;
+        let key = crate::study::keys::def(&r.key)
+            .map(|d| d.key)
+            .ok_or_else(|| {
+                serde::de::Error::custom(format!("`{}` is not a numeric study key", r.key))
+            })?;
+        Ok(DeriveError {
+            key,
+            message: r.message,
+        })
+    }
 }
 
 /// A validated operating case.

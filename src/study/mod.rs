@@ -30,7 +30,7 @@ mod validate;
 pub use case::Case;
 pub use document::{Document, Override};
 pub use error::{ErrorKind, Location, Origin, StudyError};
-pub use keys::Knob;
+pub use keys::{Knob, KnobError};
 pub use limits::{OMEGA_MAX, OMEGA_MIN};
 pub use schema::STUDY_FIELDS;
 pub use suite::Suite;
@@ -170,7 +170,7 @@ impl Study {
 
     /// A copy of this study with `knob` at `v` (recorded among the
     /// overrides, so results written from it replay exactly).
-    pub fn with_knob(&self, knob: &Knob, v: f64) -> Result<Study, String> {
+    pub fn with_knob(&self, knob: &Knob, v: f64) -> Result<Study, KnobError> {
         let case = knob.apply(&self.case, v)?;
         let mut s = self.clone();
         s.case = case;

@@ -26,12 +26,12 @@
 //! Floquet multipliers, long-run tests), so a start that lands on a stable
 //! periodic orbit reports that orbit's exact points.
 
-use super::{continuation_start, sweep_point, PointClass, SweepPoint};
+use super::{continuation_start, sweep_point, PointClass, PointFailure, PointOutcome};
 use crate::analysis::InitialState;
 use crate::basins::{group, EndState};
 use crate::grid::linspace;
 use crate::model::GearSystem;
-use crate::study::{Case, Knob, OMEGA_MAX, OMEGA_MIN};
+use crate::study::{Case, Knob, KnobError, OMEGA_MAX, OMEGA_MIN};
 use nalgebra::SVector;
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
@@ -267,7 +267,7 @@ pub fn basin_jobs(case: &Case, spec: &BasinSpec) -> Vec<(StartKind, BasinJob)> {
 }
 
 /// Runs one start at the operating point of `case`.
-pub fn run_basin_job(case: &Case, job: &BasinJob) -> Result<SweepPoint, String> {
+pub fn run_basin_job(case: &Case, job: &BasinJob) -> PointOutcome {
     let start = match job {
         BasinJob::Direct(s) => Some(*s),
         BasinJob::Neighbour(path) => path
@@ -277,13 +277,13 @@ pub fn run_basin_job(case: &Case, job: &BasinJob) -> Result<SweepPoint, String> 
     };
     match start {
         Some(i) => sweep_point(case, case.omega, &i),
-        None => Err("the continuation path failed before this speed".to_string()),
+        None => Err(PointFailure::NoContinuation),
     }
 }
 
 /// Runs the starts `jobs` in parallel (one task each: a continuation start
 /// costs several points).
-pub fn run_basin_jobs(case: &Case, jobs: &[&BasinJob]) -> Vec<Result<SweepPoint, String>> {
+pub fn run_basin_jobs(case: &Case, jobs: &[&BasinJob]) -> Vec<PointOutcome> {
     jobs.par_iter()
         .with_max_len(1)
         .map(|j| run_basin_job(case, j))
@@ -291,7 +291,7 @@ pub fn run_basin_jobs(case: &Case, jobs: &[&BasinJob]) -> Vec<Result<SweepPoint,
 }
 
 /// A start's kind, its initial `(X, X')` and its outcome.
-type Run = (StartKind, Option<(f64, f64)>, Result<SweepPoint, String>);
+type Run = (StartKind, Option<(f64, f64)>, PointOutcome);
 
 /// Runs every start of the operating point of `case` and groups the ends.
 pub fn point_basins(case: &Case, spec: &BasinSpec) -> PointBasins {
@@ -308,7 +308,7 @@ pub fn assemble_basins(
     case: &Case,
     spec: &BasinSpec,
     jobs: &[(StartKind, BasinJob)],
-    outcomes: Vec<Result<SweepPoint, String>>,
+    outcomes: Vec<PointOutcome>,
 ) -> PointBasins {
     let runs: Vec<Run> = jobs
         .iter()
@@ -358,7 +358,7 @@ pub fn assemble_basins(
             },
             dynamic_factor: r.as_ref().ok().map(|p| p.dynamic_factor),
             lle: r.as_ref().ok().and_then(|p| p.lle),
-            error: r.as_ref().err().cloned(),
+            error: r.as_ref().err().map(PointFailure::to_string),
         })
         .collect();
     let attractors = groups
@@ -410,7 +410,7 @@ pub struct ScanPoint {
     /// Value of the second (y) parameter, for a map.
     pub y: Option<f64>,
     /// The attractors (or why the point could not be set up).
-    pub basins: Result<PointBasins, String>,
+    pub basins: Result<PointBasins, KnobError>,
 }
 
 /// The axes of a basin scan: `x`, and `y` for a grid.
@@ -429,7 +429,11 @@ pub fn scan_points(axes: ScanAxes<'_>) -> Vec<(f64, Option<f64>)> {
 }
 
 /// The case at a scan point (why not, if the parameters cannot be set).
-pub fn scan_case(case: &Case, axes: ScanAxes<'_>, at: (f64, Option<f64>)) -> Result<Case, String> {
+pub fn scan_case(
+    case: &Case,
+    axes: ScanAxes<'_>,
+    at: (f64, Option<f64>),
+) -> Result<Case, KnobError> {
     let (x, y) = axes;
     let c = match (y, at.1) {
         (Some((k, _)), Some(v)) => k.apply(case, v)?,

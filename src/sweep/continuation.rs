@@ -3,6 +3,7 @@
 //! of periodic orbits from settled starts, period-doubling cascades followed
 //! to a set depth, bifurcations in study units with Omega and rpm.
 
+use super::PointFailure;
 use crate::analysis::{plan, ImpactRegime};
 use crate::continuation::{
     continue_branch, switch_to_doubled, Bifurcation, BifurcationKind, Branch, BranchEnd,
@@ -10,7 +11,8 @@ use crate::continuation::{
 };
 use crate::model::{GearState, GearSystem};
 use crate::shooting::StrobeMap;
-use crate::study::{Case, ErrorKind, Knob, Study, StudyError};
+use crate::study::{Case, ErrorKind, Knob, KnobError, Study, StudyError};
+use crate::trajectory::DynamicsError;
 use serde::{Deserialize, Serialize};
 
 /// The gear pair of a case with one knob turned.
@@ -23,7 +25,7 @@ pub struct GearFamily<'c> {
 
 impl GearFamily<'_> {
     /// The case at parameter value `p`.
-    pub fn case_at(&self, p: f64) -> Result<Case, String> {
+    pub fn case_at(&self, p: f64) -> Result<Case, KnobError> {
         self.knob.apply(self.case, p)
     }
 
@@ -37,7 +39,8 @@ impl GearFamily<'_> {
 
 impl Family<10> for GearFamily<'_> {
     type System = GearSystem;
-    fn system(&self, p: f64) -> Result<GearSystem, String> {
+    type Error = KnobError;
+    fn system(&self, p: f64) -> Result<GearSystem, KnobError> {
         let c = self.case_at(p)?;
         Ok(GearSystem::new(&c.groups, c.omega))
     }
@@ -114,7 +117,8 @@ impl ContinuationSpec {
                 "missing: name the parameter (omega, rpm, damping, backlash, total_backlash or a numeric dotted key)".into(),
             )
         })?;
-        let knob = Knob::resolve(name, &study.case).map_err(|m| err("continuation.param", m))?;
+        let knob = Knob::resolve(name, &study.case)
+            .map_err(|m| err("continuation.param", m.to_string()))?;
         let value = |key: &str, v: Option<f64>, what: &str| -> Result<f64, StudyError> {
             let v = v.ok_or_else(|| err(key, format!("missing: give the {what}")))?;
             knob.apply(&study.case, v)
@@ -211,12 +215,11 @@ fn on_branch(branches: &[GearBranch], p: f64, x: &GearState, n: usize) -> bool {
 
 /// The settled state at `p`: `settle` mesh periods from the static
 /// equilibrium.
-fn settled(family: &GearFamily<'_>, p: f64, settle: usize) -> Result<GearState, String> {
+fn settled(family: &GearFamily<'_>, p: f64, settle: usize) -> Result<GearState, PointFailure> {
     let sys = family.system(p)?;
-    let mut m =
-        StrobeMap::new(&sys, 0.0, family.period(p), family.steps(p)).map_err(|e| e.to_string())?;
-    m.map(&sys.static_equilibrium(), settle)
-        .map_err(|e| e.to_string())
+    let mut m = StrobeMap::new(&sys, 0.0, family.period(p), family.steps(p))
+        .map_err(DynamicsError::from)?;
+    Ok(m.map(&sys.static_equilibrium(), settle)?)
 }
 
 /// Runs the gear continuation: from every start, both ways; then every

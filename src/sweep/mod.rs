@@ -28,13 +28,15 @@
 
 pub mod basins;
 pub mod continuation;
+mod failure;
 pub mod runup;
 pub mod spec;
 
+pub use failure::PointFailure;
 pub use spec::{Axis, Direction, MapSpec, Spacing, Start, SweepSpec};
 
 use crate::analysis::{analyse, ImpactRegime, InitialState, LleMethod};
-use crate::classify::MotionClass;
+use crate::classify::{MotionClass, ParseClassError};
 use crate::grid::finite;
 use crate::model::{GearState, Scale};
 use crate::ode::State;
@@ -184,7 +186,7 @@ pub struct SweepPoint {
 }
 
 /// A point's result in a sweep: the point, or why it failed.
-pub type PointOutcome = Result<SweepPoint, String>;
+pub type PointOutcome = Result<SweepPoint, PointFailure>;
 
 /// The gear pair of a case as a [`Parametric`] family along one knob.
 pub struct GearSweep<'a> {
@@ -231,7 +233,7 @@ fn from_physical(x: &GearState, scale: Option<&Scale>) -> GearState {
 }
 
 /// Analyses one case as a sweep point (no time history).
-pub fn sweep_point(case: &Case, value: f64, init: &InitialState) -> Result<SweepPoint, String> {
+pub fn sweep_point(case: &Case, value: f64, init: &InitialState) -> PointOutcome {
     let scale = case.groups.scale.as_ref();
     let r = analyse(
         &case.groups,
@@ -240,8 +242,7 @@ pub fn sweep_point(case: &Case, value: f64, init: &InitialState) -> Result<Sweep
         &case.solver,
         &case.classify,
         false,
-    )
-    .map_err(|e| e.to_string())?;
+    )?;
     let lle = r.lle.as_ref();
     Ok(SweepPoint {
         value,
@@ -271,9 +272,9 @@ pub fn sweep_point(case: &Case, value: f64, init: &InitialState) -> Result<Sweep
 
 impl Parametric<10> for GearSweep<'_> {
     type Point = SweepPoint;
-    type Error = String;
+    type Error = PointFailure;
 
-    fn analyse(&self, value: f64, x0: Option<&GearState>) -> Result<SweepPoint, String> {
+    fn analyse(&self, value: f64, x0: Option<&GearState>) -> PointOutcome {
         let c = self.knob.apply(self.case, value)?;
         let init = match x0 {
             Some(x) => InitialState::State(from_physical(x, c.groups.scale.as_ref())),
@@ -513,7 +514,7 @@ pub fn map_units_run(
                     .iter()
                     .map(|_| {
                         tick();
-                        Err(e.clone())
+                        Err(PointFailure::Value(e.clone()))
                     })
                     .collect(),
             };
@@ -590,8 +591,9 @@ impl fmt::Display for PointClass {
 }
 
 impl std::str::FromStr for PointClass {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = ParseClassError;
+    /// `failed`, or a motion class.
+    fn from_str(s: &str) -> Result<Self, ParseClassError> {
         if s == "failed" {
             Ok(PointClass::Failed)
         } else {

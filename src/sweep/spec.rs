@@ -248,7 +248,7 @@ fn axis(
     let [kp, kf, kt, kn, ks] = keys.0;
     let err = |key: &str, m: String| study.error(key, ErrorKind::Invalid(m));
     let name = param.ok_or_else(|| err(kp, "missing: name the parameter (omega, rpm, damping, backlash, total_backlash or a numeric dotted key)".into()))?;
-    let knob = Knob::resolve(name, &study.case).map_err(|m| err(kp, m))?;
+    let knob = Knob::resolve(name, &study.case).map_err(|m| err(kp, m.to_string()))?;
     let from = from.ok_or_else(|| err(kf, "missing: give the first value".into()))?;
     let to = to.ok_or_else(|| err(kt, "missing: give the last value".into()))?;
     let n = match points {

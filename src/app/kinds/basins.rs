@@ -16,9 +16,11 @@ use crate::app::exec::{Analysis, Ctx, OnUnit, Runnable, Units};
 use crate::app::resources::{self, Estimate};
 use crate::app::Error;
 use crate::progress::Progress;
-use crate::results::basins::{write_basin_scan, write_basins, BasinScanSummary, BasinSummary};
+use crate::results::basins::{
+    write_basin_scan, write_basins, BasinScanSummary, BasinSummary, ScanRecord,
+};
 use crate::results::shard::fingerprint;
-use crate::study::{Case, Knob, Override, Study, StudyError};
+use crate::study::{Case, Knob, KnobError, Override, Study, StudyError};
 use crate::sweep::basins::{
     assemble_basins, basin_jobs, run_basin_job, scan_case, scan_points, BasinSpec, BasinTask,
     ScanAxis, ScanPoint,
@@ -92,7 +94,7 @@ fn overrides(args: &Args) -> Result<Vec<Override>, StudyError> {
 /// against the case: the knob and its values.
 fn scan_axis(case: &Case, option: &str, spec: &str) -> Result<(Knob, Vec<f64>), StudyError> {
     let (name, from, to, n) = parse_axis(option, spec, "rpm:2000:6000:9")?;
-    let knob = Knob::resolve(&name, case).map_err(|m| option_error(option, m))?;
+    let knob = Knob::resolve(&name, case).map_err(|m| option_error(option, m.to_string()))?;
     if !(from.is_finite() && to.is_finite() && (1..=10_000).contains(&n)) {
         return Err(option_error(
             option,
@@ -325,7 +327,7 @@ fn summary(o: &BasinOutcome, limit: Option<f64>, dir: &Path, seconds: f64) -> St
             let worst = s
                 .points
                 .iter()
-                .filter_map(|p| p.basins.as_ref().ok().map(|b| (p, b.bad_fraction(limit))))
+                .filter_map(|p| p.found().map(|b| (p, b.bad_fraction(limit))))
                 .max_by(|a, b| a.1.total_cmp(&b.1));
             format!(
                 "{}: basin scan of {} points{}\n  {seconds:.1} s; results in {}\n",
@@ -383,7 +385,7 @@ impl Resolved {
     }
 
     /// The case of every scan point (or the study's case alone).
-    fn cases(&self, study: &Study) -> Vec<Result<Case, String>> {
+    fn cases(&self, study: &Study) -> Vec<Result<Case, KnobError>> {
         match self.axes() {
             Some(axes) => scan_points(axes)
                 .into_iter()
@@ -506,7 +508,7 @@ fn write(
                 if points.iter().all(|p| p.basins.is_err()) {
                     return Err(Error::AllFailed {
                         points: points.len(),
-                        first: first.clone(),
+                        first: first.to_string(),
                     });
                 }
             }
@@ -517,7 +519,7 @@ fn write(
                 x_param: x.0.name().to_string(),
                 y_param: y.map(|y| y.0.name().to_string()),
                 load_limit: task.load_limit,
-                points,
+                points: points.iter().map(ScanRecord::of).collect(),
                 parameters: crate::results::ParameterRecord::of(study),
             };
             let yl = y.map(|y| y.0.label());

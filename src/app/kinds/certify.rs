@@ -22,7 +22,7 @@ use crate::progress::Progress;
 use crate::results::robust::{certify_answer, write_certify, CertifyReport, SpeedVerdict};
 use crate::results::shard::fingerprint;
 use crate::study::{Knob, Study, StudyError};
-use crate::sweep::PointOutcome;
+use crate::sweep::{PointFailure, PointOutcome};
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -353,7 +353,7 @@ fn write(
         let why = per
             .iter()
             .flatten()
-            .find_map(|o| o.as_ref().err().cloned())
+            .find_map(|o| o.as_ref().err().map(PointFailure::to_string))
             .unwrap_or_default();
         return Err(Error::AllFailed {
             points: p.scenarios.len(),

@@ -189,7 +189,7 @@ fn all_failed<'a>(
         n += 1;
         match p {
             Ok(_) => return None,
-            Err(e) if first.is_none() => first = Some(e.clone()),
+            Err(e) if first.is_none() => first = Some(e.to_string()),
             Err(_) => {}
         }
     }

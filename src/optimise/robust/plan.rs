@@ -7,8 +7,8 @@ use super::{band_points, combinations, scenarios, Continuation, Distribution, Ro
 use crate::analysis::InitialState;
 use crate::grid::linspace;
 use crate::optimise::DesignVar;
-use crate::study::{Case, Knob};
-use crate::sweep::{sweep_point, GearSweep, Parametric, PointOutcome};
+use crate::study::{Case, Knob, KnobError};
+use crate::sweep::{sweep_point, GearSweep, Parametric, PointFailure, PointOutcome};
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -77,7 +77,7 @@ pub fn scenario_case(
     vars: &[DesignVar],
     r: &RobustSpec,
     s: &Scenario,
-) -> Result<Case, String> {
+) -> Result<Case, KnobError> {
     let mut c = case.clone();
     for (v, x) in vars.iter().zip(&s.values) {
         let x = if v.knob.is_whole() { x.round() } else { *x };
@@ -294,7 +294,7 @@ pub fn run_scenario(
             .into_iter()
             .flatten()
             .collect(),
-        Err(e) => vec![Err(e); plan.outcomes_per_scenario()],
+        Err(e) => vec![Err(PointFailure::Value(e)); plan.outcomes_per_scenario()],
     }
 }
 

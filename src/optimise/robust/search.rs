@@ -6,7 +6,7 @@ use super::{
     band_points, run_scenario, score_runs, RobustDesign, RobustPlan, RobustScore, RobustSpec,
     Starts,
 };
-use crate::optimise::search::{Checkpoint, Objective, SearchResult, SearchSettings};
+use crate::optimise::search::{Checkpoint, Objective, SearchError, SearchResult, SearchSettings};
 use crate::optimise::DesignVar;
 use crate::study::Case;
 use crate::sweep::PointOutcome;
@@ -105,7 +105,7 @@ pub fn search_robust(
     settings: &SearchSettings,
     tick: &(dyn Fn() + Sync),
     checkpoint: Option<&Checkpoint<'_, RobustScore>>,
-) -> Result<SearchResult<RobustScore>, String> {
+) -> Result<SearchResult<RobustScore>, SearchError> {
     crate::optimise::search::search_with(o, settings, tick, checkpoint)
 }
 

@@ -4,7 +4,7 @@
 
 use crate::analysis::{ImpactRegime, LleMethod};
 use crate::geometry::KvModel;
-use crate::results::{cell, parse_cell};
+use crate::results::{cell, parse_cell, CsvError};
 use crate::study::Study;
 use crate::sweep::{PointClass, PointOutcome};
 use serde::{Deserialize, Serialize};
@@ -118,7 +118,7 @@ impl PointColumns {
         )
     }
 
-    pub(super) fn from_csv(f: &[&str]) -> Result<Self, String> {
+    pub(super) fn from_csv(f: &[&str]) -> Result<Self, CsvError> {
         Ok(Self {
             omega: parse_cell(f[0], "Omega")?,
             rpm: parse_cell(f[1], "speed")?,
@@ -138,7 +138,12 @@ impl PointColumns {
                 "floquet" => Some(LleMethod::Floquet),
                 "benettin" => Some(LleMethod::Benettin),
                 "none" => Some(LleMethod::None),
-                other => return Err(format!("`{other}` is not an LLE method")),
+                other => {
+                    return Err(CsvError::NotOneOf {
+                        value: other.into(),
+                        expected: "an LLE method".into(),
+                    })
+                }
             },
             stability_exponent: parse_cell(f[11], "stability exponent")?,
             max_multiplier: parse_cell(f[12], "multiplier modulus")?,

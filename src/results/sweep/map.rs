@@ -7,7 +7,8 @@ use super::columns::{kv_model, FailedPoint, PointColumns, POINT_HEADER};
 use crate::geometry::KvModel;
 use crate::plot::{diverging, sequential, write_heatmap, HeatMap};
 use crate::results::{
-    create_dir, csv_text, parse_req, write_json, write_text, CsvRow, OutputError, ParameterRecord,
+    create_dir, csv_text, parse_req, write_json, write_text, CsvError, CsvRow, OutputError,
+    ParameterRecord,
 };
 use crate::study::Study;
 use crate::sweep::{MapResult, MapSpec, PointOutcome, SweepPoint};
@@ -34,7 +35,7 @@ impl CsvRow for MapCell {
     fn to_csv(&self) -> String {
         format!("{:.9e},{:.9e},{}", self.x, self.y, self.point.to_csv())
     }
-    fn from_csv(f: &[&str]) -> Result<Self, String> {
+    fn from_csv(f: &[&str]) -> Result<Self, CsvError> {
         Ok(Self {
             x: parse_req(f[0], "x")?,
             y: parse_req(f[1], "y")?,
@@ -224,7 +225,7 @@ pub fn write_map(
                 failed_points.push(FailedPoint {
                     direction: format!("y = {}", m.y[j]),
                     value: m.x[i],
-                    error: e.clone(),
+                    error: e.to_string(),
                 });
             }
         }
@@ -239,9 +240,9 @@ pub fn write_map(
     write_text(dir, "map.csv", &csv_text(&map_cells(m, kv_model(study))))?;
     for (stem, h) in map_figures(study, spec, m) {
         let p = dir.join(&stem);
-        write_heatmap(&p, &h, (1100, 800)).map_err(|message| OutputError {
+        write_heatmap(&p, &h, (1100, 800)).map_err(|e| OutputError {
             path: p.display().to_string(),
-            message,
+            message: e.to_string(),
         })?;
     }
     write_json(dir, "summary.json", &summary)?;

@@ -87,9 +87,9 @@ pub fn write_map3d_figures(
             cols,
             (620, 440),
         )
-        .map_err(|message| OutputError {
+        .map_err(|e| OutputError {
             path: p.display().to_string(),
-            message,
+            message: e.to_string(),
         })?;
     }
     Ok(())

@@ -7,8 +7,8 @@ use super::columns::{kv_model, FailedPoint, PointColumns, POINT_HEADER};
 use super::figures::{bifurcation_figure, dynamic_factor_figure};
 use crate::geometry::KvModel;
 use crate::results::{
-    create_dir, csv_text, parse_req, write_fig, write_json, write_text, CsvRow, OutputError,
-    ParameterRecord,
+    create_dir, csv_text, parse_req, write_fig, write_json, write_text, CsvError, CsvRow,
+    OutputError, ParameterRecord,
 };
 use crate::study::Study;
 use crate::sweep::{regime_intervals, Direction, DirectionRun, RegimeInterval, SweepSpec};
@@ -41,7 +41,7 @@ impl CsvRow for PointRow {
             self.point.to_csv()
         )
     }
-    fn from_csv(f: &[&str]) -> Result<Self, String> {
+    fn from_csv(f: &[&str]) -> Result<Self, CsvError> {
         Ok(Self {
             value: parse_req(f[0], "swept value")?,
             direction: parse_direction(f[1])?,
@@ -50,11 +50,14 @@ impl CsvRow for PointRow {
     }
 }
 
-fn parse_direction(s: &str) -> Result<Direction, String> {
+fn parse_direction(s: &str) -> Result<Direction, CsvError> {
     match s {
         "up" => Ok(Direction::Up),
         "down" => Ok(Direction::Down),
-        other => Err(format!("`{other}` is not a sweep direction (up, down)")),
+        other => Err(CsvError::NotOneOf {
+            value: other.into(),
+            expected: "a sweep direction (up, down)".into(),
+        }),
     }
 }
 
@@ -87,7 +90,7 @@ impl CsvRow for BifurcationRow {
             self.dx
         )
     }
-    fn from_csv(f: &[&str]) -> Result<Self, String> {
+    fn from_csv(f: &[&str]) -> Result<Self, CsvError> {
         Ok(Self {
             value: parse_req(f[0], "swept value")?,
             direction: parse_direction(f[1])?,
@@ -188,7 +191,7 @@ impl SweepSummary {
                     Err(e) => failed_points.push(FailedPoint {
                         direction: run.direction.name().into(),
                         value: *v,
-                        error: e.clone(),
+                        error: e.to_string(),
                     }),
                 }
             }

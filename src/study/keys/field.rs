@@ -2,7 +2,7 @@
 //! a value on a case's inputs and reads it back (through the derived
 //! quantities and alternative units).
 
-use super::Knob;
+use super::{Knob, KnobError};
 use crate::study::case::{Backlash, Case, Load, Pair, Phase, Speed};
 
 /// Which field of a [`Case`] a key sets.
@@ -82,13 +82,13 @@ fn field(knob: &Knob) -> Field {
     }
 }
 
-pub(super) fn set(c: &mut Case, knob: &Knob, v: f64) -> Result<(), String> {
+pub(super) fn set(c: &mut Case, knob: &Knob, v: f64) -> Result<(), KnobError> {
     let f = field(knob);
     match f {
         Field::Omega => c.speed = Speed::Omega(v),
         Field::PinionSpeedRpm => {
             if c.rpm_per_omega().is_none() {
-                return Err("a speed in rpm needs physical scales; this study has none".into());
+                return Err(KnobError::SpeedWithoutScales);
             }
             c.speed = Speed::Rpm(v)
         }
@@ -136,10 +136,10 @@ pub(super) fn set(c: &mut Case, knob: &Knob, v: f64) -> Result<(), String> {
                 Field::PinionTorque => p.load = Load::TorqueNm(v),
                 Field::TangentialForce => p.load = Load::ForceN(v),
                 _ => {
-                    return Err(format!(
-                        "`{}` does not apply to a physical study",
-                        knob.name()
-                    ))
+                    return Err(KnobError::NotApplicable {
+                        key: knob.name().into(),
+                        physical_study: true,
+                    })
                 }
             },
             Pair::Dimensionless(d) => match f {
@@ -147,7 +147,9 @@ pub(super) fn set(c: &mut Case, knob: &Knob, v: f64) -> Result<(), String> {
                 Field::DimCs => d.cs = v,
                 Field::DimPressureAngle | Field::DimHelixAngle => {
                     let Some((a, b)) = d.angles_deg else {
-                        return Err(format!("`{}`: this study gives the direction cosines cc and cs directly, not the angles", knob.name()));
+                        return Err(KnobError::AnglesNotGiven {
+                            key: knob.name().into(),
+                        });
                     };
                     d.angles_deg = Some(if f == Field::DimPressureAngle {
                         (v, b)
@@ -165,10 +167,10 @@ pub(super) fn set(c: &mut Case, knob: &Knob, v: f64) -> Result<(), String> {
                 Field::DimEa => d.e_a = v,
                 Field::DimPhase => d.phase = v,
                 _ => {
-                    return Err(format!(
-                        "`{}` does not apply to a dimensionless study",
-                        knob.name()
-                    ))
+                    return Err(KnobError::NotApplicable {
+                        key: knob.name().into(),
+                        physical_study: false,
+                    })
                 }
             },
         },

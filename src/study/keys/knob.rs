@@ -4,9 +4,8 @@
 
 use super::field::{get, set};
 use super::table::{def, Family, KeyDef, Range};
-use super::{Field, OMEGA_MAX, OMEGA_MIN};
+use super::{Field, KnobError, OMEGA_MAX, OMEGA_MIN};
 use crate::study::case::{Case, Pair};
-use crate::study::error::num;
 
 /// A parameter handle: what a sweep, map axis or design variable moves.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -23,40 +22,32 @@ impl Knob {
     /// Resolves a parameter name for `case`: `omega`, `rpm`, `damping` (mesh
     /// damping ratio), `backlash` (half backlash, mm), `total_backlash` (um),
     /// or a numeric dotted study key.
-    pub fn resolve(name: &str, case: &Case) -> Result<Knob, String> {
+    pub fn resolve(name: &str, case: &Case) -> Result<Knob, KnobError> {
         let physical = matches!(case.pair, Pair::Physical(_));
         let key = match name {
             "omega" => return Ok(Knob::Omega),
             "rpm" if case.rpm_per_omega().is_some() => return Ok(Knob::Rpm),
-            "rpm" => return Err("`rpm` needs physical scales; this dimensionless study has none (use `omega`)".into()),
+            "rpm" => return Err(KnobError::RpmWithoutScales),
             "damping" if physical => "mesh.damping_ratio",
             "damping" => "dimensionless.zeta_m",
             "backlash" if physical => "mesh.half_backlash_mm",
             "total_backlash" if physical => "mesh.total_backlash_um",
-            "backlash" | "total_backlash" => return Err(format!("`{name}` needs a physical study (in a dimensionless one, b is the length unit)")),
-            key if key.contains('.') => key,
-            other => {
-                return Err(format!(
-                    "unknown parameter `{other}`; accepted: omega, rpm, damping, backlash, total_backlash, or a numeric dotted study key such as mesh.damping_ratio"
-                ))
+            "backlash" | "total_backlash" => {
+                return Err(KnobError::BacklashDimensionless { name: name.into() })
             }
+            key if key.contains('.') => key,
+            other => return Err(KnobError::UnknownParameter { name: other.into() }),
         };
-        let d = def(key).ok_or_else(|| {
-            format!("`{key}` is not a numeric study key; accepted: omega, rpm, damping, backlash, total_backlash, or a numeric key listed in docs/study-keys.md")
-        })?;
+        let d = def(key).ok_or_else(|| KnobError::NotNumericKey { key: key.into() })?;
         match (d.family, physical) {
-            (Family::Dimensionless, true) => Err(format!(
-                "`{key}` belongs to [dimensionless] groups; this study gives physical parameters"
-            )),
-            (Family::Physical, false) => Err(format!(
-                "`{key}` is a physical parameter; this study gives [dimensionless] groups"
-            )),
-            _ if d.field == Field::GearDrawing => Err(format!(
-                "`{key}` is a key of the [gear] drawing, which is derived once; sweep a model key instead (e.g. backlash, damping, mesh.stiffness_n_per_m)"
-            )),
-            _ if d.field == Field::DimUnits => Err(format!(
-                "`{key}` only sets the physical units of a dimensionless study, not its dynamics; sweep a dimensionless group instead"
-            )),
+            (Family::Dimensionless, true) | (Family::Physical, false) => {
+                Err(KnobError::WrongFamily {
+                    key: key.into(),
+                    physical_study: physical,
+                })
+            }
+            _ if d.field == Field::GearDrawing => Err(KnobError::GearDrawing { key: key.into() }),
+            _ if d.field == Field::DimUnits => Err(KnobError::UnitsOnly { key: key.into() }),
             _ => Ok(Knob::Key(d)),
         }
     }
@@ -123,18 +114,17 @@ impl Knob {
 
     /// `case` with this knob at `v`, validated: `v` in the knob's range and
     /// every derived quantity in its own. The error says why, in one line.
-    pub fn apply(&self, case: &Case, v: f64) -> Result<Case, String> {
+    pub fn apply(&self, case: &Case, v: f64) -> Result<Case, KnobError> {
         if !self.range().accepts(v) {
-            return Err(format!(
-                "{} = {} is out of range; accepted: {}",
-                self.what(),
-                num(v),
-                self.range().accepted()
-            ));
+            return Err(KnobError::OutOfRange {
+                what: self.what().into(),
+                value: v,
+                accepted: self.range().accepted(),
+            });
         }
         let mut c = case.clone();
         set(&mut c, self, v)?;
-        c.derive().map_err(|e| e.message)?;
+        c.derive()?;
         Ok(c)
     }
 

@@ -16,15 +16,19 @@
 //! In parts: `table` holds the key table [`KEYS`] and its types ([`Range`],
 //! [`KeyDef`], [`Family`]), one file per section of a study under
 //! `table/`; `field` the [`Field`] each key sets, and how a knob sets and
-//! reads it on a case; `knob` the [`Knob`] itself.
+//! reads it on a case; `knob` the [`Knob`] itself; `error` the
+//! [`KnobError`] of a name that does not resolve or a value a knob cannot
+//! take.
 //!
 //! [`Case`]: super::Case
 
+mod error;
 mod field;
 mod knob;
 mod table;
 
 pub use super::limits::{OMEGA_MAX, OMEGA_MIN};
+pub use error::KnobError;
 pub use field::Field;
 pub use knob::Knob;
 pub use table::{def, Family, KeyDef, Range, KEYS, MAX_STIFFNESS};

@@ -27,7 +27,9 @@ use crate::app::cli::{
 use crate::app::exec::{Analysis, Ctx, Runnable};
 use crate::app::Error;
 use crate::plot::{Figure, Mark, Panel, Series};
-use crate::results::{csv_text, write_fig, write_json, write_text, CsvRow, ParameterRecord};
+use crate::results::{
+    csv_text, write_fig, write_json, write_text, CsvError, CsvRow, ParameterRecord,
+};
 use crate::study::{ErrorKind, Knob, Override, Study, StudyError};
 use crate::sweep::spec::AxisFault;
 use crate::sweep::{Axis, Spacing};
@@ -120,7 +122,7 @@ impl FrfSpec {
         };
         let err = |key: &str, m: String| study.error(key, ErrorKind::Invalid(m));
         let name = r.param.as_deref().unwrap_or("omega");
-        let knob = Knob::resolve(name, &study.case).map_err(|m| err("frf.param", m))?;
+        let knob = Knob::resolve(name, &study.case).map_err(|m| err("frf.param", m.to_string()))?;
         if !knob.is_speed() {
             return Err(err(
                 "frf.param",
@@ -212,12 +214,14 @@ fn opt(v: Option<f64>) -> String {
     v.map(num).unwrap_or_default()
 }
 
-fn parse(s: &str, col: &str) -> Result<f64, String> {
-    s.parse::<f64>()
-        .map_err(|_| format!("column `{col}`: `{s}` is not a number"))
+fn parse(s: &str, col: &str) -> Result<f64, CsvError> {
+    s.parse::<f64>().map_err(|_| CsvError::NotANumber {
+        column: col.into(),
+        value: s.into(),
+    })
 }
 
-fn parse_opt(s: &str, col: &str) -> Result<Option<f64>, String> {
+fn parse_opt(s: &str, col: &str) -> Result<Option<f64>, CsvError> {
     if s.is_empty() {
         Ok(None)
     } else {
@@ -253,12 +257,12 @@ impl CsvRow for FrfRow {
         ]);
         f.join(",")
     }
-    fn from_csv(f: &[&str]) -> Result<Self, String> {
+    fn from_csv(f: &[&str]) -> Result<Self, CsvError> {
         let h = Self::header();
         let cols: Vec<&str> = h.split(',').collect();
         let p = |i: usize| parse(f[i], cols[i]);
         let po = |i: usize| parse_opt(f[i], cols[i]);
-        let three = |i: usize| -> Result<Option<[f64; ORDERS]>, String> {
+        let three = |i: usize| -> Result<Option<[f64; ORDERS]>, CsvError> {
             Ok(match (po(i)?, po(i + 1)?, po(i + 2)?) {
                 (Some(a), Some(b), Some(c)) => Some([a, b, c]),
                 _ => None,
@@ -279,16 +283,19 @@ impl CsvRow for FrfRow {
             iso_kv: po(20)?,
         };
         if f[19] != if row.in_contact() { "kept" } else { "lost" } {
-            return Err(format!(
-                "column `contact`: `{}` contradicts grazing_margin {}",
-                f[19], row.grazing_margin
-            ));
+            return Err(CsvError::Contradicts {
+                column: "contact".into(),
+                value: f[19].into(),
+                other: "grazing_margin".into(),
+                other_value: row.grazing_margin,
+            });
         }
         if !(row.dynamic_factor.is_finite() && row.dynamic_factor >= 0.0) {
-            return Err(format!(
-                "column `dynamic_factor`: {} is not a dynamic factor",
-                row.dynamic_factor
-            ));
+            return Err(CsvError::OutOfRange {
+                column: "dynamic_factor".into(),
+                value: row.dynamic_factor,
+                what: "a dynamic factor".into(),
+            });
         }
         Ok(row)
     }

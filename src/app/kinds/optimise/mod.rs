@@ -345,6 +345,7 @@ fn robust(
         pareto: front,
         evaluations: result.history.len(),
         cache_hits: result.cache_hits,
+        termination: result.termination.clone(),
         settings: spec.clone(),
         parameters: crate::results::ParameterRecord::of(study),
         search_seconds,
