@@ -5,8 +5,7 @@
 //! progress bar on a terminal's stderr; SIGINT / SIGTERM / SIGHUP remove
 //! the run's staging folders and exit with status 130.
 use clap::{Arg, ArgAction, ArgMatches, Command};
-use gearchaos::app::{self, ArgSpec, Args, CommandSpec, Request, Value, ValueKind};
-use gearchaos::progress::Progress;
+use gearchaos::app::{self, ArgSpec, Args, CommandSpec, Progress, Request, Value, ValueKind};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::{IsTerminal as _, Write as _};
 use std::path::{Path, PathBuf};
@@ -203,10 +202,7 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             console.0.finish_and_clear();
-            eprintln!(
-                "error: {}",
-                gearchaos::study::error::escape_controls(&e.to_string())
-            );
+            eprintln!("error: {}", app::escape_controls(&e.to_string()));
             ExitCode::from(e.exit_code())
         }
     }

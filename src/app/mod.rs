@@ -40,3 +40,9 @@ pub use exec::{Analysis, Mode, Runnable};
 pub use kinds::{BasinOutcome, OptimiseOutcome};
 pub use ops::{command, commands, execute, load, prepare, Loaded, Request};
 pub use staging::{default_out, folder_name, staged};
+
+/// What a front end implements to receive progress, console text and
+/// staging folders.
+pub use crate::progress::Progress;
+/// Control characters of user text escaped, for one-line messages.
+pub use crate::study::error::escape_controls;
