@@ -408,7 +408,7 @@ fn shard<A: Analysis>(
     let t0 = Instant::now();
     let u = a.units().ok_or_else(|| {
         Error::Input(format!(
-            "a `{}` run does not split into shards; run it whole",
+            "this kind of run (`{}`) does not split into shards; run it whole",
             a.kind()
         ))
     })?;
@@ -455,7 +455,7 @@ fn merge<A: Analysis>(
     let t0 = Instant::now();
     let count = a.units().map(|u| u.costs.len()).ok_or_else(|| {
         Error::Input(format!(
-            "a `{}` run does not split into shards, so there is nothing to merge",
+            "this kind of run (`{}`) does not split into shards, so there is nothing to merge",
             a.kind()
         ))
     })?;

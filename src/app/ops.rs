@@ -176,6 +176,12 @@ fn report(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
     let dir = args
         .path("dir")
         .ok_or_else(|| Error::Input("no results folder given".into()))?;
+    if !dir.is_dir() {
+        return Err(Error::Input(format!(
+            "{}: no such results folder (give the folder a run wrote, e.g. results/seed)",
+            dir.display()
+        )));
+    }
     let r = crate::report::write_report(dir, &kinds::report_parts())?;
     progress.say(&format!(
         "{}: report.html and report.md in {} ({} sections)\n",
@@ -329,8 +335,19 @@ fn merge(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
         .filter(|o| !set.contains(o))
         .map(|o| Override::parse_labelled(o, "the shard files' overrides"))
         .collect::<Result<Vec<_>, _>>()?;
-    let (study, _) = load_study(args, opts)?;
-    let r = (kind.from_shard)(study, &header.task)?;
+    // A study that cannot take the shards' settings is most likely not the
+    // study they ran with: say what the shards are.
+    let of = |e: Error| {
+        match e {
+        Error::Study(e) => Error::Input(format!(
+            "the shards are of a `{}` run of study `{}`, and this study cannot take their settings ({e}); merge them with the study file they ran with",
+            header.kind, header.study
+        )),
+        other => other,
+    }
+    };
+    let (study, _) = load_study(args, opts).map_err(of)?;
+    let r = (kind.from_shard)(study, &header.task).map_err(of)?;
     let out = out_dir(args, r.as_ref());
     r.run(Mode::Merge { dirs }, &out, &NoBar(progress))
 }

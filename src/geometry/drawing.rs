@@ -215,6 +215,16 @@ impl Drawing {
             let name = ["pinion", "gear"][i];
             let outer_mm = self.rim_diameter[i].unwrap_or(g.reference_diameter[i]);
             let (df, da) = (g.root_diameter[i], g.tip_diameter[i]);
+            if self.rim_diameter[i].is_none() && !(df - 1e-9..=da + 1e-9).contains(&outer_mm) {
+                // No rim was given: the default disc of the reference
+                // diameter lies below the root of a strongly shifted gear.
+                return Err(fail(
+                    &[["profile_shift_pinion", "profile_shift_gear"][i]],
+                    format!(
+                        "with this profile shift the {name}'s root diameter {df:.1} mm exceeds its reference diameter {outer_mm:.1} mm, which the default solid-disc mass assumes; give `rim_diameter_mm` (and `bore_diameter_mm`), or `mass_kg` and `inertia_kg_m2`"
+                    ),
+                ));
+            }
             if !(df - 1e-9..=da + 1e-9).contains(&outer_mm) {
                 return Err(fail(
                     &["rim_diameter_mm"],

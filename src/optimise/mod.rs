@@ -58,6 +58,23 @@ impl DesignVar {
     pub fn label(&self) -> String {
         self.knob.label()
     }
+
+    /// The value at unit-box coordinate `u` in [0, 1]: `min + u (max -
+    /// min)`, rounded to the nearest whole number inside the bounds for a
+    /// whole-number key (teeth are searched on integers).
+    pub fn at(&self, u: f64) -> f64 {
+        self.snap(self.min + u * (self.max - self.min))
+    }
+
+    /// `v` itself, or for a whole-number key the nearest whole number
+    /// inside the bounds.
+    pub fn snap(&self, v: f64) -> f64 {
+        if self.knob.is_whole() {
+            v.round().clamp(self.min.ceil(), self.max.floor())
+        } else {
+            v
+        }
+    }
 }
 
 /// A knob recorded by its name (`mesh.half_backlash_mm`).
@@ -234,7 +251,7 @@ impl DesignSpace {
         let mut k = 0;
         for &i in &vars {
             let v = &self.vars[i];
-            values[i] = v.min + u[k] * (v.max - v.min);
+            values[i] = v.at(u[k]);
             k += 1;
         }
         let f = if pos {
@@ -743,7 +760,7 @@ pub fn window_designs(spec: &OptimiseSpec, best: &Design) -> Vec<Design> {
     for (i, v) in space.vars.iter().enumerate() {
         for x in speeds(v.min, v.max, spec.window_points) {
             let mut d = best.clone();
-            d.values[i] = x;
+            d.values[i] = v.snap(x);
             out.push(d);
         }
     }
@@ -752,8 +769,8 @@ pub fn window_designs(spec: &OptimiseSpec, best: &Design) -> Vec<Design> {
         for y in speeds(vy.min, vy.max, spec.map_points.1) {
             for x in speeds(vx.min, vx.max, spec.map_points.0) {
                 let mut d = best.clone();
-                d.values[0] = x;
-                d.values[1] = y;
+                d.values[0] = vx.snap(x);
+                d.values[1] = vy.snap(y);
                 out.push(d);
             }
         }

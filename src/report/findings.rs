@@ -315,7 +315,9 @@ pub(super) fn map_shares(counts: &BTreeMap<String, usize>) -> (f64, f64, f64, f6
             .iter()
             .filter(|(k, _)| k.parse::<PointClass>().is_ok_and(pred))
             .map(|(_, n)| *n as f64)
-            .sum()
+            .sum::<f64>()
+            // An empty float sum is -0.0 ("-0 % chaotic").
+            + 0.0
     };
     let periodic = by(&|c| c.is_periodic());
     let chaotic = by(&|c| c == PointClass::Motion(crate::classify::MotionClass::Chaotic));

@@ -198,21 +198,22 @@ fn rel_png(base: &Path, svg: &Path) -> String {
 
 /// The Markdown form (figures referenced as PNG files relative to `base`).
 pub fn render_md(r: &Report, base: &Path) -> String {
-    let mut m = format!("# {}\n\n", r.title);
+    let mut m = format!("# {}\n\n", md(&r.title));
     for s in &r.sections {
-        let _ = writeln!(m, "## {}\n", s.title);
+        let _ = writeln!(m, "## {}\n", md(&s.title));
         for b in &s.blocks {
             match b {
                 Block::Para(t) => {
-                    let _ = writeln!(m, "{t}\n");
+                    let _ = writeln!(m, "{}\n", md(t));
                 }
                 Block::Bullets(items) => {
                     for i in items {
-                        let _ = writeln!(m, "* {i}");
+                        let _ = writeln!(m, "* {}", md(i));
                     }
                     m.push('\n');
                 }
                 Block::Table { header, rows, .. } => {
+                    let header: Vec<String> = header.iter().map(|h| md(h)).collect();
                     let _ = writeln!(m, "| {} |", header.join(" | "));
                     let _ = writeln!(m, "|{}", "---|".repeat(header.len()));
                     for (cells, _) in rows {
@@ -221,7 +222,7 @@ pub fn render_md(r: &Report, base: &Path) -> String {
                             "| {} |",
                             cells
                                 .iter()
-                                .map(|c| c.replace('|', "\\|"))
+                                .map(|c| md(c).replace('|', "\\|"))
                                 .collect::<Vec<_>>()
                                 .join(" | ")
                         );
@@ -229,11 +230,12 @@ pub fn render_md(r: &Report, base: &Path) -> String {
                     m.push('\n');
                 }
                 Block::Figure { svg, caption } => {
+                    let caption = md(caption);
                     let _ = writeln!(m, "![{caption}]({})\n\n*{caption}*\n", rel_png(base, svg));
                 }
                 Block::Row(figs) => {
                     for (svg, caption) in figs {
-                        let _ = write!(m, "![{caption}]({}) ", rel_png(base, svg));
+                        let _ = write!(m, "![{}]({}) ", md(caption), rel_png(base, svg));
                     }
                     m.push_str("\n\n");
                 }
@@ -241,4 +243,12 @@ pub fn render_md(r: &Report, base: &Path) -> String {
         }
     }
     m
+}
+
+/// Text for Markdown: HTML markup characters escaped, so user text (a
+/// study name) cannot inject raw HTML into the rendered Markdown.
+fn md(t: &str) -> String {
+    t.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }

@@ -348,9 +348,9 @@ impl Case {
                     return Err(DeriveError {
                         key: "operating.pinion_speed_rpm",
                         message: format!(
-                            "speed = {r} rpm gives Omega = {w}, out of range; accepted: {:.1} <= rpm <= {:.0} (Omega {OMEGA_MIN} to {OMEGA_MAX})",
-                            OMEGA_MIN * per,
-                            OMEGA_MAX * per
+                            "speed = {r} rpm gives Omega = {w}, out of range; accepted: {} <= rpm <= {} (Omega {OMEGA_MIN} to {OMEGA_MAX})",
+                            inward(OMEGA_MIN * per, true),
+                            inward(OMEGA_MAX * per, false)
                         ),
                     });
                 }
@@ -438,4 +438,18 @@ fn check_groups(g: &Groups) -> Result<(), DeriveError> {
         });
     }
     Ok(())
+}
+
+/// A bound as a person reads it, rounded towards the inside of the range
+/// (up for a lower bound, down for an upper one) so that the number shown
+/// is itself accepted: 7.4165 -> `7.417`, 741649.988 -> `741649`.
+pub fn inward(x: f64, lower: bool) -> String {
+    let digits = if x.abs() >= 100.0 { 0 } else { 3 };
+    let f = 10f64.powi(digits);
+    let v = if lower {
+        (x * f).ceil() / f
+    } else {
+        (x * f).floor() / f
+    };
+    format!("{v}")
 }

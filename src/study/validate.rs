@@ -145,7 +145,47 @@ pub(crate) fn case(ctx: &mut Ctx<'_>, raw: &RawStudy) -> Result<Case, StudyError
     let speed = speed(ctx, raw.operating.as_ref())?;
     let solver = solver(ctx, raw.solver.as_ref())?;
     let classify = classify(ctx, raw.classify.as_ref())?;
-    Case::new(pair, speed, solver, classify).map_err(|e| ctx.invalid(e.key, e.message))
+    Case::new(pair, speed, solver, classify).map_err(|e| ctx.invalid(blamed(ctx, e.key), e.message))
+}
+
+/// The input to blame for a derived quantity out of range: the first of
+/// the quantity's inputs that an override set (the user's last change),
+/// else the key the check names. (`--set geometry.face_width_mm=1e-300`
+/// makes w_n infinite through the masses: the override is named, not
+/// the file's mesh stiffness.)
+fn blamed<'k>(ctx: &Ctx<'_>, key: &'k str) -> &'k str {
+    const GEOMETRY: [&str; 8] = [
+        "geometry.face_width_mm",
+        "geometry.density_kg_m3",
+        "geometry.mesh_radius_pinion_mm",
+        "geometry.mesh_radius_gear_mm",
+        "geometry.mass_pinion_kg",
+        "geometry.mass_gear_kg",
+        "geometry.inertia_pinion_kg_m2",
+        "geometry.inertia_gear_kg_m2",
+    ];
+    const BACKLASH: [&str; 2] = ["mesh.total_backlash_um", "mesh.half_backlash_mm"];
+    let mut inputs: Vec<&'k str> = vec![key];
+    match key {
+        "mesh.stiffness_n_per_m" | "bearings.stiffness_n_per_m" | "geometry.mass_pinion_kg" => {
+            inputs.extend(GEOMETRY);
+            inputs.push("mesh.stiffness_n_per_m");
+        }
+        "load.pinion_torque_nm" => {
+            inputs.extend(["load.tangential_force_n", "mesh.stiffness_n_per_m"]);
+            inputs.extend(BACKLASH);
+            inputs.push("geometry.mesh_radius_pinion_mm");
+        }
+        "transmission_error.amplitude_um" => inputs.extend(BACKLASH),
+        _ => {}
+    }
+    inputs
+        .into_iter()
+        .find(|k| {
+            ctx.doc.lookup(k).is_some()
+                && matches!(ctx.doc.origin_of(k), super::error::Origin::Override { .. })
+        })
+        .unwrap_or(key)
 }
 
 /// Geometry and masses of the pair, as the physical model needs them.
@@ -169,6 +209,48 @@ struct Drawn {
     te_amplitude_um: Option<f64>,
 }
 
+/// Relative difference accepted between a stated mesh radius and the
+/// reference radius `z m_n / (2 cos beta)` of the stated teeth, module and
+/// helix angle (operating pitch radii of shifted gears differ by a few %).
+const RADIUS_TOLERANCE: f64 = 0.05;
+
+/// The stated radii agree with the teeth, module and helix angle (MODEL.md:
+/// the seed's radii are the reference radii `m_n z / (2 cos beta)`), so that
+/// swapped teeth or a module off by a factor do not run unnoticed. Applies
+/// to the study as stated: a sweep or design variable that moves teeth,
+/// module or helix angle keeps the stated radii (the model's lever arms).
+fn check_radii(
+    ctx: &Ctx<'_>,
+    teeth: [u32; 2],
+    radius_m: [f64; 2],
+    mn: f64,
+    beta_deg: f64,
+) -> Result<(), StudyError> {
+    let keys = [
+        "geometry.mesh_radius_pinion_mm",
+        "geometry.mesh_radius_gear_mm",
+    ];
+    for i in 0..2 {
+        let reference = teeth[i] as f64 * mn / (2.0 * beta_deg.to_radians().cos());
+        if (radius_m[i] - reference).abs() > RADIUS_TOLERANCE * reference {
+            return Err(ctx.invalid(
+                keys[i],
+                format!(
+                    "{} = {} mm, but {} teeth of normal module {} mm at helix angle {} deg have the reference radius z m_n / (2 cos beta) = {:.3} mm; accepted: within {:.0} % of it (check the teeth, the module, the helix angle and which gear is the pinion)",
+                    keys[i],
+                    radius_m[i] * 1e3,
+                    teeth[i],
+                    mn * 1e3,
+                    beta_deg,
+                    reference * 1e3,
+                    100.0 * RADIUS_TOLERANCE
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn geometry_part(ctx: &mut Ctx<'_>, g: &RawGeometry) -> Result<Geo, StudyError> {
     let teeth = [
         ctx.whole("geometry.teeth_pinion", g.teeth_pinion)? as u32,
@@ -180,6 +262,7 @@ fn geometry_part(ctx: &mut Ctx<'_>, g: &RawGeometry) -> Result<Geo, StudyError> 
     let alpha = ctx.real("geometry.pressure_angle_deg", g.pressure_angle_deg)?;
     let beta = ctx.real("geometry.helix_angle_deg", g.helix_angle_deg)?;
     let width = ctx.real("geometry.face_width_mm", g.face_width_mm)? * 1e-3;
+    check_radii(ctx, teeth, [r1, r2], mn, beta)?;
     let rho_in = ctx.assume("geometry.density_kg_m3", g.density_kg_m3, 7850.0);
     let rho = ctx.real("geometry.density_kg_m3", rho_in)?;
     let disc = |r: f64| crate::model::Physical::disc_mass(rho, r, width);

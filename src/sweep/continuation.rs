@@ -119,6 +119,15 @@ impl ContinuationSpec {
         })?;
         let knob = Knob::resolve(name, &study.case)
             .map_err(|m| err("continuation.param", m.to_string()))?;
+        if knob.is_whole() {
+            return Err(err(
+                "continuation.param",
+                format!(
+                    "`{}` takes whole numbers only; a branch is continued in a continuous parameter (sweep a whole-number key instead)",
+                    knob.name()
+                ),
+            ));
+        }
         let value = |key: &str, v: Option<f64>, what: &str| -> Result<f64, StudyError> {
             let v = v.ok_or_else(|| err(key, format!("missing: give the {what}")))?;
             knob.apply(&study.case, v)

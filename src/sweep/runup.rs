@@ -65,11 +65,20 @@ impl RunupSpec {
                     ErrorKind::OutOfRange {
                         what: "pinion speed (rpm)".into(),
                         value: v.to_string(),
-                        accepted: format!("0 < value <= {max_rpm:.0} (Omega <= 100)"),
+                        accepted: format!(
+                            "0 < value <= {} (Omega <= 100)",
+                            crate::study::case::inward(max_rpm, false)
+                        ),
                     },
                 ))
             }
         };
+        if r.profile.is_some() && r.back.is_some() {
+            return Err(err(
+                "runup.back",
+                "`back` turns a ramp (from_rpm, to_rpm, time_s) into a run-up and run-down; with a profile, give the way back as points".into(),
+            ));
+        }
         let mut profile = match (&r.profile, r.from_rpm, r.to_rpm, r.time_s) {
             (Some(_), Some(_), _, _) | (Some(_), _, Some(_), _) | (Some(_), _, _, Some(_)) => {
                 return Err(err(
@@ -139,6 +148,15 @@ impl RunupSpec {
                 ))
             }
         };
+        let (start, end) = (profile[0].1, profile[profile.len() - 1].1);
+        if repeat > 1 && end != start {
+            return Err(err(
+                "runup.repeat",
+                format!(
+                    "a repeated profile must end at its start speed (it starts at {start} rpm and ends at {end} rpm, so a repeat would begin with a jump in speed): add the way back as a last point, or `back = true` for a ramp"
+                ),
+            ));
+        }
         let span = profile[profile.len() - 1].0;
         let base = profile.clone();
         for k in 1..repeat {
@@ -160,32 +178,53 @@ impl RunupSpec {
         }
         let spec = RunupSpec { profile, times_s };
         // Every piece must last at least one mesh period at its lowest speed
-        // (shorter than that it has no mesh cycle to report).
+        // (shorter than that it has no mesh cycle to report), the main
+        // profile's and every ramp's of the family.
         let case = &study.case;
         let scale = case.groups.scale.as_ref().expect("physical");
-        for w in spec.profile.windows(2) {
-            let ((t0, a), (t1, b)) = (w[0], w[1]);
-            let mesh_period_s = 60.0 / (scale.teeth_pinion as f64 * a.min(b));
-            if t1 - t0 < mesh_period_s {
-                return Err(err(
-                    if r.profile.is_some() {
-                        "runup.profile"
-                    } else {
-                        "runup.time_s"
-                    },
-                    format!(
-                        "the piece {t0} s – {t1} s is shorter than one mesh period ({mesh_period_s:.3e} s at {:.0} rpm): too short to resolve",
-                        a.min(b)
-                    ),
-                ));
+        let main_key = if r.profile.is_some() {
+            "runup.profile"
+        } else {
+            "runup.time_s"
+        };
+        let mut runs: Vec<(&str, Vec<(f64, f64)>)> = vec![(main_key, spec.profile.clone())];
+        runs.extend(
+            spec.times_s
+                .iter()
+                .map(|&t| ("runup.times_s", spec.ramp(t))),
+        );
+        for (key, p) in &runs {
+            for w in p.windows(2) {
+                let ((t0, a), (t1, b)) = (w[0], w[1]);
+                let mesh_period_s = 60.0 / (scale.teeth_pinion as f64 * a.min(b));
+                if t1 - t0 < mesh_period_s {
+                    return Err(err(
+                        key,
+                        format!(
+                            "the piece {t0} s – {t1} s is shorter than one mesh period ({mesh_period_s:.3e} s at {:.0} rpm): too short to resolve",
+                            a.min(b)
+                        ),
+                    ));
+                }
             }
         }
-        let cycles = spec.cycles(case);
-        if cycles > MAX_CYCLES {
+        let main = cycles_of(&spec.profile, scale.teeth_pinion as f64);
+        let family: f64 = spec
+            .times_s
+            .iter()
+            .map(|&t| cycles_of(&spec.ramp(t), scale.teeth_pinion as f64))
+            .sum();
+        if main + family > MAX_CYCLES {
+            let key = if family > main {
+                "runup.times_s"
+            } else {
+                main_key
+            };
             return Err(err(
-                "runup",
+                key,
                 format!(
-                    "the profile has {cycles:.2e} mesh cycles, more than {MAX_CYCLES:.0e}; shorten it"
+                    "the run has {:.2e} mesh cycles ({main:.2e} in the profile, {family:.2e} in the ramp family), more than {MAX_CYCLES:.0e}; shorten it",
+                    main + family
                 ),
             ));
         }
@@ -199,22 +238,32 @@ impl RunupSpec {
             .scale
             .as_ref()
             .map_or(1.0, |s| s.teeth_pinion as f64);
-        let of = |p: &[(f64, f64)]| {
-            p.windows(2)
-                .map(|w| 0.5 * (w[0].1 + w[1].1) / 60.0 * z * (w[1].0 - w[0].0))
+        cycles_of(&self.profile, z)
+            + self
+                .times_s
+                .iter()
+                .map(|&t| cycles_of(&self.ramp(t), z))
                 .sum::<f64>()
-        };
-        let mut c = of(&self.profile);
-        for &t in &self.times_s {
-            c += of(&[self.profile[0], (t, self.profile[1].1)]);
-        }
-        c
+    }
+
+    /// The profile and every ramp of the family: every run of the spec.
+    pub fn runs(&self) -> Vec<Vec<(f64, f64)>> {
+        let mut out = vec![self.profile.clone()];
+        out.extend(self.times_s.iter().map(|&t| self.ramp(t)));
+        out
     }
 
     /// The profile of ramp time `t` (the first two speeds of the profile).
     pub fn ramp(&self, t: f64) -> Vec<(f64, f64)> {
         vec![(0.0, self.profile[0].1), (t, self.profile[1].1)]
     }
+}
+
+/// Mesh cycles of a profile `(s, rpm)` of a pinion with `z` teeth.
+fn cycles_of(p: &[(f64, f64)], z: f64) -> f64 {
+    p.windows(2)
+        .map(|w| 0.5 * (w[0].1 + w[1].1) / 60.0 * z * (w[1].0 - w[0].0))
+        .sum()
 }
 
 /// One mesh cycle of a run.

@@ -302,6 +302,18 @@ impl SweepSpec {
             r.points,
             r.spacing,
         )?;
+        if axis.from > axis.to && axis.points > 1 {
+            // `up` runs from the lower to the higher value whatever the order
+            // of the ends; a reversed range would be recorded as given but
+            // run the other way (issue 23 item 13).
+            return Err(study.error(
+                "sweep.to",
+                ErrorKind::Invalid(format!(
+                    "the range runs downwards (from = {} > to = {}); give from < to and choose the order with `direction` (up, down or both)",
+                    axis.from, axis.to
+                )),
+            ));
+        }
         Ok(Some(SweepSpec {
             axis,
             direction: r.direction.unwrap_or(Direction::Up),

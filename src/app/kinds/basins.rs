@@ -157,11 +157,29 @@ fn task_of(study: &Study, args: &Args) -> Result<BasinTask, StudyError> {
     if let Some(xs) = x {
         let ax = scan_axis(&study.case, "--x", xs)?;
         let ay = y.map(|ys| scan_axis(&study.case, "--y", ys)).transpose()?;
-        if ay.as_ref().is_some_and(|ay| ay.0.name() == ax.0.name()) {
+        if ay
+            .as_ref()
+            .is_some_and(|ay| crate::sweep::spec::same_quantity(&ax.0, &ay.0))
+        {
             return Err(option_error(
                 "--y",
-                "the two scan axes are the same parameter".into(),
+                format!(
+                    "`{}` and `{}` move the same quantity; a scan needs two different parameters",
+                    ax.0.name(),
+                    ay.as_ref().map_or("", |a| a.0.name())
+                ),
             ));
+        }
+        let speed_axis = ax.0.is_speed() || ay.as_ref().is_some_and(|a| a.0.is_speed());
+        if speed_axis {
+            for opt in ["omega", "rpm"] {
+                if args.float(opt).is_some() {
+                    return Err(option_error(
+                        &format!("--{opt}"),
+                        "the scan moves the speed, so a fixed speed would be ignored; give the speed range in --x or --y, or drop this option".into(),
+                    ));
+                }
+            }
         }
         let axis = |a: (Knob, Vec<f64>)| ScanAxis {
             param: a.0.name().to_string(),

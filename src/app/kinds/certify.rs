@@ -132,17 +132,54 @@ fn certify_task(
             .ok_or_else(|| option_error(option, format!("`{value}` is not a finite number")))?;
         Ok((i, v))
     };
+    let mut seen: Vec<(&str, usize)> = vec![];
+    let mut once = |option: &'static str, i: usize, item: &str| {
+        if seen.contains(&(option, i)) {
+            return Err(option_error(
+                option,
+                format!(
+                    "`{item}`: {} is given twice; give each variable once",
+                    vars[i].key()
+                ),
+            ));
+        }
+        seen.push((option, i));
+        Ok(())
+    };
     for item in args.texts("design") {
         let (i, v) = find("--design", item)?;
+        once("--design", i, item)?;
+        let var = &vars[i];
+        // The search box (raised by the study's minimum-backlash constraint):
+        // a design the study does not allow is not certified.
+        if !(var.min..=var.max).contains(&v) {
+            return Err(option_error(
+                "--design",
+                format!(
+                    "`{item}` is outside the study's design box; accepted: {} <= {} <= {} (the optimise bounds, with the study's constraints)",
+                    var.min,
+                    var.key(),
+                    var.max
+                ),
+            ));
+        }
         d.centres[i] = v;
     }
     for item in args.texts("width") {
         let (i, v) = find("--width", item)?;
-        if vars[i].band.is_none() || v < 0.0 {
+        once("--width", i, item)?;
+        let Some(band) = vars[i].band else {
+            return Err(option_error(
+                "--width",
+                format!("`{item}`: accepted only for a band variable (one with `width`)"),
+            ));
+        };
+        if !(band.width_min..=band.width_max).contains(&v) {
             return Err(option_error(
                 "--width",
                 format!(
-                    "`{item}`: accepted only for a band variable (one with `width`), width >= 0"
+                    "`{item}`: accepted: {} <= width <= {} (the study's band widths)",
+                    band.width_min, band.width_max
                 ),
             ));
         }

@@ -66,7 +66,8 @@ fn command() -> CommandSpec {
     }
 }
 
-/// Overrides of one map axis from `NAME:FROM:TO:POINTS`.
+/// Overrides of one map axis from `NAME:FROM:TO:POINTS` (the spacing stays
+/// the study's, or `--set map.x_spacing=...`).
 fn axis_overrides(axis: &str, option: &str, spec: &str) -> Result<Vec<Override>, StudyError> {
     let (name, from, to, n) = parse_axis(option, spec, "omega:0.1:1.6:60")?;
     Ok(vec![
@@ -84,11 +85,6 @@ fn axis_overrides(axis: &str, option: &str, spec: &str) -> Result<Vec<Override>,
         opt_override(
             &format!("map.{axis}_points"),
             toml::Value::Integer(n),
-            option,
-        ),
-        opt_override(
-            &format!("map.{axis}_spacing"),
-            toml::Value::String("lin".into()),
             option,
         ),
     ])

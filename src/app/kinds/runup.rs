@@ -149,7 +149,11 @@ fn runup(
         cycles: main.cycles.len(),
         contact_loss_share: share(&|c| c.contact_loss),
         back_contact_share: share(&|c| c.back_contact),
-        inertia_torque_share: inertia_share(case, &spec.profile),
+        inertia_torque_share: spec
+            .runs()
+            .iter()
+            .filter_map(|p| inertia_share(case, p))
+            .reduce(f64::max),
         ramps,
         steps: main.steps,
         seconds: main.seconds,

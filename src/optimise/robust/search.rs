@@ -55,7 +55,7 @@ pub fn robust_design(vars: &[DesignVar], u: &[f64]) -> RobustDesign {
         .collect();
     let mut k = 0;
     for &i in &cs {
-        centres[i] = vars[i].min + u[k] * (vars[i].max - vars[i].min);
+        centres[i] = vars[i].at(u[k]);
         k += 1;
     }
     for &i in &ws {

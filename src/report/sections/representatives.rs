@@ -136,6 +136,25 @@ pub(in crate::report) fn representatives(out_dir: &Path, sets: &[ResultSet]) -> 
             })
         }
     };
+    // The file at the recorded path (relative to the directory the run was
+    // started in) may have changed since, or be another study seen from
+    // here: re-simulate only when it gives the parameters the sweep ran
+    // with.
+    let now = crate::results::ParameterRecord::of(&study);
+    let key = |p: &crate::results::ParameterRecord| {
+        serde_json::to_string(&(&p.physical, &p.dimensionless, &p.solver, &p.classify))
+            .unwrap_or_default()
+    };
+    if key(&now) != key(params) {
+        return Some(Section {
+            id: "motions".into(),
+            title: "Representative motions".into(),
+            blocks: vec![Block::Para(format!(
+                "The study file {} no longer gives the parameters the sweep ran with (it changed since the run, or the report is written from another folder than the run was started in), so no representative motions are shown; run the report from the folder the sweep was run in, with the study file as it was.",
+                params.study_file
+            ))],
+        });
+    }
     // Each representative is simulated on its own (in parallel); the blocks
     // keep the order of the list.
     let reps = representative_points(set);

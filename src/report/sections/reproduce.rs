@@ -27,8 +27,20 @@ pub(in crate::report) fn reproduce(sets: &[ResultSet]) -> Section {
         .iter()
         .map(|s| {
             let p = s.parameters();
-            let sets: String = p.overrides.iter().map(|o| format!(" --set {o}")).collect();
-            format!("gearchaos run {}{sets}   # -> {}", p.study_file, s.rel)
+            let sets: String = p
+                .overrides
+                .iter()
+                .map(|o| format!(" --set {}", shell_word(o)))
+                .collect();
+            let to = if s.rel == "." {
+                "this folder".to_string()
+            } else {
+                format!("{} of this folder", s.rel)
+            };
+            format!(
+                "gearchaos run {}{sets}   # results as in {to}",
+                shell_word(&p.study_file)
+            )
         })
         .collect();
     cmds.dedup();
@@ -47,5 +59,19 @@ pub(in crate::report) fn reproduce(sets: &[ResultSet]) -> Section {
             },
             Block::Bullets(cmds),
         ],
+    }
+}
+
+/// `s` as one POSIX shell word: as it is when it holds only safe
+/// characters, else single-quoted (a `'` inside written as `'\''`), so the
+/// command can be pasted.
+fn shell_word(s: &str) -> String {
+    let safe = !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "_./=:+-,@%".contains(c));
+    if safe {
+        s.to_string()
+    } else {
+        format!("'{}'", s.replace('\'', "'\\''"))
     }
 }

@@ -92,14 +92,18 @@ pub(super) const SETTINGS: &[KeyDef] = &[
     key!(
         "classify.poincare_tolerance",
         "Poincaré tolerance",
-        Range::open_closed(0.0, 1.0),
+        // Larger, distinct points of a chaotic record count as equal and
+        // it is called periodic (issue 23 item 14).
+        Range::open_closed(0.0, 1e-2),
         Field::PoincareTolerance,
         Any
     ),
     key!(
         "classify.lle_tolerance",
         "LLE tolerance (per unit tau)",
-        Range::open_closed(0.0, 10.0),
+        // Larger than the seed's chaotic exponents (~0.05): nothing would
+        // be chaotic.
+        Range::open_closed(0.0, 1e-2),
         Field::LleTolerance,
         Any
     ),
