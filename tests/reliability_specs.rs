@@ -295,7 +295,7 @@ fn item_12_stated_radii_must_match_teeth_module_and_helix() {
 }
 
 #[test]
-fn item_13_a_reversed_sweep_range_is_refused() {
+fn item_13_a_reversed_sweep_range_is_recorded_as_it_runs() {
     let t = scratch();
     let out = t.path().join("o");
     let o = gearchaos(
@@ -311,11 +311,21 @@ fn item_13_a_reversed_sweep_range_is_refused() {
             "0.4",
             "--points",
             "3",
+            "--set",
+            "solver.record_periods=20",
+            "--quiet",
             "--out",
             out.to_str().unwrap(),
         ],
     );
-    refused(&o, "direction", &out);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let axis = &j["sweep"]["axis"];
+    assert_eq!(
+        (axis["from"].as_f64(), axis["to"].as_f64()),
+        (Some(0.4), Some(0.6))
+    );
 }
 
 #[test]

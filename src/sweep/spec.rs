@@ -302,17 +302,12 @@ impl SweepSpec {
             r.points,
             r.spacing,
         )?;
-        if axis.from > axis.to && axis.points > 1 {
-            // `up` runs from the lower to the higher value whatever the order
-            // of the ends; a reversed range would be recorded as given but
-            // run the other way (issue 23 item 13).
-            return Err(study.error(
-                "sweep.to",
-                ErrorKind::Invalid(format!(
-                    "the range runs downwards (from = {} > to = {}); give from < to and choose the order with `direction` (up, down or both)",
-                    axis.from, axis.to
-                )),
-            ));
+        let mut axis = axis;
+        if axis.from > axis.to {
+            // `direction` sets the order (up: increasing values, whatever
+            // the order of the ends), so the sweep is recorded as it runs:
+            // from the lower end to the higher (issue 23 item 13).
+            std::mem::swap(&mut axis.from, &mut axis.to);
         }
         Ok(Some(SweepSpec {
             axis,
