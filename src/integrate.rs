@@ -53,8 +53,9 @@ use nalgebra::SMatrix;
 pub trait Tangent<const N: usize>: Copy + Send + Sync {
     /// The zero tangent.
     fn zero() -> Self;
-    /// `(df/dx) self` at `(f, x)`.
-    fn apply<S: OdeSystem<N>>(&self, sys: &S, f: &S::Forcing, x: &State<N>) -> Self;
+    /// `(df/dx) self` at `(f, x)`, on the switching functions' sides
+    /// `sides` ([`OdeSystem::jvp_on`]).
+    fn apply<S: OdeSystem<N>>(&self, sys: &S, f: &S::Forcing, x: &State<N>, sides: u32) -> Self;
     /// `self + a d`.
     fn axpy(&self, a: f64, d: &Self) -> Self;
     /// `self <- s self` (a saltation jump).
@@ -66,8 +67,8 @@ impl<const N: usize> Tangent<N> for State<N> {
         State::<N>::zeros()
     }
     #[inline(always)]
-    fn apply<S: OdeSystem<N>>(&self, sys: &S, f: &S::Forcing, x: &State<N>) -> Self {
-        sys.jvp(f, x, self)
+    fn apply<S: OdeSystem<N>>(&self, sys: &S, f: &S::Forcing, x: &State<N>, sides: u32) -> Self {
+        sys.jvp_on(f, x, self, sides)
     }
     #[inline(always)]
     fn axpy(&self, a: f64, d: &Self) -> Self {
@@ -96,8 +97,8 @@ impl<const N: usize> Tangent<N> for Directions<N> {
         Directions(SMatrix::<f64, N, N>::zeros())
     }
     #[inline(always)]
-    fn apply<S: OdeSystem<N>>(&self, sys: &S, f: &S::Forcing, x: &State<N>) -> Self {
-        Directions(sys.jmp(f, x, &self.0))
+    fn apply<S: OdeSystem<N>>(&self, sys: &S, f: &S::Forcing, x: &State<N>, sides: u32) -> Self {
+        Directions(sys.jmp_on(f, x, &self.0, sides))
     }
     #[inline(always)]
     fn axpy(&self, a: f64, d: &Self) -> Self {
@@ -615,10 +616,12 @@ pub fn rk4<S: OdeSystem<N>, const N: usize, V: Tangent<N>, const TAN: bool>(
     let k4 = sys.rhs_on(fb, &x4, sides);
     let xn = x + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0);
     if TAN {
-        let l1 = v.apply(sys, fa, x);
-        let l2 = v.axpy(h2, &l1).apply(sys, fm, &x2);
-        let l3 = v.axpy(h2, &l2).apply(sys, fm, &x3);
-        let l4 = v.axpy(h, &l3).apply(sys, fb, &x4);
+        // Every stage on the step start's sides, as the field's stages: the
+        // exact derivative of the step on its smooth piece.
+        let l1 = v.apply(sys, fa, x, sides);
+        let l2 = v.axpy(h2, &l1).apply(sys, fm, &x2, sides);
+        let l3 = v.axpy(h2, &l2).apply(sys, fm, &x3, sides);
+        let l4 = v.axpy(h, &l3).apply(sys, fb, &x4, sides);
         // l1 + (l2 + l3) 2 + l4, in this order (bit-identical to the vector form).
         let sum = l1.axpy(2.0, &l2.axpy(1.0, &l3)).axpy(1.0, &l4);
         (xn, v.axpy(h / 6.0, &sum))

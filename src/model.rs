@@ -240,14 +240,25 @@ pub fn gap(d: f64) -> f64 {
     }
 }
 
-/// Slope of [`gap`]: 1 outside the gap, 0 inside.
+/// Slope of [`gap`]: 1 in contact, 0 in the gap. One convention for the
+/// boundaries everywhere, that of the switching functions' sides (a side is
+/// `s > 0`): `Delta = +1` is the gap (`Delta - 1 > 0` is false), `Delta = -1`
+/// is back-side contact (`Delta + 1 > 0` is false).
 #[inline(always)]
 pub fn gap_slope(d: f64) -> f64 {
-    if d.abs() > 1.0 {
+    if d > 1.0 || d <= -1.0 {
         1.0
     } else {
         0.0
     }
+}
+
+/// Whether the switching functions' sides `sides` (bit 0: `Delta - 1 > 0`,
+/// bit 1: `Delta + 1 > 0`) are in contact: drive side, or back side
+/// (`Delta + 1 <= 0`).
+#[inline(always)]
+fn in_contact(sides: u32) -> bool {
+    sides & 1 != 0 || sides & 2 == 0
 }
 
 /// The gear pair at one mesh frequency ratio Omega, ready to integrate.
@@ -309,12 +320,13 @@ impl GearSystem {
         f.kappa * gap(self.deflection(f, x)) + self.two_zeta_m * self.deflection_rate(f, x)
     }
 
-    /// Contact state at `(f, x)`.
+    /// Contact state at `(f, x)` ([`gap_slope`]'s convention at the
+    /// boundaries).
     pub fn contact(&self, f: &MeshForcing, x: &GearState) -> Contact {
         let d = self.deflection(f, x);
         if d > 1.0 {
             Contact::Drive
-        } else if d < -1.0 {
+        } else if d <= -1.0 {
             Contact::Back
         } else {
             Contact::Gap
@@ -359,6 +371,53 @@ impl GearSystem {
         // Force the linearisation point into contact even when unloaded.
         x[0] += 2.0 / self.groups.cc;
         self.jacobian(&f, &x)
+    }
+
+    /// `(df/dx) v` with the mesh stiffness slope `slope` (`kappa g'`).
+    #[inline(always)]
+    fn jvp_slope(&self, slope: f64, v: &GearState) -> GearState {
+        let g = &self.groups;
+        let dd = g.cc * (v[0] + v[1] - v[3]) + g.cs * (v[2] - v[4]);
+        let ddr = g.cc * (v[5] + v[6] - v[8]) + g.cs * (v[7] - v[9]);
+        let dp = slope * dd + self.two_zeta_m * ddr;
+        let (tz, r2) = (&self.two_zeta_r, &self.r2);
+        SVector::from([
+            v[5],
+            v[6],
+            v[7],
+            v[8],
+            v[9],
+            -g.cc * dp,
+            -tz[0] * v[6] - r2[0] * v[1] - g.mu[0] * g.cc * dp,
+            -tz[1] * v[7] - r2[1] * v[2] - g.mu[0] * g.cs * dp,
+            -tz[2] * v[8] - r2[2] * v[3] + g.mu[1] * g.cc * dp,
+            -tz[3] * v[9] - r2[3] * v[4] + g.mu[1] * g.cs * dp,
+        ])
+    }
+
+    /// `(df/dx) M` with the slope `slope`, column by column.
+    fn jmp_slope(&self, slope: f64, m: &SMatrix<f64, DIM, DIM>) -> SMatrix<f64, DIM, DIM> {
+        let g = &self.groups;
+        let (tz, r2) = (&self.two_zeta_r, &self.r2);
+        let mut out = SMatrix::<f64, DIM, DIM>::zeros();
+        for c in 0..DIM {
+            let v = m.column(c);
+            let dd = g.cc * (v[0] + v[1] - v[3]) + g.cs * (v[2] - v[4]);
+            let ddr = g.cc * (v[5] + v[6] - v[8]) + g.cs * (v[7] - v[9]);
+            let dp = slope * dd + self.two_zeta_m * ddr;
+            let mut o = out.column_mut(c);
+            o[0] = v[5];
+            o[1] = v[6];
+            o[2] = v[7];
+            o[3] = v[8];
+            o[4] = v[9];
+            o[5] = -g.cc * dp;
+            o[6] = -tz[0] * v[6] - r2[0] * v[1] - g.mu[0] * g.cc * dp;
+            o[7] = -tz[1] * v[7] - r2[1] * v[2] - g.mu[0] * g.cs * dp;
+            o[8] = -tz[2] * v[8] - r2[2] * v[3] + g.mu[1] * g.cc * dp;
+            o[9] = -tz[3] * v[9] - r2[3] * v[4] + g.mu[1] * g.cs * dp;
+        }
+        out
     }
 
     /// Eigen-analysis of [`GearSystem::contact_matrix`].
@@ -442,24 +501,7 @@ impl OdeSystem<DIM> for GearSystem {
 
     #[inline(always)]
     fn jvp(&self, f: &MeshForcing, x: &GearState, v: &GearState) -> GearState {
-        let g = &self.groups;
-        let slope = f.kappa * gap_slope(self.deflection(f, x));
-        let dd = g.cc * (v[0] + v[1] - v[3]) + g.cs * (v[2] - v[4]);
-        let ddr = g.cc * (v[5] + v[6] - v[8]) + g.cs * (v[7] - v[9]);
-        let dp = slope * dd + self.two_zeta_m * ddr;
-        let (tz, r2) = (&self.two_zeta_r, &self.r2);
-        SVector::from([
-            v[5],
-            v[6],
-            v[7],
-            v[8],
-            v[9],
-            -g.cc * dp,
-            -tz[0] * v[6] - r2[0] * v[1] - g.mu[0] * g.cc * dp,
-            -tz[1] * v[7] - r2[1] * v[2] - g.mu[0] * g.cs * dp,
-            -tz[2] * v[8] - r2[2] * v[3] + g.mu[1] * g.cc * dp,
-            -tz[3] * v[9] - r2[3] * v[4] + g.mu[1] * g.cs * dp,
-        ])
+        self.jvp_slope(f.kappa * gap_slope(self.deflection(f, x)), v)
     }
 
     /// All ten directions at once: the contact slope is computed once.
@@ -469,28 +511,26 @@ impl OdeSystem<DIM> for GearSystem {
         x: &GearState,
         m: &SMatrix<f64, DIM, DIM>,
     ) -> SMatrix<f64, DIM, DIM> {
-        let g = &self.groups;
-        let slope = f.kappa * gap_slope(self.deflection(f, x));
-        let (tz, r2) = (&self.two_zeta_r, &self.r2);
-        let mut out = SMatrix::<f64, DIM, DIM>::zeros();
-        for c in 0..DIM {
-            let v = m.column(c);
-            let dd = g.cc * (v[0] + v[1] - v[3]) + g.cs * (v[2] - v[4]);
-            let ddr = g.cc * (v[5] + v[6] - v[8]) + g.cs * (v[7] - v[9]);
-            let dp = slope * dd + self.two_zeta_m * ddr;
-            let mut o = out.column_mut(c);
-            o[0] = v[5];
-            o[1] = v[6];
-            o[2] = v[7];
-            o[3] = v[8];
-            o[4] = v[9];
-            o[5] = -g.cc * dp;
-            o[6] = -tz[0] * v[6] - r2[0] * v[1] - g.mu[0] * g.cc * dp;
-            o[7] = -tz[1] * v[7] - r2[1] * v[2] - g.mu[0] * g.cs * dp;
-            o[8] = -tz[2] * v[8] - r2[2] * v[3] + g.mu[1] * g.cc * dp;
-            o[9] = -tz[3] * v[9] - r2[3] * v[4] + g.mu[1] * g.cs * dp;
-        }
-        out
+        self.jmp_slope(f.kappa * gap_slope(self.deflection(f, x)), m)
+    }
+
+    /// The contact slope of the step start's sides, not of the stage's
+    /// position: a sub-step ending on a switch has its last stage just past
+    /// it, where the other side's stiffness would enter the tangent.
+    #[inline(always)]
+    fn jvp_on(&self, f: &MeshForcing, _x: &GearState, v: &GearState, sides: u32) -> GearState {
+        self.jvp_slope(if in_contact(sides) { f.kappa } else { 0.0 }, v)
+    }
+
+    /// See [`GearSystem::jvp_on`].
+    fn jmp_on(
+        &self,
+        f: &MeshForcing,
+        _x: &GearState,
+        m: &SMatrix<f64, DIM, DIM>,
+        sides: u32,
+    ) -> SMatrix<f64, DIM, DIM> {
+        self.jmp_slope(if in_contact(sides) { f.kappa } else { 0.0 }, m)
     }
 
     fn num_switches(&self) -> usize {

@@ -77,6 +77,31 @@ pub trait OdeSystem<const N: usize>: Sync {
         out
     }
 
+    /// [`OdeSystem::jvp`] on given sides of the switching functions, as
+    /// [`OdeSystem::rhs_on`] is for the field: the tangent's stages are
+    /// evaluated on the sides of the step's start, so a sub-step cut at a
+    /// switch carries the Jacobian of the smooth piece it integrates even
+    /// where its last stage lies just past the switch. A system whose
+    /// Jacobian jumps at a switch (the gear's contact stiffness, even with a
+    /// continuous field) must override this; the default, the Jacobian
+    /// where the stage is, is right for a smooth one.
+    #[inline(always)]
+    fn jvp_on(&self, f: &Self::Forcing, x: &State<N>, v: &State<N>, _sides: u32) -> State<N> {
+        self.jvp(f, x, v)
+    }
+
+    /// [`OdeSystem::jmp`] on given sides (see [`OdeSystem::jvp_on`]).
+    #[inline(always)]
+    fn jmp_on(
+        &self,
+        f: &Self::Forcing,
+        x: &State<N>,
+        m: &SMatrix<f64, N, N>,
+        _sides: u32,
+    ) -> SMatrix<f64, N, N> {
+        self.jmp(f, x, m)
+    }
+
     /// Number of switching functions (0 for smooth systems).
     fn num_switches(&self) -> usize {
         0

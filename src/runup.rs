@@ -180,6 +180,33 @@ impl<S: PhaseForced<N>, const N: usize> OdeSystem<N> for Swept<'_, S> {
     fn jacobian(&self, f: &S::Forcing, x: &State<N>) -> SMatrix<f64, N, N> {
         self.sys.jacobian(f, x)
     }
+    fn jvp(&self, f: &S::Forcing, x: &State<N>, v: &State<N>) -> State<N> {
+        self.sys.jvp(f, x, v)
+    }
+    fn jmp(&self, f: &S::Forcing, x: &State<N>, m: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+        self.sys.jmp(f, x, m)
+    }
+    fn jvp_on(&self, f: &S::Forcing, x: &State<N>, v: &State<N>, sides: u32) -> State<N> {
+        self.sys.jvp_on(f, x, v, sides)
+    }
+    fn jmp_on(
+        &self,
+        f: &S::Forcing,
+        x: &State<N>,
+        m: &SMatrix<f64, N, N>,
+        sides: u32,
+    ) -> SMatrix<f64, N, N> {
+        self.sys.jmp_on(f, x, m, sides)
+    }
+    fn saltation(
+        &self,
+        i: usize,
+        f: &S::Forcing,
+        x: &State<N>,
+        from_positive: bool,
+    ) -> Option<SMatrix<f64, N, N>> {
+        self.sys.saltation(i, f, x, from_positive)
+    }
     fn num_switches(&self) -> usize {
         self.sys.num_switches()
     }

@@ -178,6 +178,58 @@ fn seed_orbit_checks(omega: f64, n: usize) {
     );
 }
 
+/// The double-sided impacting period-1 orbit at Omega 0.6 reached from the
+/// equilibrium with X' kicked by -1.5: its sub-steps end on switches and
+/// their last RK4 stages lie just past them, where the other side's contact
+/// stiffness would enter the tangent. Every multiplier within 1e-6 of a
+/// finite-difference monodromy at 256 and at 1024 steps per period.
+#[test]
+fn impacting_orbit_monodromy_is_exact_across_switches() {
+    let g = seed(&[]).case.groups;
+    let omega = 0.6;
+    let sys = GearSystem::new(&g, omega);
+    let t = 2.0 * PI / omega;
+    let mut start = sys.static_equilibrium();
+    start[5] -= 1.5;
+    for steps in [256, 1024] {
+        let mut map = StrobeMap::new(&sys, 0.0, t, steps).unwrap();
+        let settled = map.map(&start, 200).unwrap();
+        let o = shoot(&mut map, &settled, 1, &ShootingSettings::default()).unwrap();
+        // The orbit hits both flanks: drive-side contact, gap and back side.
+        let (mut drive, mut back) = (false, false);
+        let mut rk: Rk4Events<GearSystem, 10> =
+            Rk4Events::new(&sys, 0.0, o.points[0], t, steps).unwrap();
+        let mut switches = 0;
+        loop {
+            let f = sys.forcing(rk.time());
+            match sys.contact(&f, rk.state()) {
+                Contact::Drive => drive = true,
+                Contact::Back => back = true,
+                Contact::Gap => {}
+            }
+            match rk.step::<false>() {
+                StepOutcome::SectionReached => break,
+                StepOutcome::Switch(_) => switches += 1,
+                StepOutcome::Node => {}
+            }
+        }
+        assert!(
+            drive && back && switches >= 4,
+            "{steps}: not double-sided ({switches} switches)"
+        );
+        let f = Floquet::of(&o.monodromy, t);
+        let fd = fd_monodromy(&mut map, &o.points[0], 1);
+        let fd_mu: Vec<Complex<f64>> = DMatrix::from_iterator(10, 10, fd.iter().copied())
+            .complex_eigenvalues()
+            .iter()
+            .copied()
+            .collect();
+        let d = set_distance(&f.multipliers, &fd_mu);
+        println!("{steps} steps per period: multipliers within {d:.2e} of finite differences");
+        assert!(d < 1e-6, "{steps} steps: multipliers differ by {d:e}");
+    }
+}
+
 #[test]
 fn seed_period_one_orbit_agrees_with_finite_differences_and_a_long_run() {
     seed_orbit_checks(0.5, 1);
