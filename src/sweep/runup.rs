@@ -149,7 +149,8 @@ impl RunupSpec {
             }
         };
         let (start, end) = (profile[0].1, profile[profile.len() - 1].1);
-        if repeat > 1 && end != start {
+        // A relative tolerance: the two speeds are typed by the user, not computed.
+        if repeat > 1 && (end - start).abs() > 1e-9 * start.abs().max(1.0) {
             return Err(err(
                 "runup.repeat",
                 format!(
