@@ -182,9 +182,12 @@ pub fn poincare_period<const N: usize>(
     })
 }
 
-/// Classifies from the Poincaré points and the LLE alone (`lle`,
-/// `lle_convergence` per unit time): the long-run rules without the second
-/// indicators (kept for callers that have no record of the motion).
+/// Classifies from the Poincaré points and the LLE (`lle`,
+/// `lle_convergence` per unit time): the long-run rules with the 0–1 test of
+/// the points as the second chaos indicator (no spectrum), for callers that
+/// keep no time history (basin scans). The 0–1 test takes the larger K of
+/// the first coordinate and of coordinate `N / 2` (its rate, in the
+/// position-then-velocity layout of the gear model), as the long run does.
 pub fn classify<const N: usize>(
     points: &[State<N>],
     lle: f64,
@@ -195,11 +198,22 @@ pub fn classify<const N: usize>(
         lle,
         lle_convergence,
         repeat_period: poincare_period(points, settings.max_period, settings.poincare_tolerance),
-        zero_one: Some(1.0),
+        zero_one: zero_one_of(points),
         broadband: None,
         curve: closed_curve(points),
     };
     decide(&ind, settings).class
+}
+
+/// The 0–1 test K of `points` (module docs of [`classify`]): the larger of
+/// coordinate 0 and coordinate `N / 2`; `None` below
+/// [`ZERO_ONE_MIN_SAMPLES`] points.
+pub fn zero_one_of<const N: usize>(points: &[State<N>]) -> Option<f64> {
+    let k_of = |i: usize| zero_one(&points.iter().map(|p| p[i]).collect::<Vec<_>>());
+    match (k_of(0), k_of(N / 2)) {
+        (Some(a), Some(b)) => Some(a.max(b)),
+        (a, b) => a.or(b),
+    }
 }
 
 /// The measured indicators of a recorded motion.
@@ -286,7 +300,10 @@ pub fn decide(ind: &Indicators, s: &ClassifySettings) -> Decision {
             fired,
             reason: Some(format!(
                 "the LLE {lle:+.2e} is positive but no second chaos indicator agrees (0-1 test K = {}, broadband fraction {})",
-                ind.zero_one.map_or("n/a".into(), |k| format!("{k:.2}")),
+                ind.zero_one.map_or(
+                    format!("n/a: fewer than {ZERO_ONE_MIN_SAMPLES} section samples"),
+                    |k| format!("{k:.2}")
+                ),
                 ind.broadband.map_or("n/a".into(), |b| format!("{b:.2}"))
             )),
         };
@@ -333,15 +350,21 @@ pub fn decide(ind: &Indicators, s: &ClassifySettings) -> Decision {
     }
 }
 
+/// Fewest section samples the 0–1 test is computed on: on 200 samples of a
+/// torus it gives K >= 0.5 in 15 % of cases, on 400 in none (issue 22), so
+/// a shorter record leaves it out of the decision (and an undecided record
+/// is extended).
+pub const ZERO_ONE_MIN_SAMPLES: usize = 400;
+
 /// The 0–1 test for chaos (Gottwald & Melbourne 2009, correlation method)
 /// of an observable sampled once per forcing period: K near 1 for chaos,
 /// near 0 for regular motion. The 100 frequencies `c` are
 /// `pi/5 + (3 pi/5) frac(j g)`, j = 1..100, `g` the golden ratio conjugate
 /// (deterministic, evenly spread over (pi/5, 4 pi/5)). None for fewer than
-/// 50 samples.
+/// [`ZERO_ONE_MIN_SAMPLES`] samples.
 pub fn zero_one(phi: &[f64]) -> Option<f64> {
     let n_tot = phi.len();
-    if n_tot < 50 {
+    if n_tot < ZERO_ONE_MIN_SAMPLES {
         return None;
     }
     let n_cut = n_tot / 10;
@@ -445,9 +468,17 @@ pub fn closed_curve<const N: usize>(points: &[State<N>]) -> Option<CurveTest> {
         })
         .collect();
     let mut by_angle: Vec<usize> = (0..m).collect();
-    by_angle.sort_by(|a, b| angle[*a].total_cmp(&angle[*b]));
+    by_angle.sort_by(|a, b| angle[*a].total_cmp(&angle[*b]).then(a.cmp(b)));
+    // Dense ranks: points at the same angle (a rational rotation number
+    // revisits its angles exactly) share a rank, so ties never count as
+    // broken order.
+    let tie = 1e-9 * std::f64::consts::TAU;
     let mut rank = vec![0usize; m];
-    for (r, &k) in by_angle.iter().enumerate() {
+    let mut r = 0;
+    for (j, &k) in by_angle.iter().enumerate() {
+        if j > 0 && angle[k] - angle[by_angle[j - 1]] > tie {
+            r += 1;
+        }
         rank[k] = r;
     }
     // The images (k -> k+1) of the points, taken in angular order, must be

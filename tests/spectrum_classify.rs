@@ -70,7 +70,23 @@ fn period_detection_on_synthetic_sequences() {
     let s = ClassifySettings::default();
     assert_eq!(classify(&p3, -0.01, 1e-4, &s), MotionClass::Periodic(3));
     assert_eq!(classify(&qp, 1e-5, 1e-4, &s), MotionClass::QuasiPeriodic);
-    assert_eq!(classify(&qp, 0.05, 1e-3, &s), MotionClass::Chaotic);
+    // A clearly positive LLE needs a second indicator; the 0-1 test counts
+    // only on >= 400 section samples (on 200 it calls tori chaotic too
+    // often), so 200 stay unresolved and 400 decide.
+    assert_eq!(classify(&qp, 0.05, 1e-3, &s), MotionClass::Unresolved);
+    let chaotic_points: Vec<_> = {
+        let logistic: Vec<f64> = (0..=400)
+            .scan(0.3f64, |x, _| {
+                *x = 4.0 * *x * (1.0 - *x);
+                Some(*x)
+            })
+            .collect();
+        seq(|k| logistic[k], 400)
+    };
+    assert_eq!(
+        classify(&chaotic_points, 0.05, 1e-3, &s),
+        MotionClass::Chaotic
+    );
     // Positive but not settled (2x convergence) is not called chaotic, and a
     // positive LLE above the tolerance is never quasi-periodic.
     assert_eq!(classify(&qp, 0.002, 1e-3, &s), MotionClass::Unresolved);
@@ -97,4 +113,49 @@ fn period_detection_on_synthetic_sequences() {
     );
     assert_eq!(classify(&qp, -0.01, 1e-4, &s), MotionClass::Unresolved);
     assert_eq!(MotionClass::Periodic(4).to_string(), "period-4");
+}
+
+/// Issue 22: the closed-curve test is not fooled by angle ties (a perfect
+/// circle at the rational rotation number 0.3 revisits 10 angles exactly).
+#[test]
+fn closed_curve_test_is_robust_to_angle_ties() {
+    let pts: Vec<gearchaos::ode::State<2>> = (0..200)
+        .map(|k| {
+            let a = 2.0 * PI * 0.3 * k as f64;
+            gearchaos::ode::State::<2>::new(a.cos(), a.sin())
+        })
+        .collect();
+    let c = closed_curve(&pts).unwrap();
+    assert!(c.order_fraction >= 0.99, "{c:?}");
+    assert!((c.rotation_number - 0.3).abs() < 1e-9, "{c:?}");
+}
+
+/// Issue 22: on >= 400 samples the 0-1 test calls no synthetic torus
+/// chaotic (two incommensurate rotations of random amplitude and phase).
+#[test]
+fn zero_one_test_on_400_samples_calls_no_torus_chaotic() {
+    use gearchaos::classify::zero_one;
+    let mut chaotic_400 = 0;
+    let golden = (5f64.sqrt() - 1.0) / 2.0;
+    for j in 0..100 {
+        let r1 = (golden * (j + 1) as f64).fract() * 0.45 + 0.02;
+        let r2 = (2f64.sqrt() * (j + 3) as f64).fract() * 0.45 + 0.02;
+        let a2 = (3f64.sqrt() * (j + 7) as f64).fract();
+        let phi = |n: usize| -> Vec<f64> {
+            (0..n)
+                .map(|k| {
+                    (2.0 * PI * r1 * k as f64).cos() + a2 * (2.0 * PI * r2 * k as f64 + 1.0).sin()
+                })
+                .collect()
+        };
+        assert!(zero_one(&phi(200)).is_none(), "200 samples are too few");
+        let k = zero_one(&phi(400)).unwrap();
+        if k >= 0.5 {
+            chaotic_400 += 1;
+        }
+    }
+    assert_eq!(
+        chaotic_400, 0,
+        "{chaotic_400} of 100 tori called chaotic at 400 samples"
+    );
 }

@@ -1,9 +1,10 @@
 //! Verdicts you can trust, over the seed's whole speed range: the class of
-//! at most 2 % of 400 points changes when transient and record are both
-//! doubled, and no quasi-periodic point has an LLE above the tolerance.
+//! at most 1 % of 400 points changes when the record is doubled once
+//! more, and no quasi-periodic point has an LLE above the tolerance.
 mod common;
 
 use common::seed;
+use gearchaos::analysis::{analyse, InitialState};
 use gearchaos::classify::MotionClass;
 use gearchaos::study::{Knob, Study};
 use gearchaos::sweep::{sweep, Axis, Direction, Spacing, Start, SweepSpec};
@@ -26,24 +27,13 @@ fn classes(study: &Study) -> Vec<(f64, MotionClass, Option<f64>)> {
 }
 
 #[test]
-fn classes_are_stable_when_transient_and_record_are_doubled() {
+fn classes_are_stable_when_the_record_is_doubled_once_more() {
     let base = seed(&[]);
     let d = &base.case.solver;
+    // The record doubled once more (issue 22): each verdict already
+    // re-checked its non-periodic class on a doubled record, so a further
+    // doubling should change at most 1 % of the classes.
     let doubled = seed(&[
-        &format!("solver.settle_periods={}", 2 * d.settle_periods),
-        &format!(
-            "solver.transient_periods_min={}",
-            2 * d.transient_periods_min
-        ),
-        &format!(
-            "solver.transient_periods_max={}",
-            2 * d.transient_periods_max
-        ),
-        // Twice the transient of the decay rule: the square of the factor.
-        &format!(
-            "solver.settle_factor={:e}",
-            d.settle_factor * d.settle_factor
-        ),
         &format!("solver.record_periods={}", 2 * d.record_periods),
         &format!("solver.record_periods_max={}", 2 * d.record_periods_max),
     ]);
@@ -62,7 +52,7 @@ fn classes_are_stable_when_transient_and_record_are_doubled() {
         a.len(),
         100.0 * share
     );
-    assert!(share <= 0.02, "{:.1} % changed: {changed:?}", 100.0 * share);
+    assert!(share <= 0.01, "{:.1} % changed: {changed:?}", 100.0 * share);
     let tol = base.case.classify.lle_tolerance;
     for (omega, class, lle) in a.iter().chain(&b) {
         if *class == MotionClass::QuasiPeriodic {
@@ -73,4 +63,56 @@ fn classes_are_stable_when_transient_and_record_are_doubled() {
     // The verdicts cover the seed's known regimes.
     assert!(a.iter().any(|p| p.1 == MotionClass::Chaotic));
     assert!(a.iter().any(|p| p.1 == MotionClass::Periodic(2)));
+}
+
+/// The seed's verdict at `omega` with extra overrides, and the largest
+/// multiplier of its period-1 orbit.
+fn point(omega: f64, sets: &[&str]) -> (MotionClass, f64) {
+    let study = seed(sets);
+    let c = &study.case;
+    let p = analyse(
+        &c.groups,
+        omega,
+        &InitialState::Equilibrium,
+        &c.solver,
+        &c.classify,
+        false,
+    )
+    .unwrap();
+    let mu = p
+        .evidence
+        .orbits
+        .iter()
+        .find(|o| o.period == 1)
+        .map(|o| o.floquet.max_modulus)
+        .expect("a period-1 orbit was found");
+    (p.class, mu)
+}
+
+/// Just below the seed's period-doubling of period 1 (Omega 0.95488, the
+/// continuation's), the period-1 orbit is a slowly contracting focus
+/// (|mu|max 0.995): the verdict is period-1, not quasi-periodic.
+#[test]
+fn a_slowly_contracting_stable_orbit_is_periodic() {
+    let (class, mu) = point(0.9544, &[]);
+    assert!((0.99..1.0).contains(&mu), "|mu| = {mu}");
+    assert_eq!(class, MotionClass::Periodic(1), "|mu| = {mu}");
+}
+
+/// Just above it the period-1 orbit is weakly unstable (|mu|max 1.0005): it
+/// must not be reported as the motion.
+#[test]
+fn a_weakly_unstable_orbit_is_not_the_motion() {
+    let (class, mu) = point(0.95494, &[]);
+    assert!((1.0..1.002).contains(&mu), "|mu| = {mu}");
+    assert_ne!(class, MotionClass::Periodic(1), "|mu| = {mu}");
+}
+
+/// Nearly undamped bearings: the mesh-mode focus contracts by 0.12 % per
+/// period (|mu|max 0.9988), longer than the old fixed 200-period budget.
+#[test]
+fn a_nearly_undamped_focus_is_periodic() {
+    let (class, mu) = point(0.5, &["bearings.damping_ratio=0.001"]);
+    assert!((0.995..1.0).contains(&mu), "|mu| = {mu}");
+    assert_eq!(class, MotionClass::Periodic(1), "|mu| = {mu}");
 }

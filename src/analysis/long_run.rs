@@ -4,8 +4,8 @@
 //! run decides.
 
 use super::record::{no_spectrum, observe, Observed, Totals};
-use super::verdict::{approach, confirm, periodic_verdict};
-use super::{Evidence, LleMethod, PointContext, PointResult, Search};
+use super::verdict::{approach, confirm, periodic_verdict, stable_veto};
+use super::{Evidence, LleMethod, PointContext, PointResult, Recheck, Search};
 use crate::classify::{decide, Decision, MotionClass};
 use crate::model::GearState;
 use crate::trajectory::DynamicsError;
@@ -85,12 +85,47 @@ pub(super) fn long_run(
                 return periodic_verdict(p, s, orbit, run.extensions);
             }
         }
+        // A stable orbit found earlier: the motion is periodic unless the
+        // trajectory is shown not to approach it.
+        if use_shooting && decision.class.period().is_none() && !s.stable.is_empty() {
+            if let Some(orbit) = stable_veto(&p, &mut s, &obs.rec)? {
+                s.totals.transient += run.periods;
+                return periodic_verdict(p, s, orbit, run.extensions);
+            }
+        }
         let room = run.periods * 2 <= record_max
             && s.totals.transient + run.periods
                 <= solver.transient_periods_max.max(p.plan.transient_periods);
-        if decision.class == MotionClass::Unresolved && room && solver.lyapunov {
+        // A positive LLE whose 0-1 test lacks section samples: the record is
+        // extended for them even past the transient cap (the cap bounds
+        // settling; this is evidence for a verdict), up to `record_max`.
+        let wants_samples = obs.ind.zero_one.is_none()
+            && obs.ind.lle > p.cs.lle_tolerance
+            && obs.ind.lle > 2.0 * obs.ind.lle_convergence
+            && run.periods * 2 <= record_max;
+        if decision.class == MotionClass::Unresolved && (room || wants_samples) && solver.lyapunov {
             run.extend(obs.rec.final_state, &mut s.totals);
             continue;
+        }
+        // A quasi-periodic or chaotic verdict is re-checked once on a record
+        // twice as long; if the class changes the longer record decides,
+        // and both records are in the evidence.
+        let non_periodic = matches!(
+            decision.class,
+            MotionClass::QuasiPeriodic | MotionClass::Chaotic
+        );
+        if non_periodic && s.recheck.is_none() && solver.lyapunov {
+            s.recheck = Some(Recheck {
+                record_periods: run.periods,
+                decision: decision.clone(),
+                indicators: obs.ind.clone(),
+                changed: false,
+            });
+            run.extend(obs.rec.final_state, &mut s.totals);
+            continue;
+        }
+        if let Some(r) = s.recheck.as_mut() {
+            r.changed = r.decision.class != decision.class;
         }
         return Ok(long_run_verdict(p, s, obs, decision, &run));
     }
@@ -118,6 +153,8 @@ fn long_run_verdict(
         orbits,
         failed,
         totals,
+        recheck,
+        ..
     } = s;
     let Observed { rec, ind, spectrum } = obs;
     let (periods, extensions) = (run.periods, run.extensions);
@@ -143,6 +180,7 @@ fn long_run_verdict(
             orbits,
             failed_shooting: failed,
             extensions,
+            recheck,
         },
         poincare: rec.poincare,
         poincare_tau0: rec.poincare_tau0,

@@ -98,7 +98,7 @@ mod verdict;
 
 pub use load::{forces, ImpactRegime, LoadStats, ParseRegimeError};
 pub use plan::{plan, Method, PointPlan, SolverSettings};
-pub use result::{Evidence, InitialState, LleMethod, OrbitReport, PointResult};
+pub use result::{Evidence, InitialState, LleMethod, OrbitReport, PointResult, Recheck};
 
 use crate::classify::ClassifySettings;
 use crate::model::{GearState, GearSystem, Groups, Modes};
@@ -164,8 +164,14 @@ impl PointContext<'_> {
 struct Search<'s> {
     strobe: StrobeMap<'s, GearSystem, 10>,
     orbits: Vec<OrbitReport>,
+    /// Stable orbits found that the trajectory was not (yet) shown to
+    /// approach, with their points: a later verdict must test them before
+    /// calling the motion anything but periodic.
+    stable: Vec<Orbit>,
     failed: Vec<(usize, String)>,
     totals: Totals,
+    /// The first record of a re-checked non-periodic verdict.
+    recheck: Option<Recheck>,
 }
 
 impl Search<'_> {
@@ -208,7 +214,9 @@ pub fn analyse(
     let mut s = Search {
         strobe: StrobeMap::new(&sys, 0.0, plan.mesh_period, plan.steps_per_period)?,
         orbits: vec![],
+        stable: vec![],
         failed: vec![],
+        recheck: None,
         totals: Totals {
             steps: 0,
             switches: 0,

@@ -86,26 +86,60 @@ pub(super) fn shoot_orbit(
     ))
 }
 
+/// The periods the attraction test may follow a trajectory at distance
+/// `d` from an orbit of period `n` and largest multiplier `max_modulus`:
+/// at least `base`, and as many as a distance shrinking at the orbit's own
+/// rate `|mu|max^(1/n)` per period needs to fall to `target`, half again
+/// for margin, at most `cap`. A slowly contracting stable orbit (|mu|max
+/// near 1) gets the time its contraction needs (issue 22: with a fixed 200
+/// periods, |mu| in (0.99, 1) ran out of budget and the decaying spiral was
+/// called quasi-periodic).
+pub(super) fn attraction_budget(
+    base: usize,
+    cap: usize,
+    d: f64,
+    target: f64,
+    max_modulus: f64,
+    n: usize,
+) -> usize {
+    let rate = -max_modulus.ln() / n as f64;
+    if !(rate > 0.0 && d > target) {
+        return base;
+    }
+    let need = ((d / target).ln() / rate * 1.5).ceil();
+    if need.is_finite() {
+        (need as usize).clamp(base, cap.max(base))
+    } else {
+        cap.max(base)
+    }
+}
+
 /// Whether the trajectory from `x` is attracted by the stable `orbit`:
-/// followed in chunks of 8 periods (at most `budget` periods), it must come
-/// within the Poincaré tolerance of the orbit, or within 1e-3 of it while
-/// shrinking at least as fast as half the rate the largest multiplier
-/// predicts (the linear regime, where a stable orbit's attraction is
-/// certain). It fails when the distance makes no new minimum for three
-/// chunks, or the budget runs out.
+/// followed in chunks of 8 periods (for [`attraction_budget`] periods from
+/// `base`, at most 50 `base`), it must come within the Poincaré tolerance of
+/// the orbit, or within 1e-3 of it while shrinking at least as fast as half
+/// the rate the largest multiplier predicts (the linear regime, where a
+/// stable orbit's attraction is certain). It fails when the distance makes
+/// no new minimum for three chunks, or the budget runs out. An unstable
+/// orbit is never attracting.
 pub(super) fn attracted(
     strobe: &mut StrobeMap<'_, GearSystem, 10>,
     x: &GearState,
     orbit: &[GearState],
     max_modulus: f64,
     tol: f64,
-    budget: usize,
+    base: usize,
 ) -> Result<bool, DynamicsError> {
+    // NaN counts as not stable.
+    if max_modulus.is_nan() || max_modulus >= 1.0 {
+        return Ok(false);
+    }
     let scale = 1.0 + orbit.iter().map(|p| p.amax()).fold(0.0, f64::max);
     let chunk = 8;
     // Per chunk of periods the distance shrinks by |mu|max^(chunk / n).
     let predicted = max_modulus.powf(chunk as f64 / orbit.len() as f64);
     let mut d = distance(x, orbit);
+    let budget = attraction_budget(base, 50 * base, d, 1e-3 * scale, max_modulus, orbit.len());
     let mut best = d;
     let mut stale = 0;
     let mut x = *x;

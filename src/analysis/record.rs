@@ -7,7 +7,7 @@
 use super::load::LoadAccumulator;
 use super::long_run::Schedule;
 use super::{LoadStats, PointContext, PointPlan, Search};
-use crate::classify::{closed_curve, poincare_period, zero_one, Indicators};
+use crate::classify::{closed_curve, poincare_period, zero_one_of, Indicators};
 use crate::lyapunov::LleEstimate;
 use crate::model::{GearState, GearSystem};
 use crate::spectrum::{power_spectrum, Peak, Spectrum};
@@ -139,11 +139,7 @@ pub(super) fn observe(
     // The 0-1 test of X and of X' at the sections; the larger K counts
     // (any generic observable tends to K = 0 for regular motion, and a
     // short record of weak chaos shows in either first).
-    let k_of = |i: usize| zero_one(&rec.poincare.iter().map(|p| p[i]).collect::<Vec<_>>());
-    let k = match (k_of(0), k_of(5)) {
-        (Some(a), Some(b)) => Some(a.max(b)),
-        (a, b) => a.or(b),
-    };
+    let k = zero_one_of(&rec.poincare);
     let spectrum = p.history.then(|| spectrum_of(&rec, &p.plan));
     let ind = Indicators {
         lle,

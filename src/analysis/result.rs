@@ -51,6 +51,23 @@ pub struct Evidence {
     pub failed_shooting: Vec<(usize, String)>,
     /// Times an unresolved record was extended.
     pub extensions: usize,
+    /// A quasi-periodic or chaotic verdict re-checked on a record twice as
+    /// long: the first record's decision (the longer record decides).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub recheck: Option<Recheck>,
+}
+
+/// The first of two records of a re-checked non-periodic verdict.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Recheck {
+    /// Its length, mesh periods (the second is twice as long).
+    pub record_periods: usize,
+    /// Its decision.
+    pub decision: Decision,
+    /// Its indicators.
+    pub indicators: Indicators,
+    /// Whether the longer record's class differs.
+    pub changed: bool,
 }
 
 /// Where a point's integration starts.

@@ -81,17 +81,18 @@ pub(super) fn shoot_settled(
                 if s.orbits.iter().any(|o| o.period == rep.period) {
                     continue;
                 }
-                if rep.floquet.is_stable()
-                    && attracted(
+                if rep.floquet.is_stable() {
+                    if attracted(
                         &mut s.strobe,
                         &x,
                         &points,
                         rep.floquet.max_modulus,
                         cs.poincare_tolerance,
                         p.solver.record_periods,
-                    )?
-                {
-                    return Ok(Some(s.accept(rep, points)));
+                    )? {
+                        return Ok(Some(s.accept(rep, points)));
+                    }
+                    s.stable.push((rep.clone(), points));
                 }
                 // Past a period doubling (a multiplier through -1) the
                 // attractor may be the doubled orbit: try it too.
@@ -134,7 +135,31 @@ pub(super) fn confirm(
         p.cs.poincare_tolerance,
         p.plan.mesh_period,
     ) {
-        Ok((rep, points)) if rep.floquet.is_stable() => Ok(s.accept(rep, points)),
+        Ok((rep, points)) if rep.floquet.is_stable() => {
+            let near = attracted(
+                &mut s.strobe,
+                &rec.final_state,
+                &points,
+                rep.floquet.max_modulus,
+                p.cs.poincare_tolerance,
+                p.solver.record_periods,
+            )
+            .unwrap_or(false);
+            if near {
+                return Ok(s.accept(rep, points));
+            }
+            let decision = Decision {
+                class: MotionClass::Unresolved,
+                fired: decision.fired,
+                reason: Some(format!(
+                    "the Poincaré points repeat with period {n}, and shooting finds a stable orbit there (|mu|max = {:.6}), but the trajectory is not shown to approach it",
+                    rep.floquet.max_modulus
+                )),
+            };
+            s.orbits.push(rep.clone());
+            s.stable.push((rep, points));
+            Err(decision)
+        }
         Ok((rep, _)) => {
             let decision = Decision {
                 class: MotionClass::Unresolved,
@@ -186,17 +211,18 @@ pub(super) fn approach(
             p.plan.mesh_period,
         ) {
             Ok((rep, points)) => {
-                if rep.floquet.is_stable()
-                    && attracted(
+                if rep.floquet.is_stable() {
+                    if attracted(
                         &mut s.strobe,
                         &rec.final_state,
                         &points,
                         rep.floquet.max_modulus,
                         cs.poincare_tolerance,
                         p.solver.record_periods,
-                    )?
-                {
-                    return Ok(Some(s.accept(rep, points)));
+                    )? {
+                        return Ok(Some(s.accept(rep, points)));
+                    }
+                    s.stable.push((rep.clone(), points));
                 }
                 s.orbits.push(rep);
             }
@@ -230,6 +256,8 @@ pub(super) fn periodic_verdict(
         orbits,
         failed,
         mut totals,
+        recheck,
+        ..
     } = s;
     let (rep, points) = orbit;
     let n = rep.period;
@@ -299,6 +327,7 @@ pub(super) fn periodic_verdict(
             orbits,
             failed_shooting: failed,
             extensions,
+            recheck,
         },
         poincare: if history {
             rec.poincare
@@ -315,4 +344,42 @@ pub(super) fn periodic_verdict(
         steps: totals.steps + strobe.steps(),
         switches: totals.switches,
     })
+}
+
+/// The veto of a stable orbit: before the long run calls the motion
+/// anything but periodic, every stable orbit found earlier is tested from
+/// the end of the record (with the attraction budget of its multipliers);
+/// the first the trajectory approaches is the verdict. A stable orbit is
+/// never called quasi-periodic or chaotic unless the trajectory is shown
+/// not to approach it.
+pub(super) fn stable_veto(
+    p: &PointContext<'_>,
+    s: &mut Search<'_>,
+    rec: &Record,
+) -> Result<Option<Orbit>, DynamicsError> {
+    let stable = std::mem::take(&mut s.stable);
+    for (i, (rep, points)) in stable.iter().enumerate() {
+        if attracted(
+            &mut s.strobe,
+            &rec.final_state,
+            points,
+            rep.floquet.max_modulus,
+            p.cs.poincare_tolerance,
+            p.solver.record_periods,
+        )? {
+            // The orbit is already among the reports: mark it there.
+            if let Some(r) = s
+                .orbits
+                .iter_mut()
+                .find(|o| o.period == rep.period && o.floquet == rep.floquet)
+            {
+                r.attracting = true;
+            }
+            s.stable = stable[i + 1..].to_vec();
+            let mut rep = rep.clone();
+            rep.attracting = true;
+            return Ok(Some((rep, points.clone())));
+        }
+    }
+    Ok(None)
 }
