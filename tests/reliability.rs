@@ -296,7 +296,11 @@ fn a_study_name_cannot_leave_the_results_folder() {
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
             .collect();
-        assert!(made.contains(&folder.to_string()), "{name:?} -> {made:?}");
+        // The safe name, with a short hash of the name as given (issue 23).
+        assert!(
+            made.iter().any(|m| m.starts_with(&format!("{folder}-"))),
+            "{name:?} -> {made:?}"
+        );
         std::fs::remove_dir_all(t.path().join("results")).unwrap();
     }
     // Nothing was written outside the scratch folder's results.

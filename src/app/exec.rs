@@ -294,12 +294,14 @@ fn whole<A: Analysis>(
     let write = |units: Vec<A::Unit>, d: &Path| -> Result<A::Output, Error> {
         let o = a.write(units, d, &ctx)?;
         if report {
+            // The report reads the result set it is part of: marked first.
+            crate::results::manifest::write_marker(d, a.kind())?;
             crate::report::write_report_as(d, &final_name(out), &super::kinds::report_parts())?;
         }
         Ok(o)
     };
     let output = match a.units() {
-        None => staged(out, progress, |d| write(vec![], d))?,
+        None => staged(out, a.kind(), progress, |d| write(vec![], d))?,
         Some(u) => {
             let (o, from_journal, computed) =
                 journaled_run(a, u.costs.len(), out, resume, progress, write)?;
@@ -362,7 +364,8 @@ fn journaled_units<A: Analysis>(
 
 /// A whole run of the units `0..count`, journalled beside `out`, written by
 /// `write` as one result set; the journal is removed once written, or when
-/// nothing can be resumed towards (any failure but one to write the files).
+/// nothing can be resumed towards (any failure but one to write the files
+/// or to replace the output folder).
 /// Returns what `write` returned, the units taken from the journal and
 /// those computed.
 fn journaled_run<A: Analysis>(
@@ -380,8 +383,10 @@ fn journaled_run<A: Analysis>(
         computed,
     } = journaled_units(a, &units, &journal_path(out), resume, progress)?;
     let cells = rows.into_iter().map(|(_, c)| c).collect();
-    let written = staged(out, progress, |d| write(cells, d));
-    if !matches!(written, Err(Error::Output(_))) {
+    let written = staged(out, a.kind(), progress, |d| write(cells, d));
+    // Kept for --resume when the files could not be written or the output
+    // folder could not be replaced.
+    if !matches!(written, Err(Error::Output(_) | Error::Input(_))) {
         journal.remove();
     }
     Ok((written?, count - computed, computed))
@@ -412,6 +417,7 @@ fn shard<A: Analysis>(
             a.kind()
         ))
     })?;
+    super::staging::check_shard_out(out)?;
     let mine = crate::sweep::shard_units(&u.costs, &u.deal, k, n);
     let journal = out.join(format!("shard-{k}-of-{n}.journal"));
     let Journaled {
@@ -463,7 +469,7 @@ fn merge<A: Analysis>(
         a.fits(j, r)
     })?;
     let ctx = Ctx::new(out, false, false, progress);
-    let o = staged(out, progress, |d| a.write(cells, d, &ctx))?;
+    let o = staged(out, a.kind(), progress, |d| a.write(cells, d, &ctx))?;
     ctx.done();
     progress.say(&a.summary(&o, out, t0.elapsed().as_secs_f64()));
     Ok(())

@@ -39,7 +39,7 @@ pub use error::Error;
 pub use exec::{Analysis, Mode, Runnable};
 pub use kinds::{BasinOutcome, OptimiseOutcome};
 pub use ops::{command, commands, execute, load, prepare, Loaded, Request};
-pub use staging::{default_out, folder_name, staged};
+pub use staging::{check_out, default_out, folder_name, staged, study_inputs};
 
 /// What a front end implements to receive progress, console text and
 /// staging folders.

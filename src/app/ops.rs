@@ -12,7 +12,7 @@ use super::cli::{
 };
 use super::exec::{check_resources, Mode, Runnable};
 use super::kinds::{self, Kind};
-use super::staging::{default_out, final_name, staged};
+use super::staging::{check_out, default_out, final_name, staged, study_inputs, Input};
 use super::Error;
 use crate::progress::{NoBar, Progress};
 use crate::study::suite::is_suite;
@@ -109,6 +109,25 @@ fn out_dir(args: &Args, r: &dyn Runnable) -> PathBuf {
         .unwrap_or_else(|| r.default_out())
 }
 
+/// The inputs of a command that its output folder must not be or contain:
+/// the study file with its `extends` chain and every other path option
+/// (`--from-search`, ...).
+fn inputs(spec: &CommandSpec, args: &Args) -> Vec<Input> {
+    let mut out = args.study().map(study_inputs).unwrap_or_default();
+    for a in &spec.args {
+        if a.id == "out" || a.id == "study" {
+            continue;
+        }
+        let given: Vec<PathBuf> = match a.kind {
+            ValueKind::Path => args.path(a.id).map(Path::to_path_buf).into_iter().collect(),
+            ValueKind::Paths => args.paths(a.id).to_vec(),
+            _ => vec![],
+        };
+        out.extend(given.into_iter().map(|p| (p, format!("given as {}", a.id))));
+    }
+    out
+}
+
 /// A kind's own command, in the mode its options ask for.
 fn analysis(kind: &Kind, args: &Args, progress: &dyn Progress) -> Result<(), Error> {
     let (study, _) = load_study(args, (kind.overrides)(args)?)?;
@@ -127,6 +146,10 @@ fn analysis(kind: &Kind, args: &Args, progress: &dyn Progress) -> Result<(), Err
             report: false,
         },
     };
+    match mode {
+        Mode::Whole { .. } => check_out(&out, &inputs(&(kind.command)(), args), p)?,
+        _ => super::staging::check_shard_out(&out)?,
+    }
     check_resources(r.as_ref(), args.float("max-memory"), p)?;
     r.run(mode, &out, p)
 }
@@ -216,6 +239,7 @@ fn run(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
     let (study, kind) = load_study(args, vec![])?;
     let r = (kind.prepare)(study, &Args::new())?;
     let out = out_dir(args, r.as_ref());
+    check_out(&out, &study_inputs(path), p)?;
     check_resources(r.as_ref(), args.float("max-memory"), p)?;
     r.run(
         Mode::Whole {
@@ -265,9 +289,17 @@ fn run_suite(
         }
         members.push((folder, r));
     }
-    let report = staged(out, progress, |dir| {
+    let mut inputs = study_inputs(Path::new(&suite.file));
+    for p in &suite.studies {
+        inputs.extend(study_inputs(p));
+    }
+    check_out(out, &inputs, progress)?;
+    let report = staged(out, "suite", progress, |dir| {
         for (folder, r) in &members {
-            let text = r.run_into(&dir.join(folder), &out.join(folder), progress)?;
+            let member = dir.join(folder);
+            let text = r.run_into(&member, &out.join(folder), progress)?;
+            // Each member is a result set of its own.
+            crate::results::manifest::write_marker(&member, r.kind())?;
             progress.say(&format!("== {} ({})\n", r.study().name, r.study().file));
             progress.say(&text);
         }
@@ -332,6 +364,12 @@ fn merge(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
     let (study, _) = load_study(args, opts)?;
     let r = (kind.from_shard)(study, &header.task)?;
     let out = out_dir(args, r.as_ref());
+    let mut inputs = args.study().map(study_inputs).unwrap_or_default();
+    inputs.extend(
+        dirs.iter()
+            .map(|d| (d.clone(), "shards being merged".to_string())),
+    );
+    check_out(&out, &inputs, progress)?;
     r.run(Mode::Merge { dirs }, &out, &NoBar(progress))
 }
 

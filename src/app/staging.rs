@@ -1,21 +1,39 @@
-//! # Result sets are all-or-nothing
+//! # Result sets are all-or-nothing, and replace only results
 //!
 //! Owns the staging of a run's files: every run writes into a staging
 //! folder beside its output folder (`.<name>.partial-<pid>`), announced to
-//! the [`Progress`] observer, and moves it into place when complete: an
-//! earlier result in the output folder is replaced as a whole (never mixed
-//! with new files), a failed run leaves the earlier result, and an
-//! interrupted one at most the clearly named staging folder (which a front
-//! end removes on SIGINT / SIGTERM).
+//! the [`Progress`] observer, marks it as a result set (its kind, the tool
+//! version and the manifest of its files, [`crate::results::manifest`])
+//! and moves it into place when complete: an earlier result in the output
+//! folder is replaced as a whole (never mixed with new files), a failed run
+//! leaves the earlier result, and an interrupted one at most the clearly
+//! named staging folder (which a front end removes on SIGINT / SIGTERM).
+//!
+//! What an output folder may be ([`check_out`], and again under the lock
+//! of the move): absent, empty, holding only a marker, or a result folder
+//! (marked) holding nothing its run did not write. Anything else — a file,
+//! a folder without the marker, a result folder with files added, a folder
+//! that is or contains an input of the run (the study file, a file of its
+//! `extends` chain, a shard being merged) — is refused with nothing
+//! touched.
+//!
+//! Companions a killed run left beside the output (`.<name>.partial-<pid>`,
+//! `.<name>.old-<pid>` of a process that no longer runs) are removed by the
+//! next run towards the same output; an earlier result a run was killed
+//! while replacing is put back first.
 
 use super::Error;
 use crate::progress::Progress;
+use crate::results::manifest::{self, MARKER};
 use crate::results::OutputError;
 use std::path::{Path, PathBuf};
 
 /// A name as one safe path component: path separators and control
 /// characters become `_`, leading dots and surrounding blanks go, and an
 /// empty result is `study` — so `../../x` cannot leave the results folder.
+/// A name that needed any change gets a short stable hash of the name as
+/// given (`a/b` → `a_b-` and six hex digits), so distinct names never
+/// share a folder; a name that needs none is kept as it is.
 pub fn folder_name(name: &str) -> String {
     let s: String = name
         .chars()
@@ -28,11 +46,12 @@ pub fn folder_name(name: &str) -> String {
         })
         .collect();
     let s = s.trim().trim_start_matches('.').trim();
-    if s.is_empty() {
-        "study".into()
-    } else {
-        s.to_string()
+    if s == name && !s.is_empty() {
+        return s.to_string();
     }
+    let hash = manifest::fnv1a64(name.as_bytes()) >> 40;
+    let s = if s.is_empty() { "study" } else { s };
+    format!("{s}-{hash:06x}")
 }
 
 pub(crate) fn out_err(path: &Path, message: impl Into<String>) -> Error {
@@ -42,19 +61,215 @@ pub(crate) fn out_err(path: &Path, message: impl Into<String>) -> Error {
     })
 }
 
-/// Runs `write` into a fresh staging folder beside `out` and moves the
-/// complete result into place (module docs).
+fn not_a_folder(out: &Path) -> Error {
+    out_err(
+        out,
+        "exists and is not a folder; give another --out or remove the file",
+    )
+}
+
+/// An input of a run that its output folder must not be or contain: the
+/// path and what it is (`the study file`, `a shard being merged`, ...).
+pub type Input = (PathBuf, String);
+
+/// The study file `path` and every file of its `extends` chain, as inputs.
+pub fn study_inputs(path: &Path) -> Vec<Input> {
+    let mut out: Vec<Input> = vec![(path.to_path_buf(), "the study file".into())];
+    let mut cur = path.to_path_buf();
+    let mut seen = vec![std::fs::canonicalize(&cur).unwrap_or_else(|_| cur.clone())];
+    for _ in 0..=crate::study::document::MAX_EXTENDS_DEPTH {
+        let Some(ext) = std::fs::read_to_string(&cur)
+            .ok()
+            .and_then(|t| t.parse::<toml::Table>().ok())
+            .and_then(|t| t.get("extends").and_then(|e| e.as_str().map(String::from)))
+        else {
+            break;
+        };
+        let next = cur.parent().unwrap_or(Path::new(".")).join(ext);
+        let canon = std::fs::canonicalize(&next).unwrap_or_else(|_| next.clone());
+        if seen.contains(&canon) {
+            break;
+        }
+        seen.push(canon);
+        out.push((
+            next.clone(),
+            format!("a file of the `extends` chain of {}", path.display()),
+        ));
+        cur = next;
+    }
+    out
+}
+
+/// Whether process `pid` is running, when it can be told (Linux `/proc`).
+fn running(pid: u32) -> Option<bool> {
+    Path::new("/proc/self")
+        .exists()
+        .then(|| Path::new("/proc").join(pid.to_string()).exists())
+}
+
+/// Removes what killed runs left beside `out` (module docs): their staging
+/// folders and earlier results moved aside, putting an earlier result back
+/// when the output folder is missing.
+fn tidy(out: &Path, progress: &dyn Progress) {
+    let (parent, name) = crate::results::journal::parent_and_name(out);
+    let Ok(rd) = std::fs::read_dir(&parent) else {
+        return;
+    };
+    let me = std::process::id();
+    let mut stale: Vec<(bool, PathBuf)> = rd
+        .flatten()
+        .filter_map(|e| {
+            let n = e.file_name().to_string_lossy().into_owned();
+            let (old, pid) = if let Some(p) = n.strip_prefix(&format!(".{name}.partial-")) {
+                (false, p.to_string())
+            } else {
+                (true, n.strip_prefix(&format!(".{name}.old-"))?.to_string())
+            };
+            let pid: u32 = pid.parse().ok()?;
+            (pid != me && running(pid) == Some(false) && e.file_type().ok()?.is_dir())
+                .then(|| (old, e.path()))
+        })
+        .collect();
+    // Earlier results first: one may have to go back into place.
+    stale.sort_by_key(|(old, p)| (!old, p.clone()));
+    for (old, p) in stale {
+        if old && !out.exists() && std::fs::rename(&p, out).is_ok() {
+            progress.note(&format!(
+                "note: put back the earlier result {} (a run was killed while replacing it)\n",
+                out.display()
+            ));
+            continue;
+        }
+        if let Err(e) = std::fs::remove_dir_all(&p) {
+            progress.note(&format!(
+                "warning: cannot remove {}, left by a run that was killed: {e}\n",
+                p.display()
+            ));
+        }
+    }
+}
+
+/// Whether the folder `out` may be replaced by a result set (module docs).
+fn replaceable(out: &Path) -> Result<(), Error> {
+    if !out.exists() {
+        return Ok(());
+    }
+    if !out.is_dir() {
+        return Err(not_a_folder(out));
+    }
+    let names: Vec<std::ffi::OsString> = std::fs::read_dir(out)
+        .map_err(|e| out_err(out, format!("cannot list the folder: {e}")))?
+        .flatten()
+        .map(|e| e.file_name())
+        .collect();
+    if names.is_empty() || (names.len() == 1 && names[0] == MARKER) {
+        return Ok(());
+    }
+    let shown = out.display();
+    match manifest::read_marker(out) {
+        None => Err(Error::Input(format!(
+            "{shown}: the output folder is not empty and is not a gearchaos result folder (it has no {MARKER}), so nothing was run or touched: a run replaces its output folder as a whole; give a new or empty folder as --out"
+        ))),
+        Some(Err(e)) => Err(Error::Input(format!(
+            "{shown}: the result marker cannot be read ({e}), so nothing was run or touched; give another --out (or remove the folder if it holds nothing you need)"
+        ))),
+        Some(Ok(m)) => {
+            let extra = manifest::unlisted_files(out, &m)
+                .map_err(|e| out_err(out, format!("cannot list the folder: {e}")))?;
+            if extra.is_empty() {
+                return Ok(());
+            }
+            let more = if extra.len() > 3 {
+                format!(" and {} more", extra.len() - 3)
+            } else {
+                String::new()
+            };
+            Err(Error::Input(format!(
+                "{shown}: the result folder holds files its run did not write ({}{more}), so nothing was run or touched: a run replaces its output folder as a whole; move them away or give another --out",
+                extra[..extra.len().min(3)].join(", ")
+            )))
+        }
+    }
+}
+
+/// Checks the output folder of a run before anything is computed: not a
+/// file, not (containing) one of `inputs`, and replaceable (module docs);
+/// and removes what killed runs left beside it.
+pub fn check_out(out: &Path, inputs: &[Input], progress: &dyn Progress) -> Result<(), Error> {
+    if out.exists() && !out.is_dir() {
+        return Err(not_a_folder(out));
+    }
+    if let Ok(cout) = std::fs::canonicalize(out) {
+        for (p, what) in inputs {
+            let Ok(cp) = std::fs::canonicalize(p) else {
+                continue;
+            };
+            if cp.starts_with(&cout) {
+                let how = if cp == cout { "is" } else { "contains" };
+                return Err(Error::Input(format!(
+                    "{}: the output folder {how} {} ({what}), which replacing the folder would delete, so nothing was run or touched; give another --out",
+                    out.display(),
+                    p.display()
+                )));
+            }
+        }
+    }
+    tidy(out, progress);
+    replaceable(out)
+}
+
+/// Checks the folder of a shard before anything is computed: not a file.
+pub fn check_shard_out(out: &Path) -> Result<(), Error> {
+    if out.exists() && !out.is_dir() {
+        return Err(not_a_folder(out));
+    }
+    Ok(())
+}
+
+/// Moves the complete staging folder `stage` into place at `out`.
+fn swap(out: &Path, stage: &Path, old: &Path, progress: &dyn Progress) -> Result<(), Error> {
+    replaceable(out)?;
+    let had = out.exists();
+    if had {
+        std::fs::rename(out, old)
+            .map_err(|e| out_err(out, format!("cannot replace the earlier result: {e}")))?;
+    }
+    if let Err(e) = std::fs::rename(stage, out) {
+        if had {
+            let _ = std::fs::rename(old, out);
+        }
+        return Err(out_err(
+            out,
+            format!("cannot move the results into place: {e}"),
+        ));
+    }
+    progress.staging(None);
+    if had {
+        if let Err(e) = std::fs::remove_dir_all(old) {
+            progress.note(&format!(
+                "warning: the results are in place, but the earlier result moved aside to {} cannot be removed ({e}); the next run towards {} removes it\n",
+                old.display(),
+                out.display()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Runs `write` into a fresh staging folder beside `out`, marks the result
+/// set (a result of `kind`, with the manifest of its files) and moves it
+/// into place (module docs).
 pub fn staged<T>(
     out: &Path,
+    kind: &str,
     progress: &dyn Progress,
     write: impl FnOnce(&Path) -> Result<T, Error>,
 ) -> Result<T, Error> {
     if out.exists() && !out.is_dir() {
-        return Err(out_err(
-            out,
-            "exists and is not a folder; give another --out or remove the file",
-        ));
+        return Err(not_a_folder(out));
     }
+    tidy(out, progress);
+    replaceable(out)?;
     let (parent, name) = crate::results::journal::parent_and_name(out);
     std::fs::create_dir_all(&parent)
         .map_err(|e| out_err(&parent, format!("cannot create the folder: {e}")))?;
@@ -66,30 +281,16 @@ pub fn staged<T>(
     std::fs::create_dir(&stage)
         .map_err(|e| out_err(&stage, format!("cannot create the staging folder: {e}")))?;
     progress.staging(Some(&stage));
+    let old = parent.join(format!(".{name}.old-{pid}"));
     let result = write(&stage).and_then(|t| {
-        let old = parent.join(format!(".{name}.old-{pid}"));
-        if out.exists() {
-            std::fs::rename(out, &old)
-                .map_err(|e| out_err(out, format!("cannot replace the earlier result: {e}")))?;
-        }
-        match std::fs::rename(&stage, out) {
-            Ok(()) => {
-                let _ = std::fs::remove_dir_all(&old);
-                Ok(t)
-            }
-            Err(e) => {
-                let _ = std::fs::rename(&old, out);
-                Err(out_err(
-                    out,
-                    format!("cannot move the results into place: {e}"),
-                ))
-            }
-        }
+        manifest::write_marker(&stage, kind)?;
+        swap(out, &stage, &old, progress)?;
+        Ok(t)
     });
     if result.is_err() {
         let _ = std::fs::remove_dir_all(&stage);
+        progress.staging(None);
     }
-    progress.staging(None);
     result
 }
 
@@ -102,4 +303,24 @@ pub fn final_name(out: &Path) -> String {
 /// name as one safe path component, [`folder_name`]).
 pub fn default_out(name: &str) -> PathBuf {
     Path::new("results").join(folder_name(name))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_that_need_no_change_are_kept_and_changed_ones_are_told_apart() {
+        assert_eq!(folder_name("seed-speed"), "seed-speed");
+        assert_eq!(folder_name("a b"), "a b");
+        let names = ["a/b", "a:b", "a\nb", "a\tb", "a_b", "", ".", "..", " "];
+        let folders: Vec<String> = names.iter().map(|n| folder_name(n)).collect();
+        for (i, f) in folders.iter().enumerate() {
+            assert!(!f.contains('/') && !f.starts_with('.'), "{f}");
+            assert!(folders[..i].iter().all(|g| g != f), "{folders:?}");
+        }
+        assert!(folders[0].starts_with("a_b-") && folders[0].len() == 10);
+        assert!(folders[5].starts_with("study-"));
+        assert_eq!(folder_name("a/b"), folders[0]);
+    }
 }

@@ -8,6 +8,16 @@
 //! Results are read through the typed results schema ([`crate::results`]):
 //! a folder whose files are missing, truncated or from another schema
 //! version is an error naming the file (and line), and no report is written.
+//! Every result set read is checked against the manifest of its result
+//! folder ([`crate::results::manifest`]; a 3-D map's slices and a suite's
+//! members are covered by their folder's or their own): a folder without
+//! one, a file missing, changed (truncated, duplicated, edited, another
+//! run's) or not in it is refused the same way. Sub-folders are searched
+//! down to [`DISCOVERY_DEPTH`] levels; symbolic links are not followed.
+//!
+//! `report.html` and `report.md` are replaced only when the report wrote
+//! them (their marker line, [`REPORT_MARK`]); another file of that name is
+//! refused, untouched.
 //!
 //! Order: plain-language findings first, then the evidence — the gear pair
 //! (assumed values flagged), the motion-regime table over speed, the
@@ -31,9 +41,16 @@ mod sections;
 pub use content::Content;
 pub use render::{Block, Report, Section, TableRow};
 
+use crate::results::manifest::{self, Marker, MARKER};
 use crate::results::sweep::{PointRow, SweepSummary};
 use crate::results::{read_json, write_atomic, ParameterRecord, ReadError};
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+
+/// The line that marks `report.html` (its second line) and `report.md`
+/// (its first) as written by the report, so that `gearchaos report`
+/// replaces only its own files.
+pub const REPORT_MARK: &str = "<!-- written by gearchaos report -->";
 
 /// Dynamic factor above which findings call a periodic range heavily loaded
 /// when no design study sets a limit.
@@ -135,8 +152,11 @@ impl ResultSet {
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
     /// Nothing to report.
-    #[error("{0}: no results found (expected summary.json, best.json, robust.json, certify.json, bifurcations.json or runup.json from simulate, sweep, map, optimise, certify, continue or runup, in the folder or its sub-folders)")]
+    #[error("{0}: no results found (expected summary.json, best.json, robust.json, certify.json, bifurcations.json, runup.json or frf.json from simulate, sweep, map, optimise, certify, continue, runup or frf, in the folder or its sub-folders down to {DISCOVERY_DEPTH} levels; symbolic links are not followed)")]
     Empty(String),
+    /// A `report.html` or `report.md` the report did not write.
+    #[error("{0}: not a report written by gearchaos (it lacks the line `{REPORT_MARK}`), so no report was written and it was left untouched; move it away or report into another folder")]
+    NotOurs(String),
     /// A result file is missing, truncated, damaged or of another version.
     #[error(transparent)]
     Results(#[from] ReadError),
@@ -158,9 +178,56 @@ impl ReportError {
     }
 }
 
-fn load_dir(dir: &Path, rel: String, parts: &[&Part]) -> Result<Option<ResultSet>, ReportError> {
+/// The markers read so far, by their file: each manifest is verified once.
+type Markers = HashMap<PathBuf, Marker>;
+
+fn refused(path: &Path, message: impl Into<String>) -> ReportError {
+    ReadError {
+        path: path.display().to_string(),
+        line: None,
+        message: message.into(),
+    }
+    .into()
+}
+
+/// Checks result set `dir` against the manifest that covers it (its own
+/// marker or the nearest above): every file the manifest lists as written,
+/// and no JSON or CSV file in `dir` beyond them.
+fn check_manifest(dir: &Path, markers: &mut Markers) -> Result<(), ReportError> {
+    let Some((base, file)) = manifest::covering(dir) else {
+        return Err(refused(
+            dir,
+            format!("no result marker ({MARKER}) in the folder or above it: not a result folder written by this gearchaos (or written before result folders carried their manifest); run the analysis again"),
+        ));
+    };
+    if !markers.contains_key(&file) {
+        let m: Marker = read_json(&file)?;
+        manifest::verify(&base, &m)?;
+        markers.insert(file.clone(), m);
+    }
+    let m = &markers[&file];
+    let foreign = manifest::foreign_files(dir, &base, m).map_err(|e| ReportError::Io {
+        path: dir.display().to_string(),
+        message: e.to_string(),
+    })?;
+    if let Some(f) = foreign.first() {
+        return Err(refused(
+            f,
+            format!("not in the manifest of the result set ({}): a file its run did not write (another run's, or copied in); remove it or run the analysis again", file.display()),
+        ));
+    }
+    Ok(())
+}
+
+fn load_dir(
+    dir: &Path,
+    rel: String,
+    parts: &[&Part],
+    markers: &mut Markers,
+) -> Result<Option<ResultSet>, ReportError> {
     for p in parts {
         if let Some(content) = (p.read)(dir)? {
+            check_manifest(dir, markers)?;
             return Ok(Some(ResultSet {
                 dir: dir.to_path_buf(),
                 rel,
@@ -187,10 +254,11 @@ fn load_dir(dir: &Path, rel: String, parts: &[&Part]) -> Result<Option<ResultSet
 pub const DISCOVERY_DEPTH: usize = 4;
 
 /// Result folders in `dir` and its sub-folders down to [`DISCOVERY_DEPTH`]
-/// levels (sorted by path; `report_points` and hidden folders skipped).
+/// levels (sorted by path; `report_points`, hidden folders and symbolic
+/// links skipped), each checked against its manifest.
 pub fn discover(dir: &Path, parts: &[&Part]) -> Result<Vec<ResultSet>, ReportError> {
     let mut sets = vec![];
-    walk(dir, dir, 0, parts, &mut sets)?;
+    walk(dir, dir, 0, parts, &mut sets, &mut Markers::new())?;
     if sets.is_empty() {
         return Err(ReportError::Empty(dir.display().to_string()));
     }
@@ -203,13 +271,14 @@ fn walk(
     depth: usize,
     parts: &[&Part],
     sets: &mut Vec<ResultSet>,
+    markers: &mut Markers,
 ) -> Result<(), ReportError> {
     let rel = if depth == 0 {
         ".".to_string()
     } else {
         dir.strip_prefix(root).unwrap_or(dir).display().to_string()
     };
-    if let Some(s) = load_dir(dir, rel, parts)? {
+    if let Some(s) = load_dir(dir, rel, parts, markers)? {
         sets.push(s);
     }
     if depth >= DISCOVERY_DEPTH {
@@ -220,18 +289,20 @@ fn walk(
             path: dir.display().to_string(),
             message: e.to_string(),
         })?
-        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter_map(|e| e.ok())
+        // The entry's own type: a symbolic link is not followed.
+        .filter(|e| e.file_type().is_ok_and(|t| t.is_dir()))
+        .map(|e| e.path())
         .filter(|p| {
-            p.is_dir()
-                && p.file_name().is_some_and(|n| {
-                    let n = n.to_string_lossy();
-                    n != "report_points" && !n.starts_with('.')
-                })
+            p.file_name().is_some_and(|n| {
+                let n = n.to_string_lossy();
+                n != "report_points" && !n.starts_with('.')
+            })
         })
         .collect();
     subs.sort();
     for s in subs {
-        walk(root, &s, depth + 1, parts, sets)?;
+        walk(root, &s, depth + 1, parts, sets, markers)?;
     }
     Ok(())
 }
@@ -269,9 +340,31 @@ pub fn write_report(dir: &Path, parts: &[&Part]) -> Result<Report, ReportError> 
     write_report_as(dir, &folder, parts)
 }
 
+/// Whether the file at `p` is a report file the report wrote: a regular
+/// file with [`REPORT_MARK`] on one of its first two lines.
+fn written_by_report(p: &Path) -> bool {
+    use std::io::Read as _;
+    if !std::fs::symlink_metadata(p).is_ok_and(|m| m.file_type().is_file()) {
+        return false;
+    }
+    let mut head = vec![];
+    let read = std::fs::File::open(p).and_then(|f| f.take(512).read_to_end(&mut head));
+    read.is_ok()
+        && String::from_utf8_lossy(&head)
+            .lines()
+            .take(2)
+            .any(|l| l == REPORT_MARK)
+}
+
 /// [`write_report`] titled after `folder` (the final name of a result set
 /// being built in a staging folder).
 pub fn write_report_as(dir: &Path, folder: &str, parts: &[&Part]) -> Result<Report, ReportError> {
+    for name in ["report.html", "report.md"] {
+        let p = dir.join(name);
+        if std::fs::symlink_metadata(&p).is_ok() && !written_by_report(&p) {
+            return Err(ReportError::NotOurs(p.display().to_string()));
+        }
+    }
     let sets = discover(dir, parts)?;
     let report = build(dir, &sets, folder, parts);
     let io = |p: PathBuf| {

@@ -113,7 +113,8 @@ pub fn render_html(r: &Report) -> String {
     let mut h = String::new();
     let _ = write!(
         h,
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><meta name=\"viewport\" content=\"width=device-width,initial-scale=1\"><title>{}</title><style>{CSS}</style></head><body>\n<h1>{}</h1>\n<nav>",
+        "<!DOCTYPE html>\n{}\n<html lang=\"en\"><head><meta charset=\"utf-8\"><meta name=\"viewport\" content=\"width=device-width,initial-scale=1\"><title>{}</title><style>{CSS}</style></head><body>\n<h1>{}</h1>\n<nav>",
+        super::REPORT_MARK,
         esc(&r.title),
         esc(&r.title)
     );
@@ -198,7 +199,7 @@ fn rel_png(base: &Path, svg: &Path) -> String {
 
 /// The Markdown form (figures referenced as PNG files relative to `base`).
 pub fn render_md(r: &Report, base: &Path) -> String {
-    let mut m = format!("# {}\n\n", r.title);
+    let mut m = format!("{}\n# {}\n\n", super::REPORT_MARK, r.title);
     for s in &r.sections {
         let _ = writeln!(m, "## {}\n", s.title);
         for b in &s.blocks {

@@ -22,6 +22,7 @@
 pub mod basins;
 pub mod continuation;
 pub mod journal;
+pub mod manifest;
 pub mod optimise;
 pub mod point;
 pub mod robust;

@@ -126,7 +126,16 @@ impl PointColumns {
             lle_per_period: parse_cell(f[3], "LLE per period")?,
             class: f[4].parse()?,
             period: parse_cell(f[5], "period")?,
-            dynamic_factor: parse_cell(f[6], "dynamic factor")?,
+            dynamic_factor: match parse_cell::<f64>(f[6], "dynamic factor")? {
+                Some(d) if !(d.is_finite() && d >= 0.0) => {
+                    return Err(CsvError::OutOfRange {
+                        column: "dynamic_factor".into(),
+                        value: d,
+                        what: "a dynamic factor (a finite ratio >= 0)".into(),
+                    })
+                }
+                d => d,
+            },
             contact_loss_fraction: parse_cell(f[7], "contact-loss fraction")?,
             backside_contact_fraction: parse_cell(f[8], "back-side fraction")?,
             impact_regime: match f[9] {

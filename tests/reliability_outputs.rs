@@ -1,0 +1,738 @@
+//! Regression tests for issue 23 (second hostile run), result folders:
+//! they mark themselves and are replaced only when they hold results, a
+//! signal never loses both results, journals and reports of the user's are
+//! never overwritten, damaged result folders, shards and journal lines are
+//! refused. One test per defect, named after it, through the command line.
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+const BIN: &str = env!("CARGO_BIN_EXE_gearchaos");
+const MARKER: &str = ".gearchaos-result.json";
+
+fn studies() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("studies")
+}
+
+fn gearchaos(dir: &Path, args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// A copy of the bundled studies in a scratch folder (runs write under it).
+fn scratch() -> (tempfile::TempDir, PathBuf) {
+    let t = tempfile::tempdir().unwrap();
+    let s = t.path().join("studies");
+    std::fs::create_dir(&s).unwrap();
+    for e in std::fs::read_dir(studies()).unwrap() {
+        let p = e.unwrap().path();
+        std::fs::copy(&p, s.join(p.file_name().unwrap())).unwrap();
+    }
+    (t, s)
+}
+
+/// Every file below `dir` with its bytes (relative paths, sorted).
+fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    fn walk(root: &Path, dir: &Path, out: &mut Vec<(String, Vec<u8>)>) {
+        for e in std::fs::read_dir(dir).unwrap().flatten() {
+            let p = e.path();
+            if e.file_type().unwrap().is_dir() {
+                walk(root, &p, out);
+            } else {
+                let rel = p.strip_prefix(root).unwrap().to_string_lossy().into_owned();
+                out.push((rel, std::fs::read(&p).unwrap_or_default()));
+            }
+        }
+    }
+    let mut v = vec![];
+    if dir.exists() {
+        walk(dir, dir, &mut v);
+    }
+    v.sort();
+    v
+}
+
+/// Names beside an output folder left by runs (staging, earlier results).
+fn leftovers(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".partial-") || n.contains(".old-"))
+        .collect()
+}
+
+const FAST: [&str; 4] = [
+    "--set",
+    "solver.record_periods=16",
+    "--set",
+    "solver.transient_periods_max=40",
+];
+
+fn with_fast(mut a: Vec<&str>) -> Vec<&str> {
+    a.extend(FAST);
+    a
+}
+
+/// A small simulate into `out` (relative to `dir`).
+fn simulate(dir: &Path, out: &str) -> Output {
+    gearchaos(
+        dir,
+        &with_fast(vec!["simulate", "studies/seed.toml", "--out", out]),
+    )
+}
+
+/// A small sweep into `out`.
+fn sweep(dir: &Path, out: &str) -> Output {
+    gearchaos(
+        dir,
+        &with_fast(vec![
+            "sweep",
+            "studies/seed.toml",
+            "--param",
+            "omega",
+            "--from",
+            "0.5",
+            "--to",
+            "0.9",
+            "--points",
+            "4",
+            "--quiet",
+            "--out",
+            out,
+        ]),
+    )
+}
+
+const MAP_AXES: [&str; 4] = ["--x", "omega:0.5:1.0:3", "--y", "backlash:0.05:0.15:2"];
+
+/// A small map (or its shard `k/n`) into `out`.
+fn map(dir: &Path, out: &str, shard: Option<&str>) -> Output {
+    let mut a = vec!["map", "studies/seed-map.toml"];
+    a.extend(MAP_AXES);
+    if let Some(s) = shard {
+        a.extend(["--shard", s]);
+    }
+    a.extend(["--quiet", "--out", out]);
+    gearchaos(dir, &with_fast(a))
+}
+
+#[test]
+fn item1_an_out_folder_that_is_not_a_result_is_refused_and_untouched() {
+    let (t, _) = scratch();
+    let user = t.path().join("o/userdir");
+    std::fs::create_dir_all(user.join("sub")).unwrap();
+    std::fs::write(user.join("thesis.tex"), "x").unwrap();
+    std::fs::write(user.join("sub/notes.txt"), "y").unwrap();
+    let before = snapshot(&user);
+    for o in [
+        simulate(t.path(), "o/userdir"),
+        sweep(t.path(), "o/userdir"),
+        map(t.path(), "o/userdir", None),
+    ] {
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        let e = stderr(&o);
+        assert!(
+            e.contains("o/userdir") && e.contains("not a gearchaos result folder"),
+            "{e}"
+        );
+        assert_eq!(e.trim().lines().count(), 1, "one paragraph: {e}");
+        assert_eq!(snapshot(&user), before, "the folder was touched");
+    }
+    // No journal or staging folder was left beside it either.
+    let beside: Vec<String> = std::fs::read_dir(t.path().join("o"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(beside, vec!["userdir"], "{beside:?}");
+}
+
+#[test]
+fn item1_an_empty_folder_or_one_with_only_a_marker_may_be_replaced() {
+    let (t, _) = scratch();
+    std::fs::create_dir_all(t.path().join("empty")).unwrap();
+    let o = simulate(t.path(), "empty");
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(t.path().join("empty/summary.json").is_file());
+    std::fs::create_dir_all(t.path().join("marked")).unwrap();
+    std::fs::write(t.path().join("marked").join(MARKER), "anything").unwrap();
+    let o = simulate(t.path(), "marked");
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A result folder marks itself: kind, version, the manifest of its files.
+    let m: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(t.path().join("marked").join(MARKER)).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(m["kind"], "simulate");
+    assert_eq!(m["gearchaos_version"], env!("CARGO_PKG_VERSION"));
+    let files: Vec<&str> = m["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["path"].as_str().unwrap())
+        .collect();
+    assert!(files.contains(&"summary.json") && files.contains(&"poincare.csv"));
+    let poincare = m["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["path"] == "poincare.csv")
+        .unwrap();
+    assert_eq!(poincare["rows"], 16);
+    assert_eq!(poincare["fnv1a64"].as_str().unwrap().len(), 16);
+    // A result folder is replaced by the next run into it, of any kind.
+    let o = sweep(t.path(), "marked");
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(t.path().join("marked/points.csv").is_file());
+    assert!(!t.path().join("marked/poincare.csv").exists());
+}
+
+#[test]
+fn item1_a_result_folder_with_files_added_is_not_replaced() {
+    let (t, _) = scratch();
+    assert!(simulate(t.path(), "r").status.success());
+    std::fs::write(t.path().join("r/thesis.tex"), "x").unwrap();
+    let before = snapshot(&t.path().join("r"));
+    let o = simulate(t.path(), "r");
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("thesis.tex"), "{}", stderr(&o));
+    assert_eq!(snapshot(&t.path().join("r")), before);
+    // The report's own files are not results: a folder with them is replaced.
+    std::fs::remove_file(t.path().join("r/thesis.tex")).unwrap();
+    let o = gearchaos(t.path(), &["report", "r"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = simulate(t.path(), "r");
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn d1_out_that_is_or_contains_the_study_or_its_extends_chain_is_refused() {
+    let (t, _) = scratch();
+    let d = t.path();
+    std::fs::create_dir_all(d.join("stud")).unwrap();
+    std::fs::copy(studies().join("seed.toml"), d.join("stud/seed.toml")).unwrap();
+    // The study's own folder, and a folder above it.
+    std::fs::create_dir_all(d.join("p/q")).unwrap();
+    std::fs::copy(studies().join("seed.toml"), d.join("p/q/seed.toml")).unwrap();
+    std::fs::write(d.join("p/keep.txt"), "x").unwrap();
+    for (study, out) in [("stud/seed.toml", "stud"), ("p/q/seed.toml", "p")] {
+        let before = snapshot(&d.join(out));
+        let o = gearchaos(d, &with_fast(vec!["simulate", study, "--out", out]));
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains("the study file") && e.contains(study), "{e}");
+        assert_eq!(snapshot(&d.join(out)), before);
+    }
+    // A result folder holding the study (it was copied in): refused too.
+    assert!(simulate(d, "res").status.success());
+    std::fs::copy(studies().join("seed.toml"), d.join("res/seed.toml")).unwrap();
+    let o = gearchaos(
+        d,
+        &with_fast(vec!["simulate", "res/seed.toml", "--out", "res"]),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(d.join("res/seed.toml").is_file());
+    // A base of the study's `extends` chain inside the output folder.
+    std::fs::create_dir_all(d.join("base")).unwrap();
+    std::fs::create_dir_all(d.join("child")).unwrap();
+    std::fs::copy(studies().join("seed.toml"), d.join("base/b.toml")).unwrap();
+    std::fs::write(d.join("child/c.toml"), "extends = \"../base/b.toml\"\n").unwrap();
+    let o = gearchaos(
+        d,
+        &with_fast(vec!["simulate", "child/c.toml", "--out", "base"]),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("extends"), "{}", stderr(&o));
+    assert!(d.join("base/b.toml").is_file());
+}
+
+#[test]
+fn item1_merge_refuses_an_output_that_is_or_contains_its_shards() {
+    let (t, _) = scratch();
+    let d = t.path();
+    for k in ["1/2", "2/2"] {
+        let o = map(d, "o/m", Some(k));
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let before = snapshot(&d.join("o"));
+    let merge = |args: &[&str], out: &str| {
+        let mut a = vec!["merge", "studies/seed-map.toml"];
+        a.extend(args);
+        a.extend(["--out", out]);
+        gearchaos(d, &with_fast(a))
+    };
+    for (args, out) in [
+        (vec!["o/m"], "o/m"),
+        (vec!["o/m"], "o"),
+        (
+            vec!["o/m/shard-1-of-2.json", "o/m/shard-2-of-2.json"],
+            "o/m",
+        ),
+    ] {
+        let o = merge(&args, out);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains("shards being merged"), "{}", stderr(&o));
+        assert_eq!(snapshot(&d.join("o")), before, "merge into {out}");
+    }
+    let o = merge(&["o/m"], "o/merged");
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(d.join("o/merged").join(MARKER).is_file());
+}
+
+#[test]
+fn item1_suite_members_are_marked_result_folders() {
+    let (t, s) = scratch();
+    std::fs::write(
+        s.join("small-sweep.toml"),
+        "extends = \"seed.toml\"\nname = \"small-sweep\"\n[analysis]\nkind = \"sweep\"\n[sweep]\nparam = \"omega\"\nfrom = 0.5\nto = 0.9\npoints = 3\ndirection = \"up\"\n",
+    )
+    .unwrap();
+    std::fs::write(
+        s.join("two.toml"),
+        "name = \"two\"\n[analysis]\nkind = \"suite\"\n[suite]\nstudies = [\"seed.toml\", \"small-sweep.toml\"]\n",
+    )
+    .unwrap();
+    let o = gearchaos(
+        t.path(),
+        &with_fast(vec!["run", "studies/two.toml", "--quiet", "--out", "suite"]),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let kind = |p: &str| -> String {
+        let m: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(t.path().join(p).join(MARKER)).unwrap())
+                .unwrap();
+        m["kind"].as_str().unwrap().to_string()
+    };
+    assert_eq!(kind("suite"), "suite");
+    assert_eq!(kind("suite/seed"), "simulate");
+    assert_eq!(kind("suite/small-sweep"), "sweep");
+    // A member is a result folder: a run into it replaces it.
+    let o = sweep(t.path(), "suite/seed");
+    assert!(o.status.success(), "{}", stderr(&o));
+    // --out holding the suite file is refused.
+    let o = gearchaos(t.path(), &["run", "studies/two.toml", "--out", "studies"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+/// `simulate --omega OMEGA` into `out` as a child process (a longer run).
+fn spawn_simulate(
+    dir: &Path,
+    out: &str,
+    omega: &str,
+    pause_ms: Option<u64>,
+) -> std::process::Child {
+    let mut c = Command::new(BIN);
+    c.args([
+        "simulate",
+        "studies/seed.toml",
+        "--omega",
+        omega,
+        "--set",
+        "solver.record_periods=3000",
+        "--set",
+        "solver.method=long-run",
+        "--out",
+        out,
+    ])
+    .current_dir(dir)
+    .stdout(Stdio::null())
+    .stderr(Stdio::piped());
+    if let Some(ms) = pause_ms {
+        c.env("GEARCHAOS_TEST_SWAP_PAUSE_MS", ms.to_string());
+    }
+    c.spawn().unwrap()
+}
+
+#[test]
+fn d4_report_replaces_only_its_own_report_files() {
+    let (t, _) = scratch();
+    let d = t.path();
+    assert!(simulate(d, "rp/m8").status.success());
+    for name in ["report.md", "report.html"] {
+        std::fs::write(d.join("rp").join(name), "my own notes\n").unwrap();
+        let o = gearchaos(d, &["report", "rp"]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert!(stderr(&o).contains(name), "{}", stderr(&o));
+        assert_eq!(
+            std::fs::read_to_string(d.join("rp").join(name)).unwrap(),
+            "my own notes\n"
+        );
+        std::fs::remove_file(d.join("rp").join(name)).unwrap();
+    }
+    // Its own files it writes, and writes again.
+    for _ in 0..2 {
+        let o = gearchaos(d, &["report", "rp"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let md = std::fs::read_to_string(d.join("rp/report.md")).unwrap();
+    assert!(
+        md.starts_with("<!-- written by gearchaos report -->\n# "),
+        "{md}"
+    );
+}
+
+#[test]
+fn d5_distinct_study_names_get_distinct_output_folders() {
+    let (t, s) = scratch();
+    let mut folders = vec![];
+    for name in ["a/b", "a:b", "a\nb", "a\tb", "a_b", "", ".", "..", " "] {
+        std::fs::write(
+            s.join("named.toml"),
+            format!(
+                "extends = \"seed.toml\"\nname = {}\n",
+                toml::Value::String(name.into())
+            ),
+        )
+        .unwrap();
+        let o = gearchaos(t.path(), &with_fast(vec!["simulate", "studies/named.toml"]));
+        assert!(o.status.success(), "{name:?}: {}", stderr(&o));
+        let made: Vec<String> = std::fs::read_dir(t.path().join("results"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| !folders.contains(n))
+            .collect();
+        assert_eq!(made.len(), 1, "{name:?} -> {made:?} (before: {folders:?})");
+        assert!(!made[0].starts_with('.') && !made[0].contains('/'));
+        folders.push(made[0].clone());
+    }
+    assert_eq!(folders[4], "a_b", "a name that needs no change keeps it");
+    assert!(folders[0].starts_with("a_b-") && folders[5].starts_with("study-"));
+    // Stable: the same name goes to the same folder.
+    std::fs::write(
+        s.join("named.toml"),
+        "extends = \"seed.toml\"\nname = \"a/b\"\n",
+    )
+    .unwrap();
+    let o = gearchaos(t.path(), &with_fast(vec!["simulate", "studies/named.toml"]));
+    assert!(stdout(&o).contains(&folders[0]), "{}", stdout(&o));
+    // The bundled studies keep their folders.
+    let o = gearchaos(t.path(), &with_fast(vec!["simulate", "studies/seed.toml"]));
+    assert!(
+        t.path().join("results/seed/summary.json").is_file(),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn item15_stale_staging_folders_of_dead_runs_are_removed() {
+    let (t, _) = scratch();
+    let d = t.path();
+    assert!(simulate(d, "o/sim").status.success());
+    // A process that has ended: its pid names the leftovers.
+    let mut c = Command::new("true").spawn().unwrap();
+    let dead = c.id();
+    c.wait().unwrap();
+    std::fs::create_dir_all(d.join(format!("o/.sim.partial-{dead}/spectrum"))).unwrap();
+    std::fs::create_dir_all(d.join(format!("o/.sim.old-{dead}"))).unwrap();
+    // A running process's staging folder stays (a concurrent run's).
+    let mut alive = Command::new("sleep").arg("30").spawn().unwrap();
+    let live = d.join(format!("o/.sim.partial-{}", alive.id()));
+    std::fs::create_dir_all(&live).unwrap();
+    let o = simulate(d, "o/sim");
+    assert!(o.status.success(), "{}", stderr(&o));
+    let left = leftovers(&d.join("o"));
+    assert_eq!(
+        left,
+        vec![format!(".sim.partial-{}", alive.id())],
+        "{left:?}"
+    );
+    alive.kill().unwrap();
+    let _ = alive.wait();
+    // SIGKILLed runs: the next run removes what they left.
+    for _ in 0..3 {
+        let mut c = spawn_simulate(d, "o/sim", "0.6", None);
+        std::thread::sleep(Duration::from_millis(300));
+        c.kill().unwrap();
+        let _ = c.wait();
+    }
+    // (The folder of the ended `sleep` went with the first of them.)
+    assert!(!live.exists());
+    assert!(
+        leftovers(&d.join("o"))
+            .iter()
+            .any(|n| n.contains(".partial-")),
+        "the kills left nothing to remove"
+    );
+    let o = simulate(d, "o/sim");
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        leftovers(&d.join("o")).is_empty(),
+        "{:?}",
+        leftovers(&d.join("o"))
+    );
+}
+
+#[test]
+fn item15_an_earlier_result_a_killed_run_moved_aside_is_put_back() {
+    let (t, _) = scratch();
+    let d = t.path();
+    assert!(simulate(d, "o/sim").status.success());
+    let before = snapshot(&d.join("o/sim"));
+    let mut c = Command::new("true").spawn().unwrap();
+    let dead = c.id();
+    c.wait().unwrap();
+    // Killed between the renames: the earlier result aside, none in place.
+    std::fs::rename(d.join("o/sim"), d.join(format!("o/.sim.old-{dead}"))).unwrap();
+    let o = sweep(d, "o/sim");
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("put back"), "{}", stderr(&o));
+    assert!(leftovers(&d.join("o")).is_empty());
+    // It was put back, then replaced by the new result as a whole.
+    assert!(d.join("o/sim/points.csv").is_file());
+    assert_ne!(snapshot(&d.join("o/sim")), before);
+}
+
+#[test]
+fn m5_an_out_path_that_is_a_file_is_refused_before_computing() {
+    let (t, _) = scratch();
+    let d = t.path();
+    std::fs::create_dir_all(d.join("o")).unwrap();
+    std::fs::write(d.join("o/afile3"), "x").unwrap();
+    let t0 = Instant::now();
+    let o = gearchaos(
+        d,
+        &[
+            "sweep",
+            "studies/seed.toml",
+            "--param",
+            "omega",
+            "--from",
+            "0.1",
+            "--to",
+            "1.6",
+            "--points",
+            "2000",
+            "--quiet",
+            "--out",
+            "o/afile3",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not a folder"), "{}", stderr(&o));
+    assert!(t0.elapsed() < Duration::from_secs(5));
+    // Nothing was started: no journal beside it.
+    assert!(!d.join("o/.afile3.journal").exists());
+    assert_eq!(std::fs::read_to_string(d.join("o/afile3")).unwrap(), "x");
+    // A shard's folder too.
+    let o = map(d, "o/afile3", Some("1/2"));
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(!d.join("o/afile3.journal").exists());
+}
+
+/// `gearchaos report DIR` in `d`: exit status and stderr.
+fn report(d: &Path, dir: &str) -> (Option<i32>, String) {
+    let o = gearchaos(d, &["report", dir]);
+    (o.status.code(), stderr(&o))
+}
+
+/// Copies a result folder (marker included).
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap().flatten() {
+        let p = e.path();
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&p, &to.join(e.file_name()));
+        } else {
+            std::fs::copy(&p, to.join(e.file_name())).unwrap();
+        }
+    }
+}
+
+#[test]
+fn item11_the_report_refuses_damaged_or_foreign_result_files() {
+    let (t, _) = scratch();
+    let d = t.path();
+    assert!(sweep(d, "good/sw").status.success());
+    assert!(map(d, "good/map", None).status.success());
+    assert!(simulate(d, "good/sim").status.success());
+    assert_eq!(report(d, "good").0, Some(0));
+    let points = std::fs::read_to_string(d.join("good/sw/points.csv")).unwrap();
+    let lines: Vec<&str> = points.lines().collect();
+    let map_csv = std::fs::read_to_string(d.join("good/map/map.csv")).unwrap();
+    let cut = |n: usize| {
+        lines[..n]
+            .iter()
+            .map(|l| format!("{l}\n"))
+            .collect::<String>()
+    };
+    let replace_col = |col: usize, value: &str| {
+        let mut out = String::new();
+        for (i, l) in lines.iter().enumerate() {
+            let mut f: Vec<String> = l.split(',').map(String::from).collect();
+            if i > 0 {
+                f[col] = value.to_string();
+            }
+            out.push_str(&f.join(","));
+            out.push('\n');
+        }
+        out
+    };
+    let df = lines[0]
+        .split(',')
+        .position(|c| c == "dynamic_factor")
+        .unwrap();
+    let class = lines[0].split(',').position(|c| c == "class").unwrap();
+    // (case, folder, file, new content, what the error names)
+    let cases: Vec<(&str, &str, &str, String, &str)> = vec![
+        (
+            "cut at a line end",
+            "sw",
+            "points.csv",
+            cut(3),
+            "points.csv",
+        ),
+        ("header only", "sw", "points.csv", cut(1), "points.csv"),
+        (
+            "NaN dynamic factor",
+            "sw",
+            "points.csv",
+            replace_col(df, "NaN"),
+            "points.csv",
+        ),
+        (
+            "negative dynamic factor",
+            "sw",
+            "points.csv",
+            replace_col(df, "-5"),
+            "points.csv",
+        ),
+        (
+            "every class chaotic",
+            "sw",
+            "points.csv",
+            replace_col(class, "chaotic"),
+            "points.csv",
+        ),
+        (
+            "duplicated map",
+            "map",
+            "map.csv",
+            format!(
+                "{map_csv}{}",
+                map_csv
+                    .lines()
+                    .skip(1)
+                    .map(|l| format!("{l}\n"))
+                    .collect::<String>()
+            ),
+            "map.csv",
+        ),
+        (
+            "truncated map",
+            "map",
+            "map.csv",
+            map_csv.lines().take(3).map(|l| format!("{l}\n")).collect(),
+            "map.csv",
+        ),
+        (
+            "a simulate summary in a map",
+            "map",
+            "summary.json",
+            std::fs::read_to_string(d.join("good/sim/summary.json")).unwrap(),
+            "summary.json",
+        ),
+    ];
+    for (case, folder, file, text, named) in cases {
+        let bad = d.join("bad");
+        let _ = std::fs::remove_dir_all(&bad);
+        copy_dir(&d.join("good").join(folder), &bad.join(folder));
+        std::fs::write(bad.join(folder).join(file), text).unwrap();
+        let (code, err) = report(d, "bad");
+        assert_eq!(code, Some(2), "{case}: {err}");
+        assert!(err.contains(named), "{case}: {err}");
+        assert!(!bad.join("report.html").exists(), "{case}");
+    }
+    // NaN and negative dynamic factors are refused by the reader itself
+    // (say, with the manifest made to match).
+    for value in ["NaN", "-5"] {
+        let (code, err) = {
+            let bad = d.join("bad");
+            let _ = std::fs::remove_dir_all(&bad);
+            copy_dir(&d.join("good/sw"), &bad);
+            std::fs::write(bad.join("points.csv"), replace_col(df, value)).unwrap();
+            std::fs::remove_file(bad.join(MARKER)).unwrap();
+            report(d, "bad")
+        };
+        assert_eq!(code, Some(2), "{value}: {err}");
+        assert!(
+            err.contains("dynamic_factor") && err.contains(value),
+            "{err}"
+        );
+    }
+    // No manifest at all.
+    let bad = d.join("bad");
+    let _ = std::fs::remove_dir_all(&bad);
+    copy_dir(&d.join("good/sw"), &bad.join("sw"));
+    std::fs::remove_file(bad.join("sw").join(MARKER)).unwrap();
+    let (code, err) = report(d, "bad");
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains(MARKER), "{err}");
+    // A file the run did not write.
+    let _ = std::fs::remove_dir_all(&bad);
+    copy_dir(&d.join("good/sw"), &bad.join("sw"));
+    std::fs::copy(d.join("good/map/map.csv"), bad.join("sw/map.csv")).unwrap();
+    let (code, err) = report(d, "bad");
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("map.csv") && err.contains("manifest"), "{err}");
+}
+
+#[test]
+fn item11_a_damaged_slice_of_a_three_dimensional_map_is_refused() {
+    let (t, _) = scratch();
+    let d = t.path();
+    let mut a = vec!["map", "studies/seed-map.toml"];
+    a.extend(MAP_AXES);
+    a.extend(["--z", "damping:0.03:0.09:2", "--quiet", "--out", "m3"]);
+    let o = gearchaos(d, &with_fast(a));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        !d.join("m3/z-00").join(MARKER).exists(),
+        "covered by the parent's"
+    );
+    assert_eq!(report(d, "m3").0, Some(0));
+    assert_eq!(report(d, "m3/z-01").0, Some(0));
+    let p = d.join("m3/z-01/map.csv");
+    let text = std::fs::read_to_string(&p).unwrap();
+    let keep: String = text.lines().take(3).map(|l| format!("{l}\n")).collect();
+    std::fs::write(&p, keep).unwrap();
+    for dir in ["m3", "m3/z-01"] {
+        let (code, err) = report(d, dir);
+        assert_eq!(code, Some(2), "{err}");
+        assert!(err.contains("z-01") && err.contains("map.csv"), "{err}");
+    }
+}
+
+#[test]
+fn w3_report_discovery_does_not_follow_symlinks() {
+    let (t, _) = scratch();
+    let d = t.path();
+    assert!(map(d, "lp/r/map", None).status.success());
+    std::os::unix::fs::symlink("..", d.join("lp/r/map/up")).unwrap();
+    std::os::unix::fs::symlink("../..", d.join("lp/r/map/up2")).unwrap();
+    std::os::unix::fs::symlink(".", d.join("lp/r/self")).unwrap();
+    let o = gearchaos(d, &["report", "lp/r"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let md = std::fs::read_to_string(d.join("lp/r/report.md")).unwrap();
+    let mentions = md.matches("map cells are periodic").count();
+    assert_eq!(mentions, 1, "the map is counted once:\n{md}");
+    // Deeper than the search goes: the message says how deep it looks.
+    assert!(simulate(d, "deep/a/b/c/d/e").status.success());
+    let o = gearchaos(d, &["report", "deep"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(
+        e.contains("no results found") && e.contains("4 levels"),
+        "{e}"
+    );
+}
