@@ -3,7 +3,8 @@
 //! into a [`Request`], executes it ([`gearchaos::app::execute`]), prints
 //! the console text the run hands back, and sets the exit status. A
 //! progress bar on a terminal's stderr; SIGINT / SIGTERM / SIGHUP remove
-//! the run's staging folders and exit with status 130.
+//! the run's staging folders (after a result set being moved into place is
+//! in place) and exit with status 130, saying whether a journal was kept.
 use clap::{Arg, ArgAction, ArgMatches, Command};
 use gearchaos::app::{self, ArgSpec, Args, CommandSpec, Progress, Request, Value, ValueKind};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -15,16 +16,44 @@ use std::sync::Mutex;
 /// Staging folders of the run in progress: removed when interrupted.
 static STAGING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
-/// On SIGINT / SIGTERM / SIGHUP: remove the staging folders (an earlier
-/// complete result stays untouched) and exit with status 130.
+/// The checkpoint journal of the run in progress: kept when interrupted.
+static JOURNAL: Mutex<Option<PathBuf>> = Mutex::new(None);
+
+/// Removes `dir`, again while writes that started before the interrupt
+/// finish (none starts after it).
+fn remove_staging(dir: &Path) {
+    for _ in 0..50 {
+        let _ = std::fs::remove_dir_all(dir);
+        if !dir.exists() {
+            return;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+}
+
+/// On SIGINT / SIGTERM / SIGHUP: wait until a result set being moved into
+/// place is in place (no further write or move starts), remove the staging
+/// folders (an earlier complete result stays untouched) and exit with
+/// status 130.
 fn install_interrupt_handler() {
     let _ = ctrlc::set_handler(|| {
-        if let Ok(dirs) = STAGING.lock() {
-            for d in dirs.iter() {
-                let _ = std::fs::remove_dir_all(d);
-            }
+        let _swap = app::interrupt();
+        let dirs = STAGING.lock().map(|d| d.clone()).unwrap_or_default();
+        for d in &dirs {
+            remove_staging(d);
         }
-        eprintln!("interrupted: no partial results were kept");
+        let journal = JOURNAL
+            .lock()
+            .ok()
+            .and_then(|j| j.clone())
+            .filter(|j| j.is_file());
+        match journal {
+            Some(j) => eprintln!(
+                "interrupted: no partial result folder was left; the finished units are kept in the journal {} and the same command with --resume continues from them",
+                app::escape_controls(&j.display().to_string())
+            ),
+            None => eprintln!("interrupted: no partial results were kept"),
+        }
         std::process::exit(130);
     });
 }
@@ -69,6 +98,11 @@ impl Progress for Console {
                     dirs.pop();
                 }
             }
+        }
+    }
+    fn journal(&self, path: Option<&Path>) {
+        if let Ok(mut j) = JOURNAL.lock() {
+            *j = path.map(Path::to_path_buf);
         }
     }
     fn say(&self, text: &str) {
@@ -200,6 +234,13 @@ fn main() -> ExitCode {
     let console = Console::new(request.args.quiet());
     match app::execute(&request, &console) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(_) if app::interrupted() => {
+            // The interrupt handler removes the staging folders and exits
+            // with status 130; a write it refused is no error of the run.
+            loop {
+                std::thread::park();
+            }
+        }
         Err(e) => {
             console.0.finish_and_clear();
             eprintln!("error: {}", app::escape_controls(&e.to_string()));

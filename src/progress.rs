@@ -4,6 +4,39 @@
 //! report their progress to, and through which a run hands over its console
 //! text. The library never prints; a front end (the CLI's progress bar and
 //! terminal) implements [`Progress`].
+//!
+//! Also owns the process-wide interrupt state: a front end that catches
+//! SIGINT / SIGTERM calls [`interrupt`] before it removes the staging
+//! folders, which waits for a result set being moved into place
+//! ([`swap_guard`]) and from then on makes every result write fail, so an
+//! interrupt leaves either the earlier complete result or the new one.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Mutex, MutexGuard};
+
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+static SWAP: Mutex<()> = Mutex::new(());
+
+/// Marks the process as interrupted (every later result write fails) and
+/// waits until a result set being moved into place is in place; the guard
+/// keeps any further move out while the caller removes the staging folders
+/// and exits.
+pub fn interrupt() -> MutexGuard<'static, ()> {
+    INTERRUPTED.store(true, Ordering::SeqCst);
+    SWAP.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Whether [`interrupt`] was called.
+pub fn interrupted() -> bool {
+    INTERRUPTED.load(Ordering::SeqCst)
+}
+
+/// The lock of moving a result set into place, or None once interrupted
+/// (the move must not start: the staging folder is being removed).
+pub fn swap_guard() -> Option<MutexGuard<'static, ()>> {
+    let g = SWAP.lock().unwrap_or_else(|e| e.into_inner());
+    (!interrupted()).then_some(g)
+}
 
 /// Receives progress of a long run.
 pub trait Progress: Sync {
@@ -17,6 +50,10 @@ pub trait Progress: Sync {
     /// is moved into place (`None`): a front end that is interrupted should
     /// remove it, so no partial result set is left.
     fn staging(&self, _dir: Option<&std::path::Path>) {}
+    /// The checkpoint journal of the run (`Some`) until it is removed
+    /// (`None`): an interrupted front end can say that it is kept and that
+    /// `--resume` continues from it.
+    fn journal(&self, _path: Option<&std::path::Path>) {}
     /// Text for the user's console (the run's summary; `text` carries its
     /// own line ends): a terminal front end prints it on stdout.
     fn say(&self, _text: &str) {}
@@ -34,6 +71,9 @@ pub struct NoBar<'a>(pub &'a dyn Progress);
 impl Progress for NoBar<'_> {
     fn staging(&self, dir: Option<&std::path::Path>) {
         self.0.staging(dir)
+    }
+    fn journal(&self, path: Option<&std::path::Path>) {
+        self.0.journal(path)
     }
     fn say(&self, text: &str) {
         self.0.say(text)

@@ -353,6 +353,235 @@ fn spawn_simulate(
     c.spawn().unwrap()
 }
 
+fn sigint(child: &std::process::Child) {
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+}
+
+/// The `omega` of the simulate result in `dir`, asserting that the result
+/// set is complete (every file of its manifest present, as written).
+fn complete_result_omega(dir: &Path) -> f64 {
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join(MARKER)).unwrap()).unwrap();
+    for f in m["files"].as_array().unwrap() {
+        let p = dir.join(f["path"].as_str().unwrap());
+        let len = std::fs::metadata(&p)
+            .unwrap_or_else(|_| panic!("{} missing", p.display()))
+            .len();
+        assert_eq!(len, f["bytes"].as_u64().unwrap(), "{}", p.display());
+    }
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    s["omega"].as_f64().unwrap()
+}
+
+#[test]
+fn d2_an_interrupt_during_the_swap_leaves_the_new_complete_result() {
+    let (t, _) = scratch();
+    let d = t.path();
+    let o = gearchaos(
+        d,
+        &with_fast(vec![
+            "simulate",
+            "studies/seed.toml",
+            "--omega",
+            "0.5",
+            "--out",
+            "o/sim",
+        ]),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The swap pauses between its renames (the earlier result aside, the
+    // new one not yet in place); the interrupt comes right then.
+    let child = spawn_simulate(d, "o/sim", "0.6", Some(1500));
+    let t0 = Instant::now();
+    while !leftovers(&d.join("o")).iter().any(|n| n.contains(".old-")) {
+        assert!(t0.elapsed() < Duration::from_secs(60), "no swap");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    sigint(&child);
+    let out = child.wait_with_output().unwrap();
+    let code = out.status.code();
+    assert!(code == Some(130) || code == Some(0), "{code:?}");
+    assert_eq!(complete_result_omega(&d.join("o/sim")), 0.6);
+    assert!(
+        leftovers(&d.join("o")).is_empty(),
+        "{:?}",
+        leftovers(&d.join("o"))
+    );
+}
+
+#[test]
+fn d2_timed_interrupts_leave_the_earlier_or_the_new_complete_result() {
+    let (t, _) = scratch();
+    let d = t.path();
+    let o = gearchaos(
+        d,
+        &with_fast(vec![
+            "simulate",
+            "studies/seed.toml",
+            "--omega",
+            "0.5",
+            "--out",
+            "o/sim",
+        ]),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    // How long the run takes here: interrupts fall over all of it, the
+    // write and the replacement at its end included.
+    let t0 = Instant::now();
+    let c = spawn_simulate(d, "o/probe", "0.6", None);
+    assert!(c.wait_with_output().unwrap().status.success());
+    let span = t0.elapsed().as_millis() as u64;
+    let mut outcomes = std::collections::BTreeMap::new();
+    let mut interrupted = 0;
+    for k in 0..16u64 {
+        // From 30 % of the run to just past its end, where the result
+        // set is written and moved into place.
+        let delay = span * (30 + k * 5) / 100;
+        let omega = if k % 2 == 0 { "0.6" } else { "0.5" };
+        let child = spawn_simulate(d, "o/sim", omega, None);
+        std::thread::sleep(Duration::from_millis(delay));
+        sigint(&child);
+        let out = child.wait_with_output().unwrap();
+        let code = out.status.code();
+        assert!(code == Some(130) || code == Some(0), "{code:?}");
+        interrupted += usize::from(code == Some(130));
+        let e = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert!(!e.contains("error"), "{e}");
+        let now = complete_result_omega(&d.join("o/sim"));
+        assert!(now == 0.5 || now == 0.6, "{now}");
+        *outcomes
+            .entry((code, (now * 10.0).round() as i32))
+            .or_insert(0) += 1;
+        assert!(
+            leftovers(&d.join("o")).is_empty(),
+            "{:?}",
+            leftovers(&d.join("o"))
+        );
+    }
+    assert!(
+        interrupted >= 2,
+        "only {interrupted} interrupted: {outcomes:?}"
+    );
+}
+
+#[test]
+fn d2_an_interrupt_with_a_journal_says_it_is_kept_and_resume_continues() {
+    let (t, _) = scratch();
+    let d = t.path();
+    let args = [
+        "run",
+        "studies/seed-map.toml",
+        "--set",
+        "map.x_points=40",
+        "--set",
+        "map.y_points=8",
+        "--quiet",
+        "--out",
+        "o/m",
+    ];
+    let mut c = Command::new(BIN)
+        .args(args)
+        .current_dir(d)
+        .env("RAYON_NUM_THREADS", "1")
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let journal = d.join("o/.m.journal");
+    let t0 = Instant::now();
+    while std::fs::read_to_string(&journal).map_or(0, |s| s.lines().count()) < 2 {
+        assert!(c.try_wait().unwrap().is_none(), "finished first");
+        assert!(t0.elapsed() < Duration::from_secs(60));
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    sigint(&c);
+    let out = c.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(130));
+    let e = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(
+        e.contains("journal") && e.contains(".m.journal") && e.contains("--resume"),
+        "{e}"
+    );
+    assert!(!e.contains("no partial results were kept"), "{e}");
+    assert!(!d.join("o/m").exists());
+    let kept = std::fs::read_to_string(&journal)
+        .unwrap()
+        .split_inclusive('\n')
+        .filter(|l| l.ends_with('\n'))
+        .count();
+    // The same command with --resume continues from it.
+    let mut resume = args.to_vec();
+    resume.push("--resume");
+    let o = gearchaos(d, &resume);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains(&format!("resumed: {kept} units from the journal")),
+        "{}",
+        stdout(&o)
+    );
+    assert!(d.join("o/m/report.html").is_file() && !journal.exists());
+    // A run without a journal says what it did.
+    let child = spawn_simulate(d, "o/sim", "0.6", None);
+    std::thread::sleep(Duration::from_millis(150));
+    sigint(&child);
+    let out = child.wait_with_output().unwrap();
+    if out.status.code() == Some(130) {
+        let e = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert!(e.contains("no partial results were kept"), "{e}");
+    }
+}
+
+#[test]
+fn d3_a_file_with_a_journals_name_is_never_truncated_or_deleted() {
+    let (t, _) = scratch();
+    let d = t.path();
+    std::fs::create_dir_all(d.join("o")).unwrap();
+    let notes = d.join("o/.res.journal");
+    for resume in [false, true] {
+        std::fs::write(&notes, "notes\nmore notes\n").unwrap();
+        let mut a = vec![
+            "sweep",
+            "studies/seed.toml",
+            "--param",
+            "omega",
+            "--from",
+            "0.3",
+            "--to",
+            "0.6",
+            "--points",
+            "3",
+            "--quiet",
+            "--out",
+            "o/res",
+        ];
+        if resume {
+            a.push("--resume");
+        }
+        let o = gearchaos(d, &with_fast(a));
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        let e = stderr(&o);
+        assert!(
+            e.contains(".res.journal") && e.contains("not a gearchaos journal"),
+            "{e}"
+        );
+        assert_eq!(
+            std::fs::read_to_string(&notes).unwrap(),
+            "notes\nmore notes\n"
+        );
+        assert!(!d.join("o/res").exists());
+    }
+    // A folder of that name is left alone too.
+    std::fs::remove_file(&notes).unwrap();
+    std::fs::create_dir(&notes).unwrap();
+    std::fs::write(notes.join("x"), "y").unwrap();
+    let o = map(d, "o/res", None);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(notes.join("x").is_file());
+}
+
 #[test]
 fn d4_report_replaces_only_its_own_report_files() {
     let (t, _) = scratch();
@@ -491,6 +720,48 @@ fn item15_an_earlier_result_a_killed_run_moved_aside_is_put_back() {
     // It was put back, then replaced by the new result as a whole.
     assert!(d.join("o/sim/points.csv").is_file());
     assert_ne!(snapshot(&d.join("o/sim")), before);
+}
+
+#[test]
+fn item15_a_journal_write_failure_stops_the_run_at_once_with_exit_1() {
+    let (t, _) = scratch();
+    let d = t.path();
+    let args = "map studies/seed-map.toml --x omega:0.5:1.0:20 --y backlash:0.05:0.15:10 --set map.start=fresh --set solver.record_periods=16 --set solver.transient_periods_max=40 --quiet --out o/full";
+    // Files of at most 4 kB (as on a full disk: the journal fills first).
+    let o = Command::new("sh")
+        .args([
+            "-c",
+            &format!("trap '' XFSZ; ulimit -f 8; exec {BIN} {args}"),
+        ])
+        .current_dir(d)
+        .env("RAYON_NUM_THREADS", "1")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains(".full.journal") && e.contains("stopped at once"),
+        "{e}"
+    );
+    // "k of its 200 units are in the journal": it stopped well before the end.
+    let k: usize = e
+        .split(" of its 200 units")
+        .next()
+        .and_then(|s| s.rsplit(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("{e}"));
+    assert!(k < 50, "{e}");
+    assert!(!d.join("o/full").exists());
+    // Room again: --resume takes the journalled units.
+    let mut a: Vec<&str> = args.split(' ').collect();
+    a.push("--resume");
+    let o = gearchaos(d, &a);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains(&format!("resumed: {k} units from the journal")),
+        "{}",
+        stdout(&o)
+    );
 }
 
 #[test]
@@ -734,5 +1005,116 @@ fn w3_report_discovery_does_not_follow_symlinks() {
     assert!(
         e.contains("no results found") && e.contains("4 levels"),
         "{e}"
+    );
+}
+
+#[test]
+fn w4_edited_shards_are_refused_and_edited_journal_lines_recomputed() {
+    let (t, _) = scratch();
+    let d = t.path();
+    for k in ["1/2", "2/2"] {
+        assert!(map(d, "sh", Some(k)).status.success());
+    }
+    let f = d.join("sh/shard-1-of-2.json");
+    let text = std::fs::read_to_string(&f).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert!(v["digest"].as_str().is_some_and(|s| s.len() == 16));
+    let cell = &mut v["cells"][0][1][0]["Ok"];
+    assert!(cell.is_object(), "{cell}");
+    cell["dynamic_factor"] = serde_json::json!(-5.0);
+    std::fs::write(&f, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    let mut a = vec!["merge", "studies/seed-map.toml", "sh", "--out", "merged"];
+    a.extend(FAST);
+    let o = gearchaos(d, &a);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("shard-1-of-2.json") && e.contains("digest"),
+        "{e}"
+    );
+    assert!(!d.join("merged").exists());
+    // A journal line edited: not taken, its unit computed again.
+    let mut args = vec!["map", "studies/seed-map.toml"];
+    args.extend(MAP_AXES);
+    args.extend(["--set", "map.start=fresh", "--quiet", "--out", "j"]);
+    args.extend(FAST);
+    let o = gearchaos(d, &args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let want = std::fs::read(d.join("j/map.csv")).unwrap();
+    // The journal of a run killed after every unit: rebuilt from the
+    // result by running again and keeping the journal (a read-only
+    // output would do; here: a second run's journal before its swap).
+    let mut c = Command::new(BIN)
+        .args(&args)
+        .current_dir(d)
+        .env("GEARCHAOS_TEST_SWAP_PAUSE_MS", "3000")
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
+    let journal = d.join(".j.journal");
+    let t0 = Instant::now();
+    while !leftovers(d).iter().any(|n| n.contains(".old-")) {
+        assert!(t0.elapsed() < Duration::from_secs(60), "no swap");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let lines = std::fs::read_to_string(&journal).unwrap();
+    c.kill().unwrap();
+    let _ = c.wait();
+    assert_eq!(lines.lines().count(), 6, "{lines}");
+    let edited: String = lines
+        .lines()
+        .enumerate()
+        .map(|(i, l)| {
+            let l = if i == 0 {
+                l.replacen("\"dynamic_factor\":", "\"dynamic_factor\":9", 1)
+            } else {
+                l.to_string()
+            };
+            format!("{l}\n")
+        })
+        .collect();
+    assert_ne!(edited, lines);
+    std::fs::write(&journal, edited).unwrap();
+    let mut resume = args.clone();
+    resume.push("--resume");
+    let o = gearchaos(d, &resume);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("resumed: 5 units from the journal, 1 computed"),
+        "{}",
+        stdout(&o)
+    );
+    assert_eq!(std::fs::read(d.join("j/map.csv")).unwrap(), want);
+}
+
+#[test]
+fn item3_a_shard_with_no_units_writes_an_empty_shard_file_and_says_so() {
+    let (t, _) = scratch();
+    let d = t.path();
+    // A continued map of 2 rows: 2 units, 3 shards.
+    let mut outs = vec![];
+    for k in 1..=3 {
+        let o = map(d, "sh", Some(&format!("{k}/3")));
+        assert!(o.status.success(), "{}", stderr(&o));
+        outs.push(stdout(&o));
+    }
+    let empty: Vec<&String> = outs.iter().filter(|s| s.contains("empty")).collect();
+    assert_eq!(empty.len(), 1, "{outs:?}");
+    assert!(
+        empty[0].contains("0 units") && empty[0].contains("2 units for 3 shards"),
+        "{}",
+        empty[0]
+    );
+    for k in 1..=3 {
+        assert!(d.join(format!("sh/shard-{k}-of-3.json")).is_file());
+    }
+    let mut a = vec!["merge", "studies/seed-map.toml", "sh", "--out", "merged"];
+    a.extend(FAST);
+    let o = gearchaos(d, &a);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(map(d, "whole", None).status.success());
+    assert_eq!(
+        std::fs::read(d.join("merged/map.csv")).unwrap(),
+        std::fs::read(d.join("whole/map.csv")).unwrap()
     );
 }

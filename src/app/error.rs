@@ -111,6 +111,10 @@ impl Error {
 
 impl From<crate::results::journal::JournalError> for Error {
     fn from(e: crate::results::journal::JournalError) -> Self {
+        if e.foreign {
+            // Not a journal: bad input, left untouched.
+            return Error::Input(e.to_string());
+        }
         Error::Journal {
             path: e.path,
             message: e.message,

@@ -25,18 +25,75 @@ use super::resources::{self, Estimate};
 use super::staging::{default_out, final_name, staged};
 use super::Error;
 use crate::progress::Progress;
-use crate::results::journal::{journal_path, Journal};
+use crate::results::journal::{journal_path, Journal, JournalError};
 use crate::results::shard::{merge_units, write_shard, ShardFile};
 use crate::study::Study;
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Mutex;
 use std::time::Instant;
 
-/// Hands a finished unit (by its position in the list being computed) to
-/// the journal.
-pub type OnUnit<'a, U> = &'a (dyn Fn(usize, &U) + Sync);
+/// What a finished unit is handed to (the journal), with its position in
+/// the list being computed.
+pub type TakeUnit<'a, U> = &'a (dyn Fn(usize, &U) -> Result<(), JournalError> + Sync);
+
+/// Receives every finished unit of a computation ([`Analysis::compute`])
+/// and tells it when to stop: once a unit could not be taken (the journal
+/// could not be written: a full disk), [`OnUnit::stopped`] is true and the
+/// units not yet started are skipped; the run then fails with the reason.
+pub struct OnUnit<'a, U> {
+    take: TakeUnit<'a, U>,
+    stop: AtomicBool,
+    taken: AtomicUsize,
+    failed: Mutex<Option<JournalError>>,
+}
+
+impl<'a, U> OnUnit<'a, U> {
+    /// Units handed to `take`.
+    pub fn new(take: TakeUnit<'a, U>) -> Self {
+        OnUnit {
+            take,
+            stop: AtomicBool::new(false),
+            taken: AtomicUsize::new(0),
+            failed: Mutex::new(None),
+        }
+    }
+
+    /// Hands over the finished unit at position `k`; a failure stops the
+    /// computation.
+    pub fn done(&self, k: usize, unit: &U) {
+        if self.stopped() {
+            return;
+        }
+        match (self.take)(k, unit) {
+            Ok(()) => {
+                self.taken.fetch_add(1, Ordering::SeqCst);
+            }
+            Err(e) => {
+                self.stop.store(true, Ordering::SeqCst);
+                let mut f = self.failed.lock().unwrap_or_else(|e| e.into_inner());
+                f.get_or_insert(e);
+            }
+        }
+    }
+
+    /// Whether the computation must stop (units not yet started are
+    /// skipped, the records returned are discarded).
+    pub fn stopped(&self) -> bool {
+        self.stop.load(Ordering::SeqCst)
+    }
+
+    /// Why it stopped, and how many units were taken before.
+    fn failure(self) -> Option<(JournalError, usize)> {
+        let taken = self.taken.load(Ordering::SeqCst);
+        self.failed
+            .into_inner()
+            .unwrap_or_else(|e| e.into_inner())
+            .map(|e| (e, taken))
+    }
+}
 
 /// The units of work of a run: the expected cost of each (integration
 /// steps, for balancing shards) and the order in which equal costs are
@@ -102,7 +159,11 @@ impl<'a> Ctx<'a> {
     }
 
     fn done(&self) {
-        for p in self.cleanup.lock().expect("cleanup").drain(..) {
+        let mut c = self.cleanup.lock().expect("cleanup");
+        if !c.is_empty() {
+            self.progress.journal(None);
+        }
+        for p in c.drain(..) {
             let _ = std::fs::remove_file(p);
         }
     }
@@ -164,11 +225,13 @@ pub trait Analysis: Sync {
         true
     }
     /// Computes the units `todo`, handing each to `on` (with its position
-    /// in `todo`) when finished; the records in `todo`'s order.
+    /// in `todo`) when finished; the records in `todo`'s order. Once `on`
+    /// is [`OnUnit::stopped`], units not yet started are skipped (left out
+    /// of the records, which the caller then discards).
     fn compute(
         &self,
         _todo: &[usize],
-        _on: OnUnit<'_, Self::Unit>,
+        _on: &OnUnit<'_, Self::Unit>,
         _progress: &dyn Progress,
     ) -> Vec<Self::Unit> {
         vec![]
@@ -268,7 +331,7 @@ impl<A: Analysis> Runnable for A {
         let units = match self.units() {
             Some(u) => {
                 let all: Vec<usize> = (0..u.costs.len()).collect();
-                self.compute(&all, &|_, _| {}, progress)
+                self.compute(&all, &OnUnit::new(&|_, _| Ok(())), progress)
             }
             None => vec![],
         };
@@ -345,6 +408,7 @@ fn journaled_units<A: Analysis>(
     progress: &dyn Progress,
 ) -> Result<Journaled<A::Unit>, Error> {
     let (j, mut done) = Journal::<A::Unit>::open(journal, &a.fingerprint(), resume)?;
+    progress.journal(Some(j.path()));
     let wanted: std::collections::HashSet<usize> = units.iter().copied().collect();
     done.retain(|r, _| wanted.contains(r));
     let todo: Vec<usize> = units
@@ -352,7 +416,21 @@ fn journaled_units<A: Analysis>(
         .copied()
         .filter(|r| !done.contains_key(r))
         .collect();
-    let fresh = a.compute(&todo, &|k, rec| j.append(todo[k], rec), progress);
+    let take = |k: usize, rec: &A::Unit| j.append(todo[k], rec);
+    let on = OnUnit::new(&take);
+    let fresh = a.compute(&todo, &on, progress);
+    if let Some((e, taken)) = on.failure() {
+        return Err(Error::Journal {
+            path: e.path,
+            message: format!(
+                "{}; the run stopped at once: {} of its {} {} are in the journal, the others were not computed or not journalled (make room and run the same command with --resume to continue)",
+                e.message,
+                done.len() + taken,
+                units.len(),
+                a.unit_name()
+            ),
+        });
+    }
     let computed = fresh.len();
     done.extend(todo.into_iter().zip(fresh));
     Ok(Journaled {
@@ -388,6 +466,7 @@ fn journaled_run<A: Analysis>(
     // folder could not be replaced.
     if !matches!(written, Err(Error::Output(_) | Error::Input(_))) {
         journal.remove();
+        progress.journal(None);
     }
     Ok((written?, count - computed, computed))
 }
@@ -437,11 +516,22 @@ fn shard<A: Analysis>(
         expected_share: share(&u.costs, &mine),
         task: a.task(),
         cells: rows,
+        digest: String::new(),
     };
-    let path = write_shard(out, &file)?;
+    let path = write_shard(out, file)?;
     journal.remove();
+    progress.journal(None);
+    let empty = if mine.is_empty() {
+        format!(
+            " (empty: the run has {} {} for {n} shards)",
+            u.costs.len(),
+            a.unit_name()
+        )
+    } else {
+        String::new()
+    };
     progress.say(&format!(
-        "{}: shard {k} of {n}, {} {} ({computed} computed now) in {:.1} s: {}\n",
+        "{}: shard {k} of {n}, {} {} ({computed} computed now){empty} in {:.1} s: {}\n",
         study.name,
         mine.len(),
         a.unit_name(),

@@ -44,5 +44,8 @@ pub use staging::{check_out, default_out, folder_name, staged, study_inputs};
 /// What a front end implements to receive progress, console text and
 /// staging folders.
 pub use crate::progress::Progress;
+/// The interrupt state a front end's signal handler sets (and waits for a
+/// result set being moved into place), and reads.
+pub use crate::progress::{interrupt, interrupted};
 /// Control characters of user text escaped, for one-line messages.
 pub use crate::study::error::escape_controls;

@@ -212,6 +212,10 @@ fn report(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
 fn run_command() -> CommandSpec {
     let mut args = study_args();
     args.extend(out_args());
+    args.push(ArgSpec::flag(
+        "resume",
+        "Take what the journal of an interrupted run holds (map, sweep, basins, certify, optimise studies; a suite keeps no journal).",
+    ));
     CommandSpec {
         name: "run",
         about: "Run whatever the study declares (`analysis.kind`: simulate, sweep, map, optimise, continuation, runup, suite), then the report.",
@@ -230,6 +234,12 @@ fn run(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
     let doc = Document::load(path)?;
     if is_suite(&doc) {
         let suite = Suite::from_document(&doc)?;
+        if args.flag("resume") {
+            return Err(Error::Input(format!(
+                "{}: a suite keeps no journal, so there is nothing to --resume; run it again without",
+                suite.file
+            )));
+        }
         let out = args
             .path("out")
             .map(Path::to_path_buf)
@@ -243,7 +253,7 @@ fn run(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
     check_resources(r.as_ref(), args.float("max-memory"), p)?;
     r.run(
         Mode::Whole {
-            resume: false,
+            resume: args.flag("resume"),
             report: true,
         },
         &out,

@@ -17,6 +17,16 @@
 //! `extends` chain, a shard being merged) — is refused with nothing
 //! touched.
 //!
+//! The move into place (rename the earlier result aside, rename the
+//! staging folder into place, remove the earlier result) holds the
+//! process's swap lock ([`crate::progress::swap_guard`]), which an
+//! interrupt handler takes before it removes staging folders
+//! ([`crate::progress::interrupt`]): an interrupt at any moment leaves the
+//! earlier complete result or the new one. For tests, the environment
+//! variable `GEARCHAOS_TEST_SWAP_PAUSE_MS` makes the move pause that long
+//! between its two renames (the earlier result aside, the new one not yet
+//! in place).
+//!
 //! Companions a killed run left beside the output (`.<name>.partial-<pid>`,
 //! `.<name>.old-<pid>` of a process that no longer runs) are removed by the
 //! next run towards the same output; an earlier result a run was killed
@@ -226,13 +236,23 @@ pub fn check_shard_out(out: &Path) -> Result<(), Error> {
     Ok(())
 }
 
-/// Moves the complete staging folder `stage` into place at `out`.
+/// Moves the complete staging folder `stage` into place at `out`, holding
+/// the swap lock (module docs).
 fn swap(out: &Path, stage: &Path, old: &Path, progress: &dyn Progress) -> Result<(), Error> {
+    let Some(guard) = crate::progress::swap_guard() else {
+        return Err(out_err(out, "interrupted"));
+    };
     replaceable(out)?;
     let had = out.exists();
     if had {
         std::fs::rename(out, old)
             .map_err(|e| out_err(out, format!("cannot replace the earlier result: {e}")))?;
+    }
+    if let Some(ms) = std::env::var("GEARCHAOS_TEST_SWAP_PAUSE_MS")
+        .ok()
+        .and_then(|v| v.parse::<u64>().ok())
+    {
+        std::thread::sleep(std::time::Duration::from_millis(ms));
     }
     if let Err(e) = std::fs::rename(stage, out) {
         if had {
@@ -253,6 +273,7 @@ fn swap(out: &Path, stage: &Path, old: &Path, progress: &dyn Progress) -> Result
             ));
         }
     }
+    drop(guard);
     Ok(())
 }
 

@@ -44,8 +44,21 @@ use std::path::{Path, PathBuf};
 /// or disappears (added fields keep the version).
 pub const SCHEMA_VERSION: u32 = 1;
 
-/// Writes `bytes` to `path` through a temporary file in the same folder.
+/// The error of a write refused because the process is being interrupted
+/// ([`crate::progress::interrupt`]): nothing more goes into a staging
+/// folder that is being removed.
+fn refuse_when_interrupted() -> std::io::Result<()> {
+    if crate::progress::interrupted() {
+        Err(std::io::Error::other("interrupted"))
+    } else {
+        Ok(())
+    }
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same folder
+/// (refused once the process is being interrupted).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    refuse_when_interrupted()?;
     let tmp = path.with_extension(format!(
         "{}.tmp",
         path.extension().and_then(|e| e.to_str()).unwrap_or("out")
@@ -77,6 +90,7 @@ fn io_err(path: &Path) -> impl Fn(std::io::Error) -> OutputError + '_ {
 
 /// Creates the output folder.
 pub fn create_dir(dir: &Path) -> Result<(), OutputError> {
+    refuse_when_interrupted().map_err(io_err(dir))?;
     std::fs::create_dir_all(dir).map_err(io_err(dir))
 }
 
@@ -90,6 +104,7 @@ pub fn write_text(dir: &Path, name: &str, text: &str) -> Result<PathBuf, OutputE
 /// Writes a figure (SVG + PNG), mapping plot errors to [`OutputError`].
 pub fn write_fig(dir: &Path, stem: &str, fig: &Figure) -> Result<(), OutputError> {
     let p = dir.join(stem);
+    refuse_when_interrupted().map_err(io_err(&p))?;
     write_figure(&p, fig).map_err(|e| OutputError {
         path: p.display().to_string(),
         message: e.to_string(),

@@ -6,7 +6,9 @@
 //! `gearchaos merge`. One file format for every kind: the kind's name, its
 //! task (what the merge needs beyond the study: the starts of a basin
 //! study, the design of a certification, the search of a window stage) as
-//! one tagged value, and the units' records of the kind's own type.
+//! one tagged value, and the units' records of the kind's own type,
+//! sealed by a digest of the records ([`super::manifest::records_digest`]):
+//! a shard file whose records were edited is refused by the merge.
 
 use super::{read_json, write_json, OutputError, ParameterRecord, ReadError};
 use crate::study::Study;
@@ -44,6 +46,10 @@ pub struct ShardFile<U> {
     pub task: serde_json::Value,
     /// `(unit index, its record)`.
     pub cells: Vec<(usize, U)>,
+    /// The digest of `cells` ([`super::manifest::records_digest`]), set by
+    /// [`write_shard`].
+    #[serde(default)]
+    pub digest: String,
 }
 
 /// What `merge` reads first: a shard file without its units.
@@ -81,12 +87,37 @@ pub fn shard_name(k: usize, n: usize) -> String {
     format!("shard-{k}-of-{n}.json")
 }
 
-/// Writes a shard file into `dir`.
-pub fn write_shard<U: Serialize>(dir: &Path, s: &ShardFile<U>) -> Result<PathBuf, OutputError> {
+/// Writes a shard file into `dir`, its records sealed by their digest.
+pub fn write_shard<U: Serialize>(dir: &Path, mut s: ShardFile<U>) -> Result<PathBuf, OutputError> {
     super::create_dir(dir)?;
+    s.digest = super::manifest::records_digest(&s.cells);
     let name = shard_name(s.shard, s.shards);
-    write_json(dir, &name, s)?;
+    write_json(dir, &name, &s)?;
     Ok(dir.join(name))
+}
+
+/// Reads a shard file, checking the digest of its records.
+fn read_shard<U: DeserializeOwned>(f: &Path) -> Result<ShardFile<U>, MergeError> {
+    let v: serde_json::Value = read_json(f)?;
+    let sealed = v.get("digest").and_then(serde_json::Value::as_str);
+    let now = v.get("cells").map(super::manifest::value_digest);
+    if sealed.is_none() || sealed != now.as_deref() {
+        return Err(MergeError::Foreign {
+            file: f.display().to_string(),
+            message: if sealed.is_none() {
+                "no digest of its units' records (written by an older gearchaos?); run its shard again".into()
+            } else {
+                "its units' records do not match their digest: the shard file was edited or damaged; run its shard again".into()
+            },
+        });
+    }
+    serde_path_to_error::deserialize(v).map_err(|e| {
+        MergeError::Read(ReadError {
+            path: f.display().to_string(),
+            line: None,
+            message: format!("field `{}`: {}", e.path(), e.inner()),
+        })
+    })
 }
 
 /// Why shards cannot be merged.
@@ -180,7 +211,7 @@ fn checked<U: DeserializeOwned>(
     }
     let mut shards: Vec<(PathBuf, ShardFile<U>)> = vec![];
     for f in files {
-        let s: ShardFile<U> = read_json(&f)?;
+        let s: ShardFile<U> = read_shard(&f)?;
         let foreign = |message: String| MergeError::Foreign {
             file: f.display().to_string(),
             message,

@@ -251,7 +251,7 @@ impl Analysis for Basins {
     fn compute(
         &self,
         todo: &[usize],
-        on: OnUnit<'_, Self::Unit>,
+        on: &OnUnit<'_, Self::Unit>,
         progress: &dyn Progress,
     ) -> Vec<Self::Unit> {
         progress.begin(
@@ -428,7 +428,7 @@ fn compute(
     r: &Resolved,
     units: &[usize],
     tick: &(dyn Fn() + Sync),
-    on: OnUnit<'_, Vec<PointOutcome>>,
+    on: &OnUnit<'_, Vec<PointOutcome>>,
 ) -> Vec<Vec<PointOutcome>> {
     let cases = r.axes().map(|_| r.cases(study));
     let jobs = basin_jobs(&study.case, &task.spec);
@@ -436,7 +436,10 @@ fn compute(
         .par_iter()
         .enumerate()
         .with_max_len(1)
-        .map(|(k, &u)| {
+        .filter_map(|(k, &u)| {
+            if on.stopped() {
+                return None;
+            }
             let out: Vec<PointOutcome> = match &cases {
                 None => vec![run_basin_job(&study.case, &jobs[u].1)],
                 Some(cases) => match &cases[u] {
@@ -451,8 +454,8 @@ fn compute(
                 },
             };
             tick();
-            on(k, &out);
-            out
+            on.done(k, &out);
+            Some(out)
         })
         .collect()
 }

@@ -239,7 +239,7 @@ impl Analysis for Certify {
     fn compute(
         &self,
         todo: &[usize],
-        on: OnUnit<'_, Self::Unit>,
+        on: &OnUnit<'_, Self::Unit>,
         progress: &dyn Progress,
     ) -> Vec<Self::Unit> {
         compute(&self.study, &self.spec, &self.plan, todo, on, progress)
@@ -316,7 +316,7 @@ fn compute(
     spec: &OptimiseSpec,
     p: &RobustPlan,
     todo: &[usize],
-    on: OnUnit<'_, Vec<PointOutcome>>,
+    on: &OnUnit<'_, Vec<PointOutcome>>,
     progress: &dyn Progress,
 ) -> Vec<Vec<PointOutcome>> {
     let r = robust_of(spec).expect("checked by the plan");
@@ -325,11 +325,14 @@ fn compute(
         .par_iter()
         .enumerate()
         .with_max_len(1)
-        .map(|(k, &s)| {
+        .filter_map(|(k, &s)| {
+            if on.stopped() {
+                return None;
+            }
             let o = run_scenario(&study.case, &spec.space.vars, r, p, s);
             progress.tick();
-            on(k, &o);
-            o
+            on.done(k, &o);
+            Some(o)
         })
         .collect();
     progress.end();

@@ -17,6 +17,7 @@ use crate::progress::Progress;
 use crate::results::sweep::{write_map, MapSummary};
 use crate::study::{ErrorKind, Override, Study, StudyError};
 use crate::sweep::{MapSpec, PointOutcome};
+use rayon::prelude::*;
 use std::path::Path;
 
 /// The kind.
@@ -166,7 +167,7 @@ impl Analysis for Map {
     fn compute(
         &self,
         todo: &[usize],
-        on: OnUnit<'_, Self::Unit>,
+        on: &OnUnit<'_, Self::Unit>,
         progress: &dyn Progress,
     ) -> Vec<Self::Unit> {
         let cases = self.cases();
@@ -183,10 +184,26 @@ impl Analysis for Map {
             })
             .sum();
         progress.begin(cells as u64, "cells");
-        let r =
-            crate::sweep::map_units_run(&cases, &self.spec, &mine, &|| progress.tick(), &|i, c| {
-                on(i, &c.to_vec())
-            });
+        // One unit at a time, so that units not yet started are skipped
+        // once `on` stops the run (a unit's points are the same either way).
+        let r = mine
+            .par_iter()
+            .enumerate()
+            .with_max_len(1)
+            .filter_map(|(i, u)| {
+                if on.stopped() {
+                    return None;
+                }
+                crate::sweep::map_units_run(
+                    &cases,
+                    &self.spec,
+                    std::slice::from_ref(u),
+                    &|| progress.tick(),
+                    &|_, c| on.done(i, &c.to_vec()),
+                )
+                .pop()
+            })
+            .collect();
         progress.end();
         r
     }

@@ -17,6 +17,7 @@ use crate::progress::Progress;
 use crate::results::sweep::{write_sweep, SweepSummary};
 use crate::study::{Override, Study, StudyError};
 use crate::sweep::{runs_from_units, sweep_units, PointOutcome, SweepSpec};
+use rayon::prelude::*;
 use std::path::Path;
 
 /// The kind.
@@ -125,7 +126,7 @@ impl Analysis for Sweep {
     fn compute(
         &self,
         todo: &[usize],
-        on: OnUnit<'_, Self::Unit>,
+        on: &OnUnit<'_, Self::Unit>,
         progress: &dyn Progress,
     ) -> Vec<Self::Unit> {
         let all = sweep_units(&self.spec);
@@ -141,13 +142,26 @@ impl Analysis for Sweep {
             })
             .sum();
         progress.begin(points as u64, "points");
-        let cells = crate::sweep::sweep_units_run(
-            &self.study.case,
-            &self.spec,
-            &units,
-            &|| progress.tick(),
-            &|k, c| on(k, &c.to_vec()),
-        );
+        // One unit at a time, so that units not yet started are skipped
+        // once `on` stops the run (a unit's points are the same either way).
+        let cells = units
+            .par_iter()
+            .enumerate()
+            .with_max_len(1)
+            .filter_map(|(k, u)| {
+                if on.stopped() {
+                    return None;
+                }
+                crate::sweep::sweep_units_run(
+                    &self.study.case,
+                    &self.spec,
+                    std::slice::from_ref(u),
+                    &|| progress.tick(),
+                    &|_, c| on.done(k, &c.to_vec()),
+                )
+                .pop()
+            })
+            .collect();
         progress.end();
         cells
     }

@@ -266,20 +266,39 @@ where
     }
     let path = journal_path(ctx.out);
     let (j, done) = Journal::<(Vec<f64>, f64, D)>::open(&path, fp, ctx.resume)?;
+    ctx.progress.journal(Some(&path));
     let n = done.len();
     let known = done
         .into_values()
         .map(|(u, c, d)| (crate::optimise::search::point_key(&u), (c, d)))
         .collect();
     let count = AtomicUsize::new(0);
+    let failed = std::sync::Mutex::new(None);
     let record = |u: &[f64], c: f64, d: &D| {
-        j.append(count.fetch_add(1, Ordering::SeqCst) + n, &(u, c, d));
+        if let Err(e) = j.append(count.fetch_add(1, Ordering::SeqCst) + n, &(u, c, d)) {
+            failed
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .get_or_insert(e);
+        }
     };
     let cp = Checkpoint {
         known,
         record: &record,
     };
-    let r = f(Some(&cp))?;
+    let r = f(Some(&cp));
+    // The search does not stop half-way; without its checkpoint nothing
+    // is written.
+    if let Some(e) = failed.into_inner().unwrap_or_else(|e| e.into_inner()) {
+        return Err(Error::Journal {
+            path: e.path,
+            message: format!(
+                "{}; no result was written (the evaluations journalled before the failure are kept: make room and run the same command with --resume)",
+                e.message
+            ),
+        });
+    }
+    let r = r?;
     ctx.remove_when_done(path);
     Ok((r, n, count.into_inner()))
 }

@@ -194,7 +194,7 @@ impl Analysis for WindowStage {
     fn compute(
         &self,
         todo: &[usize],
-        on: OnUnit<'_, Self::Unit>,
+        on: &OnUnit<'_, Self::Unit>,
         progress: &dyn Progress,
     ) -> Vec<Self::Unit> {
         let designs = self.designs();
@@ -203,11 +203,14 @@ impl Analysis for WindowStage {
             .par_iter()
             .enumerate()
             .with_max_len(1)
-            .map(|(k, &i)| {
+            .filter_map(|(k, &i)| {
+                if on.stopped() {
+                    return None;
+                }
                 let p = design_points(&self.study.case, &self.spec.space, &designs[i]);
                 progress.tick();
-                on(k, &p);
-                p
+                on.done(k, &p);
+                Some(p)
             })
             .collect();
         progress.end();
