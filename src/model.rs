@@ -24,6 +24,12 @@ use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
+/// Names of the ten states in order (time-history columns, `[initial]
+/// state`): positions in units of b, `d` for the rate per tau.
+pub const STATE_NAMES: [&str; 10] = [
+    "X", "Y1", "Z1", "Y2", "Z2", "dX", "dY1", "dZ1", "dY2", "dZ2",
+];
+
 /// Number of first-order states of the reduced gear model.
 pub const DIM: usize = 10;
 

@@ -26,6 +26,7 @@ pub mod robust;
 pub mod search;
 pub mod spec;
 
+use crate::analysis::InitialState;
 use crate::classify::MotionClass;
 use crate::grid::linspace;
 use crate::study::{Case, Knob, KnobError};
@@ -429,7 +430,7 @@ fn sweep_design(
     match design_case(case, space, d) {
         Ok(c) => {
             let mut model = GearSweep::new(&c, Knob::Rpm);
-            model.kick = kick;
+            model.start = InitialState::kicked(kick);
             run_path(&model, &speeds(d.rpm_lo, d.rpm_hi, n), Start::Fresh, &|| {})
         }
         Err(e) => vec![Err(PointFailure::Value(e)); n],

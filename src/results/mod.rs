@@ -30,7 +30,7 @@ pub mod runup;
 pub mod shard;
 pub mod sweep;
 
-use crate::analysis::SolverSettings;
+use crate::analysis::{InitialState, SolverSettings};
 use crate::classify::ClassifySettings;
 use crate::model::{Groups, Physical};
 use crate::plot::{write_figure, Figure};
@@ -395,6 +395,46 @@ pub struct ParameterRecord {
     /// model, tolerances, backlash), when the study has one.
     #[serde(default)]
     pub gear: Option<crate::geometry::GearReport>,
+    /// The start of simulate and of a sweep's first point (`[initial]`).
+    #[serde(default)]
+    pub initial: InitialRecord,
+}
+
+/// The `[initial]` start as run: `kind` is `equilibrium`, `kick` (the
+/// static equilibrium with `kick_dx` added to X') or `state` (the ten
+/// states, positions in units of b, rates per tau).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct InitialRecord {
+    /// `equilibrium`, `kick` or `state`.
+    pub kind: String,
+    /// The kick added to X' (dimensionless), for `kick`.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub kick_dx: Option<f64>,
+    /// The state, for `state`.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub state: Option<Vec<f64>>,
+}
+
+impl Default for InitialRecord {
+    fn default() -> Self {
+        Self::of(&InitialState::Equilibrium)
+    }
+}
+
+impl InitialRecord {
+    /// The record of a start.
+    pub fn of(s: &InitialState) -> Self {
+        let (kind, kick_dx, state) = match s {
+            InitialState::Equilibrium => ("equilibrium", None, None),
+            InitialState::Kicked(k) => ("kick", Some(*k), None),
+            InitialState::State(x) => ("state", None, Some(x.iter().copied().collect())),
+        };
+        Self {
+            kind: kind.into(),
+            kick_dx,
+            state,
+        }
+    }
 }
 
 impl ParameterRecord {
@@ -411,6 +451,7 @@ impl ParameterRecord {
             classify: c.classify,
             gearchaos_version: env!("CARGO_PKG_VERSION").to_string(),
             gear: study.gear.as_deref().cloned(),
+            initial: InitialRecord::of(&c.initial),
         }
     }
 }

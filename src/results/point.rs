@@ -16,6 +16,7 @@ use crate::analysis::{
 };
 use crate::classify::MotionClass;
 use crate::grid::finite;
+use crate::model::STATE_NAMES;
 use crate::model::{GearSystem, Modes};
 use crate::ode::OdeSystem;
 use crate::plot::{Figure, Mark, Panel, Series, PALETTE};
@@ -218,10 +219,6 @@ impl PointSummary {
         s
     }
 }
-
-const STATE_NAMES: [&str; 10] = [
-    "X", "Y1", "Z1", "Y2", "Z2", "dX", "dY1", "dZ1", "dY2", "dZ2",
-];
 
 /// Writes every result file of one operating point into `dir`.
 pub fn write_point(

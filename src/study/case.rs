@@ -11,7 +11,7 @@
 //! [`Knob`]: super::keys::Knob
 
 use super::limits::{OMEGA_MAX, OMEGA_MIN};
-use crate::analysis::SolverSettings;
+use crate::analysis::{InitialState, SolverSettings};
 use crate::classify::ClassifySettings;
 use crate::model::{Groups, Physical, Scale};
 
@@ -294,6 +294,9 @@ pub struct Case {
     pub groups: Groups,
     /// Mesh frequency ratio Omega (derived from the speed).
     pub omega: f64,
+    /// Where simulate and the first point of a sweep start (`[initial]`;
+    /// every point of a fresh sweep).
+    pub initial: InitialState,
 }
 
 impl Case {
@@ -316,6 +319,7 @@ impl Case {
             physical: None,
             groups,
             omega: f64::NAN,
+            initial: InitialState::Equilibrium,
         };
         c.derive()?;
         Ok(c)

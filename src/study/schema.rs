@@ -24,6 +24,7 @@ pub(crate) struct RawStudy {
     pub load: Option<RawLoad>,
     pub dimensionless: Option<RawDimensionless>,
     pub operating: Option<RawOperating>,
+    pub initial: Option<RawInitial>,
     pub solver: Option<RawSolver>,
     pub classify: Option<RawClassify>,
 }
@@ -47,6 +48,7 @@ pub const STUDY_FIELDS: &[&str] = &[
     "load",
     "dimensionless",
     "operating",
+    "initial",
     "solver",
     "classify",
 ];
@@ -206,6 +208,18 @@ pub(crate) struct RawDimensionless {
 pub(crate) struct RawOperating {
     pub omega: Option<f64>,
     pub pinion_speed_rpm: Option<f64>,
+}
+
+/// `[initial]`: where simulate and the first point of a sweep start.
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawInitial {
+    /// The state, one value per state variable (units of b; rates per tau).
+    pub state: Option<Vec<f64>>,
+    /// The static equilibrium with this added to X' (dimensionless).
+    pub kick_dx: Option<f64>,
+    /// The static equilibrium (the default).
+    pub equilibrium: Option<bool>,
 }
 
 #[derive(Debug, Deserialize, Default)]

@@ -11,10 +11,10 @@ use super::document::Document;
 use super::error::{ErrorKind, StudyError};
 use super::keys::def;
 use super::schema::{
-    RawBearings, RawClassify, RawDimensionless, RawGear, RawGeometry, RawMesh, RawOperating,
-    RawSolver, RawStudy,
+    RawBearings, RawClassify, RawDimensionless, RawGear, RawGeometry, RawInitial, RawMesh,
+    RawOperating, RawSolver, RawStudy,
 };
-use crate::analysis::SolverSettings;
+use crate::analysis::{InitialState, SolverSettings};
 use crate::classify::ClassifySettings;
 use crate::geometry::{
     BacklashSpec, Drawing, GearReport, Hand, Material, PairInput, Rack, Thermal,
@@ -145,7 +145,81 @@ pub(crate) fn case(ctx: &mut Ctx<'_>, raw: &RawStudy) -> Result<Case, StudyError
     let speed = speed(ctx, raw.operating.as_ref())?;
     let solver = solver(ctx, raw.solver.as_ref())?;
     let classify = classify(ctx, raw.classify.as_ref())?;
-    Case::new(pair, speed, solver, classify).map_err(|e| ctx.invalid(blamed(ctx, e.key), e.message))
+    let initial = initial(ctx, raw.initial.as_ref())?;
+    let mut case = Case::new(pair, speed, solver, classify)
+        .map_err(|e| ctx.invalid(blamed(ctx, e.key), e.message))?;
+    case.initial = initial;
+    Ok(case)
+}
+
+/// Largest magnitude of a stated initial state variable (units of b, or
+/// dimensionless rates): far beyond any motion the model describes.
+const INITIAL_STATE_MAX: f64 = 1e6;
+
+/// `[initial]`: at most one of `state`, `kick_dx`, `equilibrium = true`.
+fn initial(ctx: &Ctx<'_>, raw: Option<&RawInitial>) -> Result<InitialState, StudyError> {
+    let Some(r) = raw else {
+        return Ok(InitialState::Equilibrium);
+    };
+    let given: Vec<&str> = [
+        ("initial.state", r.state.is_some()),
+        ("initial.kick_dx", r.kick_dx.is_some()),
+        ("initial.equilibrium", r.equilibrium.is_some()),
+    ]
+    .iter()
+    .filter(|(_, g)| *g)
+    .map(|(k, _)| *k)
+    .collect();
+    if given.len() > 1 {
+        return Err(ctx.invalid(
+            given[1],
+            format!(
+                "[initial] gives one start: `state`, `kick_dx` or `equilibrium = true`, not {}",
+                given.join(" and ")
+            ),
+        ));
+    }
+    if let Some(k) = r.kick_dx {
+        return Ok(InitialState::kicked(ctx.real("initial.kick_dx", k)?));
+    }
+    if let Some(v) = &r.state {
+        let names = crate::model::STATE_NAMES;
+        if v.len() != names.len() {
+            return Err(ctx.invalid(
+                "initial.state",
+                format!(
+                    "{} values given; accepted: exactly {} ({}), positions in units of the half backlash b, rates per tau",
+                    v.len(),
+                    names.len(),
+                    names.join(", ")
+                ),
+            ));
+        }
+        if let Some((i, x)) = v
+            .iter()
+            .enumerate()
+            .find(|(_, x)| !(x.is_finite() && x.abs() <= INITIAL_STATE_MAX))
+        {
+            return Err(ctx.invalid(
+                "initial.state",
+                format!(
+                    "value {} ({}) is {x}; accepted: finite, -{INITIAL_STATE_MAX:e} <= value <= {INITIAL_STATE_MAX:e}",
+                    i + 1,
+                    names[i]
+                ),
+            ));
+        }
+        return Ok(InitialState::State(
+            crate::model::GearState::from_column_slice(v),
+        ));
+    }
+    match r.equilibrium {
+        Some(false) => Err(ctx.invalid(
+            "initial.equilibrium",
+            "`equilibrium = false` gives no start; accepted: `equilibrium = true`, or `state = [...]` or `kick_dx` instead",
+        )),
+        _ => Ok(InitialState::Equilibrium),
+    }
 }
 
 /// The input to blame for a derived quantity out of range: the first of

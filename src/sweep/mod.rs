@@ -194,18 +194,19 @@ pub struct GearSweep<'a> {
     pub case: &'a Case,
     /// Swept parameter.
     pub knob: Knob,
-    /// Default start: the static equilibrium with this added to X' (0: the
-    /// equilibrium itself).
-    pub kick: f64,
+    /// Start of a point without a handed-over state (the first of a
+    /// continued sweep, every point of a fresh one): the case's `[initial]`.
+    pub start: InitialState,
 }
 
 impl<'a> GearSweep<'a> {
-    /// The family of `case` along `knob`, started at equilibrium.
+    /// The family of `case` along `knob`, started at the case's initial
+    /// state.
     pub fn new(case: &'a Case, knob: Knob) -> Self {
         Self {
             case,
             knob,
-            kick: 0.0,
+            start: case.initial,
         }
     }
 }
@@ -278,7 +279,7 @@ impl Parametric<10> for GearSweep<'_> {
         let c = self.knob.apply(self.case, value)?;
         let init = match x0 {
             Some(x) => InitialState::State(from_physical(x, c.groups.scale.as_ref())),
-            None => InitialState::kicked(self.kick),
+            None => self.start,
         };
         sweep_point(&c, value, &init)
     }

@@ -70,7 +70,7 @@ pub struct Simulate {
 /// Simulates the study's operating point into `out`.
 pub fn simulate(study: &Study, out: &Path) -> Result<PointSummary, Error> {
     let c = &study.case;
-    let init = crate::analysis::InitialState::Equilibrium;
+    let init = c.initial;
     let r = crate::analysis::analyse(&c.groups, c.omega, &init, &c.solver, &c.classify, true)
         .map_err(|e| Error::Dynamics {
             file: study.file.clone(),

@@ -139,7 +139,11 @@ fn scenario_runs(
     continuation: Continuation,
     seed: u64,
 ) -> (Vec<Vec<PointOutcome>>, usize) {
-    let model = GearSweep::new(case, Knob::Rpm);
+    // The robust starts are the spec's own (not the study's `[initial]`).
+    let model = GearSweep {
+        start: InitialState::Equilibrium,
+        ..GearSweep::new(case, Knob::Rpm)
+    };
     let needs_eq = jobs.contains(&StartJob::Kick(0.0)) || continuation == Continuation::Neighbour;
     let eq = needs_eq.then(|| fresh(grid, |_, v| model.analyse(v, None)));
     let mut analyses = eq.as_ref().map_or(0, Vec::len);
@@ -173,7 +177,7 @@ fn scenario_runs(
                     let m = GearSweep {
                         case,
                         knob: Knob::Rpm,
-                        kick: *k,
+                        start: InitialState::kicked(*k),
                     };
                     fresh(grid, |_, v| m.analyse(v, None))
                 }

@@ -3,6 +3,7 @@
 //! quantities and alternative units).
 
 use super::{Knob, KnobError};
+use crate::analysis::InitialState;
 use crate::study::case::{Backlash, Case, Load, Pair, Phase, Speed};
 
 /// Which field of a [`Case`] a key sets.
@@ -37,6 +38,7 @@ pub enum Field {
     TangentialForce,
     Omega,
     PinionSpeedRpm,
+    KickDx,
     DimCc,
     DimCs,
     DimPressureAngle,
@@ -92,6 +94,7 @@ pub(super) fn set(c: &mut Case, knob: &Knob, v: f64) -> Result<(), KnobError> {
             }
             c.speed = Speed::Rpm(v)
         }
+        Field::KickDx => c.initial = InitialState::kicked(v),
         Field::MinStepsPerPeriod => c.solver.min_steps_per_period = v as usize,
         Field::StepsPerMode => c.solver.steps_per_mode = v as usize,
         Field::TransientMin => c.solver.transient_periods_min = v as usize,
@@ -186,6 +189,10 @@ pub(super) fn get(c: &Case, knob: &Knob) -> Option<f64> {
         Field::PinionSpeedRpm => match c.speed {
             Speed::Rpm(r) => r,
             Speed::Omega(w) => w * per?,
+        },
+        Field::KickDx => match c.initial {
+            InitialState::Kicked(k) => k,
+            _ => 0.0,
         },
         Field::MinStepsPerPeriod => c.solver.min_steps_per_period as f64,
         Field::StepsPerMode => c.solver.steps_per_mode as f64,

@@ -1,5 +1,5 @@
-//! The keys any study has: the operating point (`[operating]`) and the
-//! run settings (`[solver]`, `[classify]`).
+//! The keys any study has: the operating point (`[operating]`), the start
+//! (`[initial]`) and the run settings (`[solver]`, `[classify]`).
 
 use super::{Family, Field, KeyDef, Range};
 use crate::study::limits::{OMEGA_MAX, OMEGA_MIN};
@@ -18,6 +18,13 @@ pub(super) const OPERATING: &[KeyDef] = &[
         "pinion speed (rpm)",
         Range::open_closed(0.0, 1e7),
         Field::PinionSpeedRpm,
+        Any
+    ),
+    key!(
+        "initial.kick_dx",
+        "kick added to X' at the static equilibrium (dimensionless)",
+        Range::closed(-1e3, 1e3),
+        Field::KickDx,
         Any
     ),
 ];
