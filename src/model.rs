@@ -14,7 +14,10 @@
 //!
 //! The normal mesh deflection `Delta = cc (X + Y1 - Y2) + cs (Z1 - Z2) - E(tau)`
 //! enters the backlash function `g`; the two switching functions are
-//! `Delta - 1` and `Delta + 1`. Mesh damping acts always, as the seed writes it.
+//! `Delta - 1` and `Delta + 1`. Mesh damping acts always, as the seed writes it
+//! (`MeshDamping::Always`), or only in contact (`MeshDamping::Contact`: the
+//! field jumps at a switch and [`GearSystem`]'s saltation matrix carries the
+//! tangent across).
 //!
 //! `R_i` are the seed's "base circle radii"; they equal the pitch radii
 //! `m_n z_i / (2 cos beta)`, so the code calls them `mesh_radius`.
@@ -35,6 +38,20 @@ pub const DIM: usize = 10;
 
 /// Gear-model state.
 pub type GearState = State<DIM>;
+
+/// Where the mesh damping `2 zeta_m Delta'` acts (`mesh.damping`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MeshDamping {
+    /// Always, in the gap too: the seed's equations (MODEL.md) as written;
+    /// the vector field is continuous across the switches.
+    #[default]
+    Always,
+    /// Only with the teeth in contact (`|Delta| > 1`, as the contact
+    /// stiffness): the field jumps at a switch by the damping force, and
+    /// the saltation matrix carries the tangent across it.
+    Contact,
+}
 
 /// Validated physical parameters of a helical gear pair (SI units).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -67,6 +84,9 @@ pub struct Physical {
     pub half_backlash_m: f64,
     /// Mesh damping ratio zeta_m (the seed's zeta_g).
     pub mesh_damping_ratio: f64,
+    /// Where the mesh damping acts.
+    #[serde(default)]
+    pub mesh_damping: MeshDamping,
     /// Mean static transmission error e_0, m.
     pub te_mean_m: f64,
     /// Static transmission error amplitude e_a, m.
@@ -133,6 +153,9 @@ pub struct Groups {
     pub zeta_b: [f64; 4],
     /// Mesh damping ratio zeta_m.
     pub zeta_m: f64,
+    /// Where the mesh damping acts.
+    #[serde(default)]
+    pub mesh_damping: MeshDamping,
     /// Dimensionless load F_m = F_T / (k_m b).
     pub f_m: f64,
     /// Dimensionless mean transmission error e_0 / b.
@@ -194,6 +217,7 @@ impl Physical {
             ],
             zeta_b: [z1y, z1z, z2y, z2z],
             zeta_m: self.mesh_damping_ratio,
+            mesh_damping: self.mesh_damping,
             f_m: self.tangential_force_n / (self.mesh_stiffness_n_m * b),
             e_0: self.te_mean_m / b,
             e_a: self.te_amplitude_m / b,
@@ -275,6 +299,8 @@ pub struct GearSystem {
     two_zeta_r: [f64; 4],
     r2: [f64; 4],
     two_zeta_m: f64,
+    /// Mesh damping in the gap too (`MeshDamping::Always`).
+    damps_gap: bool,
 }
 
 impl GearSystem {
@@ -288,6 +314,7 @@ impl GearSystem {
             two_zeta_r,
             r2,
             two_zeta_m: 2.0 * groups.zeta_m,
+            damps_gap: groups.mesh_damping == MeshDamping::Always,
         }
     }
 
@@ -323,7 +350,51 @@ impl GearSystem {
     /// Dimensionless normal mesh force P = F_n / (k_m b).
     #[inline(always)]
     pub fn mesh_force(&self, f: &MeshForcing, x: &GearState) -> f64 {
-        f.kappa * gap(self.deflection(f, x)) + self.two_zeta_m * self.deflection_rate(f, x)
+        let d = self.deflection(f, x);
+        f.kappa * gap(d) + self.damping(gap_slope(d) > 0.0) * self.deflection_rate(f, x)
+    }
+
+    /// The mesh damping coefficient `2 zeta_m` in contact (`contact`) or in
+    /// the gap (zero there with `MeshDamping::Contact`).
+    #[inline(always)]
+    fn damping(&self, contact: bool) -> f64 {
+        if contact || self.damps_gap {
+            self.two_zeta_m
+        } else {
+            0.0
+        }
+    }
+
+    /// The field with the mesh force `p` (dimensionless) given.
+    #[inline(always)]
+    fn rhs_with_force(&self, x: &GearState, p: f64) -> GearState {
+        let g = &self.groups;
+        let (tz, r2) = (&self.two_zeta_r, &self.r2);
+        SVector::from([
+            x[5],
+            x[6],
+            x[7],
+            x[8],
+            x[9],
+            g.f_m - g.cc * p,
+            -tz[0] * x[6] - r2[0] * x[1] - g.mu[0] * g.cc * p,
+            -tz[1] * x[7] - r2[1] * x[2] - g.mu[0] * g.cs * p,
+            -tz[2] * x[8] - r2[2] * x[3] + g.mu[1] * g.cc * p,
+            -tz[3] * x[9] - r2[3] * x[4] + g.mu[1] * g.cs * p,
+        ])
+    }
+
+    /// Where the mesh damping acts.
+    pub fn mesh_damping(&self) -> MeshDamping {
+        self.groups.mesh_damping
+    }
+
+    /// The damping force `2 zeta_m Delta'` that acts (zero in the gap with
+    /// `MeshDamping::Contact`), dimensionless.
+    #[inline(always)]
+    pub fn damping_force(&self, f: &MeshForcing, x: &GearState) -> f64 {
+        let d = self.deflection(f, x);
+        self.damping(gap_slope(d) > 0.0) * self.deflection_rate(f, x)
     }
 
     /// Contact state at `(f, x)` ([`gap_slope`]'s convention at the
@@ -379,13 +450,14 @@ impl GearSystem {
         self.jacobian(&f, &x)
     }
 
-    /// `(df/dx) v` with the mesh stiffness slope `slope` (`kappa g'`).
+    /// `(df/dx) v` with the mesh stiffness slope `slope` (`kappa g'`) and
+    /// the damping coefficient `damp` acting.
     #[inline(always)]
-    fn jvp_slope(&self, slope: f64, v: &GearState) -> GearState {
+    fn jvp_slope(&self, slope: f64, damp: f64, v: &GearState) -> GearState {
         let g = &self.groups;
         let dd = g.cc * (v[0] + v[1] - v[3]) + g.cs * (v[2] - v[4]);
         let ddr = g.cc * (v[5] + v[6] - v[8]) + g.cs * (v[7] - v[9]);
-        let dp = slope * dd + self.two_zeta_m * ddr;
+        let dp = slope * dd + damp * ddr;
         let (tz, r2) = (&self.two_zeta_r, &self.r2);
         SVector::from([
             v[5],
@@ -401,8 +473,14 @@ impl GearSystem {
         ])
     }
 
-    /// `(df/dx) M` with the slope `slope`, column by column.
-    fn jmp_slope(&self, slope: f64, m: &SMatrix<f64, DIM, DIM>) -> SMatrix<f64, DIM, DIM> {
+    /// `(df/dx) M` with the slope `slope` and damping `damp`, column by
+    /// column.
+    fn jmp_slope(
+        &self,
+        slope: f64,
+        damp: f64,
+        m: &SMatrix<f64, DIM, DIM>,
+    ) -> SMatrix<f64, DIM, DIM> {
         let g = &self.groups;
         let (tz, r2) = (&self.two_zeta_r, &self.r2);
         let mut out = SMatrix::<f64, DIM, DIM>::zeros();
@@ -410,7 +488,7 @@ impl GearSystem {
             let v = m.column(c);
             let dd = g.cc * (v[0] + v[1] - v[3]) + g.cs * (v[2] - v[4]);
             let ddr = g.cc * (v[5] + v[6] - v[8]) + g.cs * (v[7] - v[9]);
-            let dp = slope * dd + self.two_zeta_m * ddr;
+            let dp = slope * dd + damp * ddr;
             let mut o = out.column_mut(c);
             o[0] = v[5];
             o[1] = v[6];
@@ -479,21 +557,59 @@ impl OdeSystem<DIM> for GearSystem {
 
     #[inline(always)]
     fn rhs(&self, f: &MeshForcing, x: &GearState) -> GearState {
+        self.rhs_with_force(x, self.mesh_force(f, x))
+    }
+
+    /// With contact-only damping the field jumps at a switch: every stage of
+    /// a step takes the damping of the step start's sides (the smooth
+    /// extension of that side's field), the stiffness term is continuous.
+    #[inline(always)]
+    fn rhs_on(&self, f: &MeshForcing, x: &GearState, sides: u32) -> GearState {
+        if self.damps_gap {
+            return self.rhs(f, x);
+        }
+        let p = f.kappa * gap(self.deflection(f, x))
+            + self.damping(in_contact(sides)) * self.deflection_rate(f, x);
+        self.rhs_with_force(x, p)
+    }
+
+    /// The jump of the field across switch `i` with contact-only damping:
+    /// `S = I + (f_after - f_before) grad(s)^T / (grad(s) . f_before + ds/dtau)`.
+    /// The field changes only by the damping force along `u` (the columns
+    /// the mesh force enters), `f_after - f_before = u 2 zeta_m Delta'
+    /// (c_a - c_b)` with `c` 1 in contact, and the denominator is `Delta'`
+    /// itself, so `S = I + 2 zeta_m (c_a - c_b) u grad(Delta)^T`, regular
+    /// even at grazing.
+    fn saltation(
+        &self,
+        i: usize,
+        _f: &MeshForcing,
+        _x: &GearState,
+        from_positive: bool,
+    ) -> Option<SMatrix<f64, DIM, DIM>> {
+        if self.damps_gap {
+            return None;
+        }
+        // Switch 0 (Delta - 1): positive side drive contact. Switch 1
+        // (Delta + 1): positive side the gap.
+        let before_contact = (i == 0) == from_positive;
+        let dc = if before_contact { -1.0 } else { 1.0 };
         let g = &self.groups;
-        let p = self.mesh_force(f, x);
-        let (tz, r2) = (&self.two_zeta_r, &self.r2);
-        SVector::from([
-            x[5],
-            x[6],
-            x[7],
-            x[8],
-            x[9],
-            g.f_m - g.cc * p,
-            -tz[0] * x[6] - r2[0] * x[1] - g.mu[0] * g.cc * p,
-            -tz[1] * x[7] - r2[1] * x[2] - g.mu[0] * g.cs * p,
-            -tz[2] * x[8] - r2[2] * x[3] + g.mu[1] * g.cc * p,
-            -tz[3] * x[9] - r2[3] * x[4] + g.mu[1] * g.cs * p,
-        ])
+        let u = SVector::<f64, DIM>::from([
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            -g.cc,
+            -g.mu[0] * g.cc,
+            -g.mu[0] * g.cs,
+            g.mu[1] * g.cc,
+            g.mu[1] * g.cs,
+        ]);
+        let n =
+            SVector::<f64, DIM>::from([g.cc, g.cc, g.cs, -g.cc, -g.cs, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        Some(SMatrix::<f64, DIM, DIM>::identity() + (self.two_zeta_m * dc) * u * n.transpose())
     }
 
     fn jacobian(&self, f: &MeshForcing, x: &GearState) -> SMatrix<f64, DIM, DIM> {
@@ -507,7 +623,8 @@ impl OdeSystem<DIM> for GearSystem {
 
     #[inline(always)]
     fn jvp(&self, f: &MeshForcing, x: &GearState, v: &GearState) -> GearState {
-        self.jvp_slope(f.kappa * gap_slope(self.deflection(f, x)), v)
+        let c = gap_slope(self.deflection(f, x));
+        self.jvp_slope(f.kappa * c, self.damping(c > 0.0), v)
     }
 
     /// All ten directions at once: the contact slope is computed once.
@@ -517,7 +634,8 @@ impl OdeSystem<DIM> for GearSystem {
         x: &GearState,
         m: &SMatrix<f64, DIM, DIM>,
     ) -> SMatrix<f64, DIM, DIM> {
-        self.jmp_slope(f.kappa * gap_slope(self.deflection(f, x)), m)
+        let c = gap_slope(self.deflection(f, x));
+        self.jmp_slope(f.kappa * c, self.damping(c > 0.0), m)
     }
 
     /// The contact slope of the step start's sides, not of the stage's
@@ -525,7 +643,8 @@ impl OdeSystem<DIM> for GearSystem {
     /// it, where the other side's stiffness would enter the tangent.
     #[inline(always)]
     fn jvp_on(&self, f: &MeshForcing, _x: &GearState, v: &GearState, sides: u32) -> GearState {
-        self.jvp_slope(if in_contact(sides) { f.kappa } else { 0.0 }, v)
+        let c = in_contact(sides);
+        self.jvp_slope(if c { f.kappa } else { 0.0 }, self.damping(c), v)
     }
 
     /// See [`GearSystem::jvp_on`].
@@ -536,7 +655,8 @@ impl OdeSystem<DIM> for GearSystem {
         m: &SMatrix<f64, DIM, DIM>,
         sides: u32,
     ) -> SMatrix<f64, DIM, DIM> {
-        self.jmp_slope(if in_contact(sides) { f.kappa } else { 0.0 }, m)
+        let c = in_contact(sides);
+        self.jmp_slope(if c { f.kappa } else { 0.0 }, self.damping(c), m)
     }
 
     fn num_switches(&self) -> usize {

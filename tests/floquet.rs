@@ -185,7 +185,20 @@ fn seed_orbit_checks(omega: f64, n: usize) {
 /// finite-difference monodromy at 256 and at 1024 steps per period.
 #[test]
 fn impacting_orbit_monodromy_is_exact_across_switches() {
-    let g = seed(&[]).case.groups;
+    impacting_orbit_check(&[]);
+}
+
+/// The same orbit with the mesh damping acting only in contact
+/// (`mesh.damping = "contact"`): the field jumps by the damping force at
+/// every switch and the monodromy needs the saltation matrix; every
+/// multiplier within 1e-6 of finite differences of the state-only map.
+#[test]
+fn contact_only_damping_monodromy_carries_the_saltation_matrix() {
+    impacting_orbit_check(&["mesh.damping=contact"]);
+}
+
+fn impacting_orbit_check(sets: &[&str]) {
+    let g = seed(sets).case.groups;
     let omega = 0.6;
     let sys = GearSystem::new(&g, omega);
     let t = 2.0 * PI / omega;

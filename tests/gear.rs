@@ -276,3 +276,59 @@ fn public_types_are_thread_safe() {
     assert_send_sync_clone::<gearchaos::analysis::PointResult>();
     assert_send_sync_clone::<SolverSettings>();
 }
+
+/// The gap-damping share (largest damping force with the teeth apart over
+/// the static tooth force): the seed's always-acting mesh damping reaches
+/// 41 % on the impacting orbit at Omega 0.6 (issue 22's review: 41 %), and
+/// nothing with `mesh.damping = "contact"`, whose contact force is then
+/// the only mesh force in the gap.
+#[test]
+fn gap_damping_share_is_measured_and_vanishes_with_contact_only_damping() {
+    let share = |sets: &[&str]| {
+        let mut all = vec!["operating.omega=0.6", "initial.kick_dx=-1.5"];
+        all.extend_from_slice(sets);
+        let s = seed(&all);
+        let c = &s.case;
+        let p = gearchaos::analysis::analyse(
+            &c.groups,
+            c.omega,
+            &c.initial,
+            &c.solver,
+            &c.classify,
+            false,
+        )
+        .unwrap();
+        assert!(p.load.contact_loss_fraction > 0.2, "{:?}", p.load);
+        p.load.gap_damping_share
+    };
+    let always = share(&[]);
+    assert!((0.40..0.42).contains(&always), "{always}");
+    assert_eq!(share(&["mesh.damping=contact"]), 0.0);
+}
+
+/// With contact-only damping the mesh force in the gap is zero: the field
+/// there is the free flight's, and the field of the step start's sides is
+/// what a stage just past a switch takes (`rhs_on`).
+#[test]
+fn contact_only_damping_leaves_no_mesh_force_in_the_gap() {
+    let s = seed(&["mesh.damping=contact"]);
+    let sys = GearSystem::new(&s.case.groups, 0.6);
+    let f = sys.forcing(0.3);
+    let mut x = sys.static_equilibrium();
+    // Into the gap (Delta = 0) with a deflection rate.
+    let d = sys.deflection(&f, &x);
+    x[0] -= d / s.case.groups.cc;
+    x[5] = 0.7;
+    assert!(sys.deflection(&f, &x).abs() < 1e-12);
+    assert_eq!(sys.mesh_force(&f, &x), 0.0);
+    let always = seed(&[]);
+    let sys_a = GearSystem::new(&always.case.groups, 0.6);
+    let p = sys_a.mesh_force(&f, &x);
+    let expected = 2.0 * always.case.groups.zeta_m * sys_a.deflection_rate(&f, &x);
+    assert!((p - expected).abs() < 1e-15, "{p} vs {expected}");
+    // On the contact side's sides (bit 0 set: Delta - 1 > 0) the stage
+    // takes the damping even at a gap position.
+    let on_contact = sys.rhs_on(&f, &x, 0b11);
+    let free = sys.rhs(&f, &x);
+    assert!((on_contact[5] - free[5]).abs() > 1e-3);
+}

@@ -215,7 +215,7 @@ fn cli_sweep_round_trip() {
     let mut lines = pts.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "value,direction,omega,rpm,lle,lle_per_period,class,period,dynamic_factor,contact_loss_fraction,backside_contact_fraction,impact_regime,lle_method,stability_exponent,max_multiplier,grazing_margin,kv_iso"
+        "value,direction,omega,rpm,lle,lle_per_period,class,period,dynamic_factor,contact_loss_fraction,backside_contact_fraction,impact_regime,lle_method,stability_exponent,max_multiplier,grazing_margin,kv_iso,gap_damping_share"
     );
     assert_eq!(lines.clone().count(), 8);
     let bif = std::fs::read_to_string(out.join("bifurcation.csv")).unwrap();
@@ -228,15 +228,16 @@ fn cli_sweep_round_trip() {
             .or_default() += 1;
     }
     // A periodic verdict by shooting records its orbit's n points, any
-    // other its record: 200 periods, or 400 or 800 after extensions.
+    // other its record: 200 periods, or 400 or 800 after extensions (and
+    // the re-check of a non-periodic verdict doubles the record once more).
     for l in lines {
         let c: Vec<&str> = l.split(',').collect();
-        assert_eq!(c.len(), 17, "{l}");
+        assert_eq!(c.len(), 18, "{l}");
         let n = rows[&(c[0].to_string(), c[1].to_string())];
         if c[12] == "floquet" {
             assert_eq!(n, c[7].parse::<usize>().unwrap(), "{l}");
         } else {
-            assert!([200, 400, 800].contains(&n), "{n} points: {l}");
+            assert!([200, 400, 800, 1600].contains(&n), "{n} points: {l}");
         }
     }
     let sum = std::fs::read_to_string(out.join("summary.json")).unwrap();

@@ -65,6 +65,11 @@ pub struct LoadStats {
     pub rms_contact_force: f64,
     /// Largest magnitude of the damping force `2 zeta_m Delta'`.
     pub max_damping_force: f64,
+    /// Largest magnitude of the damping force with the teeth apart (the
+    /// gap), over the static force: how much the seed's always-acting mesh
+    /// damping does in free flight (0 with `mesh.damping = "contact"`).
+    #[serde(default)]
+    pub gap_damping_share: f64,
     /// Static mesh force `F_m / cc`.
     pub static_force: f64,
     /// Fraction of time in contact loss (`|Delta| <= 1`).
@@ -90,6 +95,7 @@ pub(super) struct LoadAccumulator {
     max_contact: f64,
     contact2_dt: f64,
     max_damping: f64,
+    max_gap_damping: f64,
     time: f64,
     gap_time: f64,
     back_time: f64,
@@ -129,6 +135,9 @@ impl LoadAccumulator {
         self.max_contact = self.max_contact.max(pc);
         self.contact2_dt += pc * pc * h;
         self.max_damping = self.max_damping.max(pd.abs());
+        if c1 == Contact::Gap {
+            self.max_gap_damping = self.max_gap_damping.max(pd.abs());
+        }
         if self.last == Some(Contact::Gap) {
             match c1 {
                 Contact::Drive => self.drive_impacts += 1,
@@ -175,6 +184,7 @@ impl LoadAccumulator {
             max_contact_force: self.max_contact,
             rms_contact_force: frac(self.contact2_dt).sqrt(),
             max_damping_force: self.max_damping,
+            gap_damping_share: self.max_gap_damping / static_force,
             static_force,
             contact_loss_fraction: cl,
             backside_contact_fraction: bs,

@@ -8,7 +8,7 @@ use super::content::{
 };
 use super::format::{rpm, sig, signed};
 use super::render::{Block, Section};
-use super::{Findings, Part, ResultSet, DEFAULT_LOAD_LIMIT};
+use super::{Findings, Part, ResultSet, DEFAULT_LOAD_LIMIT, GAP_DAMPING_FLAG};
 use crate::optimise::Status;
 use crate::results::sweep::PointRow;
 use crate::sweep::{Direction, PointClass, RegimeInterval};
@@ -172,6 +172,25 @@ fn sweep_findings(set: &ResultSet, limit: f64) -> Vec<String> {
         }
     }
     out.extend(kv_findings(points, gap));
+    let worst = points
+        .iter()
+        .filter_map(|r| r.point.gap_damping_share.map(|s| (s, r.value)))
+        .max_by(|a, b| a.0.total_cmp(&b.0));
+    if let Some((share, at)) = worst.filter(|w| w.0 > GAP_DAMPING_FLAG) {
+        let n = points
+            .iter()
+            .filter(|r| {
+                r.point
+                    .gap_damping_share
+                    .is_some_and(|s| s > GAP_DAMPING_FLAG)
+            })
+            .count();
+        out.push(gap_damping_text(
+            share,
+            &format!("{label} = {}", sig(at, 4)),
+            Some(n),
+        ));
+    }
     if let Some(h) = hysteresis(points, speed) {
         out.push(format!(
             "Run-up and run-down settle into different motions over {} of the {what} points: coexisting attractors, so the history of the operation matters there{}.",
@@ -393,10 +412,29 @@ fn design_findings(set: &ResultSet) -> Vec<String> {
     out
 }
 
+/// The flag of mesh damping acting in the gap (module constant
+/// [`GAP_DAMPING_FLAG`]).
+fn gap_damping_text(share: f64, at: &str, points: Option<usize>) -> String {
+    format!(
+        "Mesh damping acts with the teeth apart at up to {:.0} % of the static tooth force (at {at}{}), above {:.0} %: the seed's equations damp the free flight; check the verdicts with `mesh.damping = \"contact\"`.",
+        100.0 * share,
+        points.map_or(String::new(), |n| format!("; {n} points above the flag")),
+        100.0 * GAP_DAMPING_FLAG
+    )
+}
+
 fn point_findings(set: &ResultSet) -> Vec<String> {
     let Some(PointResults(p)) = set.get::<PointResults>() else {
         return vec![];
     };
+    let mut out = vec![];
+    if p.gap_damping_share > GAP_DAMPING_FLAG {
+        out.push(gap_damping_text(
+            p.gap_damping_share,
+            &format!("Omega = {:.3}", p.omega),
+            None,
+        ));
+    }
     let kv = p
         .kv_iso
         .map(|k| {
@@ -406,16 +444,20 @@ fn point_findings(set: &ResultSet) -> Vec<String> {
             )
         })
         .unwrap_or_default();
-    vec![format!(
-        "At Omega = {:.3}{}: {}, dynamic factor {:.2}{kv}, {}.",
-        p.omega,
-        p.rpm
-            .map(|r| format!(" ({} rpm)", rpm(r)))
-            .unwrap_or_default(),
-        p.class,
-        p.dynamic_factor,
-        p.impact_regime
-    )]
+    out.insert(
+        0,
+        format!(
+            "At Omega = {:.3}{}: {}, dynamic factor {:.2}{kv}, {}.",
+            p.omega,
+            p.rpm
+                .map(|r| format!(" ({} rpm)", rpm(r)))
+                .unwrap_or_default(),
+            p.class,
+            p.dynamic_factor,
+            p.impact_regime
+        ),
+    );
+    out
 }
 
 /// The findings section: every result set's findings (by its kind's

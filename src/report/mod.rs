@@ -56,6 +56,12 @@ pub const REPORT_MARK: &str = "<!-- written by gearchaos report -->";
 /// when no design study sets a limit.
 pub const DEFAULT_LOAD_LIMIT: f64 = 2.0;
 
+/// The findings flag mesh damping acting in the gap above this share of
+/// the static tooth force (`gap_damping_share`): there the seed's
+/// always-acting damping changes the free flight a contact-only model would
+/// show (`mesh.damping = "contact"`).
+pub const GAP_DAMPING_FLAG: f64 = 0.25;
+
 /// Findings of one result set: their rank among the report's findings
 /// (lower first: design answers, then speed sweeps, then the rest), the
 /// heading and the items.

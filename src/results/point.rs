@@ -71,6 +71,9 @@ pub struct PointSummary {
     pub max_damping_force_n: Option<f64>,
     /// Largest magnitude of the damping force / (k_m b).
     pub max_damping_force: f64,
+    /// Largest damping force with the teeth apart over the static force
+    /// (`mesh.damping = "always"` lets the damping act in the gap).
+    pub gap_damping_share: f64,
     /// How the LLE was obtained (`floquet`: the exact exponent of a stable
     /// periodic orbit; `benettin`: the average over the record).
     pub lle_method: LleMethod,
@@ -142,6 +145,7 @@ impl PointSummary {
             rms_contact_force: r.load.rms_contact_force,
             max_damping_force_n: force(r.load.max_damping_force),
             max_damping_force: r.load.max_damping_force,
+            gap_damping_share: r.load.gap_damping_share,
             lle_method: r.lle_method,
             floquet: r.orbit.clone(),
             grazing_margin: r.load.grazing_margin,

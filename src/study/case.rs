@@ -13,7 +13,7 @@
 use super::limits::{OMEGA_MAX, OMEGA_MIN};
 use crate::analysis::{InitialState, SolverSettings};
 use crate::classify::ClassifySettings;
-use crate::model::{Groups, Physical, Scale};
+use crate::model::{Groups, MeshDamping, Physical, Scale};
 
 /// Half backlash as stated: half in mm or total in um.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -104,6 +104,8 @@ pub struct GearInputs {
     pub backlash: Backlash,
     /// Mesh damping ratio.
     pub mesh_damping_ratio: f64,
+    /// Where the mesh damping acts (`mesh.damping`).
+    pub mesh_damping: MeshDamping,
     /// Mean transmission error, m.
     pub te_mean_m: f64,
     /// Transmission error amplitude, m.
@@ -158,6 +160,7 @@ impl GearInputs {
             stiffness_sin: self.stiffness_sin.clone(),
             half_backlash_m: self.backlash.half_m(),
             mesh_damping_ratio: self.mesh_damping_ratio,
+            mesh_damping: self.mesh_damping,
             te_mean_m: self.te_mean_m,
             te_amplitude_m: self.te_amplitude_m,
             te_phase_rad: self.te_phase.rad(),
@@ -190,6 +193,8 @@ pub struct DimInputs {
     pub zeta_bearing_each: [Option<f64>; 4],
     /// Mesh damping ratio.
     pub zeta_m: f64,
+    /// Where the mesh damping acts (`dimensionless.mesh_damping`).
+    pub mesh_damping: MeshDamping,
     /// Load F_m.
     pub f_m: f64,
     /// e_0 / b.
@@ -225,6 +230,7 @@ impl DimInputs {
                 self.zeta_bearing_each[i].unwrap_or(self.zeta_bearing_all)
             }),
             zeta_m: self.zeta_m,
+            mesh_damping: self.mesh_damping,
             f_m: self.f_m,
             e_0: self.e_0,
             e_a: self.e_a,

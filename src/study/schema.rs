@@ -139,6 +139,8 @@ pub(crate) struct RawMesh {
     pub half_backlash_mm: Option<f64>,
     pub total_backlash_um: Option<f64>,
     pub damping_ratio: Option<f64>,
+    /// Where the mesh damping acts: `"always"` (default) or `"contact"`.
+    pub damping: Option<crate::model::MeshDamping>,
 }
 
 #[derive(Debug, Deserialize, Default)]
@@ -191,6 +193,8 @@ pub(crate) struct RawDimensionless {
     pub zeta_2y: Option<f64>,
     pub zeta_2z: Option<f64>,
     pub zeta_m: f64,
+    /// Where the mesh damping acts: `"always"` (default) or `"contact"`.
+    pub mesh_damping: Option<crate::model::MeshDamping>,
     pub f_m: f64,
     pub e_0: Option<f64>,
     pub e_a: Option<f64>,

@@ -413,6 +413,7 @@ fn physical(
         half_backlash_mm: None,
         total_backlash_um: None,
         damping_ratio: None,
+        damping: None,
     };
     let mesh = match (raw.mesh.as_ref(), &drawn) {
         (Some(m), _) => m,
@@ -586,6 +587,7 @@ fn physical(
         stiffness_sin: sin,
         backlash,
         mesh_damping_ratio: zeta_m,
+        mesh_damping: mesh.damping.unwrap_or_default(),
         te_mean_m: te_mean * 1e-6,
         te_amplitude_m: te_amp * 1e-6,
         te_phase,
@@ -744,6 +746,7 @@ fn dimensionless(c: &mut Ctx<'_>, d: &RawDimensionless) -> Result<DimInputs, Stu
         zeta_bearing_all: zb_all,
         zeta_bearing_each: zb,
         zeta_m,
+        mesh_damping: d.mesh_damping.unwrap_or_default(),
         f_m,
         e_0,
         e_a,

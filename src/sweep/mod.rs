@@ -161,6 +161,9 @@ pub struct SweepPoint {
     pub contact_loss_fraction: f64,
     /// Fraction of time in back-side contact.
     pub backside_contact_fraction: f64,
+    /// Largest damping force with the teeth apart over the static force.
+    #[serde(default)]
+    pub gap_damping_share: f64,
     /// Impact regime.
     pub impact_regime: ImpactRegime,
     /// How the LLE was obtained.
@@ -258,6 +261,7 @@ pub fn sweep_point(case: &Case, value: f64, init: &InitialState) -> PointOutcome
         max_force_n: scale.map(|sc| r.load.max_force * sc.force_n()),
         contact_loss_fraction: r.load.contact_loss_fraction,
         backside_contact_fraction: r.load.backside_contact_fraction,
+        gap_damping_share: r.load.gap_damping_share,
         impact_regime: r.load.impact_regime,
         lle_method: r.lle_method,
         stability_exponent: r.orbit.as_ref().map(|o| o.floquet.exponent),

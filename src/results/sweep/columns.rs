@@ -43,9 +43,11 @@ pub struct PointColumns {
     /// ISO 6336-1 method B dynamic factor at the point's speed (studies
     /// with a `[gear]` drawing and an accuracy grade).
     pub kv_iso: Option<f64>,
+    /// Largest damping force in the gap over the static force.
+    pub gap_damping_share: Option<f64>,
 }
 
-pub(super) const POINT_HEADER: &str = "omega,rpm,lle,lle_per_period,class,period,dynamic_factor,contact_loss_fraction,backside_contact_fraction,impact_regime,lle_method,stability_exponent,max_multiplier,grazing_margin,kv_iso";
+pub(super) const POINT_HEADER: &str = "omega,rpm,lle,lle_per_period,class,period,dynamic_factor,contact_loss_fraction,backside_contact_fraction,impact_regime,lle_method,stability_exponent,max_multiplier,grazing_margin,kv_iso,gap_damping_share";
 
 impl PointColumns {
     /// The columns of a computed (or failed) point; `kv` gives the ISO
@@ -69,6 +71,7 @@ impl PointColumns {
                 max_multiplier: p.max_multiplier,
                 grazing_margin: p.grazing_margin,
                 kv_iso: kv_iso(p.rpm),
+                gap_damping_share: Some(p.gap_damping_share),
             },
             Err(_) => Self {
                 omega: None,
@@ -86,6 +89,7 @@ impl PointColumns {
                 max_multiplier: None,
                 grazing_margin: None,
                 kv_iso: None,
+                gap_damping_share: None,
             },
         }
     }
@@ -97,7 +101,7 @@ impl PointColumns {
             LleMethod::None => "none",
         };
         format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             cell(self.omega),
             cell(self.rpm),
             cell(self.lle),
@@ -114,7 +118,8 @@ impl PointColumns {
             cell(self.stability_exponent),
             cell(self.max_multiplier),
             cell(self.grazing_margin),
-            cell(self.kv_iso)
+            cell(self.kv_iso),
+            cell(self.gap_damping_share)
         )
     }
 
@@ -158,6 +163,7 @@ impl PointColumns {
             max_multiplier: parse_cell(f[12], "multiplier modulus")?,
             grazing_margin: parse_cell(f[13], "grazing margin")?,
             kv_iso: parse_cell(f[14], "K_v")?,
+            gap_damping_share: parse_cell(f[15], "gap damping share")?,
         })
     }
 }
