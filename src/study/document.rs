@@ -15,6 +15,85 @@ use std::path::{Path, PathBuf};
 /// Longest accepted `extends` chain.
 pub const MAX_EXTENDS_DEPTH: usize = 64;
 
+/// Largest accepted study file (the file given and every `extends` base):
+/// 4 MiB, far above any real study (the bundled ones are a few kB).
+pub const MAX_STUDY_BYTES: u64 = 4 * 1024 * 1024;
+
+/// The text of study file `path`: a regular file (a FIFO, device or folder
+/// is refused before it is opened, so nothing hangs or reads without end)
+/// of at most [`MAX_STUDY_BYTES`], read with a bounded reader, in UTF-8.
+pub fn read_study_file(path: &Path) -> Result<String, String> {
+    use std::io::Read as _;
+    let too_large = |n: u64| {
+        format!(
+            "`{}` has {n} bytes or more; accepted: a study file of at most {} MiB ({MAX_STUDY_BYTES} bytes)",
+            path.display(),
+            MAX_STUDY_BYTES / (1024 * 1024)
+        )
+    };
+    let not_regular = |m: &std::fs::Metadata| {
+        let ft = m.file_type();
+        let what = if ft.is_dir() {
+            "a folder"
+        } else if is_fifo(&ft) {
+            "a FIFO (named pipe)"
+        } else if is_device(&ft) {
+            "a device"
+        } else {
+            "not a regular file"
+        };
+        format!(
+            "`{}` is {what}; accepted: a regular file (a study is a TOML file of at most {} MiB)",
+            path.display(),
+            MAX_STUDY_BYTES / (1024 * 1024)
+        )
+    };
+    let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
+    if !meta.is_file() {
+        return Err(not_regular(&meta));
+    }
+    if meta.len() > MAX_STUDY_BYTES {
+        return Err(too_large(meta.len()));
+    }
+    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    // The path may have been replaced between the two looks: check the
+    // file opened, too.
+    let meta = file.metadata().map_err(|e| e.to_string())?;
+    if !meta.is_file() {
+        return Err(not_regular(&meta));
+    }
+    let mut bytes = Vec::new();
+    file.take(MAX_STUDY_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| e.to_string())?;
+    if bytes.len() as u64 > MAX_STUDY_BYTES {
+        return Err(too_large(bytes.len() as u64));
+    }
+    String::from_utf8(bytes).map_err(|_| "stream did not contain valid UTF-8".to_string())
+}
+
+#[cfg(unix)]
+fn is_fifo(ft: &std::fs::FileType) -> bool {
+    use std::os::unix::fs::FileTypeExt as _;
+    ft.is_fifo()
+}
+
+#[cfg(not(unix))]
+fn is_fifo(_: &std::fs::FileType) -> bool {
+    false
+}
+
+#[cfg(unix)]
+fn is_device(ft: &std::fs::FileType) -> bool {
+    use std::os::unix::fs::FileTypeExt as _;
+    ft.is_char_device() || ft.is_block_device()
+}
+
+#[cfg(not(unix))]
+fn is_device(_: &std::fs::FileType) -> bool {
+    false
+}
+
 /// Pairs of keys that give the same quantity; a study uses one of each.
 pub const ALTERNATES: [(&str, &str); 4] = [
     ("mesh.half_backlash_mm", "mesh.total_backlash_um"),
@@ -131,8 +210,8 @@ impl Document {
     /// Reads `path` and resolves its `extends` chain.
     pub fn load(path: &Path) -> Result<Document, StudyError> {
         let file = path.display().to_string();
-        let source = std::fs::read_to_string(path)
-            .map_err(|e| StudyError::of_file(&file, ErrorKind::Read(e.to_string())))?;
+        let source =
+            read_study_file(path).map_err(|e| StudyError::of_file(&file, ErrorKind::Read(e)))?;
         Self::from_source(&source, &file)
     }
 
@@ -371,8 +450,8 @@ fn resolve(source: &str, file: &str, chain: &mut Vec<PathBuf>) -> Result<Documen
             "more than {MAX_EXTENDS_DEPTH} levels of `extends`; accepted: at most {MAX_EXTENDS_DEPTH}"
         )));
     }
-    let base_source = std::fs::read_to_string(&base_path)
-        .map_err(|e| err(format!("cannot read `{base_file}`: {e}")))?;
+    let base_source =
+        read_study_file(&base_path).map_err(|e| err(format!("cannot read `{base_file}`: {e}")))?;
     chain.push(canon);
     let mut base = resolve(&base_source, &base_file, chain)?;
     chain.pop();
