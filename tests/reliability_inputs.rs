@@ -62,6 +62,13 @@ fn refused(o: &Output, parts: &[&str]) -> String {
     e
 }
 
+const FAST: [&str; 4] = [
+    "--set",
+    "solver.record_periods=16",
+    "--set",
+    "solver.transient_periods_max=40",
+];
+
 #[test]
 fn study_files_must_be_regular_files_below_the_size_limit() {
     let (t, s) = scratch();
@@ -111,4 +118,172 @@ fn study_files_must_be_regular_files_below_the_size_limit() {
     std::fs::write(s.join("fits.toml"), pad(4 * 1024 * 1024)).unwrap();
     let o = gearchaos(t.path(), &["params", "studies/fits.toml"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
+
+#[test]
+fn set_extends_is_refused_everywhere_with_one_message() {
+    let (t, _) = scratch();
+    let mut messages = vec![];
+    for args in [
+        &["params", "studies/seed.toml"][..],
+        &["simulate", "studies/seed.toml", "--out", "o/x"],
+        &["run", "studies/seed.toml", "--out", "o/x"],
+        &["sweep", "studies/seed-speed.toml", "--out", "o/x"],
+        &["map", "studies/seed-map.toml", "--out", "o/x"],
+        &["basins", "studies/seed.toml", "--out", "o/x"],
+        &[
+            "slurm",
+            "studies/seed-map.toml",
+            "--shards",
+            "2",
+            "--out",
+            "o/x",
+        ],
+    ] {
+        let mut a = args.to_vec();
+        a.extend(["--set", "extends=seed-geometry.toml"]);
+        let o = gearchaos(t.path(), &a);
+        let e = refused(
+            &o,
+            &["--set extends=seed-geometry.toml", "a study file's own key"],
+        );
+        messages.push(e);
+    }
+    assert!(messages.iter().all(|m| *m == messages[0]), "{messages:?}");
+    assert!(!t.path().join("o/x").exists());
+}
+
+#[test]
+fn set_analysis_kind_bogus_is_refused_as_run_refuses_it() {
+    let (t, _) = scratch();
+    let mut messages = vec![];
+    for args in [
+        &["run", "studies/seed.toml", "--out", "o/x"][..],
+        &["params", "studies/seed.toml"],
+        &["simulate", "studies/seed.toml", "--out", "o/x"],
+        &["basins", "studies/seed.toml", "--out", "o/x"],
+        &["map", "studies/seed-map.toml", "--out", "o/x"],
+    ] {
+        let mut a = args.to_vec();
+        a.extend(["--set", "analysis.kind=bogus"]);
+        let o = gearchaos(t.path(), &a);
+        messages.push(refused(
+            &o,
+            &["--set analysis.kind=bogus", "unknown variant `bogus`"],
+        ));
+    }
+    assert!(messages.iter().all(|m| *m == messages[0]), "{messages:?}");
+    let o = gearchaos(
+        t.path(),
+        &[
+            "params",
+            "studies/seed.toml",
+            "--set",
+            "analysis.kind=suite",
+        ],
+    );
+    refused(
+        &o,
+        &["--set analysis.kind=suite", "a suite is a file of its own"],
+    );
+    // A kind that exists is taken (the command sets its own after it).
+    let mut a = vec![
+        "simulate",
+        "studies/seed.toml",
+        "--set",
+        "analysis.kind=map",
+    ];
+    a.extend(FAST);
+    a.extend(["--out", "o/ok"]);
+    let o = gearchaos(t.path(), &a);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
+
+#[test]
+fn set_errors_about_their_own_key_name_the_set_option() {
+    let (t, s) = scratch();
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["params", "studies/seed.toml", "--set", "bogus.key=1"],
+            "--set bogus.key=1 (key `bogus`)",
+        ),
+        (
+            &[
+                "slurm",
+                "studies/seed-map.toml",
+                "--shards",
+                "2",
+                "--set",
+                "bogus.key=1",
+            ],
+            "--set bogus.key=1 (key `bogus`)",
+        ),
+        (
+            &[
+                "params",
+                "studies/seed-geometry.toml",
+                "--set",
+                "gear.thermal.gear_temperature_c=100",
+            ],
+            "--set gear.thermal.gear_temperature_c=100 (key `gear.thermal`)",
+        ),
+        (
+            &["simulate", "studies/seed.toml", "--set", "sweep.pointz=5"],
+            "--set sweep.pointz=5 (key `sweep.pointz`)",
+        ),
+        (
+            &["params", "studies/seed.toml", "--set", "map.x_points=many"],
+            "--set map.x_points=many (key `map.x_points`)",
+        ),
+        (
+            &["sweep", "studies/seed.toml", "--set", "sweep.points=5"],
+            "--set sweep.points=5 (key `sweep.param`)",
+        ),
+    ];
+    for (args, names) in cases {
+        let mut a = args.to_vec();
+        if a[0] != "params" {
+            a.extend(["--out", "o/x"]);
+        }
+        let o = gearchaos(t.path(), &a);
+        let e = refused(&o, &[names]);
+        assert!(!e.contains("studies/"), "blames the study file: {e}");
+    }
+    // The rule: a run validates in full the section it runs; any other
+    // section present is checked for its keys and their types only. So a
+    // simulate (or params) does not need a complete [sweep] ...
+    for cmd in ["simulate", "params"] {
+        let mut a = vec![cmd, "studies/seed.toml", "--set", "sweep.points=5"];
+        if cmd == "simulate" {
+            a.extend(FAST);
+            a.extend(["--out", "o/sim"]);
+        }
+        let o = gearchaos(t.path(), &a);
+        assert_eq!(o.status.code(), Some(0), "{cmd}: {}", stderr(&o));
+    }
+    // ... nor one in the file, out of range or incomplete, while a run of
+    // that section refuses it, at the file's line.
+    std::fs::write(
+        s.join("spare.toml"),
+        "extends = \"seed.toml\"\n[sweep]\npoints = -3\n",
+    )
+    .unwrap();
+    let mut a = vec!["simulate", "studies/spare.toml"];
+    a.extend(FAST);
+    a.extend(["--out", "o/spare"]);
+    let o = gearchaos(t.path(), &a);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = gearchaos(t.path(), &["sweep", "studies/spare.toml", "--out", "o/x"]);
+    refused(&o, &["studies/spare.toml", "sweep."]);
+    // A typo in a section the run does not run is still caught.
+    std::fs::write(
+        s.join("typo.toml"),
+        "extends = \"seed.toml\"\n[sweep]\npointz = 3\n",
+    )
+    .unwrap();
+    let o = gearchaos(t.path(), &["simulate", "studies/typo.toml", "--out", "o/x"]);
+    refused(&o, &["studies/typo.toml", "pointz", "unknown field"]);
+    let o = gearchaos(t.path(), &["params", "studies/typo.toml"]);
+    refused(&o, &["studies/typo.toml", "pointz", "unknown field"]);
+    assert!(!t.path().join("o/x").exists());
 }

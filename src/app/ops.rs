@@ -67,8 +67,9 @@ pub enum Loaded {
 }
 
 /// Loads `path` with `overrides` and validates everything it declares:
-/// the study, every analysis section present (so a typo fails before
-/// anything runs), and what its `analysis.kind` needs.
+/// the study, what its `analysis.kind` needs (that kind's section in full)
+/// and the keys and types of every other analysis section present (so a
+/// typo fails before anything runs; see [`kinds::check_sections`]).
 pub fn load(path: &Path, overrides: &[Override]) -> Result<Loaded, Error> {
     let doc = Document::load(path)?;
     if is_suite(&doc) {
@@ -96,6 +97,9 @@ fn load_study(args: &Args, options: Vec<Override>) -> Result<(Study, &'static Ki
         .study()
         .ok_or_else(|| Error::Input("no study file given".into()))?;
     let mut ov = set_overrides(args)?;
+    for o in &ov {
+        kinds::check_kind_override(o)?;
+    }
     ov.extend(options);
     let study = Study::from_document(Document::load(path)?, &ov)?;
     let kind = kinds::validate(&study)?;
@@ -169,7 +173,13 @@ fn params(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
     let path = args
         .study()
         .ok_or_else(|| Error::Input("no study file given".into()))?;
-    let study = Study::from_document(Document::load(path)?, &set_overrides(args)?)?;
+    let ov = set_overrides(args)?;
+    for o in &ov {
+        kinds::check_kind_override(o)?;
+    }
+    let study = Study::from_document(Document::load(path)?, &ov)?;
+    // `params` runs no section: their keys are checked, not their values.
+    kinds::validate_keys(&study)?;
     let p = crate::params::ParamsReport::new(&study);
     if args.flag("json") {
         progress.say(&format!(

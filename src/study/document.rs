@@ -247,9 +247,20 @@ impl Document {
             }),
             kind: ErrorKind::Invalid(m),
         };
+        if key == "extends" {
+            return Err(bad(
+                "`extends` is a study file's own key (the path of its base file), not an override; write `extends = \"BASE.toml\"` in the file, or give the base file itself with the overrides".into(),
+            ));
+        }
         let parts: Vec<&str> = key.split('.').collect();
         let mut t = &mut self.table;
-        for p in &parts[..parts.len() - 1] {
+        // Tables the override creates come from it: an error about one
+        // (a missing key beside the one set, an unknown section) names it.
+        let mut created = vec![];
+        for (i, p) in parts[..parts.len() - 1].iter().enumerate() {
+            if !t.contains_key(*p) {
+                created.push(parts[..=i].join("."));
+            }
             let entry = t
                 .entry(p.to_string())
                 .or_insert_with(|| toml::Value::Table(toml::Table::new()));
@@ -276,6 +287,14 @@ impl Document {
             (_, v) => v,
         };
         t.insert(leaf.to_string(), value);
+        for c in created {
+            self.origins.insert(
+                c,
+                Origin::Override {
+                    label: o.label.clone(),
+                },
+            );
+        }
         self.origins.insert(
             key.to_string(),
             Origin::Override {

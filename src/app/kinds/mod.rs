@@ -45,7 +45,8 @@ pub struct Kind {
     /// The study overrides its options make (its `analysis.kind` first).
     pub overrides: fn(&Args) -> Result<Vec<Override>, StudyError>,
     /// Checks its section of any study that has one, so that a typo fails
-    /// before anything runs.
+    /// before anything runs: in full for a run of this kind, for its keys
+    /// and types (the raw section, read first) for any other run.
     pub check: fn(&Study) -> Result<(), StudyError>,
     /// What to run, from a validated study and the command's options.
     pub prepare: fn(Study, &Args) -> Prepared,
@@ -91,9 +92,33 @@ pub fn for_study_kind(kind: &str) -> Option<&'static Kind> {
 }
 
 /// Checks what the study layer leaves to the registry: every top-level
-/// section belongs to a kind, every present section is valid, and
-/// `analysis.kind` names a kind. Returns that kind.
+/// section belongs to a kind, `analysis.kind` names a kind, the section
+/// that kind runs is valid in full, and every other section present has
+/// only known keys of the right types ([`check_sections`]). Returns that
+/// kind.
 pub fn validate(study: &Study) -> Result<&'static Kind, StudyError> {
+    let kind = for_study_kind(&study.kind);
+    check_sections(study, kind)?;
+    kind.ok_or_else(|| study.error("analysis.kind", unknown_kind_error(&study.kind)))
+}
+
+/// As [`validate`] for a command that runs no section (`params`): the
+/// sections' keys and types, and `analysis.kind` naming a kind.
+pub fn validate_keys(study: &Study) -> Result<(), StudyError> {
+    check_sections(study, None)?;
+    match for_study_kind(&study.kind) {
+        Some(_) => Ok(()),
+        None => Err(study.error("analysis.kind", unknown_kind_error(&study.kind))),
+    }
+}
+
+/// The sections of a study, checked for a run of `run` (None: a run of no
+/// section, such as `params`): every top-level section belongs to a kind;
+/// the section `run` runs is validated in full; every other section present
+/// is checked for its keys and their types only (so a typo anywhere is
+/// caught, while a section that this run does not run need not be complete
+/// nor in range: `simulate --set sweep.points=5` runs).
+pub fn check_sections(study: &Study, run: Option<&Kind>) -> Result<(), StudyError> {
     let sections: Vec<&str> = KINDS.iter().filter_map(|k| k.section).collect();
     for s in study.sections() {
         if !sections.contains(&s) {
@@ -112,24 +137,55 @@ pub fn validate(study: &Study) -> Result<&'static Kind, StudyError> {
         }
     }
     for k in KINDS {
-        (k.check)(study)?;
+        let runs = run.is_some_and(|r| std::ptr::eq(r, *k));
+        match (k.check)(study) {
+            // A section this run does not run: its keys and types only
+            // (every kind reads its raw section first, so these come
+            // before any check of values).
+            Err(e) if !runs && !matches!(e.kind, ErrorKind::Schema(_)) => {}
+            r => r?,
+        }
     }
-    for_study_kind(&study.kind).ok_or_else(|| {
-        let names: Vec<String> = KINDS
-            .iter()
-            .flat_map(|k| k.study_kinds.iter())
-            .chain(&["suite"])
-            .map(|n| format!("`{n}`"))
-            .collect();
-        study.error(
-            "analysis.kind",
-            ErrorKind::Schema(format!(
-                "unknown variant `{}`, expected one of {} in `analysis.kind`",
-                study.kind,
-                names.join(", ")
-            )),
-        )
-    })
+    Ok(())
+}
+
+/// What is wrong with an `analysis.kind` that names no kind.
+fn unknown_kind_error(kind: &str) -> ErrorKind {
+    let names: Vec<String> = KINDS
+        .iter()
+        .flat_map(|k| k.study_kinds.iter())
+        .chain(&["suite"])
+        .map(|n| format!("`{n}`"))
+        .collect();
+    ErrorKind::Schema(format!(
+        "unknown variant `{kind}`, expected one of {} in `analysis.kind`",
+        names.join(", ")
+    ))
+}
+
+/// Refuses an override of `analysis.kind` (a `--set`) that names no kind,
+/// as `run` does, also where a command then sets the kind itself.
+pub fn check_kind_override(o: &Override) -> Result<(), StudyError> {
+    if o.key != "analysis.kind" {
+        return Ok(());
+    }
+    let at = |kind: ErrorKind| StudyError {
+        location: Box::new(crate::study::Location {
+            origin: crate::study::Origin::Override {
+                label: o.label.clone(),
+            },
+            key: Some("analysis.kind".into()),
+        }),
+        kind,
+    };
+    match o.value.as_str() {
+        Some(k) if for_study_kind(k).is_some() => Ok(()),
+        Some("suite") => Err(at(ErrorKind::Invalid(
+            "a suite is a file of its own (`analysis.kind = \"suite\"` with `[suite] studies = [...]`, run with `gearchaos run`); it cannot be set with an override".into(),
+        ))),
+        Some(k) => Err(at(unknown_kind_error(k))),
+        None => Err(at(unknown_kind_error(&o.value.to_string()))),
+    }
 }
 
 /// A kind that has no section to check.
