@@ -70,6 +70,135 @@ const FAST: [&str; 4] = [
 ];
 
 #[test]
+fn shard_counts_are_bounded_as_slurm_shards() {
+    let (t, _) = scratch();
+    let small = [
+        "--set",
+        "map.x_points=3",
+        "--set",
+        "map.y_points=2",
+        "--set",
+        "map.start=fresh",
+    ];
+    let runs: &[(&str, &str, &[&str])] = &[
+        ("map", "studies/seed-map.toml", &small),
+        ("sweep", "studies/seed-speed.toml", &["--start", "fresh"]),
+        ("basins", "studies/seed.toml", &["--starts", "2"]),
+        ("certify", "studies/design-seed-robust.toml", &[]),
+    ];
+    for (cmd, study, extra) in runs {
+        for shard in [
+            "1/4294967297",
+            "1/18446744073709551615",
+            "1/99999999999",
+            "1/100001",
+            "1/0",
+            "0/4",
+            "5/4",
+            "1/99999999999999999999999999999999999999999",
+            "x/4",
+            "4",
+            "1/2/3",
+        ] {
+            let mut a = vec![*cmd, *study];
+            a.extend(*extra);
+            a.extend(["--shard", shard, "--quiet", "--out", "o/s"]);
+            let o = gearchaos(t.path(), &a);
+            refused(&o, &["--shard", "1 <= K <= N <= 100000"]);
+        }
+    }
+    // The same bound as `slurm --shards`.
+    let o = gearchaos(
+        t.path(),
+        &[
+            "slurm",
+            "studies/seed-map.toml",
+            "--shards",
+            "100001",
+            "--out",
+            "o/sl",
+        ],
+    );
+    refused(&o, &["--shards", "<= 100000"]);
+    // The largest count on a 6-cell map: a shard beyond the units finishes
+    // at once (empty), whatever it is called; nothing allocates by N.
+    let mut a = vec!["map", "studies/seed-map.toml"];
+    a.extend(small);
+    a.extend(FAST);
+    a.extend(["--shard", "99999/100000", "--quiet", "--out", "o/big"]);
+    let t0 = Instant::now();
+    let o = gearchaos(t.path(), &a);
+    assert!(
+        matches!(o.status.code(), Some(0 | 2)),
+        "{:?}: {}",
+        o.status,
+        stderr(&o)
+    );
+    assert!(t0.elapsed() < Duration::from_secs(20), "{:?}", t0.elapsed());
+}
+
+/// The balancing rule written the obvious way (every shard scanned for
+/// the least loaded): `sweep::shard_owners` must give exactly this, by
+/// units instead of by shards.
+fn owners_by_scanning(costs: &[f64], deal: &[usize], n: usize) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..costs.len()).collect();
+    order.sort_by(|&a, &b| costs[b].total_cmp(&costs[a]).then(deal[a].cmp(&deal[b])));
+    let mut load = vec![0.0f64; n];
+    let mut owner = vec![0; costs.len()];
+    for u in order {
+        let s = (0..n)
+            .min_by(|&a, &b| load[a].total_cmp(&load[b]).then(a.cmp(&b)))
+            .unwrap();
+        load[s] += costs[u].max(0.0);
+        owner[u] = s + 1;
+    }
+    owner
+}
+
+#[test]
+fn shard_owners_work_by_units_not_by_shards() {
+    use gearchaos::sweep::{shard_owners, shard_units};
+    // Equal, distinct, repeated, zero and negative costs, a NaN.
+    let mut seed = 7u64;
+    let mut next = move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 33) as f64 / (1u64 << 31) as f64
+    };
+    for units in [0, 1, 2, 5, 17, 64] {
+        for n in [1, 2, 3, 4, 7, 16, 64, 65, 200] {
+            let costs: Vec<f64> = (0..units)
+                .map(|i| match i % 7 {
+                    0 => 1.0,
+                    1 => 0.0,
+                    2 => -1.0,
+                    3 if units > 10 => f64::NAN,
+                    _ => (next() * 4.0).round(),
+                })
+                .collect();
+            let deal: Vec<usize> = (0..units)
+                .map(|i| (i * 5 + 3) % units.max(1) + i * units)
+                .collect();
+            assert_eq!(
+                shard_owners(&costs, &deal, n),
+                owners_by_scanning(&costs, &deal, n),
+                "{units} units, {n} shards"
+            );
+        }
+    }
+    // A shard count far beyond the units: instant, nothing of that size.
+    let costs = vec![1.0; 6];
+    let deal: Vec<usize> = (0..6).collect();
+    let t0 = Instant::now();
+    let owners = shard_owners(&costs, &deal, usize::MAX);
+    assert_eq!(owners, vec![1, 2, 3, 4, 5, 6]);
+    assert!(shard_units(&costs, &deal, 99_999, 100_000).is_empty());
+    assert_eq!(shard_units(&costs, &deal, 6, 100_000), vec![5]);
+    assert!(t0.elapsed() < Duration::from_secs(1));
+}
+
+#[test]
 fn study_files_must_be_regular_files_below_the_size_limit() {
     let (t, s) = scratch();
     // Devices, given or as an `extends` base.

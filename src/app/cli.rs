@@ -10,6 +10,7 @@
 //! `key` becomes an override labelled ``option `--NAME` ``, so errors name
 //! the option.
 
+pub use crate::results::shard::MAX_SHARDS;
 use crate::study::{ErrorKind, Location, Origin, Override, StudyError};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -402,24 +403,37 @@ pub fn set_overrides(args: &Args) -> Result<Vec<Override>, StudyError> {
         .collect()
 }
 
-/// `--shard K/N`: 1 <= K <= N.
+/// `--shard K/N`: whole numbers 1 <= K <= N <= [`MAX_SHARDS`] (the bound
+/// of `gearchaos slurm --shards`).
 pub fn parse_shard(s: &str) -> Result<(usize, usize), StudyError> {
-    let bad = || {
+    let bad = |why: &str| {
         option_error(
             "--shard",
-            format!("`{s}` must be K/N with whole numbers 1 <= K <= N, e.g. 2/8"),
+            format!(
+                "`{s}` {why}; accepted: K/N with whole numbers 1 <= K <= N <= {MAX_SHARDS}, e.g. 2/8"
+            ),
         )
     };
-    let (k, n) = s.split_once('/').ok_or_else(bad)?;
-    let (k, n): (usize, usize) = (
-        k.trim().parse().map_err(|_| bad())?,
-        n.trim().parse().map_err(|_| bad())?,
-    );
-    if k >= 1 && k <= n {
-        Ok((k, n))
-    } else {
-        Err(bad())
+    let (k, n) = s
+        .split_once('/')
+        .ok_or_else(|| bad("is not of the form K/N"))?;
+    let whole = |t: &str| -> Result<u128, StudyError> {
+        let t = t.trim();
+        let t = t.strip_prefix('+').unwrap_or(t);
+        if t.is_empty() || !t.bytes().all(|b| b.is_ascii_digit()) {
+            return Err(bad("is not of the form K/N"));
+        }
+        // Digits beyond u128 are out of range all the same.
+        Ok(t.parse().unwrap_or(u128::MAX))
+    };
+    let (k, n) = (whole(k)?, whole(n)?);
+    if n == 0 || n > MAX_SHARDS as u128 {
+        return Err(bad("has a shard count out of range"));
     }
+    if k == 0 || k > n {
+        return Err(bad("names no shard of the run"));
+    }
+    Ok((k as usize, n as usize))
 }
 
 /// The parts `NAME:FROM:TO:POINTS` of an axis option, or why not (`e.g.`:

@@ -8,7 +8,7 @@
 //! `--resume` and are requeueable, so a pre-empted or requeued task
 //! continues from its shard's journal instead of starting over.
 
-use super::cli::option_error;
+use super::cli::{option_error, MAX_SHARDS};
 use super::Error;
 use crate::results::OutputError;
 use std::path::{Path, PathBuf};
@@ -63,11 +63,11 @@ fn q(p: &Path) -> String {
 
 /// Writes `dir/slurm/array.sbatch` and `dir/slurm/merge.sbatch`.
 pub fn write_scripts(p: &Plan) -> Result<Scripts, Error> {
-    if p.shards == 0 || p.shards > 100_000 {
+    if p.shards == 0 || p.shards > MAX_SHARDS {
         return Err(option_error(
             "--shards",
             format!(
-                "{} is out of range; accepted: whole number 1 <= value <= 100000",
+                "{} is out of range; accepted: whole number 1 <= value <= {MAX_SHARDS}",
                 p.shards
             ),
         )

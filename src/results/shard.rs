@@ -68,6 +68,10 @@ pub struct ShardHeader {
     pub task: serde_json::Value,
 }
 
+/// The most shards a run may be split into (`--shard K/N`, `gearchaos
+/// slurm --shards N`): N <= this.
+pub const MAX_SHARDS: usize = 100_000;
+
 /// FNV-1a (64 bit) of the study's parameter record and the map or sweep
 /// spec as JSON: equal exactly when every input of the computation is
 /// equal.
@@ -216,6 +220,12 @@ fn checked<U: DeserializeOwned>(
             file: f.display().to_string(),
             message,
         };
+        if s.shards == 0 || s.shards > MAX_SHARDS || s.shard == 0 || s.shard > s.shards {
+            return Err(foreign(format!(
+                "shard {} of {} is not a shard of a run; accepted: 1 <= shard <= shards <= {MAX_SHARDS}",
+                s.shard, s.shards
+            )));
+        }
         if s.fingerprint != want {
             return Err(foreign(format!(
                 "a shard of another study or settings (`{}`, fingerprint {}; this study `{}` has {want}): merge the shards with the study file and --set options they were run with",

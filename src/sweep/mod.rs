@@ -416,19 +416,40 @@ pub fn shard_units(costs: &[f64], deal: &[usize], k: usize, n: usize) -> Vec<usi
     (0..costs.len()).filter(|&u| owner[u] == k).collect()
 }
 
-/// The shard (1-based) of every unit under [`shard_units`].
+/// The shard (1-based) of every unit under [`shard_units`]. Works by units:
+/// time and memory grow with the number of units, not with `n` (shards
+/// beyond the number of units get nothing: only the `min(n, units)` least
+/// loaded shards are kept, in a heap).
 pub fn shard_owners(costs: &[f64], deal: &[usize], n: usize) -> Vec<usize> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    /// A shard's load, ordered as `f64::total_cmp`, then by shard index.
+    #[derive(PartialEq)]
+    struct Load(f64, usize);
+    impl Eq for Load {}
+    impl PartialOrd for Load {
+        fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+            Some(self.cmp(other))
+        }
+    }
+    impl Ord for Load {
+        fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+            self.0.total_cmp(&other.0).then(self.1.cmp(&other.1))
+        }
+    }
     let n = n.max(1);
     let mut order: Vec<usize> = (0..costs.len()).collect();
     order.sort_by(|&a, &b| costs[b].total_cmp(&costs[a]).then(deal[a].cmp(&deal[b])));
-    let mut load = vec![0.0f64; n];
+    // The least loaded shard, ties to the lowest: only the first
+    // `min(n, units)` shards can ever be chosen (all start empty).
+    let mut load: BinaryHeap<Reverse<Load>> = (0..n.min(costs.len()))
+        .map(|s| Reverse(Load(0.0, s)))
+        .collect();
     let mut owner = vec![0; costs.len()];
     for u in order {
-        let s = (0..n)
-            .min_by(|&a, &b| load[a].total_cmp(&load[b]).then(a.cmp(&b)))
-            .expect("n >= 1");
-        load[s] += costs[u].max(0.0);
+        let Reverse(Load(l, s)) = load.pop().expect("one shard per unit at least");
         owner[u] = s + 1;
+        load.push(Reverse(Load(l + costs[u].max(0.0), s)));
     }
     owner
 }
