@@ -249,6 +249,162 @@ fn study_files_must_be_regular_files_below_the_size_limit() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
 
+/// Shards 1 and 2 of a small fresh map with `sets`, into `out`.
+fn two_shards(t: &Path, study: &str, sets: &[&str], out: &str) {
+    for k in 1..=2 {
+        let shard = format!("{k}/2");
+        let mut a = vec!["map", study];
+        a.extend(sets);
+        a.extend(["--shard", &shard, "--quiet", "--out", out]);
+        let o = gearchaos(t, &a);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    }
+}
+
+#[test]
+fn shards_merge_whatever_the_study_path_and_the_order_of_set_options() {
+    let (t, s) = scratch();
+    let sets = [
+        "--set",
+        "map.x_points=3",
+        "--set",
+        "map.y_points=2",
+        "--set",
+        "map.start=fresh",
+        "--set",
+        "solver.record_periods=16",
+        "--set",
+        "solver.transient_periods_max=40",
+    ];
+    two_shards(t.path(), "studies/seed-map.toml", &sets, "o/m");
+    let mut single = vec!["map", "studies/seed-map.toml"];
+    single.extend(sets);
+    single.extend(["--quiet", "--out", "o/single"]);
+    let o = gearchaos(t.path(), &single);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let merge = |study: &str, sets: &[&str], out: &str, dir: &Path| {
+        let shards = t.path().join("o/m");
+        let mut a = vec!["merge", study, shards.to_str().unwrap()];
+        a.extend(sets);
+        a.extend(["--quiet", "--out", out]);
+        gearchaos(dir, &a)
+    };
+    // As typed in the shards' run: the files of the single run, byte for byte.
+    let o = merge("studies/seed-map.toml", &sets, "o/same", t.path());
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    for f in ["map.csv", "summary.json"] {
+        assert_eq!(
+            std::fs::read(t.path().join("o/same").join(f)).unwrap(),
+            std::fs::read(t.path().join("o/single").join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    // Another spelling of the path, the absolute path, another folder, and
+    // the --set options in another order: the same inputs, so they merge
+    // into the same map.
+    let abs = s.join("seed-map.toml");
+    let mut reversed: Vec<&str> = vec![];
+    for pair in sets.chunks(2).rev() {
+        reversed.extend(pair);
+    }
+    let cases: Vec<(String, Vec<&str>, PathBuf)> = vec![
+        (
+            "./studies/seed-map.toml".into(),
+            sets.to_vec(),
+            t.path().into(),
+        ),
+        (abs.display().to_string(), sets.to_vec(), t.path().into()),
+        ("seed-map.toml".into(), sets.to_vec(), s.clone()),
+        (
+            "studies//seed-map.toml".into(),
+            reversed.clone(),
+            t.path().into(),
+        ),
+        ("studies/seed-map.toml".into(), reversed, t.path().into()),
+    ];
+    for (i, (study, sets, dir)) in cases.iter().enumerate() {
+        let out = t.path().join(format!("o/merged-{i}"));
+        let o = merge(study, sets, out.to_str().unwrap(), dir);
+        assert_eq!(o.status.code(), Some(0), "{study} {sets:?}: {}", stderr(&o));
+        assert_eq!(
+            std::fs::read(out.join("map.csv")).unwrap(),
+            std::fs::read(t.path().join("o/single/map.csv")).unwrap(),
+            "{study}"
+        );
+    }
+    // A copy of the same text elsewhere is the same study; a changed input
+    // is not (another damping in the base file, another solver setting).
+    let other = t.path().join("other");
+    std::fs::create_dir(&other).unwrap();
+    for f in ["seed-map.toml", "seed.toml"] {
+        std::fs::copy(s.join(f), other.join(f)).unwrap();
+    }
+    let o = merge("other/seed-map.toml", &sets, "o/copy", t.path());
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let seed = std::fs::read_to_string(s.join("seed.toml")).unwrap();
+    let changed = seed.replacen("damping_ratio = 0.03 ", "damping_ratio = 0.031 ", 1);
+    assert_ne!(seed, changed);
+    std::fs::write(other.join("seed.toml"), changed).unwrap();
+    let o = merge("other/seed-map.toml", &sets, "o/changed", t.path());
+    refused(&o, &["a shard of another study or settings"]);
+    std::fs::copy(s.join("seed.toml"), other.join("seed.toml")).unwrap();
+    let mut more = sets.to_vec();
+    more.extend(["--set", "classify.lle_tolerance=0.002"]);
+    let o = merge("other/seed-map.toml", &more, "o/changed", t.path());
+    refused(&o, &["a shard of another study or settings"]);
+}
+
+#[test]
+fn the_fingerprint_is_of_the_content_not_of_the_path_or_the_override_order() {
+    use gearchaos::results::shard::fingerprint;
+    use gearchaos::study::Study;
+    let dir = root().join("studies");
+    let load = |p: &Path, o: &[&str]| {
+        let o: Vec<String> = o.iter().map(|s| s.to_string()).collect();
+        Study::load(p, &o).unwrap()
+    };
+    let a = load(
+        &dir.join("seed.toml"),
+        &["mesh.damping_ratio=0.05", "operating.omega=0.8"],
+    );
+    let b = load(
+        &dir.join("../studies/./seed.toml"),
+        &["operating.omega=0.8", "mesh.damping_ratio=0.05"],
+    );
+    assert_eq!(fingerprint(&a, &()), fingerprint(&b, &()));
+    // The records written into result files still say what was typed.
+    assert_ne!(a.file, b.file);
+    assert_ne!(a.overrides, b.overrides);
+    // Any input changed changes it: a parameter, the speed (also when set
+    // by its alternative), a solver setting, the kind's spec.
+    for o in [
+        &["mesh.damping_ratio=0.051", "operating.omega=0.8"][..],
+        &["mesh.damping_ratio=0.05", "operating.omega=0.81"],
+        &["mesh.damping_ratio=0.05", "operating.pinion_speed_rpm=3000"],
+        &[
+            "mesh.damping_ratio=0.05",
+            "operating.omega=0.8",
+            "solver.record_periods=65",
+        ],
+    ] {
+        let c = load(&dir.join("seed.toml"), o);
+        assert_ne!(fingerprint(&a, &()), fingerprint(&c, &()), "{o:?}");
+    }
+    assert_ne!(fingerprint(&a, &1), fingerprint(&a, &2));
+    // Two orders of a key and its alternative give different speeds, and
+    // different fingerprints.
+    let x = load(
+        &dir.join("seed.toml"),
+        &["operating.omega=0.8", "operating.pinion_speed_rpm=3000"],
+    );
+    let y = load(
+        &dir.join("seed.toml"),
+        &["operating.pinion_speed_rpm=3000", "operating.omega=0.8"],
+    );
+    assert_ne!(x.case.omega, y.case.omega);
+    assert_ne!(fingerprint(&x, &()), fingerprint(&y, &()));
+}
+
 #[test]
 fn set_extends_is_refused_everywhere_with_one_message() {
     let (t, _) = scratch();

@@ -72,12 +72,44 @@ pub struct ShardHeader {
 /// slurm --shards N`): N <= this.
 pub const MAX_SHARDS: usize = 100_000;
 
-/// FNV-1a (64 bit) of the study's parameter record and the map or sweep
-/// spec as JSON: equal exactly when every input of the computation is
-/// equal.
+/// What a fingerprint hashes: every input of the computation, and nothing
+/// about how it was typed.
+#[derive(Serialize)]
+struct Inputs<'a, T> {
+    /// The parameter record without the study path and the override texts.
+    record: ParameterRecord,
+    /// The operating point (a knob may have moved it).
+    omega: f64,
+    /// The study's merged table (`extends` resolved, overrides applied)
+    /// without `name` and `description`.
+    table: toml::Table,
+    /// The kind's settings and task.
+    spec: &'a T,
+}
+
+/// FNV-1a (64 bit) of every input of the computation as JSON: the study's
+/// parameter record, its operating point, its merged table (every section,
+/// the file's own keys and every override applied: keys are sorted) and
+/// the kind's spec. Equal exactly when every input of the computation is
+/// equal: it does not depend on the study path as typed (`./seed.toml`,
+/// `seed.toml` or absolute, or another copy of the same text), on the order
+/// or spelling of overrides that give the same values, nor on the study's
+/// `name` and `description`. The record written into result files is not
+/// changed: the fingerprint is taken from a normalised copy.
 pub fn fingerprint<T: Serialize>(study: &Study, spec: &T) -> String {
-    let text =
-        serde_json::to_string(&(ParameterRecord::of(study), spec)).expect("parameters serialise");
+    let mut record = ParameterRecord::of(study);
+    record.study_file.clear();
+    record.overrides.clear();
+    let mut table = study.document().table().clone();
+    table.remove("name");
+    table.remove("description");
+    let inputs = Inputs {
+        record,
+        omega: study.case.omega,
+        table,
+        spec,
+    };
+    let text = serde_json::to_string(&inputs).expect("parameters serialise");
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in text.bytes() {
         h ^= b as u64;
