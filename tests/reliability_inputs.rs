@@ -572,3 +572,85 @@ fn set_errors_about_their_own_key_name_the_set_option() {
     refused(&o, &["studies/typo.toml", "pointz", "unknown field"]);
     assert!(!t.path().join("o/x").exists());
 }
+
+/// A chain of `n` levels of `extends` in `dir`: `c0.toml` extends
+/// `c1.toml` ... `c{n}.toml`, a copy of the seed study.
+fn chain(dir: &Path, n: usize) {
+    std::fs::create_dir_all(dir).unwrap();
+    let seed = std::fs::read_to_string(root().join("studies/seed.toml")).unwrap();
+    std::fs::write(dir.join(format!("c{n}.toml")), seed).unwrap();
+    for i in 0..n {
+        std::fs::write(
+            dir.join(format!("c{i}.toml")),
+            format!("extends = \"c{}.toml\"\n", i + 1),
+        )
+        .unwrap();
+    }
+}
+
+#[test]
+fn item16_a_64_level_extends_chain_is_accepted_and_a_deeper_one_refused_as_such() {
+    let (t, _) = scratch();
+    chain(&t.path().join("ok"), 64);
+    let o = gearchaos(t.path(), &["params", "ok/c0.toml"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    chain(&t.path().join("deep"), 65);
+    let o = gearchaos(t.path(), &["params", "deep/c0.toml"]);
+    refused(
+        &o,
+        &[
+            "deep/c64.toml",
+            "key `extends`",
+            "base number 64",
+            "level 65",
+            "accepted: at most 64 levels of `extends` (a study file and 64 bases)",
+        ],
+    );
+}
+
+#[test]
+fn item16_study_names_of_241_to_255_characters_get_a_shortened_folder() {
+    let (t, _) = scratch();
+    for n in [241, 250, 255] {
+        let name = format!("name={}", "n".repeat(n));
+        let mut a = vec!["simulate", "studies/seed.toml", "--set", &name];
+        a.extend(FAST);
+        let o = gearchaos(t.path(), &a);
+        assert_eq!(o.status.code(), Some(0), "{n}: {}", stderr(&o));
+    }
+    let folders: Vec<String> = std::fs::read_dir(t.path().join("results"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(folders.len(), 3, "{folders:?}");
+    for f in &folders {
+        assert!(f.len() <= 200 && f.starts_with("nnnn"), "{f}");
+        assert!(t
+            .path()
+            .join("results")
+            .join(f)
+            .join("summary.json")
+            .is_file());
+    }
+    // A long name of multi-byte characters is cut at a character boundary.
+    let name = format!("name={}", "ü".repeat(127));
+    let mut a = vec!["simulate", "studies/seed.toml", "--set", &name];
+    a.extend(FAST);
+    let o = gearchaos(t.path(), &a);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // An --out given with a name too long for its staging folder is
+    // refused before anything runs.
+    let long = format!("o/{}", "x".repeat(236));
+    let mut a = vec!["simulate", "studies/seed.toml", "--out", &long];
+    a.extend(FAST);
+    let o = gearchaos(t.path(), &a);
+    refused(
+        &o,
+        &["option `--out`", "236 bytes", "accepted: at most 235 bytes"],
+    );
+    let fits = format!("o/{}", "x".repeat(235));
+    let mut a = vec!["simulate", "studies/seed.toml", "--out", &fits];
+    a.extend(FAST);
+    let o = gearchaos(t.path(), &a);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}

@@ -38,12 +38,24 @@ use crate::results::manifest::{self, MARKER};
 use crate::results::OutputError;
 use std::path::{Path, PathBuf};
 
+/// Longest name (bytes) of an output folder: its staging companion
+/// `.<name>.partial-<pid>` (the longest of them, with a pid of up to 10
+/// digits) must fit a file name of 255 bytes.
+pub const MAX_OUT_NAME_BYTES: usize = 255 - ".".len() - ".partial-".len() - 10;
+
+/// Longest folder name [`folder_name`] gives (bytes): room is left for a
+/// kind's suffix (`-certify`) within [`MAX_OUT_NAME_BYTES`].
+pub const MAX_FOLDER_NAME_BYTES: usize = 200;
+
 /// A name as one safe path component: path separators and control
 /// characters become `_`, leading dots and surrounding blanks go, and an
 /// empty result is `study` — so `../../x` cannot leave the results folder.
 /// A name that needed any change gets a short stable hash of the name as
 /// given (`a/b` → `a_b-` and six hex digits), so distinct names never
-/// share a folder; a name that needs none is kept as it is.
+/// share a folder; a name that needs none is kept as it is. A name longer
+/// than [`MAX_FOLDER_NAME_BYTES`] is shortened (at a character boundary)
+/// to that length with the hash, so its staging folder's name fits the
+/// file system.
 pub fn folder_name(name: &str) -> String {
     let s: String = name
         .chars()
@@ -56,12 +68,35 @@ pub fn folder_name(name: &str) -> String {
         })
         .collect();
     let s = s.trim().trim_start_matches('.').trim();
-    if s == name && !s.is_empty() {
+    if s == name && !s.is_empty() && s.len() <= MAX_FOLDER_NAME_BYTES {
         return s.to_string();
     }
     let hash = manifest::fnv1a64(name.as_bytes()) >> 40;
-    let s = if s.is_empty() { "study" } else { s };
+    let mut s = if s.is_empty() { "study" } else { s };
+    // Room for `-` and six hex digits.
+    let room = MAX_FOLDER_NAME_BYTES - 7;
+    if s.len() > room {
+        let mut end = room;
+        while !s.is_char_boundary(end) {
+            end -= 1;
+        }
+        s = s[..end].trim_end();
+    }
     format!("{s}-{hash:06x}")
+}
+
+/// Refuses an output folder whose name is too long for its staging
+/// companions ([`MAX_OUT_NAME_BYTES`]), before anything is computed.
+pub fn check_out_name(out: &Path) -> Result<(), Error> {
+    let (_, name) = crate::results::journal::parent_and_name(out);
+    if name.len() > MAX_OUT_NAME_BYTES {
+        return Err(Error::Input(format!(
+            "{}: option `--out`: the output folder's name has {} bytes; accepted: at most {MAX_OUT_NAME_BYTES} bytes (a run stages its files in `.<name>.partial-<pid>` beside it, and a file name has at most 255 bytes); give a shorter --out",
+            out.display(),
+            name.len()
+        )));
+    }
+    Ok(())
 }
 
 pub(crate) fn out_err(path: &Path, message: impl Into<String>) -> Error {
@@ -209,6 +244,7 @@ pub fn check_out(out: &Path, inputs: &[Input], progress: &dyn Progress) -> Resul
     if out.exists() && !out.is_dir() {
         return Err(not_a_folder(out));
     }
+    check_out_name(out)?;
     if let Ok(cout) = std::fs::canonicalize(out) {
         for (p, what) in inputs {
             let Ok(cp) = std::fs::canonicalize(p) else {
@@ -289,6 +325,7 @@ pub fn staged<T>(
     if out.exists() && !out.is_dir() {
         return Err(not_a_folder(out));
     }
+    check_out_name(out)?;
     tidy(out, progress);
     replaceable(out)?;
     let (parent, name) = crate::results::journal::parent_and_name(out);
@@ -343,5 +380,19 @@ mod tests {
         assert!(folders[0].starts_with("a_b-") && folders[0].len() == 10);
         assert!(folders[5].starts_with("study-"));
         assert_eq!(folder_name("a/b"), folders[0]);
+    }
+
+    #[test]
+    fn long_names_are_shortened_with_their_hash_within_the_limit() {
+        let a = "é".repeat(120);
+        let b = format!("{}x", "é".repeat(119));
+        for n in [a.as_str(), b.as_str(), &"n".repeat(255), &"n".repeat(201)] {
+            let f = folder_name(n);
+            assert!(f.len() <= MAX_FOLDER_NAME_BYTES, "{}", f.len());
+            assert!(f.len() > MAX_FOLDER_NAME_BYTES - 10, "{}", f.len());
+        }
+        assert_ne!(folder_name(&a), folder_name(&b));
+        assert_eq!(folder_name(&"n".repeat(200)), "n".repeat(200));
+        assert!(MAX_FOLDER_NAME_BYTES + "-certify".len() <= MAX_OUT_NAME_BYTES);
     }
 }

@@ -12,7 +12,8 @@ use super::error::{one_paragraph, ErrorKind, Location, Origin, StudyError};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-/// Longest accepted `extends` chain.
+/// Longest accepted `extends` chain: this many levels of `extends` (a
+/// study file and this many bases).
 pub const MAX_EXTENDS_DEPTH: usize = 64;
 
 /// Largest accepted study file (the file given and every `extends` base):
@@ -464,9 +465,14 @@ fn resolve(source: &str, file: &str, chain: &mut Vec<PathBuf>) -> Result<Documen
             names.join(" -> ")
         )));
     }
-    if chain.len() >= MAX_EXTENDS_DEPTH {
+    // `chain` holds the study file and the bases read so far: following
+    // this `extends` is level `chain.len()` of the chain.
+    if chain.len() > MAX_EXTENDS_DEPTH {
         return Err(err(format!(
-            "more than {MAX_EXTENDS_DEPTH} levels of `extends`; accepted: at most {MAX_EXTENDS_DEPTH}"
+            "the `extends` chain from `{}` is too deep: this file is its base number {} and its `extends` would be level {}; accepted: at most {MAX_EXTENDS_DEPTH} levels of `extends` (a study file and {MAX_EXTENDS_DEPTH} bases)",
+            chain[0].display(),
+            chain.len() - 1,
+            chain.len()
         )));
     }
     let base_source =
