@@ -573,6 +573,223 @@ fn set_errors_about_their_own_key_name_the_set_option() {
     assert!(!t.path().join("o/x").exists());
 }
 
+/// `gearchaos slurm studies/seed-map.toml --shards 2 ARGS --out OUT` in `t`.
+fn slurm(t: &Path, args: &[&str], out: &str) -> Output {
+    let mut a = vec!["slurm", "studies/seed-map.toml", "--shards", "2"];
+    a.extend(args);
+    a.extend(["--out", out]);
+    gearchaos(t, &a)
+}
+
+/// The text of every script a `slurm` run wrote into `run`.
+fn scripts(run: &Path) -> String {
+    ["array.sbatch", "merge.sbatch"]
+        .iter()
+        .map(|f| std::fs::read_to_string(run.join("slurm").join(f)).unwrap())
+        .collect()
+}
+
+#[test]
+fn item2_control_characters_never_reach_an_sbatch_script() {
+    let (t, s) = scratch();
+    let evil = ["\nrm -rf ~", "\rrm", "\trm", "\u{1b}[2J", "\u{85}x"];
+    for e in evil {
+        let part = format!("x{e}");
+        let time = format!("1:00{e}");
+        let name = format!("name=x{e}");
+        let cases: Vec<(Vec<&str>, &str)> = vec![
+            (vec!["--partition", &part], "option `--partition`"),
+            (vec!["--time", &time], "option `--time`"),
+            (vec!["--set", &name], "--set"),
+        ];
+        for (args, names) in cases {
+            let o = slurm(t.path(), &args, "o/run");
+            refused(&o, &[names]);
+            assert!(!t.path().join("o/run").exists(), "{args:?}: written");
+        }
+        let out = format!("o/run{e}");
+        let o = slurm(t.path(), &[], &out);
+        refused(&o, &["option `--out`", "control character"]);
+        assert!(!t.path().join(&out).exists(), "{e:?}: written");
+    }
+    // The study file's path (it is written into the scripts, quoted).
+    let odd = t.path().join("a\nb");
+    std::fs::create_dir(&odd).unwrap();
+    for f in ["seed-map.toml", "seed.toml"] {
+        std::fs::copy(s.join(f), odd.join(f)).unwrap();
+    }
+    let o = gearchaos(
+        t.path(),
+        &[
+            "slurm",
+            "a\nb/seed-map.toml",
+            "--shards",
+            "2",
+            "--out",
+            "o/odd",
+        ],
+    );
+    refused(&o, &["the path of the study file", "control character"]);
+    assert!(!t.path().join("o/odd").exists());
+    // Plain values still pass, and every line of the scripts is its own.
+    let o = slurm(
+        t.path(),
+        &["--partition", "batch", "--set", "name=plain words"],
+        "o/good",
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = scripts(&t.path().join("o/good"));
+    assert!(text.contains("#SBATCH --partition=batch\n"), "{text}");
+    assert!(text.contains("--set 'name=plain words'"), "{text}");
+    for line in text.lines() {
+        assert!(
+            line.is_empty()
+                || line.starts_with('#')
+                || line.starts_with("set -eu")
+                || line.starts_with("export RAYON_NUM_THREADS=")
+                || line.starts_with("exec '"),
+            "a line of its own: {line}"
+        );
+    }
+}
+
+#[test]
+fn item2_time_is_one_of_slurms_forms() {
+    let (t, _) = scratch();
+    for (i, ok) in [
+        "90",
+        "0",
+        "30:00",
+        "90:30",
+        "01:30:00",
+        "100:00:00",
+        "2-12",
+        "2-12:30",
+        "2-12:30:15",
+        "0-0",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let out = format!("o/ok{i}");
+        let o = slurm(t.path(), &["--time", ok], &out);
+        assert_eq!(o.status.code(), Some(0), "{ok}: {}", stderr(&o));
+        let text = scripts(&t.path().join(&out));
+        assert!(text.contains(&format!("#SBATCH --time={ok}\n")), "{text}");
+    }
+    for bad in [
+        "forever",
+        "INFINITE",
+        "",
+        " ",
+        "1:60",
+        "1:00:60",
+        "1:60:00",
+        "2-24",
+        "2-12:60",
+        "1:2:3:4",
+        "1-2:3:4:5",
+        "-5",
+        "+5",
+        "1.5",
+        "1h",
+        "1 :00",
+        "1:00:00 --wrap=rm",
+        "1-",
+        "-1:00",
+        "1--2",
+        "123456789",
+    ] {
+        // `--time=VALUE`, so that `-5` reaches gearchaos as the value.
+        let opt = format!("--time={bad}");
+        let o = slurm(t.path(), &[&opt], "o/bad");
+        refused(
+            &o,
+            &[
+                "option `--time`",
+                "is not a Slurm time limit",
+                "minutes, MM:SS, HH:MM:SS, D-HH, D-HH:MM or D-HH:MM:SS",
+            ],
+        );
+        assert!(!t.path().join("o/bad").exists(), "{bad}: written");
+    }
+}
+
+#[test]
+fn s1_a_partition_is_names_without_blanks() {
+    let (t, _) = scratch();
+    for bad in [
+        "x --wrap=id",
+        "",
+        "a b",
+        "a\rb",
+        "a;b",
+        "a,",
+        ",a",
+        "a'b",
+        "ä",
+    ] {
+        let o = slurm(t.path(), &["--partition", bad], "o/bad");
+        refused(&o, &["option `--partition`", "is not a partition name"]);
+        assert!(!t.path().join("o/bad").exists(), "{bad}: written");
+    }
+    for (i, ok) in ["batch", "short,long", "gpu-a100_x.1"].iter().enumerate() {
+        let out = format!("o/ok{i}");
+        let o = slurm(t.path(), &["--partition", ok], &out);
+        assert_eq!(o.status.code(), Some(0), "{ok}: {}", stderr(&o));
+        let text = scripts(&t.path().join(&out));
+        assert!(text.contains(&format!("#SBATCH --partition={ok}\n")));
+    }
+}
+
+#[test]
+fn item2_run_folders_with_blanks_or_percent_are_refused_not_written_unquoted() {
+    let (t, _) = scratch();
+    for bad in ["o/sl 3%x", "o/a%b", "o/a b", "o/a\"b", "o/a'b", "o/a\\b"] {
+        let o = slurm(t.path(), &[], bad);
+        refused(
+            &o,
+            &["option `--out`", "#SBATCH --output=", "give another --out"],
+        );
+        assert!(!t.path().join(bad).exists(), "{bad}: written");
+    }
+    // The default run folder from a study name with a blank: the same.
+    let o = gearchaos(
+        t.path(),
+        &[
+            "slurm",
+            "studies/seed-map.toml",
+            "--shards",
+            "2",
+            "--set",
+            "name=two words",
+        ],
+    );
+    refused(&o, &["option `--out`", "a blank"]);
+    assert!(!t.path().join("results").exists());
+    // Elsewhere in the scripts paths are quoted: a study file in a folder
+    // with a blank and a `%` is fine.
+    let odd = t.path().join("my studies %x");
+    std::fs::create_dir(&odd).unwrap();
+    for f in ["seed-map.toml", "seed.toml"] {
+        std::fs::copy(t.path().join("studies").join(f), odd.join(f)).unwrap();
+    }
+    let o = gearchaos(
+        t.path(),
+        &[
+            "slurm",
+            "my studies %x/seed-map.toml",
+            "--shards",
+            "2",
+            "--out",
+            "o/fine",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = scripts(&t.path().join("o/fine"));
+    assert!(text.contains("/my studies %x/seed-map.toml'"), "{text}");
+}
+
 /// A chain of `n` levels of `extends` in `dir`: `c0.toml` extends
 /// `c1.toml` ... `c{n}.toml`, a copy of the seed study.
 fn chain(dir: &Path, n: usize) {

@@ -11,6 +11,7 @@
 use super::cli::{option_error, MAX_SHARDS};
 use super::Error;
 use crate::results::OutputError;
+use crate::study::StudyError;
 use std::path::{Path, PathBuf};
 
 /// What to write.
@@ -61,8 +62,133 @@ fn q(p: &Path) -> String {
     quote(&p.display().to_string())
 }
 
-/// Writes `dir/slurm/array.sbatch` and `dir/slurm/merge.sbatch`.
-pub fn write_scripts(p: &Plan) -> Result<Scripts, Error> {
+/// The accepted forms of `--time`, for messages.
+const TIME_FORMS: &str = "minutes, MM:SS, HH:MM:SS, D-HH, D-HH:MM or D-HH:MM:SS in whole numbers (after a colon minutes and seconds 0-59, after a day hours 0-23; 0 is no limit), e.g. 90, 01:30:00 or 2-12:00:00";
+
+/// Checks a time limit against Slurm's forms ([`TIME_FORMS`]): nothing
+/// else reaches `#SBATCH --time=` (no word such as `forever`, no blank,
+/// no control character).
+pub fn check_time(t: &str) -> Result<(), Error> {
+    let bad = || {
+        option_error(
+            "--time",
+            format!("`{t}` is not a Slurm time limit; accepted: {TIME_FORMS}"),
+        )
+    };
+    // A field: 1 to 8 digits (no sign, no blank), at most `max`.
+    let field = |f: &str, max: Option<u64>| -> Result<(), StudyError> {
+        if f.is_empty() || f.len() > 8 || !f.bytes().all(|b| b.is_ascii_digit()) {
+            return Err(bad());
+        }
+        let v: u64 = f.parse().map_err(|_| bad())?;
+        match max {
+            Some(m) if v > m => Err(bad()),
+            _ => Ok(()),
+        }
+    };
+    let check = || -> Result<(), StudyError> {
+        match t.split_once('-') {
+            Some((days, rest)) => {
+                field(days, None)?;
+                let parts: Vec<&str> = rest.split(':').collect();
+                if parts.len() > 3 {
+                    return Err(bad());
+                }
+                field(parts[0], Some(23))?;
+                for f in &parts[1..] {
+                    field(f, Some(59))?;
+                }
+            }
+            None => {
+                let parts: Vec<&str> = t.split(':').collect();
+                match parts.len() {
+                    1 => field(parts[0], None)?,
+                    2 => {
+                        field(parts[0], None)?;
+                        field(parts[1], Some(59))?;
+                    }
+                    3 => {
+                        field(parts[0], None)?;
+                        field(parts[1], Some(59))?;
+                        field(parts[2], Some(59))?;
+                    }
+                    _ => return Err(bad()),
+                }
+            }
+        }
+        Ok(())
+    };
+    check().map_err(Error::from)
+}
+
+/// Checks a partition: one or more names separated by commas, each of
+/// letters, digits, `_`, `-` and `.` (so nothing adds an `#SBATCH`
+/// option or a line).
+pub fn check_partition(part: &str) -> Result<(), Error> {
+    let name = |n: &str| {
+        !n.is_empty()
+            && n.len() <= 64
+            && n.bytes()
+                .all(|b| b.is_ascii_alphanumeric() || matches!(b, b'_' | b'-' | b'.'))
+    };
+    if part.len() <= 1024 && part.split(',').all(name) {
+        return Ok(());
+    }
+    Err(option_error(
+        "--partition",
+        format!(
+            "`{part}` is not a partition name; accepted: one or more partition names separated by commas, each of 1 to 64 letters, digits, `_`, `-` and `.` (no blank or control character), e.g. batch or short,long"
+        ),
+    )
+    .into())
+}
+
+/// Refuses a value with a control character (a newline, CR, tab, ...):
+/// none reaches a script.
+fn no_controls(option: &str, what: &str, v: &str) -> Result<(), Error> {
+    if v.chars().any(char::is_control) {
+        return Err(option_error(
+            option,
+            format!(
+                "{what} `{v}` has a control character (a newline, carriage return, tab, ...); accepted: text without control characters, since it is written into the sbatch scripts"
+            ),
+        )
+        .into());
+    }
+    Ok(())
+}
+
+/// Characters the run folder may not have: it is written unquoted into
+/// `#SBATCH --output=`, which sbatch splits at blanks and where `%` starts
+/// a file-name pattern (and quotes and `\` change how it is read).
+const NOT_IN_OUTPUT: [char; 4] = ['%', '"', '\'', '\\'];
+
+/// Checks the run folder (absolute) that `#SBATCH --output=` names.
+fn check_run_dir(dir: &Path) -> Result<(), Error> {
+    let d = dir.display().to_string();
+    no_controls("--out", "the run folder", &d)?;
+    if let Some(c) = d
+        .chars()
+        .find(|c| c.is_whitespace() || NOT_IN_OUTPUT.contains(c))
+    {
+        let what = if c.is_whitespace() {
+            "a blank".to_string()
+        } else {
+            format!("`{c}`")
+        };
+        return Err(option_error(
+            "--out",
+            format!(
+                "the run folder `{d}` has {what}; accepted: a folder path (the default is results/<study name>) without blanks, `%`, quotes, `\\` or control characters, since the Slurm log files are named in `#SBATCH --output=`, which sbatch splits at blanks and where `%` starts a file-name pattern; give another --out"
+            ),
+        )
+        .into());
+    }
+    Ok(())
+}
+
+/// Checks every value that reaches the scripts before anything is written.
+fn check_plan(p: &Plan) -> Result<(), Error> {
     if p.shards == 0 || p.shards > MAX_SHARDS {
         return Err(option_error(
             "--shards",
@@ -76,6 +202,32 @@ pub fn write_scripts(p: &Plan) -> Result<Scripts, Error> {
     if p.cpus_per_task == 0 {
         return Err(option_error("--cpus-per-task", "accepted: whole number >= 1".into()).into());
     }
+    if let Some(part) = &p.partition {
+        check_partition(part)?;
+    }
+    check_time(&p.time)?;
+    check_run_dir(&p.dir)?;
+    for (path, what) in [(&p.study, "the study file"), (&p.exe, "this executable")] {
+        let shown = path.display().to_string();
+        if shown.chars().any(char::is_control) {
+            return Err(Error::Input(format!(
+                "{shown}: the path of {what} has a control character (a newline, carriage return, tab, ...); accepted: a path without control characters, since it is written into the sbatch scripts"
+            )));
+        }
+    }
+    for s in &p.set {
+        no_controls("--set", "the override", s)?;
+    }
+    for w in p.extra.iter().chain(p.pre.iter().flatten()) {
+        no_controls("--basins / --certify", "the word", w)?;
+    }
+    Ok(())
+}
+
+/// Writes `dir/slurm/array.sbatch` and `dir/slurm/merge.sbatch`, after
+/// checking every value that reaches them ([`check_plan`]).
+pub fn write_scripts(p: &Plan) -> Result<Scripts, Error> {
+    check_plan(p)?;
     let sdir = p.dir.join("slurm");
     let io = |f: &Path| {
         let f = f.display().to_string();
