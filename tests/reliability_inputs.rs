@@ -790,6 +790,136 @@ fn item2_run_folders_with_blanks_or_percent_are_refused_not_written_unquoted() {
     assert!(text.contains("/my studies %x/seed-map.toml'"), "{text}");
 }
 
+#[test]
+fn s2_basins_and_certify_words_are_parsed_and_prepared_when_the_scripts_are_written() {
+    let (t, _) = scratch();
+    let cases: &[(&str, &str, &[&str])] = &[
+        (
+            "--basins",
+            "--starts 2; rm -rf ~",
+            &["`--starts 2;`", "whole number"],
+        ),
+        (
+            "--basins",
+            "--out /tmp/evil",
+            &["`--out` is set by the Slurm scripts"],
+        ),
+        (
+            "--basins",
+            "--shard 1/2",
+            &["`--shard` is set by the Slurm scripts"],
+        ),
+        (
+            "--basins",
+            "--resume",
+            &["`--resume` is set by the Slurm scripts"],
+        ),
+        (
+            "--basins",
+            "--quiet",
+            &["`--quiet` is set by the Slurm scripts"],
+        ),
+        (
+            "--basins",
+            "--set mesh.damping_ratio=0.05",
+            &[
+                "`--set` is set by the Slurm scripts",
+                "give --set to `slurm`",
+            ],
+        ),
+        ("--basins", "rm -rf ~", &["`rm` is not an option"]),
+        (
+            "--basins",
+            "--bogus 3",
+            &["`--bogus` is not an option of `gearchaos basins`"],
+        ),
+        (
+            "--basins",
+            "--design total_backlash=500",
+            &["`--design` is not an option"],
+        ),
+        (
+            "--basins",
+            "--starts 3 --starts 4",
+            &["`--starts` is given more than once"],
+        ),
+        ("--basins", "--starts", &["`--starts` needs a value"]),
+        (
+            "--basins",
+            "--starts --seed 2",
+            &["`--starts` needs a value"],
+        ),
+        ("--basins", "--no-neighbours=yes", &["is a flag"]),
+        ("--basins", "--omega fast", &["`--omega fast`", "a number"]),
+        ("--basins", "--starts=200000", &["--starts", "100000"]),
+        (
+            "--basins",
+            "--x rpm:2000:3000:3 --y omega:0.3:0.4:2",
+            &["--y", "the same quantity"],
+        ),
+        ("--basins", "--omega 0.9 --x rpm:2000:3000:3", &["--omega"]),
+        (
+            "--certify",
+            "--design total_backlash=500",
+            &["`--certify`", "[optimise]"],
+        ),
+        ("--certify", "--factor 1", &["`--certify`"]),
+    ];
+    for (option, words, parts) in cases {
+        let o = slurm(t.path(), &[option, words], "o/run");
+        let mut p = vec![format!("option `{option}`")];
+        p.extend(parts.iter().map(|s| s.to_string()));
+        let p: Vec<&str> = p.iter().map(String::as_str).collect();
+        refused(&o, &p);
+        assert!(!t.path().join("o/run").exists(), "{words}: written");
+    }
+    // Good words are written into the array script, one quoted word each.
+    let o = slurm(
+        t.path(),
+        &["--basins", "--x rpm:2000:3000:3 --starts=2 --no-neighbours"],
+        "o/basins",
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = scripts(&t.path().join("o/basins"));
+    assert!(
+        text.contains(" basins '")
+            && text.contains(
+                " '--x' 'rpm:2000:3000:3' '--starts=2' '--no-neighbours' --quiet --shard"
+            ),
+        "{text}"
+    );
+    let o = gearchaos(
+        t.path(),
+        &[
+            "slurm",
+            "studies/design-seed-robust.toml",
+            "--shards",
+            "3",
+            "--certify",
+            "--design total_backlash=500 --factor 1",
+            "--out",
+            "o/certify",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // A design outside the robust study's box is refused up front too.
+    let o = gearchaos(
+        t.path(),
+        &[
+            "slurm",
+            "studies/design-seed-robust.toml",
+            "--shards",
+            "3",
+            "--certify",
+            "--design total_backlash=5000",
+            "--out",
+            "o/far",
+        ],
+    );
+    refused(&o, &["option `--certify`", "total_backlash"]);
+    assert!(!t.path().join("o/far").exists());
+}
+
 /// A chain of `n` levels of `extends` in `dir`: `c0.toml` extends
 /// `c1.toml` ... `c{n}.toml`, a copy of the seed study.
 fn chain(dir: &Path, n: usize) {

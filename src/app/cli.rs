@@ -458,3 +458,165 @@ pub fn parse_axis(
     let n: i64 = parts[3].trim().parse().map_err(|_| bad())?;
     Ok((parts[0].trim().to_string(), from, to, n))
 }
+
+/// The options of command `spec` given as one word list (`gearchaos slurm
+/// --basins "--x rpm:2000:6000:41 --starts 64"`), parsed as the command
+/// line parses them: words separated by blanks (a value has none), each
+/// option `--NAME VALUE` or `--NAME=VALUE` (a flag `--NAME`), given once
+/// (a repeatable one as often as wanted), its value of the option's type,
+/// defaults filled in, conflicts and needs checked. No positional argument
+/// is taken, and the options in `reserved` (set by whoever runs the
+/// command, e.g. `--out`) are refused with `why`. Errors name `option`
+/// (the option that gave the list) and what is accepted.
+pub fn parse_words(
+    spec: &CommandSpec,
+    option: &str,
+    text: &str,
+    reserved: &[&str],
+    why: &str,
+) -> Result<Args, StudyError> {
+    let bad = |m: String| option_error(option, format!("`{text}`: {m}"));
+    let accepted = || {
+        let names: Vec<String> = spec
+            .args
+            .iter()
+            .filter(|a| !a.positional && !reserved.contains(&a.id))
+            .map(|a| format!("--{}", a.id))
+            .collect();
+        format!(
+            "accepted: options of `gearchaos {}` as `--NAME VALUE` words without spaces in a value: {}",
+            spec.name,
+            names.join(", ")
+        )
+    };
+    let mut args = Args::new();
+    let mut given: Vec<&str> = vec![];
+    let mut words = text.split_whitespace();
+    while let Some(w) = words.next() {
+        if w.chars().any(char::is_control) {
+            return Err(bad(format!(
+                "`{w}` has a control character; {}",
+                accepted()
+            )));
+        }
+        let (name, inline) = match w.strip_prefix("--") {
+            Some(n) => match n.split_once('=') {
+                Some((n, v)) => (n, Some(v)),
+                None => (n, None),
+            },
+            None => {
+                let short = w
+                    .strip_prefix('-')
+                    .filter(|s| s.chars().count() == 1)
+                    .and_then(|s| s.chars().next());
+                match short.and_then(|c| spec.args.iter().find(|a| a.short == Some(c))) {
+                    Some(a) => (a.id, None),
+                    None => {
+                        return Err(bad(format!(
+                            "`{w}` is not an option (a word of its own, or a value with a space in it); {}",
+                            accepted()
+                        )))
+                    }
+                }
+            }
+        };
+        let Some(a) = spec.args.iter().find(|a| !a.positional && a.id == name) else {
+            return Err(bad(format!(
+                "`--{name}` is not an option of `gearchaos {}`; {}",
+                spec.name,
+                accepted()
+            )));
+        };
+        if reserved.contains(&a.id) {
+            return Err(bad(format!("`--{}` {why}; {}", a.id, accepted())));
+        }
+        if given.contains(&a.id) && a.kind != ValueKind::Texts {
+            return Err(bad(format!(
+                "`--{}` is given more than once; accepted: each option once",
+                a.id
+            )));
+        }
+        if a.kind == ValueKind::Flag {
+            if inline.is_some() {
+                return Err(bad(format!("`--{}` is a flag and takes no value", a.id)));
+            }
+            args.set(a.id, Value::Flag);
+            given.push(a.id);
+            continue;
+        }
+        let value = match inline {
+            Some(v) => v,
+            None => match words.next() {
+                Some(v) if !v.starts_with("--") => v,
+                _ => return Err(bad(format!("`--{}` needs a value", a.id))),
+            },
+        };
+        if value.chars().any(char::is_control) {
+            return Err(bad(format!(
+                "the value of `--{}` has a control character",
+                a.id
+            )));
+        }
+        let v = parse_value(a, value).map_err(|m| bad(format!("`--{} {value}`: {m}", a.id)))?;
+        match (args.0.get_mut(a.id), v) {
+            (Some(Value::Texts(old)), Value::Texts(new)) => old.extend(new),
+            (_, v) => args.set(a.id, v),
+        }
+        given.push(a.id);
+    }
+    for a in &spec.args {
+        if a.positional || args.get(a.id).is_some() {
+            continue;
+        }
+        if a.required {
+            return Err(bad(format!("`--{}` is required", a.id)));
+        }
+        if let Some(d) = a.default {
+            let v = parse_value(a, d).map_err(|m| bad(format!("default of `--{}`: {m}", a.id)))?;
+            args.set(a.id, v);
+        }
+    }
+    for a in spec.args.iter().filter(|a| given.contains(&a.id)) {
+        if let Some(c) = a.conflicts_with.filter(|c| given.contains(c)) {
+            return Err(bad(format!("`--{}` cannot be given with `--{c}`", a.id)));
+        }
+        if let Some(r) = a.requires.filter(|r| !given.contains(r)) {
+            return Err(bad(format!("`--{}` needs `--{r}`", a.id)));
+        }
+    }
+    Ok(args)
+}
+
+/// The value `text` of option `a`, of its type.
+fn parse_value(a: &ArgSpec, text: &str) -> Result<Value, String> {
+    let number = || "accepted: a number, e.g. 0.5".to_string();
+    Ok(match a.kind {
+        ValueKind::Flag => Value::Flag,
+        ValueKind::Float => Value::Float(text.parse().map_err(|_| number())?),
+        ValueKind::Int => Value::Int(
+            text.parse()
+                .map_err(|_| "accepted: a whole number".to_string())?,
+        ),
+        ValueKind::Count => Value::Count(
+            text.parse()
+                .map_err(|_| "accepted: a whole number >= 0".to_string())?,
+        ),
+        ValueKind::Text => Value::Text(text.to_string()),
+        ValueKind::Choice(words) => {
+            if !words.contains(&text) {
+                return Err(format!("accepted: one of {}", words.join(", ")));
+            }
+            Value::Text(text.to_string())
+        }
+        ValueKind::Floats => Value::Floats(
+            text.split(',')
+                .map(|t| t.trim().parse::<f64>())
+                .collect::<Result<_, _>>()
+                .map_err(|_| "accepted: numbers separated by commas".to_string())?,
+        ),
+        ValueKind::Texts => Value::Texts(vec![text.to_string()]),
+        ValueKind::Path => Value::Path(PathBuf::from(text)),
+        ValueKind::Paths => Value::Paths(vec![PathBuf::from(text)]),
+        ValueKind::Bytes => Value::Bytes(parse_bytes(text).map_err(|e| e.to_string())?),
+    })
+}

@@ -471,19 +471,10 @@ fn slurm(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
     let adir = std::path::absolute(&dir).map_err(|e| {
         super::staging::out_err(&dir, format!("cannot make the path absolute: {e}"))
     })?;
-    let words = |s: &str| s.split_whitespace().map(String::from).collect::<Vec<_>>();
     let stages = if let Some(b) = args.text("basins") {
-        super::exec::SlurmStages {
-            command: "basins",
-            extra: words(b),
-            pre: None,
-        }
+        task_words(args, "basins", b)?
     } else if let Some(c) = args.text("certify") {
-        super::exec::SlurmStages {
-            command: "certify",
-            extra: words(c),
-            pre: None,
-        }
+        task_words(args, "certify", c)?
     } else {
         r.slurm(&adir).ok_or_else(|| {
             Error::Input(format!(
@@ -515,6 +506,50 @@ fn slurm(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
         progress.say(&format!("submitted: {id}\n"));
     }
     Ok(())
+}
+
+/// Options the Slurm scripts give every array task themselves.
+const SLURM_SETS: [&str; 5] = ["out", "shard", "resume", "quiet", "set"];
+
+/// The array tasks of `slurm --basins` / `--certify`: the command's
+/// options `text` parsed as its command line parses them (refusing the
+/// ones the scripts set) and the run prepared from the study with them,
+/// so what every task would refuse is refused now (exit status 2) instead
+/// of in each task of the array.
+fn task_words(
+    args: &Args,
+    name: &'static str,
+    text: &str,
+) -> Result<super::exec::SlurmStages, Error> {
+    let option = format!("--{name}");
+    let kind = kinds::by_name(name).ok_or_else(|| Error::Input(format!("no `{name}` kind")))?;
+    let spec = (kind.command)();
+    let mut task = super::cli::parse_words(
+        &spec,
+        &option,
+        text,
+        &SLURM_SETS,
+        "is set by the Slurm scripts (the run folder, each task's shard, --resume and --quiet; give --set to `slurm` itself, which passes it to every task and the merge)",
+    )?;
+    for id in ["study", "set"] {
+        if let Some(v) = args.get(id) {
+            task.set(id, v.clone());
+        }
+    }
+    let within = |e: Error| match e {
+        Error::Study(e) => Error::Input(format!(
+            "option `{option}` (the `{name}` options of every array task): {e}"
+        )),
+        other => other,
+    };
+    let overrides = (kind.overrides)(&task).map_err(|e| within(e.into()))?;
+    let (study, _) = load_study(&task, overrides).map_err(within)?;
+    (kind.prepare)(study, &task).map_err(within)?;
+    Ok(super::exec::SlurmStages {
+        command: name,
+        extra: text.split_whitespace().map(String::from).collect(),
+        pre: None,
+    })
 }
 
 /// The declared arguments of `command`, if it is one.
