@@ -1001,3 +1001,61 @@ fn item16_study_names_of_241_to_255_characters_get_a_shortened_folder() {
     let o = gearchaos(t.path(), &a);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
+
+#[test]
+fn item17_ci_stops_the_slurm_daemons_by_the_pids_it_started() {
+    // No process is stopped by its name anywhere in the CI scripts.
+    for f in ["run", "slurm-up", "slurm-down"] {
+        let text = std::fs::read_to_string(root().join(".ci").join(f)).unwrap();
+        for word in ["pkill", "killall", "pgrep"] {
+            assert!(!text.contains(word), ".ci/{f} uses {word}");
+        }
+    }
+    let run = std::fs::read_to_string(root().join(".ci/run")).unwrap();
+    assert!(run.contains(".ci/slurm-down \"$GEARCHAOS_SLURM_PIDS\""));
+    // .ci/slurm-down stops exactly the recorded pids: of two processes of
+    // the same name only the recorded one, and not a recorded pid that now
+    // runs another program.
+    let spawn = || {
+        Command::new("sleep")
+            .arg("600")
+            .stdin(Stdio::null())
+            .spawn()
+            .unwrap()
+    };
+    let (mut listed, mut other, mut renamed) = (spawn(), spawn(), spawn());
+    let t = tempfile::tempdir().unwrap();
+    let pids = t.path().join("pids");
+    std::fs::write(
+        &pids,
+        format!(
+            "sleep {}\nslurmd {}\nslurmctld not-a-pid\n",
+            listed.id(),
+            renamed.id()
+        ),
+    )
+    .unwrap();
+    let o = Command::new(root().join(".ci/slurm-down"))
+        .arg(&pids)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let t0 = Instant::now();
+    while listed.try_wait().unwrap().is_none() {
+        assert!(t0.elapsed() < Duration::from_secs(10), "not stopped");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    assert!(
+        other.try_wait().unwrap().is_none(),
+        "an unlisted process was stopped"
+    );
+    assert!(
+        renamed.try_wait().unwrap().is_none(),
+        "a reused pid was stopped"
+    );
+    assert!(!pids.exists());
+    for c in [&mut other, &mut renamed] {
+        let _ = c.kill();
+        let _ = c.wait();
+    }
+}
