@@ -1,7 +1,7 @@
 //! Regression tests for what reaches a Slurm script and what is read
-//! (issue 23, items 2, 3, 4, 5 and 17; the hostile report's S1, S2, C1,
-//! H1, V1, W5 and M7): one test per defect, named after it, through the
-//! command line.
+//! (issue 23, items 2, 3, 4, 5, 16 (the `extends` depth and long study
+//! names) and 17; the hostile report's S1, S2, C1, H1, V1, W5 and M7): one
+//! test per defect, named after its item, through the command line.
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
@@ -70,7 +70,7 @@ const FAST: [&str; 4] = [
 ];
 
 #[test]
-fn shard_counts_are_bounded_as_slurm_shards() {
+fn item3_c1_shard_counts_are_bounded_as_slurm_shards() {
     let (t, _) = scratch();
     let small = [
         "--set",
@@ -156,7 +156,7 @@ fn owners_by_scanning(costs: &[f64], deal: &[usize], n: usize) -> Vec<usize> {
 }
 
 #[test]
-fn shard_owners_work_by_units_not_by_shards() {
+fn item3_c1_shard_owners_work_by_units_not_by_shards() {
     use gearchaos::sweep::{shard_owners, shard_units};
     // Equal, distinct, repeated, zero and negative costs, a NaN.
     let mut seed = 7u64;
@@ -199,7 +199,7 @@ fn shard_owners_work_by_units_not_by_shards() {
 }
 
 #[test]
-fn study_files_must_be_regular_files_below_the_size_limit() {
+fn item4_h1_study_files_must_be_regular_files_below_the_size_limit() {
     let (t, s) = scratch();
     // Devices, given or as an `extends` base.
     let o = gearchaos(t.path(), &["params", "/dev/zero"]);
@@ -262,7 +262,7 @@ fn two_shards(t: &Path, study: &str, sets: &[&str], out: &str) {
 }
 
 #[test]
-fn shards_merge_whatever_the_study_path_and_the_order_of_set_options() {
+fn item5_v1_shards_merge_whatever_the_study_path_and_the_order_of_set_options() {
     let (t, s) = scratch();
     let sets = [
         "--set",
@@ -355,7 +355,7 @@ fn shards_merge_whatever_the_study_path_and_the_order_of_set_options() {
 }
 
 #[test]
-fn the_fingerprint_is_of_the_content_not_of_the_path_or_the_override_order() {
+fn item5_v1_the_fingerprint_is_of_the_content_not_of_the_path_or_the_override_order() {
     use gearchaos::results::shard::fingerprint;
     use gearchaos::study::Study;
     let dir = root().join("studies");
@@ -406,7 +406,7 @@ fn the_fingerprint_is_of_the_content_not_of_the_path_or_the_override_order() {
 }
 
 #[test]
-fn set_extends_is_refused_everywhere_with_one_message() {
+fn w5_set_extends_is_refused_everywhere_with_one_message() {
     let (t, _) = scratch();
     let mut messages = vec![];
     for args in [
@@ -439,7 +439,7 @@ fn set_extends_is_refused_everywhere_with_one_message() {
 }
 
 #[test]
-fn set_analysis_kind_bogus_is_refused_as_run_refuses_it() {
+fn w5_set_analysis_kind_bogus_is_refused_as_run_refuses_it() {
     let (t, _) = scratch();
     let mut messages = vec![];
     for args in [
@@ -485,7 +485,7 @@ fn set_analysis_kind_bogus_is_refused_as_run_refuses_it() {
 }
 
 #[test]
-fn set_errors_about_their_own_key_name_the_set_option() {
+fn m7_set_errors_about_their_own_key_name_the_set_option() {
     let (t, s) = scratch();
     let cases: &[(&[&str], &str)] = &[
         (
