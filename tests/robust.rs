@@ -3,8 +3,9 @@
 //! gear pair's robust evaluation (a coexisting impact orbit seen from
 //! random starts), thread-count independence, and the CLI end to end.
 use gearchaos::optimise::robust::{
-    band_points, combinations, evaluate_robust, normal_cdf, normal_quantile, scenarios,
-    Continuation, Distribution, RobustDesign, RobustSpec, Starts, WorstCase,
+    band_points, combinations, evaluate_robust, normal_cdf, normal_quantile, robust_cost,
+    scenarios, search_worst, weighted_cost, Continuation, Distribution, RobustDesign, RobustScore,
+    RobustSpec, Starts, WorstCase,
 };
 use gearchaos::optimise::search::{search, SearchSettings};
 use gearchaos::optimise::{DesignVar, OptimiseSpec};
@@ -379,4 +380,113 @@ fn a_robust_study_in_a_suite_writes_its_own_folder() {
     for f in ["rob/robust.json", "rob/pareto.csv", "report.html"] {
         assert!(out.join(f).is_file(), "{f}");
     }
+}
+
+/// A feasible score with the given window and worst dynamic factor (the
+/// rest as a scan of 1,000 - 5,000 rpm with 16 speeds would give).
+fn scored(window: (f64, f64), required: (f64, f64), df: f64) -> RobustScore {
+    RobustScore {
+        design: RobustDesign {
+            centres: vec![0.05],
+            widths: vec![0.0],
+        },
+        feasible: true,
+        violation: 0.0,
+        window: Some(window),
+        width_rpm: window.1 - window.0,
+        margin_rpm: (required.0 - window.0).min(window.1 - required.1),
+        worst_dynamic_factor: df,
+        first_failure: None,
+        partial_window: None,
+        nearest_instability: vec![],
+        scenarios: 1,
+        starts: 1,
+        speeds: 16,
+        analyses: 16,
+        cost: 0.0,
+    }
+}
+
+/// Issue 24's counter-example: window A 2,050 - 5,000 rpm (width 2,950,
+/// margin 0) against B 1,267 - 4,200 (width 2,933, margin 783) for the
+/// required 2,050 - 2,500 in a 1,000 - 5,000 scan. The README's order
+/// (width first) prefers A; the weighted sum preferred B.
+#[test]
+fn the_objective_is_lexicographic_where_the_weighted_sum_was_not() {
+    let req = (2050.0, 2500.0);
+    let scan = 4000.0;
+    let a = scored((2050.0, 5000.0), req, 3.0);
+    let b = scored((1267.0, 4200.0), req, 1.5);
+    assert!(
+        weighted_cost(&b, scan) < weighted_cost(&a, scan),
+        "the weighted form chose B"
+    );
+    assert!(
+        robust_cost(&a, scan) < robust_cost(&b, scan),
+        "width decides first"
+    );
+    // Widths within the tie tolerance (1e-4 of the scan, 0.4 rpm): the
+    // margin decides, then the dynamic factor.
+    let c = scored((1800.0, 3000.0), req, 9.0);
+    let d = scored((1800.2, 3000.2), req, 1.0);
+    assert!(
+        robust_cost(&c, scan) < robust_cost(&d, scan),
+        "larger margin first"
+    );
+    let e = scored((1800.0, 3000.0), req, 1.0);
+    assert!(
+        robust_cost(&e, scan) < robust_cost(&c, scan),
+        "then the dynamic factor"
+    );
+    // A dynamic factor within its tie (1e-3) ties exactly.
+    let f = scored((1800.0, 3000.0), req, 1.0004);
+    assert_eq!(robust_cost(&e, scan), robust_cost(&f, scan));
+    // Every feasible design before every infeasible one, whatever the
+    // rest; infeasible ones by violation, then dynamic factor.
+    let narrow = scored((2050.0, 2500.0), req, 99.0);
+    let bad = |violation: f64, df: f64| RobustScore {
+        feasible: false,
+        violation,
+        window: None,
+        width_rpm: 0.0,
+        margin_rpm: 0.0,
+        ..scored((0.0, 0.0), req, df)
+    };
+    assert!(robust_cost(&narrow, scan) < robust_cost(&bad(1e-5, 1.0), scan));
+    assert!(robust_cost(&bad(0.1, 50.0), scan) < robust_cost(&bad(0.2, 1.0), scan));
+    assert!(robust_cost(&bad(0.1, 1.0), scan) < robust_cost(&bad(0.1, 2.0), scan));
+}
+
+/// Issue 24's resonance inside an uncertain range: a one-degree-of-freedom
+/// oscillator (zeta 0.03) driven at 0.95 of the nominal natural frequency,
+/// its stiffness uncertain in [0.8, 1.2]: |H| is 7.0 and 3.95 at the range
+/// ends and 1 / (2 zeta sqrt(1 - zeta^2)) = 16.7 inside. The worst-case
+/// grid (the ends) misses the peak; the bounded search from the worse end
+/// finds it within 1 % of the true maximum (a 10^6-point scan).
+#[test]
+fn the_worst_case_inside_a_range_is_searched_for_not_sampled() {
+    let (zeta, w) = (0.03, 0.95f64);
+    let h = |k: f64| {
+        let r2 = w * w / k;
+        1.0 / ((1.0 - r2).powi(2) + 4.0 * zeta * zeta * r2).sqrt()
+    };
+    let truth = (0..=1_000_000)
+        .map(|i| h(0.8 + 0.4 * i as f64 / 1e6))
+        .fold(0.0, f64::max);
+    assert!((16.0..17.0).contains(&truth), "{truth}");
+    // The worst-case grid: the range ends.
+    let samples = scenarios(&[Distribution::Uniform { lo: 0.8, hi: 1.2 }], 0, 7);
+    let (worst_sample, sampled) = samples
+        .iter()
+        .map(|s| (s[0], h(s[0])))
+        .fold((f64::NAN, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+    assert!(sampled < 0.9 * truth, "a sample hit the peak: {sampled}");
+    let found = search_worst(|x| h(x[0]), &[worst_sample], &[(0.8, 1.2)], 1);
+    let rel = (truth - found.measure) / truth;
+    println!(
+        "worst sample |H| {sampled:.2} at k {worst_sample:.3}; searched {:.3} at k {:.4} ({} evaluations); truth {truth:.3}",
+        found.measure, found.at[0], found.evaluations
+    );
+    assert!(rel < 0.01, "{rel}");
+    assert!((found.at[0] - w * w).abs() < 0.01, "{:?}", found.at);
 }

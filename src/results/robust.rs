@@ -3,7 +3,9 @@
 //! the Pareto set), `pareto.csv`, `history.csv` and the `pareto` figure.
 
 use super::{create_dir, write_fig, write_json, write_text, OutputError, ParameterRecord};
-use crate::optimise::robust::{BandMargin, Distribution, RobustDesign, RobustScore, RobustSpec};
+use crate::optimise::robust::{
+    BandMargin, Distribution, RobustDesign, RobustScore, RobustSpec, WorstCaseSearch,
+};
 use crate::optimise::search::{SearchResult, Termination};
 use crate::optimise::{DesignVar, OptimiseSpec, Status};
 use crate::plot::{Figure, Mark, Panel, Series, PALETTE};
@@ -26,6 +28,10 @@ pub struct RobustReport {
     pub verification: RobustScore,
     /// Distance in each band variable to the nearest unstable centre.
     pub margins: Vec<BandMargin>,
+    /// The recommended design's worst case searched for over its bands and
+    /// uncertain ranges (not only sampled); None for an infeasible design.
+    #[serde(default)]
+    pub worst_case: Option<WorstCaseSearch>,
     /// The study's own values (bands of the least width around them).
     pub nominal: RobustScore,
     /// Feasible evaluated designs not dominated in (window width,
@@ -149,6 +155,7 @@ pub fn answer(
     best: &RobustScore,
     verification: &RobustScore,
     margins: &[BandMargin],
+    worst: Option<&WorstCaseSearch>,
 ) -> String {
     let r = spec.robust.as_ref().expect("a robust study");
     let vars = &spec.space.vars;
@@ -231,6 +238,25 @@ pub fn answer(
             .unwrap_or_default();
         text.push_str(&format!(
             " FAILED re-verification on twice the speeds, uncertain samples and starts: {why}; do not rely on this band."
+        ));
+    }
+    if let Some(w) = worst {
+        let at: Vec<String> = w
+            .values
+            .iter()
+            .map(|(k, v)| format!("{k} = {v:.5}"))
+            .collect();
+        text.push_str(&format!(
+            " Worst case searched for ({} scenario runs) at {}: {}, dynamic factor {:.2} (worst sample {:.2}).",
+            w.evaluations,
+            at.join(", "),
+            if w.holds {
+                "the required window still holds".to_string()
+            } else {
+                format!("FAILS, {:.1} % of its checks in the required window; do not rely on this band", 100.0 * w.violation)
+            },
+            w.worst_dynamic_factor,
+            w.sampled_dynamic_factor
         ));
     }
     text

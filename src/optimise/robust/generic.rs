@@ -103,3 +103,79 @@ impl<F: Fn(&[f64], &[f64]) -> f64 + Sync> Objective for WorstCase<F> {
         (worst, c)
     }
 }
+
+/// Where [`search_worst`] found the worst case, and how bad it is.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct WorstFound<M> {
+    /// The coordinates of the worst point found.
+    pub at: Vec<f64>,
+    /// Its failure measure.
+    pub measure: M,
+    /// Measures evaluated.
+    pub evaluations: usize,
+}
+
+/// Golden-section steps per coordinate of [`search_worst`]: the bracket
+/// shrinks to 0.618^12 = 0.3 % of the range.
+pub const WORST_STEPS: usize = 12;
+
+/// A bounded search for the worst case (the largest `measure`) over the box
+/// `bounds`, from `start` (the worst sample found): per coordinate in turn,
+/// a golden-section search over its whole range with the others held at
+/// the worst point so far, `passes` times round. Samples only see a
+/// resonance inside a range if one lands on it; the search climbs to it.
+/// Every point evaluated counts (the result is never worse than `start`);
+/// coordinates with an empty range are left alone. Deterministic: the
+/// points tried depend only on the measures seen.
+pub fn search_worst<M: PartialOrd + Clone>(
+    measure: impl Fn(&[f64]) -> M,
+    start: &[f64],
+    bounds: &[(f64, f64)],
+    passes: usize,
+) -> WorstFound<M> {
+    const INV_PHI: f64 = 0.618_033_988_749_895;
+    let mut best = WorstFound {
+        at: start.to_vec(),
+        measure: measure(start),
+        evaluations: 1,
+    };
+    for _ in 0..passes {
+        for (i, &(lo, hi)) in bounds.iter().enumerate() {
+            if hi <= lo {
+                continue;
+            }
+            let eval = |x: f64, best: &mut WorstFound<M>| -> M {
+                let mut p = best.at.clone();
+                p[i] = x;
+                let m = measure(&p);
+                best.evaluations += 1;
+                if m > best.measure {
+                    best.measure = m.clone();
+                    best.at = p;
+                }
+                m
+            };
+            let (mut a, mut b) = (lo, hi);
+            let mut c = b - INV_PHI * (b - a);
+            let mut d = a + INV_PHI * (b - a);
+            let mut fc = eval(c, &mut best);
+            let mut fd = eval(d, &mut best);
+            for _ in 0..WORST_STEPS {
+                if fc > fd {
+                    b = d;
+                    d = c;
+                    fd = fc;
+                    c = b - INV_PHI * (b - a);
+                    fc = eval(c, &mut best);
+                } else {
+                    a = c;
+                    c = d;
+                    fc = fd;
+                    d = a + INV_PHI * (b - a);
+                    fd = eval(d, &mut best);
+                }
+            }
+        }
+    }
+    best
+}

@@ -35,8 +35,10 @@
 //! widest contiguous stable speed window containing it, then the largest
 //! margin (distance from the required window to the nearest unstable speed,
 //! the smaller side), then the lowest worst-case dynamic factor over the
-//! window. The search minimises one cost that ranks in that order
-//! ([`robust_cost`]); every evaluated design is kept, and the designs not
+//! window — exactly in that order, no level traded against another, with
+//! the tie tolerances [`WINDOW_TIE`] (of the scanned range, for width and
+//! margin) and [`DYNAMIC_FACTOR_TIE`]. The search minimises one cost that
+//! encodes this order ([`robust_cost`]); every evaluated design is kept, and the designs not
 //! dominated in (window width, worst-case dynamic factor, band centre) form
 //! the Pareto set (smaller band centres preferred: less backlash, less
 //! impact energy and positioning error).
@@ -63,16 +65,21 @@ mod score;
 mod search;
 mod spec;
 
-pub use generic::{band_points, combinations, scenarios, WorstCase};
+pub use generic::{
+    band_points, combinations, scenarios, search_worst, WorstCase, WorstFound, WORST_STEPS,
+};
 pub use pareto::pareto;
 pub use plan::{
     design_scenarios, run_scenario, scenario_case, speed_grid, CertifyTask, RobustDesign,
     RobustPlan, Scenario,
 };
-pub use score::{robust_cost, score_runs, speed_verdicts, RobustFailure, RobustScore};
+pub use score::{
+    robust_cost, score_runs, speed_verdicts, weighted_cost, RobustFailure, RobustScore,
+    DYNAMIC_FACTOR_TIE, VIOLATION_TIE, WINDOW_TIE,
+};
 pub use search::{
-    band_margins, evaluate_robust, robust_design, robust_dims, search_robust, BandMargin,
-    RobustObjective,
+    band_margins, evaluate_robust, robust_design, robust_dims, search_robust, search_worst_case,
+    BandMargin, RobustObjective, WorstCaseSearch,
 };
 pub use spec::{
     normal_cdf, normal_quantile, Band, Continuation, Distribution, RobustSpec, Starts, Uncertain,

@@ -63,10 +63,49 @@ pub struct RobustScore {
     pub cost: f64,
 }
 
-/// The cost that ranks designs as the module docs say: feasible designs by
-/// window width, then margin, then worst-case dynamic factor (all below 1);
-/// infeasible ones above 10 by their violation.
+/// Tie tolerance of the window width and of the margin: 1e-4 of the
+/// scanned speed range (0.4 rpm for a 4,000 rpm scan); widths or margins
+/// closer than this tie and the next level decides.
+pub const WINDOW_TIE: f64 = 1e-4;
+
+/// Tie tolerance of the worst-case dynamic factor (absolute).
+pub const DYNAMIC_FACTOR_TIE: f64 = 1e-3;
+
+/// Tie tolerance of the violation share of an infeasible design.
+pub const VIOLATION_TIE: f64 = 1e-6;
+
+/// The cost that ranks designs exactly lexicographically, as the module
+/// docs say: every feasible design before every infeasible one; feasible
+/// designs by window width (larger first), then margin (larger first), then
+/// worst-case dynamic factor (smaller first); infeasible ones by violation
+/// share (smaller first), then worst-case dynamic factor. Each level is
+/// quantised by its tie tolerance ([`WINDOW_TIE`] of the scan width,
+/// [`DYNAMIC_FACTOR_TIE`], [`VIOLATION_TIE`]) to a whole number, and the
+/// levels are packed into one integer-valued cost with a radix above each
+/// lower level's largest value, so no weighting trades one level against
+/// another (all values stay below 2^53, exact in f64).
 pub fn robust_cost(s: &RobustScore, scan_width: f64) -> f64 {
+    let q = |x: f64, tie: f64, max: f64| (x.clamp(0.0, max) / tie).round();
+    let df_max = FAILED_DYNAMIC_FACTOR;
+    let df = q(s.worst_dynamic_factor, DYNAMIC_FACTOR_TIE, df_max);
+    let df_radix = (df_max / DYNAMIC_FACTOR_TIE).round() + 1.0;
+    let unit = WINDOW_TIE * scan_width.max(f64::MIN_POSITIVE);
+    let w_max = 1.0 / WINDOW_TIE;
+    let w_radix = w_max.round() + 1.0;
+    if s.feasible {
+        let width = q(s.width_rpm, unit, w_max * unit);
+        let margin = q(s.margin_rpm, unit, w_max * unit);
+        -((width * w_radix + margin) * df_radix) + df
+    } else {
+        // Above every feasible cost (those are at most df_radix).
+        let v = q(s.violation, VIOLATION_TIE, 1.0);
+        df_radix + 1.0 + v * df_radix + df
+    }
+}
+
+/// The cost of the earlier weighted form (window width, 0.1 x margin and
+/// 1e-3 x dynamic factor summed), kept to show where it ranks wrongly.
+pub fn weighted_cost(s: &RobustScore, scan_width: f64) -> f64 {
     let df = s.worst_dynamic_factor.min(FAILED_DYNAMIC_FACTOR);
     if s.feasible {
         -(s.width_rpm / scan_width) - 0.1 * (s.margin_rpm / scan_width) + 1e-3 * df

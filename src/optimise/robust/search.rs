@@ -3,8 +3,8 @@
 //! itself, and the band margins of a design.
 
 use super::{
-    band_points, run_scenario, score_runs, RobustDesign, RobustPlan, RobustScore, RobustSpec,
-    Starts,
+    band_points, run_scenario, score_runs, search_worst, Distribution, RobustDesign, RobustPlan,
+    RobustScore, RobustSpec, Scenario, Starts,
 };
 use crate::optimise::search::{Checkpoint, Objective, SearchError, SearchResult, SearchSettings};
 use crate::optimise::DesignVar;
@@ -25,12 +25,153 @@ pub fn evaluate_robust(
     starts: &Starts,
 ) -> RobustScore {
     let plan = RobustPlan::new(vars, r, d, factor, starts);
-    let per: Vec<Vec<PointOutcome>> = (0..plan.scenarios.len())
+    let per = run_plan(case, vars, r, &plan);
+    score_runs(case, vars, r, limit, d, &plan, &per)
+}
+
+/// Every scenario of `plan` run (in parallel, scenario order).
+fn run_plan(
+    case: &Case,
+    vars: &[DesignVar],
+    r: &RobustSpec,
+    plan: &RobustPlan,
+) -> Vec<Vec<PointOutcome>> {
+    (0..plan.scenarios.len())
         .into_par_iter()
         .with_max_len(1)
-        .map(|s| run_scenario(case, vars, r, &plan, s))
+        .map(|s| run_scenario(case, vars, r, plan, s))
+        .collect()
+}
+
+/// The failure measure of one scenario: its share of failing checks in
+/// the required window, then its worst dynamic factor (larger is worse).
+fn failure_measure(
+    case: &Case,
+    vars: &[DesignVar],
+    r: &RobustSpec,
+    limit: Option<f64>,
+    d: &RobustDesign,
+    plan: &RobustPlan,
+    scenario: Scenario,
+) -> RobustScore {
+    let one = RobustPlan {
+        scenarios: vec![scenario],
+        ..plan.clone()
+    };
+    let per = run_plan(case, vars, r, &one);
+    score_runs(case, vars, r, limit, d, &one, &per)
+}
+
+fn measure_of(s: &RobustScore) -> (f64, f64) {
+    (s.violation, s.worst_dynamic_factor)
+}
+
+/// The worst case of a design searched for, not only sampled (issue 24).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WorstCaseSearch {
+    /// The worst values found: each band variable's value, then each
+    /// uncertain parameter's, as `(key, value)`.
+    pub values: Vec<(String, f64)>,
+    /// Share of failing checks (scenario = these values, every start and
+    /// speed in the required window) there.
+    pub violation: f64,
+    /// Worst dynamic factor there (over the stable window, or the
+    /// required one when it fails).
+    pub worst_dynamic_factor: f64,
+    /// Whether the required window is stable there.
+    pub holds: bool,
+    /// The same for the worst sampled scenario the search started from.
+    pub sampled_violation: f64,
+    /// See `sampled_violation`.
+    pub sampled_dynamic_factor: f64,
+    /// Scenario runs the search took.
+    pub evaluations: usize,
+}
+
+/// Searches the worst case of design `d` (the plan of `factor`, `starts`):
+/// from its worst sampled scenario, a bounded golden-section search
+/// ([`search_worst`]) over each band's values and each uncertain range
+/// (listed values stay as sampled), maximising the failure measure (the
+/// share of failing checks in the required window, then the worst dynamic
+/// factor).
+pub fn search_worst_case(
+    case: &Case,
+    vars: &[DesignVar],
+    r: &RobustSpec,
+    limit: Option<f64>,
+    d: &RobustDesign,
+    factor: usize,
+    starts: &Starts,
+) -> WorstCaseSearch {
+    let plan = RobustPlan::new(vars, r, d, factor, starts);
+    let measures: Vec<(f64, f64)> = plan
+        .scenarios
+        .iter()
+        .map(|s| measure_of(&failure_measure(case, vars, r, limit, d, &plan, s.clone())))
         .collect();
-    score_runs(case, vars, r, limit, d, &plan, &per)
+    let worst = (0..measures.len())
+        .max_by(|&a, &b| {
+            measures[a]
+                .partial_cmp(&measures[b])
+                .unwrap_or(std::cmp::Ordering::Equal)
+                .then(b.cmp(&a))
+        })
+        .unwrap_or(0);
+    let start_scenario = plan.scenarios[worst].clone();
+    let nv = vars.len();
+    let mut bounds: Vec<(f64, f64)> = vars
+        .iter()
+        .zip(d.centres.iter().zip(&d.widths))
+        .map(|(v, (&c, &w))| match v.band {
+            Some(_) if w > 0.0 => (c - 0.5 * w, c + 0.5 * w),
+            _ => (c, c),
+        })
+        .collect();
+    bounds.extend(
+        r.uncertain
+            .iter()
+            .zip(&start_scenario.uncertain)
+            .map(|(u, &x)| match u.distribution {
+                Distribution::Values(_) => (x, x),
+                _ => u.distribution.range(),
+            }),
+    );
+    let start: Vec<f64> = start_scenario
+        .values
+        .iter()
+        .chain(&start_scenario.uncertain)
+        .copied()
+        .collect();
+    let found = search_worst(
+        |x| {
+            let sc = Scenario {
+                values: x[..nv].to_vec(),
+                uncertain: x[nv..].to_vec(),
+            };
+            measure_of(&failure_measure(case, vars, r, limit, d, &plan, sc))
+        },
+        &start,
+        &bounds,
+        1,
+    );
+    let at = Scenario {
+        values: found.at[..nv].to_vec(),
+        uncertain: found.at[nv..].to_vec(),
+    };
+    let holds = failure_measure(case, vars, r, limit, d, &plan, at).feasible;
+    let names = vars
+        .iter()
+        .map(|v| v.key().to_string())
+        .chain(r.uncertain.iter().map(|u| u.knob.name().to_string()));
+    WorstCaseSearch {
+        values: names.zip(found.at.iter().copied()).collect(),
+        violation: found.measure.0,
+        worst_dynamic_factor: found.measure.1,
+        holds,
+        sampled_violation: measures[worst].0,
+        sampled_dynamic_factor: measures[worst].1,
+        evaluations: measures.len() + found.evaluations + 1,
+    }
 }
 
 /// The robust search box: the variables with a non-empty range, then the

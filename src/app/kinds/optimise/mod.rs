@@ -18,8 +18,8 @@ use crate::app::exec::{Analysis, Ctx, Runnable, SlurmStages};
 use crate::app::resources::{self, Estimate};
 use crate::app::Error;
 use crate::optimise::robust::{
-    band_margins, evaluate_robust, pareto, search_robust, RobustDesign, RobustObjective,
-    RobustScore,
+    band_margins, evaluate_robust, pareto, search_robust, search_worst_case, RobustDesign,
+    RobustObjective, RobustScore,
 };
 use crate::optimise::search::Checkpoint;
 use crate::optimise::{
@@ -319,7 +319,7 @@ fn robust(
     let vars = &spec.space.vars;
     let limit = spec.objective.max_dynamic_factor;
     let bands = vars.iter().filter(|v| v.band.is_some()).count();
-    progress.begin((spec.search.budget + 3 + 8 * bands) as u64, "designs");
+    progress.begin((spec.search.budget + 4 + 8 * bands) as u64, "designs");
     let tick = || progress.tick();
     let objective = RobustObjective {
         case,
@@ -340,6 +340,12 @@ fn robust(
     } else {
         vec![]
     };
+    // The worst case searched for over the bands and uncertain ranges
+    // from the worst sampled scenario (the search's grid and starts).
+    let worst_case = best
+        .feasible
+        .then(|| search_worst_case(case, vars, rs, limit, &best.design, 1, &rs.starts));
+    tick();
     let nominal_design = RobustDesign {
         centres: crate::optimise::nominal_values(case, &spec.space),
         widths: vars
@@ -351,10 +357,18 @@ fn robust(
     progress.end();
     let scores: Vec<RobustScore> = result.history.iter().map(|e| e.detail.clone()).collect();
     let front = pareto(&scores);
-    let status = Status::of(best.feasible && verification.feasible);
+    let holds = worst_case.as_ref().is_none_or(|w| w.holds);
+    let status = Status::of(best.feasible && verification.feasible && holds);
     let report = RobustReport {
         study: study.name.clone(),
-        answer: crate::results::robust::answer(spec, &best, &verification, &margins),
+        answer: crate::results::robust::answer(
+            spec,
+            &best,
+            &verification,
+            &margins,
+            worst_case.as_ref(),
+        ),
+        worst_case,
         status,
         analyses: scores.iter().map(|s| s.analyses).sum(),
         best,
