@@ -110,6 +110,13 @@ fn bad_initial_sections_are_refused_naming_the_key() {
         ("[initial]\nkick_dx = 1e9\n", "initial.kick_dx", "1000"),
         ("[initial]\nkick = 1.0\n", "kick", "unknown field"),
     ];
+    // A list through --set is a TOML array, checked as in the file.
+    let e = Study::load(
+        Path::new("studies/seed.toml"),
+        &["initial.state=[0, 0.5]".to_string()],
+    )
+    .expect_err("two values");
+    assert!(e.to_string().contains("2 values given"), "{e}");
     for (text, key, says) in cases {
         let (_d, s) = study_with(text);
         let e = s.expect_err(text);
@@ -138,4 +145,42 @@ fn simulate_echoes_the_start_in_summary_json() {
     assert_eq!(init["kind"], "kick");
     assert_eq!(init["kick_dx"], -1.5);
     assert!(Path::new(&out).join("time_history.csv").exists());
+}
+
+/// A run-up starts where `[initial]` says; a kind that makes its own
+/// starts (basins) says that the stated start does not apply.
+#[test]
+fn runup_starts_at_the_initial_state_and_basins_say_they_do_not() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |args: &[&str], out: &str| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+            .args(args)
+            .arg("--out")
+            .arg(dir.path().join(out))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stderr).to_string()
+    };
+    let ru = ["runup", "studies/seed.toml", "--from-rpm", "4000"];
+    let ru = [&ru[..], &["--to-rpm", "4100", "--time-s", "0.02"]].concat();
+    run(&ru, "a");
+    run(&[&ru[..], &["--set", "initial.kick_dx=-1.5"]].concat(), "b");
+    let read = |d: &str| std::fs::read(dir.path().join(d).join("runup.csv")).unwrap();
+    assert_ne!(read("a"), read("b"), "the kick changed nothing");
+    let text = run(
+        &[
+            "basins",
+            "studies/seed.toml",
+            "--starts",
+            "2",
+            "--set",
+            "initial.kick_dx=-1.5",
+        ],
+        "c",
+    );
+    assert!(
+        text.contains("`[initial]` does not apply to basins"),
+        "{text}"
+    );
 }

@@ -106,6 +106,17 @@ fn load_study(args: &Args, options: Vec<Override>) -> Result<(Study, &'static Ki
     Ok((study, kind))
 }
 
+/// A stated `[initial]` that the kind does not use is said, not silently
+/// ignored (its result still records the study's `[initial]`).
+fn note_initial(kind: &Kind, study: &Study, progress: &dyn Progress) {
+    if !kind.uses_initial && study.case.initial != crate::analysis::InitialState::Equilibrium {
+        progress.note(&format!(
+            "note: `[initial]` does not apply to {}: it makes its own starts (the recorded `parameters.initial` is the study's, unused here)\n",
+            kind.name
+        ));
+    }
+}
+
 /// The output folder: `--out`, else the run's own default.
 fn out_dir(args: &Args, r: &dyn Runnable) -> PathBuf {
     args.path("out")
@@ -135,6 +146,7 @@ fn inputs(spec: &CommandSpec, args: &Args) -> Vec<Input> {
 /// A kind's own command, in the mode its options ask for.
 fn analysis(kind: &Kind, args: &Args, progress: &dyn Progress) -> Result<(), Error> {
     let (study, _) = load_study(args, (kind.overrides)(args)?)?;
+    note_initial(kind, &study, progress);
     let r = (kind.prepare)(study, args)?;
     let out = out_dir(args, r.as_ref());
     let quiet = NoBar(progress);
@@ -263,6 +275,7 @@ fn run(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
         return run_suite(&suite, &set_overrides(args)?, &out, p);
     }
     let (study, kind) = load_study(args, vec![])?;
+    note_initial(kind, &study, p);
     let r = (kind.prepare)(study, &Args::new())?;
     let out = out_dir(args, r.as_ref());
     check_out(&out, &study_inputs(path), p)?;

@@ -132,8 +132,15 @@ pub struct Override {
     text: String,
 }
 
+/// A TOML array written as a value (`[1, 2.5]`), if it is one.
+fn array(v: &str) -> Option<toml::Value> {
+    let t: toml::Table = toml::from_str(&format!("v = {v}")).ok()?;
+    t.get("v").filter(|x| x.is_array()).cloned()
+}
+
 impl Override {
-    /// Parses `KEY=VALUE` (integers, floats, booleans, else a string); errors
+    /// Parses `KEY=VALUE` (integers, floats, booleans, a TOML array such as
+    /// `[0.1, 0.2]`, else a string); errors
     /// are labelled ``override `KEY=VALUE` ``.
     pub fn parse(spec: &str) -> Result<Override, StudyError> {
         Self::parse_labelled(spec, &format!("override `{spec}`"))
@@ -167,6 +174,8 @@ impl Override {
             toml::Value::Float(f)
         } else if let Ok(b) = v.parse::<bool>() {
             toml::Value::Boolean(b)
+        } else if let Some(a) = v.starts_with('[').then(|| array(v)).flatten() {
+            a
         } else {
             toml::Value::String(v.to_string())
         };

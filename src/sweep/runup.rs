@@ -340,7 +340,8 @@ pub fn run_gear(case: &Case, profile: &[(f64, f64)]) -> Result<RunRecord, RunErr
     let mut cycle = 0i64;
     let mut cur: Option<Cycle> = None;
     let t0 = std::time::Instant::now();
-    let x0 = sys.static_equilibrium();
+    // The study's `[initial]` start (the static equilibrium by default).
+    let x0 = case.initial.state(&sys);
     let mut observe = |st: &crate::runup::Step<'_, crate::model::MeshForcing, 10>| {
         let x = st.x[0];
         // Uniform resampling (linear between step ends: the steps are a

@@ -115,6 +115,12 @@ impl Axis {
                 .apply(case, v)
                 .map_err(|m| fault(format!("at {} = {v}: {m}", param.name())))?;
         }
+        // Equal ends with several points would compute one value n times.
+        if points > 1 && (to - from).abs() <= 1e-12 * from.abs().max(to.abs()).max(1e-300) {
+            return Err(AxisFault::To(format!(
+                "{to} equals the start {from}: {points} points over an empty range; accepted: a range with from != to, or points = 1"
+            )));
+        }
         if spacing == Spacing::Log && !(from > 0.0 && to > 0.0) {
             return Err(AxisFault::Spacing(format!(
                 "log spacing needs both ends > 0, got {from} .. {to}"

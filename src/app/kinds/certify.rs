@@ -29,6 +29,7 @@ use std::path::{Path, PathBuf};
 /// The kind.
 pub static KIND: Kind = Kind {
     name: "certify",
+    uses_initial: false,
     study_kinds: &[],
     section: None,
     command,

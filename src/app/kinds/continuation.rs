@@ -19,6 +19,7 @@ use std::path::Path;
 /// The kind.
 pub static KIND: Kind = Kind {
     name: "continue",
+    uses_initial: false,
     study_kinds: &["continuation"],
     section: Some("continuation"),
     command,

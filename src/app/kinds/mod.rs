@@ -35,6 +35,10 @@ pub type Prepared = Result<Box<dyn Runnable>, Error>;
 pub struct Kind {
     /// Its command (`gearchaos NAME`) and the tag of its shard files.
     pub name: &'static str,
+    /// Whether it starts where the study's `[initial]` says (simulate,
+    /// sweeps, maps, run-ups); the others make their own starts, and a run
+    /// of them with a stated `[initial]` says so.
+    pub uses_initial: bool,
     /// The `analysis.kind` names of a study that `gearchaos run` runs as
     /// this kind (none: only its command runs it).
     pub study_kinds: &'static [&'static str],

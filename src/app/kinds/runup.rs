@@ -20,6 +20,7 @@ use std::path::Path;
 /// The kind.
 pub static KIND: Kind = Kind {
     name: "runup",
+    uses_initial: true,
     study_kinds: &["runup"],
     section: Some("runup"),
     command,

@@ -16,6 +16,7 @@ use std::path::Path;
 /// The kind.
 pub static KIND: Kind = Kind {
     name: "simulate",
+    uses_initial: true,
     study_kinds: &["simulate"],
     section: None,
     command,

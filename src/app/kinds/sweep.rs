@@ -23,6 +23,7 @@ use std::path::Path;
 /// The kind.
 pub static KIND: Kind = Kind {
     name: "sweep",
+    uses_initial: true,
     study_kinds: &["sweep"],
     section: Some("sweep"),
     command,
