@@ -210,7 +210,7 @@ fn missing(study: &Study, section: &str, what: &str) -> StudyError {
     study.error(
         section,
         ErrorKind::Invalid(format!(
-            "analysis.kind = \"{section}\" needs a [{section}] section ({what})"
+            "this run needs a [{section}] section ({what}), and the study has none"
         )),
     )
 }

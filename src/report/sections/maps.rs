@@ -109,9 +109,15 @@ pub(in crate::report) fn maps(sets: &[ResultSet]) -> Option<Section> {
             continue;
         }
         let (periodic, _, _, total) = map_shares(&summary.class_counts);
+        // A report of the map's own folder has the relative path ".".
+        let name = if set.rel == "." || set.rel.is_empty() {
+            summary.study.clone()
+        } else {
+            set.rel.clone()
+        };
         blocks.push(Block::Para(format!(
             "{}: {:.0} % of the {} cells periodic.",
-            set.rel,
+            name,
             100.0 * periodic / total.max(1.0),
             total
         )));
