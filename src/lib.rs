@@ -43,6 +43,7 @@ pub mod app;
 pub mod basins;
 pub mod classify;
 pub mod continuation;
+pub mod files;
 pub mod geometry;
 pub mod grid;
 pub mod integrate;

@@ -9,6 +9,7 @@ const RANKS: &[(&str, u32)] = &[
     ("ode", 0),
     ("grid", 0),
     ("progress", 0),
+    ("files", 0),
     ("plot", 0),
     ("spectrum", 0),
     ("geometry", 0),

@@ -1059,3 +1059,113 @@ fn item17_ci_stops_the_slurm_daemons_by_the_pids_it_started() {
         let _ = c.wait();
     }
 }
+
+/// Makes a FIFO at `p`; false when mkfifo is not available here.
+fn mkfifo(p: &Path) -> bool {
+    let made = Command::new("mkfifo").arg(p).status();
+    made.is_ok_and(|s| s.success())
+}
+
+#[test]
+fn n3_shard_search_and_result_files_must_be_regular_files_below_the_size_limit() {
+    let (t, _) = scratch();
+    let d = t.path();
+    let sets = [
+        "--set",
+        "map.x_points=3",
+        "--set",
+        "map.y_points=2",
+        "--set",
+        "solver.record_periods=16",
+        "--set",
+        "solver.transient_periods_max=40",
+    ];
+    two_shards(d, "studies/seed-map.toml", &sets, "m");
+    let merge = |dir: &str, out: &str| {
+        let mut a = vec!["merge", "studies/seed-map.toml", dir];
+        a.extend(sets);
+        a.extend(["--quiet", "--out", out]);
+        gearchaos(d, &a)
+    };
+    // A shard file that is a link to /dev/zero: refused, not read to the
+    // end of memory.
+    std::fs::create_dir(d.join("z")).unwrap();
+    std::fs::copy(d.join("m/shard-2-of-2.json"), d.join("z/shard-2-of-2.json")).unwrap();
+    std::os::unix::fs::symlink("/dev/zero", d.join("z/shard-1-of-2.json")).unwrap();
+    let o = merge("z", "zr");
+    refused(
+        &o,
+        &["shard-1-of-2.json", "a device", "regular file", "1024 MiB"],
+    );
+    assert!(!d.join("zr").exists());
+    // A shard file larger than the bound is refused as too large (a
+    // sparse file: no disk is used).
+    std::fs::create_dir(d.join("big")).unwrap();
+    std::fs::copy(
+        d.join("m/shard-2-of-2.json"),
+        d.join("big/shard-2-of-2.json"),
+    )
+    .unwrap();
+    let f = std::fs::File::create(d.join("big/shard-1-of-2.json")).unwrap();
+    f.set_len((1 << 30) + 1).unwrap();
+    drop(f);
+    let o = merge("big", "bigr");
+    refused(
+        &o,
+        &["shard-1-of-2.json", "bytes or more", "at most 1024 MiB"],
+    );
+    // --from-search: /dev/zero refused with the option named.
+    let o = gearchaos(
+        d,
+        &[
+            "optimise",
+            "studies/design-seed.toml",
+            "--from-search",
+            "/dev/zero",
+            "--shard",
+            "1/2",
+            "--out",
+            "sfw",
+        ],
+    );
+    refused(&o, &["--from-search", "/dev/zero", "a device"]);
+    if !mkfifo(&d.join("fifo")) {
+        println!("mkfifo is not available here: the FIFO cases are skipped");
+        return;
+    }
+    // FIFOs: refused without opening them (the helper fails on a hang).
+    std::fs::create_dir(d.join("f")).unwrap();
+    std::fs::copy(d.join("m/shard-2-of-2.json"), d.join("f/shard-2-of-2.json")).unwrap();
+    assert!(mkfifo(&d.join("f/shard-1-of-2.json")));
+    let o = merge("f", "fr");
+    refused(&o, &["shard-1-of-2.json", "FIFO", "regular file"]);
+    let o = gearchaos(
+        d,
+        &[
+            "optimise",
+            "studies/design-seed.toml",
+            "--from-search",
+            "fifo",
+            "--shard",
+            "1/2",
+            "--out",
+            "sff",
+        ],
+    );
+    refused(&o, &["--from-search", "FIFO"]);
+    // A result file of a result folder replaced by a FIFO: the report
+    // refuses it.
+    let mut a = vec!["simulate", "studies/seed.toml", "--out", "r"];
+    a.extend(FAST);
+    let o = gearchaos(d, &a);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    std::fs::remove_file(d.join("r/poincare.csv")).unwrap();
+    assert!(mkfifo(&d.join("r/poincare.csv")));
+    let o = gearchaos(d, &["report", "r"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("poincare.csv") && stderr(&o).contains("FIFO"),
+        "{}",
+        stderr(&o)
+    );
+}

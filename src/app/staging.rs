@@ -123,10 +123,11 @@ pub fn study_inputs(path: &Path) -> Vec<Input> {
     let mut cur = path.to_path_buf();
     let mut seen = vec![std::fs::canonicalize(&cur).unwrap_or_else(|_| cur.clone())];
     for _ in 0..=crate::study::document::MAX_EXTENDS_DEPTH {
-        let Some(ext) = std::fs::read_to_string(&cur)
-            .ok()
-            .and_then(|t| t.parse::<toml::Table>().ok())
-            .and_then(|t| t.get("extends").and_then(|e| e.as_str().map(String::from)))
+        let Some(ext) =
+            crate::files::read_text_bounded(&cur, crate::study::document::MAX_STUDY_BYTES)
+                .ok()
+                .and_then(|t| t.parse::<toml::Table>().ok())
+                .and_then(|t| t.get("extends").and_then(|e| e.as_str().map(String::from)))
         else {
             break;
         };

@@ -349,17 +349,15 @@ pub fn write_report(dir: &Path, parts: &[&Part]) -> Result<Report, ReportError> 
 /// Whether the file at `p` is a report file the report wrote: a regular
 /// file with [`REPORT_MARK`] on one of its first two lines.
 fn written_by_report(p: &Path) -> bool {
-    use std::io::Read as _;
     if !std::fs::symlink_metadata(p).is_ok_and(|m| m.file_type().is_file()) {
         return false;
     }
-    let mut head = vec![];
-    let read = std::fs::File::open(p).and_then(|f| f.take(512).read_to_end(&mut head));
-    read.is_ok()
-        && String::from_utf8_lossy(&head)
+    crate::files::read_head(p, 512).is_ok_and(|head| {
+        String::from_utf8_lossy(&head)
             .lines()
             .take(2)
             .any(|l| l == REPORT_MARK)
+    })
 }
 
 /// [`write_report`] titled after `folder` (the final name of a result set

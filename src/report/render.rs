@@ -66,7 +66,7 @@ figcaption{font-size:.9em;color:#4a5568;margin-top:.3em}.row{display:grid;grid-t
 .b-quasi-periodic{background:#e69f00}.b-unresolved,.b-failed{background:#777}.b-assumed{background:#cc79a7}.b-given{background:#009e73}.b-verified{background:#009e73}";
 
 fn svg_inline(path: &Path) -> String {
-    match std::fs::read_to_string(path) {
+    match crate::files::read_text_bounded(path, crate::files::MAX_RESULT_BYTES) {
         Ok(t) => {
             let t = t.trim_start();
             let t = if t.starts_with("<?xml") {
@@ -81,7 +81,7 @@ fn svg_inline(path: &Path) -> String {
         Err(e) => format!(
             "<p>figure {} missing: {}</p>",
             esc(&path.display().to_string()),
-            esc(&e.to_string())
+            esc(&e.message("a regular SVG file the run wrote"))
         ),
     }
 }

@@ -27,7 +27,7 @@
 use super::manifest::{records_digest, value_digest};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::io::{Read as _, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
@@ -147,13 +147,17 @@ impl<T: Serialize + serde::de::DeserializeOwned + Clone> Journal<T> {
                     "is at the place of the run's checkpoint journal but is not a file",
                 ));
             }
+            let read_fail = |e: crate::files::ReadFileError| JournalError {
+                path: path.display().to_string(),
+                message: e.message(&super::accepted_result_file()),
+                foreign: !matches!(e, crate::files::ReadFileError::Io(_)),
+            };
             let text = if resume {
-                std::fs::read_to_string(path).map_err(|e| fail(path, e))?
+                let bytes = crate::files::read_bounded(path, crate::files::MAX_RESULT_BYTES)
+                    .map_err(read_fail)?;
+                String::from_utf8_lossy(&bytes).into_owned()
             } else {
-                let mut head = vec![];
-                std::fs::File::open(path)
-                    .and_then(|f| f.take(PROBE_BYTES).read_to_end(&mut head))
-                    .map_err(|e| fail(path, e))?;
+                let head = crate::files::read_head(path, PROBE_BYTES).map_err(read_fail)?;
                 // A cut inside a character at the probe's end is no reason.
                 let ok = match std::str::from_utf8(&head) {
                     Ok(t) => t.len(),

@@ -146,7 +146,12 @@ pub fn manifest(dir: &Path) -> std::io::Result<Vec<FileEntry>> {
         if !regular || is_marker(&rel) || is_report_output(&rel) {
             continue;
         }
-        files.push(entry_of(&rel, &std::fs::read(dir.join(&rel))?));
+        let bytes = crate::files::read_bounded(&dir.join(&rel), crate::files::MAX_RESULT_BYTES)
+            .map_err(|e| match e {
+                crate::files::ReadFileError::Io(e) => e,
+                e => std::io::Error::other(e.message(&super::accepted_result_file())),
+            })?;
+        files.push(entry_of(&rel, &bytes));
     }
     Ok(files)
 }
@@ -207,9 +212,9 @@ fn changed(path: &Path, message: String) -> ReadError {
 pub fn verify(base: &Path, m: &Marker) -> Result<(), ReadError> {
     for f in &m.files {
         let p = base.join(&f.path);
-        let bytes = match std::fs::read(&p) {
+        let bytes = match crate::files::read_bounded(&p, crate::files::MAX_RESULT_BYTES) {
             Ok(b) => b,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            Err(e) if e.not_found() => {
                 return Err(changed(
                     &p,
                     format!(
@@ -217,7 +222,7 @@ pub fn verify(base: &Path, m: &Marker) -> Result<(), ReadError> {
                     ),
                 ))
             }
-            Err(e) => return Err(changed(&p, format!("cannot be read: {e}"))),
+            Err(e) => return Err(changed(&p, e.message(&super::accepted_result_file()))),
         };
         let now = entry_of(Path::new(&f.path), &bytes);
         if now == *f {

@@ -154,15 +154,25 @@ impl ReadError {
     }
 }
 
+/// What a result, shard, search or journal file may be, for messages.
+pub fn accepted_result_file() -> String {
+    format!(
+        "a regular file of at most {} MiB (a file gearchaos wrote)",
+        crate::files::MAX_RESULT_BYTES / (1024 * 1024)
+    )
+}
+
+/// The text of a result file, read with the bounded reader
+/// ([`crate::files::read_bounded`]).
 fn read_text(path: &Path) -> Result<String, ReadError> {
-    std::fs::read_to_string(path).map_err(|e| {
+    crate::files::read_text_bounded(path, crate::files::MAX_RESULT_BYTES).map_err(|e| {
         ReadError::new(
             path,
             None,
-            if e.kind() == std::io::ErrorKind::NotFound {
+            if e.not_found() {
                 "missing (the result folder is incomplete: run the analysis again)".to_string()
             } else {
-                format!("cannot be read: {e}")
+                e.message(&accepted_result_file())
             },
         )
     })

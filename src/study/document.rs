@@ -24,75 +24,14 @@ pub const MAX_STUDY_BYTES: u64 = 4 * 1024 * 1024;
 /// is refused before it is opened, so nothing hangs or reads without end)
 /// of at most [`MAX_STUDY_BYTES`], read with a bounded reader, in UTF-8.
 pub fn read_study_file(path: &Path) -> Result<String, String> {
-    use std::io::Read as _;
-    let too_large = |n: u64| {
-        format!(
-            "`{}` has {n} bytes or more; accepted: a study file of at most {} MiB ({MAX_STUDY_BYTES} bytes)",
-            path.display(),
-            MAX_STUDY_BYTES / (1024 * 1024)
-        )
-    };
-    let not_regular = |m: &std::fs::Metadata| {
-        let ft = m.file_type();
-        let what = if ft.is_dir() {
-            "a folder"
-        } else if is_fifo(&ft) {
-            "a FIFO (named pipe)"
-        } else if is_device(&ft) {
-            "a device"
-        } else {
-            "not a regular file"
-        };
-        format!(
-            "`{}` is {what}; accepted: a regular file (a study is a TOML file of at most {} MiB)",
-            path.display(),
-            MAX_STUDY_BYTES / (1024 * 1024)
-        )
-    };
-    let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
-    if !meta.is_file() {
-        return Err(not_regular(&meta));
-    }
-    if meta.len() > MAX_STUDY_BYTES {
-        return Err(too_large(meta.len()));
-    }
-    let file = std::fs::File::open(path).map_err(|e| e.to_string())?;
-    // The path may have been replaced between the two looks: check the
-    // file opened, too.
-    let meta = file.metadata().map_err(|e| e.to_string())?;
-    if !meta.is_file() {
-        return Err(not_regular(&meta));
-    }
-    let mut bytes = Vec::new();
-    file.take(MAX_STUDY_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| e.to_string())?;
-    if bytes.len() as u64 > MAX_STUDY_BYTES {
-        return Err(too_large(bytes.len() as u64));
-    }
-    String::from_utf8(bytes).map_err(|_| "stream did not contain valid UTF-8".to_string())
-}
-
-#[cfg(unix)]
-fn is_fifo(ft: &std::fs::FileType) -> bool {
-    use std::os::unix::fs::FileTypeExt as _;
-    ft.is_fifo()
-}
-
-#[cfg(not(unix))]
-fn is_fifo(_: &std::fs::FileType) -> bool {
-    false
-}
-
-#[cfg(unix)]
-fn is_device(ft: &std::fs::FileType) -> bool {
-    use std::os::unix::fs::FileTypeExt as _;
-    ft.is_char_device() || ft.is_block_device()
-}
-
-#[cfg(not(unix))]
-fn is_device(_: &std::fs::FileType) -> bool {
-    false
+    let accepted = format!(
+        "a regular file (a study is a TOML file of at most {} MiB, {MAX_STUDY_BYTES} bytes)",
+        MAX_STUDY_BYTES / (1024 * 1024)
+    );
+    crate::files::read_text_bounded(path, MAX_STUDY_BYTES).map_err(|e| match e {
+        crate::files::ReadFileError::Io(e) => e.to_string(),
+        e => format!("`{}` {}", path.display(), e.message(&accepted)),
+    })
 }
 
 /// Pairs of keys that give the same quantity; a study uses one of each.
