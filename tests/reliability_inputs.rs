@@ -1169,3 +1169,80 @@ fn n3_shard_search_and_result_files_must_be_regular_files_below_the_size_limit()
         stderr(&o)
     );
 }
+
+#[test]
+fn n1_slurm_out_refuses_a_non_empty_unmarked_folder() {
+    let (t, _) = scratch();
+    let d = t.path();
+    // A user's folder with a script of that name: refused, untouched.
+    std::fs::create_dir_all(d.join("o/slu/slurm")).unwrap();
+    std::fs::write(d.join("o/slu/thesis.tex"), "thesis").unwrap();
+    std::fs::write(d.join("o/slu/slurm/array.sbatch"), "mine").unwrap();
+    let o = slurm(d, &[], "o/slu");
+    refused(
+        &o,
+        &["o/slu", "--out", "not empty", ".gearchaos-result.json"],
+    );
+    assert_eq!(
+        std::fs::read_to_string(d.join("o/slu/slurm/array.sbatch")).unwrap(),
+        "mine"
+    );
+    // The study folder: refused (it contains the study).
+    let o = slurm(d, &[], "studies");
+    refused(&o, &["studies", "the study file"]);
+    assert!(!d.join("studies/slurm").exists());
+    // A result folder of another run: refused.
+    let mut a = vec!["simulate", "studies/seed.toml", "--out", "o/b1"];
+    a.extend(FAST);
+    assert_eq!(gearchaos(d, &a).status.code(), Some(0));
+    let o = slurm(d, &[], "o/b1");
+    refused(&o, &["o/b1", "`simulate` run"]);
+    assert!(!d.join("o/b1/slurm").exists());
+    // A new folder is written and marked; writing it again replaces the
+    // scripts it wrote, leaving the jobs' files alone.
+    let o = slurm(d, &[], "o/run");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(d.join("o/run/.gearchaos-result.json").is_file());
+    std::fs::create_dir_all(d.join("o/run/shards")).unwrap();
+    std::fs::write(d.join("o/run/shards/shard-1-of-2.json"), "{}").unwrap();
+    let o = slurm(d, &[], "o/run");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(scripts(&d.join("o/run")).contains("#SBATCH --array=1-2"));
+    // A script edited by the user since: refused, untouched.
+    std::fs::write(d.join("o/run/slurm/merge.sbatch"), "edited").unwrap();
+    let o = slurm(d, &[], "o/run");
+    refused(&o, &["merge.sbatch", "did not write"]);
+    assert_eq!(
+        std::fs::read_to_string(d.join("o/run/slurm/merge.sbatch")).unwrap(),
+        "edited"
+    );
+}
+
+#[test]
+fn n1_slurm_never_writes_a_script_through_a_symbolic_link() {
+    let (t, _) = scratch();
+    let d = t.path();
+    std::fs::create_dir_all(d.join("precious")).unwrap();
+    std::fs::write(d.join("precious/p.txt"), "precious").unwrap();
+    let o = slurm(d, &[], "o/run");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    std::fs::remove_file(d.join("o/run/slurm/merge.sbatch")).unwrap();
+    std::os::unix::fs::symlink(d.join("precious/p.txt"), d.join("o/run/slurm/merge.sbatch"))
+        .unwrap();
+    let o = slurm(d, &[], "o/run");
+    refused(&o, &["merge.sbatch", "symbolic link"]);
+    assert_eq!(
+        std::fs::read_to_string(d.join("precious/p.txt")).unwrap(),
+        "precious"
+    );
+    // `slurm/` itself a link out of the run folder: refused.
+    std::fs::remove_dir_all(d.join("o/run/slurm")).unwrap();
+    std::os::unix::fs::symlink(d.join("precious"), d.join("o/run/slurm")).unwrap();
+    let o = slurm(d, &[], "o/run");
+    refused(&o, &["slurm", "symbolic link"]);
+    assert_eq!(
+        std::fs::read_dir(d.join("precious")).unwrap().count(),
+        1,
+        "nothing written into the link's target"
+    );
+}

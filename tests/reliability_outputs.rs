@@ -1118,3 +1118,32 @@ fn item3_a_shard_with_no_units_writes_an_empty_shard_file_and_says_so() {
         std::fs::read(d.join("whole/map.csv")).unwrap()
     );
 }
+
+#[test]
+fn n8_an_out_that_is_a_symbolic_link_is_refused_before_computing() {
+    let (t, _) = scratch();
+    let d = t.path();
+    assert!(simulate(d, "b1").status.success());
+    let before = snapshot(&d.join("b1"));
+    std::os::unix::fs::symlink("b1", d.join("b1link")).unwrap();
+    std::os::unix::fs::symlink("/nonexistent/zz", d.join("dangle")).unwrap();
+    for out in ["b1link", "dangle", "b1link/"] {
+        let t0 = Instant::now();
+        let o = simulate(d, out);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{out}: {e}");
+        assert!(e.contains("symbolic link") && e.contains("--out"), "{e}");
+        assert!(t0.elapsed() < Duration::from_secs(20));
+        let shard = map(d, out, Some("1/2"));
+        assert_eq!(shard.status.code(), Some(2), "{}", stderr(&shard));
+    }
+    assert!(std::fs::symlink_metadata(d.join("b1link"))
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert!(std::fs::symlink_metadata(d.join("dangle"))
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert_eq!(snapshot(&d.join("b1")), before);
+}

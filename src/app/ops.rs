@@ -484,6 +484,7 @@ fn slurm(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
         })?
     };
     let study_path = args.study().expect("loaded");
+    super::staging::check_run_folder(&dir, &study_inputs(study_path))?;
     let exe = std::env::current_exe()
         .map_err(|e| Error::Slurm(format!("cannot find this executable: {e}")))?;
     let scripts = super::slurm::write_scripts(&super::slurm::Plan {

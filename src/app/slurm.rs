@@ -9,7 +9,9 @@
 //! continues from its shard's journal instead of starting over.
 
 use super::cli::{option_error, MAX_SHARDS};
+use super::staging::SLURM_KIND;
 use super::Error;
+use crate::results::manifest;
 use crate::results::OutputError;
 use crate::study::StudyError;
 use std::path::{Path, PathBuf};
@@ -238,6 +240,12 @@ pub fn write_scripts(p: &Plan) -> Result<Scripts, Error> {
             })
         }
     };
+    let names: &[&str] = if p.pre.is_some() {
+        &["array.sbatch", "merge.sbatch", "first.sbatch"]
+    } else {
+        &["array.sbatch", "merge.sbatch"]
+    };
+    check_script_places(&p.dir, names)?;
     std::fs::create_dir_all(&sdir).map_err(io(&sdir))?;
     let sets: String = p
         .set
@@ -276,8 +284,8 @@ pub fn write_scripts(p: &Plan) -> Result<Scripts, Error> {
         result = q(&p.dir.join("result")),
     );
     let (a, m) = (sdir.join("array.sbatch"), sdir.join("merge.sbatch"));
-    std::fs::write(&a, array).map_err(io(&a))?;
-    std::fs::write(&m, merge).map_err(io(&m))?;
+    write_script(&a, &array).map_err(io(&a))?;
+    write_script(&m, &merge).map_err(io(&m))?;
     let pre = match &p.pre {
         Some(args) => {
             let opts: String = args.iter().map(|a| format!(" {}", quote(a))).collect();
@@ -290,11 +298,17 @@ pub fn write_scripts(p: &Plan) -> Result<Scripts, Error> {
                 study = q(&p.study),
             );
             let f = sdir.join("first.sbatch");
-            std::fs::write(&f, text).map_err(io(&f))?;
+            write_script(&f, &text).map_err(io(&f))?;
             Some(f)
         }
         None => None,
     };
+    let entries = names
+        .iter()
+        .map(|n| manifest::entry_of_file(&p.dir, &format!("slurm/{n}")))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(io(&sdir))?;
+    manifest::write_marker_listing(&p.dir, SLURM_KIND, entries)?;
     let array_submit = match &pre {
         Some(f) => format!(
             "fid=$(sbatch --parsable {}) && jid=$(sbatch --parsable --dependency=afterok:\"${{fid%%;*}}\" {})",
@@ -313,6 +327,76 @@ pub fn write_scripts(p: &Plan) -> Result<Scripts, Error> {
         merge: m,
         command,
     })
+}
+
+/// Refuses, before anything is written, a `slurm/` in run folder `dir`
+/// that is not a real folder, and a file at the place of a script (`names`)
+/// that an earlier `gearchaos slurm` did not write as it is now (the run
+/// folder's marker lists the scripts with their digests): a user's file is
+/// never replaced, and a symbolic link is never written through.
+fn check_script_places(dir: &Path, names: &[&str]) -> Result<(), Error> {
+    let sdir = dir.join("slurm");
+    let refuse = |path: &Path, what: &str| {
+        Error::Input(format!(
+            "{}: option `--out`: the run folder holds {what} that an earlier `gearchaos slurm` did not write (or that was changed since), so nothing was written or touched; accepted: a run folder holding only what `gearchaos slurm` and its jobs wrote; move it away or give another --out",
+            path.display()
+        ))
+    };
+    match std::fs::symlink_metadata(&sdir) {
+        Ok(m) if m.file_type().is_symlink() => {
+            return Err(refuse(
+                &sdir,
+                "a symbolic link at the place of its `slurm/` folder",
+            ))
+        }
+        Ok(m) if !m.is_dir() => {
+            return Err(refuse(&sdir, "a file at the place of its `slurm/` folder"))
+        }
+        Ok(_) => {}
+        Err(_) => return Ok(()),
+    }
+    let marker = manifest::read_marker(dir).and_then(Result::ok);
+    for n in names {
+        let path = sdir.join(n);
+        let Ok(meta) = std::fs::symlink_metadata(&path) else {
+            continue;
+        };
+        if meta.file_type().is_symlink() {
+            return Err(refuse(&path, "a symbolic link at the place of a script"));
+        }
+        let rel = format!("slurm/{n}");
+        let listed = marker
+            .as_ref()
+            .and_then(|m| m.files.iter().find(|f| f.path == rel));
+        let ours = meta.is_file()
+            && listed.is_some_and(|f| manifest::entry_of_file(dir, &rel).is_ok_and(|e| e == *f));
+        if !ours {
+            return Err(refuse(&path, "a file at the place of a script"));
+        }
+    }
+    Ok(())
+}
+
+/// Writes a script through a new temporary file renamed over `path` (a
+/// rename replaces the name, never writes through a link).
+fn write_script(path: &Path, text: &str) -> std::io::Result<()> {
+    use std::io::Write as _;
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    if std::fs::symlink_metadata(&tmp).is_ok() {
+        std::fs::remove_file(&tmp)?;
+    }
+    let mut f = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&tmp)?;
+    f.write_all(text.as_bytes())?;
+    f.sync_all()?;
+    drop(f);
+    std::fs::rename(&tmp, path)
 }
 
 /// Submits the array, then the merge depending on it; returns the job ids.

@@ -242,10 +242,18 @@ fn replaceable(out: &Path) -> Result<(), Error> {
 /// file, not (containing) one of `inputs`, and replaceable (module docs);
 /// and removes what killed runs left beside it.
 pub fn check_out(out: &Path, inputs: &[Input], progress: &dyn Progress) -> Result<(), Error> {
+    check_not_symlink(out)?;
     if out.exists() && !out.is_dir() {
         return Err(not_a_folder(out));
     }
     check_out_name(out)?;
+    check_inputs(out, inputs)?;
+    tidy(out, progress);
+    replaceable(out)
+}
+
+/// Refuses an output folder that is or contains one of `inputs`.
+fn check_inputs(out: &Path, inputs: &[Input]) -> Result<(), Error> {
     if let Ok(cout) = std::fs::canonicalize(out) {
         for (p, what) in inputs {
             let Ok(cp) = std::fs::canonicalize(p) else {
@@ -261,12 +269,71 @@ pub fn check_out(out: &Path, inputs: &[Input], progress: &dyn Progress) -> Resul
             }
         }
     }
-    tidy(out, progress);
-    replaceable(out)
+    Ok(())
+}
+
+/// Refuses an output folder given as a symbolic link (dangling or not),
+/// before anything is computed: a run replaces its output folder as a
+/// whole, which would replace the link rather than write where it points.
+pub fn check_not_symlink(out: &Path) -> Result<(), Error> {
+    let (parent, name) = crate::results::journal::parent_and_name(out);
+    let Ok(meta) = std::fs::symlink_metadata(parent.join(&name)) else {
+        return Ok(());
+    };
+    if !meta.file_type().is_symlink() {
+        return Ok(());
+    }
+    let target = std::fs::read_link(parent.join(&name))
+        .map(|t| t.display().to_string())
+        .unwrap_or_else(|_| "?".into());
+    Err(Error::Input(format!(
+        "{}: option `--out` is a symbolic link (to {target}), so nothing was run or touched; accepted: a folder path that is not a symbolic link (a run replaces its output folder as a whole, which would replace the link, not write where it points); give the folder itself as --out",
+        out.display()
+    )))
+}
+
+/// The kind a Slurm run folder's marker records.
+pub const SLURM_KIND: &str = "slurm";
+
+/// Checks the run folder of `gearchaos slurm` before anything is written:
+/// not a symbolic link or a file, not (containing) one of `inputs`, and
+/// absent, empty or a run folder an earlier `gearchaos slurm` marked
+/// (module docs: the same rules as every `--out`).
+pub fn check_run_folder(dir: &Path, inputs: &[Input]) -> Result<(), Error> {
+    check_not_symlink(dir)?;
+    if dir.exists() && !dir.is_dir() {
+        return Err(not_a_folder(dir));
+    }
+    check_inputs(dir, inputs)?;
+    if !dir.exists() {
+        return Ok(());
+    }
+    let empty = std::fs::read_dir(dir)
+        .map_err(|e| out_err(dir, format!("cannot list the folder: {e}")))?
+        .next()
+        .is_none();
+    if empty {
+        return Ok(());
+    }
+    let shown = dir.display();
+    match manifest::read_marker(dir) {
+        None => Err(Error::Input(format!(
+            "{shown}: option `--out`: the run folder is not empty and is not a gearchaos Slurm run folder (it has no {MARKER}), so nothing was written or touched; accepted: a new or empty folder, or one an earlier `gearchaos slurm` wrote; give another --out"
+        ))),
+        Some(Err(e)) => Err(Error::Input(format!(
+            "{shown}: option `--out`: the marker cannot be read ({e}), so nothing was written or touched; give another --out"
+        ))),
+        Some(Ok(m)) if m.kind != SLURM_KIND => Err(Error::Input(format!(
+            "{shown}: option `--out`: the folder is a result folder of a `{}` run, not a Slurm run folder, so nothing was written or touched; accepted: a new or empty folder, or one an earlier `gearchaos slurm` wrote; give another --out",
+            m.kind
+        ))),
+        Some(Ok(_)) => Ok(()),
+    }
 }
 
 /// Checks the folder of a shard before anything is computed: not a file.
 pub fn check_shard_out(out: &Path) -> Result<(), Error> {
+    check_not_symlink(out)?;
     if out.exists() && !out.is_dir() {
         return Err(not_a_folder(out));
     }
@@ -323,6 +390,7 @@ pub fn staged<T>(
     progress: &dyn Progress,
     write: impl FnOnce(&Path) -> Result<T, Error>,
 ) -> Result<T, Error> {
+    check_not_symlink(out)?;
     if out.exists() && !out.is_dir() {
         return Err(not_a_folder(out));
     }

@@ -171,6 +171,33 @@ pub fn write_marker(dir: &Path, kind: &str) -> Result<(), OutputError> {
     write_json(dir, MARKER, &m)
 }
 
+/// The entry of the file `dir/rel` as it is now (`rel` `/`-separated).
+pub fn entry_of_file(dir: &Path, rel: &str) -> std::io::Result<FileEntry> {
+    let bytes = crate::files::read_bounded(&dir.join(rel), crate::files::MAX_RESULT_BYTES)
+        .map_err(|e| match e {
+            crate::files::ReadFileError::Io(e) => e,
+            e => std::io::Error::other(e.message(&super::accepted_result_file())),
+        })?;
+    Ok(entry_of(Path::new(rel), &bytes))
+}
+
+/// Writes the marker of folder `dir` (written by `kind`) listing only
+/// `files` (a Slurm run folder lists its scripts; the shards and the result
+/// below it are the jobs' own).
+pub fn write_marker_listing(
+    dir: &Path,
+    kind: &str,
+    mut files: Vec<FileEntry>,
+) -> Result<(), OutputError> {
+    files.sort_by(|a, b| a.path.cmp(&b.path));
+    let m = Marker {
+        kind: kind.to_string(),
+        gearchaos_version: env!("CARGO_PKG_VERSION").to_string(),
+        files,
+    };
+    write_json(dir, MARKER, &m)
+}
+
 /// The marker of `dir`, when it has one (and whether it reads).
 pub fn read_marker(dir: &Path) -> Option<Result<Marker, ReadError>> {
     let p = dir.join(MARKER);
