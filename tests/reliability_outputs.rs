@@ -1147,3 +1147,45 @@ fn n8_an_out_that_is_a_symbolic_link_is_refused_before_computing() {
         .is_symlink());
     assert_eq!(snapshot(&d.join("b1")), before);
 }
+
+#[test]
+fn n2_a_rerun_never_deletes_report_files_the_report_did_not_write() {
+    let (t, _) = scratch();
+    let d = t.path();
+    assert!(sweep(d, "base").status.success());
+    let o = gearchaos(d, &["report", "base"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The report's own files (with report_points/ and its listing): a
+    // re-run replaces them.
+    std::fs::create_dir_all(d.join("base/report_points")).unwrap();
+    let o = gearchaos(d, &["report", "base"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(d
+        .join("base/report_points/.gearchaos-report.json")
+        .is_file());
+    assert!(sweep(d, "base").status.success(), "its own report files");
+    let o = gearchaos(d, &["report", "base"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A user's file of each kind: the re-run is refused, nothing touched.
+    let cases: [(&str, &str); 3] = [
+        ("report.html", "<html>mine</html>\n"),
+        ("report.md", "MINE\n"),
+        ("report_points/chapter.tex", "my thesis chapter\n"),
+    ];
+    for (i, (name, text)) in cases.iter().enumerate() {
+        let dir = d.join(format!("user{i}"));
+        copy_dir(&d.join("base"), &dir);
+        std::fs::create_dir_all(dir.join("report_points")).unwrap();
+        std::fs::write(dir.join(name), text).unwrap();
+        let before = snapshot(&dir);
+        let o = sweep(d, &format!("user{i}"));
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{name}: {e}");
+        assert!(e.contains(name) && e.contains("did not write"), "{e}");
+        assert_eq!(snapshot(&dir), before, "{name}");
+        // `report` refuses it too.
+        let o = gearchaos(d, &["report", &format!("user{i}")]);
+        assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+        assert_eq!(std::fs::read_to_string(dir.join(name)).unwrap(), *text);
+    }
+}

@@ -220,8 +220,10 @@ fn replaceable(out: &Path) -> Result<(), Error> {
             "{shown}: the result marker cannot be read ({e}), so nothing was run or touched; give another --out (or remove the folder if it holds nothing you need)"
         ))),
         Some(Ok(m)) => {
-            let extra = manifest::unlisted_files(out, &m)
+            let mut extra = manifest::unlisted_files(out, &m)
                 .map_err(|e| out_err(out, format!("cannot list the folder: {e}")))?;
+            // The report's own files are replaced only when it wrote them.
+            extra.extend(crate::report::foreign_report_files(out, true));
             if extra.is_empty() {
                 return Ok(());
             }

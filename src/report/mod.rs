@@ -161,7 +161,7 @@ pub enum ReportError {
     #[error("{0}: no results found (expected summary.json, best.json, robust.json, certify.json, bifurcations.json, runup.json or frf.json from simulate, sweep, map, optimise, certify, continue, runup or frf, in the folder or its sub-folders down to {DISCOVERY_DEPTH} levels; symbolic links are not followed)")]
     Empty(String),
     /// A `report.html` or `report.md` the report did not write.
-    #[error("{0}: not a report written by gearchaos (it lacks the line `{REPORT_MARK}`), so no report was written and it was left untouched; move it away or report into another folder")]
+    #[error("{0}: not a report file written by gearchaos (a report.html or report.md it writes carries the line `{REPORT_MARK}`, and report_points/ holds only the files its listing {POINTS_LISTING} records), so no report was written and it was left untouched; move it away or report into another folder")]
     NotOurs(String),
     /// A result file is missing, truncated, damaged or of another version.
     #[error(transparent)]
@@ -360,14 +360,59 @@ fn written_by_report(p: &Path) -> bool {
     })
 }
 
+/// The listing of the files the report wrote into `report_points/`.
+pub const POINTS_LISTING: &str = ".gearchaos-report.json";
+
+/// The report's own files below `dir` that the report did not write
+/// (relative paths): a `report.html` / `report.md` without
+/// [`REPORT_MARK`], a file in `report_points/` its listing
+/// ([`POINTS_LISTING`]) does not hold as it is now. With `deep`, in every
+/// sub-folder too (what replacing `dir` would delete); else only the
+/// files a report of `dir` writes.
+pub fn foreign_report_files(dir: &Path, deep: bool) -> Vec<String> {
+    fn walk(root: &Path, dir: &Path, deep: bool, out: &mut Vec<String>) {
+        let Ok(rd) = std::fs::read_dir(dir) else {
+            return;
+        };
+        let mut names: Vec<_> = rd.flatten().collect();
+        names.sort_by_key(|e| e.file_name());
+        for e in names {
+            let p = e.path();
+            let rel = p
+                .strip_prefix(root)
+                .unwrap_or(&p)
+                .to_string_lossy()
+                .into_owned();
+            let name = e.file_name();
+            let is_dir = e.file_type().is_ok_and(|t| t.is_dir());
+            if name == "report_points" {
+                if !is_dir {
+                    out.push(rel);
+                    continue;
+                }
+                match manifest::unlisted_by(&p, POINTS_LISTING) {
+                    Ok(v) => out.extend(v.into_iter().map(|f| format!("{rel}/{f}"))),
+                    Err(_) => out.push(rel),
+                }
+            } else if name == "report.html" || name == "report.md" {
+                if !written_by_report(&p) {
+                    out.push(rel);
+                }
+            } else if deep && is_dir {
+                walk(root, &p, deep, out);
+            }
+        }
+    }
+    let mut out = vec![];
+    walk(dir, dir, deep, &mut out);
+    out
+}
+
 /// [`write_report`] titled after `folder` (the final name of a result set
 /// being built in a staging folder).
 pub fn write_report_as(dir: &Path, folder: &str, parts: &[&Part]) -> Result<Report, ReportError> {
-    for name in ["report.html", "report.md"] {
-        let p = dir.join(name);
-        if std::fs::symlink_metadata(&p).is_ok() && !written_by_report(&p) {
-            return Err(ReportError::NotOurs(p.display().to_string()));
-        }
+    if let Some(f) = foreign_report_files(dir, false).first() {
+        return Err(ReportError::NotOurs(dir.join(f).display().to_string()));
     }
     let sets = discover(dir, parts)?;
     let report = build(dir, &sets, folder, parts);
@@ -381,5 +426,19 @@ pub fn write_report_as(dir: &Path, folder: &str, parts: &[&Part]) -> Result<Repo
     write_atomic(&html, render::render_html(&report).as_bytes()).map_err(io(html.clone()))?;
     let md = dir.join("report.md");
     write_atomic(&md, render::render_md(&report, dir).as_bytes()).map_err(io(md.clone()))?;
+    let points = dir.join("report_points");
+    if points.is_dir() {
+        let files = manifest::manifest(&points)
+            .map_err(io(points.clone()))?
+            .into_iter()
+            .filter(|f| f.path != POINTS_LISTING)
+            .collect();
+        manifest::write_listing(&points, POINTS_LISTING, "report", files).map_err(|e| {
+            ReportError::Io {
+                path: e.path,
+                message: e.message,
+            }
+        })?;
+    }
     Ok(report)
 }

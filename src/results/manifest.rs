@@ -187,6 +187,17 @@ pub fn entry_of_file(dir: &Path, rel: &str) -> std::io::Result<FileEntry> {
 pub fn write_marker_listing(
     dir: &Path,
     kind: &str,
+    files: Vec<FileEntry>,
+) -> Result<(), OutputError> {
+    write_listing(dir, MARKER, kind, files)
+}
+
+/// Writes `dir/name`: a marker of `kind` listing `files` (the report's
+/// listing of its `report_points/` files has its own name).
+pub fn write_listing(
+    dir: &Path,
+    name: &str,
+    kind: &str,
     mut files: Vec<FileEntry>,
 ) -> Result<(), OutputError> {
     files.sort_by(|a, b| a.path.cmp(&b.path));
@@ -195,7 +206,30 @@ pub fn write_marker_listing(
         gearchaos_version: env!("CARGO_PKG_VERSION").to_string(),
         files,
     };
-    write_json(dir, MARKER, &m)
+    write_json(dir, name, &m)
+}
+
+/// The files below `dir` (relative, `/`-separated) that the listing
+/// `dir/name` ([`write_listing`]) does not list as they are now: absent,
+/// unreadable, edited or not regular files.
+pub fn unlisted_by(dir: &Path, name: &str) -> std::io::Result<Vec<String>> {
+    let listing: Option<Marker> = read_json(&dir.join(name)).ok();
+    let mut out = vec![];
+    for (rel, regular) in entries(dir)? {
+        let text = rel_text(&rel);
+        if text == name {
+            continue;
+        }
+        let listed = listing
+            .as_ref()
+            .and_then(|m| m.files.iter().find(|f| f.path == text));
+        let ours =
+            regular && listed.is_some_and(|f| entry_of_file(dir, &text).is_ok_and(|e| e == *f));
+        if !ours {
+            out.push(text);
+        }
+    }
+    Ok(out)
 }
 
 /// The marker of `dir`, when it has one (and whether it reads).
