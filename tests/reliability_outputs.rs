@@ -1189,3 +1189,51 @@ fn n2_a_rerun_never_deletes_report_files_the_report_did_not_write() {
         assert_eq!(std::fs::read_to_string(dir.join(name)).unwrap(), *text);
     }
 }
+
+#[test]
+fn n5_a_second_run_to_the_same_out_is_refused_naming_the_running_pid() {
+    let (t, _) = scratch();
+    let d = t.path();
+    let mut args = vec!["map", "studies/seed-map.toml"];
+    args.extend(MAP_AXES);
+    args.extend(["--set", "map.start=fresh", "--quiet", "--out", "cc"]);
+    args.extend(FAST);
+    // The first run holds the lock while it pauses in its swap.
+    let mut first = Command::new(BIN)
+        .args(&args)
+        .current_dir(d)
+        .env("GEARCHAOS_TEST_SWAP_PAUSE_MS", "3000")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while !d.join(".cc.lock").exists() {
+        assert!(t0.elapsed() < Duration::from_secs(60), "no lock");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let o = gearchaos(d, &args);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains(&format!("pid {}", first.id())) && e.contains("--out"),
+        "{e}"
+    );
+    assert!(first.wait().unwrap().success());
+    assert!(!d.join(".cc.lock").exists(), "released");
+    assert!(d.join("cc/map.csv").is_file());
+    // A lock left by a run that no longer runs is stale: taken over.
+    std::fs::write(d.join(".cc.lock"), "4294967\n").unwrap();
+    let o = gearchaos(d, &args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!d.join(".cc.lock").exists());
+    // A shard has its own lock: two shards of one folder run side by side.
+    let lock = d.join(".sh.shard-1-of-2.lock");
+    let me = std::process::id();
+    std::fs::write(&lock, format!("{me}\n")).unwrap();
+    let o = map(d, "sh", Some("1/2"));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains(&format!("pid {me}")), "{}", stderr(&o));
+    let o = map(d, "sh", Some("2/2"));
+    assert!(o.status.success(), "{}", stderr(&o));
+}

@@ -12,7 +12,7 @@ use super::cli::{
 };
 use super::exec::{check_resources, Mode, Runnable};
 use super::kinds::{self, Kind};
-use super::staging::{check_out, default_out, final_name, staged, study_inputs, Input};
+use super::staging::{check_out, default_out, final_name, lock_out, staged, study_inputs, Input};
 use super::Error;
 use crate::progress::{NoBar, Progress};
 use crate::study::suite::is_suite;
@@ -150,10 +150,20 @@ fn analysis(kind: &Kind, args: &Args, progress: &dyn Progress) -> Result<(), Err
             report: false,
         },
     };
-    match mode {
-        Mode::Whole { .. } => check_out(&out, &inputs(&(kind.command)(), args), p)?,
-        _ => super::staging::check_shard_out(&out)?,
-    }
+    let _lock = match mode {
+        Mode::Whole { .. } => {
+            check_out(&out, &inputs(&(kind.command)(), args), p)?;
+            lock_out(&out, None)?
+        }
+        Mode::Shard { k, n, .. } => {
+            super::staging::check_shard_out(&out)?;
+            lock_out(&out, Some((k, n)))?
+        }
+        Mode::Merge { .. } => {
+            super::staging::check_shard_out(&out)?;
+            lock_out(&out, None)?
+        }
+    };
     check_resources(r.as_ref(), args.float("max-memory"), p)?;
     r.run(mode, &out, p)
 }
@@ -266,6 +276,7 @@ fn run(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
     let r = (kind.prepare)(study, &Args::new())?;
     let out = out_dir(args, r.as_ref());
     check_out(&out, &study_inputs(path), p)?;
+    let _lock = lock_out(&out, None)?;
     check_resources(r.as_ref(), args.float("max-memory"), p)?;
     r.run(
         Mode::Whole {
@@ -320,6 +331,7 @@ fn run_suite(
         inputs.extend(study_inputs(p));
     }
     check_out(out, &inputs, progress)?;
+    let _lock = lock_out(out, None)?;
     let report = staged(out, "suite", progress, |dir| {
         for (folder, r) in &members {
             let member = dir.join(folder);
@@ -407,6 +419,7 @@ fn merge(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
             .map(|d| (d.clone(), "shards being merged".to_string())),
     );
     check_out(&out, &inputs, progress)?;
+    let _lock = lock_out(&out, None)?;
     r.run(Mode::Merge { dirs }, &out, &NoBar(progress))
 }
 

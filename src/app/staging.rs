@@ -294,6 +294,88 @@ pub fn check_not_symlink(out: &Path) -> Result<(), Error> {
     )))
 }
 
+/// The lock of an output folder held by a run ([`lock_out`]): the file
+/// `.<name>.lock` beside it holding the run's pid, removed when dropped.
+#[derive(Debug)]
+pub struct OutLock {
+    path: PathBuf,
+}
+
+impl Drop for OutLock {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
+/// Takes the lock of output folder `out` (of shard `shard`, which has its
+/// own), so that no two runs write into one output folder or share its
+/// journal: the lock file is created exclusively (`O_EXCL`) with this
+/// process's pid; one whose pid no longer runs (a killed run) is stale and
+/// taken over. Another run holding it is refused with exit status 2,
+/// naming its pid.
+pub fn lock_out(out: &Path, shard: Option<(usize, usize)>) -> Result<OutLock, Error> {
+    use std::io::Write as _;
+    let (parent, name) = crate::results::journal::parent_and_name(out);
+    let file = match shard {
+        Some((k, n)) => format!(".{name}.shard-{k}-of-{n}.lock"),
+        None => format!(".{name}.lock"),
+    };
+    let path = parent.join(file);
+    std::fs::create_dir_all(&parent)
+        .map_err(|e| out_err(&parent, format!("cannot create the folder: {e}")))?;
+    let me = std::process::id();
+    for _ in 0..4 {
+        match std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&path)
+        {
+            Ok(mut f) => {
+                f.write_all(format!("{me}\n").as_bytes())
+                    .and_then(|()| f.sync_all())
+                    .map_err(|e| out_err(&path, format!("cannot write the lock file: {e}")))?;
+                return Ok(OutLock { path });
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+            Err(e) => return Err(out_err(&path, format!("cannot create the lock file: {e}"))),
+        }
+        let meta = std::fs::symlink_metadata(&path).ok();
+        if meta.as_ref().is_some_and(|m| !m.file_type().is_file()) {
+            return Err(Error::Input(format!(
+                "{}: is at the place of the lock file of --out {} but is not a file, so nothing was run or touched; move it away or give another --out",
+                path.display(),
+                out.display()
+            )));
+        }
+        let pid: Option<u32> = crate::files::read_head(&path, 64)
+            .ok()
+            .and_then(|b| String::from_utf8_lossy(&b).trim().parse().ok());
+        let young = meta
+            .and_then(|m| m.modified().ok())
+            .and_then(|t| t.elapsed().ok())
+            .is_some_and(|a| a < std::time::Duration::from_secs(5));
+        let live = match pid {
+            Some(p) => p != me && running(p) != Some(false),
+            // Being written by a run that has just created it.
+            None => young,
+        };
+        if live {
+            let who = pid.map_or("a run starting".to_string(), |p| format!("pid {p}"));
+            return Err(Error::Input(format!(
+                "{}: option `--out`: another gearchaos run ({who}) is running into this output folder (it holds the lock file {}), so nothing was run or touched; accepted: one run at a time per --out (and per shard); wait for it to finish, or give another --out",
+                out.display(),
+                path.display()
+            )));
+        }
+        // Stale: the run that held it is gone.
+        let _ = std::fs::remove_file(&path);
+    }
+    Err(out_err(
+        &path,
+        "cannot take the lock file (it keeps reappearing)",
+    ))
+}
+
 /// The kind a Slurm run folder's marker records.
 pub const SLURM_KIND: &str = "slurm";
 
