@@ -150,21 +150,22 @@ fn analysis(kind: &Kind, args: &Args, progress: &dyn Progress) -> Result<(), Err
             report: false,
         },
     };
-    let _lock = match mode {
+    let shard = match mode {
         Mode::Whole { .. } => {
             check_out(&out, &inputs(&(kind.command)(), args), p)?;
-            lock_out(&out, None)?
+            None
         }
         Mode::Shard { k, n, .. } => {
             super::staging::check_shard_out(&out)?;
-            lock_out(&out, Some((k, n)))?
+            Some((k, n))
         }
         Mode::Merge { .. } => {
             super::staging::check_shard_out(&out)?;
-            lock_out(&out, None)?
+            None
         }
     };
     check_resources(r.as_ref(), args.float("max-memory"), p)?;
+    let _lock = lock_out(&out, shard)?;
     r.run(mode, &out, p)
 }
 
@@ -276,8 +277,8 @@ fn run(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
     let r = (kind.prepare)(study, &Args::new())?;
     let out = out_dir(args, r.as_ref());
     check_out(&out, &study_inputs(path), p)?;
-    let _lock = lock_out(&out, None)?;
     check_resources(r.as_ref(), args.float("max-memory"), p)?;
+    let _lock = lock_out(&out, None)?;
     r.run(
         Mode::Whole {
             resume: args.flag("resume"),
