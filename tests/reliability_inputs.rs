@@ -1059,3 +1059,190 @@ fn item17_ci_stops_the_slurm_daemons_by_the_pids_it_started() {
         let _ = c.wait();
     }
 }
+
+/// Makes a FIFO at `p`; false when mkfifo is not available here.
+fn mkfifo(p: &Path) -> bool {
+    let made = Command::new("mkfifo").arg(p).status();
+    made.is_ok_and(|s| s.success())
+}
+
+#[test]
+fn n3_shard_search_and_result_files_must_be_regular_files_below_the_size_limit() {
+    let (t, _) = scratch();
+    let d = t.path();
+    let sets = [
+        "--set",
+        "map.x_points=3",
+        "--set",
+        "map.y_points=2",
+        "--set",
+        "solver.record_periods=16",
+        "--set",
+        "solver.transient_periods_max=40",
+    ];
+    two_shards(d, "studies/seed-map.toml", &sets, "m");
+    let merge = |dir: &str, out: &str| {
+        let mut a = vec!["merge", "studies/seed-map.toml", dir];
+        a.extend(sets);
+        a.extend(["--quiet", "--out", out]);
+        gearchaos(d, &a)
+    };
+    // A shard file that is a link to /dev/zero: refused, not read to the
+    // end of memory.
+    std::fs::create_dir(d.join("z")).unwrap();
+    std::fs::copy(d.join("m/shard-2-of-2.json"), d.join("z/shard-2-of-2.json")).unwrap();
+    std::os::unix::fs::symlink("/dev/zero", d.join("z/shard-1-of-2.json")).unwrap();
+    let o = merge("z", "zr");
+    refused(
+        &o,
+        &["shard-1-of-2.json", "a device", "regular file", "1024 MiB"],
+    );
+    assert!(!d.join("zr").exists());
+    // A shard file larger than the bound is refused as too large (a
+    // sparse file: no disk is used).
+    std::fs::create_dir(d.join("big")).unwrap();
+    std::fs::copy(
+        d.join("m/shard-2-of-2.json"),
+        d.join("big/shard-2-of-2.json"),
+    )
+    .unwrap();
+    let f = std::fs::File::create(d.join("big/shard-1-of-2.json")).unwrap();
+    f.set_len((1 << 30) + 1).unwrap();
+    drop(f);
+    let o = merge("big", "bigr");
+    refused(
+        &o,
+        &["shard-1-of-2.json", "bytes or more", "at most 1024 MiB"],
+    );
+    // --from-search: /dev/zero refused with the option named.
+    let o = gearchaos(
+        d,
+        &[
+            "optimise",
+            "studies/design-seed.toml",
+            "--from-search",
+            "/dev/zero",
+            "--shard",
+            "1/2",
+            "--out",
+            "sfw",
+        ],
+    );
+    refused(&o, &["--from-search", "/dev/zero", "a device"]);
+    if !mkfifo(&d.join("fifo")) {
+        println!("mkfifo is not available here: the FIFO cases are skipped");
+        return;
+    }
+    // FIFOs: refused without opening them (the helper fails on a hang).
+    std::fs::create_dir(d.join("f")).unwrap();
+    std::fs::copy(d.join("m/shard-2-of-2.json"), d.join("f/shard-2-of-2.json")).unwrap();
+    assert!(mkfifo(&d.join("f/shard-1-of-2.json")));
+    let o = merge("f", "fr");
+    refused(&o, &["shard-1-of-2.json", "FIFO", "regular file"]);
+    let o = gearchaos(
+        d,
+        &[
+            "optimise",
+            "studies/design-seed.toml",
+            "--from-search",
+            "fifo",
+            "--shard",
+            "1/2",
+            "--out",
+            "sff",
+        ],
+    );
+    refused(&o, &["--from-search", "FIFO"]);
+    // A result file of a result folder replaced by a FIFO: the report
+    // refuses it.
+    let mut a = vec!["simulate", "studies/seed.toml", "--out", "r"];
+    a.extend(FAST);
+    let o = gearchaos(d, &a);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    std::fs::remove_file(d.join("r/poincare.csv")).unwrap();
+    assert!(mkfifo(&d.join("r/poincare.csv")));
+    let o = gearchaos(d, &["report", "r"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("poincare.csv") && stderr(&o).contains("FIFO"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn n1_slurm_out_refuses_a_non_empty_unmarked_folder() {
+    let (t, _) = scratch();
+    let d = t.path();
+    // A user's folder with a script of that name: refused, untouched.
+    std::fs::create_dir_all(d.join("o/slu/slurm")).unwrap();
+    std::fs::write(d.join("o/slu/thesis.tex"), "thesis").unwrap();
+    std::fs::write(d.join("o/slu/slurm/array.sbatch"), "mine").unwrap();
+    let o = slurm(d, &[], "o/slu");
+    refused(
+        &o,
+        &["o/slu", "--out", "not empty", ".gearchaos-result.json"],
+    );
+    assert_eq!(
+        std::fs::read_to_string(d.join("o/slu/slurm/array.sbatch")).unwrap(),
+        "mine"
+    );
+    // The study folder: refused (it contains the study).
+    let o = slurm(d, &[], "studies");
+    refused(&o, &["studies", "the study file"]);
+    assert!(!d.join("studies/slurm").exists());
+    // A result folder of another run: refused.
+    let mut a = vec!["simulate", "studies/seed.toml", "--out", "o/b1"];
+    a.extend(FAST);
+    assert_eq!(gearchaos(d, &a).status.code(), Some(0));
+    let o = slurm(d, &[], "o/b1");
+    refused(&o, &["o/b1", "`simulate` run"]);
+    assert!(!d.join("o/b1/slurm").exists());
+    // A new folder is written and marked; writing it again replaces the
+    // scripts it wrote, leaving the jobs' files alone.
+    let o = slurm(d, &[], "o/run");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(d.join("o/run/.gearchaos-result.json").is_file());
+    std::fs::create_dir_all(d.join("o/run/shards")).unwrap();
+    std::fs::write(d.join("o/run/shards/shard-1-of-2.json"), "{}").unwrap();
+    let o = slurm(d, &[], "o/run");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(scripts(&d.join("o/run")).contains("#SBATCH --array=1-2"));
+    // A script edited by the user since: refused, untouched.
+    std::fs::write(d.join("o/run/slurm/merge.sbatch"), "edited").unwrap();
+    let o = slurm(d, &[], "o/run");
+    refused(&o, &["merge.sbatch", "did not write"]);
+    assert_eq!(
+        std::fs::read_to_string(d.join("o/run/slurm/merge.sbatch")).unwrap(),
+        "edited"
+    );
+}
+
+#[test]
+fn n1_slurm_never_writes_a_script_through_a_symbolic_link() {
+    let (t, _) = scratch();
+    let d = t.path();
+    std::fs::create_dir_all(d.join("precious")).unwrap();
+    std::fs::write(d.join("precious/p.txt"), "precious").unwrap();
+    let o = slurm(d, &[], "o/run");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    std::fs::remove_file(d.join("o/run/slurm/merge.sbatch")).unwrap();
+    std::os::unix::fs::symlink(d.join("precious/p.txt"), d.join("o/run/slurm/merge.sbatch"))
+        .unwrap();
+    let o = slurm(d, &[], "o/run");
+    refused(&o, &["merge.sbatch", "symbolic link"]);
+    assert_eq!(
+        std::fs::read_to_string(d.join("precious/p.txt")).unwrap(),
+        "precious"
+    );
+    // `slurm/` itself a link out of the run folder: refused.
+    std::fs::remove_dir_all(d.join("o/run/slurm")).unwrap();
+    std::os::unix::fs::symlink(d.join("precious"), d.join("o/run/slurm")).unwrap();
+    let o = slurm(d, &[], "o/run");
+    refused(&o, &["slurm", "symbolic link"]);
+    assert_eq!(
+        std::fs::read_dir(d.join("precious")).unwrap().count(),
+        1,
+        "nothing written into the link's target"
+    );
+}

@@ -1118,3 +1118,122 @@ fn item3_a_shard_with_no_units_writes_an_empty_shard_file_and_says_so() {
         std::fs::read(d.join("whole/map.csv")).unwrap()
     );
 }
+
+#[test]
+fn n8_an_out_that_is_a_symbolic_link_is_refused_before_computing() {
+    let (t, _) = scratch();
+    let d = t.path();
+    assert!(simulate(d, "b1").status.success());
+    let before = snapshot(&d.join("b1"));
+    std::os::unix::fs::symlink("b1", d.join("b1link")).unwrap();
+    std::os::unix::fs::symlink("/nonexistent/zz", d.join("dangle")).unwrap();
+    for out in ["b1link", "dangle", "b1link/"] {
+        let t0 = Instant::now();
+        let o = simulate(d, out);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{out}: {e}");
+        assert!(e.contains("symbolic link") && e.contains("--out"), "{e}");
+        assert!(t0.elapsed() < Duration::from_secs(20));
+        let shard = map(d, out, Some("1/2"));
+        assert_eq!(shard.status.code(), Some(2), "{}", stderr(&shard));
+    }
+    assert!(std::fs::symlink_metadata(d.join("b1link"))
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert!(std::fs::symlink_metadata(d.join("dangle"))
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert_eq!(snapshot(&d.join("b1")), before);
+}
+
+#[test]
+fn n2_a_rerun_never_deletes_report_files_the_report_did_not_write() {
+    let (t, _) = scratch();
+    let d = t.path();
+    assert!(sweep(d, "base").status.success());
+    let o = gearchaos(d, &["report", "base"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // The report's own files (with report_points/ and its listing): a
+    // re-run replaces them.
+    std::fs::create_dir_all(d.join("base/report_points")).unwrap();
+    let o = gearchaos(d, &["report", "base"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(d
+        .join("base/report_points/.gearchaos-report.json")
+        .is_file());
+    assert!(sweep(d, "base").status.success(), "its own report files");
+    let o = gearchaos(d, &["report", "base"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A user's file of each kind: the re-run is refused, nothing touched.
+    let cases: [(&str, &str); 3] = [
+        ("report.html", "<html>mine</html>\n"),
+        ("report.md", "MINE\n"),
+        ("report_points/chapter.tex", "my thesis chapter\n"),
+    ];
+    for (i, (name, text)) in cases.iter().enumerate() {
+        let dir = d.join(format!("user{i}"));
+        copy_dir(&d.join("base"), &dir);
+        std::fs::create_dir_all(dir.join("report_points")).unwrap();
+        std::fs::write(dir.join(name), text).unwrap();
+        let before = snapshot(&dir);
+        let o = sweep(d, &format!("user{i}"));
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{name}: {e}");
+        assert!(e.contains(name) && e.contains("did not write"), "{e}");
+        assert_eq!(snapshot(&dir), before, "{name}");
+        // `report` refuses it too.
+        let o = gearchaos(d, &["report", &format!("user{i}")]);
+        assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+        assert_eq!(std::fs::read_to_string(dir.join(name)).unwrap(), *text);
+    }
+}
+
+#[test]
+fn n5_a_second_run_to_the_same_out_is_refused_naming_the_running_pid() {
+    let (t, _) = scratch();
+    let d = t.path();
+    let mut args = vec!["map", "studies/seed-map.toml"];
+    args.extend(MAP_AXES);
+    args.extend(["--set", "map.start=fresh", "--quiet", "--out", "cc"]);
+    args.extend(FAST);
+    // The first run holds the lock while it pauses in its swap.
+    let mut first = Command::new(BIN)
+        .args(&args)
+        .current_dir(d)
+        .env("GEARCHAOS_TEST_SWAP_PAUSE_MS", "3000")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while !d.join(".cc.lock").exists() {
+        assert!(t0.elapsed() < Duration::from_secs(60), "no lock");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let o = gearchaos(d, &args);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains(&format!("pid {}", first.id())) && e.contains("--out"),
+        "{e}"
+    );
+    assert!(first.wait().unwrap().success());
+    assert!(!d.join(".cc.lock").exists(), "released");
+    assert!(d.join("cc/map.csv").is_file());
+    // A lock left by a run that no longer runs is stale: taken over.
+    std::fs::write(d.join(".cc.lock"), "4294967\n").unwrap();
+    let o = gearchaos(d, &args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!d.join(".cc.lock").exists());
+    // A shard has its own lock: two shards of one folder run side by side.
+    let lock = d.join(".sh.shard-1-of-2.lock");
+    let me = std::process::id();
+    std::fs::write(&lock, format!("{me}\n")).unwrap();
+    let o = map(d, "sh", Some("1/2"));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains(&format!("pid {me}")), "{}", stderr(&o));
+    let o = map(d, "sh", Some("2/2"));
+    assert!(o.status.success(), "{}", stderr(&o));
+}

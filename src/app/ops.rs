@@ -12,7 +12,7 @@ use super::cli::{
 };
 use super::exec::{check_resources, Mode, Runnable};
 use super::kinds::{self, Kind};
-use super::staging::{check_out, default_out, final_name, staged, study_inputs, Input};
+use super::staging::{check_out, default_out, final_name, lock_out, staged, study_inputs, Input};
 use super::Error;
 use crate::progress::{NoBar, Progress};
 use crate::study::suite::is_suite;
@@ -162,11 +162,22 @@ fn analysis(kind: &Kind, args: &Args, progress: &dyn Progress) -> Result<(), Err
             report: false,
         },
     };
-    match mode {
-        Mode::Whole { .. } => check_out(&out, &inputs(&(kind.command)(), args), p)?,
-        _ => super::staging::check_shard_out(&out)?,
-    }
+    let shard = match mode {
+        Mode::Whole { .. } => {
+            check_out(&out, &inputs(&(kind.command)(), args), p)?;
+            None
+        }
+        Mode::Shard { k, n, .. } => {
+            super::staging::check_shard_out(&out)?;
+            Some((k, n))
+        }
+        Mode::Merge { .. } => {
+            super::staging::check_shard_out(&out)?;
+            None
+        }
+    };
     check_resources(r.as_ref(), args.float("max-memory"), p)?;
+    let _lock = lock_out(&out, shard)?;
     r.run(mode, &out, p)
 }
 
@@ -280,6 +291,7 @@ fn run(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
     let out = out_dir(args, r.as_ref());
     check_out(&out, &study_inputs(path), p)?;
     check_resources(r.as_ref(), args.float("max-memory"), p)?;
+    let _lock = lock_out(&out, None)?;
     r.run(
         Mode::Whole {
             resume: args.flag("resume"),
@@ -333,6 +345,7 @@ fn run_suite(
         inputs.extend(study_inputs(p));
     }
     check_out(out, &inputs, progress)?;
+    let _lock = lock_out(out, None)?;
     let report = staged(out, "suite", progress, |dir| {
         for (folder, r) in &members {
             let member = dir.join(folder);
@@ -420,6 +433,7 @@ fn merge(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
             .map(|d| (d.clone(), "shards being merged".to_string())),
     );
     check_out(&out, &inputs, progress)?;
+    let _lock = lock_out(&out, None)?;
     r.run(Mode::Merge { dirs }, &out, &NoBar(progress))
 }
 
@@ -497,6 +511,7 @@ fn slurm(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
         })?
     };
     let study_path = args.study().expect("loaded");
+    super::staging::check_run_folder(&dir, &study_inputs(study_path))?;
     let exe = std::env::current_exe()
         .map_err(|e| Error::Slurm(format!("cannot find this executable: {e}")))?;
     let scripts = super::slurm::write_scripts(&super::slurm::Plan {

@@ -123,10 +123,11 @@ pub fn study_inputs(path: &Path) -> Vec<Input> {
     let mut cur = path.to_path_buf();
     let mut seen = vec![std::fs::canonicalize(&cur).unwrap_or_else(|_| cur.clone())];
     for _ in 0..=crate::study::document::MAX_EXTENDS_DEPTH {
-        let Some(ext) = std::fs::read_to_string(&cur)
-            .ok()
-            .and_then(|t| t.parse::<toml::Table>().ok())
-            .and_then(|t| t.get("extends").and_then(|e| e.as_str().map(String::from)))
+        let Some(ext) =
+            crate::files::read_text_bounded(&cur, crate::study::document::MAX_STUDY_BYTES)
+                .ok()
+                .and_then(|t| t.parse::<toml::Table>().ok())
+                .and_then(|t| t.get("extends").and_then(|e| e.as_str().map(String::from)))
         else {
             break;
         };
@@ -219,8 +220,10 @@ fn replaceable(out: &Path) -> Result<(), Error> {
             "{shown}: the result marker cannot be read ({e}), so nothing was run or touched; give another --out (or remove the folder if it holds nothing you need)"
         ))),
         Some(Ok(m)) => {
-            let extra = manifest::unlisted_files(out, &m)
+            let mut extra = manifest::unlisted_files(out, &m)
                 .map_err(|e| out_err(out, format!("cannot list the folder: {e}")))?;
+            // The report's own files are replaced only when it wrote them.
+            extra.extend(crate::report::foreign_report_files(out, true));
             if extra.is_empty() {
                 return Ok(());
             }
@@ -241,10 +244,18 @@ fn replaceable(out: &Path) -> Result<(), Error> {
 /// file, not (containing) one of `inputs`, and replaceable (module docs);
 /// and removes what killed runs left beside it.
 pub fn check_out(out: &Path, inputs: &[Input], progress: &dyn Progress) -> Result<(), Error> {
+    check_not_symlink(out)?;
     if out.exists() && !out.is_dir() {
         return Err(not_a_folder(out));
     }
     check_out_name(out)?;
+    check_inputs(out, inputs)?;
+    tidy(out, progress);
+    replaceable(out)
+}
+
+/// Refuses an output folder that is or contains one of `inputs`.
+fn check_inputs(out: &Path, inputs: &[Input]) -> Result<(), Error> {
     if let Ok(cout) = std::fs::canonicalize(out) {
         for (p, what) in inputs {
             let Ok(cp) = std::fs::canonicalize(p) else {
@@ -260,12 +271,153 @@ pub fn check_out(out: &Path, inputs: &[Input], progress: &dyn Progress) -> Resul
             }
         }
     }
-    tidy(out, progress);
-    replaceable(out)
+    Ok(())
+}
+
+/// Refuses an output folder given as a symbolic link (dangling or not),
+/// before anything is computed: a run replaces its output folder as a
+/// whole, which would replace the link rather than write where it points.
+pub fn check_not_symlink(out: &Path) -> Result<(), Error> {
+    let (parent, name) = crate::results::journal::parent_and_name(out);
+    let Ok(meta) = std::fs::symlink_metadata(parent.join(&name)) else {
+        return Ok(());
+    };
+    if !meta.file_type().is_symlink() {
+        return Ok(());
+    }
+    let target = std::fs::read_link(parent.join(&name))
+        .map(|t| t.display().to_string())
+        .unwrap_or_else(|_| "?".into());
+    Err(Error::Input(format!(
+        "{}: option `--out` is a symbolic link (to {target}), so nothing was run or touched; accepted: a folder path that is not a symbolic link (a run replaces its output folder as a whole, which would replace the link, not write where it points); give the folder itself as --out",
+        out.display()
+    )))
+}
+
+/// The lock of an output folder held by a run ([`lock_out`]): the file
+/// `.<name>.lock` beside it holding the run's pid, removed when dropped.
+#[derive(Debug)]
+pub struct OutLock {
+    path: PathBuf,
+}
+
+impl Drop for OutLock {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
+/// Takes the lock of output folder `out` (of shard `shard`, which has its
+/// own), so that no two runs write into one output folder or share its
+/// journal: the lock file is created exclusively (`O_EXCL`) with this
+/// process's pid; one whose pid no longer runs (a killed run) is stale and
+/// taken over. Another run holding it is refused with exit status 2,
+/// naming its pid.
+pub fn lock_out(out: &Path, shard: Option<(usize, usize)>) -> Result<OutLock, Error> {
+    use std::io::Write as _;
+    let (parent, name) = crate::results::journal::parent_and_name(out);
+    let file = match shard {
+        Some((k, n)) => format!(".{name}.shard-{k}-of-{n}.lock"),
+        None => format!(".{name}.lock"),
+    };
+    let path = parent.join(file);
+    std::fs::create_dir_all(&parent)
+        .map_err(|e| out_err(&parent, format!("cannot create the folder: {e}")))?;
+    let me = std::process::id();
+    for _ in 0..4 {
+        match std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&path)
+        {
+            Ok(mut f) => {
+                f.write_all(format!("{me}\n").as_bytes())
+                    .and_then(|()| f.sync_all())
+                    .map_err(|e| out_err(&path, format!("cannot write the lock file: {e}")))?;
+                return Ok(OutLock { path });
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+            Err(e) => return Err(out_err(&path, format!("cannot create the lock file: {e}"))),
+        }
+        let meta = std::fs::symlink_metadata(&path).ok();
+        if meta.as_ref().is_some_and(|m| !m.file_type().is_file()) {
+            return Err(Error::Input(format!(
+                "{}: is at the place of the lock file of --out {} but is not a file, so nothing was run or touched; move it away or give another --out",
+                path.display(),
+                out.display()
+            )));
+        }
+        let pid: Option<u32> = crate::files::read_head(&path, 64)
+            .ok()
+            .and_then(|b| String::from_utf8_lossy(&b).trim().parse().ok());
+        let young = meta
+            .and_then(|m| m.modified().ok())
+            .and_then(|t| t.elapsed().ok())
+            .is_some_and(|a| a < std::time::Duration::from_secs(5));
+        let live = match pid {
+            Some(p) => p != me && running(p) != Some(false),
+            // Being written by a run that has just created it.
+            None => young,
+        };
+        if live {
+            let who = pid.map_or("a run starting".to_string(), |p| format!("pid {p}"));
+            return Err(Error::Input(format!(
+                "{}: option `--out`: another gearchaos run ({who}) is running into this output folder (it holds the lock file {}), so nothing was run or touched; accepted: one run at a time per --out (and per shard); wait for it to finish, or give another --out",
+                out.display(),
+                path.display()
+            )));
+        }
+        // Stale: the run that held it is gone.
+        let _ = std::fs::remove_file(&path);
+    }
+    Err(out_err(
+        &path,
+        "cannot take the lock file (it keeps reappearing)",
+    ))
+}
+
+/// The kind a Slurm run folder's marker records.
+pub const SLURM_KIND: &str = "slurm";
+
+/// Checks the run folder of `gearchaos slurm` before anything is written:
+/// not a symbolic link or a file, not (containing) one of `inputs`, and
+/// absent, empty or a run folder an earlier `gearchaos slurm` marked
+/// (module docs: the same rules as every `--out`).
+pub fn check_run_folder(dir: &Path, inputs: &[Input]) -> Result<(), Error> {
+    check_not_symlink(dir)?;
+    if dir.exists() && !dir.is_dir() {
+        return Err(not_a_folder(dir));
+    }
+    check_inputs(dir, inputs)?;
+    if !dir.exists() {
+        return Ok(());
+    }
+    let empty = std::fs::read_dir(dir)
+        .map_err(|e| out_err(dir, format!("cannot list the folder: {e}")))?
+        .next()
+        .is_none();
+    if empty {
+        return Ok(());
+    }
+    let shown = dir.display();
+    match manifest::read_marker(dir) {
+        None => Err(Error::Input(format!(
+            "{shown}: option `--out`: the run folder is not empty and is not a gearchaos Slurm run folder (it has no {MARKER}), so nothing was written or touched; accepted: a new or empty folder, or one an earlier `gearchaos slurm` wrote; give another --out"
+        ))),
+        Some(Err(e)) => Err(Error::Input(format!(
+            "{shown}: option `--out`: the marker cannot be read ({e}), so nothing was written or touched; give another --out"
+        ))),
+        Some(Ok(m)) if m.kind != SLURM_KIND => Err(Error::Input(format!(
+            "{shown}: option `--out`: the folder is a result folder of a `{}` run, not a Slurm run folder, so nothing was written or touched; accepted: a new or empty folder, or one an earlier `gearchaos slurm` wrote; give another --out",
+            m.kind
+        ))),
+        Some(Ok(_)) => Ok(()),
+    }
 }
 
 /// Checks the folder of a shard before anything is computed: not a file.
 pub fn check_shard_out(out: &Path) -> Result<(), Error> {
+    check_not_symlink(out)?;
     if out.exists() && !out.is_dir() {
         return Err(not_a_folder(out));
     }
@@ -322,6 +474,7 @@ pub fn staged<T>(
     progress: &dyn Progress,
     write: impl FnOnce(&Path) -> Result<T, Error>,
 ) -> Result<T, Error> {
+    check_not_symlink(out)?;
     if out.exists() && !out.is_dir() {
         return Err(not_a_folder(out));
     }

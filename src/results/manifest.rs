@@ -146,7 +146,12 @@ pub fn manifest(dir: &Path) -> std::io::Result<Vec<FileEntry>> {
         if !regular || is_marker(&rel) || is_report_output(&rel) {
             continue;
         }
-        files.push(entry_of(&rel, &std::fs::read(dir.join(&rel))?));
+        let bytes = crate::files::read_bounded(&dir.join(&rel), crate::files::MAX_RESULT_BYTES)
+            .map_err(|e| match e {
+                crate::files::ReadFileError::Io(e) => e,
+                e => std::io::Error::other(e.message(&super::accepted_result_file())),
+            })?;
+        files.push(entry_of(&rel, &bytes));
     }
     Ok(files)
 }
@@ -164,6 +169,67 @@ pub fn write_marker(dir: &Path, kind: &str) -> Result<(), OutputError> {
         files,
     };
     write_json(dir, MARKER, &m)
+}
+
+/// The entry of the file `dir/rel` as it is now (`rel` `/`-separated).
+pub fn entry_of_file(dir: &Path, rel: &str) -> std::io::Result<FileEntry> {
+    let bytes = crate::files::read_bounded(&dir.join(rel), crate::files::MAX_RESULT_BYTES)
+        .map_err(|e| match e {
+            crate::files::ReadFileError::Io(e) => e,
+            e => std::io::Error::other(e.message(&super::accepted_result_file())),
+        })?;
+    Ok(entry_of(Path::new(rel), &bytes))
+}
+
+/// Writes the marker of folder `dir` (written by `kind`) listing only
+/// `files` (a Slurm run folder lists its scripts; the shards and the result
+/// below it are the jobs' own).
+pub fn write_marker_listing(
+    dir: &Path,
+    kind: &str,
+    files: Vec<FileEntry>,
+) -> Result<(), OutputError> {
+    write_listing(dir, MARKER, kind, files)
+}
+
+/// Writes `dir/name`: a marker of `kind` listing `files` (the report's
+/// listing of its `report_points/` files has its own name).
+pub fn write_listing(
+    dir: &Path,
+    name: &str,
+    kind: &str,
+    mut files: Vec<FileEntry>,
+) -> Result<(), OutputError> {
+    files.sort_by(|a, b| a.path.cmp(&b.path));
+    let m = Marker {
+        kind: kind.to_string(),
+        gearchaos_version: env!("CARGO_PKG_VERSION").to_string(),
+        files,
+    };
+    write_json(dir, name, &m)
+}
+
+/// The files below `dir` (relative, `/`-separated) that the listing
+/// `dir/name` ([`write_listing`]) does not list as they are now: absent,
+/// unreadable, edited or not regular files.
+pub fn unlisted_by(dir: &Path, name: &str) -> std::io::Result<Vec<String>> {
+    let listing: Option<Marker> = read_json(&dir.join(name)).ok();
+    let mut out = vec![];
+    for (rel, regular) in entries(dir)? {
+        let text = rel_text(&rel);
+        if text == name {
+            continue;
+        }
+        let listed = listing
+            .as_ref()
+            .and_then(|m| m.files.iter().find(|f| f.path == text));
+        let ours =
+            regular && listed.is_some_and(|f| entry_of_file(dir, &text).is_ok_and(|e| e == *f));
+        if !ours {
+            out.push(text);
+        }
+    }
+    Ok(out)
 }
 
 /// The marker of `dir`, when it has one (and whether it reads).
@@ -207,9 +273,9 @@ fn changed(path: &Path, message: String) -> ReadError {
 pub fn verify(base: &Path, m: &Marker) -> Result<(), ReadError> {
     for f in &m.files {
         let p = base.join(&f.path);
-        let bytes = match std::fs::read(&p) {
+        let bytes = match crate::files::read_bounded(&p, crate::files::MAX_RESULT_BYTES) {
             Ok(b) => b,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            Err(e) if e.not_found() => {
                 return Err(changed(
                     &p,
                     format!(
@@ -217,7 +283,7 @@ pub fn verify(base: &Path, m: &Marker) -> Result<(), ReadError> {
                     ),
                 ))
             }
-            Err(e) => return Err(changed(&p, format!("cannot be read: {e}"))),
+            Err(e) => return Err(changed(&p, e.message(&super::accepted_result_file()))),
         };
         let now = entry_of(Path::new(&f.path), &bytes);
         if now == *f {
