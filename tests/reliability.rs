@@ -1,25 +1,9 @@
 //! Regression tests for what a careless or hostile user found (issue 10):
 //! one test per defect, named after it, through the command line.
+#[path = "common/cli.rs"]
+mod cli;
+use cli::{gearchaos, stderr, studies};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-const BIN: &str = env!("CARGO_BIN_EXE_gearchaos");
-
-fn studies() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("studies")
-}
-
-fn gearchaos(dir: &Path, args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
 
 /// A copy of the bundled studies in a scratch folder (runs write under it).
 fn scratch() -> (tempfile::TempDir, PathBuf) {

@@ -3,32 +3,14 @@
 //! signal never loses both results, journals and reports of the user's are
 //! never overwritten, damaged result folders, shards and journal lines are
 //! refused. One test per defect, named after it, through the command line.
+#[path = "common/cli.rs"]
+mod cli;
+use cli::{gearchaos, stderr, stdout, studies, BIN};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-const BIN: &str = env!("CARGO_BIN_EXE_gearchaos");
 const MARKER: &str = ".gearchaos-result.json";
-
-fn studies() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("studies")
-}
-
-fn gearchaos(dir: &Path, args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
 
 /// A copy of the bundled studies in a scratch folder (runs write under it).
 fn scratch() -> (tempfile::TempDir, PathBuf) {

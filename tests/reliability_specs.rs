@@ -2,26 +2,11 @@
 //! messages in the specs of the kinds (the second hostile run): one test
 //! per item, named after it, through the command line in a scratch copy of
 //! the bundled studies.
+#[path = "common/cli.rs"]
+mod cli;
+use cli::{gearchaos, stderr, stdout};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-const BIN: &str = env!("CARGO_BIN_EXE_gearchaos");
-
-fn gearchaos(dir: &Path, args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
+use std::process::Output;
 
 /// A scratch folder holding a copy of the bundled studies in `studies/`.
 fn scratch() -> tempfile::TempDir {
