@@ -129,3 +129,26 @@ fn the_checker_sees_uses_and_ignores_comments() {
     let names: Vec<&str> = u.iter().map(|(_, n)| n.as_str()).collect();
     assert_eq!(names, vec!["model", "grid"]);
 }
+
+/// The validated case is below its key table: `study::keys` builds on
+/// `study::case` (knobs change a case), never the other way round, so the two
+/// are not a cycle inside `study`.
+#[test]
+fn the_case_does_not_use_the_key_table() {
+    let text = std::fs::read_to_string("src/study/case.rs").unwrap();
+    let bad: Vec<String> = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| {
+            let code = l.split("//").next().unwrap_or("");
+            code.contains("keys::") || code.contains("mod keys")
+        })
+        .map(|(i, l)| format!("src/study/case.rs:{}: {l}", i + 1))
+        .collect();
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
+    let keys = std::fs::read_to_string("src/study/keys/knob.rs").unwrap();
+    assert!(
+        keys.contains("study::case::"),
+        "the knobs build on the case"
+    );
+}

@@ -3,12 +3,10 @@
 //! Owns [`Case`]: the gear pair's inputs as the study states them (typed,
 //! validated, in the units the study chose), the quantities derived from
 //! them ([`Physical`] with masses and inertias, the dimensionless [`Groups`],
-//! Omega), and the solver and classification settings. A [`Knob`] changes
-//! one input and calls [`Case::derive`], which recomputes the derived
+//! Omega), and the solver and classification settings. A knob changes
+//! one input (in `study::keys`) and calls [`Case::derive`], which recomputes the derived
 //! quantities and checks those that are not inputs themselves (the
 //! dimensionless groups, the Omega of a speed in rpm).
-//!
-//! [`Knob`]: super::keys::Knob
 
 use super::limits::{OMEGA_MAX, OMEGA_MIN};
 use crate::analysis::{InitialState, SolverSettings};
@@ -260,27 +258,6 @@ pub struct DeriveError {
     pub key: &'static str,
     /// One-line explanation with the accepted range.
     pub message: String,
-}
-
-impl<'de> serde::Deserialize<'de> for DeriveError {
-    /// As written; the key is read back as the key of the table.
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        #[derive(serde::Deserialize)]
-        struct Record {
-            key: String,
-            message: String,
-        }
-        let r = Record::deserialize(d)?;
-        let key = crate::study::keys::def(&r.key)
-            .map(|d| d.key)
-            .ok_or_else(|| {
-                serde::de::Error::custom(format!("`{}` is not a numeric study key", r.key))
-            })?;
-        Ok(DeriveError {
-            key,
-            message: r.message,
-        })
-    }
 }
 
 /// A validated operating case.

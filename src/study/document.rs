@@ -23,7 +23,7 @@ pub const MAX_STUDY_BYTES: u64 = 4 * 1024 * 1024;
 /// The text of study file `path`: a regular file (a FIFO, device or folder
 /// is refused before it is opened, so nothing hangs or reads without end)
 /// of at most [`MAX_STUDY_BYTES`], read with a bounded reader, in UTF-8.
-pub fn read_study_file(path: &Path) -> Result<String, String> {
+fn read_study_file(path: &Path) -> Result<String, String> {
     let accepted = format!(
         "a regular file (a study is a TOML file of at most {} MiB, {MAX_STUDY_BYTES} bytes)",
         MAX_STUDY_BYTES / (1024 * 1024)

@@ -100,6 +100,28 @@ fn wrong_family(key: &str, physical_study: bool) -> String {
     }
 }
 
+/// Read back as written; the key is resolved to the key table's own
+/// `&'static str` (which is why this lives with the table, not with
+/// [`DeriveError`]).
+impl<'de> serde::Deserialize<'de> for DeriveError {
+    /// As written; the key is read back as the key of the table.
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(serde::Deserialize)]
+        struct Record {
+            key: String,
+            message: String,
+        }
+        let r = Record::deserialize(d)?;
+        let key = super::def(&r.key).map(|d| d.key).ok_or_else(|| {
+            serde::de::Error::custom(format!("`{}` is not a numeric study key", r.key))
+        })?;
+        Ok(DeriveError {
+            key,
+            message: r.message,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
