@@ -490,3 +490,80 @@ fn the_worst_case_inside_a_range_is_searched_for_not_sampled() {
     assert!(rel < 0.01, "{rel}");
     assert!((found.at[0] - w * w).abs() < 0.01, "{:?}", found.at);
 }
+
+/// The checks run on demand (issue 24) give the score of the full grid:
+/// only the speeds the score reads are run (the required window, and when
+/// it holds, outward to the first unstable speed each side), so every field
+/// but the count of analyses is that of the full grid, bit for bit.
+#[test]
+fn a_score_from_the_checks_it_reads_is_the_score_of_the_full_grid() {
+    use gearchaos::optimise::robust::{run_scenario, score_runs, RobustPlan};
+    let study = seed_study();
+    let vars = backlash_band(&study);
+    let d = RobustDesign {
+        centres: vec![392.0],
+        widths: vec![40.0],
+    };
+    for (required, random, scan) in [
+        ((2000.0, 3000.0), 1, (1000.0, 6000.0)),
+        ((2000.0, 4000.0), 4, (1000.0, 6000.0)),
+        ((2400.0, 2600.0), 0, (203.0, 12141.0)),
+    ] {
+        let mut r = small_robust(required, random);
+        r.scan_rpm = scan;
+        r.scan_speeds = 7;
+        let plan = RobustPlan::new(&vars, &r, &d, 1, &r.starts);
+        let per: Vec<_> = (0..plan.scenarios.len())
+            .map(|s| run_scenario(&study.case, &vars, &r, &plan, s))
+            .collect();
+        let full = score_runs(&study.case, &vars, &r, Some(4.0), &d, &plan, &per);
+        let lazy = evaluate_robust(&study.case, &vars, &r, Some(4.0), &d, 1, &r.starts);
+        assert!(
+            lazy.analyses < full.analyses,
+            "{required:?}: {} of {} analyses",
+            lazy.analyses,
+            full.analyses
+        );
+        let same = RobustScore {
+            analyses: full.analyses,
+            ..lazy.clone()
+        };
+        assert_eq!(same, full, "{required:?}");
+        println!(
+            "required {required:?}: feasible {}, window {:?}, {} of {} analyses",
+            full.feasible, full.window, lazy.analyses, full.analyses
+        );
+    }
+}
+
+/// The worst case searched for over a band and an uncertain range has the
+/// same bits on one thread as on the pool's threads (each check a pure
+/// function of its inputs, run on demand).
+#[test]
+fn the_worst_case_search_is_the_same_on_one_thread() {
+    use gearchaos::optimise::robust::{search_worst_case, Uncertain};
+    let study = seed_study();
+    let vars = backlash_band(&study);
+    let d = RobustDesign {
+        centres: vec![392.0],
+        widths: vec![40.0],
+    };
+    let mut r = small_robust((2000.0, 3000.0), 0);
+    r.uncertain = vec![Uncertain {
+        knob: Knob::resolve("damping", &study.case).unwrap(),
+        distribution: Distribution::Uniform { lo: 0.03, hi: 0.08 },
+    }];
+    let run = || search_worst_case(&study.case, &vars, &r, Some(4.0), &d, 1, &r.starts);
+    let many = run();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let one = pool.install(run);
+    assert_eq!(one, many);
+    assert!(many.evaluations > 4, "{many:?}");
+    println!(
+        "worst case {:?}: {} evaluations",
+        many.values, many.evaluations
+    );
+}

@@ -52,12 +52,15 @@
 //! * `generic`: band samples, scenario grids and [`WorstCase`];
 //! * `plan`: a design's scenarios, speed grid and starts ([`RobustPlan`]),
 //!   running one scenario ([`run_scenario`]), [`CertifyTask`];
+//! * `checks`: a plan's checks run only where the score reads them
+//!   ([`Outcomes`]);
 //! * `score`: the score of a design from its outcomes ([`score_runs`],
 //!   [`speed_verdicts`], [`RobustScore`]);
 //! * `pareto`: the Pareto set ([`pareto`]);
 //! * `search`: [`evaluate_robust`], [`RobustObjective`], [`search_robust`],
 //!   [`band_margins`].
 
+mod checks;
 mod generic;
 mod pareto;
 mod plan;
@@ -65,6 +68,7 @@ mod score;
 mod search;
 mod spec;
 
+pub use checks::Outcomes;
 pub use generic::{
     band_points, combinations, scenarios, search_worst, WorstCase, WorstFound, WORST_STEPS,
 };

@@ -117,7 +117,7 @@ fn path(
 }
 
 /// A seeded random start at `rpm` (the basin box of `sweep::basins`).
-fn random_point(case: &Case, rpm: f64, k: usize, seed: u64) -> PointOutcome {
+pub(super) fn random_point(case: &Case, rpm: f64, k: usize, seed: u64) -> PointOutcome {
     use crate::sweep::basins::defaults::{BOX_DISPLACEMENT, BOX_VELOCITY};
     let c = Knob::Rpm.apply(case, rpm)?;
     let sys = crate::model::GearSystem::new(&c.groups, c.omega);
@@ -132,7 +132,7 @@ fn random_point(case: &Case, rpm: f64, k: usize, seed: u64) -> PointOutcome {
 
 /// Every start of one scenario over the grid: outcomes per job, in grid
 /// order, and the point analyses run.
-fn scenario_runs(
+pub(super) fn scenario_runs(
     case: &Case,
     grid: &[f64],
     jobs: &[StartJob],

@@ -2,6 +2,7 @@
 //! stable speeds, the stable window and its margin, the worst-case dynamic
 //! factor, the failures, and the cost that ranks designs.
 
+use super::checks::Outcomes;
 use super::{scenario_case, RobustDesign, RobustPlan, RobustSpec, Scenario};
 use crate::classify::MotionClass;
 use crate::optimise::{DesignVar, FAILED_DYNAMIC_FACTOR};
@@ -153,7 +154,8 @@ pub fn speed_verdicts(
 }
 
 /// The score of design `d` from its scenarios' outcomes `per`
-/// ([`run_scenario`](super::run_scenario), in scenario order).
+/// ([`run_scenario`](super::run_scenario), in scenario order): every check
+/// of the plan run.
 pub fn score_runs(
     case: &Case,
     vars: &[DesignVar],
@@ -163,35 +165,61 @@ pub fn score_runs(
     plan: &RobustPlan,
     per: &[Vec<PointOutcome>],
 ) -> RobustScore {
-    let (grid, scen, jobs) = (&plan.grid, &plan.scenarios, &plan.jobs);
-    let analyses = scen
+    let analyses = plan
+        .scenarios
         .iter()
         .filter(|sc| scenario_case(case, vars, r, sc).is_ok())
         .count()
         * plan.analyses();
-    let n = grid.len();
-    let runs: Vec<Vec<PointOutcome>> = per
-        .iter()
-        .flat_map(|p| p.chunks(n.max(1)).map(<[PointOutcome]>::to_vec))
-        .collect();
+    score_outcomes(r, limit, d, plan, &Outcomes::full(plan, per), analyses)
+}
+
+/// Whether grid speed `i` is stable: in every scenario the share of bad
+/// starts is within `max_bad_basin` (reads the checks at `i` only).
+pub(super) fn stable_at(
+    r: &RobustSpec,
+    limit: Option<f64>,
+    plan: &RobustPlan,
+    runs: &Outcomes,
+    i: usize,
+) -> bool {
+    let m = plan.jobs.len();
+    (0..plan.scenarios.len()).all(|s| {
+        let bad = (0..m)
+            .filter(|&j| !good(runs.at(s * m + j, i), limit))
+            .count();
+        bad as f64 <= r.max_bad_basin * m as f64 + 1e-12
+    })
+}
+
+/// The grid indices inside the required window.
+pub(super) fn inside_indices(r: &RobustSpec, grid: &[f64]) -> Vec<usize> {
+    let (rlo, rhi) = r.required_rpm;
+    (0..grid.len())
+        .filter(|&i| grid[i] >= rlo - 1e-9 && grid[i] <= rhi + 1e-9)
+        .collect()
+}
+
+/// The score of design `d` from the checks `runs` with `analyses` point
+/// analyses run. It reads the required window's speeds and, only when all
+/// are stable, the speeds outward from it up to the first unstable one
+/// each side ([`super::checks`] runs exactly those).
+pub(super) fn score_outcomes(
+    r: &RobustSpec,
+    limit: Option<f64>,
+    d: &RobustDesign,
+    plan: &RobustPlan,
+    runs: &Outcomes,
+    analyses: usize,
+) -> RobustScore {
+    let (grid, scen, jobs) = (&plan.grid, &plan.scenarios, &plan.jobs);
     let pairs: Vec<(usize, usize)> = (0..scen.len())
         .flat_map(|s| (0..jobs.len()).map(move |j| (s, j)))
         .collect();
-    let per_scenario = jobs.len().max(1);
-    // A speed is stable when every scenario's bad share is within the limit.
-    let stable: Vec<bool> = (0..grid.len())
-        .map(|i| {
-            (0..scen.len()).all(|s| {
-                let bad = (0..jobs.len())
-                    .filter(|&j| !good(&runs[s * per_scenario + j][i], limit))
-                    .count();
-                bad as f64 <= r.max_bad_basin * jobs.len() as f64 + 1e-12
-            })
-        })
-        .collect();
+    let stable = |i: usize| stable_at(r, limit, plan, runs, i);
     let failure = |i: usize| -> Option<RobustFailure> {
         pairs.iter().enumerate().find_map(|(k, &(s, j))| {
-            let p = &runs[k][i];
+            let p = runs.at(k, i);
             (!good(p, limit)).then(|| RobustFailure {
                 rpm: grid[i],
                 scenario: scen[s].clone(),
@@ -202,26 +230,28 @@ pub fn score_runs(
         })
     };
     let (rlo, rhi) = r.required_rpm;
-    let inside: Vec<usize> = (0..grid.len())
-        .filter(|&i| grid[i] >= rlo - 1e-9 && grid[i] <= rhi + 1e-9)
-        .collect();
+    let inside = inside_indices(r, grid);
     let checks = inside.len() * pairs.len();
     let failing = inside
         .iter()
-        .map(|&i| runs.iter().filter(|run| !good(&run[i], limit)).count())
+        .map(|&i| {
+            (0..runs.runs())
+                .filter(|&k| !good(runs.at(k, i), limit))
+                .count()
+        })
         .sum::<usize>();
-    let feasible = inside.iter().all(|&i| stable[i]);
+    let feasible = inside.iter().all(|&i| stable(i));
     let worst = |idx: &[usize]| {
         idx.iter()
-            .flat_map(|&i| runs.iter().map(move |run| dynamic_factor(&run[i])))
+            .flat_map(|&i| (0..runs.runs()).map(move |k| dynamic_factor(runs.at(k, i))))
             .fold(0.0, f64::max)
     };
     let (window, span, nearest) = if feasible && !inside.is_empty() {
         let (mut a, mut b) = (inside[0], *inside.last().expect("non-empty"));
-        while a > 0 && stable[a - 1] {
+        while a > 0 && stable(a - 1) {
             a -= 1;
         }
-        while b + 1 < grid.len() && stable[b + 1] {
+        while b + 1 < grid.len() && stable(b + 1) {
             b += 1;
         }
         let mut near = vec![];
@@ -235,12 +265,12 @@ pub fn score_runs(
     } else {
         (None, inside.clone(), vec![])
     };
-    let partial_window = if feasible || inside.is_empty() || !stable[inside[0]] {
+    let partial_window = if feasible || inside.is_empty() || !stable(inside[0]) {
         None
     } else {
         let a = inside[0];
         let mut b = a;
-        while b + 1 < grid.len() && stable[b + 1] {
+        while b + 1 < grid.len() && stable(b + 1) {
             b += 1;
         }
         Some((grid[a], grid[b]))

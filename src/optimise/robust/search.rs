@@ -2,19 +2,20 @@
 //! box and objective on the unit box ([`RobustObjective`]), the search
 //! itself, and the band margins of a design.
 
+use super::checks::Checks;
+use super::score::{inside_indices, score_outcomes, stable_at};
 use super::{
-    band_points, run_scenario, score_runs, search_worst, Distribution, RobustDesign, RobustPlan,
-    RobustScore, RobustSpec, Scenario, Starts,
+    band_points, search_worst, Distribution, RobustDesign, RobustPlan, RobustScore, RobustSpec,
+    Scenario, Starts,
 };
 use crate::optimise::search::{Checkpoint, Objective, SearchError, SearchResult, SearchSettings};
 use crate::optimise::DesignVar;
 use crate::study::Case;
-use crate::sweep::PointOutcome;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Evaluates a robust design (module docs). `factor` multiplies the speeds,
 /// the uncertain samples (re-verification: 2); `starts` may be doubled too.
+/// Only the checks the score reads are run ([`super::checks`]).
 pub fn evaluate_robust(
     case: &Case,
     vars: &[DesignVar],
@@ -25,22 +26,53 @@ pub fn evaluate_robust(
     starts: &Starts,
 ) -> RobustScore {
     let plan = RobustPlan::new(vars, r, d, factor, starts);
-    let per = run_plan(case, vars, r, &plan);
-    score_runs(case, vars, r, limit, d, &plan, &per)
+    evaluate_plan(case, vars, r, limit, d, &plan)
 }
 
-/// Every scenario of `plan` run (in parallel, scenario order).
-fn run_plan(
+/// The score of `d` on `plan`: the required window's speeds first; when
+/// all are stable, outward one grid step a side at a time until a side
+/// meets an unstable speed or the grid's end.
+fn evaluate_plan(
     case: &Case,
     vars: &[DesignVar],
     r: &RobustSpec,
+    limit: Option<f64>,
+    d: &RobustDesign,
     plan: &RobustPlan,
-) -> Vec<Vec<PointOutcome>> {
-    (0..plan.scenarios.len())
-        .into_par_iter()
-        .with_max_len(1)
-        .map(|s| run_scenario(case, vars, r, plan, s))
-        .collect()
+) -> RobustScore {
+    let mut checks = Checks::new(case, vars, r, plan);
+    let inside = inside_indices(r, &plan.grid);
+    checks.ensure(&inside);
+    let stable = |c: &Checks<'_>, i: usize| stable_at(r, limit, plan, c.outcomes(), i);
+    if let (Some(&lo), Some(&hi)) = (inside.first(), inside.last()) {
+        if inside.iter().all(|&i| stable(&checks, i)) {
+            let n = plan.grid.len();
+            let (mut a, mut b) = (lo, hi);
+            let (mut down, mut up) = (a > 0, b + 1 < n);
+            while down || up {
+                let next: Vec<usize> = [down.then(|| a - 1), up.then(|| b + 1)]
+                    .into_iter()
+                    .flatten()
+                    .collect();
+                checks.ensure(&next);
+                if down {
+                    down = stable(&checks, a - 1);
+                    if down {
+                        a -= 1;
+                        down = a > 0;
+                    }
+                }
+                if up {
+                    up = stable(&checks, b + 1);
+                    if up {
+                        b += 1;
+                        up = b + 1 < n;
+                    }
+                }
+            }
+        }
+    }
+    score_outcomes(r, limit, d, plan, checks.outcomes(), checks.analyses())
 }
 
 /// The failure measure of one scenario: its share of failing checks in
@@ -58,8 +90,7 @@ fn failure_measure(
         scenarios: vec![scenario],
         ..plan.clone()
     };
-    let per = run_plan(case, vars, r, &one);
-    score_runs(case, vars, r, limit, d, &one, &per)
+    evaluate_plan(case, vars, r, limit, d, &one)
 }
 
 fn measure_of(s: &RobustScore) -> (f64, f64) {

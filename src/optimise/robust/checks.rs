@@ -1,0 +1,260 @@
+//! The checks of a robust evaluation run only where its score looks
+//! (issue 24): a design's score reads the required window's speeds, and
+//! only when all of them are stable the speeds outward from it, one grid
+//! step a side, up to the first unstable speed each way. Every other speed
+//! of the grid cannot change the score, so it is not run.
+//!
+//! Each check (scenario, start, speed) is a pure function of its case,
+//! speed and start state, so a check run here has the bits it has in the
+//! full grid ([`run_scenario`](super::run_scenario)); the score is the
+//! score of the full grid, only [`RobustScore::analyses`] counts the point
+//! analyses actually run. A run-up/run-down path ([`Continuation::Path`])
+//! hands its state along the whole grid, so a scenario with path starts
+//! runs its whole grid.
+
+use super::plan::{random_point, scenario_runs, StartJob};
+use super::{scenario_case, Continuation, RobustPlan, RobustSpec};
+use crate::analysis::InitialState;
+use crate::optimise::DesignVar;
+use crate::study::{Case, Knob, KnobError};
+use crate::sweep::{GearSweep, Parametric, PointFailure, PointOutcome};
+use rayon::prelude::*;
+
+/// The outcomes of a plan's checks, run so far: `runs[k][i]` for run
+/// `k = scenario * starts + start` at grid speed `i`.
+pub struct Outcomes {
+    runs: Vec<Vec<Option<PointOutcome>>>,
+}
+
+impl Outcomes {
+    /// Every check of a plan, as [`run_scenario`](super::run_scenario)
+    /// returns them per scenario (starts x speeds, start by start).
+    pub fn full(plan: &RobustPlan, per: &[Vec<PointOutcome>]) -> Outcomes {
+        let n = plan.grid.len().max(1);
+        Outcomes {
+            runs: per
+                .iter()
+                .flat_map(|p| p.chunks(n).map(|c| c.iter().cloned().map(Some).collect()))
+                .collect(),
+        }
+    }
+
+    /// The outcome of run `k` at speed `i`. The score reads only checks the
+    /// evaluation ran (module docs); reading another is a bug, not an
+    /// input error.
+    pub(super) fn at(&self, k: usize, i: usize) -> &PointOutcome {
+        self.runs[k][i]
+            .as_ref()
+            .expect("a robust score reads only the checks its evaluation ran")
+    }
+
+    /// Runs (scenario x start).
+    pub(super) fn runs(&self) -> usize {
+        self.runs.len()
+    }
+}
+
+/// A plan's checks, run on demand ([`Checks::ensure`]).
+pub(super) struct Checks<'a> {
+    plan: &'a RobustPlan,
+    /// Each scenario's case, or why its values cannot be set.
+    cases: Vec<Result<Case, KnobError>>,
+    seed: u64,
+    /// The equilibrium start's outcome per scenario and speed (also the
+    /// neighbours' start states).
+    eq: Vec<Vec<Option<PointOutcome>>>,
+    out: Outcomes,
+    /// Point analyses run.
+    analyses: usize,
+}
+
+/// One point analysis to run.
+#[derive(Clone, Copy)]
+enum Task {
+    /// The equilibrium start of scenario `s` at speed `i`.
+    Eq { s: usize, i: usize },
+    /// Start `j` of scenario `s` at speed `i`.
+    Job { s: usize, j: usize, i: usize },
+}
+
+impl<'a> Checks<'a> {
+    /// No check run yet.
+    pub(super) fn new(
+        case: &Case,
+        vars: &[DesignVar],
+        r: &'a RobustSpec,
+        plan: &'a RobustPlan,
+    ) -> Self {
+        let (n, m) = (plan.grid.len(), plan.jobs.len());
+        let ns = plan.scenarios.len();
+        Checks {
+            plan,
+            cases: plan
+                .scenarios
+                .iter()
+                .map(|sc| scenario_case(case, vars, r, sc))
+                .collect(),
+            seed: r.seed,
+            eq: vec![vec![None; n]; ns],
+            out: Outcomes {
+                runs: vec![vec![None; n]; ns * m],
+            },
+            analyses: 0,
+        }
+    }
+
+    fn needs_eq(&self) -> bool {
+        self.plan.jobs.contains(&StartJob::Kick(0.0))
+            || self.plan.continuation == Continuation::Neighbour
+    }
+
+    /// The checks at grid speeds `speeds` in every scenario and from every
+    /// start, run where not run yet (in parallel, each a pure function of
+    /// its inputs, so the order does not change a bit).
+    pub(super) fn ensure(&mut self, speeds: &[usize]) {
+        let (n, m) = (self.plan.grid.len(), self.plan.jobs.len());
+        for s in 0..self.cases.len() {
+            match &self.cases[s] {
+                Err(e) => {
+                    let e = e.clone();
+                    for j in 0..m {
+                        for &i in speeds {
+                            self.out.runs[s * m + j][i] = Some(Err(PointFailure::Value(e.clone())));
+                        }
+                    }
+                }
+                Ok(c) if self.plan.continuation == Continuation::Path => {
+                    if self.out.runs[s * m][0].is_none() {
+                        let (runs, count) = scenario_runs(
+                            c,
+                            &self.plan.grid,
+                            &self.plan.jobs,
+                            self.plan.continuation,
+                            self.seed,
+                        );
+                        for (j, run) in runs.into_iter().enumerate() {
+                            self.out.runs[s * m + j] = run.into_iter().map(Some).collect();
+                        }
+                        self.analyses += count;
+                    }
+                }
+                Ok(_) => {}
+            }
+        }
+        // The equilibrium first: the neighbour starts begin where it ended.
+        let mut eq_tasks = vec![];
+        if self.needs_eq() {
+            for s in self.open_scenarios() {
+                for &i in speeds {
+                    let mut want = vec![i];
+                    if self.plan.continuation == Continuation::Neighbour {
+                        want.extend(i.checked_sub(1));
+                        want.extend(Some(i + 1).filter(|&k| k < n));
+                    }
+                    for k in want {
+                        if self.eq[s][k].is_none()
+                            && !eq_tasks
+                                .iter()
+                                .any(|t| matches!(t, Task::Eq { s: a, i: b } if *a == s && *b == k))
+                        {
+                            eq_tasks.push(Task::Eq { s, i: k });
+                        }
+                    }
+                }
+            }
+        }
+        self.run_tasks(&eq_tasks);
+        let mut job_tasks = vec![];
+        for s in self.open_scenarios() {
+            for j in 0..m {
+                for &i in speeds {
+                    if self.out.runs[s * m + j][i].is_none() {
+                        job_tasks.push(Task::Job { s, j, i });
+                    }
+                }
+            }
+        }
+        self.run_tasks(&job_tasks);
+    }
+
+    /// Scenarios whose checks run here (a case that can be set, without
+    /// path starts).
+    fn open_scenarios(&self) -> Vec<usize> {
+        if self.plan.continuation == Continuation::Path {
+            return vec![];
+        }
+        (0..self.cases.len())
+            .filter(|&s| self.cases[s].is_ok())
+            .collect()
+    }
+
+    /// Runs `tasks` in parallel and stores their outcomes; a task that only
+    /// copies the equilibrium's outcome counts no analysis.
+    fn run_tasks(&mut self, tasks: &[Task]) {
+        let done: Vec<(Option<PointOutcome>, bool)> = tasks
+            .par_iter()
+            .with_max_len(1)
+            .map(|t| self.compute(*t))
+            .collect();
+        let m = self.plan.jobs.len();
+        for (t, (o, ran)) in tasks.iter().zip(done) {
+            self.analyses += usize::from(ran);
+            match *t {
+                Task::Eq { s, i } => self.eq[s][i] = o,
+                Task::Job { s, j, i } => self.out.runs[s * m + j][i] = o,
+            }
+        }
+    }
+
+    /// One task's outcome and whether a point analysis ran for it (the
+    /// same calls as [`run_scenario`](super::run_scenario) makes).
+    fn compute(&self, t: Task) -> (Option<PointOutcome>, bool) {
+        let grid = &self.plan.grid;
+        let n = grid.len();
+        let (s, i) = match t {
+            Task::Eq { s, i } | Task::Job { s, i, .. } => (s, i),
+        };
+        let case = self.cases[s].as_ref().expect("an open scenario");
+        let model = GearSweep {
+            start: InitialState::Equilibrium,
+            ..GearSweep::new(case, Knob::Rpm)
+        };
+        let v = grid[i];
+        let Task::Job { j, .. } = t else {
+            return (Some(model.analyse(v, None)), true);
+        };
+        let eq = |k: usize| self.eq[s][k].as_ref().expect("the equilibrium runs first");
+        let out = match self.plan.jobs[j] {
+            StartJob::Kick(0.0) => return (Some(eq(i).clone()), false),
+            StartJob::Up | StartJob::Down => {
+                let from = if self.plan.jobs[j] == StartJob::Up {
+                    i.checked_sub(1)
+                } else {
+                    Some(i + 1).filter(|&k| k < n)
+                };
+                match from.map(eq) {
+                    Some(Ok(p)) => model.analyse(v, Some(&GearSweep::final_state(p))),
+                    _ => return (Some(eq(i).clone()), false),
+                }
+            }
+            StartJob::Kick(k) => GearSweep {
+                case,
+                knob: Knob::Rpm,
+                start: InitialState::kicked(k),
+            }
+            .analyse(v, None),
+            StartJob::Random(k) => random_point(case, v, k, self.seed),
+        };
+        (Some(out), true)
+    }
+
+    /// The checks run so far.
+    pub(super) fn outcomes(&self) -> &Outcomes {
+        &self.out
+    }
+
+    /// Point analyses run so far.
+    pub(super) fn analyses(&self) -> usize {
+        self.analyses
+    }
+}
