@@ -4,8 +4,8 @@
 //! with every check of the grid run (`run_scenario` for each scenario, then
 //! `score_runs`: the method before), and the whole study through the
 //! command line (`gearchaos run`, search, re-verification, margins, worst
-//! case, nominal design, report). Medians of 3 runs each; the machine is
-//! shared, so compare the ratios.
+//! case, nominal design, report). Medians of 3 runs (the full grid: one
+//! run, it takes minutes); the machine is shared, so compare the ratios.
 //!
 //! `cargo bench --bench robust`; `GEARCHAOS_BASE=/path/to/older/gearchaos
 //! cargo bench --bench robust` also times an older build's whole study in the
@@ -72,7 +72,8 @@ fn main() {
         let (lazy_s, lazy) = time(3, || {
             evaluate_robust(&study.case, vars, r, limit, &d, 1, &r.starts)
         });
-        let (full_s, full) = time(3, || {
+        // The full grid is the method before: one run (it takes minutes).
+        let (full_s, full) = time(1, || {
             let plan = RobustPlan::new(vars, r, &d, 1, &r.starts);
             // In parallel over scenarios, as the evaluation before ran them.
             let per: Vec<_> = (0..plan.scenarios.len())

@@ -301,6 +301,8 @@ pub struct GearSystem {
     two_zeta_m: f64,
     /// Mesh damping in the gap too (`MeshDamping::Always`).
     damps_gap: bool,
+    /// `(sin, cos)` of the transmission error's phase.
+    phase_sin_cos: (f64, f64),
 }
 
 impl GearSystem {
@@ -315,6 +317,7 @@ impl GearSystem {
             r2,
             two_zeta_m: 2.0 * groups.zeta_m,
             damps_gap: groups.mesh_damping == MeshDamping::Always,
+            phase_sin_cos: groups.phase.sin_cos(),
         }
     }
 
@@ -689,13 +692,21 @@ impl crate::runup::PhaseForced<DIM> for GearSystem {
     /// `dE/dtau = E_a omega cos(theta + phi)` at the instantaneous mesh
     /// frequency ratio `omega`.
     fn forcing_at(&self, theta: f64, omega: f64) -> MeshForcing {
+        // One sin_cos per call: a run-up's phase grows to 1e5 rad and more,
+        // and the argument reduction of three sin_cos calls was a third of
+        // its time; the harmonics follow by the angle-sum recurrence and the
+        // transmission error's phase by the angle sum (errors of a few ulp,
+        // not growing with theta).
         let g = &self.groups;
+        let (s1, c1) = theta.sin_cos();
+        let (mut sn, mut cn) = (s1, c1);
         let mut kappa = 1.0;
-        for (n, (a, b)) in g.kappa_cos.iter().zip(&g.kappa_sin).enumerate() {
-            let (s, c) = ((n + 1) as f64 * theta).sin_cos();
-            kappa += a * c + b * s;
+        for (a, b) in g.kappa_cos.iter().zip(&g.kappa_sin) {
+            kappa += a * cn + b * sn;
+            (sn, cn) = (sn * c1 + cn * s1, cn * c1 - sn * s1);
         }
-        let (s, c) = (theta + g.phase).sin_cos();
+        let (sp, cp) = self.phase_sin_cos;
+        let (s, c) = (s1 * cp + c1 * sp, c1 * cp - s1 * sp);
         MeshForcing {
             kappa,
             e: g.e_0 + g.e_a * s,

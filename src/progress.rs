@@ -83,6 +83,53 @@ impl Progress for NoBar<'_> {
     }
 }
 
+/// Keeps the console text and remarks of a run that runs beside others
+/// (a member of a suite), to be handed on in order when it is done
+/// ([`Buffered::into_parts`]); staging folders and journals are forwarded
+/// at once (an interrupted front end must see them), progress bars dropped.
+pub struct Buffered<'a> {
+    inner: &'a dyn Progress,
+    said: std::sync::Mutex<(String, Vec<String>)>,
+}
+
+impl<'a> Buffered<'a> {
+    /// Nothing kept yet; staging and journals go to `inner`.
+    pub fn new(inner: &'a dyn Progress) -> Self {
+        Self {
+            inner,
+            said: std::sync::Mutex::new((String::new(), vec![])),
+        }
+    }
+
+    /// The console text and the remarks, in the order given.
+    pub fn into_parts(self) -> (String, Vec<String>) {
+        self.said.into_inner().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+impl Progress for Buffered<'_> {
+    fn staging(&self, dir: Option<&std::path::Path>) {
+        self.inner.staging(dir)
+    }
+    fn journal(&self, path: Option<&std::path::Path>) {
+        self.inner.journal(path)
+    }
+    fn say(&self, text: &str) {
+        self.said
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .0
+            .push_str(text)
+    }
+    fn note(&self, text: &str) {
+        self.said
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .1
+            .push(text.to_string())
+    }
+}
+
 /// Reports nothing.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Silent;

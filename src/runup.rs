@@ -122,11 +122,21 @@ impl Profile {
 
     /// `theta(t)`: the exact integral of `w` from the start.
     pub fn phase(&self, t: f64) -> f64 {
+        self.phase_and_omega(t).0
+    }
+
+    /// `(theta(t), w(t))` from one look-up of the piece (as [`Profile::phase`]
+    /// and [`Profile::omega`], bit for bit).
+    pub fn phase_and_omega(&self, t: f64) -> (f64, f64) {
         let i = self.piece(t);
         let ((t0, w0), (t1, w1)) = (self.knots[i], self.knots[i + 1]);
         let d = t - t0;
         let slope = (w1 - w0) / (t1 - t0);
-        self.phase[i] + w0 * d + 0.5 * slope * d * d
+        let s = ((t - t0) / (t1 - t0)).clamp(0.0, 1.0);
+        (
+            self.phase[i] + w0 * d + 0.5 * slope * d * d,
+            w0 + (w1 - w0) * s,
+        )
     }
 }
 
@@ -158,8 +168,8 @@ impl<S: PhaseForced<N>, const N: usize> OdeSystem<N> for Swept<'_, S> {
         if self.constant {
             self.sys.forcing(t)
         } else {
-            self.sys
-                .forcing_at(self.profile.phase(t), self.profile.omega(t))
+            let (theta, w) = self.profile.phase_and_omega(t);
+            self.sys.forcing_at(theta, w)
         }
     }
     fn forcing_period(&self) -> Option<f64> {

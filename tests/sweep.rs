@@ -330,3 +330,47 @@ fn backlash_sweep_recomputes_the_groups_that_contain_b() {
     assert!((g1.mu[0] - g0.mu[0]).abs() < 1e-15 && (g1.r[0] - g0.r[0]).abs() < 1e-15);
     assert!((s.omega - study.case.omega).abs() < 1e-15);
 }
+
+/// `handover.csv` of a continued sweep: read back, every handed-over state
+/// has its bits, and the start it gives a point of the path is the start a
+/// run of the path up to that point gives (`continuation_start`), bit for
+/// bit; the report's representative motions start from it instead of
+/// running the path again.
+#[test]
+fn stored_handovers_are_the_starts_of_the_path() {
+    use gearchaos::results::read_csv;
+    use gearchaos::results::sweep::{handover_rows, HandoverRow};
+    use gearchaos::results::CsvRow;
+    use gearchaos::sweep::{continuation_start, start_after};
+    let study = Study::from_source(SEED, "seed.toml", &[]).unwrap();
+    let s = spec(
+        &study,
+        "rpm",
+        3000.0,
+        5000.0,
+        6,
+        Direction::Up,
+        Start::Continue,
+    );
+    let runs = sweep(&study.case, &s, &|| {});
+    let rows = handover_rows(&runs, true);
+    assert_eq!(rows.len(), 6);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("handover.csv");
+    let mut text = HandoverRow::header() + "\n";
+    for r in &rows {
+        text += &(r.to_csv() + "\n");
+    }
+    std::fs::write(&path, text).unwrap();
+    let back: Vec<HandoverRow> = read_csv(&path).unwrap();
+    assert_eq!(back, rows);
+    let knob = s.axis.param;
+    let values = &runs[0].values;
+    for k in [1, 3, 5] {
+        let replayed = continuation_start(&study.case, knob, &values[..=k]).unwrap();
+        let stored = start_after(&study.case, knob, &back[k - 1].state, values[k]).unwrap();
+        let bits =
+            |x: &gearchaos::model::GearState| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&stored), bits(&replayed), "point {k}");
+    }
+}

@@ -14,9 +14,10 @@ use super::exec::{check_resources, Mode, Runnable};
 use super::kinds::{self, Kind};
 use super::staging::{check_out, default_out, final_name, lock_out, staged, study_inputs, Input};
 use super::Error;
-use crate::progress::{NoBar, Progress};
+use crate::progress::{Buffered, NoBar, Progress};
 use crate::study::suite::is_suite;
 use crate::study::{Document, ErrorKind, Override, Study, StudyError, Suite};
+use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// A command and the arguments a front end parsed for it.
@@ -347,11 +348,38 @@ fn run_suite(
     check_out(out, &inputs, progress)?;
     let _lock = lock_out(out, None)?;
     let report = staged(out, "suite", progress, |dir| {
-        for (folder, r) in &members {
-            let member = dir.join(folder);
-            let text = r.run_into(&member, &out.join(folder), progress)?;
-            // Each member is a result set of its own.
-            crate::results::manifest::write_marker(&member, r.kind())?;
+        // The members run side by side: one that runs on one thread for a
+        // while (a continuation, a run-up's longest ramp) leaves the other
+        // core to the next member's points. Each member's results are those
+        // of it run alone (thread-count independent); its console text is
+        // kept and printed in the suite's order, and the first member that
+        // fails (in that order) is the suite's error.
+        progress.begin(members.len() as u64, "studies");
+        let done: Vec<(Result<String, Error>, String, Vec<String>)> = members
+            .par_iter()
+            .with_max_len(1)
+            .map(|(folder, r)| {
+                let member = dir.join(folder);
+                let kept = Buffered::new(progress);
+                let res = r
+                    .run_into(&member, &out.join(folder), &kept)
+                    .and_then(|text| {
+                        // Each member is a result set of its own.
+                        crate::results::manifest::write_marker(&member, r.kind())?;
+                        Ok(text)
+                    });
+                progress.tick();
+                let (said, notes) = kept.into_parts();
+                (res, said, notes)
+            })
+            .collect();
+        progress.end();
+        for ((_, r), (res, said, notes)) in members.iter().zip(done) {
+            for n in &notes {
+                progress.note(n);
+            }
+            progress.say(&said);
+            let text = res?;
             progress.say(&format!("== {} ({})\n", r.study().name, r.study().file));
             progress.say(&text);
         }

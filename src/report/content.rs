@@ -14,7 +14,7 @@ use crate::results::optimise::BestReport;
 use crate::results::point::PointSummary;
 use crate::results::robust::{CertifyReport, RobustReport};
 use crate::results::runup::RunupReport;
-use crate::results::sweep::{MapCell, MapSummary, PointRow, SweepSummary};
+use crate::results::sweep::{HandoverRow, MapCell, MapSummary, PointRow, SweepSummary};
 use crate::results::{read_csv, read_json, ParameterRecord, ReadError};
 use std::any::Any;
 use std::path::Path;
@@ -90,6 +90,9 @@ pub struct SweepResults {
     pub summary: SweepSummary,
     /// Every point, in run order per direction.
     pub points: Vec<PointRow>,
+    /// The state each point handed to the next (`handover.csv`, continued
+    /// sweeps; None for a fresh sweep or a folder written before it).
+    pub handover: Option<Vec<HandoverRow>>,
 }
 content_of!(SweepResults, summary);
 
@@ -100,6 +103,10 @@ impl SweepResults {
             Some(sum) => Some(Box::new(SweepResults {
                 summary: read_json(&sum)?,
                 points: read_csv(&dir.join("points.csv"))?,
+                handover: match marker(dir, "handover.csv") {
+                    Some(p) => Some(read_csv(&p)?),
+                    None => None,
+                },
             })),
             None => None,
         })

@@ -304,9 +304,15 @@ pub fn continuation_start(case: &Case, knob: Knob, values: &[f64]) -> Option<Gea
     }
     let model = GearSweep::new(case, knob);
     let pts = run_path(&model, before, Start::Continue, &|| {});
-    let handover = pts.last()?.as_ref().ok()?.handover;
-    let c = knob.apply(case, *last).ok()?;
-    Some(from_physical(&handover, c.groups.scale.as_ref()))
+    start_after(case, knob, &pts.last()?.as_ref().ok()?.handover, *last)
+}
+
+/// The start state at `value` (dimensionless, for that value's scales) of
+/// a continuation that hands over `handover` (a [`SweepPoint::handover`]:
+/// physical where the case has scales); None if `value` cannot be set.
+pub fn start_after(case: &Case, knob: Knob, handover: &GearState, value: f64) -> Option<GearState> {
+    let c = knob.apply(case, value).ok()?;
+    Some(from_physical(handover, c.groups.scale.as_ref()))
 }
 
 /// One direction of a sweep.

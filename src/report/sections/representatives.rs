@@ -4,15 +4,17 @@
 //! figures into `report_points/`.
 
 use crate::analysis::{analyse, InitialState, PointResult};
+use crate::model::GearState;
 use crate::optimise::spec::defaults::VERIFY_KICK;
 use crate::optimise::OptimiseSpec;
 use crate::report::format::{opt, rpm, signed, thousands};
 use crate::report::render::{Block, Section};
 use crate::report::ResultSet;
 use crate::results::point::write_point;
+use crate::results::sweep::HandoverRow;
 use crate::results::sweep::PointRow;
 use crate::study::{Knob, Study};
-use crate::sweep::{continuation_start, Direction, Start};
+use crate::sweep::{continuation_start, start_after, Direction, Start};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -62,6 +64,37 @@ fn path_to(rows: &[PointRow], direction: Direction, value: f64) -> Vec<f64> {
     out
 }
 
+/// Where the sweep's continuation path started a point.
+enum Replay {
+    /// The state the sweep's previous point on the path handed over
+    /// (`handover.csv`; None when that point failed or there is none).
+    Stored(Option<GearState>),
+    /// The path's values up to the point, to run again (a folder without
+    /// `handover.csv`).
+    Path(Vec<f64>),
+}
+
+/// The start of the point at `value` on the `direction` path from the
+/// stored handover of the point before it on that path.
+fn stored_start(
+    case: &crate::study::Case,
+    knob: Knob,
+    handover: &[HandoverRow],
+    direction: Direction,
+    value: f64,
+) -> Option<GearState> {
+    let path: Vec<&HandoverRow> = handover
+        .iter()
+        .filter(|h| h.direction == direction)
+        .collect();
+    let here = path
+        .iter()
+        // `value` is read from points.csv (10 significant digits).
+        .position(|h| (h.value - value).abs() <= 1e-9 * value.abs().max(1e-300))?;
+    let before = path.get(here.checked_sub(1)?)?;
+    start_after(case, knob, &before.state, value)
+}
+
 /// How a representative motion was started.
 enum Found {
     /// From the equilibrium with this kick (0: the equilibrium itself).
@@ -78,7 +111,7 @@ fn find_motion(
     knob: Knob,
     class: &str,
     value: f64,
-    replay: Option<Vec<f64>>,
+    replay: Option<Replay>,
 ) -> Option<(Study, PointResult, Found)> {
     let st = study.with_knob(&knob, value).ok()?;
     let kick = OptimiseSpec::from_study(study)
@@ -104,13 +137,14 @@ fn find_motion(
         .as_ref()
         .is_some_and(|(r, _)| r.class.to_string() == class);
     if !matched {
-        if let Some(path) = replay {
-            if let Some(x0) = continuation_start(&study.case, knob, &path) {
-                if let Some(r) = run(InitialState::State(x0)) {
-                    if r.class.to_string() == class || found.is_none() {
-                        found = Some((r, Found::Replayed));
-                    }
-                }
+        let x0 = match replay {
+            Some(Replay::Stored(x0)) => x0,
+            Some(Replay::Path(path)) => continuation_start(&study.case, knob, &path),
+            None => None,
+        };
+        if let Some(r) = x0.and_then(|x0| run(InitialState::State(x0))) {
+            if r.class.to_string() == class || found.is_none() {
+                found = Some((r, Found::Replayed));
             }
         }
     }
@@ -124,6 +158,9 @@ pub(in crate::report) fn representatives(out_dir: &Path, sets: &[ResultSet]) -> 
         .find(|s| s.is_speed_sweep())
         .or_else(|| sets.iter().find(|s| s.sweep().is_some()))?;
     let (sum, rows) = set.sweep()?;
+    let handover = set
+        .get::<crate::report::content::SweepResults>()
+        .and_then(|s| s.handover.as_deref());
     let knob = sum.sweep.axis.param;
     let params = &sum.parameters;
     let study = match Study::load(Path::new(&params.study_file), &params.overrides) {
@@ -167,6 +204,7 @@ pub(in crate::report) fn representatives(out_dir: &Path, sets: &[ResultSet]) -> 
                 knob,
                 sum.sweep.start,
                 rows,
+                handover,
                 class,
                 *value,
                 *direction,
@@ -192,11 +230,15 @@ fn representative_blocks(
     knob: Knob,
     start: Start,
     rows: &[PointRow],
+    handover: Option<&[HandoverRow]>,
     class: &str,
     value: f64,
     direction: Direction,
 ) -> Vec<Block> {
-    let replay = (start == Start::Continue).then(|| path_to(rows, direction, value));
+    let replay = (start == Start::Continue).then(|| match handover {
+        Some(h) => Replay::Stored(stored_start(&study.case, knob, h, direction, value)),
+        None => Replay::Path(path_to(rows, direction, value)),
+    });
     let Some((st, r, how)) = find_motion(study, knob, class, value, replay) else {
         return vec![];
     };
@@ -220,7 +262,7 @@ fn representative_blocks(
         format!(" The sweep found {class} here on its run-{dname} path; simulated again the pair settles into {} (coexisting attractors).", r.class)
     };
     let start = match how {
-        Found::Replayed => format!("the sweep's run-{dname} path replayed up to this point"),
+        Found::Replayed => format!("the state the sweep's run-{dname} path handed to this point"),
         Found::Kick(k) => {
             if k == 0.0 {
                 "static equilibrium".to_string()

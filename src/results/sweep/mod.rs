@@ -24,6 +24,6 @@ pub use map::{
 };
 pub use map3d::{map3d_csv, write_map3d_figures, Map3dSummary, SliceSummary};
 pub use points::{
-    bifurcation_csv, bifurcation_rows, point_rows, points_csv, write_sweep, BifurcationRow,
-    PointRow, SweepSummary,
+    bifurcation_csv, bifurcation_rows, handover_rows, point_rows, points_csv, write_sweep,
+    BifurcationRow, HandoverRow, PointRow, SweepSummary,
 };

@@ -1,17 +1,18 @@
-//! The result files of a sweep: the rows of `points.csv` and
-//! `bifurcation.csv`, `summary.json`, and [`write_sweep`], which writes them
+//! The result files of a sweep: the rows of `points.csv`,
+//! `bifurcation.csv` and (continued sweeps) `handover.csv`, `summary.json`, and [`write_sweep`], which writes them
 //! with the sweep's figures.
 
 use super::classes::class_label;
 use super::columns::{kv_model, FailedPoint, PointColumns, POINT_HEADER};
 use super::figures::{bifurcation_figure, dynamic_factor_figure};
 use crate::geometry::KvModel;
+use crate::model::{GearState, STATE_NAMES};
 use crate::results::{
     create_dir, csv_text, parse_req, write_fig, write_json, write_text, CsvError, CsvRow,
     OutputError, ParameterRecord,
 };
 use crate::study::Study;
-use crate::sweep::{regime_intervals, Direction, DirectionRun, RegimeInterval, SweepSpec};
+use crate::sweep::{regime_intervals, Direction, DirectionRun, RegimeInterval, Start, SweepSpec};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -99,6 +100,85 @@ impl CsvRow for BifurcationRow {
             dx: parse_req(f[4], "dX")?,
         })
     }
+}
+
+/// One row of `handover.csv` (continued sweeps): the state a point hands to
+/// the next point of its path (`SweepPoint::handover`), so that a point of
+/// the path can be simulated again from the state the sweep started it
+/// from without running the path up to it (the report's representative
+/// motions). Positions and rates in m and m/s where the study has physical
+/// scales (`units` = `m, m/s`), else in units of b and b per tau.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HandoverRow {
+    /// Swept value of the point.
+    pub value: f64,
+    /// Direction of its path.
+    pub direction: Direction,
+    /// `m, m/s` or `b, b per tau`.
+    pub physical: bool,
+    /// The state handed over, in the order of [`STATE_NAMES`].
+    pub state: GearState,
+}
+
+impl CsvRow for HandoverRow {
+    fn header() -> String {
+        format!("value,direction,units,{}", STATE_NAMES.join(","))
+    }
+    fn to_csv(&self) -> String {
+        // Shortest round-trip form: read back, the state has every bit.
+        let mut s = format!(
+            "{:e},{},{}",
+            self.value,
+            self.direction.name(),
+            if self.physical { "m m/s" } else { "b b/tau" }
+        );
+        for x in self.state.iter() {
+            let _ = write!(s, ",{x:e}");
+        }
+        s
+    }
+    fn from_csv(f: &[&str]) -> Result<Self, CsvError> {
+        let physical = match f[2] {
+            "m m/s" => true,
+            "b b/tau" => false,
+            other => {
+                return Err(CsvError::Invalid {
+                    what: "units (`m m/s` or `b b/tau`)".into(),
+                    value: other.into(),
+                })
+            }
+        };
+        let mut state = GearState::zeros();
+        for (i, name) in STATE_NAMES.iter().enumerate() {
+            state[i] = parse_req(f[3 + i], name)?;
+        }
+        Ok(Self {
+            value: parse_req(f[0], "swept value")?,
+            direction: parse_direction(f[1])?,
+            physical,
+            state,
+        })
+    }
+}
+
+/// The rows of `handover.csv`: every point that ran, per direction in run
+/// order.
+pub fn handover_rows(runs: &[DirectionRun], physical: bool) -> Vec<HandoverRow> {
+    runs.iter()
+        .flat_map(|run| {
+            run.values
+                .iter()
+                .zip(&run.points)
+                .filter_map(move |(v, p)| {
+                    p.as_ref().ok().map(|p| HandoverRow {
+                        value: *v,
+                        direction: run.direction,
+                        physical,
+                        state: p.handover,
+                    })
+                })
+        })
+        .collect()
 }
 
 /// The rows of `points.csv` (with the ISO K_v of `kv` at each speed).
@@ -267,6 +347,14 @@ pub fn write_sweep(
             dir,
             "dynamic_factor",
             &dynamic_factor_figure(study, spec, runs),
+        )?;
+    }
+    if spec.start == Start::Continue {
+        let physical = study.case.groups.scale.is_some();
+        write_text(
+            dir,
+            "handover.csv",
+            &csv_text(&handover_rows(runs, physical)),
         )?;
     }
     write_text(dir, "bifurcation.csv", &bifurcation_csv(runs))?;
