@@ -46,6 +46,8 @@ fn whole_study(exe: &str) -> f64 {
     let status = Command::new(exe)
         .args(["run", STUDY, "--quiet", "--out"])
         .arg(&out)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
         .status()
         .expect("gearchaos runs");
     let s = t.elapsed().as_secs_f64();
