@@ -162,17 +162,24 @@ fn backlash_band(study: &Study) -> Vec<DesignVar> {
     }]
 }
 
-#[test]
-fn random_starts_find_the_coexisting_impact_orbit_at_the_window_end() {
-    // `gearchaos basins` at 4,000 rpm finds a single-sided impact orbit
-    // (dynamic factor 6.2) beside the contact orbit (1.47); from
-    // equilibrium and its neighbours only, 2,000 - 4,000 rpm looks stable.
+/// The seed study, its total-backlash band variable, and the band
+/// 372 - 412 um.
+fn seed_band_392() -> (Study, Vec<DesignVar>, RobustDesign) {
     let study = seed_study();
     let vars = backlash_band(&study);
     let d = RobustDesign {
         centres: vec![392.0],
         widths: vec![40.0],
     };
+    (study, vars, d)
+}
+
+#[test]
+fn random_starts_find_the_coexisting_impact_orbit_at_the_window_end() {
+    // `gearchaos basins` at 4,000 rpm finds a single-sided impact orbit
+    // (dynamic factor 6.2) beside the contact orbit (1.47); from
+    // equilibrium and its neighbours only, 2,000 - 4,000 rpm looks stable.
+    let (study, vars, d) = seed_band_392();
     let calm = evaluate_robust(
         &study.case,
         &vars,
@@ -498,12 +505,7 @@ fn the_worst_case_inside_a_range_is_searched_for_not_sampled() {
 #[test]
 fn a_score_from_the_checks_it_reads_is_the_score_of_the_full_grid() {
     use gearchaos::optimise::robust::{run_scenario, score_runs, RobustPlan};
-    let study = seed_study();
-    let vars = backlash_band(&study);
-    let d = RobustDesign {
-        centres: vec![392.0],
-        widths: vec![40.0],
-    };
+    let (study, vars, d) = seed_band_392();
     for (required, random, scan) in [
         ((2000.0, 3000.0), 1, (1000.0, 6000.0)),
         ((2000.0, 4000.0), 4, (1000.0, 6000.0)),
@@ -542,12 +544,7 @@ fn a_score_from_the_checks_it_reads_is_the_score_of_the_full_grid() {
 #[test]
 fn the_worst_case_search_is_the_same_on_one_thread() {
     use gearchaos::optimise::robust::{search_worst_case, Uncertain};
-    let study = seed_study();
-    let vars = backlash_band(&study);
-    let d = RobustDesign {
-        centres: vec![392.0],
-        widths: vec![40.0],
-    };
+    let (study, vars, d) = seed_band_392();
     let mut r = small_robust((2000.0, 3000.0), 0);
     r.uncertain = vec![Uncertain {
         knob: Knob::resolve("damping", &study.case).unwrap(),

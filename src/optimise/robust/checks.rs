@@ -144,23 +144,21 @@ impl<'a> Checks<'a> {
         // The equilibrium first: the neighbour starts begin where it ended.
         let mut eq_tasks = vec![];
         if self.needs_eq() {
-            for s in self.open_scenarios() {
-                for &i in speeds {
-                    let mut want = vec![i];
-                    if self.plan.continuation == Continuation::Neighbour {
-                        want.extend(i.checked_sub(1));
-                        want.extend(Some(i + 1).filter(|&k| k < n));
-                    }
-                    for k in want {
-                        if self.eq[s][k].is_none()
-                            && !eq_tasks
-                                .iter()
-                                .any(|t| matches!(t, Task::Eq { s: a, i: b } if *a == s && *b == k))
-                        {
-                            eq_tasks.push(Task::Eq { s, i: k });
-                        }
-                    }
+            let neighbours = self.plan.continuation == Continuation::Neighbour;
+            let mut wanted = vec![false; n];
+            for &i in speeds {
+                wanted[i] = true;
+                if neighbours {
+                    wanted[i.saturating_sub(1)] = true;
+                    wanted[(i + 1).min(n - 1)] = true;
                 }
+            }
+            for s in self.open_scenarios() {
+                eq_tasks.extend(
+                    (0..n)
+                        .filter(|&i| wanted[i] && self.eq[s][i].is_none())
+                        .map(|i| Task::Eq { s, i }),
+                );
             }
         }
         self.run_tasks(&eq_tasks);
