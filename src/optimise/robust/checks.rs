@@ -9,10 +9,11 @@
 //! full grid ([`run_scenario`](super::run_scenario)); the score is the
 //! score of the full grid, only [`RobustScore::analyses`] counts the point
 //! analyses actually run. A run-up/run-down path ([`Continuation::Path`])
-//! hands its state along the whole grid, so a scenario with path starts
-//! runs its whole grid.
+//! hands its state along the whole grid, so a path start runs its whole
+//! path when any of its speeds is needed. [`run_scenario`](super::run_scenario)
+//! (certification, shards) is the same mechanism asked for every speed.
 
-use super::plan::{random_point, scenario_runs, StartJob};
+use super::plan::{path, random_point, StartJob};
 use super::{scenario_case, Continuation, RobustPlan, RobustSpec};
 use crate::analysis::InitialState;
 use crate::optimise::DesignVar;
@@ -51,6 +52,16 @@ impl Outcomes {
     /// Runs (scenario x start).
     pub(super) fn runs(&self) -> usize {
         self.runs.len()
+    }
+
+    /// Every check, run by run (each in grid order), flattened; all must
+    /// have run.
+    pub(super) fn into_flat(self) -> Vec<PointOutcome> {
+        self.runs
+            .into_iter()
+            .flatten()
+            .map(|o| o.expect("every check of the grid run"))
+            .collect()
     }
 }
 
@@ -103,9 +114,25 @@ impl<'a> Checks<'a> {
         }
     }
 
-    fn needs_eq(&self) -> bool {
-        self.plan.jobs.contains(&StartJob::Kick(0.0))
-            || self.plan.continuation == Continuation::Neighbour
+    /// Whether start `j` is a run-up or run-down path along the grid.
+    fn is_path(&self, j: usize) -> bool {
+        self.plan.continuation == Continuation::Path
+            && matches!(self.plan.jobs[j], StartJob::Up | StartJob::Down)
+    }
+
+    /// The whole path of path start `j` in scenario `s`, in grid order.
+    fn whole_path(&self, s: usize, j: usize) -> Vec<PointOutcome> {
+        let case = self.cases[s].as_ref().expect("an open scenario");
+        let model = GearSweep {
+            start: InitialState::Equilibrium,
+            ..GearSweep::new(case, Knob::Rpm)
+        };
+        let (grid, n) = (&self.plan.grid, self.plan.grid.len());
+        if self.plan.jobs[j] == StartJob::Up {
+            path(&model, grid, 0..n)
+        } else {
+            path(&model, grid, (0..n).rev())
+        }
     }
 
     /// The checks at grid speeds `speeds` in every scenario and from every
@@ -113,37 +140,42 @@ impl<'a> Checks<'a> {
     /// its inputs, so the order does not change a bit).
     pub(super) fn ensure(&mut self, speeds: &[usize]) {
         let (n, m) = (self.plan.grid.len(), self.plan.jobs.len());
+        // A scenario whose values cannot be set fails every check with why.
         for s in 0..self.cases.len() {
-            match &self.cases[s] {
-                Err(e) => {
-                    let e = e.clone();
-                    for j in 0..m {
-                        for &i in speeds {
-                            self.out.runs[s * m + j][i] = Some(Err(PointFailure::Value(e.clone())));
-                        }
+            if let Err(e) = &self.cases[s] {
+                let e = e.clone();
+                for j in 0..m {
+                    for &i in speeds {
+                        self.out.runs[s * m + j][i] = Some(Err(PointFailure::Value(e.clone())));
                     }
                 }
-                Ok(c) if self.plan.continuation == Continuation::Path => {
-                    if self.out.runs[s * m][0].is_none() {
-                        let (runs, count) = scenario_runs(
-                            c,
-                            &self.plan.grid,
-                            &self.plan.jobs,
-                            self.plan.continuation,
-                            self.seed,
-                        );
-                        for (j, run) in runs.into_iter().enumerate() {
-                            self.out.runs[s * m + j] = run.into_iter().map(Some).collect();
-                        }
-                        self.analyses += count;
-                    }
-                }
-                Ok(_) => {}
             }
+        }
+        // A run-up/run-down path hands its state along the whole grid: a
+        // path start needed at any speed runs its whole path.
+        let paths: Vec<(usize, usize)> = self
+            .open_scenarios()
+            .into_iter()
+            .flat_map(|s| (0..m).map(move |j| (s, j)))
+            .filter(|&(s, j)| {
+                self.is_path(j)
+                    && speeds
+                        .iter()
+                        .any(|&i| self.out.runs[s * m + j][i].is_none())
+            })
+            .collect();
+        let done: Vec<Vec<PointOutcome>> = paths
+            .par_iter()
+            .with_max_len(1)
+            .map(|&(s, j)| self.whole_path(s, j))
+            .collect();
+        for (&(s, j), run) in paths.iter().zip(done) {
+            self.analyses += run.len();
+            self.out.runs[s * m + j] = run.into_iter().map(Some).collect();
         }
         // The equilibrium first: the neighbour starts begin where it ended.
         let mut eq_tasks = vec![];
-        if self.needs_eq() {
+        if self.plan.needs_equilibrium() {
             let neighbours = self.plan.continuation == Continuation::Neighbour;
             let mut wanted = vec![false; n];
             for &i in speeds {
@@ -166,7 +198,7 @@ impl<'a> Checks<'a> {
         for s in self.open_scenarios() {
             for j in 0..m {
                 for &i in speeds {
-                    if self.out.runs[s * m + j][i].is_none() {
+                    if !self.is_path(j) && self.out.runs[s * m + j][i].is_none() {
                         job_tasks.push(Task::Job { s, j, i });
                     }
                 }
@@ -175,12 +207,8 @@ impl<'a> Checks<'a> {
         self.run_tasks(&job_tasks);
     }
 
-    /// Scenarios whose checks run here (a case that can be set, without
-    /// path starts).
+    /// Scenarios whose checks run (a case that can be set).
     fn open_scenarios(&self) -> Vec<usize> {
-        if self.plan.continuation == Continuation::Path {
-            return vec![];
-        }
         (0..self.cases.len())
             .filter(|&s| self.cases[s].is_ok())
             .collect()
@@ -249,6 +277,11 @@ impl<'a> Checks<'a> {
     /// The checks run so far.
     pub(super) fn outcomes(&self) -> &Outcomes {
         &self.out
+    }
+
+    /// The checks run, taken.
+    pub(super) fn into_outcomes(self) -> Outcomes {
+        self.out
     }
 
     /// Point analyses run so far.

@@ -3,14 +3,14 @@
 //! ([`RobustPlan`]), one scenario's runs ([`run_scenario`]), and the
 //! certification task.
 
+use super::checks::Checks;
 use super::{band_points, combinations, scenarios, Continuation, Distribution, RobustSpec, Starts};
 use crate::analysis::InitialState;
 use crate::grid::linspace;
 use crate::optimise::DesignVar;
 use crate::study::{Case, Knob, KnobError};
-use crate::sweep::{sweep_point, GearSweep, Parametric, PointFailure, PointOutcome};
+use crate::sweep::{sweep_point, GearSweep, Parametric, PointOutcome};
 use rand::{Rng, SeedableRng};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// A robust design: band centres (plain variables: their value) and widths
@@ -89,17 +89,8 @@ pub fn scenario_case(
     Ok(c)
 }
 
-/// A fresh start at every grid speed (in parallel, grid order).
-fn fresh(grid: &[f64], f: impl Fn(usize, f64) -> PointOutcome + Sync) -> Vec<PointOutcome> {
-    grid.par_iter()
-        .enumerate()
-        .with_max_len(1)
-        .map(|(i, &v)| f(i, v))
-        .collect()
-}
-
 /// A continuation path along `order` (indices into the grid).
-fn path(
+pub(super) fn path(
     model: &GearSweep<'_>,
     grid: &[f64],
     order: impl Iterator<Item = usize>,
@@ -128,66 +119,6 @@ pub(super) fn random_point(case: &Case, rpm: f64, k: usize, seed: u64) -> PointO
     x[0] += BOX_DISPLACEMENT * rng.random_range(-1.0..=1.0);
     x[5] += BOX_VELOCITY * c.omega * rng.random_range(-1.0..=1.0);
     sweep_point(&c, rpm, &InitialState::State(x))
-}
-
-/// Every start of one scenario over the grid: outcomes per job, in grid
-/// order, and the point analyses run.
-pub(super) fn scenario_runs(
-    case: &Case,
-    grid: &[f64],
-    jobs: &[StartJob],
-    continuation: Continuation,
-    seed: u64,
-) -> (Vec<Vec<PointOutcome>>, usize) {
-    // The robust starts are the spec's own (not the study's `[initial]`).
-    let model = GearSweep {
-        start: InitialState::Equilibrium,
-        ..GearSweep::new(case, Knob::Rpm)
-    };
-    let needs_eq = jobs.contains(&StartJob::Kick(0.0)) || continuation == Continuation::Neighbour;
-    let eq = needs_eq.then(|| fresh(grid, |_, v| model.analyse(v, None)));
-    let mut analyses = eq.as_ref().map_or(0, Vec::len);
-    let n = grid.len();
-    let runs = jobs
-        .iter()
-        .map(|job| {
-            let out = match (job, continuation) {
-                (StartJob::Kick(k), _) if *k == 0.0 => {
-                    return eq.clone().expect("computed");
-                }
-                (StartJob::Up, Continuation::Path) => path(&model, grid, 0..n),
-                (StartJob::Down, Continuation::Path) => path(&model, grid, (0..n).rev()),
-                (StartJob::Up | StartJob::Down, _) => {
-                    let eq = eq.as_ref().expect("computed");
-                    let up = matches!(job, StartJob::Up);
-                    fresh(grid, |i, v| {
-                        let from = if up {
-                            i.checked_sub(1)
-                        } else {
-                            Some(i + 1).filter(|&j| j < n)
-                        };
-                        match from.map(|j| &eq[j]) {
-                            Some(Ok(p)) => model.analyse(v, Some(&GearSweep::final_state(p))),
-                            // No neighbour (or it failed): the equilibrium's own result.
-                            _ => eq[i].clone(),
-                        }
-                    })
-                }
-                (StartJob::Kick(k), _) => {
-                    let m = GearSweep {
-                        case,
-                        knob: Knob::Rpm,
-                        start: InitialState::kicked(*k),
-                    };
-                    fresh(grid, |_, v| m.analyse(v, None))
-                }
-                (StartJob::Random(k), _) => fresh(grid, |_, v| random_point(case, v, *k, seed)),
-            };
-            analyses += out.len();
-            out
-        })
-        .collect();
-    (runs, analyses)
 }
 
 /// A start as a job over the grid.
@@ -269,11 +200,16 @@ impl RobustPlan {
         self.jobs.len() * self.grid.len()
     }
 
+    /// Whether the equilibrium start runs at every speed: as a start of its
+    /// own, or as the state the neighbour starts begin from.
+    pub(super) fn needs_equilibrium(&self) -> bool {
+        self.jobs.contains(&StartJob::Kick(0.0)) || self.continuation == Continuation::Neighbour
+    }
+
     /// Point analyses a scenario that can be set up runs (the equilibrium
     /// once, shared by its start and the neighbour continuations).
     pub(super) fn analyses(&self) -> usize {
-        let needs_eq = self.jobs.contains(&StartJob::Kick(0.0))
-            || self.continuation == Continuation::Neighbour;
+        let needs_eq = self.needs_equilibrium();
         let own = self
             .jobs
             .iter()
@@ -292,14 +228,13 @@ pub fn run_scenario(
     plan: &RobustPlan,
     s: usize,
 ) -> Vec<PointOutcome> {
-    match scenario_case(case, vars, r, &plan.scenarios[s]) {
-        Ok(c) => scenario_runs(&c, &plan.grid, &plan.jobs, plan.continuation, r.seed)
-            .0
-            .into_iter()
-            .flatten()
-            .collect(),
-        Err(e) => vec![Err(PointFailure::Value(e)); plan.outcomes_per_scenario()],
-    }
+    let one = RobustPlan {
+        scenarios: vec![plan.scenarios[s].clone()],
+        ..plan.clone()
+    };
+    let mut checks = Checks::new(case, vars, r, &one);
+    checks.ensure(&(0..one.grid.len()).collect::<Vec<_>>());
+    checks.into_outcomes().into_flat()
 }
 
 /// A certification: one design judged on the full grid (`factor` times
