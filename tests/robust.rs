@@ -564,3 +564,60 @@ fn the_worst_case_search_is_the_same_on_one_thread() {
         many.values, many.evaluations
     );
 }
+
+/// Run-up/run-down path starts: each is the continued sweep along the grid
+/// (`sweep::run_path` from equilibrium), and a score from the checks it
+/// reads is the full grid's with path starts too.
+#[test]
+fn path_starts_are_the_continued_sweep_along_the_grid() {
+    use gearchaos::optimise::robust::{run_scenario, score_runs, RobustPlan};
+    use gearchaos::sweep::{run_path, GearSweep, Start};
+    let (study, vars, d) = seed_band_392();
+    let mut r = small_robust((2000.0, 3000.0), 0);
+    r.starts.continuation = Continuation::Path;
+    r.scan_rpm = (1000.0, 6000.0);
+    r.scan_speeds = 6;
+    let plan = RobustPlan::new(&vars, &r, &d, 1, &r.starts);
+    let n = plan.grid.len();
+    let per: Vec<_> = (0..plan.scenarios.len())
+        .map(|s| run_scenario(&study.case, &vars, &r, &plan, s))
+        .collect();
+    // Scenario 0 is the band's lower end: its case, swept up and down.
+    let case = {
+        let knob = Knob::resolve("total_backlash", &study.case).unwrap();
+        knob.apply(&study.case, plan.scenarios[0].values[0])
+            .unwrap()
+    };
+    let model = GearSweep {
+        start: gearchaos::analysis::InitialState::Equilibrium,
+        ..GearSweep::new(&case, Knob::Rpm)
+    };
+    let up = run_path(&model, &plan.grid, Start::Continue, &|| {});
+    let mut down_grid = plan.grid.clone();
+    down_grid.reverse();
+    let mut down = run_path(&model, &down_grid, Start::Continue, &|| {});
+    down.reverse();
+    let key = |p: &gearchaos::sweep::PointOutcome| {
+        p.as_ref()
+            .map(|p| (p.class.to_string(), p.dynamic_factor.to_bits()))
+            .ok()
+    };
+    for i in 0..n {
+        assert_eq!(key(&per[0][i]), key(&up[i]), "run-up at {}", plan.grid[i]);
+        assert_eq!(
+            key(&per[0][n + i]),
+            key(&down[i]),
+            "run-down at {}",
+            plan.grid[i]
+        );
+    }
+    let full = score_runs(&study.case, &vars, &r, Some(4.0), &d, &plan, &per);
+    let lazy = evaluate_robust(&study.case, &vars, &r, Some(4.0), &d, 1, &r.starts);
+    assert_eq!(
+        RobustScore {
+            analyses: full.analyses,
+            ..lazy
+        },
+        full
+    );
+}
