@@ -2,7 +2,7 @@
 //! `studies/design-seed-robust.toml` (its 12 scenarios, 6 starts, 18 speeds)
 //! with its checks run on demand (`evaluate_robust`, the method in use) and
 //! with every check of the grid run (`run_scenario` for each scenario, then
-//! `score_runs`: the method before), and the whole study through the
+//! `score_runs`: every check, as an evaluation ran before issue 24), and the whole study through the
 //! command line (`gearchaos run`, search, re-verification, margins, worst
 //! case, nominal design, report). Medians of 3 runs (the full grid: one
 //! run, it takes minutes); the machine is shared, so compare the ratios.
@@ -74,7 +74,7 @@ fn main() {
         let (lazy_s, lazy) = time(3, || {
             evaluate_robust(&study.case, vars, r, limit, &d, 1, &r.starts)
         });
-        // The full grid is the method before: one run (it takes minutes).
+        // Every check of the grid: one run (it takes minutes).
         let (full_s, full) = time(1, || {
             let plan = RobustPlan::new(vars, r, &d, 1, &r.starts);
             // In parallel over scenarios, as the evaluation before ran them.
