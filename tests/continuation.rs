@@ -4,6 +4,8 @@
 //! against an independent Gauss–Legendre monodromy, and the branch switch
 //! onto the doubled orbit.
 mod common;
+#[path = "common/svg.rs"]
+mod svg;
 
 use common::{gauss_legendre_monodromy, pd_function, Duffing, Mathieu};
 use gearchaos::continuation::{
@@ -479,6 +481,7 @@ fn seed_bifurcations_explain_the_jumps_of_the_speed_sweep() {
     assert!(out
         .join("report_points/seed-continuation-over-speed.svg")
         .is_file());
+    branch_figures_read_in_a_review(&out);
     // The sweep's points: direction, Omega, least period (periodic only).
     let text = std::fs::read_to_string(out.join("speed/points.csv")).unwrap();
     let mut lines = text.lines();
@@ -697,5 +700,69 @@ fn continue_command_writes_its_files_and_refuses_bad_input() {
         assert_eq!(code, Some(2), "{a:?}: {err}");
         assert!(err.contains(key), "{a:?} should name {key}: {err}");
         assert!(!err.contains("panicked"), "{err}");
+    }
+}
+
+/// The branch figures of the seed continuation: stable solid and unstable
+/// dashed, one legend entry per period plus the two line styles, every
+/// bifurcation marker labelled (numbered as in the report's table, there
+/// being more than twelve), rpm on the bottom and Omega on top.
+fn branch_figures_read_in_a_review(out: &std::path::Path) {
+    let bif: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("seed-continuation/bifurcations.json")).unwrap(),
+    )
+    .unwrap();
+    let kinds: Vec<String> = bif["bifurcations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| b["kind"]["type"].as_str().unwrap().to_string())
+        .collect();
+    assert!(kinds.len() > 12, "{} bifurcations", kinds.len());
+    let csv = std::fs::read_to_string(out.join("seed-continuation/branches.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let (cp, cs) = (
+        header.iter().position(|h| *h == "period").unwrap(),
+        header.iter().position(|h| *h == "stable").unwrap(),
+    );
+    let mut periods: Vec<String> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(cp).unwrap().to_string())
+        .collect();
+    periods.sort();
+    periods.dedup();
+    assert!(csv
+        .lines()
+        .skip(1)
+        .any(|l| l.split(',').nth(cs) == Some("false")));
+    for f in [
+        "seed-continuation/branches.svg",
+        "report_points/seed-continuation-over-speed.svg",
+    ] {
+        let s = svg::read(&out.join(f));
+        for (k, kind) in kinds.iter().enumerate() {
+            let abbr = match kind.as_str() {
+                "fold" => "F",
+                "period-doubling" => "PD",
+                "neimark-sacker" => "NS",
+                "grazing" => "G",
+                other => panic!("kind {other}"),
+            };
+            let label = format!("{} {abbr}", k + 1);
+            assert!(s.has_text(&label), "{f}: marker label {label} missing");
+        }
+        let entries: Vec<&String> = s
+            .texts
+            .iter()
+            .filter(|t| t.starts_with("period ") && t[7..].parse::<usize>().is_ok())
+            .collect();
+        assert_eq!(entries.len(), periods.len(), "{f}: legend {entries:?}");
+        assert_eq!(s.count_containing("unstable"), 2, "{f}: caption and legend");
+        assert!(s.has_text("stable"), "{f}");
+        // The unstable parts in dashes of the period-1 colour.
+        assert!(s.dashes("#0072B2", 10.0) > 20, "{f}: no dashed branch");
+        assert!(s.has_text("pinion speed (rpm)") && s.has_text("Omega = w_mesh / w_n"));
+        assert!(s.texts.iter().any(|t| svg::is_grouped_whole(t)), "{f}");
     }
 }

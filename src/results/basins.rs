@@ -95,6 +95,7 @@ pub fn basin_figure(study: &Study, b: &PointBasins) -> Figure {
                 series: starts,
                 x_range: None,
                 weight: 1.0,
+                ..Default::default()
             },
             Panel {
                 caption: "Poincaré points of each attractor".into(),
@@ -103,6 +104,7 @@ pub fn basin_figure(study: &Study, b: &PointBasins) -> Figure {
                 series: sets,
                 x_range: None,
                 weight: 1.0,
+                ..Default::default()
             },
         ],
     }
@@ -259,6 +261,7 @@ pub fn write_basin_scan(
                         series: vec![series(&bad, PALETTE[1])],
                         x_range: None,
                         weight: 1.0,
+                        ..Default::default()
                     },
                     Panel {
                         caption: "attractors found".into(),
@@ -267,6 +270,7 @@ pub fn write_basin_scan(
                         series: vec![series(&count, PALETTE[0])],
                         x_range: None,
                         weight: 0.6,
+                        ..Default::default()
                     },
                 ],
             };
@@ -307,6 +311,7 @@ pub fn write_basin_scan(
                 legend,
                 overlay: vec![],
                 highlight: None,
+                ..Default::default()
             };
             write_heatmap(&dir.join("basin_scan"), &h, (1000, 700)).map_err(|e| OutputError {
                 path: dir.join("basin_scan.svg").display().to_string(),

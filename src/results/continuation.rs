@@ -12,7 +12,9 @@ use super::{
 };
 use crate::analysis::ImpactRegime;
 use crate::continuation::{BifurcationKind, BranchEnd};
-use crate::plot::{Figure, Mark, Panel, Series, PALETTE};
+use crate::plot::{thousands, Figure, Mark, Note, Panel, Series};
+use crate::results::axes::XAxis;
+use crate::results::sweep::class_colour;
 use crate::study::{Knob, Study};
 use crate::sweep::continuation::{regime, ContinuationSpec, GearBranch, GearFamily};
 use serde::{Deserialize, Serialize};
@@ -338,98 +340,162 @@ pub fn branch_rows(study: &Study, knob: &Knob, branches: &[GearBranch]) -> Vec<B
     out
 }
 
-/// The branch figure: X at the section over the parameter, stable parts as
-/// lines, unstable parts as dots, bifurcations as large markers (one
-/// colour per type). `cloud`: Poincaré points of a sweep (in the same
-/// parameter) to draw beneath.
+/// The short name of a bifurcation kind on a figure.
+fn abbreviation(kind: &BifurcationKind) -> &'static str {
+    match kind {
+        BifurcationKind::Fold => "F",
+        BifurcationKind::PeriodDoubling => "PD",
+        BifurcationKind::NeimarkSacker { .. } => "NS",
+        BifurcationKind::Grazing { .. } => "G",
+    }
+}
+
+/// Bifurcations a figure labels with their kind and speed; above this the
+/// markers carry their row number in the bifurcation table instead (the
+/// labels would cover the branches).
+const NAMED_MARKERS: usize = 12;
+
+/// The polylines of one branch: consecutive segments between two stable
+/// points are solid, every other segment (touching an unstable point) is
+/// dashed, so the dashes meet the solid parts where stability changes.
+fn styled_runs(pts: &[(f64, f64, bool)]) -> Vec<(bool, Vec<(f64, f64)>)> {
+    let mut runs: Vec<(bool, Vec<(f64, f64)>)> = vec![];
+    for w in pts.windows(2) {
+        let stable = w[0].2 && w[1].2;
+        match runs.last_mut() {
+            Some((s, line)) if *s == stable => line.push((w[1].0, w[1].1)),
+            _ => runs.push((stable, vec![(w[0].0, w[0].1), (w[1].0, w[1].1)])),
+        }
+    }
+    runs
+}
+
+/// The branch figure: X at the section over the parameter (in rpm with
+/// Omega on top for a speed of a physical study), one colour per period
+/// (the bifurcation diagrams' class colours), stable parts solid, unstable
+/// parts dashed, bifurcations as markers labelled with their kind (F fold,
+/// PD period doubling, NS Neimark-Sacker, G grazing) and speed, or with
+/// their row in the bifurcation table when there are many. `cloud`:
+/// Poincaré points of a sweep (in the same parameter) to draw beneath.
 pub fn branch_figure(
     title: &str,
     report: &ContinuationReport,
     rows: &[BranchRow],
     cloud: &[(f64, f64)],
+    axis: &XAxis,
 ) -> Figure {
     let mut series = vec![];
     if !cloud.is_empty() {
         series.push(Series {
             label: "sweep (Poincaré points)".into(),
-            points: cloud.to_vec(),
+            points: cloud.iter().map(|&(v, x)| (axis.at(v), x)).collect(),
             color: (190, 190, 190),
             mark: Mark::Dots(1),
         });
     }
+    let colour = |period: usize| class_colour(&format!("period-{period}"));
     let mut ids: Vec<usize> = rows.iter().map(|r| r.branch).collect();
     ids.dedup();
+    let mut periods = std::collections::BTreeSet::new();
     for id in ids {
-        let colour = PALETTE[id % PALETTE.len()];
-        let pts: Vec<&BranchRow> = rows.iter().filter(|r| r.branch == id).collect();
-        let period = pts.first().map_or(1, |r| r.period);
-        // Stable runs as separate line series (a line must not bridge an
-        // unstable stretch).
-        let mut labelled = false;
-        let mut unstable = vec![];
-        for run in pts.split(|r| !r.stable) {
-            if run.len() > 1 {
-                series.push(Series {
-                    label: if labelled {
-                        String::new()
-                    } else {
-                        format!("branch {id} (period {period}), stable")
-                    },
-                    points: run.iter().map(|r| (r.value, r.x_section_b)).collect(),
-                    color: colour,
-                    mark: Mark::Line(2),
-                });
-                labelled = true;
-            }
-        }
-        unstable.extend(
-            pts.iter()
-                .filter(|r| !r.stable)
-                .map(|r| (r.value, r.x_section_b)),
-        );
-        if !unstable.is_empty() {
+        let pts: Vec<(f64, f64, bool)> = rows
+            .iter()
+            .filter(|r| r.branch == id)
+            .map(|r| (axis.at(r.value), r.x_section_b, r.stable))
+            .collect();
+        let period = rows.iter().find(|r| r.branch == id).map_or(1, |r| r.period);
+        periods.insert(period);
+        for (stable, points) in styled_runs(&pts) {
             series.push(Series {
-                label: format!("branch {id}, unstable"),
-                points: unstable,
-                color: colour,
-                mark: Mark::Dots(1),
+                label: String::new(),
+                points,
+                color: colour(period),
+                mark: if stable {
+                    Mark::Line(2)
+                } else {
+                    Mark::Dashed(2)
+                },
             });
         }
     }
+    // The legend: one entry per period, then the line styles, then the
+    // marker kinds.
+    let legend = |label: String, color, mark| Series {
+        label,
+        points: vec![],
+        color,
+        mark,
+    };
+    let mut keys: Vec<Series> = periods
+        .iter()
+        .map(|&p| legend(format!("period {p}"), colour(p), Mark::Line(2)))
+        .collect();
+    keys.push(legend("stable".into(), (90, 90, 90), Mark::Line(2)));
+    keys.push(legend("unstable".into(), (90, 90, 90), Mark::Dashed(2)));
     let kinds = [
-        ("fold", (200, 30, 30)),
-        ("period-doubling", (30, 30, 200)),
-        ("neimark-sacker", (20, 150, 20)),
-        ("grazing", (0, 0, 0)),
+        ("fold", "fold (F)", (200, 30, 30)),
+        ("period-doubling", "period doubling (PD)", (30, 30, 200)),
+        ("neimark-sacker", "Neimark-Sacker (NS)", (20, 150, 20)),
+        ("grazing", "grazing (G)", (0, 0, 0)),
     ];
-    for (name, colour) in kinds {
+    for (name, label, colour) in kinds {
         let pts: Vec<(f64, f64)> = report
             .bifurcations
             .iter()
             .filter(|b| b.kind.name() == name)
-            .map(|b| (b.value, b.x_section))
+            .map(|b| (axis.at(b.value), b.x_section))
             .collect();
         if !pts.is_empty() {
-            series.push(Series {
-                label: name.into(),
+            keys.push(Series {
+                label: label.into(),
                 points: pts,
                 color: colour,
                 mark: Mark::Dots(5),
             });
         }
     }
+    series.extend(keys);
+    let named = report.bifurcations.len() <= NAMED_MARKERS;
+    let notes = report
+        .bifurcations
+        .iter()
+        .enumerate()
+        .map(|(k, b)| {
+            let speed = match (b.rpm, axis.top.is_some()) {
+                (Some(r), true) => format!("{} rpm", thousands(r)),
+                _ => format!("{:.4}", b.value),
+            };
+            Note {
+                at: (axis.at(b.value), b.x_section),
+                text: if named {
+                    format!("{} {speed}", abbreviation(&b.kind))
+                } else {
+                    format!("{} {}", k + 1, abbreviation(&b.kind))
+                },
+                color: (40, 40, 40),
+                size: 12,
+            }
+        })
+        .collect();
+    let marks = if named {
+        "labelled with kind and speed"
+    } else {
+        "numbered as in the bifurcation table"
+    };
     Figure {
         title: title.into(),
-        size: (1100, 700),
+        size: (1100, 720),
         panels: vec![Panel {
-            caption:
-                "X at the Poincaré section: stable (lines), unstable (dots), bifurcations (markers)"
-                    .into(),
-            x_label: report.param_label.clone(),
+            caption: format!(
+                "X at the Poincaré section: stable solid, unstable dashed; bifurcations {marks}"
+            ),
+            x_label: axis.label.clone(),
             y_label: "X = x / b at the section".into(),
             series,
             x_range: None,
             weight: 1.0,
+            top: axis.top.clone(),
+            notes,
         }],
     }
 }
@@ -445,7 +511,12 @@ pub fn write_continuation(
     let rows = branch_rows(study, &report.spec.param, branches);
     write_text(dir, "branches.csv", &csv_text(&rows))?;
     let title = format!("{} — continued periodic branches", study.name);
-    write_fig(dir, "branches", &branch_figure(&title, report, &rows, &[]))?;
+    let axis = XAxis::of(&report.spec.param, study.rpm_per_omega());
+    write_fig(
+        dir,
+        "branches",
+        &branch_figure(&title, report, &rows, &[], &axis),
+    )?;
     write_json(dir, "bifurcations.json", report)
 }
 

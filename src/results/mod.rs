@@ -19,6 +19,7 @@
 //! ([`write_atomic`]), so an interrupted run never leaves a file that looks
 //! complete but is not.
 
+pub mod axes;
 pub mod basins;
 pub mod continuation;
 pub mod journal;

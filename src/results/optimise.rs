@@ -209,6 +209,7 @@ fn convergence_figure(study: &Study, r: &SearchResult<Scored>) -> Figure {
             ],
             x_range: None,
             weight: 1.0,
+            ..Default::default()
         }],
     }
 }
@@ -253,6 +254,7 @@ fn designs_map(
             .map(|e| (e.detail.design.values[0], e.detail.design.values[1]))
             .collect(),
         highlight: Some((best.values[0], best.values[1])),
+        ..Default::default()
     })
 }
 

@@ -429,6 +429,7 @@ pub fn point_figures(dir: &Path, study: &Study, r: &PointResult) -> Result<(), O
             }],
             x_range: Some((0.0, 5.0)),
             weight: 1.0,
+            ..Default::default()
         }],
     };
     write_fig(dir, "spectrum", &sfig)

@@ -330,6 +330,7 @@ pub fn pareto_figure(
         ],
         x_range: None,
         weight: 1.0,
+        ..Default::default()
     };
     Figure {
         title: format!(
@@ -496,6 +497,7 @@ fn certify_figure(study: &Study, r: &CertifyReport) -> Figure {
                 series: vec![series("bad share", pts(&|v| v.bad_share), PALETTE[1])],
                 x_range: None,
                 weight: 1.0,
+                ..Default::default()
             },
             Panel {
                 caption: "worst dynamic factor over cases and starts".into(),
@@ -511,6 +513,7 @@ fn certify_figure(study: &Study, r: &CertifyReport) -> Figure {
                 )],
                 x_range: None,
                 weight: 1.0,
+                ..Default::default()
             },
         ],
         size: (1000, 700),

@@ -6,7 +6,11 @@ use super::{
     create_dir, csv_text, fields, parse_req, write_fig, write_json, write_text, CsvError, CsvRow,
     OutputError, ParameterRecord,
 };
-use crate::plot::{sequential, write_heatmap, Figure, HeatMap, Mark, Panel, Series, PALETTE};
+use crate::plot::{
+    thousands, write_heatmap, ColourBar, ColourScale, Figure, HeatMap, Mark, Note, Panel, Series,
+    PALETTE,
+};
+use crate::results::axes::omega_top;
 use crate::spectrum::power_spectrum;
 use crate::study::Study;
 use crate::sweep::runup::{Cycle, RunRecord, RunupSpec};
@@ -153,6 +157,7 @@ impl RunupReport {
 /// Envelope and dynamic factor over the instantaneous speed, with an
 /// optional steady curve `(rpm, dynamic factor)` overlaid.
 pub fn runup_figure(name: &str, cycles: &[Cycle], steady: &[(f64, f64)]) -> Figure {
+    let top = rpm_per_omega(cycles).map(omega_top);
     let pts = |f: &dyn Fn(&Cycle) -> f64| cycles.iter().map(|c| (c.rpm, f(c))).collect();
     let mut df = vec![Series {
         label: "run-up (per mesh cycle)".into(),
@@ -192,6 +197,8 @@ pub fn runup_figure(name: &str, cycles: &[Cycle], steady: &[(f64, f64)]) -> Figu
                 ],
                 x_range: None,
                 weight: 1.0,
+                top,
+                ..Default::default()
             },
             Panel {
                 caption: "dynamic factor (largest contact force over the static mesh force)".into(),
@@ -200,20 +207,71 @@ pub fn runup_figure(name: &str, cycles: &[Cycle], steady: &[(f64, f64)]) -> Figu
                 series: df,
                 x_range: None,
                 weight: 1.0,
+                ..Default::default()
             },
         ],
     }
 }
 
+/// rpm per unit Omega along a run (the same at every cycle: both are the
+/// one instantaneous speed).
+fn rpm_per_omega(cycles: &[Cycle]) -> Option<f64> {
+    cycles
+        .iter()
+        .find(|c| c.omega > 0.0 && c.rpm.is_finite())
+        .map(|c| c.rpm / c.omega)
+}
+
+/// A natural frequency drawn on the Campbell diagram.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NaturalFrequency {
+    /// What the mode mostly is (e.g. "mesh (torsional)").
+    pub mode: String,
+    /// Frequency, Hz.
+    pub hz: f64,
+}
+
+/// Whether the run passes through period-2 motion: at least 20 mesh
+/// cycles in a row whose section value returns after two cycles (to a
+/// tenth of its change after one, which is above 1e-3 b). The speed changes
+/// slowly over a run, so a period-2 orbit shows as this alternation.
+pub fn has_period_two(cycles: &[Cycle]) -> bool {
+    let mut run = 0;
+    for w in cycles.windows(3) {
+        let one = (w[2].x_section - w[1].x_section).abs();
+        let two = (w[2].x_section - w[0].x_section).abs();
+        run = if one > 1e-3 && two < 0.1 * one {
+            run + 1
+        } else {
+            0
+        };
+        if run >= 20 {
+            return true;
+        }
+    }
+    false
+}
+
+/// Rows (frequency bands) of the Campbell diagram.
+const CAMPBELL_ROWS: usize = 160;
+
+/// Dynamic range of the Campbell diagram's colour scale, dB below its
+/// strongest cell.
+pub const CAMPBELL_RANGE_DB: f64 = 60.0;
+
 /// The Campbell diagram: short-time spectra of X (Hann windows, half
-/// overlap) over the speed at each window's centre, colour for log
-/// amplitude; mesh orders 1, 2, 3 and the natural frequencies drawn as
-/// dotted lines.
+/// overlap) over the speed at each window's centre. A cell is the largest
+/// amplitude in its frequency band (the amplitude of a sine centred on a
+/// bin, `sqrt(2 P)`), in dB re 1 µm for a study with physical scales and re
+/// b otherwise, over the 60 dB below the strongest cell. Thin labelled
+/// lines: mesh orders 1x-3x (solid), the half orders 0.5x-2.5x when the run
+/// passes through period 2 (dotted), the natural frequencies in permanent
+/// contact with their mode names (dashed).
 pub fn campbell(
     study: &Study,
     run: &RunRecord,
     teeth_pinion: f64,
-    natural_hz: &[f64],
+    natural: &[NaturalFrequency],
 ) -> Option<HeatMap> {
     let n_total = run.samples.len();
     if n_total < 512 {
@@ -236,34 +294,55 @@ pub fn campbell(
         start += hop;
     }
     let nyquist = 0.5 / run.sample_dt_s;
-    let rows = 160;
-    let freqs: Vec<f64> = (0..rows)
-        .map(|j| (j as f64 + 0.5) / rows as f64 * nyquist)
+    let band = nyquist / CAMPBELL_ROWS as f64;
+    let freqs: Vec<f64> = (0..CAMPBELL_ROWS)
+        .map(|j| (j as f64 + 0.5) * band)
         .collect();
-    let amp = |s: &crate::spectrum::Spectrum, f: f64| {
+    let b_um = study
+        .case
+        .groups
+        .scale
+        .as_ref()
+        .map(|s| s.half_backlash_m * 1e6);
+    let unit = b_um.unwrap_or(1.0);
+    // The strongest bin of each band: a line between two rows' centres
+    // still shows at full strength.
+    let amp = |s: &crate::spectrum::Spectrum, j: usize| {
         let df = s.frequency.get(1).copied().unwrap_or(1.0);
-        let k = ((f / df).round() as usize).min(s.power.len().saturating_sub(1));
-        s.power.get(k).map_or(0.0, |p| p.sqrt())
+        let (lo, hi) = (j as f64 * band / df, (j + 1) as f64 * band / df);
+        let last = s.power.len().saturating_sub(1);
+        let (k0, k1) = (
+            (lo.ceil() as usize).min(last),
+            (hi.floor() as usize).min(last),
+        );
+        let strongest = (k0..=k1.max(k0)).map(|k| s.power[k]).fold(0.0, f64::max);
+        (2.0 * strongest).sqrt() * unit
     };
-    let grid: Vec<Vec<f64>> = freqs
-        .iter()
-        .map(|&f| cols.iter().map(|(_, s)| amp(s, f)).collect())
+    let db = |a: f64| 20.0 * a.max(1e-300).log10();
+    let grid: Vec<Vec<f64>> = (0..CAMPBELL_ROWS)
+        .map(|j| cols.iter().map(|(_, s)| db(amp(s, j))).collect())
         .collect();
-    let top = grid
+    let hi = grid
         .iter()
         .flatten()
         .copied()
-        .fold(0.0, f64::max)
-        .max(1e-300);
-    let lo = (top * 1e-4).log10();
-    let hi = top.log10();
+        .fold(f64::NEG_INFINITY, f64::max);
+    if !hi.is_finite() {
+        return None;
+    }
+    let bar = ColourBar {
+        label: if b_um.is_some() {
+            "amplitude, dB re 1 µm".into()
+        } else {
+            "amplitude, dB re b".into()
+        },
+        lo: hi - CAMPBELL_RANGE_DB,
+        hi,
+        scale: ColourScale::Sequential,
+    };
     let cells = grid
         .iter()
-        .map(|row| {
-            row.iter()
-                .map(|&a| Some(sequential(a.max(1e-300).log10(), lo, hi)))
-                .collect()
-        })
+        .map(|row| row.iter().map(|&a| Some(bar.colour(a))).collect())
         .collect();
     let xs: Vec<f64> = cols.iter().map(|c| c.0).collect();
     let (rmin, rmax) = xs
@@ -271,31 +350,16 @@ pub fn campbell(
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &r| {
             (a.min(r), b.max(r))
         });
-    let mut overlay = vec![];
-    for order in 1..=3 {
-        for k in 0..=200 {
-            let r = rmin + (rmax - rmin) * k as f64 / 200.0;
-            let f = order as f64 * teeth_pinion * r / 60.0;
-            if f < nyquist {
-                overlay.push((r, f));
-            }
-        }
-    }
-    for &f in natural_hz.iter().filter(|&&f| f < nyquist) {
-        for k in 0..=100 {
-            overlay.push((rmin + (rmax - rmin) * k as f64 / 100.0, f));
-        }
-    }
-    let legend = [0.0, 0.25, 0.5, 0.75, 1.0]
-        .iter()
-        .map(|&v| {
-            let l = lo + (hi - lo) * v;
-            (format!("1e{l:.1} b"), sequential(l, lo, hi))
-        })
-        .collect();
+    let (lines, notes) = campbell_lines(
+        (rmin, rmax),
+        nyquist,
+        teeth_pinion,
+        has_period_two(&run.cycles),
+        natural,
+    );
     Some(HeatMap {
         title: format!(
-            "{} — Campbell diagram (mesh orders 1-3 and natural frequencies dotted)",
+            "{} — Campbell diagram (mesh orders solid, natural frequencies dashed)",
             study.name
         ),
         x_label: "pinion speed (rpm)".into(),
@@ -303,10 +367,83 @@ pub fn campbell(
         x: xs,
         y: freqs,
         cells,
-        legend,
-        overlay,
-        highlight: None,
+        colour_bar: Some(bar),
+        lines,
+        notes,
+        top: rpm_per_omega(&run.cycles).map(omega_top),
+        ..Default::default()
     })
+}
+
+/// The order and natural-frequency lines of a Campbell diagram over
+/// `(rmin, rmax)` rpm below `nyquist` Hz, with their labels.
+fn campbell_lines(
+    (rmin, rmax): (f64, f64),
+    nyquist: f64,
+    teeth: f64,
+    half_orders: bool,
+    natural: &[NaturalFrequency],
+) -> (Vec<Series>, Vec<Note>) {
+    const LINE: (u8, u8, u8) = (255, 255, 255);
+    const MODE: (u8, u8, u8) = (255, 170, 170);
+    let mut lines = vec![];
+    let mut notes = vec![];
+    let mut orders: Vec<(f64, bool)> = (1..=3).map(|o| (o as f64, true)).collect();
+    if half_orders {
+        orders.extend([0.5, 1.5, 2.5].map(|o| (o, false)));
+    }
+    for (order, whole) in orders {
+        // Straight through the origin: two points, clipped to the top.
+        let hz = |r: f64| order * teeth * r / 60.0;
+        let r_end = rmax.min(nyquist * 60.0 / (order * teeth));
+        if r_end <= rmin {
+            continue;
+        }
+        lines.push(Series {
+            label: String::new(),
+            points: vec![(rmin, hz(rmin)), (r_end, hz(r_end))],
+            color: LINE,
+            mark: if whole {
+                Mark::Line(1)
+            } else {
+                Mark::Dotted(1)
+            },
+        });
+        let r_label = rmin + 0.9 * (r_end - rmin);
+        notes.push(Note {
+            at: (r_label, hz(r_label)),
+            text: format!("{order}x"),
+            color: LINE,
+            size: 13,
+        });
+    }
+    // Labels of modes closer than 5 % of the frequency axis go side by
+    // side (four columns across the speed range) instead of on top of each
+    // other.
+    let mut columns: Vec<Vec<f64>> = vec![vec![]; 4];
+    let mut modes: Vec<&NaturalFrequency> = natural
+        .iter()
+        .filter(|m| m.hz > 0.0 && m.hz < nyquist)
+        .collect();
+    modes.sort_by(|a, b| a.hz.total_cmp(&b.hz));
+    for m in modes {
+        lines.push(Series {
+            label: String::new(),
+            points: vec![(rmin, m.hz), (rmax, m.hz)],
+            color: MODE,
+            mark: Mark::Dashed(1),
+        });
+        let clear = |c: &Vec<f64>| c.iter().all(|f| (f - m.hz).abs() > 0.05 * nyquist);
+        let col = columns.iter().position(clear).unwrap_or(0);
+        columns[col].push(m.hz);
+        notes.push(Note {
+            at: (rmin + (0.01 + 0.24 * col as f64) * (rmax - rmin), m.hz),
+            text: format!("{} {} Hz", m.mode, thousands(m.hz)),
+            color: MODE,
+            size: 12,
+        });
+    }
+    (lines, notes)
 }
 
 /// `ramps.csv`: the family.
@@ -329,7 +466,7 @@ pub fn write_runup(
     study: &Study,
     report: &RunupReport,
     run: &RunRecord,
-    natural_hz: &[f64],
+    natural: &[NaturalFrequency],
 ) -> Result<(), OutputError> {
     create_dir(dir)?;
     write_text(dir, "runup.csv", &csv_text(&run.cycles))?;
@@ -343,7 +480,7 @@ pub fn write_runup(
         .scale
         .as_ref()
         .map_or(1.0, |s| s.teeth_pinion as f64);
-    if let Some(h) = campbell(study, run, z, natural_hz) {
+    if let Some(h) = campbell(study, run, z, natural) {
         write_heatmap(&dir.join("campbell"), &h, (1100, 700)).map_err(|e| OutputError {
             path: dir.join("campbell.svg").display().to_string(),
             message: e.to_string(),

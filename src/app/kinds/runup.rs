@@ -12,7 +12,7 @@ use crate::app::exec::{Analysis, Ctx, Runnable};
 use crate::app::resources::{self, Estimate};
 use crate::app::Error;
 use crate::progress::Progress;
-use crate::results::runup::{write_runup, Peak, RampResult, RunupReport};
+use crate::results::runup::{write_runup, NaturalFrequency, Peak, RampResult, RunupReport};
 use crate::study::{Override, Study, StudyError};
 use crate::sweep::runup::{inertia_share, run_gear, RunupSpec};
 use std::path::Path;
@@ -160,17 +160,20 @@ fn runup(
         seconds: main.seconds,
         parameters: crate::results::ParameterRecord::of(study),
     };
-    let sys = crate::model::GearSystem::new(&case.groups, case.omega);
+    // The undamped modes in permanent contact at mean stiffness, named by
+    // their largest degree of freedom (the frequency response's modes).
     let wn = case
         .groups
         .scale
         .as_ref()
         .map_or(1.0, |s| s.natural_frequency_rad_s);
-    let natural: Vec<f64> = sys
+    let natural: Vec<NaturalFrequency> = crate::app::kinds::frf::solve::Linear::of(&case.groups)
         .modes()
-        .damped_frequencies
-        .iter()
-        .map(|w| w * wn / (2.0 * std::f64::consts::PI))
+        .into_iter()
+        .map(|m| NaturalFrequency {
+            mode: m.name,
+            hz: m.frequency * wn / (2.0 * std::f64::consts::PI),
+        })
         .collect();
     write_runup(out, study, &report, &main, &natural)?;
     Ok(report)

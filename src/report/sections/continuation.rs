@@ -44,7 +44,8 @@ fn overlay(
             .collect();
     let rows: Vec<BranchRow> = crate::results::read_csv(&set.dir.join("branches.csv")).ok()?;
     let title = format!("{} over the Poincaré points of {}", c.study, sum.study);
-    let fig = branch_figure(&title, c, &rows, &cloud);
+    let axis = crate::results::axes::XAxis::of(&c.spec.param, per_rpm);
+    let fig = branch_figure(&title, c, &rows, &cloud, &axis);
     let out = dir.join("report_points");
     std::fs::create_dir_all(&out).ok()?;
     let stem = out.join(format!("{}-over-{}", c.study, sum.study).replace(['/', ' '], "_"));
@@ -80,7 +81,8 @@ pub(in crate::report) fn continuation(dir: &Path, sets: &[ResultSet]) -> Option<
         let rows = c
             .bifurcations
             .iter()
-            .map(|b| {
+            .enumerate()
+            .map(|(k, b)| {
                 let mu = b
                     .multipliers
                     .first()
@@ -88,6 +90,7 @@ pub(in crate::report) fn continuation(dir: &Path, sets: &[ResultSet]) -> Option<
                     .unwrap_or_default();
                 (
                     vec![
+                        (k + 1).to_string(),
                         b.kind.name().to_string(),
                         sig(b.value, 8),
                         format!("{:.6}", b.omega),
@@ -112,10 +115,13 @@ pub(in crate::report) fn continuation(dir: &Path, sets: &[ResultSet]) -> Option<
                 "meaning",
             ]
             .iter()
-            .fold(vec!["bifurcation".to_string()], |mut v, h| {
-                v.push(h.to_string());
-                v
-            }),
+            .fold(
+                vec!["#".to_string(), "bifurcation".to_string()],
+                |mut v, h| {
+                    v.push(h.to_string());
+                    v
+                },
+            ),
             rows,
             row_class: "bifurcation".into(),
         });
@@ -146,7 +152,7 @@ pub(in crate::report) fn continuation(dir: &Path, sets: &[ResultSet]) -> Option<
         if fig.is_file() {
             blocks.push(Block::Figure {
                 svg: fig,
-                caption: "Continued branches: X at the Poincaré section, stable parts as lines, unstable parts as dots, bifurcations as markers (over the speed sweep's Poincaré points, grey, when the report has one).".into(),
+                caption: "Continued branches: X at the Poincaré section, one colour per period, stable parts solid, unstable parts dashed, bifurcations as markers (F fold, PD period doubling, NS Neimark-Sacker, G grazing; numbered as in the table above when there are many), over the speed sweep's Poincaré points (grey) when the report has one.".into(),
             });
         }
     }

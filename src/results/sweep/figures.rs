@@ -4,6 +4,7 @@
 use super::classes::{class_colour, class_label, sorted_labels};
 use super::columns::kv_model;
 use crate::plot::{Figure, Mark, Panel, Series, PALETTE};
+use crate::results::axes::XAxis;
 use crate::study::Study;
 use crate::sweep::{DirectionRun, PointOutcome, Start, SweepSpec};
 
@@ -22,8 +23,12 @@ fn run_labels(run: &DirectionRun) -> Vec<String> {
     )
 }
 
-/// `(value, X)` of the last Poincaré points of the kept points of a run.
-fn cloud(run: &DirectionRun, keep: impl Fn(&PointOutcome) -> bool) -> Vec<(f64, f64)> {
+/// `(drawn x, X)` of the last Poincaré points of the kept points of a run.
+fn cloud(
+    run: &DirectionRun,
+    axis: &XAxis,
+    keep: impl Fn(&PointOutcome) -> bool,
+) -> Vec<(f64, f64)> {
     run.values
         .iter()
         .zip(&run.points)
@@ -34,25 +39,36 @@ fn cloud(run: &DirectionRun, keep: impl Fn(&PointOutcome) -> bool) -> Vec<(f64, 
                 .iter()
                 .rev()
                 .take(BIFURCATION_POINTS)
-                .map(move |q| (*v, q.0))
+                .map(move |q| (axis.at(*v), q.0))
         })
         .collect()
 }
 
-/// `(value, LLE)` of the kept points of a run.
-fn lle_curve(run: &DirectionRun, keep: impl Fn(&PointOutcome) -> bool) -> Vec<(f64, f64)> {
+/// `(drawn x, LLE)` of the kept points of a run.
+fn lle_curve(
+    run: &DirectionRun,
+    axis: &XAxis,
+    keep: impl Fn(&PointOutcome) -> bool,
+) -> Vec<(f64, f64)> {
     run.values
         .iter()
         .zip(&run.points)
         .filter(|(_, p)| keep(p))
-        .filter_map(|(v, p)| p.as_ref().ok().and_then(|p| p.lle.map(|l| (*v, l))))
+        .filter_map(|(v, p)| {
+            p.as_ref()
+                .ok()
+                .and_then(|p| p.lle.map(|l| (axis.at(*v), l)))
+        })
         .collect()
 }
 
 /// The bifurcation diagram of X over the LLE curve.
 pub fn bifurcation_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]) -> Figure {
     let both = runs.len() > 1;
-    let vals = runs.iter().flat_map(|r| r.values.iter().copied());
+    let axis = XAxis::of(&spec.axis.param, study.rpm_per_omega());
+    let vals = runs
+        .iter()
+        .flat_map(|r| r.values.iter().map(|v| axis.at(*v)));
     let lo = vals.clone().fold(f64::INFINITY, f64::min);
     let hi = vals.fold(f64::NEG_INFINITY, f64::max);
     let x_range = if hi > lo { Some((lo, hi)) } else { None };
@@ -63,7 +79,7 @@ pub fn bifurcation_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]
         if both {
             top.push(Series {
                 label: format!("Poincaré X, sweep {dname}"),
-                points: cloud(run, |_| true),
+                points: cloud(run, &axis, |_| true),
                 color: PALETTE[d],
                 mark: Mark::Dots(1),
             });
@@ -71,7 +87,7 @@ pub fn bifurcation_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]
             for l in run_labels(run) {
                 top.push(Series {
                     label: l.clone(),
-                    points: cloud(run, |p| class_label(p) == l),
+                    points: cloud(run, &axis, |p| class_label(p) == l),
                     color: class_colour(&l),
                     mark: Mark::Dots(1),
                 });
@@ -83,7 +99,7 @@ pub fn bifurcation_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]
             } else {
                 "LLE".into()
             },
-            points: lle_curve(run, |_| true),
+            points: lle_curve(run, &axis, |_| true),
             color: if both { PALETTE[d] } else { PALETTE[6] },
             mark: Mark::Line(if both { 2 } else { 1 }),
         });
@@ -93,7 +109,7 @@ pub fn bifurcation_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]
             for l in run_labels(run) {
                 bottom.push(Series {
                     label: String::new(),
-                    points: lle_curve(run, |p| class_label(p) == l),
+                    points: lle_curve(run, &axis, |p| class_label(p) == l),
                     color: class_colour(&l),
                     mark: Mark::Dots(3),
                 });
@@ -122,19 +138,22 @@ pub fn bifurcation_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]
         panels: vec![
             Panel {
                 caption: "Poincaré section (once per mesh period)".into(),
-                x_label: spec.axis.param.label(),
+                x_label: axis.label.clone(),
                 y_label: "X = x / b".into(),
                 series: top,
                 x_range,
                 weight: 1.6,
+                top: axis.top.clone(),
+                ..Default::default()
             },
             Panel {
                 caption: "Largest Lyapunov exponent".into(),
-                x_label: spec.axis.param.label(),
+                x_label: axis.label.clone(),
                 y_label: "LLE (per tau = w_n t)".into(),
                 series: bottom,
                 x_range,
                 weight: 1.0,
+                ..Default::default()
             },
         ],
     }
@@ -143,6 +162,7 @@ pub fn bifurcation_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]
 /// Dynamic factor over speed per direction, with ISO 6336-1 K_v (method B)
 /// when the study has a drawing with an accuracy grade.
 pub fn dynamic_factor_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]) -> Figure {
+    let axis = XAxis::of(&spec.axis.param, study.rpm_per_omega());
     let mut series = vec![];
     for (d, run) in runs.iter().enumerate() {
         series.push(Series {
@@ -151,7 +171,7 @@ pub fn dynamic_factor_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionR
                 .values
                 .iter()
                 .zip(&run.points)
-                .filter_map(|(v, p)| p.as_ref().ok().map(|p| (*v, p.dynamic_factor)))
+                .filter_map(|(v, p)| p.as_ref().ok().map(|p| (axis.at(*v), p.dynamic_factor)))
                 .collect(),
             color: PALETTE[d],
             mark: Mark::Line(2),
@@ -168,7 +188,7 @@ pub fn dynamic_factor_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionR
                     p.as_ref()
                         .ok()
                         .and_then(|p| p.rpm)
-                        .map(|r| (*v, kv.at(r).kv))
+                        .map(|r| (axis.at(*v), kv.at(r).kv))
                 })
                 .collect(),
             color: PALETTE[6],
@@ -180,11 +200,13 @@ pub fn dynamic_factor_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionR
         size: (1100, 600),
         panels: vec![Panel {
             caption: "max tooth contact force / static force".into(),
-            x_label: spec.axis.param.label(),
+            x_label: axis.label.clone(),
+            top: axis.top.clone(),
             y_label: "dynamic factor".into(),
             series,
             x_range: None,
             weight: 1.0,
+            ..Default::default()
         }],
     }
 }

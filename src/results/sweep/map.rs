@@ -5,7 +5,8 @@
 use super::classes::{class_colour, class_label, sorted_labels};
 use super::columns::{kv_model, FailedPoint, PointColumns, POINT_HEADER};
 use crate::geometry::KvModel;
-use crate::plot::{diverging, sequential, write_heatmap, HeatMap};
+use crate::plot::{diverging, sequential, write_heatmap, ColourBar, ColourScale, HeatMap};
+use crate::results::axes::XAxis;
 use crate::results::{
     create_dir, csv_text, parse_req, write_json, write_text, CsvError, CsvRow, OutputError,
     ParameterRecord,
@@ -80,31 +81,17 @@ pub struct MapSummary {
 }
 
 fn heat(study: &Study, spec: &MapSpec, m: &MapResult, what: &str) -> HeatMap {
+    let per = study.rpm_per_omega();
+    let (xa, ya) = (XAxis::of(&spec.x.param, per), XAxis::of(&spec.y.param, per));
     HeatMap {
         title: format!("{} — {what}", study.name),
-        x_label: spec.x.param.label(),
-        y_label: spec.y.param.label(),
-        x: m.x.clone(),
-        y: m.y.clone(),
-        cells: vec![],
-        legend: vec![],
-        overlay: vec![],
-        highlight: None,
+        x_label: xa.label.clone(),
+        y_label: ya.label.clone(),
+        x: m.x.iter().map(|v| xa.at(*v)).collect(),
+        y: m.y.iter().map(|v| ya.at(*v)).collect(),
+        top: xa.top,
+        ..Default::default()
     }
-}
-
-fn binned_legend(
-    lo: f64,
-    hi: f64,
-    colour: impl Fn(f64) -> (u8, u8, u8),
-    digits: usize,
-) -> Vec<(String, (u8, u8, u8))> {
-    (0..6)
-        .map(|k| {
-            let v = lo + (hi - lo) * k as f64 / 5.0;
-            (format!("{v:.digits$}"), colour(v))
-        })
-        .collect()
 }
 
 /// Cell colours of a map from the computed points (failed cells stay empty).
@@ -195,12 +182,22 @@ pub fn map_figures_on(
     let amax = scales.lle;
     let mut lle = heat(study, spec, m, "largest Lyapunov exponent (per tau)");
     lle.cells = paint(m, |p| p.lle.map(|l| diverging(l, amax)));
-    lle.legend = binned_legend(-amax, amax, |v| diverging(v, amax), 4);
+    lle.colour_bar = Some(ColourBar {
+        label: "LLE (per tau)".into(),
+        lo: -amax,
+        hi: amax,
+        scale: ColourScale::Diverging,
+    });
 
     let (dmin, dmax) = scales.dynamic_factor;
     let mut df = heat(study, spec, m, "dynamic factor max F_n / F_n,static");
     df.cells = paint(m, |p| Some(sequential(p.dynamic_factor, dmin, dmax)));
-    df.legend = binned_legend(dmin, dmax, |v| sequential(v, dmin, dmax), 2);
+    df.colour_bar = Some(ColourBar {
+        label: "dynamic factor".into(),
+        lo: dmin,
+        hi: dmax,
+        scale: ColourScale::Sequential,
+    });
     vec![
         ("map_class".into(), class),
         ("map_lle".into(), lle),

@@ -601,6 +601,11 @@ pub fn figure(study: &str, rows: &[FrfRow]) -> Figure {
     } else {
         "Omega = w_h / w_n"
     };
+    // rpm on the bottom, Omega on top (the figures' one rule for speed).
+    let top = rows
+        .iter()
+        .find_map(|r| Some(r.rpm? / r.omega).filter(|k| physical && k.is_finite() && *k > 0.0))
+        .map(crate::results::axes::omega_top);
     Figure {
         title: format!("{study}: linear response in permanent contact"),
         panels: vec![
@@ -615,6 +620,8 @@ pub fn figure(study: &str, rows: &[FrfRow]) -> Figure {
                 series: orders,
                 x_range: None,
                 weight: 1.0,
+                top,
+                ..Default::default()
             },
             Panel {
                 caption: String::new(),
@@ -623,6 +630,7 @@ pub fn figure(study: &str, rows: &[FrfRow]) -> Figure {
                 series: df,
                 x_range: None,
                 weight: 0.8,
+                ..Default::default()
             },
         ],
         size: (1100, 820),
