@@ -92,6 +92,46 @@ fn svg_blocks(html: &str) -> Vec<&str> {
     out
 }
 
+/// Decodes standard base64 (written here, apart from the report's encoder).
+fn unbase64(t: &str) -> Vec<u8> {
+    let val = |c: u8| match c {
+        b'A'..=b'Z' => c - b'A',
+        b'a'..=b'z' => c - b'a' + 26,
+        b'0'..=b'9' => c - b'0' + 52,
+        b'+' => 62,
+        b'/' => 63,
+        _ => panic!("not base64: {}", c as char),
+    };
+    let t = t.trim_end_matches('=').as_bytes();
+    let mut out = vec![];
+    let (mut acc, mut bits) = (0u32, 0);
+    for &c in t {
+        acc = (acc << 6) | u32::from(val(c));
+        bits += 6;
+        if bits >= 8 {
+            bits -= 8;
+            out.push((acc >> bits) as u8);
+        }
+    }
+    out
+}
+
+/// `(width, height, bytes)` of every `<img>` whose source is an inline PNG.
+fn inline_pngs(html: &str) -> Vec<(u32, u32, Vec<u8>)> {
+    html.split("<img ")
+        .skip(1)
+        .filter_map(|tag| {
+            let tag = &tag[..tag.find('>')?];
+            let data = attr(tag, "src").strip_prefix("data:image/png;base64,")?;
+            Some((
+                attr(tag, "width").parse().ok()?,
+                attr(tag, "height").parse().ok()?,
+                unbase64(data),
+            ))
+        })
+        .collect()
+}
+
 fn attr<'a>(row: &'a str, name: &str) -> &'a str {
     let k = format!("{name}=\"");
     let i = row
@@ -137,14 +177,28 @@ fn report_of_a_small_bundled_run() {
         !html.contains("http://") && !html.contains("https://"),
         "external URL in report.html"
     );
-    assert!(
-        !html.contains(" src=") && !html.contains("<link"),
-        "external resource in report.html"
+    assert!(!html.contains("<link"), "external resource in report.html");
+    // The only sources are the figures' own PNG bytes, inline; each decodes
+    // to a PNG of the size its tag states.
+    let images = inline_pngs(&html);
+    assert_eq!(
+        images.len(),
+        html.matches(" src=").count(),
+        "a source that is not an inline PNG"
     );
+    for (w, h, png) in &images {
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+        let be = |i: usize| u32::from_be_bytes([png[i], png[i + 1], png[i + 2], png[i + 3]]);
+        assert_eq!((be(16), be(20)), (*w, *h));
+    }
 
     // Every inline figure parses as SVG (XML with an <svg> root and text).
     let svgs = svg_blocks(&html);
-    assert!(svgs.len() >= 8, "{} figures", svgs.len());
+    assert!(
+        svgs.len() + images.len() >= 8,
+        "{} figures",
+        svgs.len() + images.len()
+    );
     for s in &svgs {
         let doc =
             roxmltree::Document::parse(s).unwrap_or_else(|e| panic!("figure does not parse: {e}"));
@@ -418,4 +472,195 @@ fn geometry_suite_report_compares_the_pairs_and_rates_kv() {
     assert!(doc
         .descendants()
         .any(|n| n.text().is_some_and(|t| t.contains("ISO 6336-1 K_v"))));
+}
+
+/// Whether the browser tests can run: Chromium and poppler found. Under CI
+/// (`GEARCHAOS_BROWSER=1`, set by `.ci/run` after installing them) they
+/// must; elsewhere a missing browser skips them with the reason.
+fn browser_available(test: &str) -> bool {
+    let found = |name: &str| {
+        std::env::var_os("PATH")
+            .is_some_and(|p| std::env::split_paths(&p).any(|d| d.join(name).is_file()))
+    };
+    let ok = (found("chromium") || std::env::var_os("GEARCHAOS_CHROMIUM").is_some())
+        && found("pdftotext")
+        && found("pdfinfo");
+    if !ok {
+        assert!(
+            std::env::var_os("GEARCHAOS_BROWSER").is_none(),
+            "{test}: GEARCHAOS_BROWSER is set but chromium or pdftotext/pdfinfo is missing"
+        );
+        eprintln!(
+            "{test}: skipped: chromium and poppler-utils (pdftotext, pdfinfo) are not installed"
+        );
+    }
+    ok
+}
+
+fn tool(name: &str, args: &[&str]) -> String {
+    let o = Command::new(name).args(args).output().expect("runs");
+    assert!(
+        o.status.success(),
+        "{name} {args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+#[test]
+fn the_report_prints_to_a_pdf_that_leads_with_the_verdict() {
+    if !browser_available("pdf") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    small_run(dir.path());
+    let d = dir.path().to_str().unwrap();
+    gearchaos(&["report", d, "--pdf"]);
+    let pdf = dir.path().join("report.pdf");
+    let bytes = std::fs::read(&pdf).unwrap();
+    assert_eq!(&bytes[..5], b"%PDF-");
+    let info = tool("pdfinfo", &[pdf.to_str().unwrap()]);
+    let pages: usize = info
+        .lines()
+        .find_map(|l| l.strip_prefix("Pages:"))
+        .and_then(|n| n.trim().parse().ok())
+        .unwrap_or(0);
+    // A page per section at least: findings, gear pair, regimes, maps,
+    // design, motions, reproduce.
+    assert!(pages >= 7, "{pages} pages");
+    let text = tool("pdftotext", &["-layout", pdf.to_str().unwrap(), "-"]);
+    let verdict = text.find("Verdict.").expect("the verdict in the PDF");
+    let findings = text.find("Findings").expect("the findings in the PDF");
+    assert!(findings < verdict, "the verdict opens the findings section");
+    assert!(
+        text.contains("Over speed") && text.contains("page 1 of"),
+        "{}",
+        &text[..2000.min(text.len())]
+    );
+    // The same again replaces the PDF it wrote; a PDF it did not write is
+    // refused and left as it is.
+    gearchaos(&["report", d, "--pdf"]);
+    std::fs::write(&pdf, b"%PDF- a designer's own file").unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+        .args(["report", d, "--pdf"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("report.pdf"));
+    assert_eq!(std::fs::read(&pdf).unwrap(), b"%PDF- a designer's own file");
+}
+
+#[test]
+fn a_pdf_without_a_browser_is_a_clear_error_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+        .args(["run", "studies/seed.toml", "--pdf", "--quiet", "--out"])
+        .arg(&out)
+        .env("GEARCHAOS_CHROMIUM", dir.path().join("no-such-browser"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("report.pdf needs headless Chromium")
+            && err.contains("GEARCHAOS_CHROMIUM=")
+            && err.contains("no-such-browser"),
+        "{err}"
+    );
+    assert!(!out.exists(), "the run went ahead without the browser");
+}
+
+/// Distinct colours of a PNG (the screenshot is not blank when there are
+/// many).
+fn colours(png_path: &Path) -> usize {
+    let mut d = png::Decoder::new(std::fs::File::open(png_path).unwrap());
+    d.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
+    let mut r = d.read_info().unwrap();
+    let mut buf = vec![0; r.output_buffer_size()];
+    let info = r.next_frame(&mut buf).unwrap();
+    let step = info.color_type.samples();
+    let mut seen = std::collections::HashSet::new();
+    for px in buf[..info.buffer_size()].chunks_exact(step) {
+        seen.insert(px[..3.min(step)].to_vec());
+    }
+    seen.len()
+}
+
+#[test]
+fn chromium_renders_every_section_figure_and_the_verdict_chart() {
+    if !browser_available("browser") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    small_run(dir.path());
+    let html = dir.path().join("report.html");
+    let profile = tempfile::tempdir().unwrap();
+    let chromium = std::env::var("GEARCHAOS_CHROMIUM").unwrap_or_else(|_| "chromium".into());
+    let base = [
+        "--headless".to_string(),
+        "--no-sandbox".into(),
+        "--disable-gpu".into(),
+        format!("--user-data-dir={}", profile.path().display()),
+    ];
+    let o = Command::new(&chromium)
+        .args(&base)
+        .arg("--dump-dom")
+        .arg(&html)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let dom = String::from_utf8_lossy(&o.stdout);
+    let source = std::fs::read_to_string(&html).unwrap();
+    for id in [
+        "findings",
+        "gear-pair",
+        "regimes",
+        "maps",
+        "design",
+        "motions",
+        "reproduce",
+    ] {
+        assert!(
+            dom.contains(&format!("<section id=\"{id}\">")),
+            "section {id} not in the DOM"
+        );
+    }
+    assert!(dom.contains("id=\"verdict\""), "no verdict in the DOM");
+    assert_eq!(
+        dom.matches("<figure>").count(),
+        source.matches("<figure>").count(),
+        "figures lost in the browser"
+    );
+    assert!(
+        source.contains("Operating-speed verdict"),
+        "no verdict chart"
+    );
+    // Each section rendered alone (a copy of the page with the other
+    // sections hidden: a screenshot at an anchor of the long page catches
+    // the layout before the figures settle, a blank viewport) is not blank.
+    for id in ["findings", "regimes", "maps", "motions"] {
+        let shot = dir.path().join(format!("{id}.png"));
+        let view = dir.path().join(format!("view-{id}.html"));
+        std::fs::write(
+            &view,
+            source.replacen(
+                "</head>",
+                &format!("<style>section:not(#{id}),nav{{display:none}}</style></head>"),
+                1,
+            ),
+        )
+        .unwrap();
+        let url = format!("file://{}", view.display());
+        let o = Command::new(&chromium)
+            .args(&base)
+            .arg("--window-size=1200,900")
+            .arg(format!("--screenshot={}", shot.display()))
+            .arg(&url)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let n = colours(&shot);
+        assert!(n > 50, "section {id}: screenshot has {n} colours (blank?)");
+    }
 }

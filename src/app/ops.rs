@@ -220,12 +220,38 @@ fn report_command() -> CommandSpec {
     CommandSpec {
         name: "report",
         about: "Write report.html and report.md from the results in DIR (and its sub-folders).",
-        args: vec![ArgSpec::positional(
-            "dir",
-            ValueKind::Path,
-            "Results folder.",
-        )],
+        args: vec![
+            ArgSpec::positional("dir", ValueKind::Path, "Results folder."),
+            pdf_arg(),
+        ],
     }
+}
+
+/// `--pdf`: report.pdf printed by headless Chromium.
+fn pdf_arg() -> ArgSpec {
+    ArgSpec::flag(
+        "pdf",
+        "Also write report.pdf (report.html printed by headless Chromium: A4, a page per section, page numbers; the browser is found on PATH or named by GEARCHAOS_CHROMIUM).",
+    )
+}
+
+/// The browser for `--pdf`, looked for before any work so that a missing
+/// one fails fast.
+fn pdf_browser(args: &Args) -> Result<Option<std::path::PathBuf>, Error> {
+    if args.flag("pdf") {
+        Ok(Some(crate::report::pdf::find_chromium()?))
+    } else {
+        Ok(None)
+    }
+}
+
+/// Prints `dir/report.html` to `dir/report.pdf` when `--pdf` asked for it.
+fn print_pdf(dir: &Path, browser: Option<&Path>, progress: &dyn Progress) -> Result<(), Error> {
+    if let Some(b) = browser {
+        let pdf = crate::report::pdf::write_pdf(dir, b)?;
+        progress.say(&format!("  report.pdf: {}\n", pdf.display()));
+    }
+    Ok(())
 }
 
 /// `report DIR`: the design report of the result sets in a folder.
@@ -239,6 +265,7 @@ fn report(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
             dir.display()
         )));
     }
+    let browser = pdf_browser(args)?;
     let r = crate::report::write_report(dir, &kinds::report_parts())?;
     progress.say(&format!(
         "{}: report.html and report.md in {} ({} sections)\n",
@@ -246,7 +273,7 @@ fn report(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
         dir.display(),
         r.sections.len()
     ));
-    Ok(())
+    print_pdf(dir, browser.as_deref(), progress)
 }
 
 fn run_command() -> CommandSpec {
@@ -256,6 +283,7 @@ fn run_command() -> CommandSpec {
         "resume",
         "Take what the journal of an interrupted run holds (map, sweep, basins, certify, optimise studies; a suite keeps no journal).",
     ));
+    args.push(pdf_arg());
     CommandSpec {
         name: "run",
         about: "Run whatever the study declares (`analysis.kind`: simulate, sweep, map, optimise, continuation, runup, suite), then the report.",
@@ -284,7 +312,9 @@ fn run(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
             .path("out")
             .map(Path::to_path_buf)
             .unwrap_or_else(|| default_out(&suite.name));
-        return run_suite(&suite, &set_overrides(args)?, &out, p);
+        let browser = pdf_browser(args)?;
+        run_suite(&suite, &set_overrides(args)?, &out, p)?;
+        return print_pdf(&out, browser.as_deref(), p);
     }
     let (study, kind) = load_study(args, vec![])?;
     note_initial(kind, &study, p);
@@ -292,6 +322,7 @@ fn run(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
     let out = out_dir(args, r.as_ref());
     check_out(&out, &study_inputs(path), p)?;
     check_resources(r.as_ref(), args.float("max-memory"), p)?;
+    let browser = pdf_browser(args)?;
     let _lock = lock_out(&out, None)?;
     r.run(
         Mode::Whole {
@@ -300,7 +331,8 @@ fn run(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
         },
         &out,
         p,
-    )
+    )?;
+    print_pdf(&out, browser.as_deref(), p)
 }
 
 /// Every member of a suite run into `out/<member>/`, then one report, all

@@ -12,10 +12,12 @@
 //! with no system packages.
 
 mod axis;
+mod bands;
 mod colour;
 mod heatmap;
 
 pub use axis::{nice_ticks, thousands, tick_label, Note, TopAxis};
+pub use bands::{write_bands, BandChart, BandMark, BandRow};
 pub use colour::{diverging, sequential, ColourBar, ColourScale, PALETTE};
 pub use heatmap::{write_heatmap, write_heatmap_grid, HeatMap};
 
@@ -419,8 +421,82 @@ fn write_svg_png(
         move |source| PlotError::Io { path, source }
     };
     svg_draw(SVGBackend::new(&svg_tmp, size).into_drawing_area()).map_err(draw(&svg))?;
-    png_draw(BitMapBackend::new(&png_tmp, size).into_drawing_area()).map_err(draw(&png))?;
+    let mut rgb = vec![0u8; 3 * size.0 as usize * size.1 as usize];
+    png_draw(BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area()).map_err(draw(&png))?;
+    encode_png(&rgb, size, &png_tmp).map_err(draw(&png))?;
     std::fs::rename(&svg_tmp, &svg).map_err(io(&svg))?;
     std::fs::rename(&png_tmp, &png).map_err(io(&png))?;
     Ok(())
+}
+
+/// Writes an RGB buffer as PNG, losslessly: with a palette when the figure
+/// has at most 256 colours (most have: flat colours, few anti-aliased
+/// edges), at the best compression. A figure's PNG is what a report embeds
+/// for dense scatter, so its size is the report's size.
+fn encode_png(rgb: &[u8], (w, h): (u32, u32), path: &Path) -> Result<(), String> {
+    let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w, h);
+    enc.set_depth(png::BitDepth::Eight);
+    enc.set_compression(png::Compression::Best);
+    let mut palette: Vec<[u8; 3]> = vec![];
+    let mut index = std::collections::HashMap::new();
+    let mut indexed = Vec::with_capacity(rgb.len() / 3);
+    for px in rgb.chunks_exact(3) {
+        let c = [px[0], px[1], px[2]];
+        let next = palette.len();
+        let k = *index.entry(c).or_insert(next);
+        if k == next {
+            if next == 256 {
+                break;
+            }
+            palette.push(c);
+        }
+        indexed.push(k as u8);
+    }
+    let data = if indexed.len() * 3 == rgb.len() {
+        enc.set_color(png::ColorType::Indexed);
+        enc.set_palette(palette.concat());
+        enc.set_filter(png::FilterType::NoFilter);
+        indexed
+    } else {
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+        rgb.to_vec()
+    };
+    let mut writer = enc.write_header().map_err(|e| e.to_string())?;
+    writer.write_image_data(&data).map_err(|e| e.to_string())?;
+    writer.finish().map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Decodes a PNG to RGB bytes (palettes expanded).
+    fn decode(path: &Path) -> (u32, u32, Vec<u8>) {
+        let mut d = png::Decoder::new(std::fs::File::open(path).unwrap());
+        d.set_transformations(png::Transformations::EXPAND);
+        let mut r = d.read_info().unwrap();
+        let mut buf = vec![0; r.output_buffer_size()];
+        let info = r.next_frame(&mut buf).unwrap();
+        buf.truncate(info.buffer_size());
+        (info.width, info.height, buf)
+    }
+
+    #[test]
+    fn png_encoding_is_lossless_with_and_without_a_palette() {
+        let dir = tempfile::tempdir().unwrap();
+        let (w, h) = (37u32, 23u32);
+        for colours in [5usize, 256, 257, 5000] {
+            let rgb: Vec<u8> = (0..w * h)
+                .flat_map(|i| {
+                    let c = (i as usize * 7919) % colours;
+                    [(c % 256) as u8, (c / 256) as u8, (c * 31 % 251) as u8]
+                })
+                .collect();
+            let path = dir.path().join(format!("{colours}.png"));
+            encode_png(&rgb, (w, h), &path).unwrap();
+            assert_eq!(decode(&path), (w, h, rgb), "{colours} colours");
+        }
+    }
 }

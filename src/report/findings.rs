@@ -14,6 +14,7 @@ use crate::results::sweep::PointRow;
 use crate::sweep::{Direction, PointClass, RegimeInterval};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
+use std::path::Path;
 
 /// A merged range of the swept value with what happens in it.
 struct Range {
@@ -109,7 +110,7 @@ fn class_text(classes: &BTreeMap<String, Vec<Direction>>) -> String {
         .join(", ")
 }
 
-fn load_limit(sets: &[ResultSet]) -> f64 {
+pub(super) fn load_limit(sets: &[ResultSet]) -> f64 {
     sets.iter()
         .find_map(|s| s.content.load_limit())
         .unwrap_or(DEFAULT_LOAD_LIMIT)
@@ -462,7 +463,7 @@ fn point_findings(set: &ResultSet) -> Vec<String> {
 
 /// The findings section: every result set's findings (by its kind's
 /// part), design answers first, then speed sweeps, then the rest.
-pub(super) fn section(sets: &[ResultSet], parts: &[&Part]) -> Section {
+pub(super) fn section(dir: &Path, sets: &[ResultSet], parts: &[&Part]) -> Section {
     let mut all: Vec<Findings> = sets
         .iter()
         .filter_map(|set| {
@@ -479,13 +480,12 @@ pub(super) fn section(sets: &[ResultSet], parts: &[&Part]) -> Section {
         }
     }
     let names: Vec<&str> = sets.iter().map(ResultSet::study).collect();
-    blocks.insert(
-        0,
-        Block::Para(format!(
-            "Is this gear pair dynamically safe, and where? Studies in this report: {}. Findings first, the evidence in the sections below.",
-            names.join(", ")
-        )),
-    );
+    let mut head = vec![Block::Para(format!(
+        "Is this gear pair dynamically safe, and where? Studies in this report: {}. The verdict first, then the findings, the evidence in the sections below.",
+        names.join(", ")
+    ))];
+    head.extend(super::verdict::verdict(dir, sets, load_limit(sets)));
+    blocks.splice(0..0, head);
     Section {
         id: "findings".into(),
         title: "Findings".into(),

@@ -35,8 +35,10 @@ pub mod content;
 mod findings;
 pub mod format;
 pub mod parts;
+pub mod pdf;
 pub mod render;
 mod sections;
+mod verdict;
 
 pub use content::Content;
 pub use render::{Block, Report, Section, TableRow};
@@ -163,6 +165,9 @@ pub enum ReportError {
     /// A `report.html` or `report.md` the report did not write.
     #[error("{0}: not a report file written by gearchaos (a report.html or report.md it writes carries the line `{REPORT_MARK}`, and report_points/ holds only the files its listing {POINTS_LISTING} records), so no report was written and it was left untouched; move it away or report into another folder")]
     NotOurs(String),
+    /// `report.pdf` was asked for and no browser could print it.
+    #[error("report.pdf needs headless Chromium (or Chrome) to print report.html, and none was found: {0}. Install it (e.g. `apt-get install chromium`) or set {var} to its path; report.html and report.md were written", var = pdf::CHROMIUM_VAR)]
+    NoBrowser(String),
     /// A result file is missing, truncated, damaged or of another version.
     #[error(transparent)]
     Results(#[from] ReadError),
@@ -180,7 +185,7 @@ impl ReportError {
     /// Whether the error is in the input (result files the report cannot
     /// read) rather than in writing the report.
     pub fn is_input(&self) -> bool {
-        !matches!(self, ReportError::Io { .. })
+        !matches!(self, ReportError::Io { .. } | ReportError::NoBrowser(_))
     }
 }
 
@@ -326,7 +331,7 @@ pub fn build(dir: &Path, sets: &[ResultSet], folder: &str, parts: &[&Part]) -> R
     placed.push((100, sections::reproduce(sets)));
     // Stable: sections of one place keep the parts' order.
     placed.sort_by_key(|(at, _)| *at);
-    let mut out = vec![findings::section(sets, parts)];
+    let mut out = vec![findings::section(dir, sets, parts)];
     out.extend(placed.into_iter().map(|(_, s)| s));
     Report {
         title: format!("Dynamic design report — {folder}"),
@@ -396,6 +401,10 @@ pub fn foreign_report_files(dir: &Path, deep: bool) -> Vec<String> {
                 }
             } else if name == "report.html" || name == "report.md" {
                 if !written_by_report(&p) {
+                    out.push(rel);
+                }
+            } else if name == "report.pdf" {
+                if !pdf::pdf_is_ours(dir) {
                     out.push(rel);
                 }
             } else if deep && is_dir {

@@ -13,6 +13,8 @@ pub type TableRow = (Vec<String>, Vec<(String, String)>);
 pub enum Block {
     /// A paragraph (plain text).
     Para(String),
+    /// The report's verdict: a paragraph set apart at the top.
+    Verdict(String),
     /// A bullet list (plain text items).
     Bullets(Vec<String>),
     /// A table; each row may carry HTML data attributes.
@@ -59,11 +61,16 @@ const CSS: &str = "body{font-family:system-ui,-apple-system,'Segoe UI',Roboto,'D
 h1{font-size:1.7em;border-bottom:3px solid #0072b2;padding-bottom:.3em}h2{margin-top:2em;color:#0b3d66;border-bottom:1px solid #d6dde8;padding-bottom:.2em}
 nav a{margin-right:1em;color:#0072b2;text-decoration:none}table{border-collapse:collapse;margin:1em 0;font-size:.92em;width:100%}
 th,td{border:1px solid #d6dde8;padding:.35em .6em;text-align:left;vertical-align:top}th{background:#eef3f9}tr:nth-child(even) td{background:#f8fafc}
-td.num{text-align:right;font-variant-numeric:tabular-nums}figure{margin:1.2em 0}figure svg{width:100%;height:auto;border:1px solid #e3e8ef}
+td.num{text-align:right;font-variant-numeric:tabular-nums}figure{margin:1.2em 0}figure svg,figure img.raster{width:100%;height:auto;border:1px solid #e3e8ef}
 figcaption{font-size:.9em;color:#4a5568;margin-top:.3em}.row{display:grid;grid-template-columns:repeat(3,1fr);gap:.8em}
 .findings li{margin:.45em 0}.findings{background:#f3f8fd;border-left:4px solid #0072b2;padding:.6em 1.2em .6em 2em}
 .badge{display:inline-block;padding:0 .45em;border-radius:.6em;color:#fff;font-size:.85em}.b-period{background:#0072b2}.b-chaotic{background:#d52828}
-.b-quasi-periodic{background:#e69f00}.b-unresolved,.b-failed{background:#777}.b-assumed{background:#cc79a7}.b-given{background:#009e73}.b-verified{background:#009e73}";
+.b-quasi-periodic{background:#e69f00}.b-unresolved,.b-failed{background:#777}.b-assumed{background:#cc79a7}.b-given{background:#009e73}.b-verified{background:#009e73}
+.verdict{font-size:1.08em;background:#fff8e6;border-left:5px solid #e69f00;padding:.7em 1.2em}
+@page{size:A4;margin:14mm 12mm 16mm;@bottom-center{content:\"page \" counter(page) \" of \" counter(pages);font-size:9pt;color:#555}}
+@media print{body{max-width:none;margin:0;padding:0;font-size:10pt}nav{display:none}section{break-before:page}section:first-of-type{break-before:auto}
+figure{break-inside:avoid}figure svg,figure img.raster{max-height:230mm;width:auto;max-width:100%}tr{break-inside:avoid}h2,h3{break-after:avoid}
+.row{grid-template-columns:repeat(2,1fr)}}";
 
 fn svg_inline(path: &Path) -> String {
     match crate::files::read_text_bounded(path, crate::files::MAX_RESULT_BYTES) {
@@ -84,6 +91,64 @@ fn svg_inline(path: &Path) -> String {
             esc(&e.message("a regular SVG file the run wrote"))
         ),
     }
+}
+
+/// A figure in the page: the run wrote it twice, as SVG and as PNG at the
+/// figure's full size (about 160 dpi across a printed A4 page), and the page
+/// holds whichever is smaller. Line plots stay vector graphics; dense
+/// scatter (bifurcation diagrams with tens of thousands of Poincaré points,
+/// basins, run-up envelopes) becomes an image, which keeps the report a few
+/// MB instead of tens. The PNG is inlined as a `data:` URI: the report stays
+/// one self-contained file with no external resource.
+fn figure_inline(svg: &Path, caption: &str) -> String {
+    let png = svg.with_extension("png");
+    let svg_len = std::fs::metadata(svg).map_or(u64::MAX, |m| m.len());
+    let png_len = std::fs::metadata(&png).map_or(u64::MAX, |m| m.len());
+    // Base64 writes 4 characters per 3 bytes.
+    if png_len.saturating_mul(4) / 3 < svg_len {
+        if let Ok(bytes) = crate::files::read_bounded(&png, crate::files::MAX_RESULT_BYTES) {
+            if let Some((w, h)) = png_size(&bytes) {
+                return format!(
+                    "<img class=\"raster\" width=\"{w}\" height=\"{h}\" alt=\"{}\" src=\"data:image/png;base64,{}\">",
+                    esc(caption),
+                    base64(&bytes)
+                );
+            }
+        }
+    }
+    svg_inline(svg)
+}
+
+/// Width and height of a PNG from its header (None: not a PNG).
+fn png_size(bytes: &[u8]) -> Option<(u32, u32)> {
+    const SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a];
+    if bytes.len() < 24 || bytes[..8] != SIGNATURE || &bytes[12..16] != b"IHDR" {
+        return None;
+    }
+    let be = |i: usize| u32::from_be_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
+    Some((be(16), be(20)))
+}
+
+/// Standard base64 (RFC 4648, with padding).
+fn base64(bytes: &[u8]) -> String {
+    const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
+    for chunk in bytes.chunks(3) {
+        let b = [
+            chunk[0],
+            chunk.get(1).copied().unwrap_or(0),
+            chunk.get(2).copied().unwrap_or(0),
+        ];
+        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
+        for k in 0..4 {
+            if k <= chunk.len() {
+                out.push(ALPHABET[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
 }
 
 fn badge(cell: &str) -> String {
@@ -129,6 +194,13 @@ pub fn render_html(r: &Report) -> String {
                 Block::Para(t) => {
                     let _ = writeln!(h, "<p>{}</p>", esc(t));
                 }
+                Block::Verdict(t) => {
+                    let _ = writeln!(
+                        h,
+                        "<p class=\"verdict\" id=\"verdict\"><strong>Verdict.</strong> {}</p>",
+                        esc(t)
+                    );
+                }
                 Block::Bullets(items) => {
                     let cls = if s.id == "findings" {
                         " class=\"findings\""
@@ -168,7 +240,7 @@ pub fn render_html(r: &Report) -> String {
                     let _ = writeln!(
                         h,
                         "<figure>{}<figcaption>{}</figcaption></figure>",
-                        svg_inline(svg),
+                        figure_inline(svg, caption),
                         esc(caption)
                     );
                 }
@@ -178,7 +250,7 @@ pub fn render_html(r: &Report) -> String {
                         let _ = write!(
                             h,
                             "<figure>{}<figcaption>{}</figcaption></figure>",
-                            svg_inline(svg),
+                            figure_inline(svg, caption),
                             esc(caption)
                         );
                     }
@@ -206,6 +278,9 @@ pub fn render_md(r: &Report, base: &Path) -> String {
             match b {
                 Block::Para(t) => {
                     let _ = writeln!(m, "{}\n", md(t));
+                }
+                Block::Verdict(t) => {
+                    let _ = writeln!(m, "**Verdict.** {}\n", md(t));
                 }
                 Block::Bullets(items) => {
                     for i in items {
@@ -252,4 +327,45 @@ fn md(t: &str) -> String {
     t.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_figure_is_inlined_in_its_smaller_form() {
+        let dir = tempfile::tempdir().unwrap();
+        let svg = dir.path().join("f.svg");
+        // A PNG header of 30 x 20 px and a little more.
+        let mut png = vec![0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a, 0, 0, 0, 13];
+        png.extend(b"IHDR");
+        png.extend(30u32.to_be_bytes());
+        png.extend(20u32.to_be_bytes());
+        png.extend([0u8; 60]);
+        std::fs::write(dir.path().join("f.png"), &png).unwrap();
+        std::fs::write(&svg, "<svg><text>small</text></svg>").unwrap();
+        assert!(figure_inline(&svg, "c").starts_with("<svg>"));
+        let big = format!("<svg>{}</svg>", "<circle/>".repeat(100));
+        std::fs::write(&svg, big).unwrap();
+        let html = figure_inline(&svg, "a \"caption\"");
+        assert!(html.starts_with("<img class=\"raster\" width=\"30\" height=\"20\""));
+        assert!(html.contains("alt=\"a &quot;caption&quot;\""), "{html}");
+        assert!(html.contains(&format!("base64,{}\"", base64(&png))));
+    }
+
+    #[test]
+    fn base64_of_the_rfc_4648_vectors() {
+        for (plain, coded) in [
+            ("", ""),
+            ("f", "Zg=="),
+            ("fo", "Zm8="),
+            ("foo", "Zm9v"),
+            ("foob", "Zm9vYg=="),
+            ("fooba", "Zm9vYmE="),
+            ("foobar", "Zm9vYmFy"),
+        ] {
+            assert_eq!(base64(plain.as_bytes()), coded);
+        }
+    }
 }

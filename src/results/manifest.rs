@@ -81,9 +81,12 @@ pub fn records_digest<T: Serialize + ?Sized>(records: &T) -> String {
 /// report's own files, which `gearchaos report` writes again.
 pub fn is_report_output(rel: &Path) -> bool {
     rel.components().any(|c| c.as_os_str() == "report_points")
-        || rel
-            .file_name()
-            .is_some_and(|n| n == "report.html" || n == "report.md")
+        || rel.file_name().is_some_and(|n| {
+            n == "report.html"
+                || n == "report.md"
+                || n == "report.pdf"
+                || n == ".gearchaos-pdf.json"
+        })
 }
 
 fn rel_text(rel: &Path) -> String {

@@ -69,7 +69,7 @@ pub(in crate::report) fn runup(dir: &Path, sets: &[ResultSet]) -> Option<Section
         if camp.is_file() {
             blocks.push(Block::Figure {
                 svg: camp,
-                caption: "Campbell diagram: short-time spectrum of X over speed (colour: log amplitude in b); dotted: mesh orders 1, 2, 3 and the natural frequencies.".into(),
+                caption: "Campbell diagram: short-time spectrum of X over speed, colour: amplitude in dB (re 1 µm for a physical study, re b otherwise) over the 60 dB below the strongest cell; thin solid lines: mesh orders 1x-3x, dotted: half orders (drawn when the run passes through period 2), dashed: natural frequencies in permanent contact, named by mode.".into(),
             });
         }
     }

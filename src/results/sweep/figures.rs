@@ -131,8 +131,7 @@ pub fn bifurcation_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]
     Figure {
         title: format!(
             "{} — bifurcation diagram and LLE over {} ({start})",
-            study.name,
-            spec.axis.param.label()
+            study.name, axis.label
         ),
         size: (1200, 900),
         panels: vec![
