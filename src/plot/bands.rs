@@ -4,7 +4,7 @@
 //! (a required window, a resonance speed) drawn across every row.
 
 use super::axis::{tick_label, TopAxis};
-use super::{write_svg_png, PlotError};
+use super::{with_top_axis, write_svg_png, PlotError};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -150,24 +150,7 @@ fn draw_bands<DB: DrawingBackend>(
         }
         Ok(())
     };
-    match &c.top {
-        None => {
-            let mut chart = chart;
-            body(&mut chart)?;
-        }
-        Some(t) => {
-            let mut dual = chart.set_secondary_coord(x0 / t.per..x1 / t.per, 0.0..1.0);
-            body(&mut dual)?;
-            let ft = move |v: &f64| tick_label(*v, (x1 - x0) / t.per);
-            dual.configure_secondary_axes()
-                .x_desc(&t.label)
-                .x_label_formatter(&ft)
-                .label_style(("sans-serif", 13))
-                .axis_desc_style(("sans-serif", 15))
-                .draw()
-                .map_err(err)?;
-        }
-    }
+    with_top_axis(chart, c.top.as_ref(), (x0, x1), body)?;
     let mut x = 20;
     for (label, (r, g, b)) in &c.legend {
         legend

@@ -91,7 +91,7 @@ fn heatmap_in<DB: DrawingBackend>(
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|e| e.to_string())?;
     let ranges = ((x0, x1), (y0, y1));
-    with_top_axis(chart, h.top.as_ref(), ranges, |chart| {
+    with_top_axis(chart, h.top.as_ref(), ranges.0, |chart| {
         cells_and_marks(chart, h, ranges)
     })?;
     let mut y = 60;

@@ -269,17 +269,18 @@ fn draw_notes<'a, DB: DrawingBackend + 'a>(
 /// `top` on the top axis when given. The secondary coordinates must be set
 /// before the primary mesh is drawn: they take the top label area over, so
 /// the primary labels stay on the bottom.
-fn with_top_axis<'a, DB: DrawingBackend + 'a>(
-    chart: Chart<'a, DB>,
+fn with_top_axis<'a, DB: DrawingBackend + 'a, Y: Ranged>(
+    chart: ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>,
     top: Option<&TopAxis>,
-    ((x0, x1), (y0, y1)): ((f64, f64), (f64, f64)),
-    body: impl FnOnce(&mut Chart<'a, DB>) -> Result<(), String>,
+    (x0, x1): (f64, f64),
+    body: impl FnOnce(&mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>) -> Result<(), String>,
 ) -> Result<(), String> {
     let Some(t) = top else {
         let mut chart = chart;
         return body(&mut chart);
     };
-    let mut dual = chart.set_secondary_coord(x0 / t.per..x1 / t.per, y0..y1);
+    // The secondary y is never drawn (no right label area): any range.
+    let mut dual = chart.set_secondary_coord(x0 / t.per..x1 / t.per, 0.0..1.0);
     body(&mut dual)?;
     let ft = move |v: &f64| tick_label(*v, (x1 - x0) / t.per);
     dual.configure_secondary_axes()
@@ -331,7 +332,7 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|e| e.to_string())?;
     let ranges = ((x0, x1), (y0, y1));
-    with_top_axis(chart, p.top.as_ref(), ranges, |chart| {
+    with_top_axis(chart, p.top.as_ref(), ranges.0, |chart| {
         let (fx, fy) = (
             move |v: &f64| tick_label(*v, x1 - x0),
             move |v: &f64| tick_label(*v, y1 - y0),

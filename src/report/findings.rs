@@ -495,9 +495,15 @@ pub(super) fn section(dir: &Path, sets: &[ResultSet], parts: &[&Part]) -> Sectio
 
 /// The findings of a design study.
 pub(super) fn of_design(set: &ResultSet, _: &[ResultSet]) -> Option<Findings> {
+    // After the robust and certified answers: the plain optimiser treats
+    // every design variable (damping included) as a free choice and judges
+    // the nominal pair from one start per speed.
     Some(Findings {
-        rank: 0,
-        title: format!("Recommendation ({}):", set.study()),
+        rank: 1,
+        title: format!(
+            "Recommendation of the plain optimiser ({}; assumes every design variable, mesh damping included, is a free choice, the nominal parameters and one start per speed):",
+            set.study()
+        ),
         items: design_findings(set),
     })
 }
@@ -542,7 +548,7 @@ pub(super) fn of_sweep(set: &ResultSet, sets: &[ResultSet]) -> Option<Findings> 
         format!("Over {label}{at} ({name}):")
     };
     Some(Findings {
-        rank: if set.is_speed_sweep() { 1 } else { 2 },
+        rank: if set.is_speed_sweep() { 2 } else { 3 },
         title,
         items: sweep_findings(set, load_limit(sets)),
     })
@@ -551,7 +557,7 @@ pub(super) fn of_sweep(set: &ResultSet, sets: &[ResultSet]) -> Option<Findings> 
 /// The findings of one operating point.
 pub(super) fn of_point(set: &ResultSet, _: &[ResultSet]) -> Option<Findings> {
     Some(Findings {
-        rank: 3,
+        rank: 4,
         title: format!("Operating point ({}):", set.study()),
         items: point_findings(set),
     })
@@ -560,7 +566,7 @@ pub(super) fn of_point(set: &ResultSet, _: &[ResultSet]) -> Option<Findings> {
 /// The findings of a continuation.
 pub(super) fn of_continuation(set: &ResultSet, sets: &[ResultSet]) -> Option<Findings> {
     Some(Findings {
-        rank: 2,
+        rank: 3,
         title: format!("Bifurcations ({}):", set.study()),
         items: continuation_findings(set, sets),
     })
@@ -569,7 +575,7 @@ pub(super) fn of_continuation(set: &ResultSet, sets: &[ResultSet]) -> Option<Fin
 /// The findings of a transient run.
 pub(super) fn of_runup(set: &ResultSet, sets: &[ResultSet]) -> Option<Findings> {
     Some(Findings {
-        rank: 2,
+        rank: 3,
         title: format!("Transient run ({}):", set.study()),
         items: runup_findings(set, sets),
     })
@@ -578,7 +584,7 @@ pub(super) fn of_runup(set: &ResultSet, sets: &[ResultSet]) -> Option<Findings> 
 /// The findings of a map.
 pub(super) fn of_map(set: &ResultSet, _: &[ResultSet]) -> Option<Findings> {
     Some(Findings {
-        rank: 4,
+        rank: 5,
         title: format!("Stability map ({}):", set.study()),
         items: map_findings(set),
     })
