@@ -11,77 +11,10 @@ use super::render::{Block, Section};
 use super::{Findings, Part, ResultSet, DEFAULT_LOAD_LIMIT, GAP_DAMPING_FLAG};
 use crate::optimise::Status;
 use crate::results::sweep::PointRow;
-use crate::sweep::{Direction, PointClass, RegimeInterval};
+use crate::sweep::{Direction, PointClass};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
-
-/// A merged range of the swept value with what happens in it.
-struct Range {
-    from: f64,
-    to: f64,
-    from_rpm: Option<f64>,
-    to_rpm: Option<f64>,
-    from_omega: f64,
-    to_omega: f64,
-    classes: BTreeMap<String, Vec<Direction>>,
-    max_df: f64,
-}
-
-fn merge_ranges(intervals: &[&RegimeInterval], gap: f64) -> Vec<Range> {
-    let mut items: Vec<&RegimeInterval> = intervals.to_vec();
-    items.sort_by(|a, b| a.from.min(a.to).total_cmp(&b.from.min(b.to)));
-    let mut out: Vec<Range> = vec![];
-    for v in items {
-        let (lo, hi) = (v.from.min(v.to), v.from.max(v.to));
-        let (rlo, rhi) = match (v.from_rpm, v.to_rpm) {
-            (Some(x), Some(y)) => (Some(x.min(y)), Some(x.max(y))),
-            _ => (None, None),
-        };
-        let (oa, ob) = (
-            v.from_omega.unwrap_or(f64::NAN),
-            v.to_omega.unwrap_or(f64::NAN),
-        );
-        let (olo, ohi) = (oa.min(ob), oa.max(ob));
-        let class = v.class.to_string();
-        let df = v.max_dynamic_factor.unwrap_or(0.0);
-        match out.last_mut() {
-            Some(r) if lo <= r.to + gap => {
-                if hi > r.to {
-                    r.to = hi;
-                    r.to_rpm = rhi;
-                    r.to_omega = ohi;
-                }
-                r.classes.entry(class).or_default().push(v.direction);
-                r.max_df = r.max_df.max(df);
-            }
-            _ => out.push(Range {
-                from: lo,
-                to: hi,
-                from_rpm: rlo,
-                to_rpm: rhi,
-                from_omega: olo,
-                to_omega: ohi,
-                classes: BTreeMap::from([(class, vec![v.direction])]),
-                max_df: df,
-            }),
-        }
-    }
-    out
-}
-
-fn range_text(r: &Range, unit_label: &str) -> String {
-    match (r.from_rpm, r.to_rpm) {
-        (Some(a), Some(b)) => format!(
-            "{}–{} rpm (Omega {:.3}–{:.3})",
-            rpm(a),
-            rpm(b),
-            r.from_omega,
-            r.to_omega
-        ),
-        _ => format!("{}–{} {unit_label}", sig(r.from, 3), sig(r.to, 3)),
-    }
-}
 
 /// `run-up` / `run-down`.
 pub(super) fn run_name(d: Direction) -> &'static str {
@@ -90,24 +23,6 @@ pub(super) fn run_name(d: Direction) -> &'static str {
     } else {
         "run-down"
     }
-}
-
-fn class_text(classes: &BTreeMap<String, Vec<Direction>>) -> String {
-    classes
-        .iter()
-        .map(|(c, dirs)| {
-            let mut d: Vec<&str> = dirs.iter().map(|x| run_name(*x)).collect();
-            d.sort();
-            d.dedup();
-            let d = if d.len() > 1 {
-                "both directions".to_string()
-            } else {
-                d.join("")
-            };
-            format!("{c} ({d})")
-        })
-        .collect::<Vec<_>>()
-        .join(", ")
 }
 
 pub(super) fn load_limit(sets: &[ResultSet]) -> f64 {
@@ -121,7 +36,6 @@ fn sweep_findings(set: &ResultSet, limit: f64) -> Vec<String> {
         return vec![];
     };
     let label = sum.parameter_label.clone();
-    let ivs: Vec<&RegimeInterval> = sum.regime_intervals.iter().collect();
     let axis = &sum.sweep.axis;
     let n = (axis.points as f64).max(2.0);
     let step = (axis.to - axis.from).abs() / (n - 1.0);
@@ -132,46 +46,9 @@ fn sweep_findings(set: &ResultSet, limit: f64) -> Vec<String> {
     } else {
         label.clone()
     };
-    let periodic = |v: &RegimeInterval| v.class.is_periodic();
-    let mut out = vec![];
-    let bad: Vec<&RegimeInterval> = ivs.iter().copied().filter(|v| !periodic(v)).collect();
-    for r in merge_ranges(&bad, gap) {
-        out.push(format!(
-            "Avoid {}: {}, dynamic factor up to {:.2}.",
-            range_text(&r, &label),
-            class_text(&r.classes),
-            r.max_df
-        ));
-    }
-    let heavy: Vec<&RegimeInterval> = ivs
-        .iter()
-        .copied()
-        .filter(|v| periodic(v) && v.max_dynamic_factor.unwrap_or(0.0) > limit)
-        .collect();
-    for r in merge_ranges(&heavy, gap) {
-        out.push(format!(
-            "Periodic but heavily loaded at {}: {}, dynamic factor up to {:.2} (limit {:.1}).",
-            range_text(&r, &label),
-            class_text(&r.classes),
-            r.max_df,
-            limit
-        ));
-    }
-    let good: Vec<&RegimeInterval> = ivs
-        .iter()
-        .copied()
-        .filter(|v| periodic(v) && v.max_dynamic_factor.unwrap_or(f64::INFINITY) <= limit)
-        .collect();
-    for r in merge_ranges(&good, gap) {
-        if r.to - r.from >= 2.0 * step {
-            out.push(format!(
-                "Runs smoothly over {}: {}, dynamic factor at most {:.2}.",
-                range_text(&r, &label),
-                class_text(&r.classes),
-                r.max_df
-            ));
-        }
-    }
+    // One line per band of the combined verdict (run-up and run-down
+    // together), one-point bands joined to a neighbour with a note.
+    let mut out = super::verdict::finding_lines(points, limit, speed, &label);
     out.extend(kv_findings(points, gap));
     let worst = points
         .iter()

@@ -67,26 +67,135 @@ impl Verdict {
 /// A speed interval with its verdict, rpm.
 pub type Band = (f64, f64, Verdict);
 
-/// A point's speed (rpm), verdict and motion (class and period).
-type Judged = (f64, Verdict, (String, Option<usize>));
+/// One point of a sweep as judged: where it is drawn (rpm for a speed
+/// sweep with physical scales, else the swept value), its verdict, motion
+/// (class and period) and dynamic factor.
+#[derive(Debug, Clone)]
+struct Judged {
+    x: f64,
+    verdict: Verdict,
+    motion: (String, Option<usize>),
+    dynamic_factor: Option<f64>,
+}
 
-/// One direction's verdict per point in ascending speed.
-fn direction_points(points: &[PointRow], d: Direction, limit: f64) -> Vec<Judged> {
-    let mut out: Vec<_> = points
+/// One line of the findings per band of a sweep (see [`finding_bands`]):
+/// where, the verdict, the motions per direction and the largest dynamic
+/// factor. `label`: the swept quantity's label (for a sweep not drawn in
+/// rpm); `limit`: the load limit.
+pub fn finding_lines(points: &[PointRow], limit: f64, speed: bool, label: &str) -> Vec<String> {
+    let in_rpm = speed && points.iter().all(|p| p.point.rpm.is_some());
+    let per = points
+        .iter()
+        .find_map(|p| Some(p.point.rpm? / p.point.omega?))
+        .filter(|k| k.is_finite() && *k > 0.0);
+    let at = |x: f64| {
+        if in_rpm {
+            format!("{} rpm", rpm(x))
+        } else {
+            format!("{} {label}", crate::report::format::sig(x, 3))
+        }
+    };
+    finding_bands(points, limit, speed)
+        .iter()
+        .map(|b| {
+            let range = if in_rpm {
+                let omega = per
+                    .map(|k| format!(" (Omega {:.3}–{:.3})", b.from / k, b.to / k))
+                    .unwrap_or_default();
+                format!("{}–{} rpm{omega}", rpm(b.from), rpm(b.to))
+            } else {
+                format!(
+                    "{}–{} {label}",
+                    crate::report::format::sig(b.from, 3),
+                    crate::report::format::sig(b.to, 3)
+                )
+            };
+            let what = match b.verdict {
+                Verdict::Safe => "Runs smoothly".to_string(),
+                Verdict::Overloaded => format!("Periodic but heavily loaded (limit {limit:.1})"),
+                Verdict::Coexisting if speed => {
+                    "Coexisting attractors: run-up and run-down settle into different motions"
+                        .into()
+                }
+                Verdict::Coexisting => {
+                    "Coexisting attractors: the two sweep directions settle into different motions"
+                        .into()
+                }
+                Verdict::Avoid => "Avoid".into(),
+            };
+            let same = b.classes.len() == 2 && b.classes[0].1 == b.classes[1].1;
+            let motions = if same {
+                format!("{} both ways", join(&b.classes[0].1))
+            } else {
+                b.classes
+                    .iter()
+                    .map(|(d, c)| format!("{} on {d}", join(c)))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            let joined = if b.joined.is_empty() {
+                String::new()
+            } else {
+                format!(
+                    " (joined in, narrower than the grid spacing: {})",
+                    b.joined
+                        .iter()
+                        .map(|(x, v)| format!("{} at {}", v.name(), at(*x)))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            };
+            format!(
+                "{range}: {what} — {motions}; dynamic factor up to {:.2}{joined}.",
+                b.max_dynamic_factor
+            )
+        })
+        .collect()
+}
+
+fn join(set: &std::collections::BTreeSet<String>) -> String {
+    set.iter().cloned().collect::<Vec<_>>().join(" / ")
+}
+
+/// Where a sweep's points are drawn: rpm when every point of a speed sweep
+/// has one, else the swept value.
+fn x_of(points: &[PointRow], speed: bool) -> impl Fn(&PointRow) -> f64 {
+    let rpm = speed && points.iter().all(|p| p.point.rpm.is_some());
+    move |p: &PointRow| {
+        if rpm {
+            p.point.rpm.unwrap_or(p.value)
+        } else {
+            p.value
+        }
+    }
+}
+
+/// One direction's points, judged, in ascending x.
+fn judged(
+    points: &[PointRow],
+    d: Direction,
+    limit: f64,
+    x: &dyn Fn(&PointRow) -> f64,
+) -> Vec<Judged> {
+    let mut out: Vec<Judged> = points
         .iter()
         .filter(|p| p.direction == d)
-        .filter_map(|p| {
-            let x = p.point.rpm?;
+        .map(|p| {
             let periodic = p.point.class.is_periodic();
-            let v = match p.point.dynamic_factor {
+            let verdict = match p.point.dynamic_factor {
                 Some(df) if periodic && df <= limit => Verdict::Safe,
                 Some(_) if periodic => Verdict::Overloaded,
                 _ => Verdict::Avoid,
             };
-            Some((x, v, (p.point.class.to_string(), p.point.period)))
+            Judged {
+                x: x(p),
+                verdict,
+                motion: (p.point.class.to_string(), p.point.period),
+                dynamic_factor: p.point.dynamic_factor,
+            }
         })
         .collect();
-    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out.sort_by(|a, b| a.x.total_cmp(&b.x));
     out
 }
 
@@ -114,37 +223,175 @@ fn bands_of(points: &[(f64, Verdict)]) -> Vec<Band> {
     out
 }
 
-/// The run-up, run-down and both-directions rows of a speed sweep.
-pub fn sweep_rows(points: &[PointRow], limit: f64) -> Vec<(String, Vec<Band>)> {
-    let up = direction_points(points, Direction::Up, limit);
-    let down = direction_points(points, Direction::Down, limit);
-    let strip = |v: &[Judged]| -> Vec<(f64, Verdict)> { v.iter().map(|p| (p.0, p.1)).collect() };
-    let mut rows = vec![];
-    if !up.is_empty() {
-        rows.push(("run-up".to_string(), bands_of(&strip(&up))));
+/// The points of both directions paired by x, each with the combined
+/// verdict: the worse of the two where they settle into the same motion,
+/// coexisting attractors where not. One direction alone: its own points.
+fn combined(up: &[Judged], down: &[Judged]) -> Vec<(Judged, Option<Judged>)> {
+    if up.is_empty() || down.is_empty() {
+        return up.iter().chain(down).map(|j| (j.clone(), None)).collect();
     }
-    if !down.is_empty() {
-        rows.push(("run-down".to_string(), bands_of(&strip(&down))));
+    up.iter()
+        .filter_map(|u| {
+            let d = down
+                .iter()
+                .find(|d| (d.x - u.x).abs() <= 1e-9 * u.x.abs().max(1.0))?;
+            let mut both = u.clone();
+            both.verdict = if u.motion != d.motion {
+                Verdict::Coexisting
+            } else {
+                u.verdict.max(d.verdict)
+            };
+            Some((both, Some(d.clone())))
+        })
+        .collect()
+}
+
+/// The direction rows and the both-directions row of a sweep; `names`: the
+/// two directions' row labels.
+fn rows_of(up: &[Judged], down: &[Judged], names: [&str; 2]) -> Vec<(String, Vec<Band>)> {
+    let strip =
+        |v: &[Judged]| -> Vec<(f64, Verdict)> { v.iter().map(|p| (p.x, p.verdict)).collect() };
+    let mut rows = vec![];
+    for (name, pts) in names.iter().zip([up, down]) {
+        if !pts.is_empty() {
+            rows.push((name.to_string(), bands_of(&strip(pts))));
+        }
     }
     if !up.is_empty() && !down.is_empty() {
-        // The same grid both ways: pair the points by speed.
-        let both: Vec<(f64, Verdict)> = up
+        let both: Vec<(f64, Verdict)> = combined(up, down)
             .iter()
-            .filter_map(|u| {
-                let d = down
-                    .iter()
-                    .find(|d| (d.0 - u.0).abs() <= 1e-9 * u.0.abs().max(1.0))?;
-                let v = if u.2 != d.2 {
-                    Verdict::Coexisting
-                } else {
-                    u.1.max(d.1)
-                };
-                Some((u.0, v))
-            })
+            .map(|(j, _)| (j.x, j.verdict))
             .collect();
         rows.push(("both directions".to_string(), bands_of(&both)));
     }
     rows
+}
+
+/// The run-up, run-down and both-directions rows of a speed sweep.
+pub fn sweep_rows(points: &[PointRow], limit: f64) -> Vec<(String, Vec<Band>)> {
+    let x = x_of(points, true);
+    let up = judged(points, Direction::Up, limit, &x);
+    let down = judged(points, Direction::Down, limit, &x);
+    rows_of(&up, &down, ["run-up", "run-down"])
+}
+
+/// A band of the findings: consecutive grid points of one combined
+/// verdict, with one-point bands of another verdict joined in.
+#[derive(Debug, Clone)]
+pub struct FindingBand {
+    /// First and last grid point (rpm or the swept value).
+    pub from: f64,
+    /// Last grid point.
+    pub to: f64,
+    /// The combined verdict.
+    pub verdict: Verdict,
+    /// Classes seen per direction name.
+    pub classes: Vec<(String, std::collections::BTreeSet<String>)>,
+    /// Largest dynamic factor over the band, both directions.
+    pub max_dynamic_factor: f64,
+    /// Joined one-point bands: where, and their verdict.
+    pub joined: Vec<(f64, Verdict)>,
+    /// Grid points in the band.
+    pub points: usize,
+}
+
+/// The findings bands of a sweep: the combined verdict per grid point,
+/// runs of one verdict merged, and a band of a single grid point (narrower
+/// than the grid spacing) joined to the neighbour with the worse verdict,
+/// keeping that neighbour's verdict and naming the joined point.
+pub fn finding_bands(points: &[PointRow], limit: f64, speed: bool) -> Vec<FindingBand> {
+    let x = x_of(points, speed);
+    let up = judged(points, Direction::Up, limit, &x);
+    let down = judged(points, Direction::Down, limit, &x);
+    let names = if speed {
+        ["run-up", "run-down"]
+    } else {
+        ["sweep up", "sweep down"]
+    };
+    let pairs = combined(&up, &down);
+    let mut bands: Vec<FindingBand> = vec![];
+    for (j, other) in &pairs {
+        let mut classes = vec![(
+            if up.is_empty() { names[1] } else { names[0] }.to_string(),
+            std::collections::BTreeSet::from([j.motion.0.clone()]),
+        )];
+        if let Some(d) = other {
+            classes.push((
+                names[1].to_string(),
+                std::collections::BTreeSet::from([d.motion.0.clone()]),
+            ));
+        }
+        let df = j
+            .dynamic_factor
+            .into_iter()
+            .chain(other.as_ref().and_then(|d| d.dynamic_factor))
+            .fold(0.0, f64::max);
+        match bands.last_mut() {
+            Some(b) if b.verdict == j.verdict => {
+                b.to = j.x;
+                b.points += 1;
+                b.max_dynamic_factor = b.max_dynamic_factor.max(df);
+                for ((_, set), (_, new)) in b.classes.iter_mut().zip(classes) {
+                    set.extend(new);
+                }
+            }
+            _ => bands.push(FindingBand {
+                from: j.x,
+                to: j.x,
+                verdict: j.verdict,
+                classes,
+                max_dynamic_factor: df,
+                joined: vec![],
+                points: 1,
+            }),
+        }
+    }
+    join_single_points(bands)
+}
+
+/// Joins every one-point band (with neighbours) into its worse neighbour.
+fn join_single_points(mut bands: Vec<FindingBand>) -> Vec<FindingBand> {
+    loop {
+        let n = bands.len();
+        let Some(i) = (0..n).find(|&i| n > 1 && bands[i].points == 1 && bands[i].joined.is_empty())
+        else {
+            return bands;
+        };
+        let single = bands.remove(i);
+        // The neighbour: the worse of the previous and the next.
+        let target = match (i.checked_sub(1), (i < bands.len()).then_some(i)) {
+            (Some(p), Some(q)) if bands[q].verdict > bands[p].verdict => q,
+            (Some(p), _) => p,
+            (None, Some(q)) => q,
+            (None, None) => return vec![single],
+        };
+        let t = &mut bands[target];
+        t.from = t.from.min(single.from);
+        t.to = t.to.max(single.to);
+        t.max_dynamic_factor = t.max_dynamic_factor.max(single.max_dynamic_factor);
+        for ((_, set), (_, new)) in t.classes.iter_mut().zip(single.classes) {
+            set.extend(new);
+        }
+        t.joined.push((single.from, single.verdict));
+        t.points += 1;
+        // Neighbours of one verdict that now touch merge.
+        let mut merged: Vec<FindingBand> = vec![];
+        for b in bands {
+            match merged.last_mut() {
+                Some(m) if m.verdict == b.verdict => {
+                    m.to = b.to;
+                    m.points += b.points;
+                    m.max_dynamic_factor = m.max_dynamic_factor.max(b.max_dynamic_factor);
+                    for ((_, set), (_, new)) in m.classes.iter_mut().zip(b.classes) {
+                        set.extend(new);
+                    }
+                    m.joined.extend(b.joined);
+                }
+                _ => merged.push(b),
+            }
+        }
+        bands = merged;
+    }
 }
 
 /// The robust row: safe over the stable window, avoid from the first
@@ -213,7 +460,8 @@ pub(super) fn verdict(dir: &Path, sets: &[ResultSet], limit: f64) -> Vec<Block> 
     let lo = all.clone().map(|b| b.0).fold(f64::INFINITY, f64::min);
     let hi = all.map(|b| b.1).fold(f64::NEG_INFINITY, f64::max);
     if rows.is_empty() || hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
-        return vec![];
+        // No speed evidence: the charts over other quantities alone.
+        return quantity_charts(dir, sets, limit);
     }
     let anchor = sweep.or_else(|| sets.iter().find(|s| s.get::<RobustResults>().is_some()));
     let params = anchor.map(ResultSet::parameters);
@@ -272,6 +520,7 @@ pub(super) fn verdict(dir: &Path, sets: &[ResultSet], limit: f64) -> Vec<Block> 
         ));
     }
     let mut blocks = vec![Block::Verdict(verdict)];
+    blocks.extend(quantity_charts(dir, sets, limit));
     if let Some(svg) = chart(dir, &rows, robust, kv, params, (lo, hi)) {
         blocks.push(Block::Figure {
             svg,
@@ -296,22 +545,8 @@ fn chart(
         title: "Operating-speed verdict".into(),
         x_label: RPM_LABEL.into(),
         x_range: (lo, hi),
-        rows: rows
-            .iter()
-            .map(|(label, bands)| BandRow {
-                label: label.clone(),
-                bands: bands.iter().map(|b| (b.0, b.1, b.2.colour())).collect(),
-            })
-            .collect(),
-        legend: [
-            Verdict::Safe,
-            Verdict::Overloaded,
-            Verdict::Coexisting,
-            Verdict::Avoid,
-        ]
-        .iter()
-        .map(|v| (v.name().to_string(), v.colour()))
-        .collect(),
+        rows: band_rows(rows),
+        legend: legend(),
         marks: kv
             .map(|k| BandMark {
                 at: k.resonance_speed_rpm,
@@ -339,4 +574,134 @@ fn chart(
     let height = 150 + 56 * rows.len() as u32;
     write_bands(&stem, &c, (1100, height)).ok()?;
     Some(stem.with_extension("svg"))
+}
+
+/// The same band chart over each sweep of another quantity (backlash,
+/// damping, ...): rows sweep up, sweep down and both directions.
+fn quantity_charts(dir: &Path, sets: &[ResultSet], limit: f64) -> Vec<Block> {
+    let mut out = vec![];
+    for set in sets.iter().filter(|s| !s.is_speed_sweep()) {
+        let Some((sum, points)) = set.sweep() else {
+            continue;
+        };
+        let x = x_of(points, false);
+        let up = judged(points, Direction::Up, limit, &x);
+        let down = judged(points, Direction::Down, limit, &x);
+        let rows = rows_of(&up, &down, ["sweep up", "sweep down"]);
+        let (a, b) = (sum.sweep.axis.from, sum.sweep.axis.to);
+        let (lo, hi) = (a.min(b), a.max(b));
+        if rows.is_empty() || hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
+            continue;
+        }
+        let c = BandChart {
+            title: format!("Verdict over {} ({})", sum.parameter_label, set.study()),
+            x_label: sum.parameter_label.clone(),
+            x_range: (lo, hi),
+            rows: band_rows(&rows),
+            legend: legend(),
+            ..Default::default()
+        };
+        let folder = dir.join("report_points");
+        if std::fs::create_dir_all(&folder).is_err() {
+            continue;
+        }
+        let stem = folder.join(format!("verdict-{}", set.study()).replace(['/', ' '], "_"));
+        if write_bands(&stem, &c, (1100, 150 + 56 * rows.len() as u32)).is_ok() {
+            out.push(Block::Figure {
+                svg: stem.with_extension("svg"),
+                caption: format!(
+                    "Verdict over {} ({}): the same rules and colours as over speed, one row per sweep direction and both together.",
+                    sum.parameter_label,
+                    set.study()
+                ),
+            });
+        }
+    }
+    out
+}
+
+/// The chart rows of judged bands.
+fn band_rows(rows: &[(String, Vec<Band>)]) -> Vec<BandRow> {
+    rows.iter()
+        .map(|(label, bands)| BandRow {
+            label: label.clone(),
+            bands: bands.iter().map(|b| (b.0, b.1, b.2.colour())).collect(),
+        })
+        .collect()
+}
+
+/// The chart legend: every verdict, in order.
+fn legend() -> Vec<(String, (u8, u8, u8))> {
+    [
+        Verdict::Safe,
+        Verdict::Overloaded,
+        Verdict::Coexisting,
+        Verdict::Avoid,
+    ]
+    .iter()
+    .map(|v| (v.name().to_string(), v.colour()))
+    .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn band(from: f64, to: f64, verdict: Verdict, points: usize) -> FindingBand {
+        FindingBand {
+            from,
+            to,
+            verdict,
+            classes: vec![("run-up".into(), [format!("{verdict:?}")].into())],
+            max_dynamic_factor: from,
+            joined: vec![],
+            points,
+        }
+    }
+
+    #[test]
+    fn one_point_bands_join_their_worse_neighbour_with_a_note() {
+        // Between two safe bands: joined into the previous, which then
+        // meets the next and merges with it.
+        let b = join_single_points(vec![
+            band(1.0, 3.0, Verdict::Safe, 3),
+            band(4.0, 4.0, Verdict::Avoid, 1),
+            band(5.0, 8.0, Verdict::Safe, 4),
+        ]);
+        assert_eq!(b.len(), 1);
+        assert_eq!((b[0].from, b[0].to, b[0].points), (1.0, 8.0, 8));
+        assert_eq!(b[0].verdict, Verdict::Safe);
+        assert_eq!(b[0].joined, vec![(4.0, Verdict::Avoid)]);
+        assert!((b[0].max_dynamic_factor - 5.0).abs() < 1e-12);
+        // Between safe and avoid: joined into the avoid band.
+        let b = join_single_points(vec![
+            band(1.0, 3.0, Verdict::Safe, 3),
+            band(4.0, 4.0, Verdict::Overloaded, 1),
+            band(5.0, 8.0, Verdict::Avoid, 4),
+        ]);
+        assert_eq!(b.len(), 2);
+        assert_eq!((b[1].from, b[1].verdict), (4.0, Verdict::Avoid));
+        assert_eq!(b[1].joined, vec![(4.0, Verdict::Overloaded)]);
+        // A lone band stays.
+        let b = join_single_points(vec![band(2.0, 2.0, Verdict::Avoid, 1)]);
+        assert_eq!((b.len(), b[0].joined.len()), (1, 0));
+    }
+
+    #[test]
+    fn bands_cover_half_way_to_the_neighbours() {
+        let b = bands_of(&[
+            (0.0, Verdict::Safe),
+            (10.0, Verdict::Safe),
+            (20.0, Verdict::Avoid),
+            (30.0, Verdict::Safe),
+        ]);
+        assert_eq!(
+            b,
+            vec![
+                (0.0, 15.0, Verdict::Safe),
+                (15.0, 25.0, Verdict::Avoid),
+                (25.0, 30.0, Verdict::Safe)
+            ]
+        );
+    }
 }
