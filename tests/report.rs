@@ -22,6 +22,17 @@ const FAST: [&str; 4] = [
     "solver.transient_periods_max=150",
 ];
 
+/// The sections of the small run's report.
+const SECTIONS: [&str; 7] = [
+    "findings",
+    "gear-pair",
+    "regimes",
+    "maps",
+    "design",
+    "motions",
+    "reproduce",
+];
+
 fn small_run(dir: &Path) {
     let d = |n: &str| dir.join(n).to_str().unwrap().to_string();
     let speed = d("speed");
@@ -147,15 +158,7 @@ fn report_of_a_small_bundled_run() {
     let dir = tempfile::tempdir().unwrap();
     small_run(dir.path());
     let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
-    for id in [
-        "findings",
-        "gear-pair",
-        "regimes",
-        "maps",
-        "design",
-        "motions",
-        "reproduce",
-    ] {
+    for id in SECTIONS {
         assert!(
             html.contains(&format!("<section id=\"{id}\">")),
             "section {id} missing"
@@ -612,15 +615,7 @@ fn chromium_renders_every_section_figure_and_the_verdict_chart() {
     assert!(o.status.success());
     let dom = String::from_utf8_lossy(&o.stdout);
     let source = std::fs::read_to_string(&html).unwrap();
-    for id in [
-        "findings",
-        "gear-pair",
-        "regimes",
-        "maps",
-        "design",
-        "motions",
-        "reproduce",
-    ] {
+    for id in SECTIONS {
         assert!(
             dom.contains(&format!("<section id=\"{id}\">")),
             "section {id} not in the DOM"
