@@ -604,6 +604,7 @@ fn chromium_renders_every_section_figure_and_the_verdict_chart() {
         "--headless".to_string(),
         "--no-sandbox".into(),
         "--disable-gpu".into(),
+        "--disable-dev-shm-usage".into(),
         format!("--user-data-dir={}", profile.path().display()),
     ];
     let o = Command::new(&chromium)

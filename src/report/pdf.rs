@@ -146,6 +146,9 @@ fn print(chromium: &Path, html: &Path, out: &Path, profile: &Path) -> Result<(),
         .arg("--headless")
         .arg("--no-sandbox")
         .arg("--disable-gpu")
+        // Containers often give /dev/shm a few MB; the browser's shared
+        // memory then goes to /tmp instead of crashing.
+        .arg("--disable-dev-shm-usage")
         .arg("--no-first-run")
         .arg("--no-pdf-header-footer")
         .arg(format!("--user-data-dir={}", profile.display()))
