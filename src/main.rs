@@ -129,8 +129,8 @@ fn arg(a: &ArgSpec) -> Arg {
     arg = match a.kind {
         ValueKind::Flag => arg.action(ArgAction::SetTrue),
         ValueKind::Float => number(arg.value_parser(clap::value_parser!(f64))),
-        ValueKind::Int => number(arg.value_parser(clap::value_parser!(i64))),
-        ValueKind::Count => arg.value_parser(clap::value_parser!(usize)),
+        ValueKind::Int => number(arg.value_parser(app::cli::parse_int)),
+        ValueKind::Count => arg.value_parser(app::cli::parse_count),
         ValueKind::Text => arg,
         ValueKind::Choice(words) => {
             arg.value_parser(clap::builder::PossibleValuesParser::new(words))

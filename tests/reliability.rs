@@ -510,6 +510,63 @@ fn a_seed_the_study_key_cannot_hold_is_refused() {
 }
 
 #[test]
+fn whole_number_options_state_their_range_also_for_a_value_too_large_to_hold() {
+    let (t, _) = scratch();
+    // A seed past i64 (the parser's own message, with the range).
+    for cmd in [
+        vec![
+            "basins",
+            "studies/seed.toml",
+            "--seed",
+            "99999999999999999999",
+        ],
+        vec![
+            "optimise",
+            "studies/design-seed.toml",
+            "--seed",
+            "99999999999999999999",
+        ],
+    ] {
+        let o = gearchaos(t.path(), &cmd);
+        assert_eq!(o.status.code(), Some(2), "{cmd:?}");
+        let e = stderr(&o);
+        assert!(
+            e.contains("--seed") && e.contains("9223372036854775807") && e.contains("<= value <="),
+            "{cmd:?}: {e}"
+        );
+    }
+    let o = gearchaos(t.path(), &["basins", "studies/seed.toml", "--seed", "-1"]);
+    assert!(
+        stderr(&o).contains("0 <= seed <= 9223372036854775807"),
+        "{}",
+        stderr(&o)
+    );
+    // A CPU count no node has, and none at all.
+    for c in ["0", "5000"] {
+        let o = gearchaos(
+            t.path(),
+            &[
+                "slurm",
+                "studies/seed-speed.toml",
+                "--shards",
+                "2",
+                "--cpus-per-task",
+                c,
+                "--out",
+                "run",
+            ],
+        );
+        assert_eq!(o.status.code(), Some(2), "--cpus-per-task {c}");
+        let e = stderr(&o);
+        assert!(
+            e.contains("--cpus-per-task") && e.contains("1 <= value <= 4096"),
+            "{e}"
+        );
+        assert!(!t.path().join("run").exists());
+    }
+}
+
+#[test]
 fn the_report_finds_results_two_levels_deep() {
     let (t, _) = scratch();
     let mut a = vec!["simulate", "studies/seed.toml", "--out", "top/a/b"];

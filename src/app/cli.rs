@@ -323,6 +323,29 @@ pub struct BytesError {
     pub text: String,
 }
 
+/// A whole number of [`ValueKind::Int`] (a front end's parser): the error
+/// states the range a value must lie in, also for one too large to hold.
+pub fn parse_int(s: &str) -> Result<i64, String> {
+    s.trim().parse().map_err(|_| {
+        format!(
+            "`{s}` is not accepted; accepted: a whole number {} <= value <= {}",
+            i64::MIN,
+            i64::MAX
+        )
+    })
+}
+
+/// A count of [`ValueKind::Count`] (a front end's parser), with the range
+/// in its error.
+pub fn parse_count(s: &str) -> Result<usize, String> {
+    s.trim().parse().map_err(|_| {
+        format!(
+            "`{s}` is not accepted; accepted: a whole number 0 <= value <= {}",
+            usize::MAX
+        )
+    })
+}
+
 /// `4G`, `500M`, `64k` or a plain number of bytes (a front end's parser of
 /// [`ValueKind::Bytes`]).
 pub fn parse_bytes(s: &str) -> Result<f64, BytesError> {
@@ -593,14 +616,8 @@ fn parse_value(a: &ArgSpec, text: &str) -> Result<Value, String> {
     Ok(match a.kind {
         ValueKind::Flag => Value::Flag,
         ValueKind::Float => Value::Float(text.parse().map_err(|_| number())?),
-        ValueKind::Int => Value::Int(
-            text.parse()
-                .map_err(|_| "accepted: a whole number".to_string())?,
-        ),
-        ValueKind::Count => Value::Count(
-            text.parse()
-                .map_err(|_| "accepted: a whole number >= 0".to_string())?,
-        ),
+        ValueKind::Int => Value::Int(parse_int(text)?),
+        ValueKind::Count => Value::Count(parse_count(text)?),
         ValueKind::Text => Value::Text(text.to_string()),
         ValueKind::Choice(words) => {
             if !words.contains(&text) {

@@ -16,6 +16,11 @@ use crate::results::OutputError;
 use crate::study::StudyError;
 use std::path::{Path, PathBuf};
 
+/// Most CPUs one task may ask for: more than any node has today (a task
+/// runs on one node), so a larger value is a typo, refused before a job
+/// waits in the queue for a node that cannot exist.
+pub const MAX_CPUS_PER_TASK: usize = 4096;
+
 /// What to write.
 pub struct Plan {
     /// The sharded command: `map`, `sweep`, `basins` or `certify`.
@@ -201,8 +206,15 @@ fn check_plan(p: &Plan) -> Result<(), Error> {
         )
         .into());
     }
-    if p.cpus_per_task == 0 {
-        return Err(option_error("--cpus-per-task", "accepted: whole number >= 1".into()).into());
+    if !(1..=MAX_CPUS_PER_TASK).contains(&p.cpus_per_task) {
+        return Err(option_error(
+            "--cpus-per-task",
+            format!(
+                "{} is out of range; accepted: whole number 1 <= value <= {MAX_CPUS_PER_TASK}",
+                p.cpus_per_task
+            ),
+        )
+        .into());
     }
     if let Some(part) = &p.partition {
         check_partition(part)?;

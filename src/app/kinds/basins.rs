@@ -55,7 +55,10 @@ fn command() -> CommandSpec {
             "starts",
             "Seeded random starts in the box around the equilibrium (default 32).",
         ),
-        ArgSpec::int("seed", "Seed of the random starts (default 1)."),
+        ArgSpec::int(
+            "seed",
+            "Seed of the random starts, 0 <= seed <= 9223372036854775807 (default 1).",
+        ),
         ArgSpec::flag(
             "no-neighbours",
             "Skip the continuation starts from the neighbouring speeds.",
@@ -130,7 +133,7 @@ fn task_of(study: &Study, args: &Args) -> Result<BasinTask, StudyError> {
         if s < 0 {
             return Err(option_error(
                 "--seed",
-                format!("{s}; accepted: a whole number >= 0"),
+                format!("{s}; accepted: a whole number 0 <= seed <= {}", i64::MAX),
             ));
         }
         spec.seed = s as u64;
