@@ -409,6 +409,9 @@ fn journaled_units<A: Analysis>(
 ) -> Result<Journaled<A::Unit>, Error> {
     let (j, mut done) = Journal::<A::Unit>::open(journal, &a.fingerprint(), resume)?;
     progress.journal(Some(j.path()));
+    if let Some(n) = j.set_aside_note() {
+        progress.note(&n);
+    }
     let wanted: std::collections::HashSet<usize> = units.iter().copied().collect();
     done.retain(|r, _| wanted.contains(r));
     let todo: Vec<usize> = units

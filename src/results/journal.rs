@@ -72,6 +72,9 @@ pub struct JournalError {
 pub struct Journal<T> {
     path: PathBuf,
     fingerprint: String,
+    /// Lines of another run (another fingerprint) found when resuming and
+    /// not taken.
+    set_aside: usize,
     file: Mutex<std::fs::File>,
     broken: AtomicBool,
     unit: std::marker::PhantomData<fn() -> T>,
@@ -141,6 +144,7 @@ impl<T: Serialize + serde::de::DeserializeOwned + Clone> Journal<T> {
             foreign: true,
         };
         let mut done = BTreeMap::new();
+        let mut set_aside = 0;
         if let Ok(meta) = std::fs::symlink_metadata(path) {
             if !meta.file_type().is_file() {
                 return Err(foreign(
@@ -179,9 +183,12 @@ impl<T: Serialize + serde::de::DeserializeOwned + Clone> Journal<T> {
                     let Ok(line) = serde_json::from_str::<ReadLine>(l) else {
                         continue;
                     };
-                    if line.fingerprint != fingerprint
-                        || line.digest.as_deref()
-                            != Some(&value_digest(&serde_json::json!([line.row, line.cells])))
+                    if line.fingerprint != fingerprint {
+                        set_aside += 1;
+                        continue;
+                    }
+                    if line.digest.as_deref()
+                        != Some(&value_digest(&serde_json::json!([line.row, line.cells])))
                     {
                         continue;
                     }
@@ -215,6 +222,7 @@ impl<T: Serialize + serde::de::DeserializeOwned + Clone> Journal<T> {
             Journal {
                 path: path.to_path_buf(),
                 fingerprint: fingerprint.to_string(),
+                set_aside,
                 file: Mutex::new(file),
                 broken: AtomicBool::new(false),
                 unit: std::marker::PhantomData,
@@ -256,8 +264,54 @@ impl<T: Serialize + serde::de::DeserializeOwned + Clone> Journal<T> {
         let _ = std::fs::remove_file(&self.path);
     }
 
+    /// How many finished units of another run (another study, settings or
+    /// tool version) the journal held when resumed: not taken, they run
+    /// again. A caller says so rather than restart silently.
+    pub fn set_aside(&self) -> usize {
+        self.set_aside
+    }
+
+    /// The note a resumed run gives when [`Journal::set_aside`] is not 0.
+    pub fn set_aside_note(&self) -> Option<String> {
+        (self.set_aside > 0).then(|| {
+            format!(
+                "--resume: the journal {} holds {} finished unit(s) of another run (another study, settings or tool version); they are not taken, and this run starts from its own units",
+                self.path.display(),
+                self.set_aside
+            )
+        })
+    }
+
     /// Where the journal is.
     pub fn path(&self) -> &Path {
         &self.path
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_resumed_journal_counts_the_units_of_another_run_it_sets_aside() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(".run.journal");
+        let (j, done) = Journal::<Vec<f64>>::open(&path, "study-a", false).unwrap();
+        assert!(done.is_empty());
+        j.append(0, &[1.0, 2.0]).unwrap();
+        j.append(1, &[3.0]).unwrap();
+        drop(j);
+        // The same run resumes both units and sets nothing aside.
+        let (j, done) = Journal::<Vec<f64>>::open(&path, "study-a", true).unwrap();
+        assert_eq!(
+            (done.len(), j.set_aside(), j.set_aside_note()),
+            (2, 0, None)
+        );
+        drop(j);
+        // Another run takes none of them and says so.
+        let (j, done) = Journal::<Vec<f64>>::open(&path, "study-b", true).unwrap();
+        assert_eq!((done.len(), j.set_aside()), (0, 2));
+        let note = j.set_aside_note().unwrap();
+        assert!(note.contains("2 finished unit(s) of another run"), "{note}");
     }
 }

@@ -268,6 +268,9 @@ where
     let path = journal_path(ctx.out);
     let (j, done) = Journal::<(Vec<f64>, f64, D)>::open(&path, fp, ctx.resume)?;
     ctx.progress.journal(Some(&path));
+    if let Some(n) = j.set_aside_note() {
+        ctx.progress.note(&n);
+    }
     let n = done.len();
     let known = done
         .into_values()
