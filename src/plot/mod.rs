@@ -454,15 +454,15 @@ fn encode_png(rgb: &[u8], (w, h): (u32, u32), path: &Path) -> Result<(), String>
         }
         indexed.push(k as u8);
     }
-    let data = if indexed.len() * 3 == rgb.len() {
+    let data: std::borrow::Cow<[u8]> = if indexed.len() * 3 == rgb.len() {
         enc.set_color(png::ColorType::Indexed);
         enc.set_palette(palette.concat());
         enc.set_filter(png::FilterType::NoFilter);
-        indexed
+        indexed.into()
     } else {
         enc.set_color(png::ColorType::Rgb);
         enc.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
-        rgb.to_vec()
+        rgb.into()
     };
     let mut writer = enc.write_header().map_err(|e| e.to_string())?;
     writer.write_image_data(&data).map_err(|e| e.to_string())?;
