@@ -26,7 +26,16 @@ pub fn interrupt() -> MutexGuard<'static, ()> {
     SWAP.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// Whether [`interrupt`] was called.
+/// Ends the interrupted state of a front end that lives on after an
+/// interrupt (a notebook: the CLI exits instead), once the interrupted run
+/// has returned and its staging folders are removed; result writes work
+/// again from here.
+pub fn clear_interrupt() {
+    let _g = SWAP.lock().unwrap_or_else(|e| e.into_inner());
+    INTERRUPTED.store(false, Ordering::SeqCst);
+}
+
+/// Whether [`interrupt`] was called (and not cleared).
 pub fn interrupted() -> bool {
     INTERRUPTED.load(Ordering::SeqCst)
 }

@@ -363,6 +363,48 @@ pub fn parse_bytes(s: &str) -> Result<f64, BytesError> {
     }
 }
 
+/// What a front end without a parser of its own (a notebook) does after
+/// setting the values given: the rules a command-line parser enforces —
+/// required arguments, options that exclude or need another — then the
+/// declared defaults of the options not given. The error names the option
+/// as the command line does (`--id`, or the positional's `<NAME>`).
+pub fn complete(spec: &CommandSpec, args: Args) -> Result<Args, String> {
+    check_and_default(spec, args, true)
+}
+
+/// [`complete`], of the positional arguments too or not.
+fn check_and_default(
+    spec: &CommandSpec,
+    mut args: Args,
+    positionals: bool,
+) -> Result<Args, String> {
+    for a in spec.args.iter().filter(|a| positionals || !a.positional) {
+        if args.get(a.id).is_none() {
+            if a.required {
+                let name = match a.positional {
+                    true => format!("<{}>", a.id.to_uppercase()),
+                    false => format!("--{}", a.id),
+                };
+                return Err(format!("`{name}` is required"));
+            }
+            continue;
+        }
+        if let Some(c) = a.conflicts_with.filter(|c| args.get(c).is_some()) {
+            return Err(format!("`--{}` cannot be given with `--{c}`", a.id));
+        }
+        if let Some(r) = a.requires.filter(|r| args.get(r).is_none()) {
+            return Err(format!("`--{}` needs `--{r}`", a.id));
+        }
+    }
+    for a in &spec.args {
+        if let (None, Some(d)) = (args.get(a.id), a.default) {
+            let v = parse_value(a.kind, d).map_err(|m| format!("default of `--{}`: {m}", a.id))?;
+            args.set(a.id, v);
+        }
+    }
+    Ok(args)
+}
+
 /// An override set by option `--option`.
 pub fn opt_override(key: &str, value: toml::Value, option: &str) -> Override {
     Override::new(key, value, &format!("option `{option}`"))
@@ -580,40 +622,23 @@ pub fn parse_words(
                 a.id
             )));
         }
-        let v = parse_value(a, value).map_err(|m| bad(format!("`--{} {value}`: {m}", a.id)))?;
+        let v =
+            parse_value(a.kind, value).map_err(|m| bad(format!("`--{} {value}`: {m}", a.id)))?;
         match (args.0.get_mut(a.id), v) {
             (Some(Value::Texts(old)), Value::Texts(new)) => old.extend(new),
             (_, v) => args.set(a.id, v),
         }
         given.push(a.id);
     }
-    for a in &spec.args {
-        if a.positional || args.get(a.id).is_some() {
-            continue;
-        }
-        if a.required {
-            return Err(bad(format!("`--{}` is required", a.id)));
-        }
-        if let Some(d) = a.default {
-            let v = parse_value(a, d).map_err(|m| bad(format!("default of `--{}`: {m}", a.id)))?;
-            args.set(a.id, v);
-        }
-    }
-    for a in spec.args.iter().filter(|a| given.contains(&a.id)) {
-        if let Some(c) = a.conflicts_with.filter(|c| given.contains(c)) {
-            return Err(bad(format!("`--{}` cannot be given with `--{c}`", a.id)));
-        }
-        if let Some(r) = a.requires.filter(|r| !given.contains(r)) {
-            return Err(bad(format!("`--{}` needs `--{r}`", a.id)));
-        }
-    }
-    Ok(args)
+    check_and_default(spec, args, false).map_err(bad)
 }
 
-/// The value `text` of option `a`, of its type.
-fn parse_value(a: &ArgSpec, text: &str) -> Result<Value, String> {
+/// `text` as a value of `kind` (the command line's words, the declared
+/// defaults, a front end without a parser of its own); the error states
+/// what is accepted.
+pub fn parse_value(kind: ValueKind, text: &str) -> Result<Value, String> {
     let number = || "accepted: a number, e.g. 0.5".to_string();
-    Ok(match a.kind {
+    Ok(match kind {
         ValueKind::Flag => Value::Flag,
         ValueKind::Float => Value::Float(text.parse().map_err(|_| number())?),
         ValueKind::Int => Value::Int(parse_int(text)?),
@@ -636,4 +661,60 @@ fn parse_value(a: &ArgSpec, text: &str) -> Result<Value, String> {
         ValueKind::Paths => Value::Paths(vec![PathBuf::from(text)]),
         ValueKind::Bytes => Value::Bytes(parse_bytes(text).map_err(|e| e.to_string())?),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec() -> CommandSpec {
+        CommandSpec {
+            name: "demo",
+            about: "",
+            args: vec![
+                ArgSpec::positional("study", ValueKind::Path, "Study file (TOML)."),
+                ArgSpec::new("time", ValueKind::Text, "Time.").default("01:00:00"),
+                ArgSpec::new("n", ValueKind::Count, "N.").default("1"),
+                ArgSpec::flag("a", "A.").conflicts_with("b"),
+                ArgSpec::flag("b", "B."),
+                ArgSpec::flag("c", "C.").requires("b"),
+            ],
+        }
+    }
+
+    #[test]
+    fn completing_applies_defaults_and_the_parser_rules() {
+        let given = Args::new().with("study", Value::Path("s.toml".into()));
+        let full = complete(&spec(), given.clone()).unwrap();
+        assert_eq!(full.text("time"), Some("01:00:00"));
+        assert_eq!(full.count("n"), Some(1));
+        let set = complete(&spec(), given.clone().with("n", Value::Count(7))).unwrap();
+        assert_eq!(set.count("n"), Some(7));
+        let e = complete(&spec(), Args::new()).unwrap_err();
+        assert!(e.contains("<STUDY>"), "{e}");
+        let both = given.clone().with("a", Value::Flag).with("b", Value::Flag);
+        assert_eq!(
+            complete(&spec(), both).unwrap_err(),
+            "`--a` cannot be given with `--b`"
+        );
+        let alone = given.with("c", Value::Flag);
+        assert_eq!(complete(&spec(), alone).unwrap_err(), "`--c` needs `--b`");
+    }
+
+    #[test]
+    fn values_parse_as_their_kind_with_the_accepted_range_in_errors() {
+        assert_eq!(
+            parse_value(ValueKind::Floats, "0.1,2").unwrap(),
+            Value::Floats(vec![0.1, 2.0])
+        );
+        assert_eq!(
+            parse_value(ValueKind::Bytes, "2k").unwrap(),
+            Value::Bytes(2e3)
+        );
+        let e = parse_value(ValueKind::Choice(&["up", "down"]), "left").unwrap_err();
+        assert_eq!(e, "accepted: one of up, down");
+        let e = parse_value(ValueKind::Count, "-1").unwrap_err();
+        assert!(e.contains("0 <= value"), "{e}");
+        assert!(parse_value(ValueKind::Float, "x").is_err());
+    }
 }

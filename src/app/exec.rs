@@ -80,9 +80,12 @@ impl<'a, U> OnUnit<'a, U> {
     }
 
     /// Whether the computation must stop (units not yet started are
-    /// skipped, the records returned are discarded).
+    /// skipped, the records returned are discarded): a unit could not be
+    /// taken, or the front end was interrupted
+    /// ([`interrupt`](crate::progress::interrupt)), so that a front end
+    /// that lives on (a notebook) gets control back at the next unit.
     pub fn stopped(&self) -> bool {
-        self.stop.load(Ordering::SeqCst)
+        self.stop.load(Ordering::SeqCst) || crate::progress::interrupted()
     }
 
     /// Why it stopped, and how many units were taken before.

@@ -46,6 +46,6 @@ pub use staging::{check_out, default_out, folder_name, staged, study_inputs};
 pub use crate::progress::Progress;
 /// The interrupt state a front end's signal handler sets (and waits for a
 /// result set being moved into place), and reads.
-pub use crate::progress::{interrupt, interrupted};
+pub use crate::progress::{clear_interrupt, interrupt, interrupted};
 /// Control characters of user text escaped, for one-line messages.
 pub use crate::study::error::escape_controls;

@@ -184,7 +184,7 @@ impl Document {
     /// Applies an override: creates tables on the way, replaces the key's
     /// alternative (setting the rpm drops Omega), keeps a float key a float
     /// when given an integer (but never turns a float into an integer), and
-    /// refuses to set a list.
+    /// replaces a list only with a list.
     pub fn apply(&mut self, o: &Override) -> Result<(), StudyError> {
         let key = o.key.as_str();
         let bad = |m: String| StudyError {
@@ -228,9 +228,10 @@ impl Document {
         // refused exactly as in a file.
         let value = match (t.get(leaf), o.value.clone()) {
             (Some(toml::Value::Float(_)), toml::Value::Integer(i)) => toml::Value::Float(i as f64),
+            (Some(toml::Value::Array(_)), v @ toml::Value::Array(_)) => v,
             (Some(toml::Value::Array(_)), _) => {
                 return Err(bad(
-                    "the key is a list; lists cannot be set with an override".into(),
+                    "the key is a list; give a list in brackets, e.g. KEY=[0.3, 0.5]".into(),
                 ))
             }
             (_, v) => v,
@@ -587,5 +588,20 @@ mod tests {
             strip_indices("optimise.variable[2].key"),
             "optimise.variable.key"
         );
+    }
+
+    #[test]
+    fn a_list_is_replaced_by_a_list_and_only_by_one() {
+        let src = "[continuation]\nstarts = [0.1, 0.2]\n";
+        let mut d = Document::from_source(src, "a.toml").unwrap();
+        d.apply(&Override::parse("continuation.starts=[0.45, 0.5]").unwrap())
+            .unwrap();
+        let got = d.lookup("continuation.starts").unwrap().as_array().unwrap();
+        let got: Vec<f64> = got.iter().filter_map(toml::Value::as_float).collect();
+        assert_eq!(got, [0.45, 0.5]);
+        let e = d
+            .apply(&Override::parse("continuation.starts=0.45").unwrap())
+            .unwrap_err();
+        assert!(e.to_string().contains("give a list in brackets"), "{e}");
     }
 }

@@ -253,6 +253,11 @@ pub fn continue_gear(
     let mut branches: Vec<GearBranch> = vec![];
     let mut notes = vec![];
     for &p0 in &starts {
+        // A front end that lives on after an interrupt gets control back
+        // between branches (its results are refused anyway).
+        if crate::progress::interrupted() {
+            break;
+        }
         let x0 = match settled(&family, p0, spec.settle_periods) {
             Ok(x) => x,
             Err(e) => {
@@ -289,6 +294,9 @@ pub fn continue_gear(
     // Period doublings, breadth first, to the set depth.
     let mut frontier: Vec<usize> = (0..branches.len()).collect();
     for _ in 0..spec.doubling_depth {
+        if crate::progress::interrupted() {
+            break;
+        }
         let mut next = vec![];
         for id in frontier {
             let pds: Vec<Bifurcation<10>> = branches[id]
