@@ -41,6 +41,7 @@
 pub mod analysis;
 pub mod app;
 pub mod basins;
+pub mod calibrate;
 pub mod classify;
 pub mod continuation;
 pub mod files;

@@ -27,6 +27,7 @@ const RANKS: &[(&str, u32)] = &[
     ("sweep", 8),
     ("optimise", 9),
     ("results", 10),
+    ("calibrate", 10),
     ("params", 10),
     ("report", 11),
     ("app", 12),

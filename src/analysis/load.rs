@@ -82,6 +82,13 @@ pub struct LoadStats {
     pub back_impacts_per_period: f64,
     /// Impact regime.
     pub impact_regime: ImpactRegime,
+    /// RMS of the dynamic transmission error's fluctuation about its mean,
+    /// in units of b: the relative displacement along the line of action
+    /// (`Delta` plus the static transmission error). What calibration
+    /// compares with a measured RMS DTE; not written to result files (None
+    /// when read back from one).
+    #[serde(skip)]
+    pub rms_dte: Option<f64>,
     /// Smallest `|Delta| - 1` of a motion without impact: the distance to
     /// grazing (None when the mesh opens).
     pub grazing_margin: Option<f64>,
@@ -103,6 +110,11 @@ pub(super) struct LoadAccumulator {
     back_impacts: u64,
     min_margin: f64,
     last: Option<Contact>,
+    /// Time integrals of the transmission error q and of q^2, q taken
+    /// about the first value (no cancellation when its mean is large).
+    q_ref: Option<f64>,
+    q_dt: f64,
+    q2_dt: f64,
 }
 
 impl LoadAccumulator {
@@ -163,6 +175,10 @@ impl LoadAccumulator {
             }
         }
         self.min_margin = self.min_margin.min(m);
+        let q = db + st.f_end.e;
+        let q0 = *self.q_ref.get_or_insert(q);
+        self.q_dt += (q - q0) * h;
+        self.q2_dt += (q - q0) * (q - q0) * h;
     }
 
     /// The statistics of the steps added, over `periods` mesh periods.
@@ -191,6 +207,8 @@ impl LoadAccumulator {
             drive_impacts_per_period: per(self.drive_impacts),
             back_impacts_per_period: per(self.back_impacts),
             impact_regime,
+            rms_dte: (self.time > 0.0)
+                .then(|| (frac(self.q2_dt) - frac(self.q_dt).powi(2)).max(0.0).sqrt()),
             grazing_margin: (impact_regime == ImpactRegime::NoImpact
                 && self.min_margin.is_finite())
             .then_some(self.min_margin),

@@ -91,6 +91,30 @@ fn scaled(count: usize, values: &[f64], each: impl Fn(f64) -> Estimate) -> Estim
     }
 }
 
+/// A calibration: every evaluation of the budget, the study's own values
+/// and the sensitivity steps, each the regime table's samples and the
+/// steady points; the history of every evaluation held.
+pub fn calibrate(case: &Case, spec: &crate::calibrate::CalibrateSpec) -> Estimate {
+    let n = spec.samples_per_interval;
+    let mut one = Estimate::default();
+    let mut speeds: Vec<f64> = spec.points.iter().map(|p| p.omega).collect();
+    for r in &spec.regimes {
+        speeds.extend(
+            (0..n)
+                .map(|j| r.from_omega + (j as f64 + 0.5) / n as f64 * (r.to_omega - r.from_omega)),
+        );
+    }
+    for w in speeds {
+        one.add(sweep_point(case, Knob::Omega, w));
+    }
+    let runs = (spec.search.budget + 1 + 2 * spec.unknowns.len()) as f64;
+    let record = 400.0 + 120.0 * (spec.regimes.len() * n + spec.points.len()) as f64;
+    Estimate {
+        memory_bytes: one.memory_bytes + runs * record,
+        steps: runs * one.steps,
+    }
+}
+
 /// A sweep.
 pub fn sweep(case: &Case, spec: &SweepSpec) -> Estimate {
     let mut e = Estimate::default();

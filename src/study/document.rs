@@ -262,6 +262,18 @@ impl Document {
     /// Where the value of `key` came from: the key itself, else its nearest
     /// enclosing section, else the top file (list indices are ignored).
     pub fn origin_of(&self, key: &str) -> Origin {
+        // An entry of an array of tables (`optimise.variable[2].key`) is
+        // located at its own line; other keys through their unindexed path.
+        let mut k = key.to_string();
+        while k.contains('[') {
+            if let Some(o) = self.origins.get(&k) {
+                return o.clone();
+            }
+            match k.rsplit_once('.') {
+                Some((parent, _)) => k = parent.to_string(),
+                None => break,
+            }
+        }
         let mut k: String = strip_indices(key);
         loop {
             if let Some(o) = self.origins.get(&k) {
@@ -465,10 +477,68 @@ fn record_origins(
                 line: line_of(source, &path),
             },
         );
-        if let toml::Value::Table(sub) = v {
-            record_origins(sub, &path, file, source, out);
+        match v {
+            toml::Value::Table(sub) => record_origins(sub, &path, file, source, out),
+            toml::Value::Array(items) => {
+                for (i, item) in items.iter().enumerate() {
+                    let toml::Value::Table(sub) = item else {
+                        continue;
+                    };
+                    let header = nth_header(source, &path, i);
+                    let entry = format!("{path}[{i}]");
+                    for leaf in sub.keys() {
+                        out.insert(
+                            format!("{entry}.{leaf}"),
+                            Origin::File {
+                                path: file.to_string(),
+                                line: header.and_then(|h| leaf_after(source, h, leaf)),
+                            },
+                        );
+                    }
+                    out.insert(
+                        entry,
+                        Origin::File {
+                            path: file.to_string(),
+                            line: header,
+                        },
+                    );
+                }
+            }
+            _ => {}
         }
     }
+}
+
+/// The 1-based line of the `n`-th (0-based) `[[path]]` header of `source`.
+fn nth_header(source: &str, path: &str, n: usize) -> Option<usize> {
+    source
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| {
+            l.trim()
+                .strip_prefix("[[")
+                .and_then(|h| h.split_once("]]"))
+                .is_some_and(|(h, _)| h.trim() == path)
+        })
+        .nth(n)
+        .map(|(i, _)| i + 1)
+}
+
+/// The 1-based line of key `leaf` in the table whose header is on line
+/// `header` (before the next header).
+fn leaf_after(source: &str, header: usize, leaf: &str) -> Option<usize> {
+    for (i, line) in source.lines().enumerate().skip(header) {
+        let t = line.trim();
+        if t.starts_with('[') {
+            return None;
+        }
+        if let Some(rest) = t.strip_prefix(leaf) {
+            if rest.trim_start().starts_with('=') {
+                return Some(i + 1);
+            }
+        }
+    }
+    None
 }
 
 /// `over` merged onto `base`; a key given at this level replaces its
@@ -603,5 +673,20 @@ mod tests {
             .apply(&Override::parse("continuation.starts=0.45").unwrap())
             .unwrap_err();
         assert!(e.to_string().contains("give a list in brackets"), "{e}");
+    }
+
+    #[test]
+    fn entries_of_arrays_of_tables_are_located_at_their_own_lines() {
+        let src = "[[v]]\nkey = \"a\"\n\n[[v]]\nmin = 1\nkey = \"b\"\n";
+        let d = Document::from_source(src, "a.toml").unwrap();
+        let line = |k: &str| match d.origin_of(k) {
+            Origin::File { line, .. } => line,
+            o => panic!("{o:?}"),
+        };
+        assert_eq!(line("v[0].key"), Some(2));
+        assert_eq!(line("v[1].key"), Some(6));
+        assert_eq!(line("v[1]"), Some(4));
+        assert_eq!(line("v[1].max"), Some(4));
+        assert_eq!(line("v.key"), Some(1));
     }
 }

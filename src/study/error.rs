@@ -67,6 +67,13 @@ impl fmt::Display for Location {
                 }
                 Ok(())
             }
+            (
+                Origin::File {
+                    path,
+                    line: Some(l),
+                },
+                None,
+            ) => write!(f, "{path}: line {l}"),
             (Origin::File { path, .. }, None) => f.write_str(path),
             (Origin::Override { label }, Some(k)) => write!(f, "{label} (key `{k}`)"),
             (Origin::Override { label }, None) => f.write_str(label),

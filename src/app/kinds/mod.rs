@@ -10,6 +10,7 @@
 //! one line in [`KINDS`].
 
 mod basins;
+mod calibrate;
 mod certify;
 mod continuation;
 pub mod frf;
@@ -72,6 +73,7 @@ pub static KINDS: &[&Kind] = &[
     &basins::KIND,
     &certify::KIND,
     &frf::KIND,
+    &calibrate::KIND,
 ];
 
 /// The report parts of every kind, in the registry's order.

@@ -253,7 +253,7 @@ fn estimate(study: &Study, spec: &OptimiseSpec) -> Estimate {
 /// known), or without a checkpoint where the run keeps no journal. The
 /// journal goes once the results are in place. Returns what `f` returned,
 /// the evaluations taken from the journal and those computed.
-fn with_search_journal<D, R>(
+pub(super) fn with_search_journal<D, R>(
     ctx: &Ctx<'_>,
     fp: &str,
     f: impl FnOnce(Option<&Checkpoint<'_, D>>) -> Result<R, Error>,

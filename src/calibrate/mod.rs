@@ -1,0 +1,423 @@
+//! # Calibration: the parameters nobody stated, fitted to what was observed
+//!
+//! Owns the inverse problem: given unknown study keys with bounds and
+//! observations of a rig ([`spec`]), the score of a parameter set, its
+//! search with the optimiser's swarm and Nelder–Mead
+//! ([`crate::optimise::search`]: seeded, deterministic, independent of the
+//! thread count), and what the fit pins down.
+//!
+//! ## The score (lower is better)
+//! `S = w_r R + w_p P + w_prior Q` with
+//! * `R` — the regime table's disagreement: the share of the observed speed
+//!   range (each interval weighted by its length in Omega) whose class the
+//!   model does not reproduce. Each interval is sampled at
+//!   `samples_per_interval` centred speeds; the samples of one direction
+//!   run as one continued sweep (each speed starts from the previous one's
+//!   state, as on a rig's run-up or run-down).
+//! * `P` — the steady points' mean squared log ratio `ln(model / observed)`
+//!   over every observed amplitude (dynamic factor, RMS dynamic
+//!   transmission error), each point simulated from the static
+//!   equilibrium.
+//! * `Q` — the priors' penalty `sum ((x - prior) / scale)^2`.
+//!
+//! A parameter set whose simulation fails scores [`FAILED`]. The search
+//! minimises `ln(S + 1e-12)` ([`LOG_FLOOR`]), whose minimiser is `S`'s.
+//!
+//! ## What the fit pins down
+//! At the optimum every unknown is stepped by ±10 % of its value (of its
+//! range where the value is 0), within its bounds, and the score
+//! recomputed: an unknown whose steps change the score by no more than
+//! `1e-6 + 1e-3 S` is flagged as not identified by the observations (the
+//! score is flat in it) — its fitted value is then the search's accident,
+//! not a recovery.
+
+pub mod spec;
+
+pub use spec::{CalibrateSpec, Observed, Regime, SteadyPoint, Unknown, Way, Weights};
+
+use crate::analysis::{analyse, InitialState};
+use crate::optimise::search::{search_with, Checkpoint, Objective, SearchError, SearchResult};
+use crate::study::{Case, Knob};
+use crate::sweep::{run_path, GearSweep, Start};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// The score of a parameter set whose simulation failed.
+pub const FAILED: f64 = 1e3;
+
+/// The search minimises `ln(S + LOG_FLOOR)`: the same minimiser, and
+/// Nelder–Mead's stopping test (on the spread of its simplex's values)
+/// works on relative changes of a score that approaches zero.
+pub const LOG_FLOOR: f64 = 1e-12;
+
+/// Relative step of the sensitivity check.
+pub const STEP: f64 = 0.1;
+
+/// The fit of one regime interval.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RegimeFit {
+    /// Lower end, Omega.
+    pub from_omega: f64,
+    /// Upper end, Omega.
+    pub to_omega: f64,
+    /// `up` or `down`.
+    pub direction: String,
+    /// The observed class.
+    pub observed: String,
+    /// The model's class at each sample (ascending speed).
+    pub model: Vec<String>,
+    /// Share of the samples that agree.
+    pub agreement: f64,
+}
+
+/// Observed and model value of one amplitude, and `ln(model / observed)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Residual {
+    /// Observed.
+    pub observed: f64,
+    /// The model's.
+    pub model: f64,
+    /// `ln(model / observed)`.
+    pub log_ratio: f64,
+}
+
+impl Residual {
+    fn of(observed: f64, model: f64) -> Residual {
+        Residual {
+            observed,
+            model,
+            log_ratio: (model.max(1e-300) / observed).ln(),
+        }
+    }
+}
+
+/// The fit of one steady point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PointFit {
+    /// Omega of the point.
+    pub omega: f64,
+    /// The model's motion class there.
+    pub class: String,
+    /// Dynamic factor, if observed.
+    pub dynamic_factor: Option<Residual>,
+    /// RMS dynamic transmission error, um, if observed.
+    pub rms_dte_um: Option<Residual>,
+    /// RMS dynamic transmission error in units of b, if observed.
+    pub rms_dte: Option<Residual>,
+}
+
+/// A parameter set and its score.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Scored {
+    /// The unknowns' values, in their keys' units.
+    pub values: Vec<f64>,
+    /// The score `S`.
+    pub score: f64,
+    /// `R`: the regime table's disagreement (None without a table).
+    pub regimes: Option<f64>,
+    /// `P`: the points' mean squared log ratio (None without points).
+    pub points: Option<f64>,
+    /// `Q`: the priors' penalty.
+    pub prior: f64,
+    /// Why the simulation failed, if it did.
+    pub failure: Option<String>,
+    /// Per regime interval.
+    pub regime_fit: Vec<RegimeFit>,
+    /// Per steady point.
+    pub point_fit: Vec<PointFit>,
+}
+
+/// `case` with every unknown at its value.
+pub fn case_at(case: &Case, unknowns: &[Unknown], values: &[f64]) -> Result<Case, String> {
+    let mut c = case.clone();
+    for (u, &v) in unknowns.iter().zip(values) {
+        c = u
+            .knob
+            .apply(&c, v)
+            .map_err(|e| format!("{} = {v}: {e}", u.knob.name()))?;
+    }
+    Ok(c)
+}
+
+/// The regime table's fit on `case` (module docs).
+fn regime_fit(case: &Case, spec: &CalibrateSpec) -> Result<(f64, Vec<RegimeFit>), String> {
+    let n = spec.samples_per_interval;
+    let mut fits: Vec<RegimeFit> = spec
+        .regimes
+        .iter()
+        .map(|r| RegimeFit {
+            from_omega: r.from_omega,
+            to_omega: r.to_omega,
+            direction: if r.direction == Way::Up { "up" } else { "down" }.into(),
+            observed: r.class.to_string(),
+            model: vec![String::new(); n],
+            agreement: 0.0,
+        })
+        .collect();
+    for way in [Way::Up, Way::Down] {
+        // (omega, interval, sample) in the direction's run order.
+        let mut samples: Vec<(f64, usize, usize)> = vec![];
+        for (i, r) in spec
+            .regimes
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r.direction == way)
+        {
+            for j in 0..n {
+                let w = r.from_omega + (j as f64 + 0.5) / n as f64 * (r.to_omega - r.from_omega);
+                samples.push((w, i, j));
+            }
+        }
+        samples.sort_by(|a, b| a.0.total_cmp(&b.0));
+        if way == Way::Down {
+            samples.reverse();
+        }
+        let omegas: Vec<f64> = samples.iter().map(|s| s.0).collect();
+        let family = GearSweep::new(case, Knob::Omega);
+        let points = run_path(&family, &omegas, Start::Continue, &|| {});
+        for (&(w, i, j), p) in samples.iter().zip(&points) {
+            let (name, agrees) = match p {
+                Ok(p) => (p.class.to_string(), spec.regimes[i].class.agrees(&p.class)),
+                Err(e) => return Err(format!("Omega = {w}: {e}")),
+            };
+            fits[i].model[j] = name;
+            if agrees {
+                fits[i].agreement += 1.0 / n as f64;
+            }
+        }
+    }
+    let total: f64 = spec.regimes.iter().map(|r| r.to_omega - r.from_omega).sum();
+    let agreed: f64 = spec
+        .regimes
+        .iter()
+        .zip(&fits)
+        .map(|(r, f)| (r.to_omega - r.from_omega) * f.agreement)
+        .sum();
+    Ok((1.0 - agreed / total, fits))
+}
+
+/// The steady points' fit on `case` (module docs).
+fn point_fit(case: &Case, spec: &CalibrateSpec) -> Result<(f64, Vec<PointFit>), String> {
+    let mut fits = vec![];
+    let (mut sum, mut n) = (0.0, 0usize);
+    for p in &spec.points {
+        let c = Knob::Omega
+            .apply(case, p.omega)
+            .map_err(|e| e.to_string())?;
+        let r = analyse(
+            &c.groups,
+            p.omega,
+            &InitialState::Equilibrium,
+            &c.solver,
+            &c.classify,
+            false,
+        )
+        .map_err(|e| format!("Omega = {}: {e}", p.omega))?;
+        let df = p
+            .dynamic_factor
+            .map(|o| Residual::of(o, r.load.dynamic_factor));
+        let model_dte = r.load.rms_dte.unwrap_or(0.0);
+        let b_um = c
+            .physical
+            .as_ref()
+            .map_or(0.0, |ph| ph.half_backlash_m * 1e6);
+        let dte_um = p.rms_dte_um.map(|o| Residual::of(o, model_dte * b_um));
+        let dte = p.rms_dte.map(|o| Residual::of(o, model_dte));
+        for q in [df, dte_um, dte].into_iter().flatten() {
+            sum += q.log_ratio * q.log_ratio;
+            n += 1;
+        }
+        fits.push(PointFit {
+            omega: p.omega,
+            class: r.class.to_string(),
+            dynamic_factor: df,
+            rms_dte_um: dte_um,
+            rms_dte: dte,
+        });
+    }
+    Ok((sum / n.max(1) as f64, fits))
+}
+
+/// The regime table's and the points' fits, where the spec has them.
+type Fits = (Option<(f64, Vec<RegimeFit>)>, Option<(f64, Vec<PointFit>)>);
+
+/// The score of the unknowns at `values` (module docs).
+pub fn score(case: &Case, spec: &CalibrateSpec, values: &[f64]) -> Scored {
+    let prior: f64 = spec
+        .unknowns
+        .iter()
+        .zip(values)
+        .filter_map(|(u, &x)| u.prior.map(|(p, s)| ((x - p) / s).powi(2)))
+        .sum();
+    let mut out = Scored {
+        values: values.to_vec(),
+        score: FAILED,
+        regimes: None,
+        points: None,
+        prior,
+        failure: None,
+        regime_fit: vec![],
+        point_fit: vec![],
+    };
+    let run = || -> Result<Fits, String> {
+        let c = case_at(case, &spec.unknowns, values)?;
+        let r = match spec.regimes.is_empty() {
+            true => None,
+            false => Some(regime_fit(&c, spec)?),
+        };
+        let p = match spec.points.is_empty() {
+            true => None,
+            false => Some(point_fit(&c, spec)?),
+        };
+        Ok((r, p))
+    };
+    match run() {
+        Ok((r, p)) => {
+            if let Some((r, f)) = r {
+                out.regimes = Some(r);
+                out.regime_fit = f;
+            }
+            if let Some((p, f)) = p {
+                out.points = Some(p);
+                out.point_fit = f;
+            }
+            let w = spec.weights;
+            out.score = w.regimes * out.regimes.unwrap_or(0.0)
+                + w.points * out.points.unwrap_or(0.0)
+                + w.prior * prior;
+        }
+        Err(e) => out.failure = Some(e),
+    }
+    out
+}
+
+/// The search's objective: the unknowns on the unit box.
+struct Fit<'a> {
+    case: &'a Case,
+    spec: &'a CalibrateSpec,
+}
+
+impl Objective for Fit<'_> {
+    type Detail = Scored;
+    fn dim(&self) -> usize {
+        self.spec.unknowns.len()
+    }
+    fn evaluate(&self, u: &[f64]) -> (f64, Scored) {
+        let values: Vec<f64> = self
+            .spec
+            .unknowns
+            .iter()
+            .zip(u)
+            .map(|(k, &x)| k.at(x))
+            .collect();
+        let s = score(self.case, self.spec, &values);
+        ((s.score + LOG_FLOOR).ln(), s)
+    }
+}
+
+/// How the score answers a ±10 % step of one unknown at the optimum.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Sensitivity {
+    /// The key.
+    pub key: String,
+    /// Its fitted value.
+    pub value: f64,
+    /// The values stepped to (within the bounds) and their scores.
+    pub steps: Vec<(f64, f64)>,
+    /// The largest change of the score.
+    pub change: f64,
+    /// Whether the observations pin it down (the score is not flat in it).
+    pub identified: bool,
+}
+
+/// The sensitivity of the score to every unknown at `best` (module docs).
+pub fn sensitivity(case: &Case, spec: &CalibrateSpec, best: &Scored) -> Vec<Sensitivity> {
+    let tasks: Vec<(usize, f64)> = spec
+        .unknowns
+        .iter()
+        .enumerate()
+        .flat_map(|(i, u)| {
+            let x = best.values[i];
+            let h = if x == 0.0 {
+                STEP * (u.max - u.min)
+            } else {
+                STEP * x.abs()
+            };
+            [x - h, x + h]
+                .into_iter()
+                .map(move |y| (i, y.clamp(u.min, u.max)))
+                .filter(move |&(_, y)| (y - x).abs() > 0.0)
+        })
+        .collect();
+    let scores: Vec<f64> = tasks
+        .par_iter()
+        .with_max_len(1)
+        .map(|&(i, y)| {
+            let mut v = best.values.clone();
+            v[i] = y;
+            score(case, spec, &v).score
+        })
+        .collect();
+    spec.unknowns
+        .iter()
+        .enumerate()
+        .map(|(i, u)| {
+            let steps: Vec<(f64, f64)> = tasks
+                .iter()
+                .zip(&scores)
+                .filter(|((k, _), _)| *k == i)
+                .map(|(&(_, y), &s)| (y, s))
+                .collect();
+            let change = steps
+                .iter()
+                .map(|(_, s)| (s - best.score).abs())
+                .fold(0.0, f64::max);
+            Sensitivity {
+                key: u.knob.name().to_string(),
+                value: best.values[i],
+                steps,
+                change,
+                identified: change > 1e-6 + 1e-3 * best.score,
+            }
+        })
+        .collect()
+}
+
+/// A finished calibration.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Calibration {
+    /// The study's own values, scored.
+    pub before: Scored,
+    /// The best values found, scored.
+    pub after: Scored,
+    /// The score's answer to each unknown at the optimum.
+    pub sensitivity: Vec<Sensitivity>,
+    /// The search (every evaluation).
+    pub search: SearchResult<Scored>,
+}
+
+/// Calibrates `case` to `spec`'s observations (module docs); `tick` after
+/// every evaluation, `checkpoint` for a journalled search.
+pub fn calibrate(
+    case: &Case,
+    spec: &CalibrateSpec,
+    tick: &(dyn Fn() + Sync),
+    checkpoint: Option<&Checkpoint<'_, Scored>>,
+) -> Result<Calibration, SearchError> {
+    let start: Vec<f64> = spec.unknowns.iter().map(|u| u.start).collect();
+    let before = score(case, spec, &start);
+    let search = search_with(&Fit { case, spec }, &spec.search, tick, checkpoint)?;
+    // The study's own values win where the search found nothing better.
+    let after = if before.score <= search.best_detail.score {
+        before.clone()
+    } else {
+        search.best_detail.clone()
+    };
+    let sensitivity = sensitivity(case, spec, &after);
+    Ok(Calibration {
+        before,
+        after,
+        sensitivity,
+        search,
+    })
+}

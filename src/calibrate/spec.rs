@@ -1,0 +1,767 @@
+//! # The `[calibrate]` section: unknowns, observations, settings
+//!
+//! Owns what a calibration may say and its validation against the study's
+//! case: unknowns are numeric study keys ([`Knob`]s) with bounds (and an
+//! optional prior value and scale); observations — a regime table and
+//! steady points — come from the section itself or from the TOML or CSV
+//! file it names (`observations = "rig.toml"`), every one checked with the
+//! file, the line and the accepted range: unknown class names, reversed or
+//! overlapping intervals, speeds outside the study's range, NaN, negative
+//! amplitudes, ragged CSV rows.
+
+use crate::classify::MotionClass;
+use crate::optimise::search::SearchSettings;
+use crate::study::{Document, ErrorKind, Knob, Study, StudyError, OMEGA_MAX, OMEGA_MIN};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// The `[calibrate]` section as written.
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+struct RawCalibrate {
+    budget: Option<i64>,
+    seed: Option<i64>,
+    particles: Option<i64>,
+    global_fraction: Option<f64>,
+    samples_per_interval: Option<i64>,
+    direction: Option<String>,
+    observations: Option<String>,
+    #[serde(default)]
+    unknown: Vec<RawUnknown>,
+    #[serde(default)]
+    regime: Vec<RawRegime>,
+    #[serde(default)]
+    point: Vec<RawPoint>,
+    weights: Option<RawWeights>,
+}
+
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+struct RawUnknown {
+    key: String,
+    min: f64,
+    max: f64,
+    prior: Option<f64>,
+    scale: Option<f64>,
+}
+
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+struct RawRegime {
+    from_rpm: Option<f64>,
+    to_rpm: Option<f64>,
+    from_omega: Option<f64>,
+    to_omega: Option<f64>,
+    class: String,
+    direction: Option<String>,
+}
+
+#[derive(Debug, Deserialize, Clone, Default)]
+#[serde(deny_unknown_fields)]
+struct RawPoint {
+    rpm: Option<f64>,
+    omega: Option<f64>,
+    dynamic_factor: Option<f64>,
+    rms_dte_um: Option<f64>,
+    rms_dte: Option<f64>,
+}
+
+#[derive(Debug, Deserialize, Clone, Default)]
+#[serde(deny_unknown_fields)]
+struct RawWeights {
+    regimes: Option<f64>,
+    points: Option<f64>,
+    prior: Option<f64>,
+}
+
+/// An observations file: the same tables as the section.
+#[derive(Debug, Deserialize, Clone, Default)]
+#[serde(deny_unknown_fields)]
+struct RawObservations {
+    #[serde(default)]
+    regime: Vec<RawRegime>,
+    #[serde(default)]
+    point: Vec<RawPoint>,
+}
+
+/// A motion class as observed on a rig.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Observed {
+    /// `period-N`: exactly that period.
+    Period(usize),
+    /// `period-n`: periodic with a period of at least 2 (a
+    /// period-doubling route seen, its period not counted).
+    PeriodN,
+    /// `quasi-periodic`.
+    QuasiPeriodic,
+    /// `chaotic`.
+    Chaotic,
+    /// `not periodic`: quasi-periodic, chaotic or unresolved.
+    NotPeriodic,
+}
+
+/// The class names an observation may give.
+pub const CLASS_NAMES: &str =
+    "period-1, period-2, ... (period-N), period-n (any period >= 2), quasi-periodic, chaotic, not periodic";
+
+impl Observed {
+    /// The observed class of `name`, None for a name of no class.
+    pub fn parse(name: &str) -> Option<Observed> {
+        match name.trim() {
+            "period-n" => Some(Observed::PeriodN),
+            "quasi-periodic" => Some(Observed::QuasiPeriodic),
+            "chaotic" => Some(Observed::Chaotic),
+            "not periodic" | "not-periodic" => Some(Observed::NotPeriodic),
+            n => n
+                .strip_prefix("period-")
+                .and_then(|k| k.parse::<usize>().ok())
+                .filter(|&k| k >= 1)
+                .map(Observed::Period),
+        }
+    }
+
+    /// Whether the model's class `c` agrees with this observation.
+    pub fn agrees(&self, c: &MotionClass) -> bool {
+        match (self, c) {
+            (Observed::Period(n), MotionClass::Periodic(m)) => n == m,
+            (Observed::PeriodN, MotionClass::Periodic(m)) => *m >= 2,
+            (Observed::QuasiPeriodic, MotionClass::QuasiPeriodic) => true,
+            (Observed::Chaotic, MotionClass::Chaotic) => true,
+            (Observed::NotPeriodic, c) => c.period().is_none(),
+            _ => false,
+        }
+    }
+}
+
+impl std::fmt::Display for Observed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Observed::Period(n) => write!(f, "period-{n}"),
+            Observed::PeriodN => f.write_str("period-n"),
+            Observed::QuasiPeriodic => f.write_str("quasi-periodic"),
+            Observed::Chaotic => f.write_str("chaotic"),
+            Observed::NotPeriodic => f.write_str("not periodic"),
+        }
+    }
+}
+
+/// A sweep direction of observations: the run-up or the run-down.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Way {
+    /// Rising speed.
+    Up,
+    /// Falling speed.
+    Down,
+}
+
+impl Way {
+    fn parse(s: &str) -> Option<Way> {
+        match s {
+            "up" => Some(Way::Up),
+            "down" => Some(Way::Down),
+            _ => None,
+        }
+    }
+}
+
+/// One interval of the regime table (Omega), with its observed class.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Regime {
+    /// Lower end, Omega.
+    pub from_omega: f64,
+    /// Upper end, Omega.
+    pub to_omega: f64,
+    /// What was seen.
+    pub class: Observed,
+    /// In which direction.
+    pub direction: Way,
+}
+
+/// One steady operating point with its measured amplitudes.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SteadyPoint {
+    /// Omega of the point.
+    pub omega: f64,
+    /// Peak over static mesh force, if measured.
+    pub dynamic_factor: Option<f64>,
+    /// RMS dynamic transmission error, um, if measured (physical studies;
+    /// compared with the model's in um, so a fitted backlash keeps it).
+    pub rms_dte_um: Option<f64>,
+    /// RMS dynamic transmission error in units of b, if measured.
+    pub rms_dte: Option<f64>,
+}
+
+/// An unknown: a study key and its bounds, optionally a prior.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Unknown {
+    /// The key.
+    pub knob: Knob,
+    /// Lower bound, in the key's unit.
+    pub min: f64,
+    /// Upper bound.
+    pub max: f64,
+    /// The value the study states (the starting point; the "before").
+    pub start: f64,
+    /// Prior value and scale: a penalty `((x - prior) / scale)^2`.
+    pub prior: Option<(f64, f64)>,
+}
+
+impl Unknown {
+    /// The value at unit coordinate `u` in [0, 1].
+    pub fn at(&self, u: f64) -> f64 {
+        self.min + u.clamp(0.0, 1.0) * (self.max - self.min)
+    }
+}
+
+/// Weights of the score's parts.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Weights {
+    /// The regime table's disagreement (share of the observed speed range).
+    pub regimes: f64,
+    /// The points' mean squared log ratio.
+    pub points: f64,
+    /// The priors' penalty.
+    pub prior: f64,
+}
+
+/// A validated calibration.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct CalibrateSpec {
+    /// The unknowns.
+    pub unknowns: Vec<Unknown>,
+    /// The regime table.
+    pub regimes: Vec<Regime>,
+    /// The steady points.
+    pub points: Vec<SteadyPoint>,
+    /// Class samples per regime interval.
+    pub samples_per_interval: usize,
+    /// The score's weights.
+    pub weights: Weights,
+    /// The search.
+    pub search: SearchSettings,
+    /// The observations file, if the observations came from one.
+    pub observations_file: Option<String>,
+}
+
+/// Checks of one file's values: errors at a key of `doc`.
+struct At<'d> {
+    doc: &'d Document,
+}
+
+impl At<'_> {
+    fn err(&self, key: &str, m: impl Into<String>) -> StudyError {
+        self.doc.error(key, ErrorKind::Invalid(m.into()))
+    }
+    fn range(&self, key: &str, what: &str, v: f64, accepted: String) -> StudyError {
+        self.doc.error(
+            key,
+            ErrorKind::OutOfRange {
+                what: what.into(),
+                value: format!("{v}"),
+                accepted,
+            },
+        )
+    }
+}
+
+/// Omega of a speed given as rpm or Omega (exactly one), in the study's
+/// accepted range.
+fn speed(
+    at: &At<'_>,
+    key: &str,
+    rpm: Option<f64>,
+    omega: Option<f64>,
+    per: Option<f64>,
+) -> Result<f64, StudyError> {
+    let (lo, hi) = (OMEGA_MIN, OMEGA_MAX);
+    match (rpm, omega) {
+        (Some(_), Some(_)) => Err(at.err(key, "give the speed in rpm or as Omega, not both")),
+        (None, None) => Err(at.err(key, "no speed: give `rpm` or `omega`")),
+        (None, Some(w)) if w.is_finite() && (lo..=hi).contains(&w) => Ok(w),
+        (None, Some(w)) => Err(at.range(key, "Omega", w, format!("{lo} <= value <= {hi}"))),
+        (Some(r), None) => {
+            let per = per.ok_or_else(|| {
+                at.err(key, "a speed in rpm needs physical scales; this dimensionless study has none: give `omega`")
+            })?;
+            if r.is_finite() && (lo * per..=hi * per).contains(&r) {
+                Ok(r / per)
+            } else {
+                Err(at.range(
+                    key,
+                    "pinion speed (rpm)",
+                    r,
+                    format!("{:.1} <= value <= {:.0}", lo * per, hi * per),
+                ))
+            }
+        }
+    }
+}
+
+fn regimes(
+    at: &At<'_>,
+    prefix: &str,
+    raw: &[RawRegime],
+    per: Option<f64>,
+    default: Way,
+) -> Result<Vec<Regime>, StudyError> {
+    let mut out: Vec<(usize, Regime)> = vec![];
+    for (i, r) in raw.iter().enumerate() {
+        let key = format!("{prefix}regime[{i}]");
+        let lo = speed(at, &format!("{key}.from"), r.from_rpm, r.from_omega, per)?;
+        let hi = speed(at, &format!("{key}.to"), r.to_rpm, r.to_omega, per)?;
+        if lo >= hi {
+            return Err(at.err(
+                &key,
+                format!("the interval runs from Omega {lo} to {hi}: accepted from < to"),
+            ));
+        }
+        let class = Observed::parse(&r.class).ok_or_else(|| {
+            at.err(
+                &format!("{key}.class"),
+                format!("`{}` is no motion class; accepted: {CLASS_NAMES}", r.class),
+            )
+        })?;
+        let direction = match &r.direction {
+            None => default,
+            Some(d) => Way::parse(d).ok_or_else(|| {
+                at.err(
+                    &format!("{key}.direction"),
+                    format!("`{d}`: accepted up or down"),
+                )
+            })?,
+        };
+        out.push((
+            i,
+            Regime {
+                from_omega: lo,
+                to_omega: hi,
+                class,
+                direction,
+            },
+        ));
+    }
+    // Intervals of one direction must not overlap (one class per speed).
+    for way in [Way::Up, Way::Down] {
+        let mut of: Vec<&(usize, Regime)> =
+            out.iter().filter(|(_, r)| r.direction == way).collect();
+        of.sort_by(|a, b| a.1.from_omega.total_cmp(&b.1.from_omega));
+        for w in of.windows(2) {
+            if w[1].1.from_omega < w[0].1.to_omega {
+                return Err(at.err(
+                    &format!("{prefix}regime[{}]", w[1].0),
+                    format!(
+                        "it overlaps regime[{}] (Omega {} .. {} and {} .. {}, direction {:?}): accepted intervals that do not overlap",
+                        w[0].0, w[0].1.from_omega, w[0].1.to_omega, w[1].1.from_omega, w[1].1.to_omega, way
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(out.into_iter().map(|(_, r)| r).collect())
+}
+
+fn amplitude(
+    at: &At<'_>,
+    key: &str,
+    what: &str,
+    v: Option<f64>,
+) -> Result<Option<f64>, StudyError> {
+    match v {
+        Some(x) if !(x.is_finite() && x > 0.0) => {
+            Err(at.range(key, what, x, "a finite value > 0".into()))
+        }
+        v => Ok(v),
+    }
+}
+
+fn points(
+    at: &At<'_>,
+    prefix: &str,
+    raw: &[RawPoint],
+    per: Option<f64>,
+    physical: bool,
+) -> Result<Vec<SteadyPoint>, StudyError> {
+    let mut out = vec![];
+    for (i, p) in raw.iter().enumerate() {
+        let key = format!("{prefix}point[{i}]");
+        let omega = speed(at, &key, p.rpm, p.omega, per)?;
+        let df = amplitude(
+            at,
+            &format!("{key}.dynamic_factor"),
+            "dynamic factor",
+            p.dynamic_factor,
+        )?;
+        let um = amplitude(
+            at,
+            &format!("{key}.rms_dte_um"),
+            "RMS transmission error (um)",
+            p.rms_dte_um,
+        )?;
+        let dim = amplitude(
+            at,
+            &format!("{key}.rms_dte"),
+            "RMS transmission error (units of b)",
+            p.rms_dte,
+        )?;
+        if um.is_some() && dim.is_some() {
+            return Err(at.err(&key, "give `rms_dte_um` or `rms_dte`, not both"));
+        }
+        if um.is_some() && !physical {
+            return Err(at.err(&format!("{key}.rms_dte_um"), "um need physical scales; this dimensionless study has none: give `rms_dte` (units of b)"));
+        }
+        if df.is_none() && um.is_none() && dim.is_none() {
+            return Err(at.err(
+                &key,
+                "nothing observed: give `dynamic_factor` and/or `rms_dte_um`",
+            ));
+        }
+        out.push(SteadyPoint {
+            omega,
+            dynamic_factor: df,
+            rms_dte_um: um,
+            rms_dte: dim,
+        });
+    }
+    Ok(out)
+}
+
+/// Steady points from a CSV file: a header naming `rpm` or `omega` and
+/// `dynamic_factor` and/or `rms_dte_um` / `rms_dte`, a row per point.
+fn csv_points(path: &Path, file: &str) -> Result<Vec<(usize, RawPoint)>, StudyError> {
+    let text = crate::files::read_text_bounded(path, 16 << 20).map_err(|e| {
+        StudyError::of_file(
+            file,
+            ErrorKind::Read(e.message("a CSV file of at most 16 MiB")),
+        )
+    })?;
+    let bad = |line: usize, m: String| StudyError {
+        location: Box::new(crate::study::Location {
+            origin: crate::study::Origin::File {
+                path: file.into(),
+                line: Some(line),
+            },
+            key: None,
+        }),
+        kind: ErrorKind::Invalid(m),
+    };
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
+    let Some((h, header)) = lines.next() else {
+        return Err(bad(1, "the file is empty; accepted: a header (rpm or omega, dynamic_factor, rms_dte_um, rms_dte) and a row per point".into()));
+    };
+    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    const COLUMNS: [&str; 5] = ["rpm", "omega", "dynamic_factor", "rms_dte_um", "rms_dte"];
+    if let Some(n) = names.iter().find(|n| !COLUMNS.contains(n)) {
+        return Err(bad(
+            h + 1,
+            format!("unknown column `{n}`; accepted: {}", COLUMNS.join(", ")),
+        ));
+    }
+    let mut out = vec![];
+    for (i, line) in lines {
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        if cells.len() != names.len() {
+            return Err(bad(
+                i + 1,
+                format!(
+                    "{} cells, the header has {}: accepted rows of the header's length",
+                    cells.len(),
+                    names.len()
+                ),
+            ));
+        }
+        let mut p = RawPoint::default();
+        for (n, c) in names.iter().zip(&cells) {
+            if c.is_empty() {
+                continue;
+            }
+            let v: f64 = c
+                .parse()
+                .map_err(|_| bad(i + 1, format!("`{c}` in column `{n}` is not a number")))?;
+            if !v.is_finite() {
+                return Err(bad(
+                    i + 1,
+                    format!("`{c}` in column `{n}`: accepted finite numbers"),
+                ));
+            }
+            let slot = match *n {
+                "rpm" => &mut p.rpm,
+                "omega" => &mut p.omega,
+                "dynamic_factor" => &mut p.dynamic_factor,
+                "rms_dte_um" => &mut p.rms_dte_um,
+                _ => &mut p.rms_dte,
+            };
+            *slot = Some(v);
+        }
+        out.push((i + 1, p));
+    }
+    Ok(out)
+}
+
+impl CalibrateSpec {
+    /// The study's `[calibrate]` section, validated; None without one.
+    pub fn from_study(study: &Study) -> Result<Option<CalibrateSpec>, StudyError> {
+        let Some(r) = study.section::<RawCalibrate>("calibrate")? else {
+            return Ok(None);
+        };
+        let at = At {
+            doc: study.document(),
+        };
+        let per = study.rpm_per_omega();
+        let physical = study.case.physical.is_some();
+        let count = |key: &str, v: Option<i64>, d: usize, lo: i64, hi: i64| match v {
+            None => Ok(d),
+            Some(v) if (lo..=hi).contains(&v) => Ok(v as usize),
+            Some(v) => Err(at.range(
+                key,
+                key,
+                v as f64,
+                format!("whole number {lo} <= value <= {hi}"),
+            )),
+        };
+        let budget = count("calibrate.budget", r.budget, 60, 1, 100_000)?;
+        let particles = count("calibrate.particles", r.particles, 8, 2, 1000)?;
+        let samples_per_interval = count(
+            "calibrate.samples_per_interval",
+            r.samples_per_interval,
+            3,
+            1,
+            50,
+        )?;
+        let seed = match r.seed {
+            None => 1,
+            Some(s) if s >= 0 => s as u64,
+            Some(s) => {
+                return Err(at.range(
+                    "calibrate.seed",
+                    "seed",
+                    s as f64,
+                    format!("whole number 0 <= value <= {}", i64::MAX),
+                ))
+            }
+        };
+        let global_fraction = match r.global_fraction {
+            None => 0.6,
+            Some(x) if x.is_finite() && x > 0.0 && x < 1.0 => x,
+            Some(x) => {
+                return Err(at.range(
+                    "calibrate.global_fraction",
+                    "share of the budget for the swarm",
+                    x,
+                    "0 < value < 1".into(),
+                ))
+            }
+        };
+        let default_way = match r.direction.as_deref() {
+            None => Way::Up,
+            Some(d) => Way::parse(d).ok_or_else(|| {
+                at.err("calibrate.direction", format!("`{d}`: accepted up or down"))
+            })?,
+        };
+        let w = r.weights.clone().unwrap_or_default();
+        let weight = |key: &str, v: Option<f64>| match v {
+            None => Ok(1.0),
+            Some(x) if x.is_finite() && x >= 0.0 => Ok(x),
+            Some(x) => Err(at.range(key, "weight", x, "a finite value >= 0".into())),
+        };
+        let weights = Weights {
+            regimes: weight("calibrate.weights.regimes", w.regimes)?,
+            points: weight("calibrate.weights.points", w.points)?,
+            prior: weight("calibrate.weights.prior", w.prior)?,
+        };
+        let mut regs = regimes(&at, "calibrate.", &r.regime, per, default_way)?;
+        let mut pts = points(&at, "calibrate.", &r.point, per, physical)?;
+        let observations_file = match &r.observations {
+            None => None,
+            Some(name) => {
+                let path = relative_to(&study.file, name);
+                let file = path.display().to_string();
+                let (fr, fp) = observations_file(&path, &file, per, physical, default_way)?;
+                regs.extend(fr);
+                pts.extend(fp);
+                Some(file)
+            }
+        };
+        if regs.is_empty() && pts.is_empty() {
+            return Err(at.err("calibrate", "no observations: add [[calibrate.regime]] or [[calibrate.point]] entries, or name a file in `observations`"));
+        }
+        if r.unknown.is_empty() {
+            return Err(at.err(
+                "calibrate.unknown",
+                "no unknown: add [[calibrate.unknown]] entries with key, min, max",
+            ));
+        }
+        let mut unknowns = vec![];
+        for (i, u) in r.unknown.iter().enumerate() {
+            let key = format!("calibrate.unknown[{i}]");
+            let knob =
+                Knob::resolve(&u.key, &study.case).map_err(|e| at.err(&key, e.to_string()))?;
+            if knob.is_speed() {
+                return Err(at.err(
+                    &key,
+                    "the speed is what the observations are over, not an unknown",
+                ));
+            }
+            if unknowns.iter().any(|o: &Unknown| o.knob == knob) {
+                return Err(at.err(&key, format!("`{}` is an unknown twice", knob.name())));
+            }
+            if !(u.min.is_finite() && u.max.is_finite() && u.min < u.max) {
+                return Err(at.err(
+                    &key,
+                    format!(
+                        "min = {} and max = {}: accepted finite with min < max",
+                        u.min, u.max
+                    ),
+                ));
+            }
+            for x in [u.min, u.max] {
+                knob.apply(&study.case, x).map_err(|e| {
+                    at.err(&key, format!("the bound {x} of `{}`: {e}", knob.name()))
+                })?;
+            }
+            let start = knob.get(&study.case).unwrap_or(0.5 * (u.min + u.max));
+            let prior = match (u.prior, u.scale) {
+                (None, None) => None,
+                (Some(p), s) => {
+                    if !(p.is_finite() && (u.min..=u.max).contains(&p)) {
+                        return Err(at.range(
+                            &format!("{key}.prior"),
+                            "prior value",
+                            p,
+                            format!("{} <= value <= {}", u.min, u.max),
+                        ));
+                    }
+                    let s = s.unwrap_or(0.25 * (u.max - u.min));
+                    if !(s.is_finite() && s > 0.0) {
+                        return Err(at.range(
+                            &format!("{key}.scale"),
+                            "prior scale",
+                            s,
+                            "a finite value > 0".into(),
+                        ));
+                    }
+                    Some((p, s))
+                }
+                (None, Some(_)) => {
+                    return Err(at.err(&format!("{key}.scale"), "a scale needs a `prior` value"))
+                }
+            };
+            unknowns.push(Unknown {
+                knob,
+                min: u.min,
+                max: u.max,
+                start,
+                prior,
+            });
+        }
+        Ok(Some(CalibrateSpec {
+            unknowns,
+            regimes: regs,
+            points: pts,
+            samples_per_interval,
+            weights,
+            search: SearchSettings {
+                budget,
+                seed,
+                particles,
+                global_fraction,
+            },
+            observations_file,
+        }))
+    }
+}
+
+/// `name` relative to the folder of the study file `study_file`.
+fn relative_to(study_file: &str, name: &str) -> PathBuf {
+    let p = Path::new(name);
+    if p.is_absolute() {
+        return p.to_path_buf();
+    }
+    Path::new(study_file)
+        .parent()
+        .unwrap_or(Path::new(""))
+        .join(p)
+}
+
+/// The observations of a TOML file (`[[regime]]`, `[[point]]`) or a CSV
+/// file of steady points.
+fn observations_file(
+    path: &Path,
+    file: &str,
+    per: Option<f64>,
+    physical: bool,
+    way: Way,
+) -> Result<(Vec<Regime>, Vec<SteadyPoint>), StudyError> {
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+    {
+        let doc = Document::from_source("", file)?;
+        let at = At { doc: &doc };
+        let mut pts = vec![];
+        // Each row is checked as a point; its error names the row's line.
+        for (line, p) in csv_points(path, file)? {
+            let mut one =
+                points(&at, "", std::slice::from_ref(&p), per, physical).map_err(|mut e| {
+                    e.location = Box::new(crate::study::Location {
+                        origin: crate::study::Origin::File {
+                            path: file.into(),
+                            line: Some(line),
+                        },
+                        key: None,
+                    });
+                    e
+                })?;
+            pts.append(&mut one);
+        }
+        return Ok((vec![], pts));
+    }
+    let doc = Document::load(path)?;
+    let raw: RawObservations =
+        toml::Value::Table(doc.table().clone())
+            .try_into()
+            .map_err(|e: toml::de::Error| {
+                doc.error("regime", ErrorKind::Schema(e.message().to_string()))
+            })?;
+    let at = At { doc: &doc };
+    Ok((
+        regimes(&at, "", &raw.regime, per, way)?,
+        points(&at, "", &raw.point, per, physical)?,
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn observed_classes_parse_and_agree_with_the_models_classes() {
+        let p = |s: &str| Observed::parse(s).unwrap();
+        assert_eq!(p("period-3"), Observed::Period(3));
+        assert_eq!(p("not periodic"), Observed::NotPeriodic);
+        assert!(Observed::parse("period-0").is_none());
+        assert!(Observed::parse("periodic").is_none());
+        let (p1, p4) = (MotionClass::Periodic(1), MotionClass::Periodic(4));
+        assert!(p("period-1").agrees(&p1) && !p("period-1").agrees(&p4));
+        assert!(p("period-n").agrees(&p4) && !p("period-n").agrees(&p1));
+        assert!(p("not periodic").agrees(&MotionClass::Chaotic));
+        assert!(p("not periodic").agrees(&MotionClass::QuasiPeriodic));
+        assert!(p("not periodic").agrees(&MotionClass::Unresolved));
+        assert!(!p("not periodic").agrees(&p1));
+        assert!(p("chaotic").agrees(&MotionClass::Chaotic));
+        assert!(!p("chaotic").agrees(&MotionClass::QuasiPeriodic));
+        for name in [
+            "period-7",
+            "period-n",
+            "quasi-periodic",
+            "chaotic",
+            "not periodic",
+        ] {
+            assert_eq!(p(name).to_string(), name);
+        }
+    }
+}
