@@ -17,6 +17,11 @@ fn write(dir: &Path, name: &str, text: &str) -> std::path::PathBuf {
     p
 }
 
+/// A JSON file, parsed.
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
 fn seed() -> String {
     let p = cli::studies().join("seed.toml");
     toml::Value::String(p.display().to_string()).to_string()
@@ -87,9 +92,7 @@ fn identifiable_unknowns_are_recovered_within_two_percent_and_an_unseen_one_is_f
         ],
     );
     assert!(o.status.success(), "{}", stderr(&o));
-    let j: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("calibration.json")).unwrap())
-            .unwrap();
+    let j = json(&out.join("calibration.json"));
     let u = |i: usize, f: &str| j["unknowns"][i][f].clone();
     let fitted = |i: usize| u(i, "fitted").as_f64().unwrap();
     assert!(
@@ -142,8 +145,7 @@ fn identifiable_unknowns_are_recovered_within_two_percent_and_an_unseen_one_is_f
         ],
     );
     assert!(o.status.success(), "{}", stderr(&o));
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(sim.join("summary.json")).unwrap()).unwrap();
+    let s = json(&sim.join("summary.json"));
     let zeta = s["parameters"]["physical"]["mesh_damping_ratio"]
         .as_f64()
         .unwrap();
@@ -276,4 +278,37 @@ fn bad_observations_are_refused_with_file_line_and_range() {
         &["far.csv", "line 3", "Omega = 250", "<= value <= 100"],
     );
     refused(d, "none.toml", &with(""), &["no observations"]);
+}
+
+#[test]
+fn a_calibration_run_writes_a_report_section_with_its_verdict() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = cli::studies().join("seed-calibrate.toml");
+    let out = dir.path().join("run");
+    let o = gearchaos(
+        dir.path(),
+        &[
+            "run",
+            study.to_str().unwrap(),
+            "--set",
+            "calibrate.budget=4",
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j = json(&out.join("calibration.json"));
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("id=\"calibrate\""), "no calibration section");
+    assert!(html.contains("The observations pin down"));
+    // The verdict states the agreement the record holds.
+    let after = j["after"]["regimes"].as_f64().unwrap();
+    let share = format!("agrees over {:.0} %", 100.0 * (1.0 - after));
+    assert!(html.contains(&share), "{share}");
+    for u in j["unknowns"].as_array().unwrap() {
+        assert!(html.contains(u["key"].as_str().unwrap()));
+    }
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("Calibration (seed-calibrate):"), "findings");
 }

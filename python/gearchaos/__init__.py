@@ -20,6 +20,7 @@ from . import _core
 from ._errors import ComputationError, GearchaosError, InputError, StudyError
 from ._results import (
     BasinsResult,
+    CalibrateResult,
     CertifyResult,
     ContinuationResult,
     FrfResult,
@@ -45,6 +46,7 @@ def commands() -> list:
 
 __all__ = [
     "BasinsResult",
+    "CalibrateResult",
     "CertifyResult",
     "ComputationError",
     "ContinuationResult",

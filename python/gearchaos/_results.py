@@ -86,7 +86,7 @@ class Result:
     @property
     def summary(self) -> Dict[str, Any]:
         """The run's summary JSON (``summary.json``, else its kind's own)."""
-        for stem in ("summary", self.kind, "best", "robust", "certify", "basins", "runup", "frf"):
+        for stem in ("summary", self.kind, "best", "robust", "certify", "basins", "runup", "frf", "calibration"):
             if stem in self.data:
                 return self.data[stem]
         return {}
@@ -282,7 +282,33 @@ class CertifyResult(Result):
         return self._has("certify")
 
 
+class CalibrateResult(Result):
+    """A calibration (``study.calibrate``): the fitted unknowns, whether the
+    observations identify each, and the score before and after."""
+
+    @property
+    def unknowns(self) -> List[Dict[str, Any]]:
+        """Per unknown: key, bounds, start, fitted value, ``identified``."""
+        return list(self.data["calibration"]["unknowns"])
+
+    @property
+    def fitted(self) -> Dict[str, float]:
+        """The fitted values by key."""
+        return {u["key"]: float(u["fitted"]) for u in self.unknowns}
+
+    @property
+    def history(self) -> Any:
+        """Every evaluation of the search (``history.csv``)."""
+        return self.table("history")
+
+    @property
+    def calibrated_study(self) -> Optional[Path]:
+        """``calibrated.toml`` of a kept folder: the study with the fitted values."""
+        return self.out / "calibrated.toml" if self.out else None
+
+
 KINDS: Dict[str, Type[Result]] = {
+    "calibrate": CalibrateResult,
     "simulate": SimulateResult,
     "sweep": SweepResult,
     "map": MapResult,

@@ -20,6 +20,7 @@ from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Seque
 from . import _core
 from ._results import (
     BasinsResult,
+    CalibrateResult,
     CertifyResult,
     ContinuationResult,
     FrfResult,
@@ -386,6 +387,24 @@ class Study:
             **{"max-memory": max_memory},
         )
         return _run("certify", args, out, progress, threads)  # type: ignore[return-value]
+
+    def calibrate(
+        self,
+        *,
+        budget: Optional[int] = None,
+        seed: Optional[int] = None,
+        resume: bool = False,
+        out: Optional[PathLike] = None,
+        max_memory: Union[None, str, float] = None,
+        progress: ProgressArg = None,
+        threads: Optional[int] = None,
+    ) -> CalibrateResult:
+        """Fits the unknowns of the study's ``[calibrate]`` to its
+        observations (``budget`` distinct evaluations, ``seed`` of the
+        search); ``.fitted``, ``.unknowns`` (with ``identified``) and, with
+        ``out=``, ``.calibrated_study``."""
+        args = self._args(budget=budget, seed=seed, resume=resume, **{"max-memory": max_memory})
+        return _run("calibrate", args, out, progress, threads)  # type: ignore[return-value]
 
     def runup(
         self,

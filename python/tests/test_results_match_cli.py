@@ -114,3 +114,12 @@ def test_optimise(cli, tmp_path):
     assert len(r.history) == 12
     assert set(r.data) == {"best", "windows"}
     assert r.best
+
+
+def test_calibrate(cli, tmp_path):
+    st = gc.load("studies/seed-calibrate.toml")
+    r, _ = same_as_cli(cli, tmp_path, lambda o: st.calibrate(budget=4, out=o, progress=False),
+                       "calibrate", "studies/seed-calibrate.toml", "--budget", "4")
+    assert set(r.fitted) == {u["key"] for u in r.unknowns}
+    assert r.calibrated_study.is_file()
+    assert len(r.history) == r.data["calibration"]["evaluations"]

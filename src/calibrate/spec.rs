@@ -85,7 +85,7 @@ struct RawObservations {
 }
 
 /// A motion class as observed on a rig.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Observed {
     /// `period-N`: exactly that period.
@@ -147,7 +147,7 @@ impl std::fmt::Display for Observed {
 }
 
 /// A sweep direction of observations: the run-up or the run-down.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Way {
     /// Rising speed.
@@ -167,7 +167,7 @@ impl Way {
 }
 
 /// One interval of the regime table (Omega), with its observed class.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Regime {
     /// Lower end, Omega.
     pub from_omega: f64,
@@ -180,7 +180,7 @@ pub struct Regime {
 }
 
 /// One steady operating point with its measured amplitudes.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SteadyPoint {
     /// Omega of the point.
     pub omega: f64,
@@ -216,7 +216,7 @@ impl Unknown {
 }
 
 /// Weights of the score's parts.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Weights {
     /// The regime table's disagreement (share of the observed speed range).
     pub regimes: f64,

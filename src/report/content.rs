@@ -231,6 +231,61 @@ impl CertifyResults {
     }
 }
 
+/// One unknown of `calibration.json`.
+#[derive(Debug, Clone, serde::Deserialize)]
+pub struct CalibratedUnknown {
+    /// The key.
+    pub key: String,
+    /// Lower bound.
+    pub min: f64,
+    /// Upper bound.
+    pub max: f64,
+    /// The study's value.
+    pub start: f64,
+    /// The fitted value.
+    pub fitted: f64,
+    /// Whether the observations pin it down.
+    pub identified: bool,
+    /// The largest change of the score at ±10 %.
+    pub score_change: f64,
+}
+
+/// What the report reads of `calibration.json`.
+#[derive(Debug, Clone, serde::Deserialize)]
+pub struct CalibrationRecord {
+    /// Study name.
+    pub study: String,
+    /// The unknowns.
+    pub unknowns: Vec<CalibratedUnknown>,
+    /// The score with the study's values.
+    pub score_before: f64,
+    /// The score with the fitted values.
+    pub score_after: f64,
+    /// The study's values, scored.
+    pub before: crate::calibrate::Scored,
+    /// The fitted values, scored.
+    pub after: crate::calibrate::Scored,
+    /// Distinct evaluations.
+    pub evaluations: usize,
+    /// The parameters.
+    pub parameters: ParameterRecord,
+}
+
+/// `calibration.json` of a calibration.
+#[derive(Debug, Clone)]
+pub struct CalibrationResults(pub CalibrationRecord);
+content_of!(CalibrationResults, 0);
+
+impl CalibrationResults {
+    /// Reads a `calibrate` folder.
+    pub fn read(dir: &Path) -> Result<Option<Box<dyn Content>>, ReadError> {
+        Ok(match marker(dir, "calibration.json") {
+            Some(f) => Some(Box::new(CalibrationResults(read_json(&f)?))),
+            None => None,
+        })
+    }
+}
+
 /// `bifurcations.json` of a continuation.
 #[derive(Debug, Clone)]
 pub struct ContinuationResults(pub ContinuationReport);

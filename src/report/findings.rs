@@ -397,6 +397,17 @@ pub(super) fn of_certify(set: &ResultSet, _: &[ResultSet]) -> Option<Findings> {
     })
 }
 
+/// The findings of a calibration: what the observations pin down and how
+/// well the calibrated model reproduces them.
+pub(super) fn of_calibrate(set: &ResultSet, _: &[ResultSet]) -> Option<Findings> {
+    let r = &set.get::<crate::report::content::CalibrationResults>()?.0;
+    Some(Findings {
+        rank: 3,
+        title: format!("Calibration ({}):", set.study()),
+        items: vec![crate::report::sections::calibration_verdict(r)],
+    })
+}
+
 /// The findings of a robust design study.
 pub(super) fn of_robust(set: &ResultSet, _: &[ResultSet]) -> Option<Findings> {
     Some(Findings {

@@ -6,8 +6,8 @@
 //! lists its parts; a new kind may declare its part in its own module.
 
 use super::content::{
-    CertifyResults, ContinuationResults, MapResults, OptimiseResults, PointResults, RobustResults,
-    RunupResults, SweepResults,
+    CalibrationResults, CertifyResults, ContinuationResults, MapResults, OptimiseResults,
+    PointResults, RobustResults, RunupResults, SweepResults,
 };
 use super::{findings, sections, Part, ResultSet, Section};
 use std::path::Path;
@@ -72,6 +72,14 @@ pub static CERTIFY: Part = Part {
     read: CertifyResults::read,
     sections: |_, sets| at(60, sections::certify(sets)),
     findings: findings::of_certify,
+};
+
+/// A calibration.
+pub static CALIBRATE: Part = Part {
+    kind: "calibrate",
+    read: CalibrationResults::read,
+    sections: |_, sets| at(65, sections::calibrate(sets)),
+    findings: findings::of_calibrate,
 };
 
 /// A continuation.

@@ -32,7 +32,7 @@ pub static KIND: Kind = Kind {
     check: |s| CalibrateSpec::from_study(s).map(|_| ()),
     prepare,
     from_shard: super::no_shards,
-    report: &[],
+    report: &[&crate::report::parts::CALIBRATE],
 };
 
 fn command() -> CommandSpec {
@@ -162,6 +162,7 @@ struct Record<'a> {
     cache_hits: usize,
     termination: &'a crate::optimise::search::Termination,
     calibrated_study: &'static str,
+    parameters: crate::results::ParameterRecord,
 }
 
 /// The result files of a calibration into `dir`.
@@ -205,6 +206,7 @@ fn write_results(
         cache_hits: fit.search.cache_hits,
         termination: &fit.search.termination,
         calibrated_study: "calibrated.toml",
+        parameters: crate::results::ParameterRecord::of(study),
     };
     write_json(dir, "calibration.json", &record)?;
     figures(spec, fit, dir)?;

@@ -1,8 +1,9 @@
 //! The evidence sections of the report: the gear pair, motion regimes,
 //! stability maps, design windows, robust designs, certifications,
-//! continuations, transient runs, representative motions, reproduction.
+//! calibrations, continuations, transient runs, representative motions, reproduction.
 //! One file per section; [`crate::report`] assembles them in this order.
 
+mod calibrate;
 mod certify;
 mod continuation;
 mod design;
@@ -14,6 +15,7 @@ mod reproduce;
 mod robust;
 mod runup;
 
+pub(super) use calibrate::{calibrate, calibration_verdict};
 pub(super) use certify::certify;
 pub(super) use continuation::continuation;
 pub(super) use design::design;
