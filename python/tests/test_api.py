@@ -222,7 +222,7 @@ def test_an_interrupted_run_resumes_to_the_same_results(tmp_path):
     kw = dict(param="omega", start=0.3, stop=0.6, points=600, direction="both", init="fresh", progress=False)
     resumed = st.sweep(resume=True, out=tmp_path / "sweep", **kw)
     assert any("journal" in line for line in resumed.console.splitlines()), resumed.console
-    whole = st.sweep(out=tmp_path / "whole", **kw)
+    st.sweep(out=tmp_path / "whole", **kw)
     from conftest import manifest
     assert manifest(tmp_path / "sweep") == manifest(tmp_path / "whole")
 

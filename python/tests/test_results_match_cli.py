@@ -5,7 +5,6 @@ the CSV files' columns with the same numbers."""
 import csv
 
 import numpy as np
-import pytest
 
 import gearchaos as gc
 from conftest import manifest
