@@ -278,6 +278,100 @@ fn bad_observations_are_refused_with_file_line_and_range() {
         &["far.csv", "line 3", "Omega = 250", "<= value <= 100"],
     );
     refused(d, "none.toml", &with(""), &["no observations"]);
+    // A Campbell matrix: ragged rows, bad cells and speeds, columns that
+    // do not ascend, each named with its file and line.
+    let campbell = |name: &str, csv: &str| {
+        write(d, &format!("{name}.csv"), csv);
+        study_with(&format!("[calibrate.campbell]\nfile = \"{name}.csv\""), "")
+    };
+    refused(
+        d,
+        "c-ragged.toml",
+        &campbell(
+            "c-ragged",
+            "rpm,100,200,300\n# a comment\n3000,0.1,0.2,0.3\n3500,0.1,0.2\n",
+        ),
+        &["c-ragged.csv", "line 4", "3 cells, the header has 4"],
+    );
+    refused(
+        d,
+        "c-negative.toml",
+        &campbell("c-negative", "rpm,100,200\n3000,0.1,-0.2\n"),
+        &[
+            "c-negative.csv",
+            "line 2",
+            "amplitude (um) at 200 Hz = -0.2",
+            "a finite value >= 0",
+        ],
+    );
+    refused(
+        d,
+        "c-nan.toml",
+        &campbell("c-nan", "rpm,100,200\n3000,NaN,0.2\n"),
+        &["c-nan.csv", "line 2", "a finite value >= 0"],
+    );
+    refused(
+        d,
+        "c-order.toml",
+        &campbell("c-order", "rpm,100,300,200\n3000,0.1,0.2,0.3\n"),
+        &[
+            "c-order.csv",
+            "line 1",
+            "must ascend: 200 Hz follows 300 Hz",
+        ],
+    );
+    refused(
+        d,
+        "c-speed.toml",
+        &campbell("c-speed", "rpm,100,200\n3000,0.1,0.2\n9e7,0.1,0.2\n"),
+        &[
+            "c-speed.csv",
+            "line 3",
+            "pinion speed (rpm) = 9e7",
+            "<= value <=",
+        ],
+    );
+    refused(
+        d,
+        "c-twice.toml",
+        &campbell("c-twice", "rpm,100,200\n3000,0.1,0.2\n3000,0.1,0.2\n"),
+        &["c-twice.csv", "line 3", "also the speed of line 2"],
+    );
+    refused(
+        d,
+        "c-header.toml",
+        &campbell("c-header", "speed,100,200\n3000,0.1,0.2\n"),
+        &["c-header.csv", "line 1", "starts with `speed`"],
+    );
+    refused(
+        d,
+        "c-off.toml",
+        &campbell("c-off", "rpm,1,2\n3000,0.1,0.2\n"),
+        &["c-off.csv", "no mesh order 1-3", "columns span 1 .. 2 Hz"],
+    );
+    refused(
+        d,
+        "c-speeds.toml",
+        &study_with("[calibrate.campbell]\nfile = \"c-off.csv\"\nspeeds = 0", ""),
+        &["calibrate.campbell.speeds", "1 <= value <= 200"],
+    );
+    refused(
+        d,
+        "c-missing.toml",
+        &study_with("[calibrate.campbell]\nfile = \"nowhere.csv\"", ""),
+        &["nowhere.csv"],
+    );
+    // Mesh-order amplitudes of a steady point: > 0, um only with scales.
+    refused(
+        d,
+        "order.toml",
+        &with("\n[[calibrate.point]]\nomega = 0.4\norder2_um = 0\n"),
+        &[
+            "calibrate.point[0].order2_um",
+            "amplitude of mesh order 2 (um) = 0",
+            "a finite value > 0",
+        ],
+    );
 }
 
 #[test]
@@ -311,4 +405,258 @@ fn a_calibration_run_writes_a_report_section_with_its_verdict() {
     }
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("Calibration (seed-calibrate):"), "findings");
+}
+
+/// The mesh-order amplitudes and the RMS transmission error of a time
+/// simulation against the harmonic balance of the linear equations (the
+/// `frf` kind's solver): where contact holds the pair is linear, so both
+/// must agree to the integration's accuracy (measured: 3e-8 .. 1.2e-6).
+#[test]
+fn mesh_order_amplitudes_and_rms_dte_match_the_harmonic_balance_where_contact_holds() {
+    use gearchaos::app::kinds::frf::solve::Linear;
+    let tmp = tempfile::tempdir().unwrap();
+    let truth = write(tmp.path(), "truth.toml", &pair(0.06, 30.0));
+    let study = Study::from_document(Document::load(&truth).unwrap(), &[]).unwrap();
+    for w in [0.3, 0.45, 0.58] {
+        let c = Knob::Omega.apply(&study.case, w).unwrap();
+        let r = analyse(
+            &c.groups,
+            w,
+            &InitialState::Equilibrium,
+            &c.solver,
+            &c.classify,
+            false,
+        )
+        .unwrap();
+        assert_eq!(r.load.impact_regime.to_string(), "no-impact", "Omega {w}");
+        let hb = Linear::of(&c.groups).solve(w, 24).unwrap();
+        let orders = r.load.mesh_orders.unwrap();
+        let mut power = 0.0;
+        for k in 1..=24 {
+            power += 2.0 * hb.x(k).norm_sqr();
+        }
+        for (n, &a) in orders.iter().enumerate() {
+            let exact = 2.0 * hb.x(n + 1).norm();
+            assert!(
+                (a - exact).abs() <= 1e-5 * exact,
+                "Omega {w}, order {}: {a} vs {exact}",
+                n + 1
+            );
+        }
+        let rms = r.load.rms_dte.unwrap();
+        assert!(
+            (rms - power.sqrt()).abs() <= 1e-5 * power.sqrt(),
+            "Omega {w}: RMS {rms} vs {}",
+            power.sqrt()
+        );
+    }
+}
+
+/// A measured Campbell matrix (rpm x Hz -> um) written from the model's
+/// own tracks at known parameters: the calibration reads the mesh-order
+/// tracks off it and recovers the parameters from them alone.
+#[test]
+fn a_campbell_matrix_alone_recovers_damping_and_error_amplitude_within_two_percent() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let truth = write(dir, "truth.toml", &pair(0.06, 30.0));
+    let study = Study::from_document(Document::load(&truth).unwrap(), &[]).unwrap();
+    let b_um = study.case.physical.as_ref().unwrap().half_backlash_m * 1e6;
+    let per = study.rpm_per_omega().unwrap();
+    let hz_per_omega = study
+        .case
+        .groups
+        .scale
+        .as_ref()
+        .unwrap()
+        .mesh_frequency_hz(1.0);
+    // 240 columns up to 3.3 x the top mesh frequency; a noise floor of
+    // 1e-4 um, each order's amplitude in the column nearest its frequency.
+    let top = 3.3 * hz_per_omega * SPEEDS[SPEEDS.len() - 1];
+    let cols: Vec<f64> = (1..=240).map(|j| j as f64 * top / 240.0).collect();
+    let mut csv =
+        String::from("# written by the test from the model at damping 0.06, TE 30 um\nrpm");
+    for f in &cols {
+        csv.push_str(&format!(",{f:.6}"));
+    }
+    csv.push('\n');
+    let mut written = vec![];
+    for w in SPEEDS {
+        let c = Knob::Omega.apply(&study.case, w).unwrap();
+        let r = analyse(
+            &c.groups,
+            w,
+            &InitialState::Equilibrium,
+            &c.solver,
+            &c.classify,
+            false,
+        )
+        .unwrap();
+        let orders = r.load.mesh_orders.unwrap().map(|a| a * b_um);
+        let mut cells = vec![1e-4; cols.len()];
+        for (n, a) in orders.iter().enumerate() {
+            let f = (n + 1) as f64 * hz_per_omega * w;
+            let j = cols
+                .iter()
+                .enumerate()
+                .min_by(|x, y| (x.1 - f).abs().total_cmp(&(y.1 - f).abs()))
+                .unwrap()
+                .0;
+            cells[j] = *a;
+        }
+        let rpm = w * per;
+        csv.push_str(&format!("{rpm:.9}"));
+        for a in cells {
+            csv.push_str(&format!(",{a:.12e}"));
+        }
+        csv.push('\n');
+        written.push(orders);
+    }
+    write(dir, "campbell.csv", &csv);
+    let fit = format!(
+        "{}\n[analysis]\nkind = \"calibrate\"\n[calibrate]\nbudget = 200\nparticles = 8\nglobal_fraction = 0.3\n[calibrate.campbell]\nfile = \"campbell.csv\"\nfloor_um = 1e-3\n\n[[calibrate.unknown]]\nkey = \"mesh.damping_ratio\"\nmin = 0.02\nmax = 0.15\n\n[[calibrate.unknown]]\nkey = \"transmission_error.amplitude_um\"\nmin = 10\nmax = 50\n\n[[calibrate.unknown]]\nkey = \"mesh.total_backlash_um\"\nmin = 150\nmax = 300\n",
+        pair(0.045, 36.0)
+    );
+    let study = write(dir, "fit.toml", &fit);
+    let out = dir.join("out");
+    let o = gearchaos(
+        dir,
+        &[
+            "calibrate",
+            study.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j = json(&out.join("calibration.json"));
+    // The tracks read off the matrix are the amplitudes written.
+    let rows = j["campbell"]["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), SPEEDS.len());
+    for (row, orders) in rows.iter().zip(&written) {
+        for (n, a) in orders.iter().enumerate() {
+            let o = row["observed_um"][n].as_f64().unwrap();
+            assert!((o - a).abs() <= 1e-9 * a, "{o} vs {a}");
+        }
+    }
+    let fitted = |i: usize| j["unknowns"][i]["fitted"].as_f64().unwrap();
+    assert!(
+        (fitted(0) - 0.06).abs() <= 0.02 * 0.06,
+        "damping {}",
+        fitted(0)
+    );
+    assert!((fitted(1) - 30.0).abs() <= 0.02 * 30.0, "TE {}", fitted(1));
+    assert_eq!(j["unknowns"][0]["identified"], true);
+    assert_eq!(j["unknowns"][1]["identified"], true);
+    assert_eq!(j["unknowns"][2]["identified"], false);
+    let (before, after) = (
+        j["before"]["campbell"].as_f64().unwrap(),
+        j["after"]["campbell"].as_f64().unwrap(),
+    );
+    assert!(
+        after < 1e-4 && before > 100.0 * after,
+        "{before} -> {after}"
+    );
+    assert_eq!(
+        j["after"]["track_fit"].as_array().unwrap().len(),
+        3 * SPEEDS.len()
+    );
+    let svg = std::fs::read_to_string(out.join("calibration_campbell.svg")).unwrap();
+    assert!(svg.contains("measured") && svg.contains("calibrated"));
+    assert!(out.join("calibration_campbell.png").is_file());
+}
+
+/// A calibration is the same on 1 and 2 threads, and one interrupted
+/// (SIGINT) and resumed from its journal writes the same files, byte for
+/// byte, as one that ran through.
+#[test]
+fn a_calibration_is_thread_count_independent_and_resumes_to_the_same_bytes() {
+    use std::process::{Command, Stdio};
+    use std::time::{Duration, Instant};
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let truth = write(d, "truth.toml", &pair(0.06, 30.0));
+    let study = Study::from_document(Document::load(&truth).unwrap(), &[]).unwrap();
+    let mut points = String::new();
+    for w in SPEEDS {
+        let c = Knob::Omega.apply(&study.case, w).unwrap();
+        let r = analyse(
+            &c.groups,
+            w,
+            &InitialState::Equilibrium,
+            &c.solver,
+            &c.classify,
+            false,
+        )
+        .unwrap();
+        points.push_str(&format!(
+            "\n[[calibrate.point]]\nomega = {w}\ndynamic_factor = {:.12}\n",
+            r.load.dynamic_factor
+        ));
+    }
+    let fit = format!(
+        "{}\n[analysis]\nkind = \"calibrate\"\n[calibrate]\nbudget = 80\nparticles = 6\n\n[[calibrate.unknown]]\nkey = \"mesh.damping_ratio\"\nmin = 0.02\nmax = 0.15\n{points}",
+        pair(0.045, 30.0)
+    );
+    write(d, "fit.toml", &fit);
+    let run = |threads: &str, out: &str, resume: bool| {
+        let mut c = Command::new(cli::BIN);
+        c.args(["calibrate", "fit.toml", "--out", out])
+            .current_dir(d)
+            .env("RAYON_NUM_THREADS", threads)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped());
+        // The resumed run says how many evaluations it took from the journal.
+        c.arg(if resume { "--resume" } else { "-q" });
+        c
+    };
+    let o = run("2", "o/two", false).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run("1", "o/one", false).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let files = ["calibration.json", "history.csv", "calibrated.toml"];
+    let bytes = |dir: &str, f: &str| std::fs::read(d.join(dir).join(f)).unwrap();
+    for f in files {
+        let (a, b) = (bytes("o/two", f), bytes("o/one", f));
+        // calibrated.toml names the run's folder nowhere; the JSON neither.
+        assert!(a == b, "{f} differs between 1 and 2 threads");
+    }
+    // Interrupted once a few evaluations are journalled, then resumed.
+    let mut child = run("1", "o/cut", false).spawn().unwrap();
+    let journal = d.join("o/.cut.journal");
+    let t0 = Instant::now();
+    while std::fs::read_to_string(&journal).map_or(0, |s| s.lines().count()) < 6 {
+        assert!(child.try_wait().unwrap().is_none(), "finished first");
+        assert!(t0.elapsed() < Duration::from_secs(60));
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    let cut = child.wait_with_output().unwrap();
+    assert_eq!(cut.status.code(), Some(130), "{}", stderr(&cut));
+    assert!(journal.is_file() && !d.join("o/cut").exists());
+    let kept = std::fs::read_to_string(&journal)
+        .unwrap()
+        .split_inclusive('\n')
+        .filter(|l| l.ends_with('\n'))
+        .count();
+    let o = run("1", "o/cut", true).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let said = stdout(&o);
+    let taken: usize = said
+        .split("resumed: ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no resumed line: {said}"));
+    assert!(taken >= 5 && taken <= kept, "{taken} of {kept}: {said}");
+    for f in files {
+        assert!(
+            bytes("o/cut", f) == bytes("o/two", f),
+            "{f}: the resumed run differs"
+        );
+    }
+    assert!(!journal.exists());
 }

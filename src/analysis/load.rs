@@ -83,16 +83,24 @@ pub struct LoadStats {
     /// Impact regime.
     pub impact_regime: ImpactRegime,
     /// RMS of the dynamic transmission error's fluctuation about its mean,
-    /// in units of b: the relative displacement along the line of action
-    /// (`Delta` plus the static transmission error). What calibration
-    /// compares with a measured RMS DTE; not written to result files (None
-    /// when read back from one).
+    /// in units of b: `X = R1 theta1 - R2 theta2`, what encoders on the two
+    /// shafts measure (the signal of the spectrum and the run-up's Campbell
+    /// diagram too). What calibration compares with a measured RMS DTE;
+    /// not written to result files (None when read back from one).
     #[serde(skip)]
     pub rms_dte: Option<f64>,
+    /// Amplitudes of X's mesh orders 1-3 (the sine amplitudes at 1, 2 and
+    /// 3 times the mesh frequency over the record's whole mesh periods), in
+    /// units of b. Not written to result files (None when read back).
+    #[serde(skip)]
+    pub mesh_orders: Option<[f64; MESH_ORDERS]>,
     /// Smallest `|Delta| - 1` of a motion without impact: the distance to
     /// grazing (None when the mesh opens).
     pub grazing_margin: Option<f64>,
 }
+
+/// Mesh orders whose amplitudes the load statistics carry.
+pub const MESH_ORDERS: usize = 3;
 
 /// Load statistics gathered step by step over a record.
 #[derive(Default)]
@@ -110,11 +118,14 @@ pub(super) struct LoadAccumulator {
     back_impacts: u64,
     min_margin: f64,
     last: Option<Contact>,
-    /// Time integrals of the transmission error q and of q^2, q taken
-    /// about the first value (no cancellation when its mean is large).
-    q_ref: Option<f64>,
-    q_dt: f64,
-    q2_dt: f64,
+    /// Time integrals of X and of X^2, X taken about the first value (no
+    /// cancellation when its mean is large).
+    x_ref: Option<f64>,
+    x_dt: f64,
+    x2_dt: f64,
+    /// Trapezoidal time integrals of `X e^{-i n Omega tau}`, n = 1..=3
+    /// (real, imaginary).
+    orders_dt: [(f64, f64); MESH_ORDERS],
 }
 
 impl LoadAccumulator {
@@ -175,10 +186,18 @@ impl LoadAccumulator {
             }
         }
         self.min_margin = self.min_margin.min(m);
-        let q = db + st.f_end.e;
-        let q0 = *self.q_ref.get_or_insert(q);
-        self.q_dt += (q - q0) * h;
-        self.q2_dt += (q - q0) * (q - q0) * h;
+        let (xa, xb) = (st.x_start[0], st.x_end[0]);
+        let x0 = *self.x_ref.get_or_insert(xb);
+        self.x_dt += (xb - x0) * h;
+        self.x2_dt += (xb - x0) * (xb - x0) * h;
+        let w = sys.omega();
+        for (n, acc) in self.orders_dt.iter_mut().enumerate() {
+            let k = (n + 1) as f64 * w;
+            let (sa, ca) = (k * st.t_start).sin_cos();
+            let (sb, cb) = (k * (st.t_start + h)).sin_cos();
+            acc.0 += 0.5 * h * (xa * ca + xb * cb);
+            acc.1 -= 0.5 * h * (xa * sa + xb * sb);
+        }
     }
 
     /// The statistics of the steps added, over `periods` mesh periods.
@@ -208,7 +227,11 @@ impl LoadAccumulator {
             back_impacts_per_period: per(self.back_impacts),
             impact_regime,
             rms_dte: (self.time > 0.0)
-                .then(|| (frac(self.q2_dt) - frac(self.q_dt).powi(2)).max(0.0).sqrt()),
+                .then(|| (frac(self.x2_dt) - frac(self.x_dt).powi(2)).max(0.0).sqrt()),
+            mesh_orders: (self.time > 0.0).then(|| {
+                self.orders_dt
+                    .map(|(re, im)| 2.0 * re.hypot(im) / self.time)
+            }),
             grazing_margin: (impact_regime == ImpactRegime::NoImpact
                 && self.min_margin.is_finite())
             .then_some(self.min_margin),

@@ -96,7 +96,7 @@ mod record;
 mod result;
 mod verdict;
 
-pub use load::{forces, ImpactRegime, LoadStats, ParseRegimeError};
+pub use load::{forces, ImpactRegime, LoadStats, ParseRegimeError, MESH_ORDERS};
 pub use plan::{plan, Method, PointPlan, SolverSettings};
 pub use result::{Evidence, InitialState, LleMethod, OrbitReport, PointResult, Recheck};
 

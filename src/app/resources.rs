@@ -104,11 +104,17 @@ pub fn calibrate(case: &Case, spec: &crate::calibrate::CalibrateSpec) -> Estimat
                 .map(|j| r.from_omega + (j as f64 + 0.5) / n as f64 * (r.to_omega - r.from_omega)),
         );
     }
+    let tracks = spec.campbell.as_ref().map_or(0, |c| c.rows.len());
+    speeds.extend(
+        spec.campbell
+            .iter()
+            .flat_map(|c| c.rows.iter().map(|r| r.omega)),
+    );
     for w in speeds {
         one.add(sweep_point(case, Knob::Omega, w));
     }
     let runs = (spec.search.budget + 1 + 2 * spec.unknowns.len()) as f64;
-    let record = 400.0 + 120.0 * (spec.regimes.len() * n + spec.points.len()) as f64;
+    let record = 400.0 + 120.0 * (spec.regimes.len() * n + spec.points.len() + tracks) as f64;
     Estimate {
         memory_bytes: one.memory_bytes + runs * record,
         steps: runs * one.steps,

@@ -7,7 +7,7 @@
 //! thread count), and what the fit pins down.
 //!
 //! ## The score (lower is better)
-//! `S = w_r R + w_p P + w_prior Q` with
+//! `S = w_r R + w_p P + w_c C + w_prior Q` with
 //! * `R` — the regime table's disagreement: the share of the observed speed
 //!   range (each interval weighted by its length in Omega) whose class the
 //!   model does not reproduce. Each interval is sampled at
@@ -16,8 +16,16 @@
 //!   state, as on a rig's run-up or run-down).
 //! * `P` — the steady points' mean squared log ratio `ln(model / observed)`
 //!   over every observed amplitude (dynamic factor, RMS dynamic
-//!   transmission error), each point simulated from the static
-//!   equilibrium.
+//!   transmission error, amplitudes of mesh orders 1-3), each point
+//!   simulated from the static equilibrium. The transmission error is X =
+//!   R1 theta1 - R2 theta2 (what encoders on both shafts measure); an
+//!   order's amplitude is its sine amplitude over the record's whole mesh
+//!   periods.
+//! * `C` — a measured Campbell matrix's mean squared log ratio along the
+//!   mesh-order tracks ([`campbell`]): its rows' speeds run as one
+//!   continued sweep in the run's direction (the quasi-steady response of
+//!   a slow run-up), each row's observed orders 1-3 against the model's
+//!   amplitudes of X, both at least the noise floor.
 //! * `Q` — the priors' penalty `sum ((x - prior) / scale)^2`.
 //!
 //! A parameter set whose simulation fails scores [`FAILED`]. The search
@@ -31,11 +39,13 @@
 //! score is flat in it) — its fitted value is then the search's accident,
 //! not a recovery.
 
+pub mod campbell;
 pub mod spec;
 
+pub use campbell::{CampbellObs, TrackRow};
 pub use spec::{CalibrateSpec, Observed, Regime, SteadyPoint, Unknown, Way, Weights};
 
-use crate::analysis::{analyse, InitialState};
+use crate::analysis::{analyse, InitialState, MESH_ORDERS};
 use crate::optimise::search::{search_with, Checkpoint, Objective, SearchError, SearchResult};
 use crate::study::{Case, Knob};
 use crate::sweep::{run_path, GearSweep, Start};
@@ -104,6 +114,26 @@ pub struct PointFit {
     pub rms_dte_um: Option<Residual>,
     /// RMS dynamic transmission error in units of b, if observed.
     pub rms_dte: Option<Residual>,
+    /// Amplitudes of mesh orders 1-3, um, where observed.
+    #[serde(default)]
+    pub orders_um: [Option<Residual>; MESH_ORDERS],
+    /// Amplitudes of mesh orders 1-3 in units of b, where observed.
+    #[serde(default)]
+    pub orders: [Option<Residual>; MESH_ORDERS],
+}
+
+/// The fit of one point of a Campbell track.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TrackFit {
+    /// Pinion speed, rpm.
+    pub rpm: f64,
+    /// Omega.
+    pub omega: f64,
+    /// Mesh order (1-3).
+    pub order: usize,
+    /// Observed and model amplitude, um; the log ratio of both at least
+    /// the noise floor.
+    pub amplitude_um: Residual,
 }
 
 /// A parameter set and its score.
@@ -119,12 +149,19 @@ pub struct Scored {
     pub points: Option<f64>,
     /// `Q`: the priors' penalty.
     pub prior: f64,
+    /// `C`: the Campbell tracks' mean squared log ratio (None without a
+    /// matrix).
+    #[serde(default)]
+    pub campbell: Option<f64>,
     /// Why the simulation failed, if it did.
     pub failure: Option<String>,
     /// Per regime interval.
     pub regime_fit: Vec<RegimeFit>,
     /// Per steady point.
     pub point_fit: Vec<PointFit>,
+    /// Per Campbell track point (ascending speed, then order).
+    #[serde(default)]
+    pub track_fit: Vec<TrackFit>,
 }
 
 /// `case` with every unknown at its value.
@@ -223,7 +260,18 @@ fn point_fit(case: &Case, spec: &CalibrateSpec) -> Result<(f64, Vec<PointFit>), 
             .map_or(0.0, |ph| ph.half_backlash_m * 1e6);
         let dte_um = p.rms_dte_um.map(|o| Residual::of(o, model_dte * b_um));
         let dte = p.rms_dte.map(|o| Residual::of(o, model_dte));
-        for q in [df, dte_um, dte].into_iter().flatten() {
+        let model_orders = r.load.mesh_orders.unwrap_or([0.0; MESH_ORDERS]);
+        let orders_um: [Option<Residual>; MESH_ORDERS] = std::array::from_fn(|n| {
+            p.orders_um[n].map(|o| Residual::of(o, model_orders[n] * b_um))
+        });
+        let orders: [Option<Residual>; MESH_ORDERS] =
+            std::array::from_fn(|n| p.orders[n].map(|o| Residual::of(o, model_orders[n])));
+        for q in [df, dte_um, dte]
+            .into_iter()
+            .chain(orders_um)
+            .chain(orders)
+            .flatten()
+        {
             sum += q.log_ratio * q.log_ratio;
             n += 1;
         }
@@ -233,13 +281,65 @@ fn point_fit(case: &Case, spec: &CalibrateSpec) -> Result<(f64, Vec<PointFit>), 
             dynamic_factor: df,
             rms_dte_um: dte_um,
             rms_dte: dte,
+            orders_um,
+            orders,
         });
     }
     Ok((sum / n.max(1) as f64, fits))
 }
 
-/// The regime table's and the points' fits, where the spec has them.
-type Fits = (Option<(f64, Vec<RegimeFit>)>, Option<(f64, Vec<PointFit>)>);
+/// The Campbell tracks' fit on `case` (module docs): the matrix's rows as
+/// one continued sweep in the run's direction (a slow run-up's
+/// quasi-steady response), each row's mesh orders against the model's.
+fn campbell_fit(case: &Case, obs: &CampbellObs) -> Result<(f64, Vec<TrackFit>), String> {
+    let mut rows: Vec<&TrackRow> = obs.rows.iter().collect();
+    if obs.direction == Way::Down {
+        rows.reverse();
+    }
+    let omegas: Vec<f64> = rows.iter().map(|r| r.omega).collect();
+    let family = GearSweep::new(case, Knob::Omega);
+    let points = run_path(&family, &omegas, Start::Continue, &|| {});
+    let b_um = case
+        .physical
+        .as_ref()
+        .map_or(0.0, |ph| ph.half_backlash_m * 1e6);
+    let floor = obs.floor_um.max(1e-300);
+    let mut fits = vec![];
+    for (row, p) in rows.iter().zip(&points) {
+        let p = p
+            .as_ref()
+            .map_err(|e| format!("Omega = {}: {e}", row.omega))?;
+        let model = p.mesh_orders.unwrap_or([0.0; MESH_ORDERS]);
+        for (n, o) in row.observed_um.iter().enumerate() {
+            let Some(o) = *o else { continue };
+            let m = model[n] * b_um;
+            fits.push(TrackFit {
+                rpm: row.rpm,
+                omega: row.omega,
+                order: n + 1,
+                amplitude_um: Residual {
+                    observed: o,
+                    model: m,
+                    log_ratio: (m.max(floor) / o.max(floor)).ln(),
+                },
+            });
+        }
+    }
+    fits.sort_by(|a, b| a.rpm.total_cmp(&b.rpm).then(a.order.cmp(&b.order)));
+    let sum: f64 = fits
+        .iter()
+        .map(|f| f.amplitude_um.log_ratio * f.amplitude_um.log_ratio)
+        .sum();
+    Ok((sum / fits.len().max(1) as f64, fits))
+}
+
+/// The regime table's, the points' and the Campbell tracks' fits, where
+/// the spec has them.
+type Fits = (
+    Option<(f64, Vec<RegimeFit>)>,
+    Option<(f64, Vec<PointFit>)>,
+    Option<(f64, Vec<TrackFit>)>,
+);
 
 /// The score of the unknowns at `values` (module docs).
 pub fn score(case: &Case, spec: &CalibrateSpec, values: &[f64]) -> Scored {
@@ -258,6 +358,8 @@ pub fn score(case: &Case, spec: &CalibrateSpec, values: &[f64]) -> Scored {
         failure: None,
         regime_fit: vec![],
         point_fit: vec![],
+        campbell: None,
+        track_fit: vec![],
     };
     let run = || -> Result<Fits, String> {
         let c = case_at(case, &spec.unknowns, values)?;
@@ -269,10 +371,14 @@ pub fn score(case: &Case, spec: &CalibrateSpec, values: &[f64]) -> Scored {
             true => None,
             false => Some(point_fit(&c, spec)?),
         };
-        Ok((r, p))
+        let t = match &spec.campbell {
+            None => None,
+            Some(obs) => Some(campbell_fit(&c, obs)?),
+        };
+        Ok((r, p, t))
     };
     match run() {
-        Ok((r, p)) => {
+        Ok((r, p, t)) => {
             if let Some((r, f)) = r {
                 out.regimes = Some(r);
                 out.regime_fit = f;
@@ -281,9 +387,14 @@ pub fn score(case: &Case, spec: &CalibrateSpec, values: &[f64]) -> Scored {
                 out.points = Some(p);
                 out.point_fit = f;
             }
+            if let Some((t, f)) = t {
+                out.campbell = Some(t);
+                out.track_fit = f;
+            }
             let w = spec.weights;
             out.score = w.regimes * out.regimes.unwrap_or(0.0)
                 + w.points * out.points.unwrap_or(0.0)
+                + w.campbell * out.campbell.unwrap_or(0.0)
                 + w.prior * prior;
         }
         Err(e) => out.failure = Some(e),

@@ -9,6 +9,8 @@
 //! overlapping intervals, speeds outside the study's range, NaN, negative
 //! amplitudes, ragged CSV rows.
 
+use super::campbell::{campbell, CampbellObs, RawCampbell, Scales};
+use crate::analysis::MESH_ORDERS;
 use crate::classify::MotionClass;
 use crate::optimise::search::SearchSettings;
 use crate::study::{Document, ErrorKind, Knob, Study, StudyError, OMEGA_MAX, OMEGA_MIN};
@@ -33,6 +35,7 @@ struct RawCalibrate {
     #[serde(default)]
     point: Vec<RawPoint>,
     weights: Option<RawWeights>,
+    campbell: Option<RawCampbell>,
 }
 
 #[derive(Debug, Deserialize, Clone)]
@@ -64,6 +67,12 @@ struct RawPoint {
     dynamic_factor: Option<f64>,
     rms_dte_um: Option<f64>,
     rms_dte: Option<f64>,
+    order1_um: Option<f64>,
+    order2_um: Option<f64>,
+    order3_um: Option<f64>,
+    order1: Option<f64>,
+    order2: Option<f64>,
+    order3: Option<f64>,
 }
 
 #[derive(Debug, Deserialize, Clone, Default)]
@@ -72,6 +81,7 @@ struct RawWeights {
     regimes: Option<f64>,
     points: Option<f64>,
     prior: Option<f64>,
+    campbell: Option<f64>,
 }
 
 /// An observations file: the same tables as the section.
@@ -191,6 +201,10 @@ pub struct SteadyPoint {
     pub rms_dte_um: Option<f64>,
     /// RMS dynamic transmission error in units of b, if measured.
     pub rms_dte: Option<f64>,
+    /// Amplitudes of the DTE's mesh orders 1-3, um, where measured.
+    pub orders_um: [Option<f64>; MESH_ORDERS],
+    /// Amplitudes of the DTE's mesh orders 1-3 in units of b, where measured.
+    pub orders: [Option<f64>; MESH_ORDERS],
 }
 
 /// An unknown: a study key and its bounds, optionally a prior.
@@ -224,6 +238,9 @@ pub struct Weights {
     pub points: f64,
     /// The priors' penalty.
     pub prior: f64,
+    /// The Campbell tracks' mean squared log ratio.
+    #[serde(default)]
+    pub campbell: f64,
 }
 
 /// A validated calibration.
@@ -243,6 +260,8 @@ pub struct CalibrateSpec {
     pub search: SearchSettings,
     /// The observations file, if the observations came from one.
     pub observations_file: Option<String>,
+    /// A measured Campbell matrix's mesh-order tracks.
+    pub campbell: Option<CampbellObs>,
 }
 
 /// Checks of one file's values: errors at a key of `doc`.
@@ -408,13 +427,45 @@ fn points(
         if um.is_some() && dim.is_some() {
             return Err(at.err(&key, "give `rms_dte_um` or `rms_dte`, not both"));
         }
+        let raw_um = [p.order1_um, p.order2_um, p.order3_um];
+        let raw_b = [p.order1, p.order2, p.order3];
+        let mut orders_um = [None; MESH_ORDERS];
+        let mut orders = [None; MESH_ORDERS];
+        for n in 0..MESH_ORDERS {
+            let what = format!("amplitude of mesh order {}", n + 1);
+            orders_um[n] = amplitude(
+                at,
+                &format!("{key}.order{}_um", n + 1),
+                &format!("{what} (um)"),
+                raw_um[n],
+            )?;
+            orders[n] = amplitude(
+                at,
+                &format!("{key}.order{}", n + 1),
+                &format!("{what} (units of b)"),
+                raw_b[n],
+            )?;
+            if orders_um[n].is_some() && orders[n].is_some() {
+                return Err(at.err(
+                    &key,
+                    format!("give `order{0}_um` or `order{0}`, not both", n + 1),
+                ));
+            }
+            if orders_um[n].is_some() && !physical {
+                return Err(at.err(
+                    &format!("{key}.order{}_um", n + 1),
+                    format!("um need physical scales; this dimensionless study has none: give `order{}` (units of b)", n + 1),
+                ));
+            }
+        }
         if um.is_some() && !physical {
             return Err(at.err(&format!("{key}.rms_dte_um"), "um need physical scales; this dimensionless study has none: give `rms_dte` (units of b)"));
         }
-        if df.is_none() && um.is_none() && dim.is_none() {
+        let any_order = orders_um.iter().chain(&orders).any(Option::is_some);
+        if df.is_none() && um.is_none() && dim.is_none() && !any_order {
             return Err(at.err(
                 &key,
-                "nothing observed: give `dynamic_factor` and/or `rms_dte_um`",
+                "nothing observed: give `dynamic_factor`, `rms_dte_um` and/or `order1_um` .. `order3_um`",
             ));
         }
         out.push(SteadyPoint {
@@ -422,6 +473,8 @@ fn points(
             dynamic_factor: df,
             rms_dte_um: um,
             rms_dte: dim,
+            orders_um,
+            orders,
         });
     }
     Ok(out)
@@ -451,10 +504,22 @@ fn csv_points(path: &Path, file: &str) -> Result<Vec<(usize, RawPoint)>, StudyEr
         .enumerate()
         .filter(|(_, l)| !l.trim().is_empty());
     let Some((h, header)) = lines.next() else {
-        return Err(bad(1, "the file is empty; accepted: a header (rpm or omega, dynamic_factor, rms_dte_um, rms_dte) and a row per point".into()));
+        return Err(bad(1, "the file is empty; accepted: a header (rpm or omega, dynamic_factor, rms_dte_um, rms_dte, order1_um .. order3_um, order1 .. order3) and a row per point".into()));
     };
     let names: Vec<&str> = header.split(',').map(str::trim).collect();
-    const COLUMNS: [&str; 5] = ["rpm", "omega", "dynamic_factor", "rms_dte_um", "rms_dte"];
+    const COLUMNS: [&str; 11] = [
+        "rpm",
+        "omega",
+        "dynamic_factor",
+        "rms_dte_um",
+        "rms_dte",
+        "order1_um",
+        "order2_um",
+        "order3_um",
+        "order1",
+        "order2",
+        "order3",
+    ];
     if let Some(n) = names.iter().find(|n| !COLUMNS.contains(n)) {
         return Err(bad(
             h + 1,
@@ -493,7 +558,13 @@ fn csv_points(path: &Path, file: &str) -> Result<Vec<(usize, RawPoint)>, StudyEr
                 "omega" => &mut p.omega,
                 "dynamic_factor" => &mut p.dynamic_factor,
                 "rms_dte_um" => &mut p.rms_dte_um,
-                _ => &mut p.rms_dte,
+                "rms_dte" => &mut p.rms_dte,
+                "order1_um" => &mut p.order1_um,
+                "order2_um" => &mut p.order2_um,
+                "order3_um" => &mut p.order3_um,
+                "order1" => &mut p.order1,
+                "order2" => &mut p.order2,
+                _ => &mut p.order3,
             };
             *slot = Some(v);
         }
@@ -572,6 +643,7 @@ impl CalibrateSpec {
             regimes: weight("calibrate.weights.regimes", w.regimes)?,
             points: weight("calibrate.weights.points", w.points)?,
             prior: weight("calibrate.weights.prior", w.prior)?,
+            campbell: weight("calibrate.weights.campbell", w.campbell)?,
         };
         let mut regs = regimes(&at, "calibrate.", &r.regime, per, default_way)?;
         let mut pts = points(&at, "calibrate.", &r.point, per, physical)?;
@@ -586,8 +658,25 @@ impl CalibrateSpec {
                 Some(file)
             }
         };
-        if regs.is_empty() && pts.is_empty() {
-            return Err(at.err("calibrate", "no observations: add [[calibrate.regime]] or [[calibrate.point]] entries, or name a file in `observations`"));
+        let scales = per.and_then(|per| {
+            let sc = study.case.groups.scale.as_ref()?;
+            Some(Scales {
+                rpm_per_omega: per,
+                mesh_hz_per_rpm: sc.mesh_frequency_hz(1.0) / per,
+            })
+        });
+        let campbell = match &r.campbell {
+            None => None,
+            Some(c) => Some(campbell(
+                c,
+                &relative_to(&study.file, &c.file),
+                scales,
+                default_way,
+                &|key, m| at.err(key, m),
+            )?),
+        };
+        if regs.is_empty() && pts.is_empty() && campbell.is_none() {
+            return Err(at.err("calibrate", "no observations: add [[calibrate.regime]] or [[calibrate.point]] entries, name a file in `observations`, or a Campbell matrix in [calibrate.campbell]"));
         }
         if r.unknown.is_empty() {
             return Err(at.err(
@@ -671,6 +760,7 @@ impl CalibrateSpec {
                 global_fraction,
             },
             observations_file,
+            campbell,
         }))
     }
 }

@@ -183,6 +183,10 @@ pub struct SweepPoint {
     pub transient_periods: usize,
     /// Committed integration steps.
     pub steps: u64,
+    /// Amplitudes of X's mesh orders 1-3, units of b (calibration's
+    /// Campbell tracks; not written to result files).
+    #[serde(skip)]
+    pub mesh_orders: Option<[f64; crate::analysis::MESH_ORDERS]>,
     /// Final state in continuation units (physical when scales exist).
     #[serde(with = "state_serde")]
     pub handover: GearState,
@@ -271,6 +275,7 @@ pub fn sweep_point(case: &Case, value: f64, init: &InitialState) -> PointOutcome
         steps_per_period: r.plan.steps_per_period,
         transient_periods: r.plan.transient_periods,
         steps: r.steps,
+        mesh_orders: r.load.mesh_orders,
         handover: to_physical(&r.final_state, scale),
     })
 }

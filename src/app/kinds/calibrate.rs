@@ -53,7 +53,7 @@ fn command() -> CommandSpec {
     args.extend(out_args());
     CommandSpec {
         name: "calibrate",
-        about: "Fit unknown study keys (bounds, priors) to observations: a regime table over speed, dynamic factors and RMS transmission errors at steady speeds.",
+        about: "Fit unknown study keys (bounds, priors) to observations: a regime table over speed, dynamic factors, RMS transmission errors and mesh-order amplitudes at steady speeds, a measured Campbell matrix.",
         args,
     }
 }
@@ -152,6 +152,7 @@ struct Record<'a> {
     observations_file: Option<&'a str>,
     regimes: &'a [crate::calibrate::Regime],
     points: &'a [crate::calibrate::SteadyPoint],
+    campbell: Option<&'a crate::calibrate::CampbellObs>,
     weights: crate::calibrate::Weights,
     score_before: f64,
     score_after: f64,
@@ -196,6 +197,7 @@ fn write_results(
         observations_file: spec.observations_file.as_deref(),
         regimes: &spec.regimes,
         points: &spec.points,
+        campbell: spec.campbell.as_ref(),
         weights: spec.weights,
         score_before: fit.before.score,
         score_after: fit.after.score,
@@ -333,10 +335,16 @@ fn figures(spec: &CalibrateSpec, fit: &Calibration, dir: &Path) -> Result<(), Er
         write_bands(&dir.join("calibration_regimes"), &chart, (1100, height)).map_err(plot_err)?;
     }
     type Pick = fn(&crate::calibrate::PointFit) -> Option<crate::calibrate::Residual>;
-    let quantities: [(&str, Pick); 3] = [
+    let quantities: [(&str, Pick); 9] = [
         ("dynamic factor", |p| p.dynamic_factor),
         ("RMS transmission error (um)", |p| p.rms_dte_um),
         ("RMS transmission error (units of b)", |p| p.rms_dte),
+        ("mesh order 1 amplitude (um)", |p| p.orders_um[0]),
+        ("mesh order 2 amplitude (um)", |p| p.orders_um[1]),
+        ("mesh order 3 amplitude (um)", |p| p.orders_um[2]),
+        ("mesh order 1 amplitude (units of b)", |p| p.orders[0]),
+        ("mesh order 2 amplitude (units of b)", |p| p.orders[1]),
+        ("mesh order 3 amplitude (units of b)", |p| p.orders[2]),
     ];
     let mut panels = vec![];
     for (label, pick) in quantities {
@@ -393,7 +401,75 @@ fn figures(spec: &CalibrateSpec, fit: &Calibration, dir: &Path) -> Result<(), Er
         };
         crate::results::write_fig(dir, "calibration_points", &fig)?;
     }
+    if let Some(obs) = &spec.campbell {
+        crate::results::write_fig(dir, "calibration_campbell", &campbell_figure(obs, fit))?;
+    }
     Ok(())
+}
+
+/// `calibration_campbell.svg/png`: per mesh order the measured track over
+/// rpm with the model's before and after, dB re 1 um.
+fn campbell_figure(obs: &crate::calibrate::CampbellObs, fit: &Calibration) -> crate::plot::Figure {
+    use crate::plot::{Figure, Mark, Panel, Series};
+    let db = |a: f64| 20.0 * a.max(obs.floor_um).max(1e-9).log10();
+    let mut panels = vec![];
+    for order in 1..=crate::analysis::MESH_ORDERS {
+        let track = |s: &Scored, model: bool| -> Vec<(f64, f64)> {
+            s.track_fit
+                .iter()
+                .filter(|t| t.order == order)
+                .map(|t| {
+                    let a = if model {
+                        t.amplitude_um.model
+                    } else {
+                        t.amplitude_um.observed
+                    };
+                    (t.rpm, db(a))
+                })
+                .collect()
+        };
+        let observed = track(&fit.after, false);
+        if observed.is_empty() {
+            continue;
+        }
+        panels.push(Panel {
+            x_label: "pinion speed, rpm".into(),
+            y_label: format!("order {order}, dB re 1 um"),
+            series: vec![
+                Series {
+                    label: "measured".into(),
+                    points: observed,
+                    color: (0, 0, 0),
+                    mark: Mark::Dots(4),
+                },
+                Series {
+                    label: "study's values".into(),
+                    points: track(&fit.before, true),
+                    color: (150, 150, 150),
+                    mark: Mark::Dashed(2),
+                },
+                Series {
+                    label: "calibrated".into(),
+                    points: track(&fit.after, true),
+                    color: (31, 119, 180),
+                    mark: Mark::Line(2),
+                },
+            ],
+            weight: 1.0,
+            ..Panel::default()
+        });
+    }
+    let n = panels.len() as u32;
+    Figure {
+        title: format!(
+            "Campbell tracks ({}): measured and model (mean squared log ratio {:.3e} before, {:.3e} after)",
+            obs.file,
+            fit.before.campbell.unwrap_or(0.0),
+            fit.after.campbell.unwrap_or(0.0)
+        ),
+        panels,
+        size: (1000, 120 + 280 * n.max(1)),
+    }
 }
 
 /// `history.csv`: every evaluation in the search's order.
@@ -403,7 +479,7 @@ fn history_csv(spec: &CalibrateSpec, fit: &Calibration) -> String {
         s.push(',');
         s.push_str(u.knob.name());
     }
-    s.push_str(",regimes,points,prior,failure\n");
+    s.push_str(",regimes,points,campbell,prior,failure\n");
     let opt = |v: Option<f64>| v.map(|x| format!("{x:.9e}")).unwrap_or_default();
     for (i, e) in fit.search.history.iter().enumerate() {
         let d = &e.detail;
@@ -417,9 +493,10 @@ fn history_csv(spec: &CalibrateSpec, fit: &Calibration) -> String {
             .map(|f| format!("\"{}\"", f.replace('"', "'")))
             .unwrap_or_default();
         s.push_str(&format!(
-            ",{},{},{:.9e},{failure}\n",
+            ",{},{},{},{:.9e},{failure}\n",
             opt(d.regimes),
             opt(d.points),
+            opt(d.campbell),
             d.prior
         ));
     }
@@ -479,17 +556,20 @@ fn summary(
     let f = &c.fit;
     let part = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.4}"));
     let mut s = format!(
-        "{}: calibration of {} unknown(s) to {} regime interval(s) and {} steady point(s)\n  score {:.5} before -> {:.5} after (regime disagreement {} -> {}, points' mean squared log ratio {} -> {})\n",
+        "{}: calibration of {} unknown(s) to {} regime interval(s), {} steady point(s) and {} Campbell track point(s)\n  score {:.5} before -> {:.5} after (regime disagreement {} -> {}, points' mean squared log ratio {} -> {}, Campbell tracks' {} -> {})\n",
         study.name,
         spec.unknowns.len(),
         spec.regimes.len(),
         spec.points.len(),
+        spec.campbell.as_ref().map_or(0, |c| c.observations()),
         f.before.score,
         f.after.score,
         part(f.before.regimes),
         part(f.after.regimes),
         part(f.before.points),
         part(f.after.points),
+        part(f.before.campbell),
+        part(f.after.campbell),
     );
     for ((u, sens), v) in spec
         .unknowns

@@ -1,6 +1,6 @@
 //! The calibration section: which parameters the observations pin down and
 //! how well the calibrated model reproduces them — the verdict, the
-//! unknowns, the fit per regime interval and per steady point, and the
+//! unknowns, the fit per regime interval, steady point and Campbell track, and the
 //! figures of observed against calibrated.
 
 use crate::report::content::{CalibrationRecord, CalibrationResults};
@@ -68,6 +68,14 @@ pub(in crate::report) fn calibration_verdict(r: &CalibrationRecord) -> String {
             "; the steady amplitudes are matched within a typical {} (study's values: {})",
             typical_error(r.after.points),
             typical_error(r.before.points)
+        ));
+    }
+    if r.after.campbell.is_some() {
+        s.push_str(&format!(
+            "; the measured Campbell matrix's mesh-order tracks within a typical {} ({} track points; study's values: {})",
+            typical_error(r.after.campbell),
+            r.after.track_fit.len(),
+            typical_error(r.before.campbell)
         ));
     }
     s.push('.');
@@ -155,6 +163,7 @@ pub(in crate::report) fn calibrate(sets: &[ResultSet]) -> Option<Section> {
         for (stem, caption) in [
             ("calibration_regimes", "The regime table as observed, with the study's values and calibrated: one band per sample of each interval, coloured by motion class."),
             ("calibration_points", "Steady points: observed amplitudes (dots) against the model with the study's values (dashed) and calibrated (line)."),
+            ("calibration_campbell", "The measured Campbell matrix along the mesh-order tracks (dots; the stronger of the two columns bracketing each order's frequency) against the model's quasi-steady run through the same speeds with the study's values (dashed) and calibrated (line), dB re 1 µm of the transmission error X."),
         ] {
             let svg = set.dir.join(format!("{stem}.svg"));
             if svg.is_file() {
