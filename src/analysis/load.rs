@@ -3,7 +3,7 @@
 //! margin) gathered step by step, and the contact and damping forces.
 
 use crate::integrate::{hermite, hermite_critical};
-use crate::model::{gap, Contact, GearState, GearSystem, MeshForcing};
+use crate::model::{gap, Contact, GearState, GearSystem, MeshForcing, MeshSystem};
 use crate::trajectory::StepView;
 use serde::{Deserialize, Serialize};
 
@@ -137,7 +137,11 @@ impl LoadAccumulator {
     }
 
     /// Adds one committed step.
-    pub(super) fn step(&mut self, sys: &GearSystem, st: &StepView<'_, GearSystem, 10>) {
+    pub(super) fn step<S: MeshSystem<N>, const N: usize>(
+        &mut self,
+        sys: &S,
+        st: &StepView<'_, S, N>,
+    ) {
         // A step starts where the previous one ended: its start contact is
         // the previous end contact, computed once.
         let c0 = self
@@ -151,7 +155,8 @@ impl LoadAccumulator {
             Contact::Back => self.back_time += h,
             Contact::Drive => {}
         }
-        let (pc, pd) = forces(sys, st.f_end, st.x_end);
+        let pc = sys.contact_force(st.f_end, st.x_end);
+        let pd = sys.mesh_force(st.f_end, st.x_end) - pc;
         let p = pc + pd;
         self.max_total = self.max_total.max(p);
         self.total2_dt += p * p * h;

@@ -7,13 +7,14 @@ use super::record::{no_spectrum, observe, Observed, Totals};
 use super::verdict::{approach, confirm, periodic_verdict, stable_veto};
 use super::{Evidence, LleMethod, PointContext, PointResult, Recheck, Search};
 use crate::classify::{decide, Decision, MotionClass};
-use crate::model::GearState;
+use crate::model::MeshSystem;
+use crate::ode::State;
 use crate::trajectory::DynamicsError;
 
 /// Where the next record of the long run starts and how long it runs.
-pub(super) struct Schedule {
+pub(super) struct Schedule<const N: usize> {
     /// Start state.
-    pub(super) start: GearState,
+    pub(super) start: State<N>,
     /// Transient mesh periods before the record.
     pub(super) transient: usize,
     /// Recorded mesh periods.
@@ -22,10 +23,10 @@ pub(super) struct Schedule {
     pub(super) extensions: usize,
 }
 
-impl Schedule {
+impl<const N: usize> Schedule<N> {
     /// Step *extend*: the record so far (ending at `end`) becomes
     /// transient; the record doubles.
-    fn extend(&mut self, end: GearState, totals: &mut Totals) {
+    fn extend(&mut self, end: State<N>, totals: &mut Totals) {
         self.start = end;
         self.transient = 0;
         totals.transient += self.periods;
@@ -38,12 +39,12 @@ impl Schedule {
 /// plan (module docs, step 3): recorded, classified, confirmed by shooting
 /// and extended while unresolved, up to `record_periods_max` (and
 /// `transient_periods_max`).
-pub(super) fn long_run(
-    p: PointContext<'_>,
-    mut s: Search<'_>,
-    start: GearState,
+pub(super) fn long_run<S: MeshSystem<N>, const N: usize>(
+    p: PointContext<'_, S, N>,
+    mut s: Search<'_, S, N>,
+    start: State<N>,
     transient_left: usize,
-) -> Result<PointResult, DynamicsError> {
+) -> Result<PointResult<N>, DynamicsError> {
     let solver = p.solver;
     let use_shooting = p.use_shooting();
     let record_max = solver.record_periods_max.max(solver.record_periods);
@@ -134,15 +135,15 @@ pub(super) fn long_run(
 /// The result of a verdict the long run decides: the record, its
 /// indicators and spectrum; the plan as run (the transient and the record
 /// actually integrated).
-fn long_run_verdict(
-    p: PointContext<'_>,
-    s: Search<'_>,
-    obs: Observed,
+fn long_run_verdict<S: MeshSystem<N>, const N: usize>(
+    p: PointContext<'_, S, N>,
+    s: Search<'_, S, N>,
+    obs: Observed<N>,
     decision: Decision,
-    run: &Schedule,
-) -> PointResult {
+    run: &Schedule<N>,
+) -> PointResult<N> {
     let PointContext {
-        groups,
+        rpm,
         omega,
         mut plan,
         modes,
@@ -163,7 +164,7 @@ fn long_run_verdict(
     let (spectrum, peaks, broadband_fraction) = spectrum.unwrap_or_else(no_spectrum);
     PointResult {
         omega,
-        rpm: groups.scale.as_ref().map(|s| s.rpm(omega)),
+        rpm,
         plan,
         modes,
         lle_method: if rec.lle.is_some() {

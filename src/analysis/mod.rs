@@ -101,7 +101,8 @@ pub use plan::{plan, Method, PointPlan, SolverSettings};
 pub use result::{Evidence, InitialState, LleMethod, OrbitReport, PointResult, Recheck};
 
 use crate::classify::ClassifySettings;
-use crate::model::{GearState, GearSystem, Groups, Modes};
+use crate::model::{GearState, GearSystem, Groups, MeshSystem, Modes};
+use crate::ode::State;
 use crate::shooting::{ShootingSettings, StrobeMap};
 use crate::trajectory::DynamicsError;
 use long_run::long_run;
@@ -138,9 +139,10 @@ pub fn analyse_point_with(
 
 /// What stays the same over the verdict of one point: the system, its plan
 /// and modes, the settings.
-struct PointContext<'a> {
-    sys: &'a GearSystem,
-    groups: &'a Groups,
+struct PointContext<'a, S: MeshSystem<N>, const N: usize> {
+    sys: &'a S,
+    /// Pinion speed of the point, rpm (models with physical scales).
+    rpm: Option<f64>,
     omega: f64,
     /// The plan as planned (the result carries the plan as run).
     plan: PointPlan,
@@ -152,7 +154,7 @@ struct PointContext<'a> {
     history: bool,
 }
 
-impl PointContext<'_> {
+impl<S: MeshSystem<N>, const N: usize> PointContext<'_, S, N> {
     /// Whether periodic orbits are sought by shooting.
     fn use_shooting(&self) -> bool {
         self.solver.method == Method::Shooting
@@ -161,30 +163,31 @@ impl PointContext<'_> {
 
 /// The search for the attractor so far: the strobe map, every orbit
 /// shooting found, the failed attempts, the integration totals.
-struct Search<'s> {
-    strobe: StrobeMap<'s, GearSystem, 10>,
+struct Search<'s, S: MeshSystem<N>, const N: usize> {
+    strobe: StrobeMap<'s, S, N>,
     orbits: Vec<OrbitReport>,
     /// Stable orbits found that the trajectory was not (yet) shown to
     /// approach, with their points: a later verdict must test them before
     /// calling the motion anything but periodic.
-    stable: Vec<Orbit>,
+    stable: Vec<Orbit<N>>,
     failed: Vec<(usize, String)>,
     totals: Totals,
     /// The first record of a re-checked non-periodic verdict.
     recheck: Option<Recheck>,
 }
 
-impl Search<'_> {
+impl<S: MeshSystem<N>, const N: usize> Search<'_, S, N> {
     /// The orbit is the attractor: marked attracting and kept.
-    fn accept(&mut self, mut rep: OrbitReport, points: Vec<GearState>) -> Orbit {
+    fn accept(&mut self, mut rep: OrbitReport, points: Vec<State<N>>) -> Orbit<N> {
         rep.attracting = true;
         self.orbits.push(rep.clone());
         (rep, points)
     }
 }
 
-/// Analyses one operating point from `init` (module docs); with
-/// `history = false` no time history is stored and no spectrum computed.
+/// Analyses one operating point of the gear pair of `groups` from `init`
+/// (module docs); with `history = false` no time history is stored and no
+/// spectrum computed.
 pub fn analyse(
     groups: &Groups,
     omega: f64,
@@ -194,12 +197,28 @@ pub fn analyse(
     history: bool,
 ) -> Result<PointResult, DynamicsError> {
     let sys = GearSystem::new(groups, omega);
+    let x0 = init.state(&sys);
+    let rpm = groups.scale.as_ref().map(|s| s.rpm(omega));
+    analyse_system(&sys, x0, rpm, solver, classify_settings, history)
+}
+
+/// Analyses one operating point of any mesh model's system `sys` (its
+/// Omega, [`MeshSystem`]) from `x0` (module docs); `rpm` is the point's
+/// speed where the model has physical scales.
+pub fn analyse_system<S: MeshSystem<N>, const N: usize>(
+    sys: &S,
+    x0: State<N>,
+    rpm: Option<f64>,
+    solver: &SolverSettings,
+    classify_settings: &ClassifySettings,
+    history: bool,
+) -> Result<PointResult<N>, DynamicsError> {
+    let omega = sys.omega();
     let modes = sys.modes();
     let plan = plan(&modes, omega, solver);
-    let x0 = init.state(&sys);
     let p = PointContext {
-        sys: &sys,
-        groups,
+        sys,
+        rpm,
         omega,
         plan,
         modes,
@@ -212,7 +231,7 @@ pub fn analyse(
         history,
     };
     let mut s = Search {
-        strobe: StrobeMap::new(&sys, 0.0, plan.mesh_period, plan.steps_per_period)?,
+        strobe: StrobeMap::new(sys, 0.0, plan.mesh_period, plan.steps_per_period)?,
         orbits: vec![],
         stable: vec![],
         failed: vec![],

@@ -4,15 +4,16 @@
 //! orbit (step *attract* of the verdict).
 
 use super::OrbitReport;
-use crate::model::{GearState, GearSystem};
+use crate::model::MeshSystem;
+use crate::ode::State;
 use crate::shooting::{shoot, Floquet, ShootFailure, ShootingSettings, StrobeMap};
 use crate::trajectory::DynamicsError;
 
 /// An orbit found by shooting: its report and its Poincaré points.
-pub(super) type Orbit = (OrbitReport, Vec<GearState>);
+pub(super) type Orbit<const N: usize> = (OrbitReport, Vec<State<N>>);
 
 /// Least period of an orbit's points (a divisor of n with which they repeat).
-fn least_period(points: &[GearState], tol: f64) -> usize {
+fn least_period<const N: usize>(points: &[State<N>], tol: f64) -> usize {
     let n = points.len();
     let scale = 1.0 + points.iter().map(|p| p.amax()).fold(0.0, f64::max);
     (1..n)
@@ -22,7 +23,7 @@ fn least_period(points: &[GearState], tol: f64) -> usize {
 }
 
 /// Distance of `x` to the nearest of `points`.
-fn distance(x: &GearState, points: &[GearState]) -> f64 {
+fn distance<const N: usize>(x: &State<N>, points: &[State<N>]) -> f64 {
     points
         .iter()
         .map(|p| (x - p).amax())
@@ -32,13 +33,13 @@ fn distance(x: &GearState, points: &[GearState]) -> f64 {
 /// Periods to try shooting with, from settled Poincaré points: 1, then the
 /// (at most two) smallest periods with which the points nearly repeat
 /// (return distance below 5 % of their spread).
-pub(super) fn candidates(points: &[GearState], max_period: usize) -> Vec<usize> {
+pub(super) fn candidates<const N: usize>(points: &[State<N>], max_period: usize) -> Vec<usize> {
     let mut out = vec![1];
     let m = points.len();
     if m < 4 {
         return out;
     }
-    let mean = points.iter().fold(GearState::zeros(), |a, p| a + p) / m as f64;
+    let mean = points.iter().fold(State::<N>::zeros(), |a, p| a + p) / m as f64;
     let spread = points.iter().map(|p| (p - mean).amax()).fold(0.0, f64::max);
     for n in 2..=max_period.min(m / 2) {
         let d = (0..m - n)
@@ -56,14 +57,14 @@ pub(super) fn candidates(points: &[GearState], max_period: usize) -> Vec<usize> 
 
 /// Shoots for a period-`n` orbit from `x`; on success the report (least
 /// period, multipliers) and the orbit's points.
-pub(super) fn shoot_orbit(
-    strobe: &mut StrobeMap<'_, GearSystem, 10>,
-    x: &GearState,
+pub(super) fn shoot_orbit<S: MeshSystem<N>, const N: usize>(
+    strobe: &mut StrobeMap<'_, S, N>,
+    x: &State<N>,
     n: usize,
     settings: &ShootingSettings,
     tol: f64,
     mesh_period: f64,
-) -> Result<Orbit, ShootFailure> {
+) -> Result<Orbit<N>, ShootFailure> {
     let o = shoot(strobe, x, n, settings)?;
     let least = least_period(&o.points, tol);
     let (points, monodromy) = if least < n {
@@ -122,10 +123,10 @@ pub(super) fn attraction_budget(
 /// stable orbit's attraction is certain). It fails when the distance makes
 /// no new minimum for three chunks, or the budget runs out. An unstable
 /// orbit is never attracting.
-pub(super) fn attracted(
-    strobe: &mut StrobeMap<'_, GearSystem, 10>,
-    x: &GearState,
-    orbit: &[GearState],
+pub(super) fn attracted<S: MeshSystem<N>, const N: usize>(
+    strobe: &mut StrobeMap<'_, S, N>,
+    x: &State<N>,
+    orbit: &[State<N>],
     max_modulus: f64,
     tol: f64,
     base: usize,

@@ -9,7 +9,8 @@ use super::long_run::Schedule;
 use super::{LoadStats, PointContext, PointPlan, Search};
 use crate::classify::{closed_curve, poincare_period, zero_one_of, Indicators};
 use crate::lyapunov::LleEstimate;
-use crate::model::{GearState, GearSystem};
+use crate::model::MeshSystem;
+use crate::ode::State;
 use crate::spectrum::{power_spectrum, Peak, Spectrum};
 use crate::trajectory::{run, DynamicsError, RunConfig};
 
@@ -21,13 +22,13 @@ pub(super) struct Totals {
 }
 
 /// The record of a motion: Poincaré points, samples, load, LLE.
-pub(super) struct Record {
-    pub(super) poincare: Vec<GearState>,
+pub(super) struct Record<const N: usize> {
+    pub(super) poincare: Vec<State<N>>,
     pub(super) poincare_tau0: f64,
-    pub(super) samples: Vec<(f64, GearState)>,
+    pub(super) samples: Vec<(f64, State<N>)>,
     pub(super) load: LoadStats,
     pub(super) lle: Option<LleEstimate>,
-    pub(super) final_state: GearState,
+    pub(super) final_state: State<N>,
 }
 
 /// What a record run integrates.
@@ -39,13 +40,13 @@ pub(super) struct RecordSpec {
 }
 
 /// Runs `transient` + `periods` mesh periods from `x0` and gathers the record.
-pub(super) fn record(
-    sys: &GearSystem,
-    x0: GearState,
+pub(super) fn record<S: MeshSystem<N>, const N: usize>(
+    sys: &S,
+    x0: State<N>,
     plan: &PointPlan,
     spec: RecordSpec,
     totals: &mut Totals,
-) -> Result<Record, DynamicsError> {
+) -> Result<Record<N>, DynamicsError> {
     let RecordSpec {
         transient,
         periods,
@@ -77,7 +78,10 @@ pub(super) fn record(
 }
 
 /// Spectrum, peaks and broadband fraction of X in a record's time history.
-pub(super) fn spectrum_of(rec: &Record, plan: &PointPlan) -> (Spectrum, Vec<Peak>, f64) {
+pub(super) fn spectrum_of<const N: usize>(
+    rec: &Record<N>,
+    plan: &PointPlan,
+) -> (Spectrum, Vec<Peak>, f64) {
     // The first sample is the record start; without it the record spans whole
     // mesh periods and the mesh harmonics fall on FFT bins.
     let x: Vec<f64> = rec.samples.iter().skip(1).map(|(_, x)| x[0]).collect();
@@ -101,9 +105,9 @@ pub(super) fn no_spectrum() -> (Spectrum, Vec<Peak>, f64) {
 }
 
 /// A long-run record and what it shows.
-pub(super) struct Observed {
+pub(super) struct Observed<const N: usize> {
     /// The record.
-    pub(super) rec: Record,
+    pub(super) rec: Record<N>,
     /// Its indicators.
     pub(super) ind: Indicators,
     /// Spectrum, peaks and broadband fraction (with a time history).
@@ -114,11 +118,11 @@ pub(super) struct Observed {
 /// then its record periods) with the Benettin LLE, the 0–1 test of X and of
 /// X' at the sections, the closed-curve test, the repeat period and (with a
 /// time history) the broadband fraction.
-pub(super) fn observe(
-    p: &PointContext<'_>,
-    s: &mut Search<'_>,
-    schedule: &Schedule,
-) -> Result<Observed, DynamicsError> {
+pub(super) fn observe<S: MeshSystem<N>, const N: usize>(
+    p: &PointContext<'_, S, N>,
+    s: &mut Search<'_, S, N>,
+    schedule: &Schedule<N>,
+) -> Result<Observed<N>, DynamicsError> {
     let cs = p.cs;
     let rec = record(
         p.sys,

@@ -6,7 +6,8 @@
 use super::{LoadStats, PointPlan};
 use crate::classify::{Decision, Indicators, MotionClass};
 use crate::lyapunov::LleEstimate;
-use crate::model::{GearState, GearSystem, Modes};
+use crate::model::{MeshSystem, Modes, DIM};
+use crate::ode::State;
 use crate::shooting::Floquet;
 use crate::spectrum::{Peak, Spectrum};
 use serde::{Deserialize, Serialize};
@@ -72,7 +73,7 @@ pub struct Recheck {
 
 /// Where a point's integration starts.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum InitialState {
+pub enum InitialState<const N: usize = DIM> {
     /// The static equilibrium at mean stiffness.
     Equilibrium,
     /// The equilibrium with this added to X' (dimensionless): a kick of the
@@ -80,17 +81,17 @@ pub enum InitialState {
     /// where several coexist.
     Kicked(f64),
     /// A given state (dimensionless, for this point's scales).
-    State(GearState),
+    State(State<N>),
 }
 
-impl InitialState {
+impl<const N: usize> InitialState<N> {
     /// The start state for `sys`.
-    pub fn state(&self, sys: &GearSystem) -> GearState {
+    pub fn state<S: MeshSystem<N>>(&self, sys: &S) -> State<N> {
         match self {
             InitialState::Equilibrium => sys.static_equilibrium(),
             InitialState::Kicked(k) => {
                 let mut x = sys.static_equilibrium();
-                x[5] += k;
+                x[N / 2] += k;
                 x
             }
             InitialState::State(x) => *x,
@@ -109,7 +110,7 @@ impl InitialState {
 
 /// Everything computed for one operating point.
 #[derive(Debug, Clone)]
-pub struct PointResult {
+pub struct PointResult<const N: usize = DIM> {
     /// Mesh frequency ratio Omega.
     pub omega: f64,
     /// Pinion speed, rpm (when the model has physical scales).
@@ -130,11 +131,11 @@ pub struct PointResult {
     pub evidence: Evidence,
     /// Poincaré points (one per mesh period; the orbit's n points for a
     /// periodic verdict by shooting).
-    pub poincare: Vec<GearState>,
+    pub poincare: Vec<State<N>>,
     /// Tau of the first Poincaré point.
     pub poincare_tau0: f64,
     /// Time history `(tau, state)`, uniformly sampled.
-    pub samples: Vec<(f64, GearState)>,
+    pub samples: Vec<(f64, State<N>)>,
     /// Mesh load.
     pub load: LoadStats,
     /// Power spectrum of the dynamic transmission error X, in mesh orders.
@@ -144,7 +145,7 @@ pub struct PointResult {
     /// Fraction of spectral power outside the strongest lines.
     pub broadband_fraction: f64,
     /// State at the end (a section time; a continuation start for the next point).
-    pub final_state: GearState,
+    pub final_state: State<N>,
     /// Committed RK4 steps.
     pub steps: u64,
     /// Located backlash switches.

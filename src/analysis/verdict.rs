@@ -9,28 +9,29 @@ use super::record::{no_spectrum, record, spectrum_of, Record, RecordSpec};
 use super::{Evidence, LleMethod, PointContext, PointResult, Search};
 use crate::classify::{Decision, MotionClass};
 use crate::lyapunov::LleEstimate;
-use crate::model::GearState;
+use crate::model::MeshSystem;
+use crate::ode::State;
 use crate::trajectory::DynamicsError;
 
 /// The state after step *settle*: where shooting starts, the last
 /// Poincaré points (for the candidate periods), and the transient periods
 /// left to the long run.
-pub(super) struct Settled {
+pub(super) struct Settled<const N: usize> {
     /// The settled state.
-    pub(super) state: GearState,
+    pub(super) state: State<N>,
     /// Its last Poincaré points (at most `2 max_period`).
-    pub(super) points: Vec<GearState>,
+    pub(super) points: Vec<State<N>>,
     /// Transient mesh periods of the plan not yet run.
     pub(super) transient_left: usize,
 }
 
 /// Step *settle*: `min(settle_periods, n_tr)` mesh periods (at least one)
 /// from `x0`, keeping the last `2 max_period` Poincaré points.
-pub(super) fn settle(
-    p: &PointContext<'_>,
-    s: &mut Search<'_>,
-    x0: GearState,
-) -> Result<Settled, DynamicsError> {
+pub(super) fn settle<S: MeshSystem<N>, const N: usize>(
+    p: &PointContext<'_, S, N>,
+    s: &mut Search<'_, S, N>,
+    x0: State<N>,
+) -> Result<Settled<N>, DynamicsError> {
     let settle = p.solver.settle_periods.min(p.plan.transient_periods).max(1);
     let keep = settle.min(2 * p.cs.max_period);
     let mut pts = Vec::with_capacity(keep);
@@ -55,11 +56,11 @@ pub(super) fn settle(
 /// unstable period-n orbit with a real multiplier below -1 (once, not down
 /// a cascade). The first stable orbit the trajectory is attracted by
 /// (step *attract*) is the verdict; the others are kept as evidence.
-pub(super) fn shoot_settled(
-    p: &PointContext<'_>,
-    s: &mut Search<'_>,
-    settled: &Settled,
-) -> Result<Option<Orbit>, DynamicsError> {
+pub(super) fn shoot_settled<S: MeshSystem<N>, const N: usize>(
+    p: &PointContext<'_, S, N>,
+    s: &mut Search<'_, S, N>,
+    settled: &Settled<N>,
+) -> Result<Option<Orbit<N>>, DynamicsError> {
     let cs = p.cs;
     let x = settled.state;
     let mut queue = candidates(&settled.points, cs.max_period);
@@ -120,13 +121,13 @@ pub(super) fn shoot_settled(
 /// Step *confirm* of a record whose Poincaré points repeat with period
 /// `n`: shooting from the end of the record. A stable orbit is the
 /// verdict; else the decision becomes unresolved, with the reason.
-pub(super) fn confirm(
-    p: &PointContext<'_>,
-    s: &mut Search<'_>,
-    rec: &Record,
+pub(super) fn confirm<S: MeshSystem<N>, const N: usize>(
+    p: &PointContext<'_, S, N>,
+    s: &mut Search<'_, S, N>,
+    rec: &Record<N>,
     n: usize,
     decision: Decision,
-) -> Result<Orbit, Decision> {
+) -> Result<Orbit<N>, Decision> {
     match shoot_orbit(
         &mut s.strobe,
         &rec.final_state,
@@ -191,11 +192,11 @@ pub(super) fn confirm(
 /// transient that has not died out), so shooting from the end of the record
 /// for the periods its last points nearly repeat with. The first stable
 /// orbit the trajectory is attracted by is the verdict.
-pub(super) fn approach(
-    p: &PointContext<'_>,
-    s: &mut Search<'_>,
-    rec: &Record,
-) -> Result<Option<Orbit>, DynamicsError> {
+pub(super) fn approach<S: MeshSystem<N>, const N: usize>(
+    p: &PointContext<'_, S, N>,
+    s: &mut Search<'_, S, N>,
+    rec: &Record<N>,
+) -> Result<Option<Orbit<N>>, DynamicsError> {
     let cs = p.cs;
     let tail = &rec.poincare[rec.poincare.len().saturating_sub(2 * cs.max_period)..];
     for n in candidates(tail, cs.max_period).into_iter().skip(1) {
@@ -236,15 +237,15 @@ pub(super) fn approach(
 /// Poincaré points, and with `history` a record started on the orbit.
 /// `extensions`: the times the long run was extended before the orbit was
 /// found.
-pub(super) fn periodic_verdict(
-    p: PointContext<'_>,
-    s: Search<'_>,
-    orbit: Orbit,
+pub(super) fn periodic_verdict<S: MeshSystem<N>, const N: usize>(
+    p: PointContext<'_, S, N>,
+    s: Search<'_, S, N>,
+    orbit: Orbit<N>,
     extensions: usize,
-) -> Result<PointResult, DynamicsError> {
+) -> Result<PointResult<N>, DynamicsError> {
     let PointContext {
         sys,
-        groups,
+        rpm,
         omega,
         mut plan,
         modes,
@@ -314,7 +315,7 @@ pub(super) fn periodic_verdict(
     };
     Ok(PointResult {
         omega,
-        rpm: groups.scale.as_ref().map(|s| s.rpm(omega)),
+        rpm,
         plan,
         modes,
         lle: Some(lle),
@@ -352,11 +353,11 @@ pub(super) fn periodic_verdict(
 /// the first the trajectory approaches is the verdict. A stable orbit is
 /// never called quasi-periodic or chaotic unless the trajectory is shown
 /// not to approach it.
-pub(super) fn stable_veto(
-    p: &PointContext<'_>,
-    s: &mut Search<'_>,
-    rec: &Record,
-) -> Result<Option<Orbit>, DynamicsError> {
+pub(super) fn stable_veto<S: MeshSystem<N>, const N: usize>(
+    p: &PointContext<'_, S, N>,
+    s: &mut Search<'_, S, N>,
+    rec: &Record<N>,
+) -> Result<Option<Orbit<N>>, DynamicsError> {
     let stable = std::mem::take(&mut s.stable);
     for (i, (rep, points)) in stable.iter().enumerate() {
         if attracted(

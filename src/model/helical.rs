@@ -258,6 +258,21 @@ pub enum Contact {
     Back,
 }
 
+impl Contact {
+    /// The contact state of deflection `d` ([`gap_slope`]'s convention at
+    /// the boundaries: `d = -1` is back-side contact).
+    #[inline(always)]
+    pub fn of(d: f64) -> Contact {
+        if d > 1.0 {
+            Contact::Drive
+        } else if d <= -1.0 {
+            Contact::Back
+        } else {
+            Contact::Gap
+        }
+    }
+}
+
 /// The backlash function `g` of MODEL.md (dimensionless, half gap 1).
 #[inline(always)]
 pub fn gap(d: f64) -> f64 {
@@ -403,14 +418,7 @@ impl GearSystem {
     /// Contact state at `(f, x)` ([`gap_slope`]'s convention at the
     /// boundaries).
     pub fn contact(&self, f: &MeshForcing, x: &GearState) -> Contact {
-        let d = self.deflection(f, x);
-        if d > 1.0 {
-            Contact::Drive
-        } else if d <= -1.0 {
-            Contact::Back
-        } else {
-            Contact::Gap
-        }
+        Contact::of(self.deflection(f, x))
     }
 
     /// Static mesh force `F_n,static / (k_m b) = F_m / cc`.
@@ -684,6 +692,41 @@ impl OdeSystem<DIM> for GearSystem {
 
     fn divergence_bound(&self) -> f64 {
         1e6
+    }
+}
+
+impl super::MeshSystem<DIM> for GearSystem {
+    fn omega(&self) -> f64 {
+        GearSystem::omega(self)
+    }
+    fn modes(&self) -> Modes {
+        GearSystem::modes(self)
+    }
+    fn static_equilibrium(&self) -> GearState {
+        GearSystem::static_equilibrium(self)
+    }
+    fn static_mesh_force(&self) -> f64 {
+        GearSystem::static_mesh_force(self)
+    }
+    #[inline(always)]
+    fn deflection(&self, f: &MeshForcing, x: &GearState) -> f64 {
+        GearSystem::deflection(self, f, x)
+    }
+    #[inline(always)]
+    fn deflection_rate(&self, f: &MeshForcing, x: &GearState) -> f64 {
+        GearSystem::deflection_rate(self, f, x)
+    }
+    #[inline(always)]
+    fn contact_force(&self, f: &MeshForcing, x: &GearState) -> f64 {
+        f.kappa * gap(GearSystem::deflection(self, f, x))
+    }
+    #[inline(always)]
+    fn mesh_force(&self, f: &MeshForcing, x: &GearState) -> f64 {
+        GearSystem::mesh_force(self, f, x)
+    }
+    #[inline(always)]
+    fn contact(&self, f: &MeshForcing, x: &GearState) -> Contact {
+        GearSystem::contact(self, f, x)
     }
 }
 

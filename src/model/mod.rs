@@ -1,0 +1,63 @@
+//! # Models: the seam between the dynamics core and the analyses
+//!
+//! Owns the [`MeshSystem`] trait — what a point analysis needs of a gear
+//! mesh model at one mesh frequency ratio Omega beyond its
+//! [`OdeSystem`]: the Omega, the linear modes in contact (for the grid and
+//! transient rules), the static equilibrium (the default start), the
+//! static mesh force (the dynamic factor's reference) and the load
+//! observer (mesh deflection with its rate, contact and total mesh force,
+//! the contact state). The state follows the core's convention: the
+//! observable for sections, spectra and bifurcation diagrams (the dynamic
+//! transmission error) at index 0, its rate at `N / 2`.
+//!
+//! Two models implement it:
+//! * [`helical`] — the seed's helical pair (MODEL.md), 10 states; its
+//!   items are re-exported here (`crate::model::GearSystem`, ...);
+//! * [`spur_sdof`] — the single-degree-of-freedom spur pair of Kahraman &
+//!   Singh (1990), 2 states.
+
+pub mod helical;
+pub mod spur_sdof;
+
+pub use helical::*;
+
+use crate::ode::{OdeSystem, State};
+use std::f64::consts::PI;
+
+/// A gear mesh model's system at one Omega, as the point analysis
+/// ([`crate::analysis::analyse_system`]) sees it (module docs).
+pub trait MeshSystem<const N: usize>: OdeSystem<N> {
+    /// Mesh frequency ratio Omega = w_mesh / w_n.
+    fn omega(&self) -> f64;
+
+    /// Mesh period in tau, `2 pi / Omega`.
+    fn mesh_period(&self) -> f64 {
+        2.0 * PI / self.omega()
+    }
+
+    /// Linear modes in permanent contact (frequencies in units of w_n).
+    fn modes(&self) -> Modes;
+
+    /// Static equilibrium at mean stiffness (the default start).
+    fn static_equilibrium(&self) -> State<N>;
+
+    /// Static mesh force, units of `k_m b` (the dynamic factor's reference).
+    fn static_mesh_force(&self) -> f64;
+
+    /// Mesh deflection Delta, units of b (the dead zone is `|Delta| <= 1`).
+    fn deflection(&self, f: &Self::Forcing, x: &State<N>) -> f64;
+
+    /// Its rate `dDelta/dtau`.
+    fn deflection_rate(&self, f: &Self::Forcing, x: &State<N>) -> f64;
+
+    /// Tooth contact force `k g(Delta)` (zero in the gap), units of `k_m b`.
+    fn contact_force(&self, f: &Self::Forcing, x: &State<N>) -> f64;
+
+    /// Total mesh force: contact plus damping.
+    fn mesh_force(&self, f: &Self::Forcing, x: &State<N>) -> f64;
+
+    /// Contact state of the mesh.
+    fn contact(&self, f: &Self::Forcing, x: &State<N>) -> Contact {
+        Contact::of(self.deflection(f, x))
+    }
+}

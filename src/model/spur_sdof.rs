@@ -1,0 +1,219 @@
+//! # The single-degree-of-freedom spur pair (Kahraman & Singh 1990)
+//!
+//! Owns the second model: the classic spur pair of Kahraman & Singh, J.
+//! Sound Vib. 142(1), 1990, in its dimensionless form
+//!
+//! `x'' + 2 zeta x' + k(tau) g(x) = F_m + F_e Omega^2 cos(Omega tau)`,
+//! `k(tau) = 1 + sum_n kappa_n cos(n Omega tau + phi_n)`,
+//!
+//! `x` the dynamic transmission error in units of the half backlash `b`,
+//! `g` the dead zone with half backlash 1 (`g = x - 1` in drive-side
+//! contact, 0 in the gap `|x| <= 1`, `x + 1` in back-side contact), `tau =
+//! w_n t`, `' = d/dtau`, the mesh frequency ratio `Omega = w_mesh / w_n`;
+//! sections at `tau_k = 2 pi k / Omega`. The state is `[x, x']` (the
+//! observable at 0, its rate at N/2, as the core's indicators expect).
+//!
+//! The field is continuous across both switches `x -+ 1` (the damping acts
+//! always), so no saltation is needed; the Jacobian jumps (contact
+//! stiffness), and the tangent takes the stiffness of the step start's
+//! sides, as for the helical pair.
+
+use super::{gap, gap_slope, Contact, MeshSystem, Modes};
+use crate::ode::{OdeSystem, State};
+use nalgebra::SMatrix;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// State dimension.
+pub const SPUR_DIM: usize = 2;
+
+/// Spur-model state `[x, x']`.
+pub type SpurState = State<SPUR_DIM>;
+
+/// The dimensionless parameters (validated at the study's boundary).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SpurParams {
+    /// Damping ratio `zeta`, 0 < zeta < 1.
+    pub zeta: f64,
+    /// Mean load `F_m` > 0 (units of `k_m b`).
+    pub f_m: f64,
+    /// Excitation amplitude `F_e`; the force is `F_e Omega^2 cos(Omega tau)`.
+    pub f_e: f64,
+    /// Stiffness harmonics `kappa_n`, n = 1, 2, ...
+    pub kappa: Vec<f64>,
+    /// Their phases `phi_n`, rad (as many as `kappa`).
+    pub kappa_phase: Vec<f64>,
+}
+
+/// Time-dependent part of the right-hand side.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpurForcing {
+    /// Mesh stiffness `k(tau)`.
+    pub k: f64,
+    /// External force `F_m + F_e Omega^2 cos(Omega tau)`.
+    pub force: f64,
+}
+
+/// The spur pair at one Omega, ready to integrate.
+#[derive(Debug, Clone)]
+pub struct SpurSystem {
+    p: SpurParams,
+    omega: f64,
+    two_zeta: f64,
+}
+
+/// Whether the sides of a step's start are in contact (see
+/// [`OdeSystem::rhs_on`]): bit 0 `x > 1`, bit 1 `x > -1`.
+fn in_contact(sides: u32) -> bool {
+    sides & 1 != 0 || sides & 2 == 0
+}
+
+impl SpurSystem {
+    /// The model of `p` at mesh frequency ratio `omega`.
+    pub fn new(p: &SpurParams, omega: f64) -> Self {
+        Self {
+            p: p.clone(),
+            omega,
+            two_zeta: 2.0 * p.zeta,
+        }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &SpurParams {
+        &self.p
+    }
+
+    fn field(&self, f: &SpurForcing, x: &SpurState, stiffness: f64) -> SpurState {
+        SpurState::new(x[1], f.force - self.two_zeta * x[1] - stiffness)
+    }
+
+    fn tangent(&self, slope: f64, v: &SpurState) -> SpurState {
+        SpurState::new(v[1], -slope * v[0] - self.two_zeta * v[1])
+    }
+}
+
+impl OdeSystem<SPUR_DIM> for SpurSystem {
+    type Forcing = SpurForcing;
+
+    fn forcing(&self, tau: f64) -> SpurForcing {
+        let w = self.omega;
+        let mut k = 1.0;
+        for (n, (a, phi)) in self.p.kappa.iter().zip(&self.p.kappa_phase).enumerate() {
+            k += a * ((n + 1) as f64 * w * tau + phi).cos();
+        }
+        SpurForcing {
+            k,
+            force: self.p.f_m + self.p.f_e * w * w * (w * tau).cos(),
+        }
+    }
+
+    fn forcing_period(&self) -> Option<f64> {
+        Some(2.0 * PI / self.omega)
+    }
+
+    #[inline(always)]
+    fn rhs(&self, f: &SpurForcing, x: &SpurState) -> SpurState {
+        self.field(f, x, f.k * gap(x[0]))
+    }
+
+    fn jacobian(&self, f: &SpurForcing, x: &SpurState) -> SMatrix<f64, SPUR_DIM, SPUR_DIM> {
+        SMatrix::<f64, SPUR_DIM, SPUR_DIM>::new(0.0, 1.0, -f.k * gap_slope(x[0]), -self.two_zeta)
+    }
+
+    #[inline(always)]
+    fn jvp(&self, f: &SpurForcing, x: &SpurState, v: &SpurState) -> SpurState {
+        self.tangent(f.k * gap_slope(x[0]), v)
+    }
+
+    #[inline(always)]
+    fn jvp_on(&self, f: &SpurForcing, _x: &SpurState, v: &SpurState, sides: u32) -> SpurState {
+        self.tangent(if in_contact(sides) { f.k } else { 0.0 }, v)
+    }
+
+    fn jmp_on(
+        &self,
+        f: &SpurForcing,
+        x: &SpurState,
+        m: &SMatrix<f64, SPUR_DIM, SPUR_DIM>,
+        sides: u32,
+    ) -> SMatrix<f64, SPUR_DIM, SPUR_DIM> {
+        let mut out = *m;
+        for c in 0..SPUR_DIM {
+            let col: SpurState = m.column(c).into_owned();
+            out.set_column(c, &self.jvp_on(f, x, &col, sides));
+        }
+        out
+    }
+
+    fn num_switches(&self) -> usize {
+        2
+    }
+
+    #[inline(always)]
+    fn switch(&self, i: usize, _f: &SpurForcing, x: &SpurState) -> f64 {
+        if i == 0 {
+            x[0] - 1.0
+        } else {
+            x[0] + 1.0
+        }
+    }
+
+    #[inline(always)]
+    fn switch_rate(&self, _i: usize, _f: &SpurForcing, x: &SpurState) -> Option<f64> {
+        Some(x[1])
+    }
+
+    fn divergence_bound(&self) -> f64 {
+        1e6
+    }
+}
+
+impl MeshSystem<SPUR_DIM> for SpurSystem {
+    fn omega(&self) -> f64 {
+        self.omega
+    }
+
+    /// Linear modes in permanent contact at mean stiffness: `lambda = -zeta
+    /// +- i sqrt(1 - zeta^2)`.
+    fn modes(&self) -> Modes {
+        let z = self.p.zeta;
+        Modes {
+            damped_frequencies: vec![(1.0 - z * z).max(0.0).sqrt()],
+            slowest_decay_rate: z,
+            largest_real_part: -z,
+        }
+    }
+
+    /// `x = 1 + F_m` at mean stiffness (drive-side contact).
+    fn static_equilibrium(&self) -> SpurState {
+        SpurState::new(1.0 + self.p.f_m, 0.0)
+    }
+
+    fn static_mesh_force(&self) -> f64 {
+        self.p.f_m
+    }
+
+    #[inline(always)]
+    fn deflection(&self, _f: &SpurForcing, x: &SpurState) -> f64 {
+        x[0]
+    }
+
+    #[inline(always)]
+    fn deflection_rate(&self, _f: &SpurForcing, x: &SpurState) -> f64 {
+        x[1]
+    }
+
+    #[inline(always)]
+    fn contact_force(&self, f: &SpurForcing, x: &SpurState) -> f64 {
+        f.k * gap(x[0])
+    }
+
+    #[inline(always)]
+    fn mesh_force(&self, f: &SpurForcing, x: &SpurState) -> f64 {
+        f.k * gap(x[0]) + self.two_zeta * x[1]
+    }
+
+    fn contact(&self, _f: &SpurForcing, x: &SpurState) -> Contact {
+        Contact::of(x[0])
+    }
+}
