@@ -285,3 +285,94 @@ fn impacting_period_one_orbits_match_the_exact_piecewise_linear_solution() {
         );
     }
 }
+
+/// The monodromy of the damped Mathieu equation `y'' + 2 zeta y' + (1 +
+/// kappa cos(Omega tau)) y = 0` over one period by fourth-order Magnus
+/// steps (two Gauss points and their commutator): independent of the
+/// tool's RK4 tangent integration.
+fn magnus_monodromy(zeta: f64, kappa: f64, omega: f64, steps: usize) -> Matrix2<f64> {
+    let t = 2.0 * PI / omega;
+    let h = t / steps as f64;
+    let a = |tau: f64| Matrix2::new(0.0, 1.0, -(1.0 + kappa * (omega * tau).cos()), -2.0 * zeta);
+    let c = 3f64.sqrt() / 6.0;
+    let mut m = Matrix2::identity();
+    for k in 0..steps {
+        let t0 = k as f64 * h;
+        let (a1, a2) = (a(t0 + (0.5 - c) * h), a(t0 + (0.5 + c) * h));
+        let omega4 = (a1 + a2) * (0.5 * h) + (a2 * a1 - a1 * a2) * (3f64.sqrt() / 12.0 * h * h);
+        m = omega4.exp() * m;
+    }
+    m
+}
+
+fn max_modulus(m: &Matrix2<f64>) -> f64 {
+    m.complex_eigenvalues()
+        .iter()
+        .map(|c| c.norm())
+        .fold(0.0, f64::max)
+}
+
+/// The tool's Floquet multipliers of the period-1 orbit in contact
+/// (shooting on its stroboscopic map, the monodromy from its tangent
+/// integration), on `steps` RK4 steps per period.
+fn tool_monodromy(p: &SpurParams, omega: f64, steps: usize) -> Matrix2<f64> {
+    use gearchaos::shooting::{shoot, ShootingSettings, StrobeMap};
+    let sys = SpurSystem::new(p, omega);
+    let mut map = StrobeMap::new(&sys, 0.0, 2.0 * PI / omega, steps).unwrap();
+    let settings = ShootingSettings {
+        tolerance: 1e-12,
+        max_iterations: 30,
+    };
+    let o = shoot(&mut map, &sys.static_equilibrium(), 1, &settings).unwrap();
+    // Contact holds all along the orbit: the variational equation is Mathieu's.
+    assert!(o.points[0][0] > 1.5, "{:?}", o.points[0]);
+    o.monodromy
+}
+
+#[test]
+fn the_principal_mathieu_tongue_matches_an_independent_monodromy() {
+    let (zeta, kappa, f_m) = (0.01, 0.1, 1.0);
+    let p = params(zeta, f_m, 0.0, &[kappa]);
+    // Multipliers at points outside and inside the tongue.
+    for omega in [1.8, 1.9, 1.97, 2.0, 2.03, 2.2] {
+        let tool = tool_monodromy(&p, omega, 512);
+        let exact = magnus_monodromy(zeta, kappa, omega, 4000);
+        let (a, b) = (sorted_eigenvalues(&tool), sorted_eigenvalues(&exact));
+        assert!(close(&a, &b, 1e-6), "Omega {omega}: {a:?} vs {b:?}");
+    }
+    // Stable outside, unstable at Omega = 2 (the tongue), and the point
+    // analysis says so: period-1 in contact outside.
+    assert!(max_modulus(&magnus_monodromy(zeta, kappa, 2.0, 4000)) > 1.0);
+    for omega in [1.8, 2.2] {
+        let r = point(&p, omega, 512);
+        assert_eq!(r.class, MotionClass::Periodic(1), "Omega {omega}");
+        assert_eq!(r.load.impact_regime.to_string(), "no-impact");
+    }
+    // The tongue's lower and upper edges (|mu|max = 1) by bisection on
+    // each monodromy: within 1e-6 in Omega.
+    let edge = |f: &dyn Fn(f64) -> f64, mut lo: f64, mut hi: f64| {
+        let below = f(lo) < 1.0;
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if (f(mid) < 1.0) == below {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    let tool = |w: f64| max_modulus(&tool_monodromy(&p, w, 512));
+    let exact = |w: f64| max_modulus(&magnus_monodromy(zeta, kappa, w, 4000));
+    for (lo, hi) in [(1.8, 2.0), (2.0, 2.2)] {
+        let (a, b) = (edge(&tool, lo, hi), edge(&exact, lo, hi));
+        assert!((a - b).abs() <= 1e-6, "edge {a} vs {b}");
+        // A first-order check of the edge's place: (Omega/2)^2 = 1 -+ kappa/2
+        // without damping; damping narrows the tongue.
+        let undamped = 2.0 * (1.0 + if lo < 2.0 { -1.0 } else { 1.0 } * kappa / 2.0).sqrt();
+        assert!(
+            (b - 2.0).abs() < (undamped - 2.0).abs(),
+            "{b} vs {undamped}"
+        );
+    }
+}
