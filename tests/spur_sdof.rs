@@ -376,3 +376,130 @@ fn the_principal_mathieu_tongue_matches_an_independent_monodromy() {
         );
     }
 }
+
+#[test]
+fn continuation_locates_the_grazing_of_the_no_impact_branch_within_1e_6() {
+    use gearchaos::continuation::{continue_branch, BifurcationKind, ContinuationSettings};
+    use gearchaos::sweep::spur::SpurOmega;
+    // F_e = F_m: the grazing `F_e Omega^2 |H| = F_m` is at Omega^2 =
+    // 1 / (2 - 4 zeta^2) exactly.
+    let (zeta, f_m, f_e): (f64, f64, f64) = (0.05, 0.1, 0.1);
+    let graze = (1.0 / (2.0 - 4.0 * zeta * zeta)).sqrt();
+    let p = params(zeta, f_m, f_e, &[]);
+    let solver = SolverSettings {
+        min_steps_per_period: 1024,
+        ..SolverSettings::default()
+    };
+    let classify = ClassifySettings::default();
+    let family = SpurOmega {
+        params: &p,
+        solver: &solver,
+        classify: &classify,
+    };
+    let start = point(&p, 0.5, 256);
+    assert_eq!(start.load.impact_regime.to_string(), "no-impact");
+    // At the grazing the corrector stalls at a residual of 4.5e-8 on the
+    // default 256 steps per period and 2.4e-10 on 1024 (measured): the
+    // discrete map is smooth there only to about the RK4 error, so the
+    // grid is finer and the corrector's tolerance above that.
+    let mut settings = ContinuationSettings::for_range(0.5, 0.9);
+    settings.ds = 0.02;
+    settings.tolerance = 1e-9;
+    let branch = continue_branch(&family, &start.poincare[0], 0.5, 1, 1.0, &settings).unwrap();
+    let grazings: Vec<f64> = branch
+        .bifurcations
+        .iter()
+        .filter(|b| {
+            matches!(
+                b.kind,
+                BifurcationKind::Grazing {
+                    switch: 0,
+                    minimum: true
+                }
+            )
+        })
+        .map(|b| b.p)
+        .collect();
+    assert_eq!(
+        grazings.len(),
+        1,
+        "{:?} {:?}",
+        branch.bifurcations,
+        branch.warnings
+    );
+    assert!(
+        (grazings[0] - graze).abs() <= 1e-6,
+        "grazing at {} vs {graze}",
+        grazings[0]
+    );
+}
+
+#[test]
+fn a_frequency_response_both_ways_jumps_at_the_folds_continuation_locates() {
+    use gearchaos::continuation::{continue_branch, BifurcationKind, ContinuationSettings};
+    use gearchaos::sweep::spur::SpurOmega;
+    use gearchaos::sweep::{run_path, Start};
+    // The impacts soften the mesh: the resonance bends to lower Omega and
+    // two stable branches coexist between the branch's two folds.
+    let p = params(0.05, 0.1, 0.1, &[]);
+    let (solver, classify) = (SolverSettings::default(), ClassifySettings::default());
+    let family = SpurOmega {
+        params: &p,
+        solver: &solver,
+        classify: &classify,
+    };
+    let start = point(&p, 0.5, 256);
+    let mut settings = ContinuationSettings::for_range(0.5, 0.9);
+    settings.ds = 0.02;
+    let branch = continue_branch(&family, &start.poincare[0], 0.5, 1, 1.0, &settings).unwrap();
+    let folds: Vec<f64> = branch
+        .bifurcations
+        .iter()
+        .filter(|b| b.kind == BifurcationKind::Fold)
+        .map(|b| b.p)
+        .collect();
+    assert_eq!(folds.len(), 2, "{:?}", branch.bifurcations);
+    let (lower, upper) = (folds[0].min(folds[1]), folds[0].max(folds[1]));
+    // A run-up and a run-down over Omega 0.55 .. 1.0, each point
+    // continued from the previous one.
+    let omegas: Vec<f64> = (0..=45).map(|i| 0.55 + 0.01 * i as f64).collect();
+    let run = |values: &[f64]| -> Vec<f64> {
+        run_path(&family, values, Start::Continue, &|| {})
+            .iter()
+            .map(|r| r.as_ref().unwrap().load.dynamic_factor)
+            .collect()
+    };
+    let up = run(&omegas);
+    let mut back: Vec<f64> = omegas.iter().rev().copied().collect();
+    let mut down = run(&back);
+    down.reverse();
+    back.reverse();
+    // Each jump is the largest change between neighbouring speeds.
+    let jump = |v: &[f64]| {
+        (0..v.len() - 1)
+            .max_by(|&a, &b| (v[a + 1] - v[a]).abs().total_cmp(&(v[b + 1] - v[b]).abs()))
+            .unwrap()
+    };
+    let (ju, jd) = (jump(&up), jump(&down));
+    assert!(
+        omegas[ju] <= upper && upper <= omegas[ju + 1] && up[ju + 1] > 1.5 * up[ju],
+        "run-up jumps between {} and {}, the upper fold is at {upper}",
+        omegas[ju],
+        omegas[ju + 1]
+    );
+    assert!(
+        omegas[jd] <= lower && lower <= omegas[jd + 1] && down[jd + 1] > 1.5 * down[jd],
+        "run-down jumps between {} and {}, the lower fold is at {lower}",
+        omegas[jd],
+        omegas[jd + 1]
+    );
+    // Between the folds the two runs are on different branches; outside
+    // they are on the same orbit.
+    for (k, w) in omegas.iter().enumerate() {
+        if *w > lower + 0.01 && *w < upper - 0.01 {
+            assert!(down[k] > 1.5 * up[k], "Omega {w}: {} vs {}", down[k], up[k]);
+        } else if *w > upper + 0.01 || *w < lower - 0.01 {
+            assert!((down[k] - up[k]).abs() <= 1e-6 * up[k], "Omega {w}");
+        }
+    }
+}

@@ -31,6 +31,7 @@ pub mod continuation;
 mod failure;
 pub mod runup;
 pub mod spec;
+pub mod spur;
 
 pub use failure::PointFailure;
 pub use spec::{Axis, Direction, MapSpec, Spacing, Start, SweepSpec};
