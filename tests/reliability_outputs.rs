@@ -1219,3 +1219,60 @@ fn n5_a_second_run_to_the_same_out_is_refused_naming_the_running_pid() {
     let o = map(d, "sh", Some("2/2"));
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+#[test]
+fn n7_a_merge_refuses_a_set_that_contradicts_the_shards_settings() {
+    let (t, _) = scratch();
+    let d = t.path();
+    for k in ["1/2", "2/2"] {
+        let o = gearchaos(
+            d,
+            &with_fast(vec![
+                "sweep",
+                "studies/seed.toml",
+                "--param",
+                "omega",
+                "--from",
+                "0.3",
+                "--to",
+                "0.5",
+                "--points",
+                "4",
+                "--shard",
+                k,
+                "--out",
+                "sh",
+                "-q",
+            ]),
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    // The shards ran with solver.record_periods=16: another value is refused.
+    let o = gearchaos(
+        d,
+        &[
+            "merge",
+            "studies/seed.toml",
+            "sh",
+            "--set",
+            "solver.record_periods=50",
+            "--out",
+            "m",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("--set solver.record_periods=50") && e.contains("solver.record_periods=16"),
+        "{e}"
+    );
+    assert!(!d.join("m").exists());
+    // The shards' own value, or none, merges.
+    for extra in [&["--set", "solver.record_periods=16"][..], &[][..]] {
+        let mut a = vec!["merge", "studies/seed.toml", "sh", "--out", "m", "-q"];
+        a.extend(extra);
+        let o = gearchaos(d, &a);
+        assert!(o.status.success(), "{}", stderr(&o));
+        std::fs::remove_dir_all(d.join("m")).unwrap();
+    }
+}

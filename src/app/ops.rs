@@ -473,6 +473,18 @@ fn merge(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
         .filter(|o| !set.contains(o))
         .map(|o| Override::parse_labelled(o, "the shard files' overrides"))
         .collect::<Result<Vec<_>, _>>()?;
+    // The shards' settings are what they computed with: a `--set` of one of
+    // their keys to another value cannot change it, and is refused rather
+    // than silently ignored.
+    for given in set {
+        let g = Override::parse(given)?;
+        if let Some(o) = opts.iter().find(|o| o.key == g.key && o.value != g.value) {
+            return Err(Error::Input(format!(
+                "`--set {given}`: the shards ran with `{}`, and a merge cannot change what they computed; merge without this `--set` (the shards' value is used), or run the shards again with it",
+                o.spec()
+            )));
+        }
+    }
     // A study that cannot take the shards' settings is most likely not the
     // study they ran with: say what the shards are.
     let of = |e: Error| {
