@@ -74,6 +74,20 @@ pub mod any_f64 {
     }
 }
 
+/// `x` to `digits` significant digits (at least as many integer digits);
+/// `–` when not finite, `0` for zero (of either sign).
+pub fn sig(x: f64, digits: usize) -> String {
+    if !x.is_finite() {
+        return "–".into();
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let mag = x.abs().log10().floor() as i32;
+    let dec = (digits as i32 - 1 - mag).max(0) as usize;
+    format!("{x:.dec$}")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

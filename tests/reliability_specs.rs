@@ -376,23 +376,82 @@ fn item_16_shown_speed_bounds_are_accepted() {
     );
     let e = stderr(&o);
     refused(&o, "runup.to_rpm", &out);
-    // "accepted: 0 < value <= N (Omega <= 100)": N itself is accepted.
-    let n = e
-        .split("0 < value <= ")
-        .nth(1)
-        .and_then(|r| r.split(' ').next())
-        .expect("the bound")
-        .to_string();
+    // "accepted: L <= value <= N (Omega 0.001 .. 100)": L and N themselves
+    // are accepted.
+    let range = e.split("accepted: ").nth(1).expect("the range").to_string();
+    let (l, n) = (
+        range.split(' ').next().unwrap().to_string(),
+        range
+            .split("<= value <= ")
+            .nth(1)
+            .and_then(|r| r.split(' ').next())
+            .expect("the bound")
+            .to_string(),
+    );
+    for v in [&l, &n] {
+        let o = gearchaos(
+            t.path(),
+            &[
+                "params",
+                "studies/seed.toml",
+                "--set",
+                &format!("operating.pinion_speed_rpm={v}"),
+            ],
+        );
+        assert_eq!(o.status.code(), Some(0), "{v}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn n11_a_tiny_run_up_speed_is_refused_at_its_own_key_and_short_times_read() {
+    let t = scratch();
+    let out = t.path().join("o");
+    // 1e-320 rpm: refused at runup.from_rpm (it was blamed on the ramp
+    // time), the value shown as written.
     let o = gearchaos(
         t.path(),
         &[
-            "params",
+            "runup",
             "studies/seed.toml",
-            "--set",
-            &format!("operating.pinion_speed_rpm={n}"),
+            "--from-rpm",
+            "1e-320",
+            "--to-rpm",
+            "3000",
+            "--time-s",
+            "0.5",
+            "--out",
+            out.to_str().unwrap(),
         ],
     );
-    assert_eq!(o.status.code(), Some(0), "{n}: {}", stderr(&o));
+    refused(&o, "runup.from_rpm", &out);
+    let e = stderr(&o);
+    assert!(e.contains("= 1e-320") && !e.contains("time_s"), "{e}");
+    // A ramp of 4 ms reads as 0.00400 s, not 0.00 s.
+    let o = gearchaos(
+        t.path(),
+        &[
+            "runup",
+            "studies/seed.toml",
+            "--from-rpm",
+            "3000",
+            "--to-rpm",
+            "3010",
+            "--time-s",
+            "0.004",
+            "--times-s",
+            "0.004,0.008",
+            "-q",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = stdout(&o);
+    assert!(
+        s.contains("ramp 0.00400 s") && s.contains("ramp 0.00800 s"),
+        "{s}"
+    );
+    assert!(!s.contains("0.00 s") && !s.contains("-0"), "{s}");
 }
 
 #[test]

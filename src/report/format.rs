@@ -31,18 +31,7 @@ pub fn rpm(x: f64) -> String {
     }
 }
 
-/// `x` to `digits` significant digits (at least as many integer digits).
-pub fn sig(x: f64, digits: usize) -> String {
-    if !x.is_finite() {
-        return "–".into();
-    }
-    if x == 0.0 {
-        return "0".into();
-    }
-    let mag = x.abs().log10().floor() as i32;
-    let dec = (digits as i32 - 1 - mag).max(0) as usize;
-    format!("{x:.dec$}")
-}
+pub use crate::grid::sig;
 
 /// As [`sig`] with a leading `+` for positive values.
 pub fn signed(x: f64, digits: usize) -> String {

@@ -124,12 +124,12 @@ impl RunupReport {
     /// Console summary.
     pub fn human(&self) -> String {
         let mut s = format!(
-            "{}: {} mesh cycles; peak dynamic factor {:.3} at {:.0} rpm (t = {:.3} s); contact lost in {:.1} % of the cycles\n",
+            "{}: {} mesh cycles; peak dynamic factor {:.3} at {:.0} rpm (t = {} s); contact lost in {:.1} % of the cycles\n",
             self.study,
             self.cycles,
             self.peak.dynamic_factor,
             self.peak.rpm,
-            self.peak.time_s,
+            crate::grid::sig(self.peak.time_s, 3),
             100.0 * self.contact_loss_share
         );
         if let Some(i) = self.inertia_torque_share {
@@ -140,16 +140,23 @@ impl RunupReport {
         }
         for r in &self.ramps {
             s.push_str(&format!(
-                "  ramp {:>7.2} s: peak dynamic factor {:.3} at {:.0} rpm\n",
-                r.time_s, r.peak.dynamic_factor, r.peak.rpm
+                "  ramp {:>7} s: peak dynamic factor {:.3} at {:.0} rpm\n",
+                crate::grid::sig(r.time_s, 3),
+                r.peak.dynamic_factor,
+                r.peak.rpm
             ));
         }
         s.push_str(&format!(
-            "  {:.3e} RK4 steps in {:.2} s ({:.2e} steps/s)",
+            "  {:.3e} RK4 steps in {} s",
             self.steps as f64,
-            self.seconds,
-            self.steps as f64 / self.seconds.max(1e-9)
+            crate::grid::sig(self.seconds, 3),
         ));
+        if self.seconds > 0.0 {
+            s.push_str(&format!(
+                " ({:.2e} steps/s)",
+                self.steps as f64 / self.seconds
+            ));
+        }
         s
     }
 }

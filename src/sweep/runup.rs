@@ -56,18 +56,23 @@ impl RunupSpec {
             ));
         };
         let max_rpm = 100.0 * per_rpm;
+        // The study's lowest Omega: below it a mesh period is longer than
+        // any run (1e-320 rpm would otherwise be blamed on the ramp time).
+        let min_rpm = crate::study::OMEGA_MIN * per_rpm;
         let check_rpm = |key: &str, v: f64| -> Result<(), StudyError> {
-            if v.is_finite() && v > 0.0 && v <= max_rpm {
+            if v.is_finite() && v >= min_rpm && v <= max_rpm {
                 Ok(())
             } else {
                 Err(study.error(
                     key,
                     ErrorKind::OutOfRange {
                         what: "pinion speed (rpm)".into(),
-                        value: v.to_string(),
+                        value: crate::study::error::num(v),
                         accepted: format!(
-                            "0 < value <= {} (Omega <= 100)",
-                            crate::study::case::inward(max_rpm, false)
+                            "{} <= value <= {} (Omega {} .. 100)",
+                            crate::study::case::inward(min_rpm, true),
+                            crate::study::case::inward(max_rpm, false),
+                            crate::study::OMEGA_MIN
                         ),
                     },
                 ))
