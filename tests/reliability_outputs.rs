@@ -1276,3 +1276,44 @@ fn n7_a_merge_refuses_a_set_that_contradicts_the_shards_settings() {
         std::fs::remove_dir_all(d.join("m")).unwrap();
     }
 }
+
+#[test]
+fn n16_an_edited_result_file_or_a_copied_marker_is_not_replaced() {
+    let (t, _) = scratch();
+    let d = t.path();
+    let o = simulate(d, "o/a");
+    assert!(o.status.success(), "{}", stderr(&o));
+    // Edited after the run: the next run towards the folder is refused and
+    // the edit kept.
+    let edited = d.join("o/a/poincare.csv");
+    let mut text = std::fs::read_to_string(&edited).unwrap();
+    text.push_str("# my notes\n");
+    std::fs::write(&edited, &text).unwrap();
+    let o = simulate(d, "o/a");
+    assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("changed since its run wrote them") && e.contains("poincare.csv"),
+        "{e}"
+    );
+    assert_eq!(std::fs::read_to_string(&edited).unwrap(), text);
+    // A marker copied into a folder of other files of the same names.
+    let o = simulate(d, "o/b");
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::create_dir_all(d.join("o/mine")).unwrap();
+    std::fs::copy(d.join("o/b").join(MARKER), d.join("o/mine").join(MARKER)).unwrap();
+    std::fs::write(d.join("o/mine/summary.json"), "{\"mine\": true}\n").unwrap();
+    let o = simulate(d, "o/mine");
+    assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
+    assert!(stderr(&o).contains("summary.json"), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(d.join("o/mine/summary.json")).unwrap(),
+        "{\"mine\": true}\n"
+    );
+    // A result folder as its run left it (a file of it deleted, too) is
+    // replaced.
+    std::fs::remove_file(d.join("o/b/spectrum.csv")).unwrap();
+    let o = simulate(d, "o/b");
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(d.join("o/b/spectrum.csv").is_file());
+}

@@ -12,7 +12,9 @@
 //! What an output folder may be ([`check_out`], and again under the lock
 //! of the move): absent, empty, holding only a marker, or a result folder
 //! (marked) holding nothing its run did not write. Anything else — a file,
-//! a folder without the marker, a result folder with files added, a folder
+//! a folder without the marker, a result folder with files added or with
+//! files changed since its run wrote them (size or digest against the
+//! manifest: an edited file, or others under a copied marker), a folder
 //! that is or contains an input of the run (the study file, a file of its
 //! `extends` chain, a shard being merged) — is refused with nothing
 //! touched.
@@ -225,7 +227,19 @@ fn replaceable(out: &Path) -> Result<(), Error> {
             // The report's own files are replaced only when it wrote them.
             extra.extend(crate::report::foreign_report_files(out, true));
             if extra.is_empty() {
-                return Ok(());
+                let changed = manifest::changed_files(out, &m);
+                if changed.is_empty() {
+                    return Ok(());
+                }
+                let more = if changed.len() > 3 {
+                    format!(" and {} more", changed.len() - 3)
+                } else {
+                    String::new()
+                };
+                return Err(Error::Input(format!(
+                    "{shown}: files of the result folder were changed since its run wrote them ({}{more}: their size or digest differs from the manifest {MARKER}), so nothing was run or touched: a run replaces its output folder as a whole, and these are no longer only its own; move them away or give another --out",
+                    changed[..changed.len().min(3)].join(", ")
+                )));
             }
             let more = if extra.len() > 3 {
                 format!(" and {} more", extra.len() - 3)

@@ -307,6 +307,23 @@ pub fn verify(base: &Path, m: &Marker) -> Result<(), ReadError> {
     Ok(())
 }
 
+/// The files the manifest of the result folder `base` lists that are
+/// present but no longer as written (size, rows or digest): edited since
+/// the run wrote them, or put there under a copied marker. Missing files
+/// are not listed (what is left is still the run's).
+pub fn changed_files(base: &Path, m: &Marker) -> Vec<String> {
+    m.files
+        .iter()
+        .filter(|f| {
+            match crate::files::read_bounded(&base.join(&f.path), crate::files::MAX_RESULT_BYTES) {
+                Ok(bytes) => entry_of(Path::new(&f.path), &bytes) != **f,
+                Err(e) => !e.not_found(),
+            }
+        })
+        .map(|f| f.path.clone())
+        .collect()
+}
+
 /// The JSON and CSV files directly in `dir` (below marked folder `base`)
 /// that the manifest does not list: result files the run did not write.
 pub fn foreign_files(dir: &Path, base: &Path, m: &Marker) -> std::io::Result<Vec<PathBuf>> {
