@@ -503,3 +503,95 @@ fn a_frequency_response_both_ways_jumps_at_the_folds_continuation_locates() {
         }
     }
 }
+
+/// The helical pair with its bending and axial motion switched off (cc =
+/// 1, cs = 0, mu = 0: the bearings decouple and stay at rest) is the spur
+/// pair in `X = x + E(tau)`, the excitation `F_e Omega^2 cos(Omega tau)`
+/// being `-E''` of a transmission error `E = F_e sin(Omega tau + pi/2)`: two
+/// separately written models must give the same motion.
+#[test]
+fn the_decoupled_helical_pair_is_the_spur_pair() {
+    use gearchaos::analysis::{analyse, InitialState};
+    use gearchaos::study::{Document, Study};
+    let seed = Study::from_document(
+        Document::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("studies/seed.toml"))
+            .unwrap(),
+        &[],
+    )
+    .unwrap();
+    let cases: [(f64, f64, f64, &[(f64, f64)], f64); 4] = [
+        (0.05, 0.1, 0.1, &[], 0.8),
+        (0.1, 0.05, 1.2, &[], 1.0),
+        (0.05, 0.3, 0.1, &[(0.2, 0.5)], 0.7),
+        (0.05, 0.1, 0.2, &[(0.1, -1.0), (0.05, 0.3)], 2.5),
+    ];
+    for (zeta, f_m, f_e, harmonics, omega) in cases {
+        let spur = SpurParams {
+            zeta,
+            f_m,
+            f_e,
+            kappa: harmonics.iter().map(|h| h.0).collect(),
+            kappa_phase: harmonics.iter().map(|h| h.1).collect(),
+        };
+        let mut g = seed.case.groups.clone();
+        g.cc = 1.0;
+        g.cs = 0.0;
+        g.mu = [0.0, 0.0];
+        g.r = [0.9, 0.95, 1.0, 1.05];
+        g.zeta_b = [0.1; 4];
+        g.zeta_m = zeta;
+        g.f_m = f_m;
+        g.e_0 = 0.0;
+        g.e_a = f_e;
+        g.phase = PI / 2.0;
+        g.kappa_cos = harmonics.iter().map(|h| h.0 * h.1.cos()).collect();
+        g.kappa_sin = harmonics.iter().map(|h| -h.0 * h.1.sin()).collect();
+        g.scale = None;
+        // The two integrate different coordinates (X with E inside the
+        // deflection, x with the force), so their RK4 errors differ: 2.5e-8
+        // apart on 256 steps per period at an impact; on 1024 both are
+        // within about 1e-10 of the exact orbit.
+        let solver = SolverSettings {
+            min_steps_per_period: 1024,
+            ..SolverSettings::default()
+        };
+        let cs = ClassifySettings::default();
+        let helical = analyse(&g, omega, &InitialState::Equilibrium, &solver, &cs, false).unwrap();
+        // The spur pair from the helical pair's start, x = X - E(0).
+        let sys = SpurSystem::new(&spur, omega);
+        let x0 = sys.static_equilibrium();
+        let s = analyse_system(&sys, x0, None, &solver, &cs, false).unwrap();
+        assert_eq!(helical.class, s.class, "Omega {omega}");
+        assert_eq!(helical.plan.steps_per_period, s.plan.steps_per_period);
+        // The peak force over the static one (F_m = 0.05 amplifies the
+        // shooting tolerance's 1e-10 twentyfold and more at an impact).
+        assert!(
+            (helical.load.dynamic_factor - s.load.dynamic_factor).abs()
+                <= 1e-7 * s.load.dynamic_factor,
+            "Omega {omega}: {} vs {}",
+            helical.load.dynamic_factor,
+            s.load.dynamic_factor
+        );
+        if s.class.period().is_some() {
+            let (h0, s0) = (helical.poincare[0], s.poincare[0]);
+            assert!(
+                (h0[0] - f_e - s0[0]).abs() <= 1e-8 && (h0[5] - s0[1]).abs() <= 1e-8,
+                "Omega {omega}: ({}, {}) vs ({}, {})",
+                h0[0] - f_e,
+                h0[5],
+                s0[0],
+                s0[1]
+            );
+            // The spur pair's multipliers are among the helical pair's
+            // (the others are the resting bearings' modes).
+            let hm = &helical.orbit.as_ref().unwrap().floquet.multipliers;
+            for m in &s.orbit.as_ref().unwrap().floquet.multipliers {
+                let near = hm
+                    .iter()
+                    .map(|h| (h[0] - m[0]).hypot(h[1] - m[1]))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(near <= 1e-7, "Omega {omega}: {m:?} not in {hm:?}");
+            }
+        }
+    }
+}
