@@ -519,7 +519,9 @@ fn the_decoupled_helical_pair_is_the_spur_pair() {
         &[],
     )
     .unwrap();
-    let cases: [(f64, f64, f64, &[(f64, f64)], f64); 4] = [
+    // (zeta, F_m, F_e, stiffness harmonics (kappa_n, phi_n), Omega)
+    type Case = (f64, f64, f64, &'static [(f64, f64)], f64);
+    let cases: [Case; 4] = [
         (0.05, 0.1, 0.1, &[], 0.8),
         (0.1, 0.05, 1.2, &[], 1.0),
         (0.05, 0.3, 0.1, &[(0.2, 0.5)], 0.7),
