@@ -3,12 +3,19 @@
 //!   multipliers (the exact LLE), one pass of the orbit for the load;
 //! * `verdict_long_run_300+200`: the earlier method — 300 transient + 200
 //!   recorded mesh periods with the tangent vector (Benettin LLE);
-//! * the same long run without the tangent.
+//! * the same long run without the tangent;
+//! * `spur_sdof_shooting`: the single-degree-of-freedom spur pair
+//!   (Kahraman & Singh) at Omega = 0.8, an impacting period-1 orbit,
+//!   through the same generic point analysis.
 //!
 //! `cargo bench --bench point` prints the median times; the steps per
 //! second follow from the step counts printed first.
 use criterion::{criterion_group, criterion_main, Criterion};
-use gearchaos::analysis::{analyse, analyse_point, InitialState, Method, SolverSettings};
+use gearchaos::analysis::{
+    analyse, analyse_point, analyse_system, InitialState, Method, SolverSettings,
+};
+use gearchaos::model::spur_sdof::{SpurParams, SpurSystem};
+use gearchaos::model::MeshSystem;
 use gearchaos::study::Study;
 use std::path::Path;
 
@@ -79,6 +86,32 @@ fn bench_point(c: &mut Criterion) {
     g.bench_function("long_run_300+200_no_lle", |b| {
         b.iter(|| analyse_point(&case.groups, 0.5, None, &plain, &case.classify).expect("runs"))
     });
+    let spur = SpurParams {
+        zeta: 0.05,
+        f_m: 0.1,
+        f_e: 0.1,
+        kappa: vec![],
+        kappa_phase: vec![],
+    };
+    let sys = SpurSystem::new(&spur, 0.8);
+    let defaults = SolverSettings::default();
+    let run_spur = || {
+        analyse_system(
+            &sys,
+            sys.static_equilibrium(),
+            None,
+            &defaults,
+            &case.classify,
+            false,
+        )
+        .expect("runs")
+    };
+    let r = run_spur();
+    eprintln!(
+        "spur-sdof Omega=0.8: {} steps ({} per period, {} switches), class {}, {}",
+        r.steps, r.plan.steps_per_period, r.switches, r.class, r.load.impact_regime
+    );
+    g.bench_function("spur_sdof_shooting", |b| b.iter(run_spur));
     g.finish();
 }
 

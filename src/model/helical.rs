@@ -696,6 +696,7 @@ impl OdeSystem<DIM> for GearSystem {
 }
 
 impl super::MeshSystem<DIM> for GearSystem {
+    const STATE_NAMES: [&'static str; DIM] = STATE_NAMES;
     fn omega(&self) -> f64 {
         GearSystem::omega(self)
     }

@@ -27,6 +27,10 @@ use std::f64::consts::PI;
 /// A gear mesh model's system at one Omega, as the point analysis
 /// ([`crate::analysis::analyse_system`]) sees it (module docs).
 pub trait MeshSystem<const N: usize>: OdeSystem<N> {
+    /// The states' names as result files write them (the observable
+    /// first, its rate at `N / 2`).
+    const STATE_NAMES: [&'static str; N];
+
     /// Mesh frequency ratio Omega = w_mesh / w_n.
     fn omega(&self) -> f64;
 

@@ -169,6 +169,7 @@ impl OdeSystem<SPUR_DIM> for SpurSystem {
 }
 
 impl MeshSystem<SPUR_DIM> for SpurSystem {
+    const STATE_NAMES: [&'static str; SPUR_DIM] = ["x", "dx"];
     fn omega(&self) -> f64 {
         self.omega
     }
