@@ -1,10 +1,12 @@
-//! # Single operating-point analysis of the gear pair
+//! # Single operating-point analysis of a mesh model
 //!
-//! Owns what one operating point (one Omega) of the gear model yields: the
+//! Owns what one operating point (one Omega) of a mesh model yields: the
 //! integration grid and transient chosen for it, the verdict on the motion
 //! (periodic orbit with its Floquet multipliers, or the long-run record with
 //! its Lyapunov exponent and chaos / torus indicators), the dynamic load and
-//! the spectrum.
+//! the spectrum. Any [`MeshSystem`] runs through it ([`analyse_system`]):
+//! the helical pair ([`analyse`], from its groups) and the spur pair
+//! ([`crate::model::spur_sdof`]).
 //!
 //! ## Grid rule
 //! Steps per mesh period `M = max(min_steps_per_period,
