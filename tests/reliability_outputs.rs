@@ -644,20 +644,42 @@ fn item15_stale_staging_folders_of_dead_runs_are_removed() {
     let mut c = Command::new("true").spawn().unwrap();
     let dead = c.id();
     c.wait().unwrap();
-    std::fs::create_dir_all(d.join(format!("o/.sim.partial-{dead}/spectrum"))).unwrap();
-    std::fs::create_dir_all(d.join(format!("o/.sim.old-{dead}"))).unwrap();
+    // As a killed run leaves them: a staging folder with its tag, an
+    // earlier result (its marker) moved aside.
+    let partial = d.join(format!("o/.sim.partial-{dead}"));
+    std::fs::create_dir_all(partial.join("spectrum")).unwrap();
+    std::fs::write(partial.join(".gearchaos-staging"), format!("{dead}\n")).unwrap();
+    let old = d.join(format!("o/.sim.old-{dead}"));
+    std::fs::create_dir_all(&old).unwrap();
+    std::fs::copy(d.join("o/sim").join(MARKER), old.join(MARKER)).unwrap();
+    // Folders of those names that are not a run's are left alone (N16b).
+    let mine = d.join("o/.sim.partial-999999999");
+    std::fs::create_dir_all(&mine).unwrap();
+    std::fs::write(mine.join("thesis.txt"), "precious\n").unwrap();
+    let foreign_old = d.join("o/.sim.old-999999998");
+    std::fs::create_dir_all(&foreign_old).unwrap();
+    std::fs::copy(d.join("o/sim").join(MARKER), foreign_old.join(MARKER)).unwrap();
+    std::fs::write(foreign_old.join("thesis2.txt"), "precious\n").unwrap();
     // A running process's staging folder stays (a concurrent run's).
     let mut alive = Command::new("sleep").arg("30").spawn().unwrap();
     let live = d.join(format!("o/.sim.partial-{}", alive.id()));
     std::fs::create_dir_all(&live).unwrap();
+    std::fs::write(live.join(".gearchaos-staging"), format!("{}\n", alive.id())).unwrap();
     let o = simulate(d, "o/sim");
     assert!(o.status.success(), "{}", stderr(&o));
-    let left = leftovers(&d.join("o"));
-    assert_eq!(
-        left,
-        vec![format!(".sim.partial-{}", alive.id())],
-        "{left:?}"
-    );
+    assert!(stderr(&o).contains("left alone"), "{}", stderr(&o));
+    let mut left = leftovers(&d.join("o"));
+    left.sort();
+    let mut expected = vec![
+        format!(".sim.partial-{}", alive.id()),
+        ".sim.partial-999999999".to_string(),
+        ".sim.old-999999998".to_string(),
+    ];
+    expected.sort();
+    assert_eq!(left, expected, "{left:?}");
+    assert!(mine.join("thesis.txt").is_file() && foreign_old.join("thesis2.txt").is_file());
+    std::fs::remove_dir_all(&mine).unwrap();
+    std::fs::remove_dir_all(&foreign_old).unwrap();
     alive.kill().unwrap();
     let _ = alive.wait();
     // SIGKILLed runs: the next run removes what they left.
@@ -1316,4 +1338,34 @@ fn n16_an_edited_result_file_or_a_copied_marker_is_not_replaced() {
     let o = simulate(d, "o/b");
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(d.join("o/b/spectrum.csv").is_file());
+}
+
+#[test]
+fn n16c_a_file_at_the_lock_files_place_that_is_no_lock_is_not_removed() {
+    let (t, _) = scratch();
+    let d = t.path();
+    std::fs::create_dir_all(d.join("o")).unwrap();
+    let lock = d.join("o/.sim.lock");
+    std::fs::write(&lock, "my notes\n").unwrap();
+    // Old, so that it is not taken for a lock being written.
+    let old = std::time::SystemTime::now() - Duration::from_secs(3600);
+    std::fs::File::options()
+        .write(true)
+        .open(&lock)
+        .unwrap()
+        .set_modified(old)
+        .unwrap();
+    let o = simulate(d, "o/sim");
+    assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
+    assert!(stderr(&o).contains("not a gearchaos lock"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&lock).unwrap(), "my notes\n");
+    assert!(!d.join("o/sim").exists());
+    // A stale lock of a run that has ended is the tool's and is removed.
+    let mut c = Command::new("true").spawn().unwrap();
+    let dead = c.id();
+    c.wait().unwrap();
+    std::fs::write(&lock, format!("{dead}\n")).unwrap();
+    let o = simulate(d, "o/sim");
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!lock.exists());
 }

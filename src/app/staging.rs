@@ -178,6 +178,23 @@ fn tidy(out: &Path, progress: &dyn Progress) {
                 .then(|| (old, e.path()))
         })
         .collect();
+    // Only what a run wrote is removed or put back: a staging folder with
+    // its tag, an earlier result that is still only its run's.
+    stale.retain(|(old, p)| {
+        let ours = if *old {
+            matches!(manifest::read_marker(p), Some(Ok(_))) && replaceable(p).is_ok()
+        } else {
+            p.join(STAGING_TAG).is_file()
+        };
+        if !ours {
+            progress.note(&format!(
+                "note: {} has the name of a killed run's leftover but is not one (no gearchaos {}), so it is left alone\n",
+                p.display(),
+                if *old { "result marker, or files that are not the run's" } else { "staging tag" }
+            ));
+        }
+        ours
+    });
     // Earlier results first: one may have to go back into place.
     stale.sort_by_key(|(old, p)| (!old, p.clone()));
     for (old, p) in stale {
@@ -196,6 +213,10 @@ fn tidy(out: &Path, progress: &dyn Progress) {
         }
     }
 }
+
+/// The file that marks a staging folder while its run writes (its pid):
+/// what a later run may remove when the run was killed.
+pub const STAGING_TAG: &str = ".gearchaos-staging";
 
 /// Whether the folder `out` may be replaced by a result set (module docs).
 fn replaceable(out: &Path) -> Result<(), Error> {
@@ -361,13 +382,24 @@ pub fn lock_out(out: &Path, shard: Option<(usize, usize)>) -> Result<OutLock, Er
                 out.display()
             )));
         }
-        let pid: Option<u32> = crate::files::read_head(&path, 64)
+        let text = crate::files::read_head(&path, 64)
             .ok()
-            .and_then(|b| String::from_utf8_lossy(&b).trim().parse().ok());
+            .map(|b| String::from_utf8_lossy(&b).into_owned());
+        let pid: Option<u32> = text.as_deref().and_then(|t| t.trim().parse().ok());
         let young = meta
             .and_then(|m| m.modified().ok())
             .and_then(|t| t.elapsed().ok())
             .is_some_and(|a| a < std::time::Duration::from_secs(5));
+        // A lock holds the pid of its run (empty for a moment while it is
+        // written); anything else at its place is not the tool's to remove.
+        let just_made = text.as_deref().is_some_and(str::is_empty) && young;
+        if pid.is_none() && !just_made {
+            return Err(Error::Input(format!(
+                "{}: is at the place of the lock file of --out {} but is not a gearchaos lock (it holds no process id), so nothing was run or touched; move it away or give another --out",
+                path.display(),
+                out.display()
+            )));
+        }
         let live = match pid {
             Some(p) => p != me && running(p) != Some(false),
             // Being written by a run that has just created it.
@@ -505,9 +537,15 @@ pub fn staged<T>(
     }
     std::fs::create_dir(&stage)
         .map_err(|e| out_err(&stage, format!("cannot create the staging folder: {e}")))?;
+    let tag = stage.join(STAGING_TAG);
+    std::fs::write(&tag, format!("{pid}\n"))
+        .map_err(|e| out_err(&tag, format!("cannot write the staging tag: {e}")))?;
     progress.staging(Some(&stage));
     let old = parent.join(format!(".{name}.old-{pid}"));
     let result = write(&stage).and_then(|t| {
+        // The tag marks a staging folder until the result is complete.
+        std::fs::remove_file(&tag)
+            .map_err(|e| out_err(&tag, format!("cannot remove the staging tag: {e}")))?;
         manifest::write_marker(&stage, kind)?;
         swap(out, &stage, &old, progress)?;
         Ok(t)

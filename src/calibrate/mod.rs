@@ -348,7 +348,9 @@ pub fn score(case: &Case, spec: &CalibrateSpec, values: &[f64]) -> Scored {
         .iter()
         .zip(values)
         .filter_map(|(u, &x)| u.prior.map(|(p, s)| ((x - p) / s).powi(2)))
-        .sum();
+        .sum::<f64>()
+        // An empty sum is -0.0; the files say 0.
+        + 0.0;
     let mut out = Scored {
         values: values.to_vec(),
         score: FAILED,

@@ -145,7 +145,6 @@ struct UnknownRecord<'a> {
 /// `calibration.json`.
 #[derive(serde::Serialize)]
 struct Record<'a> {
-    schema_version: u32,
     study: &'a str,
     file: &'a str,
     unknowns: Vec<UnknownRecord<'a>>,
@@ -190,7 +189,6 @@ fn write_results(
         })
         .collect();
     let record = Record {
-        schema_version: 1,
         study: &study.name,
         file: &study.file,
         unknowns,
