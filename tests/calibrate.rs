@@ -280,9 +280,11 @@ fn bad_observations_are_refused_with_file_line_and_range() {
     refused(d, "none.toml", &with(""), &["no observations"]);
     // A Campbell matrix: ragged rows, bad cells and speeds, columns that
     // do not ascend, each named with its file and line.
+    let campbell_file =
+        |file: &str| study_with(&format!("[calibrate.campbell]\nfile = \"{file}\""), "");
     let campbell = |name: &str, csv: &str| {
         write(d, &format!("{name}.csv"), csv);
-        study_with(&format!("[calibrate.campbell]\nfile = \"{name}.csv\""), "")
+        campbell_file(&format!("{name}.csv"))
     };
     refused(
         d,
@@ -355,11 +357,41 @@ fn bad_observations_are_refused_with_file_line_and_range() {
         &study_with("[calibrate.campbell]\nfile = \"c-off.csv\"\nspeeds = 0", ""),
         &["calibrate.campbell.speeds", "1 <= value <= 200"],
     );
+    // A zero on a track needs a noise floor (log scale).
     refused(
         d,
-        "c-missing.toml",
-        &study_with("[calibrate.campbell]\nfile = \"nowhere.csv\"", ""),
-        &["nowhere.csv"],
+        "c-zero.toml",
+        &campbell(
+            "c-zero",
+            "rpm,1000,2000,3000,4000,5000,6000\n3000,0,0,0,0,0,0\n",
+        ),
+        &["c-zero.csv", "line 2", "reads 0 um", "floor_um"],
+    );
+    refused(
+        d,
+        "c-nofile.toml",
+        &campbell_file("nowhere.csv"),
+        &["nowhere.csv", "cannot read the Campbell matrix"],
+    );
+    // Observation CSVs: a column twice is refused; a byte-order mark,
+    // comments and CRLF line ends are read.
+    write(d, "twice.csv", "rpm,order1_um,order1_um\n3000,3,300\n");
+    refused(
+        d,
+        "twice.toml",
+        &study_with("observations = \"twice.csv\"", ""),
+        &["twice.csv", "line 1", "`order1_um` is there twice"],
+    );
+    write(
+        d,
+        "bom.csv",
+        "\u{feff}# rig notes\r\nomega,dynamic_factor\r\n# a comment\r\n0.4,-1\r\n",
+    );
+    refused(
+        d,
+        "bom.toml",
+        &study_with("observations = \"bom.csv\"", ""),
+        &["bom.csv", "line 4", "dynamic factor = -1"],
     );
     // Mesh-order amplitudes of a steady point: > 0, um only with scales.
     refused(

@@ -1357,7 +1357,11 @@ fn n16c_a_file_at_the_lock_files_place_that_is_no_lock_is_not_removed() {
         .unwrap();
     let o = simulate(d, "o/sim");
     assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
-    assert!(stderr(&o).contains("not a gearchaos lock"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("not a gearchaos lock"),
+        "{}",
+        stderr(&o)
+    );
     assert_eq!(std::fs::read_to_string(&lock).unwrap(), "my notes\n");
     assert!(!d.join("o/sim").exists());
     // A stale lock of a run that has ended is the tool's and is removed.

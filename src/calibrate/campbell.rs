@@ -98,25 +98,51 @@ fn at_line(file: &str, line: usize, m: String) -> StudyError {
     }
 }
 
+/// The text of an observation CSV file (`what`, at most `limit` bytes),
+/// its read errors naming the file and what it should be.
+pub(super) fn read_csv(
+    path: &Path,
+    file: &str,
+    what: &str,
+    limit: u64,
+) -> Result<String, StudyError> {
+    crate::files::read_text_bounded(path, limit).map_err(|e| StudyError {
+        location: Box::new(Location {
+            origin: Origin::File {
+                path: file.into(),
+                line: None,
+            },
+            key: None,
+        }),
+        kind: ErrorKind::Invalid(format!(
+            "cannot read {what}: {}",
+            e.message(&format!("a UTF-8 CSV file of at most {} MiB", limit >> 20))
+        )),
+    })
+}
+
+/// The lines of a CSV text that carry data, `(line number, trimmed line)`:
+/// blank lines and `#` comments skipped, a UTF-8 byte-order mark dropped,
+/// line ends `\n`, `\r\n` or (old Mac files) a lone `\r`.
+pub(super) fn csv_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let sep = if text.contains('\n') { '\n' } else { '\r' };
+    text.split(sep)
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim()))
+        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'))
+}
+
 /// Rows of a matrix file: `(line, rpm, cells)` and the columns' Hz.
 type Matrix = (Vec<f64>, Vec<(usize, f64, Vec<Option<f64>>)>);
 
 /// Reads and checks the matrix (module docs) against the speed range
 /// `rpm_range`.
 fn read_matrix(path: &Path, file: &str, rpm_range: (f64, f64)) -> Result<Matrix, StudyError> {
-    let text = crate::files::read_text_bounded(path, 64 << 20).map_err(|e| {
-        StudyError::of_file(
-            file,
-            ErrorKind::Read(e.message("a Campbell matrix CSV of at most 64 MiB")),
-        )
-    })?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+    let text = read_csv(path, file, "the Campbell matrix", 64 << 20)?;
+    let mut lines = csv_lines(&text);
     let Some((h, header)) = lines.next() else {
-        return Err(at_line(file, 1, "the file is empty; accepted: a header `rpm,<Hz>,<Hz>,...` and a row per speed `<rpm>,<um>,<um>,...`".into()));
+        return Err(at_line(file, 1, "no header (the file is empty or only comments); accepted: a header `rpm,<Hz>,<Hz>,...` and a row per speed `<rpm>,<um>,<um>,...`".into()));
     };
     let names: Vec<&str> = header.split(',').map(str::trim).collect();
     if names[0] != "rpm" {
@@ -151,6 +177,15 @@ fn read_matrix(path: &Path, file: &str, rpm_range: (f64, f64)) -> Result<Matrix,
                 )
             })?;
         if hz.last().is_some_and(|&p| f <= p) {
+            if hz.last() == Some(&f) {
+                return Err(at_line(
+                    file,
+                    h,
+                    format!(
+                        "the column {f} Hz is there twice: accepted each frequency once, ascending"
+                    ),
+                ));
+            }
             return Err(at_line(
                 file,
                 h,
@@ -189,7 +224,11 @@ fn read_matrix(path: &Path, file: &str, rpm_range: (f64, f64)) -> Result<Matrix,
                 kind: ErrorKind::OutOfRange {
                     what: "pinion speed (rpm)".into(),
                     value: cells[0].into(),
-                    accepted: format!("{lo:.1} <= value <= {hi:.0}"),
+                    accepted: format!(
+                        "{} <= value <= {}",
+                        crate::study::case::inward(lo, true),
+                        crate::study::case::inward(hi, false)
+                    ),
                 },
                 ..at_line(file, line, String::new())
             });
@@ -311,19 +350,31 @@ pub(super) fn campbell(
     let per = sc.rpm_per_omega;
     let range = (crate::study::OMEGA_MIN * per, crate::study::OMEGA_MAX * per);
     let (hz, all) = read_matrix(path, &file, range)?;
-    let rows: Vec<TrackRow> = spread(all.len(), speeds)
-        .into_iter()
-        .map(|i| {
-            let (_, rpm, cells) = &all[i];
-            TrackRow {
-                rpm: *rpm,
-                omega: rpm / per,
-                observed_um: std::array::from_fn(|n| {
-                    track_at(&hz, cells, (n + 1) as f64 * sc.mesh_hz_per_rpm * rpm)
-                }),
+    let mut rows: Vec<TrackRow> = vec![];
+    for i in spread(all.len(), speeds) {
+        let (line, rpm, cells) = &all[i];
+        let row = TrackRow {
+            rpm: *rpm,
+            omega: rpm / per,
+            observed_um: std::array::from_fn(|n| {
+                track_at(&hz, cells, (n + 1) as f64 * sc.mesh_hz_per_rpm * rpm)
+            }),
+        };
+        // On a log scale a zero needs a floor to be compared with.
+        if floor_um == 0.0 {
+            if let Some(n) = row.observed_um.iter().position(|a| *a == Some(0.0)) {
+                return Err(at_line(
+                    &file,
+                    *line,
+                    format!(
+                        "mesh order {} reads 0 um at {rpm} rpm: amplitudes are compared on a log scale; give `floor_um` (the rig's noise floor) > 0 in [calibrate.campbell]",
+                        n + 1
+                    ),
+                ));
             }
-        })
-        .collect();
+        }
+        rows.push(row);
+    }
     let obs = CampbellObs {
         file: file.clone(),
         rows,

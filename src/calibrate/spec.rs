@@ -311,7 +311,11 @@ fn speed(
                     key,
                     "pinion speed (rpm)",
                     r,
-                    format!("{:.1} <= value <= {:.0}", lo * per, hi * per),
+                    format!(
+                        "{} <= value <= {}",
+                        crate::study::case::inward(lo * per, true),
+                        crate::study::case::inward(hi * per, false)
+                    ),
                 ))
             }
         }
@@ -483,12 +487,7 @@ fn points(
 /// Steady points from a CSV file: a header naming `rpm` or `omega` and
 /// `dynamic_factor` and/or `rms_dte_um` / `rms_dte`, a row per point.
 fn csv_points(path: &Path, file: &str) -> Result<Vec<(usize, RawPoint)>, StudyError> {
-    let text = crate::files::read_text_bounded(path, 16 << 20).map_err(|e| {
-        StudyError::of_file(
-            file,
-            ErrorKind::Read(e.message("a CSV file of at most 16 MiB")),
-        )
-    })?;
+    let text = super::campbell::read_csv(path, file, "the observations file", 16 << 20)?;
     let bad = |line: usize, m: String| StudyError {
         location: Box::new(crate::study::Location {
             origin: crate::study::Origin::File {
@@ -499,12 +498,9 @@ fn csv_points(path: &Path, file: &str) -> Result<Vec<(usize, RawPoint)>, StudyEr
         }),
         kind: ErrorKind::Invalid(m),
     };
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
+    let mut lines = super::campbell::csv_lines(&text);
     let Some((h, header)) = lines.next() else {
-        return Err(bad(1, "the file is empty; accepted: a header (rpm or omega, dynamic_factor, rms_dte_um, rms_dte, order1_um .. order3_um, order1 .. order3) and a row per point".into()));
+        return Err(bad(1, "no header (the file is empty or only comments); accepted: a header (rpm or omega, dynamic_factor, rms_dte_um, rms_dte, order1_um .. order3_um, order1 .. order3) and a row per point".into()));
     };
     let names: Vec<&str> = header.split(',').map(str::trim).collect();
     const COLUMNS: [&str; 11] = [
@@ -520,9 +516,28 @@ fn csv_points(path: &Path, file: &str) -> Result<Vec<(usize, RawPoint)>, StudyEr
         "order2",
         "order3",
     ];
+    if let Some((i, n)) = names
+        .iter()
+        .enumerate()
+        .find(|(i, n)| names[..*i].contains(n))
+    {
+        return Err(bad(
+            h,
+            format!(
+                "column `{n}` is there twice (column {}): accepted each column once",
+                i + 1
+            ),
+        ));
+    }
+    if names.contains(&"rpm") && names.contains(&"omega") {
+        return Err(bad(
+            h,
+            "columns `rpm` and `omega` both: accepted one speed column".into(),
+        ));
+    }
     if let Some(n) = names.iter().find(|n| !COLUMNS.contains(n)) {
         return Err(bad(
-            h + 1,
+            h,
             format!("unknown column `{n}`; accepted: {}", COLUMNS.join(", ")),
         ));
     }
@@ -531,7 +546,7 @@ fn csv_points(path: &Path, file: &str) -> Result<Vec<(usize, RawPoint)>, StudyEr
         let cells: Vec<&str> = line.split(',').map(str::trim).collect();
         if cells.len() != names.len() {
             return Err(bad(
-                i + 1,
+                i,
                 format!(
                     "{} cells, the header has {}: accepted rows of the header's length",
                     cells.len(),
@@ -546,10 +561,10 @@ fn csv_points(path: &Path, file: &str) -> Result<Vec<(usize, RawPoint)>, StudyEr
             }
             let v: f64 = c
                 .parse()
-                .map_err(|_| bad(i + 1, format!("`{c}` in column `{n}` is not a number")))?;
+                .map_err(|_| bad(i, format!("`{c}` in column `{n}` is not a number")))?;
             if !v.is_finite() {
                 return Err(bad(
-                    i + 1,
+                    i,
                     format!("`{c}` in column `{n}`: accepted finite numbers"),
                 ));
             }
@@ -568,7 +583,7 @@ fn csv_points(path: &Path, file: &str) -> Result<Vec<(usize, RawPoint)>, StudyEr
             };
             *slot = Some(v);
         }
-        out.push((i + 1, p));
+        out.push((i, p));
     }
     Ok(out)
 }
