@@ -1289,6 +1289,25 @@ fn n7_a_merge_refuses_a_set_that_contradicts_the_shards_settings() {
         "{e}"
     );
     assert!(!d.join("m").exists());
+    // The same number written otherwise: said so.
+    let o = gearchaos(
+        d,
+        &[
+            "merge",
+            "studies/seed.toml",
+            "sh",
+            "--set",
+            "solver.record_periods=16.0",
+            "--out",
+            "m",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
+    assert!(
+        stderr(&o).contains("the same number written otherwise"),
+        "{}",
+        stderr(&o)
+    );
     // The shards' own value, or none, merges.
     for extra in [&["--set", "solver.record_periods=16"][..], &[][..]] {
         let mut a = vec!["merge", "studies/seed.toml", "sh", "--out", "m", "-q"];

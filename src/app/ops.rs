@@ -479,10 +479,19 @@ fn merge(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
     for given in set {
         let g = Override::parse(given)?;
         if let Some(o) = opts.iter().find(|o| o.key == g.key && o.value != g.value) {
-            return Err(Error::Input(format!(
-                "`--set {given}`: the shards ran with `{}`, and a merge cannot change what they computed; merge without this `--set` (the shards' value is used), or run the shards again with it",
-                o.spec()
-            )));
+            let number = |v: &toml::Value| v.as_float().or(v.as_integer().map(|i| i as f64));
+            let same = matches!((number(&o.value), number(&g.value)), (Some(a), Some(b)) if a == b);
+            return Err(Error::Input(if same {
+                format!(
+                    "`--set {given}`: the shards ran with `{}`, the same number written otherwise; a merge takes the shards' settings: leave this `--set` out, or write it as the shards did",
+                    o.spec()
+                )
+            } else {
+                format!(
+                    "`--set {given}`: the shards ran with `{}`, and a merge cannot change what they computed; merge without this `--set` (the shards' value is used), or run the shards again with it",
+                    o.spec()
+                )
+            }));
         }
     }
     // A study that cannot take the shards' settings is most likely not the

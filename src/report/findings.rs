@@ -641,7 +641,7 @@ fn runup_findings(set: &ResultSet, sets: &[ResultSet]) -> Vec<String> {
         out.push(format!(
             "The inertia torque of the steepest ramp is {:.1} % of the gear torque; the model leaves it out of the transmitted load{}.",
             100.0 * i,
-            if i > 0.05 { " — too fast a ramp for that assumption" } else { "" }
+            if i > crate::results::runup::INERTIA_SHARE_WARN { " — too fast a ramp for that assumption" } else { "" }
         ));
     }
     if !report.ramps.is_empty() {

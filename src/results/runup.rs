@@ -120,6 +120,10 @@ pub struct RunupReport {
     pub parameters: ParameterRecord,
 }
 
+/// Inertia torque share above which a run's constant-load assumption is
+/// said not to hold (the findings use the same bound).
+pub const INERTIA_SHARE_WARN: f64 = 0.05;
+
 impl RunupReport {
     /// Console summary.
     pub fn human(&self) -> String {
@@ -137,6 +141,12 @@ impl RunupReport {
                 "  inertia torque of the steepest ramp: {:.2} % of the gear torque (neglected)\n",
                 100.0 * i
             ));
+            if i > INERTIA_SHARE_WARN {
+                s.push_str(&format!(
+                    "  warning: above {:.0} % the constant transmitted load the run assumes does not hold: read this run as qualitative, or ramp more slowly\n",
+                    100.0 * INERTIA_SHARE_WARN
+                ));
+            }
         }
         for r in &self.ramps {
             s.push_str(&format!(

@@ -207,7 +207,9 @@ impl RunupSpec {
                     return Err(err(
                         key,
                         format!(
-                            "the piece {t0} s – {t1} s is shorter than one mesh period ({mesh_period_s:.3e} s at {:.0} rpm): too short to resolve",
+                            "the piece {} s – {} s is shorter than one mesh period ({mesh_period_s:.3e} s at {:.0} rpm): too short to resolve",
+                            crate::study::error::num(t0),
+                            crate::study::error::num(t1),
                             a.min(b)
                         ),
                     ));
@@ -219,7 +221,9 @@ impl RunupSpec {
             .times_s
             .iter()
             .map(|&t| cycles_of(&spec.ramp(t), scale.teeth_pinion as f64))
-            .sum();
+            .sum::<f64>()
+            // An empty sum is -0.0.
+            + 0.0;
         if main + family > MAX_CYCLES {
             let key = if family > main {
                 "runup.times_s"
@@ -229,8 +233,13 @@ impl RunupSpec {
             return Err(err(
                 key,
                 format!(
-                    "the run has {:.2e} mesh cycles ({main:.2e} in the profile, {family:.2e} in the ramp family), more than {MAX_CYCLES:.0e}; shorten it",
-                    main + family
+                    "the run has {:.2e} mesh cycles ({main:.2e} in the profile{}), more than {MAX_CYCLES:.0e}; shorten it",
+                    main + family,
+                    if spec.times_s.is_empty() {
+                        String::new()
+                    } else {
+                        format!(", {family:.2e} in the ramp family")
+                    }
                 ),
             ));
         }
