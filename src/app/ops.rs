@@ -480,7 +480,7 @@ fn merge(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
         let g = Override::parse(given)?;
         if let Some(o) = opts.iter().find(|o| o.key == g.key && o.value != g.value) {
             let number = |v: &toml::Value| v.as_float().or(v.as_integer().map(|i| i as f64));
-            let same = matches!((number(&o.value), number(&g.value)), (Some(a), Some(b)) if a == b);
+            let same = matches!((number(&o.value), number(&g.value)), (Some(a), Some(b)) if a.to_bits() == b.to_bits());
             return Err(Error::Input(if same {
                 format!(
                     "`--set {given}`: the shards ran with `{}`, the same number written otherwise; a merge takes the shards' settings: leave this `--set` out, or write it as the shards did",
