@@ -85,7 +85,7 @@ pub(super) struct Scales {
 }
 
 /// An error at `line` of `file`.
-fn at_line(file: &str, line: usize, m: String) -> StudyError {
+pub(super) fn at_line(file: &str, line: usize, m: String) -> StudyError {
     StudyError {
         location: Box::new(Location {
             origin: Origin::File {

@@ -488,16 +488,7 @@ fn points(
 /// `dynamic_factor` and/or `rms_dte_um` / `rms_dte`, a row per point.
 fn csv_points(path: &Path, file: &str) -> Result<Vec<(usize, RawPoint)>, StudyError> {
     let text = super::campbell::read_csv(path, file, "the observations file", 16 << 20)?;
-    let bad = |line: usize, m: String| StudyError {
-        location: Box::new(crate::study::Location {
-            origin: crate::study::Origin::File {
-                path: file.into(),
-                line: Some(line),
-            },
-            key: None,
-        }),
-        kind: ErrorKind::Invalid(m),
-    };
+    let bad = |line: usize, m: String| super::campbell::at_line(file, line, m);
     let mut lines = super::campbell::csv_lines(&text);
     let Some((h, header)) = lines.next() else {
         return Err(bad(1, "no header (the file is empty or only comments); accepted: a header (rpm or omega, dynamic_factor, rms_dte_um, rms_dte, order1_um .. order3_um, order1 .. order3) and a row per point".into()));

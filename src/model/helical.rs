@@ -300,9 +300,10 @@ pub fn gap_slope(d: f64) -> f64 {
 
 /// Whether the switching functions' sides `sides` (bit 0: `Delta - 1 > 0`,
 /// bit 1: `Delta + 1 > 0`) are in contact: drive side, or back side
-/// (`Delta + 1 <= 0`).
+/// (`Delta + 1 <= 0`). Every model with the two switches `Delta -+ 1`
+/// shares it.
 #[inline(always)]
-fn in_contact(sides: u32) -> bool {
+pub(crate) fn in_contact(sides: u32) -> bool {
     sides & 1 != 0 || sides & 2 == 0
 }
 

@@ -18,7 +18,7 @@
 //! stiffness), and the tangent takes the stiffness of the step start's
 //! sides, as for the helical pair.
 
-use super::{gap, gap_slope, Contact, MeshSystem, Modes};
+use super::{gap, gap_slope, in_contact, Contact, MeshSystem, Modes};
 use crate::ode::{OdeSystem, State};
 use nalgebra::SMatrix;
 use serde::{Deserialize, Serialize};
@@ -60,12 +60,6 @@ pub struct SpurSystem {
     p: SpurParams,
     omega: f64,
     two_zeta: f64,
-}
-
-/// Whether the sides of a step's start are in contact (see
-/// [`OdeSystem::rhs_on`]): bit 0 `x > 1`, bit 1 `x > -1`.
-fn in_contact(sides: u32) -> bool {
-    sides & 1 != 0 || sides & 2 == 0
 }
 
 impl SpurSystem {
