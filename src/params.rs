@@ -4,7 +4,9 @@
 //! the study's named units), the dimensionless groups, the natural and mesh
 //! frequencies in Hz and the rpm <-> Omega factor, with assumed values flagged.
 
-use crate::model::{GearSystem, Groups, Modes, Physical};
+use crate::model::spur_sdof::SpurParams;
+use crate::model::{Groups, MeshSystem, ModelKind, Modes, Physical};
+use crate::study::case_model::CaseModel;
 use crate::study::Study;
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -17,6 +19,11 @@ pub struct ParamsReport {
     pub study: String,
     /// Study file.
     pub file: String,
+    /// The model (`[model] kind`).
+    pub model: ModelKind,
+    /// The spur pair's parameters (spur-sdof studies).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spur: Option<SpurParams>,
     /// Physical parameters (SI), when given.
     pub physical: Option<Physical>,
     /// Equivalent mass m_e, kg.
@@ -52,10 +59,12 @@ impl ParamsReport {
         let g = &c.groups;
         let sc = g.scale.as_ref();
         let wn = sc.map(|s| s.natural_frequency_rad_s);
-        let modes = GearSystem::new(g, c.omega).modes();
+        let modes = crate::with_model!(c.model, modes_of(c));
         Self {
             study: study.name.clone(),
             file: study.file.clone(),
+            model: c.model,
+            spur: c.spur(),
             physical: c.physical.clone(),
             equivalent_mass_kg: sc.map(|s| s.equivalent_mass_kg),
             natural_frequency_rad_s: wn,
@@ -175,31 +184,17 @@ impl ParamsReport {
                 "  natural frequency w_n        {w:.1} rad/s ({hz:.1} Hz)"
             );
         }
-        let _ = writeln!(s, "dimensionless groups");
-        let _ = writeln!(s, "  cc, cs                       {:.5}, {:.5}", g.cc, g.cs);
-        let _ = writeln!(
-            s,
-            "  mu_1, mu_2                   {:.5}, {:.6}",
-            g.mu[0], g.mu[1]
-        );
-        let _ = writeln!(
-            s,
-            "  r_1y, r_1z, r_2y, r_2z       {:.5}, {:.5}, {:.5}, {:.5}",
-            g.r[0], g.r[1], g.r[2], g.r[3]
-        );
-        let _ = writeln!(s, "  zeta bearings                {:?}", g.zeta_b);
-        let _ = writeln!(s, "  zeta_m                       {:.4}", g.zeta_m);
-        let _ = writeln!(s, "  F_m                          {:.5}", g.f_m);
-        let _ = writeln!(
-            s,
-            "  E_0, E_a, phase              {:.5}, {:.5}, {:.4} rad",
-            g.e_0, g.e_a, g.phase
-        );
-        let _ = writeln!(
-            s,
-            "  kappa harmonics cos / sin    {:?} / {:?}",
-            g.kappa_cos, g.kappa_sin
-        );
+        let _ = writeln!(s, "model {}: {}", self.model, self.model.describe());
+        if let Some(p) = &self.spur {
+            spur_lines(&mut s, p);
+        } else {
+            helical_lines(&mut s, g);
+        }
+        self.operating_lines(&mut s);
+        s
+    }
+
+    fn operating_lines(&self, s: &mut String) {
         let _ = writeln!(s, "operating point");
         let rpm = self
             .rpm
@@ -237,6 +232,64 @@ impl ParamsReport {
                 let _ = writeln!(s, "  {k} = {v}");
             }
         }
-        s
     }
+}
+
+fn modes_of<M: CaseModel<N>, const N: usize>(c: &crate::study::Case) -> Modes {
+    M::system(c, c.omega).modes()
+}
+
+/// The spur pair's dimensionless parameters.
+fn spur_lines(s: &mut String, p: &SpurParams) {
+    let _ = writeln!(
+        s,
+        "dimensionless parameters (x'' + 2 zeta x' + k(tau) g(x) = F_m + F_e Omega^2 cos(Omega tau))"
+    );
+    let _ = writeln!(s, "  zeta                         {:.5}", p.zeta);
+    let _ = writeln!(s, "  F_m                          {:.5}", p.f_m);
+    let _ = writeln!(s, "  F_e                          {:.5}", p.f_e);
+    let deg: Vec<String> = p
+        .kappa_phase
+        .iter()
+        .map(|r| format!("{:.2}", r.to_degrees()))
+        .collect();
+    let _ = writeln!(
+        s,
+        "  stiffness harmonics kappa_n  {:?} (phases {} deg)",
+        p.kappa,
+        if deg.is_empty() {
+            "-".to_string()
+        } else {
+            deg.join(", ")
+        }
+    );
+}
+
+/// The helical pair's dimensionless groups.
+fn helical_lines(s: &mut String, g: &Groups) {
+    let _ = writeln!(s, "dimensionless groups");
+    let _ = writeln!(s, "  cc, cs                       {:.5}, {:.5}", g.cc, g.cs);
+    let _ = writeln!(
+        s,
+        "  mu_1, mu_2                   {:.5}, {:.6}",
+        g.mu[0], g.mu[1]
+    );
+    let _ = writeln!(
+        s,
+        "  r_1y, r_1z, r_2y, r_2z       {:.5}, {:.5}, {:.5}, {:.5}",
+        g.r[0], g.r[1], g.r[2], g.r[3]
+    );
+    let _ = writeln!(s, "  zeta bearings                {:?}", g.zeta_b);
+    let _ = writeln!(s, "  zeta_m                       {:.4}", g.zeta_m);
+    let _ = writeln!(s, "  F_m                          {:.5}", g.f_m);
+    let _ = writeln!(
+        s,
+        "  E_0, E_a, phase              {:.5}, {:.5}, {:.4} rad",
+        g.e_0, g.e_a, g.phase
+    );
+    let _ = writeln!(
+        s,
+        "  kappa harmonics cos / sin    {:?} / {:?}",
+        g.kappa_cos, g.kappa_sin
+    );
 }

@@ -369,8 +369,7 @@ fn stored_handovers_are_the_starts_of_the_path() {
     for k in [1, 3, 5] {
         let replayed = continuation_start(&study.case, knob, &values[..=k]).unwrap();
         let stored = start_after(&study.case, knob, &back[k - 1].state, values[k]).unwrap();
-        let bits =
-            |x: &gearchaos::model::GearState| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&stored), bits(&replayed), "point {k}");
     }
 }

@@ -3,7 +3,8 @@
 //! margin) gathered step by step, and the contact and damping forces.
 
 use crate::integrate::{hermite, hermite_critical};
-use crate::model::{gap, Contact, GearState, GearSystem, MeshForcing, MeshSystem};
+use crate::model::{Contact, MeshSystem};
+use crate::ode::State;
 use crate::trajectory::StepView;
 use serde::{Deserialize, Serialize};
 
@@ -246,7 +247,11 @@ impl LoadAccumulator {
 
 /// Contact force `kappa g(Delta)` and damping force `2 zeta_m Delta'`
 /// (dimensionless).
-pub fn forces(sys: &GearSystem, f: &MeshForcing, x: &GearState) -> (f64, f64) {
-    let contact = f.kappa * gap(sys.deflection(f, x));
+pub fn forces<S: MeshSystem<N>, const N: usize>(
+    sys: &S,
+    f: &S::Forcing,
+    x: &State<N>,
+) -> (f64, f64) {
+    let contact = sys.contact_force(f, x);
     (contact, sys.mesh_force(f, x) - contact)
 }

@@ -65,3 +65,87 @@ pub trait MeshSystem<const N: usize>: OdeSystem<N> {
         Contact::of(self.deflection(f, x))
     }
 }
+
+/// Which model a study runs (`[model] kind`); the helical pair is the
+/// default. The one registry of models: adding a third is its files plus
+/// a variant here (and the arms of the `match`es that name the variants,
+/// which the compiler lists).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ModelKind {
+    /// The helical pair of MODEL.md (bending-torsion-axial, 10 states).
+    #[default]
+    Helical,
+    /// The single-degree-of-freedom spur pair of Kahraman & Singh (1990).
+    SpurSdof,
+}
+
+impl ModelKind {
+    /// Every model, in the order of help texts.
+    pub const ALL: [ModelKind; 2] = [ModelKind::Helical, ModelKind::SpurSdof];
+
+    /// Its `[model] kind` name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ModelKind::Helical => "helical",
+            ModelKind::SpurSdof => "spur-sdof",
+        }
+    }
+
+    /// The model of a `[model] kind` name.
+    pub fn by_name(name: &str) -> Option<ModelKind> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// What it is, for reports.
+    pub fn describe(&self) -> &'static str {
+        match self {
+            ModelKind::Helical => {
+                "helical pair, bending-torsion-axial lumped model (10 states, MODEL.md)"
+            }
+            ModelKind::SpurSdof => {
+                "spur pair, single-degree-of-freedom torsional model of Kahraman & Singh (1990) (2 states)"
+            }
+        }
+    }
+
+    /// Its states' names, as result files write them.
+    pub fn state_names(&self) -> &'static [&'static str] {
+        match self {
+            ModelKind::Helical => &<GearSystem as MeshSystem<DIM>>::STATE_NAMES,
+            ModelKind::SpurSdof => {
+                &<spur_sdof::SpurSystem as MeshSystem<{ spur_sdof::SPUR_DIM }>>::STATE_NAMES
+            }
+        }
+    }
+
+    /// Its observable's symbol (state 0: the dynamic transmission error).
+    pub fn observable(&self) -> &'static str {
+        match self {
+            ModelKind::Helical => "X",
+            ModelKind::SpurSdof => "x",
+        }
+    }
+
+    /// The observable in figure labels, with its unit.
+    pub fn observable_label(&self) -> &'static str {
+        match self {
+            ModelKind::Helical => "X = x / b",
+            ModelKind::SpurSdof => "x (units of b)",
+        }
+    }
+
+    /// The observable's rate (state `N / 2`) in figure labels.
+    pub fn rate_label(&self) -> &'static str {
+        match self {
+            ModelKind::Helical => "X' = dX / dtau",
+            ModelKind::SpurSdof => "x' = dx / dtau",
+        }
+    }
+}
+
+impl std::fmt::Display for ModelKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}

@@ -18,7 +18,7 @@
 //! stiffness), and the tangent takes the stiffness of the step start's
 //! sides, as for the helical pair.
 
-use super::{gap, gap_slope, in_contact, Contact, MeshSystem, Modes};
+use super::{gap, gap_slope, in_contact, Contact, Groups, MeshSystem, Modes, Scale};
 use crate::ode::{OdeSystem, State};
 use nalgebra::SMatrix;
 use serde::{Deserialize, Serialize};
@@ -43,6 +43,80 @@ pub struct SpurParams {
     pub kappa: Vec<f64>,
     /// Their phases `phi_n`, rad (as many as `kappa`).
     pub kappa_phase: Vec<f64>,
+}
+
+impl SpurParams {
+    /// The spur pair of groups in the line-of-action form of
+    /// [`line_of_action`] (`cc = 1`): `zeta = zeta_m`, `F_m`, `F_e = E_a`,
+    /// the stiffness harmonics as amplitudes and phases. The time origin
+    /// moves to where the transmission error `E_a sin(Omega tau + phase)`
+    /// is `F_e cos(Omega tau)` (the excitation `F_e Omega^2 cos(Omega tau)`
+    /// being `-E''`), so the harmonics' phases move with it: `phi_n - n
+    /// (phase - pi/2)`. A mean error `e_0` only shifts the teeth's
+    /// positions, not the deflection, and drops out.
+    pub fn of_groups(g: &Groups) -> SpurParams {
+        let shift = g.phase - PI / 2.0;
+        let (kappa, kappa_phase) = g
+            .kappa_cos
+            .iter()
+            .zip(&g.kappa_sin)
+            .enumerate()
+            .map(|(n, (a, b))| {
+                let phi = if *a == 0.0 && *b == 0.0 {
+                    0.0
+                } else {
+                    (-b).atan2(*a) - (n + 1) as f64 * shift
+                };
+                (a.hypot(*b), phi)
+            })
+            .unzip();
+        SpurParams {
+            zeta: g.zeta_m,
+            f_m: g.f_m,
+            f_e: g.e_a,
+            kappa,
+            kappa_phase,
+        }
+    }
+}
+
+/// The groups of a pair with rigid bearings reduced to its line of action,
+/// the spur pair's coordinate: the deflection `delta = cc X - E` of
+/// MODEL.md with the bearings at rest obeys
+/// `delta'' + cc^2 (2 zeta_m delta' + kappa g(delta)) = cc F_m - E''`;
+/// in the time `cc tau` (natural frequency `cc w_n`, equivalent mass
+/// `m_e / cc^2`: the inertias on the base radii) it is the spur pair with
+/// damping ratio `cc zeta_m`, load `F_m / cc` (the normal force) and the
+/// same error amplitude, at `Omega / cc`.
+///
+/// The damping ratio is kept as given, not multiplied by `cc`: a spur
+/// study's `mesh.damping_ratio` is the ratio of the spur model's own mode
+/// (`c = 2 zeta sqrt(k_m m_e)` with the base-radius mass, as Kahraman &
+/// Singh define it). The result has `cc = 1`, `cs = 0` and no bearing
+/// coupling (`mu = 0`), so the helical pair of the same groups is the
+/// spur pair (`tests/spur_sdof.rs`).
+pub fn line_of_action(g: &Groups) -> Groups {
+    let c = g.cc;
+    Groups {
+        cc: 1.0,
+        cs: 0.0,
+        mu: [0.0; 2],
+        r: [1.0; 4],
+        zeta_b: [0.1; 4],
+        zeta_m: g.zeta_m,
+        mesh_damping: g.mesh_damping,
+        f_m: g.f_m / c,
+        e_0: g.e_0,
+        e_a: g.e_a,
+        phase: g.phase,
+        kappa_cos: g.kappa_cos.clone(),
+        kappa_sin: g.kappa_sin.clone(),
+        scale: g.scale.as_ref().map(|s| Scale {
+            natural_frequency_rad_s: s.natural_frequency_rad_s * c,
+            equivalent_mass_kg: s.equivalent_mass_kg / (c * c),
+            ..s.clone()
+        }),
+    }
 }
 
 /// Time-dependent part of the right-hand side.

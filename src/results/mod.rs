@@ -33,7 +33,8 @@ pub mod sweep;
 
 use crate::analysis::{InitialState, SolverSettings};
 use crate::classify::ClassifySettings;
-use crate::model::{Groups, Physical};
+use crate::model::spur_sdof::SpurParams;
+use crate::model::{Groups, ModelKind, Physical};
 use crate::plot::{write_figure, Figure};
 use crate::study::Study;
 use serde::de::DeserializeOwned;
@@ -388,6 +389,14 @@ pub(crate) fn fields(f: &[&str], expected: usize) -> Result<(), CsvError> {
 pub struct ParameterRecord {
     /// Study file.
     pub study_file: String,
+    /// The model (`[model] kind`; not written for the helical pair, the
+    /// default, so its result files are as before).
+    #[serde(default, skip_serializing_if = "is_helical")]
+    pub model: ModelKind,
+    /// The spur pair's parameters (spur-sdof studies): `zeta`, `f_m`,
+    /// `f_e`, `kappa`, `kappa_phase` (rad), in the model's own time origin.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spur: Option<SpurParams>,
     /// Physical parameters (SI), when given.
     pub physical: Option<Physical>,
     /// Dimensionless groups.
@@ -448,12 +457,18 @@ impl InitialRecord {
     }
 }
 
+fn is_helical(m: &ModelKind) -> bool {
+    *m == ModelKind::Helical
+}
+
 impl ParameterRecord {
     /// The record of `study`.
     pub fn of(study: &Study) -> Self {
         let c = &study.case;
         Self {
             study_file: study.file.clone(),
+            model: c.model,
+            spur: c.spur(),
             physical: c.physical.clone(),
             dimensionless: c.groups.clone(),
             assumed: study.assumed.clone(),

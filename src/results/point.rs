@@ -16,11 +16,11 @@ use crate::analysis::{
 };
 use crate::classify::MotionClass;
 use crate::grid::finite;
-use crate::model::STATE_NAMES;
-use crate::model::{GearSystem, Modes};
+use crate::model::{MeshSystem, Modes};
 use crate::ode::OdeSystem;
 use crate::plot::{Figure, Mark, Panel, Series, PALETTE};
 use crate::spectrum::Peak;
+use crate::study::case_model::CaseModel;
 use crate::study::Study;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -118,7 +118,7 @@ pub struct PointSummary {
 
 impl PointSummary {
     /// The summary of `r` computed for `study`.
-    pub fn new(study: &Study, r: &PointResult) -> Self {
+    pub fn new<const N: usize>(study: &Study, r: &PointResult<N>) -> Self {
         let scale = study.case.groups.scale.as_ref();
         let force = |p: f64| scale.map(|s| p * s.force_n());
         let wn = scale.map(|s| s.natural_frequency_rad_s);
@@ -224,22 +224,23 @@ impl PointSummary {
     }
 }
 
-/// Writes every result file of one operating point into `dir`.
-pub fn write_point(
+/// Writes every result file of one operating point of model `M` into
+/// `dir`.
+pub fn write_point<M: CaseModel<N>, const N: usize>(
     dir: &Path,
     study: &Study,
-    r: &PointResult,
+    r: &PointResult<N>,
 ) -> Result<PointSummary, OutputError> {
     create_dir(dir)?;
     let summary = PointSummary::new(study, r);
-    let sys = GearSystem::new(&study.case.groups, r.omega);
+    let sys = M::system(&study.case, r.omega);
     let scale = study.case.groups.scale.as_ref();
     let wn = scale.map(|s| s.natural_frequency_rad_s);
     let fscale = scale.map(|s| s.force_n());
 
     let mut th = String::with_capacity(r.samples.len() * 200);
     let _ = write!(th, "tau,t_s");
-    for n in STATE_NAMES {
+    for n in M::System::STATE_NAMES {
         let _ = write!(th, ",{n}");
     }
     let _ = writeln!(
@@ -265,7 +266,7 @@ pub fn write_point(
 
     let mut pc = String::new();
     let _ = write!(pc, "k,tau");
-    for n in STATE_NAMES {
+    for n in M::System::STATE_NAMES {
         let _ = write!(pc, ",{n}");
     }
     let _ = writeln!(pc, ",delta");
@@ -287,7 +288,7 @@ pub fn write_point(
     }
     write_text(dir, "spectrum.csv", &sp)?;
 
-    point_figures(dir, study, r)?;
+    point_figures::<M, N>(dir, study, r)?;
     write_json(dir, "summary.json", &summary)?;
     Ok(summary)
 }
@@ -296,19 +297,24 @@ fn opt(v: Option<f64>) -> String {
     v.map(|x| format!("{x:.9e}")).unwrap_or_default()
 }
 
-fn point_title(study: &Study, r: &PointResult) -> String {
+fn point_title<const N: usize>(study: &Study, r: &PointResult<N>) -> String {
     let rpm = r.rpm.map(|v| format!(", {v:.0} rpm")).unwrap_or_default();
     format!("{} — Omega = {:.4}{rpm}: {}", study.name, r.omega, r.class)
 }
 
-/// The four figures of an operating point.
-pub fn point_figures(dir: &Path, study: &Study, r: &PointResult) -> Result<(), OutputError> {
+/// The four figures of an operating point of model `M`.
+pub fn point_figures<M: CaseModel<N>, const N: usize>(
+    dir: &Path,
+    study: &Study,
+    r: &PointResult<N>,
+) -> Result<(), OutputError> {
     let title = point_title(study, r);
     let t = r.plan.mesh_period;
     // Last 20 mesh periods of the time history, in mesh periods.
     let n_show = (20 * r.plan.samples_per_period).min(r.samples.len());
     let tail = &r.samples[r.samples.len() - n_show..];
-    let sys = GearSystem::new(&study.case.groups, r.omega);
+    let sys = M::system(&study.case, r.omega);
+    let obs = M::KIND.observable_label();
     let th = Figure {
         title: title.clone(),
         size: (1000, 700),
@@ -316,7 +322,7 @@ pub fn point_figures(dir: &Path, study: &Study, r: &PointResult) -> Result<(), O
             Panel {
                 caption: "Dynamic transmission error".into(),
                 x_label: "time (mesh periods)".into(),
-                y_label: "X = x / b".into(),
+                y_label: obs.into(),
                 series: vec![Series {
                     label: String::new(),
                     points: tail.iter().map(|(tau, x)| (tau / t, x[0])).collect(),
@@ -351,18 +357,18 @@ pub fn point_figures(dir: &Path, study: &Study, r: &PointResult) -> Result<(), O
     };
     write_fig(dir, "time_history", &th)?;
 
-    let poinc: Vec<(f64, f64)> = r.poincare.iter().map(|x| (x[0], x[5])).collect();
+    let poinc: Vec<(f64, f64)> = r.poincare.iter().map(|x| (x[0], x[N / 2])).collect();
     let phase = Figure {
         title: title.clone(),
         size: (800, 700),
         panels: vec![Panel {
             caption: "Phase portrait with Poincaré points".into(),
-            x_label: "X = x / b".into(),
-            y_label: "X' = dX / dtau".into(),
+            x_label: obs.into(),
+            y_label: M::KIND.rate_label().into(),
             series: vec![
                 Series {
                     label: "trajectory".into(),
-                    points: tail.iter().map(|(_, x)| (x[0], x[5])).collect(),
+                    points: tail.iter().map(|(_, x)| (x[0], x[N / 2])).collect(),
                     color: PALETTE[5],
                     mark: Mark::Line(1),
                 },
@@ -384,8 +390,8 @@ pub fn point_figures(dir: &Path, study: &Study, r: &PointResult) -> Result<(), O
         size: (800, 700),
         panels: vec![Panel {
             caption: format!("Poincaré map ({} mesh periods)", r.poincare.len()),
-            x_label: "X = x / b".into(),
-            y_label: "X' = dX / dtau".into(),
+            x_label: obs.into(),
+            y_label: M::KIND.rate_label().into(),
             series: vec![Series {
                 label: String::new(),
                 points: poinc,
@@ -418,7 +424,7 @@ pub fn point_figures(dir: &Path, study: &Study, r: &PointResult) -> Result<(), O
         title,
         size: (1000, 600),
         panels: vec![Panel {
-            caption: "Power spectrum of X (Hann window)".into(),
+            caption: format!("Power spectrum of {} (Hann window)", M::KIND.observable()),
             x_label: "frequency (mesh orders, f / f_mesh)".into(),
             y_label: "power (dB re. peak)".into(),
             series: vec![Series {

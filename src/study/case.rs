@@ -11,7 +11,8 @@
 use super::limits::{OMEGA_MAX, OMEGA_MIN};
 use crate::analysis::{InitialState, SolverSettings};
 use crate::classify::ClassifySettings;
-use crate::model::{Groups, MeshDamping, Physical, Scale};
+use crate::model::spur_sdof::{line_of_action, SpurParams};
+use crate::model::{Groups, MeshDamping, ModelKind, Physical, Scale};
 
 /// Half backlash as stated: half in mm or total in um.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -263,6 +264,13 @@ pub struct DeriveError {
 /// A validated operating case.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Case {
+    /// The model the case runs (`[model] kind`; the helical pair by
+    /// default). A spur-sdof case's inputs are a pair like any other (its
+    /// `[model]` parameters are dimensionless groups with `cc = 1`); its
+    /// [`groups`](Case::groups) are reduced to the line of action
+    /// ([`crate::model::spur_sdof::line_of_action`]) and
+    /// [`Case::spur`] gives its parameters.
+    pub model: ModelKind,
     /// Inputs as stated.
     pub pair: Pair,
     /// Operating speed as stated.
@@ -285,6 +293,7 @@ pub struct Case {
 impl Case {
     /// A case from validated inputs; derives and checks the rest.
     pub fn new(
+        model: ModelKind,
         pair: Pair,
         speed: Speed,
         solver: SolverSettings,
@@ -295,6 +304,7 @@ impl Case {
             Pair::Dimensionless(d) => d.groups(),
         };
         let mut c = Case {
+            model,
             pair,
             speed,
             solver,
@@ -322,6 +332,9 @@ impl Case {
                 self.physical = None;
                 self.groups = d.groups();
             }
+        }
+        if self.model == ModelKind::SpurSdof {
+            self.groups = line_of_action(&self.groups);
         }
         self.omega = match self.speed {
             Speed::Omega(w) => w,
@@ -355,6 +368,12 @@ impl Case {
             });
         }
         Ok(())
+    }
+
+    /// The spur pair's parameters (a spur-sdof case; None for another
+    /// model).
+    pub fn spur(&self) -> Option<SpurParams> {
+        (self.model == ModelKind::SpurSdof).then(|| SpurParams::of_groups(&self.groups))
     }
 
     /// Pinion rpm per unit Omega, when the case has physical scales.

@@ -19,6 +19,7 @@
 //! is `docs/study-keys.md`.
 
 pub mod case;
+pub mod case_model;
 pub mod document;
 pub mod error;
 pub mod keys;

@@ -27,6 +27,7 @@ pub(crate) struct RawStudy {
     pub initial: Option<RawInitial>,
     pub solver: Option<RawSolver>,
     pub classify: Option<RawClassify>,
+    pub model: Option<RawModel>,
 }
 
 /// The top-level keys of a study itself (the fields of `RawStudy`, in
@@ -51,7 +52,21 @@ pub const STUDY_FIELDS: &[&str] = &[
     "initial",
     "solver",
     "classify",
+    "model",
 ];
+
+/// The `[model]` section: which model, and the spur pair's dimensionless
+/// parameters (`kind = "spur-sdof"`).
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawModel {
+    pub kind: Option<String>,
+    pub zeta: Option<f64>,
+    pub f_m: Option<f64>,
+    pub f_e: Option<f64>,
+    pub kappa: Option<Vec<f64>>,
+    pub kappa_phase_deg: Option<Vec<f64>>,
+}
 
 #[derive(Debug, Deserialize, Default)]
 #[serde(deny_unknown_fields)]

@@ -14,9 +14,10 @@ use super::schema::{RawBearings, RawDimensionless, RawGear, RawGeometry, RawMesh
 use crate::geometry::{
     BacklashSpec, Drawing, GearReport, Hand, Material, PairInput, Rack, Thermal,
 };
-use crate::model::Scale;
+use crate::model::{ModelKind, Scale};
 use std::f64::consts::PI;
 
+mod model;
 mod settings;
 use settings::{classify, initial, solver, speed};
 
@@ -93,7 +94,16 @@ type BearingEntry<'a> = (usize, usize, &'a str, Option<f64>, &'a str, Option<f64
 
 /// Validates the gear pair, speed and settings of a raw study.
 pub(crate) fn case(ctx: &mut Ctx<'_>, raw: &RawStudy) -> Result<Case, StudyError> {
+    let model = model::kind(ctx, raw)?;
+    let spur = model == ModelKind::SpurSdof;
+    if spur {
+        model::refuse_sections(ctx, raw)?;
+    }
     let pair = match (&raw.dimensionless, &raw.geometry) {
+        _ if spur && model::is_dimensionless(raw) => {
+            let m = raw.model.as_ref().expect("checked");
+            Pair::Dimensionless(model::spur_dimensionless(ctx, m)?)
+        }
         (Some(_), Some(_)) => {
             return Err(ctx.invalid(
                 "dimensionless",
@@ -133,6 +143,12 @@ pub(crate) fn case(ctx: &mut Ctx<'_>, raw: &RawStudy) -> Result<Case, StudyError
             ctx.gear = Some(report);
             Pair::Physical(physical(ctx, raw, geo, Some(drawn))?)
         }
+        (None, None) if spur => {
+            return Err(ctx.invalid(
+                "model.zeta",
+                "the study gives no spur pair: add its dimensionless parameters to [model] (zeta, f_m, f_e, kappa) or physical sections ([geometry], [mesh], [load])",
+            ))
+        }
         (None, None) => {
             return Err(ctx.invalid(
                 "geometry",
@@ -140,11 +156,22 @@ pub(crate) fn case(ctx: &mut Ctx<'_>, raw: &RawStudy) -> Result<Case, StudyError
             ))
         }
     };
+    if spur {
+        model::check_spur_pair(ctx, raw, &pair)?;
+        // Its bearings' defaults are none of this model's inputs.
+        ctx.assumed.retain(|(k, _)| !k.starts_with("bearings."));
+    }
     let speed = speed(ctx, raw.operating.as_ref())?;
     let solver = solver(ctx, raw.solver.as_ref())?;
     let classify = classify(ctx, raw.classify.as_ref())?;
     let initial = initial(ctx, raw.initial.as_ref())?;
-    let mut case = Case::new(pair, speed, solver, classify)
+    if spur && matches!(initial, crate::analysis::InitialState::State(_)) {
+        return Err(ctx.invalid(
+            "initial.state",
+            "a start state of the spur-sdof model is not accepted yet (the key takes the helical pair's 10 states); use `kick_dx` or `equilibrium = true`",
+        ));
+    }
+    let mut case = Case::new(model, pair, speed, solver, classify)
         .map_err(|e| ctx.invalid(blamed(ctx, e.key), e.message))?;
     case.initial = initial;
     Ok(case)

@@ -273,7 +273,7 @@ pub fn run_basin_job(case: &Case, job: &BasinJob) -> PointOutcome {
         BasinJob::Neighbour(path) => path
             .as_ref()
             .and_then(|p| continuation_start(case, Knob::Omega, p))
-            .map(InitialState::State),
+            .map(|x| InitialState::State(crate::model::GearState::from_column_slice(&x))),
     };
     match start {
         Some(i) => sweep_point(case, case.omega, &i),

@@ -36,15 +36,17 @@ pub mod spur;
 pub use failure::PointFailure;
 pub use spec::{Axis, Direction, MapSpec, Spacing, Start, SweepSpec};
 
-use crate::analysis::{analyse, ImpactRegime, InitialState, LleMethod};
+use crate::analysis::{ImpactRegime, InitialState, LleMethod};
 use crate::classify::{MotionClass, ParseClassError};
 use crate::grid::finite;
-use crate::model::{GearState, Scale};
+use crate::model::{Scale, DIM};
 use crate::ode::State;
+use crate::study::case_model::{point_from, start, CaseModel, Helical};
 use crate::study::{Case, Knob};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt;
+use std::marker::PhantomData;
 
 // ------------------------------------------------------------------ engine
 
@@ -119,20 +121,7 @@ pub fn runs_of<T: PartialEq + Clone>(labels: &[T]) -> Vec<(usize, usize, T)> {
     out
 }
 
-// -------------------------------------------------------------- gear model
-
-/// `GearState` as a plain array in files (nalgebra is built without serde).
-mod state_serde {
-    use crate::model::GearState;
-    use serde::{Deserialize, Deserializer, Serialize, Serializer};
-    pub fn serialize<S: Serializer>(x: &GearState, s: S) -> Result<S::Ok, S::Error> {
-        let a: [f64; 10] = (*x).into();
-        a.serialize(s)
-    }
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<GearState, D::Error> {
-        Ok(GearState::from(<[f64; 10]>::deserialize(d)?))
-    }
-}
+// -------------------------------------------------------------- case models
 
 /// What a sweep keeps of one gear operating point (serialisable exactly:
 /// shard files carry it between machines).
@@ -188,16 +177,18 @@ pub struct SweepPoint {
     /// Campbell tracks; not written to result files).
     #[serde(skip)]
     pub mesh_orders: Option<[f64; crate::analysis::MESH_ORDERS]>,
-    /// Final state in continuation units (physical when scales exist).
-    #[serde(with = "state_serde")]
-    pub handover: GearState,
+    /// Final state in continuation units (physical when scales exist: the
+    /// first half of the model's states in m, the second half in m/s), in
+    /// the order of the model's state names.
+    pub handover: Vec<f64>,
 }
 
 /// A point's result in a sweep: the point, or why it failed.
 pub type PointOutcome = Result<SweepPoint, PointFailure>;
 
-/// The gear pair of a case as a [`Parametric`] family along one knob.
-pub struct GearSweep<'a> {
+/// The model `M` of a case as a [`Parametric`] family along one knob (any
+/// model: [`GearSweep`] is the helical pair's).
+pub struct CaseSweep<'a, M, const N: usize> {
     /// Base case.
     pub case: &'a Case,
     /// Swept parameter.
@@ -205,9 +196,14 @@ pub struct GearSweep<'a> {
     /// Start of a point without a handed-over state (the first of a
     /// continued sweep, every point of a fresh one): the case's `[initial]`.
     pub start: InitialState,
+    /// The model.
+    pub model: PhantomData<fn() -> M>,
 }
 
-impl<'a> GearSweep<'a> {
+/// The helical pair of a case as a [`Parametric`] family.
+pub type GearSweep<'a> = CaseSweep<'a, Helical, DIM>;
+
+impl<'a, M: CaseModel<N>, const N: usize> CaseSweep<'a, M, N> {
     /// The family of `case` along `knob`, started at the case's initial
     /// state.
     pub fn new(case: &'a Case, knob: Knob) -> Self {
@@ -215,43 +211,61 @@ impl<'a> GearSweep<'a> {
             case,
             knob,
             start: case.initial,
+            model: PhantomData,
         }
     }
 }
 
-fn to_physical(x: &GearState, scale: Option<&Scale>) -> GearState {
+/// The state in continuation units: positions (the first half) times b,
+/// rates times b w_n.
+fn to_physical(x: &[f64], scale: Option<&Scale>) -> Vec<f64> {
+    let half = x.len() / 2;
     match scale {
         Some(s) => {
             let b = s.half_backlash_m;
             let bw = b * s.natural_frequency_rad_s;
-            GearState::from_fn(|i, _| if i < 5 { x[i] * b } else { x[i] * bw })
+            x.iter()
+                .enumerate()
+                .map(|(i, v)| if i < half { v * b } else { v * bw })
+                .collect()
         }
-        None => *x,
+        None => x.to_vec(),
     }
 }
 
-fn from_physical(x: &GearState, scale: Option<&Scale>) -> GearState {
+fn from_physical<const N: usize>(x: &[f64], scale: Option<&Scale>) -> State<N> {
     match scale {
         Some(s) => {
             let b = s.half_backlash_m;
             let bw = b * s.natural_frequency_rad_s;
-            GearState::from_fn(|i, _| if i < 5 { x[i] / b } else { x[i] / bw })
+            State::<N>::from_fn(|i, _| if i < N / 2 { x[i] / b } else { x[i] / bw })
         }
-        None => *x,
+        None => State::<N>::from_fn(|i, _| x[i]),
     }
 }
 
-/// Analyses one case as a sweep point (no time history).
+/// Analyses one case as a sweep point (no time history) from `init`.
 pub fn sweep_point(case: &Case, value: f64, init: &InitialState) -> PointOutcome {
+    crate::with_model!(case.model, model_point(case, value, init))
+}
+
+fn model_point<M: CaseModel<N>, const N: usize>(
+    case: &Case,
+    value: f64,
+    init: &InitialState,
+) -> PointOutcome {
+    let sys = M::system(case, case.omega);
+    sweep_point_from::<M, N>(case, value, start(&sys, init))
+}
+
+/// Analyses one case of model `M` as a sweep point from `x0`.
+fn sweep_point_from<M: CaseModel<N>, const N: usize>(
+    case: &Case,
+    value: f64,
+    x0: State<N>,
+) -> PointOutcome {
     let scale = case.groups.scale.as_ref();
-    let r = analyse(
-        &case.groups,
-        case.omega,
-        init,
-        &case.solver,
-        &case.classify,
-        false,
-    )?;
+    let r = point_from::<M, N>(case, x0, false)?;
     let lle = r.lle.as_ref();
     Ok(SweepPoint {
         value,
@@ -272,30 +286,33 @@ pub fn sweep_point(case: &Case, value: f64, init: &InitialState) -> PointOutcome
         stability_exponent: r.orbit.as_ref().map(|o| o.floquet.exponent),
         max_multiplier: r.orbit.as_ref().map(|o| o.floquet.max_modulus),
         grazing_margin: r.load.grazing_margin,
-        poincare: r.poincare.iter().map(|p| (p[0], p[5])).collect(),
+        poincare: r.poincare.iter().map(|p| (p[0], p[N / 2])).collect(),
         steps_per_period: r.plan.steps_per_period,
         transient_periods: r.plan.transient_periods,
         steps: r.steps,
         mesh_orders: r.load.mesh_orders,
-        handover: to_physical(&r.final_state, scale),
+        handover: to_physical(r.final_state.as_slice(), scale),
     })
 }
 
-impl Parametric<10> for GearSweep<'_> {
+impl<M: CaseModel<N>, const N: usize> Parametric<N> for CaseSweep<'_, M, N> {
     type Point = SweepPoint;
     type Error = PointFailure;
 
-    fn analyse(&self, value: f64, x0: Option<&GearState>) -> PointOutcome {
+    fn analyse(&self, value: f64, x0: Option<&State<N>>) -> PointOutcome {
         let c = self.knob.apply(self.case, value)?;
-        let init = match x0 {
-            Some(x) => InitialState::State(from_physical(x, c.groups.scale.as_ref())),
-            None => self.start,
-        };
-        sweep_point(&c, value, &init)
+        match x0 {
+            Some(x) => sweep_point_from::<M, N>(
+                &c,
+                value,
+                from_physical(x.as_slice(), c.groups.scale.as_ref()),
+            ),
+            None => model_point::<M, N>(&c, value, &self.start),
+        }
     }
 
-    fn final_state(point: &SweepPoint) -> GearState {
-        point.handover
+    fn final_state(point: &SweepPoint) -> State<N> {
+        State::<N>::from_fn(|i, _| point.handover[i])
     }
 }
 
@@ -303,12 +320,20 @@ impl Parametric<10> for GearSweep<'_> {
 /// value (dimensionless, for that value's scales): runs the path up to the
 /// last-but-one value exactly as a `continue` sweep does. None if the path is
 /// shorter than two values or its last-but-one point failed.
-pub fn continuation_start(case: &Case, knob: Knob, values: &[f64]) -> Option<GearState> {
+pub fn continuation_start(case: &Case, knob: Knob, values: &[f64]) -> Option<Vec<f64>> {
+    crate::with_model!(case.model, model_continuation_start(case, knob, values))
+}
+
+fn model_continuation_start<M: CaseModel<N>, const N: usize>(
+    case: &Case,
+    knob: Knob,
+    values: &[f64],
+) -> Option<Vec<f64>> {
     let (last, before) = values.split_last()?;
     if before.is_empty() {
         return None;
     }
-    let model = GearSweep::new(case, knob);
+    let model = CaseSweep::<M, N>::new(case, knob);
     let pts = run_path(&model, before, Start::Continue, &|| {});
     start_after(case, knob, &pts.last()?.as_ref().ok()?.handover, *last)
 }
@@ -316,9 +341,57 @@ pub fn continuation_start(case: &Case, knob: Knob, values: &[f64]) -> Option<Gea
 /// The start state at `value` (dimensionless, for that value's scales) of
 /// a continuation that hands over `handover` (a [`SweepPoint::handover`]:
 /// physical where the case has scales); None if `value` cannot be set.
-pub fn start_after(case: &Case, knob: Knob, handover: &GearState, value: f64) -> Option<GearState> {
+pub fn start_after(case: &Case, knob: Knob, handover: &[f64], value: f64) -> Option<Vec<f64>> {
     let c = knob.apply(case, value).ok()?;
-    Some(from_physical(handover, c.groups.scale.as_ref()))
+    let scale = c.groups.scale.as_ref();
+    Some(match scale {
+        Some(s) => {
+            let (b, half) = (s.half_backlash_m, handover.len() / 2);
+            let bw = b * s.natural_frequency_rad_s;
+            handover
+                .iter()
+                .enumerate()
+                .map(|(i, v)| if i < half { v / b } else { v / bw })
+                .collect()
+        }
+        None => handover.to_vec(),
+    })
+}
+
+/// Runs one path of `case`'s model along `knob` ([`run_path`] on its
+/// [`CaseSweep`]).
+pub fn case_path(
+    case: &Case,
+    knob: Knob,
+    values: &[f64],
+    start: Start,
+    tick: &(dyn Fn() + Sync),
+) -> Vec<PointOutcome> {
+    crate::with_model!(case.model, model_path(case, knob, values, start, tick))
+}
+
+fn model_path<M: CaseModel<N>, const N: usize>(
+    case: &Case,
+    knob: Knob,
+    values: &[f64],
+    start: Start,
+    tick: &(dyn Fn() + Sync),
+) -> Vec<PointOutcome> {
+    run_path(&CaseSweep::<M, N>::new(case, knob), values, start, tick)
+}
+
+/// Runs independent paths of `case`'s model along `knob` in parallel.
+fn case_paths(
+    case: &Case,
+    knob: Knob,
+    paths: &[Vec<f64>],
+    start: Start,
+    tick: &(dyn Fn() + Sync),
+) -> Vec<Vec<PointOutcome>> {
+    paths
+        .par_iter()
+        .map(|p| case_path(case, knob, p, start, tick))
+        .collect()
 }
 
 /// One direction of a sweep.
@@ -350,9 +423,8 @@ pub fn direction_paths(spec: &SweepSpec) -> Vec<(Direction, Vec<f64>)> {
 /// Runs a sweep of `case`; `tick` is called once per finished point.
 pub fn sweep(case: &Case, spec: &SweepSpec, tick: &(dyn Fn() + Sync)) -> Vec<DirectionRun> {
     let dirs = direction_paths(spec);
-    let model = GearSweep::new(case, spec.axis.param);
     let paths: Vec<Vec<f64>> = dirs.iter().map(|(_, v)| v.clone()).collect();
-    let results = run_paths(&model, &paths, spec.start, tick);
+    let results = case_paths(case, spec.axis.param, &paths, spec.start, tick);
     dirs.into_iter()
         .zip(results)
         .map(|((direction, values), points)| DirectionRun {
@@ -375,15 +447,15 @@ pub fn sweep_units_run(
     on_unit: &(dyn Fn(usize, &[PointOutcome]) + Sync),
 ) -> Vec<Vec<PointOutcome>> {
     let dirs = direction_paths(spec);
-    let model = GearSweep::new(case, spec.axis.param);
+    let knob = spec.axis.param;
     units
         .par_iter()
         .enumerate()
         .with_max_len(1)
         .map(|(k, &(d, i))| {
             let r = match i {
-                Some(i) => run_path(&model, &dirs[d].1[i..=i], Start::Fresh, tick),
-                None => run_path(&model, &dirs[d].1, spec.start, tick),
+                Some(i) => case_path(case, knob, &dirs[d].1[i..=i], Start::Fresh, tick),
+                None => case_path(case, knob, &dirs[d].1, spec.start, tick),
             };
             on_unit(k, &r);
             r
@@ -540,13 +612,12 @@ pub fn map_units_run(
             };
             let r = match spec.y.param.apply(&slices[u.z], ys[u.row]) {
                 Ok(row) => {
-                    let model = GearSweep::new(&row, spec.x.param);
                     let start = if u.cell.is_some() {
                         Start::Fresh
                     } else {
                         spec.start
                     };
-                    run_path(&model, values, start, tick)
+                    case_path(&row, spec.x.param, values, start, tick)
                 }
                 Err(e) => values
                     .iter()

@@ -24,6 +24,7 @@ use std::path::Path;
 /// The kind.
 pub static KIND: Kind = Kind {
     name: "calibrate",
+    models: super::HELICAL_ONLY,
     uses_initial: false,
     study_kinds: &["calibrate"],
     section: Some("calibrate"),

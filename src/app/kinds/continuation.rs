@@ -19,6 +19,7 @@ use std::path::Path;
 /// The kind.
 pub static KIND: Kind = Kind {
     name: "continue",
+    models: super::HELICAL_ONLY,
     uses_initial: false,
     study_kinds: &["continuation"],
     section: Some("continuation"),

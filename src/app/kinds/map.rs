@@ -23,6 +23,7 @@ use std::path::Path;
 /// The kind.
 pub static KIND: Kind = Kind {
     name: "map",
+    models: super::ALL_MODELS,
     uses_initial: true,
     study_kinds: &["map"],
     section: Some("map"),

@@ -26,6 +26,7 @@ pub use optimise::OptimiseOutcome;
 use super::cli::{option_error, Args, CommandSpec};
 use super::exec::Runnable;
 use super::Error;
+use crate::model::ModelKind;
 use crate::report::Part;
 use crate::study::{ErrorKind, Override, Study, StudyError, STUDY_FIELDS};
 
@@ -36,6 +37,9 @@ pub type Prepared = Result<Box<dyn Runnable>, Error>;
 pub struct Kind {
     /// Its command (`gearchaos NAME`) and the tag of its shard files.
     pub name: &'static str,
+    /// The models it runs (`[model] kind`); a study of another model is
+    /// refused before anything runs.
+    pub models: &'static [ModelKind],
     /// Whether it starts where the study's `[initial]` says (simulate,
     /// sweeps, maps, run-ups); the others make their own starts, and a run
     /// of them with a stated `[initial]` says so.
@@ -61,6 +65,13 @@ pub struct Kind {
     /// What its result sets contribute to the design report.
     pub report: &'static [&'static Part],
 }
+
+/// Every model: a kind written over [`crate::study::case_model::CaseModel`].
+const ALL_MODELS: &[ModelKind] = &ModelKind::ALL;
+
+/// The helical pair only: a kind whose analysis is not yet written over
+/// the model seam.
+const HELICAL_ONLY: &[ModelKind] = &[ModelKind::Helical];
 
 /// Every kind, in the order of help and of checks.
 pub static KINDS: &[&Kind] = &[
@@ -105,7 +116,41 @@ pub fn for_study_kind(kind: &str) -> Option<&'static Kind> {
 pub fn validate(study: &Study) -> Result<&'static Kind, StudyError> {
     let kind = for_study_kind(&study.kind);
     check_sections(study, kind)?;
-    kind.ok_or_else(|| study.error("analysis.kind", unknown_kind_error(&study.kind)))
+    let kind = kind.ok_or_else(|| study.error("analysis.kind", unknown_kind_error(&study.kind)))?;
+    check_model(study, kind)?;
+    Ok(kind)
+}
+
+/// Refuses a study whose model the kind does not run, naming the kinds
+/// that do.
+pub fn check_model(study: &Study, kind: &Kind) -> Result<(), StudyError> {
+    let model = study.case.model;
+    if kind.models.contains(&model) {
+        return Ok(());
+    }
+    let runs: Vec<&str> = KINDS
+        .iter()
+        .filter(|k| k.models.contains(&model))
+        .map(|k| k.name)
+        .collect();
+    let key = if study.document().lookup("model.kind").is_some() {
+        "model.kind"
+    } else {
+        "analysis.kind"
+    };
+    Err(study.error(
+        key,
+        ErrorKind::Invalid(format!(
+            "`{}` does not run the {model} model (it runs: {}); the {model} model runs with: {}",
+            kind.name,
+            kind.models
+                .iter()
+                .map(|m| m.name())
+                .collect::<Vec<_>>()
+                .join(", "),
+            runs.join(", ")
+        )),
+    ))
 }
 
 /// As [`validate`] for a command that runs no section (`params`): the

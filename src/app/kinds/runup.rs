@@ -20,6 +20,7 @@ use std::path::Path;
 /// The kind.
 pub static KIND: Kind = Kind {
     name: "runup",
+    models: super::HELICAL_ONLY,
     uses_initial: true,
     study_kinds: &["runup"],
     section: Some("runup"),

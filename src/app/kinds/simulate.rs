@@ -10,12 +10,14 @@ use crate::app::exec::{Analysis, Ctx, Runnable};
 use crate::app::resources::{self, Estimate};
 use crate::app::Error;
 use crate::results::point::{write_point, PointSummary};
+use crate::study::case_model::{point, CaseModel};
 use crate::study::{Override, Study, StudyError};
 use std::path::Path;
 
 /// The kind.
 pub static KIND: Kind = Kind {
     name: "simulate",
+    models: super::ALL_MODELS,
     uses_initial: true,
     study_kinds: &["simulate"],
     section: None,
@@ -70,15 +72,20 @@ pub struct Simulate {
 
 /// Simulates the study's operating point into `out`.
 pub fn simulate(study: &Study, out: &Path) -> Result<PointSummary, Error> {
+    crate::with_model!(study.case.model, simulate_model(study, out))
+}
+
+fn simulate_model<M: CaseModel<N>, const N: usize>(
+    study: &Study,
+    out: &Path,
+) -> Result<PointSummary, Error> {
     let c = &study.case;
-    let init = c.initial;
-    let r = crate::analysis::analyse(&c.groups, c.omega, &init, &c.solver, &c.classify, true)
-        .map_err(|e| Error::Dynamics {
-            file: study.file.clone(),
-            omega: c.omega,
-            source: e,
-        })?;
-    Ok(write_point(out, study, &r)?)
+    let r = point::<M, N>(c, &c.initial, true).map_err(|e| Error::Dynamics {
+        file: study.file.clone(),
+        omega: c.omega,
+        source: e,
+    })?;
+    Ok(write_point::<M, N>(out, study, &r)?)
 }
 
 impl Analysis for Simulate {

@@ -23,6 +23,7 @@ use std::path::Path;
 /// The kind.
 pub static KIND: Kind = Kind {
     name: "sweep",
+    models: super::ALL_MODELS,
     uses_initial: true,
     study_kinds: &["sweep"],
     section: Some("sweep"),

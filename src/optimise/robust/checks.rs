@@ -264,9 +264,8 @@ impl<'a> Checks<'a> {
                 }
             }
             StartJob::Kick(k) => GearSweep {
-                case,
-                knob: Knob::Rpm,
                 start: InitialState::kicked(k),
+                ..GearSweep::new(case, Knob::Rpm)
             }
             .analyse(v, None),
             StartJob::Random(k) => random_point(case, v, k, self.seed),

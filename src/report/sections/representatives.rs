@@ -3,8 +3,8 @@
 //! continuation path until the sweep's class is found) and written with its
 //! figures into `report_points/`.
 
-use crate::analysis::{analyse, InitialState, PointResult};
-use crate::model::GearState;
+use crate::analysis::{InitialState, PointResult};
+use crate::ode::State;
 use crate::optimise::spec::defaults::VERIFY_KICK;
 use crate::optimise::OptimiseSpec;
 use crate::report::format::{opt, rpm, signed, thousands};
@@ -13,6 +13,7 @@ use crate::report::ResultSet;
 use crate::results::point::write_point;
 use crate::results::sweep::HandoverRow;
 use crate::results::sweep::PointRow;
+use crate::study::case_model::{point, point_from, CaseModel};
 use crate::study::{Knob, Study};
 use crate::sweep::{continuation_start, start_after, Direction, Start};
 use rayon::prelude::*;
@@ -68,7 +69,7 @@ fn path_to(rows: &[PointRow], direction: Direction, value: f64) -> Vec<f64> {
 enum Replay {
     /// The state the sweep's previous point on the path handed over
     /// (`handover.csv`; None when that point failed or there is none).
-    Stored(Option<GearState>),
+    Stored(Option<Vec<f64>>),
     /// The path's values up to the point, to run again (a folder without
     /// `handover.csv`).
     Path(Vec<f64>),
@@ -82,7 +83,7 @@ fn stored_start(
     handover: &[HandoverRow],
     direction: Direction,
     value: f64,
-) -> Option<GearState> {
+) -> Option<Vec<f64>> {
     let path: Vec<&HandoverRow> = handover
         .iter()
         .filter(|h| h.direction == direction)
@@ -106,22 +107,21 @@ enum Found {
 /// Simulates a representative point until the sweep's class is found:
 /// equilibrium, then kicked starts (the study's `verify_kick`, both signs),
 /// then the sweep's own continuation path.
-fn find_motion(
+fn find_motion<M: CaseModel<N>, const N: usize>(
     study: &Study,
     knob: Knob,
     class: &str,
     value: f64,
     replay: Option<Replay>,
-) -> Option<(Study, PointResult, Found)> {
+) -> Option<(Study, PointResult<N>, Found)> {
     let st = study.with_knob(&knob, value).ok()?;
     let kick = OptimiseSpec::from_study(study)
         .ok()
         .flatten()
         .map_or(VERIFY_KICK, |o| o.verify_kick);
     let c = &st.case;
-    let run =
-        |init: InitialState| analyse(&c.groups, c.omega, &init, &c.solver, &c.classify, true).ok();
-    let mut found: Option<(PointResult, Found)> = None;
+    let run = |init: InitialState| point::<M, N>(c, &init, true).ok();
+    let mut found: Option<(PointResult<N>, Found)> = None;
     for k in [0.0, kick, -kick] {
         if let Some(r) = run(InitialState::kicked(k)) {
             let matched = r.class.to_string() == class;
@@ -142,7 +142,9 @@ fn find_motion(
             Some(Replay::Path(path)) => continuation_start(&study.case, knob, &path),
             None => None,
         };
-        if let Some(r) = x0.and_then(|x0| run(InitialState::State(x0))) {
+        let replayed =
+            |x0: Vec<f64>| point_from::<M, N>(c, State::<N>::from_column_slice(&x0), true).ok();
+        if let Some(r) = x0.and_then(replayed) {
             if r.class.to_string() == class || found.is_none() {
                 found = Some((r, Found::Replayed));
             }
@@ -198,16 +200,19 @@ pub(in crate::report) fn representatives(out_dir: &Path, sets: &[ResultSet]) -> 
     let blocks: Vec<Block> = reps
         .par_iter()
         .map(|(class, value, direction)| {
-            representative_blocks(
-                out_dir,
-                &study,
-                knob,
-                sum.sweep.start,
-                rows,
-                handover,
-                class,
-                *value,
-                *direction,
+            crate::with_model!(
+                study.case.model,
+                representative_blocks(
+                    out_dir,
+                    &study,
+                    knob,
+                    sum.sweep.start,
+                    rows,
+                    handover,
+                    class,
+                    *value,
+                    *direction,
+                )
             )
         })
         .collect::<Vec<_>>()
@@ -224,7 +229,7 @@ pub(in crate::report) fn representatives(out_dir: &Path, sets: &[ResultSet]) -> 
 /// The paragraph and figures of one representative motion (none when it
 /// cannot be simulated or written).
 #[allow(clippy::too_many_arguments)]
-fn representative_blocks(
+fn representative_blocks<M: CaseModel<N>, const N: usize>(
     out_dir: &Path,
     study: &Study,
     knob: Knob,
@@ -239,7 +244,7 @@ fn representative_blocks(
         Some(h) => Replay::Stored(stored_start(&study.case, knob, h, direction, value)),
         None => Replay::Path(path_to(rows, direction, value)),
     });
-    let Some((st, r, how)) = find_motion(study, knob, class, value, replay) else {
+    let Some((st, r, how)) = find_motion::<M, N>(study, knob, class, value, replay) else {
         return vec![];
     };
     let slug = format!(
@@ -248,7 +253,7 @@ fn representative_blocks(
         thousands(value * 1e4).replace(',', "")
     );
     let dir = out_dir.join("report_points").join(&slug);
-    if write_point(&dir, &st, &r).is_err() {
+    if write_point::<M, N>(&dir, &st, &r).is_err() {
         return vec![];
     }
     let speed = r
@@ -267,7 +272,7 @@ fn representative_blocks(
             if k == 0.0 {
                 "static equilibrium".to_string()
             } else {
-                format!("equilibrium with X' + {k}")
+                format!("equilibrium with {}' + {k}", M::KIND.observable())
             }
         }
     };
@@ -306,7 +311,10 @@ fn representative_blocks(
                 format!("{class}: phase portrait"),
             ),
             (dir.join("poincare.svg"), format!("{class}: Poincaré map")),
-            (dir.join("spectrum.svg"), format!("{class}: spectrum of X")),
+            (
+                dir.join("spectrum.svg"),
+                format!("{class}: spectrum of {}", M::KIND.observable()),
+            ),
         ]),
     ]
 }

@@ -6,7 +6,7 @@ use super::classes::class_label;
 use super::columns::{kv_model, FailedPoint, PointColumns, POINT_HEADER};
 use super::figures::{bifurcation_figure, dynamic_factor_figure};
 use crate::geometry::KvModel;
-use crate::model::{GearState, STATE_NAMES};
+use crate::model::STATE_NAMES;
 use crate::results::{
     create_dir, csv_text, parse_req, write_fig, write_json, write_text, CsvError, CsvRow,
     OutputError, ParameterRecord,
@@ -117,7 +117,7 @@ pub struct HandoverRow {
     /// `m, m/s` or `b, b per tau`.
     pub physical: bool,
     /// The state handed over, in the order of [`STATE_NAMES`].
-    pub state: GearState,
+    pub state: Vec<f64>,
 }
 
 impl CsvRow for HandoverRow {
@@ -148,10 +148,11 @@ impl CsvRow for HandoverRow {
                 })
             }
         };
-        let mut state = GearState::zeros();
-        for (i, name) in STATE_NAMES.iter().enumerate() {
-            state[i] = parse_req(f[3 + i], name)?;
-        }
+        let state = STATE_NAMES
+            .iter()
+            .enumerate()
+            .map(|(i, name)| parse_req(f[3 + i], name))
+            .collect::<Result<Vec<f64>, _>>()?;
         Ok(Self {
             value: parse_req(f[0], "swept value")?,
             direction: parse_direction(f[1])?,
@@ -174,7 +175,7 @@ pub fn handover_rows(runs: &[DirectionRun], physical: bool) -> Vec<HandoverRow> 
                         value: *v,
                         direction: run.direction,
                         physical,
-                        state: p.handover,
+                        state: p.handover.clone(),
                     })
                 })
         })
@@ -349,7 +350,9 @@ pub fn write_sweep(
             &dynamic_factor_figure(study, spec, runs),
         )?;
     }
-    if spec.start == Start::Continue {
+    // The file's columns are the helical pair's states; another model's
+    // points are replayed along their path instead.
+    if spec.start == Start::Continue && study.case.model == crate::model::ModelKind::Helical {
         let physical = study.case.groups.scale.is_some();
         write_text(
             dir,

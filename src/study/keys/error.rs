@@ -45,6 +45,19 @@ pub enum KnobError {
         /// dimensionless group).
         physical_study: bool,
     },
+    /// A key of another model than the study's (a spur-sdof parameter in
+    /// a helical study, a bearing or helix key in a spur-sdof one).
+    #[error(
+        "`{key}` is not a parameter of the {model} model this study runs; accepted: {accepted}"
+    )]
+    WrongModel {
+        /// The key.
+        key: String,
+        /// The study's model.
+        model: String,
+        /// What the study accepts instead.
+        accepted: String,
+    },
     /// A key of the `[gear]` drawing (derived once, not a knob).
     #[error("`{key}` is a key of the [gear] drawing, which is derived once; sweep a model key instead (e.g. backlash, damping, mesh.stiffness_n_per_m)")]
     GearDrawing {

@@ -301,7 +301,10 @@ mod tests {
     fn set_and_get_agree(study: &Study, skip: Family) -> usize {
         let case = &study.case;
         let mut checked = 0;
-        for d in KEYS.iter().filter(|d| d.family != skip) {
+        for d in KEYS
+            .iter()
+            .filter(|d| d.family != skip && d.family != Family::Model)
+        {
             if matches!(d.field, Field::GearDrawing | Field::DimUnits) {
                 continue;
             }

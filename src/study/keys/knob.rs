@@ -5,6 +5,7 @@
 use super::field::{get, set};
 use super::table::{def, Family, KeyDef, Range};
 use super::{Field, KnobError, OMEGA_MAX, OMEGA_MIN};
+use crate::model::ModelKind;
 use crate::study::case::{Case, Pair};
 
 /// A parameter handle: what a sweep, map axis or design variable moves.
@@ -24,10 +25,12 @@ impl Knob {
     /// or a numeric dotted study key.
     pub fn resolve(name: &str, case: &Case) -> Result<Knob, KnobError> {
         let physical = matches!(case.pair, Pair::Physical(_));
+        let spur = case.model == ModelKind::SpurSdof;
         let key = match name {
             "omega" => return Ok(Knob::Omega),
             "rpm" if case.rpm_per_omega().is_some() => return Ok(Knob::Rpm),
             "rpm" => return Err(KnobError::RpmWithoutScales),
+            "damping" if spur && !physical => "model.zeta",
             "damping" if physical => "mesh.damping_ratio",
             "damping" => "dimensionless.zeta_m",
             "backlash" if physical => "mesh.half_backlash_mm",
@@ -39,6 +42,7 @@ impl Knob {
             other => return Err(KnobError::UnknownParameter { name: other.into() }),
         };
         let d = def(key).ok_or_else(|| KnobError::NotNumericKey { key: key.into() })?;
+        check_model(d, case.model, physical)?;
         match (d.family, physical) {
             (Family::Dimensionless, true) | (Family::Physical, false) => {
                 Err(KnobError::WrongFamily {
@@ -78,6 +82,9 @@ impl Knob {
             Knob::Rpm => "pinion speed (rpm)".into(),
             Knob::Key(d) => match d.key {
                 "mesh.damping_ratio" | "dimensionless.zeta_m" => "mesh damping ratio zeta_m".into(),
+                "model.zeta" => "damping ratio zeta".into(),
+                "model.f_e" => "excitation amplitude F_e".into(),
+                "model.f_m" => "mean load F_m".into(),
                 "mesh.half_backlash_mm" => "half backlash b (mm)".into(),
                 "mesh.total_backlash_um" => "total backlash 2b (um)".into(),
                 other => other.to_string(),
@@ -132,6 +139,40 @@ impl Knob {
     /// unit when the study states the other one).
     pub fn get(&self, case: &Case) -> Option<f64> {
         get(case, self)
+    }
+}
+
+/// Refuses a key the case's model does not have: the spur pair's
+/// `[model]` parameters outside a dimensionless spur-sdof study, and in a
+/// spur-sdof study the helical pair's groups, its bearings and its helix
+/// angle.
+fn check_model(d: &KeyDef, model: ModelKind, physical: bool) -> Result<(), KnobError> {
+    let wrong = |accepted: &str| {
+        Err(KnobError::WrongModel {
+            key: d.key.into(),
+            model: model.name().into(),
+            accepted: accepted.into(),
+        })
+    };
+    match model {
+        ModelKind::Helical if d.family == Family::Model => wrong(
+            "the helical pair's keys (the `model.*` keys belong to the spur-sdof model)",
+        ),
+        ModelKind::SpurSdof if d.family == Family::Model && physical => wrong(
+            "the physical keys this study gives (mesh.damping_ratio, transmission_error.amplitude_um, ...); the `model.*` keys are the dimensionless form's",
+        ),
+        ModelKind::SpurSdof
+            if d.family == Family::Dimensionless
+                || d.key.starts_with("bearings.")
+                || d.field == Field::HelixAngle =>
+        {
+            wrong(if physical {
+                "omega, rpm, damping, backlash, total_backlash or a physical key without bearings and helix (the spur pair has neither)"
+            } else {
+                "omega, damping, model.zeta, model.f_m, model.f_e or a [solver] / [classify] key"
+            })
+        }
+        _ => Ok(()),
     }
 }
 

@@ -41,6 +41,7 @@ use std::path::Path;
 /// The kind.
 pub static KIND: Kind = Kind {
     name: "frf",
+    models: super::HELICAL_ONLY,
     uses_initial: false,
     study_kinds: &["frf"],
     section: Some("frf"),

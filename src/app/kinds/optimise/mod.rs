@@ -35,6 +35,7 @@ use std::path::Path;
 /// The kind.
 pub static KIND: Kind = Kind {
     name: "optimise",
+    models: super::HELICAL_ONLY,
     uses_initial: false,
     study_kinds: &["optimise", "optimize"],
     section: Some("optimise"),

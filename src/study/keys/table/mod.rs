@@ -101,6 +101,8 @@ pub enum Family {
     Physical,
     /// Dimensionless groups (`[dimensionless]`).
     Dimensionless,
+    /// The spur pair's `[model]` parameters (`kind = "spur-sdof"`).
+    Model,
     /// `[operating]`, `[solver]`, `[classify]`: any study.
     Any,
 }
@@ -161,15 +163,17 @@ const BEAR_K: Range = Range::open_closed(0.0, MAX_STIFFNESS);
 
 mod dimensionless;
 mod drawing;
+mod model;
 mod physical;
 mod run;
 
 /// The parts of [`KEYS`], in its order.
-const PARTS: [&[KeyDef]; 5] = [
+const PARTS: [&[KeyDef]; 6] = [
     drawing::KEYS,
     physical::KEYS,
     run::OPERATING,
     dimensionless::KEYS,
+    model::KEYS,
     run::SETTINGS,
 ];
 
