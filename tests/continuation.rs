@@ -391,10 +391,7 @@ fn grazing_of_the_no_impact_branch_matches_the_linear_frequency_response() {
         .find(|&om| f(om) > 0.0)
         .expect("contact loss below resonance");
     let reference = bisect(hi - 0.005, hi, f);
-    let family = GearFamily {
-        case,
-        knob: Knob::Omega,
-    };
+    let family = GearFamily::new(case, Knob::Omega);
     let mut s = ContinuationSettings::for_range(0.3, hi + 0.05);
     s.ds = 0.02;
     let sys = family.system(0.3).unwrap();

@@ -54,7 +54,7 @@ fn sweep_findings(set: &ResultSet, limit: f64) -> Vec<String> {
         .iter()
         .filter_map(|r| r.point.gap_damping_share.map(|s| (s, r.value)))
         .max_by(|a, b| a.0.total_cmp(&b.0));
-    if let Some((share, at)) = worst.filter(|w| w.0 > GAP_DAMPING_FLAG) {
+    if let Some((share, at)) = worst.filter(|w| w.0 > GAP_DAMPING_FLAG && flags_gap_damping(set)) {
         let n = points
             .iter()
             .filter(|r| {
@@ -177,7 +177,17 @@ fn hysteresis(points: &[PointRow], speed: bool) -> Option<(usize, String)> {
         .iter()
         .filter_map(|(k, u)| {
             down.get(k)
-                .filter(|d| d.point.class != u.point.class)
+                .filter(|d| {
+                    let key = |p: &PointRow| {
+                        (
+                            p.point.class.to_string(),
+                            p.point.period,
+                            p.point.dynamic_factor,
+                        )
+                    };
+                    let (a, b) = (key(u), key(d));
+                    super::verdict::distinct((&a.0, a.1, a.2), (&b.0, b.1, b.2))
+                })
                 .map(|d| (*u, *d))
         })
         .collect();
@@ -191,15 +201,23 @@ fn hysteresis(points: &[PointRow], speed: bool) -> Option<(usize, String)> {
         u.point
             .rpm
             .map(|r| format!("{} rpm", rpm(r)))
-            .unwrap_or_default()
+            .unwrap_or_else(|| format!("Omega {}", sig(u.value, 3)))
     } else {
         sig(u.value, 3)
+    };
+    let motion = |p: &PointRow| match (
+        p.point.class == u.point.class && p.point.class == d.point.class,
+        p.point.dynamic_factor,
+    ) {
+        (true, Some(df)) => format!("{} at dynamic factor {df:.2}", p.point.class),
+        _ => p.point.class.to_string(),
     };
     Some((
         diff.len(),
         format!(
             " (e.g. at {at}: {} on run-up, {} on run-down)",
-            u.point.class, d.point.class
+            motion(u),
+            motion(d)
         ),
     ))
 }
@@ -290,6 +308,13 @@ fn design_findings(set: &ResultSet) -> Vec<String> {
     out
 }
 
+/// Whether mesh damping in the gap is flagged: for the helical pair, whose
+/// `mesh.damping` can confine it to contact; the spur pair of Kahraman &
+/// Singh damps always by definition.
+fn flags_gap_damping(set: &ResultSet) -> bool {
+    set.parameters().model == crate::model::ModelKind::Helical
+}
+
 /// The flag of mesh damping acting in the gap (module constant
 /// [`GAP_DAMPING_FLAG`]).
 fn gap_damping_text(share: f64, at: &str, points: Option<usize>) -> String {
@@ -306,7 +331,7 @@ fn point_findings(set: &ResultSet) -> Vec<String> {
         return vec![];
     };
     let mut out = vec![];
-    if p.gap_damping_share > GAP_DAMPING_FLAG {
+    if p.gap_damping_share > GAP_DAMPING_FLAG && flags_gap_damping(set) {
         out.push(gap_damping_text(
             p.gap_damping_share,
             &format!("Omega = {:.3}", p.omega),

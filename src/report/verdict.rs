@@ -20,7 +20,7 @@
 //! sub- and supercritical ranges safe.
 
 use super::content::RobustResults;
-use super::format::rpm;
+use super::format::{rpm, sig};
 use super::render::Block;
 use super::ResultSet;
 use crate::plot::{write_bands, BandChart, BandMark, BandRow};
@@ -124,7 +124,13 @@ pub fn finding_lines(points: &[PointRow], limit: f64, speed: bool, label: &str) 
                 Verdict::Avoid => "Avoid".into(),
             };
             let same = b.classes.len() == 2 && b.classes[0].1 == b.classes[1].1;
-            let motions = if same {
+            let motions = if same && b.verdict == Verdict::Coexisting {
+                format!(
+                    "{} both ways, on different orbits (dynamic factors more than {:.0} % apart)",
+                    join(&b.classes[0].1),
+                    100.0 * DISTINCT_LOAD
+                )
+            } else if same {
                 format!("{} both ways", join(&b.classes[0].1))
             } else {
                 b.classes
@@ -223,6 +229,36 @@ fn bands_of(points: &[(f64, Verdict)]) -> Vec<Band> {
     out
 }
 
+/// How far apart (relative to the smaller) the dynamic factors of two
+/// periodic motions of the same period at one point must be for them to
+/// be two attractors (the rule of the sweep's jumps,
+/// [`crate::results::continuation::sweep_jumps`]).
+const DISTINCT_LOAD: f64 = 0.2;
+
+/// Whether run-up and run-down settled into different attractors at one
+/// point: another class or period, or the same periodic motion at dynamic
+/// factors more than [`DISTINCT_LOAD`] apart (two orbits of one period,
+/// e.g. a non-impacting and an impacting one: the jump of a backlash
+/// oscillator's frequency response).
+pub(super) fn distinct(
+    a: (&str, Option<usize>, Option<f64>),
+    b: (&str, Option<usize>, Option<f64>),
+) -> bool {
+    if (a.0, a.1) != (b.0, b.1) {
+        return true;
+    }
+    match (a.1, a.2, b.2) {
+        (Some(_), Some(x), Some(y)) => (x - y).abs() > DISTINCT_LOAD * x.min(y),
+        _ => false,
+    }
+}
+
+impl Judged {
+    fn key(&self) -> (&str, Option<usize>, Option<f64>) {
+        (&self.motion.0, self.motion.1, self.dynamic_factor)
+    }
+}
+
 /// The points of both directions paired by x, each with the combined
 /// verdict: the worse of the two where they settle into the same motion,
 /// coexisting attractors where not. One direction alone: its own points.
@@ -236,7 +272,7 @@ fn combined(up: &[Judged], down: &[Judged]) -> Vec<(Judged, Option<Judged>)> {
                 .iter()
                 .find(|d| (d.x - u.x).abs() <= 1e-9 * u.x.abs().max(1.0))?;
             let mut both = u.clone();
-            both.verdict = if u.motion != d.motion {
+            both.verdict = if distinct(u.key(), d.key()) {
                 Verdict::Coexisting
             } else {
                 u.verdict.max(d.verdict)
@@ -432,12 +468,19 @@ fn iso_row(kv: &crate::geometry::KvModel, (lo, hi): (f64, f64)) -> (String, Vec<
     ("ISO 6336-1 K_v region".to_string(), bands)
 }
 
-/// The merged text of one row: the bands of each verdict, rpm.
-fn ranges_text(bands: &[Band], v: Verdict) -> Vec<String> {
+/// The merged text of one row: the bands of each verdict, rpm (or Omega
+/// for a study without physical scales).
+fn ranges_text(bands: &[Band], v: Verdict, in_rpm: bool) -> Vec<String> {
     bands
         .iter()
         .filter(|b| b.2 == v)
-        .map(|b| format!("{}–{} rpm", rpm(b.0), rpm(b.1)))
+        .map(|b| {
+            if in_rpm {
+                format!("{}–{} rpm", rpm(b.0), rpm(b.1))
+            } else {
+                format!("Omega {}–{}", sig(b.0, 4), sig(b.1, 4))
+            }
+        })
         .collect()
 }
 
@@ -465,6 +508,12 @@ pub(super) fn verdict(dir: &Path, sets: &[ResultSet], limit: f64) -> Vec<Block> 
     }
     let anchor = sweep.or_else(|| sets.iter().find(|s| s.get::<RobustResults>().is_some()));
     let params = anchor.map(ResultSet::parameters);
+    // A sweep's bands are in rpm when every point has one (the study has
+    // physical scales), else in Omega; a robust study always has rpm.
+    let in_rpm = robust.is_some()
+        || sweep
+            .and_then(|s| s.sweep())
+            .is_some_and(|(_, pts)| pts.iter().all(|p| p.point.rpm.is_some()));
     let kv = params
         .and_then(|p| p.gear.as_ref())
         .and_then(|g| g.kv.as_ref());
@@ -477,10 +526,10 @@ pub(super) fn verdict(dir: &Path, sets: &[ResultSet], limit: f64) -> Vec<Block> 
         .find(|r| r.0 == "both directions")
         .or_else(|| rows.first());
     if let Some((name, bands)) = merged {
-        let safe = ranges_text(bands, Verdict::Safe);
-        let avoid = ranges_text(bands, Verdict::Avoid);
-        let coexist = ranges_text(bands, Verdict::Coexisting);
-        let heavy = ranges_text(bands, Verdict::Overloaded);
+        let safe = ranges_text(bands, Verdict::Safe, in_rpm);
+        let avoid = ranges_text(bands, Verdict::Avoid, in_rpm);
+        let coexist = ranges_text(bands, Verdict::Coexisting, in_rpm);
+        let heavy = ranges_text(bands, Verdict::Overloaded, in_rpm);
         text.push(format!(
             "Over speed ({name}): safe (periodic, dynamic factor ≤ {limit:.1}) at {}",
             if safe.is_empty() {
@@ -521,7 +570,7 @@ pub(super) fn verdict(dir: &Path, sets: &[ResultSet], limit: f64) -> Vec<Block> 
     }
     let mut blocks = vec![Block::Verdict(verdict)];
     blocks.extend(quantity_charts(dir, sets, limit));
-    if let Some(svg) = chart(dir, &rows, robust, kv, params, (lo, hi)) {
+    if let Some(svg) = chart(dir, &rows, robust, kv, params.filter(|_| in_rpm), (lo, hi)) {
         blocks.push(Block::Figure {
             svg,
             caption: "Operating-speed verdict: one row per evidence over the pinion speed. Green safe (periodic, dynamic factor within the limit), amber periodic but overloaded, purple coexisting attractors (run-up and run-down settle into different motions), red avoid (not periodic, or the robust check fails for some case and start); ISO row: main resonance red, intermediate range amber. Black outline: the required window; dashed: ISO's resonance speed n_E1.".into(),
@@ -543,7 +592,11 @@ fn chart(
         .map(|s| s.rpm_per_omega());
     let c = BandChart {
         title: "Operating-speed verdict".into(),
-        x_label: RPM_LABEL.into(),
+        x_label: if per.is_some() || robust.is_some() {
+            RPM_LABEL.into()
+        } else {
+            "Omega = w_mesh / w_n".into()
+        },
         x_range: (lo, hi),
         rows: band_rows(rows),
         legend: legend(),

@@ -16,17 +16,15 @@ use crate::plot::{thousands, Figure, Mark, Note, Panel, Series};
 use crate::results::axes::XAxis;
 use crate::results::sweep::class_colour;
 use crate::study::{Knob, Study};
-use crate::sweep::continuation::{regime, ContinuationSpec, GearBranch, GearFamily};
+use crate::sweep::continuation::{regime, CaseBranch, ContinuationSpec};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Omega and rpm of a parameter value.
 fn speeds(study: &Study, knob: &Knob, p: f64) -> (f64, Option<f64>) {
-    let family = GearFamily {
-        case: &study.case,
-        knob: *knob,
-    };
-    let omega = family.case_at(p).map_or(study.case.omega, |c| c.omega);
+    let omega = knob
+        .apply(&study.case, p)
+        .map_or(study.case.omega, |c| c.omega);
     (omega, study.rpm_per_omega().map(|r| r * omega))
 }
 
@@ -129,10 +127,10 @@ pub fn meaning(kind: &BifurcationKind, period: usize) -> String {
 
 impl ContinuationReport {
     /// The record of a finished continuation.
-    pub fn new(
+    pub fn new<const N: usize>(
         study: &Study,
         spec: &ContinuationSpec,
-        branches: &[GearBranch],
+        branches: &[CaseBranch<N>],
         notes: Vec<String>,
         seconds: f64,
     ) -> Self {
@@ -306,15 +304,14 @@ impl CsvRow for BranchRow {
 }
 
 /// The rows of `branches.csv`.
-pub fn branch_rows(study: &Study, knob: &Knob, branches: &[GearBranch]) -> Vec<BranchRow> {
-    let family = GearFamily {
-        case: &study.case,
-        knob: *knob,
-    };
+pub fn branch_rows<const N: usize>(
+    study: &Study,
+    knob: &Knob,
+    branches: &[CaseBranch<N>],
+) -> Vec<BranchRow> {
     // b may be the continued parameter: the scale of each point's own case.
     let b_um = |p: f64| {
-        family
-            .case_at(p)
+        knob.apply(&study.case, p)
             .ok()
             .and_then(|c| c.groups.scale.map(|s| s.half_backlash_m * 1e6))
     };
@@ -501,11 +498,11 @@ pub fn branch_figure(
 }
 
 /// Writes `bifurcations.json`, `branches.csv` and the `branches` figure.
-pub fn write_continuation(
+pub fn write_continuation<const N: usize>(
     dir: &Path,
     study: &Study,
     report: &ContinuationReport,
-    branches: &[GearBranch],
+    branches: &[CaseBranch<N>],
 ) -> Result<(), OutputError> {
     create_dir(dir)?;
     let rows = branch_rows(study, &report.spec.param, branches);

@@ -1,7 +1,9 @@
-//! The gear pair as a [`Family`] over any [`Knob`] (speed, damping,
-//! backlash, any numeric key), and the gear continuation study: branches
-//! of periodic orbits from settled starts, period-doubling cascades followed
-//! to a set depth, bifurcations in study units with Omega and rpm.
+//! A case's model as a [`Family`] over any [`Knob`] (speed, damping,
+//! backlash, any numeric key), and the continuation study: branches of
+//! periodic orbits from settled starts, period-doubling cascades followed
+//! to a set depth, bifurcations in study units with Omega and rpm. Written
+//! once over [`CaseModel`]: the helical pair ([`GearFamily`]) and the spur
+//! pair run the same study.
 
 use super::PointFailure;
 use crate::analysis::{plan, ImpactRegime};
@@ -9,21 +11,37 @@ use crate::continuation::{
     continue_branch, switch_to_doubled, Bifurcation, BifurcationKind, Branch, BranchEnd,
     ContinuationSettings, Family,
 };
-use crate::model::{GearState, GearSystem};
+use crate::model::{MeshSystem, DIM};
+use crate::ode::State;
 use crate::shooting::StrobeMap;
+use crate::study::case_model::{CaseModel, Helical};
 use crate::study::{Case, ErrorKind, Knob, KnobError, Study, StudyError};
 use crate::trajectory::DynamicsError;
 use serde::{Deserialize, Serialize};
+use std::marker::PhantomData;
 
-/// The gear pair of a case with one knob turned.
-pub struct GearFamily<'c> {
+/// The model `M` of a case with one knob turned.
+pub struct CaseFamily<'c, M, const N: usize> {
     /// The base case.
     pub case: &'c Case,
     /// The continuation parameter.
     pub knob: Knob,
+    model: PhantomData<fn() -> M>,
 }
 
-impl GearFamily<'_> {
+/// The helical pair of a case with one knob turned.
+pub type GearFamily<'c> = CaseFamily<'c, Helical, DIM>;
+
+impl<'c, M: CaseModel<N>, const N: usize> CaseFamily<'c, M, N> {
+    /// The family of `case` along `knob`.
+    pub fn new(case: &'c Case, knob: Knob) -> Self {
+        Self {
+            case,
+            knob,
+            model: PhantomData,
+        }
+    }
+
     /// The case at parameter value `p`.
     pub fn case_at(&self, p: f64) -> Result<Case, KnobError> {
         self.knob.apply(self.case, p)
@@ -37,12 +55,12 @@ impl GearFamily<'_> {
     }
 }
 
-impl Family<10> for GearFamily<'_> {
-    type System = GearSystem;
+impl<M: CaseModel<N>, const N: usize> Family<N> for CaseFamily<'_, M, N> {
+    type System = M::System;
     type Error = KnobError;
-    fn system(&self, p: f64) -> Result<GearSystem, KnobError> {
+    fn system(&self, p: f64) -> Result<M::System, KnobError> {
         let c = self.case_at(p)?;
-        Ok(GearSystem::new(&c.groups, c.omega))
+        Ok(M::system(&c, c.omega))
     }
     fn period(&self, p: f64) -> f64 {
         2.0 * std::f64::consts::PI / self.omega_at(p)
@@ -51,7 +69,7 @@ impl Family<10> for GearFamily<'_> {
         let omega = self.omega_at(p);
         match self.case_at(p) {
             Ok(c) => {
-                let sys = GearSystem::new(&c.groups, omega);
+                let sys = M::system(&c, omega);
                 plan(&sys.modes(), omega, &c.solver).steps_per_period
             }
             Err(_) => self.case.solver.min_steps_per_period.max(64),
@@ -180,16 +198,19 @@ impl ContinuationSpec {
     }
 }
 
-/// One branch of the gear study, with its id and parent.
+/// One branch of the study, with its id and parent.
 #[derive(Debug, Clone)]
-pub struct GearBranch {
+pub struct CaseBranch<const N: usize> {
     /// Id (0, 1, ...).
     pub id: usize,
     /// The branch it was switched from (period doubling), if any.
     pub parent: Option<usize>,
     /// The continued branch.
-    pub branch: Branch<10>,
+    pub branch: Branch<N>,
 }
+
+/// One branch of the helical pair's study.
+pub type GearBranch = CaseBranch<DIM>;
 
 /// The impact regime of an orbit from its switching-function extrema
 /// (`Delta - 1`, `Delta + 1`).
@@ -203,7 +224,7 @@ pub fn regime(extrema: &[[f64; 2]]) -> ImpactRegime {
 
 /// Whether `p, x` lies on a branch already found (within the branch's
 /// resolution).
-fn on_branch(branches: &[GearBranch], p: f64, x: &GearState, n: usize) -> bool {
+fn on_branch<const N: usize>(branches: &[CaseBranch<N>], p: f64, x: &State<N>, n: usize) -> bool {
     branches.iter().any(|b| {
         b.branch.period == n
             && b.branch.points.windows(2).any(|w| {
@@ -224,7 +245,11 @@ fn on_branch(branches: &[GearBranch], p: f64, x: &GearState, n: usize) -> bool {
 
 /// The settled state at `p`: `settle` mesh periods from the static
 /// equilibrium.
-fn settled(family: &GearFamily<'_>, p: f64, settle: usize) -> Result<GearState, PointFailure> {
+fn settled<M: CaseModel<N>, const N: usize>(
+    family: &CaseFamily<'_, M, N>,
+    p: f64,
+    settle: usize,
+) -> Result<State<N>, PointFailure> {
     let sys = family.system(p)?;
     let mut m = StrobeMap::new(&sys, 0.0, family.period(p), family.steps(p))
         .map_err(DynamicsError::from)?;
@@ -235,13 +260,13 @@ fn settled(family: &GearFamily<'_>, p: f64, settle: usize) -> Result<GearState, 
 /// period doubling met (to `doubling_depth`). Starts that fail (no orbit
 /// of the period: the motion there is not period-n) are reported, not
 /// fatal; the study fails only when no branch is found.
-pub fn continue_gear(
+pub fn continue_case<M: CaseModel<N>, const N: usize>(
     case: &Case,
     spec: &ContinuationSpec,
     tick: &(dyn Fn() + Sync),
-) -> (Vec<GearBranch>, Vec<String>) {
+) -> (Vec<CaseBranch<N>>, Vec<String>) {
     let knob = &spec.param;
-    let family = GearFamily { case, knob: *knob };
+    let family = CaseFamily::<M, N>::new(case, *knob);
     let mut settings = ContinuationSettings::for_range(spec.from, spec.to);
     settings.max_steps = spec.max_steps;
     settings.tolerance = case.solver.shooting_tolerance.max(1e-11);
@@ -250,7 +275,7 @@ pub fn continue_gear(
     } else {
         spec.starts.clone()
     };
-    let mut branches: Vec<GearBranch> = vec![];
+    let mut branches: Vec<CaseBranch<N>> = vec![];
     let mut notes = vec![];
     for &p0 in &starts {
         // A front end that lives on after an interrupt gets control back
@@ -272,7 +297,7 @@ pub fn continue_gear(
                     if dir < 0.0 || !on_branch(&branches, first.p, &first.x, b.period) {
                         if b.points.len() > 1 {
                             let id = branches.len();
-                            branches.push(GearBranch {
+                            branches.push(CaseBranch {
                                 id,
                                 parent: None,
                                 branch: b,
@@ -299,7 +324,7 @@ pub fn continue_gear(
         }
         let mut next = vec![];
         for id in frontier {
-            let pds: Vec<Bifurcation<10>> = branches[id]
+            let pds: Vec<Bifurcation<N>> = branches[id]
                 .branch
                 .bifurcations
                 .iter()
@@ -344,7 +369,7 @@ pub fn continue_gear(
                             }
                         }
                         let nid = branches.len();
-                        branches.push(GearBranch {
+                        branches.push(CaseBranch {
                             id: nid,
                             parent: Some(id),
                             branch: b,

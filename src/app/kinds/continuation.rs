@@ -12,14 +12,15 @@ use crate::app::exec::{Analysis, Ctx, Runnable};
 use crate::app::resources::{self, Estimate};
 use crate::app::Error;
 use crate::results::continuation::{write_continuation, ContinuationReport};
+use crate::study::case_model::CaseModel;
 use crate::study::{Override, Study, StudyError};
-use crate::sweep::continuation::{continue_gear, ContinuationSpec};
+use crate::sweep::continuation::{continue_case, ContinuationSpec};
 use std::path::Path;
 
 /// The kind.
 pub static KIND: Kind = Kind {
     name: "continue",
-    models: super::HELICAL_ONLY,
+    models: super::ALL_MODELS,
     uses_initial: false,
     study_kinds: &["continuation"],
     section: Some("continuation"),
@@ -79,6 +80,27 @@ pub struct Continuation {
     spec: ContinuationSpec,
 }
 
+/// Continues the branches of the study's model and writes them.
+fn run_model<M: CaseModel<N>, const N: usize>(
+    study: &Study,
+    spec: &ContinuationSpec,
+    out: &Path,
+    t0: std::time::Instant,
+    progress: &dyn crate::progress::Progress,
+) -> Result<ContinuationReport, Error> {
+    let (branches, notes) = continue_case::<M, N>(&study.case, spec, &|| progress.tick());
+    progress.end();
+    if branches.is_empty() {
+        return Err(Error::NoBranch {
+            study: study.name.clone(),
+            reasons: notes,
+        });
+    }
+    let report = ContinuationReport::new(study, spec, &branches, notes, t0.elapsed().as_secs_f64());
+    write_continuation(out, study, &report, &branches)?;
+    Ok(report)
+}
+
 impl Analysis for Continuation {
     type Unit = ();
     type Output = ContinuationReport;
@@ -102,18 +124,7 @@ impl Analysis for Continuation {
         let starts = spec.starts.len().max(1);
         progress.begin((2 * starts * (1 + spec.doubling_depth)) as u64, "branches");
         let t0 = std::time::Instant::now();
-        let (branches, notes) = continue_gear(&study.case, spec, &|| progress.tick());
-        progress.end();
-        if branches.is_empty() {
-            return Err(Error::NoBranch {
-                study: study.name.clone(),
-                reasons: notes,
-            });
-        }
-        let report =
-            ContinuationReport::new(study, spec, &branches, notes, t0.elapsed().as_secs_f64());
-        write_continuation(out, study, &report, &branches)?;
-        Ok(report)
+        crate::with_model!(study.case.model, run_model(study, spec, out, t0, progress))
     }
     fn summary(&self, c: &ContinuationReport, dir: &Path, _: f64) -> String {
         format!("{}\n  results in {}\n", c.human(), dir.display())

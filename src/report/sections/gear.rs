@@ -142,6 +142,13 @@ pub(in crate::report) fn gear(sets: &[ResultSet]) -> Section {
             ],
         );
         let k = &ph.bearing_stiffness_n_m;
+        let spur = p.spur.is_some();
+        let mut row = |name: &str, value: String, keys: &[&str]| {
+            // The spur pair has no bearings.
+            if !(spur && name.starts_with("bearing")) {
+                row(name, value, keys)
+            }
+        };
         row(
             "bearing stiffness (pinion y, z; gear y, z)",
             format!(
@@ -169,27 +176,26 @@ pub(in crate::report) fn gear(sets: &[ResultSet]) -> Section {
     let g = &p.dimensionless;
     let mut drows = vec![];
     let mut d = |name: &str, value: String| drows.push((vec![name.to_string(), value], vec![]));
-    d(
-        "cc, cs (direction cosines)",
-        format!("{}, {}", sig(g.cc, 5), sig(g.cs, 5)),
-    );
-    d(
-        "μ1, μ2 = m_e / m_i",
-        format!("{}, {}", sig(g.mu[0], 5), sig(g.mu[1], 5)),
-    );
-    d(
-        "r_1y, r_1z, r_2y, r_2z",
-        g.r.iter()
-            .map(|x| sig(*x, 5))
-            .collect::<Vec<_>>()
-            .join(", "),
-    );
-    d("ζ_m", sig(g.zeta_m, 3));
-    d("F_m = F_T / (k_m b)", sig(g.f_m, 5));
-    d(
-        "E_0, E_a = e / b",
-        format!("{}, {}", sig(g.e_0, 4), sig(g.e_a, 5)),
-    );
+    if let Some(sp) = &p.spur {
+        d("ζ (damping ratio)", sig(sp.zeta, 4));
+        d("F_m = F_n / (k_m b)", sig(sp.f_m, 5));
+        d("F_e (excitation F_e Ω² cos Ωτ)", sig(sp.f_e, 5));
+        d(
+            "κ_n (stiffness harmonics), φ_n",
+            if sp.kappa.is_empty() {
+                "none (constant mesh stiffness)".into()
+            } else {
+                sp.kappa
+                    .iter()
+                    .zip(&sp.kappa_phase)
+                    .map(|(k, f)| format!("{} at {} deg", sig(*k, 4), sig(f.to_degrees(), 4)))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            },
+        );
+    } else {
+        helical_groups(&mut d, g);
+    }
     if let Some(sc) = &g.scale {
         let wn = sc.natural_frequency_rad_s;
         d(
@@ -209,10 +215,19 @@ pub(in crate::report) fn gear(sets: &[ResultSet]) -> Section {
             format!("{:.1} rpm", sc.rpm_per_omega()),
         );
     }
-    let mut blocks = vec![Block::Para(format!(
-        "Study file {}. The seed's 6-DOF bending–torsion–axial lumped model (5 DOF after removing the rigid-body rotation). Values marked “assumed” were not given by the seed study and are defaults or declared assumptions.",
-        p.study_file
-    ))];
+    let model = match p.model {
+        crate::model::ModelKind::Helical => "The seed's 6-DOF bending–torsion–axial lumped model (5 DOF after removing the rigid-body rotation). Values marked “assumed” were not given by the seed study and are defaults or declared assumptions.".to_string(),
+        m @ crate::model::ModelKind::SpurSdof => format!(
+            "Model {m}: the {}, x'' + 2ζ x' + k(τ) g(x) = F_m + F_e Ω² cos(Ωτ) with x the dynamic transmission error in units of the half backlash b{}.",
+            m.describe(),
+            if p.physical.is_some() {
+                "; the physical inputs are reduced to the line of action (inertias on the base radii)"
+            } else {
+                ""
+            }
+        ) + " Values marked “assumed” were not given by the study and are defaults or declared assumptions.",
+    };
+    let mut blocks = vec![Block::Para(format!("Study file {}. {model}", p.study_file))];
     if !rows.is_empty() {
         blocks.push(Block::Table {
             header: vec!["physical parameter".into(), "value".into(), "source".into()],
@@ -242,6 +257,31 @@ pub(in crate::report) fn gear(sets: &[ResultSet]) -> Section {
         title: "The gear pair".into(),
         blocks,
     }
+}
+
+/// The helical pair's dimensionless groups.
+fn helical_groups(d: &mut impl FnMut(&str, String), g: &crate::model::Groups) {
+    d(
+        "cc, cs (direction cosines)",
+        format!("{}, {}", sig(g.cc, 5), sig(g.cs, 5)),
+    );
+    d(
+        "μ1, μ2 = m_e / m_i",
+        format!("{}, {}", sig(g.mu[0], 5), sig(g.mu[1], 5)),
+    );
+    d(
+        "r_1y, r_1z, r_2y, r_2z",
+        g.r.iter()
+            .map(|x| sig(*x, 5))
+            .collect::<Vec<_>>()
+            .join(", "),
+    );
+    d("ζ_m", sig(g.zeta_m, 3));
+    d("F_m = F_T / (k_m b)", sig(g.f_m, 5));
+    d(
+        "E_0, E_a = e / b",
+        format!("{}, {}", sig(g.e_0, 4), sig(g.e_a, 5)),
+    );
 }
 
 /// One parameter record per distinct gear pair (the same physical

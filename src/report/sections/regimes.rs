@@ -85,7 +85,8 @@ pub(in crate::report) fn regimes(sets: &[ResultSet]) -> Option<Section> {
             blocks.push(Block::Figure {
                 svg: fig,
                 caption: format!(
-                    "Bifurcation diagram of the dynamic transmission error X (Poincaré section once per mesh period) over {label}, with the largest Lyapunov exponent beneath."
+                    "Bifurcation diagram of the dynamic transmission error {} (Poincaré section once per mesh period) over {label}, with the largest Lyapunov exponent beneath.",
+                    set.parameters().model.observable()
                 ),
             });
         }

@@ -138,7 +138,7 @@ pub fn bifurcation_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]
             Panel {
                 caption: "Poincaré section (once per mesh period)".into(),
                 x_label: axis.label.clone(),
-                y_label: "X = x / b".into(),
+                y_label: study.case.model.observable_label().into(),
                 series: top,
                 x_range,
                 weight: 1.6,
