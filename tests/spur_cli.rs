@@ -1,0 +1,444 @@
+//! The spur pair (`[model] kind = "spur-sdof"`) through the command line:
+//! the bundled studies run and give what independent solutions give (the
+//! analytic linear response, the analytic grazing, the folds of the
+//! continuation against the jumps of the sweeps), the physical form is the
+//! dimensionless one with the line-of-action groups computed here by hand,
+//! maps are the same on 1 and 2 threads, and bad inputs are refused naming
+//! the key.
+
+#[path = "common/cli.rs"]
+mod cli;
+
+use cli::{gearchaos, stderr, stdout, studies};
+use gearchaos::analysis::SolverSettings;
+use gearchaos::classify::ClassifySettings;
+use gearchaos::model::spur_sdof::{SpurParams, SpurSystem};
+use gearchaos::model::MeshSystem;
+use std::path::Path;
+
+fn json(p: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+fn csv(p: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(p).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+fn run_ok(dir: &Path, args: &[&str]) -> String {
+    let o = gearchaos(dir, args);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    stdout(&o)
+}
+
+/// The steady response of the linear oscillator (no impact: `x > 1`
+/// throughout) at the section `tau = 0`: `x = 1 + F_m + Re(F_e Omega^2
+/// H)`, `x' = Re(i Omega F_e Omega^2 H)`, `H = 1 / (1 - Omega^2 + 2 i zeta
+/// Omega)`.
+fn linear_section(zeta: f64, f_m: f64, f_e: f64, omega: f64) -> (f64, f64) {
+    let (re, im) = (1.0 - omega * omega, 2.0 * zeta * omega);
+    let d = re * re + im * im;
+    let (hr, hi) = (re / d, -im / d);
+    let a = f_e * omega * omega;
+    (1.0 + f_m + a * hr, -omega * a * hi)
+}
+
+#[test]
+fn the_bundled_point_runs_and_a_no_impact_point_is_the_analytic_linear_response() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = studies().join("spur-sdof.toml");
+    let s = study.to_str().unwrap();
+    run_ok(dir.path(), &["simulate", s, "--out", "p"]);
+    let sum = json(&dir.path().join("p/summary.json"));
+    assert_eq!(sum["class"], "period-1");
+    assert_eq!(sum["impact_regime"], "single-sided");
+    assert_eq!(sum["parameters"]["model"], "spur-sdof");
+    assert_eq!(sum["parameters"]["spur"]["zeta"], 0.05);
+    // The command line computes what the library does.
+    let p = SpurParams {
+        zeta: 0.05,
+        f_m: 0.1,
+        f_e: 0.1,
+        kappa: vec![],
+        kappa_phase: vec![],
+    };
+    let sys = SpurSystem::new(&p, 0.8);
+    let r = gearchaos::analysis::analyse_system(
+        &sys,
+        sys.static_equilibrium(),
+        None,
+        &SolverSettings::default(),
+        &ClassifySettings::default(),
+        true,
+    )
+    .unwrap();
+    assert_eq!(
+        sum["dynamic_factor"].as_f64().unwrap().to_bits(),
+        r.load.dynamic_factor.to_bits()
+    );
+    let (header, _) = csv(&dir.path().join("p/time_history.csv"));
+    assert_eq!(header[..4], ["tau", "t_s", "x", "dx"]);
+    // Omega 0.5: the teeth stay in contact; the section state is the
+    // analytic linear response.
+    run_ok(dir.path(), &["simulate", s, "--omega", "0.5", "--out", "q"]);
+    let sum = json(&dir.path().join("q/summary.json"));
+    assert_eq!(sum["impact_regime"], "no-impact");
+    let (header, rows) = csv(&dir.path().join("q/poincare.csv"));
+    assert_eq!(header, ["k", "tau", "x", "dx", "delta"]);
+    let (x, dx) = linear_section(0.05, 0.1, 0.1, 0.5);
+    let got: (f64, f64) = (rows[0][2].parse().unwrap(), rows[0][3].parse().unwrap());
+    assert!(
+        (got.0 - x).abs() <= 1e-8 && (got.1 - dx).abs() <= 1e-8,
+        "{got:?} vs ({x}, {dx})"
+    );
+}
+
+/// The continuation study locates the no-impact branch's grazing where
+/// `F_e Omega^2 |H| = F_m` (for `F_e = F_m`: `Omega^2 = 1 / (2 - 4
+/// zeta^2)`), and the speed study's run-up and run-down differ exactly
+/// between the two folds it locates (the sweeps' jumps): two methods, one
+/// answer. The report says so.
+#[test]
+fn continuation_grazing_is_analytic_and_the_sweeps_jump_at_its_folds() {
+    let dir = tempfile::tempdir().unwrap();
+    let c = studies().join("spur-sdof-continuation.toml");
+    run_ok(dir.path(), &["run", c.to_str().unwrap(), "--out", "c"]);
+    let b = json(&dir.path().join("c/bifurcations.json"));
+    let of = |kind: &str| -> Vec<f64> {
+        b["bifurcations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|r| r["kind"]["type"] == kind)
+            .map(|r| r["value"].as_f64().unwrap())
+            .collect()
+    };
+    let graze = (1.0f64 / (2.0 - 4.0 * 0.05 * 0.05)).sqrt();
+    let g = of("grazing");
+    assert_eq!(g.len(), 1, "{b}");
+    assert!((g[0] - graze).abs() <= 1e-6, "grazing {} vs {graze}", g[0]);
+    let folds = of("fold");
+    assert_eq!(folds.len(), 2, "{b}");
+    let (lo, hi) = (folds[0].min(folds[1]), folds[0].max(folds[1]));
+    assert!(lo < graze && graze < hi);
+
+    let s = studies().join("spur-sdof-speed.toml");
+    let out = run_ok(
+        dir.path(),
+        &[
+            "run",
+            s.to_str().unwrap(),
+            "--set",
+            "sweep.points=41",
+            "--out",
+            "s",
+        ],
+    );
+    assert!(out.contains("report"), "{out}");
+    let (header, rows) = csv(&dir.path().join("s/points.csv"));
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (v, d, df) = (col("value"), col("direction"), col("dynamic_factor"));
+    let mut up = std::collections::BTreeMap::new();
+    let mut down = std::collections::BTreeMap::new();
+    for r in &rows {
+        let w: f64 = r[v].parse().unwrap();
+        let f: f64 = r[df].parse().unwrap();
+        let key = (w * 1e6).round() as i64;
+        if r[d] == "up" {
+            up.insert(key, (w, f));
+        } else {
+            down.insert(key, (w, f));
+        }
+    }
+    assert_eq!(up.len(), 41);
+    let mut inside = 0;
+    for (k, (w, fu)) in &up {
+        let fd = down[k].1;
+        let differ = (fu - fd).abs() > 0.2 * fu.min(fd);
+        assert_eq!(
+            differ,
+            lo < *w && *w < hi,
+            "Omega {w}: run-up {fu}, run-down {fd}, folds {lo} {hi}"
+        );
+        inside += usize::from(differ);
+    }
+    assert!(inside >= 10, "{inside} points between the folds");
+    let md = std::fs::read_to_string(dir.path().join("s/report.md")).unwrap();
+    assert!(md.contains("Model spur-sdof"), "the report names the model");
+    assert!(
+        md.contains("coexisting attractors at Omega"),
+        "the verdict names the coexistence in Omega"
+    );
+    assert!(!md.contains("rpm:"), "no rpm in a study without scales");
+}
+
+#[test]
+fn a_map_over_omega_and_excitation_is_the_same_on_one_and_two_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = studies().join("spur-sdof-map.toml");
+    let args = |out: &'static str| -> Vec<String> {
+        [
+            "map",
+            m.to_str().unwrap(),
+            "--set",
+            "map.x_points=9",
+            "--set",
+            "map.y_points=3",
+            "--out",
+            out,
+        ]
+        .map(String::from)
+        .to_vec()
+    };
+    let mut bytes = vec![];
+    for (threads, out) in [("1", "one"), ("2", "two")] {
+        let o = std::process::Command::new(cli::BIN)
+            .args(args(out))
+            .env("RAYON_NUM_THREADS", threads)
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        bytes.push(std::fs::read(dir.path().join(out).join("map.csv")).unwrap());
+    }
+    assert_eq!(bytes[0], bytes[1]);
+    let (header, rows) = csv(&dir.path().join("one/map.csv"));
+    assert_eq!(rows.len(), 27);
+    // The first cell of each row starts from the equilibrium: the
+    // library's point at that (Omega, F_e).
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (x, y, df) = (col("x"), col("y"), col("dynamic_factor"));
+    for r in rows.iter().filter(|r| r[x].parse::<f64>().unwrap() == 0.3) {
+        let f_e: f64 = r[y].parse().unwrap();
+        let p = SpurParams {
+            zeta: 0.05,
+            f_m: 0.1,
+            f_e,
+            kappa: vec![],
+            kappa_phase: vec![],
+        };
+        let sys = SpurSystem::new(&p, 0.3);
+        let pt = gearchaos::analysis::analyse_system(
+            &sys,
+            sys.static_equilibrium(),
+            None,
+            &SolverSettings::default(),
+            &ClassifySettings::default(),
+            false,
+        )
+        .unwrap();
+        let got: f64 = r[df].parse().unwrap();
+        assert!(
+            (got - pt.load.dynamic_factor).abs() <= 1e-9 * got,
+            "F_e {f_e}: {got} vs {}",
+            pt.load.dynamic_factor
+        );
+    }
+}
+
+const PHYSICAL: &str = r#"
+name = "spur-physical"
+[model]
+kind = "spur-sdof"
+[geometry]
+teeth_pinion = 30
+teeth_gear = 75
+mesh_radius_pinion_mm = 90
+mesh_radius_gear_mm = 225
+normal_module_mm = 6
+pressure_angle_deg = 20
+helix_angle_deg = 0
+face_width_mm = 40
+mass_pinion_kg = 8
+mass_gear_kg = 50
+inertia_pinion_kg_m2 = 0.04
+inertia_gear_kg_m2 = 1.6
+[mesh]
+stiffness_n_per_m = 5e8
+half_backlash_mm = 0.04
+damping_ratio = 0.06
+stiffness_cos = [0.12]
+stiffness_sin = [0.05]
+[transmission_error]
+amplitude_um = 6
+phase_deg = 40
+[load]
+pinion_torque_nm = 300
+[operating]
+pinion_speed_rpm = 2500
+"#;
+
+/// The physical form reduced to the line of action: the groups computed
+/// here by hand (inertias on the base radii, the normal force, the error
+/// amplitude over b, the stiffness harmonic's phase in the excitation's
+/// time origin) give the dimensionless form's motion.
+#[test]
+fn the_physical_form_is_the_dimensionless_one_on_the_line_of_action() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("phys.toml"), PHYSICAL).unwrap();
+    let alpha = 20f64.to_radians();
+    let (rb1, rb2) = (0.090 * alpha.cos(), 0.225 * alpha.cos());
+    let (j1, j2) = (0.04, 1.6);
+    let me = j1 * j2 / (j1 * rb2 * rb2 + j2 * rb1 * rb1);
+    let (k, b) = (5e8, 40e-6);
+    let wn = (k / me).sqrt();
+    let f_m = 300.0 / rb1 / (k * b);
+    let f_e = 6e-6 / b;
+    let omega = 2500.0 * 30.0 * 2.0 * std::f64::consts::PI / 60.0 / wn;
+    // E = E_a sin(Omega tau + 40 deg) is F_e cos(Omega tau') in tau' =
+    // tau + (40 - 90) deg / Omega: the harmonic's phase moves by -(40 - 90)
+    // deg.
+    let kappa = 0.12f64.hypot(0.05);
+    let phi = (-0.05f64).atan2(0.12).to_degrees() - (40.0 - 90.0);
+    let params = json_of(dir.path(), "phys.toml");
+    let nf = params["natural_frequency_rad_s"].as_f64().unwrap();
+    assert!((nf - wn).abs() <= 1e-9 * wn, "w_n {nf} vs {wn}");
+    let sp = &params["spur"];
+    for (got, want) in [
+        (sp["zeta"].as_f64().unwrap(), 0.06),
+        (sp["f_m"].as_f64().unwrap(), f_m),
+        (sp["f_e"].as_f64().unwrap(), f_e),
+        (sp["kappa"][0].as_f64().unwrap(), kappa),
+        (sp["kappa_phase"][0].as_f64().unwrap().to_degrees(), phi),
+        (params["omega"].as_f64().unwrap(), omega),
+    ] {
+        assert!((got - want).abs() <= 1e-9 * want.abs(), "{got} vs {want}");
+    }
+    std::fs::write(
+        dir.path().join("dimless.toml"),
+        format!(
+            "[model]\nkind = \"spur-sdof\"\nzeta = 0.06\nf_m = {f_m:e}\nf_e = {f_e:e}\nkappa = [{kappa:e}]\nkappa_phase_deg = [{phi:e}]\n[operating]\nomega = {omega:e}\n"
+        ),
+    )
+    .unwrap();
+    run_ok(dir.path(), &["simulate", "phys.toml", "--out", "a"]);
+    run_ok(dir.path(), &["simulate", "dimless.toml", "--out", "b"]);
+    let (a, bb) = (
+        json(&dir.path().join("a/summary.json")),
+        json(&dir.path().join("b/summary.json")),
+    );
+    assert_eq!(a["class"], bb["class"]);
+    let (da, db) = (
+        a["dynamic_factor"].as_f64().unwrap(),
+        bb["dynamic_factor"].as_f64().unwrap(),
+    );
+    assert!((da - db).abs() <= 1e-7 * db, "{da} vs {db}");
+    // The physical study has rpm and newtons: the static normal force.
+    let fs = a["static_mesh_force_n"].as_f64().unwrap();
+    assert!((fs - 300.0 / rb1).abs() <= 1e-9 * fs, "{fs}");
+    assert!(a["rpm"].as_f64().is_some() && bb["rpm"].is_null());
+}
+
+fn json_of(dir: &Path, study: &str) -> serde_json::Value {
+    serde_json::from_str(&run_ok(dir, &["params", study, "--json"])).unwrap()
+}
+
+/// Each bad input is refused with exit status 2, naming the file (or the
+/// option that gave the value), the key and what is accepted; nothing is
+/// written.
+#[test]
+fn bad_model_inputs_are_refused_at_their_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let spur = "[model]\nkind = \"spur-sdof\"\nzeta = 0.05\nf_m = 0.1\n[operating]\nomega = 0.8\n";
+    let helical = std::fs::read_to_string(studies().join("seed.toml")).unwrap();
+    let physical_helix = PHYSICAL.replace("helix_angle_deg = 0", "helix_angle_deg = 15");
+    let cases: Vec<(String, &[&str], &str, &str)> = vec![
+        (
+            format!("{helical}\n[model]\nzeta = 0.05\n"),
+            &["params"],
+            "model.zeta",
+            "parameter of the spur-sdof model",
+        ),
+        (
+            spur.replace("spur-sdof", "spur"),
+            &["params"],
+            "model.kind",
+            "accepted: \"helical\", \"spur-sdof\"",
+        ),
+        (
+            format!("{spur}[bearings]\nstiffness_n_per_m = 1e9\n"),
+            &["params"],
+            "bearings",
+            "no bearings",
+        ),
+        (
+            format!("{spur}[dimensionless]\ncc = 0.9\ncs = 0.1\nmu_1 = 0.4\nmu_2 = 0.1\nr_1y = 1\nr_1z = 1\nr_2y = 1\nr_2z = 1\nzeta_m = 0.1\nf_m = 0.1\n"),
+            &["params"],
+            "dimensionless",
+            "in [model]",
+        ),
+        (
+            format!("{spur}[mesh]\ndamping_ratio = 0.1\n"),
+            &["params"],
+            "mesh",
+            "physical section",
+        ),
+        (physical_helix, &["params"], "geometry.helix_angle_deg", "helix angle 0"),
+        (
+            spur.replace("zeta = 0.05\n", ""),
+            &["params"],
+            "model.zeta",
+            "missing",
+        ),
+        (
+            spur.replace("zeta = 0.05", "zeta = 1.5"),
+            &["params"],
+            "model.zeta",
+            "0 < value < 1",
+        ),
+        (
+            spur.replace("f_m = 0.1", "f_m = 0.1\nkappa = [0.6, 0.5]"),
+            &["params"],
+            "model.kappa",
+            "sum of kappa_n < 1",
+        ),
+        (
+            spur.replace("f_m = 0.1", "f_m = 0.1\nkappa = [0.1]\nkappa_phase_deg = [1, 2]"),
+            &["params"],
+            "model.kappa_phase_deg",
+            "one phase (deg) per entry",
+        ),
+        (
+            format!("{spur}[initial]\nstate = [1, 0, 0, 0, 0, 0, 0, 0, 0, 0]\n"),
+            &["params"],
+            "initial.state",
+            "kick_dx",
+        ),
+        (spur.to_string(), &["runup"], "model.kind", "does not run the spur-sdof model"),
+        (
+            spur.to_string(),
+            &["sweep", "--param", "dimensionless.e_a", "--from", "0", "--to", "1", "--points", "3"],
+            "dimensionless.e_a",
+            "not a parameter of the spur-sdof model",
+        ),
+    ];
+    for (i, (text, cmd, key, msg)) in cases.iter().enumerate() {
+        let file = format!("bad{i}.toml");
+        std::fs::write(dir.path().join(&file), text).unwrap();
+        let mut args: Vec<&str> = vec![cmd[0], &file];
+        args.extend(&cmd[1..]);
+        args.extend(["--out", "out"]);
+        if cmd[0] == "params" {
+            args.truncate(2);
+        }
+        let o = gearchaos(dir.path(), &args);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "case {i}: {e}");
+        // A value given as an option is located at the option.
+        let located = if cmd.len() > 1 {
+            e.contains("option `--param`")
+        } else {
+            e.contains(&file)
+        };
+        assert!(
+            located && e.contains(key) && e.contains(msg),
+            "case {i}: `{key}` / `{msg}` not in: {e}"
+        );
+        assert!(!dir.path().join("out").exists(), "case {i} wrote");
+    }
+}
