@@ -59,7 +59,7 @@ impl ParamsReport {
         let g = &c.groups;
         let sc = g.scale.as_ref();
         let wn = sc.map(|s| s.natural_frequency_rad_s);
-        let modes = crate::with_model!(c.model, modes_of(c));
+        let modes = crate::study::case_model::with_model!(c.model, modes_of(c));
         Self {
             study: study.name.clone(),
             file: study.file.clone(),

@@ -442,3 +442,187 @@ fn bad_model_inputs_are_refused_at_their_key() {
         assert!(!dir.path().join("out").exists(), "case {i} wrote");
     }
 }
+
+/// Between the folds the frequency response has two stable period-1
+/// orbits: many starts at Omega 0.66 find exactly those two, the one
+/// without impacts being the analytic linear response (its section state
+/// and its dynamic factor `1 + Omega^2 |H|`), the other the speed sweep's
+/// run-down orbit.
+#[test]
+fn basins_between_the_folds_find_the_two_orbits_of_the_frequency_response() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = studies().join("spur-sdof.toml");
+    let s = s.to_str().unwrap();
+    run_ok(
+        dir.path(),
+        &[
+            "basins", s, "--omega", "0.66", "--starts", "24", "--out", "b",
+        ],
+    );
+    let b = json(&dir.path().join("b/basins.json"));
+    let at = b["basins"]["attractors"].as_array().unwrap();
+    assert_eq!(at.len(), 2, "{b}");
+    let (zeta, f_m, f_e, w) = (0.05, 0.1, 0.1, 0.66);
+    let (x, dx) = linear_section(zeta, f_m, f_e, w);
+    let h = 1.0 / ((1.0 - w * w) * (1.0 - w * w) + (2.0 * zeta * w) * (2.0 * zeta * w)).sqrt();
+    let df_linear = 1.0 + f_e * w * w * h / f_m;
+    let df = |a: &serde_json::Value| a["dynamic_factor"].as_f64().unwrap();
+    let (quiet, loud) = if df(&at[0]) < df(&at[1]) {
+        (&at[0], &at[1])
+    } else {
+        (&at[1], &at[0])
+    };
+    assert_eq!(quiet["class"], "period-1");
+    assert_eq!(loud["class"], "period-1");
+    let p = &quiet["poincare"][0];
+    let (px, pv) = (p[0].as_f64().unwrap(), p[1].as_f64().unwrap());
+    assert!(
+        (px - x).abs() <= 1e-8 && (pv - dx).abs() <= 1e-8,
+        "({px}, {pv}) vs ({x}, {dx})"
+    );
+    // The dynamic factor is the sampled peak (64 samples per period).
+    assert!(
+        (df(quiet) - df_linear).abs() <= 2e-3 * df_linear,
+        "{} vs {df_linear}",
+        df(quiet)
+    );
+    // The run-down of the speed sweep arrives on the other orbit.
+    run_ok(
+        dir.path(),
+        &[
+            "sweep",
+            s,
+            "--param",
+            "omega",
+            "--from",
+            "0.9",
+            "--to",
+            "0.66",
+            "--points",
+            "25",
+            "--direction",
+            "down",
+            "--start",
+            "continue",
+            "--out",
+            "s",
+        ],
+    );
+    let (header, rows) = csv(&dir.path().join("s/points.csv"));
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let last = rows
+        .iter()
+        .find(|r| r[col("value")].parse::<f64>().unwrap() == 0.66)
+        .unwrap();
+    let swept: f64 = last[col("dynamic_factor")].parse().unwrap();
+    assert!(
+        (swept - df(loud)).abs() <= 1e-6 * swept,
+        "sweep {swept} vs basin {}",
+        df(loud)
+    );
+}
+
+/// The design loop on the physical spur pair: a robust backlash band
+/// whose claim holds when the points are simulated again one by one, and
+/// its certification in two shards merging into the single run's files.
+#[test]
+fn robust_design_and_certification_run_on_the_spur_pair() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = studies().join("spur-sdof-physical.toml");
+    std::fs::write(
+        dir.path().join("robust.toml"),
+        format!(
+            "name = \"spur-robust\"\nextends = \"{}\"\n[analysis]\nkind = \"optimise\"\n\
+             [optimise]\nbudget = 8\nseed = 1\nspeed_range_rpm = [500, 6000]\nrequired_window_rpm = [1000, 2000]\n\
+             [[optimise.variable]]\nkey = \"total_backlash\"\nmin = 40\nmax = 200\nwidth = 10\n\
+             [[optimise.uncertain]]\nkey = \"damping\"\nrange = [0.04, 0.08]\n\
+             [optimise.robust]\nscan_speeds = 6\nuncertain_samples = 1\nrandom_starts = 1\n\
+             [optimise.constraints]\nmax_dynamic_factor = 4.0\n",
+            base.display()
+        ),
+    )
+    .unwrap();
+    run_ok(dir.path(), &["run", "robust.toml", "--out", "r"]);
+    let r = json(&dir.path().join("r/robust.json"));
+    assert_eq!(r["status"], "verified", "{r}");
+    let best = &r["best"];
+    // The band's centre, simulated again at the required window's ends and
+    // middle at both damping ends from the equilibrium: periodic, within
+    // the load limit.
+    let centre = best["design"]["centres"][0].as_f64().unwrap();
+    for rpm in [1000.0, 1500.0, 2000.0] {
+        for zeta in [0.04, 0.08] {
+            let o = gearchaos(
+                dir.path(),
+                &[
+                    "simulate",
+                    base.to_str().unwrap(),
+                    "--rpm",
+                    &rpm.to_string(),
+                    "--set",
+                    &format!("mesh.total_backlash_um={centre}"),
+                    "--set",
+                    &format!("mesh.damping_ratio={zeta}"),
+                    "--json",
+                    "--out",
+                    "p",
+                ],
+            );
+            assert!(o.status.success(), "{}", stderr(&o));
+            let s: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+            assert!(
+                s["period"].as_u64().is_some(),
+                "{rpm} rpm, zeta {zeta}: {s}"
+            );
+            assert!(s["dynamic_factor"].as_f64().unwrap() <= 4.0);
+        }
+    }
+    let design = format!("total_backlash={centre}");
+    run_ok(
+        dir.path(),
+        &[
+            "certify",
+            "robust.toml",
+            "--design",
+            &design,
+            "--out",
+            "c",
+            "-q",
+        ],
+    );
+    for k in ["1/2", "2/2"] {
+        run_ok(
+            dir.path(),
+            &[
+                "certify",
+                "robust.toml",
+                "--design",
+                &design,
+                "--shard",
+                k,
+                "--out",
+                "sh",
+                "-q",
+            ],
+        );
+    }
+    run_ok(
+        dir.path(),
+        &[
+            "merge",
+            "robust.toml",
+            "sh/shard-1-of-2.json",
+            "sh/shard-2-of-2.json",
+            "--out",
+            "m",
+            "-q",
+        ],
+    );
+    for f in ["certify.csv", "certify.json"] {
+        assert_eq!(
+            std::fs::read(dir.path().join("c").join(f)).unwrap(),
+            std::fs::read(dir.path().join("m").join(f)).unwrap(),
+            "{f}"
+        );
+    }
+}

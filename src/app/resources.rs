@@ -15,7 +15,7 @@
 //! bound (shooting usually needs far fewer).
 
 use crate::analysis::plan;
-use crate::model::GearSystem;
+use crate::study::case_model;
 use crate::study::Case;
 use crate::study::Knob;
 use crate::sweep::{direction_paths, MapSpec, SweepSpec};
@@ -38,9 +38,8 @@ impl Estimate {
 
 /// Steps and kept Poincaré points of one operating point.
 fn point(case: &Case) -> (f64, f64, f64) {
-    let sys = GearSystem::new(&case.groups, case.omega);
     let s = &case.solver;
-    let p = plan(&sys.modes(), case.omega, s);
+    let p = plan(&case_model::modes(case), case.omega, s);
     let record = s.record_periods_max.max(s.record_periods) as f64;
     let tangent = if s.lyapunov { 2.0 } else { 1.0 };
     let steps = (p.transient_periods as f64 + record) * p.steps_per_period as f64 * tangent;
@@ -166,13 +165,13 @@ pub fn map(case: &Case, spec: &MapSpec) -> Estimate {
 /// measures it against the shard times.
 pub fn expected_steps(case: &Case) -> f64 {
     let s = &case.solver;
-    let p = plan(&modes_of(&case.groups), case.omega, s);
+    let p = plan(&modes_of(case), case.omega, s);
     let tangent = if s.lyapunov { 2.0 } else { 1.0 };
     let record = s.record_periods as f64 * tangent;
     let periods = match s.method {
         crate::analysis::Method::Shooting => {
             let settle = s.settle_periods.min(p.transient_periods) as f64;
-            let shooting = 4.0 * (crate::model::DIM + 1) as f64;
+            let shooting = 4.0 * (case_model::dim(case.model) + 1) as f64;
             settle + shooting + 0.5 * (settle + record)
         }
         crate::analysis::Method::LongRun => p.transient_periods as f64 + record,
@@ -184,19 +183,19 @@ pub fn expected_steps(case: &Case) -> f64 {
 /// for the last parameters seen on this thread: a cost model evaluates a
 /// whole row of speeds of one pair, and the eigenvalues are most of its
 /// cost.
-fn modes_of(groups: &crate::model::Groups) -> crate::model::Modes {
+fn modes_of(case: &Case) -> crate::model::Modes {
+    use crate::model::{Groups, ModelKind, Modes};
     use std::cell::RefCell;
     thread_local! {
-        static LAST: RefCell<Option<(crate::model::Groups, crate::model::Modes)>> =
-            const { RefCell::new(None) };
+        static LAST: RefCell<Option<(ModelKind, Groups, Modes)>> = const { RefCell::new(None) };
     }
     LAST.with(|last| {
         let mut last = last.borrow_mut();
         match &*last {
-            Some((g, m)) if g == groups => m.clone(),
+            Some((k, g, m)) if *k == case.model && *g == case.groups => m.clone(),
             _ => {
-                let m = GearSystem::new(groups, 1.0).modes();
-                *last = Some((groups.clone(), m.clone()));
+                let m = case_model::modes_at(case, 1.0);
+                *last = Some((case.model, case.groups.clone(), m.clone()));
                 m
             }
         }
@@ -279,8 +278,7 @@ pub fn bytes(b: f64) -> String {
 pub fn continuation(case: &Case, spec: &crate::sweep::continuation::ContinuationSpec) -> Estimate {
     let steps_at = |v: f64| {
         spec.param.apply(case, v).map_or(0.0, |c| {
-            let sys = GearSystem::new(&c.groups, c.omega);
-            plan(&sys.modes(), c.omega, &c.solver).steps_per_period as f64
+            plan(&case_model::modes(&c), c.omega, &c.solver).steps_per_period as f64
         })
     };
     let per_period = steps_at(spec.from).max(steps_at(spec.to));
@@ -308,8 +306,7 @@ pub fn runup(case: &Case, spec: &crate::sweep::runup::RunupSpec) -> Estimate {
         .scale
         .as_ref()
         .map_or(1.0, |s| s.natural_frequency_rad_s);
-    let sys = GearSystem::new(&case.groups, case.omega);
-    let modes = sys.modes();
+    let modes = case_model::modes(case);
     let mut e = Estimate::default();
     let mut add = |profile: &[(f64, f64)]| {
         let top = profile.iter().map(|k| k.1).fold(0.0, f64::max) / per_rpm;

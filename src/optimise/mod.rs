@@ -30,7 +30,7 @@ use crate::analysis::InitialState;
 use crate::classify::MotionClass;
 use crate::grid::linspace;
 use crate::study::{Case, Knob, KnobError};
-use crate::sweep::{run_path, runs_of, GearSweep, PointClass, PointFailure, PointOutcome, Start};
+use crate::sweep::{case_path_from, runs_of, PointClass, PointFailure, PointOutcome, Start};
 use search::{Objective, SearchError, SearchResult, SearchSettings};
 use serde::{Deserialize, Serialize};
 
@@ -414,11 +414,14 @@ fn sweep_design(
     kick: f64,
 ) -> Vec<PointOutcome> {
     match design_case(case, space, d) {
-        Ok(c) => {
-            let mut model = GearSweep::new(&c, Knob::Rpm);
-            model.start = InitialState::kicked(kick);
-            run_path(&model, &speeds(d.rpm_lo, d.rpm_hi, n), Start::Fresh, &|| {})
-        }
+        Ok(c) => case_path_from(
+            &c,
+            Knob::Rpm,
+            InitialState::kicked(kick),
+            &speeds(d.rpm_lo, d.rpm_hi, n),
+            Start::Fresh,
+            &|| {},
+        ),
         Err(e) => vec![Err(PointFailure::Value(e)); n],
     }
 }

@@ -84,14 +84,15 @@ pub fn basin_figure(study: &Study, b: &PointBasins) -> Figure {
         Some(r) => format!("Omega = {:.4} ({r:.0} rpm)", b.omega),
         None => format!("Omega = {:.4}", b.omega),
     };
+    let o = study.case.model.observable();
     Figure {
         title: format!("{} — attractors at {at}", study.name),
         size: (900, 1100),
         panels: vec![
             Panel {
                 caption: "random starts, coloured by the attractor they reach".into(),
-                x_label: "X0 (units of b)".into(),
-                y_label: "X0' (units of b w_n)".into(),
+                x_label: format!("{o}0 (units of b)"),
+                y_label: format!("{o}0' (units of b w_n)"),
                 series: starts,
                 x_range: None,
                 weight: 1.0,
@@ -99,8 +100,8 @@ pub fn basin_figure(study: &Study, b: &PointBasins) -> Figure {
             },
             Panel {
                 caption: "Poincaré points of each attractor".into(),
-                x_label: "X (units of b)".into(),
-                y_label: "X' (units of b w_n)".into(),
+                x_label: format!("{o} (units of b)"),
+                y_label: format!("{o}' (units of b w_n)"),
                 series: sets,
                 x_range: None,
                 weight: 1.0,

@@ -3,7 +3,7 @@
 //! Owns [`CaseModel`], what the analyses above the point analysis (simulate,
 //! sweeps, maps, continuation, result files) need of the model a [`Case`]
 //! runs: its [`MeshSystem`] at a case's Omega with the state dimension as a
-//! constant, and [`with_model!`](crate::with_model), the one registry line
+//! constant, and [`with_model!`], the one registry line
 //! per model that calls a generic function with the case's model. Code
 //! above this seam is written once, generic over `M: CaseModel<N>`; no
 //! state index or gear-pair type appears in it.
@@ -15,7 +15,7 @@
 use super::Case;
 use crate::analysis::{analyse_system, InitialState, PointResult};
 use crate::model::spur_sdof::{SpurSystem, SPUR_DIM};
-use crate::model::{GearSystem, MeshSystem, ModelKind, DIM};
+use crate::model::{GearSystem, MeshSystem, ModelKind, Modes, DIM};
 use crate::ode::State;
 use crate::trajectory::DynamicsError;
 
@@ -58,7 +58,6 @@ impl CaseModel<SPUR_DIM> for SpurSdof {
 /// Calls the generic function `f::<M, N>(args)` with the model of `kind`
 /// (a [`ModelKind`](crate::model::ModelKind)): `with_model!(case.model,
 /// write_point(dir, study, ...))`. One arm per model.
-#[macro_export]
 macro_rules! with_model {
     ($kind:expr, $($f:ident)::+ ( $($arg:expr),* $(,)? )) => {
         match $kind {
@@ -73,6 +72,35 @@ macro_rules! with_model {
         }
     };
 }
+
+/// The linear modes of `case`'s model at its Omega.
+pub fn modes(case: &Case) -> Modes {
+    modes_at(case, case.omega)
+}
+
+/// The linear modes of `case`'s model at `omega` (they do not depend on
+/// it; the systems are built at one).
+pub fn modes_at(case: &Case, omega: f64) -> Modes {
+    crate::study::case_model::with_model!(case.model, model_modes(case, omega))
+}
+
+fn model_modes<M: CaseModel<N>, const N: usize>(case: &Case, omega: f64) -> Modes {
+    M::system(case, omega).modes()
+}
+
+/// The state dimension of `model`.
+pub fn dim(model: ModelKind) -> usize {
+    crate::study::case_model::with_model!(model, model_dim())
+}
+
+// `with_model!` passes the model with its dimension: only the latter is
+// needed here.
+#[allow(clippy::extra_unused_type_parameters)]
+fn model_dim<M: CaseModel<N>, const N: usize>() -> usize {
+    N
+}
+
+pub(crate) use with_model;
 
 /// The start state of `init` for `sys`. A stated state (`[initial]
 /// state`) is the helical pair's (validation refuses it for other

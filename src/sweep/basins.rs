@@ -26,11 +26,13 @@
 //! Floquet multipliers, long-run tests), so a start that lands on a stable
 //! periodic orbit reports that orbit's exact points.
 
-use super::{continuation_start, sweep_point, PointClass, PointFailure, PointOutcome};
+use super::{
+    continuation_start, equilibrium, start_point, PointClass, PointFailure, PointOutcome,
+    PointStart,
+};
 use crate::analysis::InitialState;
 use crate::basins::{group, EndState};
 use crate::grid::linspace;
-use crate::model::GearSystem;
 use crate::study::{Case, Knob, KnobError, OMEGA_MAX, OMEGA_MIN};
 use nalgebra::SVector;
 use rand::{Rng, SeedableRng};
@@ -217,19 +219,25 @@ fn point_seed(seed: u64, omega: f64) -> u64 {
 }
 
 /// The starts of `case`'s operating point, except the continuations.
-fn direct_starts(case: &Case, spec: &BasinSpec) -> Vec<(StartKind, InitialState)> {
-    let sys = GearSystem::new(&case.groups, case.omega);
-    let eq = sys.static_equilibrium();
-    let mut out = vec![(StartKind::Equilibrium, InitialState::Equilibrium)];
+fn direct_starts(case: &Case, spec: &BasinSpec) -> Vec<(StartKind, PointStart)> {
+    let eq = equilibrium(case);
+    let rate = eq.len() / 2;
+    let mut out = vec![(
+        StartKind::Equilibrium,
+        PointStart::Initial(InitialState::Equilibrium),
+    )];
     for &k in &spec.kicks {
-        out.push((StartKind::Kicked(k), InitialState::Kicked(k)));
+        out.push((
+            StartKind::Kicked(k),
+            PointStart::Initial(InitialState::Kicked(k)),
+        ));
     }
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(point_seed(spec.seed, case.omega));
     for k in 0..spec.random_starts {
-        let mut x = eq;
+        let mut x = eq.clone();
         x[0] += spec.box_displacement * rng.random_range(-1.0..=1.0);
-        x[5] += spec.box_velocity * case.omega * rng.random_range(-1.0..=1.0);
-        out.push((StartKind::Random(k), InitialState::State(x)));
+        x[rate] += spec.box_velocity * case.omega * rng.random_range(-1.0..=1.0);
+        out.push((StartKind::Random(k), PointStart::State(x)));
     }
     out
 }
@@ -238,7 +246,7 @@ fn direct_starts(case: &Case, spec: &BasinSpec) -> Vec<(StartKind, InitialState)
 #[derive(Debug, Clone, PartialEq)]
 pub enum BasinJob {
     /// From a given state (equilibrium, kicked, random).
-    Direct(InitialState),
+    Direct(PointStart),
     /// Continuation over the speeds `path` (ending at the point), its final
     /// state the start; `None` at the end of the Omega range, where that
     /// side has no neighbour.
@@ -269,14 +277,14 @@ pub fn basin_jobs(case: &Case, spec: &BasinSpec) -> Vec<(StartKind, BasinJob)> {
 /// Runs one start at the operating point of `case`.
 pub fn run_basin_job(case: &Case, job: &BasinJob) -> PointOutcome {
     let start = match job {
-        BasinJob::Direct(s) => Some(*s),
+        BasinJob::Direct(s) => Some(s.clone()),
         BasinJob::Neighbour(path) => path
             .as_ref()
             .and_then(|p| continuation_start(case, Knob::Omega, p))
-            .map(|x| InitialState::State(crate::model::GearState::from_column_slice(&x))),
+            .map(PointStart::State),
     };
     match start {
-        Some(i) => sweep_point(case, case.omega, &i),
+        Some(s) => start_point(case, case.omega, &s),
         None => Err(PointFailure::NoContinuation),
     }
 }
@@ -315,8 +323,8 @@ pub fn assemble_basins(
         .zip(outcomes)
         .map(|((kind, job), r)| {
             let x0 = match job {
-                BasinJob::Direct(InitialState::State(x)) => Some((x[0], x[5])),
-                _ => None,
+                BasinJob::Direct(s) => s.phase(),
+                BasinJob::Neighbour(_) => None,
             };
             (*kind, x0, r)
         })

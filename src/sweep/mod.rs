@@ -39,7 +39,7 @@ pub use spec::{Axis, Direction, MapSpec, Spacing, Start, SweepSpec};
 use crate::analysis::{ImpactRegime, InitialState, LleMethod};
 use crate::classify::{MotionClass, ParseClassError};
 use crate::grid::finite;
-use crate::model::{Scale, DIM};
+use crate::model::{MeshSystem, Scale, DIM};
 use crate::ode::State;
 use crate::study::case_model::{point_from, start, CaseModel, Helical};
 use crate::study::{Case, Knob};
@@ -246,7 +246,60 @@ fn from_physical<const N: usize>(x: &[f64], scale: Option<&Scale>) -> State<N> {
 
 /// Analyses one case as a sweep point (no time history) from `init`.
 pub fn sweep_point(case: &Case, value: f64, init: &InitialState) -> PointOutcome {
-    crate::with_model!(case.model, model_point(case, value, init))
+    crate::study::case_model::with_model!(case.model, model_point(case, value, init))
+}
+
+/// Where a point of any model starts: an `[initial]`-style start, or a
+/// state (dimensionless, in the order of the model's state names).
+#[derive(Debug, Clone, PartialEq)]
+pub enum PointStart {
+    /// The equilibrium, a kick, or a stated helical state.
+    Initial(InitialState),
+    /// A state of the case's model.
+    State(Vec<f64>),
+}
+
+impl PointStart {
+    /// The start's observable and its rate (state 0 and `N / 2`), when it
+    /// is a state.
+    pub fn phase(&self) -> Option<(f64, f64)> {
+        match self {
+            PointStart::Initial(InitialState::State(x)) => Some((x[0], x[DIM / 2])),
+            PointStart::Initial(_) => None,
+            PointStart::State(x) => Some((x[0], x[x.len() / 2])),
+        }
+    }
+}
+
+/// Analyses one case as a sweep point from `start`.
+pub fn start_point(case: &Case, value: f64, start: &PointStart) -> PointOutcome {
+    match start {
+        PointStart::Initial(i) => sweep_point(case, value, i),
+        PointStart::State(x) => {
+            crate::study::case_model::with_model!(case.model, model_point_at(case, value, x))
+        }
+    }
+}
+
+fn model_point_at<M: CaseModel<N>, const N: usize>(
+    case: &Case,
+    value: f64,
+    x: &[f64],
+) -> PointOutcome {
+    sweep_point_from::<M, N>(case, value, State::<N>::from_column_slice(x))
+}
+
+/// The static equilibrium of `case`'s model (the default start), as a
+/// plain state.
+pub fn equilibrium(case: &Case) -> Vec<f64> {
+    crate::study::case_model::with_model!(case.model, model_equilibrium(case))
+}
+
+fn model_equilibrium<M: CaseModel<N>, const N: usize>(case: &Case) -> Vec<f64> {
+    M::system(case, case.omega)
+        .static_equilibrium()
+        .as_slice()
+        .to_vec()
 }
 
 fn model_point<M: CaseModel<N>, const N: usize>(
@@ -321,7 +374,7 @@ impl<M: CaseModel<N>, const N: usize> Parametric<N> for CaseSweep<'_, M, N> {
 /// last-but-one value exactly as a `continue` sweep does. None if the path is
 /// shorter than two values or its last-but-one point failed.
 pub fn continuation_start(case: &Case, knob: Knob, values: &[f64]) -> Option<Vec<f64>> {
-    crate::with_model!(case.model, model_continuation_start(case, knob, values))
+    crate::study::case_model::with_model!(case.model, model_continuation_start(case, knob, values))
 }
 
 fn model_continuation_start<M: CaseModel<N>, const N: usize>(
@@ -359,7 +412,7 @@ pub fn start_after(case: &Case, knob: Knob, handover: &[f64], value: f64) -> Opt
 }
 
 /// Runs one path of `case`'s model along `knob` ([`run_path`] on its
-/// [`CaseSweep`]).
+/// [`CaseSweep`]), started at the case's `[initial]`.
 pub fn case_path(
     case: &Case,
     knob: Knob,
@@ -367,17 +420,69 @@ pub fn case_path(
     start: Start,
     tick: &(dyn Fn() + Sync),
 ) -> Vec<PointOutcome> {
-    crate::with_model!(case.model, model_path(case, knob, values, start, tick))
+    case_path_from(case, knob, case.initial, values, start, tick)
+}
+
+/// As [`case_path`], a point without a handed-over state started at
+/// `initial`.
+pub fn case_path_from(
+    case: &Case,
+    knob: Knob,
+    initial: InitialState,
+    values: &[f64],
+    start: Start,
+    tick: &(dyn Fn() + Sync),
+) -> Vec<PointOutcome> {
+    crate::study::case_model::with_model!(
+        case.model,
+        model_path(case, knob, initial, values, start, tick)
+    )
 }
 
 fn model_path<M: CaseModel<N>, const N: usize>(
     case: &Case,
     knob: Knob,
+    initial: InitialState,
     values: &[f64],
     start: Start,
     tick: &(dyn Fn() + Sync),
 ) -> Vec<PointOutcome> {
-    run_path(&CaseSweep::<M, N>::new(case, knob), values, start, tick)
+    let family = CaseSweep::<M, N> {
+        start: initial,
+        ..CaseSweep::new(case, knob)
+    };
+    run_path(&family, values, start, tick)
+}
+
+/// One point of `case`'s model with `knob` at `value`: from the state a
+/// previous point handed over ([`SweepPoint::handover`]) when given, else
+/// from `initial` (what [`CaseSweep::analyse`] does).
+pub fn knob_point(
+    case: &Case,
+    knob: Knob,
+    initial: InitialState,
+    value: f64,
+    handover: Option<&[f64]>,
+) -> PointOutcome {
+    crate::study::case_model::with_model!(
+        case.model,
+        model_knob_point(case, knob, initial, value, handover)
+    )
+}
+
+fn model_knob_point<M: CaseModel<N>, const N: usize>(
+    case: &Case,
+    knob: Knob,
+    initial: InitialState,
+    value: f64,
+    handover: Option<&[f64]>,
+) -> PointOutcome {
+    let family = CaseSweep::<M, N> {
+        start: initial,
+        ..CaseSweep::new(case, knob)
+    };
+    let x0 = handover.map(State::<N>::from_column_slice);
+    family.analyse(value, x0.as_ref())
 }
 
 /// Runs independent paths of `case`'s model along `knob` in parallel.

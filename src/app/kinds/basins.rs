@@ -32,7 +32,7 @@ use std::path::{Path, PathBuf};
 /// The kind.
 pub static KIND: Kind = Kind {
     name: "basins",
-    models: super::HELICAL_ONLY,
+    models: super::ALL_MODELS,
     uses_initial: false,
     study_kinds: &[],
     section: None,

@@ -124,7 +124,10 @@ impl Analysis for Continuation {
         let starts = spec.starts.len().max(1);
         progress.begin((2 * starts * (1 + spec.doubling_depth)) as u64, "branches");
         let t0 = std::time::Instant::now();
-        crate::with_model!(study.case.model, run_model(study, spec, out, t0, progress))
+        crate::study::case_model::with_model!(
+            study.case.model,
+            run_model(study, spec, out, t0, progress)
+        )
     }
     fn summary(&self, c: &ContinuationReport, dir: &Path, _: f64) -> String {
         format!("{}\n  results in {}\n", c.human(), dir.display())

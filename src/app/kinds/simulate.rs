@@ -72,7 +72,7 @@ pub struct Simulate {
 
 /// Simulates the study's operating point into `out`.
 pub fn simulate(study: &Study, out: &Path) -> Result<PointSummary, Error> {
-    crate::with_model!(study.case.model, simulate_model(study, out))
+    crate::study::case_model::with_model!(study.case.model, simulate_model(study, out))
 }
 
 fn simulate_model<M: CaseModel<N>, const N: usize>(

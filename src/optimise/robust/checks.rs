@@ -18,7 +18,7 @@ use super::{scenario_case, Continuation, RobustPlan, RobustSpec};
 use crate::analysis::InitialState;
 use crate::optimise::DesignVar;
 use crate::study::{Case, Knob, KnobError};
-use crate::sweep::{GearSweep, Parametric, PointFailure, PointOutcome};
+use crate::sweep::{knob_point, PointFailure, PointOutcome};
 use rayon::prelude::*;
 
 /// The outcomes of a plan's checks, run so far: `runs[k][i]` for run
@@ -123,15 +123,11 @@ impl<'a> Checks<'a> {
     /// The whole path of path start `j` in scenario `s`, in grid order.
     fn whole_path(&self, s: usize, j: usize) -> Vec<PointOutcome> {
         let case = self.cases[s].as_ref().expect("an open scenario");
-        let model = GearSweep {
-            start: InitialState::Equilibrium,
-            ..GearSweep::new(case, Knob::Rpm)
-        };
         let (grid, n) = (&self.plan.grid, self.plan.grid.len());
         if self.plan.jobs[j] == StartJob::Up {
-            path(&model, grid, 0..n)
+            path(case, grid, 0..n)
         } else {
-            path(&model, grid, (0..n).rev())
+            path(case, grid, (0..n).rev())
         }
     }
 
@@ -241,13 +237,11 @@ impl<'a> Checks<'a> {
             Task::Eq { s, i } | Task::Job { s, i, .. } => (s, i),
         };
         let case = self.cases[s].as_ref().expect("an open scenario");
-        let model = GearSweep {
-            start: InitialState::Equilibrium,
-            ..GearSweep::new(case, Knob::Rpm)
+        let at = |initial: InitialState, handover: Option<&[f64]>| {
+            knob_point(case, Knob::Rpm, initial, grid[i], handover)
         };
-        let v = grid[i];
         let Task::Job { j, .. } = t else {
-            return (Some(model.analyse(v, None)), true);
+            return (Some(at(InitialState::Equilibrium, None)), true);
         };
         let eq = |k: usize| self.eq[s][k].as_ref().expect("the equilibrium runs first");
         let out = match self.plan.jobs[j] {
@@ -259,16 +253,12 @@ impl<'a> Checks<'a> {
                     Some(i + 1).filter(|&k| k < n)
                 };
                 match from.map(eq) {
-                    Some(Ok(p)) => model.analyse(v, Some(&GearSweep::final_state(p))),
+                    Some(Ok(p)) => at(InitialState::Equilibrium, Some(&p.handover)),
                     _ => return (Some(eq(i).clone()), false),
                 }
             }
-            StartJob::Kick(k) => GearSweep {
-                start: InitialState::kicked(k),
-                ..GearSweep::new(case, Knob::Rpm)
-            }
-            .analyse(v, None),
-            StartJob::Random(k) => random_point(case, v, k, self.seed),
+            StartJob::Kick(k) => at(InitialState::kicked(k), None),
+            StartJob::Random(k) => random_point(case, grid[i], k, self.seed),
         };
         (Some(out), true)
     }

@@ -9,7 +9,7 @@ use crate::analysis::InitialState;
 use crate::grid::linspace;
 use crate::optimise::DesignVar;
 use crate::study::{Case, Knob, KnobError};
-use crate::sweep::{sweep_point, GearSweep, Parametric, PointOutcome};
+use crate::sweep::{equilibrium, knob_point, start_point, PointOutcome, PointStart};
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
@@ -91,15 +91,21 @@ pub fn scenario_case(
 
 /// A continuation path along `order` (indices into the grid).
 pub(super) fn path(
-    model: &GearSweep<'_>,
+    case: &Case,
     grid: &[f64],
     order: impl Iterator<Item = usize>,
 ) -> Vec<PointOutcome> {
     let mut out: Vec<Option<PointOutcome>> = vec![None; grid.len()];
-    let mut x0 = None;
+    let mut x0: Option<Vec<f64>> = None;
     for i in order {
-        let r = model.analyse(grid[i], x0.as_ref());
-        x0 = r.as_ref().ok().map(GearSweep::final_state);
+        let r = knob_point(
+            case,
+            Knob::Rpm,
+            InitialState::Equilibrium,
+            grid[i],
+            x0.as_deref(),
+        );
+        x0 = r.as_ref().ok().map(|p| p.handover.clone());
         out[i] = Some(r);
     }
     out.into_iter()
@@ -111,14 +117,14 @@ pub(super) fn path(
 pub(super) fn random_point(case: &Case, rpm: f64, k: usize, seed: u64) -> PointOutcome {
     use crate::sweep::basins::defaults::{BOX_DISPLACEMENT, BOX_VELOCITY};
     let c = Knob::Rpm.apply(case, rpm)?;
-    let sys = crate::model::GearSystem::new(&c.groups, c.omega);
-    let mut x = sys.static_equilibrium();
+    let mut x = equilibrium(&c);
+    let rate = x.len() / 2;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
         seed ^ rpm.to_bits().rotate_left(17) ^ (k as u64).wrapping_mul(0x9E37_79B9),
     );
     x[0] += BOX_DISPLACEMENT * rng.random_range(-1.0..=1.0);
-    x[5] += BOX_VELOCITY * c.omega * rng.random_range(-1.0..=1.0);
-    sweep_point(&c, rpm, &InitialState::State(x))
+    x[rate] += BOX_VELOCITY * c.omega * rng.random_range(-1.0..=1.0);
+    start_point(&c, rpm, &PointStart::State(x))
 }
 
 /// A start as a job over the grid.

@@ -200,7 +200,7 @@ pub(in crate::report) fn representatives(out_dir: &Path, sets: &[ResultSet]) -> 
     let blocks: Vec<Block> = reps
         .par_iter()
         .map(|(class, value, direction)| {
-            crate::with_model!(
+            crate::study::case_model::with_model!(
                 study.case.model,
                 representative_blocks(
                     out_dir,

@@ -35,7 +35,7 @@ use std::path::Path;
 /// The kind.
 pub static KIND: Kind = Kind {
     name: "optimise",
-    models: super::HELICAL_ONLY,
+    models: super::ALL_MODELS,
     uses_initial: false,
     study_kinds: &["optimise", "optimize"],
     section: Some("optimise"),
