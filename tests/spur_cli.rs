@@ -409,7 +409,6 @@ fn bad_model_inputs_are_refused_at_their_key() {
             "initial.state",
             "kick_dx",
         ),
-        (spur.to_string(), &["runup"], "model.kind", "does not run the spur-sdof model"),
         (
             spur.to_string(),
             &["sweep", "--param", "dimensionless.e_a", "--from", "0", "--to", "1", "--points", "3"],
@@ -625,4 +624,201 @@ fn robust_design_and_certification_run_on_the_spur_pair() {
             "{f}"
         );
     }
+}
+
+/// The frequency response by harmonic balance against the analytic one of
+/// the constant-stiffness pair (`x_1 = F_e Omega^2 |H|`, the dynamic factor
+/// `1 + x_1 / F_m`, the grazing margin `F_m - x_1`), and with a stiffness
+/// harmonic against the time simulation of the nonlinear model where it
+/// keeps contact.
+#[test]
+fn the_frequency_response_is_the_analytic_one_and_the_simulated_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = studies().join("spur-sdof.toml");
+    let s = s.to_str().unwrap();
+    run_ok(
+        dir.path(),
+        &[
+            "frf", s, "--from", "0.2", "--to", "1.8", "--points", "9", "--out", "f",
+        ],
+    );
+    let (header, rows) = csv(&dir.path().join("f/frf.csv"));
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    assert_eq!(rows.len(), 9);
+    for r in &rows {
+        let w: f64 = r[col("omega")].parse().unwrap();
+        let (re, im) = (1.0 - w * w, 0.1 * w);
+        let x1 = 0.1 * w * w / (re * re + im * im).sqrt();
+        let num = |c: &str| r[col(c)].parse::<f64>().unwrap();
+        assert!(
+            (num("x_1") - x1).abs() <= 1e-9 * x1,
+            "Omega {w}: {} vs {x1}",
+            num("x_1")
+        );
+        assert!(
+            (num("x_mean") - 1.1).abs() <= 1e-9,
+            "mean {}",
+            num("x_mean")
+        );
+        let df = 1.0 + x1 / 0.1;
+        assert!((num("dynamic_factor") - df).abs() <= 1e-6 * df, "Omega {w}");
+        assert!((num("grazing_margin") - (0.1 - x1)).abs() <= 1e-6);
+    }
+    let modes = json(&dir.path().join("f/frf.json"));
+    let m = modes["modes"].as_array().unwrap();
+    assert_eq!(m.len(), 1, "{modes}");
+    assert_eq!(m[0]["frequency"], 1.0);
+    // A stiffness harmonic, low excitation: contact holds, and the time
+    // simulation's section state is the balance's.
+    let set = [
+        "--set",
+        "model.kappa=[0.2]",
+        "--set",
+        "model.kappa_phase_deg=[30]",
+        "--set",
+        "model.f_e=0.02",
+    ];
+    let mut args = vec![
+        "frf", s, "--from", "0.45", "--to", "0.46", "--points", "2", "--out", "g",
+    ];
+    args.extend(set);
+    run_ok(dir.path(), &args);
+    let (header, rows) = csv(&dir.path().join("g/frf.csv"));
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let margin: f64 = rows[0][col("grazing_margin")].parse().unwrap();
+    assert!(margin > 0.0, "contact holds: {margin}");
+    let df_hb: f64 = rows[0][col("dynamic_factor")].parse().unwrap();
+    let mut args = vec!["simulate", s, "--omega", "0.45", "--json", "--out", "h"];
+    args.extend(set);
+    let sum: serde_json::Value = serde_json::from_str(&run_ok(dir.path(), &args)).unwrap();
+    assert_eq!(sum["impact_regime"], "no-impact");
+    let df_sim = sum["dynamic_factor"].as_f64().unwrap();
+    assert!(
+        (df_sim - df_hb).abs() <= 2e-3 * df_hb,
+        "simulated {df_sim} vs balance {df_hb}"
+    );
+}
+
+/// A slow run-up of the physical spur pair follows the steady response:
+/// at speeds where the steady motion keeps contact, the envelope's dynamic
+/// factor is the steady one; its Campbell diagram marks the one mode at
+/// w_n.
+#[test]
+fn a_slow_run_up_follows_the_steady_response() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = studies().join("spur-sdof-physical.toml");
+    let b = base.to_str().unwrap();
+    run_ok(
+        dir.path(),
+        &[
+            "runup",
+            b,
+            "--from-rpm",
+            "500",
+            "--to-rpm",
+            "1500",
+            "--time-s",
+            "2",
+            "--out",
+            "r",
+        ],
+    );
+    let (header, rows) = csv(&dir.path().join("r/runup.csv"));
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    for rpm in [800.0, 1200.0] {
+        let near = rows
+            .iter()
+            .min_by(|a, b| {
+                let d = |r: &Vec<String>| (r[col("rpm")].parse::<f64>().unwrap() - rpm).abs();
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap();
+        let df_run: f64 = near[col("dynamic_factor")].parse().unwrap();
+        let o = run_ok(
+            dir.path(),
+            &[
+                "simulate",
+                b,
+                "--rpm",
+                &rpm.to_string(),
+                "--json",
+                "--out",
+                "s",
+            ],
+        );
+        let sum: serde_json::Value = serde_json::from_str(&o).unwrap();
+        assert_eq!(sum["impact_regime"], "no-impact", "{rpm} rpm");
+        let df = sum["dynamic_factor"].as_f64().unwrap();
+        assert!(
+            (df_run - df).abs() <= 0.01 * df,
+            "{rpm} rpm: run-up {df_run} vs steady {df}"
+        );
+    }
+    // The Campbell diagram marks the model's one mode, none of the
+    // helical pair's bearing modes.
+    let campbell = std::fs::read_to_string(dir.path().join("r/campbell.svg")).unwrap();
+    assert!(campbell.contains("mesh (torsional)"), "the mode is marked");
+    assert!(!campbell.contains("bending") && !campbell.contains("axial"));
+}
+
+/// Calibration of the physical spur pair: dynamic factors the model gives
+/// at damping 0.09 and error amplitude 8 um (two points without impacts,
+/// two with) recover those values from 0.06 and 6 um.
+#[test]
+fn calibration_recovers_the_spur_pairs_damping_and_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = studies().join("spur-sdof-physical.toml");
+    let b = base.to_str().unwrap();
+    let mut points = String::new();
+    for rpm in [1000, 1800, 2600, 3400] {
+        let o = run_ok(
+            dir.path(),
+            &[
+                "simulate",
+                b,
+                "--rpm",
+                &rpm.to_string(),
+                "--set",
+                "mesh.damping_ratio=0.09",
+                "--set",
+                "transmission_error.amplitude_um=8",
+                "--json",
+                "--out",
+                "p",
+            ],
+        );
+        let s: serde_json::Value = serde_json::from_str(&o).unwrap();
+        points += &format!(
+            "[[calibrate.point]]\nrpm = {rpm}\ndynamic_factor = {:e}\n",
+            s["dynamic_factor"].as_f64().unwrap()
+        );
+    }
+    std::fs::write(
+        dir.path().join("cal.toml"),
+        format!(
+            "name = \"spur-cal\"\nextends = \"{}\"\n[analysis]\nkind = \"calibrate\"\n[calibrate]\nbudget = 150\nseed = 1\n\
+             [[calibrate.unknown]]\nkey = \"mesh.damping_ratio\"\nmin = 0.03\nmax = 0.15\n\
+             [[calibrate.unknown]]\nkey = \"transmission_error.amplitude_um\"\nmin = 2\nmax = 15\n{points}",
+            base.display()
+        ),
+    )
+    .unwrap();
+    run_ok(dir.path(), &["run", "cal.toml", "--out", "c"]);
+    let c = json(&dir.path().join("c/calibration.json"));
+    let after = |key: &str| -> f64 {
+        c["unknowns"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|u| u["key"] == key)
+            .unwrap_or_else(|| panic!("{key} in {c}"))["fitted"]
+            .as_f64()
+            .unwrap()
+    };
+    let (zeta, te) = (
+        after("mesh.damping_ratio"),
+        after("transmission_error.amplitude_um"),
+    );
+    assert!((zeta - 0.09).abs() <= 0.01 * 0.09, "damping {zeta}");
+    assert!((te - 8.0).abs() <= 1e-3 * 8.0, "error amplitude {te}");
 }

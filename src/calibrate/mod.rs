@@ -48,7 +48,7 @@ pub use spec::{CalibrateSpec, Observed, Regime, SteadyPoint, Unknown, Way, Weigh
 use crate::analysis::{analyse, InitialState, MESH_ORDERS};
 use crate::optimise::search::{search_with, Checkpoint, Objective, SearchError, SearchResult};
 use crate::study::{Case, Knob};
-use crate::sweep::{run_path, GearSweep, Start};
+use crate::sweep::{case_path, Start};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -210,8 +210,7 @@ fn regime_fit(case: &Case, spec: &CalibrateSpec) -> Result<(f64, Vec<RegimeFit>)
             samples.reverse();
         }
         let omegas: Vec<f64> = samples.iter().map(|s| s.0).collect();
-        let family = GearSweep::new(case, Knob::Omega);
-        let points = run_path(&family, &omegas, Start::Continue, &|| {});
+        let points = case_path(case, Knob::Omega, &omegas, Start::Continue, &|| {});
         for (&(w, i, j), p) in samples.iter().zip(&points) {
             let (name, agrees) = match p {
                 Ok(p) => (p.class.to_string(), spec.regimes[i].class.agrees(&p.class)),
@@ -297,8 +296,7 @@ fn campbell_fit(case: &Case, obs: &CampbellObs) -> Result<(f64, Vec<TrackFit>), 
         rows.reverse();
     }
     let omegas: Vec<f64> = rows.iter().map(|r| r.omega).collect();
-    let family = GearSweep::new(case, Knob::Omega);
-    let points = run_path(&family, &omegas, Start::Continue, &|| {});
+    let points = case_path(case, Knob::Omega, &omegas, Start::Continue, &|| {});
     let b_um = case
         .physical
         .as_ref()

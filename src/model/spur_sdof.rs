@@ -236,6 +236,35 @@ impl OdeSystem<SPUR_DIM> for SpurSystem {
     }
 }
 
+/// The spur pair driven through a speed profile: the stiffness and the
+/// excitation at mesh phase `theta` and the instantaneous Omega, `F_m +
+/// F_e Omega^2 cos(theta)`. The excitation is `-E''` of the error `E = F_e
+/// cos(theta)` at a constant speed; a changing speed adds `F_e Omega'
+/// sin(theta)`, which is left out: its share `Omega' / Omega^2` (per unit
+/// tau) is below 1e-6 for a run-up over 0.1 s or longer at w_n = 1e4
+/// rad/s, as the model of Kahraman & Singh states its forcing.
+impl crate::runup::PhaseForced<SPUR_DIM> for SpurSystem {
+    fn forcing_at(&self, theta: f64, omega: f64) -> SpurForcing {
+        let (s1, c1) = theta.sin_cos();
+        let (mut sn, mut cn) = (s1, c1);
+        let mut k = 1.0;
+        for (a, phi) in self.p.kappa.iter().zip(&self.p.kappa_phase) {
+            // cos(n theta + phi) by the angle sums (one sin_cos per call).
+            let (sp, cp) = phi.sin_cos();
+            k += a * (cn * cp - sn * sp);
+            (sn, cn) = (sn * c1 + cn * s1, cn * c1 - sn * s1);
+        }
+        SpurForcing {
+            k,
+            force: self.p.f_m + self.p.f_e * omega * omega * c1,
+        }
+    }
+
+    fn frequency(&self) -> f64 {
+        self.omega
+    }
+}
+
 impl MeshSystem<SPUR_DIM> for SpurSystem {
     const STATE_NAMES: [&'static str; SPUR_DIM] = ["x", "dx"];
     fn omega(&self) -> f64 {

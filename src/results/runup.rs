@@ -173,7 +173,13 @@ impl RunupReport {
 
 /// Envelope and dynamic factor over the instantaneous speed, with an
 /// optional steady curve `(rpm, dynamic factor)` overlaid.
-pub fn runup_figure(name: &str, cycles: &[Cycle], steady: &[(f64, f64)]) -> Figure {
+pub fn runup_figure(
+    name: &str,
+    model: crate::model::ModelKind,
+    cycles: &[Cycle],
+    steady: &[(f64, f64)],
+) -> Figure {
+    let o = model.observable();
     let top = rpm_per_omega(cycles).map(omega_top);
     let pts = |f: &dyn Fn(&Cycle) -> f64| cycles.iter().map(|c| (c.rpm, f(c))).collect();
     let mut df = vec![Series {
@@ -195,18 +201,18 @@ pub fn runup_figure(name: &str, cycles: &[Cycle], steady: &[(f64, f64)]) -> Figu
         size: (1100, 800),
         panels: vec![
             Panel {
-                caption: "response envelope: X max / min per mesh cycle".into(),
+                caption: format!("response envelope: {o} max / min per mesh cycle"),
                 x_label: "pinion speed (rpm)".into(),
-                y_label: "X = x / b".into(),
+                y_label: model.observable_label().into(),
                 series: vec![
                     Series {
-                        label: "X max".into(),
+                        label: format!("{o} max"),
                         points: pts(&|c| c.x_max),
                         color: PALETTE[0],
                         mark: Mark::Line(1),
                     },
                     Series {
-                        label: "X min".into(),
+                        label: format!("{o} min"),
                         points: pts(&|c| c.x_min),
                         color: PALETTE[2],
                         mark: Mark::Line(1),
@@ -490,7 +496,11 @@ pub fn write_runup(
     if !report.ramps.is_empty() {
         write_text(dir, "ramps.csv", &ramps_csv(&report.ramps))?;
     }
-    write_fig(dir, "runup", &runup_figure(&study.name, &run.cycles, &[]))?;
+    write_fig(
+        dir,
+        "runup",
+        &runup_figure(&study.name, study.case.model, &run.cycles, &[]),
+    )?;
     let z = study
         .case
         .groups

@@ -17,12 +17,14 @@ use crate::analysis::{analyse_system, InitialState, PointResult};
 use crate::model::spur_sdof::{SpurSystem, SPUR_DIM};
 use crate::model::{GearSystem, MeshSystem, ModelKind, Modes, DIM};
 use crate::ode::State;
+use crate::runup::PhaseForced;
 use crate::trajectory::DynamicsError;
 
 /// A model as the analyses of a case see it (module docs).
 pub trait CaseModel<const N: usize>: 'static {
-    /// Its system at one Omega.
-    type System: MeshSystem<N> + Sync;
+    /// Its system at one Omega (also driven through a speed profile, for
+    /// run-ups).
+    type System: MeshSystem<N> + PhaseForced<N> + Sync;
     /// Which model it is.
     const KIND: ModelKind;
     /// The system of `case` at `omega` (the case's other inputs as they

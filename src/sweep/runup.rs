@@ -11,8 +11,10 @@
 //! is too fast for the assumption.
 
 use crate::analysis::{forces, plan};
-use crate::model::{Contact, GearSystem};
+use crate::model::{Contact, MeshSystem};
+use crate::ode::OdeSystem;
 use crate::runup::{run, Profile, RunError};
+use crate::study::case_model::{start, with_model, CaseModel};
 use crate::study::{Case, ErrorKind, Study, StudyError};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -323,8 +325,16 @@ pub struct RunRecord {
     pub seconds: f64,
 }
 
-/// Runs the pair through `profile` `(s, rpm)` from the static equilibrium.
+/// Runs the pair (the case's model) through `profile` `(s, rpm)` from the
+/// study's `[initial]` start.
 pub fn run_gear(case: &Case, profile: &[(f64, f64)]) -> Result<RunRecord, RunError> {
+    with_model!(case.model, run_model(case, profile))
+}
+
+fn run_model<M: CaseModel<N>, const N: usize>(
+    case: &Case,
+    profile: &[(f64, f64)],
+) -> Result<RunRecord, RunError> {
     let scale = case.groups.scale.as_ref().expect("validated: physical");
     let wn = scale.natural_frequency_rad_s;
     let per_rpm = scale.rpm_per_omega();
@@ -335,7 +345,7 @@ pub fn run_gear(case: &Case, profile: &[(f64, f64)]) -> Result<RunRecord, RunErr
     let prof = Profile::new(knots)
         .map_err(|e| RunError::Setup(crate::integrate::IntegrateError::Setup(e.to_string())))?;
     let omega0 = prof.knots()[0].1;
-    let sys = GearSystem::new(&case.groups, omega0);
+    let sys = M::system(case, omega0);
     let modes = sys.modes();
     let solver = &case.solver;
     let step_plan = |w: f64| {
@@ -355,8 +365,8 @@ pub fn run_gear(case: &Case, profile: &[(f64, f64)]) -> Result<RunRecord, RunErr
     let mut cur: Option<Cycle> = None;
     let t0 = std::time::Instant::now();
     // The study's `[initial]` start (the static equilibrium by default).
-    let x0 = case.initial.state(&sys);
-    let mut observe = |st: &crate::runup::Step<'_, crate::model::MeshForcing, 10>| {
+    let x0 = start(&sys, &case.initial);
+    let mut observe = |st: &crate::runup::Step<'_, <M::System as OdeSystem<N>>::Forcing, N>| {
         let x = st.x[0];
         // Uniform resampling (linear between step ends: the steps are a
         // fraction of the sample interval).

@@ -24,7 +24,7 @@ use std::path::Path;
 /// The kind.
 pub static KIND: Kind = Kind {
     name: "calibrate",
-    models: super::HELICAL_ONLY,
+    models: super::ALL_MODELS,
     uses_initial: false,
     study_kinds: &["calibrate"],
     section: Some("calibrate"),

@@ -66,12 +66,10 @@ pub struct Kind {
     pub report: &'static [&'static Part],
 }
 
-/// Every model: a kind written over [`crate::study::case_model::CaseModel`].
+/// Every model: a kind written over [`crate::study::case_model::CaseModel`]
+/// (every kind today; a kind that runs fewer lists them, and a study of
+/// another model is refused by [`check_model`]).
 const ALL_MODELS: &[ModelKind] = &ModelKind::ALL;
-
-/// The helical pair only: a kind whose analysis is not yet written over
-/// the model seam.
-const HELICAL_ONLY: &[ModelKind] = &[ModelKind::Helical];
 
 /// Every kind, in the order of help and of checks.
 pub static KINDS: &[&Kind] = &[
@@ -301,4 +299,33 @@ fn all_failed<'a>(
         }
     }
     first.map(|first| Error::AllFailed { points: n, first })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A kind that does not run a study's model refuses it before anything
+    /// runs, at `model.kind`, naming the kinds that do.
+    #[test]
+    fn a_kind_refuses_a_model_it_does_not_run() {
+        let helical_only = Kind {
+            models: &[ModelKind::Helical],
+            ..simulate::KIND
+        };
+        let spur = Study::from_source(
+            "[model]\nkind = \"spur-sdof\"\nzeta = 0.05\nf_m = 0.1\n[operating]\nomega = 0.8\n",
+            "spur.toml",
+            &[],
+        )
+        .unwrap();
+        let e = check_model(&spur, &helical_only).unwrap_err().to_string();
+        assert!(
+            e.contains("spur.toml")
+                && e.contains("model.kind")
+                && e.contains("`simulate` does not run the spur-sdof model (it runs: helical)"),
+            "{e}"
+        );
+        assert!(check_model(&spur, &simulate::KIND).is_ok());
+    }
 }

@@ -20,7 +20,7 @@ use std::path::Path;
 /// The kind.
 pub static KIND: Kind = Kind {
     name: "runup",
-    models: super::HELICAL_ONLY,
+    models: super::ALL_MODELS,
     uses_initial: true,
     study_kinds: &["runup"],
     section: Some("runup"),
@@ -168,12 +168,20 @@ fn runup(
         .scale
         .as_ref()
         .map_or(1.0, |s| s.natural_frequency_rad_s);
-    let natural: Vec<NaturalFrequency> = crate::app::kinds::frf::solve::Linear::of(&case.groups)
-        .modes()
+    let modes: Vec<(String, f64)> = match case.model {
+        crate::model::ModelKind::Helical => crate::app::kinds::frf::solve::Linear::of(&case.groups)
+            .modes()
+            .into_iter()
+            .map(|m| (m.name, m.frequency))
+            .collect(),
+        // One mode, w_n itself (the unit of the model's frequencies).
+        crate::model::ModelKind::SpurSdof => vec![("mesh (torsional)".to_string(), 1.0)],
+    };
+    let natural: Vec<NaturalFrequency> = modes
         .into_iter()
-        .map(|m| NaturalFrequency {
-            mode: m.name,
-            hz: m.frequency * wn / (2.0 * std::f64::consts::PI),
+        .map(|(mode, f)| NaturalFrequency {
+            mode,
+            hz: f * wn / (2.0 * std::f64::consts::PI),
         })
         .collect();
     write_runup(out, study, &report, &main, &natural)?;

@@ -53,7 +53,12 @@ pub(in crate::report) fn runup(dir: &Path, sets: &[ResultSet]) -> Option<Section
         if !steady.is_empty() {
             let out = dir.join("report_points");
             let stem = out.join(format!("{}-over-steady", report.study).replace(['/', ' '], "_"));
-            let f = crate::results::runup::runup_figure(&report.study, cycles, &steady);
+            let f = crate::results::runup::runup_figure(
+                &report.study,
+                report.parameters.model,
+                cycles,
+                &steady,
+            );
             if std::fs::create_dir_all(&out).is_ok() && crate::plot::write_figure(&stem, &f).is_ok()
             {
                 fig = stem.with_extension("svg");

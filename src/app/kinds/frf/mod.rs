@@ -26,6 +26,7 @@ use crate::app::cli::{
 };
 use crate::app::exec::{Analysis, Ctx, Runnable};
 use crate::app::Error;
+use crate::model::ModelKind;
 use crate::plot::{Figure, Mark, Panel, Series};
 use crate::results::{
     csv_text, write_fig, write_json, write_text, CsvError, CsvRow, ParameterRecord,
@@ -41,7 +42,7 @@ use std::path::Path;
 /// The kind.
 pub static KIND: Kind = Kind {
     name: "frf",
-    models: super::HELICAL_ONLY,
+    models: super::ALL_MODELS,
     uses_initial: false,
     study_kinds: &["frf"],
     section: Some("frf"),
@@ -389,14 +390,21 @@ fn row_of(study: &Study, r: &solve::Response) -> FrfRow {
     let g = &study.case.groups;
     let scale = g.scale.as_ref();
     let (margin, fmax) = r.extremes(SAMPLES);
-    let x: [f64; ORDERS] = std::array::from_fn(|k| 2.0 * r.x(k + 1).norm());
+    // The model's observable: X for the helical pair, the deflection x for
+    // the spur pair (its line-of-action groups make the helical pair's
+    // linear system its own, the bearings decoupled and at rest).
+    let obs = |k: usize| match study.case.model {
+        ModelKind::Helical => r.x(k),
+        ModelKind::SpurSdof => r.deflection(k),
+    };
+    let x: [f64; ORDERS] = std::array::from_fn(|k| 2.0 * obs(k + 1).norm());
     let force: [f64; ORDERS] = std::array::from_fn(|k| 2.0 * r.contact_force(k + 1).norm());
     let rpm = scale.map(|s| s.rpm(r.omega));
     FrfRow {
         omega: r.omega,
         rpm,
         mesh_frequency_hz: scale.map(|s| s.mesh_frequency_hz(r.omega)),
-        x_mean: r.x(0).re,
+        x_mean: obs(0).re,
         x,
         x_um: scale.map(|s| x.map(|v| v * s.half_backlash_m * 1e6)),
         force_mean: r.contact_force(0).re,
@@ -477,10 +485,18 @@ impl Frf {
 
     fn modes(&self, lin: &Linear) -> Vec<ModeRecord> {
         let g = &self.study.case.groups;
-        let damped = crate::model::GearSystem::new(g, self.study.case.omega)
-            .modes()
-            .damped_frequencies;
-        let undamped = lin.modes();
+        let damped = crate::study::case_model::modes(&self.study.case).damped_frequencies;
+        let undamped = match self.study.case.model {
+            ModelKind::Helical => lin.modes(),
+            // One mode: the mesh on its line of action, at w_n (the
+            // decoupled bearings of its line-of-action groups are none of
+            // the model's).
+            ModelKind::SpurSdof => vec![Mode {
+                frequency: 1.0,
+                share: [1.0, 0.0, 0.0, 0.0, 0.0],
+                name: solve::DOF_NAMES[0].to_string(),
+            }],
+        };
         let paired = damped.len() == undamped.len();
         undamped
             .into_iter()
@@ -535,7 +551,8 @@ fn db(v: f64) -> f64 {
 
 /// The figure: X per mesh order (dB re 1 um, or re b) and the linear
 /// dynamic factor (with ISO K_v) over speed.
-pub fn figure(study: &str, rows: &[FrfRow]) -> Figure {
+pub fn figure(study: &str, model: ModelKind, rows: &[FrfRow]) -> Figure {
+    let o = model.observable();
     let physical = rows.iter().all(|r| r.rpm.is_some() && r.x_um.is_some());
     let xs = |r: &FrfRow| {
         if physical {
@@ -614,9 +631,9 @@ pub fn figure(study: &str, rows: &[FrfRow]) -> Figure {
                 caption: String::new(),
                 x_label: x_label.into(),
                 y_label: if physical {
-                    "X amplitude (dB re 1 um)".into()
+                    format!("{o} amplitude (dB re 1 um)")
                 } else {
-                    "X amplitude (dB re b)".into()
+                    format!("{o} amplitude (dB re b)")
                 },
                 series: orders,
                 x_range: None,
@@ -714,7 +731,11 @@ impl Analysis for Frf {
         };
         write_text(dir, "frf.csv", &csv_text(&rows))?;
         write_json(dir, "frf.json", &report)?;
-        write_fig(dir, "frf", &figure(&self.study.name, &rows))?;
+        write_fig(
+            dir,
+            "frf",
+            &figure(&self.study.name, self.study.case.model, &rows),
+        )?;
         Ok(report)
     }
     fn summary(&self, r: &FrfReport, dir: &Path, seconds: f64) -> String {

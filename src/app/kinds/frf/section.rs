@@ -182,7 +182,7 @@ fn section(dir: &Path, sets: &[ResultSet]) -> Option<Section> {
                     "mode met".into(),
                     "by mesh order".into(),
                     "order x Omega / mode frequency".into(),
-                    "X amplitude".into(),
+                    format!("{} amplitude", r.parameters.model.observable()),
                     "linear dynamic factor".into(),
                 ],
                 rows,
@@ -192,7 +192,7 @@ fn section(dir: &Path, sets: &[ResultSet]) -> Option<Section> {
         let mut fig = set.dir.join("frf.svg");
         let nonlinear = sweep_points(set, sets, physical);
         if !nonlinear.is_empty() {
-            let mut figure = super::figure(&r.study, &f.rows);
+            let mut figure = super::figure(&r.study, r.parameters.model, &f.rows);
             let colors = [crate::plot::PALETTE[4], crate::plot::PALETTE[6]];
             for (k, (name, pts)) in nonlinear.into_iter().enumerate() {
                 figure.panels[1].series.push(crate::plot::Series {
@@ -213,8 +213,9 @@ fn section(dir: &Path, sets: &[ResultSet]) -> Option<Section> {
         blocks.push(Block::Figure {
             svg: fig,
             caption: format!(
-                "{}: X per mesh order and the linear dynamic factor over speed (with ISO 6336-1 K_v where the study has a drawing, and the nonlinear sweep's dynamic factor where the report has one).",
-                r.study
+                "{}: {} per mesh order and the linear dynamic factor over speed (with ISO 6336-1 K_v where the study has a drawing, and the nonlinear sweep's dynamic factor where the report has one).",
+                r.study,
+                r.parameters.model.observable()
             ),
         });
     }

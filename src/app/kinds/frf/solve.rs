@@ -272,6 +272,17 @@ impl Response {
         self.q_at(k as i64)[0]
     }
 
+    /// Harmonic `k` (>= 0) of the mesh deflection `Delta = d.q - E` (the
+    /// spur pair's coordinate x, on the line of action).
+    pub fn deflection(&self, k: usize) -> C64 {
+        let s = self.strain_at(k as i64);
+        if k == 0 {
+            s + 1.0
+        } else {
+            s
+        }
+    }
+
     /// Harmonic `k` (>= 0) of the contact force `kappa (Delta - 1)`
     /// (units of k_m b).
     pub fn contact_force(&self, k: usize) -> C64 {
