@@ -255,8 +255,12 @@ fn spur_lines(s: &mut String, p: &SpurParams) {
         .collect();
     let _ = writeln!(
         s,
-        "  stiffness harmonics kappa_n  {:?} (phases {} deg)",
-        p.kappa,
+        "  stiffness harmonics kappa_n  [{}] (phases {} deg)",
+        p.kappa
+            .iter()
+            .map(|k| crate::grid::sig(*k, 5))
+            .collect::<Vec<_>>()
+            .join(", "),
         if deg.is_empty() {
             "-".to_string()
         } else {

@@ -822,3 +822,32 @@ fn calibration_recovers_the_spur_pairs_damping_and_error() {
     assert!((zeta - 0.09).abs() <= 0.01 * 0.09, "damping {zeta}");
     assert!((te - 8.0).abs() <= 1e-3 * 8.0, "error amplitude {te}");
 }
+
+/// A spur pair from its drawing (ISO vocabulary, helix 0): the ISO 6336-1
+/// mesh stiffness and masses give the model, and its linear resonance
+/// (Omega = 1) lies at ISO 6336-1 method B's resonance speed n_E1, which
+/// ISO computes from its own reduced mass of the pair on the base circles
+/// (the two differ by their inertia models: 1.5 % here).
+#[test]
+fn a_drawn_spur_pair_resonates_at_iso_n_e1() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("drawn.toml"),
+        "[model]\nkind = \"spur-sdof\"\n[gear]\nteeth = [34, 85]\nnormal_module_mm = 6\nnormal_pressure_angle_deg = 20\n\
+         helix_angle_deg = 0\nface_width_mm = 70\nrack_addendum = 1.0\nrack_dedendum = 1.25\nrack_root_radius = 0.38\n\
+         accuracy_grade = 6\n[gear.backlash]\ntotal_normal_um = 220\n[mesh]\ndamping_ratio = 0.05\n\
+         [load]\npinion_torque_nm = 3000\n[operating]\npinion_speed_rpm = 3000\n",
+    )
+    .unwrap();
+    let p = json_of(dir.path(), "drawn.toml");
+    let n_e1 = p["gear"]["kv"]["resonance_speed_rpm"].as_f64().unwrap();
+    let resonance = p["rpm_per_omega"].as_f64().unwrap();
+    assert!(
+        (resonance - n_e1).abs() <= 0.03 * n_e1,
+        "model resonance {resonance} rpm vs ISO n_E1 {n_e1} rpm"
+    );
+    let k = p["physical"]["mesh_stiffness_n_m"].as_f64().unwrap();
+    let iso = p["gear"]["iso_mesh_stiffness_n_m"].as_f64().unwrap();
+    assert_eq!(k, iso, "the ISO mesh stiffness is the model's");
+    run_ok(dir.path(), &["simulate", "drawn.toml", "--out", "o"]);
+}

@@ -65,7 +65,13 @@ impl SpurParams {
                 let phi = if *a == 0.0 && *b == 0.0 {
                     0.0
                 } else {
-                    (-b).atan2(*a) - (n + 1) as f64 * shift
+                    // In (-pi, pi]: the same harmonic, read as written.
+                    let p = ((-b).atan2(*a) - (n + 1) as f64 * shift).rem_euclid(2.0 * PI);
+                    if p > PI {
+                        p - 2.0 * PI
+                    } else {
+                        p
+                    }
                 };
                 (a.hypot(*b), phi)
             })
