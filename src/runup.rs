@@ -30,6 +30,15 @@ pub trait PhaseForced<const N: usize>: OdeSystem<N> {
     /// constant `omega`.
     fn forcing_at(&self, theta: f64, omega: f64) -> Self::Forcing;
 
+    /// The forcing at phase `theta`, rate `omega` and acceleration `rate`
+    /// (rad per unit time squared): for a system whose forcing depends on
+    /// the acceleration too (an excitation written as a second derivative
+    /// of the phase); the default is [`PhaseForced::forcing_at`].
+    fn forcing_at_rate(&self, theta: f64, omega: f64, rate: f64) -> Self::Forcing {
+        let _ = rate;
+        self.forcing_at(theta, omega)
+    }
+
     /// The frequency of [`OdeSystem::forcing`] (rad per unit time): the
     /// constant pieces of a profile use the system's own forcing, so their
     /// frequency must be this one.
@@ -125,6 +134,13 @@ impl Profile {
         self.phase_and_omega(t).0
     }
 
+    /// `w'(t)`: the slope of the piece at `t`.
+    pub fn rate(&self, t: f64) -> f64 {
+        let i = self.piece(t);
+        let ((t0, w0), (t1, w1)) = (self.knots[i], self.knots[i + 1]);
+        (w1 - w0) / (t1 - t0)
+    }
+
     /// `(theta(t), w(t))` from one look-up of the piece (as [`Profile::phase`]
     /// and [`Profile::omega`], bit for bit).
     pub fn phase_and_omega(&self, t: f64) -> (f64, f64) {
@@ -149,6 +165,10 @@ pub struct Swept<'a, S> {
     /// Set on a constant piece at the system's own frequency: its periodic
     /// forcing is used as is.
     constant: bool,
+    /// `w'` of the piece being integrated (None: the piece at each time),
+    /// fixed per piece so that a stage a rounding past the piece's end
+    /// still takes the piece's own rate.
+    rate: Option<f64>,
 }
 
 impl<'a, S> Swept<'a, S> {
@@ -158,6 +178,7 @@ impl<'a, S> Swept<'a, S> {
             sys,
             profile,
             constant: false,
+            rate: None,
         }
     }
 }
@@ -169,7 +190,8 @@ impl<S: PhaseForced<N>, const N: usize> OdeSystem<N> for Swept<'_, S> {
             self.sys.forcing(t)
         } else {
             let (theta, w) = self.profile.phase_and_omega(t);
-            self.sys.forcing_at(theta, w)
+            let rate = self.rate.unwrap_or_else(|| self.profile.rate(t));
+            self.sys.forcing_at_rate(theta, w, rate)
         }
     }
     fn forcing_period(&self) -> Option<f64> {
@@ -303,6 +325,7 @@ pub fn run<S: PhaseForced<N>, const N: usize>(
             sys,
             profile,
             constant,
+            rate: Some((w1 - w0) / (t1 - t0)),
         };
         let mut it = Rk4Events::<_, N>::new(&swept, t0, x, len, m)?;
         let bound = sys.divergence_bound();

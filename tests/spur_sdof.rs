@@ -597,3 +597,61 @@ fn the_decoupled_helical_pair_is_the_spur_pair() {
         }
     }
 }
+
+/// Through a fast speed ramp the spur pair's excitation is `-E''` of its
+/// error with the term of the changing speed (`F_e Omega' sin(theta)`):
+/// the same motion as the decoupled helical pair, which carries the error
+/// inside its deflection (so needs no second derivative), under the same
+/// profile and grid: 3e-9 apart on 1024 steps per period, 1e-11 on 4096
+/// (measured; without the term a ramp with F_m = 2, F_e = 0.02 ends
+/// 2e-4 apart).
+#[test]
+fn a_fast_run_up_of_the_spur_pair_is_the_decoupled_helical_pairs() {
+    use gearchaos::model::{GearState, GearSystem, Groups, MeshDamping};
+    use gearchaos::runup::{run, Profile};
+    let (zeta, f_m, f_e, kappa, phi) = (0.05, 0.1, 0.3, 0.1, 0.3);
+    let spur = params(zeta, f_m, f_e, &[kappa]);
+    let spur = SpurParams {
+        kappa_phase: vec![phi],
+        ..spur
+    };
+    let g = Groups {
+        cc: 1.0,
+        cs: 0.0,
+        mu: [0.0; 2],
+        r: [0.9, 0.95, 1.0, 1.05],
+        zeta_b: [0.1; 4],
+        zeta_m: zeta,
+        mesh_damping: MeshDamping::Always,
+        f_m,
+        e_0: 0.0,
+        e_a: f_e,
+        phase: PI / 2.0,
+        kappa_cos: vec![kappa * phi.cos()],
+        kappa_sin: vec![-kappa * phi.sin()],
+        scale: None,
+    };
+    // Omega 0.3 -> 1.2 in 200 tau: Omega' / Omega^2 = 0.05 at the start.
+    let (w0, w1, t1) = (0.3, 1.2, 200.0);
+    assert!((w1 - w0) / t1 / (w0 * w0) > 0.04);
+    let profile = Profile::new(vec![(0.0, w0), (t1, w1)]).unwrap();
+    let plan = |w: f64| (2.0 * PI / w, 1024);
+    let s = SpurSystem::new(&spur, w0);
+    let h = GearSystem::new(&g, w0);
+    let (x, _) = run(&s, &profile, s.static_equilibrium(), &plan, &mut |_| {}).unwrap();
+    let mut x0 = GearState::zeros();
+    x0[0] = 1.0 + f_m + f_e;
+    let (hx, _) = run(&h, &profile, x0, &plan, &mut |_| {}).unwrap();
+    // x = X - E, x' = X' - E' with E = F_e cos(theta) at the end.
+    let theta = profile.phase(t1);
+    let (e, de) = (f_e * theta.cos(), -f_e * w1 * theta.sin());
+    let (dx, dv) = (hx[0] - e - x[0], hx[5] - de - x[1]);
+    assert!(
+        dx.abs() <= 1e-8 && dv.abs() <= 1e-8,
+        "spur ({}, {}) vs helical ({}, {}): {dx:e}, {dv:e}",
+        x[0],
+        x[1],
+        hx[0] - e,
+        hx[5] - de
+    );
+}

@@ -45,8 +45,9 @@ pub mod spec;
 pub use campbell::{CampbellObs, TrackRow};
 pub use spec::{CalibrateSpec, Observed, Regime, SteadyPoint, Unknown, Way, Weights};
 
-use crate::analysis::{analyse, InitialState, MESH_ORDERS};
+use crate::analysis::{InitialState, MESH_ORDERS};
 use crate::optimise::search::{search_with, Checkpoint, Objective, SearchError, SearchResult};
+use crate::study::case_model::{point, with_model, CaseModel};
 use crate::study::{Case, Knob};
 use crate::sweep::{case_path, Start};
 use rayon::prelude::*;
@@ -232,6 +233,23 @@ fn regime_fit(case: &Case, spec: &CalibrateSpec) -> Result<(f64, Vec<RegimeFit>)
     Ok((1.0 - agreed / total, fits))
 }
 
+/// The load statistics of `case`'s model at its Omega from the
+/// equilibrium (a steady point's model side).
+fn steady_load<M: CaseModel<N>, const N: usize>(
+    case: &Case,
+) -> Result<Steady, crate::trajectory::DynamicsError> {
+    point::<M, N>(case, &InitialState::Equilibrium, false).map(|r| Steady {
+        class: r.class,
+        load: r.load,
+    })
+}
+
+/// What a steady point's fit needs of the model's point analysis.
+struct Steady {
+    class: crate::classify::MotionClass,
+    load: crate::analysis::LoadStats,
+}
+
 /// The steady points' fit on `case` (module docs).
 fn point_fit(case: &Case, spec: &CalibrateSpec) -> Result<(f64, Vec<PointFit>), String> {
     let mut fits = vec![];
@@ -240,15 +258,8 @@ fn point_fit(case: &Case, spec: &CalibrateSpec) -> Result<(f64, Vec<PointFit>), 
         let c = Knob::Omega
             .apply(case, p.omega)
             .map_err(|e| e.to_string())?;
-        let r = analyse(
-            &c.groups,
-            p.omega,
-            &InitialState::Equilibrium,
-            &c.solver,
-            &c.classify,
-            false,
-        )
-        .map_err(|e| format!("Omega = {}: {e}", p.omega))?;
+        let r = with_model!(c.model, steady_load(&c))
+            .map_err(|e| format!("Omega = {}: {e}", p.omega))?;
         let df = p
             .dynamic_factor
             .map(|o| Residual::of(o, r.load.dynamic_factor));

@@ -243,14 +243,18 @@ impl OdeSystem<SPUR_DIM> for SpurSystem {
 }
 
 /// The spur pair driven through a speed profile: the stiffness and the
-/// excitation at mesh phase `theta` and the instantaneous Omega, `F_m +
-/// F_e Omega^2 cos(theta)`. The excitation is `-E''` of the error `E = F_e
-/// cos(theta)` at a constant speed; a changing speed adds `F_e Omega'
-/// sin(theta)`, which is left out: its share `Omega' / Omega^2` (per unit
-/// tau) is below 1e-6 for a run-up over 0.1 s or longer at w_n = 1e4
-/// rad/s, as the model of Kahraman & Singh states its forcing.
+/// excitation at mesh phase `theta`. The excitation is `-E''` of the error
+/// `E = F_e cos(theta)` (at a constant speed `F_e Omega^2 cos(theta)`,
+/// Kahraman & Singh's forcing); a changing speed adds `F_e Omega'
+/// sin(theta)`, kept exactly ([`crate::runup::PhaseForced::forcing_at_rate`]): its share
+/// `Omega' / Omega^2` is about 1e-3 for a 0.1 s ramp to Omega 1 at w_n =
+/// 1e4 rad/s, more at low speed.
 impl crate::runup::PhaseForced<SPUR_DIM> for SpurSystem {
     fn forcing_at(&self, theta: f64, omega: f64) -> SpurForcing {
+        self.forcing_at_rate(theta, omega, 0.0)
+    }
+
+    fn forcing_at_rate(&self, theta: f64, omega: f64, rate: f64) -> SpurForcing {
         let (s1, c1) = theta.sin_cos();
         let (mut sn, mut cn) = (s1, c1);
         let mut k = 1.0;
@@ -262,7 +266,7 @@ impl crate::runup::PhaseForced<SPUR_DIM> for SpurSystem {
         }
         SpurForcing {
             k,
-            force: self.p.f_m + self.p.f_e * omega * omega * c1,
+            force: self.p.f_m + self.p.f_e * (omega * omega * c1 + rate * s1),
         }
     }
 

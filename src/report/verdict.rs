@@ -511,9 +511,10 @@ pub(super) fn verdict(dir: &Path, sets: &[ResultSet], limit: f64) -> Vec<Block> 
     // A sweep's bands are in rpm when every point has one (the study has
     // physical scales), else in Omega; a robust study always has rpm.
     let in_rpm = robust.is_some()
-        || sweep
-            .and_then(|s| s.sweep())
-            .is_some_and(|(_, pts)| pts.iter().all(|p| p.point.rpm.is_some()));
+        || sweep.and_then(|s| s.sweep()).is_some_and(|(sum, pts)| {
+            sum.sweep.axis.param == crate::study::Knob::Rpm
+                || pts.iter().all(|p| p.point.rpm.is_some())
+        });
     let kv = params
         .and_then(|p| p.gear.as_ref())
         .and_then(|g| g.kv.as_ref());

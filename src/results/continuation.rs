@@ -484,10 +484,14 @@ pub fn branch_figure(
         size: (1100, 720),
         panels: vec![Panel {
             caption: format!(
-                "X at the Poincaré section: stable solid, unstable dashed; bifurcations {marks}"
+                "{} at the Poincaré section: stable solid, unstable dashed; bifurcations {marks}",
+                report.parameters.model.observable()
             ),
             x_label: axis.label.clone(),
-            y_label: "X = x / b at the section".into(),
+            y_label: format!(
+                "{} at the section",
+                report.parameters.model.observable_label()
+            ),
             series,
             x_range: None,
             weight: 1.0,

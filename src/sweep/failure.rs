@@ -24,6 +24,15 @@ pub enum PointFailure {
     /// the continuation path failed before it reached this speed.
     #[error("the continuation path failed before this speed")]
     NoContinuation,
+    /// A state handed to a point that is not one of the model's (another
+    /// model's result, or an edited file).
+    #[error("the state handed over has {got} values; this study's model has {expected} states")]
+    StateLength {
+        /// Values given.
+        got: usize,
+        /// The model's state dimension.
+        expected: usize,
+    },
 }
 
 #[cfg(test)]
@@ -53,6 +62,10 @@ mod tests {
                 "no steps".into(),
             ))),
             PointFailure::NoContinuation,
+            PointFailure::StateLength {
+                got: 10,
+                expected: 2,
+            },
         ]
     }
 
@@ -75,6 +88,10 @@ mod tests {
         assert_eq!(
             f[4].to_string(),
             "the continuation path failed before this speed"
+        );
+        assert_eq!(
+            f[5].to_string(),
+            "the state handed over has 10 values; this study's model has 2 states"
         );
     }
 

@@ -286,7 +286,18 @@ fn model_point_at<M: CaseModel<N>, const N: usize>(
     value: f64,
     x: &[f64],
 ) -> PointOutcome {
-    sweep_point_from::<M, N>(case, value, State::<N>::from_column_slice(x))
+    sweep_point_from::<M, N>(case, value, state_of::<N>(x)?)
+}
+
+/// A plain state as the model's, refused when its length is not `N`.
+fn state_of<const N: usize>(x: &[f64]) -> Result<State<N>, PointFailure> {
+    if x.len() != N {
+        return Err(PointFailure::StateLength {
+            got: x.len(),
+            expected: N,
+        });
+    }
+    Ok(State::<N>::from_column_slice(x))
 }
 
 /// The static equilibrium of `case`'s model (the default start), as a
@@ -481,7 +492,7 @@ fn model_knob_point<M: CaseModel<N>, const N: usize>(
         start: initial,
         ..CaseSweep::new(case, knob)
     };
-    let x0 = handover.map(State::<N>::from_column_slice);
+    let x0 = handover.map(state_of::<N>).transpose()?;
     family.analyse(value, x0.as_ref())
 }
 

@@ -142,8 +142,11 @@ fn find_motion<M: CaseModel<N>, const N: usize>(
             Some(Replay::Path(path)) => continuation_start(&study.case, knob, &path),
             None => None,
         };
-        let replayed =
-            |x0: Vec<f64>| point_from::<M, N>(c, State::<N>::from_column_slice(&x0), true).ok();
+        let replayed = |x0: Vec<f64>| {
+            (x0.len() == N)
+                .then(|| point_from::<M, N>(c, State::<N>::from_column_slice(&x0), true).ok())
+                .flatten()
+        };
         if let Some(r) = x0.and_then(replayed) {
             if r.class.to_string() == class || found.is_none() {
                 found = Some((r, Found::Replayed));
@@ -240,7 +243,10 @@ fn representative_blocks<M: CaseModel<N>, const N: usize>(
     value: f64,
     direction: Direction,
 ) -> Vec<Block> {
-    let replay = (start == Start::Continue).then(|| match handover {
+    // `handover.csv` holds the helical pair's states: another model's path
+    // is run again.
+    let stored = handover.filter(|_| M::KIND == crate::model::ModelKind::Helical);
+    let replay = (start == Start::Continue).then(|| match stored {
         Some(h) => Replay::Stored(stored_start(&study.case, knob, h, direction, value)),
         None => Replay::Path(path_to(rows, direction, value)),
     });
