@@ -697,6 +697,18 @@ fn the_frequency_response_is_the_analytic_one_and_the_simulated_one() {
         (df_sim - df_hb).abs() <= 2e-3 * df_hb,
         "simulated {df_sim} vs balance {df_hb}"
     );
+    // A range of one speed is refused with what frf accepts (the sweep
+    // axis's "or points = 1" is not frf's).
+    let o = gearchaos(
+        dir.path(),
+        &["frf", s, "--from", "0.45", "--to", "0.45", "--out", "z"],
+    );
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("frf.to") && e.contains("other than the first") && !e.contains("points = 1"),
+        "{e}"
+    );
 }
 
 /// A slow run-up of the physical spur pair follows the steady response:

@@ -155,6 +155,14 @@ impl FrfSpec {
             n @ 3..=64 => n as usize,
             n => return Err(range("frf.harmonics", "harmonics", n, 3, 64)),
         };
+        // A response is over a range of speeds (at least 2 points): the
+        // sweep axis's alternative of one point does not apply.
+        if from.to_bits() == to.to_bits() {
+            return Err(err(
+                "frf.to",
+                format!("{to} equals the first speed {from}; accepted: a last speed other than the first (a frequency response spans a range of at least 2 speeds)"),
+            ));
+        }
         let axis = Axis::new(
             knob,
             from,
