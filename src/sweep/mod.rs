@@ -207,10 +207,16 @@ impl<'a, M: CaseModel<N>, const N: usize> CaseSweep<'a, M, N> {
     /// The family of `case` along `knob`, started at the case's initial
     /// state.
     pub fn new(case: &'a Case, knob: Knob) -> Self {
+        Self::starting(case, knob, case.initial)
+    }
+
+    /// The family of `case` along `knob`, a point without a handed-over
+    /// state started at `start`.
+    pub fn starting(case: &'a Case, knob: Knob, start: InitialState) -> Self {
         Self {
             case,
             knob,
-            start: case.initial,
+            start,
             model: PhantomData,
         }
     }
@@ -219,29 +225,34 @@ impl<'a, M: CaseModel<N>, const N: usize> CaseSweep<'a, M, N> {
 /// The state in continuation units: positions (the first half) times b,
 /// rates times b w_n.
 fn to_physical(x: &[f64], scale: Option<&Scale>) -> Vec<f64> {
+    rescale(x, scale, true)
+}
+
+/// A state between continuation units and the dimensionless ones of
+/// `scale`: positions (the first half) times or over b, rates times or
+/// over b w_n (`to_physical` or back); unchanged without scales.
+fn rescale(x: &[f64], scale: Option<&Scale>, to_physical: bool) -> Vec<f64> {
+    let Some(s) = scale else {
+        return x.to_vec();
+    };
     let half = x.len() / 2;
-    match scale {
-        Some(s) => {
-            let b = s.half_backlash_m;
-            let bw = b * s.natural_frequency_rad_s;
-            x.iter()
-                .enumerate()
-                .map(|(i, v)| if i < half { v * b } else { v * bw })
-                .collect()
-        }
-        None => x.to_vec(),
-    }
+    let b = s.half_backlash_m;
+    let bw = b * s.natural_frequency_rad_s;
+    x.iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let u = if i < half { b } else { bw };
+            if to_physical {
+                v * u
+            } else {
+                v / u
+            }
+        })
+        .collect()
 }
 
 fn from_physical<const N: usize>(x: &[f64], scale: Option<&Scale>) -> State<N> {
-    match scale {
-        Some(s) => {
-            let b = s.half_backlash_m;
-            let bw = b * s.natural_frequency_rad_s;
-            State::<N>::from_fn(|i, _| if i < N / 2 { x[i] / b } else { x[i] / bw })
-        }
-        None => State::<N>::from_fn(|i, _| x[i]),
-    }
+    State::<N>::from_column_slice(&rescale(x, scale, false))
 }
 
 /// Analyses one case as a sweep point (no time history) from `init`.
@@ -407,19 +418,7 @@ fn model_continuation_start<M: CaseModel<N>, const N: usize>(
 /// physical where the case has scales); None if `value` cannot be set.
 pub fn start_after(case: &Case, knob: Knob, handover: &[f64], value: f64) -> Option<Vec<f64>> {
     let c = knob.apply(case, value).ok()?;
-    let scale = c.groups.scale.as_ref();
-    Some(match scale {
-        Some(s) => {
-            let (b, half) = (s.half_backlash_m, handover.len() / 2);
-            let bw = b * s.natural_frequency_rad_s;
-            handover
-                .iter()
-                .enumerate()
-                .map(|(i, v)| if i < half { v / b } else { v / bw })
-                .collect()
-        }
-        None => handover.to_vec(),
-    })
+    Some(rescale(handover, c.groups.scale.as_ref(), false))
 }
 
 /// Runs one path of `case`'s model along `knob` ([`run_path`] on its
@@ -458,11 +457,12 @@ fn model_path<M: CaseModel<N>, const N: usize>(
     start: Start,
     tick: &(dyn Fn() + Sync),
 ) -> Vec<PointOutcome> {
-    let family = CaseSweep::<M, N> {
-        start: initial,
-        ..CaseSweep::new(case, knob)
-    };
-    run_path(&family, values, start, tick)
+    run_path(
+        &CaseSweep::<M, N>::starting(case, knob, initial),
+        values,
+        start,
+        tick,
+    )
 }
 
 /// One point of `case`'s model with `knob` at `value`: from the state a
@@ -488,12 +488,8 @@ fn model_knob_point<M: CaseModel<N>, const N: usize>(
     value: f64,
     handover: Option<&[f64]>,
 ) -> PointOutcome {
-    let family = CaseSweep::<M, N> {
-        start: initial,
-        ..CaseSweep::new(case, knob)
-    };
     let x0 = handover.map(state_of::<N>).transpose()?;
-    family.analyse(value, x0.as_ref())
+    CaseSweep::<M, N>::starting(case, knob, initial).analyse(value, x0.as_ref())
 }
 
 /// Runs independent paths of `case`'s model along `knob` in parallel.
