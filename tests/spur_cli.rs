@@ -334,6 +334,15 @@ fn the_physical_form_is_the_dimensionless_one_on_the_line_of_action() {
     assert!(a["rpm"].as_f64().is_some() && bb["rpm"].is_null());
 }
 
+/// `gearchaos simulate STUDY ARGS --json` in `dir` (results in `dir/sim`):
+/// its summary.
+fn simulate_json(dir: &Path, study: &str, args: &[&str]) -> serde_json::Value {
+    let mut all = vec!["simulate", study];
+    all.extend(args);
+    all.extend(["--json", "--out", "sim"]);
+    serde_json::from_str(&run_ok(dir, &all)).unwrap()
+}
+
 fn json_of(dir: &Path, study: &str) -> serde_json::Value {
     serde_json::from_str(&run_ok(dir, &["params", study, "--json"])).unwrap()
 }
@@ -551,24 +560,18 @@ fn robust_design_and_certification_run_on_the_spur_pair() {
     let centre = best["design"]["centres"][0].as_f64().unwrap();
     for rpm in [1000.0, 1500.0, 2000.0] {
         for zeta in [0.04, 0.08] {
-            let o = gearchaos(
+            let s = simulate_json(
                 dir.path(),
+                base.to_str().unwrap(),
                 &[
-                    "simulate",
-                    base.to_str().unwrap(),
                     "--rpm",
                     &rpm.to_string(),
                     "--set",
                     &format!("mesh.total_backlash_um={centre}"),
                     "--set",
                     &format!("mesh.damping_ratio={zeta}"),
-                    "--json",
-                    "--out",
-                    "p",
                 ],
             );
-            assert!(o.status.success(), "{}", stderr(&o));
-            let s: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
             assert!(
                 s["period"].as_u64().is_some(),
                 "{rpm} rpm, zeta {zeta}: {s}"
@@ -688,9 +691,9 @@ fn the_frequency_response_is_the_analytic_one_and_the_simulated_one() {
     let margin: f64 = rows[0][col("grazing_margin")].parse().unwrap();
     assert!(margin > 0.0, "contact holds: {margin}");
     let df_hb: f64 = rows[0][col("dynamic_factor")].parse().unwrap();
-    let mut args = vec!["simulate", s, "--omega", "0.45", "--json", "--out", "h"];
+    let mut args = vec!["--omega", "0.45"];
     args.extend(set);
-    let sum: serde_json::Value = serde_json::from_str(&run_ok(dir.path(), &args)).unwrap();
+    let sum = simulate_json(dir.path(), s, &args);
     assert_eq!(sum["impact_regime"], "no-impact");
     let df_sim = sum["dynamic_factor"].as_f64().unwrap();
     assert!(
@@ -746,19 +749,7 @@ fn a_slow_run_up_follows_the_steady_response() {
             })
             .unwrap();
         let df_run: f64 = near[col("dynamic_factor")].parse().unwrap();
-        let o = run_ok(
-            dir.path(),
-            &[
-                "simulate",
-                b,
-                "--rpm",
-                &rpm.to_string(),
-                "--json",
-                "--out",
-                "s",
-            ],
-        );
-        let sum: serde_json::Value = serde_json::from_str(&o).unwrap();
+        let sum = simulate_json(dir.path(), b, &["--rpm", &rpm.to_string()]);
         assert_eq!(sum["impact_regime"], "no-impact", "{rpm} rpm");
         let df = sum["dynamic_factor"].as_f64().unwrap();
         assert!(
@@ -783,23 +774,18 @@ fn calibration_recovers_the_spur_pairs_damping_and_error() {
     let b = base.to_str().unwrap();
     let mut points = String::new();
     for rpm in [1000, 1800, 2600, 3400] {
-        let o = run_ok(
+        let s = simulate_json(
             dir.path(),
+            b,
             &[
-                "simulate",
-                b,
                 "--rpm",
                 &rpm.to_string(),
                 "--set",
                 "mesh.damping_ratio=0.09",
                 "--set",
                 "transmission_error.amplitude_um=8",
-                "--json",
-                "--out",
-                "p",
             ],
         );
-        let s: serde_json::Value = serde_json::from_str(&o).unwrap();
         points += &format!(
             "[[calibrate.point]]\nrpm = {rpm}\ndynamic_factor = {:e}\n",
             s["dynamic_factor"].as_f64().unwrap()
