@@ -38,6 +38,9 @@ fn remove_staging(dir: &Path) {
 fn install_interrupt_handler() {
     let _ = ctrlc::set_handler(|| {
         let _swap = app::interrupt();
+        // A browser printing report.pdf would otherwise live on and write
+        // its PDF into the result folder later.
+        app::stop_printing();
         let dirs = STAGING.lock().map(|d| d.clone()).unwrap_or_default();
         for d in &dirs {
             remove_staging(d);

@@ -226,7 +226,7 @@ fn bad_observations_are_refused_with_file_line_and_range() {
         &with("\n[[calibrate.point]]\nrpm = 2e6\ndynamic_factor = 1.2\n"),
         &[
             "calibrate.point[0]",
-            "pinion speed (rpm) = 2000000",
+            "pinion speed (rpm) = 2e6",
             "accepted:",
             "<= value <=",
         ],
@@ -404,6 +404,98 @@ fn bad_observations_are_refused_with_file_line_and_range() {
             "a finite value > 0",
         ],
     );
+}
+
+/// A calibration of the seed with one unknown `key` in `[min, max]`.
+fn unknown(key: &str, min: f64, max: f64, tables: &str) -> String {
+    format!(
+        "extends = {}\nname = \"bad\"\n[analysis]\nkind = \"calibrate\"\n[calibrate]\nbudget = 4\n[[calibrate.unknown]]\nkey = \"{key}\"\nmin = {min}\nmax = {max}\n{tables}",
+        seed()
+    )
+}
+
+#[test]
+fn what_a_fit_cannot_give_is_refused_before_the_search() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let point = "\n[[calibrate.point]]\nomega = 0.4\ndynamic_factor = 1.2\n";
+    // The seed states mesh.damping_ratio = 0.03: outside the bounds it
+    // would be scored as the "before" and could be reported as the fit.
+    refused(
+        d,
+        "start.toml",
+        &unknown("mesh.damping_ratio", 0.07, 0.1, point),
+        &[
+            "calibrate.unknown[0]",
+            "`mesh.damping_ratio` = 0.03 outside the unknown's bounds 0.07 .. 0.1",
+        ],
+    );
+    refused(
+        d,
+        "whole.toml",
+        &unknown("geometry.teeth_pinion", 20.0, 40.0, point),
+        &["calibrate.unknown[0]", "takes whole numbers"],
+    );
+    for key in ["operating.pinion_speed_rpm", "operating.omega", "rpm"] {
+        refused(
+            d,
+            "speed.toml",
+            &unknown(key, 0.5, 0.6, point),
+            &[
+                "calibrate.unknown[0]",
+                "the speed is what the observations are over",
+            ],
+        );
+    }
+    let t =
+        with("\n[[calibrate.regime]]\nfrom_omega = 0.3\nto_omega = 0.4\nclass = \"period-4097\"\n");
+    refused(
+        d,
+        "period.toml",
+        &t,
+        &[
+            "calibrate.regime[0].class",
+            &at(&t, "class = \"period-4097\""),
+            "classify.max_period = 32",
+            "period-1 .. period-32",
+        ],
+    );
+    write(d, "header.csv", "rpm,dynamic_factor\n");
+    refused(
+        d,
+        "header.toml",
+        &study_with("observations = \"header.csv\"", ""),
+        &["header.csv", "line 1", "a header and no rows"],
+    );
+}
+
+#[test]
+fn a_calibration_named_on_the_command_line_writes_a_study_that_loads() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let study = cli::studies().join("seed-calibrate.toml");
+    let o = gearchaos(
+        d,
+        &[
+            "calibrate",
+            study.to_str().unwrap(),
+            "--budget",
+            "2",
+            "--set",
+            "name=x",
+            "--set",
+            "description=y",
+            "--quiet",
+            "--out",
+            "c",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let toml = std::fs::read_to_string(d.join("c/calibrated.toml")).unwrap();
+    assert_eq!(toml.matches("\nname = ").count(), 1, "{toml}");
+    assert!(toml.contains("name = \"x-calibrated\""), "{toml}");
+    let s = Study::load(&d.join("c/calibrated.toml"), &[]).unwrap();
+    assert_eq!(s.name, "x-calibrated");
 }
 
 #[test]

@@ -963,6 +963,108 @@ fn item11_the_report_refuses_damaged_or_foreign_result_files() {
 }
 
 #[test]
+fn r3_7_the_report_checks_a_handover_and_a_point_summary_as_strictly_as_it_writes_them() {
+    let (t, _) = scratch();
+    let d = t.path();
+    assert!(sweep(d, "good/sw").status.success());
+    assert!(simulate(d, "good/sim").status.success());
+    let handover = std::fs::read_to_string(d.join("good/sw/handover.csv")).unwrap();
+    let lines: Vec<&str> = handover.lines().collect();
+    assert!(lines.len() > 2, "{handover}");
+    // Row 1 with one cell replaced.
+    let with_cell = |col: usize, value: &str| {
+        let mut out = String::new();
+        for (i, l) in lines.iter().enumerate() {
+            let mut f: Vec<String> = l.split(',').map(String::from).collect();
+            if i == 1 {
+                f[col] = value.to_string();
+            }
+            out.push_str(&f.join(","));
+            out.push('\n');
+        }
+        out
+    };
+    let summary = std::fs::read_to_string(d.join("good/sim/summary.json")).unwrap();
+    let df = |v: &str| {
+        let mut j: serde_json::Value = serde_json::from_str(&summary).unwrap();
+        j["dynamic_factor"] = serde_json::from_str(v).unwrap();
+        j.to_string()
+    };
+    // (case, folder, file, content, what the error says); the folder's
+    // manifest is removed, so only the reader's own checks can refuse it.
+    let cases: Vec<(&str, &str, &str, String, &str)> = vec![
+        (
+            "NaN state",
+            "sw",
+            "handover.csv",
+            with_cell(3, "NaN"),
+            "accepted finite values",
+        ),
+        (
+            "inf state",
+            "sw",
+            "handover.csv",
+            with_cell(4, "inf"),
+            "accepted finite values",
+        ),
+        (
+            "huge state",
+            "sw",
+            "handover.csv",
+            with_cell(5, "1e308"),
+            "1e308",
+        ),
+        (
+            "header only",
+            "sw",
+            "handover.csv",
+            format!("{}\n", lines[0]),
+            "no rows",
+        ),
+        (
+            "no such point",
+            "sw",
+            "handover.csv",
+            with_cell(0, "0.123456"),
+            "no point of the sweep",
+        ),
+        (
+            "another direction",
+            "sw",
+            "handover.csv",
+            with_cell(1, "down"),
+            "no point of the sweep",
+        ),
+        (
+            "negative dynamic factor",
+            "sim",
+            "summary.json",
+            df("-2.5"),
+            "dynamic_factor = -2.5",
+        ),
+        (
+            "huge dynamic factor",
+            "sim",
+            "summary.json",
+            df("1e308"),
+            "dynamic_factor = 1e308",
+        ),
+    ];
+    for (case, folder, file, text, says) in cases {
+        let bad = d.join("bad");
+        let _ = std::fs::remove_dir_all(&bad);
+        copy_dir(&d.join("good").join(folder), &bad);
+        std::fs::write(bad.join(file), text).unwrap();
+        std::fs::remove_file(bad.join(MARKER)).unwrap();
+        let (code, err) = report(d, "bad");
+        assert_eq!(code, Some(2), "{case}: {err}");
+        assert!(err.contains(file) && err.contains(says), "{case}: {err}");
+        assert!(err.len() < 600, "{case}: a long message: {err}");
+        assert!(!bad.join("report.html").exists(), "{case}");
+    }
+}
+
+#[test]
 fn item11_a_damaged_slice_of_a_three_dimensional_map_is_refused() {
     let (t, _) = scratch();
     let d = t.path();
@@ -1089,6 +1191,65 @@ fn w4_edited_shards_are_refused_and_edited_journal_lines_recomputed() {
         stdout(&o)
     );
     assert_eq!(std::fs::read(d.join("j/map.csv")).unwrap(), want);
+}
+
+#[test]
+fn r3_5_an_edited_report_md_or_html_is_kept_and_refused() {
+    let (t, _) = scratch();
+    let d = t.path();
+    assert!(simulate(d, "ed").status.success());
+    for name in ["report.md", "report.html"] {
+        let o = gearchaos(d, &["report", "ed"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let path = d.join("ed").join(name);
+        let mut text = std::fs::read_to_string(&path).unwrap();
+        text.push_str("\n## My notes\n");
+        std::fs::write(&path, &text).unwrap();
+        // Neither the report nor a rerun into the folder replaces the edit.
+        for args in [
+            vec!["report", "ed"],
+            with_fast(vec!["simulate", "studies/seed.toml", "--out", "ed"]),
+        ] {
+            let o = gearchaos(d, &args);
+            assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+            assert!(stderr(&o).contains(name), "{}", stderr(&o));
+            assert_eq!(std::fs::read_to_string(&path).unwrap(), text);
+        }
+        std::fs::remove_file(&path).unwrap();
+    }
+    // Unedited, the report writes its own files again and again.
+    for _ in 0..2 {
+        let o = gearchaos(d, &["report", "ed"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+}
+
+#[test]
+fn r3_6_a_user_file_at_a_shards_place_is_refused_and_kept() {
+    let (t, _) = scratch();
+    let d = t.path();
+    std::fs::create_dir(d.join("sh")).unwrap();
+    let mine = d.join("sh/shard-1-of-3.json");
+    for text in [
+        "notes\n",
+        "{\"kind\": \"map\", \"cells\": [], \"digest\": \"0\"}",
+    ] {
+        std::fs::write(&mine, text).unwrap();
+        let o = map(d, "sh", Some("1/3"));
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        let e = stderr(&o);
+        assert!(
+            e.contains("shard-1-of-3.json") && e.contains("not a gearchaos shard file"),
+            "{e}"
+        );
+        assert_eq!(std::fs::read_to_string(&mine).unwrap(), text);
+    }
+    // A shard file gearchaos wrote is replaced by the same shard's rerun.
+    std::fs::remove_file(&mine).unwrap();
+    for _ in 0..2 {
+        let o = map(d, "sh", Some("1/3"));
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
 }
 
 #[test]

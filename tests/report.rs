@@ -557,21 +557,170 @@ fn the_report_prints_to_a_pdf_that_leads_with_the_verdict() {
 fn a_pdf_without_a_browser_is_a_clear_error_before_any_work() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
+    std::fs::create_dir(dir.path().join("a-folder")).unwrap();
+    for (browser, why) in [
+        ("no-such-browser", "no such file"),
+        ("a-folder", "a folder, not the browser's program file"),
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+            .args(["run", "studies/seed.toml", "--pdf", "--quiet", "--out"])
+            .arg(&out)
+            .env("GEARCHAOS_CHROMIUM", dir.path().join(browser))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success());
+        assert!(
+            err.contains("report.pdf needs headless Chromium")
+                && err.contains("GEARCHAOS_CHROMIUM=")
+                && err.contains(browser)
+                && err.contains(why)
+                && err.contains("nothing was run or written")
+                && !err.contains("were written"),
+            "{err}"
+        );
+        assert!(!out.exists(), "the run went ahead without the browser");
+    }
+}
+
+/// A stand-in browser that never exits: it starts a helper (as Chromium
+/// starts its renderers), writes the helper's pid to `$FAKE_PIDS` and
+/// waits.
+fn hanging_browser(dir: &Path) -> std::path::PathBuf {
+    use std::os::unix::fs::PermissionsExt;
+    let p = dir.join("hanging-browser");
+    std::fs::write(
+        &p,
+        "#!/bin/sh\nsleep 300 &\necho $! > \"$FAKE_PIDS\"\nwait\n",
+    )
+    .unwrap();
+    std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o755)).unwrap();
+    p
+}
+
+/// Whether process `pid` has ended (gone, or a zombie nobody reaped yet),
+/// waiting up to 5 s.
+fn ended(pid: &str) -> bool {
+    for _ in 0..100 {
+        match std::fs::read_to_string(format!("/proc/{pid}/stat")) {
+            Err(_) => return true,
+            Ok(s)
+                if s.rsplit(')')
+                    .next()
+                    .is_some_and(|r| r.trim_start().starts_with('Z')) =>
+            {
+                return true
+            }
+            Ok(_) => std::thread::sleep(std::time::Duration::from_millis(50)),
+        }
+    }
+    false
+}
+
+/// A result folder of a quick simulate in `dir/r`, and a scratch TMPDIR.
+fn quick_result(dir: &Path) -> (std::path::PathBuf, std::path::PathBuf) {
+    let r = dir.join("r");
+    gearchaos(&[
+        "simulate",
+        "studies/spur-sdof.toml",
+        "--out",
+        r.to_str().unwrap(),
+    ]);
+    let tmp = dir.join("tmp");
+    std::fs::create_dir(&tmp).unwrap();
+    (r, tmp)
+}
+
+/// What a print left: the result folder's partial PDFs and the browser
+/// profiles under the scratch TMPDIR.
+fn print_leftovers(r: &Path, tmp: &Path) -> Vec<String> {
+    let names = |d: &Path| -> Vec<String> {
+        std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect()
+    };
+    let mut out: Vec<String> = names(r)
+        .into_iter()
+        .filter(|n| n.contains(".tmp") || n == "report.pdf")
+        .collect();
+    out.extend(names(tmp));
+    out
+}
+
+#[test]
+fn a_browser_that_never_exits_is_stopped_with_its_helpers_at_the_timeout() {
+    let dir = tempfile::tempdir().unwrap();
+    let (r, tmp) = quick_result(dir.path());
+    let pids = dir.path().join("pids");
+    let t0 = std::time::Instant::now();
     let o = Command::new(env!("CARGO_BIN_EXE_gearchaos"))
-        .args(["run", "studies/seed.toml", "--pdf", "--quiet", "--out"])
-        .arg(&out)
-        .env("GEARCHAOS_CHROMIUM", dir.path().join("no-such-browser"))
+        .args(["report", r.to_str().unwrap(), "--pdf"])
+        .env("GEARCHAOS_CHROMIUM", hanging_browser(dir.path()))
+        .env("GEARCHAOS_PDF_TIMEOUT_S", "1")
+        .env("FAKE_PIDS", &pids)
+        .env("TMPDIR", &tmp)
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success());
+    assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(
-        err.contains("report.pdf needs headless Chromium")
-            && err.contains("GEARCHAOS_CHROMIUM=")
-            && err.contains("no-such-browser"),
+        err.contains("did not finish within 1 s") && err.contains("GEARCHAOS_PDF_TIMEOUT_S"),
         "{err}"
     );
-    assert!(!out.exists(), "the run went ahead without the browser");
+    assert!(t0.elapsed().as_secs_f64() < 30.0);
+    let helper = std::fs::read_to_string(&pids).unwrap();
+    assert!(
+        ended(helper.trim()),
+        "the browser's helper {helper} lives on"
+    );
+    assert_eq!(print_leftovers(&r, &tmp), Vec::<String>::new());
+    // An unusable timeout is refused before any work.
+    let o = Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+        .args(["report", r.to_str().unwrap(), "--pdf"])
+        .env("GEARCHAOS_CHROMIUM", hanging_browser(dir.path()))
+        .env("GEARCHAOS_PDF_TIMEOUT_S", "0")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("GEARCHAOS_PDF_TIMEOUT_S") && err.contains("1 <= value <= 3600"),
+        "{err}"
+    );
+}
+
+#[test]
+fn an_interrupted_print_leaves_no_browser_and_no_scratch_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let (r, tmp) = quick_result(dir.path());
+    let pids = dir.path().join("pids");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+        .args(["report", r.to_str().unwrap(), "--pdf"])
+        .env("GEARCHAOS_CHROMIUM", hanging_browser(dir.path()))
+        .env("FAKE_PIDS", &pids)
+        .env("TMPDIR", &tmp)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while !std::fs::read_to_string(&pids).is_ok_and(|s| s.ends_with('\n')) {
+        assert!(t0.elapsed().as_secs() < 30, "the browser never started");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    assert_eq!(child.wait().unwrap().code(), Some(130));
+    let helper = std::fs::read_to_string(&pids).unwrap();
+    assert!(
+        ended(helper.trim()),
+        "the browser's helper {helper} lives on"
+    );
+    assert_eq!(print_leftovers(&r, &tmp), Vec::<String>::new());
+    // The folder is not blocked: the next report there runs.
+    gearchaos(&["report", r.to_str().unwrap()]);
 }
 
 /// Distinct colours of a PNG (the screenshot is not blank when there are

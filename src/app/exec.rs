@@ -503,6 +503,8 @@ fn shard<A: Analysis>(
         ))
     })?;
     super::staging::check_shard_out(out)?;
+    crate::results::shard::check_shard_place(out, k, n)
+        .map_err(|e| Error::Input(format!("{}: {}", e.path, e.message)))?;
     let mine = crate::sweep::shard_units(&u.costs, &u.deal, k, n);
     let journal = out.join(format!("shard-{k}-of-{n}.journal"));
     let Journaled {

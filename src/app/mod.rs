@@ -47,5 +47,7 @@ pub use crate::progress::Progress;
 /// The interrupt state a front end's signal handler sets (and waits for a
 /// result set being moved into place), and reads.
 pub use crate::progress::{clear_interrupt, interrupt, interrupted};
+/// Ends a browser printing report.pdf (for an interrupt handler).
+pub use crate::report::pdf::stop_printing;
 /// Control characters of user text escaped, for one-line messages.
 pub use crate::study::error::escape_controls;

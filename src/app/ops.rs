@@ -260,8 +260,13 @@ fn report(args: &Args, progress: &dyn Progress) -> Result<(), Error> {
         .path("dir")
         .ok_or_else(|| Error::Input("no results folder given".into()))?;
     if !dir.is_dir() {
+        let what = if std::fs::symlink_metadata(dir).is_ok() {
+            "not a folder"
+        } else {
+            "no such results folder"
+        };
         return Err(Error::Input(format!(
-            "{}: no such results folder (give the folder a run wrote, e.g. results/seed)",
+            "{}: {what} (give the folder a run wrote, e.g. results/seed)",
             dir.display()
         )));
     }

@@ -278,7 +278,7 @@ impl At<'_> {
             key,
             ErrorKind::OutOfRange {
                 what: what.into(),
-                value: format!("{v}"),
+                value: crate::study::error::num(v),
                 accepted,
             },
         )
@@ -328,6 +328,7 @@ fn regimes(
     raw: &[RawRegime],
     per: Option<f64>,
     default: Way,
+    max_period: usize,
 ) -> Result<Vec<Regime>, StudyError> {
     let mut out: Vec<(usize, Regime)> = vec![];
     for (i, r) in raw.iter().enumerate() {
@@ -346,6 +347,17 @@ fn regimes(
                 format!("`{}` is no motion class; accepted: {CLASS_NAMES}", r.class),
             )
         })?;
+        if let Observed::Period(n) = class {
+            // The model never reports a period above max_period, so such an
+            // observation could only ever disagree: a silent, unfittable
+            // penalty.
+            if n > max_period {
+                return Err(at.err(
+                    &format!("{key}.class"),
+                    format!("`{}`: the model's classes stop at classify.max_period = {max_period}; accepted: period-1 .. period-{max_period}, period-n, quasi-periodic, chaotic, not periodic (or raise classify.max_period)", r.class.trim()),
+                ));
+            }
+        }
         let direction = match &r.direction {
             None => default,
             Some(d) => Way::parse(d).ok_or_else(|| {
@@ -576,6 +588,13 @@ fn csv_points(path: &Path, file: &str) -> Result<Vec<(usize, RawPoint)>, StudyEr
         }
         out.push((i, p));
     }
+    if out.is_empty() {
+        // A header alone would add nothing to the fit without a word.
+        return Err(bad(
+            h,
+            "a header and no rows: accepted a header and at least one row per point".into(),
+        ));
+    }
     Ok(out)
 }
 
@@ -651,14 +670,28 @@ impl CalibrateSpec {
             prior: weight("calibrate.weights.prior", w.prior)?,
             campbell: weight("calibrate.weights.campbell", w.campbell)?,
         };
-        let mut regs = regimes(&at, "calibrate.", &r.regime, per, default_way)?;
+        let mut regs = regimes(
+            &at,
+            "calibrate.",
+            &r.regime,
+            per,
+            default_way,
+            study.case.classify.max_period,
+        )?;
         let mut pts = points(&at, "calibrate.", &r.point, per, physical)?;
         let observations_file = match &r.observations {
             None => None,
             Some(name) => {
                 let path = relative_to(&study.file, name);
                 let file = path.display().to_string();
-                let (fr, fp) = observations_file(&path, &file, per, physical, default_way)?;
+                let (fr, fp) = observations_file(
+                    &path,
+                    &file,
+                    per,
+                    physical,
+                    default_way,
+                    study.case.classify.max_period,
+                )?;
                 regs.extend(fr);
                 pts.extend(fp);
                 Some(file)
@@ -695,10 +728,16 @@ impl CalibrateSpec {
             let key = format!("calibrate.unknown[{i}]");
             let knob =
                 Knob::resolve(&u.key, &study.case).map_err(|e| at.err(&key, e.to_string()))?;
-            if knob.is_speed() {
+            if knob.is_speed() || knob.is_speed_key() {
                 return Err(at.err(
                     &key,
-                    "the speed is what the observations are over, not an unknown",
+                    format!("`{}`: the speed is what the observations are over, not an unknown; accepted: a real-valued key that is not a speed", u.key),
+                ));
+            }
+            if knob.is_whole() {
+                return Err(at.err(
+                    &key,
+                    format!("`{}` takes whole numbers, which a continuous fit cannot give; accepted: a real-valued key (state the whole number in the study)", knob.name()),
                 ));
             }
             if unknowns.iter().any(|o: &Unknown| o.knob == knob) {
@@ -718,7 +757,24 @@ impl CalibrateSpec {
                     at.err(&key, format!("the bound {x} of `{}`: {e}", knob.name()))
                 })?;
             }
-            let start = knob.get(&study.case).unwrap_or(0.5 * (u.min + u.max));
+            let start = match knob.get(&study.case) {
+                // The study's value is scored as the "before"; outside the
+                // bounds it could win and be reported as the fit.
+                Some(v) if !(u.min..=u.max).contains(&v) => {
+                    return Err(at.err(
+                        &key,
+                        format!(
+                            "the study states `{}` = {} outside the unknown's bounds {} .. {}; accepted: a study value inside [min, max] (move a bound or the study's value)",
+                            knob.name(),
+                            crate::study::error::num(v),
+                            u.min,
+                            u.max
+                        ),
+                    ))
+                }
+                Some(v) => v,
+                None => 0.5 * (u.min + u.max),
+            };
             let prior = match (u.prior, u.scale) {
                 (None, None) => None,
                 (Some(p), s) => {
@@ -791,6 +847,7 @@ fn observations_file(
     per: Option<f64>,
     physical: bool,
     way: Way,
+    max_period: usize,
 ) -> Result<(Vec<Regime>, Vec<SteadyPoint>), StudyError> {
     if path
         .extension()
@@ -825,7 +882,7 @@ fn observations_file(
             })?;
     let at = At { doc: &doc };
     Ok((
-        regimes(&at, "", &raw.regime, per, way)?,
+        regimes(&at, "", &raw.regime, per, way, max_period)?,
         points(&at, "", &raw.point, per, physical)?,
     ))
 }

@@ -136,8 +136,13 @@ impl Check<'_> {
                 key,
                 ErrorKind::OutOfRange {
                     what: what.into(),
-                    value: format!("{v}"),
-                    accepted: format!("{lo} {} value <= {hi}", if lo_incl { "<=" } else { "<" }),
+                    value: crate::study::error::num(v),
+                    accepted: format!(
+                        "{} {} value <= {}",
+                        crate::study::error::num(lo),
+                        if lo_incl { "<=" } else { "<" },
+                        crate::study::error::num(hi)
+                    ),
                 },
             ))
         }
@@ -556,7 +561,7 @@ impl OptimiseSpec {
             let key = format!("optimise.variable[{i}]");
             let knob =
                 Knob::resolve(&v.key, &study.case).map_err(|m| c.err(&key, m.to_string()))?;
-            if knob.is_speed() {
+            if knob.is_speed() || knob.is_speed_key() {
                 return Err(c.err(&key, "the speed is optimised through speed_range_rpm and window_width_rpm, not as a variable"));
             }
             if !(v.min.is_finite() && v.max.is_finite() && v.min <= v.max) {

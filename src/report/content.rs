@@ -77,7 +77,10 @@ impl PointResults {
     /// Reads a `simulate` folder.
     pub fn read(dir: &Path) -> Result<Option<Box<dyn Content>>, ReadError> {
         Ok(match summary_with(dir, "plan")? {
-            Some(sum) => Some(Box::new(PointResults(read_json(&sum)?))),
+            Some(sum) => Some(Box::new(PointResults(checked_point(
+                &sum,
+                read_json(&sum)?,
+            )?))),
             None => None,
         })
     }
@@ -100,17 +103,105 @@ impl SweepResults {
     /// Reads a `sweep` folder.
     pub fn read(dir: &Path) -> Result<Option<Box<dyn Content>>, ReadError> {
         Ok(match summary_with(dir, "regime_intervals")? {
-            Some(sum) => Some(Box::new(SweepResults {
-                summary: read_json(&sum)?,
-                points: read_csv(&dir.join("points.csv"))?,
-                handover: match marker(dir, "handover.csv") {
-                    Some(p) => Some(read_csv(&p)?),
+            Some(sum) => {
+                let points: Vec<PointRow> = read_csv(&dir.join("points.csv"))?;
+                let handover = match marker(dir, "handover.csv") {
+                    Some(p) => Some(checked_handover(&p, read_csv(&p)?, &points)?),
                     None => None,
-                },
-            })),
+                };
+                Some(Box::new(SweepResults {
+                    summary: read_json(&sum)?,
+                    points,
+                    handover,
+                }))
+            }
             None => None,
         })
     }
+}
+
+/// Largest dynamic factor a result file may state: far above any motion
+/// the divergence check lets through, so only a damaged or made-up file
+/// is refused.
+pub const MAX_DYNAMIC_FACTOR: f64 = 1e9;
+
+/// Largest magnitude of a handed-over state component: the models'
+/// divergence bound in units of b (in m, any real state is far smaller).
+const MAX_HANDOVER_STATE: f64 = 1e6;
+
+/// A simulate `summary.json` checked as strictly as the sweep's points.
+fn checked_point(path: &Path, s: PointSummary) -> Result<PointSummary, ReadError> {
+    let d = s.dynamic_factor;
+    if !(d.is_finite() && (0.0..=MAX_DYNAMIC_FACTOR).contains(&d)) {
+        return Err(ReadError {
+            path: path.display().to_string(),
+            line: None,
+            message: format!(
+                "dynamic_factor = {}: accepted a finite ratio 0 <= value <= {} (a damaged or edited file)",
+                crate::study::error::num(d),
+                crate::study::error::num(MAX_DYNAMIC_FACTOR)
+            ),
+        });
+    }
+    Ok(s)
+}
+
+/// `handover.csv` checked against the sweep's own points: every row a
+/// point of points.csv in a direction the sweep ran, every state finite
+/// and bounded, a row for every point that ran. A file that fails is
+/// refused: the report would replay motions from it and claim coexisting
+/// attractors.
+fn checked_handover(
+    path: &Path,
+    rows: Vec<HandoverRow>,
+    points: &[PointRow],
+) -> Result<Vec<HandoverRow>, ReadError> {
+    let bad = |line: Option<usize>, message: String| ReadError {
+        path: path.display().to_string(),
+        line,
+        message,
+    };
+    if rows.is_empty() && !points.is_empty() {
+        return Err(bad(
+            Some(1),
+            format!(
+                "no rows, while points.csv has {} points: accepted a row per point of the sweep (a damaged or edited file)",
+                points.len()
+            ),
+        ));
+    }
+    let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs().max(1e-300);
+    for (i, r) in rows.iter().enumerate() {
+        let line = Some(i + 2);
+        if let Some(x) = r
+            .state
+            .iter()
+            .find(|x| !(x.is_finite() && x.abs() <= MAX_HANDOVER_STATE))
+        {
+            return Err(bad(
+                line,
+                format!(
+                    "state component {}: accepted finite values of magnitude <= {} (a damaged or edited file)",
+                    crate::study::error::num(*x),
+                    crate::study::error::num(MAX_HANDOVER_STATE)
+                ),
+            ));
+        }
+        let of_sweep = points
+            .iter()
+            .any(|p| p.direction == r.direction && same(r.value, p.value));
+        if !of_sweep {
+            return Err(bad(
+                line,
+                format!(
+                    "value {} in direction {} is no point of the sweep in points.csv: accepted the sweep's own points and directions (a damaged or edited file)",
+                    crate::study::error::num(r.value),
+                    r.direction.name()
+                ),
+            ));
+        }
+    }
+    Ok(rows)
 }
 
 /// `summary.json` and `map.csv` of a map.

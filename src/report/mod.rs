@@ -163,11 +163,15 @@ pub enum ReportError {
     #[error("{0}: no results found (expected summary.json, best.json, robust.json, certify.json, bifurcations.json, runup.json or frf.json from simulate, sweep, map, optimise, certify, continue, runup or frf, in the folder or its sub-folders down to {DISCOVERY_DEPTH} levels; symbolic links are not followed)")]
     Empty(String),
     /// A `report.html` or `report.md` the report did not write.
-    #[error("{0}: not a report file written by gearchaos (a report.html or report.md it writes carries the line `{REPORT_MARK}`, and report_points/ holds only the files its listing {POINTS_LISTING} records), so no report was written and it was left untouched; move it away or report into another folder")]
+    #[error("{0}: not a report file as gearchaos wrote it (a report.html or report.md it writes carries the line `{REPORT_MARK}` and is recorded as written in {TEXT_LISTING}, so an edited report counts as yours; report_points/ holds only the files its listing {POINTS_LISTING} records), so no report was written and it was left untouched; move it away or report into another folder")]
     NotOurs(String),
     /// `report.pdf` was asked for and no browser could print it.
-    #[error("report.pdf needs headless Chromium (or Chrome) to print report.html, and none was found: {0}. Install it (e.g. `apt-get install chromium`) or set {var} to its path; report.html and report.md were written", var = pdf::CHROMIUM_VAR)]
+    #[error("report.pdf needs headless Chromium (or Chrome) to print report.html, and none was found: {0}. Install it (e.g. `apt-get install chromium`) or set {var} to its path; it is looked for before any work, so nothing was run or written", var = pdf::CHROMIUM_VAR)]
     NoBrowser(String),
+    /// An environment setting of the report (the print timeout) is out of
+    /// range.
+    #[error("{0}")]
+    Setting(String),
     /// A result file is missing, truncated, damaged or of another version.
     #[error(transparent)]
     Results(#[from] ReadError),
@@ -400,7 +404,7 @@ pub fn foreign_report_files(dir: &Path, deep: bool) -> Vec<String> {
                     Err(_) => out.push(rel),
                 }
             } else if name == "report.html" || name == "report.md" {
-                if !written_by_report(&p) {
+                if !written_by_report(&p) || !text_as_written(dir, &name.to_string_lossy()) {
                     out.push(rel);
                 }
             } else if name == "report.pdf" {
@@ -415,6 +419,26 @@ pub fn foreign_report_files(dir: &Path, deep: bool) -> Vec<String> {
     let mut out = vec![];
     walk(dir, dir, deep, &mut out);
     out
+}
+
+/// The listing that records `report.html` and `report.md` as the report
+/// wrote them (digests), so that a user's edit of either is seen.
+pub const TEXT_LISTING: &str = ".gearchaos-report-text.json";
+
+/// Whether `dir/name` (`report.html` or `report.md`) is as the report's
+/// listing [`TEXT_LISTING`] records it. A folder without the listing
+/// (written before it existed) is judged by [`REPORT_MARK`] alone.
+fn text_as_written(dir: &Path, name: &str) -> bool {
+    let listing = dir.join(TEXT_LISTING);
+    if std::fs::symlink_metadata(&listing).is_err() {
+        return true;
+    }
+    let listed: Option<manifest::Marker> = crate::results::read_json(&listing).ok();
+    let now = manifest::entry_of_file(dir, name).ok();
+    match (listed, now) {
+        (Some(m), Some(e)) => m.files.contains(&e),
+        _ => false,
+    }
 }
 
 /// [`write_report`] titled after `folder` (the final name of a result set
@@ -435,6 +459,15 @@ pub fn write_report_as(dir: &Path, folder: &str, parts: &[&Part]) -> Result<Repo
     write_atomic(&html, render::render_html(&report).as_bytes()).map_err(io(html.clone()))?;
     let md = dir.join("report.md");
     write_atomic(&md, render::render_md(&report, dir).as_bytes()).map_err(io(md.clone()))?;
+    let listed = ["report.html", "report.md"]
+        .into_iter()
+        .map(|n| manifest::entry_of_file(dir, n))
+        .collect::<std::io::Result<Vec<_>>>()
+        .map_err(io(dir.join(TEXT_LISTING)))?;
+    manifest::write_listing(dir, TEXT_LISTING, "report", listed).map_err(|e| ReportError::Io {
+        path: e.path,
+        message: e.message,
+    })?;
     let points = dir.join("report_points");
     if points.is_dir() {
         let files = manifest::manifest(&points)

@@ -27,23 +27,81 @@ pub const CHROMIUM_NAMES: [&str; 5] = [
 /// The listing that records the `report.pdf` the report wrote.
 pub const PDF_LISTING: &str = ".gearchaos-pdf.json";
 
-/// Longest a print may take before the browser is stopped.
-const PRINT_TIMEOUT: Duration = Duration::from_secs(180);
+/// The environment variable that sets the longest a print may take, in
+/// seconds (default [`PRINT_TIMEOUT_DEFAULT_S`], accepted 1 to 3600).
+pub const TIMEOUT_VAR: &str = "GEARCHAOS_PDF_TIMEOUT_S";
+
+/// Longest a print may take before the browser is stopped, s.
+pub const PRINT_TIMEOUT_DEFAULT_S: u64 = 60;
+
+/// The print timeout: [`TIMEOUT_VAR`] when set, else the default.
+fn print_timeout() -> Result<Duration, ReportError> {
+    match std::env::var(TIMEOUT_VAR) {
+        Err(_) => Ok(Duration::from_secs(PRINT_TIMEOUT_DEFAULT_S)),
+        Ok(v) => match v.trim().parse::<u64>() {
+            Ok(s) if (1..=3600).contains(&s) => Ok(Duration::from_secs(s)),
+            _ => Err(ReportError::Setting(format!(
+                "environment variable {TIMEOUT_VAR}={v:?}: the longest wait for the browser's print, s; nothing was run or written; accepted a whole number of seconds 1 <= value <= 3600 (default {PRINT_TIMEOUT_DEFAULT_S})"
+            ))),
+        },
+    }
+}
+
+/// The print under way: the browser's process group and its scratch
+/// files, for [`stop_printing`].
+struct Printing {
+    pid: u32,
+    profile: PathBuf,
+    tmp: PathBuf,
+}
+
+static PRINTING: std::sync::Mutex<Option<Printing>> = std::sync::Mutex::new(None);
+
+/// Ends the print under way, if any (for an interrupt handler): kills the
+/// browser's whole process group (its renderer and GPU helpers too, so none
+/// later writes into the result folder) and removes the partial PDF and
+/// the profile folder.
+pub fn stop_printing() {
+    let p = PRINTING.lock().unwrap_or_else(|e| e.into_inner()).take();
+    if let Some(p) = p {
+        kill_group(p.pid);
+        let _ = std::fs::remove_file(&p.tmp);
+        let _ = std::fs::remove_dir_all(&p.profile);
+    }
+}
+
+/// SIGKILL to the process group `pid` leads (the browser was started as
+/// its group's leader).
+fn kill_group(pid: u32) {
+    if let Ok(pid) = i32::try_from(pid) {
+        if pid > 0 {
+            // SAFETY: kill(2) with a negative pid signals that process
+            // group; it touches no memory of ours.
+            unsafe {
+                libc::kill(-pid, libc::SIGKILL);
+            }
+        }
+    }
+}
 
 /// The Chromium binary to print with: `$GEARCHAOS_CHROMIUM` when set (it
 /// must be an executable file), else the first of [`CHROMIUM_NAMES`] on
 /// `PATH`.
 pub fn find_chromium() -> Result<PathBuf, ReportError> {
+    // Checked here, before any work, as well as at the print.
+    print_timeout()?;
     if let Some(p) = std::env::var_os(CHROMIUM_VAR) {
         let p = PathBuf::from(p);
-        return if p.is_file() {
-            Ok(p)
-        } else {
-            Err(ReportError::NoBrowser(format!(
-                "{CHROMIUM_VAR}={}: no such file",
-                p.display()
-            )))
+        let why = match std::fs::metadata(&p) {
+            Err(_) => "no such file",
+            Ok(m) if m.is_dir() => "a folder, not the browser's program file",
+            Ok(m) if !executable(&m) => "not executable",
+            Ok(_) => return Ok(p),
         };
+        return Err(ReportError::NoBrowser(format!(
+            "{CHROMIUM_VAR}={}: {why}",
+            p.display()
+        )));
     }
     let path = std::env::var_os("PATH").unwrap_or_default();
     for dir in std::env::split_paths(&path) {
@@ -58,6 +116,12 @@ pub fn find_chromium() -> Result<PathBuf, ReportError> {
         "none of {} on PATH and {CHROMIUM_VAR} not set",
         CHROMIUM_NAMES.join(", ")
     )))
+}
+
+/// Whether a file's mode lets someone run it.
+fn executable(m: &std::fs::Metadata) -> bool {
+    use std::os::unix::fs::PermissionsExt;
+    m.permissions().mode() & 0o111 != 0
 }
 
 /// Whether `dir/report.pdf` is absent or the one the report wrote (as its
@@ -89,9 +153,10 @@ pub fn write_pdf(dir: &Path, chromium: &Path) -> Result<PathBuf, ReportError> {
         .join("report.html")
         .canonicalize()
         .map_err(|e| io(&dir.join("report.html"), e.to_string()))?;
+    let timeout = print_timeout()?;
     let tmp = dir.join(format!(".report.pdf.{}.tmp", std::process::id()));
     let profile = tempdir_for_browser().map_err(|e| io(&std::env::temp_dir(), e))?;
-    let printed = print(chromium, &html, &tmp, &profile);
+    let printed = print(chromium, &html, &tmp, &profile, timeout);
     // The profile folder is the browser's scratch space, created above.
     let _ = std::fs::remove_dir_all(&profile);
     let checked = printed.and_then(|()| {
@@ -136,8 +201,15 @@ fn tempdir_for_browser() -> Result<PathBuf, String> {
     Err("no free name for the browser's profile folder".into())
 }
 
-/// Runs the headless print, stopping the browser after [`PRINT_TIMEOUT`].
-fn print(chromium: &Path, html: &Path, out: &Path, profile: &Path) -> Result<(), String> {
+/// Runs the headless print, stopping the browser after `timeout`.
+fn print(
+    chromium: &Path,
+    html: &Path,
+    out: &Path,
+    profile: &Path,
+    timeout: Duration,
+) -> Result<(), String> {
+    use std::os::unix::process::CommandExt;
     // The browser's messages go to a file in its profile folder (a pipe
     // nobody reads while it runs could fill and stall it).
     let log = profile.join("stderr.txt");
@@ -159,26 +231,48 @@ fn print(chromium: &Path, html: &Path, out: &Path, profile: &Path) -> Result<(),
         .stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(Stdio::from(log_file))
+        // Its own process group: the browser's helpers are ended with it,
+        // and a Ctrl-C at the terminal reaches gearchaos, which ends them.
+        .process_group(0)
         .spawn()
         .map_err(|e| format!("could not start the browser: {e}"))?;
+    *PRINTING.lock().unwrap_or_else(|e| e.into_inner()) = Some(Printing {
+        pid: child.id(),
+        profile: profile.to_path_buf(),
+        tmp: out.to_path_buf(),
+    });
+    let result = wait_print(&mut child, out, &log, timeout);
+    // Whatever the outcome, no helper of the browser outlives the print.
+    kill_group(child.id());
+    *PRINTING.lock().unwrap_or_else(|e| e.into_inner()) = None;
+    result
+}
+
+/// Waits for the browser of [`print`].
+fn wait_print(
+    child: &mut std::process::Child,
+    out: &Path,
+    log: &Path,
+    timeout: Duration,
+) -> Result<(), String> {
     let start = Instant::now();
     loop {
         match child.try_wait() {
             Ok(Some(status)) if status.success() && out.is_file() => return Ok(()),
             Ok(Some(status)) => {
-                let err = std::fs::read_to_string(&log).unwrap_or_default();
+                let err = std::fs::read_to_string(log).unwrap_or_default();
                 let last = err.lines().rev().find(|l| !l.trim().is_empty());
                 return Err(format!(
                     "the browser exited with {status} without a PDF{}",
                     last.map(|l| format!(": {}", l.trim())).unwrap_or_default()
                 ));
             }
-            Ok(None) if start.elapsed() > PRINT_TIMEOUT => {
-                let _ = child.kill();
+            Ok(None) if start.elapsed() > timeout => {
+                kill_group(child.id());
                 let _ = child.wait();
                 return Err(format!(
-                    "the browser did not finish within {} s",
-                    PRINT_TIMEOUT.as_secs()
+                    "the browser did not finish within {} s (set {TIMEOUT_VAR} to wait longer)",
+                    timeout.as_secs()
                 ));
             }
             Ok(None) => std::thread::sleep(Duration::from_millis(50)),

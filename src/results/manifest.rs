@@ -86,6 +86,7 @@ pub fn is_report_output(rel: &Path) -> bool {
                 || n == "report.md"
                 || n == "report.pdf"
                 || n == ".gearchaos-pdf.json"
+                || n == ".gearchaos-report-text.json"
         })
 }
 

@@ -258,7 +258,7 @@ pub enum CsvError {
         value: String,
     },
     /// A cell that contradicts another cell of the row.
-    #[error("column `{column}`: `{value}` contradicts {other} {other_value}")]
+    #[error("column `{column}`: `{value}` contradicts {other} {}", crate::study::error::num(*other_value))]
     Contradicts {
         /// The column's name in the header.
         column: String,
@@ -270,7 +270,7 @@ pub enum CsvError {
         other_value: f64,
     },
     /// A number outside what its column holds.
-    #[error("column `{column}`: {value} is not {what}")]
+    #[error("column `{column}`: {} is not {what}", crate::study::error::num(*value))]
     OutOfRange {
         /// The column's name in the header.
         column: String,

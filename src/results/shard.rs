@@ -123,6 +123,37 @@ pub fn shard_name(k: usize, n: usize) -> String {
     format!("shard-{k}-of-{n}.json")
 }
 
+/// Whether the file at shard `k` of `n`'s place in `dir` may be replaced:
+/// absent, or a sealed gearchaos shard file (its records match their
+/// digest). Anything else there is a user's file, refused before the run
+/// (the journal's rule: never replace what the tool did not write).
+pub fn check_shard_place(dir: &Path, k: usize, n: usize) -> Result<(), OutputError> {
+    let path = dir.join(shard_name(k, n));
+    if std::fs::symlink_metadata(&path).is_err() {
+        return Ok(());
+    }
+    let sealed = path.is_file()
+        && !path.is_symlink()
+        && crate::files::read_bounded(&path, crate::files::MAX_RESULT_BYTES)
+            .ok()
+            .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+            .is_some_and(|v| {
+                let digest = v.get("digest").and_then(serde_json::Value::as_str);
+                let now = v.get("cells").map(super::manifest::value_digest);
+                v.get("kind").is_some_and(serde_json::Value::is_string)
+                    && digest.is_some()
+                    && digest == now.as_deref()
+            });
+    if sealed {
+        Ok(())
+    } else {
+        Err(OutputError {
+            path: path.display().to_string(),
+            message: "it has the name of this shard's file but is not a gearchaos shard file (a JSON shard whose records match their digest), so nothing was run or touched; move it away or give another --out".into(),
+        })
+    }
+}
+
 /// Writes a shard file into `dir`, its records sealed by their digest.
 pub fn write_shard<U: Serialize>(dir: &Path, mut s: ShardFile<U>) -> Result<PathBuf, OutputError> {
     super::create_dir(dir)?;

@@ -215,16 +215,23 @@ fn write_results(
     let toml = calibrated_toml(study, spec, fit)?;
     let path = write_text(dir, "calibrated.toml", &toml)?;
     // The calibrated study must run as it is: load it back.
+    // A failure here discards the staged folder, so the message itself
+    // carries the fitted values (not a pointer to a file that is gone).
+    let fitted = spec
+        .unknowns
+        .iter()
+        .zip(&fit.after.values)
+        .map(|(u, v)| format!("{} = {v}", u.knob.name()))
+        .collect::<Vec<_>>()
+        .join(", ");
     let doc = Document::load(&path).map_err(|e| {
         Error::Input(format!(
-            "the calibrated study {} does not load ({e}); the fitted values are in calibration.json",
-            path.display()
+            "the calibrated study does not load ({e}); no results were kept; the fitted values: {fitted}"
         ))
     })?;
     Study::from_document(doc, &[]).map_err(|e| {
         Error::Input(format!(
-            "the calibrated study {} does not validate ({e}); the fitted values are in calibration.json",
-            path.display()
+            "the calibrated study does not validate ({e}); no results were kept; the fitted values: {fitted}"
         ))
     })?;
     Ok(())
@@ -519,7 +526,11 @@ fn calibrated_toml(
     let mut keys: BTreeMap<String, toml::Value> = BTreeMap::new();
     for o in &study.overrides {
         if let Ok(o) = Override::parse(o) {
-            if !(o.key.starts_with("analysis.") || o.key.starts_with("calibrate.")) {
+            // The header below writes extends, name and description; an
+            // override of these names the run, not the calibrated study,
+            // and written twice it would not load.
+            let header = matches!(o.key.as_str(), "extends" | "name" | "description");
+            if !(header || o.key.starts_with("analysis.") || o.key.starts_with("calibrate.")) {
                 keys.insert(o.key.clone(), o.value.clone());
             }
         }

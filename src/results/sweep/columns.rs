@@ -132,11 +132,11 @@ impl PointColumns {
             class: f[4].parse()?,
             period: parse_cell(f[5], "period")?,
             dynamic_factor: match parse_cell::<f64>(f[6], "dynamic factor")? {
-                Some(d) if !(d.is_finite() && d >= 0.0) => {
+                Some(d) if !(d.is_finite() && (0.0..=1e9).contains(&d)) => {
                     return Err(CsvError::OutOfRange {
                         column: "dynamic_factor".into(),
                         value: d,
-                        what: "a dynamic factor (a finite ratio >= 0)".into(),
+                        what: "a dynamic factor (a finite ratio 0 <= value <= 1e9)".into(),
                     })
                 }
                 d => d,

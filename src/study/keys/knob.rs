@@ -97,6 +97,13 @@ impl Knob {
         matches!(self, Knob::Omega | Knob::Rpm)
     }
 
+    /// Whether the knob is a study key that sets the speed
+    /// (`operating.omega`, `operating.pinion_speed_rpm`): a speed under
+    /// another name.
+    pub fn is_speed_key(&self) -> bool {
+        matches!(self, Knob::Key(d) if matches!(d.field, Field::Omega | Field::PinionSpeedRpm))
+    }
+
     /// Whether the knob takes whole numbers only.
     pub fn is_whole(&self) -> bool {
         matches!(self, Knob::Key(d) if d.is_whole())
