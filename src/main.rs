@@ -50,6 +50,19 @@ fn install_interrupt_handler() {
             .ok()
             .and_then(|j| j.clone())
             .filter(|j| j.is_file());
+        // Interrupted after its result set was moved into place: the
+        // result is complete, and its journal (which the run removes next)
+        // is no longer needed.
+        if let (true, Some(out)) = (dirs.is_empty(), app::last_installed()) {
+            if let Some(j) = &journal {
+                let _ = std::fs::remove_file(j);
+            }
+            eprintln!(
+                "interrupted after the run was complete: its result set is in place in {}",
+                app::escape_controls(&out.display().to_string())
+            );
+            std::process::exit(130);
+        }
         match journal {
             Some(j) => eprintln!(
                 "interrupted: no partial result folder was left; the finished units are kept in the journal {} and the same command with --resume continues from them",

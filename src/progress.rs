@@ -17,6 +17,20 @@ use std::sync::{Mutex, MutexGuard};
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 static SWAP: Mutex<()> = Mutex::new(());
 
+static INSTALLED: Mutex<Option<std::path::PathBuf>> = Mutex::new(None);
+
+/// Records that the result set `out` was moved into place (called under
+/// the swap lock), so that an interrupt handler that ran after it can say
+/// the result is complete rather than "no results were kept".
+pub fn installed(out: &std::path::Path) {
+    *INSTALLED.lock().unwrap_or_else(|e| e.into_inner()) = Some(out.to_path_buf());
+}
+
+/// The result set this process last moved into place, if any.
+pub fn last_installed() -> Option<std::path::PathBuf> {
+    INSTALLED.lock().unwrap_or_else(|e| e.into_inner()).clone()
+}
+
 /// Marks the process as interrupted (every later result write fails) and
 /// waits until a result set being moved into place is in place; the guard
 /// keeps any further move out while the caller removes the staging folders

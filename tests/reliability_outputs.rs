@@ -386,6 +386,14 @@ fn d2_an_interrupt_during_the_swap_leaves_the_new_complete_result() {
     let out = child.wait_with_output().unwrap();
     let code = out.status.code();
     assert!(code == Some(130) || code == Some(0), "{code:?}");
+    if code == Some(130) {
+        // The new result is in place, and the message says so.
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            e.contains("interrupted after the run was complete") && e.contains("o/sim"),
+            "{e}"
+        );
+    }
     assert_eq!(complete_result_omega(&d.join("o/sim")), 0.6);
     assert!(
         leftovers(&d.join("o")).is_empty(),
@@ -652,6 +660,12 @@ fn item15_stale_staging_folders_of_dead_runs_are_removed() {
     let old = d.join(format!("o/.sim.old-{dead}"));
     std::fs::create_dir_all(&old).unwrap();
     std::fs::copy(d.join("o/sim").join(MARKER), old.join(MARKER)).unwrap();
+    // Killed inside its swap: a complete result set whose tag is already
+    // removed (R3-8).
+    let mut c = Command::new("true").spawn().unwrap();
+    let dead2 = c.id();
+    c.wait().unwrap();
+    copy_dir(&d.join("o/sim"), &d.join(format!("o/.sim.partial-{dead2}")));
     // Folders of those names that are not a run's are left alone (N16b).
     let mine = d.join("o/.sim.partial-999999999");
     std::fs::create_dir_all(&mine).unwrap();
@@ -1392,9 +1406,29 @@ fn n5_a_second_run_to_the_same_out_is_refused_naming_the_running_pid() {
     let o = gearchaos(d, &args);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(!d.join(".cc.lock").exists());
+    // A lock records its run's start time: a live process that reuses the
+    // pid (this test, which started at another time) does not hold it.
+    let me = std::process::id();
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap();
+    let started: u64 = stat
+        .rsplit_once(')')
+        .unwrap()
+        .1
+        .split_whitespace()
+        .nth(19)
+        .unwrap()
+        .parse()
+        .unwrap();
+    std::fs::write(d.join(".cc.lock"), format!("{me} {}\n", started + 1)).unwrap();
+    let o = gearchaos(d, &args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::write(d.join(".cc.lock"), format!("{me} {started}\n")).unwrap();
+    let o = gearchaos(d, &args);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains(&format!("pid {me}")), "{}", stderr(&o));
+    std::fs::remove_file(d.join(".cc.lock")).unwrap();
     // A shard has its own lock: two shards of one folder run side by side.
     let lock = d.join(".sh.shard-1-of-2.lock");
-    let me = std::process::id();
     std::fs::write(&lock, format!("{me}\n")).unwrap();
     let o = map(d, "sh", Some("1/2"));
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));

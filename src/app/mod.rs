@@ -46,7 +46,7 @@ pub use staging::{check_out, default_out, folder_name, staged, study_inputs};
 pub use crate::progress::Progress;
 /// The interrupt state a front end's signal handler sets (and waits for a
 /// result set being moved into place), and reads.
-pub use crate::progress::{clear_interrupt, interrupt, interrupted};
+pub use crate::progress::{clear_interrupt, interrupt, interrupted, last_installed};
 /// Ends a browser printing report.pdf (for an interrupt handler).
 pub use crate::report::pdf::stop_printing;
 /// Control characters of user text escaped, for one-line messages.

@@ -155,6 +155,15 @@ fn running(pid: u32) -> Option<bool> {
         .then(|| Path::new("/proc").join(pid.to_string()).exists())
 }
 
+/// When process `pid` started (clock ticks since boot, Linux
+/// `/proc/PID/stat` field 22), if it can be told.
+fn start_time(pid: u32) -> Option<u64> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // The command name (field 2) is in parentheses and may hold blanks.
+    let after = stat.rsplit_once(')')?.1;
+    after.split_whitespace().nth(19)?.parse().ok()
+}
+
 /// Removes what killed runs left beside `out` (module docs): their staging
 /// folders and earlier results moved aside, putting an earlier result back
 /// when the output folder is missing.
@@ -181,10 +190,13 @@ fn tidy(out: &Path, progress: &dyn Progress) {
     // Only what a run wrote is removed or put back: a staging folder with
     // its tag, an earlier result that is still only its run's.
     stale.retain(|(old, p)| {
+        // A staging folder loses its tag when its result set is complete,
+        // just before the move: killed then, it holds a marked result set.
+        let complete = || matches!(manifest::read_marker(p), Some(Ok(_))) && replaceable(p).is_ok();
         let ours = if *old {
-            matches!(manifest::read_marker(p), Some(Ok(_))) && replaceable(p).is_ok()
+            complete()
         } else {
-            p.join(STAGING_TAG).is_file()
+            p.join(STAGING_TAG).is_file() || complete()
         };
         if !ours {
             progress.note(&format!(
@@ -207,7 +219,7 @@ fn tidy(out: &Path, progress: &dyn Progress) {
         }
         if let Err(e) = std::fs::remove_dir_all(&p) {
             progress.note(&format!(
-                "warning: cannot remove {}, left by a run that was killed: {e}\n",
+                "warning: cannot remove {}, left by an earlier run (killed, or unable to remove it itself): {e}; it is left as it is\n",
                 p.display()
             ));
         }
@@ -366,7 +378,10 @@ pub fn lock_out(out: &Path, shard: Option<(usize, usize)>) -> Result<OutLock, Er
             .open(&path)
         {
             Ok(mut f) => {
-                f.write_all(format!("{me}\n").as_bytes())
+                // The start time tells this process from a later one that
+                // reuses its pid.
+                let stamp = start_time(me).map_or(String::new(), |t| format!(" {t}"));
+                f.write_all(format!("{me}{stamp}\n").as_bytes())
                     .and_then(|()| f.sync_all())
                     .map_err(|e| out_err(&path, format!("cannot write the lock file: {e}")))?;
                 return Ok(OutLock { path });
@@ -385,7 +400,10 @@ pub fn lock_out(out: &Path, shard: Option<(usize, usize)>) -> Result<OutLock, Er
         let text = crate::files::read_head(&path, 64)
             .ok()
             .map(|b| String::from_utf8_lossy(&b).into_owned());
-        let pid: Option<u32> = text.as_deref().and_then(|t| t.trim().parse().ok());
+        let mut words = text.as_deref().unwrap_or("").split_whitespace();
+        let pid: Option<u32> = words.next().and_then(|w| w.parse().ok());
+        let stamp: Option<u64> = words.next().and_then(|w| w.parse().ok());
+        let pid = pid.filter(|_| words.next().is_none());
         let young = meta
             .and_then(|m| m.modified().ok())
             .and_then(|t| t.elapsed().ok())
@@ -401,7 +419,12 @@ pub fn lock_out(out: &Path, shard: Option<(usize, usize)>) -> Result<OutLock, Er
             )));
         }
         let live = match pid {
-            Some(p) => p != me && running(p) != Some(false),
+            // A process of that pid started at another time reuses it.
+            Some(p) => {
+                p != me
+                    && running(p) != Some(false)
+                    && !stamp.is_some_and(|t| start_time(p).is_some_and(|now| now != t))
+            }
             // Being written by a run that has just created it.
             None => young,
         };
@@ -498,6 +521,7 @@ fn swap(out: &Path, stage: &Path, old: &Path, progress: &dyn Progress) -> Result
         ));
     }
     progress.staging(None);
+    crate::progress::installed(out);
     if had {
         if let Err(e) = std::fs::remove_dir_all(old) {
             progress.note(&format!(
