@@ -423,7 +423,7 @@ pub fn lock_out(out: &Path, shard: Option<(usize, usize)>) -> Result<OutLock, Er
             Some(p) => {
                 p != me
                     && running(p) != Some(false)
-                    && !stamp.is_some_and(|t| start_time(p).is_some_and(|now| now != t))
+                    && stamp.is_none_or(|t| start_time(p).is_none_or(|now| now == t))
             }
             // Being written by a run that has just created it.
             None => young,
