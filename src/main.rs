@@ -146,7 +146,7 @@ fn arg(a: &ArgSpec) -> Arg {
         ValueKind::Flag => arg.action(ArgAction::SetTrue),
         ValueKind::Float => number(arg.value_parser(clap::value_parser!(f64))),
         ValueKind::Int => number(arg.value_parser(app::cli::parse_int)),
-        ValueKind::Count => arg.value_parser(app::cli::parse_count),
+        ValueKind::Count => number(arg.value_parser(app::cli::parse_count)),
         ValueKind::Text => arg,
         ValueKind::Choice(words) => {
             arg.value_parser(clap::builder::PossibleValuesParser::new(words))

@@ -512,7 +512,8 @@ fn a_seed_the_study_key_cannot_hold_is_refused() {
 #[test]
 fn whole_number_options_state_their_range_also_for_a_value_too_large_to_hold() {
     let (t, _) = scratch();
-    // A seed past i64 (the parser's own message, with the range).
+    // A seed past i64 (the parser's own message, with the upper bound; not
+    // the machine integer's negative end).
     for cmd in [
         vec![
             "basins",
@@ -531,7 +532,10 @@ fn whole_number_options_state_their_range_also_for_a_value_too_large_to_hold() {
         assert_eq!(o.status.code(), Some(2), "{cmd:?}");
         let e = stderr(&o);
         assert!(
-            e.contains("--seed") && e.contains("9223372036854775807") && e.contains("<= value <="),
+            e.contains("--seed")
+                && e.contains("far too large")
+                && e.contains("<= 9223372036854775807")
+                && !e.contains("-9223372036854775808"),
             "{cmd:?}: {e}"
         );
     }

@@ -323,27 +323,32 @@ pub struct BytesError {
     pub text: String,
 }
 
-/// A whole number of [`ValueKind::Int`] (a front end's parser): the error
-/// states the range a value must lie in, also for one too large to hold.
-pub fn parse_int(s: &str) -> Result<i64, String> {
-    s.trim().parse().map_err(|_| {
-        format!(
-            "`{s}` is not accepted; accepted: a whole number {} <= value <= {}",
-            i64::MIN,
+/// Why `s` is not a whole number: not one at all, or one too large for any
+/// option (the option's own range, checked next, is far smaller; a range
+/// of the machine's integer type would only mislead).
+fn not_whole(s: &str, negative_ok: bool) -> String {
+    let t = s.trim();
+    let digits = t.strip_prefix(['-', '+']).unwrap_or(t);
+    if !digits.is_empty() && digits.bytes().all(|b| b.is_ascii_digit()) {
+        if t.starts_with('-') && !negative_ok {
+            return format!("`{s}` is not accepted; accepted: a whole number >= 0");
+        }
+        return format!(
+            "`{s}` is not accepted: far too large; accepted: a whole number <= {} at the very most (the option's own range, checked for a smaller value, is narrower)",
             i64::MAX
-        )
-    })
+        );
+    }
+    format!("`{s}` is not accepted; accepted: a whole number")
 }
 
-/// A count of [`ValueKind::Count`] (a front end's parser), with the range
-/// in its error.
+/// A whole number of [`ValueKind::Int`] (a front end's parser).
+pub fn parse_int(s: &str) -> Result<i64, String> {
+    s.trim().parse().map_err(|_| not_whole(s, true))
+}
+
+/// A count of [`ValueKind::Count`] (a front end's parser).
 pub fn parse_count(s: &str) -> Result<usize, String> {
-    s.trim().parse().map_err(|_| {
-        format!(
-            "`{s}` is not accepted; accepted: a whole number 0 <= value <= {}",
-            usize::MAX
-        )
-    })
+    s.trim().parse().map_err(|_| not_whole(s, false))
 }
 
 /// `4G`, `500M`, `64k` or a plain number of bytes (a front end's parser of
@@ -714,7 +719,19 @@ mod tests {
         let e = parse_value(ValueKind::Choice(&["up", "down"]), "left").unwrap_err();
         assert_eq!(e, "accepted: one of up, down");
         let e = parse_value(ValueKind::Count, "-1").unwrap_err();
-        assert!(e.contains("0 <= value"), "{e}");
+        assert!(e.contains("a whole number >= 0"), "{e}");
+        // Not the machine's integer range: the option's own range is
+        // checked once the text is a number.
+        for (text, says) in [
+            ("1.5", "accepted: a whole number"),
+            ("99999999999999999999", "far too large"),
+        ] {
+            let e = parse_value(ValueKind::Int, text).unwrap_err();
+            assert!(
+                e.contains(says) && !e.contains("-9223372036854775808"),
+                "{e}"
+            );
+        }
         assert!(parse_value(ValueKind::Float, "x").is_err());
     }
 }

@@ -109,6 +109,23 @@ impl ModelKind {
         }
     }
 
+    /// Whether the model's study gives the helical pair's `[dimensionless]`
+    /// groups.
+    pub fn has_helical_groups(&self) -> bool {
+        match self {
+            ModelKind::Helical => true,
+            ModelKind::SpurSdof => false,
+        }
+    }
+
+    /// What damps a singular linear response of this model (for messages).
+    pub fn damping_hint(&self) -> &'static str {
+        match self {
+            ModelKind::Helical => "give the bearings some damping",
+            ModelKind::SpurSdof => "give the mesh more damping (model.zeta or mesh.damping_ratio)",
+        }
+    }
+
     /// Its states' names, as result files write them.
     pub fn state_names(&self) -> &'static [&'static str] {
         match self {

@@ -299,11 +299,19 @@ fn walk(
     if depth >= DISCOVERY_DEPTH {
         return Ok(());
     }
-    let mut subs: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|e| ReportError::Io {
-            path: dir.display().to_string(),
-            message: e.to_string(),
-        })?
+    let listing = match std::fs::read_dir(dir) {
+        Ok(l) => l,
+        // A sub-folder that cannot be listed holds no results we can read
+        // (`report /` meets /proc); only the folder asked for must list.
+        Err(_) if depth > 0 => return Ok(()),
+        Err(e) => {
+            return Err(ReportError::Io {
+                path: dir.display().to_string(),
+                message: e.to_string(),
+            })
+        }
+    };
+    let mut subs: Vec<PathBuf> = listing
         .filter_map(|e| e.ok())
         // The entry's own type: a symbolic link is not followed.
         .filter(|e| e.file_type().is_ok_and(|t| t.is_dir()))

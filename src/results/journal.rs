@@ -275,7 +275,7 @@ impl<T: Serialize + serde::de::DeserializeOwned + Clone> Journal<T> {
     pub fn set_aside_note(&self) -> Option<String> {
         (self.set_aside > 0).then(|| {
             format!(
-                "--resume: the journal {} holds {} finished unit(s) of another run (another study, settings or tool version); they are not taken, and this run starts from its own units",
+                "note: --resume: the journal {} holds {} finished unit(s) of another run (another study, settings or tool version); they are not taken, and this run starts from its own units\n",
                 self.path.display(),
                 self.set_aside
             )

@@ -261,7 +261,10 @@ pub fn covering(dir: &Path) -> Option<(PathBuf, PathBuf)> {
     start
         .ancestors()
         .map(|a| (a.to_path_buf(), a.join(MARKER)))
-        .find(|(_, m)| m.is_file())
+        // Anything at the marker's place counts (a FIFO or a folder there is
+        // then refused by the reader as not a regular file, not taken for
+        // "no marker").
+        .find(|(_, m)| std::fs::symlink_metadata(m).is_ok())
 }
 
 fn changed(path: &Path, message: String) -> ReadError {

@@ -92,6 +92,7 @@ impl Study {
         for o in overrides {
             doc.apply(o)?;
         }
+        validate::model::refuse_before_schema(&doc)?;
         let raw: schema::RawStudy = doc.top_level(STUDY_FIELDS)?;
         let mut ctx = validate::Ctx {
             doc: &doc,

@@ -8,7 +8,7 @@
 
 use super::case::{Backlash, Case, DimInputs, GearInputs, Load, Pair, Phase};
 use super::document::Document;
-use super::error::{ErrorKind, StudyError};
+use super::error::{num, ErrorKind, StudyError};
 use super::keys::def;
 use super::schema::{RawBearings, RawDimensionless, RawGear, RawGeometry, RawMesh, RawStudy};
 use crate::geometry::{
@@ -17,7 +17,7 @@ use crate::geometry::{
 use crate::model::{ModelKind, Scale};
 use std::f64::consts::PI;
 
-mod model;
+pub(crate) mod model;
 mod settings;
 use settings::{classify, initial, solver, speed};
 
@@ -164,13 +164,14 @@ pub(crate) fn case(ctx: &mut Ctx<'_>, raw: &RawStudy) -> Result<Case, StudyError
     let speed = speed(ctx, raw.operating.as_ref())?;
     let solver = solver(ctx, raw.solver.as_ref())?;
     let classify = classify(ctx, raw.classify.as_ref())?;
-    let initial = initial(ctx, raw.initial.as_ref())?;
-    if spur && matches!(initial, crate::analysis::InitialState::State(_)) {
+    // Before the state's own checks, which count the helical pair's states.
+    if spur && raw.initial.as_ref().is_some_and(|i| i.state.is_some()) {
         return Err(ctx.invalid(
             "initial.state",
             "a start state of the spur-sdof model is not accepted yet (the key takes the helical pair's 10 states); use `kick_dx` or `equilibrium = true`",
         ));
     }
+    let initial = initial(ctx, raw.initial.as_ref())?;
     let mut case = Case::new(model, pair, speed, solver, classify)
         .map_err(|e| ctx.invalid(blamed(ctx, e.key), e.message))?;
     case.initial = initial;
@@ -267,10 +268,10 @@ fn check_radii(
                 format!(
                     "{} = {} mm, but {} teeth of normal module {} mm at helix angle {} deg have the reference radius z m_n / (2 cos beta) = {:.3} mm; accepted: within {:.0} % of it (check the teeth, the module, the helix angle and which gear is the pinion)",
                     keys[i],
-                    radius_m[i] * 1e3,
+                    num(radius_m[i] * 1e3),
                     teeth[i],
-                    mn * 1e3,
-                    beta_deg,
+                    num(mn * 1e3),
+                    num(beta_deg),
                     reference * 1e3,
                     100.0 * RADIUS_TOLERANCE
                 ),

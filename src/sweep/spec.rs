@@ -8,6 +8,7 @@
 //! quantities.
 
 use crate::grid::{linspace, logspace};
+use crate::study::error::num;
 use crate::study::{Case, ErrorKind, Knob, Study, StudyError};
 use serde::{Deserialize, Serialize};
 
@@ -109,21 +110,25 @@ impl Axis {
             (to, AxisFault::To),
         ] {
             if !v.is_finite() {
-                return Err(fault(format!("{v} is not a finite number")));
+                return Err(fault(format!("{} is not a finite number", num(v))));
             }
             param
                 .apply(case, v)
-                .map_err(|m| fault(format!("at {} = {v}: {m}", param.name())))?;
+                .map_err(|m| fault(format!("at {} = {}: {m}", param.name(), num(v))))?;
         }
         // Equal ends with several points would compute one value n times.
         if points > 1 && (to - from).abs() <= 1e-12 * from.abs().max(to.abs()).max(1e-300) {
             return Err(AxisFault::To(format!(
-                "{to} equals the start {from}: {points} points over an empty range; accepted: a range with from != to, or points = 1"
+                "{} equals the start {}: {points} points over an empty range; accepted: a range with from != to, or points = 1",
+                num(to),
+                num(from)
             )));
         }
         if spacing == Spacing::Log && !(from > 0.0 && to > 0.0) {
             return Err(AxisFault::Spacing(format!(
-                "log spacing needs both ends > 0, got {from} .. {to}"
+                "log spacing needs both ends > 0, got {} .. {}",
+                num(from),
+                num(to)
             )));
         }
         let axis = Axis {

@@ -310,10 +310,10 @@ impl SweepSummary {
                 .unwrap_or_default();
             let _ = writeln!(
                 s,
-                "  {:>4} {:>10.5} .. {:<10.5}{rpm} {:<15} {} pts{lle}{df}",
+                "  {:>4} {:>10} .. {:<10}{rpm} {:<15} {} pts{lle}{df}",
                 r.direction.name(),
-                r.from,
-                r.to,
+                bound(r.from),
+                bound(r.to),
                 r.class.to_string(),
                 r.points
             );
@@ -364,4 +364,15 @@ pub fn write_sweep(
     write_fig(dir, "bifurcation", &bifurcation_figure(study, spec, runs))?;
     write_json(dir, "summary.json", &summary)?;
     Ok(summary)
+}
+
+/// An interval's end for the console: five decimals, or the exponent form
+/// for values five decimals would show as 0.00000 or as a long row of
+/// digits.
+fn bound(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && (x.abs() < 1e-3 || x.abs() >= 1e6) {
+        format!("{x:.4e}")
+    } else {
+        format!("{x:.5}")
+    }
 }

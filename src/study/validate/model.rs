@@ -57,6 +57,27 @@ pub(super) fn kind(ctx: &Ctx<'_>, raw: &RawStudy) -> Result<ModelKind, StudyErro
     Ok(kind)
 }
 
+const NO_DIMENSIONLESS: &str = "a spur-sdof study gives its dimensionless parameters in [model] (zeta, f_m, f_e, kappa, kappa_phase_deg), not in [dimensionless] (the helical pair's groups)";
+
+/// Refuses, before the study's schema is read, a `[dimensionless]` section
+/// in a spur-sdof study: its schema would first ask for the helical
+/// pair's groups (`mu_1`, ...), which this model has none of.
+pub(crate) fn refuse_before_schema(doc: &crate::study::Document) -> Result<(), StudyError> {
+    let t = doc.table();
+    let kind = t
+        .get("model")
+        .and_then(|m| m.get("kind"))
+        .and_then(|k| k.as_str())
+        .and_then(ModelKind::by_name);
+    match kind {
+        Some(k) if !k.has_helical_groups() && t.contains_key("dimensionless") => Err(doc.error(
+            "dimensionless",
+            crate::study::error::ErrorKind::Invalid(NO_DIMENSIONLESS.into()),
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// Whether a spur-sdof study gives its pair in the dimensionless form.
 pub(super) fn is_dimensionless(raw: &RawStudy) -> bool {
     raw.model
@@ -76,10 +97,7 @@ pub(super) fn refuse_sections(ctx: &Ctx<'_>, raw: &RawStudy) -> Result<(), Study
         ));
     }
     if raw.dimensionless.is_some() {
-        return Err(ctx.invalid(
-            "dimensionless",
-            "a spur-sdof study gives its dimensionless parameters in [model] (zeta, f_m, f_e, kappa, kappa_phase_deg), not in [dimensionless] (the helical pair's groups)",
-        ));
+        return Err(ctx.invalid("dimensionless", NO_DIMENSIONLESS));
     }
     if is_dimensionless(raw) {
         for (sec, present) in [

@@ -428,8 +428,9 @@ impl Frf {
     fn solve(&self, lin: &Linear, omega: f64) -> Result<solve::Response, Error> {
         lin.solve(omega, self.spec.harmonics).map_err(|e| {
             Error::Input(format!(
-                "{}: {e}; move the speed grid or give the bearings some damping",
-                self.study.file
+                "{}: {e}; move the speed grid or {}",
+                self.study.file,
+                self.study.case.model.damping_hint()
             ))
         })
     }
