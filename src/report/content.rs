@@ -120,11 +120,6 @@ impl SweepResults {
     }
 }
 
-/// Largest dynamic factor a result file may state: far above any motion
-/// the divergence check lets through, so only a damaged or made-up file
-/// is refused.
-pub const MAX_DYNAMIC_FACTOR: f64 = 1e9;
-
 /// Largest magnitude of a handed-over state component: the models'
 /// divergence bound in units of b (in m, any real state is far smaller).
 const MAX_HANDOVER_STATE: f64 = 1e6;
@@ -132,14 +127,14 @@ const MAX_HANDOVER_STATE: f64 = 1e6;
 /// A simulate `summary.json` checked as strictly as the sweep's points.
 fn checked_point(path: &Path, s: PointSummary) -> Result<PointSummary, ReadError> {
     let d = s.dynamic_factor;
-    if !(d.is_finite() && (0.0..=MAX_DYNAMIC_FACTOR).contains(&d)) {
+    if !crate::results::dynamic_factor_ok(d) {
         return Err(ReadError {
             path: path.display().to_string(),
             line: None,
             message: format!(
                 "dynamic_factor = {}: accepted a finite ratio 0 <= value <= {} (a damaged or edited file)",
                 crate::study::error::num(d),
-                crate::study::error::num(MAX_DYNAMIC_FACTOR)
+                crate::study::error::num(crate::results::MAX_DYNAMIC_FACTOR)
             ),
         });
     }

@@ -437,16 +437,8 @@ pub const TEXT_LISTING: &str = ".gearchaos-report-text.json";
 /// listing [`TEXT_LISTING`] records it. A folder without the listing
 /// (written before it existed) is judged by [`REPORT_MARK`] alone.
 fn text_as_written(dir: &Path, name: &str) -> bool {
-    let listing = dir.join(TEXT_LISTING);
-    if std::fs::symlink_metadata(&listing).is_err() {
-        return true;
-    }
-    let listed: Option<manifest::Marker> = crate::results::read_json(&listing).ok();
-    let now = manifest::entry_of_file(dir, name).ok();
-    match (listed, now) {
-        (Some(m), Some(e)) => m.files.contains(&e),
-        _ => false,
-    }
+    std::fs::symlink_metadata(dir.join(TEXT_LISTING)).is_err()
+        || manifest::listed_as_is(dir, TEXT_LISTING, name)
 }
 
 /// [`write_report`] titled after `folder` (the final name of a result set

@@ -131,12 +131,7 @@ pub fn pdf_is_ours(dir: &Path) -> bool {
     if std::fs::symlink_metadata(&pdf).is_err() {
         return true;
     }
-    let listing: Option<manifest::Marker> = crate::results::read_json(&dir.join(PDF_LISTING)).ok();
-    let now = manifest::entry_of_file(dir, "report.pdf").ok();
-    match (listing, now) {
-        (Some(m), Some(e)) => m.files.contains(&e),
-        _ => false,
-    }
+    manifest::listed_as_is(dir, PDF_LISTING, "report.pdf")
 }
 
 /// Prints `dir/report.html` to `dir/report.pdf` with `chromium`.

@@ -185,6 +185,17 @@ pub fn entry_of_file(dir: &Path, rel: &str) -> std::io::Result<FileEntry> {
     Ok(entry_of(Path::new(rel), &bytes))
 }
 
+/// Whether the file `dir/rel` is as the listing `dir/listing`
+/// ([`write_listing`]) records it: both readable and the entry listed.
+pub fn listed_as_is(dir: &Path, listing: &str, rel: &str) -> bool {
+    let listed: Option<Marker> = read_json(&dir.join(listing)).ok();
+    let now = entry_of_file(dir, rel).ok();
+    match (listed, now) {
+        (Some(m), Some(e)) => m.files.contains(&e),
+        _ => false,
+    }
+}
+
 /// Writes the marker of folder `dir` (written by `kind`) listing only
 /// `files` (a Slurm run folder lists its scripts; the shards and the result
 /// below it are the jobs' own).

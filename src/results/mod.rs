@@ -73,6 +73,16 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     std::fs::rename(&tmp, path)
 }
 
+/// Largest dynamic factor a result file may state: far above any motion
+/// the divergence check lets through, so only a damaged or made-up file
+/// is refused when read back.
+pub const MAX_DYNAMIC_FACTOR: f64 = 1e9;
+
+/// Whether `d` is a dynamic factor a result file may state.
+pub fn dynamic_factor_ok(d: f64) -> bool {
+    d.is_finite() && (0.0..=MAX_DYNAMIC_FACTOR).contains(&d)
+}
+
 /// Error writing results.
 #[derive(Debug, thiserror::Error)]
 #[error("writing {path}: {message}")]

@@ -138,11 +138,7 @@ pub fn check_shard_place(dir: &Path, k: usize, n: usize) -> Result<(), OutputErr
             .ok()
             .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
             .is_some_and(|v| {
-                let digest = v.get("digest").and_then(serde_json::Value::as_str);
-                let now = v.get("cells").map(super::manifest::value_digest);
-                v.get("kind").is_some_and(serde_json::Value::is_string)
-                    && digest.is_some()
-                    && digest == now.as_deref()
+                v.get("kind").is_some_and(serde_json::Value::is_string) && sealed(&v) == Some(true)
             });
     if sealed {
         Ok(())
@@ -163,15 +159,21 @@ pub fn write_shard<U: Serialize>(dir: &Path, mut s: ShardFile<U>) -> Result<Path
     Ok(dir.join(name))
 }
 
+/// Whether a shard file's records match their digest (None: it has no
+/// digest).
+fn sealed(v: &serde_json::Value) -> Option<bool> {
+    let digest = v.get("digest").and_then(serde_json::Value::as_str)?;
+    Some(v.get("cells").map(super::manifest::value_digest).as_deref() == Some(digest))
+}
+
 /// Reads a shard file, checking the digest of its records.
 fn read_shard<U: DeserializeOwned>(f: &Path) -> Result<ShardFile<U>, MergeError> {
     let v: serde_json::Value = read_json(f)?;
-    let sealed = v.get("digest").and_then(serde_json::Value::as_str);
-    let now = v.get("cells").map(super::manifest::value_digest);
-    if sealed.is_none() || sealed != now.as_deref() {
+    let seal = sealed(&v);
+    if seal != Some(true) {
         return Err(MergeError::Foreign {
             file: f.display().to_string(),
-            message: if sealed.is_none() {
+            message: if seal.is_none() {
                 "no digest of its units' records (written by an older gearchaos?); run its shard again".into()
             } else {
                 "its units' records do not match their digest: the shard file was edited or damaged; run its shard again".into()

@@ -132,11 +132,14 @@ impl PointColumns {
             class: f[4].parse()?,
             period: parse_cell(f[5], "period")?,
             dynamic_factor: match parse_cell::<f64>(f[6], "dynamic factor")? {
-                Some(d) if !(d.is_finite() && (0.0..=1e9).contains(&d)) => {
+                Some(d) if !crate::results::dynamic_factor_ok(d) => {
                     return Err(CsvError::OutOfRange {
                         column: "dynamic_factor".into(),
                         value: d,
-                        what: "a dynamic factor (a finite ratio 0 <= value <= 1e9)".into(),
+                        what: format!(
+                            "a dynamic factor (a finite ratio 0 <= value <= {})",
+                            crate::study::error::num(crate::results::MAX_DYNAMIC_FACTOR)
+                        ),
                     })
                 }
                 d => d,
