@@ -13,11 +13,13 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import tempfile
 from pathlib import Path
 from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
 from . import _core
+from ._errors import GearchaosError
 from ._results import (
     BasinsResult,
     CalibrateResult,
@@ -144,6 +146,33 @@ def execute(
             cb.close()
 
 
+# The command line's option ids whose keyword argument here has another
+# name (every other id: its dashes as underscores).
+_KEYWORDS = {"from": "start", "to": "stop", "start": "init", "no-neighbours": "neighbours"}
+
+
+def _keyword(cli_id: str) -> str:
+    return _KEYWORDS.get(cli_id, cli_id.replace("-", "_"))
+
+
+def _python_names(message: str) -> str:
+    """A message of the command line's in the words of this API: options
+    as the keyword arguments the caller wrote, overrides as ``set=``."""
+    message = re.sub(
+        r"(?:option `--|argument `)([a-z][a-z0-9-]*)`", lambda m: f"argument `{_keyword(m.group(1))}`", message
+    )
+    return re.sub(r"--set ([A-Za-z_][\w.\[\]-]*)=([^`\s]*)", lambda m: f"set={{{m.group(1)!r}: {m.group(2)}}}", message)
+
+
+def _renamed(e: BaseException) -> BaseException:
+    if e.args and isinstance(e.args[0], str):
+        text = _python_names(e.args[0])
+        e.args = (text,) + tuple(e.args[1:])
+        if hasattr(e, "message"):
+            e.message = text  # type: ignore[attr-defined]
+    return e
+
+
 def _run(
     command: str,
     args: Dict[str, Any],
@@ -151,15 +180,19 @@ def _run(
     progress: ProgressArg,
     threads: Optional[int],
 ) -> Result:
-    """Runs ``command`` into ``out`` (or a temporary folder) and reads it."""
-    if out is not None:
-        folder = Path(out)
-        said = execute(command, {**args, "out": folder}, progress=progress, threads=threads)
-        return read_folder(folder, True, said["said"], said["notes"])
-    with tempfile.TemporaryDirectory(prefix="gearchaos-") as tmp:
-        folder = Path(tmp) / "result"
-        said = execute(command, {**args, "out": folder}, progress=progress, threads=threads)
-        return read_folder(folder, False, said["said"], said["notes"])
+    """Runs ``command`` into ``out`` (or a temporary folder) and reads it;
+    its errors name the keyword arguments of this API."""
+    try:
+        if out is not None:
+            folder = Path(out)
+            said = execute(command, {**args, "out": folder}, progress=progress, threads=threads)
+            return read_folder(folder, True, said["said"], said["notes"])
+        with tempfile.TemporaryDirectory(prefix="gearchaos-") as tmp:
+            folder = Path(tmp) / "result"
+            said = execute(command, {**args, "out": folder}, progress=progress, threads=threads)
+            return read_folder(folder, False, said["said"], said["notes"])
+    except (GearchaosError, TypeError) as e:
+        raise _renamed(e)
 
 
 class Study:
@@ -176,7 +209,10 @@ class Study:
     def __init__(self, path: PathLike, set: Overrides = None) -> None:
         self.path = Path(path)
         self.overrides = _overrides(set)
-        info = _core.load(self.path, self.overrides)
+        try:
+            info = _core.load(self.path, self.overrides)
+        except GearchaosError as e:
+            raise _renamed(e)
         self.name: str = info["name"]
         self.kind: str = info["kind"]
 

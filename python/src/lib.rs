@@ -158,7 +158,7 @@ fn value(py: Python<'_>, a: &ArgSpec, v: &Bound<'_, PyAny>) -> PyResult<Option<V
     }
     let bad = |what: &str| {
         PyTypeError::new_err(format!(
-            "option `{}` takes {what}, not {}",
+            "argument `{}` takes {what}, not {}",
             a.id,
             v.get_type()
                 .name()
@@ -167,8 +167,17 @@ fn value(py: Python<'_>, a: &ArgSpec, v: &Bound<'_, PyAny>) -> PyResult<Option<V
         ))
     };
     let text_of = |kind: ValueKind, t: &str| {
-        parse_value(kind, t).map_err(|m| input_error(py, format!("option `{}`: {m}", a.id)))
+        parse_value(kind, t).map_err(|m| input_error(py, format!("argument `{}`: {m}", a.id)))
     };
+    // A bool is an int to Python; as a number or count it is a mistake
+    // (`points=True` would be a one-point sweep).
+    let number = matches!(a.kind, ValueKind::Float | ValueKind::Int | ValueKind::Count);
+    if number && v.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(bad(match a.kind {
+            ValueKind::Float => "a real number",
+            _ => "a whole number (int)",
+        }));
+    }
     Ok(Some(match a.kind {
         ValueKind::Flag => {
             let on: bool = v.extract().map_err(|_| bad("True or False"))?;
@@ -179,13 +188,15 @@ fn value(py: Python<'_>, a: &ArgSpec, v: &Bound<'_, PyAny>) -> PyResult<Option<V
         }
         ValueKind::Float => Value::Float(v.extract().map_err(|_| bad("a real number"))?),
         ValueKind::Int => {
+            if !v.hasattr("__index__").unwrap_or(false) {
+                return Err(bad("a whole number (int)"));
+            }
             let i: i64 = v.extract().map_err(|_| {
                 input_error(
                     py,
                     format!(
-                        "option `{}` is not accepted; accepted: a whole number {} <= value <= {}",
+                        "argument `{}` = {v}: far too large; accepted: a whole number <= {} at the very most (the argument's own range is narrower)",
                         a.id,
-                        i64::MIN,
                         i64::MAX
                     ),
                 )
@@ -193,13 +204,16 @@ fn value(py: Python<'_>, a: &ArgSpec, v: &Bound<'_, PyAny>) -> PyResult<Option<V
             Value::Int(i)
         }
         ValueKind::Count => {
+            if !v.hasattr("__index__").unwrap_or(false) {
+                return Err(bad("a whole number (int)"));
+            }
             let n: u64 = v.extract().map_err(|_| {
                 input_error(
                     py,
                     format!(
-                        "option `{}` is not accepted; accepted: a whole number 0 <= value <= {}",
+                        "argument `{}` = {v}: accepted a whole number 0 <= value <= {} at the very most",
                         a.id,
-                        usize::MAX
+                        i64::MAX
                     ),
                 )
             })?;
@@ -231,7 +245,8 @@ fn value(py: Python<'_>, a: &ArgSpec, v: &Bound<'_, PyAny>) -> PyResult<Option<V
         ),
         ValueKind::Bytes => match v.extract::<String>() {
             Ok(t) => Value::Bytes(
-                parse_bytes(&t).map_err(|e| input_error(py, format!("option `{}`: {e}", a.id)))?,
+                parse_bytes(&t)
+                    .map_err(|e| input_error(py, format!("argument `{}`: {e}", a.id)))?,
             ),
             Err(_) => {
                 let x: f64 = v.extract().map_err(|_| bad("a memory size"))?;
@@ -239,6 +254,36 @@ fn value(py: Python<'_>, a: &ArgSpec, v: &Bound<'_, PyAny>) -> PyResult<Option<V
             }
         },
     }))
+}
+
+/// Most threads a run may ask for.
+const MAX_THREADS: i64 = 4096;
+
+/// The `threads` argument: None (one per core) or a whole number in
+/// 1 ..= [`MAX_THREADS`]; anything else a clear error, not pyo3's
+/// OverflowError.
+fn threads_of(py: Python<'_>, v: Option<&Bound<'_, PyAny>>) -> PyResult<Option<usize>> {
+    let Some(v) = v.filter(|v| !v.is_none()) else {
+        return Ok(None);
+    };
+    let accepted =
+        format!("accepted: a whole number 1 <= value <= {MAX_THREADS}, or None for one per core");
+    if v.is_instance_of::<pyo3::types::PyBool>() || !v.hasattr("__index__").unwrap_or(false) {
+        return Err(PyTypeError::new_err(format!(
+            "argument `threads` takes a whole number (int), not {}; {accepted}",
+            v.get_type()
+                .name()
+                .map(|n| n.to_string())
+                .unwrap_or_default()
+        )));
+    }
+    match v.extract::<i64>() {
+        Ok(n) if (1..=MAX_THREADS).contains(&n) => Ok(Some(n as usize)),
+        _ => Err(input_error(
+            py,
+            format!("threads = {v} is out of range; {accepted}"),
+        )),
+    }
 }
 
 /// A value, or the items of a sequence of values (a str is one value).
@@ -352,8 +397,9 @@ fn execute<'py>(
     command: &str,
     args: &Bound<'py, PyDict>,
     progress: Option<Py<PyAny>>,
-    threads: Option<usize>,
+    threads: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let threads = threads_of(py, threads.as_ref())?;
     let spec = app::command(command).ok_or_else(|| {
         let names: Vec<&str> = app::commands().iter().map(|c| c.name).collect();
         PyTypeError::new_err(format!(
@@ -361,13 +407,6 @@ fn execute<'py>(
             names.join(", ")
         ))
     })?;
-    if threads == Some(0) {
-        return Err(input_error(
-            py,
-            "threads = 0 is out of range; accepted: a whole number >= 1, or None for one per core"
-                .into(),
-        ));
-    }
     let request = Request {
         command: command.to_string(),
         args: arguments(py, &spec, args)?,

@@ -117,6 +117,31 @@ def test_bad_options_are_refused_before_any_run(tmp_path):
     assert not (tmp_path / "x").exists()
 
 
+def test_bools_strings_and_bad_thread_counts_are_refused_in_python_words(tmp_path):
+    st = gc.load(SEED)
+    sweep = dict(param="omega", start=0.3, stop=0.5, direction="up", init="fresh", out=tmp_path / "x")
+    # A bool is an int to Python; as a count it would be a one-point sweep.
+    for points in (True, "12", 3.0):
+        with pytest.raises(TypeError) as e:
+            st.sweep(points=points, **sweep)
+        assert "argument `points` takes a whole number (int)" in str(e.value), e.value
+    for threads in (-1, 0, 10**30):
+        with pytest.raises(gc.InputError) as e:
+            st.simulate(omega=0.5, threads=threads)
+        assert "threads" in str(e.value) and "1 <= value <= 4096" in str(e.value), e.value
+    with pytest.raises(TypeError):
+        st.simulate(omega=0.5, threads=True)
+    # The command line's option and override names become the keyword
+    # arguments the caller wrote.
+    with pytest.raises(gc.InputError) as e:
+        st.sweep(points=3, **{**sweep, "stop": 0.3})
+    assert "argument `stop`" in str(e.value) and "--to" not in str(e.value), e.value
+    with pytest.raises(gc.StudyError) as e:
+        st.with_set({"mesh.damping_ratio": float("nan")})
+    assert "set={'mesh.damping_ratio': nan}" in str(e.value) and "--set" not in str(e.value), e.value
+    assert not (tmp_path / "x").exists()
+
+
 def test_a_failed_write_is_a_computation_error_and_a_bad_start_an_input_error(tmp_path):
     st = gc.load(SEED)
     with pytest.raises(gc.ComputationError) as e:
