@@ -492,6 +492,9 @@ fn stopped(
     journal: &Mutex<Option<PathBuf>>,
 ) -> PyErr {
     drop(app::interrupt());
+    // A browser printing report.pdf ends with the run (else the worker
+    // waits for its print, and it writes into the folder later).
+    app::stop_printing();
     let _ = py.detach(|| worker.join());
     for d in staging.lock().unwrap_or_else(|e| e.into_inner()).drain(..) {
         let _ = std::fs::remove_dir_all(d);
