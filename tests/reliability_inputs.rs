@@ -510,7 +510,7 @@ fn m7_set_errors_about_their_own_key_name_the_set_option() {
                 "--set",
                 "gear.thermal.gear_temperature_c=100",
             ],
-            "--set gear.thermal.gear_temperature_c=100 (key `gear.thermal`)",
+            "--set gear.thermal.gear_temperature_c=100 (key `gear.thermal.housing_temperature_c`): missing",
         ),
         (
             &["simulate", "studies/seed.toml", "--set", "sweep.pointz=5"],

@@ -637,3 +637,93 @@ fn w2_map_axes_from_options_keep_the_study_spacing() {
     );
     let _ = stdout(&o);
 }
+
+/// Messages of issue 41 item 10, one row per case: the command line, what
+/// the message must say, and what it must not (the option wrongly blamed,
+/// serde's words, "study file" for another file).
+#[test]
+fn messages_name_the_right_option_file_and_key() {
+    let t = scratch();
+    std::fs::write(
+        t.path().join("studies/obs.toml"),
+        "extends = \"spur-sdof.toml\"\n",
+    )
+    .unwrap();
+    study(
+        t.path(),
+        "cal-dev",
+        "seed-calibrate.toml",
+        "[calibrate]\nobservations = \"/dev/zero\"\n",
+    );
+    let cases: &[(&[&str], &[&str], &[&str])] = &[
+        (
+            &[
+                "sweep",
+                "studies/spur-sdof.toml",
+                "--param",
+                "omega",
+                "--to",
+                "1",
+                "--points",
+                "4",
+            ],
+            &[
+                "key `sweep.from`",
+                "missing",
+                "option `--from`",
+                "`from` in [sweep]",
+            ],
+            &["option `--param`", "option `--to`"],
+        ),
+        (
+            &[
+                "continue",
+                "studies/spur-sdof.toml",
+                "--param",
+                "omega",
+                "--from",
+                "0.5",
+            ],
+            &["key `continuation.to`", "option `--to`"],
+            &["option `--from`", "option `--param`"],
+        ),
+        (
+            &["frf", "studies/spur-sdof.toml", "--from", "0.5"],
+            &["key `frf.to`", "option `--to`"],
+            &["option `--from`"],
+        ),
+        (
+            &["optimise", "studies/spur-sdof.toml", "--budget", "3"],
+            &[
+                "studies/spur-sdof.toml",
+                "key `optimise.speed_range_rpm`",
+                "missing",
+            ],
+            &["option `--budget`", "missing field"],
+        ),
+        (
+            &["calibrate", "studies/cal-dev.toml", "--budget", "2"],
+            &["/dev/zero", "observations file", "is a device"],
+            &["study file", "a study is"],
+        ),
+    ];
+    for (args, must, must_not) in cases {
+        let out = t.path().join("o");
+        let mut a: Vec<&str> = args.to_vec();
+        a.extend(["--out", out.to_str().unwrap()]);
+        let o = gearchaos(t.path(), &a);
+        refused(&o, must[0], &out);
+        let e = stderr(&o);
+        for m in *must {
+            assert!(e.contains(m), "{args:?}: `{m}` not in: {e}");
+        }
+        for m in *must_not {
+            assert!(!e.contains(m), "{args:?}: `{m}` in: {e}");
+        }
+        assert_eq!(
+            e.trim_end().lines().count(),
+            1,
+            "{args:?}: not one paragraph: {e}"
+        );
+    }
+}

@@ -216,3 +216,116 @@ fn every_numeric_solver_and_classify_key_is_accepted_at_its_default() {
     let e = error_of(SEED, &["solver.method=fast"]);
     assert_names(&e, &["solver.method", "shooting"]);
 }
+
+/// Serde's and Rust's words never reach the user: a wrong type is said in
+/// TOML's terms (a whole number, a list, a table, a string in quotes), a
+/// missing key is named as a key of its own (issue 41 item 10).
+#[test]
+fn wrong_types_and_missing_keys_are_said_in_tomls_words() {
+    let cases: &[(&str, &str, &[&str])] = &[
+        (
+            "[initial]\nstate = { a = 1 }\n",
+            "initial.state",
+            &["expected a list", "found a table"],
+        ),
+        (
+            "initial = 5\n",
+            "initial",
+            &["expected a table", "found the whole number 5"],
+        ),
+        (
+            "[initial]\nequilibrium = 1\n",
+            "initial.equilibrium",
+            &["expected true or false"],
+        ),
+        (
+            "[solver]\nmin_steps_per_period = 1.5\n",
+            "solver.min_steps_per_period",
+            &["expected a whole number, found the number 1.5"],
+        ),
+        (
+            "[solver]\nmin_steps_per_period = \"x\"\n",
+            "solver.min_steps_per_period",
+            &["expected a whole number, found the string \"x\""],
+        ),
+        (
+            "[mesh.damping]\nmodel = 5\n",
+            "mesh.damping",
+            &["`always` or `contact`"],
+        ),
+        (
+            "solver = [1]\n",
+            "solver",
+            &["expected a table", "found a list"],
+        ),
+        (
+            "[operating]\nomega = [1]\n",
+            "operating.omega",
+            &["expected a number, found a list"],
+        ),
+    ];
+    for (extra, key, parts) in cases {
+        // Appended tables replace the seed's own only where the seed has
+        // none; a key the seed sets is replaced in place.
+        let src = strip_tables(SEED, extra);
+        let m = error_of(&src, &[]);
+        assert_names(&m, &[&format!("key `{key}`")]);
+        assert_names(&m, parts);
+        for rust in [
+            "struct Raw",
+            "i64",
+            "f64",
+            "unit variant",
+            "sequence",
+            "field `.`",
+            " in `",
+        ] {
+            assert!(!m.contains(rust), "`{rust}` in: {m}");
+        }
+    }
+    let m = error_of(&with("stiffness_n_per_m = 5.968e9\n", ""), &[]);
+    assert_names(&m, &["key `mesh.stiffness_n_per_m`", "missing"]);
+    assert!(!m.contains("missing field"), "{m}");
+}
+
+/// `extra` with the seed's tables or keys of the same names removed.
+fn strip_tables(seed: &str, extra: &str) -> String {
+    let doc: toml::Table = seed.parse().unwrap();
+    let add: toml::Table = extra.parse().unwrap();
+    let mut doc = doc;
+    for (k, v) in add {
+        match (doc.get_mut(&k), v) {
+            (Some(toml::Value::Table(t)), toml::Value::Table(a)) => {
+                for (ak, av) in a {
+                    t.insert(ak, av);
+                }
+            }
+            (_, v) => {
+                doc.insert(k, v);
+            }
+        }
+    }
+    toml::to_string(&doc).unwrap()
+}
+
+/// A value in quotes is a string, whatever it looks like: `name="123"` is
+/// the name 123 and `description=""` the empty description; a bad escape
+/// inside the quotes is refused naming the override.
+#[test]
+fn an_override_in_quotes_is_a_string() {
+    let s = Study::from_source(
+        SEED,
+        "seed.toml",
+        &["name=\"123\"".into(), "description=''".into()],
+    )
+    .unwrap();
+    assert_eq!(s.name, "123");
+    assert_eq!(s.description, "");
+    let m = error_of(SEED, &["name=123"]);
+    assert!(
+        m.contains("expected a string in quotes, found the whole number 123"),
+        "{m}"
+    );
+    let m = error_of(SEED, &["name=\"a\\q\""]);
+    assert!(m.contains("not a TOML string"), "{m}");
+}

@@ -57,7 +57,8 @@ def _literal(v: Any) -> str:
             return "inf" if v > 0 else "-inf"
         return repr(v)
     if isinstance(v, str):
-        return v
+        # In TOML quotes: a str stays a string ("123", "" included).
+        return json.dumps(v, ensure_ascii=False)
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(json.dumps(x) if isinstance(x, str) else _literal(x) for x in v) + "]"
     raise TypeError(f"an override's value is a number, bool, str or list, not {type(v).__name__}")

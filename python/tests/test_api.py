@@ -142,6 +142,17 @@ def test_bools_strings_and_bad_thread_counts_are_refused_in_python_words(tmp_pat
     assert not (tmp_path / "x").exists()
 
 
+def test_a_str_override_stays_a_string(tmp_path):
+    # "123" and "" are strings to Python, so they are to the study: the
+    # value reaches the study in TOML quotes.
+    st = gc.load(SEED, set={"name": "123", "description": ""})
+    assert st.name == "123"
+    assert gc.load(SEED, set={"name": 'a "quoted" \\ name'}).name == 'a "quoted" \\ name'
+    with pytest.raises(gc.StudyError) as e:
+        gc.load(SEED, set={"mesh.damping_ratio": "0.05"})
+    assert "expected a number, found the string" in str(e.value), e.value
+
+
 def test_a_failed_write_is_a_computation_error_and_a_bad_start_an_input_error(tmp_path):
     st = gc.load(SEED)
     with pytest.raises(gc.ComputationError) as e:

@@ -423,7 +423,13 @@ pub fn submit(s: &Scripts) -> Result<String, Error> {
         if !o.status.success() {
             return Err(Error::Slurm(format!(
                 "sbatch failed: {}",
-                String::from_utf8_lossy(&o.stderr).trim()
+                // One paragraph: sbatch's lines joined, not shown as `\n`.
+                String::from_utf8_lossy(&o.stderr)
+                    .lines()
+                    .map(str::trim)
+                    .filter(|l| !l.is_empty())
+                    .collect::<Vec<_>>()
+                    .join("; ")
             )));
         }
         Ok(String::from_utf8_lossy(&o.stdout)

@@ -873,13 +873,21 @@ fn observations_file(
         }
         return Ok((vec![], pts));
     }
-    let doc = Document::load(path)?;
-    let raw: RawObservations =
-        toml::Value::Table(doc.table().clone())
-            .try_into()
-            .map_err(|e: toml::de::Error| {
-                doc.error("regime", ErrorKind::Schema(e.message().to_string()))
-            })?;
+    let doc = Document::load(path).map_err(|mut e| {
+        // The reader speaks of study files; this one is the observations.
+        if let ErrorKind::Read(m) = &e.kind {
+            e.kind = ErrorKind::Invalid(format!(
+                "cannot read the observations file: {}",
+                m.replace(
+                    "a study is a TOML file",
+                    "an observations file is a TOML or CSV file"
+                )
+            ));
+        }
+        e
+    })?;
+    // Its keys, types and missing entries are named as a study's are.
+    let raw: RawObservations = doc.section("")?;
     let at = At { doc: &doc };
     Ok((
         regimes(&at, "", &raw.regime, per, way, max_period)?,

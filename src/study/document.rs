@@ -107,7 +107,10 @@ impl Override {
                 "override `{spec}`: the key must be a dotted path such as mesh.damping_ratio"
             )));
         }
-        let value = if let Ok(i) = v.parse::<i64>() {
+        let value = if let Some(text) = quoted(v) {
+            // `name="123"`: quotes make a string of what would be a number.
+            toml::Value::String(text.map_err(|m| bad(format!("override `{spec}`: {m}")))?)
+        } else if let Ok(i) = v.parse::<i64>() {
             toml::Value::Integer(i)
         } else if let Ok(f) = v.parse::<f64>() {
             toml::Value::Float(f)
@@ -274,10 +277,19 @@ impl Document {
                 None => break,
             }
         }
+        // A key that is not there (a missing required key) is not blamed on
+        // the command's option that created its table: `--to` alone does
+        // not make a missing `from` its fault (the kind names the option
+        // that gives it). A `--set` that made a table without its required
+        // keys is to blame.
+        let absent = self.lookup(key).is_none();
         let mut k: String = strip_indices(key);
         loop {
-            if let Some(o) = self.origins.get(&k) {
-                return o.clone();
+            match self.origins.get(&k) {
+                Some(Origin::Override { label })
+                    if absent && k != strip_indices(key) && label.starts_with("option `") => {}
+                Some(o) => return o.clone(),
+                None => {}
             }
             match k.rsplit_once('.') {
                 Some((parent, _)) => k = parent.to_string(),
@@ -342,13 +354,20 @@ impl Document {
         };
         serde_path_to_error::deserialize(value).map_err(|e| {
             let path = e.path().to_string();
-            let inner = one_paragraph(&e.inner().to_string());
-            let full = match (key.is_empty(), path.as_str()) {
+            let (missing, inner) = plain_schema(&one_paragraph(&e.inner().to_string()));
+            let mut full = match (key.is_empty(), path.as_str()) {
                 (true, "." | "") => String::new(),
                 (true, p) => p.to_string(),
                 (false, "." | "") => key.to_string(),
                 (false, p) => format!("{key}.{p}"),
             };
+            if let Some(leaf) = missing {
+                full = if full.is_empty() {
+                    leaf
+                } else {
+                    format!("{full}.{leaf}")
+                };
+            }
             if full.is_empty() {
                 self.error_of_file(ErrorKind::Schema(inner))
             } else {
@@ -356,6 +375,114 @@ impl Document {
             }
         })
     }
+}
+
+/// A schema message of serde's in the study's words: the missing key named
+/// as a key of its own (returned first, to be appended to the section's
+/// key), Rust types as TOML values (`i64` -> a whole number, `struct
+/// RawInitial` -> a table), and without serde's trailing `` in `key` ``
+/// (the location already names the key).
+fn plain_schema(m: &str) -> (Option<String>, String) {
+    let m = match m.rfind(" in `") {
+        Some(i) if m.ends_with('`') => &m[..i],
+        _ => m,
+    };
+    if let Some(rest) = m.strip_prefix("missing field `") {
+        let leaf = rest.trim_end_matches('`').to_string();
+        return (
+            Some(leaf),
+            "missing: this key is required here (docs/study-keys.md lists each section's keys)"
+                .into(),
+        );
+    }
+    if let Some(rest) = m.strip_prefix("invalid type: ") {
+        if let Some((found, expected)) = rest.split_once(", expected ") {
+            return (
+                None,
+                format!(
+                    "expected {}, found {}",
+                    toml_expected(expected),
+                    toml_found(found)
+                ),
+            );
+        }
+    }
+    if let Some(rest) = m.strip_prefix("invalid length ") {
+        if let Some((_, expected)) = rest.split_once(", expected ") {
+            let e = toml_expected(expected);
+            let found = if e.starts_with("a table") {
+                "a list"
+            } else {
+                "a list of another length"
+            };
+            return (None, format!("expected {e}, found {found}"));
+        }
+    }
+    (None, m.to_string())
+}
+
+/// What serde expected, as a TOML value.
+fn toml_expected(e: &str) -> String {
+    let e = e.trim();
+    if e.starts_with("struct ") || e == "a map" || e.starts_with("map") {
+        return "a table (a `[section]` or `{ key = value, ... }`)".into();
+    }
+    match e {
+        "i8" | "i16" | "i32" | "i64" | "u8" | "u16" | "u32" | "u64" | "usize" | "isize"
+        | "an integer" => "a whole number".into(),
+        "f32" | "f64" | "a float" => "a number".into(),
+        "a boolean" => "true or false".into(),
+        "a string" | "string only" | "a borrowed string" => "a string in quotes".into(),
+        "a sequence" => "a list in brackets, e.g. [1.0, 2.0]".into(),
+        e if e.starts_with("a sequence")
+            || e.starts_with("an array")
+            || e.starts_with("a tuple") =>
+        {
+            "a list in brackets, e.g. [1.0, 2.0]".into()
+        }
+        e if e.starts_with("struct ") => "a table".into(),
+        e => e.replace("enum ", "one of the names of "),
+    }
+}
+
+/// What serde found, as a TOML value.
+fn toml_found(f: &str) -> String {
+    let f = f.trim();
+    for (pre, what) in [
+        ("integer ", "the whole number "),
+        ("floating point ", "the number "),
+        ("string ", "the string "),
+        ("boolean ", ""),
+    ] {
+        if let Some(v) = f.strip_prefix(pre) {
+            return format!("{what}{}", v.trim_matches('`'));
+        }
+    }
+    match f {
+        "map" => "a table".into(),
+        "sequence" => "a list".into(),
+        // The TOML deserializer reports a number or boolean given for an
+        // enum's name as a "unit variant".
+        "unit variant" | "newtype variant" | "tuple variant" | "struct variant" => {
+            "a value that is not a string".into()
+        }
+        f => f.to_string(),
+    }
+}
+
+/// The string of a value written in TOML quotes (`"123"`, `'a b'`), None
+/// for a value not in quotes.
+fn quoted(v: &str) -> Option<Result<String, String>> {
+    let q = v.chars().next().filter(|c| *c == '"' || *c == '\'')?;
+    if v.len() < 2 || !v.ends_with(q) {
+        return None;
+    }
+    Some(
+        toml::from_str::<toml::Table>(&format!("v = {v}"))
+            .ok()
+            .and_then(|t| t.get("v").and_then(|x| x.as_str().map(str::to_string)))
+            .ok_or_else(|| r#"the value in quotes is not a TOML string (inside double quotes write `\\` for \ and `\"` for "; single quotes take the text as it is)"#.to_string()),
+    )
 }
 
 /// `a.b[2].c` -> `a.b.c`.

@@ -113,10 +113,35 @@ pub fn for_study_kind(kind: &str) -> Option<&'static Kind> {
 /// kind.
 pub fn validate(study: &Study) -> Result<&'static Kind, StudyError> {
     let kind = for_study_kind(&study.kind);
-    check_sections(study, kind)?;
+    check_sections(study, kind).map_err(|e| match kind {
+        Some(k) => with_option_hint(k, e),
+        None => e,
+    })?;
     let kind = kind.ok_or_else(|| study.error("analysis.kind", unknown_kind_error(&study.kind)))?;
     check_model(study, kind)?;
     Ok(kind)
+}
+
+/// A missing key that one of the kind's options also gives says so, for the
+/// user of the command line who left the option out (`--to` without
+/// `--from`).
+fn with_option_hint(kind: &Kind, mut e: StudyError) -> StudyError {
+    let Some(key) = e.location.key.clone() else {
+        return e;
+    };
+    let message = match &mut e.kind {
+        ErrorKind::Invalid(m) | ErrorKind::Schema(m) if m.starts_with("missing") => m,
+        _ => return e,
+    };
+    let spec = (kind.command)();
+    if let Some(a) = spec.args.iter().find(|a| a.key == Some(key.as_str())) {
+        let (section, leaf) = key.rsplit_once('.').unwrap_or(("", &key));
+        message.push_str(&format!(
+            " (option `--{}`, or `{leaf}` in [{section}])",
+            a.id
+        ));
+    }
+    e
 }
 
 /// Refuses a study whose model the kind does not run, naming the kinds
