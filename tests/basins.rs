@@ -142,11 +142,11 @@ fn double_well_basin_fractions_match_a_brute_force_grid() {
 
 #[test]
 fn the_seed_pair_at_a_hysteresis_speed_has_both_attractors() {
-    // At Omega = 0.822 (6,100 rpm) the seed speed sweep is chaotic on
+    // At Omega = 0.814 (6,040 rpm) the seed speed sweep is chaotic on
     // run-up and period-1 on run-down (README): the basin study must find
     // both, the run-up continuation on the chaotic one and the run-down on
     // the periodic one.
-    let src = include_str!("../studies/seed.toml").replace("omega = 0.5", "omega = 0.822");
+    let src = include_str!("../studies/seed.toml").replace("omega = 0.5", "omega = 0.814");
     let study = Study::from_source(&src, "seed.toml", &[]).unwrap();
     let spec = BasinSpec {
         random_starts: 12,

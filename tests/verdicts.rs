@@ -63,6 +63,69 @@ fn classes_are_stable_when_the_record_is_doubled_once_more() {
     // The verdicts cover the seed's known regimes.
     assert!(a.iter().any(|p| p.1 == MotionClass::Chaotic));
     assert!(a.iter().any(|p| p.1 == MotionClass::Periodic(2)));
+    // The sequential rule (decisive chaos is not re-checked) against the
+    // full-length verdicts of every non-periodic point: at most 1 % of the
+    // classes differ (issue 40's floor; 3 of 400 when written, all three
+    // transient chaos that the doubled record calls unresolved).
+    let full = classes(&seed(&["solver.recheck=\"always\""]));
+    let differ: Vec<_> = a
+        .iter()
+        .zip(&full)
+        .filter(|(x, y)| x.1 != y.1)
+        .map(|(x, y)| format!("Omega {:.4}: {} (sequential) vs {} (full)", x.0, x.1, y.1))
+        .collect();
+    println!(
+        "sequential vs full-length verdicts: {} of 400 differ: {differ:?}",
+        differ.len()
+    );
+    assert!(differ.len() <= 4, "{differ:?}");
+}
+
+/// A strongly chaotic seed point (Omega 1.5, LLE about 0.1 per tau) ends on
+/// its first 400-sample record with the rule that stopped it in the
+/// evidence; with `solver.recheck = "always"` the same verdict costs the
+/// doubled record too, and a marginal chaotic point is still re-checked.
+#[test]
+fn decisive_chaos_stops_at_its_first_sufficient_record_and_says_why() {
+    let run = |omega: f64, sets: &[&str]| {
+        let study = seed(sets);
+        let c = &study.case;
+        analyse(
+            &c.groups,
+            omega,
+            &InitialState::Equilibrium,
+            &c.solver,
+            &c.classify,
+            false,
+        )
+        .unwrap()
+    };
+    let quick = run(1.5, &[]);
+    let full = run(1.5, &["solver.recheck=\"always\""]);
+    assert_eq!(quick.class, MotionClass::Chaotic);
+    assert_eq!(full.class, MotionClass::Chaotic);
+    assert!(quick.evidence.recheck.is_none());
+    let why = quick
+        .evidence
+        .decision
+        .fired
+        .iter()
+        .find(|f| f.starts_with("decisive (no re-check)"));
+    assert!(why.is_some(), "{:?}", quick.evidence.decision.fired);
+    let r = full.evidence.recheck.as_ref().expect("re-checked");
+    assert_eq!(r.record_periods, quick.plan.record_periods);
+    assert_eq!(full.plan.record_periods, 2 * quick.plan.record_periods);
+    assert!(
+        full.steps > quick.steps + quick.steps / 2,
+        "{} vs {}",
+        full.steps,
+        quick.steps
+    );
+    // The same first record: the quick verdict's LLE is the re-check's first.
+    assert_eq!(
+        quick.evidence.indicators.as_ref().unwrap().lle,
+        r.indicators.lle
+    );
 }
 
 /// The seed's verdict at `omega` with extra overrides, and the largest

@@ -127,6 +127,23 @@ pub(super) struct LoadAccumulator {
     /// Trapezoidal time integrals of `X e^{-i n Omega tau}`, n = 1..=3
     /// (real, imaginary).
     orders_dt: [(f64, f64); MESH_ORDERS],
+    /// `e^{i n Omega tau}`, n = 1..=3, at the end of the last step and that
+    /// time: the next step starts there, so each step evaluates one
+    /// `sin_cos` (the harmonics by complex powers), not six. At the long
+    /// run's phases (10^4 rad) the argument reduction was a fifth of a
+    /// chaotic point's time.
+    phasors_end: Option<(f64, [(f64, f64); MESH_ORDERS])>,
+}
+
+/// `(cos n x, sin n x)`, n = 1..=MESH_ORDERS, from one `sin_cos`.
+fn phasors(x: f64) -> [(f64, f64); MESH_ORDERS] {
+    let (s, c) = x.sin_cos();
+    let mut out = [(c, s); MESH_ORDERS];
+    for n in 1..MESH_ORDERS {
+        let (cp, sp) = out[n - 1];
+        out[n] = (cp * c - sp * s, sp * c + cp * s);
+    }
+    out
 }
 
 impl LoadAccumulator {
@@ -197,10 +214,15 @@ impl LoadAccumulator {
         self.x_dt += (xb - x0) * h;
         self.x2_dt += (xb - x0) * (xb - x0) * h;
         let w = sys.omega();
-        for (n, acc) in self.orders_dt.iter_mut().enumerate() {
-            let k = (n + 1) as f64 * w;
-            let (sa, ca) = (k * st.t_start).sin_cos();
-            let (sb, cb) = (k * (st.t_start + h)).sin_cos();
+        let start = match self.phasors_end {
+            // Exactly the same time (the steps share their ends), not nearly.
+            Some((t, p)) if t.to_bits() == st.t_start.to_bits() => p,
+            _ => phasors(w * st.t_start),
+        };
+        let t_end = st.t_start + h;
+        let end = phasors(w * t_end);
+        self.phasors_end = Some((t_end, end));
+        for ((acc, (ca, sa)), (cb, sb)) in self.orders_dt.iter_mut().zip(start).zip(end) {
             acc.0 += 0.5 * h * (xa * ca + xb * cb);
             acc.1 -= 0.5 * h * (xa * sa + xb * sb);
         }
@@ -254,4 +276,26 @@ pub fn forces<S: MeshSystem<N>, const N: usize>(
 ) -> (f64, f64) {
     let contact = sys.contact_force(f, x);
     (contact, sys.mesh_force(f, x) - contact)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn harmonic_phasors_by_powers_match_direct_sin_cos_at_long_run_phases() {
+        for x in [0.0, 0.3, -2.0, 1.0e3, 9.1e3, 5.0e4] {
+            let p = phasors(x);
+            for (n, (c, s)) in p.iter().enumerate() {
+                let (sd, cd) = ((n + 1) as f64 * x).sin_cos();
+                // The argument (n + 1) x itself is rounded: compare within
+                // the error of that rounding.
+                let tol = 8.0 * f64::EPSILON * (1.0 + (n + 1) as f64 * x.abs());
+                assert!(
+                    (c - cd).abs() <= tol && (s - sd).abs() <= tol,
+                    "{x} {n}: {c} {cd} {s} {sd}"
+                );
+            }
+        }
+    }
 }

@@ -5,8 +5,8 @@
 
 use super::record::{no_spectrum, observe, Observed, Totals};
 use super::verdict::{approach, confirm, periodic_verdict, stable_veto};
-use super::{Evidence, LleMethod, PointContext, PointResult, Recheck, Search};
-use crate::classify::{decide, Decision, MotionClass};
+use super::{Evidence, LleMethod, PointContext, PointResult, Recheck, RecheckRule, Search};
+use crate::classify::{decide, ClassifySettings, Decision, MotionClass};
 use crate::model::MeshSystem;
 use crate::ode::State;
 use crate::trajectory::DynamicsError;
@@ -116,6 +116,12 @@ pub(super) fn long_run<S: MeshSystem<N>, const N: usize>(
             MotionClass::QuasiPeriodic | MotionClass::Chaotic
         );
         if non_periodic && s.recheck.is_none() && solver.lyapunov {
+            if solver.recheck == RecheckRule::Borderline {
+                if let Some(why) = decisive_chaos(&obs, decision.class, p.cs) {
+                    decision.fired.push(why);
+                    return Ok(long_run_verdict(p, s, obs, decision, &run));
+                }
+            }
             s.recheck = Some(Recheck {
                 record_periods: run.periods,
                 decision: decision.clone(),
@@ -130,6 +136,51 @@ pub(super) fn long_run<S: MeshSystem<N>, const N: usize>(
         }
         return Ok(long_run_verdict(p, s, obs, decision, &run));
     }
+}
+
+/// The margin of the LLE over its convergence (how far the running
+/// estimate still moves) for chaos to be decisive: twice the decision's own.
+pub const DECISIVE_LLE_MARGIN: f64 = 4.0;
+/// The least 0-1 test K of decisive chaos.
+pub const DECISIVE_ZERO_ONE: f64 = 0.9;
+
+/// Why a chaotic verdict needs no re-check on a doubled record, or None
+/// when its evidence is not decisive (module docs of `analysis`, the
+/// sequential rule): the LLE above the tolerance and
+/// [`DECISIVE_LLE_MARGIN`] times its convergence, each half of the record
+/// with an exponent above the tolerance within a factor of two of the
+/// other's, and the 0-1 test K at least [`DECISIVE_ZERO_ONE`] on at least
+/// 400 section samples.
+fn decisive_chaos<const N: usize>(
+    obs: &Observed<N>,
+    class: MotionClass,
+    cs: &ClassifySettings,
+) -> Option<String> {
+    if class != MotionClass::Chaotic {
+        return None;
+    }
+    let ind = &obs.ind;
+    let lle = obs.rec.lle.as_ref()?;
+    let k = ind
+        .zero_one
+        .filter(|k| *k >= DECISIVE_ZERO_ONE.max(cs.zero_one_threshold))?;
+    let clear = ind.lle > cs.lle_tolerance && ind.lle >= DECISIVE_LLE_MARGIN * ind.lle_convergence;
+    // The running estimate after each segment: the first half's exponent is
+    // the estimate at mid-record, the second half's what the rest adds.
+    let n = lle.running.len();
+    if !clear || n < 2 {
+        return None;
+    }
+    let first = lle.running[n / 2 - 1];
+    let frac = (n / 2) as f64 / n as f64;
+    let second = (ind.lle - frac * first) / (1.0 - frac);
+    let (lo, hi) = (first.min(second), first.max(second));
+    (lo > cs.lle_tolerance && hi <= 2.0 * lo).then(|| {
+        format!(
+            "decisive (no re-check): LLE {:+.3e} >= {DECISIVE_LLE_MARGIN} x convergence {:.1e}, halves {first:+.3e} / {second:+.3e}, 0-1 K {k:.3}",
+            ind.lle, ind.lle_convergence
+        )
+    })
 }
 
 /// The result of a verdict the long run decides: the record, its

@@ -54,6 +54,20 @@
 //!    approach to a long-period orbit). An unresolved verdict is extended: the
 //!    record so far becomes transient and the record doubles, up to
 //!    `record_periods_max` (and `transient_periods_max`).
+//! 4. **The sequential rule** (`solver.recheck = "borderline"`, the
+//!    default): a quasi-periodic or chaotic verdict is re-checked on a
+//!    record twice as long (the longer record decides) *unless* its evidence
+//!    is decisive chaos: the LLE above `lle_tolerance` and 4x its
+//!    convergence, the exponents of the record's two halves both above the
+//!    tolerance and within a factor 2 of each other, and the 0–1 test
+//!    K >= 0.9 on at least 400 section samples. Such a record ends there,
+//!    and the rule with its numbers is in the decision's `fired` list.
+//!    Quasi-periodic, marginal and unresolved records get the doubled
+//!    record as before. Measured on the seed's 400-speed sweep (fresh
+//!    starts) against `recheck = "always"`: 110 of 143 chaotic points
+//!    decisive, 3 of 400 classes differ (0.75 %: transient chaos that the
+//!    doubled record calls unresolved), the sweep 1.5x faster
+//!    (`tests/verdicts.rs`; README "Speed").
 //!
 //! `solver.method = "long-run"` skips shooting (steps 1, 2 and the
 //! confirmation): the earlier method, kept for comparison.
@@ -99,7 +113,7 @@ mod result;
 mod verdict;
 
 pub use load::{forces, ImpactRegime, LoadStats, ParseRegimeError, MESH_ORDERS};
-pub use plan::{plan, Method, PointPlan, SolverSettings};
+pub use plan::{plan, Method, PointPlan, RecheckRule, SolverSettings};
 pub use result::{Evidence, InitialState, LleMethod, OrbitReport, PointResult, Recheck};
 
 use crate::classify::ClassifySettings;

@@ -17,6 +17,21 @@ pub enum Method {
     LongRun,
 }
 
+/// When a quasi-periodic or chaotic verdict is re-checked on a record
+/// twice as long.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RecheckRule {
+    /// Unless its evidence is decisive: chaos whose LLE clears the tolerance
+    /// and four times its convergence, whose record halves agree, and whose
+    /// 0-1 test gives K >= 0.9 on at least 400 section samples stops there
+    /// (the sequential rule of the module docs of `analysis`).
+    #[default]
+    Borderline,
+    /// Always (every non-periodic verdict costs its doubled record).
+    Always,
+}
+
 /// Integration settings of an operating point (validated by the study).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SolverSettings {
@@ -52,6 +67,9 @@ pub struct SolverSettings {
     /// (at least `record_periods`).
     #[serde(default = "defaults::record_periods_max")]
     pub record_periods_max: usize,
+    /// When a non-periodic verdict is re-checked on a doubled record.
+    #[serde(default)]
+    pub recheck: RecheckRule,
 }
 
 mod defaults {
@@ -89,6 +107,7 @@ impl Default for SolverSettings {
             shooting_iterations: defaults::shooting_iterations(),
             settle_periods: defaults::settle_periods(),
             record_periods_max: defaults::record_periods_max(),
+            recheck: RecheckRule::default(),
         }
     }
 }

@@ -257,6 +257,7 @@ pub(crate) struct RawSolver {
     pub shooting_iterations: Option<i64>,
     pub settle_periods: Option<i64>,
     pub record_periods_max: Option<i64>,
+    pub recheck: Option<crate::analysis::RecheckRule>,
 }
 
 #[derive(Debug, Deserialize, Default)]

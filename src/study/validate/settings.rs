@@ -81,6 +81,7 @@ pub(super) fn solver(ctx: &Ctx<'_>, s: Option<&RawSolver>) -> Result<SolverSetti
             s.record_periods_max,
             d.record_periods_max,
         )?,
+        recheck: s.recheck.unwrap_or(d.recheck),
     })
 }
 
