@@ -2,8 +2,7 @@
 //! observations the tool generated itself, an unknown the observations
 //! cannot see flagged instead of "recovered", the calibrated study running
 //! as it is, and bad observations refused with file, line and range.
-#[path = "common/cli.rs"]
-mod cli;
+use crate::common::cli;
 
 use cli::{gearchaos, stderr, stdout};
 use gearchaos::analysis::{analyse, InitialState};

@@ -3,9 +3,8 @@
 //! balance written here, the period doubling of the damped Mathieu equation
 //! against an independent Gauss–Legendre monodromy, and the branch switch
 //! onto the doubled orbit.
-mod common;
-#[path = "common/svg.rs"]
-mod svg;
+use crate::common;
+use crate::common::svg;
 
 use common::{gauss_legendre_monodromy, pd_function, Duffing, Mathieu};
 use gearchaos::continuation::{

@@ -4,10 +4,8 @@
 //! short versions of the bundled studies for the result figures) and its
 //! SVG read back.
 
-#[path = "common/cli.rs"]
-mod cli;
-#[path = "common/svg.rs"]
-mod svg;
+use crate::common::cli;
+use crate::common::svg;
 
 use gearchaos::plot::{
     write_figure, write_heatmap, ColourBar, ColourScale, Figure, HeatMap, Mark, Note, Panel,

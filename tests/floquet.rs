@@ -4,7 +4,7 @@
 //! the seed's period-1 and period-2 orbits (finite-difference monodromy of
 //! the Poincaré map, and a 20,000-period run), a discontinuous field whose
 //! monodromy needs its saltation matrix, and grazing-safe stepping.
-mod common;
+use crate::common;
 
 use common::{gauss_legendre_monodromy, pd_function, seed, Dip, Mathieu, Relay};
 use gearchaos::analysis::plan;

@@ -7,7 +7,7 @@
 //!
 //! Cases: `GEARCHAOS_FUZZ_CASES` (default 3,000 in-process and 150 through
 //! the CLI; when set, a tenth of it through the CLI). The long run:
-//! `GEARCHAOS_FUZZ_CASES=100000 cargo test --release --test fuzz -- --nocapture`.
+//! `GEARCHAOS_FUZZ_CASES=100000 cargo test --release --test area_core fuzz:: -- --nocapture`.
 use gearchaos::app::{prepare, Args};
 use gearchaos::study::{Document, Override, Study};
 use proptest::prelude::*;

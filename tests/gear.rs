@@ -1,7 +1,7 @@
 //! The gear model against independent truth: linear eigenvalues, energy
 //! conservation, convergence under refinement, a separately written 1-DOF
 //! torsional model, and bit-for-bit reproducibility.
-mod common;
+use crate::common;
 
 use common::{seed, Torsional};
 use gearchaos::analysis::{analyse_point, SolverSettings};

@@ -9,7 +9,7 @@
 //! rows and, for every captured column, the identical text in every row.
 //!
 //! To re-capture after a deliberate change of results (say why in the commit):
-//! `GEARCHAOS_BLESS=1 cargo test --release --test golden`.
+//! `GEARCHAOS_BLESS=1 cargo test --release --test area_cli golden::`.
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};

@@ -2,7 +2,7 @@
 //! user lands on a chosen one of coexisting attractors (issue 22). At the
 //! seed's Omega 0.6 the static equilibrium settles on the no-impact
 //! period-1 orbit and a kick of -1.5 on X' on the double-sided impacting one.
-mod common;
+use crate::common;
 
 use gearchaos::analysis::{analyse, InitialState, PointResult};
 use gearchaos::model::GearSystem;

@@ -1,6 +1,6 @@
 //! The dynamics core on reference systems with known answers, through the
 //! same generic trait the gear model implements.
-mod common;
+use crate::common;
 
 use common::{Duffing, Lorenz, Oscillator};
 use gearchaos::ode::State;

@@ -1,7 +1,6 @@
 //! Regression tests for what a careless or hostile user found (issue 10):
 //! one test per defect, named after it, through the command line.
-#[path = "common/cli.rs"]
-mod cli;
+use crate::common::cli;
 use cli::{gearchaos, stderr, studies};
 use std::path::{Path, PathBuf};
 

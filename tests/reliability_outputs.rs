@@ -3,8 +3,7 @@
 //! signal never loses both results, journals and reports of the user's are
 //! never overwritten, damaged result folders, shards and journal lines are
 //! refused. One test per defect, named after it, through the command line.
-#[path = "common/cli.rs"]
-mod cli;
+use crate::common::cli;
 use cli::{gearchaos, stderr, stdout, studies, BIN};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};

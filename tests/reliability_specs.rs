@@ -2,8 +2,7 @@
 //! messages in the specs of the kinds (the second hostile run): one test
 //! per item, named after it, through the command line in a scratch copy of
 //! the bundled studies.
-#[path = "common/cli.rs"]
-mod cli;
+use crate::common::cli;
 use cli::{gearchaos, stderr, stdout};
 use std::path::{Path, PathBuf};
 use std::process::Output;

@@ -3,7 +3,7 @@
 //! under a linear frequency sweep against a separately written fine-step
 //! integration; the slow-ramp limit of the seed pair against steady
 //! analyses; bad profiles refused with clear errors.
-mod common;
+use crate::common;
 
 use gearchaos::analysis::{analyse, plan, InitialState};
 use gearchaos::model::GearSystem;

@@ -3,7 +3,7 @@
 //! duplicated and foreign shards are clear errors; the Slurm scripts run
 //! the same shards (executed here with the array variables a Slurm node
 //! would set) and their merge.
-mod common;
+use crate::common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

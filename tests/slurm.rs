@@ -6,7 +6,7 @@
 //! With `GEARCHAOS_SLURM=1` (set by `.ci/run` once the cluster is up) a
 //! missing or broken cluster fails the test; without it the test prints why
 //! it is skipped (the packages could not be installed) and passes.
-mod common;
+use crate::common;
 use std::process::Command;
 use std::time::{Duration, Instant};
 

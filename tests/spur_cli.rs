@@ -6,8 +6,7 @@
 //! maps are the same on 1 and 2 threads, and bad inputs are refused naming
 //! the key.
 
-#[path = "common/cli.rs"]
-mod cli;
+use crate::common::cli;
 
 use cli::{gearchaos, stderr, stdout, studies};
 use gearchaos::analysis::SolverSettings;

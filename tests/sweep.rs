@@ -1,6 +1,6 @@
 //! Sweeps and maps: linear truth at every point, thread-count independence,
 //! regime intervals, continuation vs fresh starts, the CLI round trip.
-mod common;
+use crate::common;
 
 use common::Duffing;
 use gearchaos::classify::MotionClass;

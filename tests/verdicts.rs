@@ -1,7 +1,7 @@
 //! Verdicts you can trust, over the seed's whole speed range: the class of
 //! at most 1 % of 400 points changes when the record is doubled once
 //! more, and no quasi-periodic point has an LLE above the tolerance.
-mod common;
+use crate::common;
 
 use common::seed;
 use gearchaos::analysis::{analyse, InitialState};

@@ -1,6 +1,11 @@
 //! The zoo of reference systems with known answers, shared by the tests.
 #![allow(dead_code)]
 
+/// Running the built command line in tests.
+pub mod cli;
+/// Reading the SVG figures in tests.
+pub mod svg;
+
 use gearchaos::model::{gap, gap_slope, Groups};
 use gearchaos::ode::{OdeSystem, State};
 use gearchaos::study::Study;

@@ -1,0 +1,22 @@
+//! The command line and what it writes: commands, bundled studies, figures, golden files, reports, interrupts, the layering of src/.
+//!
+//! One test binary per area (issue 40): the files beside it are its
+//! modules, so the release library is linked, and its generic code
+//! instantiated, once per area instead of once per file.
+#[path = "cli.rs"]
+mod cli;
+mod common;
+#[path = "figures.rs"]
+mod figures;
+#[path = "golden.rs"]
+mod golden;
+#[path = "interrupt.rs"]
+mod interrupt;
+#[path = "layering.rs"]
+mod layering;
+#[path = "report.rs"]
+mod report;
+#[path = "spur_cli.rs"]
+mod spur_cli;
+#[path = "studies.rs"]
+mod studies;
