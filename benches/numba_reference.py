@@ -49,8 +49,9 @@ The dimensionless groups are read from a gearchaos ``summary.json``
 ("parameters" -> "dimensionless"), e.g. from
 ``gearchaos simulate studies/seed.toml --out /tmp/ref-x``.
 
-Output: the total wall time of the N points, excluding the JIT compile (a
-short point is run first to compile), and a CSV ``omega,lle,chaotic``.
+Output: the total wall time (and process CPU time) of the N points,
+excluding the JIT compile (a short point is run first to compile), and a CSV
+``omega,lle,chaotic``.
 
 How to run
 ----------
@@ -324,8 +325,10 @@ def main():
 
     lle = np.empty(omegas.shape[0])
     t0 = time.perf_counter()
+    c0 = time.process_time()
     lle_sweep(par, omegas, args.steps, args.transient, args.record, lle)
     total = time.perf_counter() - t0
+    cpu = time.process_time() - c0
 
     chaotic = lle > tol
     with open(args.out, "w") as fh:
@@ -338,7 +341,7 @@ def main():
     )
     print(f"compile (excluded) {compile_s:.3f} s")
     print(f"chaotic points {int(chaotic.sum())} of {len(omegas)}")
-    print(f"total time {total:.4f} s  ({total / len(omegas) * 1e3:.2f} ms per point)")
+    print(f"total time {total:.4f} s  ({total / len(omegas) * 1e3:.2f} ms per point), cpu {cpu:.4f} s")
     print(f"csv {args.out}")
 
 
