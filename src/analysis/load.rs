@@ -215,8 +215,10 @@ impl LoadAccumulator {
         self.x2_dt += (xb - x0) * (xb - x0) * h;
         let w = sys.omega();
         let start = match self.phasors_end {
-            // Exactly the same time (the steps share their ends), not nearly.
-            Some((t, p)) if t.to_bits() == st.t_start.to_bits() => p,
+            // The step starts where the last one ended: the integrator's
+            // grid time and `t + h` differ by rounding only (a phase error
+            // of 1e-12 rad at most, far below the trapezoid rule's).
+            Some((t, p)) if (t - st.t_start).abs() <= 1e-13 * t.abs().max(1.0) => p,
             _ => phasors(w * st.t_start),
         };
         let t_end = st.t_start + h;
