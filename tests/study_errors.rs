@@ -254,6 +254,11 @@ fn wrong_types_and_missing_keys_are_said_in_tomls_words() {
             &["`always` or `contact`"],
         ),
         (
+            "[solver]\nrecheck = \"sometimes\"\n",
+            "solver.recheck",
+            &["`sometimes` is not accepted; accepted: `borderline` or `always`"],
+        ),
+        (
             "solver = [1]\n",
             "solver",
             &["expected a table", "found a list"],
@@ -275,7 +280,7 @@ fn wrong_types_and_missing_keys_are_said_in_tomls_words() {
             "struct Raw",
             "i64",
             "f64",
-            "unit variant",
+            "variant",
             "sequence",
             "field `.`",
             " in `",

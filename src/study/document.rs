@@ -395,6 +395,14 @@ fn plain_schema(m: &str) -> (Option<String>, String) {
                 .into(),
         );
     }
+    if let Some(rest) = m.strip_prefix("unknown variant ") {
+        if let Some((given, accepted)) = rest.split_once(", expected ") {
+            return (
+                None,
+                format!("{given} is not accepted; accepted: {accepted}"),
+            );
+        }
+    }
     if let Some(rest) = m.strip_prefix("invalid type: ") {
         if let Some((found, expected)) = rest.split_once(", expected ") {
             return (
