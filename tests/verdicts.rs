@@ -26,6 +26,20 @@ fn classes(study: &Study) -> Vec<(f64, MotionClass, Option<f64>)> {
         .collect()
 }
 
+/// The points whose class differs between two sweeps of the same speeds,
+/// as `Omega w: a <between> b`.
+fn differing(
+    a: &[(f64, MotionClass, Option<f64>)],
+    b: &[(f64, MotionClass, Option<f64>)],
+    between: &str,
+) -> Vec<String> {
+    a.iter()
+        .zip(b)
+        .filter(|(x, y)| x.1 != y.1)
+        .map(|(x, y)| format!("Omega {:.4}: {} {between} {}", x.0, x.1, y.1))
+        .collect()
+}
+
 #[test]
 fn classes_are_stable_when_the_record_is_doubled_once_more() {
     let base = seed(&[]);
@@ -39,12 +53,7 @@ fn classes_are_stable_when_the_record_is_doubled_once_more() {
     ]);
     let a = classes(&base);
     let b = classes(&doubled);
-    let changed: Vec<_> = a
-        .iter()
-        .zip(&b)
-        .filter(|(x, y)| x.1 != y.1)
-        .map(|(x, y)| format!("Omega {:.4}: {} -> {}", x.0, x.1, y.1))
-        .collect();
+    let changed = differing(&a, &b, "->");
     let share = changed.len() as f64 / a.len() as f64;
     println!(
         "{} of {} classes change ({:.1} %): {changed:?}",
@@ -68,12 +77,7 @@ fn classes_are_stable_when_the_record_is_doubled_once_more() {
     // classes differ (issue 40's floor; 3 of 400 when written, all three
     // transient chaos that the doubled record calls unresolved).
     let full = classes(&seed(&["solver.recheck=\"always\""]));
-    let differ: Vec<_> = a
-        .iter()
-        .zip(&full)
-        .filter(|(x, y)| x.1 != y.1)
-        .map(|(x, y)| format!("Omega {:.4}: {} (sequential) vs {} (full)", x.0, x.1, y.1))
-        .collect();
+    let differ = differing(&a, &full, "(sequential) vs (full)");
     println!(
         "sequential vs full-length verdicts: {} of 400 differ: {differ:?}",
         differ.len()

@@ -728,7 +728,7 @@ impl CalibrateSpec {
             let key = format!("calibrate.unknown[{i}]");
             let knob =
                 Knob::resolve(&u.key, &study.case).map_err(|e| at.err(&key, e.to_string()))?;
-            if knob.is_speed() || knob.is_speed_key() {
+            if knob.sets_speed() {
                 return Err(at.err(
                     &key,
                     format!("`{}`: the speed is what the observations are over, not an unknown; accepted: a real-valued key that is not a speed", u.key),
@@ -873,19 +873,7 @@ fn observations_file(
         }
         return Ok((vec![], pts));
     }
-    let doc = Document::load(path).map_err(|mut e| {
-        // The reader speaks of study files; this one is the observations.
-        if let ErrorKind::Read(m) = &e.kind {
-            e.kind = ErrorKind::Invalid(format!(
-                "cannot read the observations file: {}",
-                m.replace(
-                    "a study is a TOML file",
-                    "an observations file is a TOML or CSV file"
-                )
-            ));
-        }
-        e
-    })?;
+    let doc = Document::load_as(path, "observations file")?;
     // Its keys, types and missing entries are named as a study's are.
     let raw: RawObservations = doc.section("")?;
     let at = At { doc: &doc };

@@ -561,7 +561,7 @@ impl OptimiseSpec {
             let key = format!("optimise.variable[{i}]");
             let knob =
                 Knob::resolve(&v.key, &study.case).map_err(|m| c.err(&key, m.to_string()))?;
-            if knob.is_speed() || knob.is_speed_key() {
+            if knob.sets_speed() {
                 return Err(c.err(&key, "the speed is optimised through speed_range_rpm and window_width_rpm, not as a variable"));
             }
             if !(v.min.is_finite() && v.max.is_finite() && v.min <= v.max) {

@@ -20,12 +20,13 @@ pub const MAX_EXTENDS_DEPTH: usize = 64;
 /// 4 MiB, far above any real study (the bundled ones are a few kB).
 pub const MAX_STUDY_BYTES: u64 = 4 * 1024 * 1024;
 
-/// The text of study file `path`: a regular file (a FIFO, device or folder
-/// is refused before it is opened, so nothing hangs or reads without end)
-/// of at most [`MAX_STUDY_BYTES`], read with a bounded reader, in UTF-8.
-fn read_study_file(path: &Path) -> Result<String, String> {
+/// The text of TOML file `path` (a study, or `what` it is to the run): a
+/// regular file (a FIFO, device or folder is refused before it is opened,
+/// so nothing hangs or reads without end) of at most [`MAX_STUDY_BYTES`],
+/// read with a bounded reader, in UTF-8.
+fn read_study_file(path: &Path, what: &str) -> Result<String, String> {
     let accepted = format!(
-        "a regular file (a study is a TOML file of at most {} MiB, {MAX_STUDY_BYTES} bytes)",
+        "a regular file (the {what}: TOML of at most {} MiB, {MAX_STUDY_BYTES} bytes)",
         MAX_STUDY_BYTES / (1024 * 1024)
     );
     crate::files::read_text_bounded(path, MAX_STUDY_BYTES).map_err(|e| match e {
@@ -159,11 +160,18 @@ pub struct Document {
 }
 
 impl Document {
-    /// Reads `path` and resolves its `extends` chain.
+    /// Reads study file `path` and resolves its `extends` chain.
     pub fn load(path: &Path) -> Result<Document, StudyError> {
+        Self::load_as(path, "study file")
+    }
+
+    /// Reads `path`, a TOML file of the run that is `what` (`study file`,
+    /// `observations file`: how its read errors name it), and resolves its
+    /// `extends` chain.
+    pub fn load_as(path: &Path, what: &'static str) -> Result<Document, StudyError> {
         let file = path.display().to_string();
-        let source =
-            read_study_file(path).map_err(|e| StudyError::of_file(&file, ErrorKind::Read(e)))?;
+        let source = read_study_file(path, what)
+            .map_err(|message| StudyError::of_file(&file, ErrorKind::Read { what, message }))?;
         Self::from_source(&source, &file)
     }
 
@@ -441,14 +449,12 @@ fn toml_expected(e: &str) -> String {
         "f32" | "f64" | "a float" => "a number".into(),
         "a boolean" => "true or false".into(),
         "a string" | "string only" | "a borrowed string" => "a string in quotes".into(),
-        "a sequence" => "a list in brackets, e.g. [1.0, 2.0]".into(),
         e if e.starts_with("a sequence")
             || e.starts_with("an array")
             || e.starts_with("a tuple") =>
         {
             "a list in brackets, e.g. [1.0, 2.0]".into()
         }
-        e if e.starts_with("struct ") => "a table".into(),
         e => e.replace("enum ", "one of the names of "),
     }
 }
@@ -571,8 +577,8 @@ fn resolve(source: &str, file: &str, chain: &mut Vec<PathBuf>) -> Result<Documen
             chain.len()
         )));
     }
-    let base_source =
-        read_study_file(&base_path).map_err(|e| err(format!("cannot read `{base_file}`: {e}")))?;
+    let base_source = read_study_file(&base_path, "study file")
+        .map_err(|e| err(format!("cannot read `{base_file}`: {e}")))?;
     chain.push(canon);
     let mut base = resolve(&base_source, &base_file, chain)?;
     chain.pop();

@@ -85,8 +85,13 @@ impl fmt::Display for Location {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ErrorKind {
     /// The file could not be read.
-    #[error("cannot read the study file: {0}")]
-    Read(String),
+    #[error("cannot read the {what}: {message}")]
+    Read {
+        /// What the file is to the run (`study file`, `observations file`).
+        what: &'static str,
+        /// Why.
+        message: String,
+    },
     /// The text is not TOML.
     #[error("not valid TOML: {0}")]
     Syntax(String),

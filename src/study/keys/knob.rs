@@ -97,11 +97,12 @@ impl Knob {
         matches!(self, Knob::Omega | Knob::Rpm)
     }
 
-    /// Whether the knob is a study key that sets the speed
-    /// (`operating.omega`, `operating.pinion_speed_rpm`): a speed under
-    /// another name.
-    pub fn is_speed_key(&self) -> bool {
-        matches!(self, Knob::Key(d) if matches!(d.field, Field::Omega | Field::PinionSpeedRpm))
+    /// Whether the knob sets the speed: `omega`, `rpm`, or a study key
+    /// that is a speed under another name (`operating.omega`,
+    /// `operating.pinion_speed_rpm`).
+    pub fn sets_speed(&self) -> bool {
+        self.is_speed()
+            || matches!(self, Knob::Key(d) if matches!(d.field, Field::Omega | Field::PinionSpeedRpm))
     }
 
     /// Whether the knob takes whole numbers only.
