@@ -85,6 +85,11 @@ pub struct ContinuationSettings {
     pub max_iterations: usize,
     /// Tolerance of the located bifurcations in the parameter.
     pub locate_tolerance: f64,
+    /// Corrector residual accepted at a location trial where Newton stalls
+    /// (state units): the fixed-step map's own jump at a grazing orbit (see
+    /// the corrector). Branch points themselves always meet `tolerance`.
+    #[serde(default = "default_locate_floor")]
+    pub locate_floor: f64,
 }
 
 impl ContinuationSettings {
@@ -104,8 +109,13 @@ impl ContinuationSettings {
             tolerance: 1e-10,
             max_iterations: 8,
             locate_tolerance: 1e-8,
+            locate_floor: default_locate_floor(),
         }
     }
+}
+
+fn default_locate_floor() -> f64 {
+    1e-6
 }
 
 /// One point of a branch.
@@ -183,6 +193,10 @@ pub struct Bifurcation<const N: usize> {
     pub after_point: usize,
     /// Parameter bracket `|p_hi - p_lo|` when location stopped.
     pub bracket: f64,
+    /// Whether it was located (else `p` is the middle of the two branch
+    /// points that bracket it, `bracket` their distance, and `x` and
+    /// `floquet` those of the first: a regime change is never dropped).
+    pub located: bool,
 }
 
 /// Why a branch ended.
@@ -277,6 +291,7 @@ struct Problem<'f, F: Family<N>, const N: usize> {
 }
 
 /// `G`, `dG/dx = M - I`, `dG/dp` (per unit scaled parameter) and `M`.
+#[derive(Clone)]
 struct Linearised<const N: usize> {
     g: State<N>,
     gx: SMatrix<f64, N, N>,
@@ -369,15 +384,25 @@ impl<F: Family<N>, const N: usize> Problem<'_, F, N> {
     /// Newton's method on `G = 0` with the constraint
     /// `t . (z - z_pred) = 0`; the converged point, its linearisation and
     /// the iterations used.
+    ///
+    /// `floor` is the residual accepted when Newton stalls (0 accepts none):
+    /// at a grazing orbit the fixed-step map is discontinuous by the
+    /// contact a step-end sign test sees on one side and misses on the other
+    /// (a dip shorter than one step), so Newton cycles between the two sides
+    /// at a residual of that jump's size, however small the tolerance. The
+    /// best iterate is kept; its test-function value is continuous (the
+    /// extrema are refined inside each step), which is all location needs.
     fn correct(
         &mut self,
         z_pred: &DVector<f64>,
         t: &DVector<f64>,
         tol: f64,
         max_it: usize,
+        floor: f64,
     ) -> Result<(DVector<f64>, Linearised<N>, usize), String> {
         let mut z = z_pred.clone();
         let mut last = f64::INFINITY;
+        let mut best: Option<(f64, DVector<f64>, Linearised<N>, usize)> = None;
         for it in 0..=max_it {
             let (x, p) = self.unpack(&z);
             let l = self.linearise(&x, p)?;
@@ -388,13 +413,21 @@ impl<F: Family<N>, const N: usize> Problem<'_, F, N> {
             if res <= tol && it > 0 {
                 return Ok((z, l, it));
             }
-            if it == max_it {
-                return Err(format!(
-                    "residual {res:.3e} after {max_it} iterations (tolerance {tol:.1e})"
-                ));
+            let stalled = it > 5 && res > 0.95 * last;
+            if it > 0 && best.as_ref().is_none_or(|b| res < b.0) {
+                best = Some((res, z.clone(), l.clone(), it));
             }
-            if it > 5 && res > 0.95 * last {
-                return Err(format!("residual stalls at {res:.3e}"));
+            if it == max_it || stalled {
+                if let Some((r, zb, lb, ib)) = best.take() {
+                    if r <= floor {
+                        return Ok((zb, lb, ib));
+                    }
+                }
+                return Err(if stalled {
+                    format!("residual stalls at {res:.3e}")
+                } else {
+                    format!("residual {res:.3e} after {max_it} iterations (tolerance {tol:.1e})")
+                });
             }
             last = res;
             let j = Self::jacobian(&l);
@@ -587,10 +620,11 @@ impl<F: Family<N>, const N: usize> Problem<'_, F, N> {
         sigma: f64,
         tol: f64,
         max_it: usize,
+        floor: f64,
     ) -> Result<Found<N>, String> {
         let t = a.point.tangent.clone();
         let pred = &a.z + &t * sigma;
-        let (z, l, _) = self.correct(&pred, &t, tol, max_it)?;
+        let (z, l, _) = self.correct(&pred, &t, tol, max_it, floor)?;
         self.found(z, l, &t, a.point.s + sigma)
     }
 
@@ -624,7 +658,13 @@ impl<F: Family<N>, const N: usize> Problem<'_, F, N> {
             if !(s.is_finite() && (s - s0) * (s - s1) <= 0.0) {
                 s = 0.5 * (s0 + s1);
             }
-            let c = self.at_arclength(a, s, settings.tolerance, 3 * settings.max_iterations)?;
+            let c = self.at_arclength(
+                a,
+                s,
+                settings.tolerance,
+                3 * settings.max_iterations,
+                settings.locate_floor,
+            )?;
             let fc = value(self, &c);
             let pc = c.point.p;
             if fc == 0.0 {
@@ -697,6 +737,16 @@ impl<F: Family<N>, const N: usize> Problem<'_, F, N> {
                         a.point.p,
                         b.point.p
                     ));
+                    out.push(Bifurcation {
+                        kind: test.kind(&a.point),
+                        p: 0.5 * (a.point.p + b.point.p),
+                        x: a.point.x,
+                        floquet: a.point.floquet.clone(),
+                        eigenvector: None,
+                        after_point: index,
+                        bracket: (b.point.p - a.point.p).abs(),
+                        located: false,
+                    });
                     continue;
                 }
             };
@@ -712,6 +762,7 @@ impl<F: Family<N>, const N: usize> Problem<'_, F, N> {
                 eigenvector,
                 after_point: index,
                 bracket,
+                located: true,
             });
         }
         out.sort_by(|x, y| {
@@ -777,7 +828,13 @@ pub fn continue_branch<F: Family<N>, const N: usize>(
     axis[N] = direction.signum();
     let z0 = pb.pack(x0, p0);
     let start = pb
-        .correct(&z0, &axis, settings.tolerance, 4 * settings.max_iterations)
+        .correct(
+            &z0,
+            &axis,
+            settings.tolerance,
+            4 * settings.max_iterations,
+            0.0,
+        )
         .and_then(|(z, l, _)| pb.found(z, l, &axis, 0.0))
         .map_err(|message| ContinuationError::Start {
             p: p0,
@@ -818,7 +875,7 @@ fn run<F: Family<N>, const N: usize>(
         let t = cur.point.tangent.clone();
         let pred = &cur.z + &t * ds;
         let attempt = pb
-            .correct(&pred, &t, settings.tolerance, settings.max_iterations)
+            .correct(&pred, &t, settings.tolerance, settings.max_iterations, 0.0)
             .and_then(|(z, l, it)| {
                 let f = pb.found(z, l, &t, cur.point.s + ds)?;
                 // A sharp turn of the tangent means the corrector jumped
@@ -947,7 +1004,13 @@ pub fn switch_to_doubled<F: Family<N>, const N: usize>(
     let z_pd = pb.pack(&bif.x, bif.p);
     let pred = &z_pd + &t * (offset * norm);
     let (z, _, _) = pb
-        .correct(&pred, &t, settings.tolerance, 4 * settings.max_iterations)
+        .correct(
+            &pred,
+            &t,
+            settings.tolerance,
+            4 * settings.max_iterations,
+            0.0,
+        )
         .map_err(fail)?;
     let (x, p) = pb.unpack(&z);
     // Not the period-n orbit: P^n(x) differs from x.

@@ -378,7 +378,7 @@ fn the_principal_mathieu_tongue_matches_an_independent_monodromy() {
 }
 
 #[test]
-fn continuation_locates_the_grazing_of_the_no_impact_branch_within_1e_6() {
+fn continuation_locates_the_grazing_of_the_no_impact_branch_within_1e_6_at_default_settings() {
     use gearchaos::continuation::{continue_branch, BifurcationKind, ContinuationSettings};
     use gearchaos::sweep::spur::SpurOmega;
     // F_e = F_m: the grazing `F_e Omega^2 |H| = F_m` is at Omega^2 =
@@ -386,10 +386,11 @@ fn continuation_locates_the_grazing_of_the_no_impact_branch_within_1e_6() {
     let (zeta, f_m, f_e): (f64, f64, f64) = (0.05, 0.1, 0.1);
     let graze = (1.0 / (2.0 - 4.0 * zeta * zeta)).sqrt();
     let p = params(zeta, f_m, f_e, &[]);
-    let solver = SolverSettings {
-        min_steps_per_period: 1024,
-        ..SolverSettings::default()
-    };
+    // The default grid (256 steps per period) and tolerance: at the grazing
+    // the fixed-step map jumps by the one-step contact a step-end test sees
+    // or misses (Newton cycles at a residual of 4.5e-8), and location accepts
+    // that floor, so the grazing is found at any step setting.
+    let solver = SolverSettings::default();
     let classify = ClassifySettings::default();
     let family = SpurOmega {
         params: &p,
@@ -398,13 +399,8 @@ fn continuation_locates_the_grazing_of_the_no_impact_branch_within_1e_6() {
     };
     let start = point(&p, 0.5, 256);
     assert_eq!(start.load.impact_regime.to_string(), "no-impact");
-    // At the grazing the corrector stalls at a residual of 4.5e-8 on the
-    // default 256 steps per period and 2.4e-10 on 1024 (measured): the
-    // discrete map is smooth there only to about the RK4 error, so the
-    // grid is finer and the corrector's tolerance above that.
     let mut settings = ContinuationSettings::for_range(0.5, 0.9);
     settings.ds = 0.02;
-    settings.tolerance = 1e-9;
     let branch = continue_branch(&family, &start.poincare[0], 0.5, 1, 1.0, &settings).unwrap();
     let grazings: Vec<f64> = branch
         .bifurcations
@@ -432,6 +428,25 @@ fn continuation_locates_the_grazing_of_the_no_impact_branch_within_1e_6() {
         "grazing at {} vs {graze}",
         grazings[0]
     );
+    // Without the floor the corrector cannot converge there: the grazing is
+    // still in the list, marked unlocated, its bracket holding the truth.
+    settings.locate_floor = 0.0;
+    let branch = continue_branch(&family, &start.poincare[0], 0.5, 1, 1.0, &settings).unwrap();
+    let unlocated: Vec<_> = branch
+        .bifurcations
+        .iter()
+        .filter(|b| matches!(b.kind, BifurcationKind::Grazing { .. }))
+        .collect();
+    assert_eq!(unlocated.len(), 1, "{:?}", branch.bifurcations);
+    let g = unlocated[0];
+    assert!(!g.located, "{g:?}");
+    assert!(
+        (g.p - graze).abs() <= 0.5 * g.bracket && g.bracket < 0.01,
+        "{} ± {} vs {graze}",
+        g.p,
+        0.5 * g.bracket
+    );
+    assert_eq!(branch.warnings.len(), 1, "{:?}", branch.warnings);
 }
 
 #[test]

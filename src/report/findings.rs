@@ -521,7 +521,14 @@ fn continuation_findings(set: &ResultSet, sets: &[ResultSet]) -> Vec<String> {
             .bifurcations
             .iter()
             .filter(|b| b.kind.name() == kind)
-            .map(|b| format!("{} (period {})", at(b), b.period))
+            .map(|b| {
+                let unlocated = if b.located {
+                    String::new()
+                } else {
+                    format!(", not located: within ± {}", sig(0.5 * b.bracket, 2))
+                };
+                format!("{} (period {}{unlocated})", at(b), b.period)
+            })
             .collect();
         if !list.is_empty() {
             out.push(format!("{kind}: {}.", list.join(", ")));

@@ -50,10 +50,18 @@ pub struct BifurcationRecord {
     pub x_section: f64,
     /// Bracket of the location in the parameter.
     pub bracket: f64,
+    /// Whether it was located to the set tolerance; if not, `value` is the
+    /// middle of the bracket `value ± bracket / 2` that holds it.
+    #[serde(default = "located_default")]
+    pub located: bool,
     /// The branch started from it (period doubling).
     pub child: Option<usize>,
     /// What it means, in words.
     pub meaning: String,
+}
+
+fn located_default() -> bool {
+    true
 }
 
 /// One branch.
@@ -159,8 +167,18 @@ impl ContinuationReport {
                     multipliers: f.floquet.multipliers.clone(),
                     x_section: f.x[0],
                     bracket: f.bracket,
+                    located: f.located,
                     child,
-                    meaning: meaning(&f.kind, b.branch.period),
+                    meaning: if f.located {
+                        meaning(&f.kind, b.branch.period)
+                    } else {
+                        format!(
+                            "not located (the corrector failed inside the bracket {} .. {}): {}",
+                            f.p - 0.5 * f.bracket,
+                            f.p + 0.5 * f.bracket,
+                            meaning(&f.kind, b.branch.period)
+                        )
+                    },
                 });
             }
         }
@@ -216,8 +234,13 @@ impl ContinuationReport {
         );
         for b in &self.bifurcations {
             let rpm = b.rpm.map(|r| format!(", {r:.0} rpm")).unwrap_or_default();
+            let unlocated = if b.located {
+                String::new()
+            } else {
+                format!(", NOT LOCATED: within +-{:.2e}", 0.5 * b.bracket)
+            };
             s.push_str(&format!(
-                "  {:<16} {} = {:.8} (Omega {:.6}{rpm}) on branch {} (period {})\n",
+                "  {:<16} {} = {:.8} (Omega {:.6}{rpm}) on branch {} (period {}){unlocated}\n",
                 b.kind.name(),
                 self.spec.param.name(),
                 b.value,
@@ -585,6 +608,7 @@ pub fn stability_folds(report: &ContinuationReport) -> Vec<&BifurcationRecord> {
                 })
                 .map(|(i, _)| i);
             b.kind == BifurcationKind::Fold
+                && b.located
                 && b.multipliers
                     .iter()
                     .enumerate()

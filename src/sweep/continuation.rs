@@ -328,7 +328,7 @@ pub fn continue_case<M: CaseModel<N>, const N: usize>(
                 .branch
                 .bifurcations
                 .iter()
-                .filter(|b| b.kind == BifurcationKind::PeriodDoubling)
+                .filter(|b| b.kind == BifurcationKind::PeriodDoubling && b.located)
                 .cloned()
                 .collect();
             let n = branches[id].branch.period;

@@ -69,14 +69,20 @@ pub(in crate::report) fn continuation(dir: &Path, sets: &[ResultSet]) -> Option<
     let mut blocks = vec![];
     for (set, c) in studies {
         blocks.push(Block::Para(format!(
-            "{}: {} branch(es) of periodic orbits continued over {} = {} .. {}; {} bifurcation(s) located (to {:.0e} in the parameter), multipliers from the monodromy of each orbit.",
+            "{}: {} branch(es) of periodic orbits continued over {} = {} .. {}; {} bifurcation(s) located (to {:.0e} in the parameter){}, multipliers from the monodromy of each orbit.",
             set.rel,
             c.branches.len(),
             c.spec.param.name(),
             sig(c.spec.from, 4),
             sig(c.spec.to, 4),
-            c.bifurcations.len(),
-            1e-8
+            c.bifurcations.iter().filter(|b| b.located).count(),
+            1e-8,
+            match c.bifurcations.iter().filter(|b| !b.located).count() {
+                0 => String::new(),
+                n => format!(
+                    "; {n} detected but NOT located (the corrector failed inside their bracket; the table gives the bracket, refine `solver.min_steps_per_period` to locate them)"
+                ),
+            }
         )));
         let rows = c
             .bifurcations
@@ -92,7 +98,15 @@ pub(in crate::report) fn continuation(dir: &Path, sets: &[ResultSet]) -> Option<
                     vec![
                         (k + 1).to_string(),
                         b.kind.name().to_string(),
-                        sig(b.value, 8),
+                        if b.located {
+                            sig(b.value, 8)
+                        } else {
+                            format!(
+                                "{} ± {} (not located)",
+                                sig(b.value, 8),
+                                sig(0.5 * b.bracket, 2)
+                            )
+                        },
                         format!("{:.6}", b.omega),
                         b.rpm.map(rpm).unwrap_or_else(|| "–".into()),
                         b.period.to_string(),
