@@ -122,6 +122,47 @@ fn harmonic_balance_is_the_nonlinear_orbit_where_contact_holds() {
     println!("harmonic balance vs RK4 orbit: worst relative difference {worst:.2e}");
 }
 
+/// The linear time-periodic system's multipliers (frf's stability) are the
+/// nonlinear model's own: at speeds where the orbit keeps contact the
+/// monodromy of the model's variational equation along its orbit (the
+/// core's, on 4096 steps per period) is the linear system's; and the RK4
+/// monodromy frf uses has converged (doubling its steps moves no multiplier
+/// by 1e-9).
+#[test]
+fn the_linear_stability_is_the_nonlinear_orbits_where_contact_holds() {
+    use gearchaos::shooting::Floquet;
+    let g = seed();
+    let lin = Linear::of(&g);
+    for omega in [0.3, 0.5, 0.62] {
+        // frf's multipliers (Richardson on n and 2n RK4 steps) against
+        // plain RK4 on 8n steps (error 4096 times below RK4 on n).
+        let a = lin.floquet(omega);
+        let steps = lin.monodromy_steps(omega);
+        let b = Floquet::of(&lin.monodromy(omega, 8 * steps), 2.0 * PI / omega);
+        for (x, y) in a.multipliers.iter().zip(&b.multipliers) {
+            let d = (x[0] - y[0]).hypot(x[1] - y[1]);
+            assert!(
+                d < 1e-9,
+                "Omega {omega}: {x:?} vs {y:?} on 8 times the steps"
+            );
+        }
+        assert!(a.max_modulus < 1.0, "Omega {omega}: stable in contact");
+        let r = lin.solve(omega, 24).unwrap();
+        let (x, _) = nonlinear_orbit(&g, omega, &State::<10>::from(r.state(0.0)), 64);
+        let sys = GearSystem::new(&g, omega);
+        let mut map = StrobeMap::new(&sys, 0.0, 2.0 * PI / omega, 4096).unwrap();
+        let (_, m) = map.map_with_jacobian(&x, 1).unwrap();
+        let c = Floquet::of(&m, 2.0 * PI / omega);
+        for (x, y) in a.multipliers.iter().zip(&c.multipliers) {
+            let d = (x[0] - y[0]).hypot(x[1] - y[1]);
+            assert!(
+                d < 1e-8,
+                "Omega {omega}: linear system {x:?} vs the model's orbit {y:?}"
+            );
+        }
+    }
+}
+
 #[test]
 fn the_balance_converges_geometrically_in_the_harmonics() {
     let g = seed();

@@ -838,3 +838,76 @@ fn a_drawn_spur_pair_resonates_at_iso_n_e1() {
     assert_eq!(k, iso, "the ISO mesh stiffness is the model's");
     run_ok(dir.path(), &["simulate", "drawn.toml", "--out", "o"]);
 }
+
+/// Inside the principal Mathieu tongue (`zeta` 0.01, `kappa` 0.1) the linear
+/// time-periodic system has no steady response: frf's rows there say
+/// unstable with no response, its tongue edges are the continuation's two
+/// period doublings (and the review's 1.9537715 / 2.0454056), and the
+/// nonlinear pair simulated inside moves at period 2 with impacts.
+#[test]
+fn frf_knows_the_principal_tongue_the_continuation_bounds() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = studies().join("spur-sdof.toml");
+    let s = s.to_str().unwrap();
+    let set = [
+        "--set",
+        "model.zeta=0.01",
+        "--set",
+        "model.kappa=[0.1]",
+        "--set",
+        "model.f_e=0.0001",
+    ];
+    let mut args = vec![
+        "frf", s, "--from", "1.9", "--to", "2.1", "--points", "11", "--out", "f",
+    ];
+    args.extend(set);
+    let out = run_ok(dir.path(), &args);
+    assert!(out.contains("instability tongue"), "{out}");
+    let (header, rows) = csv(&dir.path().join("f/frf.csv"));
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    for r in &rows {
+        let w: f64 = r[col("omega")].parse().unwrap();
+        let mu: f64 = r[col("max_multiplier")].parse().unwrap();
+        let inside = (1.9537715..2.0454056).contains(&w);
+        assert_eq!(r[col("stability")] == "unstable", inside, "Omega {w}");
+        assert_eq!(mu > 1.0, inside, "Omega {w}: |mu| {mu}");
+        assert_eq!(r[col("dynamic_factor")].is_empty(), inside, "Omega {w}");
+    }
+    let f = json(&dir.path().join("f/frf.json"));
+    let t = f["tongues"].as_array().unwrap();
+    assert_eq!(t.len(), 1, "{f}");
+    assert_eq!(t[0]["kind"], "minus-one");
+    let edges = [
+        t[0]["omega"][0].as_f64().unwrap(),
+        t[0]["omega"][1].as_f64().unwrap(),
+    ];
+    let mut args = vec![
+        "continue", s, "--param", "omega", "--from", "1.9", "--to", "2.1", "--out", "c",
+    ];
+    args.extend(set);
+    run_ok(dir.path(), &args);
+    let b = json(&dir.path().join("c/bifurcations.json"));
+    let pds: Vec<f64> = b["bifurcations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["kind"]["type"] == "period-doubling" && r["period"] == 1)
+        .map(|r| r["value"].as_f64().unwrap())
+        .collect();
+    assert_eq!(pds.len(), 2, "{b}");
+    for (e, (pd, review)) in edges.iter().zip(pds.iter().zip([1.9537715, 2.0454056])) {
+        assert!(
+            (e - pd).abs() <= 1e-6,
+            "tongue edge {e} vs period doubling {pd}"
+        );
+        assert!((e - review).abs() <= 1e-6, "tongue edge {e} vs {review}");
+    }
+    // The largest dynamic factor is that of a steady response, not inside.
+    let peak = f["max_dynamic_factor"][1].as_f64().unwrap();
+    assert!(!(edges[0]..edges[1]).contains(&peak), "{peak}");
+    let mut args = vec!["--omega", "2.0"];
+    args.extend(set);
+    let sum = simulate_json(dir.path(), s, &args);
+    assert_eq!(sum["period"], 2, "{sum}");
+    assert_ne!(sum["impact_regime"], "no-impact", "{sum}");
+}

@@ -181,15 +181,10 @@ impl FrfSpec {
     }
 }
 
-/// The response at one speed (a row of `frf.csv`).
+/// The steady periodic response at one speed (the balance's solution,
+/// written only where the linear time-periodic system is stable).
 #[derive(Debug, Clone, PartialEq)]
-pub struct FrfRow {
-    /// Mesh frequency ratio.
-    pub omega: f64,
-    /// Pinion speed, rpm (physical studies).
-    pub rpm: Option<f64>,
-    /// Mesh frequency, Hz (physical studies).
-    pub mesh_frequency_hz: Option<f64>,
+pub struct Steady {
     /// Mean X, units of b.
     pub x_mean: f64,
     /// Amplitude of X per mesh order 1..=3 (`2 |X_k|`), units of b.
@@ -206,14 +201,49 @@ pub struct FrfRow {
     pub dynamic_factor: f64,
     /// Least `Delta - 1` over the period: contact holds while positive.
     pub grazing_margin: f64,
+}
+
+/// The response at one speed (a row of `frf.csv`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrfRow {
+    /// Mesh frequency ratio.
+    pub omega: f64,
+    /// Pinion speed, rpm (physical studies).
+    pub rpm: Option<f64>,
+    /// Mesh frequency, Hz (physical studies).
+    pub mesh_frequency_hz: Option<f64>,
+    /// Largest modulus of the linear time-periodic system's Floquet
+    /// multipliers: below 1 the response below is the steady motion, above
+    /// 1 (inside an instability tongue) there is none.
+    pub max_multiplier: f64,
+    /// The steady response; `None` inside an instability tongue.
+    pub steady: Option<Steady>,
     /// ISO 6336-1 K_v at this speed (studies with a `[gear]` drawing).
     pub iso_kv: Option<f64>,
 }
 
 impl FrfRow {
-    /// Whether the linear answer holds: contact is never lost.
+    /// Whether the linear system is stable here (a steady response exists).
+    pub fn stable(&self) -> bool {
+        self.steady.is_some()
+    }
+
+    /// Whether the linear answer holds: stable, and contact is never lost.
     pub fn in_contact(&self) -> bool {
-        self.grazing_margin > 0.0
+        self.steady.as_ref().is_some_and(|s| s.grazing_margin > 0.0)
+    }
+
+    /// The linear dynamic factor, where there is a steady response.
+    pub fn dynamic_factor(&self) -> Option<f64> {
+        self.steady.as_ref().map(|s| s.dynamic_factor)
+    }
+
+    fn contact_word(&self) -> &'static str {
+        match &self.steady {
+            None => "",
+            Some(_) if self.in_contact() => "kept",
+            Some(_) => "lost",
+        }
     }
 }
 
@@ -240,37 +270,42 @@ fn parse_opt(s: &str, col: &str) -> Result<Option<f64>, CsvError> {
     }
 }
 
+/// The columns of `frf.csv`, in order.
+const COLUMNS: &str = "omega,rpm,mesh_frequency_hz,x_mean,x_1,x_2,x_3,x_1_um,x_2_um,x_3_um,force_mean,force_1,force_2,force_3,force_1_n,force_2_n,force_3_n,dynamic_factor,grazing_margin,contact,iso_kv,stability,max_multiplier";
+
 impl CsvRow for FrfRow {
     fn header() -> String {
-        "omega,rpm,mesh_frequency_hz,x_mean,x_1,x_2,x_3,x_1_um,x_2_um,x_3_um,force_mean,force_1,force_2,force_3,force_1_n,force_2_n,force_3_n,dynamic_factor,grazing_margin,contact,iso_kv".into()
+        COLUMNS.into()
     }
     fn to_csv(&self) -> String {
         let three = |v: Option<[f64; ORDERS]>| match v {
             Some(a) => a.map(num).to_vec(),
             None => vec![String::new(); ORDERS],
         };
-        let mut f = vec![
-            num(self.omega),
-            opt(self.rpm),
-            opt(self.mesh_frequency_hz),
-            num(self.x_mean),
-        ];
-        f.extend(self.x.map(num));
-        f.extend(three(self.x_um));
-        f.push(num(self.force_mean));
-        f.extend(self.force.map(num));
-        f.extend(three(self.force_n));
+        let mut f = vec![num(self.omega), opt(self.rpm), opt(self.mesh_frequency_hz)];
+        match &self.steady {
+            Some(r) => {
+                f.push(num(r.x_mean));
+                f.extend(r.x.map(num));
+                f.extend(three(r.x_um));
+                f.push(num(r.force_mean));
+                f.extend(r.force.map(num));
+                f.extend(three(r.force_n));
+                f.extend([num(r.dynamic_factor), num(r.grazing_margin)]);
+            }
+            // No steady response: its 16 cells are empty.
+            None => f.extend(std::iter::repeat_n(String::new(), 16)),
+        }
         f.extend([
-            num(self.dynamic_factor),
-            num(self.grazing_margin),
-            (if self.in_contact() { "kept" } else { "lost" }).to_string(),
+            self.contact_word().to_string(),
             opt(self.iso_kv),
+            (if self.stable() { "stable" } else { "unstable" }).to_string(),
+            num(self.max_multiplier),
         ]);
         f.join(",")
     }
     fn from_csv(f: &[&str]) -> Result<Self, CsvError> {
-        let h = Self::header();
-        let cols: Vec<&str> = h.split(',').collect();
+        let cols: Vec<&str> = COLUMNS.split(',').collect();
         let p = |i: usize| parse(f[i], cols[i]);
         let po = |i: usize| parse_opt(f[i], cols[i]);
         let three = |i: usize| -> Result<Option<[f64; ORDERS]>, CsvError> {
@@ -279,33 +314,61 @@ impl CsvRow for FrfRow {
                 _ => None,
             })
         };
+        let stable = match f[21] {
+            "stable" => true,
+            "unstable" => false,
+            other => {
+                return Err(CsvError::NotANumber {
+                    column: "stability".into(),
+                    value: other.into(),
+                })
+            }
+        };
+        let steady = if stable {
+            Some(Steady {
+                x_mean: p(3)?,
+                x: [p(4)?, p(5)?, p(6)?],
+                x_um: three(7)?,
+                force_mean: p(10)?,
+                force: [p(11)?, p(12)?, p(13)?],
+                force_n: three(14)?,
+                dynamic_factor: p(17)?,
+                grazing_margin: p(18)?,
+            })
+        } else {
+            None
+        };
         let row = FrfRow {
             omega: p(0)?,
             rpm: po(1)?,
             mesh_frequency_hz: po(2)?,
-            x_mean: p(3)?,
-            x: [p(4)?, p(5)?, p(6)?],
-            x_um: three(7)?,
-            force_mean: p(10)?,
-            force: [p(11)?, p(12)?, p(13)?],
-            force_n: three(14)?,
-            dynamic_factor: p(17)?,
-            grazing_margin: p(18)?,
+            max_multiplier: p(22)?,
+            steady,
             iso_kv: po(20)?,
         };
-        if f[19] != if row.in_contact() { "kept" } else { "lost" } {
-            return Err(CsvError::Contradicts {
-                column: "contact".into(),
-                value: f[19].into(),
-                other: "grazing_margin".into(),
-                other_value: row.grazing_margin,
-            });
+        if let Some(r) = &row.steady {
+            if f[19] != row.contact_word() {
+                return Err(CsvError::Contradicts {
+                    column: "contact".into(),
+                    value: f[19].into(),
+                    other: "grazing_margin".into(),
+                    other_value: r.grazing_margin,
+                });
+            }
+            if !(r.dynamic_factor.is_finite() && r.dynamic_factor >= 0.0) {
+                return Err(CsvError::OutOfRange {
+                    column: "dynamic_factor".into(),
+                    value: r.dynamic_factor,
+                    what: "a dynamic factor".into(),
+                });
+            }
         }
-        if !(row.dynamic_factor.is_finite() && row.dynamic_factor >= 0.0) {
-            return Err(CsvError::OutOfRange {
-                column: "dynamic_factor".into(),
-                value: row.dynamic_factor,
-                what: "a dynamic factor".into(),
+        if stable != (row.max_multiplier < 1.0) {
+            return Err(CsvError::Contradicts {
+                column: "stability".into(),
+                value: f[21].into(),
+                other: "max_multiplier".into(),
+                other_value: row.max_multiplier,
             });
         }
         Ok(row)
@@ -366,6 +429,58 @@ pub struct LossRange {
     pub worst_margin: f64,
 }
 
+/// A speed range where the linear time-periodic system is unstable: an
+/// instability tongue of the parametric (stiffness) excitation, inside
+/// which no steady response exists — the motion grows until contact is
+/// lost (the nonlinear sweep decides what it becomes).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Tongue {
+    /// Its edges, Omega: where the largest multiplier modulus passes 1,
+    /// located by bisection to 1e-9 (relative) between grid speeds; a range
+    /// end where the tongue runs past it.
+    pub omega: (f64, f64),
+    /// The same in rpm (physical studies).
+    pub rpm: Option<(f64, f64)>,
+    /// Whether each edge was located (false: the range ends inside it).
+    pub located: (bool, bool),
+    /// The largest multiplier modulus on the grid inside it.
+    pub max_multiplier: f64,
+    /// The critical multiplier there: `minus-one` (a period-2 response
+    /// grows: the principal tongue at twice a natural frequency and its
+    /// like), `plus-one`, or `complex` (a combination resonance).
+    pub kind: crate::shooting::MultiplierKind,
+}
+
+impl Tongue {
+    /// One line: where, why, what it means.
+    pub fn describe(&self) -> String {
+        let at = |w: f64, r: Option<f64>| match r {
+            Some(n) => format!("{n:.0} rpm (Omega {w:.7})"),
+            None => format!("Omega {w:.7}"),
+        };
+        let edge = |located: bool| if located { "" } else { " (range end)" };
+        let why = match self.kind {
+            crate::shooting::MultiplierKind::MinusOne => {
+                "a multiplier through -1: a response at half the mesh frequency grows (parametric resonance)"
+            }
+            crate::shooting::MultiplierKind::PlusOne => {
+                "a real multiplier through +1 (parametric resonance)"
+            }
+            crate::shooting::MultiplierKind::Complex => {
+                "a complex pair through |mu| = 1 (combination resonance)"
+            }
+        };
+        format!(
+            "unstable (instability tongue, no steady response) over {}{} – {}{}: {why}, largest |mu| {:.4}; the nonlinear sweep decides the motion there",
+            at(self.omega.0, self.rpm.map(|r| r.0)),
+            edge(self.located.0),
+            at(self.omega.1, self.rpm.map(|r| r.1)),
+            edge(self.located.1),
+            self.max_multiplier
+        )
+    }
+}
+
 /// `frf.json`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FrfReport {
@@ -379,8 +494,14 @@ pub struct FrfReport {
     pub modes: Vec<ModeRecord>,
     /// Every resonance on the range.
     pub resonances: Vec<Resonance>,
-    /// The largest linear dynamic factor and where (Omega, rpm).
-    pub max_dynamic_factor: (f64, f64, Option<f64>),
+    /// The largest linear dynamic factor of the steady response and where
+    /// (Omega, rpm): the peak located by golden-section search between the
+    /// grid neighbours of the grid's largest (none when no speed of the
+    /// range has a steady response).
+    pub max_dynamic_factor: Option<(f64, f64, Option<f64>)>,
+    /// Where the linear time-periodic system is unstable (no steady
+    /// response: parametric resonance), edges located to 1e-9 in Omega.
+    pub tongues: Vec<Tongue>,
     /// Where contact is lost.
     pub contact_lost: Vec<LossRange>,
     /// The parameters.
@@ -393,8 +514,24 @@ pub struct Frf {
     spec: FrfSpec,
 }
 
-/// The row of `frf.csv` of one solved response.
-fn row_of(study: &Study, r: &solve::Response) -> FrfRow {
+/// The row of `frf.csv` at `omega`: the multipliers, and the steady
+/// response where the system is stable.
+fn row_of(study: &Study, omega: f64, max_multiplier: f64, r: Option<&solve::Response>) -> FrfRow {
+    let g = &study.case.groups;
+    let scale = g.scale.as_ref();
+    let rpm = scale.map(|s| s.rpm(omega));
+    FrfRow {
+        omega,
+        rpm,
+        mesh_frequency_hz: scale.map(|s| s.mesh_frequency_hz(omega)),
+        max_multiplier,
+        steady: r.map(|r| steady_of(study, r)),
+        iso_kv: rpm.and_then(|n| crate::results::sweep::kv_model(study).map(|m| m.at(n).kv)),
+    }
+}
+
+/// The response's mesh orders, dynamic factor and grazing margin.
+fn steady_of(study: &Study, r: &solve::Response) -> Steady {
     let g = &study.case.groups;
     let scale = g.scale.as_ref();
     let (margin, fmax) = r.extremes(SAMPLES);
@@ -407,11 +544,7 @@ fn row_of(study: &Study, r: &solve::Response) -> FrfRow {
     };
     let x: [f64; ORDERS] = std::array::from_fn(|k| 2.0 * obs(k + 1).norm());
     let force: [f64; ORDERS] = std::array::from_fn(|k| 2.0 * r.contact_force(k + 1).norm());
-    let rpm = scale.map(|s| s.rpm(r.omega));
-    FrfRow {
-        omega: r.omega,
-        rpm,
-        mesh_frequency_hz: scale.map(|s| s.mesh_frequency_hz(r.omega)),
+    Steady {
         x_mean: obs(0).re,
         x,
         x_um: scale.map(|s| x.map(|v| v * s.half_backlash_m * 1e6)),
@@ -420,8 +553,72 @@ fn row_of(study: &Study, r: &solve::Response) -> FrfRow {
         force_n: scale.map(|s| force.map(|v| v * s.force_n())),
         dynamic_factor: fmax / (g.f_m / g.cc),
         grazing_margin: margin,
-        iso_kv: rpm.and_then(|n| crate::results::sweep::kv_model(study).map(|m| m.at(n).kv)),
     }
+}
+
+/// The largest multiplier modulus at `omega`.
+fn max_multiplier(lin: &Linear, omega: f64) -> f64 {
+    lin.floquet(omega).max_modulus
+}
+
+/// The speed between `stable` and `unstable` where the largest multiplier
+/// modulus passes 1, by bisection to 1e-9 (relative).
+fn tongue_edge(lin: &Linear, mut stable: f64, mut unstable: f64) -> f64 {
+    while (unstable - stable).abs() > 1e-9 * stable.abs().max(unstable.abs()) {
+        let mid = 0.5 * (stable + unstable);
+        if max_multiplier(lin, mid) < 1.0 {
+            stable = mid;
+        } else {
+            unstable = mid;
+        }
+    }
+    0.5 * (stable + unstable)
+}
+
+/// The contiguous unstable runs of the grid, with located edges.
+fn tongues(lin: &Linear, study: &Study, rows: &[FrfRow]) -> Vec<Tongue> {
+    let scale = study.case.groups.scale.as_ref();
+    let mut out = vec![];
+    let mut i = 0;
+    while i < rows.len() {
+        if rows[i].stable() {
+            i += 1;
+            continue;
+        }
+        let mut j = i;
+        while j + 1 < rows.len() && !rows[j + 1].stable() {
+            j += 1;
+        }
+        let lo = match i {
+            0 => (rows[0].omega, false),
+            _ => (tongue_edge(lin, rows[i - 1].omega, rows[i].omega), true),
+        };
+        let hi = match rows.get(j + 1) {
+            None => (rows[j].omega, false),
+            Some(next) => (tongue_edge(lin, next.omega, rows[j].omega), true),
+        };
+        let worst = (i..=j)
+            .max_by(|a, b| rows[*a].max_multiplier.total_cmp(&rows[*b].max_multiplier))
+            .unwrap_or(i);
+        let f = lin.floquet(rows[worst].omega);
+        let top = f.multipliers.first().copied().unwrap_or([0.0, 0.0]);
+        let kind = if top[1].abs() > 1e-9 * top[0].hypot(top[1]) {
+            crate::shooting::MultiplierKind::Complex
+        } else if top[0] < 0.0 {
+            crate::shooting::MultiplierKind::MinusOne
+        } else {
+            crate::shooting::MultiplierKind::PlusOne
+        };
+        out.push(Tongue {
+            omega: (lo.0, hi.0),
+            rpm: scale.map(|s| (s.rpm(lo.0), s.rpm(hi.0))),
+            located: (lo.1, hi.1),
+            max_multiplier: rows[worst].max_multiplier,
+            kind,
+        });
+        i = j + 1;
+    }
+    out
 }
 
 impl Frf {
@@ -470,7 +667,8 @@ impl Frf {
         }
         let w = 0.5 * (a + b);
         let r = self.solve(lin, w)?;
-        let row = row_of(&self.study, &r);
+        let row = steady_of(&self.study, &r);
+        let rpm = self.study.case.groups.scale.as_ref().map(|s| s.rpm(w));
         // The (order, mode) pair whose frequencies meet best.
         let miss = |m: usize, j: usize| (m as f64 * w / modes[j].mode.frequency).ln().abs();
         let (exciting_order, mode) = (1..=ORDERS)
@@ -481,7 +679,7 @@ impl Frf {
         Ok(Resonance {
             order,
             omega: w,
-            rpm: row.rpm,
+            rpm,
             x_amplitude: row.x[order - 1],
             x_amplitude_um: row.x_um.map(|x| x[order - 1]),
             mode,
@@ -490,6 +688,68 @@ impl Frf {
             frequency_ratio: exciting_order as f64 * w / m.mode.frequency,
             dynamic_factor: row.dynamic_factor,
         })
+    }
+
+    /// The largest linear dynamic factor: the grid's largest steady one,
+    /// located by golden-section search between its grid neighbours when
+    /// both have a steady response (else the grid value).
+    fn peak_dynamic_factor(
+        &self,
+        lin: &Linear,
+        rows: &[FrfRow],
+    ) -> Result<Option<(f64, f64, Option<f64>)>, Error> {
+        let Some(i) = (0..rows.len())
+            .filter(|&i| rows[i].stable())
+            .max_by(|a, b| {
+                let df = |k: usize| rows[k].dynamic_factor().unwrap_or(f64::NEG_INFINITY);
+                df(*a).total_cmp(&df(*b))
+            })
+        else {
+            return Ok(None);
+        };
+        let grid = (
+            rows[i].dynamic_factor().unwrap_or(0.0),
+            rows[i].omega,
+            rows[i].rpm,
+        );
+        let inner = i > 0 && i + 1 < rows.len() && rows[i - 1].stable() && rows[i + 1].stable();
+        if !inner {
+            return Ok(Some(grid));
+        }
+        let df = |w: f64| -> Result<f64, Error> {
+            Ok(steady_of(&self.study, &self.solve(lin, w)?).dynamic_factor)
+        };
+        let (mut a, mut b) = (
+            rows[i - 1].omega.min(rows[i + 1].omega),
+            rows[i - 1].omega.max(rows[i + 1].omega),
+        );
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+        let (mut fc, mut fd) = (df(c)?, df(d)?);
+        while b - a > 1e-9 * b {
+            if fc > fd {
+                b = d;
+                d = c;
+                fd = fc;
+                c = b - g * (b - a);
+                fc = df(c)?;
+            } else {
+                a = c;
+                c = d;
+                fc = fd;
+                d = a + g * (b - a);
+                fd = df(d)?;
+            }
+        }
+        let w = 0.5 * (a + b);
+        let v = df(w)?;
+        // A peak between grid speeds inside an unresolved tongue is no
+        // steady peak: keep the grid's.
+        if v < grid.0 || max_multiplier(lin, w) >= 1.0 {
+            return Ok(Some(grid));
+        }
+        let rpm = self.study.case.groups.scale.as_ref().map(|s| s.rpm(w));
+        Ok(Some((v, w, rpm)))
     }
 
     fn modes(&self, lin: &Linear) -> Vec<ModeRecord> {
@@ -528,6 +788,10 @@ fn loss_ranges(rows: &[FrfRow]) -> Vec<LossRange> {
     let mut out: Vec<LossRange> = vec![];
     let mut open = false;
     for r in rows {
+        let Some(steady) = &r.steady else {
+            open = false;
+            continue;
+        };
         if r.in_contact() {
             open = false;
             continue;
@@ -536,12 +800,12 @@ fn loss_ranges(rows: &[FrfRow]) -> Vec<LossRange> {
             (true, Some(l)) => {
                 l.omega.1 = r.omega;
                 l.rpm = l.rpm.zip(r.rpm).map(|(a, b)| (a.0, b));
-                l.worst_margin = l.worst_margin.min(r.grazing_margin);
+                l.worst_margin = l.worst_margin.min(steady.grazing_margin);
             }
             _ => out.push(LossRange {
                 omega: (r.omega, r.omega),
                 rpm: r.rpm.map(|v| (v, v)),
-                worst_margin: r.grazing_margin,
+                worst_margin: steady.grazing_margin,
             }),
         }
         open = true;
@@ -558,11 +822,46 @@ fn db(v: f64) -> f64 {
     }
 }
 
+/// The runs of consecutive rows with a steady response (a line is not
+/// drawn across an instability tongue).
+fn steady_runs(rows: &[FrfRow]) -> Vec<&[FrfRow]> {
+    rows.split(|r| !r.stable())
+        .filter(|r| !r.is_empty())
+        .collect()
+}
+
+/// One line per steady run, the label on the first.
+fn run_series(
+    rows: &[FrfRow],
+    label: &str,
+    color: (u8, u8, u8),
+    y: &dyn Fn(&FrfRow) -> Option<(f64, f64)>,
+) -> Vec<Series> {
+    steady_runs(rows)
+        .into_iter()
+        .enumerate()
+        .map(|(k, run)| Series {
+            label: if k == 0 {
+                label.to_string()
+            } else {
+                String::new()
+            },
+            points: run.iter().filter_map(y).collect(),
+            color,
+            mark: Mark::Line(2),
+        })
+        .collect()
+}
+
 /// The figure: X per mesh order (dB re 1 um, or re b) and the linear
-/// dynamic factor (with ISO K_v) over speed.
-pub fn figure(study: &str, model: ModelKind, rows: &[FrfRow]) -> Figure {
+/// dynamic factor (with ISO K_v) over speed, the instability tongues
+/// (no steady response) marked by their located edges.
+pub fn figure(study: &str, model: ModelKind, rows: &[FrfRow], tongues: &[Tongue]) -> Figure {
     let o = model.observable();
-    let physical = rows.iter().all(|r| r.rpm.is_some() && r.x_um.is_some());
+    let physical = rows.iter().all(|r| r.rpm.is_some())
+        && rows
+            .iter()
+            .all(|r| r.steady.as_ref().is_none_or(|s| s.x_um.is_some()));
     let xs = |r: &FrfRow| {
         if physical {
             r.rpm.unwrap_or(r.omega)
@@ -575,30 +874,29 @@ pub fn figure(study: &str, model: ModelKind, rows: &[FrfRow]) -> Figure {
         crate::plot::PALETTE[1],
         crate::plot::PALETTE[2],
     ];
-    let orders: Vec<Series> = (0..ORDERS)
-        .map(|k| Series {
-            label: format!("order {}", k + 1),
-            points: rows
-                .iter()
-                .map(|r| {
-                    let a = if physical {
-                        r.x_um.map_or(f64::NAN, |x| x[k])
-                    } else {
-                        r.x[k]
-                    };
-                    (xs(r), db(a))
-                })
-                .collect(),
-            color: colors[k],
-            mark: Mark::Line(2),
-        })
-        .collect();
-    let mut df = vec![Series {
-        label: "linear dynamic factor".into(),
-        points: rows.iter().map(|r| (xs(r), r.dynamic_factor)).collect(),
-        color: crate::plot::PALETTE[0],
-        mark: Mark::Line(2),
-    }];
+    let mut orders: Vec<Series> = vec![];
+    for k in 0..ORDERS {
+        orders.extend(run_series(
+            rows,
+            &format!("order {}", k + 1),
+            colors[k],
+            &|r: &FrfRow| {
+                let s = r.steady.as_ref()?;
+                let a = if physical {
+                    s.x_um.map_or(f64::NAN, |x| x[k])
+                } else {
+                    s.x[k]
+                };
+                Some((xs(r), db(a)))
+            },
+        ));
+    }
+    let mut df = run_series(
+        rows,
+        "linear dynamic factor",
+        crate::plot::PALETTE[0],
+        &|r: &FrfRow| Some((xs(r), r.dynamic_factor()?)),
+    );
     if rows.iter().any(|r| r.iso_kv.is_some()) {
         df.push(Series {
             label: "ISO 6336-1 K_v".into(),
@@ -612,8 +910,8 @@ pub fn figure(study: &str, model: ModelKind, rows: &[FrfRow]) -> Figure {
     }
     let lost: Vec<(f64, f64)> = rows
         .iter()
-        .filter(|r| !r.in_contact())
-        .map(|r| (xs(r), r.dynamic_factor))
+        .filter(|r| r.stable() && !r.in_contact())
+        .filter_map(|r| Some((xs(r), r.dynamic_factor()?)))
         .collect();
     if !lost.is_empty() {
         df.push(Series {
@@ -621,6 +919,36 @@ pub fn figure(study: &str, model: ModelKind, rows: &[FrfRow]) -> Figure {
             points: lost,
             color: crate::plot::PALETTE[5],
             mark: Mark::Dots(3),
+        });
+    }
+    let top_df = rows
+        .iter()
+        .filter_map(FrfRow::dynamic_factor)
+        .chain(rows.iter().filter_map(|r| r.iso_kv))
+        .fold(1.0f64, f64::max);
+    let mut notes = vec![];
+    for (k, t) in tongues.iter().enumerate() {
+        let (a, b) = match (physical, t.rpm) {
+            (true, Some(r)) => r,
+            _ => t.omega,
+        };
+        for (e, x) in [a, b].into_iter().enumerate() {
+            df.push(Series {
+                label: if k == 0 && e == 0 {
+                    "instability tongue (no steady response)".into()
+                } else {
+                    String::new()
+                },
+                points: vec![(x, 0.0), (x, top_df)],
+                color: crate::plot::PALETTE[6],
+                mark: Mark::Dashed(2),
+            });
+        }
+        notes.push(crate::plot::Note {
+            at: (0.5 * (a + b), 0.9 * top_df),
+            text: "unstable".into(),
+            color: crate::plot::PALETTE[6],
+            size: 13,
         });
     }
     let x_label = if physical {
@@ -657,6 +985,7 @@ pub fn figure(study: &str, model: ModelKind, rows: &[FrfRow]) -> Figure {
                 series: df,
                 x_range: None,
                 weight: 0.8,
+                notes,
                 ..Default::default()
             },
         ],
@@ -698,7 +1027,13 @@ impl Analysis for Frf {
         let rows: Vec<FrfRow> = omegas
             .par_iter()
             .map(|&w| {
-                let r = self.solve(&lin, w).map(|r| row_of(&self.study, &r));
+                let mu = max_multiplier(&lin, w);
+                let r = if mu < 1.0 {
+                    self.solve(&lin, w)
+                        .map(|r| row_of(&self.study, w, mu, Some(&r)))
+                } else {
+                    Ok(row_of(&self.study, w, mu, None))
+                };
                 ctx.progress.tick();
                 r
             })
@@ -708,11 +1043,12 @@ impl Analysis for Frf {
         let mut resonances = vec![];
         for order in 1..=ORDERS {
             for i in 1..rows.len().saturating_sub(1) {
-                let (a, b, n) = (
-                    rows[i - 1].x[order - 1],
-                    rows[i].x[order - 1],
-                    rows[i + 1].x[order - 1],
-                );
+                // A peak between steady neighbours (a tongue's edge is no
+                // resonance of the steady response).
+                let amp = |k: usize| rows[k].steady.as_ref().map(|s| s.x[order - 1]);
+                let (Some(a), Some(b), Some(n)) = (amp(i - 1), amp(i), amp(i + 1)) else {
+                    continue;
+                };
                 if b > a && b >= n {
                     let r = self.resonance(&lin, &modes, &omegas, i, order)?;
                     // A peak that meets no mode (a shoulder between an
@@ -724,17 +1060,16 @@ impl Analysis for Frf {
             }
         }
         resonances.sort_by(|a, b| a.omega.total_cmp(&b.omega).then(a.order.cmp(&b.order)));
-        let top = rows
-            .iter()
-            .max_by(|a, b| a.dynamic_factor.total_cmp(&b.dynamic_factor))
-            .expect("at least two speeds");
+        let max_dynamic_factor = self.peak_dynamic_factor(&lin, &rows)?;
+        let tongues = tongues(&lin, &self.study, &rows);
         let report = FrfReport {
             study: self.study.name.clone(),
             spec: self.spec.clone(),
             points: rows.len(),
             modes,
             resonances,
-            max_dynamic_factor: (top.dynamic_factor, top.omega, top.rpm),
+            max_dynamic_factor,
+            tongues,
             contact_lost: loss_ranges(&rows),
             parameters: ParameterRecord::of(&self.study),
         };
@@ -743,7 +1078,12 @@ impl Analysis for Frf {
         write_fig(
             dir,
             "frf",
-            &figure(&self.study.name, self.study.case.model, &rows),
+            &figure(
+                &self.study.name,
+                self.study.case.model,
+                &rows,
+                &report.tongues,
+            ),
         )?;
         Ok(report)
     }
@@ -771,11 +1111,16 @@ impl Analysis for Frf {
                 m.dynamic_factor
             ));
         }
-        let (df, w, rpm) = r.max_dynamic_factor;
-        t.push_str(&format!(
-            "  largest linear dynamic factor {df:.3} at {}\n",
-            at(w, rpm)
-        ));
+        match r.max_dynamic_factor {
+            Some((df, w, rpm)) => t.push_str(&format!(
+                "  largest linear dynamic factor {df:.3} at {}\n",
+                at(w, rpm)
+            )),
+            None => t.push_str("  no speed of the range has a steady response\n"),
+        }
+        for g in &r.tongues {
+            t.push_str(&format!("  {}\n", g.describe()));
+        }
         for l in &r.contact_lost {
             t.push_str(&format!(
                 "  contact lost (the linear answer does not hold) over {} – {}\n",

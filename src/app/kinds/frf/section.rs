@@ -64,6 +64,13 @@ pub static PART: Part = Part {
     findings,
 };
 
+fn capitalise(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map(|f| f.to_uppercase().chain(c).collect())
+        .unwrap_or_default()
+}
+
 fn at(omega: f64, r: Option<f64>) -> String {
     match r {
         Some(n) => format!("{} rpm (Omega {omega:.3})", rpm(n)),
@@ -120,7 +127,7 @@ fn section(dir: &Path, sets: &[ResultSet]) -> Option<Section> {
         let r = &f.report;
         let physical = f.rows.iter().all(|r| r.rpm.is_some());
         blocks.push(Block::Para(format!(
-            "{}: the pair linearised in permanent drive-side contact, its periodic response to the mesh excitation (time-varying stiffness and transmission error) by harmonic balance of the linear time-periodic equations with {} harmonics, solved directly at each of {} speeds — no time integration. Where contact is lost the linear answer does not hold; the nonlinear sweep decides there.",
+            "{}: the pair linearised in permanent drive-side contact, its periodic response to the mesh excitation (time-varying stiffness and transmission error) by harmonic balance of the linear time-periodic equations with {} harmonics, solved directly at each of {} speeds — no time integration — and at each speed the Floquet multipliers of the linear time-periodic system (its monodromy over one mesh period): inside an instability tongue (a multiplier outside the unit circle) there is no steady response and none is drawn. Where contact is lost, or the system is unstable, the linear answer does not hold; the nonlinear sweep decides there.",
             set.rel, r.spec.harmonics, r.points
         )));
         let rows: Vec<TableRow> = r
@@ -192,7 +199,7 @@ fn section(dir: &Path, sets: &[ResultSet]) -> Option<Section> {
         let mut fig = set.dir.join("frf.svg");
         let nonlinear = sweep_points(set, sets, physical);
         if !nonlinear.is_empty() {
-            let mut figure = super::figure(&r.study, r.parameters.model, &f.rows);
+            let mut figure = super::figure(&r.study, r.parameters.model, &f.rows, &r.tongues);
             let colors = [crate::plot::PALETTE[4], crate::plot::PALETTE[6]];
             for (k, (name, pts)) in nonlinear.into_iter().enumerate() {
                 figure.panels[1].series.push(crate::plot::Series {
@@ -244,11 +251,15 @@ fn findings(set: &ResultSet, _: &[ResultSet]) -> Option<Findings> {
             )
         })
         .collect();
-    let (df, w, n) = r.max_dynamic_factor;
-    items.push(format!(
-        "Largest linear dynamic factor {df:.2} at {}.",
-        at(w, n)
-    ));
+    if let Some((df, w, n)) = r.max_dynamic_factor {
+        items.push(format!(
+            "Largest linear dynamic factor {df:.2} at {}.",
+            at(w, n)
+        ));
+    }
+    for t in &r.tongues {
+        items.push(format!("{}.", capitalise(&t.describe())));
+    }
     for l in &r.contact_lost {
         items.push(format!(
             "Contact is lost over {} – {}: there the linear response does not hold.",

@@ -195,6 +195,80 @@ impl Linear {
         })
     }
 
+    /// `kappa(tau) = sum_n kappa_n e^{i n Omega tau}` (real).
+    fn kappa_of(&self, omega: f64, tau: f64) -> f64 {
+        let mut k = self.kappa[0].re;
+        for (n, c) in self.kappa.iter().enumerate().skip(1) {
+            k += 2.0 * (c * C64::from_polar(1.0, n as f64 * omega * tau)).re;
+        }
+        k
+    }
+
+    /// `y' = A(tau) y` of the homogeneous linear time-periodic system,
+    /// `y = (q, q')`, applied to the columns of `y`.
+    fn homogeneous(&self, omega: f64, tau: f64, y: &SMatrix<f64, 10, 10>) -> SMatrix<f64, 10, 10> {
+        let kappa = self.kappa_of(omega, tau);
+        let mut out = SMatrix::<f64, 10, 10>::zeros();
+        for col in 0..2 * N {
+            // d.q and d.q' of this column: the mesh couples through them.
+            let dq: f64 = (0..N).map(|c| self.d[c] * y[(c, col)]).sum();
+            let dv: f64 = (0..N).map(|c| self.d[c] * y[(N + c, col)]).sum();
+            for r in 0..N {
+                out[(r, col)] = y[(N + r, col)];
+                out[(N + r, col)] = -self.k_b[r] * y[(r, col)]
+                    - self.c_b[r] * y[(N + r, col)]
+                    - self.w[r] * (kappa * dq + self.two_zeta_m * dv);
+            }
+        }
+        out
+    }
+
+    /// RK4 steps per mesh period for [`Self::monodromy`]: 128 per cycle of
+    /// the fastest motion (the highest mode or stiffness harmonic), at
+    /// least 256 (with the Richardson step of [`Self::floquet`] the
+    /// multipliers' error is then below 1e-9).
+    pub fn monodromy_steps(&self, omega: f64) -> usize {
+        let fastest = self
+            .modes()
+            .last()
+            .map_or(1.0, |m| m.frequency)
+            .max((self.kappa.len() - 1) as f64 * omega)
+            .max(omega);
+        ((128.0 * fastest / omega).ceil() as usize).clamp(256, 1 << 16)
+    }
+
+    /// The monodromy matrix (one mesh period `2 pi / Omega`) of the
+    /// homogeneous linear time-periodic system in permanent contact,
+    /// `q'' + (C_b + 2 zeta_m w d^T) q' + (K_b + kappa(tau) w d^T) q = 0`,
+    /// by RK4 with `steps` steps. Its eigenvalues are the Floquet
+    /// multipliers: the periodic response the balance finds is the steady
+    /// motion only when all of them lie inside the unit circle (inside a
+    /// parametric instability tongue the response grows until contact is
+    /// lost, whatever the excitation).
+    pub fn monodromy(&self, omega: f64, steps: usize) -> SMatrix<f64, 10, 10> {
+        let h = 2.0 * PI / omega / steps as f64;
+        let mut y = SMatrix::<f64, 10, 10>::identity();
+        for i in 0..steps {
+            let t = i as f64 * h;
+            let k1 = self.homogeneous(omega, t, &y);
+            let k2 = self.homogeneous(omega, t + 0.5 * h, &(y + k1 * (0.5 * h)));
+            let k3 = self.homogeneous(omega, t + 0.5 * h, &(y + k2 * (0.5 * h)));
+            let k4 = self.homogeneous(omega, t + h, &(y + k3 * h));
+            y += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (h / 6.0);
+        }
+        y
+    }
+
+    /// The Floquet multipliers of the linear time-periodic system at
+    /// `omega` (see [`Self::monodromy`]), from the Richardson extrapolation
+    /// `(16 M_2n - M_n) / 15` of the RK4 monodromies on `n` and `2n` steps
+    /// (RK4's h^4 error term cancels).
+    pub fn floquet(&self, omega: f64) -> crate::shooting::Floquet {
+        let n = self.monodromy_steps(omega);
+        let m = (self.monodromy(omega, 2 * n) * 16.0 - self.monodromy(omega, n)) / 15.0;
+        crate::shooting::Floquet::of(&m, 2.0 * PI / omega)
+    }
+
     /// Undamped modes at mean stiffness: frequencies (units of w_n,
     /// ascending) and each mode's share of every degree of freedom.
     pub fn modes(&self) -> Vec<Mode> {
