@@ -103,6 +103,31 @@ impl<'s, S: OdeSystem<N>, const N: usize> StrobeMap<'s, S, N> {
         Ok((*self.tangent.state(), self.tangent.tangent().0))
     }
 
+    /// The Lyapunov spectrum of the map over `n` iterations from `x` (the
+    /// monodromy of each iteration applied to an orthonormal frame,
+    /// re-orthonormalised by QR: [`crate::lyapunov::QrSpectrum`]), per unit
+    /// time of the system (times the section interval: per iteration).
+    pub fn spectrum(
+        &mut self,
+        x: &State<N>,
+        n: usize,
+    ) -> Result<crate::lyapunov::Spectrum, DynamicsError> {
+        let mut acc = crate::lyapunov::QrSpectrum::<N>::new();
+        let mut p = *x;
+        for k in 0..n {
+            let (next, m) = self.map_with_jacobian(&p, 1)?;
+            let mq = m * acc.frame();
+            if acc.record(mq, self.period).is_none() {
+                return Err(DynamicsError::Config(format!(
+                    "the tangent frame degenerated at iteration {} of the Lyapunov spectrum",
+                    k + 1
+                )));
+            }
+            p = next;
+        }
+        Ok(acc.estimate())
+    }
+
     /// `x, P(x), ..., P^(n-1)(x)`.
     pub fn orbit(&mut self, x: &State<N>, n: usize) -> Result<Vec<State<N>>, DynamicsError> {
         let mut out = Vec::with_capacity(n);

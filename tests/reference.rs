@@ -125,3 +125,91 @@ fn duffing_has_coexisting_attractors_near_its_fold() {
     let large = amp(SVector::from([2.0, 0.0]));
     assert!(large > 2.0 * small, "branches small {small}, large {large}");
 }
+
+/// The Lyapunov spectrum by QR re-orthonormalisation (the map of 1 time
+/// unit): Lorenz's published (0.9056, 0, -14.5723) (Wolf et al. 1985;
+/// Sprott 2003: 0.9056, 0, -14.5723), and their sum the constant
+/// divergence -(sigma + 1 + beta) (a conservation law: ln det of the
+/// tangent map is the integral of the trace).
+#[test]
+fn lorenz_lyapunov_spectrum_is_published_and_sums_to_the_divergence() {
+    use gearchaos::shooting::StrobeMap;
+    let sys = Lorenz {
+        sigma: 10.0,
+        rho: 28.0,
+        beta: 8.0 / 3.0,
+    };
+    let div = -(10.0 + 1.0 + 8.0 / 3.0);
+    let spectrum = |steps: usize| {
+        let mut map = StrobeMap::new(&sys, 0.0, 1.0, steps).unwrap();
+        let x = map.map(&SVector::from([1.0, 1.0, 20.0]), 100).unwrap();
+        map.spectrum(&x, 4000).unwrap()
+    };
+    let s = spectrum(200);
+    let l = &s.exponents;
+    assert!((l[0] - 0.9056).abs() < 0.03, "{l:?}");
+    assert!(l[1].abs() < 0.01, "{l:?}");
+    assert!((l[2] + 14.5723).abs() < 0.05, "{l:?}");
+    // The sum is ln det of the RK4 tangent maps: the divergence to RK4's
+    // accuracy, falling with the step as h^4 (h 0.005 and 0.0025).
+    let miss = |s: &gearchaos::lyapunov::Spectrum| (s.exponents.iter().sum::<f64>() - div).abs();
+    let (coarse, fine) = (miss(&s), miss(&spectrum(400)));
+    assert!(
+        coarse < 2e-5 && fine * 10.0 < coarse,
+        "sum off the divergence by {coarse}, then {fine}"
+    );
+    // Kaplan-Yorke dimension 2 + l1 / |l3| = 2.062 (published 2.06).
+    assert!((s.kaplan_yorke - 2.062).abs() < 0.003, "{}", s.kaplan_yorke);
+}
+
+/// A 2-torus: the weakly forced van der Pol oscillator far from any
+/// locking (forcing at the golden ratio of its frequency). Its flow has
+/// the exponents (0, 0, -mu) (time, the torus's angle, the cycle's
+/// contraction); its stroboscopic map (0, -mu) per unit time. The sum is
+/// the trajectory's mean divergence `mu <1 - x^2>`, computed here from the
+/// samples of a separate run (a second method).
+#[test]
+fn a_two_torus_has_one_zero_exponent_of_the_map() {
+    use common::VanDerPol;
+    use gearchaos::shooting::StrobeMap;
+    let sys = VanDerPol {
+        mu: 0.2,
+        a: 0.05,
+        big_w: 1.618_033_988_749_895,
+    };
+    let t = 2.0 * PI / sys.big_w;
+    let mut map = StrobeMap::new(&sys, 0.0, t, 256).unwrap();
+    let x = map.map(&SVector::from([2.0, 0.0]), 500).unwrap();
+    let periods = 3000;
+    let s = map.spectrum(&x, periods).unwrap();
+    let l = &s.exponents;
+    assert!(l[0].abs() < 2e-3, "{l:?}");
+    assert!((l[1] + 0.2).abs() < 0.02, "{l:?}");
+    assert!((s.kaplan_yorke - 1.0).abs() < 0.02, "{}", s.kaplan_yorke);
+    let out = run(
+        &sys,
+        x,
+        &RunConfig {
+            t0: 0.0,
+            segment: t,
+            steps_per_segment: 256,
+            transient_segments: 0,
+            record_segments: periods,
+            samples_per_segment: 64,
+            lyapunov: false,
+        },
+        |_| {},
+    )
+    .unwrap();
+    let mean: f64 = out
+        .samples
+        .iter()
+        .map(|(_, x)| 0.2 * (1.0 - x[0] * x[0]))
+        .sum::<f64>()
+        / out.samples.len() as f64;
+    let sum: f64 = l.iter().sum();
+    assert!(
+        (sum - mean).abs() < 2e-3,
+        "sum {sum} vs mean divergence {mean}"
+    );
+}

@@ -911,3 +911,41 @@ fn frf_knows_the_principal_tongue_the_continuation_bounds() {
     assert_eq!(sum["period"], 2, "{sum}");
     assert_ne!(sum["impact_regime"], "no-impact", "{sum}");
 }
+
+/// simulate's summary carries the Lyapunov spectrum with its reading: the
+/// exact Floquet spectrum of a periodic verdict (a focus on the seed at
+/// Omega 0.5: the largest pair equal), QR over the record of a chaotic one
+/// (largest positive, Kaplan-Yorke dimension above 2), both agreeing with
+/// the class; the spur pair's spectrum has its two exponents.
+#[test]
+fn simulate_reports_the_lyapunov_spectrum_beside_the_verdict() {
+    let dir = tempfile::tempdir().unwrap();
+    let seed = studies().join("seed.toml");
+    let seed = seed.to_str().unwrap();
+    let p = simulate_json(dir.path(), seed, &["--omega", "0.5"]);
+    let sp = &p["lyapunov_spectrum"];
+    assert_eq!(sp["method"], "floquet", "{sp}");
+    assert_eq!(sp["reading"], "focus", "{sp}");
+    assert_eq!(sp["agrees_with_class"], true);
+    let lle = p["lle_per_period"].as_f64().unwrap();
+    assert!(
+        (sp["per_period"][0].as_f64().unwrap() - lle).abs() < 1e-12,
+        "{sp}"
+    );
+    let c = simulate_json(dir.path(), seed, &["--omega", "0.8"]);
+    assert_eq!(c["class"], "chaotic");
+    let sp = &c["lyapunov_spectrum"];
+    assert_eq!(sp["method"], "qr", "{sp}");
+    assert_eq!(sp["reading"], "chaotic", "{sp}");
+    assert_eq!(sp["agrees_with_class"], true);
+    assert!(sp["kaplan_yorke"].as_f64().unwrap() > 2.0, "{sp}");
+    let s = studies().join("spur-sdof.toml");
+    let s = simulate_json(dir.path(), s.to_str().unwrap(), &[]);
+    assert_eq!(
+        s["lyapunov_spectrum"]["per_period"]
+            .as_array()
+            .unwrap()
+            .len(),
+        2
+    );
+}

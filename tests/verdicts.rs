@@ -183,3 +183,68 @@ fn a_nearly_undamped_focus_is_periodic() {
     assert!((0.995..1.0).contains(&mu), "|mu| = {mu}");
     assert_eq!(class, MotionClass::Periodic(1), "|mu| = {mu}");
 }
+
+/// The Lyapunov spectrum of the seed's Poincaré map by QR over a long run
+/// from a stable orbit's section point converges to the orbit's Floquet
+/// exponents `ln |mu_i|` (a second method: the variational monodromy's
+/// eigenvalues); the pair of the largest is equal (a focus: the orbit is
+/// approached in a spiral).
+#[test]
+fn the_qr_spectrum_of_a_stable_orbit_is_its_floquet_exponents() {
+    use gearchaos::model::GearSystem;
+    use gearchaos::shooting::StrobeMap;
+    let study = seed(&[]);
+    let c = &study.case;
+    let omega = 0.5;
+    let p = analyse(
+        &c.groups,
+        omega,
+        &InitialState::Equilibrium,
+        &c.solver,
+        &c.classify,
+        false,
+    )
+    .unwrap();
+    assert_eq!(p.class, MotionClass::Periodic(1));
+    let orbit = p.orbit.as_ref().unwrap();
+    let sys = GearSystem::new(&c.groups, omega);
+    let period = p.plan.mesh_period;
+    let mut map = StrobeMap::new(&sys, 0.0, period, p.plan.steps_per_period).unwrap();
+    let x = p
+        .evidence
+        .orbits
+        .iter()
+        .find(|o| o.attracting)
+        .map(|_| p.poincare[0])
+        .unwrap();
+    let mut floquet: Vec<f64> = orbit
+        .floquet
+        .multipliers
+        .iter()
+        .map(|m| m[0].hypot(m[1]).ln())
+        .collect();
+    floquet.sort_by(|a, b| b.total_cmp(a));
+    // QR converges as 1/n (the frame's transient, large here: the
+    // exponents come in near-equal pairs): four times the periods, about a
+    // quarter of the error, and the leading pair within 1e-3 on 16,000.
+    let mut errors = |n: usize| -> Vec<f64> {
+        let s = map.spectrum(&x, n).unwrap();
+        s.exponents
+            .iter()
+            .zip(&floquet)
+            .take(4)
+            .map(|(q, f)| (q * period - f).abs())
+            .collect()
+    };
+    let (short, long) = (errors(4000), errors(16000));
+    for j in 0..4 {
+        assert!(
+            long[j] * 3.0 < short[j] && long[j] < 3e-3,
+            "exponent {j}: error {} on 4,000 periods, {} on 16,000",
+            short[j],
+            long[j]
+        );
+    }
+    assert!(long[0] < 5e-4 && long[1] < 1e-3, "{long:?}");
+    assert!((floquet[0] - floquet[1]).abs() < 1e-9, "{floquet:?}");
+}

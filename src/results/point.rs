@@ -26,6 +26,90 @@ use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::Path;
 
+/// Most periods of the record the spectrum is averaged over.
+pub const SPECTRUM_PERIODS: usize = 1000;
+
+/// The Lyapunov spectrum of a point's Poincaré map.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SpectrumRecord {
+    /// Every exponent per mesh period (`ln` growth per period), largest
+    /// first.
+    pub per_period: Vec<f64>,
+    /// The same per unit tau.
+    pub per_tau: Vec<f64>,
+    /// Per exponent, how far its running estimate still moved over the
+    /// second half of the record (per mesh period).
+    pub convergence_per_period: Vec<f64>,
+    /// Kaplan–Yorke dimension of the map's attractor (0 for a stable
+    /// orbit, 1 for a torus's invariant curve, fractional for chaos).
+    pub kaplan_yorke: f64,
+    /// Periods averaged (from the record's first section point; for
+    /// `floquet`, the orbit's period).
+    pub periods: usize,
+    /// `floquet`: the exact spectrum of the stable periodic orbit of a
+    /// periodic verdict (`ln |mu_i| / n`); `qr`: averaged over the record.
+    pub method: String,
+    /// What the spectrum says: `chaotic` (largest exponent positive),
+    /// `torus` (largest zero, the next negative), `focus` (the two largest
+    /// equal and negative: a stable orbit approached in a spiral),
+    /// `stable` (largest negative).
+    pub reading: String,
+    /// Whether the reading agrees with the verdict's class.
+    pub agrees_with_class: bool,
+}
+
+/// An exponent per period counts as zero within this (or three times its
+/// own convergence, if larger).
+const ZERO_EXPONENT: f64 = 1e-3;
+
+impl SpectrumRecord {
+    /// The record of `spectrum` (per unit tau) over `periods` of length
+    /// `mesh_period`, judged against `class`.
+    pub fn new(
+        spectrum: &crate::lyapunov::Spectrum,
+        mesh_period: f64,
+        periods: usize,
+        class: MotionClass,
+        method: &str,
+    ) -> Self {
+        let per_period: Vec<f64> = spectrum.exponents.iter().map(|l| l * mesh_period).collect();
+        let conv: Vec<f64> = spectrum
+            .convergence
+            .iter()
+            .map(|c| c * mesh_period)
+            .collect();
+        let zero = |j: usize| ZERO_EXPONENT.max(3.0 * conv.get(j).copied().unwrap_or(0.0));
+        let l = |j: usize| per_period.get(j).copied().unwrap_or(f64::NEG_INFINITY);
+        let reading = if l(0) > zero(0) {
+            "chaotic"
+        } else if l(0).abs() <= zero(0) && l(1) < -zero(1) {
+            "torus"
+        } else if l(0) < -zero(0) && (l(0) - l(1)).abs() <= zero(0).max(zero(1)) {
+            "focus"
+        } else if l(0) < -zero(0) {
+            "stable"
+        } else {
+            "undecided"
+        };
+        let agrees_with_class = match class {
+            MotionClass::Chaotic => reading == "chaotic",
+            MotionClass::QuasiPeriodic => reading == "torus",
+            MotionClass::Periodic(_) => reading == "focus" || reading == "stable",
+            _ => true,
+        };
+        Self {
+            per_tau: spectrum.exponents.clone(),
+            per_period,
+            convergence_per_period: conv,
+            kaplan_yorke: spectrum.kaplan_yorke,
+            periods,
+            method: method.into(),
+            reading: reading.into(),
+            agrees_with_class,
+        }
+    }
+}
+
 /// `summary.json` of one operating point.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PointSummary {
@@ -104,6 +188,11 @@ pub struct PointSummary {
     /// The rating at this speed with ISO's K_v, for comparison.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rating_iso: Option<crate::rating::RatingAt>,
+    /// The Lyapunov spectrum of the Poincaré map over the record (every
+    /// exponent, QR re-orthonormalisation) with the Kaplan–Yorke dimension
+    /// and what it says: an indicator beside the verdict, not its input.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lyapunov_spectrum: Option<SpectrumRecord>,
     /// Fraction of time in contact loss.
     pub contact_loss_fraction: f64,
     /// Fraction of time in back-side contact.
@@ -163,6 +252,7 @@ impl PointSummary {
             max_damping_force: r.load.max_damping_force,
             gap_damping_share: r.load.gap_damping_share,
             lle_method: r.lle_method,
+            lyapunov_spectrum: None,
             floquet: r.orbit.clone(),
             grazing_margin: r.load.grazing_margin,
             classification_evidence: r.evidence.clone(),
@@ -222,6 +312,27 @@ impl PointSummary {
             }
             _ => {}
         }
+        if let Some(sp) = &self.lyapunov_spectrum {
+            let shown: Vec<String> = sp
+                .per_period
+                .iter()
+                .take(4)
+                .map(|l| format!("{l:+.5}"))
+                .collect();
+            let how = if sp.method == "floquet" {
+                format!("exact, the period-{} orbit's Floquet exponents", sp.periods)
+            } else {
+                format!("QR over {} periods", sp.periods)
+            };
+            let _ = writeln!(
+                s,
+                "  spectrum        {} ... per mesh period ({how}): {}, Kaplan-Yorke dimension {:.3}{}",
+                shown.join(", "),
+                sp.reading,
+                sp.kaplan_yorke,
+                if sp.agrees_with_class { "" } else { " (DISAGREES with the class)" }
+            );
+        }
         if let Some(r) = &self.classification_evidence.decision.reason {
             let _ = writeln!(s, "  unresolved      {r}");
         }
@@ -254,6 +365,46 @@ impl PointSummary {
     }
 }
 
+/// The spectrum of the point's Poincaré map from the record's first
+/// section point over its record (at most [`SPECTRUM_PERIODS`]); none when
+/// the point has no record or the tangent frame degenerates.
+fn point_spectrum<S: OdeSystem<N>, const N: usize>(
+    sys: &S,
+    r: &PointResult<N>,
+) -> Option<SpectrumRecord> {
+    let period = r.plan.mesh_period;
+    if let (MotionClass::Periodic(_), Some(o)) = (r.class, &r.orbit) {
+        // Exact: a stable orbit's exponents are its Floquet exponents.
+        let t = o.period as f64 * period;
+        let mut exponents: Vec<f64> = o
+            .floquet
+            .multipliers
+            .iter()
+            .map(|m| m[0].hypot(m[1]).ln() / t)
+            .collect();
+        exponents.sort_by(|a, b| b.total_cmp(a));
+        let s = crate::lyapunov::Spectrum {
+            kaplan_yorke: crate::lyapunov::kaplan_yorke(&exponents),
+            convergence: vec![0.0; exponents.len()],
+            exponents,
+            averaging_time: t,
+        };
+        return Some(SpectrumRecord::new(
+            &s, period, o.period, r.class, "floquet",
+        ));
+    }
+    let x0 = r.poincare.first()?;
+    let periods = r.poincare.len().min(SPECTRUM_PERIODS);
+    let mut map =
+        crate::shooting::StrobeMap::new(sys, r.poincare_tau0, period, r.plan.steps_per_period)
+            .ok()?;
+    let s = map.spectrum(x0, periods).ok()?;
+    s.exponents
+        .iter()
+        .all(|l| l.is_finite())
+        .then(|| SpectrumRecord::new(&s, period, periods, r.class, "qr"))
+}
+
 /// Writes every result file of one operating point of model `M` into
 /// `dir`.
 pub fn write_point<M: CaseModel<N>, const N: usize>(
@@ -262,8 +413,9 @@ pub fn write_point<M: CaseModel<N>, const N: usize>(
     r: &PointResult<N>,
 ) -> Result<PointSummary, OutputError> {
     create_dir(dir)?;
-    let summary = PointSummary::new(study, r);
+    let mut summary = PointSummary::new(study, r);
     let sys = M::system(&study.case, r.omega);
+    summary.lyapunov_spectrum = point_spectrum(&sys, r);
     let scale = study.case.groups.scale.as_ref();
     let wn = scale.map(|s| s.natural_frequency_rad_s);
     let fscale = scale.map(|s| s.force_n());

@@ -396,3 +396,31 @@ pub fn assert_same_files(a: &Path, b: &Path) -> Vec<(String, Vec<u8>)> {
     }
     x
 }
+
+/// Forced van der Pol `x'' - mu (1 - x^2) x' + x = a cos(W t)`.
+pub struct VanDerPol {
+    pub mu: f64,
+    pub a: f64,
+    pub big_w: f64,
+}
+
+impl OdeSystem<2> for VanDerPol {
+    type Forcing = f64;
+    fn forcing(&self, t: f64) -> f64 {
+        self.a * (self.big_w * t).cos()
+    }
+    fn forcing_period(&self) -> Option<f64> {
+        Some(2.0 * PI / self.big_w)
+    }
+    fn rhs(&self, f: &f64, x: &State<2>) -> State<2> {
+        SVector::from([x[1], f + self.mu * (1.0 - x[0] * x[0]) * x[1] - x[0]])
+    }
+    fn jacobian(&self, _f: &f64, x: &State<2>) -> SMatrix<f64, 2, 2> {
+        SMatrix::<f64, 2, 2>::new(
+            0.0,
+            1.0,
+            -1.0 - 2.0 * self.mu * x[0] * x[1],
+            self.mu * (1.0 - x[0] * x[0]),
+        )
+    }
+}
