@@ -556,6 +556,36 @@ fn steady_of(study: &Study, r: &solve::Response) -> Steady {
     }
 }
 
+/// The maximiser of `f` between `x0` and `x1` (a single peak inside) by
+/// golden-section search, to `rel` of the upper end.
+fn golden_max(
+    x0: f64,
+    x1: f64,
+    rel: f64,
+    f: impl Fn(f64) -> Result<f64, Error>,
+) -> Result<f64, Error> {
+    let (mut a, mut b) = (x0.min(x1), x0.max(x1));
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+    let (mut fc, mut fd) = (f(c)?, f(d)?);
+    while b - a > rel * b {
+        if fc > fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - g * (b - a);
+            fc = f(c)?;
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + g * (b - a);
+            fd = f(d)?;
+        }
+    }
+    Ok(0.5 * (a + b))
+}
+
 /// The largest multiplier modulus at `omega`.
 fn max_multiplier(lin: &Linear, omega: f64) -> f64 {
     lin.floquet(omega).max_modulus
@@ -643,29 +673,7 @@ impl Frf {
         order: usize,
     ) -> Result<Resonance, Error> {
         let amp = |w: f64| self.solve(lin, w).map(|r| 2.0 * r.x(order).norm());
-        let (mut a, mut b) = (
-            omegas[i - 1].min(omegas[i + 1]),
-            omegas[i - 1].max(omegas[i + 1]),
-        );
-        let g = 0.5 * (5f64.sqrt() - 1.0);
-        let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
-        let (mut fc, mut fd) = (amp(c)?, amp(d)?);
-        while b - a > 1e-7 * b {
-            if fc > fd {
-                b = d;
-                d = c;
-                fd = fc;
-                c = b - g * (b - a);
-                fc = amp(c)?;
-            } else {
-                a = c;
-                c = d;
-                fc = fd;
-                d = a + g * (b - a);
-                fd = amp(d)?;
-            }
-        }
-        let w = 0.5 * (a + b);
+        let w = golden_max(omegas[i - 1], omegas[i + 1], 1e-7, amp)?;
         let r = self.solve(lin, w)?;
         let row = steady_of(&self.study, &r);
         let rpm = self.study.case.groups.scale.as_ref().map(|s| s.rpm(w));
@@ -719,29 +727,7 @@ impl Frf {
         let df = |w: f64| -> Result<f64, Error> {
             Ok(steady_of(&self.study, &self.solve(lin, w)?).dynamic_factor)
         };
-        let (mut a, mut b) = (
-            rows[i - 1].omega.min(rows[i + 1].omega),
-            rows[i - 1].omega.max(rows[i + 1].omega),
-        );
-        let g = 0.5 * (5f64.sqrt() - 1.0);
-        let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
-        let (mut fc, mut fd) = (df(c)?, df(d)?);
-        while b - a > 1e-9 * b {
-            if fc > fd {
-                b = d;
-                d = c;
-                fd = fc;
-                c = b - g * (b - a);
-                fc = df(c)?;
-            } else {
-                a = c;
-                c = d;
-                fc = fd;
-                d = a + g * (b - a);
-                fd = df(d)?;
-            }
-        }
-        let w = 0.5 * (a + b);
+        let w = golden_max(rows[i - 1].omega, rows[i + 1].omega, 1e-9, df)?;
         let v = df(w)?;
         // A peak between grid speeds inside an unresolved tongue is no
         // steady peak: keep the grid's.
