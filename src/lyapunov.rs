@@ -180,16 +180,26 @@ impl<const N: usize> QrSpectrum<N> {
                     .fold(0.0, f64::max)
             })
             .collect();
-        // Largest first (on a short record, or with a complex pair, the QR
-        // order need not be).
-        let mut order: Vec<usize> = (0..N).collect();
+        Spectrum::new(exponents, convergence, t)
+    }
+}
+
+impl Spectrum {
+    /// The spectrum of `exponents` with their `convergence`, sorted largest
+    /// first (on a short record, or with a complex pair, the QR order need
+    /// not be), with its Kaplan–Yorke dimension.
+    pub fn new(exponents: Vec<f64>, convergence: Vec<f64>, averaging_time: f64) -> Self {
+        let mut order: Vec<usize> = (0..exponents.len()).collect();
         order.sort_by(|a, b| exponents[*b].total_cmp(&exponents[*a]));
-        let exponents: Vec<f64> = order.iter().map(|&j| exponents[j]).collect();
+        let sorted: Vec<f64> = order.iter().map(|&j| exponents[j]).collect();
         Spectrum {
-            kaplan_yorke: kaplan_yorke(&exponents),
-            convergence: order.iter().map(|&j| convergence[j]).collect(),
-            exponents,
-            averaging_time: t,
+            kaplan_yorke: kaplan_yorke(&sorted),
+            convergence: order
+                .iter()
+                .map(|&j| convergence.get(j).copied().unwrap_or(0.0))
+                .collect(),
+            exponents: sorted,
+            averaging_time,
         }
     }
 }

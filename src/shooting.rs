@@ -270,6 +270,20 @@ pub enum MultiplierKind {
     Complex,
 }
 
+impl MultiplierKind {
+    /// The kind of multiplier `[re, im]` (complex when its imaginary part
+    /// exceeds 1e-9 of its modulus).
+    pub fn of(mu: [f64; 2]) -> Self {
+        if mu[1].abs() > 1e-9 * mu[0].hypot(mu[1]).max(1e-300) {
+            MultiplierKind::Complex
+        } else if mu[0] >= 0.0 {
+            MultiplierKind::PlusOne
+        } else {
+            MultiplierKind::MinusOne
+        }
+    }
+}
+
 /// Floquet multipliers of a periodic orbit.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Floquet {
@@ -317,13 +331,7 @@ impl Floquet {
             })
             .unwrap_or([0.0, 0.0]);
         let m = modulus(&nearest);
-        let nearest_kind = if nearest[1].abs() > 1e-9 * m.max(1e-300) {
-            MultiplierKind::Complex
-        } else if nearest[0] >= 0.0 {
-            MultiplierKind::PlusOne
-        } else {
-            MultiplierKind::MinusOne
-        };
+        let nearest_kind = MultiplierKind::of(nearest);
         Floquet {
             multipliers: mu,
             max_modulus,

@@ -25,6 +25,12 @@ fn run_ok(dir: &Path, args: &[&str]) -> String {
     stdout(&o)
 }
 
+/// [`run_ok`] of `args` followed by the overrides `set`.
+fn run_set(dir: &Path, args: &[&str], set: &[&str]) -> String {
+    let all: Vec<&str> = args.iter().chain(set).copied().collect();
+    run_ok(dir, &all)
+}
+
 /// The steady response of the linear oscillator (no impact: `x > 1`
 /// throughout) at the section `tau = 0`: `x = 1 + F_m + Re(F_e Omega^2
 /// H)`, `x' = Re(i Omega F_e Omega^2 H)`, `H = 1 / (1 - Omega^2 + 2 i zeta
@@ -670,11 +676,13 @@ fn the_frequency_response_is_the_analytic_one_and_the_simulated_one() {
         "--set",
         "model.f_e=0.02",
     ];
-    let mut args = vec![
-        "frf", s, "--from", "0.45", "--to", "0.46", "--points", "2", "--out", "g",
-    ];
-    args.extend(set);
-    run_ok(dir.path(), &args);
+    run_set(
+        dir.path(),
+        &[
+            "frf", s, "--from", "0.45", "--to", "0.46", "--points", "2", "--out", "g",
+        ],
+        &set,
+    );
     let (header, rows) = csv(&dir.path().join("g/frf.csv"));
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     let margin: f64 = rows[0][col("grazing_margin")].parse().unwrap();
@@ -857,11 +865,13 @@ fn frf_knows_the_principal_tongue_the_continuation_bounds() {
         "--set",
         "model.f_e=0.0001",
     ];
-    let mut args = vec![
-        "frf", s, "--from", "1.9", "--to", "2.1", "--points", "11", "--out", "f",
-    ];
-    args.extend(set);
-    let out = run_ok(dir.path(), &args);
+    let out = run_set(
+        dir.path(),
+        &[
+            "frf", s, "--from", "1.9", "--to", "2.1", "--points", "11", "--out", "f",
+        ],
+        &set,
+    );
     assert!(out.contains("instability tongue"), "{out}");
     let (header, rows) = csv(&dir.path().join("f/frf.csv"));
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
@@ -881,11 +891,13 @@ fn frf_knows_the_principal_tongue_the_continuation_bounds() {
         t[0]["omega"][0].as_f64().unwrap(),
         t[0]["omega"][1].as_f64().unwrap(),
     ];
-    let mut args = vec![
-        "continue", s, "--param", "omega", "--from", "1.9", "--to", "2.1", "--out", "c",
-    ];
-    args.extend(set);
-    run_ok(dir.path(), &args);
+    run_set(
+        dir.path(),
+        &[
+            "continue", s, "--param", "omega", "--from", "1.9", "--to", "2.1", "--out", "c",
+        ],
+        &set,
+    );
     let b = json(&dir.path().join("c/bifurcations.json"));
     let pds: Vec<f64> = b["bifurcations"]
         .as_array()

@@ -132,9 +132,9 @@ fn decisive_chaos_stops_at_its_first_sufficient_record_and_says_why() {
     );
 }
 
-/// The seed's verdict at `omega` with extra overrides, and the largest
-/// multiplier of its period-1 orbit.
-fn point(omega: f64, sets: &[&str]) -> (MotionClass, f64) {
+/// The seed's point analysis at `omega` with extra overrides (from its
+/// equilibrium), with the study.
+fn analysed(omega: f64, sets: &[&str]) -> (Study, gearchaos::analysis::PointResult<10>) {
     let study = seed(sets);
     let c = &study.case;
     let p = analyse(
@@ -146,6 +146,13 @@ fn point(omega: f64, sets: &[&str]) -> (MotionClass, f64) {
         false,
     )
     .unwrap();
+    (study, p)
+}
+
+/// The seed's verdict at `omega` with extra overrides, and the largest
+/// multiplier of its period-1 orbit.
+fn point(omega: f64, sets: &[&str]) -> (MotionClass, f64) {
+    let (_, p) = analysed(omega, sets);
     let mu = p
         .evidence
         .orbits
@@ -193,18 +200,9 @@ fn a_nearly_undamped_focus_is_periodic() {
 fn the_qr_spectrum_of_a_stable_orbit_is_its_floquet_exponents() {
     use gearchaos::model::GearSystem;
     use gearchaos::shooting::StrobeMap;
-    let study = seed(&[]);
-    let c = &study.case;
     let omega = 0.5;
-    let p = analyse(
-        &c.groups,
-        omega,
-        &InitialState::Equilibrium,
-        &c.solver,
-        &c.classify,
-        false,
-    )
-    .unwrap();
+    let (study, p) = analysed(omega, &[]);
+    let c = &study.case;
     assert_eq!(p.class, MotionClass::Periodic(1));
     let orbit = p.orbit.as_ref().unwrap();
     let sys = GearSystem::new(&c.groups, omega);

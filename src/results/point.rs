@@ -376,19 +376,13 @@ fn point_spectrum<S: OdeSystem<N>, const N: usize>(
     if let (MotionClass::Periodic(_), Some(o)) = (r.class, &r.orbit) {
         // Exact: a stable orbit's exponents are its Floquet exponents.
         let t = o.period as f64 * period;
-        let mut exponents: Vec<f64> = o
+        let exponents: Vec<f64> = o
             .floquet
             .multipliers
             .iter()
             .map(|m| m[0].hypot(m[1]).ln() / t)
             .collect();
-        exponents.sort_by(|a, b| b.total_cmp(a));
-        let s = crate::lyapunov::Spectrum {
-            kaplan_yorke: crate::lyapunov::kaplan_yorke(&exponents),
-            convergence: vec![0.0; exponents.len()],
-            exponents,
-            averaging_time: t,
-        };
+        let s = crate::lyapunov::Spectrum::new(exponents, vec![], t);
         return Some(SpectrumRecord::new(
             &s, period, o.period, r.class, "floquet",
         ));
