@@ -816,6 +816,34 @@ fn calibration_recovers_the_spur_pairs_damping_and_error() {
     );
     assert!((zeta - 0.09).abs() <= 0.01 * 0.09, "damping {zeta}");
     assert!((te - 8.0).abs() <= 1e-3 * 8.0, "error amplitude {te}");
+    let unknown = |c: &serde_json::Value, i: usize, field: &str| c["unknowns"][i][field].clone();
+    for i in 0..2 {
+        assert_eq!(unknown(&c, i, "at_minimum"), true, "{c}");
+        assert_eq!(unknown(&c, i, "identified"), true, "{c}");
+    }
+    // A search cut short (3 evaluations, no polish) is not at a minimum: a
+    // ±10 % step lowers the score, so no unknown it leaves there counts as
+    // identified, and the text says why.
+    let out = run_ok(
+        dir.path(),
+        &[
+            "run",
+            "cal.toml",
+            "--set",
+            "calibrate.budget=3",
+            "--out",
+            "short",
+        ],
+    );
+    let c = json(&dir.path().join("short/calibration.json"));
+    let short: Vec<usize> = (0..2)
+        .filter(|&i| unknown(&c, i, "at_minimum") == false)
+        .collect();
+    assert!(!short.is_empty(), "{c}");
+    for i in short {
+        assert_eq!(unknown(&c, i, "identified"), false, "{c}");
+    }
+    assert!(out.contains("not at a minimum"), "{out}");
 }
 
 /// A spur pair from its drawing (ISO vocabulary, helix 0): the ISO 6336-1

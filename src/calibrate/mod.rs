@@ -37,7 +37,9 @@
 //! recomputed: an unknown whose steps change the score by no more than
 //! `1e-6 + 1e-3 S` is flagged as not identified by the observations (the
 //! score is flat in it) — its fitted value is then the search's accident,
-//! not a recovery.
+//! not a recovery. An unknown one of whose steps *lowers* the score by more
+//! than that is not at a minimum (the search stopped short of it) and is
+//! not identified either.
 
 pub mod campbell;
 pub mod spec;
@@ -448,8 +450,18 @@ pub struct Sensitivity {
     pub steps: Vec<(f64, f64)>,
     /// The largest change of the score.
     pub change: f64,
-    /// Whether the observations pin it down (the score is not flat in it).
+    /// Whether no step lowers the score by more than the flatness
+    /// threshold: the optimum is a minimum in this unknown (else the
+    /// search stopped short of it, and the value is no recovery either).
+    #[serde(default = "yes")]
+    pub at_minimum: bool,
+    /// Whether the observations pin it down: the score is not flat in it,
+    /// and the optimum is a minimum in it.
     pub identified: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 /// The sensitivity of the score to every unknown at `best` (module docs).
@@ -494,12 +506,15 @@ pub fn sensitivity(case: &Case, spec: &CalibrateSpec, best: &Scored) -> Vec<Sens
                 .iter()
                 .map(|(_, s)| (s - best.score).abs())
                 .fold(0.0, f64::max);
+            let flat = 1e-6 + 1e-3 * best.score;
+            let at_minimum = steps.iter().all(|(_, s)| *s >= best.score - flat);
             Sensitivity {
                 key: u.knob.name().to_string(),
                 value: best.values[i],
                 steps,
                 change,
-                identified: change > 1e-6 + 1e-3 * best.score,
+                at_minimum,
+                identified: change > flat && at_minimum,
             }
         })
         .collect()

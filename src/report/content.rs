@@ -332,6 +332,9 @@ pub struct CalibratedUnknown {
     pub fitted: f64,
     /// Whether the observations pin it down.
     pub identified: bool,
+    /// Whether no ±10 % step lowers the score (absent in older files: yes).
+    #[serde(default = "at_minimum_default")]
+    pub at_minimum: bool,
     /// The largest change of the score at ±10 %.
     pub score_change: f64,
 }
@@ -408,4 +411,8 @@ impl RunupResults {
             None => None,
         })
     }
+}
+
+fn at_minimum_default() -> bool {
+    true
 }

@@ -140,6 +140,7 @@ struct UnknownRecord<'a> {
     prior: Option<(f64, f64)>,
     fitted: f64,
     identified: bool,
+    at_minimum: bool,
     score_change: f64,
 }
 
@@ -186,6 +187,7 @@ fn write_results(
             prior: u.prior,
             fitted: v,
             identified: s.identified,
+            at_minimum: s.at_minimum,
             score_change: s.change,
         })
         .collect();
@@ -589,6 +591,11 @@ fn summary(
     {
         let verdict = if sens.identified {
             format!("identified (score change {:.3e} at ±10 %)", sens.change)
+        } else if !sens.at_minimum {
+            let lowest = sens.steps.iter().map(|s| s.1).fold(f64::INFINITY, f64::min);
+            format!(
+                "NOT identified: not at a minimum (a ±10 % step lowers the score to {lowest:.3e}: the search stopped short; raise calibrate.budget)"
+            )
         } else {
             "NOT identified: the score is flat in it (its value is not a recovery)".to_string()
         };

@@ -36,20 +36,30 @@ pub(in crate::report) fn calibration_verdict(r: &CalibrationRecord) -> String {
         false => format!("The observations pin down {}", pinned.join(", ")),
     };
     if !flat.is_empty() {
-        let keys: Vec<&str> = r
-            .unknowns
-            .iter()
-            .filter(|u| !u.identified)
-            .map(|u| u.key.as_str())
-            .collect();
-        let (it, its) = match keys.len() {
-            1 => ("it", "its value is"),
-            _ => ("each of them", "their values are"),
+        let keys = |at_minimum: bool| -> Vec<&str> {
+            r.unknowns
+                .iter()
+                .filter(|u| !u.identified && u.at_minimum == at_minimum)
+                .map(|u| u.key.as_str())
+                .collect()
         };
-        s.push_str(&format!(
-            "; they cannot identify {} (the score is flat in {it} at ±10 %: {its} not a recovery)",
-            keys.join(", ")
-        ));
+        let (flat_keys, short) = (keys(true), keys(false));
+        if !flat_keys.is_empty() {
+            let (it, its) = match flat_keys.len() {
+                1 => ("it", "its value is"),
+                _ => ("each of them", "their values are"),
+            };
+            s.push_str(&format!(
+                "; they cannot identify {} (the score is flat in {it} at ±10 %: {its} not a recovery)",
+                flat_keys.join(", ")
+            ));
+        }
+        if !short.is_empty() {
+            s.push_str(&format!(
+                "; the search stopped short of the minimum in {} (a ±10 % step lowers the score: raise calibrate.budget)",
+                short.join(", ")
+            ));
+        }
     }
     s.push_str(&format!(
         ". Score {} with the study's values, {} calibrated",
@@ -104,7 +114,12 @@ pub(in crate::report) fn calibrate(sets: &[ResultSet]) -> Option<Section> {
                         format!("{} .. {}", sig(u.min, 4), sig(u.max, 4)),
                         sig(u.start, 4),
                         sig(u.fitted, 4),
-                        if u.identified { "yes" } else { "no: flat" }.into(),
+                        match (u.identified, u.at_minimum) {
+                            (true, _) => "yes",
+                            (false, false) => "no: not at a minimum",
+                            (false, true) => "no: flat",
+                        }
+                        .into(),
                         sig(u.score_change, 3),
                     ],
                     vec![],
