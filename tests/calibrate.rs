@@ -783,3 +783,70 @@ fn a_calibration_is_thread_count_independent_and_resumes_to_the_same_bytes() {
     }
     assert!(!journal.exists());
 }
+
+/// `dynamic_factor_of = "mesh"`: an observed dynamic factor of the total
+/// mesh force (a strain-gauge rig's) is matched by the model's total mesh
+/// force, not its contact force. At the truth's own values the points'
+/// misfit is zero with `mesh` and not with the default `contact` (the mesh
+/// damping force separates the two); any other word is refused at its key.
+#[test]
+fn an_observed_mesh_force_dynamic_factor_is_compared_with_the_mesh_force() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let truth = write(dir, "truth.toml", &pair(0.06, 30.0));
+    let study = Study::from_document(Document::load(&truth).unwrap(), &[]).unwrap();
+    let mut points = String::new();
+    let mut apart: f64 = 0.0;
+    for w in [0.3, 0.45, 0.58] {
+        let c = Knob::Omega.apply(&study.case, w).unwrap();
+        let r = analyse(
+            &c.groups,
+            w,
+            &InitialState::Equilibrium,
+            &c.solver,
+            &c.classify,
+            false,
+        )
+        .unwrap();
+        let mesh = r.load.max_force / r.load.static_force;
+        apart = apart.max((mesh / r.load.dynamic_factor).ln().abs());
+        points.push_str(&format!(
+            "\n[[calibrate.point]]\nomega = {w}\ndynamic_factor = {mesh:e}\n"
+        ));
+    }
+    assert!(apart > 1e-4, "contact and mesh force differ: {apart}");
+    let points_before = |of: &str| -> (bool, f64) {
+        let text = format!(
+            "{}\n[analysis]\nkind = \"calibrate\"\n[calibrate]\nbudget = 1\n{of}\n[[calibrate.unknown]]\nkey = \"mesh.damping_ratio\"\nmin = 0.02\nmax = 0.15\n{points}",
+            pair(0.06, 30.0)
+        );
+        let f = write(dir, "fit.toml", &text);
+        let out = dir.join(format!("out{}", of.len()));
+        let o = gearchaos(
+            dir,
+            &[
+                "calibrate",
+                f.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "-q",
+            ],
+        );
+        if !o.status.success() {
+            assert!(
+                stderr(&o).contains("calibrate.dynamic_factor_of"),
+                "{}",
+                stderr(&o)
+            );
+            return (false, f64::NAN);
+        }
+        let j = json(&out.join("calibration.json"));
+        (true, j["before"]["points"].as_f64().unwrap())
+    };
+    let (_, mesh) = points_before("dynamic_factor_of = \"mesh\"");
+    let (_, contact) = points_before("");
+    assert!(mesh < 1e-20, "mesh: misfit {mesh} at the truth");
+    assert!(contact > 1e-9, "contact: misfit {contact} at the truth");
+    let (ran, _) = points_before("dynamic_factor_of = \"total\"");
+    assert!(!ran);
+}

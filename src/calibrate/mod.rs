@@ -15,7 +15,8 @@
 //!   run as one continued sweep (each speed starts from the previous one's
 //!   state, as on a rig's run-up or run-down).
 //! * `P` — the steady points' mean squared log ratio `ln(model / observed)`
-//!   over every observed amplitude (dynamic factor, RMS dynamic
+//!   over every observed amplitude (dynamic factor — of the contact force,
+//!   or of the total mesh force with `dynamic_factor_of = "mesh"` — RMS dynamic
 //!   transmission error, amplitudes of mesh orders 1-3), each point
 //!   simulated from the static equilibrium. The transmission error is X =
 //!   R1 theta1 - R2 theta2 (what encoders on both shafts measure); an
@@ -45,7 +46,7 @@ pub mod campbell;
 pub mod spec;
 
 pub use campbell::{CampbellObs, TrackRow};
-pub use spec::{CalibrateSpec, Observed, Regime, SteadyPoint, Unknown, Way, Weights};
+pub use spec::{CalibrateSpec, ForceOf, Observed, Regime, SteadyPoint, Unknown, Way, Weights};
 
 use crate::analysis::{InitialState, MESH_ORDERS};
 use crate::optimise::search::{search_with, Checkpoint, Objective, SearchError, SearchResult};
@@ -262,9 +263,11 @@ fn point_fit(case: &Case, spec: &CalibrateSpec) -> Result<(f64, Vec<PointFit>), 
             .map_err(|e| e.to_string())?;
         let r = with_model!(c.model, steady_load(&c))
             .map_err(|e| format!("Omega = {}: {e}", p.omega))?;
-        let df = p
-            .dynamic_factor
-            .map(|o| Residual::of(o, r.load.dynamic_factor));
+        let model_df = match spec.dynamic_factor_of {
+            ForceOf::Contact => r.load.dynamic_factor,
+            ForceOf::Mesh => r.load.max_force / r.load.static_force,
+        };
+        let df = p.dynamic_factor.map(|o| Residual::of(o, model_df));
         let model_dte = r.load.rms_dte.unwrap_or(0.0);
         let b_um = c
             .physical

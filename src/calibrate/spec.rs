@@ -27,6 +27,7 @@ struct RawCalibrate {
     global_fraction: Option<f64>,
     samples_per_interval: Option<i64>,
     direction: Option<String>,
+    dynamic_factor_of: Option<String>,
     observations: Option<String>,
     #[serde(default)]
     unknown: Vec<RawUnknown>,
@@ -156,6 +157,17 @@ impl std::fmt::Display for Observed {
     }
 }
 
+/// Which force an observed dynamic factor divides by the static force.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ForceOf {
+    /// The tooth contact force `kappa g(Delta)` (the model's dynamic factor).
+    Contact,
+    /// The total mesh force, contact and damping: what a strain-gauge rig
+    /// measures.
+    Mesh,
+}
+
 /// A sweep direction of observations: the run-up or the run-down.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -262,6 +274,8 @@ pub struct CalibrateSpec {
     pub observations_file: Option<String>,
     /// A measured Campbell matrix's mesh-order tracks.
     pub campbell: Option<CampbellObs>,
+    /// The force of an observed dynamic factor.
+    pub dynamic_factor_of: ForceOf,
 }
 
 /// Checks of one file's values: errors at a key of `doc`.
@@ -652,6 +666,16 @@ impl CalibrateSpec {
                 ))
             }
         };
+        let dynamic_factor_of = match r.dynamic_factor_of.as_deref() {
+            None | Some("contact") => ForceOf::Contact,
+            Some("mesh") => ForceOf::Mesh,
+            Some(d) => {
+                return Err(at.err(
+                    "calibrate.dynamic_factor_of",
+                    format!("`{d}`: accepted contact (the tooth contact force) or mesh (the total mesh force, contact and damping)"),
+                ))
+            }
+        };
         let default_way = match r.direction.as_deref() {
             None => Way::Up,
             Some(d) => Way::parse(d).ok_or_else(|| {
@@ -823,6 +847,7 @@ impl CalibrateSpec {
             },
             observations_file,
             campbell,
+            dynamic_factor_of,
         }))
     }
 }
