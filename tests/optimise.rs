@@ -63,6 +63,7 @@ fn settings(budget: usize, seed: u64) -> SearchSettings {
         seed,
         particles: 12,
         global_fraction: 0.75,
+        fill_budget: false,
     }
 }
 
@@ -364,4 +365,56 @@ fn bad_bounds_are_rejected_with_the_key_and_range() {
     );
     let e = opt_error(&["optimise.constraints.max_dynamic_factor=-2"]);
     assert!(e.contains("optimise.constraints.max_dynamic_factor"), "{e}");
+}
+
+/// A 3-D Rosenbrock valley on the box (slow for Nelder–Mead).
+struct Valley;
+
+impl Objective for Valley {
+    type Detail = ();
+    fn dim(&self) -> usize {
+        3
+    }
+    fn evaluate(&self, u: &[f64]) -> (f64, ()) {
+        let x: Vec<f64> = u.iter().map(|v| 4.0 * v - 2.0).collect();
+        let v = (0..2)
+            .map(|i| 100.0 * (x[i + 1] - x[i] * x[i]).powi(2) + (1.0 - x[i]).powi(2))
+            .sum();
+        (v, ())
+    }
+}
+
+/// With `fill_budget` the polish restarts from the best point while it
+/// stops at its iteration cap, so the whole budget is spent (a
+/// calibration's 80 evaluations, 3 unknowns: the cap alone leaves a
+/// quarter unused) and the answer is no worse; never more than the budget.
+#[test]
+fn fill_budget_spends_the_whole_budget_and_no_more() {
+    let (mut plain, mut fill) = (settings(80, 1), settings(80, 1));
+    plain.particles = 8;
+    plain.global_fraction = 0.4;
+    fill.particles = 8;
+    fill.global_fraction = 0.4;
+    fill.fill_budget = true;
+    let a = search(&Valley, &plain, &|| {}).unwrap();
+    let b = search(&Valley, &fill, &|| {}).unwrap();
+    assert!(a.history.len() < 80, "the cap alone: {}", a.history.len());
+    let converged = b
+        .termination
+        .local
+        .as_ref()
+        .is_some_and(|l| l.status == StopReason::SolverConverged);
+    assert!(
+        b.history.len() <= 80 && (b.history.len() >= 80 - 4 || converged),
+        "{} evaluations, {:?}",
+        b.history.len(),
+        b.termination
+    );
+    assert!(b.history.len() > a.history.len());
+    assert!(
+        b.best_cost <= a.best_cost,
+        "{} vs {}",
+        b.best_cost,
+        a.best_cost
+    );
 }

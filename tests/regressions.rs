@@ -155,6 +155,7 @@ fn a_budget_below_the_swarm_size_is_respected() {
             seed: 1,
             particles: 12,
             global_fraction: 0.75,
+            fill_budget: false,
         },
         &|| {},
     )

@@ -26,6 +26,7 @@ fn settings(seed: u64) -> SearchSettings {
         seed,
         particles: 8,
         global_fraction: 0.75,
+        fill_budget: false,
     }
 }
 

@@ -844,6 +844,8 @@ impl CalibrateSpec {
                 seed,
                 particles,
                 global_fraction,
+                // The whole budget: a calibration's polish restarts (issue 39).
+                fill_budget: true,
             },
             observations_file,
             campbell,

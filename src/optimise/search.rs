@@ -19,7 +19,10 @@
 //! `budget` counts *distinct* evaluations (the cache serves repeats for free).
 //! The swarm gets `global_fraction` of it; the polish gets the rest and its
 //! iteration count is chosen so that even the worst case (a shrink step every
-//! iteration) stays inside the budget. The search runs on the unit box
+//! iteration) stays inside the budget. With `fill_budget` (the calibration)
+//! a polish that stops at that cap with budget left restarts from the best
+//! point on a simplex half as wide, until the budget is spent, a restart
+//! converges or finds nothing new. The search runs on the unit box
 //! `[0, 1]^d`; the swarm clamps to it, and Nelder–Mead points outside it are
 //! evaluated at their projection plus a distance penalty, so no evaluation
 //! ever leaves the box.
@@ -65,6 +68,13 @@ pub struct SearchSettings {
     pub particles: usize,
     /// Share of the budget for the swarm.
     pub global_fraction: f64,
+    /// Restart the polish from the best point while it stops at its
+    /// iteration cap with budget left, so the whole budget is used (the
+    /// cap assumes a shrink step every iteration, d + 2 evaluations, which
+    /// rarely happens). Off for the optimiser (its results as before), on
+    /// for the calibration.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub fill_budget: bool,
 }
 
 /// Which stage made an evaluation.
@@ -365,6 +375,46 @@ fn project(u: &[f64]) -> (Vec<f64>, f64) {
 /// Added per unit distance outside the box for Nelder–Mead trial points.
 const OUTSIDE_PENALTY: f64 = 1e3;
 
+/// One Nelder–Mead polish from `start` (its simplex `step` wide on the
+/// unit box) within `remaining` distinct evaluations (its iteration cap:
+/// the worst case, a shrink step every iteration, stays inside); none when
+/// the budget leaves no simplex.
+fn polish<O: Objective>(
+    eval: &Evaluator<'_, O>,
+    start: &[f64],
+    remaining: usize,
+    step: f64,
+) -> Result<Option<StageEnd>, SearchError> {
+    let d = start.len();
+    if remaining <= d + 1 {
+        return Ok(None);
+    }
+    let nm_iters = ((remaining - (d + 1)) / (d + 2)) as u64;
+    let simplex: Vec<Vec<f64>> = std::iter::once(start.to_vec())
+        .chain((0..d).map(|i| {
+            let mut v = start.to_vec();
+            // Step inwards so the start simplex lies in the box.
+            v[i] = if v[i] + step <= 1.0 {
+                v[i] + step
+            } else {
+                v[i] - step
+            };
+            v
+        }))
+        .collect();
+    let nm = NelderMead::new(simplex)
+        .with_sd_tolerance(1e-6)
+        .map_err(|error| SearchError::PolishSetup { error })?;
+    let res = Executor::new(Problem { eval }, nm)
+        .configure(|st| st.max_iters(nm_iters))
+        .run()
+        .map_err(|error| SearchError::Polish { error })?;
+    Ok(Some(StageEnd::of(
+        res.state().get_termination_status(),
+        res.state().get_iter(),
+    )))
+}
+
 impl<O: Objective> CostFunction for Problem<'_, '_, O> {
     type Param = Vec<f64>;
     type Output = f64;
@@ -443,33 +493,29 @@ pub fn search_with<'o, O: Objective>(
     eval.set_phase(Phase::Local);
     let used = eval.count();
     let remaining = s.budget.saturating_sub(used);
-    let mut local = None;
-    if remaining > d + 1 {
-        let nm_iters = ((remaining - (d + 1)) / (d + 2)) as u64;
-        let step = 0.1;
-        let simplex: Vec<Vec<f64>> = std::iter::once(global_best.clone())
-            .chain((0..d).map(|i| {
-                let mut v = global_best.clone();
-                // Step inwards so the start simplex lies in the box.
-                v[i] = if v[i] + step <= 1.0 {
-                    v[i] + step
-                } else {
-                    v[i] - step
-                };
-                v
-            }))
-            .collect();
-        let nm = NelderMead::new(simplex)
-            .with_sd_tolerance(1e-6)
-            .map_err(|error| SearchError::PolishSetup { error })?;
-        let res = Executor::new(Problem { eval: &eval }, nm)
-            .configure(|st| st.max_iters(nm_iters))
-            .run()
-            .map_err(|error| SearchError::Polish { error })?;
-        local = Some(StageEnd::of(
-            res.state().get_termination_status(),
-            res.state().get_iter(),
-        ));
+    let mut local = polish(&eval, &global_best, remaining, 0.1)?;
+    let mut step = 0.1;
+    while s.fill_budget
+        && local
+            .as_ref()
+            .is_some_and(|l| l.status == StopReason::MaxItersReached)
+    {
+        let before = eval.count();
+        let Some(best) = Evaluator::<O>::lock(&eval.history)
+            .iter()
+            .min_by(|a, b| a.cost.total_cmp(&b.cost))
+            .map(|e| e.u.clone())
+        else {
+            break;
+        };
+        // Each restart's simplex is half the last one's: a restart from an
+        // unchanged best point would otherwise meet only cached points.
+        step *= 0.5;
+        let again = polish(&eval, &best, s.budget.saturating_sub(before), step)?;
+        if again.is_none() || eval.count() == before {
+            break;
+        }
+        local = again;
     }
     let history = eval.history();
     let best = history

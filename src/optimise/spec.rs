@@ -733,6 +733,7 @@ impl OptimiseSpec {
                     defaults::GLOBAL_FRACTION,
                     Bounds(0.0, false, 1.0),
                 )?,
+                fill_budget: false,
             },
             window_points: c.count(
                 "optimise.window_points",
