@@ -73,9 +73,10 @@ fn identifiable_unknowns_are_recovered_within_two_percent_and_an_unseen_one_is_f
         ));
     }
     // The fit starts from perturbed values; the backlash never closes in
-    // this speed range, so nothing observed depends on it.
+    // this speed range, so nothing observed depends on it. The data are
+    // the tool's own to 12 digits: their stated noise is 0.1 %.
     let fit = format!(
-        "{}\n[analysis]\nkind = \"calibrate\"\n[calibrate]\nbudget = 200\nparticles = 8\nglobal_fraction = 0.3\n\n[[calibrate.unknown]]\nkey = \"mesh.damping_ratio\"\nmin = 0.02\nmax = 0.15\n\n[[calibrate.unknown]]\nkey = \"transmission_error.amplitude_um\"\nmin = 10\nmax = 50\n\n[[calibrate.unknown]]\nkey = \"mesh.total_backlash_um\"\nmin = 150\nmax = 300\n\n[[calibrate.regime]]\nfrom_omega = 0.3\nto_omega = 0.58\nclass = \"period-1\"\n{points}",
+        "{}\n[analysis]\nkind = \"calibrate\"\n[calibrate]\nbudget = 200\nparticles = 8\nglobal_fraction = 0.3\n[calibrate.noise]\ndynamic_factor = 0.001\nrms_dte = 0.001\n\n[[calibrate.unknown]]\nkey = \"mesh.damping_ratio\"\nmin = 0.02\nmax = 0.15\n\n[[calibrate.unknown]]\nkey = \"transmission_error.amplitude_um\"\nmin = 10\nmax = 50\n\n[[calibrate.unknown]]\nkey = \"mesh.total_backlash_um\"\nmin = 150\nmax = 300\n\n[[calibrate.regime]]\nfrom_omega = 0.3\nto_omega = 0.58\nclass = \"period-1\"\n{points}",
         pair(0.045, 36.0)
     );
     let study = write(dir, "fit.toml", &fit);

@@ -791,7 +791,7 @@ fn calibration_recovers_the_spur_pairs_damping_and_error() {
     std::fs::write(
         dir.path().join("cal.toml"),
         format!(
-            "name = \"spur-cal\"\nextends = \"{}\"\n[analysis]\nkind = \"calibrate\"\n[calibrate]\nbudget = 150\nseed = 1\n\
+            "name = \"spur-cal\"\nextends = \"{}\"\n[analysis]\nkind = \"calibrate\"\n[calibrate]\nbudget = 150\nseed = 1\n[calibrate.noise]\ndynamic_factor = 0.001\n\
              [[calibrate.unknown]]\nkey = \"mesh.damping_ratio\"\nmin = 0.03\nmax = 0.15\n\
              [[calibrate.unknown]]\nkey = \"transmission_error.amplitude_um\"\nmin = 2\nmax = 15\n{points}",
             base.display()
@@ -844,6 +844,33 @@ fn calibration_recovers_the_spur_pairs_damping_and_error() {
         assert_eq!(unknown(&c, i, "identified"), false, "{c}");
     }
     assert!(out.contains("not at a minimum"), "{out}");
+    // At a stated 2 % noise four dynamic factors pin the error amplitude
+    // (95 % interval inside its bounds, holding the truth) but not the
+    // damping: its interval reaches the bounds, so it is not identified.
+    run_ok(
+        dir.path(),
+        &[
+            "run",
+            "cal.toml",
+            "--set",
+            "calibrate.noise.dynamic_factor=0.02",
+            "--out",
+            "noisy",
+        ],
+    );
+    let c = json(&dir.path().join("noisy/calibration.json"));
+    let iv = |i: usize| {
+        let v = unknown(&c, i, "interval_95");
+        (v[0].as_f64().unwrap(), v[1].as_f64().unwrap())
+    };
+    let (z, t) = (iv(0), iv(1));
+    assert!(
+        z.0 <= 0.09 && 0.09 <= z.1 && t.0 <= 8.0 && 8.0 <= t.1,
+        "{z:?} {t:?}"
+    );
+    assert_eq!(unknown(&c, 0, "reaches_bounds"), true, "{c}");
+    assert_eq!(unknown(&c, 0, "identified"), false);
+    assert_eq!(unknown(&c, 1, "identified"), true);
 }
 
 /// A spur pair from its drawing (ISO vocabulary, helix 0): the ISO 6336-1
@@ -988,4 +1015,85 @@ fn simulate_reports_the_lyapunov_spectrum_beside_the_verdict() {
             .len(),
         2
     );
+}
+
+/// The calibration's 95 % intervals hold the truth as often as they say:
+/// twenty synthetic rigs, each eight dynamic factors of the spur pair at
+/// damping 0.09 and error amplitude 8 um with a seeded 2 % log-normal
+/// noise, calibrated at the stated noise 0.02: each unknown's interval
+/// holds its truth in at least 18 of the 20 (90 %).
+#[test]
+fn calibration_intervals_cover_the_truth_under_noise() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = studies().join("spur-sdof-physical.toml");
+    let b = base.to_str().unwrap();
+    let speeds = [800, 1100, 1400, 1700, 2000, 2300, 2600, 2900];
+    let truth: Vec<f64> = speeds
+        .iter()
+        .map(|rpm| {
+            simulate_json(
+                dir.path(),
+                b,
+                &[
+                    "--rpm",
+                    &rpm.to_string(),
+                    "--set",
+                    "mesh.damping_ratio=0.09",
+                    "--set",
+                    "transmission_error.amplitude_um=8",
+                ],
+            )["dynamic_factor"]
+                .as_f64()
+                .unwrap()
+        })
+        .collect();
+    // A seeded normal draw (xorshift64* and Box-Muller): the same noise on
+    // every machine.
+    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut uniform = || {
+        state ^= state >> 12;
+        state ^= state << 25;
+        state ^= state >> 27;
+        (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut normal = || {
+        let (u1, u2) = (uniform().max(1e-300), uniform());
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    };
+    let draws = 20;
+    let mut covered = [0usize; 2];
+    for d in 0..draws {
+        let mut points = String::new();
+        for (rpm, df) in speeds.iter().zip(&truth) {
+            points += &format!(
+                "[[calibrate.point]]\nrpm = {rpm}\ndynamic_factor = {:e}\n",
+                df * (0.02 * normal()).exp()
+            );
+        }
+        let name = format!("draw{d}.toml");
+        std::fs::write(
+            dir.path().join(&name),
+            format!(
+                "name = \"draw\"\nextends = \"{}\"\n[analysis]\nkind = \"calibrate\"\n[calibrate]\nbudget = 80\nseed = 1\n[calibrate.noise]\ndynamic_factor = 0.02\n\
+                 [[calibrate.unknown]]\nkey = \"mesh.damping_ratio\"\nmin = 0.03\nmax = 0.15\n\
+                 [[calibrate.unknown]]\nkey = \"transmission_error.amplitude_um\"\nmin = 2\nmax = 15\n{points}",
+                base.display()
+            ),
+        )
+        .unwrap();
+        let out = format!("o{d}");
+        run_ok(dir.path(), &["run", &name, "--out", &out, "--quiet"]);
+        let c = json(&dir.path().join(out).join("calibration.json"));
+        for (i, t) in [0.09, 8.0].into_iter().enumerate() {
+            let v = &c["unknowns"][i]["interval_95"];
+            if v[0].as_f64().unwrap() <= t && t <= v[1].as_f64().unwrap() {
+                covered[i] += 1;
+            }
+        }
+    }
+    assert!(
+        covered.iter().all(|&n| n * 10 >= draws * 9),
+        "the truth inside the 95 % interval in {covered:?} of {draws} draws"
+    );
+    println!("coverage of the 95 % intervals: {covered:?} of {draws}");
 }

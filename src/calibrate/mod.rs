@@ -41,12 +41,28 @@
 //! not a recovery. An unknown one of whose steps *lowers* the score by more
 //! than that is not at a minimum (the search stopped short of it) and is
 //! not identified either.
+//!
+//! ## How sure (with amplitude observations)
+//! Each observed amplitude's log ratio over its stated noise `sigma`
+//! (`calibrate.noise`, the standard deviation of `ln(observed)` per kind)
+//! is a residual; their Jacobian in the unknowns at the optimum (central
+//! differences) gives the Gauss–Newton covariance `(J^T J)^-1` — the
+//! quadratic profile of the likelihood, each unknown's variance minimised
+//! over the others — its 95 % interval `value ± 1.96 sd` and the
+//! correlation matrix. An unknown is then identified when it is at a
+//! minimum, its interval lies inside its bounds and its half-width is at
+//! most `identified_within` (0.25) of its value; an unknown the data do not
+//! see has an infinite variance and an interval reaching its bounds. A
+//! regime table alone has no residuals to linearise: the flatness rule
+//! decides there.
 
 pub mod campbell;
 pub mod spec;
 
 pub use campbell::{CampbellObs, TrackRow};
-pub use spec::{CalibrateSpec, ForceOf, Observed, Regime, SteadyPoint, Unknown, Way, Weights};
+pub use spec::{
+    CalibrateSpec, ForceOf, Noise, Observed, Regime, SteadyPoint, Unknown, Way, Weights,
+};
 
 use crate::analysis::{InitialState, MESH_ORDERS};
 use crate::optimise::search::{search_with, Checkpoint, Objective, SearchError, SearchResult};
@@ -523,6 +539,176 @@ pub fn sensitivity(case: &Case, spec: &CalibrateSpec, best: &Scored) -> Vec<Sens
         .collect()
 }
 
+/// The 95 % interval of one unknown at the optimum.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Interval {
+    /// The key.
+    pub key: String,
+    /// Its fitted value.
+    pub value: f64,
+    /// Standard deviation (the key's units; infinite where the data do not
+    /// see it).
+    #[serde(with = "crate::grid::any_f64")]
+    pub sd: f64,
+    /// `value - 1.96 sd` and `value + 1.96 sd`, clipped to the bounds.
+    pub interval_95: [f64; 2],
+    /// Whether the interval reaches a bound (the data do not confine it).
+    pub reaches_bounds: bool,
+}
+
+/// What the observations say of the fitted values (module docs).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Uncertainty {
+    /// Per unknown.
+    pub intervals: Vec<Interval>,
+    /// The unknowns' correlation matrix (rows and columns in their order;
+    /// 0 off the diagonal of an unknown the data do not see).
+    pub correlation: Vec<Vec<f64>>,
+    /// Residuals used (observed amplitudes).
+    pub residuals: usize,
+    /// `sum (r / sigma)^2 / (n - d)` at the optimum: near 1 when the stated
+    /// noise is right (much above: the model misses or the noise is
+    /// understated).
+    pub chi2_per_dof: Option<f64>,
+}
+
+/// The residuals of a scored set over the stated noise, in a fixed order
+/// (per point: dynamic factor, RMS DTE in um and in b, orders in um and in
+/// b; then the Campbell track points); none when the simulation failed.
+fn weighted_residuals(s: &Scored, noise: &Noise) -> Option<Vec<f64>> {
+    if s.failure.is_some() {
+        return None;
+    }
+    let mut out = vec![];
+    for p in &s.point_fit {
+        let kinds = [
+            (p.dynamic_factor, noise.dynamic_factor),
+            (p.rms_dte_um, noise.rms_dte),
+            (p.rms_dte, noise.rms_dte),
+        ]
+        .into_iter()
+        .chain(p.orders_um.iter().map(|o| (*o, noise.orders)))
+        .chain(p.orders.iter().map(|o| (*o, noise.orders)));
+        for (r, sd) in kinds {
+            if let Some(r) = r {
+                out.push(r.log_ratio / sd);
+            }
+        }
+    }
+    out.extend(
+        s.track_fit
+            .iter()
+            .map(|t| t.amplitude_um.log_ratio / noise.campbell),
+    );
+    Some(out)
+}
+
+/// The Gauss–Newton uncertainty of the fitted values `best` (module
+/// docs): the noise-weighted residuals' Jacobian `J` by central
+/// differences (1e-3 of each range, one-sided at a bound), covariance
+/// `(J^T J)^-1`; none without amplitude observations (a regime table alone
+/// has no residuals to linearise) or when a stepped simulation fails.
+pub fn uncertainty(case: &Case, spec: &CalibrateSpec, best: &Scored) -> Option<Uncertainty> {
+    let r0 = weighted_residuals(best, &spec.noise)?;
+    let (n, d) = (r0.len(), spec.unknowns.len());
+    if n == 0 || d == 0 {
+        return None;
+    }
+    let steps: Vec<(f64, f64)> = spec
+        .unknowns
+        .iter()
+        .zip(&best.values)
+        .map(|(u, &x)| {
+            let h = 1e-3 * (u.max - u.min);
+            ((x - h).max(u.min), (x + h).min(u.max))
+        })
+        .collect();
+    let tasks: Vec<(usize, f64)> = steps
+        .iter()
+        .enumerate()
+        .flat_map(|(i, &(a, b))| [(i, a), (i, b)])
+        .collect();
+    let stepped: Vec<Option<Vec<f64>>> = tasks
+        .par_iter()
+        .with_max_len(1)
+        .map(|&(i, y)| {
+            let mut v = best.values.clone();
+            v[i] = y;
+            weighted_residuals(&score(case, spec, &v), &spec.noise)
+        })
+        .collect();
+    let mut jac = nalgebra::DMatrix::<f64>::zeros(n, d);
+    for i in 0..d {
+        let (lo, hi) = (stepped[2 * i].as_ref()?, stepped[2 * i + 1].as_ref()?);
+        if lo.len() != n || hi.len() != n {
+            return None;
+        }
+        let dx = steps[i].1 - steps[i].0;
+        for k in 0..n {
+            jac[(k, i)] = (hi[k] - lo[k]) / dx;
+        }
+    }
+    let info = jac.transpose() * &jac;
+    // Unknowns the data do not see (a column of zeros, or one the others
+    // explain): their variance is infinite. A relative eigenvalue floor
+    // keeps the inverse from round-off.
+    let eig = info.clone().symmetric_eigen();
+    let top = eig.eigenvalues.iter().cloned().fold(0.0, f64::max);
+    let mut cov = nalgebra::DMatrix::<f64>::zeros(d, d);
+    let mut blind = vec![false; d];
+    for (j, &l) in eig.eigenvalues.iter().enumerate() {
+        let v = eig.eigenvectors.column(j);
+        if l > 1e-12 * top && l > 0.0 {
+            cov += v * v.transpose() / l;
+        } else {
+            for i in 0..d {
+                if v[i].abs() > 1e-3 {
+                    blind[i] = true;
+                }
+            }
+        }
+    }
+    let intervals: Vec<Interval> = spec
+        .unknowns
+        .iter()
+        .enumerate()
+        .map(|(i, u)| {
+            let x = best.values[i];
+            let sd = if blind[i] {
+                f64::INFINITY
+            } else {
+                cov[(i, i)].max(0.0).sqrt()
+            };
+            let (lo, hi) = (x - 1.96 * sd, x + 1.96 * sd);
+            Interval {
+                key: u.knob.name().to_string(),
+                value: x,
+                sd,
+                interval_95: [lo.max(u.min), hi.min(u.max)],
+                reaches_bounds: lo <= u.min || hi >= u.max,
+            }
+        })
+        .collect();
+    let correlation = (0..d)
+        .map(|i| {
+            (0..d)
+                .map(|j| match (i == j, blind[i] || blind[j]) {
+                    (true, _) => 1.0,
+                    (false, true) => 0.0,
+                    (false, false) => cov[(i, j)] / (cov[(i, i)] * cov[(j, j)]).sqrt(),
+                })
+                .collect()
+        })
+        .collect();
+    let chi2: f64 = r0.iter().map(|r| r * r).sum();
+    Some(Uncertainty {
+        intervals,
+        correlation,
+        residuals: n,
+        chi2_per_dof: (n > d).then(|| chi2 / (n - d) as f64),
+    })
+}
+
 /// A finished calibration.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Calibration {
@@ -532,6 +718,9 @@ pub struct Calibration {
     pub after: Scored,
     /// The score's answer to each unknown at the optimum.
     pub sensitivity: Vec<Sensitivity>,
+    /// The fitted values' intervals and correlation (with amplitude
+    /// observations).
+    pub uncertainty: Option<Uncertainty>,
     /// The search (every evaluation).
     pub search: SearchResult<Scored>,
 }
@@ -553,11 +742,22 @@ pub fn calibrate(
     } else {
         search.best_detail.clone()
     };
-    let sensitivity = sensitivity(case, spec, &after);
+    let mut sensitivity = sensitivity(case, spec, &after);
+    let uncertainty = uncertainty(case, spec, &after);
+    if let Some(u) = &uncertainty {
+        // With an interval, identified means: at a minimum, the interval
+        // inside the bounds and narrower than the stated share.
+        for (s, i) in sensitivity.iter_mut().zip(&u.intervals) {
+            s.identified = s.at_minimum
+                && !i.reaches_bounds
+                && 1.96 * i.sd <= spec.identified_within * i.value.abs();
+        }
+    }
     Ok(Calibration {
         before,
         after,
         sensitivity,
+        uncertainty,
         search,
     })
 }

@@ -36,7 +36,18 @@ struct RawCalibrate {
     #[serde(default)]
     point: Vec<RawPoint>,
     weights: Option<RawWeights>,
+    noise: Option<RawNoise>,
+    identified_within: Option<f64>,
     campbell: Option<RawCampbell>,
+}
+
+#[derive(Debug, Deserialize, Clone, Default)]
+#[serde(deny_unknown_fields)]
+struct RawNoise {
+    dynamic_factor: Option<f64>,
+    rms_dte: Option<f64>,
+    orders: Option<f64>,
+    campbell: Option<f64>,
 }
 
 #[derive(Debug, Deserialize, Clone)]
@@ -241,6 +252,31 @@ impl Unknown {
     }
 }
 
+/// The stated observation noise: the standard deviation of `ln(observed)`
+/// per kind of observation (a relative error: 0.02 is about 2 %).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Noise {
+    /// A dynamic factor (default 0.02).
+    pub dynamic_factor: f64,
+    /// An RMS dynamic transmission error (default 0.05).
+    pub rms_dte: f64,
+    /// A mesh order's amplitude (default 0.05).
+    pub orders: f64,
+    /// A Campbell matrix's track amplitude (default 0.1).
+    pub campbell: f64,
+}
+
+impl Default for Noise {
+    fn default() -> Self {
+        Self {
+            dynamic_factor: 0.02,
+            rms_dte: 0.05,
+            orders: 0.05,
+            campbell: 0.1,
+        }
+    }
+}
+
 /// Weights of the score's parts.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Weights {
@@ -276,6 +312,11 @@ pub struct CalibrateSpec {
     pub campbell: Option<CampbellObs>,
     /// The force of an observed dynamic factor.
     pub dynamic_factor_of: ForceOf,
+    /// The observation noise the intervals assume.
+    pub noise: Noise,
+    /// An unknown counts as identified when its 95 % interval lies inside
+    /// its bounds and its half-width is at most this share of its value.
+    pub identified_within: f64,
 }
 
 /// Checks of one file's values: errors at a key of `doc`.
@@ -688,6 +729,40 @@ impl CalibrateSpec {
             Some(x) if x.is_finite() && x >= 0.0 => Ok(x),
             Some(x) => Err(at.range(key, "weight", x, "a finite value >= 0".into())),
         };
+        let n = r.noise.clone().unwrap_or_default();
+        let d = Noise::default();
+        let sd = |key: &str, v: Option<f64>, default: f64| match v {
+            None => Ok(default),
+            Some(x) if x.is_finite() && x > 0.0 && x <= 1.0 => Ok(x),
+            Some(x) => Err(at.range(
+                key,
+                "standard deviation of ln(observed)",
+                x,
+                "0 < value <= 1".into(),
+            )),
+        };
+        let noise = Noise {
+            dynamic_factor: sd(
+                "calibrate.noise.dynamic_factor",
+                n.dynamic_factor,
+                d.dynamic_factor,
+            )?,
+            rms_dte: sd("calibrate.noise.rms_dte", n.rms_dte, d.rms_dte)?,
+            orders: sd("calibrate.noise.orders", n.orders, d.orders)?,
+            campbell: sd("calibrate.noise.campbell", n.campbell, d.campbell)?,
+        };
+        let identified_within = match r.identified_within {
+            None => 0.25,
+            Some(x) if x.is_finite() && x > 0.0 && x <= 10.0 => x,
+            Some(x) => {
+                return Err(at.range(
+                    "calibrate.identified_within",
+                    "largest interval half-width over the value",
+                    x,
+                    "0 < value <= 10".into(),
+                ))
+            }
+        };
         let weights = Weights {
             regimes: weight("calibrate.weights.regimes", w.regimes)?,
             points: weight("calibrate.weights.points", w.points)?,
@@ -850,6 +925,8 @@ impl CalibrateSpec {
             observations_file,
             campbell,
             dynamic_factor_of,
+            noise,
+            identified_within,
         }))
     }
 }

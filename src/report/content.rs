@@ -337,6 +337,9 @@ pub struct CalibratedUnknown {
     pub at_minimum: bool,
     /// The largest change of the score at ±10 %.
     pub score_change: f64,
+    /// The 95 % interval (with amplitude observations).
+    #[serde(default)]
+    pub interval_95: Option<[f64; 2]>,
 }
 
 /// What the report reads of `calibration.json`.

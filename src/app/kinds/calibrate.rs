@@ -142,6 +142,10 @@ struct UnknownRecord<'a> {
     identified: bool,
     at_minimum: bool,
     score_change: f64,
+    /// 95 % interval (with amplitude observations).
+    interval_95: Option<[f64; 2]>,
+    /// Whether that interval reaches a bound.
+    reaches_bounds: Option<bool>,
 }
 
 /// `calibration.json`.
@@ -160,6 +164,9 @@ struct Record<'a> {
     before: &'a Scored,
     after: &'a Scored,
     sensitivity: &'a [crate::calibrate::Sensitivity],
+    uncertainty: Option<&'a crate::calibrate::Uncertainty>,
+    noise: crate::calibrate::Noise,
+    identified_within: f64,
     evaluations: usize,
     cache_hits: usize,
     termination: &'a crate::optimise::search::Termination,
@@ -179,7 +186,8 @@ fn write_results(
         .iter()
         .zip(&fit.sensitivity)
         .zip(&fit.after.values)
-        .map(|((u, s), &v)| UnknownRecord {
+        .enumerate()
+        .map(|(i, ((u, s), &v))| UnknownRecord {
             key: u.knob.name(),
             min: u.min,
             max: u.max,
@@ -189,6 +197,11 @@ fn write_results(
             identified: s.identified,
             at_minimum: s.at_minimum,
             score_change: s.change,
+            interval_95: fit.uncertainty.as_ref().map(|x| x.intervals[i].interval_95),
+            reaches_bounds: fit
+                .uncertainty
+                .as_ref()
+                .map(|x| x.intervals[i].reaches_bounds),
         })
         .collect();
     let record = Record {
@@ -205,6 +218,9 @@ fn write_results(
         before: &fit.before,
         after: &fit.after,
         sensitivity: &fit.sensitivity,
+        uncertainty: fit.uncertainty.as_ref(),
+        noise: spec.noise,
+        identified_within: spec.identified_within,
         evaluations: fit.search.history.len(),
         cache_hits: fit.search.cache_hits,
         termination: &fit.search.termination,
@@ -583,18 +599,33 @@ fn summary(
         part(f.before.campbell),
         part(f.after.campbell),
     );
-    for ((u, sens), v) in spec
+    for (i, ((u, sens), v)) in spec
         .unknowns
         .iter()
         .zip(&f.sensitivity)
         .zip(&f.after.values)
+        .enumerate()
     {
-        let verdict = if sens.identified {
+        let interval = f.uncertainty.as_ref().map(|x| &x.intervals[i]);
+        let verdict = if let (true, Some(iv)) = (sens.identified, interval) {
+            format!(
+                "identified: 95 % interval {:.6} .. {:.6} (sd {:.3e})",
+                iv.interval_95[0], iv.interval_95[1], iv.sd
+            )
+        } else if sens.identified {
             format!("identified (score change {:.3e} at ±10 %)", sens.change)
         } else if !sens.at_minimum {
             let lowest = sens.steps.iter().map(|s| s.1).fold(f64::INFINITY, f64::min);
             format!(
                 "NOT identified: not at a minimum (a ±10 % step lowers the score to {lowest:.3e}: the search stopped short; raise calibrate.budget)"
+            )
+        } else if let Some(iv) = interval {
+            format!(
+                "NOT identified: 95 % interval {:.6} .. {:.6}{} (wider than {} of the value allowed)",
+                iv.interval_95[0],
+                iv.interval_95[1],
+                if iv.reaches_bounds { ", reaching its bounds" } else { "" },
+                spec.identified_within
             )
         } else {
             "NOT identified: the score is flat in it (its value is not a recovery)".to_string()

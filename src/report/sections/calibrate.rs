@@ -36,14 +36,24 @@ pub(in crate::report) fn calibration_verdict(r: &CalibrationRecord) -> String {
         false => format!("The observations pin down {}", pinned.join(", ")),
     };
     if !flat.is_empty() {
-        let keys = |at_minimum: bool| -> Vec<&str> {
+        let keys = |at_minimum: bool, interval: bool| -> Vec<&str> {
             r.unknowns
                 .iter()
-                .filter(|u| !u.identified && u.at_minimum == at_minimum)
+                .filter(|u| {
+                    !u.identified
+                        && u.at_minimum == at_minimum
+                        && (at_minimum && u.interval_95.is_some()) == interval
+                })
                 .map(|u| u.key.as_str())
                 .collect()
         };
-        let (flat_keys, short) = (keys(true), keys(false));
+        let (flat_keys, short, wide) = (keys(true, false), keys(false, false), keys(true, true));
+        if !wide.is_empty() {
+            s.push_str(&format!(
+                "; they do not confine {} (its 95 % interval at the stated noise reaches its bounds or is wider than allowed)",
+                wide.join(", ")
+            ));
+        }
         if !flat_keys.is_empty() {
             let (it, its) = match flat_keys.len() {
                 1 => ("it", "its value is"),
@@ -114,9 +124,13 @@ pub(in crate::report) fn calibrate(sets: &[ResultSet]) -> Option<Section> {
                         format!("{} .. {}", sig(u.min, 4), sig(u.max, 4)),
                         sig(u.start, 4),
                         sig(u.fitted, 4),
+                        u.interval_95
+                            .map(|[a, b]| format!("{} .. {}", sig(a, 4), sig(b, 4)))
+                            .unwrap_or_else(|| "–".into()),
                         match (u.identified, u.at_minimum) {
                             (true, _) => "yes",
                             (false, false) => "no: not at a minimum",
+                            (false, true) if u.interval_95.is_some() => "no: not confined",
                             (false, true) => "no: flat",
                         }
                         .into(),
@@ -132,6 +146,7 @@ pub(in crate::report) fn calibrate(sets: &[ResultSet]) -> Option<Section> {
                 "bounds",
                 "study's value",
                 "fitted",
+                "95 % interval",
                 "identified",
                 "score change at ±10 %",
             ]
