@@ -851,3 +851,101 @@ fn an_observed_mesh_force_dynamic_factor_is_compared_with_the_mesh_force() {
     let (ran, _) = points_before("dynamic_factor_of = \"total\"");
     assert!(!ran);
 }
+
+/// `direction = "both"` (the section's default or one interval's): the
+/// interval is compared on the run-up and on the run-down; overlapping
+/// intervals of one direction stay refused; an unknown word names the
+/// accepted ones.
+#[test]
+fn a_regime_seen_both_ways_is_compared_on_both_runs() {
+    use gearchaos::calibrate::{CalibrateSpec, Way};
+    let spec = |settings: &str, tables: &str| -> Result<Vec<(f64, Way)>, String> {
+        let src = study_with(settings, tables);
+        let study = Study::from_source(&src, "both.toml", &[]).map_err(|e| e.to_string())?;
+        let s = CalibrateSpec::from_study(&study)
+            .map_err(|e| e.to_string())?
+            .unwrap();
+        Ok(s.regimes
+            .iter()
+            .map(|r| (r.from_omega, r.direction))
+            .collect())
+    };
+    let table = "[[calibrate.regime]]\nfrom_omega = 0.3\nto_omega = 0.4\nclass = \"period-1\"\n[[calibrate.regime]]\nfrom_omega = 0.6\nto_omega = 0.7\nclass = \"chaotic\"\ndirection = \"down\"\n";
+    assert_eq!(
+        spec("direction = \"both\"", table).unwrap(),
+        vec![(0.3, Way::Up), (0.3, Way::Down), (0.6, Way::Down)]
+    );
+    assert_eq!(
+        spec("", &table.replace("\"down\"", "\"both\"")).unwrap(),
+        vec![(0.3, Way::Up), (0.6, Way::Up), (0.6, Way::Down)]
+    );
+    let overlap = "[[calibrate.regime]]\nfrom_omega = 0.3\nto_omega = 0.4\nclass = \"period-1\"\ndirection = \"both\"\n[[calibrate.regime]]\nfrom_omega = 0.35\nto_omega = 0.5\nclass = \"chaotic\"\ndirection = \"down\"\n";
+    let e = spec("", overlap).unwrap_err();
+    assert!(e.contains("overlaps"), "{e}");
+    let e = spec("direction = \"sideways\"", table).unwrap_err();
+    assert!(
+        e.contains("calibrate.direction") && e.contains("up, down or both"),
+        "{e}"
+    );
+}
+
+/// The seed's regime table (a piecewise-constant score): at the optimum
+/// every unknown's score rises at one ±10 % step and not at the other —
+/// the fitted values are the corner of a plateau of equal scores, bounds
+/// and not values — and none is called identified (a rule counting the
+/// larger change alone called all four identified).
+#[test]
+fn a_plateau_edge_of_a_regime_table_is_a_bound_not_an_identified_value() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = cli::studies().join("seed-calibrate.toml");
+    let out = dir.path().join("up");
+    let o = gearchaos(
+        dir.path(),
+        &[
+            "calibrate",
+            study.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "-q",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let j = json(&out.join("calibration.json"));
+    let best = j["score_after"].as_f64().unwrap();
+    let flat = 1e-6 + 1e-3 * best;
+    for (u, s) in j["unknowns"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(j["sensitivity"].as_array().unwrap())
+    {
+        let steps: Vec<f64> = s["steps"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p[1].as_f64().unwrap())
+            .collect();
+        let rises = steps.iter().filter(|&&x| x > best + flat).count();
+        assert_eq!(
+            u["bounded"].as_bool().unwrap(),
+            steps.len() == 2 && rises == 2,
+            "{u}"
+        );
+        if u["identified"].as_bool().unwrap() {
+            assert!(
+                u["bounded"].as_bool().unwrap(),
+                "identified but one-sided: {u}"
+            );
+        }
+        assert_eq!(
+            rises, 1,
+            "the seed's optimum is a plateau corner: {u} {steps:?}"
+        );
+        assert!(!u["identified"].as_bool().unwrap(), "{u}");
+    }
+    assert!(
+        stdout(&o).contains("the edge of a plateau"),
+        "{}",
+        stdout(&o)
+    );
+}

@@ -229,7 +229,8 @@ fn cli_sweep_round_trip() {
     }
     // A periodic verdict by shooting records its orbit's n points, any
     // other its record: 200 periods, or 400 or 800 after extensions (and
-    // the re-check of a non-periodic verdict doubles the record once more).
+    // the re-check of a non-periodic verdict doubles the record once more;
+    // weak chaos is decided on 4,000 periods).
     for l in lines {
         let c: Vec<&str> = l.split(',').collect();
         assert_eq!(c.len(), 21, "{l}");
@@ -237,7 +238,7 @@ fn cli_sweep_round_trip() {
         if c[12] == "floquet" {
             assert_eq!(n, c[7].parse::<usize>().unwrap(), "{l}");
         } else {
-            assert!([200, 400, 800, 1600].contains(&n), "{n} points: {l}");
+            assert!([200, 400, 800, 1600, 4000].contains(&n), "{n} points: {l}");
         }
     }
     let sum = std::fs::read_to_string(out.join("summary.json")).unwrap();

@@ -191,6 +191,18 @@ fn a_nearly_undamped_focus_is_periodic() {
     assert_eq!(class, MotionClass::Periodic(1), "|mu| = {mu}");
 }
 
+/// Bearing damping 0.002 at Omega 0.6 (the seed's torus band): the
+/// period-1 orbit is a focus with |mu|max 0.998, approached in a spiral
+/// whose distance rises and falls; judged by the log-linear trend of the
+/// distances over the whole attraction budget it is period-1 (the running
+/// chunk minimum gave up and the point was unresolved, issue 39).
+#[test]
+fn a_spiral_approach_to_a_focus_is_periodic() {
+    let (class, mu) = point(0.6, &["bearings.damping_ratio=0.002"]);
+    assert!((0.995..1.0).contains(&mu), "|mu| = {mu}");
+    assert_eq!(class, MotionClass::Periodic(1), "|mu| = {mu}");
+}
+
 /// The Lyapunov spectrum of the seed's Poincaré map by QR over a long run
 /// from a stable orbit's section point converges to the orbit's Floquet
 /// exponents `ln |mu_i|` (a second method: the variational monodromy's
@@ -245,4 +257,84 @@ fn the_qr_spectrum_of_a_stable_orbit_is_its_floquet_exponents() {
     }
     assert!(long[0] < 5e-4 && long[1] < 1e-3, "{long:?}");
     assert!((floquet[0] - floquet[1]).abs() < 1e-9, "{floquet:?}");
+}
+
+/// Weak chaos on the seed's run-down (Omega 0.70 -> 0.62 in steps of
+/// 0.004, the sweep's own path): a borderline verdict (chaotic with the
+/// 0-1 test K below 0.8, or unresolved with a clearly positive LLE) is
+/// decided again on a 4,000-sample record. Every lengthened point then gets
+/// the sweep's verdict when it is simulated from the state the path handed
+/// it (with a time history, as `simulate` and the report do) and when that
+/// state is changed by 1e-12; on the 800-period record the seed's Omega
+/// 0.63245 flipped between chaotic and unresolved with such a change.
+#[test]
+fn weak_chaos_gets_one_verdict_from_one_state() {
+    use gearchaos::analysis::AMBIGUOUS_ZERO_ONE;
+    use gearchaos::model::DIM;
+    use gearchaos::ode::State;
+    use gearchaos::results::sweep::handover_rows;
+    use gearchaos::study::case_model::{point_from, Helical};
+    use gearchaos::sweep::start_after;
+    let study = Study::load(std::path::Path::new("studies/seed-speed.toml"), &[]).unwrap();
+    let case = &study.case;
+    let spec = SweepSpec {
+        axis: Axis::new(Knob::Omega, 0.632, 0.664, 9, Spacing::Lin, case).unwrap(),
+        direction: Direction::Down,
+        start: Start::Continue,
+    };
+    let runs = sweep(case, &spec, &|| {});
+    let run = &runs[0];
+    assert!(run.values[0] > run.values[8], "a run-down");
+    let handed = handover_rows(&runs, true);
+    let (mut lengthened, mut weak, mut confirmed) = (0, 0, 0);
+    for k in 1..run.values.len() {
+        let v = run.values[k];
+        let swept = run.points[k].as_ref().unwrap();
+        let c = Knob::Omega.apply(case, v).unwrap();
+        let x = State::<DIM>::from_column_slice(
+            &start_after(case, Knob::Omega, &handed[k - 1].state, v).unwrap(),
+        );
+        let simulated = point_from::<Helical, DIM>(&c, x, true).unwrap();
+        assert_eq!(
+            simulated.class, swept.class,
+            "Omega {v:.3}: simulate against sweep"
+        );
+        let Some(before) = &simulated.evidence.lengthened else {
+            continue;
+        };
+        lengthened += 1;
+        let ind = simulated.evidence.indicators.as_ref().unwrap();
+        assert!(
+            simulated.poincare.len() >= 4000,
+            "Omega {v:.3}: {} samples",
+            simulated.poincare.len()
+        );
+        let k_long = ind.zero_one.unwrap();
+        match simulated.class {
+            MotionClass::Chaotic => {
+                confirmed += 1;
+                assert!(k_long >= AMBIGUOUS_ZERO_ONE.1, "Omega {v:.3}: K {k_long}");
+            }
+            MotionClass::Unresolved => {
+                weak += usize::from(before.decision.class == MotionClass::Chaotic);
+                let why = simulated.evidence.decision.reason.as_deref().unwrap_or("");
+                assert!(
+                    why.contains("weak chaos") || k_long <= AMBIGUOUS_ZERO_ONE.0 || !why.is_empty(),
+                    "{why}"
+                );
+            }
+            other => panic!("Omega {v:.3}: {other} after a borderline verdict"),
+        }
+        let perturbed = point_from::<Helical, DIM>(&c, x * (1.0 + 1e-12), false).unwrap();
+        assert_eq!(
+            perturbed.class, swept.class,
+            "Omega {v:.3}: a start changed by 1e-12"
+        );
+    }
+    // The path's weak chaos: chaos the long record confirms (K >= 0.9) and
+    // chaos it leaves unresolved (K in the ambiguous band).
+    assert!(
+        lengthened >= 4 && weak >= 2 && confirmed >= 2,
+        "{lengthened} lengthened, {weak} weak, {confirmed} confirmed"
+    );
 }

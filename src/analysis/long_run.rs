@@ -7,6 +7,7 @@ use super::record::{no_spectrum, observe, Observed, Totals};
 use super::verdict::{approach, confirm, periodic_verdict, stable_veto};
 use super::{Evidence, LleMethod, PointContext, PointResult, Recheck, RecheckRule, Search};
 use crate::classify::{decide, ClassifySettings, Decision, MotionClass};
+use crate::lyapunov::LleEstimate;
 use crate::model::MeshSystem;
 use crate::ode::State;
 use crate::trajectory::DynamicsError;
@@ -21,6 +22,11 @@ pub(super) struct Schedule<const N: usize> {
     pub(super) periods: usize,
     /// Times the record was extended.
     pub(super) extensions: usize,
+    /// The exponent a long record of a borderline verdict carries from
+    /// the record before it (its own run integrates no tangent: the 0-1
+    /// test, not the exponent, is in doubt, and the tangent doubles the
+    /// cost).
+    pub(super) exponent: Option<LleEstimate>,
 }
 
 impl<const N: usize> Schedule<N> {
@@ -31,6 +37,24 @@ impl<const N: usize> Schedule<N> {
         self.transient = 0;
         totals.transient += self.periods;
         self.periods *= 2;
+        self.extensions += 1;
+    }
+
+    /// The record so far (ending at `end`, with the exponent `lle`)
+    /// becomes transient; the next record is `periods` long and carries
+    /// that exponent.
+    fn lengthen(
+        &mut self,
+        end: State<N>,
+        lle: Option<LleEstimate>,
+        periods: usize,
+        totals: &mut Totals,
+    ) {
+        self.exponent = lle;
+        self.start = end;
+        self.transient = 0;
+        totals.transient += self.periods;
+        self.periods = periods;
         self.extensions += 1;
     }
 }
@@ -62,6 +86,7 @@ pub(super) fn long_run<S: MeshSystem<N>, const N: usize>(
         transient,
         periods,
         extensions: 0,
+        exponent: None,
     };
     loop {
         let obs = observe(&p, &mut s, &run)?;
@@ -115,7 +140,7 @@ pub(super) fn long_run<S: MeshSystem<N>, const N: usize>(
             decision.class,
             MotionClass::QuasiPeriodic | MotionClass::Chaotic
         );
-        if non_periodic && s.recheck.is_none() && solver.lyapunov {
+        if non_periodic && s.recheck.is_none() && s.lengthened.is_none() && solver.lyapunov {
             if solver.recheck == RecheckRule::Borderline {
                 if let Some(why) = decisive_chaos(&obs, decision.class, p.cs) {
                     decision.fired.push(why);
@@ -131,10 +156,96 @@ pub(super) fn long_run<S: MeshSystem<N>, const N: usize>(
             run.extend(obs.rec.final_state, &mut s.totals);
             continue;
         }
+        // Weak chaos: decided again, once, on a record long enough for a
+        // 0-1 test that no longer flips with round-off.
+        if solver.lyapunov && s.lengthened.is_none() && borderline(&obs, &decision, p.cs) {
+            // One section sample per mesh period.
+            let samples = BORDERLINE_SAMPLES;
+            if run.periods < samples {
+                s.lengthened = Some(Recheck {
+                    record_periods: run.periods,
+                    decision: decision.clone(),
+                    indicators: obs.ind.clone(),
+                    changed: false,
+                });
+                run.lengthen(
+                    obs.rec.final_state,
+                    obs.rec.lle.clone(),
+                    samples,
+                    &mut s.totals,
+                );
+                continue;
+            }
+        }
         if let Some(r) = s.recheck.as_mut() {
             r.changed = r.decision.class != decision.class;
         }
+        if let Some(r) = s.lengthened.as_mut() {
+            r.changed = r.decision.class != decision.class;
+            decision = ambiguous_on_the_long_record(decision, &obs, p.cs);
+        }
         return Ok(long_run_verdict(p, s, obs, decision, &run));
+    }
+}
+
+/// Section samples of the long record a borderline verdict is decided on
+/// (issue 39: weak chaos at the seed's run-down Omega 0.63245 flipped
+/// between chaotic and unresolved with a 1e-12 change of its start on the
+/// 800-period record).
+pub const BORDERLINE_SAMPLES: usize = 4000;
+
+/// The 0-1 test band that stays ambiguous on the long record: K in it
+/// leaves a chaotic verdict unresolved. On 4,000 samples of the seed's
+/// sweep sustained chaos gave K 0.95-0.996 and weak chaos 0.52-0.80, with
+/// nothing between 0.80 and 0.95: the band's top sits in that gap, so a
+/// round-off change of the start does not move a point across it.
+pub const AMBIGUOUS_ZERO_ONE: (f64, f64) = (0.2, 0.9);
+
+/// Whether a long-run verdict is borderline weak chaos: chaotic with its
+/// 0-1 test K below the top of [`AMBIGUOUS_ZERO_ONE`] (0.9), or unresolved
+/// with a clearly positive LLE (above the tolerance and twice its
+/// convergence) that no second indicator confirms. Tori, orbits and chaos
+/// with K >= 0.9 are not borderline; nor is an exponent that has not
+/// settled (the long record does not re-measure it). One threshold serves
+/// both records: with a lower one here (0.8 was tried) a point whose K sits
+/// near it on the short record was chaotic from one start and, lengthened,
+/// unresolved from a start 1e-12 away.
+fn borderline<const N: usize>(
+    obs: &Observed<N>,
+    decision: &Decision,
+    cs: &ClassifySettings,
+) -> bool {
+    let ind = &obs.ind;
+    match decision.class {
+        MotionClass::Chaotic => ind.zero_one.is_none_or(|k| k < AMBIGUOUS_ZERO_ONE.1),
+        MotionClass::Unresolved => {
+            ind.lle > cs.lle_tolerance && ind.lle > 2.0 * ind.lle_convergence
+        }
+        _ => false,
+    }
+}
+
+/// The long record's chaotic verdict with its 0-1 test K inside
+/// [`AMBIGUOUS_ZERO_ONE`] becomes unresolved, saying so.
+fn ambiguous_on_the_long_record<const N: usize>(
+    decision: Decision,
+    obs: &Observed<N>,
+    cs: &ClassifySettings,
+) -> Decision {
+    let (lo, hi) = AMBIGUOUS_ZERO_ONE;
+    match obs.ind.zero_one {
+        Some(k) if decision.class == MotionClass::Chaotic && k > lo && k < hi.max(cs.zero_one_threshold) => {
+            Decision {
+                class: MotionClass::Unresolved,
+                fired: decision.fired,
+                reason: Some(format!(
+                    "weak chaos: the LLE {:+.2e} is positive but the 0-1 test K = {k:.2} on {} section samples lies in the ambiguous band {lo}-{hi}",
+                    obs.ind.lle,
+                    obs.rec.poincare.len()
+                )),
+            }
+        }
+        _ => decision,
     }
 }
 
@@ -206,6 +317,7 @@ fn long_run_verdict<S: MeshSystem<N>, const N: usize>(
         failed,
         totals,
         recheck,
+        lengthened,
         ..
     } = s;
     let Observed { rec, ind, spectrum } = obs;
@@ -233,6 +345,7 @@ fn long_run_verdict<S: MeshSystem<N>, const N: usize>(
             failed_shooting: failed,
             extensions,
             recheck,
+            lengthened,
         },
         poincare: rec.poincare,
         poincare_tau0: rec.poincare_tau0,

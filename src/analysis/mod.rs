@@ -113,6 +113,7 @@ mod result;
 mod verdict;
 
 pub use load::{forces, ImpactRegime, LoadStats, ParseRegimeError, MESH_ORDERS};
+pub use long_run::{AMBIGUOUS_ZERO_ONE, BORDERLINE_SAMPLES};
 pub use plan::{plan, Method, PointPlan, RecheckRule, SolverSettings};
 pub use result::{Evidence, InitialState, LleMethod, OrbitReport, PointResult, Recheck};
 
@@ -190,6 +191,8 @@ struct Search<'s, S: MeshSystem<N>, const N: usize> {
     totals: Totals,
     /// The first record of a re-checked non-periodic verdict.
     recheck: Option<Recheck>,
+    /// The record before a borderline verdict's long record.
+    lengthened: Option<Recheck>,
 }
 
 impl<S: MeshSystem<N>, const N: usize> Search<'_, S, N> {
@@ -252,6 +255,7 @@ pub fn analyse_system<S: MeshSystem<N>, const N: usize>(
         stable: vec![],
         failed: vec![],
         recheck: None,
+        lengthened: None,
         totals: Totals {
             steps: 0,
             switches: 0,

@@ -115,14 +115,106 @@ pub(super) fn attraction_budget(
     }
 }
 
+/// How a followed trajectory's distance to a stable orbit is judged: the
+/// natural log of the distance after each chunk of periods, fitted by a
+/// straight line (least squares) over the whole record, not by its running
+/// minimum. A stable orbit approached in a spiral (a focus) moves the
+/// distance up and down while its trend falls; a chunk-minimum rule gave up
+/// on the first rises (issue 39: the seed run-down at Omega 0.59211, |mu|
+/// 0.994, distance 0.072 -> 0.132 over three chunks, then 9e-8 after 3,000
+/// periods).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Approach {
+    /// `ln` of the distance after each chunk (the first: before any).
+    log_d: Vec<f64>,
+}
+
+/// What the distances say so far.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Judgement {
+    /// Decaying at the orbit's own rate: attracted.
+    Attracted,
+    /// Not approaching: the trend over the whole record does not fall.
+    Receding,
+    /// Not decided yet.
+    Open,
+}
+
+impl Approach {
+    /// Starts from the distance before any chunk.
+    pub(crate) fn new(d: f64) -> Self {
+        Self {
+            log_d: vec![d.ln()],
+        }
+    }
+
+    /// Adds the distance after one more chunk.
+    pub(crate) fn push(&mut self, d: f64) {
+        self.log_d.push(d.ln());
+    }
+
+    /// Least-squares slope of `ln d` per chunk over the samples `from..`.
+    fn slope(&self, from: usize) -> f64 {
+        let y = &self.log_d[from..];
+        let n = y.len() as f64;
+        let xm = (n - 1.0) / 2.0;
+        let ym = y.iter().sum::<f64>() / n;
+        let (sxy, sxx) = y.iter().enumerate().fold((0.0, 0.0), |(a, b), (i, v)| {
+            let dx = i as f64 - xm;
+            (a + dx * (v - ym), b + dx * dx)
+        });
+        sxy / sxx
+    }
+
+    /// The judgement with `predicted` the decay of `ln d` per chunk the
+    /// largest multiplier gives (negative), `near` whether the distance is
+    /// now inside the linear regime, and `done` whether the budget is used:
+    /// * attracted when near and the fit over the later half of the record
+    ///   (at least 4 samples) falls at least half as fast as predicted, or
+    ///   when the budget is used and the fits over the whole record and over
+    ///   its later half both do (the trend, not a reached distance, decides:
+    ///   a spiral still far from the orbit at the end of its budget but
+    ///   falling at the orbit's rate is approaching it);
+    /// * receding when, over at least 8 chunks and a quarter of the budget,
+    ///   the fit over the whole record does not fall at all (a trajectory on
+    ///   another attractor: stopped early so it does not cost the whole
+    ///   budget), or when the budget is used otherwise;
+    /// * open otherwise.
+    pub(crate) fn judge(&self, predicted: f64, near: bool, quarter: bool, done: bool) -> Judgement {
+        let n = self.log_d.len();
+        if n < 5 {
+            return if done {
+                Judgement::Receding
+            } else {
+                Judgement::Open
+            };
+        }
+        let half = 0.5 * predicted;
+        let late = self.slope(n / 2);
+        let whole = self.slope(0);
+        if near && late <= half {
+            return Judgement::Attracted;
+        }
+        if done {
+            return if whole <= half && late <= half {
+                Judgement::Attracted
+            } else {
+                Judgement::Receding
+            };
+        }
+        if n > 8 && quarter && whole >= 0.0 {
+            return Judgement::Receding;
+        }
+        Judgement::Open
+    }
+}
+
 /// Whether the trajectory from `x` is attracted by the stable `orbit`:
-/// followed in chunks of 8 periods (for [`attraction_budget`] periods from
-/// `base`, at most 50 `base`), it must come within the Poincaré tolerance of
-/// the orbit, or within 1e-3 of it while shrinking at least as fast as half
-/// the rate the largest multiplier predicts (the linear regime, where a
-/// stable orbit's attraction is certain). It fails when the distance makes
-/// no new minimum for three chunks, or the budget runs out. An unstable
-/// orbit is never attracting.
+/// followed in chunks of 8 periods for [`attraction_budget`] periods (at
+/// least `base`, at most 50 `base`), it is attracted when it comes within
+/// the Poincaré tolerance of the orbit, or when [`Approach::judge`] finds
+/// its distances falling at the rate the largest multiplier predicts (a
+/// log-linear fit). An unstable orbit is never attracting.
 pub(super) fn attracted<S: MeshSystem<N>, const N: usize>(
     strobe: &mut StrobeMap<'_, S, N>,
     x: &State<N>,
@@ -137,33 +229,103 @@ pub(super) fn attracted<S: MeshSystem<N>, const N: usize>(
     }
     let scale = 1.0 + orbit.iter().map(|p| p.amax()).fold(0.0, f64::max);
     let chunk = 8;
-    // Per chunk of periods the distance shrinks by |mu|max^(chunk / n).
-    let predicted = max_modulus.powf(chunk as f64 / orbit.len() as f64);
+    // Per chunk of periods ln d falls by ln |mu|max * chunk / n.
+    let predicted = max_modulus.ln() * chunk as f64 / orbit.len() as f64;
     let mut d = distance(x, orbit);
     let budget = attraction_budget(base, 50 * base, d, 1e-3 * scale, max_modulus, orbit.len());
-    let mut best = d;
-    let mut stale = 0;
+    let mut approach = Approach::new(d.max(f64::MIN_POSITIVE));
     let mut x = *x;
     let mut used = 0;
     loop {
         if d <= tol * scale {
             return Ok(true);
         }
-        if used >= budget || stale >= 3 {
-            return Ok(false);
-        }
         x = strobe.map(&x, chunk)?;
         used += chunk;
-        let dn = distance(&x, orbit);
-        if dn <= 1e-3 * scale && dn <= (0.5 + 0.5 * predicted) * d {
+        d = distance(&x, orbit);
+        if d <= tol * scale {
             return Ok(true);
         }
-        if dn < best {
-            best = dn;
-            stale = 0;
-        } else {
-            stale += 1;
+        approach.push(d);
+        match approach.judge(
+            predicted,
+            d <= 1e-3 * scale,
+            4 * used >= budget,
+            used >= budget,
+        ) {
+            Judgement::Attracted => return Ok(true),
+            Judgement::Receding => return Ok(false),
+            Judgement::Open => {}
         }
-        d = dn;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Approach, Judgement};
+
+    /// Judges a distance sequence chunk by chunk as `attracted` does.
+    fn run(d: impl Fn(usize) -> f64, predicted: f64, chunks: usize) -> (Judgement, usize) {
+        let mut a = Approach::new(d(0));
+        for k in 1..=chunks {
+            a.push(d(k));
+            let j = a.judge(predicted, d(k) <= 1e-3, 4 * k >= chunks, k == chunks);
+            if j != Judgement::Open {
+                return (j, k);
+            }
+        }
+        unreachable!("the budget's end decides")
+    }
+
+    /// A spiral approach (|mu| 0.994 per period, 8-period chunks, the
+    /// distance rising from 0.072 to about 0.13 over the first chunks as
+    /// the orbit's eigenvector pair turns): attracted, although the chunk
+    /// minimum makes no progress for the first three chunks.
+    #[test]
+    fn a_spiral_approach_is_attracted() {
+        let rate = 8.0 * 0.994_f64.ln();
+        let theta = 0.12;
+        let d = |k: usize| {
+            0.1 * (rate * k as f64).exp() * (1.0 - 0.8 * (theta * k as f64 + 2.0).cos()).max(0.0)
+                + 1e-12
+        };
+        assert!(
+            d(1) > d(0) && d(2) > d(0) && d(3) > d(0),
+            "the test's premise: rising first"
+        );
+        let (j, _) = run(d, rate, 160);
+        assert_eq!(j, Judgement::Attracted);
+    }
+
+    /// A trajectory on another attractor: the distance wanders with no
+    /// trend; receding, and stopped soon after a quarter of the budget.
+    #[test]
+    fn a_trendless_distance_recedes_early() {
+        let rate = 8.0 * 0.994_f64.ln();
+        let d = |k: usize| 0.3 + 0.1 * (1.7 * k as f64).sin();
+        let (j, k) = run(d, rate, 160);
+        assert_eq!(j, Judgement::Receding);
+        // From a quarter of the budget (40 chunks) on, the first chunk
+        // whose whole-record fit does not fall stops it.
+        assert!((40..60).contains(&k), "stopped after {k} of 160 chunks");
+    }
+
+    /// Decay that stalls on a plateau (a nearby other attractor) is not
+    /// attraction: the later half of the record does not fall.
+    #[test]
+    fn a_decay_onto_a_plateau_is_not_attraction() {
+        let rate = 8.0 * 0.99_f64.ln();
+        let d = |k: usize| 0.05 + 0.2 * (rate * k as f64).exp();
+        let (j, _) = run(d, rate, 100);
+        assert_eq!(j, Judgement::Receding);
+    }
+
+    /// Decay at a tenth of the predicted rate is not the orbit's attraction.
+    #[test]
+    fn decay_much_slower_than_predicted_is_not_attraction() {
+        let rate = 8.0 * 0.99_f64.ln();
+        let d = |k: usize| 0.2 * (0.1 * rate * k as f64).exp();
+        let (j, _) = run(d, rate, 100);
+        assert_eq!(j, Judgement::Receding);
     }
 }

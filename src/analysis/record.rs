@@ -132,10 +132,14 @@ pub(super) fn observe<S: MeshSystem<N>, const N: usize>(
             transient: schedule.transient,
             periods: schedule.periods,
             samples: p.history,
-            lyapunov: p.solver.lyapunov,
+            lyapunov: p.solver.lyapunov && schedule.exponent.is_none(),
         },
         &mut s.totals,
     )?;
+    let rec = Record {
+        lle: schedule.exponent.clone().or(rec.lle),
+        ..rec
+    };
     let (lle, conv) = rec
         .lle
         .as_ref()

@@ -56,6 +56,12 @@ pub struct Evidence {
     /// long: the first record's decision (the longer record decides).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub recheck: Option<Recheck>,
+    /// A borderline verdict (weak chaos: chaotic without decisive evidence,
+    /// or unresolved with a positive LLE) decided again on a record of at
+    /// least [`crate::analysis::BORDERLINE_SAMPLES`] section samples: the
+    /// shorter record's decision (the long record decides).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lengthened: Option<Recheck>,
 }
 
 /// The first of two records of a re-checked non-periodic verdict.

@@ -258,6 +258,7 @@ pub(super) fn periodic_verdict<S: MeshSystem<N>, const N: usize>(
         failed,
         mut totals,
         recheck,
+        lengthened,
         ..
     } = s;
     let (rep, points) = orbit;
@@ -329,6 +330,7 @@ pub(super) fn periodic_verdict<S: MeshSystem<N>, const N: usize>(
             failed_shooting: failed,
             extensions,
             recheck,
+            lengthened,
         },
         poincare: if history {
             rec.poincare

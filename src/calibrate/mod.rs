@@ -40,7 +40,9 @@
 //! score is flat in it) — its fitted value is then the search's accident,
 //! not a recovery. An unknown one of whose steps *lowers* the score by more
 //! than that is not at a minimum (the search stopped short of it) and is
-//! not identified either.
+//! not identified either; nor is one whose score rises on one side only
+//! (the value is the edge of a plateau of equal scores, the common case of
+//! a regime table's piecewise-constant score: a bound, not a value).
 //!
 //! ## How sure (with amplitude observations)
 //! Each observed amplitude's log ratio over its stated noise `sigma`
@@ -474,8 +476,15 @@ pub struct Sensitivity {
     /// search stopped short of it, and the value is no recovery either).
     #[serde(default = "yes")]
     pub at_minimum: bool,
-    /// Whether the observations pin it down: the score is not flat in it,
-    /// and the optimum is a minimum in it.
+    /// Whether the score rises on both sides: both ±10 % steps (inside the
+    /// bounds) raise it by more than the flatness threshold. A rise on one
+    /// side only puts the value at the edge of a plateau of equal scores —
+    /// a bound on the unknown, not a value of it.
+    #[serde(default = "yes")]
+    pub bounded: bool,
+    /// Whether the observations pin it down: the score rises on both sides
+    /// of it ([`Sensitivity::bounded`]), and the optimum is a minimum in it
+    /// (with amplitude observations, the interval decides instead).
     pub identified: bool,
 }
 
@@ -527,13 +536,15 @@ pub fn sensitivity(case: &Case, spec: &CalibrateSpec, best: &Scored) -> Vec<Sens
                 .fold(0.0, f64::max);
             let flat = 1e-6 + 1e-3 * best.score;
             let at_minimum = steps.iter().all(|(_, s)| *s >= best.score - flat);
+            let bounded = steps.len() == 2 && steps.iter().all(|(_, s)| *s > best.score + flat);
             Sensitivity {
                 key: u.knob.name().to_string(),
                 value: best.values[i],
                 steps,
                 change,
                 at_minimum,
-                identified: change > flat && at_minimum,
+                bounded,
+                identified: bounded && at_minimum,
             }
         })
         .collect()

@@ -197,6 +197,15 @@ impl Way {
             _ => None,
         }
     }
+
+    /// The directions a regime's `direction` names: `up`, `down`, or
+    /// `both` (the interval was seen so on the run-up and on the run-down).
+    fn parse_many(s: &str) -> Option<Vec<Way>> {
+        match s {
+            "both" => Some(vec![Way::Up, Way::Down]),
+            _ => Way::parse(s).map(|w| vec![w]),
+        }
+    }
 }
 
 /// One interval of the regime table (Omega), with its observed class.
@@ -382,7 +391,7 @@ fn regimes(
     prefix: &str,
     raw: &[RawRegime],
     per: Option<f64>,
-    default: Way,
+    default: &[Way],
     max_period: usize,
 ) -> Result<Vec<Regime>, StudyError> {
     let mut out: Vec<(usize, Regime)> = vec![];
@@ -413,24 +422,26 @@ fn regimes(
                 ));
             }
         }
-        let direction = match &r.direction {
-            None => default,
-            Some(d) => Way::parse(d).ok_or_else(|| {
+        let directions = match &r.direction {
+            None => default.to_vec(),
+            Some(d) => Way::parse_many(d).ok_or_else(|| {
                 at.err(
                     &format!("{key}.direction"),
-                    format!("`{d}`: accepted up or down"),
+                    format!("`{d}`: accepted up, down or both"),
                 )
             })?,
         };
-        out.push((
-            i,
-            Regime {
-                from_omega: lo,
-                to_omega: hi,
-                class,
-                direction,
-            },
-        ));
+        for direction in directions {
+            out.push((
+                i,
+                Regime {
+                    from_omega: lo,
+                    to_omega: hi,
+                    class,
+                    direction,
+                },
+            ));
+        }
     }
     // Intervals of one direction must not overlap (one class per speed).
     for way in [Way::Up, Way::Down] {
@@ -717,12 +728,18 @@ impl CalibrateSpec {
                 ))
             }
         };
-        let default_way = match r.direction.as_deref() {
-            None => Way::Up,
-            Some(d) => Way::parse(d).ok_or_else(|| {
-                at.err("calibrate.direction", format!("`{d}`: accepted up or down"))
+        let default_ways = match r.direction.as_deref() {
+            None => vec![Way::Up],
+            Some(d) => Way::parse_many(d).ok_or_else(|| {
+                at.err(
+                    "calibrate.direction",
+                    format!("`{d}`: accepted up, down or both"),
+                )
             })?,
         };
+        // A Campbell run is one run: with `both` it is the run-up unless
+        // its own `direction` says otherwise.
+        let default_way = default_ways[0];
         let w = r.weights.clone().unwrap_or_default();
         let weight = |key: &str, v: Option<f64>| match v {
             None => Ok(1.0),
@@ -774,7 +791,7 @@ impl CalibrateSpec {
             "calibrate.",
             &r.regime,
             per,
-            default_way,
+            &default_ways,
             study.case.classify.max_period,
         )?;
         let mut pts = points(&at, "calibrate.", &r.point, per, physical)?;
@@ -788,7 +805,7 @@ impl CalibrateSpec {
                     &file,
                     per,
                     physical,
-                    default_way,
+                    &default_ways,
                     study.case.classify.max_period,
                 )?;
                 regs.extend(fr);
@@ -950,7 +967,7 @@ fn observations_file(
     file: &str,
     per: Option<f64>,
     physical: bool,
-    way: Way,
+    way: &[Way],
     max_period: usize,
 ) -> Result<(Vec<Regime>, Vec<SteadyPoint>), StudyError> {
     if path

@@ -335,6 +335,9 @@ pub struct CalibratedUnknown {
     /// Whether no ±10 % step lowers the score (absent in older files: yes).
     #[serde(default = "at_minimum_default")]
     pub at_minimum: bool,
+    /// Whether the score rises on both sides of the fitted value.
+    #[serde(default = "at_minimum_default")]
+    pub bounded: bool,
     /// The largest change of the score at ±10 %.
     pub score_change: f64,
     /// The 95 % interval (with amplitude observations).

@@ -141,6 +141,9 @@ struct UnknownRecord<'a> {
     fitted: f64,
     identified: bool,
     at_minimum: bool,
+    /// Whether the score rises on both sides (else, where it changes, the
+    /// value is a plateau's edge: a bound).
+    bounded: bool,
     score_change: f64,
     /// 95 % interval (with amplitude observations).
     interval_95: Option<[f64; 2]>,
@@ -196,6 +199,7 @@ fn write_results(
             fitted: v,
             identified: s.identified,
             at_minimum: s.at_minimum,
+            bounded: s.bounded,
             score_change: s.change,
             interval_95: fit.uncertainty.as_ref().map(|x| x.intervals[i].interval_95),
             reaches_bounds: fit
@@ -626,6 +630,15 @@ fn summary(
                 iv.interval_95[1],
                 if iv.reaches_bounds { ", reaching its bounds" } else { "" },
                 spec.identified_within
+            )
+        } else if sens.change > 1e-6 + 1e-3 * f.after.score {
+            let side = sens
+                .steps
+                .iter()
+                .find(|(_, sc)| *sc > f.after.score + 1e-6 + 1e-3 * f.after.score)
+                .map_or("one side", |(y, _)| if *y < *v { "below" } else { "above" });
+            format!(
+                "NOT identified: the score rises only {side} it (the edge of a plateau of equal scores: a bound, not a value)"
             )
         } else {
             "NOT identified: the score is flat in it (its value is not a recovery)".to_string()

@@ -3,7 +3,7 @@
 //! unknowns, the fit per regime interval, steady point and Campbell track, and the
 //! figures of observed against calibrated.
 
-use crate::report::content::{CalibrationRecord, CalibrationResults};
+use crate::report::content::{CalibratedUnknown, CalibrationRecord, CalibrationResults};
 use crate::report::format::sig;
 use crate::report::render::{Block, Section, TableRow};
 use crate::report::ResultSet;
@@ -43,6 +43,7 @@ pub(in crate::report) fn calibration_verdict(r: &CalibrationRecord) -> String {
                     !u.identified
                         && u.at_minimum == at_minimum
                         && (at_minimum && u.interval_95.is_some()) == interval
+                        && !one_sided(u, r.score_after)
                 })
                 .map(|u| u.key.as_str())
                 .collect()
@@ -62,6 +63,18 @@ pub(in crate::report) fn calibration_verdict(r: &CalibrationRecord) -> String {
             s.push_str(&format!(
                 "; they cannot identify {} (the score is flat in {it} at ±10 %: {its} not a recovery)",
                 flat_keys.join(", ")
+            ));
+        }
+        let edges: Vec<&str> = r
+            .unknowns
+            .iter()
+            .filter(|u| !u.identified && one_sided(u, r.score_after))
+            .map(|u| u.key.as_str())
+            .collect();
+        if !edges.is_empty() {
+            s.push_str(&format!(
+                "; they bound {} on one side only (the score rises at one ±10 % step and not at the other: the fitted value is the edge of a plateau of equal scores, not a value)",
+                edges.join(", ")
             ));
         }
         if !short.is_empty() {
@@ -130,6 +143,9 @@ pub(in crate::report) fn calibrate(sets: &[ResultSet]) -> Option<Section> {
                         match (u.identified, u.at_minimum) {
                             (true, _) => "yes",
                             (false, false) => "no: not at a minimum",
+                            (false, true) if one_sided(u, r.score_after) => {
+                                "no: one-sided (a bound)"
+                            }
                             (false, true) if u.interval_95.is_some() => "no: not confined",
                             (false, true) => "no: flat",
                         }
@@ -213,4 +229,11 @@ pub(in crate::report) fn calibrate(sets: &[ResultSet]) -> Option<Section> {
         title: "Calibration".into(),
         blocks,
     })
+}
+
+/// An unknown at a minimum whose score rises (by more than the flatness
+/// threshold of a calibration scoring `score`) at one ±10 % step only, and
+/// no interval: a regime table's plateau edge.
+fn one_sided(u: &CalibratedUnknown, score: f64) -> bool {
+    u.at_minimum && u.interval_95.is_none() && !u.bounded && u.score_change > 1e-6 + 1e-3 * score
 }
