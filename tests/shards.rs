@@ -651,6 +651,10 @@ fn certification_shards_merge_into_the_single_run() {
         "total_backlash=500",
         "--factor",
         "1",
+        // Six scanned speeds (the study's 16 halve nothing the merge checks,
+        // and double the test's time).
+        "--set",
+        "optimise.robust.scan_speeds=6",
         "--quiet",
         "--out",
     ];
@@ -670,6 +674,8 @@ fn certification_shards_merge_into_the_single_run() {
     let (sh, merged) = (d.join("shards"), d.join("merged"));
     a.extend([
         sh.to_str().unwrap(),
+        "--set",
+        "optimise.robust.scan_speeds=6",
         "--quiet",
         "--out",
         merged.to_str().unwrap(),

@@ -36,9 +36,12 @@
 //!    is reduced to its least period and its Floquet multipliers computed.
 //!    It is the verdict `period-n` when every multiplier is inside the unit
 //!    circle **and** the trajectory from the settled state is attracted by
-//!    it: followed for at most `record_periods` more periods it comes within
-//!    the Poincaré tolerance of the orbit, or within 1e-3 while shrinking at
-//!    the rate the multipliers predict (the linear regime). Its LLE is the Floquet
+//!    it: followed for the attraction budget of its multipliers (at least
+//!    `record_periods`, at most 50 times that) it comes within the Poincaré
+//!    tolerance of the orbit, or the log-linear trend of its distances falls
+//!    at least half as fast as the multipliers predict (`orbit::Approach`: a
+//!    spiral approach to a focus is judged by its trend, not by its running
+//!    minimum). Its LLE is the Floquet
 //!    exponent `ln |mu|_max / (n T)` (`lle_method = "floquet"`), exact rather
 //!    than a finite Benettin average. Unstable orbits found are reported as
 //!    such; they are not the attractor.
@@ -63,7 +66,10 @@
 //!    K >= 0.9 on at least 400 section samples. Such a record ends there,
 //!    and the rule with its numbers is in the decision's `fired` list.
 //!    Quasi-periodic, marginal and unresolved records get the doubled
-//!    record as before. Measured on the seed's 400-speed sweep (fresh
+//!    record as before. A verdict still borderline after that (chaotic with
+//!    K < 0.9, or unresolved with a clearly positive LLE) is decided once
+//!    more on [`BORDERLINE_SAMPLES`] section samples (`long_run::borderline`),
+//!    where K inside [`AMBIGUOUS_ZERO_ONE`] leaves it unresolved. Measured on the seed's 400-speed sweep (fresh
 //!    starts) against `recheck = "always"`: 110 of 143 chaotic points
 //!    decisive, 3 of 400 classes differ (0.75 %: transient chaos that the
 //!    doubled record calls unresolved), the sweep 1.5x faster
