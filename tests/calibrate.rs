@@ -35,6 +35,20 @@ fn pair(damping: f64, te_um: f64) -> String {
     )
 }
 
+/// The verdict at `w` of `c` (the study with Omega set) from the static
+/// equilibrium, without a time history.
+fn from_equilibrium(c: &gearchaos::study::Case, w: f64) -> gearchaos::analysis::PointResult {
+    analyse(
+        &c.groups,
+        w,
+        &InitialState::Equilibrium,
+        &c.solver,
+        &c.classify,
+        false,
+    )
+    .unwrap()
+}
+
 const SPEEDS: [f64; 12] = [
     0.30, 0.32, 0.34, 0.36, 0.38, 0.40, 0.43, 0.46, 0.49, 0.52, 0.55, 0.58,
 ];
@@ -55,15 +69,7 @@ fn identifiable_unknowns_are_recovered_within_two_percent_and_an_unseen_one_is_f
     let mut points = String::new();
     for w in SPEEDS {
         let c = Knob::Omega.apply(&study.case, w).unwrap();
-        let r = analyse(
-            &c.groups,
-            w,
-            &InitialState::Equilibrium,
-            &c.solver,
-            &c.classify,
-            false,
-        )
-        .unwrap();
+        let r = from_equilibrium(&c, w);
         assert_eq!(r.class.to_string(), "period-1", "Omega {w}");
         assert_eq!(r.load.impact_regime.to_string(), "no-impact", "Omega {w}");
         let dte = r.load.rms_dte.unwrap() * b_um;
@@ -543,15 +549,7 @@ fn mesh_order_amplitudes_and_rms_dte_match_the_harmonic_balance_where_contact_ho
     let study = Study::from_document(Document::load(&truth).unwrap(), &[]).unwrap();
     for w in [0.3, 0.45, 0.58] {
         let c = Knob::Omega.apply(&study.case, w).unwrap();
-        let r = analyse(
-            &c.groups,
-            w,
-            &InitialState::Equilibrium,
-            &c.solver,
-            &c.classify,
-            false,
-        )
-        .unwrap();
+        let r = from_equilibrium(&c, w);
         assert_eq!(r.load.impact_regime.to_string(), "no-impact", "Omega {w}");
         let hb = Linear::of(&c.groups).solve(w, 24).unwrap();
         let orders = r.load.mesh_orders.unwrap();
@@ -607,15 +605,7 @@ fn a_campbell_matrix_alone_recovers_damping_and_error_amplitude_within_two_perce
     let mut written = vec![];
     for w in SPEEDS {
         let c = Knob::Omega.apply(&study.case, w).unwrap();
-        let r = analyse(
-            &c.groups,
-            w,
-            &InitialState::Equilibrium,
-            &c.solver,
-            &c.classify,
-            false,
-        )
-        .unwrap();
+        let r = from_equilibrium(&c, w);
         let orders = r.load.mesh_orders.unwrap().map(|a| a * b_um);
         let mut cells = vec![1e-4; cols.len()];
         for (n, a) in orders.iter().enumerate() {
@@ -705,15 +695,7 @@ fn a_calibration_is_thread_count_independent_and_resumes_to_the_same_bytes() {
     let mut points = String::new();
     for w in SPEEDS {
         let c = Knob::Omega.apply(&study.case, w).unwrap();
-        let r = analyse(
-            &c.groups,
-            w,
-            &InitialState::Equilibrium,
-            &c.solver,
-            &c.classify,
-            false,
-        )
-        .unwrap();
+        let r = from_equilibrium(&c, w);
         points.push_str(&format!(
             "\n[[calibrate.point]]\nomega = {w}\ndynamic_factor = {:.12}\n",
             r.load.dynamic_factor
@@ -800,15 +782,7 @@ fn an_observed_mesh_force_dynamic_factor_is_compared_with_the_mesh_force() {
     let mut apart: f64 = 0.0;
     for w in [0.3, 0.45, 0.58] {
         let c = Knob::Omega.apply(&study.case, w).unwrap();
-        let r = analyse(
-            &c.groups,
-            w,
-            &InitialState::Equilibrium,
-            &c.solver,
-            &c.classify,
-            false,
-        )
-        .unwrap();
+        let r = from_equilibrium(&c, w);
         let mesh = r.load.max_force / r.load.static_force;
         apart = apart.max((mesh / r.load.dynamic_factor).ln().abs());
         points.push_str(&format!(

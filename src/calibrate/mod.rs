@@ -492,6 +492,12 @@ fn yes() -> bool {
     true
 }
 
+/// The flatness threshold of a score `S`: a change of it by no more than
+/// `1e-6 + 1e-3 S` is no change (module docs, "What the fit pins down").
+pub fn flatness(score: f64) -> f64 {
+    1e-6 + 1e-3 * score
+}
+
 /// The sensitivity of the score to every unknown at `best` (module docs).
 pub fn sensitivity(case: &Case, spec: &CalibrateSpec, best: &Scored) -> Vec<Sensitivity> {
     let tasks: Vec<(usize, f64)> = spec
@@ -534,7 +540,7 @@ pub fn sensitivity(case: &Case, spec: &CalibrateSpec, best: &Scored) -> Vec<Sens
                 .iter()
                 .map(|(_, s)| (s - best.score).abs())
                 .fold(0.0, f64::max);
-            let flat = 1e-6 + 1e-3 * best.score;
+            let flat = flatness(best.score);
             let at_minimum = steps.iter().all(|(_, s)| *s >= best.score - flat);
             let bounded = steps.len() == 2 && steps.iter().all(|(_, s)| *s > best.score + flat);
             Sensitivity {

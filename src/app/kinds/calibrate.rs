@@ -631,11 +631,11 @@ fn summary(
                 if iv.reaches_bounds { ", reaching its bounds" } else { "" },
                 spec.identified_within
             )
-        } else if sens.change > 1e-6 + 1e-3 * f.after.score {
+        } else if sens.change > crate::calibrate::flatness(f.after.score) {
             let side = sens
                 .steps
                 .iter()
-                .find(|(_, sc)| *sc > f.after.score + 1e-6 + 1e-3 * f.after.score)
+                .find(|(_, sc)| *sc > f.after.score + crate::calibrate::flatness(f.after.score))
                 .map_or("one side", |(y, _)| if *y < *v { "below" } else { "above" });
             format!(
                 "NOT identified: the score rises only {side} it (the edge of a plateau of equal scores: a bound, not a value)"

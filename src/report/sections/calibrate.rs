@@ -235,5 +235,8 @@ pub(in crate::report) fn calibrate(sets: &[ResultSet]) -> Option<Section> {
 /// threshold of a calibration scoring `score`) at one ±10 % step only, and
 /// no interval: a regime table's plateau edge.
 fn one_sided(u: &CalibratedUnknown, score: f64) -> bool {
-    u.at_minimum && u.interval_95.is_none() && !u.bounded && u.score_change > 1e-6 + 1e-3 * score
+    u.at_minimum
+        && u.interval_95.is_none()
+        && !u.bounded
+        && u.score_change > crate::calibrate::flatness(score)
 }
