@@ -14,6 +14,8 @@ mod gear;
 mod geometry;
 #[path = "initial.rs"]
 mod initial;
+#[path = "meshes.rs"]
+mod meshes;
 #[path = "params.rs"]
 mod params;
 #[path = "rating.rs"]

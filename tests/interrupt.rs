@@ -19,8 +19,10 @@ fn sweep_args(out: &Path) -> Vec<String> {
         "0.3",
         "--to",
         "1.6",
+        // 60 points: a run of a few seconds, so that the interrupts fall in
+        // its computing and in its writing (the file swap) alike.
         "--points",
-        "150",
+        "60",
         "--direction",
         "both",
         "--quiet",

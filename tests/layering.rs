@@ -154,3 +154,50 @@ fn the_case_does_not_use_the_key_table() {
         "the knobs build on the case"
     );
 }
+
+/// Code lines (comments cut) of `text` that test a model by comparison —
+/// a `ModelKind::…` path or a `KIND` on either side of `==` or `!=` — or
+/// by a partial `matches!`: tests the compiler cannot list when a model is
+/// added.
+fn model_tests(text: &str) -> Vec<(usize, String)> {
+    let is_path = |c: char| c.is_ascii_alphanumeric() || c == ':' || c == '_' || c == '*';
+    let names_model = |p: &str| p.contains("ModelKind::") || p == "KIND" || p.ends_with("::KIND");
+    let compares = |code: &str| {
+        let c = code.replace(' ', "");
+        c.match_indices("==")
+            .chain(c.match_indices("!="))
+            .any(|(i, _)| {
+                let left: String = c[..i].chars().rev().take_while(|&ch| is_path(ch)).collect();
+                let left: String = left.chars().rev().collect();
+                let right: String = c[i + 2..].chars().take_while(|&ch| is_path(ch)).collect();
+                names_model(&left) || names_model(&right)
+            })
+            || (c.contains("matches!(") && c.contains("ModelKind::"))
+    };
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| compares(l.split("//").next().unwrap_or("")))
+        .map(|(i, l)| (i + 1, l.trim().to_string()))
+        .collect()
+}
+
+/// What a model is and can do is declared in `src/model/` (exhaustive
+/// `match`es the compiler checks when a model is added); code above tests
+/// no model by comparison.
+#[test]
+fn no_model_is_tested_by_comparison_outside_the_model_layer() {
+    let mut all = vec![];
+    files(Path::new("src"), &mut all);
+    let mut bad = vec![];
+    for f in all.iter().filter(|f| module_of(f) != "model") {
+        let text = std::fs::read_to_string(f).unwrap();
+        for (line, code) in model_tests(&text) {
+            bad.push(format!("{}:{line}: {code}", f.display()));
+        }
+    }
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
+    let caught = model_tests(
+        "if case.model == ModelKind::SpurSdof {\nlet h = M::KIND == x;\nmatches!(k, ModelKind::Helical)\n// == ModelKind::SpurSdof\nm.model != crate::model::ModelKind::Helical\nlet y = a == b;\nm.kind != SLURM_KIND\n",
+    );
+    assert_eq!(caught.iter().map(|c| c.0).collect::<Vec<_>>(), [1, 2, 3, 5]);
+}

@@ -3,8 +3,7 @@
 //! margin) gathered step by step, and the contact and damping forces.
 
 use crate::integrate::{hermite, hermite_critical};
-use crate::model::{Contact, MeshSystem};
-use crate::ode::State;
+use crate::model::{Contact, Mesh, MeshObservation, MeshSystem};
 use crate::trajectory::StepView;
 use serde::{Deserialize, Serialize};
 
@@ -103,9 +102,33 @@ pub struct LoadStats {
 /// Mesh orders whose amplitudes the load statistics carry.
 pub const MESH_ORDERS: usize = 3;
 
-/// Load statistics gathered step by step over a record.
-#[derive(Default)]
+/// One mesh's load statistics over a record, with the mesh's name.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MeshLoad {
+    /// The mesh's name ([`crate::model::Mesh::name`]).
+    pub name: String,
+    /// Its statistics, in its own units.
+    pub load: LoadStats,
+}
+
+/// The load over a record: every mesh's, and the governing mesh's (the
+/// largest dynamic factor; the first on a tie) with the signal's
+/// statistics (RMS and mesh orders of X) — the pair's load.
+pub(super) struct Loads {
+    pub(super) governing: LoadStats,
+    pub(super) meshes: Vec<MeshLoad>,
+    pub(super) governing_mesh: usize,
+}
+
+/// Load statistics gathered step by step over a record: one
+/// [`MeshAccumulator`] per declared mesh and the signal's.
 pub(super) struct LoadAccumulator {
+    meshes: Vec<MeshAccumulator>,
+    signal: SignalAccumulator,
+}
+
+/// One mesh's running statistics.
+struct MeshAccumulator {
     max_total: f64,
     total2_dt: f64,
     max_contact: f64,
@@ -119,6 +142,12 @@ pub(super) struct LoadAccumulator {
     back_impacts: u64,
     min_margin: f64,
     last: Option<Contact>,
+}
+
+/// The signal X's running integrals.
+#[derive(Default)]
+struct SignalAccumulator {
+    time: f64,
     /// Time integrals of X and of X^2, X taken about the first value (no
     /// cancellation when its mean is large).
     x_ref: Option<f64>,
@@ -147,10 +176,15 @@ fn phasors(x: f64) -> [(f64, f64); MESH_ORDERS] {
 }
 
 impl LoadAccumulator {
-    pub(super) fn new() -> Self {
+    /// An accumulator for the meshes of `sys`.
+    pub(super) fn new<S: MeshSystem<N>, const N: usize>(sys: &S) -> Self {
         Self {
-            min_margin: f64::INFINITY,
-            ..Default::default()
+            meshes: sys
+                .meshes()
+                .iter()
+                .map(|_| MeshAccumulator::new())
+                .collect(),
+            signal: SignalAccumulator::default(),
         }
     }
 
@@ -160,21 +194,84 @@ impl LoadAccumulator {
         sys: &S,
         st: &StepView<'_, S, N>,
     ) {
+        for (k, m) in self.meshes.iter_mut().enumerate() {
+            m.step(
+                &sys.observe(k, st.f_start, st.x_start),
+                &sys.observe(k, st.f_end, st.x_end),
+                st.h,
+            );
+        }
+        self.signal.step(sys.omega(), st);
+    }
+
+    /// The statistics of the steps added, over `periods` mesh periods, for
+    /// the meshes `meshes` (the system's declaration).
+    pub(super) fn finish(&self, meshes: &[Mesh], periods: usize) -> Loads {
+        let all: Vec<MeshLoad> = self
+            .meshes
+            .iter()
+            .zip(meshes)
+            .map(|(acc, m)| MeshLoad {
+                name: m.name.clone(),
+                load: acc.finish(m.static_force, periods),
+            })
+            .collect();
+        let governing_mesh = (1..all.len()).fold(0, |g, k| {
+            if all[k].load.dynamic_factor > all[g].load.dynamic_factor {
+                k
+            } else {
+                g
+            }
+        });
+        let mut governing = all[governing_mesh].load.clone();
+        let s = &self.signal;
+        if s.time > 0.0 {
+            let frac = |x: f64| x / s.time;
+            governing.rms_dte = Some((frac(s.x2_dt) - frac(s.x_dt).powi(2)).max(0.0).sqrt());
+            governing.mesh_orders = Some(s.orders_dt.map(|(re, im)| 2.0 * re.hypot(im) / s.time));
+        }
+        Loads {
+            governing,
+            meshes: all,
+            governing_mesh,
+        }
+    }
+}
+
+impl MeshAccumulator {
+    fn new() -> Self {
+        Self {
+            max_total: 0.0,
+            total2_dt: 0.0,
+            max_contact: 0.0,
+            contact2_dt: 0.0,
+            max_damping: 0.0,
+            max_gap_damping: 0.0,
+            time: 0.0,
+            gap_time: 0.0,
+            back_time: 0.0,
+            drive_impacts: 0,
+            back_impacts: 0,
+            min_margin: f64::INFINITY,
+            last: None,
+        }
+    }
+
+    /// Adds a step of length `h` from the observation `a` to `b`.
+    #[inline(always)]
+    fn step(&mut self, a: &MeshObservation, b: &MeshObservation, h: f64) {
         // A step starts where the previous one ended: its start contact is
         // the previous end contact, computed once.
-        let c0 = self
-            .last
-            .unwrap_or_else(|| sys.contact(st.f_start, st.x_start));
-        let c1 = sys.contact(st.f_end, st.x_end);
-        let h = st.h;
+        let c0 = self.last.unwrap_or_else(|| a.contact());
+        let c1 = b.contact();
         self.time += h;
         match c0 {
             Contact::Gap => self.gap_time += h,
             Contact::Back => self.back_time += h,
             Contact::Drive => {}
         }
-        let pc = sys.contact_force(st.f_end, st.x_end);
-        let pd = sys.mesh_force(st.f_end, st.x_end) - pc;
+        let pc = b.contact_force;
+        let pd = b.mesh_force - pc;
         let p = pc + pd;
         self.max_total = self.max_total.max(p);
         self.total2_dt += p * p * h;
@@ -194,14 +291,8 @@ impl LoadAccumulator {
         self.last = Some(c1);
         // Distance to grazing: |Delta| - 1 at the step end and at interior
         // minima of the cubic Hermite model of Delta over the step.
-        let (da, db) = (
-            sys.deflection(st.f_start, st.x_start),
-            sys.deflection(st.f_end, st.x_end),
-        );
-        let (ra, rb) = (
-            h * sys.deflection_rate(st.f_start, st.x_start),
-            h * sys.deflection_rate(st.f_end, st.x_end),
-        );
+        let (da, db) = (a.deflection, b.deflection);
+        let (ra, rb) = (h * a.rate, h * b.rate);
         let mut m = db.abs() - 1.0;
         for t in hermite_critical(da, ra, db, rb) {
             if t.is_finite() {
@@ -209,29 +300,11 @@ impl LoadAccumulator {
             }
         }
         self.min_margin = self.min_margin.min(m);
-        let (xa, xb) = (st.x_start[0], st.x_end[0]);
-        let x0 = *self.x_ref.get_or_insert(xb);
-        self.x_dt += (xb - x0) * h;
-        self.x2_dt += (xb - x0) * (xb - x0) * h;
-        let w = sys.omega();
-        let start = match self.phasors_end {
-            // The step starts where the last one ended: the integrator's
-            // grid time and `t + h` differ by rounding only (a phase error
-            // of 1e-12 rad at most, far below the trapezoid rule's).
-            Some((t, p)) if (t - st.t_start).abs() <= 1e-13 * t.abs().max(1.0) => p,
-            _ => phasors(w * st.t_start),
-        };
-        let t_end = st.t_start + h;
-        let end = phasors(w * t_end);
-        self.phasors_end = Some((t_end, end));
-        for ((acc, (ca, sa)), (cb, sb)) in self.orders_dt.iter_mut().zip(start).zip(end) {
-            acc.0 += 0.5 * h * (xa * ca + xb * cb);
-            acc.1 -= 0.5 * h * (xa * sa + xb * sb);
-        }
     }
 
-    /// The statistics of the steps added, over `periods` mesh periods.
-    pub(super) fn finish(&self, static_force: f64, periods: usize) -> LoadStats {
+    /// The statistics over `periods` mesh periods, forces over
+    /// `static_force`.
+    fn finish(&self, static_force: f64, periods: usize) -> LoadStats {
         let frac = |x: f64| if self.time > 0.0 { x / self.time } else { 0.0 };
         let (cl, bs) = (frac(self.gap_time), frac(self.back_time));
         let impact_regime = if bs > 0.0 {
@@ -256,12 +329,8 @@ impl LoadAccumulator {
             drive_impacts_per_period: per(self.drive_impacts),
             back_impacts_per_period: per(self.back_impacts),
             impact_regime,
-            rms_dte: (self.time > 0.0)
-                .then(|| (frac(self.x2_dt) - frac(self.x_dt).powi(2)).max(0.0).sqrt()),
-            mesh_orders: (self.time > 0.0).then(|| {
-                self.orders_dt
-                    .map(|(re, im)| 2.0 * re.hypot(im) / self.time)
-            }),
+            rms_dte: None,
+            mesh_orders: None,
             grazing_margin: (impact_regime == ImpactRegime::NoImpact
                 && self.min_margin.is_finite())
             .then_some(self.min_margin),
@@ -269,15 +338,31 @@ impl LoadAccumulator {
     }
 }
 
-/// Contact force `kappa g(Delta)` and damping force `2 zeta_m Delta'`
-/// (dimensionless).
-pub fn forces<S: MeshSystem<N>, const N: usize>(
-    sys: &S,
-    f: &S::Forcing,
-    x: &State<N>,
-) -> (f64, f64) {
-    let contact = sys.contact_force(f, x);
-    (contact, sys.mesh_force(f, x) - contact)
+impl SignalAccumulator {
+    /// Adds a step of `X` (state 0) at mesh frequency ratio `w`.
+    #[inline(always)]
+    fn step<S: MeshSystem<N>, const N: usize>(&mut self, w: f64, st: &StepView<'_, S, N>) {
+        let h = st.h;
+        self.time += h;
+        let (xa, xb) = (st.x_start[0], st.x_end[0]);
+        let x0 = *self.x_ref.get_or_insert(xb);
+        self.x_dt += (xb - x0) * h;
+        self.x2_dt += (xb - x0) * (xb - x0) * h;
+        let start = match self.phasors_end {
+            // The step starts where the last one ended: the integrator's
+            // grid time and `t + h` differ by rounding only (a phase error
+            // of 1e-12 rad at most, far below the trapezoid rule's).
+            Some((t, p)) if (t - st.t_start).abs() <= 1e-13 * t.abs().max(1.0) => p,
+            _ => phasors(w * st.t_start),
+        };
+        let t_end = st.t_start + h;
+        let end = phasors(w * t_end);
+        self.phasors_end = Some((t_end, end));
+        for ((acc, (ca, sa)), (cb, sb)) in self.orders_dt.iter_mut().zip(start).zip(end) {
+            acc.0 += 0.5 * h * (xa * ca + xb * cb);
+            acc.1 -= 0.5 * h * (xa * sa + xb * sb);
+        }
+    }
 }
 
 #[cfg(test)]

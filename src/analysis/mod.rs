@@ -118,7 +118,7 @@ mod record;
 mod result;
 mod verdict;
 
-pub use load::{forces, ImpactRegime, LoadStats, ParseRegimeError, MESH_ORDERS};
+pub use load::{ImpactRegime, LoadStats, MeshLoad, ParseRegimeError, MESH_ORDERS};
 pub use long_run::{AMBIGUOUS_ZERO_ONE, BORDERLINE_SAMPLES};
 pub use plan::{plan, Method, PointPlan, RecheckRule, SolverSettings};
 pub use result::{Evidence, InitialState, LleMethod, OrbitReport, PointResult, Recheck};

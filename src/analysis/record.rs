@@ -4,9 +4,9 @@
 //! indicators the classification decides on (step *record* of the verdict,
 //! [`observe`]).
 
-use super::load::LoadAccumulator;
+use super::load::{LoadAccumulator, Loads};
 use super::long_run::Schedule;
-use super::{LoadStats, PointContext, PointPlan, Search};
+use super::{PointContext, PointPlan, Search};
 use crate::classify::{closed_curve, poincare_period, zero_one_of, Indicators};
 use crate::lyapunov::LleEstimate;
 use crate::model::MeshSystem;
@@ -26,7 +26,7 @@ pub(super) struct Record<const N: usize> {
     pub(super) poincare: Vec<State<N>>,
     pub(super) poincare_tau0: f64,
     pub(super) samples: Vec<(f64, State<N>)>,
-    pub(super) load: LoadStats,
+    pub(super) load: Loads,
     pub(super) lle: Option<LleEstimate>,
     pub(super) final_state: State<N>,
 }
@@ -62,7 +62,7 @@ pub(super) fn record<S: MeshSystem<N>, const N: usize>(
         samples_per_segment: if samples { plan.samples_per_period } else { 0 },
         lyapunov,
     };
-    let mut acc = LoadAccumulator::new();
+    let mut acc = LoadAccumulator::new(sys);
     let out = run(sys, x0, &cfg, |st| acc.step(sys, st))?;
     totals.steps += out.steps;
     totals.switches += out.switches;
@@ -71,7 +71,7 @@ pub(super) fn record<S: MeshSystem<N>, const N: usize>(
         poincare: out.poincare,
         poincare_tau0: out.poincare_t0,
         samples: out.samples,
-        load: acc.finish(sys.static_mesh_force(), periods),
+        load: acc.finish(&sys.meshes(), periods),
         lle: out.lle,
         final_state: out.final_state,
     })

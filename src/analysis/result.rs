@@ -3,7 +3,7 @@
 //! shooting, how the LLE was obtained, and where the integration starts
 //! ([`InitialState`]).
 
-use super::{LoadStats, PointPlan};
+use super::{LoadStats, MeshLoad, PointPlan};
 use crate::classify::{Decision, Indicators, MotionClass};
 use crate::lyapunov::LleEstimate;
 use crate::model::{MeshSystem, Modes, DIM};
@@ -142,8 +142,16 @@ pub struct PointResult<const N: usize = DIM> {
     pub poincare_tau0: f64,
     /// Time history `(tau, state)`, uniformly sampled.
     pub samples: Vec<(f64, State<N>)>,
-    /// Mesh load.
+    /// Mesh load: the governing mesh's (the largest dynamic factor),
+    /// with the signal's RMS and mesh orders.
     pub load: LoadStats,
+    /// Every mesh's load, in the model's order ([`MeshSystem::meshes`]);
+    /// one for a gear pair.
+    ///
+    /// [`MeshSystem::meshes`]: crate::model::MeshSystem::meshes
+    pub meshes: Vec<MeshLoad>,
+    /// Index of the governing mesh in `meshes`.
+    pub governing_mesh: usize,
     /// Power spectrum of the dynamic transmission error X, in mesh orders.
     pub spectrum: Spectrum,
     /// Strongest spectral lines.

@@ -22,6 +22,7 @@
 //! `R_i` are the seed's "base circle radii"; they equal the pitch radii
 //! `m_n z_i / (2 cos beta)`, so the code calls them `mesh_radius`.
 
+use super::mesh::{gap, gap_slope, in_contact, mesh_switch, Contact, Mesh, MeshObservation};
 use crate::ode::{OdeSystem, State};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
@@ -244,67 +245,6 @@ pub struct MeshForcing {
     pub e: f64,
     /// Its derivative dE/dtau.
     pub de: f64,
-}
-
-/// Contact state of the mesh.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Contact {
-    /// Drive-side contact, `Delta > 1`.
-    Drive,
-    /// Contact loss (inside the backlash), `|Delta| <= 1`.
-    Gap,
-    /// Back-side contact, `Delta < -1`.
-    Back,
-}
-
-impl Contact {
-    /// The contact state of deflection `d` ([`gap_slope`]'s convention at
-    /// the boundaries: `d = -1` is back-side contact).
-    #[inline(always)]
-    pub fn of(d: f64) -> Contact {
-        if d > 1.0 {
-            Contact::Drive
-        } else if d <= -1.0 {
-            Contact::Back
-        } else {
-            Contact::Gap
-        }
-    }
-}
-
-/// The backlash function `g` of MODEL.md (dimensionless, half gap 1).
-#[inline(always)]
-pub fn gap(d: f64) -> f64 {
-    if d > 1.0 {
-        d - 1.0
-    } else if d < -1.0 {
-        d + 1.0
-    } else {
-        0.0
-    }
-}
-
-/// Slope of [`gap`]: 1 in contact, 0 in the gap. One convention for the
-/// boundaries everywhere, that of the switching functions' sides (a side is
-/// `s > 0`): `Delta = +1` is the gap (`Delta - 1 > 0` is false), `Delta = -1`
-/// is back-side contact (`Delta + 1 > 0` is false).
-#[inline(always)]
-pub fn gap_slope(d: f64) -> f64 {
-    if d > 1.0 || d <= -1.0 {
-        1.0
-    } else {
-        0.0
-    }
-}
-
-/// Whether the switching functions' sides `sides` (bit 0: `Delta - 1 > 0`,
-/// bit 1: `Delta + 1 > 0`) are in contact: drive side, or back side
-/// (`Delta + 1 <= 0`). Every model with the two switches `Delta -+ 1`
-/// shares it.
-#[inline(always)]
-pub(crate) fn in_contact(sides: u32) -> bool {
-    sides & 1 != 0 || sides & 2 == 0
 }
 
 /// The gear pair at one mesh frequency ratio Omega, ready to integrate.
@@ -677,12 +617,7 @@ impl OdeSystem<DIM> for GearSystem {
 
     #[inline(always)]
     fn switch(&self, i: usize, f: &MeshForcing, x: &GearState) -> f64 {
-        let d = self.deflection(f, x);
-        if i == 0 {
-            d - 1.0
-        } else {
-            d + 1.0
-        }
+        mesh_switch(self.deflection(f, x), i)
     }
 
     /// Both switches are `Delta -+ 1`: their rate is `dDelta/dtau`.
@@ -707,28 +642,18 @@ impl super::MeshSystem<DIM> for GearSystem {
     fn static_equilibrium(&self) -> GearState {
         GearSystem::static_equilibrium(self)
     }
-    fn static_mesh_force(&self) -> f64 {
-        GearSystem::static_mesh_force(self)
+    fn meshes(&self) -> Vec<Mesh> {
+        vec![Mesh::pair(self.static_mesh_force())]
     }
     #[inline(always)]
-    fn deflection(&self, f: &MeshForcing, x: &GearState) -> f64 {
-        GearSystem::deflection(self, f, x)
-    }
-    #[inline(always)]
-    fn deflection_rate(&self, f: &MeshForcing, x: &GearState) -> f64 {
-        GearSystem::deflection_rate(self, f, x)
-    }
-    #[inline(always)]
-    fn contact_force(&self, f: &MeshForcing, x: &GearState) -> f64 {
-        f.kappa * gap(GearSystem::deflection(self, f, x))
-    }
-    #[inline(always)]
-    fn mesh_force(&self, f: &MeshForcing, x: &GearState) -> f64 {
-        GearSystem::mesh_force(self, f, x)
-    }
-    #[inline(always)]
-    fn contact(&self, f: &MeshForcing, x: &GearState) -> Contact {
-        GearSystem::contact(self, f, x)
+    fn observe(&self, _k: usize, f: &MeshForcing, x: &GearState) -> MeshObservation {
+        let deflection = self.deflection(f, x);
+        MeshObservation {
+            deflection,
+            rate: self.deflection_rate(f, x),
+            contact_force: f.kappa * gap(deflection),
+            mesh_force: self.mesh_force(f, x),
+        }
     }
 }
 

@@ -3,23 +3,27 @@
 //! Owns the [`MeshSystem`] trait — what a point analysis needs of a gear
 //! mesh model at one mesh frequency ratio Omega beyond its
 //! [`OdeSystem`]: the Omega, the linear modes in contact (for the grid and
-//! transient rules), the static equilibrium (the default start), the
-//! static mesh force (the dynamic factor's reference) and the load
-//! observer (mesh deflection with its rate, contact and total mesh force,
-//! the contact state). The state follows the core's convention: the
-//! observable for sections, spectra and bifurcation diagrams (the dynamic
-//! transmission error) at index 0, its rate at `N / 2`.
+//! transient rules), the static equilibrium (the default start), and its
+//! meshes — declared ([`Mesh`]: name, half backlash, static force, force
+//! unit) and observed at a state ([`MeshObservation`]: deflection with its
+//! rate, contact and total force), in the vocabulary of [`mesh`] (contact
+//! state, gap law, mesh `k` owning switches `2k` and `2k + 1`). The state
+//! follows the core's convention: the observable for sections, spectra and
+//! bifurcation diagrams (the dynamic transmission error) at index 0, its
+//! rate at `N / 2`.
 //!
-//! Two models implement it:
+//! Two models implement it, each with one mesh:
 //! * [`helical`] — the seed's helical pair (MODEL.md), 10 states; its
 //!   items are re-exported here (`crate::model::GearSystem`, ...);
 //! * [`spur_sdof`] — the single-degree-of-freedom spur pair of Kahraman &
 //!   Singh (1990), 2 states.
 
 pub mod helical;
+pub mod mesh;
 pub mod spur_sdof;
 
 pub use helical::*;
+pub use mesh::{gap, gap_slope, Contact, Mesh, MeshObservation};
 
 use crate::ode::{OdeSystem, State};
 use std::f64::consts::PI;
@@ -45,25 +49,16 @@ pub trait MeshSystem<const N: usize>: OdeSystem<N> {
     /// Static equilibrium at mean stiffness (the default start).
     fn static_equilibrium(&self) -> State<N>;
 
-    /// Static mesh force, units of `k_m b` (the dynamic factor's reference).
-    fn static_mesh_force(&self) -> f64;
+    /// Its meshes (one for a gear pair), in the order of [`observe`]'s
+    /// index and of the switches: mesh `k` owns switches `2k` and `2k + 1`
+    /// ([`mesh`] module docs). Mesh 0 is the reference mesh, whose half
+    /// backlash and `k_m b` are the state's and the results' units.
+    ///
+    /// [`observe`]: MeshSystem::observe
+    fn meshes(&self) -> Vec<Mesh>;
 
-    /// Mesh deflection Delta, units of b (the dead zone is `|Delta| <= 1`).
-    fn deflection(&self, f: &Self::Forcing, x: &State<N>) -> f64;
-
-    /// Its rate `dDelta/dtau`.
-    fn deflection_rate(&self, f: &Self::Forcing, x: &State<N>) -> f64;
-
-    /// Tooth contact force `k g(Delta)` (zero in the gap), units of `k_m b`.
-    fn contact_force(&self, f: &Self::Forcing, x: &State<N>) -> f64;
-
-    /// Total mesh force: contact plus damping.
-    fn mesh_force(&self, f: &Self::Forcing, x: &State<N>) -> f64;
-
-    /// Contact state of the mesh.
-    fn contact(&self, f: &Self::Forcing, x: &State<N>) -> Contact {
-        Contact::of(self.deflection(f, x))
-    }
+    /// Mesh `k` at `(f, x)`, in its own units.
+    fn observe(&self, k: usize, f: &Self::Forcing, x: &State<N>) -> MeshObservation;
 }
 
 /// Which model a study runs (`[model] kind`); the helical pair is the
@@ -112,6 +107,61 @@ impl ModelKind {
     /// Whether the model's study gives the helical pair's `[dimensionless]`
     /// groups.
     pub fn has_helical_groups(&self) -> bool {
+        match self {
+            ModelKind::Helical => true,
+            ModelKind::SpurSdof => false,
+        }
+    }
+
+    /// Whether this is the default model (the helical pair): a study's
+    /// record leaves the key out then.
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+
+    /// The model's groups from those of a study's pair (validated): the
+    /// helical pair takes them as they are, the spur pair on its line of
+    /// action ([`spur_sdof::line_of_action`]).
+    pub fn groups_of(&self, pair: &Groups) -> Groups {
+        match self {
+            ModelKind::Helical => pair.clone(),
+            ModelKind::SpurSdof => spur_sdof::line_of_action(pair),
+        }
+    }
+
+    /// The spur pair's parameters of `groups` (None for another model).
+    pub fn spur_params(&self, groups: &Groups) -> Option<spur_sdof::SpurParams> {
+        match self {
+            ModelKind::Helical => None,
+            ModelKind::SpurSdof => Some(spur_sdof::SpurParams::of_groups(groups)),
+        }
+    }
+
+    /// The study key the `damping` knob sets: the mesh damping ratio of a
+    /// physical study, else the model's dimensionless one.
+    pub fn damping_key(&self, physical: bool) -> &'static str {
+        match self {
+            _ if physical => "mesh.damping_ratio",
+            ModelKind::Helical => "dimensionless.zeta_m",
+            ModelKind::SpurSdof => "model.zeta",
+        }
+    }
+
+    /// Whether the mesh damping can be confined to contact (`mesh.damping
+    /// = "contact"`), so that damping acting in the gap is worth flagging:
+    /// the helical pair's; the spur pair of Kahraman & Singh damps always
+    /// by definition.
+    pub fn flags_gap_damping(&self) -> bool {
+        match self {
+            ModelKind::Helical => true,
+            ModelKind::SpurSdof => false,
+        }
+    }
+
+    /// Whether a continuation sweep stores its handed-over states in
+    /// `handover.csv` (whose columns are the helical pair's states); another
+    /// model's path is replayed instead.
+    pub fn stores_handover(&self) -> bool {
         match self {
             ModelKind::Helical => true,
             ModelKind::SpurSdof => false,

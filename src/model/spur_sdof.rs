@@ -18,7 +18,8 @@
 //! stiffness), and the tangent takes the stiffness of the step start's
 //! sides, as for the helical pair.
 
-use super::{gap, gap_slope, in_contact, Contact, Groups, MeshSystem, Modes, Scale};
+use super::mesh::{gap, gap_slope, in_contact, mesh_switch, Mesh, MeshObservation};
+use super::{Groups, MeshSystem, Modes, Scale};
 use crate::ode::{OdeSystem, State};
 use nalgebra::SMatrix;
 use serde::{Deserialize, Serialize};
@@ -225,11 +226,7 @@ impl OdeSystem<SPUR_DIM> for SpurSystem {
 
     #[inline(always)]
     fn switch(&self, i: usize, _f: &SpurForcing, x: &SpurState) -> f64 {
-        if i == 0 {
-            x[0] - 1.0
-        } else {
-            x[0] + 1.0
-        }
+        mesh_switch(x[0], i)
     }
 
     #[inline(always)]
@@ -297,31 +294,18 @@ impl MeshSystem<SPUR_DIM> for SpurSystem {
         SpurState::new(1.0 + self.p.f_m, 0.0)
     }
 
-    fn static_mesh_force(&self) -> f64 {
-        self.p.f_m
+    fn meshes(&self) -> Vec<Mesh> {
+        vec![Mesh::pair(self.p.f_m)]
     }
 
     #[inline(always)]
-    fn deflection(&self, _f: &SpurForcing, x: &SpurState) -> f64 {
-        x[0]
-    }
-
-    #[inline(always)]
-    fn deflection_rate(&self, _f: &SpurForcing, x: &SpurState) -> f64 {
-        x[1]
-    }
-
-    #[inline(always)]
-    fn contact_force(&self, f: &SpurForcing, x: &SpurState) -> f64 {
-        f.k * gap(x[0])
-    }
-
-    #[inline(always)]
-    fn mesh_force(&self, f: &SpurForcing, x: &SpurState) -> f64 {
-        f.k * gap(x[0]) + self.two_zeta * x[1]
-    }
-
-    fn contact(&self, _f: &SpurForcing, x: &SpurState) -> Contact {
-        Contact::of(x[0])
+    fn observe(&self, _k: usize, f: &SpurForcing, x: &SpurState) -> MeshObservation {
+        let contact_force = f.k * gap(x[0]);
+        MeshObservation {
+            deflection: x[0],
+            rate: x[1],
+            contact_force,
+            mesh_force: contact_force + self.two_zeta * x[1],
+        }
     }
 }

@@ -312,7 +312,7 @@ fn design_findings(set: &ResultSet) -> Vec<String> {
 /// `mesh.damping` can confine it to contact; the spur pair of Kahraman &
 /// Singh damps always by definition.
 fn flags_gap_damping(set: &ResultSet) -> bool {
-    set.parameters().model == crate::model::ModelKind::Helical
+    set.parameters().model.flags_gap_damping()
 }
 
 /// The flag of mesh damping acting in the gap (module constant

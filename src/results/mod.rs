@@ -232,6 +232,45 @@ pub trait CsvRow: Sized {
     fn from_csv(fields: &[&str]) -> Result<Self, CsvError>;
 }
 
+/// One column of a CSV table, declared once: its name (the header), how
+/// a row writes its cell and how a cell is read into a row. A table is a
+/// list of them ([`header_of`], [`cells_of`], [`read_cells`]): the header,
+/// the writer and the reader cannot disagree.
+pub struct Column<R> {
+    /// The column's name in the header.
+    pub name: &'static str,
+    /// The row's cell.
+    pub write: fn(&R) -> String,
+    /// Sets the row's field from a cell.
+    pub read: fn(&mut R, &str) -> Result<(), CsvError>,
+}
+
+/// The header of the columns `cols` (names joined by commas).
+pub fn header_of<R>(cols: &[Column<R>]) -> String {
+    cols.iter().map(|c| c.name).collect::<Vec<_>>().join(",")
+}
+
+/// The cells of `row` in the columns `cols`, joined by commas.
+pub fn cells_of<R>(cols: &[Column<R>], row: &R) -> String {
+    cols.iter()
+        .map(|c| (c.write)(row))
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+/// Reads `fields` (one per column of `cols`, in order) into `row`.
+pub fn read_cells<R>(cols: &[Column<R>], row: &mut R, fields: &[&str]) -> Result<(), CsvError> {
+    if fields.len() != cols.len() {
+        return Err(CsvError::Fields {
+            found: fields.len(),
+            expected: cols.len(),
+        });
+    }
+    cols.iter()
+        .zip(fields)
+        .try_for_each(|(c, f)| (c.read)(row, f))
+}
+
 /// Why the fields of one CSV line do not make a row ([`read_csv`] gives
 /// it with the file and line, as a [`ReadError`]).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -401,7 +440,7 @@ pub struct ParameterRecord {
     pub study_file: String,
     /// The model (`[model] kind`; not written for the helical pair, the
     /// default, so its result files are as before).
-    #[serde(default, skip_serializing_if = "is_helical")]
+    #[serde(default, skip_serializing_if = "ModelKind::is_default")]
     pub model: ModelKind,
     /// The spur pair's parameters (spur-sdof studies): `zeta`, `f_m`,
     /// `f_e`, `kappa`, `kappa_phase` (rad), in the model's own time origin.
@@ -469,10 +508,6 @@ impl InitialRecord {
             state,
         }
     }
-}
-
-fn is_helical(m: &ModelKind) -> bool {
-    *m == ModelKind::Helical
 }
 
 impl ParameterRecord {

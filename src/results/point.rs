@@ -11,9 +11,7 @@
 //! actually used, and the tool version, so a result can be reproduced.
 
 use super::{create_dir, write_fig, write_json, write_text, OutputError, ParameterRecord};
-use crate::analysis::{
-    forces, Evidence, ImpactRegime, LleMethod, OrbitReport, PointPlan, PointResult,
-};
+use crate::analysis::{Evidence, ImpactRegime, LleMethod, OrbitReport, PointPlan, PointResult};
 use crate::classify::MotionClass;
 use crate::grid::finite;
 use crate::model::{MeshSystem, Modes};
@@ -424,17 +422,18 @@ pub fn write_point<M: CaseModel<N>, const N: usize>(
         ",delta,mesh_force,mesh_force_n,contact_force,damping_force"
     );
     for (tau, x) in &r.samples {
-        let f = sys.forcing(*tau);
-        let p = sys.mesh_force(&f, x);
+        // The reference mesh (mesh 0): the pair's one mesh.
+        let o = sys.observe(0, &sys.forcing(*tau), x);
+        let p = o.mesh_force;
         let _ = write!(th, "{tau:.6},{}", opt(wn.map(|w| tau / w)));
         for v in x.iter() {
             let _ = write!(th, ",{v:.9e}");
         }
-        let (pc, pd) = forces(&sys, &f, x);
+        let (pc, pd) = (o.contact_force, o.damping_force());
         let _ = writeln!(
             th,
             ",{:.9e},{p:.9e},{},{pc:.9e},{pd:.9e}",
-            sys.deflection(&f, x),
+            o.deflection,
             opt(fscale.map(|s| p * s))
         );
     }
@@ -453,7 +452,7 @@ pub fn write_point<M: CaseModel<N>, const N: usize>(
         for v in x.iter() {
             let _ = write!(pc, ",{v:.12e}");
         }
-        let _ = writeln!(pc, ",{:.12e}", sys.deflection(&f, x));
+        let _ = writeln!(pc, ",{:.12e}", sys.observe(0, &f, x).deflection);
     }
     write_text(dir, "poincare.csv", &pc)?;
 
@@ -490,6 +489,8 @@ pub fn point_figures<M: CaseModel<N>, const N: usize>(
     let n_show = (20 * r.plan.samples_per_period).min(r.samples.len());
     let tail = &r.samples[r.samples.len() - n_show..];
     let sys = M::system(&study.case, r.omega);
+    // The reference mesh (mesh 0): the pair's one mesh.
+    let static_force = sys.meshes()[0].static_force;
     let obs = M::KIND.observable_label();
     let th = Figure {
         title: title.clone(),
@@ -519,7 +520,7 @@ pub fn point_figures<M: CaseModel<N>, const N: usize>(
                         .map(|(tau, x)| {
                             (
                                 tau / t,
-                                sys.mesh_force(&sys.forcing(*tau), x) / sys.static_mesh_force(),
+                                sys.observe(0, &sys.forcing(*tau), x).mesh_force / static_force,
                             )
                         })
                         .collect(),

@@ -11,7 +11,7 @@
 use super::limits::{OMEGA_MAX, OMEGA_MIN};
 use crate::analysis::{InitialState, SolverSettings};
 use crate::classify::ClassifySettings;
-use crate::model::spur_sdof::{line_of_action, SpurParams};
+use crate::model::spur_sdof::SpurParams;
 use crate::model::{Groups, MeshDamping, ModelKind, Physical, Scale};
 
 /// Half backlash as stated: half in mm or total in um.
@@ -352,9 +352,7 @@ impl Case {
                 self.groups = d.groups();
             }
         }
-        if self.model == ModelKind::SpurSdof {
-            self.groups = line_of_action(&self.groups);
-        }
+        self.groups = self.model.groups_of(&self.groups);
         self.omega = match self.speed {
             Speed::Omega(w) => w,
             Speed::Rpm(r) => {
@@ -392,7 +390,7 @@ impl Case {
     /// The spur pair's parameters (a spur-sdof case; None for another
     /// model).
     pub fn spur(&self) -> Option<SpurParams> {
-        (self.model == ModelKind::SpurSdof).then(|| SpurParams::of_groups(&self.groups))
+        self.model.spur_params(&self.groups)
     }
 
     /// Pinion rpm per unit Omega, when the case has physical scales.

@@ -14,7 +14,7 @@ use super::schema::{RawBearings, RawDimensionless, RawGear, RawGeometry, RawMesh
 use crate::geometry::{
     BacklashSpec, Drawing, GearReport, Hand, Material, PairInput, Rack, Thermal,
 };
-use crate::model::{ModelKind, Scale};
+use crate::model::Scale;
 use std::f64::consts::PI;
 
 pub(crate) mod model;
@@ -104,7 +104,9 @@ pub(crate) fn case(ctx: &mut Ctx<'_>, raw: &RawStudy) -> Result<Case, StudyError
             "[rating] rates a drawn pair and needs its geometry: add a [gear] drawing (teeth, module, angles, face width, accuracy grade), or remove [rating]",
         ));
     }
-    let spur = model == ModelKind::SpurSdof;
+    // A model without the helical pair's groups (the spur pair) gives
+    // its dimensionless parameters in `[model]`.
+    let spur = !model.has_helical_groups();
     if spur {
         model::refuse_sections(ctx, raw)?;
     }

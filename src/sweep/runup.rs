@@ -10,7 +10,7 @@
 //! going 200 → 12,000 rpm in 10 s, 9 % in 1 s), so a user sees when a ramp
 //! is too fast for the assumption.
 
-use crate::analysis::{forces, plan};
+use crate::analysis::plan;
 use crate::model::{Contact, MeshSystem};
 use crate::ode::OdeSystem;
 use crate::runup::{run, Profile, RunError};
@@ -352,7 +352,8 @@ fn run_model<M: CaseModel<N>, const N: usize>(
         let p = plan(&modes, w, solver);
         (p.mesh_period, p.steps_per_period)
     };
-    let static_force = sys.static_mesh_force();
+    // The reference mesh (mesh 0): the pair's one mesh.
+    let static_force = sys.meshes()[0].static_force;
     let force_n = scale.mesh_stiffness_n_m * scale.half_backlash_m;
     let top = prof.knots().iter().map(|k| k.1).fold(0.0, f64::max);
     // Samples at 6 x the top mesh frequency: orders up to 3 below Nyquist.
@@ -386,9 +387,8 @@ fn run_model<M: CaseModel<N>, const N: usize>(
         }
         prev = Some((st.t, x));
         let k = (st.theta / (2.0 * PI)).floor() as i64;
-        let d = sys.deflection(st.f, st.x);
-        let (pc, _) = forces(&sys, st.f, st.x);
-        let contact = sys.contact(st.f, st.x);
+        let o = sys.observe(0, st.f, st.x);
+        let (d, pc, contact) = (o.deflection, o.contact_force, o.contact());
         if k != cycle || cur.is_none() {
             if let Some(c) = cur.take() {
                 cycles.push(c);

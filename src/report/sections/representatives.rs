@@ -245,7 +245,7 @@ fn representative_blocks<M: CaseModel<N>, const N: usize>(
 ) -> Vec<Block> {
     // `handover.csv` holds the helical pair's states: another model's path
     // is run again.
-    let stored = handover.filter(|_| M::KIND == crate::model::ModelKind::Helical);
+    let stored = handover.filter(|_| M::KIND.stores_handover());
     let replay = (start == Start::Continue).then(|| match stored {
         Some(h) => Replay::Stored(stored_start(&study.case, knob, h, direction, value)),
         None => Replay::Path(path_to(rows, direction, value)),

@@ -5,7 +5,7 @@
 
 use crate::analysis::{ImpactRegime, LleMethod};
 use crate::geometry::KvModel;
-use crate::results::{cell, parse_cell, CsvError};
+use crate::results::{cell, cells_of, header_of, parse_cell, read_cells, Column, CsvError};
 use crate::study::Study;
 use crate::sweep::{PointClass, PointOutcome};
 use serde::{Deserialize, Serialize};
@@ -58,7 +58,139 @@ pub struct PointColumns {
     pub allowable_dynamic_factor: Option<f64>,
 }
 
-pub(super) const POINT_HEADER: &str = "omega,rpm,lle,lle_per_period,class,period,dynamic_factor,contact_loss_fraction,backside_contact_fraction,impact_regime,lle_method,stability_exponent,max_multiplier,grazing_margin,kv_iso,gap_damping_share,s_h,s_f,allowable_dynamic_factor";
+/// The header of the per-point columns (from [`POINT_COLUMNS`]).
+pub(super) fn point_header() -> String {
+    header_of(&POINT_COLUMNS)
+}
+
+fn lle_method_name(m: LleMethod) -> &'static str {
+    match m {
+        LleMethod::Floquet => "floquet",
+        LleMethod::Benettin => "benettin",
+        LleMethod::None => "none",
+    }
+}
+
+fn parse_lle_method(s: &str) -> Result<Option<LleMethod>, CsvError> {
+    match s {
+        "" => Ok(None),
+        "floquet" => Ok(Some(LleMethod::Floquet)),
+        "benettin" => Ok(Some(LleMethod::Benettin)),
+        "none" => Ok(Some(LleMethod::None)),
+        other => Err(CsvError::NotOneOf {
+            value: other.into(),
+            expected: "an LLE method".into(),
+        }),
+    }
+}
+
+/// A dynamic factor cell, refused out of its range.
+fn parse_dynamic_factor(s: &str) -> Result<Option<f64>, CsvError> {
+    match parse_cell::<f64>(s, "dynamic factor")? {
+        Some(d) if !crate::results::dynamic_factor_ok(d) => Err(CsvError::OutOfRange {
+            column: "dynamic_factor".into(),
+            value: d,
+            what: format!(
+                "a dynamic factor (a finite ratio 0 <= value <= {})",
+                crate::study::error::num(crate::results::MAX_DYNAMIC_FACTOR)
+            ),
+        }),
+        d => Ok(d),
+    }
+}
+
+/// A column of an optional number: `{:.9e}` or empty, read with `what`
+/// naming it in a message.
+macro_rules! number {
+    ($name:literal, $field:ident, $what:literal) => {
+        Column {
+            name: $name,
+            write: |p: &PointColumns| cell(p.$field),
+            read: |p: &mut PointColumns, s: &str| {
+                p.$field = parse_cell(s, $what)?;
+                Ok(())
+            },
+        }
+    };
+}
+
+/// The per-point columns of `points.csv` and `map.csv`, in file order:
+/// the one list their header, writer and reader come from.
+pub(super) const POINT_COLUMNS: [Column<PointColumns>; 19] = [
+    number!("omega", omega, "Omega"),
+    number!("rpm", rpm, "speed"),
+    number!("lle", lle, "LLE"),
+    number!("lle_per_period", lle_per_period, "LLE per period"),
+    Column {
+        name: "class",
+        write: |p| p.class.to_string(),
+        read: |p, s| {
+            p.class = s.parse()?;
+            Ok(())
+        },
+    },
+    Column {
+        name: "period",
+        write: |p| p.period.map(|n| n.to_string()).unwrap_or_default(),
+        read: |p, s| {
+            p.period = parse_cell(s, "period")?;
+            Ok(())
+        },
+    },
+    Column {
+        name: "dynamic_factor",
+        write: |p| cell(p.dynamic_factor),
+        read: |p, s| {
+            p.dynamic_factor = parse_dynamic_factor(s)?;
+            Ok(())
+        },
+    },
+    number!(
+        "contact_loss_fraction",
+        contact_loss_fraction,
+        "contact-loss fraction"
+    ),
+    number!(
+        "backside_contact_fraction",
+        backside_contact_fraction,
+        "back-side fraction"
+    ),
+    Column {
+        name: "impact_regime",
+        write: |p| p.impact_regime.map(|r| r.to_string()).unwrap_or_default(),
+        read: |p, s| {
+            p.impact_regime = match s {
+                "" => None,
+                r => Some(r.parse()?),
+            };
+            Ok(())
+        },
+    },
+    Column {
+        name: "lle_method",
+        write: |p| p.lle_method.map(lle_method_name).unwrap_or_default().into(),
+        read: |p, s| {
+            p.lle_method = parse_lle_method(s)?;
+            Ok(())
+        },
+    },
+    number!(
+        "stability_exponent",
+        stability_exponent,
+        "stability exponent"
+    ),
+    number!("max_multiplier", max_multiplier, "multiplier modulus"),
+    number!("grazing_margin", grazing_margin, "grazing margin"),
+    number!("kv_iso", kv_iso, "K_v"),
+    number!("gap_damping_share", gap_damping_share, "gap damping share"),
+    number!("s_h", s_h, "safety factor S_H"),
+    number!("s_f", s_f, "safety factor S_F"),
+    number!(
+        "allowable_dynamic_factor",
+        allowable_dynamic_factor,
+        "allowable dynamic factor"
+    ),
+];
 
 impl PointColumns {
     /// The columns of a computed (or failed) point; `kv` gives the ISO
@@ -87,110 +219,43 @@ impl PointColumns {
                 s_f: p.safety.map(|s| s[1]),
                 allowable_dynamic_factor: p.allowable_dynamic_factor,
             },
-            Err(_) => Self {
-                omega: None,
-                rpm: None,
-                lle: None,
-                lle_per_period: None,
-                class: PointClass::Failed,
-                period: None,
-                dynamic_factor: None,
-                contact_loss_fraction: None,
-                backside_contact_fraction: None,
-                impact_regime: None,
-                lle_method: None,
-                stability_exponent: None,
-                max_multiplier: None,
-                grazing_margin: None,
-                kv_iso: None,
-                gap_damping_share: None,
-                s_h: None,
-                s_f: None,
-                allowable_dynamic_factor: None,
-            },
+            Err(_) => Self::failed(),
+        }
+    }
+
+    /// A failed point: class `failed`, every other column empty.
+    pub fn failed() -> Self {
+        Self {
+            omega: None,
+            rpm: None,
+            lle: None,
+            lle_per_period: None,
+            class: PointClass::Failed,
+            period: None,
+            dynamic_factor: None,
+            contact_loss_fraction: None,
+            backside_contact_fraction: None,
+            impact_regime: None,
+            lle_method: None,
+            stability_exponent: None,
+            max_multiplier: None,
+            grazing_margin: None,
+            kv_iso: None,
+            gap_damping_share: None,
+            s_h: None,
+            s_f: None,
+            allowable_dynamic_factor: None,
         }
     }
 
     pub(super) fn to_csv(&self) -> String {
-        let method = |m: LleMethod| match m {
-            LleMethod::Floquet => "floquet",
-            LleMethod::Benettin => "benettin",
-            LleMethod::None => "none",
-        };
-        format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            cell(self.omega),
-            cell(self.rpm),
-            cell(self.lle),
-            cell(self.lle_per_period),
-            self.class,
-            self.period.map(|n| n.to_string()).unwrap_or_default(),
-            cell(self.dynamic_factor),
-            cell(self.contact_loss_fraction),
-            cell(self.backside_contact_fraction),
-            self.impact_regime
-                .map(|r| r.to_string())
-                .unwrap_or_default(),
-            self.lle_method.map(method).unwrap_or_default(),
-            cell(self.stability_exponent),
-            cell(self.max_multiplier),
-            cell(self.grazing_margin),
-            cell(self.kv_iso),
-            cell(self.gap_damping_share),
-            cell(self.s_h),
-            cell(self.s_f),
-            cell(self.allowable_dynamic_factor)
-        )
+        cells_of(&POINT_COLUMNS, self)
     }
 
     pub(super) fn from_csv(f: &[&str]) -> Result<Self, CsvError> {
-        Ok(Self {
-            omega: parse_cell(f[0], "Omega")?,
-            rpm: parse_cell(f[1], "speed")?,
-            lle: parse_cell(f[2], "LLE")?,
-            lle_per_period: parse_cell(f[3], "LLE per period")?,
-            class: f[4].parse()?,
-            period: parse_cell(f[5], "period")?,
-            dynamic_factor: match parse_cell::<f64>(f[6], "dynamic factor")? {
-                Some(d) if !crate::results::dynamic_factor_ok(d) => {
-                    return Err(CsvError::OutOfRange {
-                        column: "dynamic_factor".into(),
-                        value: d,
-                        what: format!(
-                            "a dynamic factor (a finite ratio 0 <= value <= {})",
-                            crate::study::error::num(crate::results::MAX_DYNAMIC_FACTOR)
-                        ),
-                    })
-                }
-                d => d,
-            },
-            contact_loss_fraction: parse_cell(f[7], "contact-loss fraction")?,
-            backside_contact_fraction: parse_cell(f[8], "back-side fraction")?,
-            impact_regime: match f[9] {
-                "" => None,
-                r => Some(r.parse()?),
-            },
-            lle_method: match f[10] {
-                "" => None,
-                "floquet" => Some(LleMethod::Floquet),
-                "benettin" => Some(LleMethod::Benettin),
-                "none" => Some(LleMethod::None),
-                other => {
-                    return Err(CsvError::NotOneOf {
-                        value: other.into(),
-                        expected: "an LLE method".into(),
-                    })
-                }
-            },
-            stability_exponent: parse_cell(f[11], "stability exponent")?,
-            max_multiplier: parse_cell(f[12], "multiplier modulus")?,
-            grazing_margin: parse_cell(f[13], "grazing margin")?,
-            kv_iso: parse_cell(f[14], "K_v")?,
-            gap_damping_share: parse_cell(f[15], "gap damping share")?,
-            s_h: parse_cell(f[16], "safety factor S_H")?,
-            s_f: parse_cell(f[17], "safety factor S_F")?,
-            allowable_dynamic_factor: parse_cell(f[18], "allowable dynamic factor")?,
-        })
+        let mut p = Self::failed();
+        read_cells(&POINT_COLUMNS, &mut p, f)?;
+        Ok(p)
     }
 }
 
@@ -208,4 +273,65 @@ pub struct FailedPoint {
 /// The ISO K_v model of a study's drawing, when it has one.
 pub fn kv_model(study: &Study) -> Option<&KvModel> {
     study.gear.as_ref().and_then(|g| g.kv.as_ref())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::classify::MotionClass;
+
+    fn full() -> PointColumns {
+        PointColumns {
+            omega: Some(0.8125),
+            rpm: Some(3456.5),
+            lle: Some(-1.25e-3),
+            lle_per_period: Some(-9.5e-3),
+            class: PointClass::Motion(MotionClass::Periodic(2)),
+            period: Some(2),
+            dynamic_factor: Some(2.75),
+            contact_loss_fraction: Some(0.125),
+            backside_contact_fraction: Some(0.0),
+            impact_regime: Some(ImpactRegime::SingleSided),
+            lle_method: Some(LleMethod::Floquet),
+            stability_exponent: Some(-1.25e-3),
+            max_multiplier: Some(0.875),
+            grazing_margin: None,
+            kv_iso: Some(1.375),
+            gap_damping_share: Some(0.0625),
+            s_h: Some(1.1),
+            s_f: Some(2.2),
+            allowable_dynamic_factor: Some(3.3),
+        }
+    }
+
+    #[test]
+    fn the_column_table_writes_what_it_reads_under_its_own_header() {
+        let names: Vec<&str> = POINT_COLUMNS.iter().map(|c| c.name).collect();
+        let mut unique = names.clone();
+        unique.sort_unstable();
+        unique.dedup();
+        assert_eq!(unique.len(), names.len(), "a column named twice");
+        assert_eq!(point_header().split(',').count(), names.len());
+        for row in [full(), PointColumns::failed()] {
+            let line = row.to_csv();
+            let fields: Vec<&str> = line.split(',').collect();
+            assert_eq!(fields.len(), names.len(), "{line}");
+            assert_eq!(PointColumns::from_csv(&fields).unwrap(), row, "{line}");
+        }
+        let line = full().to_csv();
+        let short: Vec<&str> = line.split(',').skip(1).collect();
+        assert!(matches!(
+            PointColumns::from_csv(&short),
+            Err(CsvError::Fields {
+                found: 18,
+                expected: 19
+            })
+        ));
+        let mut bad: Vec<&str> = line.split(',').collect();
+        bad[6] = "-1.0";
+        assert!(matches!(
+            PointColumns::from_csv(&bad),
+            Err(CsvError::OutOfRange { .. })
+        ));
+    }
 }

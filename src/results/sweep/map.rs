@@ -3,7 +3,7 @@
 //! colour scales), and [`write_map`], which writes them.
 
 use super::classes::{class_colour, class_label, sorted_labels};
-use super::columns::{kv_model, FailedPoint, PointColumns, POINT_HEADER};
+use super::columns::{kv_model, point_header, FailedPoint, PointColumns};
 use crate::geometry::KvModel;
 use crate::plot::{diverging, sequential, write_heatmap, ColourBar, ColourScale, HeatMap};
 use crate::results::axes::XAxis;
@@ -31,7 +31,7 @@ pub struct MapCell {
 
 impl CsvRow for MapCell {
     fn header() -> String {
-        format!("x,y,{POINT_HEADER}")
+        format!("x,y,{}", point_header())
     }
     fn to_csv(&self) -> String {
         format!("{:.9e},{:.9e},{}", self.x, self.y, self.point.to_csv())

@@ -3,7 +3,7 @@
 //! with the sweep's figures.
 
 use super::classes::class_label;
-use super::columns::{kv_model, FailedPoint, PointColumns, POINT_HEADER};
+use super::columns::{kv_model, point_header, FailedPoint, PointColumns};
 use super::figures::{bifurcation_figure, dynamic_factor_figure, rating_figure};
 use crate::geometry::KvModel;
 use crate::model::STATE_NAMES;
@@ -32,7 +32,7 @@ pub struct PointRow {
 
 impl CsvRow for PointRow {
     fn header() -> String {
-        format!("value,direction,{POINT_HEADER}")
+        format!("value,direction,{}", point_header())
     }
     fn to_csv(&self) -> String {
         format!(
@@ -392,7 +392,7 @@ pub fn write_sweep(
     }
     // The file's columns are the helical pair's states; another model's
     // points are replayed along their path instead.
-    if spec.start == Start::Continue && study.case.model == crate::model::ModelKind::Helical {
+    if spec.start == Start::Continue && study.case.model.stores_handover() {
         let physical = study.case.groups.scale.is_some();
         write_text(
             dir,

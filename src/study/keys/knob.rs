@@ -25,14 +25,11 @@ impl Knob {
     /// or a numeric dotted study key.
     pub fn resolve(name: &str, case: &Case) -> Result<Knob, KnobError> {
         let physical = matches!(case.pair, Pair::Physical(_));
-        let spur = case.model == ModelKind::SpurSdof;
         let key = match name {
             "omega" => return Ok(Knob::Omega),
             "rpm" if case.rpm_per_omega().is_some() => return Ok(Knob::Rpm),
             "rpm" => return Err(KnobError::RpmWithoutScales),
-            "damping" if spur && !physical => "model.zeta",
-            "damping" if physical => "mesh.damping_ratio",
-            "damping" => "dimensionless.zeta_m",
+            "damping" => case.model.damping_key(physical),
             "backlash" if physical => "mesh.half_backlash_mm",
             "total_backlash" if physical => "mesh.total_backlash_um",
             "backlash" | "total_backlash" => {

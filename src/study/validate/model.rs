@@ -46,7 +46,7 @@ pub(super) fn kind(ctx: &Ctx<'_>, raw: &RawStudy) -> Result<ModelKind, StudyErro
             )
         })?,
     };
-    if kind != ModelKind::SpurSdof {
+    if kind.has_helical_groups() {
         if let Some((key, _)) = spur_keys(m).into_iter().find(|(_, given)| *given) {
             return Err(ctx.invalid(
                 key,
