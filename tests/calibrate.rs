@@ -37,7 +37,7 @@ fn pair(damping: f64, te_um: f64) -> String {
 
 /// The verdict at `w` of `c` (the study with Omega set) from the static
 /// equilibrium, without a time history.
-fn from_equilibrium(c: &gearchaos::study::Case, w: f64) -> gearchaos::analysis::PointResult {
+fn from_equilibrium(c: &gearchaos::study::Case, w: f64) -> gearchaos::analysis::PointResult<10> {
     analyse(
         &c.groups,
         w,
@@ -543,7 +543,7 @@ fn a_calibration_run_writes_a_report_section_with_its_verdict() {
 /// must agree to the integration's accuracy (measured: 3e-8 .. 1.2e-6).
 #[test]
 fn mesh_order_amplitudes_and_rms_dte_match_the_harmonic_balance_where_contact_holds() {
-    use gearchaos::app::kinds::frf::solve::Linear;
+    use gearchaos::model::linear::Linear;
     let tmp = tempfile::tempdir().unwrap();
     let truth = write(tmp.path(), "truth.toml", &pair(0.06, 30.0));
     let study = Study::from_document(Document::load(&truth).unwrap(), &[]).unwrap();

@@ -6,8 +6,8 @@
 //! frequencies when the stiffness does not vary, and the command end to
 //! end.
 
-use gearchaos::app::kinds::frf::solve::Linear;
 use gearchaos::integrate::{Rk4Events, StepOutcome};
+use gearchaos::model::linear::Linear;
 use gearchaos::model::{gap, GearSystem, Groups};
 use gearchaos::ode::{OdeSystem, State};
 use gearchaos::shooting::{shoot, ShootingSettings, StrobeMap};

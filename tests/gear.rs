@@ -273,7 +273,7 @@ fn public_types_are_thread_safe() {
     assert_send_sync_clone::<gearchaos::study::Study>();
     assert_send_sync_clone::<Groups>();
     assert_send_sync_clone::<GearSystem>();
-    assert_send_sync_clone::<gearchaos::analysis::PointResult>();
+    assert_send_sync_clone::<gearchaos::analysis::PointResult<10>>();
     assert_send_sync_clone::<SolverSettings>();
 }
 

@@ -10,7 +10,7 @@ use gearchaos::study::{Knob, Study};
 use gearchaos::sweep::{sweep, Axis, Direction, Spacing, Start, SweepSpec};
 use std::path::Path;
 
-fn at_start(study: &Study) -> PointResult {
+fn at_start(study: &Study) -> PointResult<10> {
     let c = &study.case;
     analyse(
         &c.groups,
@@ -60,7 +60,7 @@ fn a_kick_lands_on_the_impacting_attractor_and_a_stated_state_is_the_same_start(
     let list: Vec<String> = x.iter().map(|v| format!("{v:e}")).collect();
     let (_d, s) = study_with(&format!("[initial]\nstate = [{}]\n", list.join(", ")));
     let s = s.unwrap();
-    assert_eq!(s.case.initial, InitialState::State(x));
+    assert_eq!(s.case.initial, InitialState::State(x.as_slice().to_vec()));
     let r = at_start(&s);
     assert_eq!(r.final_state, k.final_state);
     assert_eq!(r.lle, k.lle);
@@ -182,5 +182,36 @@ fn runup_starts_at_the_initial_state_and_basins_say_they_do_not() {
     assert!(
         text.contains("`[initial]` does not apply to basins"),
         "{text}"
+    );
+}
+
+/// The spur pair takes a stated start of its own two states (`x`, `dx`):
+/// the equilibrium `x = 1 + F_m` with a kick on `dx` written out is the
+/// kick, bit for bit; a helical pair's ten states are refused naming the
+/// spur pair's two.
+#[test]
+fn a_stated_state_of_the_spur_pair_is_its_own_two_states() {
+    let spur = |sets: &[&str]| {
+        let o: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        Study::load(Path::new("studies/spur-sdof.toml"), &o).map_err(|e| e.to_string())
+    };
+    let kicked = spur(&["initial.kick_dx=-0.7"]).unwrap();
+    let f_m = kicked.case.spur().unwrap().f_m;
+    let stated = spur(&[&format!("initial.state=[{:e}, -0.7]", 1.0 + f_m)]).unwrap();
+    assert_eq!(
+        stated.case.initial,
+        InitialState::State(vec![1.0 + f_m, -0.7])
+    );
+    let run =
+        |s: &Study| gearchaos::sweep::sweep_point(&s.case, s.case.omega, &s.case.initial).unwrap();
+    let (a, b) = (run(&kicked), run(&stated));
+    assert_eq!(a.class, b.class);
+    assert_eq!(a.dynamic_factor.to_bits(), b.dynamic_factor.to_bits());
+    assert_eq!(a.handover, b.handover);
+    let ten = format!("initial.state=[{}]", ["0.5"; 10].join(", "));
+    let err = spur(&[&ten]).unwrap_err();
+    assert!(
+        err.contains("initial.state") && err.contains("exactly 2 (x, dx)"),
+        "{err}"
     );
 }

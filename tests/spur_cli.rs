@@ -411,7 +411,7 @@ fn bad_model_inputs_are_refused_at_their_key() {
             format!("{spur}[initial]\nstate = [1, 0, 0, 0, 0, 0, 0, 0, 0, 0]\n"),
             &["params"],
             "initial.state",
-            "kick_dx",
+            "10 values given; accepted: exactly 2 (x, dx)",
         ),
         (
             spur.to_string(),

@@ -8,10 +8,11 @@ use crate::trajectory::StepView;
 use serde::{Deserialize, Serialize};
 
 /// Impact regime of the mesh over the recorded motion.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ImpactRegime {
     /// Permanent drive-side contact.
+    #[default]
     NoImpact,
     /// Contact loss, but never back-side contact.
     SingleSided,

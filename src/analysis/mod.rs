@@ -124,7 +124,7 @@ pub use plan::{plan, Method, PointPlan, RecheckRule, SolverSettings};
 pub use result::{Evidence, InitialState, LleMethod, OrbitReport, PointResult, Recheck};
 
 use crate::classify::ClassifySettings;
-use crate::model::{GearState, GearSystem, Groups, MeshSystem, Modes};
+use crate::model::{GearState, GearSystem, Groups, MeshSystem, Modes, DIM};
 use crate::ode::State;
 use crate::shooting::{ShootingSettings, StrobeMap};
 use crate::trajectory::DynamicsError;
@@ -141,7 +141,7 @@ pub fn analyse_point(
     x0: Option<GearState>,
     solver: &SolverSettings,
     classify_settings: &ClassifySettings,
-) -> Result<PointResult, DynamicsError> {
+) -> Result<PointResult<DIM>, DynamicsError> {
     analyse_point_with(groups, omega, x0, solver, classify_settings, true)
 }
 
@@ -155,8 +155,10 @@ pub fn analyse_point_with(
     solver: &SolverSettings,
     classify_settings: &ClassifySettings,
     history: bool,
-) -> Result<PointResult, DynamicsError> {
-    let init = x0.map_or(InitialState::Equilibrium, InitialState::State);
+) -> Result<PointResult<DIM>, DynamicsError> {
+    let init = x0.map_or(InitialState::Equilibrium, |x| {
+        InitialState::State(x.as_slice().to_vec())
+    });
     analyse(groups, omega, &init, solver, classify_settings, history)
 }
 
@@ -220,9 +222,9 @@ pub fn analyse(
     solver: &SolverSettings,
     classify_settings: &ClassifySettings,
     history: bool,
-) -> Result<PointResult, DynamicsError> {
+) -> Result<PointResult<DIM>, DynamicsError> {
     let sys = GearSystem::new(groups, omega);
-    let x0 = init.state(&sys);
+    let x0 = init.state(&sys)?;
     let rpm = groups.scale.as_ref().map(|s| s.rpm(omega));
     analyse_system(&sys, x0, rpm, solver, classify_settings, history)
 }

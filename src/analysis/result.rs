@@ -6,10 +6,11 @@
 use super::{LoadStats, MeshLoad, PointPlan};
 use crate::classify::{Decision, Indicators, MotionClass};
 use crate::lyapunov::LleEstimate;
-use crate::model::{MeshSystem, Modes, DIM};
+use crate::model::{MeshSystem, Modes};
 use crate::ode::State;
 use crate::shooting::Floquet;
 use crate::spectrum::{Peak, Spectrum};
+use crate::trajectory::DynamicsError;
 use serde::{Deserialize, Serialize};
 
 /// How the LLE of a point was obtained.
@@ -77,30 +78,41 @@ pub struct Recheck {
     pub changed: bool,
 }
 
-/// Where a point's integration starts.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum InitialState<const N: usize = DIM> {
+/// Where a point's integration starts, for any model: a stated state is
+/// checked against the model's dimension where it is used
+/// ([`InitialState::state`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum InitialState {
     /// The static equilibrium at mean stiffness.
     Equilibrium,
-    /// The equilibrium with this added to X' (dimensionless): a kick of the
-    /// order of 1 opens the mesh, so the start can land on another attractor
-    /// where several coexist.
+    /// The equilibrium with this added to the observable's rate (state
+    /// `N / 2`, dimensionless): a kick of the order of 1 opens the mesh, so
+    /// the start can land on another attractor where several coexist.
     Kicked(f64),
-    /// A given state (dimensionless, for this point's scales).
-    State(State<N>),
+    /// A given state (dimensionless, for this point's scales), in the order
+    /// of the model's state names.
+    State(Vec<f64>),
 }
 
-impl<const N: usize> InitialState<N> {
-    /// The start state for `sys`.
-    pub fn state<S: MeshSystem<N>>(&self, sys: &S) -> State<N> {
+impl InitialState {
+    /// The start state for `sys`; a stated state of another length than
+    /// the model's is refused.
+    pub fn state<S: MeshSystem<N>, const N: usize>(
+        &self,
+        sys: &S,
+    ) -> Result<State<N>, DynamicsError> {
         match self {
-            InitialState::Equilibrium => sys.static_equilibrium(),
+            InitialState::Equilibrium => Ok(sys.static_equilibrium()),
             InitialState::Kicked(k) => {
                 let mut x = sys.static_equilibrium();
                 x[N / 2] += k;
-                x
+                Ok(x)
             }
-            InitialState::State(x) => *x,
+            InitialState::State(x) if x.len() == N => Ok(State::<N>::from_column_slice(x)),
+            InitialState::State(x) => Err(DynamicsError::Config(format!(
+                "the stated start has {} values; this model has {N} states",
+                x.len()
+            ))),
         }
     }
 
@@ -116,7 +128,7 @@ impl<const N: usize> InitialState<N> {
 
 /// Everything computed for one operating point.
 #[derive(Debug, Clone)]
-pub struct PointResult<const N: usize = DIM> {
+pub struct PointResult<const N: usize> {
     /// Mesh frequency ratio Omega.
     pub omega: f64,
     /// Pinion speed, rpm (when the model has physical scales).

@@ -171,7 +171,7 @@ pub fn expected_steps(case: &Case) -> f64 {
     let periods = match s.method {
         crate::analysis::Method::Shooting => {
             let settle = s.settle_periods.min(p.transient_periods) as f64;
-            let shooting = 4.0 * (case_model::dim(case.model) + 1) as f64;
+            let shooting = 4.0 * (case.model.dim() + 1) as f64;
             settle + shooting + 0.5 * (settle + record)
         }
         crate::analysis::Method::LongRun => p.transient_periods as f64 + record,

@@ -19,6 +19,7 @@
 //!   Singh (1990), 2 states.
 
 pub mod helical;
+pub mod linear;
 pub mod mesh;
 pub mod spur_sdof;
 
@@ -174,6 +175,11 @@ impl ModelKind {
             ModelKind::Helical => "give the bearings some damping",
             ModelKind::SpurSdof => "give the mesh more damping (model.zeta or mesh.damping_ratio)",
         }
+    }
+
+    /// Its state dimension (the length of its state names).
+    pub fn dim(&self) -> usize {
+        self.state_names().len()
     }
 
     /// Its states' names, as result files write them.

@@ -7,8 +7,8 @@
 //! the Poincaré section, with the physical value in µm when b is known.
 
 use super::{
-    create_dir, csv_text, fields, parse_cell, parse_req, write_fig, write_json, write_text,
-    CsvError, CsvRow, OutputError, ParameterRecord,
+    column, create_dir, csv_text, e12, e9, opt_e9, opt_shown, parse_cell, parse_req, shown,
+    write_fig, write_json, write_text, Column, OutputError, ParameterRecord, Table,
 };
 use crate::analysis::ImpactRegime;
 use crate::continuation::{BifurcationKind, BranchEnd};
@@ -261,7 +261,7 @@ impl ContinuationReport {
 }
 
 /// One row of `branches.csv`: a branch point.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct BranchRow {
     /// Branch id.
     pub branch: usize,
@@ -287,43 +287,48 @@ pub struct BranchRow {
     pub impact_regime: ImpactRegime,
 }
 
-impl CsvRow for BranchRow {
-    fn header() -> String {
-        "branch,parent,value,omega,rpm,period,x_section_b,x_section_um,max_multiplier,stable,impact_regime".into()
-    }
-    fn to_csv(&self) -> String {
-        let opt = |v: Option<f64>| v.map(|x| format!("{x:.9e}")).unwrap_or_default();
-        format!(
-            "{},{},{:.12e},{:.12e},{},{},{:.9e},{},{:.9e},{},{}",
-            self.branch,
-            self.parent.map(|v| v.to_string()).unwrap_or_default(),
-            self.value,
-            self.omega,
-            opt(self.rpm),
-            self.period,
-            self.x_section_b,
-            opt(self.x_section_um),
-            self.max_multiplier,
-            self.stable,
-            self.impact_regime
-        )
-    }
-    fn from_csv(f: &[&str]) -> Result<Self, CsvError> {
-        fields(f, 11)?;
-        Ok(Self {
-            branch: parse_req(f[0], "branch id")?,
-            parent: parse_cell(f[1], "parent id")?,
-            value: parse_req(f[2], "value")?,
-            omega: parse_req(f[3], "Omega")?,
-            rpm: parse_cell(f[4], "rpm")?,
-            period: parse_req(f[5], "period")?,
-            x_section_b: parse_req(f[6], "X")?,
-            x_section_um: parse_cell(f[7], "X in um")?,
-            max_multiplier: parse_req(f[8], "multiplier")?,
-            stable: parse_req(f[9], "stable flag")?,
-            impact_regime: parse_req(f[10], "impact regime")?,
-        })
-    }
+impl Table for BranchRow {
+    const COLUMNS: &'static [Column<BranchRow>] = &[
+        column!(BranchRow, "branch", branch, shown, parse_req, "branch id"),
+        column!(
+            BranchRow,
+            "parent",
+            parent,
+            opt_shown,
+            parse_cell,
+            "parent id"
+        ),
+        column!(BranchRow, "value", value, e12, parse_req, "value"),
+        column!(BranchRow, "omega", omega, e12, parse_req, "Omega"),
+        column!(BranchRow, "rpm", rpm, opt_e9, parse_cell, "rpm"),
+        column!(BranchRow, "period", period, shown, parse_req, "period"),
+        column!(BranchRow, "x_section_b", x_section_b, e9, parse_req, "X"),
+        column!(
+            BranchRow,
+            "x_section_um",
+            x_section_um,
+            opt_e9,
+            parse_cell,
+            "X in um"
+        ),
+        column!(
+            BranchRow,
+            "max_multiplier",
+            max_multiplier,
+            e9,
+            parse_req,
+            "multiplier"
+        ),
+        column!(BranchRow, "stable", stable, shown, parse_req, "stable flag"),
+        column!(
+            BranchRow,
+            "impact_regime",
+            impact_regime,
+            shown,
+            parse_req,
+            "impact regime"
+        ),
+    ];
 }
 
 /// The rows of `branches.csv`.

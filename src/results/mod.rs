@@ -258,6 +258,74 @@ pub fn cells_of<R>(cols: &[Column<R>], row: &R) -> String {
         .join(",")
 }
 
+/// A row type whose file columns are one [`Column`] list: its
+/// [`CsvRow`] (header, writer, reader) follows from the list.
+pub trait Table: Default + 'static {
+    /// The columns, in file order.
+    const COLUMNS: &'static [Column<Self>];
+}
+
+impl<T: Table> CsvRow for T {
+    fn header() -> String {
+        header_of(T::COLUMNS)
+    }
+    fn to_csv(&self) -> String {
+        cells_of(T::COLUMNS, self)
+    }
+    fn from_csv(fields: &[&str]) -> Result<Self, CsvError> {
+        let mut row = T::default();
+        read_cells(T::COLUMNS, &mut row, fields)?;
+        Ok(row)
+    }
+}
+
+/// A [`Column`] of the field `$field` of the row type `$row`: written by
+/// `$write` (a function of the field's value), read by `$read`
+/// ([`parse_req`] or [`parse_cell`]) with `$what` naming it in a message.
+macro_rules! column {
+    ($row:ty, $name:literal, $field:ident, $write:expr, $read:path, $what:literal) => {
+        $crate::results::Column::<$row> {
+            name: $name,
+            write: |r: &$row| ($write)(&r.$field),
+            read: |r: &mut $row, s: &str| {
+                r.$field = $read(s, $what)?;
+                Ok(())
+            },
+        }
+    };
+}
+pub(crate) use column;
+
+/// `{:.9e}` of a number (a CSV cell).
+pub(crate) fn e9(v: &f64) -> String {
+    format!("{v:.9e}")
+}
+
+/// `{:.6e}` of a number (a CSV cell).
+pub(crate) fn e6(v: &f64) -> String {
+    format!("{v:.6e}")
+}
+
+/// `{:.12e}` of a number (a CSV cell).
+pub(crate) fn e12(v: &f64) -> String {
+    format!("{v:.12e}")
+}
+
+/// A value's `Display` (a CSV cell).
+pub(crate) fn shown<T: std::fmt::Display>(v: &T) -> String {
+    v.to_string()
+}
+
+/// `{:.9e}` of a present value, else empty (a CSV cell; see [`cell`]).
+pub(crate) fn opt_e9(v: &Option<f64>) -> String {
+    v.map(|x| format!("{x:.9e}")).unwrap_or_default()
+}
+
+/// A present value's `Display`, else empty (a CSV cell).
+pub(crate) fn opt_shown<T: std::fmt::Display>(v: &Option<T>) -> String {
+    v.as_ref().map(|x| x.to_string()).unwrap_or_default()
+}
+
 /// Reads `fields` (one per column of `cols`, in order) into `row`.
 pub fn read_cells<R>(cols: &[Column<R>], row: &mut R, fields: &[&str]) -> Result<(), CsvError> {
     if fields.len() != cols.len() {
@@ -421,18 +489,6 @@ pub(crate) fn parse_req<T: std::str::FromStr>(s: &str, what: &str) -> Result<T, 
     parse_cell(s, what)?.ok_or_else(|| CsvError::Missing { what: what.into() })
 }
 
-/// The number of fields of a row, checked.
-pub(crate) fn fields(f: &[&str], expected: usize) -> Result<(), CsvError> {
-    if f.len() == expected {
-        Ok(())
-    } else {
-        Err(CsvError::Fields {
-            found: f.len(),
-            expected,
-        })
-    }
-}
-
 /// The parameters a result was computed with.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ParameterRecord {
@@ -500,7 +556,7 @@ impl InitialRecord {
         let (kind, kick_dx, state) = match s {
             InitialState::Equilibrium => ("equilibrium", None, None),
             InitialState::Kicked(k) => ("kick", Some(*k), None),
-            InitialState::State(x) => ("state", None, Some(x.iter().copied().collect())),
+            InitialState::State(x) => ("state", None, Some(x.clone())),
         };
         Self {
             kind: kind.into(),

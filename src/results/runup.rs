@@ -3,8 +3,8 @@
 //! over the instantaneous speed, and the Campbell diagram.
 
 use super::{
-    create_dir, csv_text, fields, parse_req, write_fig, write_json, write_text, CsvError, CsvRow,
-    OutputError, ParameterRecord,
+    column, create_dir, csv_text, e6, e9, parse_req, shown, write_fig, write_json, write_text,
+    Column, OutputError, ParameterRecord, Table,
 };
 use crate::plot::{
     thousands, write_heatmap, ColourBar, ColourScale, Figure, HeatMap, Mark, Note, Panel, Series,
@@ -17,42 +17,48 @@ use crate::sweep::runup::{Cycle, RunRecord, RunupSpec};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-impl CsvRow for Cycle {
-    fn header() -> String {
-        "time_s,rpm,omega,x_section,x_max,x_min,delta_min,contact_force_max_n,dynamic_factor,contact_loss,back_contact".into()
-    }
-    fn to_csv(&self) -> String {
-        format!(
-            "{:.9e},{:.6e},{:.9e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{},{}",
-            self.time_s,
-            self.rpm,
-            self.omega,
-            self.x_section,
-            self.x_max,
-            self.x_min,
-            self.delta_min,
-            self.contact_force_max_n,
-            self.dynamic_factor,
-            self.contact_loss,
-            self.back_contact
-        )
-    }
-    fn from_csv(f: &[&str]) -> Result<Self, CsvError> {
-        fields(f, 11)?;
-        Ok(Self {
-            time_s: parse_req(f[0], "time")?,
-            rpm: parse_req(f[1], "rpm")?,
-            omega: parse_req(f[2], "Omega")?,
-            x_section: parse_req(f[3], "X")?,
-            x_max: parse_req(f[4], "X max")?,
-            x_min: parse_req(f[5], "X min")?,
-            delta_min: parse_req(f[6], "Delta min")?,
-            contact_force_max_n: parse_req(f[7], "contact force")?,
-            dynamic_factor: parse_req(f[8], "dynamic factor")?,
-            contact_loss: parse_req(f[9], "contact-loss flag")?,
-            back_contact: parse_req(f[10], "back-contact flag")?,
-        })
-    }
+impl Table for Cycle {
+    const COLUMNS: &'static [Column<Cycle>] = &[
+        column!(Cycle, "time_s", time_s, e9, parse_req, "time"),
+        column!(Cycle, "rpm", rpm, e6, parse_req, "rpm"),
+        column!(Cycle, "omega", omega, e9, parse_req, "Omega"),
+        column!(Cycle, "x_section", x_section, e6, parse_req, "X"),
+        column!(Cycle, "x_max", x_max, e6, parse_req, "X max"),
+        column!(Cycle, "x_min", x_min, e6, parse_req, "X min"),
+        column!(Cycle, "delta_min", delta_min, e6, parse_req, "Delta min"),
+        column!(
+            Cycle,
+            "contact_force_max_n",
+            contact_force_max_n,
+            e6,
+            parse_req,
+            "contact force"
+        ),
+        column!(
+            Cycle,
+            "dynamic_factor",
+            dynamic_factor,
+            e6,
+            parse_req,
+            "dynamic factor"
+        ),
+        column!(
+            Cycle,
+            "contact_loss",
+            contact_loss,
+            shown,
+            parse_req,
+            "contact-loss flag"
+        ),
+        column!(
+            Cycle,
+            "back_contact",
+            back_contact,
+            shown,
+            parse_req,
+            "back-contact flag"
+        ),
+    ];
 }
 
 /// The peak of a run.

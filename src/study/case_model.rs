@@ -90,33 +90,16 @@ fn model_modes<M: CaseModel<N>, const N: usize>(case: &Case, omega: f64) -> Mode
     M::system(case, omega).modes()
 }
 
-/// The state dimension of `model`.
-pub fn dim(model: ModelKind) -> usize {
-    crate::study::case_model::with_model!(model, model_dim())
-}
-
-// `with_model!` passes the model with its dimension: only the latter is
-// needed here.
-#[allow(clippy::extra_unused_type_parameters)]
-fn model_dim<M: CaseModel<N>, const N: usize>() -> usize {
-    N
-}
-
 pub(crate) use with_model;
 
-/// The start state of `init` for `sys`. A stated state (`[initial]
-/// state`) is the helical pair's (validation refuses it for other
-/// models); equilibrium and kick apply to any model (the kick on the
-/// observable's rate, state `N / 2`).
-pub fn start<S: MeshSystem<N>, const N: usize>(sys: &S, init: &InitialState) -> State<N> {
-    match init {
-        InitialState::Equilibrium => sys.static_equilibrium(),
-        InitialState::Kicked(k) => InitialState::<N>::Kicked(*k).state(sys),
-        InitialState::State(x) => {
-            debug_assert_eq!(N, DIM, "a stated start is the helical pair's");
-            State::<N>::from_fn(|i, _| x[i])
-        }
-    }
+/// The start state of `init` for `sys` (equilibrium and kick apply to any
+/// model, the kick on the observable's rate, state `N / 2`; a stated state
+/// must have the model's dimension).
+pub fn start<S: MeshSystem<N>, const N: usize>(
+    sys: &S,
+    init: &InitialState,
+) -> Result<State<N>, DynamicsError> {
+    init.state(sys)
 }
 
 /// The point analysis of `case` at its Omega from `init` (with a time
@@ -127,7 +110,7 @@ pub fn point<M: CaseModel<N>, const N: usize>(
     history: bool,
 ) -> Result<PointResult<N>, DynamicsError> {
     let sys = M::system(case, case.omega);
-    let x0 = start(&sys, init);
+    let x0 = start(&sys, init)?;
     analyse_at(case, &sys, x0, history)
 }
 

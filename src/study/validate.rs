@@ -175,14 +175,7 @@ pub(crate) fn case(ctx: &mut Ctx<'_>, raw: &RawStudy) -> Result<Case, StudyError
     let speed = speed(ctx, raw.operating.as_ref())?;
     let solver = solver(ctx, raw.solver.as_ref())?;
     let classify = classify(ctx, raw.classify.as_ref())?;
-    // Before the state's own checks, which count the helical pair's states.
-    if spur && raw.initial.as_ref().is_some_and(|i| i.state.is_some()) {
-        return Err(ctx.invalid(
-            "initial.state",
-            "a start state of the spur-sdof model is not accepted yet (the key takes the helical pair's 10 states); use `kick_dx` or `equilibrium = true`",
-        ));
-    }
-    let initial = initial(ctx, raw.initial.as_ref())?;
+    let initial = initial(ctx, raw.initial.as_ref(), model)?;
     let mut case = Case::new(model, pair, speed, solver, classify)
         .map_err(|e| ctx.invalid(blamed(ctx, e.key), e.message))?;
     case.initial = initial;

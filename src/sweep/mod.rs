@@ -215,7 +215,7 @@ impl<'a, M: CaseModel<N>, const N: usize> CaseSweep<'a, M, N> {
     /// The family of `case` along `knob`, started at the case's initial
     /// state.
     pub fn new(case: &'a Case, knob: Knob) -> Self {
-        Self::starting(case, knob, case.initial)
+        Self::starting(case, knob, case.initial.clone())
     }
 
     /// The family of `case` along `knob`, a point without a handed-over
@@ -283,7 +283,7 @@ impl PointStart {
     /// is a state.
     pub fn phase(&self) -> Option<(f64, f64)> {
         match self {
-            PointStart::Initial(InitialState::State(x)) => Some((x[0], x[DIM / 2])),
+            PointStart::Initial(InitialState::State(x)) => Some((x[0], x[x.len() / 2])),
             PointStart::Initial(_) => None,
             PointStart::State(x) => Some((x[0], x[x.len() / 2])),
         }
@@ -338,7 +338,7 @@ fn model_point<M: CaseModel<N>, const N: usize>(
     init: &InitialState,
 ) -> PointOutcome {
     let sys = M::system(case, case.omega);
-    sweep_point_from::<M, N>(case, value, start(&sys, init))
+    sweep_point_from::<M, N>(case, value, start(&sys, init)?)
 }
 
 /// Analyses one case of model `M` as a sweep point from `x0`.
@@ -451,7 +451,7 @@ pub fn case_path(
     start: Start,
     tick: &(dyn Fn() + Sync),
 ) -> Vec<PointOutcome> {
-    case_path_from(case, knob, case.initial, values, start, tick)
+    case_path_from(case, knob, case.initial.clone(), values, start, tick)
 }
 
 /// As [`case_path`], a point without a handed-over state started at

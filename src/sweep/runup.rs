@@ -284,7 +284,7 @@ fn cycles_of(p: &[(f64, f64)], z: f64) -> f64 {
 }
 
 /// One mesh cycle of a run.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Cycle {
     /// Time at the cycle end, s.
     pub time_s: f64,
@@ -366,7 +366,8 @@ fn run_model<M: CaseModel<N>, const N: usize>(
     let mut cur: Option<Cycle> = None;
     let t0 = std::time::Instant::now();
     // The study's `[initial]` start (the static equilibrium by default).
-    let x0 = start(&sys, &case.initial);
+    let x0 = start(&sys, &case.initial)
+        .map_err(|e| RunError::Setup(crate::integrate::IntegrateError::Setup(e.to_string())))?;
     let mut observe = |st: &crate::runup::Step<'_, <M::System as OdeSystem<N>>::Forcing, N>| {
         let x = st.x[0];
         // Uniform resampling (linear between step ends: the steps are a

@@ -170,7 +170,7 @@ fn runup(
         .as_ref()
         .map_or(1.0, |s| s.natural_frequency_rad_s);
     let modes: Vec<(String, f64)> = match case.model {
-        crate::model::ModelKind::Helical => crate::app::kinds::frf::solve::Linear::of(&case.groups)
+        crate::model::ModelKind::Helical => crate::model::linear::Linear::of(&case.groups)
             .modes()
             .into_iter()
             .map(|m| (m.name, m.frequency))

@@ -5,7 +5,7 @@
 
 use crate::analysis::{ImpactRegime, LleMethod};
 use crate::geometry::KvModel;
-use crate::results::{cell, cells_of, header_of, parse_cell, read_cells, Column, CsvError};
+use crate::results::{cell, cells_of, column, header_of, parse_cell, read_cells, Column, CsvError};
 use crate::study::Study;
 use crate::sweep::{PointClass, PointOutcome};
 use serde::{Deserialize, Serialize};
@@ -99,18 +99,15 @@ fn parse_dynamic_factor(s: &str) -> Result<Option<f64>, CsvError> {
     }
 }
 
-/// A column of an optional number: `{:.9e}` or empty, read with `what`
-/// naming it in a message.
+/// An optional number's cell ([`cell`]: empty unless finite).
+fn finite_cell(v: &Option<f64>) -> String {
+    cell(*v)
+}
+
+/// A column of an optional number of [`PointColumns`].
 macro_rules! number {
     ($name:literal, $field:ident, $what:literal) => {
-        Column {
-            name: $name,
-            write: |p: &PointColumns| cell(p.$field),
-            read: |p: &mut PointColumns, s: &str| {
-                p.$field = parse_cell(s, $what)?;
-                Ok(())
-            },
-        }
+        column!(PointColumns, $name, $field, finite_cell, parse_cell, $what)
     };
 }
 

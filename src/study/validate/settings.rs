@@ -122,7 +122,11 @@ pub(super) fn classify(
 const INITIAL_STATE_MAX: f64 = 1e6;
 
 /// `[initial]`: at most one of `state`, `kick_dx`, `equilibrium = true`.
-pub(super) fn initial(ctx: &Ctx<'_>, raw: Option<&RawInitial>) -> Result<InitialState, StudyError> {
+pub(super) fn initial(
+    ctx: &Ctx<'_>,
+    raw: Option<&RawInitial>,
+    model: crate::model::ModelKind,
+) -> Result<InitialState, StudyError> {
     let Some(r) = raw else {
         return Ok(InitialState::Equilibrium);
     };
@@ -148,7 +152,7 @@ pub(super) fn initial(ctx: &Ctx<'_>, raw: Option<&RawInitial>) -> Result<Initial
         return Ok(InitialState::kicked(ctx.real("initial.kick_dx", k)?));
     }
     if let Some(v) = &r.state {
-        let names = crate::model::STATE_NAMES;
+        let names = model.state_names();
         if v.len() != names.len() {
             return Err(ctx.invalid(
                 "initial.state",
@@ -174,9 +178,7 @@ pub(super) fn initial(ctx: &Ctx<'_>, raw: Option<&RawInitial>) -> Result<Initial
                 ),
             ));
         }
-        return Ok(InitialState::State(
-            crate::model::GearState::from_column_slice(v),
-        ));
+        return Ok(InitialState::State(v.clone()));
     }
     match r.equilibrium {
         Some(false) => Err(ctx.invalid(

@@ -20,7 +20,6 @@
 mod figure;
 mod row;
 mod section;
-pub mod solve;
 mod stability;
 
 pub use figure::figure;
@@ -35,6 +34,7 @@ use crate::app::cli::{
 };
 use crate::app::exec::{Analysis, Ctx, Runnable};
 use crate::app::Error;
+use crate::model::linear::{self as solve, Linear, Mode};
 use crate::model::ModelKind;
 use crate::results::{csv_text, write_fig, write_json, write_text, ParameterRecord};
 use crate::study::{ErrorKind, Knob, Override, Study, StudyError};
@@ -42,7 +42,6 @@ use crate::sweep::spec::AxisFault;
 use crate::sweep::{Axis, Spacing};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use solve::{Linear, Mode};
 use std::path::Path;
 
 /// The kind.

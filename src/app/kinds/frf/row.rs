@@ -2,7 +2,6 @@
 //! response where there is one, with the file's columns declared once
 //! (header, writer and reader).
 
-use super::solve;
 use crate::model::ModelKind;
 use crate::results::{CsvError, CsvRow};
 use crate::study::Study;
@@ -212,7 +211,7 @@ pub(super) fn row_of(
     study: &Study,
     omega: f64,
     max_multiplier: f64,
-    r: Option<&solve::Response>,
+    r: Option<&crate::model::linear::Response>,
 ) -> FrfRow {
     let g = &study.case.groups;
     let scale = g.scale.as_ref();
@@ -228,7 +227,7 @@ pub(super) fn row_of(
 }
 
 /// The response's mesh orders, dynamic factor and grazing margin.
-pub(super) fn steady_of(study: &Study, r: &solve::Response) -> Steady {
+pub(super) fn steady_of(study: &Study, r: &crate::model::linear::Response) -> Steady {
     let g = &study.case.groups;
     let scale = g.scale.as_ref();
     let (margin, fmax) = r.extremes(SAMPLES);

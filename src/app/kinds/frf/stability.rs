@@ -3,7 +3,7 @@
 //! their edges located.
 
 use super::row::FrfRow;
-use super::solve::Linear;
+use crate::model::linear::Linear;
 use crate::study::Study;
 use serde::{Deserialize, Serialize};
 

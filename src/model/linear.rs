@@ -1,4 +1,10 @@
-//! # Harmonic balance of the pair in permanent contact
+//! # The helical pair's linear form: harmonic balance in permanent contact
+//!
+//! Owns the linear time-periodic form of the helical pair in permanent
+//! contact ([`Linear`]): its periodic response by Hill's method (what
+//! `gearchaos frf` draws), its monodromy and Floquet multipliers (the
+//! linear response's own stability) and its undamped modes. Physics, so it
+//! lives with the model, not with the `frf` command that presents it.
 //!
 //! In permanent drive-side contact (`Delta > 1`, so `g(Delta) = Delta - 1`)
 //! the gear model of MODEL.md section 3 is linear with periodic
@@ -34,7 +40,7 @@
 //! `S`'s eigenvectors give each mode's share of the degrees of freedom, by
 //! which the mode is named.
 
-use crate::model::Groups;
+use super::Groups;
 use nalgebra::{Complex, DMatrix, DVector, SMatrix, SVector};
 use std::f64::consts::PI;
 
