@@ -211,6 +211,11 @@ def test_ctrl_c_stops_a_run_with_keyboard_interrupt_and_no_partial_folder(tmp_pa
         import gearchaos as gc
         st = gc.load({SEED!r})
         out = Path(sys.argv[1]) / "sweep"
+        # A process started in the background of a non-interactive shell
+        # inherits SIGINT ignored, and Python then installs no
+        # KeyboardInterrupt handler: install it, as an interactive
+        # session has it.
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
         t = time.time()
         try:
@@ -243,6 +248,11 @@ def test_an_interrupted_run_resumes_to_the_same_results(tmp_path):
         from pathlib import Path
         import gearchaos as gc
         st = gc.load({SEED!r})
+        # A process started in the background of a non-interactive shell
+        # inherits SIGINT ignored, and Python then installs no
+        # KeyboardInterrupt handler: install it, as an interactive
+        # session has it.
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
         try:
             st.sweep(param="omega", start=0.3, stop=0.6, points=600, direction="both",
