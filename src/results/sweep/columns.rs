@@ -5,7 +5,9 @@
 
 use crate::analysis::{ImpactRegime, LleMethod};
 use crate::geometry::KvModel;
-use crate::results::{cell, cells_of, column, header_of, parse_cell, read_cells, Column, CsvError};
+use crate::results::{
+    cell, cells_of, column, header_of, opt_shown, parse_cell, read_cells, shown, Column, CsvError,
+};
 use crate::study::Study;
 use crate::sweep::{PointClass, PointOutcome};
 use serde::{Deserialize, Serialize};
@@ -71,7 +73,11 @@ fn lle_method_name(m: LleMethod) -> &'static str {
     }
 }
 
-fn parse_lle_method(s: &str) -> Result<Option<LleMethod>, CsvError> {
+fn lle_method_cell(m: &Option<LleMethod>) -> String {
+    m.map(lle_method_name).unwrap_or_default().into()
+}
+
+fn parse_lle_method(s: &str, what: &str) -> Result<Option<LleMethod>, CsvError> {
     match s {
         "" => Ok(None),
         "floquet" => Ok(Some(LleMethod::Floquet)),
@@ -79,14 +85,14 @@ fn parse_lle_method(s: &str) -> Result<Option<LleMethod>, CsvError> {
         "none" => Ok(Some(LleMethod::None)),
         other => Err(CsvError::NotOneOf {
             value: other.into(),
-            expected: "an LLE method".into(),
+            expected: what.into(),
         }),
     }
 }
 
 /// A dynamic factor cell, refused out of its range.
-fn parse_dynamic_factor(s: &str) -> Result<Option<f64>, CsvError> {
-    match parse_cell::<f64>(s, "dynamic factor")? {
+fn parse_dynamic_factor(s: &str, what: &str) -> Result<Option<f64>, CsvError> {
+    match parse_cell::<f64>(s, what)? {
         Some(d) if !crate::results::dynamic_factor_ok(d) => Err(CsvError::OutOfRange {
             column: "dynamic_factor".into(),
             value: d,
@@ -96,6 +102,17 @@ fn parse_dynamic_factor(s: &str) -> Result<Option<f64>, CsvError> {
             ),
         }),
         d => Ok(d),
+    }
+}
+
+fn parse_class(s: &str, _what: &str) -> Result<PointClass, CsvError> {
+    Ok(s.parse()?)
+}
+
+fn parse_regime(s: &str, _what: &str) -> Result<Option<ImpactRegime>, CsvError> {
+    match s {
+        "" => Ok(None),
+        r => Ok(Some(r.parse()?)),
     }
 }
 
@@ -118,30 +135,23 @@ pub(super) const POINT_COLUMNS: [Column<PointColumns>; 19] = [
     number!("rpm", rpm, "speed"),
     number!("lle", lle, "LLE"),
     number!("lle_per_period", lle_per_period, "LLE per period"),
-    Column {
-        name: "class",
-        write: |p| p.class.to_string(),
-        read: |p, s| {
-            p.class = s.parse()?;
-            Ok(())
-        },
-    },
-    Column {
-        name: "period",
-        write: |p| p.period.map(|n| n.to_string()).unwrap_or_default(),
-        read: |p, s| {
-            p.period = parse_cell(s, "period")?;
-            Ok(())
-        },
-    },
-    Column {
-        name: "dynamic_factor",
-        write: |p| cell(p.dynamic_factor),
-        read: |p, s| {
-            p.dynamic_factor = parse_dynamic_factor(s)?;
-            Ok(())
-        },
-    },
+    column!(PointColumns, "class", class, shown, parse_class, "class"),
+    column!(
+        PointColumns,
+        "period",
+        period,
+        opt_shown,
+        parse_cell,
+        "period"
+    ),
+    column!(
+        PointColumns,
+        "dynamic_factor",
+        dynamic_factor,
+        finite_cell,
+        parse_dynamic_factor,
+        "dynamic factor"
+    ),
     number!(
         "contact_loss_fraction",
         contact_loss_fraction,
@@ -152,25 +162,22 @@ pub(super) const POINT_COLUMNS: [Column<PointColumns>; 19] = [
         backside_contact_fraction,
         "back-side fraction"
     ),
-    Column {
-        name: "impact_regime",
-        write: |p| p.impact_regime.map(|r| r.to_string()).unwrap_or_default(),
-        read: |p, s| {
-            p.impact_regime = match s {
-                "" => None,
-                r => Some(r.parse()?),
-            };
-            Ok(())
-        },
-    },
-    Column {
-        name: "lle_method",
-        write: |p| p.lle_method.map(lle_method_name).unwrap_or_default().into(),
-        read: |p, s| {
-            p.lle_method = parse_lle_method(s)?;
-            Ok(())
-        },
-    },
+    column!(
+        PointColumns,
+        "impact_regime",
+        impact_regime,
+        opt_shown,
+        parse_regime,
+        "impact regime"
+    ),
+    column!(
+        PointColumns,
+        "lle_method",
+        lle_method,
+        lle_method_cell,
+        parse_lle_method,
+        "an LLE method"
+    ),
     number!(
         "stability_exponent",
         stability_exponent,
