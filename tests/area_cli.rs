@@ -6,6 +6,8 @@
 #[path = "cli.rs"]
 mod cli;
 mod common;
+#[path = "decision.rs"]
+mod decision;
 #[path = "figures.rs"]
 mod figures;
 #[path = "golden.rs"]

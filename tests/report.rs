@@ -168,7 +168,8 @@ fn report_of_a_small_bundled_run() {
         html.contains("Avoid") || html.contains("Runs smoothly"),
         "no plain-language finding"
     );
-    assert!(html.contains("Recommended design"));
+    assert!(html.contains("Best design found"));
+    assert!(!html.contains("Recommended design"));
     assert!(html.contains("assumed"), "assumed values not flagged");
     assert!(
         html.contains(env!("CARGO_PKG_VERSION")),

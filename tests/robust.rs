@@ -351,7 +351,7 @@ fn a_small_robust_study_end_to_end() {
     assert_eq!(r["evaluations"].as_u64(), Some(3));
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(html.contains("<section id=\"robust\">"));
-    assert!(html.contains("Robust recommendation"));
+    assert!(html.contains("Design answer (rob, every case and start)"));
 }
 
 /// In a suite each member writes into its own (new) sub-folder of the
@@ -621,4 +621,76 @@ fn path_starts_are_the_continued_sweep_along_the_grid() {
         },
         full
     );
+}
+
+/// The window's upper end located by bisection (issue 37): the bracket
+/// closes to the tolerance, and a second path — the point analysis called
+/// directly, and the robust score of a required window ending at each end
+/// of the bracket — agrees that the lower end holds and the upper fails.
+#[test]
+fn the_window_edge_is_located_to_its_tolerance_and_checks_out_by_a_second_path() {
+    use gearchaos::analysis::InitialState;
+    use gearchaos::optimise::robust::{design_scenarios, scenario_case, window_edges, Side};
+    let (study, vars, d) = seed_band_392();
+    let mut spec = small_robust((2000.0, 4000.0), 0);
+    spec.scan_rpm = (2000.0, 6000.0);
+    spec.starts.kicks = vec![-1.5];
+    let score = evaluate_robust(&study.case, &vars, &spec, Some(4.0), &d, 1, &spec.starts);
+    assert!(score.feasible, "{:?}", score.first_failure);
+    assert_eq!(score.window, Some((2000.0, 4000.0)));
+    let edges = window_edges(
+        &study.case,
+        &vars,
+        &spec,
+        Some(4.0),
+        &score,
+        1,
+        &spec.starts,
+        10.0,
+    );
+    assert_eq!(edges.len(), 1, "{edges:?}");
+    let e = &edges[0];
+    assert_eq!(e.side, Side::Upper);
+    assert!(e.stable_rpm > 4000.0 && e.failing_rpm < 6000.0, "{e:?}");
+    assert!(e.failing_rpm > e.stable_rpm);
+    assert!(e.failing_rpm - e.stable_rpm <= 10.0, "{e:?}");
+    // log2(2000 / 10) rounded up: 8 halvings.
+    assert_eq!(e.steps, 8);
+    let f = e
+        .failure
+        .as_ref()
+        .expect("a failing check at the failing end");
+    assert!((f.rpm - e.failing_rpm).abs() < 1e-9);
+    // The failing check again, by the point analysis itself.
+    // (The impact orbit at the window's end is reached from the kick.)
+    let k = f
+        .start
+        .strip_prefix("kick ")
+        .expect("the kicked start fails");
+    {
+        let kick: f64 = k.parse().unwrap();
+        let case = scenario_case(&study.case, &vars, &spec, &f.scenario).unwrap();
+        let p = gearchaos::sweep::knob_point(
+            &case,
+            Knob::Rpm,
+            InitialState::kicked(kick),
+            e.failing_rpm,
+            None,
+        )
+        .unwrap();
+        assert_eq!(Some(p.dynamic_factor), f.dynamic_factor);
+        assert!(!(p.class.period().is_some() && p.load_within(Some(4.0))));
+    }
+    // Every kicked and equilibrium check at the holding end, directly.
+    for s in design_scenarios(&vars, &spec, &d, 1) {
+        let case = scenario_case(&study.case, &vars, &spec, &s).unwrap();
+        for init in [InitialState::Equilibrium, InitialState::kicked(-1.5)] {
+            let p =
+                gearchaos::sweep::knob_point(&case, Knob::Rpm, init, e.stable_rpm, None).unwrap();
+            assert!(
+                p.class.period().is_some() && p.load_within(Some(4.0)),
+                "{s:?}: {p:?}"
+            );
+        }
+    }
 }

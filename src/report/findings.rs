@@ -31,7 +31,7 @@ pub(super) fn load_limit(sets: &[ResultSet]) -> f64 {
         .unwrap_or(DEFAULT_LOAD_LIMIT)
 }
 
-fn sweep_findings(set: &ResultSet, limit: f64) -> Vec<String> {
+fn sweep_findings(set: &ResultSet, sets: &[ResultSet], limit: f64) -> Vec<String> {
     let Some((sum, points)) = set.sweep() else {
         return vec![];
     };
@@ -48,7 +48,21 @@ fn sweep_findings(set: &ResultSet, limit: f64) -> Vec<String> {
     };
     // One line per band of the combined verdict (run-up and run-down
     // together), one-point bands joined to a neighbour with a note.
-    let mut out = super::verdict::finding_lines(points, limit, speed, &label);
+    // A speed sweep's safe bands state the decision record's located ends.
+    let located: Vec<(f64, f64)> = if speed {
+        super::decision::Decision::of(sets, limit)
+            .filter(|d| d.nominal_by.as_deref() == Some(set.study()))
+            .map(|d| {
+                d.nominal_intervals()
+                    .iter()
+                    .map(|i| (i.lower.rpm, i.upper.rpm))
+                    .collect()
+            })
+            .unwrap_or_default()
+    } else {
+        vec![]
+    };
+    let mut out = super::verdict::finding_lines(points, limit, speed, &label, &located);
     out.extend(kv_findings(points, gap));
     let worst = points
         .iter()
@@ -266,15 +280,48 @@ pub(super) fn variable_text(key: &str, v: f64) -> String {
     }
 }
 
-fn design_findings(set: &ResultSet) -> Vec<String> {
+/// The least total backlash by ISO/TR 10064-2 some study of the report
+/// states (a design study's constraint), µm.
+fn iso_minimum_um(sets: &[ResultSet]) -> Option<f64> {
+    sets.iter().find_map(|s| {
+        let spec = match (s.get::<RobustResults>(), s.get::<OptimiseResults>()) {
+            (Some(r), _) => &r.0.settings,
+            (_, Some(o)) => &o.best.settings,
+            _ => return None,
+        };
+        spec.min_backlash.as_ref().map(|m| m.total_um)
+    })
+}
+
+/// A design's total backlash 2b, µm, when backlash is one of its values.
+fn total_backlash_um(values: &[(String, f64)]) -> Option<f64> {
+    values.iter().find_map(|(k, v)| match k.as_str() {
+        "mesh.half_backlash_mm" => Some(2e3 * v),
+        "mesh.total_backlash_um" => Some(*v),
+        _ => None,
+    })
+}
+
+fn design_findings(set: &ResultSet, sets: &[ResultSet]) -> Vec<String> {
     let Some(OptimiseResults { best: b, windows }) = set.get::<OptimiseResults>() else {
         return vec![];
     };
     let d = &b.design;
     let parts: Vec<String> = d.values.iter().map(|(k, v)| variable_text(k, *v)).collect();
     let m = &b.scored.metrics;
+    // Below the ISO minimum a design is never called recommended.
+    let below = match (total_backlash_um(&d.values), iso_minimum_um(sets)) {
+        (Some(t), Some(min)) if t < min - 1e-6 => Some(min),
+        _ => None,
+    };
+    let name = match below {
+        Some(min) => format!(
+            "Best design found (below the ISO/TR 10064-2 minimum total backlash of {min:.0} µm: not a recommendation)"
+        ),
+        None => "Best design found".to_string(),
+    };
     let mut out = vec![format!(
-        "Recommended design: {}, operated at {}–{} rpm: {} of the window periodic, dynamic factor at most {:.2}, largest LLE {} per tau — re-verification {}.",
+        "{name}: {}, operated at {}–{} rpm: {} of the window periodic, dynamic factor at most {:.2}, largest LLE {} per tau — re-verification {}.",
         parts.join(", "),
         rpm(d.rpm_lo),
         rpm(d.rpm_hi),
@@ -396,17 +443,17 @@ pub(super) fn section(dir: &Path, sets: &[ResultSet], parts: &[&Part]) -> Sectio
 }
 
 /// The findings of a design study.
-pub(super) fn of_design(set: &ResultSet, _: &[ResultSet]) -> Option<Findings> {
-    // After the robust and certified answers: the plain optimiser treats
-    // every design variable (damping included) as a free choice and judges
-    // the nominal pair from one start per speed.
+pub(super) fn of_design(set: &ResultSet, sets: &[ResultSet]) -> Option<Findings> {
+    // Last, titled with its assumptions: the plain optimiser treats every
+    // design variable (damping included) as a free choice and judges the
+    // nominal pair from one start per speed.
     Some(Findings {
-        rank: 1,
+        rank: 9,
         title: format!(
-            "Recommendation of the plain optimiser ({}; assumes every design variable, mesh damping included, is a free choice, the nominal parameters and one start per speed):",
+            "The plain optimiser ({}), under its assumptions: every design variable, mesh damping included, a free choice; the nominal parameters; one start per speed:",
             set.study()
         ),
-        items: design_findings(set),
+        items: design_findings(set, sets),
     })
 }
 
@@ -433,15 +480,21 @@ pub(super) fn of_calibrate(set: &ResultSet, _: &[ResultSet]) -> Option<Findings>
     })
 }
 
-/// The findings of a robust design study.
-pub(super) fn of_robust(set: &ResultSet, _: &[ResultSet]) -> Option<Findings> {
+/// The findings of a robust design study: the decision record's design
+/// answer when the record rests on this study, else its own answer.
+pub(super) fn of_robust(set: &ResultSet, sets: &[ResultSet]) -> Option<Findings> {
+    let decision = super::decision::Decision::of(sets, load_limit(sets))
+        .filter(|d| d.certified_by == set.study());
     Some(Findings {
         rank: 0,
-        title: format!("Robust recommendation ({}):", set.study()),
-        items: set
-            .get::<RobustResults>()
-            .map(|r| vec![r.0.answer.clone()])
-            .unwrap_or_default(),
+        title: format!("Design answer ({}, every case and start):", set.study()),
+        items: match decision {
+            Some(d) => d.statements(),
+            None => set
+                .get::<RobustResults>()
+                .map(|r| vec![r.0.answer.clone()])
+                .unwrap_or_default(),
+        },
     })
 }
 
@@ -463,7 +516,7 @@ pub(super) fn of_sweep(set: &ResultSet, sets: &[ResultSet]) -> Option<Findings> 
     Some(Findings {
         rank: if set.is_speed_sweep() { 2 } else { 3 },
         title,
-        items: sweep_findings(set, load_limit(sets)),
+        items: sweep_findings(set, sets, load_limit(sets)),
     })
 }
 

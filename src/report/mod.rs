@@ -32,6 +32,7 @@
 //! report, else above [`DEFAULT_LOAD_LIMIT`].
 
 pub mod content;
+pub mod decision;
 mod findings;
 pub mod format;
 pub mod parts;
@@ -415,6 +416,11 @@ pub fn foreign_report_files(dir: &Path, deep: bool) -> Vec<String> {
                 if !written_by_report(&p) || !text_as_written(dir, &name.to_string_lossy()) {
                     out.push(rel);
                 }
+            } else if name == decision::DECISION_FILE {
+                // No marker line in JSON: ours only as the listing has it.
+                if !manifest::listed_as_is(dir, TEXT_LISTING, decision::DECISION_FILE) {
+                    out.push(rel);
+                }
             } else if name == "report.pdf" {
                 if !pdf::pdf_is_ours(dir) {
                     out.push(rel);
@@ -459,7 +465,19 @@ pub fn write_report_as(dir: &Path, folder: &str, parts: &[&Part]) -> Result<Repo
     write_atomic(&html, render::render_html(&report).as_bytes()).map_err(io(html.clone()))?;
     let md = dir.join("report.md");
     write_atomic(&md, render::render_md(&report, dir).as_bytes()).map_err(io(md.clone()))?;
-    let listed = ["report.html", "report.md"]
+    let mut names = vec!["report.html", "report.md"];
+    if let Some(d) = decision::Decision::of(&sets, findings::load_limit(&sets)) {
+        let file = dir.join(decision::DECISION_FILE);
+        let text = serde_json::to_string_pretty(&d).expect("a decision serialises") + "\n";
+        write_atomic(&file, text.as_bytes()).map_err(io(file.clone()))?;
+        names.push(decision::DECISION_FILE);
+    } else if std::fs::symlink_metadata(dir.join(decision::DECISION_FILE)).is_ok() {
+        // An earlier report's record (ours: checked above) that this
+        // report has no answer for would be stale.
+        let file = dir.join(decision::DECISION_FILE);
+        std::fs::remove_file(&file).map_err(io(file.clone()))?;
+    }
+    let listed = names
         .into_iter()
         .map(|n| manifest::entry_of_file(dir, n))
         .collect::<std::io::Result<Vec<_>>>()

@@ -213,7 +213,7 @@ pub fn render_html(r: &Report) -> String {
                     let _ = writeln!(
                         h,
                         "<p class=\"verdict\" id=\"verdict\"><strong>Verdict.</strong> {}</p>",
-                        esc(t)
+                        t.lines().map(esc).collect::<Vec<_>>().join("<br>\n")
                     );
                 }
                 Block::Bullets(items) => {
@@ -295,7 +295,9 @@ pub fn render_md(r: &Report, base: &Path) -> String {
                     let _ = writeln!(m, "{}\n", md(t));
                 }
                 Block::Verdict(t) => {
-                    let _ = writeln!(m, "**Verdict.** {}\n", md(t));
+                    // One line per statement: a Markdown hard break.
+                    let lines: Vec<String> = t.lines().map(md).collect();
+                    let _ = writeln!(m, "**Verdict.** {}\n", lines.join("  \n"));
                 }
                 Block::Bullets(items) => {
                     for i in items {

@@ -20,7 +20,7 @@
 //! sub- and supercritical ranges safe.
 
 use super::content::RobustResults;
-use super::format::{rpm, sig};
+use super::format::rpm;
 use super::render::Block;
 use super::ResultSet;
 use crate::plot::{write_bands, BandChart, BandMark, BandRow};
@@ -30,7 +30,10 @@ use crate::sweep::Direction;
 use std::path::Path;
 
 /// What a speed is, by one piece of evidence.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
 pub enum Verdict {
     /// Periodic with a dynamic factor at most the load limit.
     Safe,
@@ -82,7 +85,16 @@ struct Judged {
 /// where, the verdict, the motions per direction and the largest dynamic
 /// factor. `label`: the swept quantity's label (for a sweep not drawn in
 /// rpm); `limit`: the load limit.
-pub fn finding_lines(points: &[PointRow], limit: f64, speed: bool, label: &str) -> Vec<String> {
+/// `located`: the safe intervals of the decision record (rpm, their ends
+/// located), which a safe band's range states instead of its first and
+/// last grid point, so that the findings and the record say one thing.
+pub fn finding_lines(
+    points: &[PointRow],
+    limit: f64,
+    speed: bool,
+    label: &str,
+    located: &[(f64, f64)],
+) -> Vec<String> {
     let in_rpm = speed && points.iter().all(|p| p.point.rpm.is_some());
     let per = points
         .iter()
@@ -98,11 +110,16 @@ pub fn finding_lines(points: &[PointRow], limit: f64, speed: bool, label: &str) 
     finding_bands(points, limit, speed)
         .iter()
         .map(|b| {
+            let (from, to) = if in_rpm && b.verdict == Verdict::Safe {
+                located_range((b.from, b.to), located)
+            } else {
+                (b.from, b.to)
+            };
             let range = if in_rpm {
                 let omega = per
-                    .map(|k| format!(" (Omega {:.3}–{:.3})", b.from / k, b.to / k))
+                    .map(|k| format!(" (Omega {:.3}–{:.3})", from / k, to / k))
                     .unwrap_or_default();
-                format!("{}–{} rpm{omega}", rpm(b.from), rpm(b.to))
+                format!("{}–{} rpm{omega}", rpm(from), rpm(to))
             } else {
                 format!(
                     "{}–{} {label}",
@@ -160,6 +177,22 @@ pub fn finding_lines(points: &[PointRow], limit: f64, speed: bool, label: &str) 
             )
         })
         .collect()
+}
+
+/// The located range of a safe band `(from, to)` (grid points): the
+/// union of the located intervals that overlap it, else the band itself.
+fn located_range((from, to): (f64, f64), located: &[(f64, f64)]) -> (f64, f64) {
+    let over: Vec<&(f64, f64)> = located
+        .iter()
+        .filter(|(a, b)| *a <= to && *b >= from)
+        .collect();
+    if over.is_empty() {
+        return (from, to);
+    }
+    (
+        over.iter().map(|x| x.0).fold(f64::INFINITY, f64::min),
+        over.iter().map(|x| x.1).fold(f64::NEG_INFINITY, f64::max),
+    )
 }
 
 fn join(set: &std::collections::BTreeSet<String>) -> String {
@@ -286,6 +319,18 @@ fn combined(up: &[Judged], down: &[Judged]) -> Vec<(Judged, Option<Judged>)> {
             };
             Some((both, Some(d.clone())))
         })
+        .collect()
+}
+
+/// The speed sweep's points with their combined verdict (both directions
+/// together, [`combined`]), in ascending rpm.
+pub(super) fn both_points(points: &[PointRow], limit: f64) -> Vec<(f64, Verdict)> {
+    let x = x_of(points, true);
+    let up = judged(points, Direction::Up, limit, &x);
+    let down = judged(points, Direction::Down, limit, &x);
+    combined(&up, &down)
+        .iter()
+        .map(|(j, _)| (j.x, j.verdict))
         .collect()
 }
 
@@ -444,29 +489,9 @@ fn join_single_points(mut bands: Vec<FindingBand>) -> Vec<FindingBand> {
     }
 }
 
-/// The robust row: safe over the stable window, avoid from the first
-/// failure to the end of the required window.
-fn robust_row(r: &crate::results::robust::RobustReport) -> Option<(String, Vec<Band>)> {
-    let rs = r.settings.robust.as_ref()?;
-    let (lo, hi) = rs.required_rpm;
-    let s = &r.verification;
-    let mut bands = vec![];
-    if let Some((a, b)) = s.window {
-        bands.push((a, b, Verdict::Safe));
-    } else if let Some((a, b)) = s.partial_window {
-        bands.push((a, b, Verdict::Safe));
-        if let Some(f) = &s.first_failure {
-            bands.push((b.max(lo), hi.max(f.rpm), Verdict::Avoid));
-        }
-    } else {
-        bands.push((lo, hi, Verdict::Avoid));
-    }
-    Some(("robust (every case, start)".to_string(), bands))
-}
-
 /// The ISO 6336-1 row from a drawing's K_v model over `(lo, hi)` rpm, and
 /// the resonance speed n_E1.
-fn iso_row(kv: &crate::geometry::KvModel, (lo, hi): (f64, f64)) -> (String, Vec<Band>) {
+pub(super) fn iso_row(kv: &crate::geometry::KvModel, (lo, hi): (f64, f64)) -> (String, Vec<Band>) {
     let n = kv.resonance_speed_rpm;
     let cuts = [
         (0.0, kv.n_s, Verdict::Safe),
@@ -482,48 +507,29 @@ fn iso_row(kv: &crate::geometry::KvModel, (lo, hi): (f64, f64)) -> (String, Vec<
     ("ISO 6336-1 K_v region".to_string(), bands)
 }
 
-/// The merged text of one row: the bands of each verdict, rpm (or Omega
-/// for a study without physical scales).
-fn ranges_text(bands: &[Band], v: Verdict, in_rpm: bool) -> Vec<String> {
-    bands
-        .iter()
-        .filter(|b| b.2 == v)
-        .map(|b| {
-            if in_rpm {
-                format!("{}–{} rpm", rpm(b.0), rpm(b.1))
-            } else {
-                format!("Omega {}–{}", sig(b.0, 4), sig(b.1, 4))
-            }
-        })
-        .collect()
-}
-
-/// The verdict paragraph and the operating-speed chart (written into
-/// `dir/report_points/`), when the report has a speed sweep or a robust
-/// study of a pair with physical scales.
+/// The verdict lines and the operating-speed chart (written into
+/// `dir/report_points/`), both from the report's decision record
+/// ([`super::decision::Decision`]); without one (no speed evidence), the
+/// charts over the other swept quantities alone.
 pub(super) fn verdict(dir: &Path, sets: &[ResultSet], limit: f64) -> Vec<Block> {
-    let sweep = sets.iter().find(|s| s.is_speed_sweep());
-    let robust = sets
+    let Some(d) = super::decision::Decision::of(sets, limit) else {
+        return quantity_charts(dir, sets, limit);
+    };
+    let mut blocks = vec![Block::Verdict(d.verdict_text())];
+    let rows: Vec<(String, Vec<Band>)> = d
+        .chart
         .iter()
-        .find_map(|s| s.get::<RobustResults>().map(|r| &r.0));
-    let mut rows: Vec<(String, Vec<Band>)> = vec![];
-    if let Some((_, points)) = sweep.and_then(|s| s.sweep()) {
-        rows.extend(sweep_rows(points, limit));
-    }
-    if let Some(r) = robust.and_then(robust_row) {
-        rows.push(r);
-    }
+        .map(|r| (r.label.clone(), r.bands.clone()))
+        .collect();
     let all = rows.iter().flat_map(|r| r.1.iter());
     let lo = all.clone().map(|b| b.0).fold(f64::INFINITY, f64::min);
     let hi = all.map(|b| b.1).fold(f64::NEG_INFINITY, f64::max);
-    if rows.is_empty() || hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
-        // No speed evidence: the charts over other quantities alone.
-        return quantity_charts(dir, sets, limit);
-    }
+    let robust = sets
+        .iter()
+        .find_map(|s| s.get::<RobustResults>().map(|r| &r.0));
+    let sweep = sets.iter().find(|s| s.is_speed_sweep());
     let anchor = sweep.or_else(|| sets.iter().find(|s| s.get::<RobustResults>().is_some()));
     let params = anchor.map(ResultSet::parameters);
-    // A sweep's bands are in rpm when every point has one (the study has
-    // physical scales), else in Omega; a robust study always has rpm.
     let in_rpm = robust.is_some()
         || sweep.and_then(|s| s.sweep()).is_some_and(|(sum, pts)| {
             sum.sweep.axis.param == crate::study::Knob::Rpm
@@ -532,87 +538,15 @@ pub(super) fn verdict(dir: &Path, sets: &[ResultSet], limit: f64) -> Vec<Block> 
     let kv = params
         .and_then(|p| p.gear.as_ref())
         .and_then(|g| g.kv.as_ref());
-    if let Some(kv) = kv {
-        rows.push(iso_row(kv, (lo, hi)));
-    }
-    let mut text = vec![];
-    let merged = rows
-        .iter()
-        .find(|r| r.0 == "both directions")
-        .or_else(|| rows.first());
-    if let Some((name, bands)) = merged {
-        let safe = ranges_text(bands, Verdict::Safe, in_rpm);
-        let avoid = ranges_text(bands, Verdict::Avoid, in_rpm);
-        let coexist = ranges_text(bands, Verdict::Coexisting, in_rpm);
-        let heavy = ranges_text(bands, Verdict::Overloaded, in_rpm);
-        let rating = sweep
-            .and_then(|s| s.sweep())
-            .filter(|(_, pts)| rated(pts))
-            .and(params.and_then(|p| p.rating.as_ref()));
-        let criterion = match rating {
-            Some(r) => format!(
-                "periodic, S_H ≥ {} and S_F ≥ {} by ISO 6336 with the nonlinear dynamic load",
-                r.required[0], r.required[1]
-            ),
-            None => format!("periodic, dynamic factor ≤ {limit:.1}"),
-        };
-        text.push(format!(
-            "Over speed ({name}): safe ({criterion}) at {}",
-            if safe.is_empty() {
-                "no speed".into()
-            } else {
-                safe.join(", ")
-            }
-        ));
-        if !avoid.is_empty() {
-            text.push(format!("avoid {} (not periodic)", avoid.join(", ")));
-        }
-        if !coexist.is_empty() {
-            text.push(format!(
-                "coexisting attractors at {} (the motion depends on how the speed was reached)",
-                coexist.join(", ")
-            ));
-        }
-        if !heavy.is_empty() {
-            let limited = sweep
-                .and_then(|s| s.sweep())
-                .and_then(|(sum, _)| sum.rating.as_ref())
-                .and_then(|r| r.failing.first())
-                .map(|f| format!(" ({} limits the load)", f.limited_by));
-            match (rating, limited) {
-                (Some(_), Some(l)) => text.push(format!(
-                    "periodic but failing the rating at {}{l}",
-                    heavy.join(", ")
-                )),
-                _ => text.push(format!("periodic but overloaded at {}", heavy.join(", "))),
-            }
+    if hi > lo {
+        if let Some(svg) = chart(dir, &rows, robust, kv, params.filter(|_| in_rpm), (lo, hi)) {
+            blocks.push(Block::Figure {
+                svg,
+                caption: "Operating-speed verdict from the decision record: the certified row (every case and start) is painted safe only where certified, the rest of the required window red; the nominal rows are the speed sweep's run-up, run-down and both together. Green safe, amber periodic but overloaded, purple coexisting attractors (run-up and run-down settle into different motions), red avoid; ISO row: main resonance red, intermediate range amber. Black outline: the required window; dashed: ISO's resonance speed n_E1.".into(),
+            });
         }
     }
-    // The robust answer leads: it holds for every case and start, where
-    // the sweep is one nominal pair from one start per speed.
-    let mut verdict = match robust {
-        Some(r) => format!(
-            "Robust ({}, every case and start): {} Nominal pair, one start per speed: {}.",
-            r.study,
-            r.answer,
-            text.join("; ")
-        ),
-        None => text.join("; ") + ".",
-    };
-    if let Some(kv) = kv {
-        verdict.push_str(&format!(
-            " ISO 6336-1 puts the main resonance at n_E1 = {} rpm.",
-            rpm(kv.resonance_speed_rpm)
-        ));
-    }
-    let mut blocks = vec![Block::Verdict(verdict)];
     blocks.extend(quantity_charts(dir, sets, limit));
-    if let Some(svg) = chart(dir, &rows, robust, kv, params.filter(|_| in_rpm), (lo, hi)) {
-        blocks.push(Block::Figure {
-            svg,
-            caption: "Operating-speed verdict: one row per evidence over the pinion speed. Green safe (periodic, dynamic factor within the limit), amber periodic but overloaded, purple coexisting attractors (run-up and run-down settle into different motions), red avoid (not periodic, or the robust check fails for some case and start); ISO row: main resonance red, intermediate range amber. Black outline: the required window; dashed: ISO's resonance speed n_E1.".into(),
-        });
-    }
     blocks
 }
 

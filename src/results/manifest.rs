@@ -11,7 +11,8 @@
 //! is not marked is never replaced, and a marked one only when it holds
 //! nothing the run did not write, [`unlisted_files`]) and what the report
 //! checks the files it reads against ([`covering`], [`verify`]). The
-//! report's own files (`report.html`, `report.md`, `report_points/`) are
+//! report's own files (`report.html`, `report.md`, `decision.json`,
+//! `report_points/`) are
 //! not results: they are left out of the manifest, since `gearchaos
 //! report` writes them again.
 //!
@@ -87,6 +88,7 @@ pub fn is_report_output(rel: &Path) -> bool {
                 || n == "report.pdf"
                 || n == ".gearchaos-pdf.json"
                 || n == ".gearchaos-report-text.json"
+                || n == REPORT_DATA_FILE
         })
 }
 
@@ -339,8 +341,14 @@ pub fn changed_files(base: &Path, m: &Marker) -> Vec<String> {
         .collect()
 }
 
+/// The data file a report writes beside its `report.html` (the decision
+/// record): the report's own, guarded by the report's listing, not a
+/// result file of the folder's run.
+pub const REPORT_DATA_FILE: &str = "decision.json";
+
 /// The JSON and CSV files directly in `dir` (below marked folder `base`)
-/// that the manifest does not list: result files the run did not write.
+/// that the manifest does not list: result files the run did not write
+/// (the report's [`REPORT_DATA_FILE`] aside).
 pub fn foreign_files(dir: &Path, base: &Path, m: &Marker) -> std::io::Result<Vec<PathBuf>> {
     let here = std::fs::canonicalize(dir)?;
     let prefix = here
@@ -358,6 +366,7 @@ pub fn foreign_files(dir: &Path, base: &Path, m: &Marker) -> std::io::Result<Vec
             .is_some_and(|x| x == "json" || x == "csv");
         if data
             && !is_marker(&rel)
+            && name != REPORT_DATA_FILE
             && !name.to_string_lossy().starts_with('.')
             && !listed.contains(rel_text(&rel).as_str())
         {

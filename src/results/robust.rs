@@ -4,7 +4,8 @@
 
 use super::{create_dir, write_fig, write_json, write_text, OutputError, ParameterRecord};
 use crate::optimise::robust::{
-    BandMargin, Distribution, RobustDesign, RobustScore, RobustSpec, WorstCaseSearch,
+    BandMargin, Distribution, LeverEffect, LocatedEdge, RobustDesign, RobustScore, RobustSpec,
+    WorstCaseSearch,
 };
 use crate::optimise::search::{SearchResult, Termination};
 use crate::optimise::{DesignVar, OptimiseSpec, Status};
@@ -32,6 +33,14 @@ pub struct RobustReport {
     /// uncertain ranges (not only sampled); None for an infeasible design.
     #[serde(default)]
     pub worst_case: Option<WorstCaseSearch>,
+    /// The re-verified window's ends that meet a failure, located by
+    /// bisection on the re-verification's cases and starts.
+    #[serde(default)]
+    pub edges: Vec<LocatedEdge>,
+    /// What each design variable and uncertain input does to the failure
+    /// speed of the failing case (empty when nothing fails).
+    #[serde(default)]
+    pub levers: Vec<LeverEffect>,
     /// The study's own values (bands of the least width around them).
     pub nominal: RobustScore,
     /// Feasible evaluated designs not dominated in (window width,

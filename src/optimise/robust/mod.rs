@@ -56,11 +56,14 @@
 //!   ([`Outcomes`]);
 //! * `score`: the score of a design from its outcomes ([`score_runs`],
 //!   [`speed_verdicts`], [`RobustScore`]);
+//! * `edge`: a window's ends located by bisection ([`locate_edge`]) and
+//!   what each lever does to the failure speed ([`levers`]);
 //! * `pareto`: the Pareto set ([`pareto`]);
 //! * `search`: [`evaluate_robust`], [`RobustObjective`], [`search_robust`],
 //!   [`band_margins`].
 
 mod checks;
+mod edge;
 mod generic;
 mod pareto;
 mod plan;
@@ -69,6 +72,9 @@ mod search;
 mod spec;
 
 pub use checks::Outcomes;
+pub use edge::{
+    levers, locate_edge, window_edges, LeverEffect, LocatedEdge, Side, EDGE_TOLERANCE_RPM,
+};
 pub use generic::{
     band_points, combinations, scenarios, search_worst, WorstCase, WorstFound, WORST_STEPS,
 };

@@ -151,7 +151,7 @@ impl StartJob {
     }
 }
 
-fn start_jobs(s: &Starts) -> Vec<StartJob> {
+pub(super) fn start_jobs(s: &Starts) -> Vec<StartJob> {
     let mut v = vec![];
     if s.continuation != Continuation::None {
         v.extend([StartJob::Up, StartJob::Down]);

@@ -117,7 +117,7 @@ pub fn weighted_cost(s: &RobustScore, scan_width: f64) -> f64 {
 
 /// Whether an outcome is good: periodic within the load limit (and the
 /// ISO 6336 rating of a rated study).
-fn good(p: &PointOutcome, limit: Option<f64>) -> bool {
+pub(super) fn good(p: &PointOutcome, limit: Option<f64>) -> bool {
     p.as_ref()
         .is_ok_and(|p| matches!(p.class, MotionClass::Periodic(_)) && p.load_within(limit))
 }
@@ -192,6 +192,27 @@ pub(super) fn stable_at(
     })
 }
 
+/// The first failing check (scenario by scenario, start by start) at grid
+/// speed `i`, if any.
+pub(super) fn failure_at(
+    limit: Option<f64>,
+    plan: &RobustPlan,
+    runs: &Outcomes,
+    i: usize,
+) -> Option<RobustFailure> {
+    let m = plan.jobs.len();
+    (0..plan.scenarios.len() * m).find_map(|k| {
+        let p = runs.at(k, i);
+        (!good(p, limit)).then(|| RobustFailure {
+            rpm: plan.grid[i],
+            scenario: plan.scenarios[k / m].clone(),
+            start: plan.jobs[k % m].name(plan.continuation),
+            class: PointClass::of(p),
+            dynamic_factor: p.as_ref().ok().map(|p| p.dynamic_factor),
+        })
+    })
+}
+
 /// The grid indices inside the required window.
 pub(super) fn inside_indices(r: &RobustSpec, grid: &[f64]) -> Vec<usize> {
     let (rlo, rhi) = r.required_rpm;
@@ -217,18 +238,7 @@ pub(super) fn score_outcomes(
         .flat_map(|s| (0..jobs.len()).map(move |j| (s, j)))
         .collect();
     let stable = |i: usize| stable_at(r, limit, plan, runs, i);
-    let failure = |i: usize| -> Option<RobustFailure> {
-        pairs.iter().enumerate().find_map(|(k, &(s, j))| {
-            let p = runs.at(k, i);
-            (!good(p, limit)).then(|| RobustFailure {
-                rpm: grid[i],
-                scenario: scen[s].clone(),
-                start: jobs[j].name(plan.continuation),
-                class: PointClass::of(p),
-                dynamic_factor: p.as_ref().ok().map(|p| p.dynamic_factor),
-            })
-        })
-    };
+    let failure = |i: usize| failure_at(limit, plan, runs, i);
     let (rlo, rhi) = r.required_rpm;
     let inside = inside_indices(r, grid);
     let checks = inside.len() * pairs.len();

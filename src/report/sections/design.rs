@@ -116,7 +116,7 @@ pub(in crate::report) fn design(sets: &[ResultSet]) -> Option<Section> {
         ));
     }
     let mut blocks = vec![
-        Block::Para("Recommended design (best of the search), its scores over its speed window and its re-verification:".into()),
+        Block::Para("Best design of the plain search (every design variable a free choice, the nominal parameters, one start per speed), its scores over its speed window and its re-verification:".into()),
         Block::Table {
             header: vec!["quantity".into(), "value".into()],
             rows,
@@ -184,7 +184,7 @@ pub(in crate::report) fn design(sets: &[ResultSet]) -> Option<Section> {
     ));
     Some(Section {
         id: "design".into(),
-        title: "Design windows and recommended design".into(),
+        title: "Design windows and the plain optimiser's best design".into(),
         blocks,
     })
 }

@@ -32,7 +32,14 @@ pub(in crate::report) fn robust(sets: &[ResultSet]) -> Option<Section> {
         let b = &r.best;
         let v = &r.verification;
         let mut rows: Vec<TableRow> = vec![
-            row("recommended", design_text(vars, &b.design)),
+            row(
+                if r.status == crate::optimise::Status::Verified {
+                    "recommended band"
+                } else {
+                    "best band found (not a recommendation: it failed)"
+                },
+                design_text(vars, &b.design),
+            ),
             row(
                 "required window",
                 format!("{}–{} rpm", rpm(rs.required_rpm.0), rpm(rs.required_rpm.1)),
@@ -90,7 +97,57 @@ pub(in crate::report) fn robust(sets: &[ResultSet]) -> Option<Section> {
                 format!("down {}, up {}", side(m.below), side(m.above)),
             ));
         }
-        blocks.push(Block::Para(format!("{}: {}", r.study, r.answer)));
+        for e in &r.edges {
+            rows.push(row(
+                &format!("{} end of the window, located", side_name(e.side)),
+                format!(
+                    "holds at {} rpm, fails at {} rpm (bisected to {} rpm in {} steps, {} point analyses; {:.1} % of the checks fail there)",
+                    sig(e.stable_rpm, 6),
+                    sig(e.failing_rpm, 6),
+                    sig(e.tolerance_rpm, 3),
+                    e.steps,
+                    e.analyses,
+                    100.0 * e.failing_share
+                ),
+            ));
+        }
+        blocks.push(Block::Para(format!(
+            "{}: the decision record's statements are in the findings; the evidence behind them here.",
+            r.study
+        )));
+        let lrows: Vec<TableRow> = r
+            .levers
+            .iter()
+            .map(|l| {
+                let at: Vec<String> = l
+                    .values
+                    .iter()
+                    .zip(&l.failure_rpm)
+                    .map(|(v, f)| {
+                        format!(
+                            "{} → {}",
+                            sig(*v, 3),
+                            f.map_or_else(
+                                || "holds to the scan end".into(),
+                                |x| format!("{} rpm", rpm(x))
+                            )
+                        )
+                    })
+                    .collect();
+                (vec![l.key.clone(), l.role.clone(), at.join(", ")], vec![])
+            })
+            .collect();
+        if !lrows.is_empty() {
+            blocks.push(Block::Table {
+                header: vec![
+                    "lever".into(),
+                    "role".into(),
+                    "failure speed of the failing case at each value".into(),
+                ],
+                rows: lrows,
+                row_class: "design".into(),
+            });
+        }
         blocks.push(Block::Table {
             header: vec!["quantity".into(), "value".into()],
             rows,
@@ -134,4 +191,12 @@ pub(in crate::report) fn robust(sets: &[ResultSet]) -> Option<Section> {
         title: "Robust design".into(),
         blocks,
     })
+}
+
+/// `lower` / `upper`.
+fn side_name(s: crate::optimise::robust::Side) -> &'static str {
+    match s {
+        crate::optimise::robust::Side::Lower => "lower",
+        crate::optimise::robust::Side::Upper => "upper",
+    }
 }

@@ -18,8 +18,8 @@ use crate::app::exec::{Analysis, Ctx, Runnable, SlurmStages};
 use crate::app::resources::{self, Estimate};
 use crate::app::Error;
 use crate::optimise::robust::{
-    band_margins, evaluate_robust, pareto, search_robust, search_worst_case, RobustDesign,
-    RobustObjective, RobustScore,
+    band_margins, evaluate_robust, levers, pareto, search_robust, search_worst_case, window_edges,
+    RobustDesign, RobustObjective, RobustScore, Side, EDGE_TOLERANCE_RPM,
 };
 use crate::optimise::search::Checkpoint;
 use crate::optimise::{
@@ -340,6 +340,40 @@ fn robust(
     let verification =
         evaluate_robust(case, vars, rs, limit, &best.design, 2, &rs.starts.doubled());
     tick();
+    // The window's ends to the edge tolerance, and what moves the failure.
+    let verify_starts = rs.starts.doubled();
+    let edges = window_edges(
+        case,
+        vars,
+        rs,
+        limit,
+        &verification,
+        2,
+        &verify_starts,
+        EDGE_TOLERANCE_RPM,
+    );
+    let upper = edges.iter().find(|e| e.side == Side::Upper);
+    let failing = upper
+        .and_then(|e| e.failure.clone())
+        .or_else(|| verification.first_failure.clone());
+    let bracket: Vec<f64> = upper
+        .map(|e| vec![e.stable_rpm, e.failing_rpm])
+        .unwrap_or_default();
+    let levers = failing
+        .map(|f| {
+            levers(
+                case,
+                vars,
+                rs,
+                limit,
+                &f.scenario,
+                &verify_starts,
+                2,
+                &bracket,
+                EDGE_TOLERANCE_RPM,
+            )
+        })
+        .unwrap_or_default();
     let margins = if best.feasible {
         band_margins(case, vars, rs, limit, &best.design, 4)
     } else {
@@ -379,6 +413,8 @@ fn robust(
         best,
         verification,
         margins,
+        edges,
+        levers,
         nominal,
         pareto: front,
         evaluations: result.history.len(),

@@ -1,0 +1,1208 @@
+//! # The decision record: one design answer behind every statement
+//!
+//! Owns `decision.json` (schema in docs/decision.md): the answer of a
+//! report computed once from all its result sets, and the only source of
+//! the verdict lines, the operating-speed chart's rows and the design
+//! answers among the findings, so that no two statements of a report
+//! disagree about the safe speeds or the backlash band.
+//!
+//! ## How the answer is made
+//! * **Certified speeds.** With a robust design study in the report: the
+//!   re-verified stable window of its best band (every case of the band and
+//!   the uncertain inputs, every start), each end that meets a failure
+//!   *located* by bisection in the robust run
+//!   ([`crate::optimise::robust::locate_edge`], default tolerance
+//!   [`EDGE_TOLERANCE_RPM`]), never a grid step. Without one: the nominal
+//!   speed sweep's safe speeds in both directions, each end at the located
+//!   bifurcation of the continuation inside the grid cell when the report
+//!   has one, else at the cell's middle with half the cell as its
+//!   tolerance ("not located", said so).
+//! * **The band to specify** comes only from the design variables of the
+//!   robust study; uncertain inputs (damping, ...) are never
+//!   recommendations. A design below the ISO/TR 10064-2 minimum backlash
+//!   is never called recommended.
+//! * **Infeasible is an answer**: the certified part of the required
+//!   window, what fails beyond it (motion, start, share of failing checks:
+//!   a share below one is a coexisting attractor, not the only one), and
+//!   each lever's computed effect on the failure speed (the robust run's
+//!   [`crate::optimise::robust::levers`]); the lever is the one that moves
+//!   it most, and a lever whose failure speeds lie within two edge
+//!   tolerances "does not move it".
+//! * **How sure**: cases, starts, the speed step of the checks, the edge
+//!   tolerance and the margin from the certified set to the nearest located
+//!   failure.
+
+use super::content::{ContinuationResults, RobustResults};
+use super::format::{rpm, sig};
+use super::verdict::{Band, Verdict};
+use super::ResultSet;
+use crate::optimise::robust::{LeverEffect, LocatedEdge, Side, EDGE_TOLERANCE_RPM};
+use crate::results::robust::RobustReport;
+use crate::results::sweep::PointRow;
+use serde::{Deserialize, Serialize};
+
+/// `decision.json`'s schema name and version.
+pub const DECISION_SCHEMA: &str = "gearchaos.decision/1";
+
+/// The file the record is written to, in the report folder.
+pub const DECISION_FILE: &str = "decision.json";
+
+/// The most words the verdict may take.
+pub const VERDICT_WORDS: usize = 80;
+
+/// The unit of the speeds of the record: rpm for a study with physical
+/// scales (every robust study), else the dimensionless Omega.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SpeedUnit {
+    /// Pinion speed, rpm (the `*_rpm` fields are rpm).
+    Rpm,
+    /// Omega = w_mesh / w_n (the `*_rpm` fields hold Omega).
+    Omega,
+}
+
+impl SpeedUnit {
+    /// One speed with its unit.
+    pub fn value(self, x: f64) -> String {
+        match self {
+            SpeedUnit::Rpm => format!("{} rpm", rpm(x)),
+            SpeedUnit::Omega => format!("Omega {}", sig(x, 4)),
+        }
+    }
+
+    /// A range with its unit, written once when its ends show alike.
+    pub fn range(self, (a, b): (f64, f64)) -> String {
+        match self {
+            SpeedUnit::Rpm => rpm_range((a, b)),
+            SpeedUnit::Omega if sig(a, 4) == sig(b, 4) => format!("Omega {}", sig(a, 4)),
+            SpeedUnit::Omega => format!("Omega {}–{}", sig(a, 4), sig(b, 4)),
+        }
+    }
+}
+
+/// How an edge of a safe interval was found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EdgeBasis {
+    /// Bisected between a holding and a failing speed (every case, start).
+    Bisection,
+    /// A located bifurcation of the continuation inside the grid cell.
+    Bifurcation,
+    /// The middle of the grid cell: not located.
+    GridCell,
+    /// The end of the required window (the checks start or end there).
+    WindowEnd,
+    /// The end of the scanned range (nothing failed before it).
+    ScanEnd,
+}
+
+/// One end of a safe interval.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Edge {
+    /// Where, rpm.
+    pub rpm: f64,
+    /// How far the true end may lie from `rpm`, rpm (0 at a window or scan
+    /// end).
+    pub tolerance_rpm: f64,
+    /// How it was found.
+    pub basis: EdgeBasis,
+    /// What limits the speeds beyond it, in words (e.g. "period-1 at
+    /// dynamic factor 6.23 from the kick -1.5 start").
+    pub limit: String,
+    /// The evidence: study and what of it.
+    pub evidence: String,
+}
+
+/// A safe speed interval with its located ends.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Interval {
+    /// Lower end.
+    pub lower: Edge,
+    /// Upper end.
+    pub upper: Edge,
+}
+
+impl Interval {
+    /// `a–b rpm` (or `Omega a–b`) as the report writes it.
+    pub fn text(&self, unit: SpeedUnit) -> String {
+        unit.range((self.lower.rpm, self.upper.rpm))
+    }
+}
+
+/// The band to specify, or why there is none.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BandAnswer {
+    /// The study key (a design variable of the robust study).
+    pub key: String,
+    /// The band `(lo, hi)` in the key's unit (None: no band keeps the
+    /// required window).
+    pub band: Option<(f64, f64)>,
+    /// The search box of the key, its unit.
+    pub searched: (f64, f64),
+    /// The band in words.
+    pub text: String,
+    /// The least total backlash by ISO/TR 10064-2, µm, when known.
+    pub iso_minimum_um: Option<f64>,
+    /// Whether the band is recommended (feasible, re-verified, not below
+    /// the ISO minimum).
+    pub recommended: bool,
+    /// Whether the best band sits on a bound of the search box.
+    pub on_bound: bool,
+}
+
+/// One lever and what it does to the failure speed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Lever {
+    /// The study key.
+    pub key: String,
+    /// `design` or `uncertain`.
+    pub role: String,
+    /// Values tried (the key's unit).
+    pub values: Vec<f64>,
+    /// Failure speed at each value, rpm (None: holds to the scan end).
+    pub failure_rpm: Vec<Option<f64>>,
+    /// Whether it moves the failure by more than two edge tolerances.
+    pub moves: bool,
+    /// The largest change of the failure speed, rpm.
+    pub span_rpm: f64,
+}
+
+/// What fails beyond the certified speeds inside the required window.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Failure {
+    /// The first failing speed found, rpm.
+    pub rpm: f64,
+    /// The motion, in words.
+    pub motion: String,
+    /// The case (values of the design variables and uncertain inputs).
+    pub case: Vec<(String, f64)>,
+    /// The start that reached it.
+    pub start: String,
+    /// Share of the checks failing there (scenario x start): below one, a
+    /// coexisting attractor.
+    pub share: f64,
+    /// The mechanism in words.
+    pub mechanism: String,
+    /// The mechanism in the verdict's few words.
+    pub short: String,
+}
+
+/// How sure the answer is.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Sureness {
+    /// What the certified speeds hold for, in words.
+    pub sampled: String,
+    /// Cases judged per speed.
+    pub cases: usize,
+    /// Starts per case and speed.
+    pub starts: usize,
+    /// Speed step of the checks, rpm.
+    pub speed_step_rpm: f64,
+    /// Tolerance of the located edges, rpm.
+    pub edge_tolerance_rpm: f64,
+    /// Distance from the required window to the nearest located failure,
+    /// rpm (negative: the failure lies inside the required window).
+    pub margin_rpm: Option<f64>,
+}
+
+/// A row of the operating-speed chart.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ChartRow {
+    /// Row label.
+    pub label: String,
+    /// Bands `(from, to, verdict)`, rpm.
+    pub bands: Vec<(f64, f64, Verdict)>,
+}
+
+/// `decision.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Decision {
+    /// [`DECISION_SCHEMA`].
+    pub schema: String,
+    /// What "safe" means here.
+    pub criterion: String,
+    /// The unit of every speed of the record.
+    pub unit: SpeedUnit,
+    /// The required operating window, rpm.
+    pub required_rpm: Option<(f64, f64)>,
+    /// The study behind the certified speeds.
+    pub certified_by: String,
+    /// The certified safe speeds.
+    pub safe: Vec<Interval>,
+    /// Whether the certified speeds cover the required window.
+    pub covers_required: Option<bool>,
+    /// The nominal pair's safe speeds (speed sweep, both directions), when
+    /// the report has a sweep and the certificate is another study's.
+    pub nominal: Vec<Interval>,
+    /// The speed sweep behind the nominal intervals.
+    pub nominal_by: Option<String>,
+    /// The band to specify.
+    pub band: Option<BandAnswer>,
+    /// What fails beyond the certified speeds.
+    pub failure: Option<Failure>,
+    /// Each lever's effect on the failure speed.
+    pub levers: Vec<Lever>,
+    /// How sure.
+    pub sureness: Sureness,
+    /// The chart's rows.
+    pub chart: Vec<ChartRow>,
+    /// The verdict, line by line.
+    pub verdict: Vec<String>,
+}
+
+/// A key in words: the last part of its dotted name with its unit.
+fn key_words(key: &str) -> String {
+    match key {
+        "mesh.total_backlash_um" => "total backlash".into(),
+        "mesh.half_backlash_mm" => "half backlash".into(),
+        "mesh.damping_ratio" => "mesh damping ratio".into(),
+        k => k.rsplit('.').next().unwrap_or(k).replace('_', " "),
+    }
+}
+
+/// `x` to 3 significant digits without trailing zeros (0.03, not 0.0300).
+fn short(x: f64) -> String {
+    let s = sig(x, 3);
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// A value of `key` in words with its unit.
+fn value_words(key: &str, v: f64) -> String {
+    match key {
+        "mesh.total_backlash_um" => format!("{v:.0} µm"),
+        "mesh.half_backlash_mm" => format!("{} mm", short(v)),
+        _ => short(v),
+    }
+}
+
+/// A range of `key` in words, written once when its ends are equal.
+fn range_words(key: &str, (a, b): (f64, f64)) -> String {
+    let (x, y) = (value_words(key, a), value_words(key, b));
+    if x == y {
+        x
+    } else {
+        let unit = |s: &str| {
+            s.split_once(' ')
+                .map(|(n, u)| (n.to_string(), u.to_string()))
+        };
+        match (unit(&x), unit(&y)) {
+            (Some((n, u)), Some((m, w))) if u == w => format!("{n}–{m} {u}"),
+            _ => format!("{x}–{y}"),
+        }
+    }
+}
+
+/// An rpm range, written once when its ends round alike.
+fn rpm_range((a, b): (f64, f64)) -> String {
+    if rpm(a) == rpm(b) {
+        format!("{} rpm", rpm(a))
+    } else {
+        format!("{}–{} rpm", rpm(a), rpm(b))
+    }
+}
+
+impl Decision {
+    /// The record of a report's result sets, or None when the report has
+    /// neither a speed sweep nor a robust study (no speed answer to give).
+    pub fn of(sets: &[ResultSet], limit: f64) -> Option<Decision> {
+        let robust = sets.iter().find_map(|s| s.get::<RobustResults>());
+        let sweep = sets
+            .iter()
+            .find(|s| s.is_speed_sweep())
+            .and_then(|s| s.sweep().map(|(sum, pts)| (s.study(), sum, pts)));
+        let unit = match (robust, sweep) {
+            (Some(_), _) => SpeedUnit::Rpm,
+            (None, Some((_, _, pts))) if pts.iter().all(|p| p.point.rpm.is_some()) => {
+                SpeedUnit::Rpm
+            }
+            (None, Some(_)) => SpeedUnit::Omega,
+            (None, None) => return None,
+        };
+        let bifurcations = continuation_speeds(sets, unit);
+        let nominal = sweep
+            .map(|(study, _, pts)| sweep_intervals(study, pts, limit, &bifurcations, unit))
+            .unwrap_or_default();
+        let mut d = match robust {
+            Some(r) => robust_decision(&r.0, nominal),
+            None => {
+                let (study, _, pts) = sweep?;
+                let set = sets.iter().find(|s| s.study() == study);
+                let rating = set
+                    .and_then(|s| s.parameters().rating.as_ref())
+                    .filter(|_| super::verdict::rated(pts));
+                sweep_decision(study, pts, limit, rating, nominal)
+            }
+        };
+        d.unit = unit;
+        d.nominal_by = sweep.map(|s| s.0.to_string());
+        d.chart = chart_rows(&d, sweep.map(|s| s.2), limit, sets);
+        d.verdict = verdict_lines(&d);
+        Some(d)
+    }
+
+    /// The nominal speed sweep's safe intervals: the certified ones when
+    /// the sweep is the certificate, else [`Decision::nominal`].
+    pub fn nominal_intervals(&self) -> &[Interval] {
+        if self.required_rpm.is_some() {
+            &self.nominal
+        } else {
+            &self.safe
+        }
+    }
+
+    /// The verdict as one paragraph of lines.
+    pub fn verdict_text(&self) -> String {
+        self.verdict.join("\n")
+    }
+}
+
+/// Every located bifurcation of the report's continuations: (rpm, bracket
+/// in rpm, words).
+fn continuation_speeds(sets: &[ResultSet], unit: SpeedUnit) -> Vec<(f64, f64, String)> {
+    let mut out = vec![];
+    for s in sets {
+        let Some(ContinuationResults(c)) = s.get::<ContinuationResults>() else {
+            continue;
+        };
+        for b in &c.bifurcations {
+            let at = match unit {
+                SpeedUnit::Rpm => b.rpm,
+                SpeedUnit::Omega => Some(b.omega),
+            };
+            let Some(r) = at else { continue };
+            if !b.located {
+                continue;
+            }
+            // The bracket is in the continued parameter: in rpm by the
+            // ratio of rpm to that parameter at the point.
+            let per = if b.value != 0.0 { r / b.value } else { 0.0 };
+            out.push((
+                r,
+                (b.bracket * per).abs(),
+                format!(
+                    "the {} at {} (period {}, {})",
+                    b.kind.name(),
+                    unit.value(r),
+                    b.period,
+                    c.study
+                ),
+            ));
+        }
+    }
+    out
+}
+
+/// The nominal sweep's safe intervals (both directions together), each
+/// end at a located bifurcation inside its grid cell, else the cell's
+/// middle.
+fn sweep_intervals(
+    study: &str,
+    points: &[PointRow],
+    limit: f64,
+    bifurcations: &[(f64, f64, String)],
+    unit: SpeedUnit,
+) -> Vec<Interval> {
+    let judged = super::verdict::both_points(points, limit);
+    let n = judged.len();
+    let mut out = vec![];
+    let edge_between = |a: usize, b: usize, what: Verdict| -> Edge {
+        let (xa, xb) = (judged[a].0, judged[b].0);
+        let (lo, hi) = (xa.min(xb), xa.max(xb));
+        let limit = format!("{} beyond", what.name());
+        match bifurcations
+            .iter()
+            .filter(|(r, _, _)| *r >= lo && *r <= hi)
+            .min_by(|p, q| (p.0 - xa).abs().total_cmp(&(q.0 - xa).abs()))
+        {
+            Some((r, tol, words)) => Edge {
+                rpm: *r,
+                tolerance_rpm: 0.5 * tol,
+                basis: EdgeBasis::Bifurcation,
+                limit,
+                evidence: words.clone(),
+            },
+            None => Edge {
+                rpm: 0.5 * (lo + hi),
+                tolerance_rpm: 0.5 * (hi - lo),
+                basis: EdgeBasis::GridCell,
+                limit,
+                evidence: format!("{study}: grid cell {}, not located", unit.range((lo, hi))),
+            },
+        }
+    };
+    let scan_end = |i: usize| Edge {
+        rpm: judged[i].0,
+        tolerance_rpm: 0.0,
+        basis: EdgeBasis::ScanEnd,
+        limit: "the end of the swept range".into(),
+        evidence: format!("{study}: the sweep's end"),
+    };
+    let mut i = 0;
+    while i < n {
+        if judged[i].1 != Verdict::Safe {
+            i += 1;
+            continue;
+        }
+        let start = i;
+        while i + 1 < n && judged[i + 1].1 == Verdict::Safe {
+            i += 1;
+        }
+        let lower = if start == 0 {
+            scan_end(0)
+        } else {
+            edge_between(start, start - 1, judged[start - 1].1)
+        };
+        let upper = if i + 1 == n {
+            scan_end(i)
+        } else {
+            edge_between(i, i + 1, judged[i + 1].1)
+        };
+        out.push(Interval { lower, upper });
+        i += 1;
+    }
+    out
+}
+
+/// A robust failure's motion in words.
+fn motion_words(class: &str, df: Option<f64>) -> String {
+    match df {
+        Some(d) => format!("{class} at dynamic factor {}", sig(d, 3)),
+        None => class.to_string(),
+    }
+}
+
+fn robust_decision(r: &RobustReport, nominal: Vec<Interval>) -> Decision {
+    let spec = &r.settings;
+    let rs = spec.robust.as_ref();
+    let required = rs.map(|x| x.required_rpm);
+    let scan = rs.map_or((0.0, 0.0), |x| x.scan_rpm);
+    let v = &r.verification;
+    let edge_of = |side: Side| r.edges.iter().find(|e| e.side == side);
+    let located = |e: &LocatedEdge| {
+        let f = e.failure.as_ref();
+        Edge {
+            rpm: e.stable_rpm,
+            tolerance_rpm: (e.failing_rpm - e.stable_rpm).abs(),
+            basis: EdgeBasis::Bisection,
+            limit: f.map_or_else(
+                || "a failing check".into(),
+                |f| {
+                    format!(
+                        "{} from the {} start",
+                        motion_words(&f.class.to_string(), f.dynamic_factor),
+                        f.start
+                    )
+                },
+            ),
+            evidence: format!(
+                "{}: bisected on the re-verification's {} cases x {} starts",
+                r.study, v.scenarios, v.starts
+            ),
+        }
+    };
+    let plain = |rpm: f64, basis: EdgeBasis, limit: &str| Edge {
+        rpm,
+        tolerance_rpm: 0.0,
+        basis,
+        limit: limit.into(),
+        evidence: format!("{}: re-verification grid", r.study),
+    };
+    let end_or = |side: Side, x: f64| match edge_of(side) {
+        Some(e) => located(e),
+        None if (side == Side::Upper && x >= scan.1 - 1e-6)
+            || (side == Side::Lower && x <= scan.0 + 1e-6) =>
+        {
+            plain(x, EdgeBasis::ScanEnd, "the end of the scanned range")
+        }
+        None => plain(x, EdgeBasis::WindowEnd, "not checked beyond"),
+    };
+    let mut safe = vec![];
+    if let Some((a, b)) = v.window {
+        safe.push(Interval {
+            lower: end_or(Side::Lower, a),
+            upper: end_or(Side::Upper, b),
+        });
+    } else if let Some((a, b)) = v.partial_window {
+        safe.push(Interval {
+            lower: plain(
+                a,
+                EdgeBasis::WindowEnd,
+                "the checks start at the required window",
+            ),
+            upper: end_or(Side::Upper, b),
+        });
+    }
+    let covers = required.map(|(lo, hi)| {
+        safe.iter()
+            .any(|i| i.lower.rpm <= lo + 1e-6 && i.upper.rpm >= hi - 1e-6)
+    });
+    let minimum = spec.min_backlash.as_ref().map(|m| m.total_um);
+    let band = spec
+        .space
+        .vars
+        .iter()
+        .zip(r.best.design.centres.iter().zip(&r.best.design.widths))
+        .next()
+        .map(|(var, (&c, &w))| {
+            let b = (c - 0.5 * w, c + 0.5 * w);
+            let key = var.key();
+            let total_um = match key {
+                "mesh.total_backlash_um" => Some(b.0),
+                "mesh.half_backlash_mm" => Some(2e3 * b.0),
+                _ => None,
+            };
+            let below = matches!((total_um, minimum), (Some(t), Some(m)) if t < m - 1e-6);
+            let on_bound = (c - var.min).abs() <= 1e-6 * var.max.abs().max(1.0)
+                || (c - var.max).abs() <= 1e-6 * var.max.abs().max(1.0);
+            let feasible = covers == Some(true) && r.status == crate::optimise::Status::Verified;
+            BandAnswer {
+                key: key.into(),
+                band: feasible.then_some(b),
+                searched: (var.min, var.max),
+                text: format!("{} {}", key_words(key), range_words(key, b)),
+                iso_minimum_um: minimum,
+                recommended: feasible && !below,
+                on_bound,
+            }
+        });
+    let failure = edge_of(Side::Upper)
+        .and_then(|e| e.failure.as_ref().map(|f| (e, f)))
+        .map(|(e, f)| failure_of(spec, e.failing_rpm, e.failing_share, f))
+        .or_else(|| {
+            v.first_failure
+                .as_ref()
+                .map(|f| failure_of(spec, f.rpm, f64::NAN, f))
+        });
+    let tol = r
+        .edges
+        .first()
+        .map_or(EDGE_TOLERANCE_RPM, |e| e.tolerance_rpm);
+    let levers = r.levers.iter().map(|l| lever_of(l, scan.1, tol)).collect();
+    // The widest step of the re-verification's grid inside the required
+    // window (the grid is the scan's speeds plus the window's ends).
+    let step = rs.map_or(0.0, |x| {
+        let (lo, hi) = x.required_rpm;
+        let g = crate::optimise::robust::speed_grid(x, 2);
+        g.windows(2)
+            .filter(|w| w[1] > lo && w[0] < hi)
+            .map(|w| w[1].min(hi) - w[0].max(lo))
+            .fold(0.0, f64::max)
+    });
+    // Signed distance from the required window to the nearest located
+    // failure (negative: the failure lies inside the window).
+    let margin = required.and_then(|(lo, hi)| {
+        r.edges
+            .iter()
+            .map(|e| match e.side {
+                Side::Upper => e.failing_rpm - hi,
+                Side::Lower => lo - e.failing_rpm,
+            })
+            .reduce(f64::min)
+    });
+    Decision {
+        schema: DECISION_SCHEMA.into(),
+        unit: SpeedUnit::Rpm,
+        criterion: criterion(spec),
+        required_rpm: required,
+        certified_by: r.study.clone(),
+        safe,
+        covers_required: covers,
+        nominal,
+        nominal_by: None,
+        band,
+        failure,
+        levers,
+        sureness: Sureness {
+            sampled: format!("every case and start of {}'s re-verification", r.study),
+            cases: v.scenarios,
+            starts: v.starts,
+            speed_step_rpm: step,
+            edge_tolerance_rpm: tol,
+            margin_rpm: margin,
+        },
+        chart: vec![],
+        verdict: vec![],
+    }
+}
+
+/// What "safe" means for a design study.
+fn criterion(spec: &crate::optimise::OptimiseSpec) -> String {
+    let mut c = "periodic".to_string();
+    if let Some(l) = spec.objective.max_dynamic_factor {
+        c.push_str(&format!(", dynamic factor ≤ {}", sig(l, 3)));
+    }
+    if let Some(r) = &spec.rating {
+        c.push_str(&format!(", {r}"));
+    }
+    c
+}
+
+fn failure_of(
+    spec: &crate::optimise::OptimiseSpec,
+    at: f64,
+    share: f64,
+    f: &crate::optimise::robust::RobustFailure,
+) -> Failure {
+    let mut case: Vec<(String, f64)> = spec
+        .space
+        .vars
+        .iter()
+        .zip(&f.scenario.values)
+        .map(|(v, x)| (v.key().to_string(), *x))
+        .collect();
+    if let Some(rs) = &spec.robust {
+        case.extend(
+            rs.uncertain
+                .iter()
+                .zip(&f.scenario.uncertain)
+                .map(|(u, x)| (u.knob.name().to_string(), *x)),
+        );
+    }
+    let motion = motion_words(&f.class.to_string(), f.dynamic_factor);
+    let mechanism = if share.is_finite() && share < 1.0 {
+        format!(
+            "a coexisting attractor ({motion}) reached from the {} start; {:.1} % of the checks there reach it",
+            f.start,
+            100.0 * share
+        )
+    } else {
+        format!("{motion} from every start")
+    };
+    let short = if share.is_finite() && share < 1.0 {
+        format!(
+            "a coexisting {motion} ({} start, {:.1} % of checks)",
+            f.start,
+            100.0 * share
+        )
+    } else {
+        format!("{motion} from every start")
+    };
+    Failure {
+        rpm: at,
+        motion,
+        case,
+        start: f.start.clone(),
+        share,
+        mechanism,
+        short,
+    }
+}
+
+fn lever_of(l: &LeverEffect, scan_hi: f64, tol: f64) -> Lever {
+    let span = l.span_rpm(scan_hi);
+    Lever {
+        key: l.key.clone(),
+        role: l.role.clone(),
+        values: l.values.clone(),
+        failure_rpm: l.failure_rpm.clone(),
+        moves: span > 2.0 * tol,
+        span_rpm: span,
+    }
+}
+
+fn sweep_decision(
+    study: &str,
+    points: &[PointRow],
+    limit: f64,
+    rating: Option<&crate::rating::RatingSheet>,
+    nominal: Vec<Interval>,
+) -> Decision {
+    let n = points
+        .iter()
+        .filter(|p| p.direction == crate::sweep::Direction::Up)
+        .count()
+        .max(points.len().min(1));
+    let xs: Vec<f64> = super::verdict::both_points(points, limit)
+        .iter()
+        .map(|p| p.0)
+        .collect();
+    let step = match (xs.first(), xs.last()) {
+        (Some(a), Some(b)) if xs.len() > 1 => (b - a) / (xs.len() - 1) as f64,
+        _ => 0.0,
+    };
+    let worst_tol = nominal
+        .iter()
+        .flat_map(|i| [&i.lower, &i.upper])
+        .map(|e| e.tolerance_rpm)
+        .fold(0.0, f64::max);
+    Decision {
+        schema: DECISION_SCHEMA.into(),
+        unit: SpeedUnit::Rpm,
+        criterion: match rating {
+            Some(r) => format!(
+                "periodic, S_H ≥ {} and S_F ≥ {} by ISO 6336 with the nonlinear dynamic load",
+                r.required[0], r.required[1]
+            ),
+            None => format!("periodic, dynamic factor ≤ {}", sig(limit, 3)),
+        },
+        required_rpm: None,
+        certified_by: study.into(),
+        safe: nominal,
+        covers_required: None,
+        nominal: vec![],
+        nominal_by: None,
+        band: None,
+        failure: None,
+        levers: vec![],
+        sureness: Sureness {
+            sampled: format!(
+                "the nominal pair of {study}, one start per speed and direction (run-up, run-down)"
+            ),
+            cases: 1,
+            starts: if n > 0 { 2 } else { 1 },
+            speed_step_rpm: step,
+            edge_tolerance_rpm: worst_tol,
+            margin_rpm: None,
+        },
+        chart: vec![],
+        verdict: vec![],
+    }
+}
+
+/// The chart rows from the record: the certified speeds (painted safe
+/// only there; the rest of the required window avoid), then the nominal
+/// sweep's rows and ISO's.
+fn chart_rows(
+    d: &Decision,
+    sweep: Option<&[PointRow]>,
+    limit: f64,
+    sets: &[ResultSet],
+) -> Vec<ChartRow> {
+    let mut rows = vec![];
+    if let Some((lo, hi)) = d.required_rpm {
+        let mut bands: Vec<Band> = vec![];
+        let mut at = lo;
+        for i in &d.safe {
+            let (a, b) = (i.lower.rpm.max(lo), i.upper.rpm.min(hi));
+            if b <= a {
+                continue;
+            }
+            if a > at {
+                bands.push((at, a, Verdict::Avoid));
+            }
+            bands.push((a, b, Verdict::Safe));
+            at = b;
+        }
+        if at < hi {
+            bands.push((at, hi, Verdict::Avoid));
+        }
+        rows.push(ChartRow {
+            label: "certified (every case, start)".into(),
+            bands,
+        });
+    }
+    if let Some(points) = sweep {
+        for (label, mut bands) in super::verdict::sweep_rows(points, limit) {
+            if label == "both directions" {
+                snap_to_edges(&mut bands, d.nominal_intervals());
+            }
+            rows.push(ChartRow {
+                label: format!("nominal: {label}"),
+                bands,
+            });
+        }
+    }
+    let lo = rows
+        .iter()
+        .flat_map(|r| r.bands.iter().map(|b| b.0))
+        .fold(f64::INFINITY, f64::min);
+    let hi = rows
+        .iter()
+        .flat_map(|r| r.bands.iter().map(|b| b.1))
+        .fold(f64::NEG_INFINITY, f64::max);
+    let kv = sets
+        .iter()
+        .find_map(|s| s.parameters().gear.as_ref().and_then(|g| g.kv.clone()));
+    if let Some(kv) = kv.filter(|_| hi > lo) {
+        let (label, bands) = super::verdict::iso_row(&kv, (lo, hi));
+        rows.push(ChartRow { label, bands });
+    }
+    rows
+}
+
+/// The both-directions bands with the ends of their safe bands moved to
+/// the located ends of the intervals that hold them (and the neighbours'
+/// ends with them), so that the chart paints the record's intervals.
+fn snap_to_edges(bands: &mut [Band], intervals: &[Interval]) {
+    for k in 0..bands.len() {
+        if bands[k].2 != Verdict::Safe {
+            continue;
+        }
+        let (a, b) = (bands[k].0, bands[k].1);
+        let Some(i) = intervals
+            .iter()
+            .find(|i| i.lower.rpm <= b && i.upper.rpm >= a)
+        else {
+            continue;
+        };
+        bands[k].0 = i.lower.rpm;
+        bands[k].1 = i.upper.rpm;
+        if k > 0 {
+            bands[k - 1].1 = i.lower.rpm;
+        }
+        if k + 1 < bands.len() {
+            bands[k + 1].0 = i.upper.rpm;
+        }
+    }
+}
+
+/// Touching ranges merged (an avoid band beside a coexisting one is one
+/// range to avoid).
+fn merged(mut v: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut out: Vec<(f64, f64)> = vec![];
+    for (a, b) in v {
+        match out.last_mut() {
+            Some(last) if a <= last.1 + 1e-6 => last.1 = last.1.max(b),
+            _ => out.push((a, b)),
+        }
+    }
+    out
+}
+
+/// The verdict lines (module docs): the fullest form that keeps to
+/// [`VERDICT_WORDS`] words (fewer listed ranges, then no criterion).
+fn verdict_lines(d: &Decision) -> Vec<String> {
+    let forms = [(3, true), (2, true), (1, true), (1, false)];
+    let mut last = vec![];
+    for (ranges, criterion) in forms {
+        last = verdict_form(d, ranges, criterion);
+        if words(&last.join(" ")) <= VERDICT_WORDS {
+            break;
+        }
+    }
+    last
+}
+
+/// The verdict lines listing at most `ranges` ranges per statement, with
+/// or without the criterion.
+fn verdict_form(d: &Decision, ranges: usize, with_criterion: bool) -> Vec<String> {
+    let mut lines = vec![];
+    let safe: Vec<String> = d.safe.iter().map(|i| i.text(d.unit)).collect();
+    let ends: Vec<&Edge> = d
+        .safe
+        .iter()
+        .flat_map(|i| [&i.lower, &i.upper])
+        .filter(|e| {
+            matches!(
+                e.basis,
+                EdgeBasis::Bisection | EdgeBasis::Bifurcation | EdgeBasis::GridCell
+            )
+        })
+        .collect();
+    let located = ends
+        .iter()
+        .filter(|e| e.basis != EdgeBasis::GridCell)
+        .count();
+    let how = if d.required_rpm.is_some() {
+        "every case and start tried".to_string()
+    } else {
+        if with_criterion {
+            format!("the nominal pair, both directions ({})", d.criterion)
+        } else {
+            "the nominal pair, both directions".to_string()
+        }
+    };
+    lines.push(if safe.is_empty() {
+        format!("Safe speeds: none ({how}).")
+    } else if d.safe.len() > ranges {
+        format!(
+            "Safe at {} and {} more ranges for {how}.",
+            safe[..ranges].join(", "),
+            safe.len() - ranges
+        )
+    } else {
+        format!("Safe at {} for {how}.", safe.join(", "))
+    });
+    // The band, or what moves the failure.
+    match &d.band {
+        Some(b) if b.recommended => lines.push(format!(
+            "Specify {}{}.",
+            b.text,
+            b.iso_minimum_um
+                .map(|m| format!(" (ISO/TR 10064-2 minimum {m:.0} µm)"))
+                .unwrap_or_default()
+        )),
+        Some(b) => {
+            let (lo, hi) = d.required_rpm.unwrap_or((0.0, 0.0));
+            lines.push(format!(
+                "No {} band in {} holds {}; {}.",
+                key_words(&b.key),
+                range_words(&b.key, b.searched),
+                rpm_range((lo, hi)),
+                lever_words(&d.levers)
+            ));
+        }
+        None => {}
+    }
+    if let Some(f) = &d.failure {
+        lines.push(format!("Avoid from {} rpm: {}.", rpm(f.rpm), f.short));
+    } else if d.required_rpm.is_none() {
+        let u = d.unit;
+        let both = d
+            .chart
+            .iter()
+            .find(|r| r.label == "nominal: both directions")
+            .or_else(|| d.chart.first());
+        let of = |want: &dyn Fn(Verdict) -> bool| -> Vec<String> {
+            both.map(|r| {
+                merged(
+                    r.bands
+                        .iter()
+                        .filter(|b| want(b.2))
+                        .map(|b| (b.0, b.1))
+                        .collect(),
+                )
+                .into_iter()
+                .map(|x| u.range(x))
+                .collect()
+            })
+            .unwrap_or_default()
+        };
+        let avoid = of(&|v| v == Verdict::Avoid);
+        let coexist = of(&|v| v == Verdict::Coexisting);
+        let heavy = of(&|v| v == Verdict::Overloaded);
+        let list = |v: &[String]| {
+            let more = v.len().saturating_sub(ranges);
+            v[..v.len().min(ranges)].join(", ")
+                + &if more > 0 {
+                    format!(" and {more} more")
+                } else {
+                    String::new()
+                }
+        };
+        let mut parts = vec![];
+        if !avoid.is_empty() {
+            parts.push(format!("{} (not periodic)", list(&avoid)));
+        }
+        if !coexist.is_empty() {
+            parts.push(format!("coexisting attractors at {}", list(&coexist)));
+        }
+        if !heavy.is_empty() {
+            let what = if d.criterion.contains("ISO 6336") {
+                "failing the rating at"
+            } else {
+                "overloaded at"
+            };
+            parts.push(format!("{what} {}", list(&heavy)));
+        }
+        if !parts.is_empty() {
+            lines.push(format!("Avoid {}.", parts.join("; ")));
+        }
+    }
+    let s = &d.sureness;
+    let margin = match s.margin_rpm {
+        Some(m) if m < 0.0 => format!("; a failure {} rpm inside the required window", rpm(-m)),
+        Some(m) => format!(
+            "; the nearest failure {} rpm beyond the required window",
+            rpm(m)
+        ),
+        None => String::new(),
+    };
+    let cases = if d.required_rpm.is_some() {
+        format!("{} cases x {} starts per speed", s.cases, s.starts)
+    } else {
+        "the nominal pair, one start per speed each way".into()
+    };
+    let tol = match d.unit {
+        SpeedUnit::Rpm => d.unit.value(s.edge_tolerance_rpm.max(1.0)),
+        SpeedUnit::Omega => d.unit.value(s.edge_tolerance_rpm),
+    };
+    let edges = if located == ends.len() {
+        format!("edges located to {tol}")
+    } else {
+        format!(
+            "{located} of {} edges located, the rest to the grid (±{tol})",
+            ends.len()
+        )
+    };
+    lines.push(format!(
+        "How sure: {cases}, speeds every {}, {edges}{margin}.",
+        d.unit.value(s.speed_step_rpm)
+    ));
+    lines
+}
+
+/// What the levers do, in the verdict's few words: the two that move the
+/// failure most (design variables first at equal effect), each with its
+/// failure speeds; "does not move it" for a lever within the tolerance.
+fn lever_words(levers: &[Lever]) -> String {
+    if levers.is_empty() {
+        return "no lever was tried".into();
+    }
+    let mut order: Vec<&Lever> = levers.iter().collect();
+    order.sort_by(|a, b| {
+        b.span_rpm
+            .total_cmp(&a.span_rpm)
+            .then((a.role != "design").cmp(&(b.role != "design")))
+    });
+    let parts: Vec<String> = order
+        .iter()
+        .take(2)
+        .enumerate()
+        .map(|(k, l)| {
+            let name = if l.role == "design" {
+                key_words(&l.key)
+            } else {
+                format!("{} (uncertain)", key_words(&l.key))
+            };
+            match (l.moves, k) {
+                (true, 0) => format!("the failure moves {} with {name}", failure_range(l)),
+                (true, _) => format!("{} with {name}", failure_range(l)),
+                (false, _) => format!("{name} does not move it"),
+            }
+        })
+        .collect();
+    let more = order.len().saturating_sub(2);
+    let tail = if more > 0 {
+        format!(" ({more} more levers in the findings)")
+    } else {
+        String::new()
+    };
+    parts.join(", ") + &tail
+}
+
+/// A lever's failure speeds, as a range.
+fn failure_range(l: &Lever) -> String {
+    let v: Vec<f64> = l.failure_rpm.iter().flatten().copied().collect();
+    let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let beyond = l.failure_rpm.iter().any(Option::is_none);
+    match (v.is_empty(), beyond) {
+        (true, _) => "beyond the scanned range".into(),
+        (false, true) => format!("{} rpm or beyond the scan", rpm(lo)),
+        (false, false) => rpm_range((lo, hi)),
+    }
+}
+
+/// The number of words of a text (whitespace separated).
+pub fn words(text: &str) -> usize {
+    text.split_whitespace().count()
+}
+
+impl Decision {
+    /// The design answer's statements for the findings (each from this
+    /// record only): the certified speeds with their edges, the band (or
+    /// why none), what fails beyond, every lever's computed effect.
+    pub fn statements(&self) -> Vec<String> {
+        let mut out = vec![];
+        for i in &self.safe {
+            let edge = |e: &Edge| match e.basis {
+                EdgeBasis::Bisection | EdgeBasis::Bifurcation => format!(
+                    "{} rpm ({}, to {} rpm; beyond: {})",
+                    rpm(e.rpm),
+                    e.evidence,
+                    rpm(e.tolerance_rpm.max(1.0)),
+                    e.limit
+                ),
+                EdgeBasis::GridCell => format!(
+                    "{} rpm ± {} rpm ({})",
+                    rpm(e.rpm),
+                    rpm(e.tolerance_rpm),
+                    e.evidence
+                ),
+                EdgeBasis::WindowEnd | EdgeBasis::ScanEnd => {
+                    format!("{} rpm ({})", rpm(e.rpm), e.limit)
+                }
+            };
+            out.push(format!(
+                "Certified safe ({}): {} — lower end {}, upper end {}.",
+                self.criterion,
+                i.text(self.unit),
+                edge(&i.lower),
+                edge(&i.upper)
+            ));
+        }
+        if let (Some((lo, hi)), Some(covers)) = (self.required_rpm, self.covers_required) {
+            out.push(if covers {
+                format!("The required window {} is certified.", rpm_range((lo, hi)))
+            } else {
+                format!(
+                    "The required window {} is not certified: {}.",
+                    rpm_range((lo, hi)),
+                    match self.safe.first() {
+                        Some(i) => format!("the certified part is {}", i.text(self.unit)),
+                        None => "no part of it holds".into(),
+                    }
+                )
+            });
+        }
+        if let Some(b) = &self.band {
+            let minimum = b
+                .iso_minimum_um
+                .map(|m| format!("; ISO/TR 10064-2 minimum {m:.0} µm"))
+                .unwrap_or_default();
+            let bound = if b.on_bound {
+                format!(
+                    "; it lies on a bound of the search box {} (the answer's limit)",
+                    range_words(&b.key, b.searched)
+                )
+            } else {
+                String::new()
+            };
+            out.push(if b.recommended {
+                format!("Specify {}{minimum}{bound}.", b.text)
+            } else {
+                format!(
+                    "No band of {} in {} keeps the required window; the best found, {}, is not a recommendation{minimum}{bound}.",
+                    key_words(&b.key),
+                    range_words(&b.key, b.searched),
+                    b.text
+                )
+            });
+        }
+        if let Some(f) = &self.failure {
+            let case: Vec<String> = f
+                .case
+                .iter()
+                .map(|(k, v)| format!("{} {}", key_words(k), value_words(k, *v)))
+                .collect();
+            out.push(format!(
+                "Beyond: from {} rpm {} (case: {}).",
+                rpm(f.rpm),
+                f.mechanism,
+                case.join(", ")
+            ));
+        }
+        for l in &self.levers {
+            let at: Vec<String> = l
+                .values
+                .iter()
+                .zip(&l.failure_rpm)
+                .map(|(v, f)| {
+                    format!(
+                        "{} → {}",
+                        value_words(&l.key, *v),
+                        f.map_or_else(
+                            || "holds to the scan end".into(),
+                            |x| format!("{} rpm", rpm(x))
+                        )
+                    )
+                })
+                .collect();
+            out.push(format!(
+                "Lever {} ({}): failure speed {}; {}.",
+                key_words(&l.key),
+                if l.role == "design" {
+                    "design variable"
+                } else {
+                    "uncertain input, not a choice"
+                },
+                at.join(", "),
+                if l.moves {
+                    format!("moves it by {} rpm", rpm(l.span_rpm))
+                } else {
+                    format!(
+                        "does not move it (within {} rpm)",
+                        rpm(2.0 * self.sureness.edge_tolerance_rpm)
+                    )
+                }
+            ));
+        }
+        out
+    }
+}
