@@ -239,10 +239,7 @@ fn every_statement_of_the_answer_comes_from_the_decision_record() {
         thousands(shown(safe[0]["lower"]["rpm"].as_f64().unwrap())),
         thousands(shown(end))
     );
-    assert!(
-        md.contains("Certified safe ("),
-        "no design answer"
-    );
+    assert!(md.contains("Certified safe ("), "no design answer");
     assert!(text.contains(&certified), "{text} / {certified}");
     let answer = md
         .lines()
