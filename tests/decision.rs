@@ -340,3 +340,56 @@ fn a_report_without_a_speed_answer_writes_no_record_and_keeps_a_foreign_one() {
         "{\"mine\": 1}"
     );
 }
+
+/// Where a band holds (the seed, a required window 2,000 - 3,000 rpm from
+/// equilibrium, the kick and the neighbours), the record recommends the
+/// band, at or above the ISO minimum, and the verdict says to specify it.
+#[test]
+fn a_band_that_holds_is_specified_with_the_iso_minimum_beside_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let studies = std::fs::canonicalize("studies").unwrap();
+    let study = dir.path().join("ok.toml");
+    std::fs::write(
+        &study,
+        format!(
+            "extends = \"{}\"\nname = \"ok\"\n[optimise]\nspeed_range_rpm = [1500, 4500]\nrequired_window_rpm = [2000, 3000]\nbudget = 3\n[optimise.robust]\nscan_speeds = 3\nuncertain_samples = 0\nrandom_starts = 0\n",
+            studies.join("design-seed-robust.toml").display()
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("ok");
+    run(&[
+        "run",
+        study.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "solver.record_periods=40",
+        "--set",
+        "solver.transient_periods_max=150",
+    ]);
+    let d: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("decision.json")).unwrap()).unwrap();
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("robust.json")).unwrap()).unwrap();
+    assert_eq!(r["status"], "verified", "{}", r["answer"]);
+    assert_eq!(d["covers_required"], true);
+    let band = &d["band"];
+    assert_eq!(band["recommended"], true, "{band}");
+    let lo = band["band"][0].as_f64().unwrap();
+    assert!(lo >= band["iso_minimum_um"].as_f64().unwrap() - 1e-9);
+    let verdict = d["verdict"].as_array().unwrap();
+    let line = verdict[1].as_str().unwrap();
+    assert!(line.starts_with("Specify total backlash"), "{line}");
+    assert!(line.contains("ISO/TR 10064-2 minimum 285 µm"), "{line}");
+    // The certified window covers the required one; a located end beyond
+    // it has its failure one tolerance away.
+    let safe = &d["safe"][0];
+    assert!(safe["lower"]["rpm"].as_f64().unwrap() <= 2000.0);
+    assert!(safe["upper"]["rpm"].as_f64().unwrap() >= 3000.0);
+    for e in r["edges"].as_array().unwrap() {
+        let gap = (e["failing_rpm"].as_f64().unwrap() - e["stable_rpm"].as_f64().unwrap()).abs();
+        assert!(gap <= 10.0, "{e}");
+    }
+}

@@ -246,6 +246,8 @@ pub struct Decision {
     pub sureness: Sureness,
     /// The chart's rows.
     pub chart: Vec<ChartRow>,
+    /// How far to trust this: the model's and the evidence's own warnings.
+    pub warnings: Vec<String>,
     /// The verdict, line by line.
     pub verdict: Vec<String>,
 }
@@ -340,6 +342,7 @@ impl Decision {
         d.unit = unit;
         d.nominal_by = sweep.map(|s| s.0.to_string());
         d.chart = chart_rows(&d, sweep.map(|s| s.2), limit, sets);
+        d.warnings = warnings(&d, sets, robust.map(|r| &r.0), sweep.map(|s| s.2));
         d.verdict = verdict_lines(&d);
         Some(d)
     }
@@ -625,6 +628,7 @@ fn robust_decision(r: &RobustReport, nominal: Vec<Interval>) -> Decision {
             margin_rpm: margin,
         },
         chart: vec![],
+        warnings: vec![],
         verdict: vec![],
     }
 }
@@ -759,6 +763,7 @@ fn sweep_decision(
             margin_rpm: None,
         },
         chart: vec![],
+        warnings: vec![],
         verdict: vec![],
     }
 }
@@ -822,6 +827,109 @@ fn chart_rows(
         rows.push(ChartRow { label, bands });
     }
     rows
+}
+
+/// How far to trust the answer: the stated mesh stiffness against ISO's
+/// from the drawing, assumed inputs, ISO's resonance inside the required
+/// window, mesh damping acting in the gap, edges not located, a search
+/// that stopped at its budget or on its box's bound.
+fn warnings(
+    d: &Decision,
+    sets: &[ResultSet],
+    robust: Option<&RobustReport>,
+    sweep: Option<&[PointRow]>,
+) -> Vec<String> {
+    let mut out = vec![];
+    for s in sets {
+        let p = s.parameters();
+        if let (Some(g), Some(ph)) = (&p.gear, &p.physical) {
+            let r = ph.mesh_stiffness_n_m / g.iso_mesh_stiffness_n_m;
+            if r.is_finite() && !(0.8..=1.25).contains(&r) {
+                let w = format!(
+                    "The mesh stiffness used ({:.3e} N/m) is {}× ISO 6336's estimate from the drawing ({:.3e} N/m) in {}.",
+                    ph.mesh_stiffness_n_m,
+                    sig(r, 3),
+                    g.iso_mesh_stiffness_n_m,
+                    s.study()
+                );
+                if !out.contains(&w) {
+                    out.push(w);
+                }
+            }
+        }
+    }
+    let assumed: std::collections::BTreeSet<&str> = sets
+        .iter()
+        .flat_map(|s| s.parameters().assumed.iter().map(|(k, _)| k.as_str()))
+        .collect();
+    if !assumed.is_empty() {
+        let list: Vec<&str> = assumed.iter().take(4).copied().collect();
+        out.push(format!(
+            "{} inputs are assumed, not given: {}{}.",
+            assumed.len(),
+            list.join(", "),
+            if assumed.len() > 4 { ", ..." } else { "" }
+        ));
+    }
+    let kv = sets
+        .iter()
+        .find_map(|s| s.parameters().gear.as_ref().and_then(|g| g.kv.as_ref()));
+    if let (Some(kv), Some((lo, hi))) = (kv, d.required_rpm) {
+        let n = kv.resonance_speed_rpm;
+        if n >= lo && n <= hi {
+            out.push(format!(
+                "ISO 6336-1's main resonance n_E1 = {} rpm lies inside the required window.",
+                rpm(n)
+            ));
+        }
+    }
+    if let Some(points) = sweep {
+        let worst = points
+            .iter()
+            .filter_map(|p| p.point.gap_damping_share)
+            .fold(0.0, f64::max);
+        let flags = sets
+            .iter()
+            .find(|s| s.is_speed_sweep())
+            .is_some_and(|s| s.parameters().model.flags_gap_damping());
+        if flags && worst > super::GAP_DAMPING_FLAG {
+            out.push(format!(
+                "Mesh damping acts with the teeth apart at up to {:.0} % of the static tooth force in the speed sweep: check with mesh.damping = \"contact\".",
+                100.0 * worst
+            ));
+        }
+    }
+    let grid = d
+        .safe
+        .iter()
+        .flat_map(|i| [&i.lower, &i.upper])
+        .filter(|e| e.basis == EdgeBasis::GridCell)
+        .count();
+    if grid > 0 {
+        out.push(format!(
+            "{grid} edges of the safe speeds are known to their grid cell only (no located bifurcation in the cell)."
+        ));
+    }
+    if let Some(r) = robust {
+        if let Some(g) = &r.termination.global {
+            if matches!(
+                g.status,
+                crate::optimise::search::StopReason::MaxItersReached
+            ) {
+                out.push(format!(
+                    "The band search stopped at its budget ({} designs; swarm iterations: {}): the best band is the best evaluated, not a converged optimum.",
+                    r.evaluations, g.iterations
+                ));
+            }
+        }
+        if d.band.as_ref().is_some_and(|b| b.on_bound) {
+            out.push(
+                "The best band lies on a bound of the search box: the box limits the answer."
+                    .into(),
+            );
+        }
+    }
+    out
 }
 
 /// The both-directions bands with the ends of their safe bands moved to

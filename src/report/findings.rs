@@ -273,7 +273,7 @@ fn map_findings(set: &ResultSet) -> Vec<String> {
 pub(super) fn variable_text(key: &str, v: f64) -> String {
     match key {
         "mesh.half_backlash_mm" => {
-            format!("half backlash {:.3} mm (total 2b = {:.0} um)", v, 2e3 * v)
+            format!("half backlash {:.3} mm (total 2b = {:.0} µm)", v, 2e3 * v)
         }
         "mesh.damping_ratio" => format!("mesh damping ratio {v:.3}"),
         other => format!("{other} = {}", sig(v, 4)),

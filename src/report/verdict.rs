@@ -546,6 +546,10 @@ pub(super) fn verdict(dir: &Path, sets: &[ResultSet], limit: f64) -> Vec<Block> 
             });
         }
     }
+    if !d.warnings.is_empty() {
+        blocks.push(Block::Para("How far to trust this:".into()));
+        blocks.push(Block::Bullets(d.warnings.clone()));
+    }
     blocks.extend(quantity_charts(dir, sets, limit));
     blocks
 }
@@ -617,8 +621,12 @@ fn quantity_charts(dir: &Path, sets: &[ResultSet], limit: f64) -> Vec<Block> {
         if rows.is_empty() || hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
             continue;
         }
+        let at = match (sum.base_rpm, sum.base_omega) {
+            (Some(r), w) => format!(" at {} rpm (Omega {w:.3})", rpm(r)),
+            (None, w) => format!(" at Omega {w:.3}"),
+        };
         let c = BandChart {
-            title: format!("Verdict over {} ({})", sum.parameter_label, set.study()),
+            title: format!("Verdict over {}{at} ({})", sum.parameter_label, set.study()),
             x_label: sum.parameter_label.clone(),
             x_range: (lo, hi),
             rows: band_rows(&rows),
@@ -634,7 +642,7 @@ fn quantity_charts(dir: &Path, sets: &[ResultSet], limit: f64) -> Vec<Block> {
             out.push(Block::Figure {
                 svg: stem.with_extension("svg"),
                 caption: format!(
-                    "Verdict over {} ({}): the same rules and colours as over speed, one row per sweep direction and both together.",
+                    "Verdict over {}{at} ({}): the same rules and colours as over speed, one row per sweep direction and both together.",
                     sum.parameter_label,
                     set.study()
                 ),
