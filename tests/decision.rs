@@ -6,18 +6,31 @@
 //! row is the record's safe set, the verdict is at most 80 words and 4
 //! lines, the certified window's end is located to 10 rpm, and the
 //! nominal sweep's edge at the fold is the continuation's located fold.
+use crate::common::cli::{gearchaos, stderr};
 use std::path::Path;
 
+/// `gearchaos ARGS` from the crate's folder, which must succeed.
 fn run(args: &[&str]) {
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_gearchaos"))
-        .args(args)
-        .output()
-        .expect("runs");
-    assert!(
-        o.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let o = gearchaos(Path::new(env!("CARGO_MANIFEST_DIR")), args);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+}
+
+/// `gearchaos run STUDY --quiet --out OUT` with short records (the
+/// `--set`s in `extra` after them).
+fn run_fast(study: &Path, out: &Path, extra: &[&str]) {
+    let mut a = vec![
+        "run",
+        study.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "solver.record_periods=40",
+        "--set",
+        "solver.transient_periods_max=150",
+    ];
+    a.extend(extra);
+    run(&a);
 }
 
 /// rpm as the report rounds it: to 10 rpm from 1,000 rpm.
@@ -127,17 +140,7 @@ fn suite(dir: &Path) -> std::path::PathBuf {
         "name = \"d\"\n[analysis]\nkind = \"suite\"\n[suite]\nstudies = [\"speed.toml\", \"rob.toml\", \"cont.toml\"]\n".into(),
     );
     let out = dir.join("d");
-    run(&[
-        "run",
-        dir.join("s.toml").to_str().unwrap(),
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-        "--set",
-        "solver.record_periods=40",
-        "--set",
-        "solver.transient_periods_max=150",
-    ]);
+    run_fast(&dir.join("s.toml"), &out, &[]);
     out
 }
 
@@ -310,31 +313,16 @@ fn thousands(x: i64) -> String {
 fn a_report_without_a_speed_answer_writes_no_record_and_keeps_a_foreign_one() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("pt");
-    run(&[
-        "run",
-        "studies/seed.toml",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-        "--set",
-        "solver.record_periods=40",
-        "--set",
-        "solver.transient_periods_max=150",
-    ]);
+    run_fast(Path::new("studies/seed.toml"), &out, &[]);
     run(&["report", out.to_str().unwrap()]);
     assert!(!out.join("decision.json").exists());
     // A decision.json the report did not write is refused, untouched.
     std::fs::write(out.join("decision.json"), "{\"mine\": 1}").unwrap();
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_gearchaos"))
-        .args(["report", out.to_str().unwrap()])
-        .output()
-        .unwrap();
-    assert_eq!(
-        o.status.code(),
-        Some(2),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
+    let o = gearchaos(
+        Path::new(env!("CARGO_MANIFEST_DIR")),
+        &["report", out.to_str().unwrap()],
     );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert_eq!(
         std::fs::read_to_string(out.join("decision.json")).unwrap(),
         "{\"mine\": 1}"
@@ -358,17 +346,7 @@ fn a_band_that_holds_is_specified_with_the_iso_minimum_beside_it() {
     )
     .unwrap();
     let out = dir.path().join("ok");
-    run(&[
-        "run",
-        study.to_str().unwrap(),
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-        "--set",
-        "solver.record_periods=40",
-        "--set",
-        "solver.transient_periods_max=150",
-    ]);
+    run_fast(&study, &out, &[]);
     let d: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("decision.json")).unwrap()).unwrap();
     let r: serde_json::Value =
@@ -392,4 +370,26 @@ fn a_band_that_holds_is_specified_with_the_iso_minimum_beside_it() {
         let gap = (e["failing_rpm"].as_f64().unwrap() - e["stable_rpm"].as_f64().unwrap()).abs();
         assert!(gap <= 10.0, "{e}");
     }
+}
+
+/// `gearchaos report DIR` from any working directory gives the same
+/// report: the study path the results record (relative, as given) is
+/// resolved against the folder the run was started in (the result marker
+/// records it), so the representative motions are simulated, not dropped.
+#[test]
+fn the_report_is_the_same_from_any_working_directory() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sw");
+    run_fast(
+        Path::new("studies/seed-speed.toml"),
+        &out,
+        &["--set", "sweep.points=12"],
+    );
+    let here = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(here.contains("phase portrait"), "representatives from here");
+    let o = gearchaos(dir.path(), &["report", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let there = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(!there.contains("could not be re-loaded"), "study not found");
+    assert_eq!(here, there);
 }

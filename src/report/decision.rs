@@ -148,6 +148,12 @@ pub struct BandAnswer {
     pub recommended: bool,
     /// Whether the best band sits on a bound of the search box.
     pub on_bound: bool,
+    /// Other bands searched whose worst-case dynamic factor ties the best's.
+    pub ties: usize,
+    /// Bands searched.
+    pub searched_designs: usize,
+    /// The best band's worst-case dynamic factor.
+    pub worst_dynamic_factor: f64,
 }
 
 /// One lever and what it does to the failure speed.
@@ -570,6 +576,9 @@ fn robust_decision(r: &RobustReport, nominal: Vec<Interval>) -> Decision {
                 iso_minimum_um: minimum,
                 recommended: feasible && !below,
                 on_bound,
+                ties: r.ties,
+                searched_designs: r.evaluations,
+                worst_dynamic_factor: r.best.worst_dynamic_factor,
             }
         });
     let failure = edge_of(Side::Upper)
@@ -1262,6 +1271,15 @@ impl Decision {
                     b.text
                 )
             });
+        }
+        if let Some(b) = self.band.as_ref().filter(|b| b.ties > 0) {
+            out.push(format!(
+                "{} of the {} bands searched tie with the best on its worst-case dynamic factor {} (within {}): the worst case does not tell them apart.",
+                b.ties,
+                b.searched_designs,
+                sig(b.worst_dynamic_factor, 3),
+                crate::optimise::robust::DYNAMIC_FACTOR_TIE
+            ));
         }
         if let Some(f) = &self.failure {
             let case: Vec<String> = f

@@ -535,9 +535,11 @@ pub(super) fn verdict(dir: &Path, sets: &[ResultSet], limit: f64) -> Vec<Block> 
             sum.sweep.axis.param == crate::study::Knob::Rpm
                 || pts.iter().all(|p| p.point.rpm.is_some())
         });
-    let kv = params
-        .and_then(|p| p.gear.as_ref())
-        .and_then(|g| g.kv.as_ref());
+    // ISO's resonance from any study with the pair's drawing (the record's
+    // ISO row takes it from the same place).
+    let kv = sets
+        .iter()
+        .find_map(|s| s.parameters().gear.as_ref().and_then(|g| g.kv.as_ref()));
     if hi > lo {
         if let Some(svg) = chart(dir, &rows, robust, kv, params.filter(|_| in_rpm), (lo, hi)) {
             blocks.push(Block::Figure {

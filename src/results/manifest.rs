@@ -50,6 +50,11 @@ pub struct Marker {
     pub gearchaos_version: String,
     /// Every file written, sorted by path.
     pub files: Vec<FileEntry>,
+    /// The folder the run was started in (absolute), against which the
+    /// study path its results record (relative as given) is resolved, so
+    /// that a report written from another folder finds the study.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub run_dir: Option<String>,
 }
 
 /// FNV-1a (64 bit) of `bytes`.
@@ -173,6 +178,9 @@ pub fn write_marker(dir: &Path, kind: &str) -> Result<(), OutputError> {
         kind: kind.to_string(),
         gearchaos_version: env!("CARGO_PKG_VERSION").to_string(),
         files,
+        run_dir: std::env::current_dir()
+            .ok()
+            .map(|d| d.display().to_string()),
     };
     write_json(dir, MARKER, &m)
 }
@@ -222,6 +230,7 @@ pub fn write_listing(
         kind: kind.to_string(),
         gearchaos_version: env!("CARGO_PKG_VERSION").to_string(),
         files,
+        run_dir: None,
     };
     write_json(dir, name, &m)
 }
@@ -375,6 +384,14 @@ pub fn foreign_files(dir: &Path, base: &Path, m: &Marker) -> std::io::Result<Vec
     }
     out.sort();
     Ok(out)
+}
+
+/// The folder the run of result set `dir` was started in, as the marker
+/// covering it records (None for a folder written before markers held it).
+pub fn run_dir_of(dir: &Path) -> Option<PathBuf> {
+    let (_, file) = covering(dir)?;
+    let m: Marker = read_json(&file).ok()?;
+    m.run_dir.map(PathBuf::from)
 }
 
 #[cfg(test)]

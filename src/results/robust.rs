@@ -41,6 +41,11 @@ pub struct RobustReport {
     /// speed of the failing case (empty when nothing fails).
     #[serde(default)]
     pub levers: Vec<LeverEffect>,
+    /// Other evaluated designs whose worst-case dynamic factor ties the
+    /// best's (within [`crate::optimise::robust::DYNAMIC_FACTOR_TIE`]) at
+    /// the same feasibility: a tie, not a winner, on that level.
+    #[serde(default)]
+    pub ties: usize,
     /// The study's own values (bands of the least width around them).
     pub nominal: RobustScore,
     /// Feasible evaluated designs not dominated in (window width,

@@ -168,7 +168,15 @@ pub(in crate::report) fn representatives(out_dir: &Path, sets: &[ResultSet]) -> 
         .and_then(|s| s.handover.as_deref());
     let knob = sum.sweep.axis.param;
     let params = &sum.parameters;
-    let study = match Study::load(Path::new(&params.study_file), &params.overrides) {
+    // The study path is recorded as given (relative to the folder the run
+    // was started in, which the result marker records): from any working
+    // directory the report loads the study the run loaded.
+    let recorded = Path::new(&params.study_file);
+    let path = match crate::results::manifest::run_dir_of(&set.dir) {
+        Some(d) if recorded.is_relative() => d.join(recorded),
+        _ => recorded.to_path_buf(),
+    };
+    let study = match Study::load(&path, &params.overrides) {
         Ok(s) => s,
         Err(e) => {
             return Some(Section {

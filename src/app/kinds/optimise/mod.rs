@@ -396,6 +396,14 @@ fn robust(
     progress.end();
     let scores: Vec<RobustScore> = result.history.iter().map(|e| e.detail.clone()).collect();
     let front = pareto(&scores);
+    let ties = scores
+        .iter()
+        .filter(|s| s.design != best.design && s.feasible == best.feasible)
+        .filter(|s| {
+            (s.worst_dynamic_factor - best.worst_dynamic_factor).abs()
+                <= crate::optimise::robust::DYNAMIC_FACTOR_TIE
+        })
+        .count();
     let holds = worst_case.as_ref().is_none_or(|w| w.holds);
     let status = Status::of(best.feasible && verification.feasible && holds);
     let report = RobustReport {
@@ -415,6 +423,7 @@ fn robust(
         margins,
         edges,
         levers,
+        ties,
         nominal,
         pareto: front,
         evaluations: result.history.len(),
