@@ -271,6 +271,15 @@ pub enum MultiplierKind {
 }
 
 impl MultiplierKind {
+    /// The kind in words, as reports write it.
+    pub fn words(self) -> &'static str {
+        match self {
+            MultiplierKind::PlusOne => "real, positive",
+            MultiplierKind::MinusOne => "real, negative",
+            MultiplierKind::Complex => "a complex pair",
+        }
+    }
+
     /// The kind of multiplier `[re, im]` (complex when its imaginary part
     /// exceeds 1e-9 of its modulus).
     pub fn of(mu: [f64; 2]) -> Self {

@@ -366,6 +366,13 @@ fn a_band_that_holds_is_specified_with_the_iso_minimum_beside_it() {
     let safe = &d["safe"][0];
     assert!(safe["lower"]["rpm"].as_f64().unwrap() <= 2000.0);
     assert!(safe["upper"]["rpm"].as_f64().unwrap() >= 3000.0);
+    // The chart paints the certified interval whole, beyond the required
+    // window too, and nothing of the required window avoid.
+    let bands = d["chart"][0]["bands"].as_array().unwrap();
+    assert_eq!(bands.len(), 1, "{bands:?}");
+    assert_eq!(bands[0][2], "safe");
+    assert_eq!(bands[0][0], safe["lower"]["rpm"]);
+    assert_eq!(bands[0][1], safe["upper"]["rpm"]);
     for e in r["edges"].as_array().unwrap() {
         let gap = (e["failing_rpm"].as_f64().unwrap() - e["stable_rpm"].as_f64().unwrap()).abs();
         assert!(gap <= 10.0, "{e}");

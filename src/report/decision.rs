@@ -788,18 +788,20 @@ fn chart_rows(
 ) -> Vec<ChartRow> {
     let mut rows = vec![];
     if let Some((lo, hi)) = d.required_rpm {
+        // Painted safe: each certified interval whole (it may reach beyond
+        // the required window); avoid: the rest of the required window.
         let mut bands: Vec<Band> = vec![];
         let mut at = lo;
         for i in &d.safe {
-            let (a, b) = (i.lower.rpm.max(lo), i.upper.rpm.min(hi));
-            if b <= a {
+            let (a, b) = (i.lower.rpm, i.upper.rpm);
+            if b <= a || b < lo || a > hi {
                 continue;
             }
             if a > at {
                 bands.push((at, a, Verdict::Avoid));
             }
             bands.push((a, b, Verdict::Safe));
-            at = b;
+            at = at.max(b);
         }
         if at < hi {
             bands.push((at, hi, Verdict::Avoid));

@@ -296,12 +296,12 @@ fn representative_blocks<M: CaseModel<N>, const N: usize>(
         .map(|o| {
             let f = &o.floquet;
             format!(
-                " Floquet multipliers (period {}): largest modulus {:.4}, nearest the unit circle {:.4}{:+.4}i ({:?}); stability exponent {} per tau.",
+                " Floquet multipliers (period {}): largest modulus {:.4}, nearest the unit circle {:.4}{:+.4}i ({}); stability exponent {} per tau.",
                 o.period,
                 f.max_modulus,
                 f.nearest[0],
                 f.nearest[1],
-                f.nearest_kind,
+                f.nearest_kind.words(),
                 signed(f.exponent, 3)
             )
         })
