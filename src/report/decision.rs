@@ -22,8 +22,9 @@
 //!   recommendations. A design below the ISO/TR 10064-2 minimum backlash
 //!   is never called recommended.
 //! * **Infeasible is an answer**: the certified part of the required
-//!   window, what fails beyond it (motion, start, share of failing checks:
-//!   a share below one is a coexisting attractor, not the only one), and
+//!   window, what fails beyond it (motion, start, share of failing starts
+//!   in the failing case: below one a coexisting attractor, not the case's
+//!   only motion), and
 //!   each lever's computed effect on the failure speed (the robust run's
 //!   [`crate::optimise::robust::levers`]); the lever is the one that moves
 //!   it most, and a lever whose failure speeds lie within two edge
@@ -184,9 +185,12 @@ pub struct Failure {
     pub case: Vec<(String, f64)>,
     /// The start that reached it.
     pub start: String,
-    /// Share of the checks failing there (scenario x start): below one, a
-    /// coexisting attractor.
-    pub share: f64,
+    /// Share of the checks failing there (cases x starts), when located.
+    pub share: Option<f64>,
+    /// Share of the starts failing there in the failing case, when
+    /// located: below one a coexisting attractor (a basin share), at one
+    /// the case's only motion there.
+    pub share_in_case: Option<f64>,
     /// The mechanism in words.
     pub mechanism: String,
     /// The mechanism in the verdict's few words.
@@ -583,11 +587,18 @@ fn robust_decision(r: &RobustReport, nominal: Vec<Interval>) -> Decision {
         });
     let failure = edge_of(Side::Upper)
         .and_then(|e| e.failure.as_ref().map(|f| (e, f)))
-        .map(|(e, f)| failure_of(spec, e.failing_rpm, e.failing_share, f))
+        .map(|(e, f)| {
+            failure_of(
+                spec,
+                e.failing_rpm,
+                Some((e.failing_share, e.share_in_case)),
+                f,
+            )
+        })
         .or_else(|| {
             v.first_failure
                 .as_ref()
-                .map(|f| failure_of(spec, f.rpm, f64::NAN, f))
+                .map(|f| failure_of(spec, f.rpm, None, f))
         });
     let tol = r
         .edges
@@ -657,7 +668,7 @@ fn criterion(spec: &crate::optimise::OptimiseSpec) -> String {
 fn failure_of(
     spec: &crate::optimise::OptimiseSpec,
     at: f64,
-    share: f64,
+    shares: Option<(f64, f64)>,
     f: &crate::optimise::robust::RobustFailure,
 ) -> Failure {
     let mut case: Vec<(String, f64)> = spec
@@ -676,30 +687,32 @@ fn failure_of(
         );
     }
     let motion = motion_words(&f.class.to_string(), f.dynamic_factor);
-    let mechanism = if share.is_finite() && share < 1.0 {
-        format!(
-            "a coexisting attractor ({motion}) reached from the {} start; {:.1} % of the checks there reach it",
-            f.start,
-            100.0 * share
-        )
-    } else {
-        format!("{motion} from every start")
-    };
-    let short = if share.is_finite() && share < 1.0 {
-        format!(
-            "a coexisting {motion} ({} start, {:.1} % of checks)",
-            f.start,
-            100.0 * share
-        )
-    } else {
-        format!("{motion} from every start")
+    let start = &f.start;
+    let (mechanism, short) = match shares {
+        Some((all, case)) if case < 1.0 => (
+            format!(
+                "a coexisting attractor ({motion}) reached from the {start} start; in that case {:.0} % of the starts reach it, over all cases {:.1} % of the checks",
+                100.0 * case,
+                100.0 * all
+            ),
+            format!("a coexisting {motion} ({start} start, {:.1} % of checks)", 100.0 * all),
+        ),
+        Some(_) => (
+            format!("{motion} from every start in that case"),
+            format!("{motion} from every start in one case"),
+        ),
+        None => (
+            format!("{motion} from the {start} start (not located)"),
+            format!("{motion} ({start} start)"),
+        ),
     };
     Failure {
         rpm: at,
         motion,
         case,
         start: f.start.clone(),
-        share,
+        share: shares.map(|s| s.0),
+        share_in_case: shares.map(|s| s.1),
         mechanism,
         short,
     }

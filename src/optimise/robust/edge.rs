@@ -59,6 +59,11 @@ pub struct LocatedEdge {
     /// Share of the checks (scenario x start) failing at `failing_rpm`:
     /// the sampled basin share of the failing motion over the cases.
     pub failing_share: f64,
+    /// Share of the starts failing at `failing_rpm` in the case of
+    /// `failure`: below one the failing motion coexists with a good one in
+    /// that case (a basin share), at one it is that case's only motion.
+    #[serde(default)]
+    pub share_in_case: f64,
     /// Bisection steps taken.
     pub steps: usize,
     /// Point analyses run.
@@ -71,6 +76,8 @@ struct Judged {
     holds: bool,
     failure: Option<RobustFailure>,
     share: f64,
+    /// The failing share of the starts in the first failing check's case.
+    share_in_case: f64,
     analyses: usize,
 }
 
@@ -104,13 +111,19 @@ fn judge(
     let mut checks = Checks::new(case, vars, r, &plan);
     checks.ensure(&[i]);
     let runs = checks.outcomes();
-    let failing = (0..runs.runs())
-        .filter(|&k| !super::score::good(runs.at(k, i), limit))
-        .count();
+    let bad = |k: usize| !super::score::good(runs.at(k, i), limit);
+    let failing = (0..runs.runs()).filter(|&k| bad(k)).count();
+    // The first failing check's case: its starts are runs s*m .. s*m+m.
+    let m = plan.jobs.len().max(1);
+    let share_in_case = (0..runs.runs()).find(|&k| bad(k)).map_or(0.0, |k| {
+        let s = k / m;
+        (s * m..s * m + m).filter(|&j| bad(j)).count() as f64 / m as f64
+    });
     Judged {
         holds: stable_at(r, limit, &plan, runs, i),
         failure: failure_at(limit, &plan, runs, i),
         share: failing as f64 / runs.runs().max(1) as f64,
+        share_in_case,
         analyses: checks.analyses(),
     }
 }
@@ -146,6 +159,7 @@ pub fn locate_edge(
         tolerance_rpm,
         failure,
         failing_share: 0.0,
+        share_in_case: 0.0,
         steps: 0,
         analyses: 0,
     };
@@ -153,6 +167,7 @@ pub fn locate_edge(
     let at_b = judge(case, vars, r, limit, scenarios, starts, &grid, b);
     edge.analyses += at_b.analyses;
     edge.failing_share = at_b.share;
+    edge.share_in_case = at_b.share_in_case;
     if edge.failure.is_none() {
         edge.failure = at_b.failure;
     }
@@ -168,6 +183,7 @@ pub fn locate_edge(
             b = m;
             edge.failure = j.failure;
             edge.failing_share = j.share;
+            edge.share_in_case = j.share_in_case;
         }
     }
     edge.stable_rpm = a;
