@@ -21,7 +21,7 @@
 //! control the failure".
 
 use super::checks::Checks;
-use super::plan::start_jobs;
+use super::plan::{start_jobs, with_speeds};
 use super::score::{failure_at, stable_at};
 use super::{speed_grid, RobustFailure, RobustPlan, RobustSpec, Scenario, Starts};
 use crate::optimise::DesignVar;
@@ -94,10 +94,7 @@ fn judge(
     base: &[f64],
     rpm: f64,
 ) -> Judged {
-    let mut grid = base.to_vec();
-    grid.push(rpm);
-    grid.sort_by(f64::total_cmp);
-    grid.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs());
+    let grid = with_speeds(base.to_vec(), &[rpm]);
     let i = grid
         .iter()
         .position(|g| (g - rpm).abs() <= 1e-9 * rpm.abs())
@@ -300,10 +297,7 @@ pub fn levers(
     speeds: &[f64],
     tolerance_rpm: f64,
 ) -> Vec<LeverEffect> {
-    let mut grid = speed_grid(r, factor);
-    grid.extend_from_slice(speeds);
-    grid.sort_by(f64::total_cmp);
-    grid.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs());
+    let grid = with_speeds(speed_grid(r, factor), speeds);
     let from = r.required_rpm.0;
     let run = |values: &[f64], set: &dyn Fn(&mut Scenario, f64)| {
         let mut failure_rpm = vec![];

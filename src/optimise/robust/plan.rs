@@ -35,11 +35,17 @@ pub struct Scenario {
 /// The speed grid: `n` speeds across the scan range plus the required
 /// window's ends, increasing.
 pub fn speed_grid(r: &RobustSpec, factor: usize) -> Vec<f64> {
-    let mut g = linspace(r.scan_rpm.0, r.scan_rpm.1, (r.scan_speeds * factor).max(2));
-    g.extend([r.required_rpm.0, r.required_rpm.1]);
-    g.sort_by(f64::total_cmp);
-    g.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs());
-    g
+    let g = linspace(r.scan_rpm.0, r.scan_rpm.1, (r.scan_speeds * factor).max(2));
+    with_speeds(g, &[r.required_rpm.0, r.required_rpm.1])
+}
+
+/// `grid` with the speeds `extra` inserted: increasing, each speed once
+/// (speeds within 1e-9 relative are one).
+pub(super) fn with_speeds(mut grid: Vec<f64>, extra: &[f64]) -> Vec<f64> {
+    grid.extend_from_slice(extra);
+    grid.sort_by(f64::total_cmp);
+    grid.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs());
+    grid
 }
 
 /// The scenarios of a design: band samples x uncertain values.

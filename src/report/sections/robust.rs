@@ -119,22 +119,11 @@ pub(in crate::report) fn robust(sets: &[ResultSet]) -> Option<Section> {
             .levers
             .iter()
             .map(|l| {
-                let at: Vec<String> = l
-                    .values
-                    .iter()
-                    .zip(&l.failure_rpm)
-                    .map(|(v, f)| {
-                        format!(
-                            "{} → {}",
-                            sig(*v, 3),
-                            f.map_or_else(
-                                || "holds to the scan end".into(),
-                                |x| format!("{} rpm", rpm(x))
-                            )
-                        )
-                    })
-                    .collect();
-                (vec![l.key.clone(), l.role.clone(), at.join(", ")], vec![])
+                let at =
+                    crate::report::decision::lever_value_text(&l.values, &l.failure_rpm, |v| {
+                        sig(v, 3)
+                    });
+                (vec![l.key.clone(), l.role.clone(), at], vec![])
             })
             .collect();
         if !lrows.is_empty() {
