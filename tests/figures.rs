@@ -222,3 +222,171 @@ fn speed_figures_of_a_physical_study_read_in_rpm_with_omega_on_top() {
         assert_ticks_read_well(&s, f);
     }
 }
+
+#[test]
+fn a_band_chart_has_no_empty_row_and_names_its_window_and_marks_in_the_legend() {
+    use gearchaos::plot::{write_bands, BandChart, BandMark, BandRow};
+    let dir = tempfile::tempdir().unwrap();
+    let (green, red) = ((0, 158, 115), (213, 40, 40));
+    let c = BandChart {
+        title: "bands".into(),
+        x_label: "pinion speed (rpm)".into(),
+        x_range: (0.0, 6000.0),
+        rows: vec![
+            BandRow {
+                label: "top row".into(),
+                bands: vec![(0.0, 6000.0, green)],
+            },
+            BandRow {
+                label: "bottom row".into(),
+                bands: vec![(0.0, 3000.0, green), (3000.0, 6000.0, red)],
+            },
+        ],
+        legend: vec![("safe".into(), green), ("avoid".into(), red)],
+        marks: vec![BandMark {
+            at: 3270.0,
+            label: "n_E1 3,270 rpm".into(),
+        }],
+        window: Some((2000.0, 4000.0, "required 2,000–4,000 rpm".into())),
+        top: Some(TopAxis {
+            label: "Omega".into(),
+            per: 7400.0,
+        }),
+    };
+    let stem = dir.path().join("bands");
+    write_bands(&stem, &c, (1100, 262)).unwrap();
+    let s = svg::read(&stem.with_extension("svg"));
+    for t in [
+        "top row",
+        "bottom row",
+        "n_E1 3,270 rpm",
+        "required 2,000–4,000 rpm",
+    ] {
+        assert!(s.has_text(t), "{t} missing: {:?}", s.texts);
+    }
+    // The rows fill the plot from its top to its bottom: the outline of
+    // the window (drawn over every row) spans exactly the painted rows.
+    let painted: Vec<&svg::Rect> = s
+        .rects
+        .iter()
+        .filter(|r| (r.fill == "#009E73" || r.fill == "#D52828") && r.w > 100.0)
+        .collect();
+    let top = painted.iter().map(|r| r.y).fold(f64::INFINITY, f64::min);
+    let bottom = painted.iter().map(|r| r.y + r.h).fold(0.0, f64::max);
+    let outline = s
+        .rects
+        .iter()
+        .find(|r| r.fill == "none" && (r.h - (bottom - top)).abs() < 3.0)
+        .unwrap_or_else(|| panic!("no window outline over rows {top}..{bottom}: {:?}", s.rects));
+    assert!((outline.y - top).abs() < 3.0, "{} vs {top}", outline.y);
+    // Two rows of equal height: nothing above the first.
+    let heights: Vec<f64> = painted.iter().map(|r| r.h).collect();
+    assert!(
+        heights
+            .iter()
+            .all(|h| (h - (bottom - top) / 2.0).abs() < 2.0),
+        "{heights:?}"
+    );
+}
+
+#[test]
+fn a_backlash_sweep_draws_the_motion_in_micrometres_and_both_directions_visible() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = run(dir.path(), "seed-backlash", "[sweep]\npoints = 4\n");
+    let s = svg::read(&out.join("bifurcation.svg"));
+    assert!(
+        s.has_text("dynamic transmission error x = X·b (µm)"),
+        "{:?}",
+        s.texts
+    );
+    for t in ["Poincaré points, sweep up", "Poincaré points, sweep down"] {
+        assert!(s.has_text(t), "{t}: {:?}", s.texts);
+    }
+    // The drawn x = X·b in µm of the recorded section points: the range
+    // of X·b over bifurcation.csv, not of X (which rises as b falls).
+    let csv = std::fs::read_to_string(out.join("bifurcation.csv")).unwrap();
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| {
+        head.iter()
+            .position(|h| *h == n)
+            .unwrap_or_else(|| panic!("{n}: {head:?}"))
+    };
+    let (b, x) = (col("value"), col("X"));
+    let xb: Vec<f64> = lines
+        .map(|l| {
+            let f: Vec<f64> = l
+                .split(',')
+                .map(|v| v.parse().unwrap_or(f64::NAN))
+                .collect();
+            f[x] * f[b] * 1e3
+        })
+        .filter(|v| v.is_finite())
+        .collect();
+    let hi = xb.iter().copied().fold(f64::MIN, f64::max);
+    assert!(hi > 50.0 && hi < 2000.0, "x·b up to {hi} µm");
+}
+
+#[test]
+fn a_run_up_and_down_names_both_legs_in_its_legends() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = run(
+        dir.path(),
+        "seed-runup",
+        "[runup]\nto_rpm = 3000\ntime_s = 0.5\nback = true\ntimes_s = [0.5]\n",
+    );
+    let s = svg::read(&out.join("runup.svg"));
+    for t in [
+        "run-up (per mesh cycle)",
+        "run-down (per mesh cycle)",
+        "X max, run-up",
+        "X min, run-down",
+    ] {
+        assert!(s.has_text(t), "{t}: {:?}", s.texts);
+    }
+}
+
+#[test]
+fn the_reports_dynamic_factor_map_outlines_the_cells_over_the_load_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = run(
+        dir.path(),
+        "seed-map",
+        "[map]\nx_points = 8\ny_points = 3\n",
+    );
+    let o = cli::gearchaos(dir.path(), &["report", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", cli::stderr(&o));
+    let s = svg::read(&out.join("report_points/seed-map-dynamic-factor.svg"));
+    // The contour from map.csv independently: one cell edge per pair of
+    // neighbours on either side of the default load limit 2 (no design
+    // study in the report).
+    let csv = std::fs::read_to_string(out.join("map.csv")).unwrap();
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let df = head.iter().position(|h| *h == "dynamic_factor").unwrap();
+    let over: Vec<bool> = lines
+        .map(|l| l.split(',').nth(df).unwrap().parse::<f64>().unwrap() > 2.0)
+        .collect();
+    assert_eq!(over.len(), 24);
+    let (nx, ny) = (8, 3);
+    let mut edges = 0;
+    for j in 0..ny {
+        for i in 0..nx {
+            let k = j * nx + i;
+            edges += usize::from(i + 1 < nx && over[k] != over[k + 1]);
+            edges += usize::from(j + 1 < ny && over[k] != over[k + nx]);
+        }
+    }
+    assert!(
+        over.iter().any(|o| *o) && over.iter().any(|o| !*o),
+        "{over:?}"
+    );
+    let drawn = s
+        .lines
+        .iter()
+        .filter(|l| l.stroke == "#000000" && l.width == 2.0 && l.points.len() == 2)
+        .count();
+    assert_eq!(drawn, edges, "contour segments");
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("cells over dynamic factor 2"), "caption");
+}

@@ -542,6 +542,28 @@ fn tool(name: &str, args: &[&str]) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
+/// The titles of a PDF's outline items, as Chromium writes them in
+/// uncompressed outline objects: `/Title (ASCII)` or `/Title <FEFF...>`
+/// (UTF-16BE in hex).
+fn outline_titles(pdf: &[u8]) -> Vec<String> {
+    let text = String::from_utf8_lossy(pdf);
+    text.split("/Title ")
+        .skip(1)
+        .filter_map(|rest| {
+            if let Some(hex) = rest.strip_prefix("<FEFF") {
+                let hex = &hex[..hex.find('>')?];
+                let units: Vec<u16> = (0..hex.len() / 4)
+                    .map(|k| u16::from_str_radix(&hex[4 * k..4 * k + 4], 16).ok())
+                    .collect::<Option<_>>()?;
+                String::from_utf16(&units).ok()
+            } else {
+                let lit = rest.strip_prefix('(')?;
+                Some(lit[..lit.find(')')?].to_string())
+            }
+        })
+        .collect()
+}
+
 #[test]
 fn the_report_prints_to_a_pdf_that_leads_with_the_verdict() {
     if !browser_available("pdf") {
@@ -571,6 +593,26 @@ fn the_report_prints_to_a_pdf_that_leads_with_the_verdict() {
         text.contains("Over speed") && text.contains("page 1 of"),
         "{}",
         &text[..2000.min(text.len())]
+    );
+    // Bookmarks: the document outline names every section of the HTML,
+    // and the print has a table of contents line linking to them.
+    let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
+    let sections: Vec<&str> = html
+        .split("<section id=\"")
+        .skip(1)
+        .filter_map(|s| s.split_once("<h2>")?.1.split_once("</h2>").map(|t| t.0))
+        .collect();
+    let titles = outline_titles(&bytes);
+    assert!(sections.len() >= 7, "{sections:?}");
+    for s in &sections {
+        assert!(
+            titles.iter().any(|t| t == s),
+            "bookmark {s:?} missing: {titles:?}"
+        );
+    }
+    assert!(
+        text.contains("Contents:"),
+        "a table of contents in the print"
     );
     // The same again replaces the PDF it wrote; a PDF it did not write is
     // refused and left as it is.

@@ -347,7 +347,7 @@ impl Drawing {
             * (u * u / (1.0 + u * u)).sqrt();
         m.method_a_above_rpm = Some(3.0 / per_rpm);
         m.caveats.push(format!(
-            "above {:.0} rpm, (v z1 / 100) sqrt(u^2 / (1 + u^2)) >= 3 m/s: ISO 6336-1 recommends method A (a dynamic analysis) there",
+            "above {:.0} rpm, (v z1 / 100) sqrt(u^2 / (1 + u^2)) ≥ 3 m/s: ISO 6336-1 recommends method A (a dynamic analysis) there",
             3.0 / per_rpm
         ));
         if !solid {

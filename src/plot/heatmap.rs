@@ -42,7 +42,9 @@ pub struct HeatMap {
     pub top: Option<TopAxis>,
 }
 
-fn edges(c: &[f64]) -> Vec<f64> {
+/// Cell edges of cell centres `c` (half-way between neighbours, half a
+/// step beyond the ends), as a heat map draws its cells.
+pub fn cell_edges(c: &[f64]) -> Vec<f64> {
     let n = c.len();
     if n == 1 {
         let h = 0.5 * c[0].abs().max(1e-9);
@@ -73,7 +75,7 @@ fn heatmap_in<DB: DrawingBackend>(
     h: &HeatMap,
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let (ex, ey) = (edges(&h.x), edges(&h.y));
+    let (ex, ey) = (cell_edges(&h.x), cell_edges(&h.y));
     let span = |e: &[f64]| {
         let lo = e.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = e.iter().copied().fold(f64::NEG_INFINITY, f64::max);
@@ -121,7 +123,7 @@ fn cells_and_marks<'a, DB: DrawingBackend + 'a>(
     ranges: ((f64, f64), (f64, f64)),
 ) -> Result<(), String> {
     let ((x0, x1), (y0, y1)) = ranges;
-    let (ex, ey) = (edges(&h.x), edges(&h.y));
+    let (ex, ey) = (cell_edges(&h.x), cell_edges(&h.y));
     let (fx, fy) = (
         move |v: &f64| tick_label(*v, x1 - x0),
         move |v: &f64| tick_label(*v, y1 - y0),

@@ -19,7 +19,7 @@ mod heatmap;
 pub use axis::{nice_ticks, thousands, tick_label, Note, TopAxis};
 pub use bands::{write_bands, BandChart, BandMark, BandRow};
 pub use colour::{diverging, sequential, ColourBar, ColourScale, PALETTE};
-pub use heatmap::{write_heatmap, write_heatmap_grid, HeatMap};
+pub use heatmap::{cell_edges, write_heatmap, write_heatmap_grid, HeatMap};
 
 use plotters::coord::cartesian::Cartesian2d;
 use plotters::coord::types::RangedCoordf64;
@@ -72,6 +72,9 @@ pub enum Mark {
     Dotted(u32),
     /// Filled dots of the given radius (px).
     Dots(u32),
+    /// Hollow circles of the given radius (px): drawn under filled dots of
+    /// another series, both stay visible where they coincide.
+    Rings(u32),
 }
 
 /// One data series.
@@ -212,56 +215,96 @@ fn draw_series_in<'a, DB: DrawingBackend + 'a>(
                 });
             }
         }
-        Mark::Dots(r) => {
+        Mark::Dots(r) | Mark::Rings(r) => {
+            let style = match s.mark {
+                Mark::Dots(_) => c.filled(),
+                _ => c.stroke_width(1),
+            };
             let ann = chart
                 .draw_series(
                     dedupe_pixels(finite, xr, yr)
                         .into_iter()
-                        .map(|q| Circle::new(q, r, c.filled())),
+                        .map(|q| Circle::new(q, r, style)),
                 )
                 .map_err(err)?;
             if labelled {
                 ann.label(label)
-                    .legend(move |(x, y)| Circle::new((x + 8, y), r.clamp(3, 5), c.filled()));
+                    .legend(move |(x, y)| Circle::new((x + 8, y), r.clamp(3, 5), style));
             }
         }
     }
     Ok(())
 }
 
-/// Draws text notes at their data points. A label that would cover one
-/// drawn before it moves up (then down) by a line at a time, so a cluster
-/// of markers keeps readable labels; the box of a label is estimated from
-/// its length (0.6 em per character).
+/// Draws text notes at their data points. Each label takes the first free
+/// place among: right of its point above or below, left of it above or
+/// below, then right and left a line at a time further up or down; free
+/// means covering no label placed before it and no other note's point (a
+/// marker, 5 px around). A label placed more than a line from its point gets
+/// a thin leader line to it. The box of a label is estimated from its length
+/// (0.6 em per character).
 fn draw_notes<'a, DB: DrawingBackend + 'a>(
     chart: &mut Chart<'a, DB>,
     notes: &[Note],
 ) -> Result<(), String> {
-    let mut placed: Vec<(i32, i32, i32, i32)> = vec![];
-    let overlaps = |b: (i32, i32, i32, i32), placed: &[(i32, i32, i32, i32)]| {
-        placed
-            .iter()
-            .any(|p| b.0 < p.2 && p.0 < b.2 && b.1 < p.3 && p.1 < b.3)
-    };
-    let mut elements = vec![];
-    for n in notes
+    type Box4 = (i32, i32, i32, i32);
+    let notes: Vec<&Note> = notes
         .iter()
         .filter(|n| n.at.0.is_finite() && n.at.1.is_finite())
-    {
-        let (px, py) = chart.backend_coord(&n.at);
+        .collect();
+    let points: Vec<(i32, i32)> = notes.iter().map(|n| chart.backend_coord(&n.at)).collect();
+    let mut placed: Vec<Box4> = vec![];
+    let overlaps = |b: Box4, placed: &[Box4], own: (i32, i32)| {
+        let hits = |p: &Box4| b.0 < p.2 && p.0 < b.2 && b.1 < p.3 && p.1 < b.3;
+        placed.iter().any(hits)
+            || points
+                .iter()
+                .filter(|q| **q != own)
+                .any(|&(x, y)| hits(&(x - 5, y - 5, x + 5, y + 5)))
+    };
+    let mut texts = vec![];
+    let mut leaders = vec![];
+    for (n, &(px, py)) in notes.iter().zip(&points) {
         let h = n.size as i32 + 2;
         let w = (0.6 * n.size as f64 * n.text.chars().count() as f64).ceil() as i32;
-        let shifts = (0..6).map(|k| -k).chain(1..6);
-        let dy = shifts
-            .map(|k| -h + k * h)
-            .find(|dy| !overlaps((px + 4, py + dy, px + 4 + w, py + dy + h), &placed))
-            .unwrap_or(-h);
-        placed.push((px + 4, py + dy, px + 4 + w, py + dy + h));
+        let (right, left) = (4, -4 - w);
+        let near = [(right, -h), (right, 2), (left, -h), (left, 2)];
+        let far = (2..7).flat_map(|k| {
+            [
+                (right, -k * h),
+                (right, (k - 1) * h + 2),
+                (left, -k * h),
+                (left, (k - 1) * h + 2),
+            ]
+        });
+        let (dx, dy) = near
+            .into_iter()
+            .chain(far)
+            .find(|&(dx, dy)| {
+                !overlaps(
+                    (px + dx, py + dy, px + dx + w, py + dy + h),
+                    &placed,
+                    (px, py),
+                )
+            })
+            .unwrap_or((right, -h));
+        placed.push((px + dx, py + dy, px + dx + w, py + dy + h));
         let c = RGBColor(n.color.0, n.color.1, n.color.2);
+        if dy < -h || dy > 2 {
+            // From the point to the label's nearer lower or upper corner.
+            let ex = if dx > 0 { dx } else { dx + w };
+            let ey = if dy < 0 { dy + h } else { dy };
+            leaders.push(
+                EmptyElement::at(n.at)
+                    + PathElement::new(vec![(0, 0), (ex, ey)], c.mix(0.6).stroke_width(1)),
+            );
+        }
         let style = ("sans-serif", n.size).into_font().color(&c);
-        elements.push(EmptyElement::at(n.at) + Text::new(n.text.clone(), (4, dy), style));
+        texts.push(EmptyElement::at(n.at) + Text::new(n.text.clone(), (dx, dy), style));
     }
-    chart.draw_series(elements).map_err(|e| e.to_string())?;
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    chart.draw_series(leaders).map_err(err)?;
+    chart.draw_series(texts).map_err(err)?;
     Ok(())
 }
 

@@ -43,6 +43,16 @@ pub fn signed(x: f64, digits: usize) -> String {
     }
 }
 
+/// A range of two formatted ends, `a–b` (or `a … b` with `sep`), written
+/// once when both ends read the same (a one-point regime).
+pub fn span(a: String, b: String, sep: &str) -> String {
+    if a == b {
+        a
+    } else {
+        format!("{a}{sep}{b}")
+    }
+}
+
 /// An optional number, `–` when absent.
 pub fn opt(x: Option<f64>, f: impl Fn(f64) -> String) -> String {
     x.map(f).unwrap_or_else(|| "–".into())

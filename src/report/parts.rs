@@ -46,7 +46,7 @@ pub static SWEEP: Part = Part {
 pub static MAP: Part = Part {
     kind: "map",
     read: MapResults::read,
-    sections: |_, sets| at(30, sections::maps(sets)),
+    sections: |dir, sets| at(30, sections::maps(dir, sets)),
     findings: findings::of_map,
 };
 

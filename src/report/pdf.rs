@@ -218,6 +218,8 @@ fn print(
         .arg("--disable-dev-shm-usage")
         .arg("--no-first-run")
         .arg("--no-pdf-header-footer")
+        // PDF bookmarks from the headings (sections and their parts).
+        .arg("--generate-pdf-document-outline")
         .arg(format!("--user-data-dir={}", profile.display()))
         .arg(format!("--print-to-pdf={}", out.display()))
         // An absolute path: the browser opens it as a local file (no URL to

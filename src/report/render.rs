@@ -83,7 +83,7 @@ figcaption{font-size:.9em;color:#4a5568;margin-top:.3em}.row{display:grid;grid-t
 .b-quasi-periodic{background:#e69f00}.b-unresolved,.b-failed{background:#777}.b-assumed{background:#cc79a7}.b-given{background:#009e73}.b-verified{background:#009e73}
 .verdict{font-size:1.08em;background:#fff8e6;border-left:5px solid #e69f00;padding:.7em 1.2em}
 @page{size:A4;margin:14mm 12mm 16mm;@bottom-center{content:\"page \" counter(page) \" of \" counter(pages);font-size:9pt;color:#555}}
-@media print{body{max-width:none;margin:0;padding:0;font-size:10pt}nav{display:none}section{break-before:page}section:first-of-type{break-before:auto}
+@media print{body{max-width:none;margin:0;padding:0;font-size:10pt}nav{font-size:9pt;margin:.2em 0 .8em}nav::before{content:\"Contents: \";font-weight:600}nav a{margin-right:.7em}section{break-before:page}section:first-of-type{break-before:auto}
 figure{break-inside:avoid}figure svg,figure img.raster{max-height:230mm;width:auto;max-width:100%}tr{break-inside:avoid}h2,h3{break-after:avoid}
 .row{grid-template-columns:repeat(2,1fr)}}";
 

@@ -681,6 +681,39 @@ fn legend() -> Vec<(String, (u8, u8, u8))> {
 mod tests {
     use super::*;
 
+    #[test]
+    fn motion_classes_and_verdicts_speak_one_colour_language() {
+        use crate::results::sweep::class_colour;
+        let periods: Vec<_> = (1..=8)
+            .map(|n| class_colour(&format!("period-{n}")))
+            .collect();
+        for (i, a) in periods.iter().enumerate() {
+            assert!(
+                periods[i + 1..].iter().all(|b| b != a),
+                "period-{} shares its colour",
+                i + 1
+            );
+        }
+        // No motion class wears the colour of a verdict with another
+        // meaning; chaos is the one red of both languages.
+        let classes = ["quasi-periodic", "unresolved", "period-9", "period-12"]
+            .map(class_colour)
+            .into_iter()
+            .chain(periods.iter().copied());
+        for c in classes {
+            for v in [
+                Verdict::Safe,
+                Verdict::Overloaded,
+                Verdict::Coexisting,
+                Verdict::Avoid,
+            ] {
+                assert_ne!(c, v.colour(), "{v:?}");
+            }
+        }
+        assert_eq!(class_colour("chaotic"), Verdict::Avoid.colour());
+        assert_eq!(class_colour("period-9"), class_colour("period-30"));
+    }
+
     fn band(from: f64, to: f64, verdict: Verdict, points: usize) -> FindingBand {
         FindingBand {
             from,

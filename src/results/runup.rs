@@ -259,8 +259,29 @@ impl RunupReport {
     }
 }
 
-/// Envelope and dynamic factor over the instantaneous speed, with an
-/// optional steady curve `(rpm, dynamic factor)` overlaid.
+/// The legs of a run: the cycles up to the highest speed (run-up) and from
+/// it (run-down), each with its name; a run that only rises or only falls
+/// is one leg. Speed is monotone within each leg (a ramp), so the peak
+/// splits them.
+fn legs(cycles: &[Cycle]) -> Vec<(&'static str, &[Cycle])> {
+    let Some((first, last)) = cycles.first().zip(cycles.last()) else {
+        return vec![];
+    };
+    let peak = cycles
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.rpm.total_cmp(&b.1.rpm))
+        .map_or(0, |(i, _)| i);
+    let name = |a: &Cycle, b: &Cycle| if b.rpm >= a.rpm { "run-up" } else { "run-down" };
+    if peak == 0 || peak + 1 >= cycles.len() {
+        return vec![(name(first, last), cycles)];
+    }
+    vec![("run-up", &cycles[..=peak]), ("run-down", &cycles[peak..])]
+}
+
+/// Envelope and dynamic factor over the instantaneous speed, each leg of
+/// the run (run-up, run-down) in its own colours and legend entries, with
+/// an optional steady curve `(rpm, dynamic factor)` overlaid.
 pub fn runup_figure(
     name: &str,
     model: crate::model::ModelKind,
@@ -269,18 +290,40 @@ pub fn runup_figure(
 ) -> Figure {
     let o = model.observable();
     let top = rpm_per_omega(cycles).map(omega_top);
-    let pts = |f: &dyn Fn(&Cycle) -> f64| cycles.iter().map(|c| (c.rpm, f(c))).collect();
-    let mut df = vec![Series {
-        label: "run-up (per mesh cycle)".into(),
-        points: pts(&|c| c.dynamic_factor),
-        color: PALETTE[0],
-        mark: Mark::Line(1),
-    }];
+    let pts = |leg: &[Cycle], f: &dyn Fn(&Cycle) -> f64| {
+        leg.iter().map(|c| (c.rpm, f(c))).collect::<Vec<_>>()
+    };
+    // Run-up blue (max) / green (min), run-down vermillion / purple: the
+    // dynamic factor of each leg in its max colour.
+    const COLOURS: [[usize; 2]; 2] = [[0, 2], [1, 3]];
+    let mut envelope = vec![];
+    let mut df = vec![];
+    for (k, (leg_name, leg)) in legs(cycles).into_iter().enumerate() {
+        let [c_max, c_min] = COLOURS[k.min(1)].map(|i| PALETTE[i]);
+        envelope.push(Series {
+            label: format!("{o} max, {leg_name}"),
+            points: pts(leg, &|c| c.x_max),
+            color: c_max,
+            mark: Mark::Line(1),
+        });
+        envelope.push(Series {
+            label: format!("{o} min, {leg_name}"),
+            points: pts(leg, &|c| c.x_min),
+            color: c_min,
+            mark: Mark::Line(1),
+        });
+        df.push(Series {
+            label: format!("{leg_name} (per mesh cycle)"),
+            points: pts(leg, &|c| c.dynamic_factor),
+            color: c_max,
+            mark: Mark::Line(1),
+        });
+    }
     if !steady.is_empty() {
         df.push(Series {
             label: "steady sweep".into(),
             points: steady.to_vec(),
-            color: PALETTE[1],
+            color: PALETTE[6],
             mark: Mark::Dots(3),
         });
     }
@@ -292,20 +335,7 @@ pub fn runup_figure(
                 caption: format!("response envelope: {o} max / min per mesh cycle"),
                 x_label: "pinion speed (rpm)".into(),
                 y_label: model.observable_label().into(),
-                series: vec![
-                    Series {
-                        label: format!("{o} max"),
-                        points: pts(&|c| c.x_max),
-                        color: PALETTE[0],
-                        mark: Mark::Line(1),
-                    },
-                    Series {
-                        label: format!("{o} min"),
-                        points: pts(&|c| c.x_min),
-                        color: PALETTE[2],
-                        mark: Mark::Line(1),
-                    },
-                ],
+                series: envelope,
                 x_range: None,
                 weight: 1.0,
                 top,

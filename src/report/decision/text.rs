@@ -401,25 +401,36 @@ impl Decision {
             } else {
                 String::new()
             };
-            out.push(if b.recommended {
-                format!("Specify {}{minimum}{bound}.", b.text)
-            } else {
+            let tie = (b.ties > 0).then(|| {
                 format!(
+                    "{} of the {} bands searched tie at worst-case dynamic factor {} (within {})",
+                    b.ties + 1,
+                    b.searched_designs,
+                    sig(b.worst_dynamic_factor, 3),
+                    crate::optimise::robust::DYNAMIC_FACTOR_TIE
+                )
+            });
+            out.push(match (b.recommended, tie) {
+                (true, None) => format!("Specify {}{minimum}{bound}.", b.text),
+                (true, Some(tie)) => format!(
+                    "Specify {}{minimum}{bound}; {tie}: the others hold the search's checks as well as it does.",
+                    b.text
+                ),
+                (false, None) => format!(
                     "No band of {} in {} keeps the required window; the best found, {}, is not a recommendation{minimum}{bound}.",
                     key_words(&b.key),
                     range_words(&b.key, b.searched),
                     b.text
-                )
+                ),
+                // A tie has no winner: the band listed is one of them, and
+                // the worst case does not tell them apart.
+                (false, Some(tie)) => format!(
+                    "No band of {} in {} keeps the required window: {tie}, a tie with no winner — {} is listed only as the first of them, not a recommendation{minimum}{bound}.",
+                    key_words(&b.key),
+                    range_words(&b.key, b.searched),
+                    b.text
+                ),
             });
-        }
-        if let Some(b) = self.band.as_ref().filter(|b| b.ties > 0) {
-            out.push(format!(
-                "{} of the {} bands searched tie with the best on its worst-case dynamic factor {} (within {}): the worst case does not tell them apart.",
-                b.ties,
-                b.searched_designs,
-                sig(b.worst_dynamic_factor, 3),
-                crate::optimise::robust::DYNAMIC_FACTOR_TIE
-            ));
         }
         if let Some(f) = &self.failure {
             let case: Vec<String> = f

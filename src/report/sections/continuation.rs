@@ -2,6 +2,7 @@
 //! branch lists and branch figures (over a speed sweep's Poincaré points of
 //! the same pair when the report has one).
 
+use crate::continuation::BifurcationKind;
 use crate::report::content::ContinuationResults;
 use crate::report::format::{rpm, sig};
 use crate::report::render::{Block, Section};
@@ -84,58 +85,60 @@ pub(in crate::report) fn continuation(dir: &Path, sets: &[ResultSet]) -> Option<
                 ),
             }
         )));
+        // The continued parameter gets its own column only when it is not
+        // a speed: over Omega (or rpm) its located value is the Omega (rpm)
+        // column, to the parameter's tolerance.
+        let speed = c.spec.param.is_speed();
         let rows = c
             .bifurcations
             .iter()
             .enumerate()
             .map(|(k, b)| {
-                let mu = b
-                    .multipliers
-                    .first()
+                let mu = critical_multiplier(&b.kind, &b.multipliers)
                     .map(|m| format!("{:.4}{:+.4}i", m[0], m[1]))
                     .unwrap_or_default();
-                (
-                    vec![
-                        (k + 1).to_string(),
-                        b.kind.name().to_string(),
-                        if b.located {
-                            sig(b.value, 8)
-                        } else {
-                            format!(
-                                "{} ± {} (not located)",
-                                sig(b.value, 8),
-                                sig(0.5 * b.bracket, 2)
-                            )
-                        },
-                        format!("{:.6}", b.omega),
-                        b.rpm.map(rpm).unwrap_or_else(|| "–".into()),
-                        b.period.to_string(),
-                        b.branch.to_string(),
-                        mu,
-                        b.meaning.clone(),
-                    ],
-                    vec![("data-kind".into(), b.kind.name().to_string())],
-                )
+                let located = |v: String| {
+                    if b.located {
+                        v
+                    } else {
+                        format!("{v} ± {} (not located)", sig(0.5 * b.bracket, 2))
+                    }
+                };
+                let mut cells = vec![(k + 1).to_string(), b.kind.name().to_string()];
+                if !speed {
+                    cells.push(located(sig(b.value, 8)));
+                }
+                cells.push(match c.spec.param {
+                    Knob::Omega => located(sig(b.omega, 8)),
+                    _ => sig(b.omega, 6),
+                });
+                cells.extend([
+                    b.rpm.map(rpm).unwrap_or_else(|| "–".into()),
+                    b.period.to_string(),
+                    b.branch.to_string(),
+                    mu,
+                    b.meaning.clone(),
+                ]);
+                (cells, vec![("data-kind".into(), b.kind.name().to_string())])
             })
             .collect();
-        blocks.push(Block::Table {
-            header: [
-                c.param_label.as_str(),
+        let mut header = vec!["#".to_string(), "bifurcation".to_string()];
+        if !speed {
+            header.push(c.param_label.clone());
+        }
+        header.extend(
+            [
                 "Omega",
                 "rpm",
                 "period",
                 "branch",
-                "largest multiplier",
+                "critical multiplier",
                 "meaning",
             ]
-            .iter()
-            .fold(
-                vec!["#".to_string(), "bifurcation".to_string()],
-                |mut v, h| {
-                    v.push(h.to_string());
-                    v
-                },
-            ),
+            .map(String::from),
+        );
+        blocks.push(Block::Table {
+            header,
             rows,
             row_class: "bifurcation".into(),
         });
@@ -175,4 +178,25 @@ pub(in crate::report) fn continuation(dir: &Path, sets: &[ResultSet]) -> Option<
         title: "Bifurcation points".into(),
         blocks,
     })
+}
+
+/// The multiplier that makes the bifurcation what it is: nearest +1 at a
+/// fold, nearest −1 at a period doubling, the complex pair's member nearest
+/// the unit circle at a Neimark–Sacker point; at a grazing (no multiplier
+/// crosses) the largest in modulus. `[re, im]`.
+fn critical_multiplier(kind: &BifurcationKind, mus: &[[f64; 2]]) -> Option<[f64; 2]> {
+    let dist = |m: &[f64; 2], to: f64| (m[0] - to).hypot(m[1]);
+    let modulus = |m: &[f64; 2]| m[0].hypot(m[1]);
+    let least = |f: &dyn Fn(&[f64; 2]) -> f64, it: &mut dyn Iterator<Item = &[f64; 2]>| {
+        it.min_by(|a, b| f(a).total_cmp(&f(b))).copied()
+    };
+    match kind {
+        BifurcationKind::Fold => least(&|m| dist(m, 1.0), &mut mus.iter()),
+        BifurcationKind::PeriodDoubling => least(&|m| dist(m, -1.0), &mut mus.iter()),
+        BifurcationKind::NeimarkSacker { .. } => least(
+            &|m| (modulus(m) - 1.0).abs(),
+            &mut mus.iter().filter(|m| m[1].abs() > 1e-12),
+        ),
+        BifurcationKind::Grazing { .. } => least(&|m| -modulus(m), &mut mus.iter()),
+    }
 }

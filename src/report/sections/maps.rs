@@ -1,14 +1,19 @@
 //! The stability maps section: the periodic share and the figures of every
 //! map (the slices of a 3-D map together).
 
+use crate::plot::{
+    cell_edges, sequential, write_heatmap, ColourBar, ColourScale, HeatMap, Mark, Note, Series,
+};
 use crate::report::content::MapResults;
-use crate::report::findings::map_shares;
+use crate::report::findings::{load_limit, map_shares};
 use crate::report::format::sig;
 use crate::report::render::{Block, Section};
 use crate::report::ResultSet;
+use crate::results::axes::XAxis;
+use std::path::{Path, PathBuf};
 
 /// The stability maps.
-pub(in crate::report) fn maps(sets: &[ResultSet]) -> Option<Section> {
+pub(in crate::report) fn maps(dir: &Path, sets: &[ResultSet]) -> Option<Section> {
     let maps: Vec<&ResultSet> = sets
         .iter()
         .filter(|s| s.get::<MapResults>().is_some())
@@ -16,6 +21,7 @@ pub(in crate::report) fn maps(sets: &[ResultSet]) -> Option<Section> {
     if maps.is_empty() {
         return None;
     }
+    let limit = load_limit(sets);
     let mut blocks = vec![];
     // Slices of 3-D maps: one paragraph with every slice's periodic share
     // and the figure grids of the slices, per 3-D map.
@@ -124,14 +130,154 @@ pub(in crate::report) fn maps(sets: &[ResultSet]) -> Option<Section> {
         let figures = [
             ("map_class.svg", "motion class"),
             ("map_lle.svg", "largest Lyapunov exponent"),
-            ("map_dynamic_factor.svg", "dynamic factor"),
         ]
         .map(|(f, c)| (f, format!("Stability map: {c}.")));
         blocks.extend(Block::figures_in(&set.dir, &figures));
+        let m = set.get::<MapResults>().expect("a map");
+        match decision_map(dir, set, m, limit) {
+            Some((svg, caption)) => blocks.push(Block::Figure { svg, caption }),
+            None => blocks.extend(Block::figures_in(
+                &set.dir,
+                &[(
+                    "map_dynamic_factor.svg",
+                    "Stability map: dynamic factor.".into(),
+                )],
+            )),
+        }
     }
     Some(Section {
         id: "maps".into(),
         title: "Stability maps".into(),
         blocks,
     })
+}
+
+/// The colour scale of the decision map ends at this multiple of the load
+/// limit: above it every cell fails by far, and a scale to the map's
+/// largest dynamic factor (28 in the seed's map) would squeeze the decision
+/// range (1 to the limit) into its first few colours.
+const SCALE_LIMITS: f64 = 2.5;
+
+/// The map's dynamic factor drawn for the decision: its colour scale from
+/// the least dynamic factor to `SCALE_LIMITS` times the report's load limit
+/// (higher cells in the top colour), and a black contour around the cells
+/// over the limit (or over the ISO 6336 rating's allowable dynamic factor,
+/// where the cell is rated). Written to `report_points/`; None when the
+/// map has no computed cell or its grid is not whole.
+fn decision_map(
+    dir: &Path,
+    set: &ResultSet,
+    m: &MapResults,
+    limit: f64,
+) -> Option<(PathBuf, String)> {
+    let spec = &m.summary.map;
+    let (nx, ny) = (spec.x.points, spec.y.points);
+    if nx == 0 || ny == 0 || m.cells.len() != nx * ny {
+        return None;
+    }
+    let per = m
+        .summary
+        .parameters
+        .dimensionless
+        .scale
+        .as_ref()
+        .map(|s| s.rpm_per_omega());
+    let (xa, ya) = (XAxis::of(&spec.x.param, per), XAxis::of(&spec.y.param, per));
+    let df: Vec<Option<f64>> = m.cells.iter().map(|c| c.point.dynamic_factor).collect();
+    let lo = df.iter().flatten().copied().fold(f64::INFINITY, f64::min);
+    let hi_data = df.iter().flatten().copied().fold(0.0, f64::max);
+    if !lo.is_finite() {
+        return None;
+    }
+    let hi = hi_data.min(SCALE_LIMITS * limit).max(lo + 1e-9);
+    let fails = |k: usize| {
+        let p = &m.cells[k].point;
+        p.dynamic_factor
+            .is_some_and(|d| d > limit || p.allowable_dynamic_factor.is_some_and(|a| d > a))
+    };
+    let x: Vec<f64> = (0..nx).map(|i| xa.at(m.cells[i].x)).collect();
+    let y: Vec<f64> = (0..ny).map(|j| ya.at(m.cells[j * nx].y)).collect();
+    let (ex, ey) = (cell_edges(&x), cell_edges(&y));
+    let mut lines = vec![];
+    let mut segment = |a: (f64, f64), b: (f64, f64)| {
+        lines.push(Series {
+            label: String::new(),
+            points: vec![a, b],
+            color: (0, 0, 0),
+            mark: Mark::Line(2),
+        })
+    };
+    for j in 0..ny {
+        for i in 0..nx {
+            let f = fails(j * nx + i);
+            if i + 1 < nx && f != fails(j * nx + i + 1) {
+                segment((ex[i + 1], ey[j]), (ex[i + 1], ey[j + 1]));
+            }
+            if j + 1 < ny && f != fails((j + 1) * nx + i) {
+                segment((ex[i], ey[j + 1]), (ex[i + 1], ey[j + 1]));
+            }
+        }
+    }
+    let rated = m
+        .cells
+        .iter()
+        .any(|c| c.point.allowable_dynamic_factor.is_some());
+    let what = if rated {
+        format!("dynamic factor {} or the ISO 6336 allowable", sig(limit, 3))
+    } else {
+        format!("dynamic factor {}", sig(limit, 3))
+    };
+    let heat = HeatMap {
+        title: format!(
+            "{} — dynamic factor against the load limit",
+            m.summary.study
+        ),
+        x_label: xa.label.clone(),
+        y_label: ya.label.clone(),
+        cells: (0..ny)
+            .map(|j| {
+                (0..nx)
+                    .map(|i| df[j * nx + i].map(|d| sequential(d.min(hi), lo, hi)))
+                    .collect()
+            })
+            .collect(),
+        x,
+        y,
+        legend: vec![],
+        colour_bar: Some(ColourBar {
+            label: if hi_data > hi {
+                format!("dynamic factor (≥ {})", sig(hi, 3))
+            } else {
+                "dynamic factor".into()
+            },
+            lo,
+            hi,
+            scale: ColourScale::Sequential,
+        }),
+        lines,
+        notes: Vec::<Note>::new(),
+        overlay: vec![],
+        highlight: None,
+        top: xa.top,
+    };
+    let out = dir.join("report_points");
+    std::fs::create_dir_all(&out).ok()?;
+    let stem = out.join(format!("{}-dynamic-factor", set.study()).replace(['/', ' '], "_"));
+    write_heatmap(&stem, &heat, (1100, 800)).ok()?;
+    let failing = (0..nx * ny).filter(|&k| fails(k)).count();
+    Some((
+        stem.with_extension("svg"),
+        format!(
+            "Stability map: dynamic factor against the report's load limit. Black contour: the edge of the {failing} of {} cells over {what}; colours from {} to {} ({} times the limit{}).",
+            nx * ny,
+            sig(lo, 3),
+            sig(hi, 3),
+            sig(SCALE_LIMITS, 2),
+            if hi_data > hi {
+                format!(", the map's largest {} in the top colour", sig(hi_data, 3))
+            } else {
+                String::new()
+            }
+        ),
+    ))
 }

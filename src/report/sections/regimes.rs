@@ -2,7 +2,7 @@
 //! of every sweep, and a rated sweep's ISO 6336 verdict with its figures.
 
 use crate::report::findings::run_name;
-use crate::report::format::{opt, rpm, sig, signed};
+use crate::report::format::{opt, rpm, sig, signed, span};
 use crate::report::render::{Block, Section};
 use crate::report::ResultSet;
 use crate::sweep::Start;
@@ -38,23 +38,23 @@ pub(in crate::report) fn regimes(sets: &[ResultSet]) -> Option<Section> {
             .map(|v| {
                 let mut cells = vec![run_name(v.direction).to_string()];
                 if speed {
-                    cells.push(format!(
-                        "{:.3}–{:.3}",
-                        v.from_omega.unwrap_or(f64::NAN),
-                        v.to_omega.unwrap_or(f64::NAN)
+                    cells.push(span(
+                        format!("{:.3}", v.from_omega.unwrap_or(f64::NAN)),
+                        format!("{:.3}", v.to_omega.unwrap_or(f64::NAN)),
+                        "–",
                     ));
-                    cells.push(format!(
-                        "{}–{}",
+                    cells.push(span(
                         rpm(v.from_rpm.unwrap_or(f64::NAN)),
-                        rpm(v.to_rpm.unwrap_or(f64::NAN))
+                        rpm(v.to_rpm.unwrap_or(f64::NAN)),
+                        "–",
                     ));
                 } else {
-                    cells.push(format!("{}–{}", sig(v.from, 4), sig(v.to, 4)));
+                    cells.push(span(sig(v.from, 4), sig(v.to, 4), "–"));
                 }
                 cells.push(v.class.to_string());
                 cells.push(v.points.to_string());
                 cells.push(match (v.lle_min, v.lle_max) {
-                    (Some(lo), Some(hi)) => format!("{} … {}", signed(lo, 2), signed(hi, 2)),
+                    (Some(lo), Some(hi)) => span(signed(lo, 2), signed(hi, 2), " … "),
                     _ => "–".into(),
                 });
                 cells.push(opt(v.max_dynamic_factor, |d| format!("{d:.2}")));

@@ -17,6 +17,8 @@ pub(in crate::report) fn robust(sets: &[ResultSet]) -> Option<Section> {
     if studies.is_empty() {
         return None;
     }
+    let decision =
+        crate::report::decision::Decision::of(sets, crate::report::findings::load_limit(sets));
     let mut blocks = vec![];
     for (set, r) in studies {
         let Some(rs) = r.settings.robust.as_ref() else {
@@ -31,15 +33,27 @@ pub(in crate::report) fn robust(sets: &[ResultSet]) -> Option<Section> {
         let row = |name: &str, value: String| (vec![name.to_string(), value], vec![]);
         let b = &r.best;
         let v = &r.verification;
-        let mut rows: Vec<TableRow> = vec![
-            row(
-                if r.status == crate::optimise::Status::Verified {
-                    "recommended band"
-                } else {
-                    "best band found (not a recommendation: it failed)"
-                },
-                design_text(vars, &b.design),
+        // The label is the decision record's (the one source of what is
+        // recommended); a study the record does not answer for keeps the
+        // re-verification's word, never "recommended" below the record.
+        let answer = decision
+            .as_ref()
+            .filter(|d| d.certified_by == r.study)
+            .and_then(|d| d.band.as_ref());
+        let label = match (answer.map(|a| a.recommended), r.ties) {
+            (Some(true), 0) => "recommended band".to_string(),
+            (Some(true), t) => format!("recommended band (one of {} that tie)", t + 1),
+            (_, 0) if r.status == crate::optimise::Status::Verified && answer.is_none() => {
+                "best band found (re-verified)".to_string()
+            }
+            (_, 0) => "best band found (not a recommendation)".to_string(),
+            (_, t) => format!(
+                "first of {} tied bands (a tie, no winner; not a recommendation)",
+                t + 1
             ),
+        };
+        let mut rows: Vec<TableRow> = vec![
+            row(&label, design_text(vars, &b.design)),
             row(
                 "required window",
                 format!("{}–{} rpm", rpm(rs.required_rpm.0), rpm(rs.required_rpm.1)),
@@ -168,7 +182,13 @@ pub(in crate::report) fn robust(sets: &[ResultSet]) -> Option<Section> {
             });
         }
         let fig = set.dir.join("pareto.svg");
-        if fig.is_file() {
+        if r.pareto.is_empty() {
+            // No feasible design: a sentence, not an empty figure.
+            blocks.push(Block::Para(format!(
+                "No evaluated band is feasible (keeps the required window in every case and start): the Pareto set of {} is empty, so no trade-off figure is drawn.",
+                r.study
+            )));
+        } else if fig.is_file() {
             blocks.push(Block::Figure {
                 svg: fig,
                 caption: "Every feasible evaluated design (grey) and the Pareto set (orange): stable speed window width against the worst-case dynamic factor over it and against the band centre.".into(),

@@ -67,7 +67,7 @@ pub(in crate::report) fn runup(dir: &Path, sets: &[ResultSet]) -> Option<Section
         if fig.is_file() {
             blocks.push(Block::Figure {
                 svg: fig,
-                caption: "Response envelope and dynamic factor per mesh cycle over the instantaneous speed (the steady sweep's points over it when the report has one).".into(),
+                caption: "Response envelope and dynamic factor per mesh cycle over the instantaneous speed: the run-up blue (max) and green (min), the run-down vermillion and purple (the steady sweep's points black over it when the report has one).".into(),
             });
         }
         let camp = set.dir.join("campbell.svg");

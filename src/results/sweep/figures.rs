@@ -5,7 +5,7 @@ use super::classes::{class_colour, class_label, sorted_labels};
 use super::columns::kv_model;
 use crate::plot::{Figure, Mark, Panel, Series, PALETTE};
 use crate::results::axes::XAxis;
-use crate::study::Study;
+use crate::study::{Knob, Study};
 use crate::sweep::{DirectionRun, PointOutcome, Start, SweepSpec};
 
 /// Poincaré points per swept value drawn in the bifurcation diagram (the
@@ -23,10 +23,49 @@ fn run_labels(run: &DirectionRun) -> Vec<String> {
     )
 }
 
-/// `(drawn x, X)` of the last Poincaré points of the kept points of a run.
+/// How the Poincaré observable is drawn: in units of b, or — when b itself
+/// is swept — physically, x = X·b in µm, since in units of the swept b a
+/// smaller backlash looks like a larger motion (the seed's backlash sweep
+/// rose to X = 19 at b = 0.01 mm with x nearly constant).
+#[derive(Debug, Clone, Copy)]
+enum Observable {
+    /// X as the model states it (units of b).
+    UnitsOfB,
+    /// x in µm: the half backlash in µm is the swept value times this.
+    Micrometres(f64),
+}
+
+impl Observable {
+    fn of(knob: &Knob) -> Self {
+        match knob.name() {
+            "mesh.half_backlash_mm" => Self::Micrometres(1e3),
+            "mesh.total_backlash_um" => Self::Micrometres(0.5),
+            _ => Self::UnitsOfB,
+        }
+    }
+
+    /// The drawn value of observable `x` at swept value `v`.
+    fn at(self, v: f64, x: f64) -> f64 {
+        match self {
+            Self::UnitsOfB => x,
+            Self::Micrometres(b_um_per_v) => x * v * b_um_per_v,
+        }
+    }
+
+    fn label(self, study: &Study) -> String {
+        match self {
+            Self::UnitsOfB => study.case.model.observable_label().into(),
+            Self::Micrometres(_) => "dynamic transmission error x = X·b (µm)".into(),
+        }
+    }
+}
+
+/// `(drawn x, drawn X)` of the last Poincaré points of the kept points of
+/// a run.
 fn cloud(
     run: &DirectionRun,
     axis: &XAxis,
+    y: Observable,
     keep: impl Fn(&PointOutcome) -> bool,
 ) -> Vec<(f64, f64)> {
     run.values
@@ -39,7 +78,7 @@ fn cloud(
                 .iter()
                 .rev()
                 .take(BIFURCATION_POINTS)
-                .map(move |q| (axis.at(*v), q.0))
+                .map(move |q| (axis.at(*v), y.at(*v, q.0)))
         })
         .collect()
 }
@@ -66,6 +105,7 @@ fn lle_curve(
 pub fn bifurcation_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]) -> Figure {
     let both = runs.len() > 1;
     let axis = XAxis::of(&spec.axis.param, study.rpm_per_omega());
+    let y = Observable::of(&spec.axis.param);
     let vals = runs
         .iter()
         .flat_map(|r| r.values.iter().map(|v| axis.at(*v)));
@@ -77,17 +117,26 @@ pub fn bifurcation_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]
     for (d, run) in runs.iter().enumerate() {
         let dname = run.direction.name();
         if both {
-            top.push(Series {
-                label: format!("Poincaré X, sweep {dname}"),
-                points: cloud(run, &axis, |_| true),
-                color: PALETTE[d],
-                mark: Mark::Dots(1),
-            });
+            // The second direction in rings under the first's dots, so
+            // neither hides the other where they coincide.
+            top.insert(
+                0,
+                Series {
+                    label: format!("Poincaré points, sweep {dname}"),
+                    points: cloud(run, &axis, y, |_| true),
+                    color: PALETTE[d],
+                    mark: if d == 0 {
+                        Mark::Dots(1)
+                    } else {
+                        Mark::Rings(2)
+                    },
+                },
+            );
         } else {
             for l in run_labels(run) {
                 top.push(Series {
                     label: l.clone(),
-                    points: cloud(run, &axis, |p| class_label(p) == l),
+                    points: cloud(run, &axis, y, |p| class_label(p) == l),
                     color: class_colour(&l),
                     mark: Mark::Dots(1),
                 });
@@ -138,7 +187,7 @@ pub fn bifurcation_figure(study: &Study, spec: &SweepSpec, runs: &[DirectionRun]
             Panel {
                 caption: "Poincaré section (once per mesh period)".into(),
                 x_label: axis.label.clone(),
-                y_label: study.case.model.observable_label().into(),
+                y_label: y.label(study),
                 series: top,
                 x_range,
                 weight: 1.6,

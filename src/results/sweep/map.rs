@@ -2,7 +2,7 @@
 //! the heat maps of class, LLE and dynamic factor (on given or the map's own
 //! colour scales), and [`write_map`], which writes them.
 
-use super::classes::{class_colour, class_label, sorted_labels};
+use super::classes::{class_colour, class_label, legend_of};
 use super::columns::{kv_model, point_header, FailedPoint, PointColumns};
 use crate::geometry::KvModel;
 use crate::plot::{diverging, sequential, write_heatmap, ColourBar, ColourScale, HeatMap};
@@ -211,20 +211,7 @@ pub fn map_figures_on(
                 .collect()
         })
         .collect();
-    class.legend = sorted_labels(
-        m.cells
-            .iter()
-            .flatten()
-            .map(class_label)
-            .collect::<Vec<_>>()
-            .iter(),
-    )
-    .into_iter()
-    .map(|l| {
-        let c = class_colour(&l);
-        (l, c)
-    })
-    .collect();
+    class.legend = legend_of(m.cells.iter().flatten().map(class_label));
 
     let amax = scales.lle;
     let mut lle = heat(study, spec, m, "largest Lyapunov exponent (per tau)");
