@@ -89,6 +89,7 @@ fn record_rpms(d: &serde_json::Value) -> Vec<i64> {
         push(x);
     }
     push(&d["failure"]["rpm"]);
+    push(&d["failure"]["born_at_fold_rpm"]);
     for l in d["levers"].as_array().unwrap() {
         for f in l["failure_rpm"].as_array().unwrap() {
             push(f);
@@ -173,6 +174,14 @@ fn every_statement_of_the_answer_comes_from_the_decision_record() {
             .replace('>', "&gt;");
         assert!(html.contains(&escaped), "{l}");
     }
+    // The failing orbit's existence: born at a fold below the failure,
+    // inside the required window, and the verdict says where.
+    let born = d["failure"]["born_at_fold_rpm"]
+        .as_f64()
+        .expect("the failing orbit's fold");
+    let fail = d["failure"]["rpm"].as_f64().unwrap();
+    assert!(born > 2000.0 && born < fail, "born {born}, fails {fail}");
+    assert!(text.contains("born at"), "{text}");
     // Every rpm of the verdict is a number of the record.
     let known = record_rpms(&d);
     for x in numbers_before(&text, " rpm") {

@@ -680,6 +680,39 @@ fn the_window_edge_is_located_to_its_tolerance_and_checks_out_by_a_second_path()
         .unwrap();
         assert_eq!(Some(p.dynamic_factor), f.dynamic_factor);
         assert!(!(p.class.period().is_some() && p.load_within(Some(4.0))));
+        // Where the failing orbit comes from: continued down in speed, it
+        // is born at a fold inside the window (a coexisting impact orbit).
+        // By a second path, plain simulation from that orbit's state: just
+        // above the fold the orbit persists (same period, over the limit),
+        // just below it the motion falls to the quiet orbit.
+        let o = e.origin.as_ref().expect("the failing orbit's origin");
+        let fold = o.fold_rpm.expect("a fold below the failing speed");
+        assert!(fold > 2000.0 && fold < e.failing_rpm, "{o:?}");
+        assert!(o.stable && Some(o.period) == p.class.period(), "{o:?}");
+        let from_orbit = |rpm: f64| {
+            gearchaos::sweep::knob_point(
+                &case,
+                Knob::Rpm,
+                InitialState::Equilibrium,
+                rpm,
+                Some(&p.handover),
+            )
+            .unwrap()
+        };
+        let above = from_orbit(fold + 20.0);
+        assert_eq!(above.class.period(), Some(o.period), "{above:?}");
+        assert!(
+            !above.load_within(Some(4.0)),
+            "above the fold: {}",
+            above.dynamic_factor
+        );
+        let below = from_orbit(fold - 20.0);
+        assert!(
+            below.class.period().is_some() && below.load_within(Some(4.0)),
+            "below the fold: {:?} at dynamic factor {}",
+            below.class,
+            below.dynamic_factor
+        );
     }
     // Every kicked and equilibrium check at the holding end, directly.
     for s in design_scenarios(&vars, &spec, &d, 1) {

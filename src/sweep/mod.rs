@@ -259,7 +259,8 @@ fn rescale(x: &[f64], scale: Option<&Scale>, to_physical: bool) -> Vec<f64> {
         .collect()
 }
 
-fn from_physical<const N: usize>(x: &[f64], scale: Option<&Scale>) -> State<N> {
+/// A handover state (physical units when `scale`) as model units.
+pub(crate) fn from_physical<const N: usize>(x: &[f64], scale: Option<&Scale>) -> State<N> {
     State::<N>::from_column_slice(&rescale(x, scale, false))
 }
 

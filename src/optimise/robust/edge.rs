@@ -68,6 +68,11 @@ pub struct LocatedEdge {
     pub steps: usize,
     /// Point analyses run.
     pub analyses: usize,
+    /// Where the failing orbit exists (an upper edge whose failure is
+    /// periodic): continued down in speed from the failing check, the fold
+    /// at which it is born ([`super::origin`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub origin: Option<super::origin::OrbitOrigin>,
 }
 
 /// The judgement of one speed: whether it holds, its first failing check
@@ -78,6 +83,8 @@ struct Judged {
     share: f64,
     /// The failing share of the starts in the first failing check's case.
     share_in_case: f64,
+    /// The first failing check's scenario index and point, when it ran.
+    failing_point: Option<(usize, crate::sweep::SweepPoint)>,
     analyses: usize,
 }
 
@@ -116,11 +123,15 @@ fn judge(
         let s = k / m;
         (s * m..s * m + m).filter(|&j| bad(j)).count() as f64 / m as f64
     });
+    let failing_point = (0..runs.runs())
+        .find(|&k| bad(k))
+        .and_then(|k| runs.at(k, i).as_ref().ok().map(|p| (k / m, p.clone())));
     Judged {
         holds: stable_at(r, limit, &plan, runs, i),
         failure: failure_at(limit, &plan, runs, i),
         share: failing as f64 / runs.runs().max(1) as f64,
         share_in_case,
+        failing_point,
         analyses: checks.analyses(),
     }
 }
@@ -159,12 +170,14 @@ pub fn locate_edge(
         share_in_case: 0.0,
         steps: 0,
         analyses: 0,
+        origin: None,
     };
     // The failing end's own share (and failure, when not given).
     let at_b = judge(case, vars, r, limit, scenarios, starts, &grid, b);
     edge.analyses += at_b.analyses;
     edge.failing_share = at_b.share;
     edge.share_in_case = at_b.share_in_case;
+    let mut failing_point = at_b.failing_point;
     if edge.failure.is_none() {
         edge.failure = at_b.failure;
     }
@@ -181,10 +194,19 @@ pub fn locate_edge(
             edge.failure = j.failure;
             edge.failing_share = j.share;
             edge.share_in_case = j.share_in_case;
+            failing_point = j.failing_point;
         }
     }
     edge.stable_rpm = a;
     edge.failing_rpm = b;
+    // The failing orbit followed down to the lowest speed the checks ran.
+    let lowest = base.iter().copied().fold(f64::INFINITY, f64::min);
+    if side == Side::Upper && lowest < b {
+        edge.origin = failing_point.and_then(|(s, p)| {
+            let c = super::scenario_case(case, vars, r, scenarios.get(s)?).ok()?;
+            super::origin::orbit_origin(&c, &p, b, lowest)
+        });
+    }
     edge
 }
 

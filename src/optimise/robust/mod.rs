@@ -65,6 +65,7 @@
 mod checks;
 mod edge;
 mod generic;
+mod origin;
 mod pareto;
 mod plan;
 mod score;
@@ -78,6 +79,7 @@ pub use edge::{
 pub use generic::{
     band_points, combinations, scenarios, search_worst, WorstCase, WorstFound, WORST_STEPS,
 };
+pub use origin::{orbit_origin, OrbitOrigin};
 pub use pareto::pareto;
 pub use plan::{
     design_scenarios, run_scenario, scenario_case, speed_grid, CertifyTask, RobustDesign,

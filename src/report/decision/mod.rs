@@ -184,6 +184,11 @@ pub struct Lever {
 pub struct Failure {
     /// The first failing speed found, rpm.
     pub rpm: f64,
+    /// The fold at which the failing orbit is born, rpm: its branch
+    /// continued down in speed from the failing check, in its case (None:
+    /// not periodic, or no fold met).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub born_at_fold_rpm: Option<f64>,
     /// The motion, in words.
     pub motion: String,
     /// The case (values of the design variables and uncertain inputs).
@@ -598,12 +603,13 @@ fn robust_decision(r: &RobustReport, nominal: Vec<Interval>) -> Decision {
                 e.failing_rpm,
                 Some((e.failing_share, e.share_in_case)),
                 f,
+                e.origin.as_ref(),
             )
         })
         .or_else(|| {
             v.first_failure
                 .as_ref()
-                .map(|f| failure_of(spec, f.rpm, None, f))
+                .map(|f| failure_of(spec, f.rpm, None, f, None))
         });
     let tol = r
         .edges
@@ -675,6 +681,7 @@ fn failure_of(
     at: f64,
     shares: Option<(f64, f64)>,
     f: &crate::optimise::robust::RobustFailure,
+    origin: Option<&crate::optimise::robust::OrbitOrigin>,
 ) -> Failure {
     let mut case: Vec<(String, f64)> = spec
         .space
@@ -693,14 +700,36 @@ fn failure_of(
     }
     let motion = motion_words(&f.class.to_string(), f.dynamic_factor);
     let start = &f.start;
+    // Where the orbit exists, when its continuation found its fold.
+    let born = origin.and_then(|o| o.fold_rpm);
+    let (born_long, born_short) = born.map_or((String::new(), String::new()), |b| {
+        (
+            format!(
+                ", an orbit born at the fold at {} rpm (continued down in speed from the failing check, in its case)",
+                rpm(b)
+            ),
+            format!("born at {} rpm, ", rpm(b)),
+        )
+    });
     let (mechanism, short) = match shares {
         Some((all, case)) if case < 1.0 => (
             format!(
-                "a coexisting attractor ({motion}) reached from the {start} start; in that case {:.0} % of the starts reach it, over all cases {:.1} % of the checks",
+                "a coexisting attractor ({motion}){born_long} reached from the {start} start; in that case {:.0} % of the starts reach it, over all cases {:.1} % of the checks",
                 100.0 * case,
                 100.0 * all
             ),
-            format!("a coexisting {motion} ({start} start, {:.1} % of checks)", 100.0 * all),
+            // The verdict's few words: where the orbit exists says more
+            // than which start found it (the findings name the start).
+            match born {
+                Some(_) => format!(
+                    "a coexisting {motion} ({born_short}{:.1} % of checks)",
+                    100.0 * all
+                ),
+                None => format!(
+                    "a coexisting {motion} ({start} start, {:.1} % of checks)",
+                    100.0 * all
+                ),
+            },
         ),
         Some(_) => (
             format!("{motion} from every start in that case"),
@@ -713,6 +742,7 @@ fn failure_of(
     };
     Failure {
         rpm: at,
+        born_at_fold_rpm: born,
         motion,
         case,
         start: f.start.clone(),
