@@ -227,11 +227,41 @@ fn every_statement_of_the_answer_comes_from_the_decision_record() {
     assert!(band["band"].is_null());
     let levers = d["levers"].as_array().unwrap();
     let keys: Vec<&str> = levers.iter().map(|l| l["key"].as_str().unwrap()).collect();
-    assert_eq!(keys, ["mesh.total_backlash_um", "mesh.damping_ratio"]);
+    // The declared design variable and uncertain input, then the study
+    // inputs probed at ±20 % (stiffness, transmission error, load).
+    assert_eq!(
+        keys,
+        [
+            "mesh.total_backlash_um",
+            "mesh.damping_ratio",
+            "mesh.stiffness_n_per_m",
+            "transmission_error.amplitude_um",
+            "load.pinion_torque_nm"
+        ]
+    );
     for l in levers {
         assert_eq!(
             l["values"].as_array().unwrap().len(),
             l["failure_rpm"].as_array().unwrap().len()
+        );
+    }
+    // A probe at its own value (the middle) is the failing case itself:
+    // it finds the located failure again.
+    for probe in &levers[2..] {
+        assert_eq!(probe["role"], "probe");
+        let v: Vec<f64> = probe["values"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        assert!((v[0] / v[1] - 0.8).abs() < 1e-12 && (v[2] / v[1] - 1.2).abs() < 1e-12);
+        let mid = probe["failure_rpm"][1]
+            .as_f64()
+            .expect("fails at its own value");
+        assert!(
+            (mid - failure["rpm"].as_f64().unwrap()).abs() <= 10.0,
+            "{probe}"
         );
     }
     // At the failing case's own values the lever finds the located failure.

@@ -320,24 +320,25 @@ fn kill_and_resume(axes: &[&str], units: usize, seed: u64) {
     assert_same_files(&whole, &out);
 }
 
-/// A continued 2-D map: a unit is a row (16).
+/// A continued 2-D map: a unit is a row (12 of 32 cells, about half a
+/// second each on one thread: the kills at 0.3-0.7 s land mid-run).
 #[test]
 fn a_map_killed_and_resumed_equals_the_uninterrupted_run() {
     kill_and_resume(
-        &["--x", "omega:0.2:1.6:48", "--y", "backlash:0.02:0.2:16"],
-        16,
+        &["--x", "omega:0.2:1.6:32", "--y", "backlash:0.02:0.2:12"],
+        12,
         12345,
     );
 }
 
-/// A fresh 3-D map: a unit is a cell (24 x 4 x 3 = 288), slices and the
+/// A fresh 3-D map: a unit is a cell (16 x 4 x 3 = 192), slices and the
 /// combined files included.
 #[test]
 fn a_fresh_three_dimensional_map_killed_and_resumed_equals_the_uninterrupted_run() {
     kill_and_resume(
         &[
             "--x",
-            "omega:0.2:1.6:24",
+            "omega:0.2:1.6:16",
             "--y",
             "backlash:0.02:0.2:4",
             "--z",
@@ -345,7 +346,7 @@ fn a_fresh_three_dimensional_map_killed_and_resumed_equals_the_uninterrupted_run
             "--start",
             "fresh",
         ],
-        288,
+        192,
         777,
     );
 }

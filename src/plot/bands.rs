@@ -4,7 +4,7 @@
 //! (a required window, a resonance speed) drawn across every row.
 
 use super::axis::{tick_label, TopAxis};
-use super::{with_top_axis, write_svg_png, PlotError};
+use super::{with_top_axis, write_svg_png, PlotError, AXIS_PX, TICK_PX};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -100,14 +100,14 @@ fn draw_bands<DB: DrawingBackend>(
         .map(|r| r.label.chars().count())
         .max()
         .unwrap_or(8) as u32
-        * 8
+        * 9
         + 16;
     let mut builder = ChartBuilder::on(&plot);
     builder
         .caption(&c.title, ("sans-serif", 20))
         .margin(12)
-        .x_label_area_size(44)
-        .top_x_label_area_size(if c.top.is_some() { 44 } else { 0 })
+        .x_label_area_size(48)
+        .top_x_label_area_size(if c.top.is_some() { 48 } else { 0 })
         .y_label_area_size(label_width);
     // Row k (top to bottom) spans y in [n - 1 - k, n - k]; its label is
     // drawn left of the row's middle after the chart (no y ticks, and no
@@ -126,8 +126,8 @@ fn draw_bands<DB: DrawingBackend>(
             .x_desc(&c.x_label)
             .x_label_formatter(&fx)
             .y_labels(0)
-            .label_style(("sans-serif", 14))
-            .axis_desc_style(("sans-serif", 15))
+            .label_style(("sans-serif", TICK_PX))
+            .axis_desc_style(("sans-serif", AXIS_PX))
             .light_line_style(RGBColor(235, 235, 235))
             .draw()
             .map_err(err)?;
@@ -161,7 +161,7 @@ fn draw_bands<DB: DrawingBackend>(
         Ok(())
     };
     with_top_axis(chart, c.top.as_ref(), (x0, x1), body)?;
-    let style = TextStyle::from(("sans-serif", 14).into_font())
+    let style = TextStyle::from(("sans-serif", TICK_PX).into_font())
         .pos(Pos::new(HPos::Right, VPos::Center))
         .color(&BLACK);
     for (row, (px, py)) in c.rows.iter().zip(label_at) {

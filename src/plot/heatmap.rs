@@ -5,7 +5,10 @@
 
 use super::axis::{nice_ticks, tick_label, Note, TopAxis};
 use super::colour::ColourBar;
-use super::{draw_notes, draw_series_in, with_top_axis, write_svg_png, Chart, PlotError, Series};
+use super::{
+    draw_notes, draw_series_in, with_top_axis, write_svg_png, Chart, PlotError, Series, AXIS_PX,
+    TICK_PX,
+};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -87,9 +90,9 @@ fn heatmap_in<DB: DrawingBackend>(
     let chart = ChartBuilder::on(&area)
         .caption(&h.title, ("sans-serif", 20))
         .margin(12)
-        .x_label_area_size(44)
-        .top_x_label_area_size(if h.top.is_some() { 44 } else { 0 })
-        .y_label_area_size(72)
+        .x_label_area_size(48)
+        .top_x_label_area_size(if h.top.is_some() { 48 } else { 0 })
+        .y_label_area_size(84)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|e| e.to_string())?;
     let ranges = ((x0, x1), (y0, y1));
@@ -135,8 +138,8 @@ fn cells_and_marks<'a, DB: DrawingBackend + 'a>(
         .y_desc(&h.y_label)
         .x_label_formatter(&fx)
         .y_label_formatter(&fy)
-        .label_style(("sans-serif", 13))
-        .axis_desc_style(("sans-serif", 15))
+        .label_style(("sans-serif", TICK_PX))
+        .axis_desc_style(("sans-serif", AXIS_PX))
         .draw()
         .map_err(|e| e.to_string())?;
     for (j, row) in h.cells.iter().enumerate() {
@@ -213,7 +216,7 @@ fn colour_bar<DB: DrawingBackend>(
         area.draw(&Text::new(
             tick_label(v, hi - lo),
             (46, y - 7),
-            ("sans-serif", 13),
+            ("sans-serif", TICK_PX),
         ))
         .map_err(err)?;
     }

@@ -77,6 +77,14 @@ pub enum Mark {
     Rings(u32),
 }
 
+/// Tick-label font size, px: 15 px in a 1,100–1,200 px wide figure prints
+/// at about 6.5 pt on A4 (13 px printed at 5 pt).
+pub(crate) const TICK_PX: u32 = 15;
+/// Axis-description font size, px.
+pub(crate) const AXIS_PX: u32 = 16;
+/// Legend font size, px.
+pub(crate) const LEGEND_PX: u32 = 14;
+
 /// One data series.
 #[derive(Debug, Clone)]
 pub struct Series {
@@ -329,8 +337,8 @@ fn with_top_axis<'a, DB: DrawingBackend + 'a, Y: Ranged>(
     dual.configure_secondary_axes()
         .x_desc(&t.label)
         .x_label_formatter(&ft)
-        .label_style(("sans-serif", 13))
-        .axis_desc_style(("sans-serif", 15))
+        .label_style(("sans-serif", TICK_PX))
+        .axis_desc_style(("sans-serif", AXIS_PX))
         .draw()
         .map_err(|e| e.to_string())
 }
@@ -369,9 +377,9 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
     let chart = ChartBuilder::on(area)
         .caption(&p.caption, ("sans-serif", 18))
         .margin(10)
-        .x_label_area_size(42)
-        .top_x_label_area_size(if p.top.is_some() { 42 } else { 0 })
-        .y_label_area_size(70)
+        .x_label_area_size(48)
+        .top_x_label_area_size(if p.top.is_some() { 48 } else { 0 })
+        .y_label_area_size(84)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|e| e.to_string())?;
     let ranges = ((x0, x1), (y0, y1));
@@ -386,8 +394,8 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
             .y_desc(&p.y_label)
             .x_label_formatter(&fx)
             .y_label_formatter(&fy)
-            .label_style(("sans-serif", 13))
-            .axis_desc_style(("sans-serif", 15))
+            .label_style(("sans-serif", TICK_PX))
+            .axis_desc_style(("sans-serif", AXIS_PX))
             .light_line_style(RGBColor(235, 235, 235))
             .draw()
             .map_err(|e| e.to_string())?;
@@ -400,7 +408,7 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> R
                 .configure_series_labels()
                 .background_style(WHITE.mix(0.85))
                 .border_style(RGBColor(160, 160, 160))
-                .label_font(("sans-serif", 13))
+                .label_font(("sans-serif", LEGEND_PX))
                 .position(legend_corner(p, ranges))
                 .draw()
                 .map_err(|e| e.to_string())?;

@@ -85,7 +85,7 @@ figcaption{font-size:.9em;color:#4a5568;margin-top:.3em}.row{display:grid;grid-t
 @page{size:A4;margin:14mm 12mm 16mm;@bottom-center{content:\"page \" counter(page) \" of \" counter(pages);font-size:9pt;color:#555}}
 @media print{body{max-width:none;margin:0;padding:0;font-size:10pt}nav{font-size:9pt;margin:.2em 0 .8em}nav::before{content:\"Contents: \";font-weight:600}nav a{margin-right:.7em}section{break-before:page}section:first-of-type{break-before:auto}
 figure{break-inside:avoid}figure svg,figure img.raster{max-height:230mm;width:auto;max-width:100%}tr{break-inside:avoid}h2,h3{break-after:avoid}
-.row{grid-template-columns:repeat(2,1fr)}}";
+.row{grid-template-columns:1fr}}";
 
 fn svg_inline(path: &Path) -> String {
     match crate::files::read_text_bounded(path, crate::files::MAX_RESULT_BYTES) {

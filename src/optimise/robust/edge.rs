@@ -22,10 +22,11 @@
 
 use super::checks::Checks;
 use super::plan::{start_jobs, with_speeds};
+use super::scenario_case;
 use super::score::{failure_at, stable_at};
 use super::{speed_grid, RobustFailure, RobustPlan, RobustSpec, Scenario, Starts};
 use crate::optimise::DesignVar;
-use crate::study::Case;
+use crate::study::{Case, Knob};
 use serde::{Deserialize, Serialize};
 
 /// Which end of a stable window.
@@ -321,7 +322,7 @@ pub fn levers(
 ) -> Vec<LeverEffect> {
     let grid = with_speeds(speed_grid(r, factor), speeds);
     let from = r.required_rpm.0;
-    let run = |values: &[f64], set: &dyn Fn(&mut Scenario, f64)| {
+    let run_on = |case: &Case, values: &[f64], set: &dyn Fn(&mut Scenario, f64)| {
         let mut failure_rpm = vec![];
         let mut fails = vec![];
         for &x in values {
@@ -334,6 +335,7 @@ pub fn levers(
         }
         (failure_rpm, fails)
     };
+    let run = |values: &[f64], set: &dyn Fn(&mut Scenario, f64)| run_on(case, values, set);
     let mut out = vec![];
     for (k, v) in vars.iter().enumerate() {
         let values = lever_values(v.min, v.max, scenario.values[k]);
@@ -358,8 +360,63 @@ pub fn levers(
             fails_at_window_start,
         });
     }
+    // The inputs the study neither searches nor declares uncertain, probed
+    // at ±PROBE_SHARE of the failing case's value: does a stiffer mesh, a
+    // smaller transmission error or a lighter load move the failure?
+    let declared = |k: &str| {
+        vars.iter().any(|v| v.key() == k) || r.uncertain.iter().any(|u| u.knob.name() == k)
+    };
+    for key in PROBE_KEYS.iter().filter(|k| !declared(k)) {
+        let Some((knob, own)) = Knob::resolve(key, case)
+            .ok()
+            .and_then(|kn| Some((kn, kn.get(&scenario_case(case, vars, r, scenario).ok()?)?)))
+        else {
+            continue;
+        };
+        if own == 0.0 {
+            continue;
+        }
+        let values: Vec<f64> = [1.0 - PROBE_SHARE, 1.0, 1.0 + PROBE_SHARE]
+            .iter()
+            .map(|f| f * own)
+            .collect();
+        let mut failure_rpm = vec![];
+        let mut fails_at_window_start = vec![];
+        for &x in &values {
+            // The base case with the input set; the scenario's values go
+            // on top of it as for every other check.
+            let (f, at_start) = match knob.apply(case, x) {
+                Ok(c) => {
+                    let (f, a) = run_on(&c, &[0.0], &|_, _| {});
+                    (f[0], a[0])
+                }
+                Err(_) => (None, false),
+            };
+            failure_rpm.push(f);
+            fails_at_window_start.push(at_start);
+        }
+        out.push(LeverEffect {
+            key: knob.name().to_string(),
+            role: "probe".into(),
+            values,
+            failure_rpm,
+            fails_at_window_start,
+        });
+    }
     out
 }
+
+/// Study inputs probed as levers when the study does not declare them
+/// (issue 37: stiffness, transmission-error amplitude, load); a key the
+/// case's model does not have is skipped.
+pub const PROBE_KEYS: [&str; 3] = [
+    "mesh.stiffness_n_per_m",
+    "transmission_error.amplitude_um",
+    "load.pinion_torque_nm",
+];
+
+/// The probed inputs are tried at their value times 1 ∓ this.
+pub const PROBE_SHARE: f64 = 0.2;
 
 /// The located ends of the stable window of evaluation `score` (its plan
 /// of `factor` and `starts`): each end that meets a failing grid speed

@@ -278,6 +278,9 @@ fn key_words(key: &str) -> String {
         "mesh.total_backlash_um" => "total backlash".into(),
         "mesh.half_backlash_mm" => "half backlash".into(),
         "mesh.damping_ratio" => "mesh damping ratio".into(),
+        "mesh.stiffness_n_per_m" => "mesh stiffness".into(),
+        "transmission_error.amplitude_um" => "transmission-error amplitude".into(),
+        "load.pinion_torque_nm" => "pinion torque".into(),
         k => k.rsplit('.').next().unwrap_or(k).replace('_', " "),
     }
 }
@@ -297,6 +300,9 @@ fn value_words(key: &str, v: f64) -> String {
     match key {
         "mesh.total_backlash_um" => format!("{v:.0} µm"),
         "mesh.half_backlash_mm" => format!("{} mm", short(v)),
+        "mesh.stiffness_n_per_m" => format!("{v:.3e} N/m"),
+        "transmission_error.amplitude_um" => format!("{} µm", short(v)),
+        "load.pinion_torque_nm" => format!("{v:.0} N m"),
         _ => short(v),
     }
 }

@@ -3,6 +3,7 @@
 //! trust this" warnings — every one from the record's own values.
 
 use super::*;
+use crate::optimise::robust::PROBE_SHARE;
 
 /// How far to trust the answer: the stated mesh stiffness against ISO's
 /// from the drawing, assumed inputs, ISO's resonance inside the required
@@ -124,10 +125,19 @@ fn merged(mut v: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
 /// The verdict lines (module docs): the fullest form that keeps to
 /// [`VERDICT_WORDS`] words (fewer listed ranges, then no criterion).
 pub(super) fn verdict_lines(d: &Decision) -> Vec<String> {
-    let forms = [(3, true), (2, true), (1, true), (1, false)];
+    // Shorter and shorter: fewer ranges listed, no criterion, no count of
+    // the levers left to the findings, one lever.
+    let forms = [
+        (3, true, 2, true),
+        (2, true, 2, true),
+        (1, true, 2, true),
+        (1, false, 2, true),
+        (1, false, 2, false),
+        (1, false, 1, false),
+    ];
     let mut last = vec![];
-    for (ranges, criterion) in forms {
-        last = verdict_form(d, ranges, criterion);
+    for (ranges, criterion, levers, tail) in forms {
+        last = verdict_form(d, ranges, criterion, (levers, tail));
         if words(&last.join(" ")) <= VERDICT_WORDS {
             break;
         }
@@ -137,7 +147,12 @@ pub(super) fn verdict_lines(d: &Decision) -> Vec<String> {
 
 /// The verdict lines listing at most `ranges` ranges per statement, with
 /// or without the criterion.
-fn verdict_form(d: &Decision, ranges: usize, with_criterion: bool) -> Vec<String> {
+fn verdict_form(
+    d: &Decision,
+    ranges: usize,
+    with_criterion: bool,
+    levers: (usize, bool),
+) -> Vec<String> {
     let mut lines = vec![];
     let safe: Vec<String> = d.safe.iter().map(|i| i.text(d.unit)).collect();
     let ends: Vec<&Edge> = d
@@ -191,7 +206,7 @@ fn verdict_form(d: &Decision, ranges: usize, with_criterion: bool) -> Vec<String
                 key_words(&b.key),
                 range_words(&b.key, b.searched),
                 rpm_range((lo, hi)),
-                lever_words(&d.levers)
+                lever_words(&d.levers, levers)
             ));
         }
         None => {}
@@ -287,7 +302,7 @@ fn verdict_form(d: &Decision, ranges: usize, with_criterion: bool) -> Vec<String
 /// What the levers do, in the verdict's few words: the two that move the
 /// failure most (design variables first at equal effect), each with its
 /// failure speeds; "does not move it" for a lever within the tolerance.
-fn lever_words(levers: &[Lever]) -> String {
+fn lever_words(levers: &[Lever], (shown, tail): (usize, bool)) -> String {
     if levers.is_empty() {
         return "no lever was tried".into();
     }
@@ -297,15 +312,26 @@ fn lever_words(levers: &[Lever]) -> String {
             .total_cmp(&a.span_rpm)
             .then((a.role != "design").cmp(&(b.role != "design")))
     });
-    let parts: Vec<String> = order
+    // The strongest lever, then the strongest design variable (the band's
+    // question: does the specified quantity control the failure?), else
+    // the next strongest.
+    let second = order[1..]
         .iter()
-        .take(2)
+        .position(|l| l.role == "design")
+        .filter(|_| order[0].role != "design")
+        .map_or(1, |k| k + 1);
+    let chosen: Vec<&Lever> = std::iter::once(order[0])
+        .chain(order.get(second).copied())
+        .take(shown.max(1))
+        .collect();
+    let parts: Vec<String> = chosen
+        .iter()
         .enumerate()
         .map(|(k, l)| {
-            let name = if l.role == "design" {
-                key_words(&l.key)
-            } else {
-                format!("{} (uncertain)", key_words(&l.key))
+            let name = match l.role.as_str() {
+                "design" => key_words(&l.key),
+                "probe" => format!("{} (±{:.0} %)", key_words(&l.key), 100.0 * PROBE_SHARE),
+                _ => format!("{} (uncertain)", key_words(&l.key)),
             };
             match (l.moves, k) {
                 (true, 0) => format!("the failure moves {} with {name}", failure_range(l)),
@@ -314,8 +340,8 @@ fn lever_words(levers: &[Lever]) -> String {
             }
         })
         .collect();
-    let more = order.len().saturating_sub(2);
-    let tail = if more > 0 {
+    let more = order.len().saturating_sub(chosen.len());
+    let tail = if tail && more > 0 {
         format!(" ({more} more levers in the findings)")
     } else {
         String::new()
@@ -450,10 +476,13 @@ impl Decision {
             out.push(format!(
                 "Lever {} ({}): failure speed {}; {}.",
                 key_words(&l.key),
-                if l.role == "design" {
-                    "design variable"
-                } else {
-                    "uncertain input, not a choice"
+                match l.role.as_str() {
+                    "design" => "design variable".to_string(),
+                    "probe" => format!(
+                        "a study input probed at ±{:.0} %, not declared uncertain",
+                        100.0 * PROBE_SHARE
+                    ),
+                    _ => "uncertain input, not a choice".to_string(),
                 },
                 at,
                 if l.moves {

@@ -158,6 +158,8 @@ pub(in crate::report) fn continuation(dir: &Path, sets: &[ResultSet]) -> Option<
                     match &b.end {
                         crate::continuation::BranchEnd::LeftRange { at } =>
                             format!("left the range at {}", sig(*at, 6)),
+                        crate::continuation::BranchEnd::Merged { at } =>
+                            format!("merged with the period-n branch at {}", sig(*at, 8)),
                         e => e.to_string(),
                     }
                 )
