@@ -337,18 +337,33 @@ fn design_findings(set: &ResultSet, sets: &[ResultSet]) -> Vec<String> {
         nm.max_dynamic_factor
     ));
     if let Some(sw) = &windows.nominal_speed_window {
-        let mut t = format!(
-            "The nominal design's widest stable speed window on the scan is {}–{} rpm ({}).",
-            rpm(sw.rpm_lo),
-            rpm(sw.rpm_hi),
-            if sw.status == Status::Verified {
-                "re-verified"
-            } else {
-                "it FAILED re-verification"
+        // A window of zero width (one scan speed) is a speed, not a window:
+        // never called verified.
+        let mut t = if rpm(sw.rpm_lo) == rpm(sw.rpm_hi) {
+            format!(
+                "The nominal design has no stable speed window on the scan: one scan speed holds, {} rpm.",
+                rpm(sw.rpm_lo)
+            )
+        } else {
+            format!(
+                "The nominal design's widest stable speed window on the scan is {}–{} rpm ({}).",
+                rpm(sw.rpm_lo),
+                rpm(sw.rpm_hi),
+                if sw.status == Status::Verified {
+                    "re-verified"
+                } else {
+                    "it FAILED re-verification"
+                }
+            )
+        };
+        match sw.verified_subwindow {
+            Some((a, b)) if rpm(a) != rpm(b) => {
+                let _ = write!(t, " The part {}–{} rpm passed.", rpm(a), rpm(b));
             }
-        );
-        if let Some((a, b)) = sw.verified_subwindow {
-            let _ = write!(t, " The part {}–{} rpm passed.", rpm(a), rpm(b));
+            Some((a, _)) => {
+                let _ = write!(t, " Only {} rpm passed: no window.", rpm(a));
+            }
+            None => {}
         }
         out.push(t);
     }

@@ -376,24 +376,23 @@ pub fn levers(
         if own == 0.0 {
             continue;
         }
-        let values: Vec<f64> = [1.0 - PROBE_SHARE, 1.0, 1.0 + PROBE_SHARE]
-            .iter()
-            .map(|f| f * own)
-            .collect();
+        let mut values = vec![];
         let mut failure_rpm = vec![];
         let mut fails_at_window_start = vec![];
-        for &x in &values {
+        for x in [1.0 - PROBE_SHARE, 1.0, 1.0 + PROBE_SHARE].map(|f| f * own) {
             // The base case with the input set; the scenario's values go
-            // on top of it as for every other check.
-            let (f, at_start) = match knob.apply(case, x) {
-                Ok(c) => {
-                    let (f, a) = run_on(&c, &[0.0], &|_, _| {});
-                    (f[0], a[0])
-                }
-                Err(_) => (None, false),
+            // on top of it as for every other check. A value outside the
+            // key's range is not tried (never read as "holds").
+            let Ok(c) = knob.apply(case, x) else {
+                continue;
             };
-            failure_rpm.push(f);
-            fails_at_window_start.push(at_start);
+            let (f, a) = run_on(&c, &[0.0], &|_, _| {});
+            values.push(x);
+            failure_rpm.push(f[0]);
+            fails_at_window_start.push(a[0]);
+        }
+        if values.len() < 2 {
+            continue;
         }
         out.push(LeverEffect {
             key: knob.name().to_string(),
