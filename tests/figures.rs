@@ -304,23 +304,17 @@ fn a_backlash_sweep_draws_the_motion_in_micrometres_and_both_directions_visible(
     }
     // The drawn x = X·b in µm of the recorded section points: the range
     // of X·b over bifurcation.csv, not of X (which rises as b falls).
-    let csv = std::fs::read_to_string(out.join("bifurcation.csv")).unwrap();
-    let mut lines = csv.lines();
-    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let (head, rows) = cli::csv(&out.join("bifurcation.csv"));
     let col = |n: &str| {
         head.iter()
-            .position(|h| *h == n)
+            .position(|h| h == n)
             .unwrap_or_else(|| panic!("{n}: {head:?}"))
     };
     let (b, x) = (col("value"), col("X"));
-    let xb: Vec<f64> = lines
-        .map(|l| {
-            let f: Vec<f64> = l
-                .split(',')
-                .map(|v| v.parse().unwrap_or(f64::NAN))
-                .collect();
-            f[x] * f[b] * 1e3
-        })
+    let num = |v: &str| v.parse::<f64>().unwrap_or(f64::NAN);
+    let xb: Vec<f64> = rows
+        .iter()
+        .map(|f| num(&f[x]) * num(&f[b]) * 1e3)
         .filter(|v| v.is_finite())
         .collect();
     let hi = xb.iter().copied().fold(f64::MIN, f64::max);
@@ -360,12 +354,11 @@ fn the_reports_dynamic_factor_map_outlines_the_cells_over_the_load_limit() {
     // The contour from map.csv independently: one cell edge per pair of
     // neighbours on either side of the default load limit 2 (no design
     // study in the report).
-    let csv = std::fs::read_to_string(out.join("map.csv")).unwrap();
-    let mut lines = csv.lines();
-    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let df = head.iter().position(|h| *h == "dynamic_factor").unwrap();
-    let over: Vec<bool> = lines
-        .map(|l| l.split(',').nth(df).unwrap().parse::<f64>().unwrap() > 2.0)
+    let (head, rows) = cli::csv(&out.join("map.csv"));
+    let df = head.iter().position(|h| h == "dynamic_factor").unwrap();
+    let over: Vec<bool> = rows
+        .iter()
+        .map(|f| f[df].parse::<f64>().unwrap() > 2.0)
         .collect();
     assert_eq!(over.len(), 24);
     let (nx, ny) = (8, 3);

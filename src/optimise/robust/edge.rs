@@ -120,13 +120,12 @@ fn judge(
     let failing = (0..runs.runs()).filter(|&k| bad(k)).count();
     // The first failing check's case: its starts are runs s*m .. s*m+m.
     let m = plan.jobs.len().max(1);
-    let share_in_case = (0..runs.runs()).find(|&k| bad(k)).map_or(0.0, |k| {
+    let first = (0..runs.runs()).find(|&k| bad(k));
+    let share_in_case = first.map_or(0.0, |k| {
         let s = k / m;
         (s * m..s * m + m).filter(|&j| bad(j)).count() as f64 / m as f64
     });
-    let failing_point = (0..runs.runs())
-        .find(|&k| bad(k))
-        .and_then(|k| runs.at(k, i).as_ref().ok().map(|p| (k / m, p.clone())));
+    let failing_point = first.and_then(|k| runs.at(k, i).as_ref().ok().map(|p| (k / m, p.clone())));
     Judged {
         holds: stable_at(r, limit, &plan, runs, i),
         failure: failure_at(limit, &plan, runs, i),
@@ -322,20 +321,21 @@ pub fn levers(
 ) -> Vec<LeverEffect> {
     let grid = with_speeds(speed_grid(r, factor), speeds);
     let from = r.required_rpm.0;
-    let run_on = |case: &Case, values: &[f64], set: &dyn Fn(&mut Scenario, f64)| {
+    let failure_in = |case: &Case, s: &Scenario| {
+        failure_speed(case, vars, r, limit, s, starts, &grid, from, tolerance_rpm)
+    };
+    let run = |values: &[f64], set: &dyn Fn(&mut Scenario, f64)| {
         let mut failure_rpm = vec![];
         let mut fails = vec![];
         for &x in values {
             let mut s = scenario.clone();
             set(&mut s, x);
-            let (f, at_start) =
-                failure_speed(case, vars, r, limit, &s, starts, &grid, from, tolerance_rpm);
+            let (f, at_start) = failure_in(case, &s);
             failure_rpm.push(f);
             fails.push(at_start);
         }
         (failure_rpm, fails)
     };
-    let run = |values: &[f64], set: &dyn Fn(&mut Scenario, f64)| run_on(case, values, set);
     let mut out = vec![];
     for (k, v) in vars.iter().enumerate() {
         let values = lever_values(v.min, v.max, scenario.values[k]);
@@ -386,10 +386,10 @@ pub fn levers(
             let Ok(c) = knob.apply(case, x) else {
                 continue;
             };
-            let (f, a) = run_on(&c, &[0.0], &|_, _| {});
+            let (f, at_start) = failure_in(&c, scenario);
             values.push(x);
-            failure_rpm.push(f[0]);
-            fails_at_window_start.push(a[0]);
+            failure_rpm.push(f);
+            fails_at_window_start.push(at_start);
         }
         if values.len() < 2 {
             continue;

@@ -187,18 +187,19 @@ pub(in crate::report) fn continuation(dir: &Path, sets: &[ResultSet]) -> Option<
 /// the unit circle at a Neimark–Sacker point; at a grazing (no multiplier
 /// crosses) the largest in modulus. `[re, im]`.
 fn critical_multiplier(kind: &BifurcationKind, mus: &[[f64; 2]]) -> Option<[f64; 2]> {
-    let dist = |m: &[f64; 2], to: f64| (m[0] - to).hypot(m[1]);
     let modulus = |m: &[f64; 2]| m[0].hypot(m[1]);
-    let least = |f: &dyn Fn(&[f64; 2]) -> f64, it: &mut dyn Iterator<Item = &[f64; 2]>| {
-        it.min_by(|a, b| f(a).total_cmp(&f(b))).copied()
+    let nearest = |f: &dyn Fn(&[f64; 2]) -> f64| {
+        mus.iter()
+            .filter(|m| {
+                !matches!(kind, BifurcationKind::NeimarkSacker { .. }) || m[1].abs() > 1e-12
+            })
+            .min_by(|a, b| f(a).total_cmp(&f(b)))
+            .copied()
     };
     match kind {
-        BifurcationKind::Fold => least(&|m| dist(m, 1.0), &mut mus.iter()),
-        BifurcationKind::PeriodDoubling => least(&|m| dist(m, -1.0), &mut mus.iter()),
-        BifurcationKind::NeimarkSacker { .. } => least(
-            &|m| (modulus(m) - 1.0).abs(),
-            &mut mus.iter().filter(|m| m[1].abs() > 1e-12),
-        ),
-        BifurcationKind::Grazing { .. } => least(&|m| -modulus(m), &mut mus.iter()),
+        BifurcationKind::Fold => nearest(&|m| (m[0] - 1.0).hypot(m[1])),
+        BifurcationKind::PeriodDoubling => nearest(&|m| (m[0] + 1.0).hypot(m[1])),
+        BifurcationKind::NeimarkSacker { .. } => nearest(&|m| (modulus(m) - 1.0).abs()),
+        BifurcationKind::Grazing { .. } => nearest(&|m| -modulus(m)),
     }
 }
