@@ -403,7 +403,7 @@ pub fn zero_one(phi: &[f64]) -> Option<f64> {
 /// over `j` (four independent sums the processor runs side by side, where
 /// one sum waits on each addition); each sum still adds its terms in the
 /// order of `j`, so every `S(n)` has the bits of the one-lag loop.
-fn displacement_sums(p: &[f64], q: &[f64], n_cut: usize) -> Vec<f64> {
+pub fn displacement_sums(p: &[f64], q: &[f64], n_cut: usize) -> Vec<f64> {
     const LANES: usize = 4;
     let n_tot = p.len() - 1;
     let term = |j: usize, n: usize| (p[j + n] - p[j]).powi(2) + (q[j + n] - q[j]).powi(2);
@@ -542,35 +542,4 @@ pub fn closed_curve<const N: usize>(points: &[State<N>]) -> Option<CurveTest> {
         order_fraction: 1.0 - descents.saturating_sub(1) as f64 / len as f64,
         rotation_number: advance / tau,
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::displacement_sums;
-
-    /// The shared-pass sums have the bits of one sum per lag, for lag
-    /// counts that are and are not a multiple of the four lanes.
-    #[test]
-    fn displacement_sums_are_the_one_lag_sums_bit_for_bit() {
-        for n_tot in [40usize, 401, 1403] {
-            let (mut p, mut q) = (vec![0.0], vec![0.0]);
-            for k in 1..=n_tot {
-                let x = (k as f64 * 0.7).sin() * (1.0 + (k as f64 * 0.013).cos());
-                p.push(p[k - 1] + x * (k as f64 * 1.1).cos());
-                q.push(q[k - 1] + x * (k as f64 * 1.1).sin());
-            }
-            for n_cut in [1, 3, 4, 5, n_tot / 10, n_tot / 10 + 2] {
-                let fast = displacement_sums(&p, &q, n_cut);
-                let one: Vec<f64> = (1..=n_cut)
-                    .map(|n| {
-                        (1..=n_tot - n)
-                            .map(|j| (p[j + n] - p[j]).powi(2) + (q[j + n] - q[j]).powi(2))
-                            .sum::<f64>()
-                    })
-                    .collect();
-                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                assert_eq!(bits(&fast), bits(&one), "N {n_tot}, n_cut {n_cut}");
-            }
-        }
-    }
 }

@@ -87,30 +87,3 @@ pub fn sig(x: f64, digits: usize) -> String {
     let dec = (digits as i32 - 1 - mag).max(0) as usize;
     format!("{x:.dec$}")
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn any_f64_keeps_non_finite_values() {
-        #[derive(serde::Serialize, serde::Deserialize)]
-        struct V(#[serde(with = "any_f64")] f64);
-        for v in [0.25, -1e300, f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
-            let json = serde_json::to_string(&V(v)).unwrap();
-            let back: V = serde_json::from_str(&json).unwrap();
-            assert_eq!(back.0.to_bits(), v.to_bits(), "{json}");
-        }
-    }
-
-    #[test]
-    fn ends_are_exact_and_interior_uniform() {
-        let v = linspace(0.1, 0.7, 4);
-        assert_eq!(v[0].to_bits(), 0.1f64.to_bits());
-        assert_eq!(v[3].to_bits(), 0.7f64.to_bits());
-        assert!((v[1] - 0.3).abs() < 1e-15 && (v[2] - 0.5).abs() < 1e-15);
-        let l = logspace(0.01, 10.0, 4);
-        assert!((l[1] - 0.1).abs() < 1e-15 && (l[2] - 1.0).abs() < 1e-14);
-        assert_eq!(linspace(2.0, 3.0, 1), vec![2.0]);
-    }
-}

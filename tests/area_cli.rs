@@ -1,4 +1,4 @@
-//! The command line and what it writes: commands, bundled studies, figures, golden files, reports, interrupts, the layering of src/.
+//! The command line and what it writes: commands, bundled studies, figures, golden files, reports, interrupts, the layering of src/, and the unit tests of the upper layers (units_app.rs).
 //!
 //! One test binary per area (issue 40): the files beside it are its
 //! modules, so the release library is linked, and its generic code
@@ -24,3 +24,5 @@ mod report;
 mod spur_cli;
 #[path = "studies.rs"]
 mod studies;
+#[path = "units_app.rs"]
+mod units_app;

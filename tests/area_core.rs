@@ -1,4 +1,4 @@
-//! The dynamics core and the models: reference systems, Floquet, classification, verdicts, starts, the gear and spur models, geometry, parameters, fuzzing.
+//! The dynamics core and the models: reference systems, Floquet, classification, verdicts, starts, the gear and spur models, geometry, parameters, fuzzing, and the unit tests of the lower layers (units_core.rs).
 //!
 //! One test binary per area (issue 40): the files beside it are its
 //! modules, so the release library is linked, and its generic code
@@ -28,5 +28,7 @@ mod regressions;
 mod spectrum_classify;
 #[path = "spur_sdof.rs"]
 mod spur_sdof;
+#[path = "units_core.rs"]
+mod units_core;
 #[path = "verdicts.rs"]
 mod verdicts;

@@ -166,7 +166,7 @@ struct SignalAccumulator {
 }
 
 /// `(cos n x, sin n x)`, n = 1..=MESH_ORDERS, from one `sin_cos`.
-fn phasors(x: f64) -> [(f64, f64); MESH_ORDERS] {
+pub fn phasors(x: f64) -> [(f64, f64); MESH_ORDERS] {
     let (s, c) = x.sin_cos();
     let mut out = [(c, s); MESH_ORDERS];
     for n in 1..MESH_ORDERS {
@@ -362,28 +362,6 @@ impl SignalAccumulator {
         for ((acc, (ca, sa)), (cb, sb)) in self.orders_dt.iter_mut().zip(start).zip(end) {
             acc.0 += 0.5 * h * (xa * ca + xb * cb);
             acc.1 -= 0.5 * h * (xa * sa + xb * sb);
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn harmonic_phasors_by_powers_match_direct_sin_cos_at_long_run_phases() {
-        for x in [0.0, 0.3, -2.0, 1.0e3, 9.1e3, 5.0e4] {
-            let p = phasors(x);
-            for (n, (c, s)) in p.iter().enumerate() {
-                let (sd, cd) = ((n + 1) as f64 * x).sin_cos();
-                // The argument (n + 1) x itself is rounded: compare within
-                // the error of that rounding.
-                let tol = 8.0 * f64::EPSILON * (1.0 + (n + 1) as f64 * x.abs());
-                assert!(
-                    (c - cd).abs() <= tol && (s - sd).abs() <= tol,
-                    "{x} {n}: {c} {cd} {s} {sd}"
-                );
-            }
         }
     }
 }

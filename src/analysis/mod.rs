@@ -122,6 +122,12 @@ pub use load::{ImpactRegime, LoadStats, MeshLoad, ParseRegimeError, MESH_ORDERS}
 pub use long_run::{AMBIGUOUS_ZERO_ONE, BORDERLINE_SAMPLES};
 pub use plan::{plan, Method, PointPlan, RecheckRule, SolverSettings};
 pub use result::{Evidence, InitialState, LleMethod, OrbitReport, PointResult, Recheck};
+// public for the tests in tests/units_*.rs
+#[doc(hidden)]
+pub use load::phasors;
+// public for the tests in tests/units_*.rs
+#[doc(hidden)]
+pub use orbit::{Approach, Judgement};
 
 use crate::classify::ClassifySettings;
 use crate::model::{GearState, GearSystem, Groups, MeshSystem, Modes, DIM};

@@ -124,14 +124,14 @@ pub(super) fn attraction_budget(
 /// 0.994, distance 0.072 -> 0.132 over three chunks, then 9e-8 after 3,000
 /// periods).
 #[derive(Debug, Clone, Default)]
-pub(crate) struct Approach {
+pub struct Approach {
     /// `ln` of the distance after each chunk (the first: before any).
     log_d: Vec<f64>,
 }
 
 /// What the distances say so far.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Judgement {
+pub enum Judgement {
     /// Decaying at the orbit's own rate: attracted.
     Attracted,
     /// Not approaching: the trend over the whole record does not fall.
@@ -142,14 +142,14 @@ pub(crate) enum Judgement {
 
 impl Approach {
     /// Starts from the distance before any chunk.
-    pub(crate) fn new(d: f64) -> Self {
+    pub fn new(d: f64) -> Self {
         Self {
             log_d: vec![d.ln()],
         }
     }
 
     /// Adds the distance after one more chunk.
-    pub(crate) fn push(&mut self, d: f64) {
+    pub fn push(&mut self, d: f64) {
         self.log_d.push(d.ln());
     }
 
@@ -180,7 +180,7 @@ impl Approach {
     ///   another attractor: stopped early so it does not cost the whole
     ///   budget), or when the budget is used otherwise;
     /// * open otherwise.
-    pub(crate) fn judge(&self, predicted: f64, near: bool, quarter: bool, done: bool) -> Judgement {
+    pub fn judge(&self, predicted: f64, near: bool, quarter: bool, done: bool) -> Judgement {
         let n = self.log_d.len();
         if n < 5 {
             return if done {
@@ -257,75 +257,5 @@ pub(super) fn attracted<S: MeshSystem<N>, const N: usize>(
             Judgement::Receding => return Ok(false),
             Judgement::Open => {}
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::{Approach, Judgement};
-
-    /// Judges a distance sequence chunk by chunk as `attracted` does.
-    fn run(d: impl Fn(usize) -> f64, predicted: f64, chunks: usize) -> (Judgement, usize) {
-        let mut a = Approach::new(d(0));
-        for k in 1..=chunks {
-            a.push(d(k));
-            let j = a.judge(predicted, d(k) <= 1e-3, 4 * k >= chunks, k == chunks);
-            if j != Judgement::Open {
-                return (j, k);
-            }
-        }
-        unreachable!("the budget's end decides")
-    }
-
-    /// A spiral approach (|mu| 0.994 per period, 8-period chunks, the
-    /// distance rising from 0.072 to about 0.13 over the first chunks as
-    /// the orbit's eigenvector pair turns): attracted, although the chunk
-    /// minimum makes no progress for the first three chunks.
-    #[test]
-    fn a_spiral_approach_is_attracted() {
-        let rate = 8.0 * 0.994_f64.ln();
-        let theta = 0.12;
-        let d = |k: usize| {
-            0.1 * (rate * k as f64).exp() * (1.0 - 0.8 * (theta * k as f64 + 2.0).cos()).max(0.0)
-                + 1e-12
-        };
-        assert!(
-            d(1) > d(0) && d(2) > d(0) && d(3) > d(0),
-            "the test's premise: rising first"
-        );
-        let (j, _) = run(d, rate, 160);
-        assert_eq!(j, Judgement::Attracted);
-    }
-
-    /// A trajectory on another attractor: the distance wanders with no
-    /// trend; receding, and stopped soon after a quarter of the budget.
-    #[test]
-    fn a_trendless_distance_recedes_early() {
-        let rate = 8.0 * 0.994_f64.ln();
-        let d = |k: usize| 0.3 + 0.1 * (1.7 * k as f64).sin();
-        let (j, k) = run(d, rate, 160);
-        assert_eq!(j, Judgement::Receding);
-        // From a quarter of the budget (40 chunks) on, the first chunk
-        // whose whole-record fit does not fall stops it.
-        assert!((40..60).contains(&k), "stopped after {k} of 160 chunks");
-    }
-
-    /// Decay that stalls on a plateau (a nearby other attractor) is not
-    /// attraction: the later half of the record does not fall.
-    #[test]
-    fn a_decay_onto_a_plateau_is_not_attraction() {
-        let rate = 8.0 * 0.99_f64.ln();
-        let d = |k: usize| 0.05 + 0.2 * (rate * k as f64).exp();
-        let (j, _) = run(d, rate, 100);
-        assert_eq!(j, Judgement::Receding);
-    }
-
-    /// Decay at a tenth of the predicted rate is not the orbit's attraction.
-    #[test]
-    fn decay_much_slower_than_predicted_is_not_attraction() {
-        let rate = 8.0 * 0.99_f64.ln();
-        let d = |k: usize| 0.2 * (0.1 * rate * k as f64).exp();
-        let (j, _) = run(d, rate, 100);
-        assert_eq!(j, Judgement::Receding);
     }
 }

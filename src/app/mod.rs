@@ -39,7 +39,10 @@ pub use error::Error;
 pub use exec::{Analysis, Mode, Runnable};
 pub use kinds::{BasinOutcome, OptimiseOutcome};
 pub use ops::{command, commands, execute, load, prepare, Loaded, Request};
-pub use staging::{check_out, default_out, folder_name, staged, study_inputs};
+pub use staging::{
+    check_out, default_out, folder_name, staged, study_inputs, MAX_FOLDER_NAME_BYTES,
+    MAX_OUT_NAME_BYTES,
+};
 
 /// What a front end implements to receive progress, console text and
 /// staging folders.

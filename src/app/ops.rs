@@ -670,24 +670,3 @@ fn task_words(
 pub fn command(name: &str) -> Option<CommandSpec> {
     commands().into_iter().find(|c| c.name == name)
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn every_command_has_a_unique_name_and_unique_options() {
-        let cs = commands();
-        for (i, c) in cs.iter().enumerate() {
-            assert!(cs[..i].iter().all(|o| o.name != c.name), "{}", c.name);
-            for (j, a) in c.args.iter().enumerate() {
-                assert!(
-                    c.args[..j].iter().all(|b| b.id != a.id),
-                    "{} --{}",
-                    c.name,
-                    a.id
-                );
-            }
-        }
-    }
-}

@@ -591,37 +591,3 @@ pub fn final_name(out: &Path) -> String {
 pub fn default_out(name: &str) -> PathBuf {
     Path::new("results").join(folder_name(name))
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn names_that_need_no_change_are_kept_and_changed_ones_are_told_apart() {
-        assert_eq!(folder_name("seed-speed"), "seed-speed");
-        assert_eq!(folder_name("a b"), "a b");
-        let names = ["a/b", "a:b", "a\nb", "a\tb", "a_b", "", ".", "..", " "];
-        let folders: Vec<String> = names.iter().map(|n| folder_name(n)).collect();
-        for (i, f) in folders.iter().enumerate() {
-            assert!(!f.contains('/') && !f.starts_with('.'), "{f}");
-            assert!(folders[..i].iter().all(|g| g != f), "{folders:?}");
-        }
-        assert!(folders[0].starts_with("a_b-") && folders[0].len() == 10);
-        assert!(folders[5].starts_with("study-"));
-        assert_eq!(folder_name("a/b"), folders[0]);
-    }
-
-    #[test]
-    fn long_names_are_shortened_with_their_hash_within_the_limit() {
-        let a = "é".repeat(120);
-        let b = format!("{}x", "é".repeat(119));
-        for n in [a.as_str(), b.as_str(), &"n".repeat(255), &"n".repeat(201)] {
-            let f = folder_name(n);
-            assert!(f.len() <= MAX_FOLDER_NAME_BYTES, "{}", f.len());
-            assert!(f.len() > MAX_FOLDER_NAME_BYTES - 10, "{}", f.len());
-        }
-        assert_ne!(folder_name(&a), folder_name(&b));
-        assert_eq!(folder_name(&"n".repeat(200)), "n".repeat(200));
-        assert!(MAX_FOLDER_NAME_BYTES + "-certify".len() <= MAX_OUT_NAME_BYTES);
-    }
-}

@@ -278,8 +278,11 @@ fn read_matrix(path: &Path, file: &str, rpm_range: (f64, f64)) -> Result<Matrix,
     Ok((hz, rows))
 }
 
-/// The observed amplitude at `f` Hz of one row (module docs).
-fn track_at(hz: &[f64], cells: &[Option<f64>], f: f64) -> Option<f64> {
+/// The observed amplitude (µm) at `f` Hz of one row of the matrix (module
+/// docs): the larger of the two cells `cells` whose column frequencies `hz`
+/// (Hz, ascending) bracket `f`; None off the matrix or with an unmeasured
+/// neighbour.
+pub fn track_at(hz: &[f64], cells: &[Option<f64>], f: f64) -> Option<f64> {
     if f < hz[0] || f > hz[hz.len() - 1] {
         return None;
     }
@@ -289,7 +292,9 @@ fn track_at(hz: &[f64], cells: &[Option<f64>], f: f64) -> Option<f64> {
 
 /// Indices of `speeds` rows spread evenly over `n` (all of them when
 /// there are no more).
-fn spread(n: usize, speeds: usize) -> Vec<usize> {
+// public for the tests in tests/units_*.rs
+#[doc(hidden)]
+pub fn spread(n: usize, speeds: usize) -> Vec<usize> {
     if n <= speeds {
         return (0..n).collect();
     }
@@ -396,23 +401,4 @@ pub(super) fn campbell(
         ));
     }
     Ok(obs)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_track_takes_the_stronger_bracketing_column_and_stays_on_the_matrix() {
-        let hz = [100.0, 200.0, 300.0];
-        let cells = [Some(1.0), Some(4.0), None];
-        assert_eq!(track_at(&hz, &cells, 150.0), Some(4.0));
-        assert_eq!(track_at(&hz, &cells, 100.0), Some(4.0));
-        assert_eq!(track_at(&hz, &cells, 250.0), None);
-        assert_eq!(track_at(&hz, &cells, 99.0), None);
-        assert_eq!(track_at(&hz, &cells, 301.0), None);
-        assert_eq!(spread(5, 12), vec![0, 1, 2, 3, 4]);
-        assert_eq!(spread(101, 3), vec![0, 50, 100]);
-        assert_eq!(spread(10, 1), vec![0]);
-    }
 }

@@ -647,35 +647,3 @@ fn relative_to(study_file: &str, name: &str) -> PathBuf {
         .unwrap_or(Path::new(""))
         .join(p)
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn observed_classes_parse_and_agree_with_the_models_classes() {
-        let p = |s: &str| Observed::parse(s).unwrap();
-        assert_eq!(p("period-3"), Observed::Period(3));
-        assert_eq!(p("not periodic"), Observed::NotPeriodic);
-        assert!(Observed::parse("period-0").is_none());
-        assert!(Observed::parse("periodic").is_none());
-        let (p1, p4) = (MotionClass::Periodic(1), MotionClass::Periodic(4));
-        assert!(p("period-1").agrees(&p1) && !p("period-1").agrees(&p4));
-        assert!(p("period-n").agrees(&p4) && !p("period-n").agrees(&p1));
-        assert!(p("not periodic").agrees(&MotionClass::Chaotic));
-        assert!(p("not periodic").agrees(&MotionClass::QuasiPeriodic));
-        assert!(p("not periodic").agrees(&MotionClass::Unresolved));
-        assert!(!p("not periodic").agrees(&p1));
-        assert!(p("chaotic").agrees(&MotionClass::Chaotic));
-        assert!(!p("chaotic").agrees(&MotionClass::QuasiPeriodic));
-        for name in [
-            "period-7",
-            "period-n",
-            "quasi-periodic",
-            "chaotic",
-            "not periodic",
-        ] {
-            assert_eq!(p(name).to_string(), name);
-        }
-    }
-}

@@ -52,17 +52,3 @@ pub fn contact_harmonics(eps_alpha: f64, eps_beta: f64, order: usize) -> (Vec<f6
         })
         .unzip()
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn contact_length_is_constant_for_a_whole_overlap_ratio() {
-        for t in [0.0, 0.13, 0.5, 0.77] {
-            assert!((contact_line_length(1.55, 2.0, t) - 1.0).abs() < 1e-12);
-        }
-        let (a, b) = contact_harmonics(1.55, 2.0, 4);
-        assert!(a.iter().chain(&b).all(|c| c.abs() < 1e-15));
-    }
-}

@@ -400,16 +400,3 @@ pub fn geometry(p: &PairInput) -> Result<PairGeometry, GeometryError> {
         active_root_diameter,
     })
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn involute_function_and_its_inverse() {
-        for a in [0.1, 0.3, 0.36, 0.5, 0.9] {
-            assert!((inv_inverse(inv(a)) - a).abs() < 1e-13, "{a}");
-        }
-        assert!((inv(20f64.to_radians()) - 0.014904383867336446).abs() < 1e-16);
-    }
-}

@@ -161,37 +161,3 @@ impl MeshObservation {
         self.mesh_force - self.contact_force
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_switches_of_mesh_k_are_2k_and_2k_plus_1() {
-        // Mesh 1 in drive contact (both of its switches positive), mesh 0
-        // in the gap (only Delta + 1 > 0), mesh 2 on the back side.
-        let sides = 0b00_11_10;
-        assert!(!in_contact(mesh_sides(sides, 0)));
-        assert!(in_contact(mesh_sides(sides, 1)));
-        assert!(in_contact(mesh_sides(sides, 2)));
-        assert_eq!((mesh_of_switch(2), mesh_of_switch(3)), (1, 1));
-        assert_eq!((mesh_switch(0.5, 4), mesh_switch(0.5, 5)), (-0.5, 1.5));
-    }
-
-    #[test]
-    fn the_contact_state_follows_the_gap_slope_at_the_boundaries() {
-        // (deflection, contact, force): at -1 contact without force.
-        for (d, contact, force) in [
-            (-2.0, true, true),
-            (-1.0, true, false),
-            (-0.5, false, false),
-            (0.0, false, false),
-            (1.0, false, false),
-            (1.5, true, true),
-        ] {
-            assert_eq!(Contact::of(d) != Contact::Gap, contact, "{d}");
-            assert_eq!(gap_slope(d) > 0.0, contact, "{d}");
-            assert_eq!(gap(d).abs() > 0.0, force, "{d}");
-        }
-    }
-}

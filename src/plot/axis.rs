@@ -98,37 +98,3 @@ pub fn nice_ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     let last = (hi / step + 1e-9).floor() as i64;
     (first..=last).map(at).collect()
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn thousands_groups_digits() {
-        assert_eq!(thousands(0.0), "0");
-        assert_eq!(thousands(999.4), "999");
-        assert_eq!(thousands(1000.0), "1,000");
-        assert_eq!(thousands(20000.0), "20,000");
-        assert_eq!(thousands(-1234567.0), "-1,234,567");
-    }
-
-    #[test]
-    fn tick_labels_follow_the_step() {
-        assert_eq!(tick_label(2000.0, 20000.0), "2,000");
-        assert_eq!(tick_label(0.2, 1.7), "0.2");
-        assert_eq!(tick_label(0.25, 0.5), "0.25");
-        assert_eq!(tick_label(-1e-17, 1.0), "0.0");
-        assert_eq!(tick_label(3.0e-9, 1e-8), "3.0e-9");
-    }
-
-    #[test]
-    fn nice_ticks_are_round_and_inside() {
-        assert_eq!(nice_ticks(-61.3, 0.0, 6), vec![-60.0, -40.0, -20.0, 0.0]);
-        assert_eq!(
-            nice_ticks(-60.0, 0.0, 6),
-            vec![-60.0, -50.0, -40.0, -30.0, -20.0, -10.0, 0.0]
-        );
-        assert_eq!(nice_ticks(0.0, 1.0, 5), vec![0.0, 0.2, 0.4, 0.6, 0.8, 1.0]);
-        assert!(nice_ticks(1.0, 1.0, 5).is_empty());
-    }
-}

@@ -484,8 +484,10 @@ fn write_svg_png(
 /// Writes an RGB buffer as PNG, losslessly: with a palette when the figure
 /// has at most 256 colours (most have: flat colours, few anti-aliased
 /// edges), at the best compression. A figure's PNG is what a report embeds
-/// for dense scatter, so its size is the report's size.
-fn encode_png(rgb: &[u8], (w, h): (u32, u32), path: &Path) -> Result<(), String> {
+/// for dense scatter, so its size is the report's size. `rgb`: 3 bytes
+/// (red, green, blue) per pixel, rows top to bottom; `(w, h)`: the size in
+/// pixels; the error is the encoder's or the file's message.
+pub fn encode_png(rgb: &[u8], (w, h): (u32, u32), path: &Path) -> Result<(), String> {
     let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
     let mut enc = png::Encoder::new(std::io::BufWriter::new(file), w, h);
     enc.set_depth(png::BitDepth::Eight);
@@ -518,37 +520,4 @@ fn encode_png(rgb: &[u8], (w, h): (u32, u32), path: &Path) -> Result<(), String>
     let mut writer = enc.write_header().map_err(|e| e.to_string())?;
     writer.write_image_data(&data).map_err(|e| e.to_string())?;
     writer.finish().map_err(|e| e.to_string())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Decodes a PNG to RGB bytes (palettes expanded).
-    fn decode(path: &Path) -> (u32, u32, Vec<u8>) {
-        let mut d = png::Decoder::new(std::fs::File::open(path).unwrap());
-        d.set_transformations(png::Transformations::EXPAND);
-        let mut r = d.read_info().unwrap();
-        let mut buf = vec![0; r.output_buffer_size()];
-        let info = r.next_frame(&mut buf).unwrap();
-        buf.truncate(info.buffer_size());
-        (info.width, info.height, buf)
-    }
-
-    #[test]
-    fn png_encoding_is_lossless_with_and_without_a_palette() {
-        let dir = tempfile::tempdir().unwrap();
-        let (w, h) = (37u32, 23u32);
-        for colours in [5usize, 256, 257, 5000] {
-            let rgb: Vec<u8> = (0..w * h)
-                .flat_map(|i| {
-                    let c = (i as usize * 7919) % colours;
-                    [(c % 256) as u8, (c / 256) as u8, (c * 31 % 251) as u8]
-                })
-                .collect();
-            let path = dir.path().join(format!("{colours}.png"));
-            encode_png(&rgb, (w, h), &path).unwrap();
-            assert_eq!(decode(&path), (w, h, rgb), "{colours} colours");
-        }
-    }
 }

@@ -266,28 +266,3 @@ impl MaterialClass {
         }
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn life_curves_pass_through_their_points() {
-        for c in [MaterialClass::CaseHardened, MaterialClass::Nitrided] {
-            for l in [c.pitting_life(), c.root_life()] {
-                assert!((l.at(l.n_static * 0.5) - l.static_value).abs() < 1e-15);
-                assert!((l.at(l.n_static) - l.static_value).abs() < 1e-12);
-                assert!((l.at(l.n_ref) - 1.0).abs() < 1e-12);
-                assert!((l.at(1e10) - LONG_LIFE).abs() < 1e-12);
-            }
-        }
-    }
-
-    #[test]
-    fn slip_layer_interpolates_the_table() {
-        let v = MaterialClass::ThroughHardened;
-        assert!((v.slip_layer(600.0) - 0.0194).abs() < 1e-15);
-        assert!((v.slip_layer(700.0) - 0.5 * (0.0194 + 0.0064)).abs() < 1e-15);
-        assert!((v.slip_layer(100.0) - 0.0281).abs() < 1e-15);
-    }
-}

@@ -39,7 +39,7 @@ pub mod material;
 mod root;
 
 pub use load::FaceLoadSetup;
-pub use material::{MaterialClass, Quality};
+pub use material::{MaterialClass, Quality, LONG_LIFE};
 pub use root::RootSection;
 
 use crate::geometry::{helix_slope_1995, Drawing, GearReport, KvModel, PairGeometry};

@@ -43,6 +43,10 @@ mod verdict;
 
 pub use content::Content;
 pub use render::{Block, Report, Section, TableRow};
+pub use verdict::Verdict;
+// public for the tests in tests/units_*.rs
+#[doc(hidden)]
+pub use verdict::{bands_of, join_single_points, FindingBand};
 
 use crate::results::manifest::{self, Marker, MARKER};
 use crate::results::sweep::{PointRow, SweepSummary};

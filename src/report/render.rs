@@ -114,8 +114,9 @@ fn svg_inline(path: &Path) -> String {
 /// scatter (bifurcation diagrams with tens of thousands of Poincaré points,
 /// basins, run-up envelopes) becomes an image, which keeps the report a few
 /// MB instead of tens. The PNG is inlined as a `data:` URI: the report stays
-/// one self-contained file with no external resource.
-fn figure_inline(svg: &Path, caption: &str) -> String {
+/// one self-contained file with no external resource. Returns the HTML of
+/// the figure `svg` (its PNG beside it, same name), `caption` its alt text.
+pub fn figure_inline(svg: &Path, caption: &str) -> String {
     let png = svg.with_extension("png");
     let svg_len = std::fs::metadata(svg).map_or(u64::MAX, |m| m.len());
     let png_len = std::fs::metadata(&png).map_or(u64::MAX, |m| m.len());
@@ -145,7 +146,9 @@ fn png_size(bytes: &[u8]) -> Option<(u32, u32)> {
 }
 
 /// Standard base64 (RFC 4648, with padding).
-fn base64(bytes: &[u8]) -> String {
+// public for the tests in tests/units_*.rs
+#[doc(hidden)]
+pub fn base64(bytes: &[u8]) -> String {
     const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
     for chunk in bytes.chunks(3) {
@@ -344,45 +347,4 @@ fn md(t: &str) -> String {
     t.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_figure_is_inlined_in_its_smaller_form() {
-        let dir = tempfile::tempdir().unwrap();
-        let svg = dir.path().join("f.svg");
-        // A PNG header of 30 x 20 px and a little more.
-        let mut png = vec![0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a, 0, 0, 0, 13];
-        png.extend(b"IHDR");
-        png.extend(30u32.to_be_bytes());
-        png.extend(20u32.to_be_bytes());
-        png.extend([0u8; 60]);
-        std::fs::write(dir.path().join("f.png"), &png).unwrap();
-        std::fs::write(&svg, "<svg><text>small</text></svg>").unwrap();
-        assert!(figure_inline(&svg, "c").starts_with("<svg>"));
-        let big = format!("<svg>{}</svg>", "<circle/>".repeat(100));
-        std::fs::write(&svg, big).unwrap();
-        let html = figure_inline(&svg, "a \"caption\"");
-        assert!(html.starts_with("<img class=\"raster\" width=\"30\" height=\"20\""));
-        assert!(html.contains("alt=\"a &quot;caption&quot;\""), "{html}");
-        assert!(html.contains(&format!("base64,{}\"", base64(&png))));
-    }
-
-    #[test]
-    fn base64_of_the_rfc_4648_vectors() {
-        for (plain, coded) in [
-            ("", ""),
-            ("f", "Zg=="),
-            ("fo", "Zm8="),
-            ("foo", "Zm9v"),
-            ("foob", "Zm9vYg=="),
-            ("fooba", "Zm9vYmE="),
-            ("foobar", "Zm9vYmFy"),
-        ] {
-            assert_eq!(base64(plain.as_bytes()), coded);
-        }
-    }
 }

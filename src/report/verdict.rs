@@ -247,7 +247,7 @@ fn judged(
 
 /// Bands from points: each covers the speeds half-way to its neighbours;
 /// neighbours of one verdict merge.
-fn bands_of(points: &[(f64, Verdict)]) -> Vec<Band> {
+pub fn bands_of(points: &[(f64, Verdict)]) -> Vec<Band> {
     let n = points.len();
     let mut out: Vec<Band> = vec![];
     for (i, &(x, v)) in points.iter().enumerate() {
@@ -445,7 +445,7 @@ pub fn finding_bands(points: &[PointRow], limit: f64, speed: bool) -> Vec<Findin
 }
 
 /// Joins every one-point band (with neighbours) into its worse neighbour.
-fn join_single_points(mut bands: Vec<FindingBand>) -> Vec<FindingBand> {
+pub fn join_single_points(mut bands: Vec<FindingBand>) -> Vec<FindingBand> {
     loop {
         let n = bands.len();
         let Some(i) = (0..n).find(|&i| n > 1 && bands[i].points == 1 && bands[i].joined.is_empty())
@@ -675,100 +675,4 @@ fn legend() -> Vec<(String, (u8, u8, u8))> {
     .iter()
     .map(|v| (v.name().to_string(), v.colour()))
     .collect()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn motion_classes_and_verdicts_speak_one_colour_language() {
-        use crate::results::sweep::class_colour;
-        let periods: Vec<_> = (1..=8)
-            .map(|n| class_colour(&format!("period-{n}")))
-            .collect();
-        for (i, a) in periods.iter().enumerate() {
-            assert!(
-                periods[i + 1..].iter().all(|b| b != a),
-                "period-{} shares its colour",
-                i + 1
-            );
-        }
-        // No motion class wears the colour of a verdict with another
-        // meaning; chaos is the one red of both languages.
-        let classes = ["quasi-periodic", "unresolved", "period-9", "period-12"]
-            .map(class_colour)
-            .into_iter()
-            .chain(periods.iter().copied());
-        for c in classes {
-            for v in [
-                Verdict::Safe,
-                Verdict::Overloaded,
-                Verdict::Coexisting,
-                Verdict::Avoid,
-            ] {
-                assert_ne!(c, v.colour(), "{v:?}");
-            }
-        }
-        assert_eq!(class_colour("chaotic"), Verdict::Avoid.colour());
-        assert_eq!(class_colour("period-9"), class_colour("period-30"));
-    }
-
-    fn band(from: f64, to: f64, verdict: Verdict, points: usize) -> FindingBand {
-        FindingBand {
-            from,
-            to,
-            verdict,
-            classes: vec![("run-up".into(), [format!("{verdict:?}")].into())],
-            max_dynamic_factor: from,
-            joined: vec![],
-            points,
-        }
-    }
-
-    #[test]
-    fn one_point_bands_join_their_worse_neighbour_with_a_note() {
-        // Between two safe bands: joined into the previous, which then
-        // meets the next and merges with it.
-        let b = join_single_points(vec![
-            band(1.0, 3.0, Verdict::Safe, 3),
-            band(4.0, 4.0, Verdict::Avoid, 1),
-            band(5.0, 8.0, Verdict::Safe, 4),
-        ]);
-        assert_eq!(b.len(), 1);
-        assert_eq!((b[0].from, b[0].to, b[0].points), (1.0, 8.0, 8));
-        assert_eq!(b[0].verdict, Verdict::Safe);
-        assert_eq!(b[0].joined, vec![(4.0, Verdict::Avoid)]);
-        assert!((b[0].max_dynamic_factor - 5.0).abs() < 1e-12);
-        // Between safe and avoid: joined into the avoid band.
-        let b = join_single_points(vec![
-            band(1.0, 3.0, Verdict::Safe, 3),
-            band(4.0, 4.0, Verdict::Overloaded, 1),
-            band(5.0, 8.0, Verdict::Avoid, 4),
-        ]);
-        assert_eq!(b.len(), 2);
-        assert_eq!((b[1].from, b[1].verdict), (4.0, Verdict::Avoid));
-        assert_eq!(b[1].joined, vec![(4.0, Verdict::Overloaded)]);
-        // A lone band stays.
-        let b = join_single_points(vec![band(2.0, 2.0, Verdict::Avoid, 1)]);
-        assert_eq!((b.len(), b[0].joined.len()), (1, 0));
-    }
-
-    #[test]
-    fn bands_cover_half_way_to_the_neighbours() {
-        let b = bands_of(&[
-            (0.0, Verdict::Safe),
-            (10.0, Verdict::Safe),
-            (20.0, Verdict::Avoid),
-            (30.0, Verdict::Safe),
-        ]);
-        assert_eq!(
-            b,
-            vec![
-                (0.0, 15.0, Verdict::Safe),
-                (15.0, 25.0, Verdict::Avoid),
-                (25.0, 30.0, Verdict::Safe)
-            ]
-        );
-    }
 }

@@ -65,22 +65,3 @@ pub fn omega_top(rpm_per_omega: f64) -> TopAxis {
         per: rpm_per_omega,
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn omega_is_drawn_in_rpm_when_the_study_has_scales() {
-        let a = XAxis::of(&Knob::Omega, Some(8000.0));
-        assert!((a.at(0.5) - 4000.0).abs() < 1e-9);
-        assert_eq!(a.label, RPM_LABEL);
-        assert_eq!(a.top.map(|t| t.per), Some(8000.0));
-        let r = XAxis::of(&Knob::Rpm, Some(8000.0));
-        assert!((r.at(4000.0) - 4000.0).abs() < 1e-9);
-        assert!(r.top.is_some());
-        let d = XAxis::of(&Knob::Omega, None);
-        assert_eq!((d.at(0.5), d.top), (0.5, None));
-        assert_eq!(d.label, Knob::Omega.label());
-    }
-}

@@ -287,31 +287,3 @@ impl<T: Serialize + serde::de::DeserializeOwned + Clone> Journal<T> {
         &self.path
     }
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_resumed_journal_counts_the_units_of_another_run_it_sets_aside() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join(".run.journal");
-        let (j, done) = Journal::<Vec<f64>>::open(&path, "study-a", false).unwrap();
-        assert!(done.is_empty());
-        j.append(0, &[1.0, 2.0]).unwrap();
-        j.append(1, &[3.0]).unwrap();
-        drop(j);
-        // The same run resumes both units and sets nothing aside.
-        let (j, done) = Journal::<Vec<f64>>::open(&path, "study-a", true).unwrap();
-        assert_eq!(
-            (done.len(), j.set_aside(), j.set_aside_note()),
-            (2, 0, None)
-        );
-        drop(j);
-        // Another run takes none of them and says so.
-        let (j, done) = Journal::<Vec<f64>>::open(&path, "study-b", true).unwrap();
-        assert_eq!((done.len(), j.set_aside()), (0, 2));
-        let note = j.set_aside_note().unwrap();
-        assert!(note.contains("2 finished unit(s) of another run"), "{note}");
-    }
-}

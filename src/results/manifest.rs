@@ -142,8 +142,9 @@ fn entry_of(rel: &Path, bytes: &[u8]) -> FileEntry {
     }
 }
 
-/// Data rows of CSV bytes: the lines after the header.
-fn csv_rows(bytes: &[u8]) -> u64 {
+/// Data rows of CSV bytes: the lines after the header (a last line
+/// without its newline counts; a file of a header alone has 0).
+pub fn csv_rows(bytes: &[u8]) -> u64 {
     let lines = bytes.iter().filter(|b| **b == b'\n').count()
         + usize::from(!bytes.is_empty() && !bytes.ends_with(b"\n"));
     lines.saturating_sub(1) as u64
@@ -392,30 +393,4 @@ pub fn run_dir_of(dir: &Path) -> Option<PathBuf> {
     let (_, file) = covering(dir)?;
     let m: Marker = read_json(&file).ok()?;
     m.run_dir.map(PathBuf::from)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn fnv1a64_of_known_strings() {
-        assert_eq!(fnv1a64(b""), 0xcbf2_9ce4_8422_2325);
-        assert_eq!(fnv1a64(b"a"), 0xaf63_dc4c_8601_ec8c);
-    }
-
-    #[test]
-    fn a_record_digest_survives_the_round_trip_through_text() {
-        let r = (3usize, vec![1.5f64, -0.0, 1e-300, 2.0], "x".to_string());
-        let text = serde_json::to_string(&r).unwrap();
-        let back: serde_json::Value = serde_json::from_str(&text).unwrap();
-        assert_eq!(records_digest(&r), value_digest(&back));
-    }
-
-    #[test]
-    fn csv_rows_count_the_lines_after_the_header() {
-        assert_eq!(csv_rows(b"a,b\n1,2\n3,4\n"), 2);
-        assert_eq!(csv_rows(b"a,b\n"), 0);
-        assert_eq!(csv_rows(b"a,b\n1,2"), 1);
-    }
 }

@@ -499,8 +499,9 @@ fn quoted(v: &str) -> Option<Result<String, String>> {
     )
 }
 
-/// `a.b[2].c` -> `a.b.c`.
-fn strip_indices(key: &str) -> String {
+/// A dotted key without its array indices, the key of the schema an
+/// indexed key belongs to: `a.b[2].c` -> `a.b.c`.
+pub fn strip_indices(key: &str) -> String {
     let mut out = String::with_capacity(key.len());
     let mut depth = 0;
     for c in key.chars() {
@@ -761,73 +762,4 @@ pub fn line_of(source: &str, key: &str) -> Option<usize> {
         }
     }
     None
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn lines_of_leaves_and_headers() {
-        let src = "name = \"x\"\n[mesh]\ndamping_ratio = 0.1\n[[optimise.variable]]\nkey = \"b\"\n";
-        assert_eq!(line_of(src, "name"), Some(1));
-        assert_eq!(line_of(src, "mesh"), Some(2));
-        assert_eq!(line_of(src, "mesh.damping_ratio"), Some(3));
-        assert_eq!(line_of(src, "optimise.variable"), Some(4));
-        assert_eq!(line_of(src, "mesh.stiffness"), None);
-    }
-
-    #[test]
-    fn overrides_are_located_at_their_label() {
-        let mut d = Document::from_source("[mesh]\ndamping_ratio = 0.1\n", "a.toml").unwrap();
-        assert_eq!(
-            d.origin_of("mesh.damping_ratio"),
-            Origin::File {
-                path: "a.toml".into(),
-                line: Some(2)
-            }
-        );
-        d.apply(&Override::parse("mesh.damping_ratio=3").unwrap())
-            .unwrap();
-        assert_eq!(
-            d.origin_of("mesh.damping_ratio"),
-            Origin::Override {
-                label: "override `mesh.damping_ratio=3`".into()
-            }
-        );
-        assert_eq!(
-            strip_indices("optimise.variable[2].key"),
-            "optimise.variable.key"
-        );
-    }
-
-    #[test]
-    fn a_list_is_replaced_by_a_list_and_only_by_one() {
-        let src = "[continuation]\nstarts = [0.1, 0.2]\n";
-        let mut d = Document::from_source(src, "a.toml").unwrap();
-        d.apply(&Override::parse("continuation.starts=[0.45, 0.5]").unwrap())
-            .unwrap();
-        let got = d.lookup("continuation.starts").unwrap().as_array().unwrap();
-        let got: Vec<f64> = got.iter().filter_map(toml::Value::as_float).collect();
-        assert_eq!(got, [0.45, 0.5]);
-        let e = d
-            .apply(&Override::parse("continuation.starts=0.45").unwrap())
-            .unwrap_err();
-        assert!(e.to_string().contains("give a list in brackets"), "{e}");
-    }
-
-    #[test]
-    fn entries_of_arrays_of_tables_are_located_at_their_own_lines() {
-        let src = "[[v]]\nkey = \"a\"\n\n[[v]]\nmin = 1\nkey = \"b\"\n";
-        let d = Document::from_source(src, "a.toml").unwrap();
-        let line = |k: &str| match d.origin_of(k) {
-            Origin::File { line, .. } => line,
-            o => panic!("{o:?}"),
-        };
-        assert_eq!(line("v[0].key"), Some(2));
-        assert_eq!(line("v[1].key"), Some(6));
-        assert_eq!(line("v[1]"), Some(4));
-        assert_eq!(line("v[1].max"), Some(4));
-        assert_eq!(line("v.key"), Some(1));
-    }
 }

@@ -325,32 +325,3 @@ fn all_failed<'a>(
     }
     first.map(|first| Error::AllFailed { points: n, first })
 }
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A kind that does not run a study's model refuses it before anything
-    /// runs, at `model.kind`, naming the kinds that do.
-    #[test]
-    fn a_kind_refuses_a_model_it_does_not_run() {
-        let helical_only = Kind {
-            models: &[ModelKind::Helical],
-            ..simulate::KIND
-        };
-        let spur = Study::from_source(
-            "[model]\nkind = \"spur-sdof\"\nzeta = 0.05\nf_m = 0.1\n[operating]\nomega = 0.8\n",
-            "spur.toml",
-            &[],
-        )
-        .unwrap();
-        let e = check_model(&spur, &helical_only).unwrap_err().to_string();
-        assert!(
-            e.contains("spur.toml")
-                && e.contains("model.kind")
-                && e.contains("`simulate` does not run the spur-sdof model (it runs: helical)"),
-            "{e}"
-        );
-        assert!(check_model(&spur, &simulate::KIND).is_ok());
-    }
-}

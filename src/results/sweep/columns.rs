@@ -61,7 +61,7 @@ pub struct PointColumns {
 }
 
 /// The header of the per-point columns (from [`POINT_COLUMNS`]).
-pub(super) fn point_header() -> String {
+pub fn point_header() -> String {
     header_of(&POINT_COLUMNS)
 }
 
@@ -130,7 +130,7 @@ macro_rules! number {
 
 /// The per-point columns of `points.csv` and `map.csv`, in file order:
 /// the one list their header, writer and reader come from.
-pub(super) const POINT_COLUMNS: [Column<PointColumns>; 19] = [
+pub const POINT_COLUMNS: [Column<PointColumns>; 19] = [
     number!("omega", omega, "Omega"),
     number!("rpm", rpm, "speed"),
     number!("lle", lle, "LLE"),
@@ -252,11 +252,15 @@ impl PointColumns {
         }
     }
 
-    pub(super) fn to_csv(&self) -> String {
+    /// The point's cells of a `points.csv` / `map.csv` line, in
+    /// [`POINT_COLUMNS`] order, joined by commas (no newline).
+    pub fn to_csv(&self) -> String {
         cells_of(&POINT_COLUMNS, self)
     }
 
-    pub(super) fn from_csv(f: &[&str]) -> Result<Self, CsvError> {
+    /// The point of the per-point cells `f` of one line (as
+    /// [`PointColumns::to_csv`] writes them): an error names the cell.
+    pub fn from_csv(f: &[&str]) -> Result<Self, CsvError> {
         let mut p = Self::failed();
         read_cells(&POINT_COLUMNS, &mut p, f)?;
         Ok(p)
@@ -277,65 +281,4 @@ pub struct FailedPoint {
 /// The ISO K_v model of a study's drawing, when it has one.
 pub fn kv_model(study: &Study) -> Option<&KvModel> {
     study.gear.as_ref().and_then(|g| g.kv.as_ref())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::classify::MotionClass;
-
-    fn full() -> PointColumns {
-        PointColumns {
-            omega: Some(0.8125),
-            rpm: Some(3456.5),
-            lle: Some(-1.25e-3),
-            lle_per_period: Some(-9.5e-3),
-            class: PointClass::Motion(MotionClass::Periodic(2)),
-            period: Some(2),
-            dynamic_factor: Some(2.75),
-            contact_loss_fraction: Some(0.125),
-            backside_contact_fraction: Some(0.0),
-            impact_regime: Some(ImpactRegime::SingleSided),
-            lle_method: Some(LleMethod::Floquet),
-            stability_exponent: Some(-1.25e-3),
-            max_multiplier: Some(0.875),
-            grazing_margin: None,
-            kv_iso: Some(1.375),
-            gap_damping_share: Some(0.0625),
-            s_h: Some(1.1),
-            s_f: Some(2.2),
-            allowable_dynamic_factor: Some(3.3),
-        }
-    }
-
-    #[test]
-    fn the_column_table_writes_what_it_reads_under_its_own_header() {
-        let names: Vec<&str> = POINT_COLUMNS.iter().map(|c| c.name).collect();
-        let mut unique = names.clone();
-        unique.sort_unstable();
-        unique.dedup();
-        assert_eq!(unique.len(), names.len(), "a column named twice");
-        assert_eq!(point_header().split(',').count(), names.len());
-        for row in [full(), PointColumns::failed()] {
-            let line = row.to_csv();
-            let fields: Vec<&str> = line.split(',').collect();
-            assert_eq!(fields.len(), names.len(), "{line}");
-            assert_eq!(PointColumns::from_csv(&fields).unwrap(), row, "{line}");
-        }
-        let line = full().to_csv();
-        let short: Vec<&str> = line.split(',').skip(1).collect();
-        assert!(matches!(
-            PointColumns::from_csv(&short),
-            Err(CsvError::Fields {
-                found: 18,
-                expected: 19
-            })
-        ));
-        let mut bad: Vec<&str> = line.split(',').collect();
-        bad[6] = "-1.0";
-        assert!(matches!(
-            PointColumns::from_csv(&bad),
-            Err(CsvError::OutOfRange { .. })
-        ));
-    }
 }

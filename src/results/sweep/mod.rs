@@ -18,7 +18,7 @@ mod points;
 mod rating;
 
 pub use classes::{class_colour, legend_of};
-pub use columns::{kv_model, FailedPoint, PointColumns};
+pub use columns::{kv_model, point_header, FailedPoint, PointColumns, POINT_COLUMNS};
 pub use figures::{bifurcation_figure, dynamic_factor_figure, rating_figure, BIFURCATION_POINTS};
 pub use map::{
     map_cells, map_csv, map_figures, map_figures_on, write_map, MapCell, MapRating, MapScales,
