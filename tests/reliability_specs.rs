@@ -597,13 +597,32 @@ fn w1_the_report_does_not_resimulate_a_changed_study() {
         text.replace("damping_ratio = 0.03", "damping_ratio = 0.15"),
     )
     .unwrap();
+    // A changed study is refused (exit 2, issue 37), never a report
+    // silently missing its motions; nothing is written.
+    let _ = std::fs::remove_file(out.join("report.md"));
+    let _ = std::fs::remove_file(out.join("report.html"));
+    let o = gearchaos(t.path(), &["report", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("no longer gives the parameters the sweep ran with") && e.contains("w1.toml"),
+        "{e}"
+    );
+    assert!(!out.join("report.md").exists() && !out.join("report.html").exists());
+    // A study that is gone: the same refusal, naming why.
+    std::fs::remove_file(&s).unwrap();
+    let o = gearchaos(t.path(), &["report", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("could not be re-loaded"),
+        "{}",
+        stderr(&o)
+    );
+    // Restored as it was, the report is written again.
+    std::fs::write(&s, text).unwrap();
     let o = gearchaos(t.path(), &["report", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    assert!(
-        md.contains("no longer gives the parameters the sweep ran with"),
-        "{md}"
-    );
+    assert!(out.join("report.md").exists());
 }
 
 #[test]

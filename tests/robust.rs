@@ -4,8 +4,8 @@
 //! random starts), thread-count independence, and the CLI end to end.
 use gearchaos::optimise::robust::{
     band_points, combinations, evaluate_robust, normal_cdf, normal_quantile, robust_cost,
-    scenarios, search_worst, weighted_cost, Continuation, Distribution, RobustDesign, RobustScore,
-    RobustSpec, Starts, WorstCase,
+    robust_settings, scenarios, search_worst, weighted_cost, Continuation, Distribution,
+    RobustDesign, RobustScore, RobustSpec, Starts, WorstCase, MIN_GENERATIONS,
 };
 use gearchaos::optimise::search::{search, SearchSettings};
 use gearchaos::optimise::{DesignVar, OptimiseSpec};
@@ -60,6 +60,47 @@ fn the_search_finds_the_robust_optimum_not_the_nominal_one() {
         (one.to_bits(), c1.to_bits()),
         (robust.to_bits(), cost.to_bits())
     );
+}
+
+/// The robust search's stopping rule (issue 37): a swarm of 12 that a
+/// budget of 40 would let move once is shrunk to 7 designs for 4
+/// generations; so run, it still finds the robust optimum, and its
+/// polish converges before the budget.
+#[test]
+fn the_robust_search_runs_its_generations_not_one_step() {
+    let s = SearchSettings {
+        budget: 40,
+        seed: 1,
+        particles: 12,
+        global_fraction: 0.75,
+        fill_budget: false,
+    };
+    let r = robust_settings(&s, 1);
+    assert_eq!((r.particles, r.budget), (7, 40));
+    // Never below dim + 1 particles, never above the study's.
+    assert_eq!(
+        robust_settings(&SearchSettings { budget: 3, ..s }, 1).particles,
+        2
+    );
+    assert_eq!(
+        robust_settings(&SearchSettings { budget: 400, ..s }, 1).particles,
+        12
+    );
+    let obj = WorstCase {
+        boxes: vec![(0.0, 1.0, 0.1)],
+        samples: 5,
+        scenarios: vec![vec![0.0]],
+        f: wells,
+    };
+    let found = search(&obj, &r, &|| {}).unwrap();
+    let g = found.termination.global.as_ref().unwrap();
+    assert!(g.iterations + 1 >= MIN_GENERATIONS as u64, "{g:?}");
+    assert!(
+        (found.best_detail[0] - 0.7).abs() < 0.02,
+        "{:?}",
+        found.best_detail
+    );
+    assert!(found.history.len() <= 40);
 }
 
 #[test]
@@ -348,8 +389,22 @@ fn a_small_robust_study_end_to_end() {
         !answer.contains("FAILED") && !answer.starts_with("No design"),
         "{answer}"
     );
-    assert_eq!(r["evaluations"].as_u64(), Some(3));
+    // A budget of 3: a swarm of 2 (the box's dimension + 1) for the one
+    // generation its share (2) buys, and no simplex left for the polish
+    // (it needs 3): the record says the search did not converge, and so
+    // does the report.
+    assert_eq!(r["evaluations"].as_u64(), Some(2));
+    let st = &r["stopping"];
+    assert_eq!(
+        (st["budget"].as_u64(), st["converged"].as_bool()),
+        (Some(3), Some(false)),
+        "{st}"
+    );
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(
+        html.contains("The band search did not converge"),
+        "no convergence warning"
+    );
     assert!(html.contains("<section id=\"robust\">"));
     assert!(html.contains("Design answer (rob, every case and start)"));
 }

@@ -177,6 +177,10 @@ pub enum ReportError {
     /// range.
     #[error("{0}")]
     Setting(String),
+    /// The study a sweep ran cannot be re-loaded as it was (its
+    /// representative motions need it): gone, broken or changed since.
+    #[error("{0}")]
+    Study(String),
     /// A result file is missing, truncated, damaged or of another version.
     #[error(transparent)]
     Results(#[from] ReadError),
@@ -458,6 +462,7 @@ pub fn write_report_as(dir: &Path, folder: &str, parts: &[&Part]) -> Result<Repo
         return Err(ReportError::NotOurs(dir.join(f).display().to_string()));
     }
     let sets = discover(dir, parts)?;
+    sections::represented_study(&sets).map_err(ReportError::Study)?;
     let report = build(dir, &sets, folder, parts);
     let io = |p: PathBuf| {
         move |e: std::io::Error| ReportError::Io {

@@ -5,7 +5,7 @@
 use super::{create_dir, write_fig, write_json, write_text, OutputError, ParameterRecord};
 use crate::optimise::robust::{
     BandMargin, Distribution, LeverEffect, LocatedEdge, RobustDesign, RobustScore, RobustSpec,
-    WorstCaseSearch,
+    Stopping, WorstCaseSearch,
 };
 use crate::optimise::search::{SearchResult, Termination};
 use crate::optimise::{DesignVar, OptimiseSpec, Status};
@@ -59,6 +59,10 @@ pub struct RobustReport {
     /// status and iterations).
     #[serde(default)]
     pub termination: Termination,
+    /// The search's stopping rule and whether it converged (absent in a
+    /// robust.json written before it was recorded).
+    #[serde(default)]
+    pub stopping: Stopping,
     /// Point analyses of the search (all evaluations).
     pub analyses: usize,
     /// The settings.

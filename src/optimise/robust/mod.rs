@@ -91,8 +91,8 @@ pub use score::{
     DYNAMIC_FACTOR_TIE, VIOLATION_TIE, WINDOW_TIE,
 };
 pub use search::{
-    band_margins, evaluate_robust, robust_design, robust_dims, search_robust, search_worst_case,
-    BandMargin, RobustObjective, WorstCaseSearch,
+    band_margins, evaluate_robust, robust_design, robust_dims, robust_settings, search_robust,
+    search_worst_case, BandMargin, RobustObjective, Stopping, WorstCaseSearch, MIN_GENERATIONS,
 };
 pub use spec::{
     normal_cdf, normal_quantile, Band, Continuation, Distribution, RobustSpec, Starts, Uncertain,

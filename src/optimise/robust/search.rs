@@ -271,14 +271,83 @@ impl Objective for RobustObjective<'_> {
     }
 }
 
-/// Runs the robust search.
+/// The fewest generations the robust search's swarm runs (issue 37): a
+/// swarm of `particles` that the budget lets move once is a random sample,
+/// not a search, so the swarm is shrunk until its share of the budget
+/// buys this many generations.
+pub const MIN_GENERATIONS: usize = 4;
+
+/// The settings the robust search runs with: the study's, the swarm
+/// shrunk (never below `dim + 1` particles) so that its share of the
+/// budget gives at least [`MIN_GENERATIONS`] generations.
+pub fn robust_settings(s: &SearchSettings, dim: usize) -> SearchSettings {
+    let global = (s.budget as f64 * s.global_fraction).floor() as usize;
+    let fit = (global / MIN_GENERATIONS).max(dim + 1).max(2);
+    SearchSettings {
+        particles: s.particles.min(fit),
+        ..*s
+    }
+}
+
+/// How the robust search stops, with its numbers (robust.json's
+/// `stopping`): the swarm's particles and generations within its share of
+/// the budget, then the Nelder–Mead polish until its simplex's costs agree
+/// (spread below 1e-6: converged) or the budget is spent (not converged).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Stopping {
+    /// Designs per swarm generation.
+    pub particles: usize,
+    /// Swarm generations run (the first included).
+    pub generations: u64,
+    /// Distinct design evaluations allowed in all.
+    pub budget: usize,
+    /// Whether the polish ended on its own convergence test rather than
+    /// at the budget.
+    pub converged: bool,
+}
+
+impl Stopping {
+    /// The rule and how this search met it, in words.
+    pub fn text(&self) -> String {
+        if self.particles == 0 {
+            return "its stopping rule was not recorded".into();
+        }
+        format!(
+            "a particle swarm of {} designs for {} generations, then Nelder-Mead until its simplex's costs agree to 1e-6 or {} designs in all are spent: {}",
+            self.particles,
+            self.generations,
+            self.budget,
+            if self.converged {
+                "converged"
+            } else {
+                "stopped at the budget, not converged"
+            }
+        )
+    }
+}
+
+/// Runs the robust search with [`robust_settings`]; the result's
+/// [`Stopping`] says how it ended.
 pub fn search_robust(
     o: &RobustObjective<'_>,
     settings: &SearchSettings,
     tick: &(dyn Fn() + Sync),
     checkpoint: Option<&Checkpoint<'_, RobustScore>>,
-) -> Result<SearchResult<RobustScore>, SearchError> {
-    crate::optimise::search::search_with(o, settings, tick, checkpoint)
+) -> Result<(SearchResult<RobustScore>, Stopping), SearchError> {
+    let s = robust_settings(settings, o.dim());
+    let r = crate::optimise::search::search_with(o, &s, tick, checkpoint)?;
+    let t = &r.termination;
+    let stopping = Stopping {
+        particles: s.particles,
+        generations: t.global.as_ref().map_or(0, |g| g.iterations + 1),
+        budget: s.budget,
+        // A box of no dimension is one design: nothing left to search.
+        converged: o.dim() == 0
+            || t.local
+                .as_ref()
+                .is_some_and(|l| l.status == crate::optimise::search::StopReason::SolverConverged),
+    };
+    Ok((r, stopping))
 }
 
 /// Distance in each band variable from the design to the nearest centre

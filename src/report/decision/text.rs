@@ -87,16 +87,19 @@ pub(super) fn warnings(
         ));
     }
     if let Some(r) = robust {
-        if let Some(g) = &r.termination.global {
-            if matches!(
-                g.status,
-                crate::optimise::search::StopReason::MaxItersReached
-            ) {
-                out.push(format!(
-                    "The band search stopped at its budget ({} designs; swarm iterations: {}): the best band is the best evaluated, not a converged optimum.",
-                    r.evaluations, g.iterations
-                ));
-            }
+        // A robust.json written before the stopping rule was recorded has
+        // particles 0: judged by its polish's end as recorded.
+        let converged = r.stopping.converged
+            || (r.stopping.particles == 0
+                && r.termination.local.as_ref().is_some_and(|l| {
+                    l.status == crate::optimise::search::StopReason::SolverConverged
+                }));
+        if !converged {
+            out.push(format!(
+                "The band search did not converge ({} designs evaluated; {}): the best band is the best evaluated, not a converged optimum.",
+                r.evaluations,
+                r.stopping.text()
+            ));
         }
         if d.band.as_ref().is_some_and(|b| b.on_bound) {
             out.push(

@@ -22,7 +22,7 @@ pub(super) use design::design;
 pub(super) use gear::gear;
 pub(super) use maps::maps;
 pub(super) use regimes::regimes;
-pub(super) use representatives::representatives;
+pub(super) use representatives::{representatives, represented_study};
 pub(super) use reproduce::reproduce;
 pub(super) use robust::robust;
 pub(super) use runup::runup;

@@ -156,17 +156,24 @@ fn find_motion<M: CaseModel<N>, const N: usize>(
     found.map(|(r, f)| (st, r, f))
 }
 
-/// One representative motion per regime of the (speed) sweep.
-pub(in crate::report) fn representatives(out_dir: &Path, sets: &[ResultSet]) -> Option<Section> {
-    let set = sets
-        .iter()
+/// The sweep whose regimes get representative motions: the speed sweep,
+/// else the first sweep.
+fn represented(sets: &[ResultSet]) -> Option<&ResultSet> {
+    sets.iter()
         .find(|s| s.is_speed_sweep())
-        .or_else(|| sets.iter().find(|s| s.sweep().is_some()))?;
-    let (sum, rows) = set.sweep()?;
-    let handover = set
-        .get::<crate::report::content::SweepResults>()
-        .and_then(|s| s.handover.as_deref());
-    let knob = sum.sweep.axis.param;
+        .or_else(|| sets.iter().find(|s| s.sweep().is_some()))
+}
+
+/// The study the represented sweep ran, re-loaded from the path its record
+/// holds, or why it cannot be: the file is gone or no longer loads, or it
+/// no longer gives the parameters the sweep ran with. The report refuses
+/// such a folder (exit status 2) before it writes anything, rather than
+/// leave its motions out (issue 37).
+pub(in crate::report) fn represented_study(sets: &[ResultSet]) -> Result<Option<Study>, String> {
+    let Some((sum, _)) = represented(sets).and_then(|s| s.sweep()) else {
+        return Ok(None);
+    };
+    let set = represented(sets).expect("a sweep was found above");
     let params = &sum.parameters;
     // The study path is recorded as given (relative to the folder the run
     // was started in, which the result marker records): from any working
@@ -176,35 +183,40 @@ pub(in crate::report) fn representatives(out_dir: &Path, sets: &[ResultSet]) -> 
         Some(d) if recorded.is_relative() => d.join(recorded),
         _ => recorded.to_path_buf(),
     };
-    let study = match Study::load(&path, &params.overrides) {
-        Ok(s) => s,
-        Err(e) => {
-            return Some(Section {
-                id: "motions".into(),
-                title: "Representative motions".into(),
-                blocks: vec![Block::Para(format!("The study file could not be re-loaded, so no representative motions are shown: {e}"))],
-            })
-        }
-    };
-    // The file at the recorded path (relative to the directory the run was
-    // started in) may have changed since, or be another study seen from
-    // here: re-simulate only when it gives the parameters the sweep ran
-    // with.
+    let study = Study::load(&path, &params.overrides).map_err(|e| {
+        format!(
+            "{}: the study of this sweep could not be re-loaded for its representative motions, so no report was written: {e}. Restore the study file (or report the folder where it is found)",
+            set.dir.display()
+        )
+    })?;
+    // The file at the recorded path may have changed since, or be another
+    // study seen from here: re-simulate only when it gives the parameters
+    // the sweep ran with.
     let now = crate::results::ParameterRecord::of(&study);
     let key = |p: &crate::results::ParameterRecord| {
         serde_json::to_string(&(&p.physical, &p.dimensionless, &p.solver, &p.classify))
             .unwrap_or_default()
     };
     if key(&now) != key(params) {
-        return Some(Section {
-            id: "motions".into(),
-            title: "Representative motions".into(),
-            blocks: vec![Block::Para(format!(
-                "The study file {} no longer gives the parameters the sweep ran with (it changed since the run, or the report is written from another folder than the run was started in), so no representative motions are shown; run the report from the folder the sweep was run in, with the study file as it was.",
-                params.study_file
-            ))],
-        });
+        return Err(format!(
+            "{}: the study file {} no longer gives the parameters the sweep ran with (it changed since the run), so its representative motions cannot be simulated and no report was written. Restore the study file as it was, or run the sweep again",
+            set.dir.display(),
+            path.display()
+        ));
     }
+    Ok(Some(study))
+}
+
+/// One representative motion per regime of the (speed) sweep (the study
+/// checked by [`represented_study`] before the report is built).
+pub(in crate::report) fn representatives(out_dir: &Path, sets: &[ResultSet]) -> Option<Section> {
+    let set = represented(sets)?;
+    let (sum, rows) = set.sweep()?;
+    let handover = set
+        .get::<crate::report::content::SweepResults>()
+        .and_then(|s| s.handover.as_deref());
+    let knob = sum.sweep.axis.param;
+    let study = represented_study(sets).ok()??;
     // Each representative is simulated on its own (in parallel); the blocks
     // keep the order of the list.
     let reps = representative_points(set);

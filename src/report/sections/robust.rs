@@ -96,8 +96,11 @@ pub(in crate::report) fn robust(sets: &[ResultSet]) -> Option<Section> {
             row(
                 "search",
                 format!(
-                    "{} distinct designs ({} from cache), {} point analyses",
-                    r.evaluations, r.cache_hits, r.analyses
+                    "{} distinct designs ({} from cache), {} point analyses; {}",
+                    r.evaluations,
+                    r.cache_hits,
+                    r.analyses,
+                    r.stopping.text()
                 ),
             ),
         ];

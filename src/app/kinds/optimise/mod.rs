@@ -333,7 +333,7 @@ fn robust(
         limit,
     };
     let t0 = std::time::Instant::now();
-    let result =
+    let (result, stopping) =
         search_robust(&objective, &spec.search, &tick, checkpoint).map_err(Error::Search)?;
     let search_seconds = t0.elapsed().as_secs_f64();
     let best = result.best_detail.clone();
@@ -429,6 +429,7 @@ fn robust(
         evaluations: result.history.len(),
         cache_hits: result.cache_hits,
         termination: result.termination.clone(),
+        stopping,
         settings: spec.clone(),
         parameters: crate::results::ParameterRecord::of(study),
         search_seconds,
