@@ -254,3 +254,89 @@ fn basin_scans_over_speed_and_over_speed_and_backlash() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--x"));
 }
+
+/// A rated study's basins are judged by its ISO 6336 rating, not only by
+/// the fixed limit (issue 38): at 4,000 rpm (zeta_m 0.03, 2b = 500 um)
+/// the seed pair's impact orbit (dynamic factor 6.2) is within a fixed
+/// limit of 10 but far above the rating's allowable dynamic factor there
+/// (about 1.6), so its basin is bad; the quiet orbit (1.47) is not. The
+/// allowable dynamic factor is that of `params` at the same speed (a
+/// second path: the ISO rating of the drawing alone).
+#[test]
+fn a_rated_studys_basins_are_judged_by_its_rating() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("b");
+    let sets = [
+        "--set",
+        "mesh.damping_ratio=0.03",
+        "--set",
+        "mesh.total_backlash_um=500",
+    ];
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+        .args(["basins", "studies/design-seed-robust.toml", "--rpm", "4000"])
+        .args(sets)
+        .args(["--max-dynamic-factor", "10", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("above the ISO 6336 rating's allowable dynamic factor"),
+        "{text}"
+    );
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("basins.json")).unwrap()).unwrap();
+    let p = std::process::Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+        .args([
+            "params",
+            "studies/design-seed-robust.toml",
+            "--json",
+            "--set",
+        ])
+        .arg("operating.pinion_speed_rpm=4000")
+        .args(sets)
+        .output()
+        .unwrap();
+    assert!(p.status.success(), "{}", String::from_utf8_lossy(&p.stderr));
+    let params: serde_json::Value = serde_json::from_slice(&p.stdout).unwrap();
+    let allowed = params["rating"]["allowable_dynamic_factor"]
+        .as_f64()
+        .unwrap();
+    assert!((1.0..4.0).contains(&allowed), "{allowed}");
+    let attractors = j["basins"]["attractors"].as_array().unwrap();
+    let mut bad = 0.0;
+    for a in attractors {
+        let df = a["dynamic_factor"].as_f64().unwrap();
+        let al = a["allowable_dynamic_factor"].as_f64().unwrap();
+        assert!((al - allowed).abs() <= 1e-9 * allowed, "{al} vs {allowed}");
+        assert!(df < 10.0, "{df}");
+        if df > al {
+            bad += a["fraction"].as_f64().unwrap();
+        }
+    }
+    assert!(attractors
+        .iter()
+        .any(|a| a["dynamic_factor"].as_f64().unwrap() > 6.0));
+    assert!(attractors
+        .iter()
+        .any(|a| a["dynamic_factor"].as_f64().unwrap() < allowed));
+    let b = j["bad_basin_fraction"].as_f64().unwrap();
+    assert!(b > 0.0 && (b - bad).abs() < 1e-12, "{b} vs {bad}");
+    // The same point unrated (the plain seed study): no allowance recorded,
+    // and under the fixed limit of 10 every periodic basin is good.
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+        .args(["basins", "studies/seed.toml", "--omega", "0.5393383157"])
+        .args(["--set", "mesh.damping_ratio=0.03"])
+        .args(["--max-dynamic-factor", "10", "--quiet", "--out"])
+        .arg(dir.path().join("u"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let u: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("u/basins.json")).unwrap())
+            .unwrap();
+    for a in u["basins"]["attractors"].as_array().unwrap() {
+        assert!(a.get("allowable_dynamic_factor").is_none(), "{a}");
+    }
+}

@@ -18,9 +18,10 @@ fn sweep_args(out: &Path) -> Vec<String> {
         "--from",
         "0.3",
         "--to",
-        "1.6",
-        // 60 points: a run of a few seconds, so that the interrupts fall in
-        // its computing and in its writing (the file swap) alike.
+        "1.0",
+        // 60 points: a run of about a second (the range's periodic and
+        // chaotic part below Omega 1), so that the interrupts fall in its
+        // computing and in its writing (the file swap) alike.
         "--points",
         "60",
         "--direction",

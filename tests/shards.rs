@@ -320,12 +320,13 @@ fn kill_and_resume(axes: &[&str], units: usize, seed: u64) {
     assert_same_files(&whole, &out);
 }
 
-/// A continued 2-D map: a unit is a row (12 of 32 cells, about half a
-/// second each on one thread: the kills at 0.3-0.7 s land mid-run).
+/// A continued 2-D map: a unit is a row (12 of 32 cells, periodic and
+/// chaotic, about 0.3 s each on one thread: the kills at 0.3-0.7 s land
+/// mid-run, and three of them end before the map's 3.9 s).
 #[test]
 fn a_map_killed_and_resumed_equals_the_uninterrupted_run() {
     kill_and_resume(
-        &["--x", "omega:0.2:1.6:32", "--y", "backlash:0.02:0.2:12"],
+        &["--x", "omega:0.2:1.0:32", "--y", "backlash:0.02:0.2:12"],
         12,
         12345,
     );
@@ -338,7 +339,7 @@ fn a_fresh_three_dimensional_map_killed_and_resumed_equals_the_uninterrupted_run
     kill_and_resume(
         &[
             "--x",
-            "omega:0.2:1.6:16",
+            "omega:0.2:1.0:16",
             "--y",
             "backlash:0.02:0.2:4",
             "--z",
@@ -406,12 +407,19 @@ fn sweep_shards_merge_into_the_single_run_byte_for_byte() {
 fn a_sweep_killed_and_resumed_equals_the_uninterrupted_run() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    // About 2 s on one thread here; killed at 400 ms.
+    // 200 speeds of the periodic range (both directions: 400 points),
+    // about 1 s on one thread here; killed once 40 points are journalled.
+    // The resume machinery does not depend on the class; the shard test
+    // above carries chaotic records through the same JSON.
     let base = [
         "sweep",
         "studies/seed-speed.toml",
+        "--from",
+        "0.05",
+        "--to",
+        "0.6",
         "--points",
-        "100",
+        "200",
         "--start",
         "fresh",
         "--quiet",
@@ -423,21 +431,16 @@ fn a_sweep_killed_and_resumed_equals_the_uninterrupted_run() {
     assert!(ok, "{err}");
     let out = d.join("killed");
     let spawn = |resume: bool| spawn_run(&base, &out, resume);
-    let mut child = spawn(false);
-    std::thread::sleep(std::time::Duration::from_millis(400));
-    let killed = child.try_wait().unwrap().is_none();
-    child.kill().ok();
-    let _ = child.wait();
-    assert!(killed, "the sweep finished before the kill");
     let journal = d.join(".killed.journal");
+    kill_when_journalled(spawn(false), &journal, 40);
     let before = journal_rows(&journal);
-    assert!(before > 0 && before < 200, "{before} points journalled");
+    assert!((40..400).contains(&before), "{before} points journalled");
     let o = spawn(true).wait_with_output().unwrap();
     assert!(o.status.success());
     let text = String::from_utf8_lossy(&o.stdout);
     let want = format!(
         "resumed: {before} units from the journal, {} computed",
-        200 - before
+        400 - before
     );
     assert!(text.contains(&want), "{text} (expected `{want}`)");
     assert_same_files(&whole, &out);
@@ -568,8 +571,9 @@ fn basin_shards_merge_and_resume_into_the_single_run() {
     };
     let same = |a: &Path, b: &Path| assert!(!assert_same_files(a, b).is_empty());
     // One point: its 17 starts (equilibrium, 2 kicks, 12 random, run-up,
-    // run-down) in 3 shards.
-    let point = ["--omega", "0.822", "--starts", "12"];
+    // run-down) in 3 shards, at 4,000 rpm where two period-1 orbits
+    // coexist.
+    let point = ["--omega", "0.5393383157", "--starts", "12"];
     run(&point, &d.join("single"));
     for k in 1..=3 {
         let s = format!("{k}/3");
@@ -582,7 +586,14 @@ fn basin_shards_merge_and_resume_into_the_single_run() {
     same(&d.join("single"), &d.join("merged"));
     // A shard of another task (other random starts) is refused.
     run(
-        &["--omega", "0.822", "--starts", "11", "--shard", "2/3"],
+        &[
+            "--omega",
+            "0.5393383157",
+            "--starts",
+            "11",
+            "--shard",
+            "2/3",
+        ],
         &d.join("other"),
     );
     let (ok, err) = merge_speed(
@@ -598,7 +609,7 @@ fn basin_shards_merge_and_resume_into_the_single_run() {
     // A scan over speed x total backlash in 2 shards.
     let scan = [
         "--x",
-        "rpm:3000:5000:3",
+        "rpm:2000:4000:3",
         "--y",
         "total_backlash:300:500:2",
         "--starts",
@@ -652,10 +663,11 @@ fn certification_shards_merge_into_the_single_run() {
         "total_backlash=500",
         "--factor",
         "1",
-        // Six scanned speeds (the study's 16 halve nothing the merge checks,
-        // and double the test's time).
+        // Three scanned speeds besides the window's ends (the study's 16
+        // add nothing the merge checks, and take 10x the time; the first
+        // failure at 4,000 rpm is the same).
         "--set",
-        "optimise.robust.scan_speeds=6",
+        "optimise.robust.scan_speeds=3",
         "--quiet",
         "--out",
     ];
@@ -676,7 +688,7 @@ fn certification_shards_merge_into_the_single_run() {
     a.extend([
         sh.to_str().unwrap(),
         "--set",
-        "optimise.robust.scan_speeds=6",
+        "optimise.robust.scan_speeds=3",
         "--quiet",
         "--out",
         merged.to_str().unwrap(),
@@ -760,6 +772,10 @@ fn an_optimisation_killed_in_its_search_and_resumed_equals_the_uninterrupted_run
         "optimise.window_points=3",
         "--set",
         "optimise.speed_scan_points=6",
+        // A 3 x 2 coarse map of the design variables (the default 10 x 8
+        // is 85 % of the run's time and nothing more to the check).
+        "--set",
+        "optimise.map_points=[3, 2]",
         "--set",
         "solver.record_periods=24",
         "--set",
@@ -818,6 +834,10 @@ fn an_optimisation_in_stages_equals_the_single_run() {
         "optimise.window_points=3",
         "--set",
         "optimise.speed_scan_points=6",
+        // A 3 x 2 coarse map of the design variables (the default 10 x 8
+        // is 85 % of the run's time and nothing more to the check).
+        "--set",
+        "optimise.map_points=[3, 2]",
         "--set",
         "solver.record_periods=24",
         "--set",

@@ -128,6 +128,7 @@ fn an_optimisation_in_three_stages_on_slurm_equals_the_single_run() {
         "optimise.speeds=4",
         "optimise.window_points=3",
         "optimise.speed_scan_points=6",
+        "optimise.map_points=[3, 2]",
         "solver.record_periods=24",
         "solver.transient_periods_max=60",
     ] {

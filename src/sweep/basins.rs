@@ -173,6 +173,12 @@ pub struct GearAttractor {
     pub starts: usize,
     /// Largest dynamic factor among them.
     pub dynamic_factor: Option<f64>,
+    /// For a rated study (`[rating]`), the largest dynamic factor the ISO
+    /// 6336 rating allows at this speed (`S_H >= S_Hmin`, `S_F >= S_Fmin`
+    /// for both gears); None without a rating (issue 38: the rating, not a
+    /// fixed limit, judges the load where there is one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub allowable_dynamic_factor: Option<f64>,
     /// Largest LLE per tau among them.
     pub lle: Option<f64>,
     /// Its Poincaré points `(X, X')` (from its first start).
@@ -182,10 +188,15 @@ pub struct GearAttractor {
 }
 
 impl GearAttractor {
-    /// Periodic and within the load limit (`None`: no limit).
+    /// Periodic, within the load limit (`None`: no limit) and, for a
+    /// rated study, within the rating's allowable dynamic factor — the
+    /// load side of "stable" as a sweep point judges it
+    /// ([`crate::sweep::SweepPoint::load_within`]).
     pub fn is_good(&self, limit: Option<f64>) -> bool {
+        let within = |l: f64| self.dynamic_factor.is_some_and(|d| d <= l);
         self.class.is_periodic()
-            && limit.is_none_or(|l| self.dynamic_factor.is_some_and(|d| d <= l))
+            && limit.is_none_or(within)
+            && self.allowable_dynamic_factor.is_none_or(within)
     }
 }
 
@@ -392,6 +403,11 @@ pub fn assemble_basins(
                     .iter()
                     .filter_map(|s| s.dynamic_factor)
                     .reduce(f64::max),
+                allowable_dynamic_factor: g
+                    .members
+                    .iter()
+                    .filter_map(|&m| runs[m].2.as_ref().ok()?.allowable_dynamic_factor)
+                    .reduce(f64::min),
                 lle: members.iter().filter_map(|s| s.lle).reduce(f64::max),
                 poincare: first
                     .as_ref()

@@ -74,7 +74,7 @@ fn command() -> CommandSpec {
         ),
         ArgSpec::float(
             "max-dynamic-factor",
-            "Dynamic factor above which a periodic attractor counts as bad.",
+            "Dynamic factor above which a periodic attractor counts as bad (a rated study's attractors are also judged by the ISO 6336 rating's allowable dynamic factor).",
         ),
     ]);
     args.extend(shard_args(
@@ -333,11 +333,27 @@ fn basins_text(s: &BasinSummary) -> String {
             a.reached_from.join(", ")
         ));
     }
+    let rated = s
+        .basins
+        .attractors
+        .iter()
+        .filter_map(|a| a.allowable_dynamic_factor)
+        .reduce(f64::min);
+    let over: Vec<String> = s
+        .load_limit
+        .map(|l| format!("dynamic factor > {l}"))
+        .into_iter()
+        .chain(
+            rated.map(|a| format!("above the ISO 6336 rating's allowable dynamic factor {a:.3}")),
+        )
+        .collect();
     t.push_str(&format!(
         "  share of starts on non-periodic{} attractors: {:.1} %\n",
-        s.load_limit
-            .map(|l| format!(" or overloaded (dynamic factor > {l})"))
-            .unwrap_or_default(),
+        if over.is_empty() {
+            String::new()
+        } else {
+            format!(" or overloaded ({})", over.join("; "))
+        },
         100.0 * s.bad_basin_fraction
     ));
     t
