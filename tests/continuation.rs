@@ -762,3 +762,71 @@ fn branch_figures_read_in_a_review(out: &std::path::Path) {
         assert!(s.texts.iter().any(|t| svg::is_grouped_whole(t)), "{f}");
     }
 }
+
+/// Every branch point is rated (issue 38): its orbit's dynamic factor is
+/// that of the sweep point at the same speed started from the static
+/// equilibrium (a second path: the point analysis's transient, its own
+/// shooting and record reach the orbit from elsewhere; below Omega 0.5,
+/// under the fold where the impact orbit is born, the only attractor), to
+/// 1e-6, and on a rated study its S_H, S_F and allowable dynamic factor
+/// follow (S_H with the square root of the load, S_F with the load, the
+/// allowance not at all); an unrated study leaves them empty.
+#[test]
+fn branch_points_carry_the_orbits_dynamic_factor_and_rating() {
+    use gearchaos::analysis::InitialState;
+    use gearchaos::model::DIM;
+    use gearchaos::study::case_model::Helical;
+    use gearchaos::study::{Knob, Study};
+    use gearchaos::sweep::continuation::{continue_case, ContinuationSpec};
+    use gearchaos::sweep::{start_point, PointStart};
+    for (file, rated) in [
+        ("studies/design-seed-robust.toml", true),
+        ("studies/seed.toml", false),
+    ] {
+        let path = std::path::Path::new(file);
+        let study = Study::load(path, &[]).unwrap();
+        let spec = ContinuationSpec {
+            param: Knob::Omega,
+            from: 0.45,
+            to: 0.52,
+            starts: vec![],
+            period: 1,
+            max_steps: 60,
+            doubling_depth: 0,
+            settle_periods: 400,
+        };
+        let (branches, notes) = continue_case::<Helical, DIM>(&study.case, &spec, &|| {});
+        assert!(!branches.is_empty(), "{notes:?}");
+        let b = &branches[0];
+        assert_eq!(b.loads.len(), b.branch.points.len());
+        let (mut checked, mut worst) = (0, 0.0f64);
+        for (k, q) in b.branch.points.iter().enumerate() {
+            if k % 10 != 0 || !q.stable() || q.p >= 0.5 {
+                continue;
+            }
+            let load = b.loads[k].expect("an integrated orbit");
+            let c = Knob::Omega.apply(&study.case, q.p).unwrap();
+            let eq = PointStart::Initial(InitialState::Equilibrium);
+            let swept = start_point(&c, q.p, &eq).unwrap();
+            let df = swept.dynamic_factor;
+            let rel = (load.dynamic_factor - df).abs() / df;
+            assert!(rel < 1e-6, "Omega {}: {} vs {df}", q.p, load.dynamic_factor);
+            worst = worst.max(rel);
+            assert!(load.dynamic_factor >= 1.0, "{}", load.dynamic_factor);
+            if rated {
+                let [s_h, s_f] = swept.safety.unwrap();
+                let r = load.dynamic_factor / df;
+                let (lh, lf) = (load.s_h.unwrap(), load.s_f.unwrap());
+                assert!((lh - s_h / r.sqrt()).abs() <= 1e-9 * s_h, "{load:?}");
+                assert!((lf - s_f / r).abs() <= 1e-9 * s_f, "{load:?}");
+                let a = swept.allowable_dynamic_factor.unwrap();
+                assert!((load.allowable_dynamic_factor.unwrap() - a).abs() <= 1e-9 * a);
+            } else {
+                assert!(load.s_h.is_none() && load.allowable_dynamic_factor.is_none());
+            }
+            checked += 1;
+        }
+        assert!(checked >= 2, "{file}: {checked} points checked");
+        println!("{file}: {checked} stable points, worst relative difference {worst:.1e}");
+    }
+}

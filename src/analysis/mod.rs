@@ -121,6 +121,7 @@ mod verdict;
 pub use load::{ImpactRegime, LoadStats, MeshLoad, ParseRegimeError, MESH_ORDERS};
 pub use long_run::{AMBIGUOUS_ZERO_ONE, BORDERLINE_SAMPLES};
 pub use plan::{plan, Method, PointPlan, RecheckRule, SolverSettings};
+pub use record::orbit_load;
 pub use result::{Evidence, InitialState, LleMethod, OrbitReport, PointResult, Recheck};
 // public for the tests in tests/units_*.rs
 #[doc(hidden)]

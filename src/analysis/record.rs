@@ -159,3 +159,29 @@ pub(super) fn observe<S: MeshSystem<N>, const N: usize>(
     };
     Ok(Observed { rec, ind, spectrum })
 }
+
+/// The load of the motion from `x0` at `omega` over `periods` mesh periods
+/// with no transient, gathered step by step as a recorded point's is: a
+/// periodic orbit's load from its section state (a continuation branch's
+/// points, issue 38). The grid is the point analysis's ([`super::plan`]).
+pub fn orbit_load<S: MeshSystem<N>, const N: usize>(
+    sys: &S,
+    x0: State<N>,
+    omega: f64,
+    periods: usize,
+    solver: &super::SolverSettings,
+) -> Result<super::LoadStats, DynamicsError> {
+    let plan = super::plan(&sys.modes(), omega, solver);
+    let cfg = RunConfig {
+        t0: 0.0,
+        segment: plan.mesh_period,
+        steps_per_segment: plan.steps_per_period,
+        transient_segments: 0,
+        record_segments: periods,
+        samples_per_segment: 0,
+        lyapunov: false,
+    };
+    let mut acc = LoadAccumulator::new(sys);
+    run(sys, x0, &cfg, |st| acc.step(sys, st))?;
+    Ok(acc.finish(&sys.meshes(), periods).governing)
+}

@@ -285,6 +285,17 @@ pub struct BranchRow {
     pub stable: bool,
     /// Impact regime of the orbit.
     pub impact_regime: ImpactRegime,
+    /// Dynamic factor of the orbit (empty where it could not be
+    /// integrated).
+    pub dynamic_factor: Option<f64>,
+    /// The smaller `S_H` of the two gears with the orbit's dynamic factor
+    /// (rated studies).
+    pub s_h: Option<f64>,
+    /// The smaller `S_F` of the two gears (rated studies).
+    pub s_f: Option<f64>,
+    /// The rating's allowable dynamic factor at the point's speed (rated
+    /// studies).
+    pub allowable_dynamic_factor: Option<f64>,
 }
 
 impl Table for BranchRow {
@@ -328,6 +339,38 @@ impl Table for BranchRow {
             parse_req,
             "impact regime"
         ),
+        column!(
+            BranchRow,
+            "dynamic_factor",
+            dynamic_factor,
+            opt_e9,
+            parse_cell,
+            "dynamic factor"
+        ),
+        column!(
+            BranchRow,
+            "s_h",
+            s_h,
+            opt_e9,
+            parse_cell,
+            "safety factor S_H"
+        ),
+        column!(
+            BranchRow,
+            "s_f",
+            s_f,
+            opt_e9,
+            parse_cell,
+            "safety factor S_F"
+        ),
+        column!(
+            BranchRow,
+            "allowable_dynamic_factor",
+            allowable_dynamic_factor,
+            opt_e9,
+            parse_cell,
+            "allowable dynamic factor"
+        ),
     ];
 }
 
@@ -345,8 +388,9 @@ pub fn branch_rows<const N: usize>(
     };
     let mut out = vec![];
     for b in branches {
-        for p in &b.branch.points {
+        for (k, p) in b.branch.points.iter().enumerate() {
             let (omega, rpm) = speeds(study, knob, p.p);
+            let load = b.loads.get(k).copied().flatten();
             out.push(BranchRow {
                 branch: b.id,
                 parent: b.parent,
@@ -359,6 +403,10 @@ pub fn branch_rows<const N: usize>(
                 max_multiplier: p.floquet.max_modulus,
                 stable: p.stable(),
                 impact_regime: regime(&p.extrema),
+                dynamic_factor: load.map(|l| l.dynamic_factor),
+                s_h: load.and_then(|l| l.s_h),
+                s_f: load.and_then(|l| l.s_f),
+                allowable_dynamic_factor: load.and_then(|l| l.allowable_dynamic_factor),
             });
         }
     }

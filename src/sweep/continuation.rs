@@ -207,6 +207,55 @@ pub struct CaseBranch<const N: usize> {
     pub parent: Option<usize>,
     /// The continued branch.
     pub branch: Branch<N>,
+    /// Each point's orbit load and rating, in the order of the points
+    /// (None where its orbit could not be integrated).
+    pub loads: Vec<Option<BranchLoad>>,
+}
+
+/// The load of a branch point's orbit (its section state integrated over
+/// one period of the orbit) and, for a rated study, its ISO 6336 rating
+/// with that dynamic factor in place of `K_v` (issue 38: every analysed
+/// point rated, continuation branches too — unstable orbits included, so a
+/// boundary's load is known on both of its sides).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BranchLoad {
+    /// Dynamic factor of the orbit: largest mesh force over the static one.
+    pub dynamic_factor: f64,
+    /// The smaller `S_H` of the two gears (rated studies).
+    pub s_h: Option<f64>,
+    /// The smaller `S_F` of the two gears (rated studies).
+    pub s_f: Option<f64>,
+    /// The rating's allowable dynamic factor at the point's speed (rated
+    /// studies).
+    pub allowable_dynamic_factor: Option<f64>,
+}
+
+/// The loads of `branch`'s points (in parallel over the points; each is a
+/// pure function of its point, so the result does not depend on the
+/// thread count).
+fn branch_loads<M: CaseModel<N>, const N: usize>(
+    family: &CaseFamily<'_, M, N>,
+    branch: &Branch<N>,
+) -> Vec<Option<BranchLoad>> {
+    use rayon::prelude::*;
+    branch
+        .points
+        .par_iter()
+        .map(|q| {
+            let c = family.case_at(q.p).ok()?;
+            let sys = M::system(&c, c.omega);
+            let load =
+                crate::analysis::orbit_load(&sys, q.x, c.omega, branch.period, &c.solver).ok()?;
+            let rpm = c.groups.scale.as_ref().map(|s| s.rpm(c.omega));
+            let rated = c.rate(rpm, load.dynamic_factor);
+            Some(BranchLoad {
+                dynamic_factor: load.dynamic_factor,
+                s_h: rated.as_ref().map(|a| a.s_h_min()),
+                s_f: rated.as_ref().map(|a| a.s_f_min()),
+                allowable_dynamic_factor: rated.as_ref().map(|a| a.allowable_dynamic_factor),
+            })
+        })
+        .collect()
 }
 
 /// One branch of the helical pair's study.
@@ -301,6 +350,7 @@ pub fn continue_case<M: CaseModel<N>, const N: usize>(
                                 id,
                                 parent: None,
                                 branch: b,
+                                loads: vec![],
                             });
                         }
                     } else {
@@ -373,6 +423,7 @@ pub fn continue_case<M: CaseModel<N>, const N: usize>(
                             id: nid,
                             parent: Some(id),
                             branch: b,
+                            loads: vec![],
                         });
                         next.push(nid);
                     }
@@ -387,6 +438,9 @@ pub fn continue_case<M: CaseModel<N>, const N: usize>(
             }
         }
         frontier = next;
+    }
+    for b in &mut branches {
+        b.loads = branch_loads(&family, &b.branch);
     }
     (branches, notes)
 }
