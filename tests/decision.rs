@@ -182,6 +182,16 @@ fn every_statement_of_the_answer_comes_from_the_decision_record() {
     let fail = d["failure"]["rpm"].as_f64().unwrap();
     assert!(born > 2000.0 && born < fail, "born {born}, fails {fail}");
     assert!(text.contains("born at"), "{text}");
+    // Its basin in the failing case, from a basin study there: the
+    // verdict's percentage is the record's.
+    let b = d["failure"]["basin_share"]
+        .as_f64()
+        .expect("the failing case's basin share");
+    assert!(b > 0.0 && b <= 1.0, "{b}");
+    assert!(
+        text.contains(&format!("basin {:.0} %", 100.0 * b)),
+        "{text}"
+    );
     // Every rpm of the verdict is a number of the record.
     let known = record_rpms(&d);
     for x in numbers_before(&text, " rpm") {

@@ -317,3 +317,103 @@ fn the_command_writes_its_files_and_a_report_section() {
         assert!(!bad.exists());
     }
 }
+
+/// The linear response is rated too (issue 38): on the rated seed drawing
+/// each steady row's S_H, S_F and allowable dynamic factor are ISO
+/// 6336's at that speed (`gearchaos params --json` there, a second path)
+/// with the row's linear dynamic factor in place of K_v: S_H scaled by
+/// sqrt(K_v / DF), S_F by K_v / DF, the allowance unchanged. An unrated
+/// study leaves the columns empty.
+#[test]
+fn the_linear_response_is_rated_with_its_own_dynamic_factor() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("frf");
+    let (code, _, err) = gearchaos(&[
+        "frf",
+        "studies/design-seed-robust.toml",
+        "--param",
+        "rpm",
+        "--from",
+        "1000",
+        "--to",
+        "3000",
+        "--points",
+        "3",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let csv = std::fs::read_to_string(out.join("frf.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let (c_rpm, c_df, c_sh, c_sf, c_a) = (
+        col("rpm"),
+        col("dynamic_factor"),
+        col("s_h"),
+        col("s_f"),
+        col("allowable_dynamic_factor"),
+    );
+    let mut rated = 0;
+    for l in lines {
+        let f: Vec<&str> = l.split(',').collect();
+        if f[c_df].is_empty() {
+            continue;
+        }
+        let num = |i: usize| f[i].parse::<f64>().unwrap();
+        let (rpm, df) = (num(c_rpm), num(c_df));
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+            .args([
+                "params",
+                "studies/design-seed-robust.toml",
+                "--json",
+                "--set",
+            ])
+            .arg(format!("operating.pinion_speed_rpm={rpm}"))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let p: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let r = &p["rating"];
+        let kv = r["factors"]["K_v"].as_f64().unwrap();
+        let least = |k: &str| {
+            r[k].as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .fold(f64::INFINITY, f64::min)
+        };
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-6 * b.abs();
+        assert!(close(num(c_sh), least("s_h") * (kv / df).sqrt()), "{l}");
+        assert!(close(num(c_sf), least("s_f") * kv / df), "{l}");
+        assert!(
+            close(num(c_a), r["allowable_dynamic_factor"].as_f64().unwrap()),
+            "{l}"
+        );
+        rated += 1;
+    }
+    assert!(rated >= 2, "{rated} rated rows");
+    // Unrated: the columns are there and empty.
+    let plain = dir.path().join("plain");
+    let (code, _, err) = gearchaos(&[
+        "frf",
+        "studies/seed.toml",
+        "--param",
+        "rpm",
+        "--from",
+        "1000",
+        "--to",
+        "3000",
+        "--points",
+        "3",
+        "--quiet",
+        "--out",
+        plain.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let csv = std::fs::read_to_string(plain.join("frf.csv")).unwrap();
+    for l in csv.lines().skip(1) {
+        assert!(l.ends_with(",,,"), "{l}");
+    }
+}

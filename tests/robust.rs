@@ -768,6 +768,23 @@ fn the_window_edge_is_located_to_its_tolerance_and_checks_out_by_a_second_path()
             below.class,
             below.dynamic_factor
         );
+        // The failing case's own basin study at the failing speed: the
+        // impact orbit coexists with the quiet one and takes part of the
+        // start box, as the basins command finds it there (the same
+        // starts, seeded: the same share).
+        let bs = e.basin.as_ref().expect("the failing case's basins");
+        assert!(bs.attractors >= 2 && bs.starts == 37, "{bs:?}");
+        assert!(bs.bad_share > 0.0 && bs.bad_share < 1.0, "{bs:?}");
+        let at = Knob::Rpm.apply(&case, e.failing_rpm).unwrap();
+        let direct = gearchaos::sweep::basins::point_basins(
+            &at,
+            &gearchaos::sweep::basins::BasinSpec::default(),
+        );
+        assert_eq!(direct.bad_fraction(Some(4.0)), bs.bad_share);
+        assert!(direct
+            .attractors
+            .iter()
+            .any(|a| !a.is_good(Some(4.0)) && a.class.is_periodic()));
     }
     // Every kicked and equilibrium check at the holding end, directly.
     for s in design_scenarios(&vars, &spec, &d, 1) {

@@ -74,6 +74,47 @@ pub struct LocatedEdge {
     /// at which it is born ([`super::origin`]).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub origin: Option<super::origin::OrbitOrigin>,
+    /// The failing case's basins at `failing_rpm` (an upper edge with a
+    /// failing check): how much of the start box ends on a bad attractor,
+    /// from a basin study of its own ([`crate::sweep::basins`]) rather than
+    /// from the checks' few starts (issue 37: a mechanism rests on the
+    /// attractor's existence and basin share).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub basin: Option<EdgeBasin>,
+}
+
+/// The basin study at a located edge's failing speed, in the failing case.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EdgeBasin {
+    /// Starts run: the equilibrium, the kicks, the seeded random states
+    /// of the box and both neighbouring speeds' continuations.
+    pub starts: usize,
+    /// Seeded random starts among them (in +-`box_b` b of X and +-`box_b`
+    /// b Omega of X' around the equilibrium).
+    pub random_starts: usize,
+    /// Half width of the start box, units of b.
+    pub box_b: f64,
+    /// Attractors found.
+    pub attractors: usize,
+    /// Share of the starts on a bad attractor (not periodic, or over the
+    /// load limit or the rating), 0..1.
+    pub bad_share: f64,
+}
+
+/// The basins of `case` at `rpm` with the default basin study (None
+/// without a speed scale).
+fn edge_basin(case: &Case, rpm: f64, limit: Option<f64>) -> Option<EdgeBasin> {
+    let per = case.rpm_per_omega()?;
+    let c = crate::study::Knob::Omega.apply(case, rpm / per).ok()?;
+    let spec = crate::sweep::basins::BasinSpec::default();
+    let b = crate::sweep::basins::point_basins(&c, &spec);
+    Some(EdgeBasin {
+        starts: b.starts.len(),
+        random_starts: spec.random_starts,
+        box_b: spec.box_displacement,
+        attractors: b.attractors.len(),
+        bad_share: b.bad_fraction(limit),
+    })
 }
 
 /// The judgement of one speed: whether it holds, its first failing check
@@ -171,6 +212,7 @@ pub fn locate_edge(
         steps: 0,
         analyses: 0,
         origin: None,
+        basin: None,
     };
     // The failing end's own share (and failure, when not given).
     let at_b = judge(case, vars, r, limit, scenarios, starts, &grid, b);
@@ -202,10 +244,13 @@ pub fn locate_edge(
     // The failing orbit followed down to the lowest speed the checks ran.
     let lowest = base.iter().copied().fold(f64::INFINITY, f64::min);
     if side == Side::Upper && lowest < b {
-        edge.origin = failing_point.and_then(|(s, p)| {
-            let c = super::scenario_case(case, vars, r, scenarios.get(s)?).ok()?;
-            super::origin::orbit_origin(&c, &p, b, lowest)
-        });
+        let failing_case = failing_point
+            .as_ref()
+            .and_then(|(s, _)| super::scenario_case(case, vars, r, scenarios.get(*s)?).ok());
+        edge.origin = failing_point
+            .as_ref()
+            .and_then(|(_, p)| super::origin::orbit_origin(failing_case.as_ref()?, p, b, lowest));
+        edge.basin = failing_case.and_then(|c| edge_basin(&c, b, limit));
     }
     edge
 }

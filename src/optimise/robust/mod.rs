@@ -74,8 +74,8 @@ mod spec;
 
 pub use checks::Outcomes;
 pub use edge::{
-    levers, locate_edge, window_edges, LeverEffect, LocatedEdge, Side, EDGE_TOLERANCE_RPM,
-    PROBE_KEYS, PROBE_SHARE,
+    levers, locate_edge, window_edges, EdgeBasin, LeverEffect, LocatedEdge, Side,
+    EDGE_TOLERANCE_RPM, PROBE_KEYS, PROBE_SHARE,
 };
 pub use generic::{
     band_points, combinations, scenarios, search_worst, WorstCase, WorstFound, WORST_STEPS,

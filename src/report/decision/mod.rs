@@ -201,6 +201,10 @@ pub struct Failure {
     /// located: below one a coexisting attractor (a basin share), at one
     /// the case's only motion there.
     pub share_in_case: Option<f64>,
+    /// Share of the starts of a basin study in the failing case at the
+    /// failing speed that end on a bad attractor (None: not run).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub basin_share: Option<f64>,
     /// The mechanism in words.
     pub mechanism: String,
     /// The mechanism in the verdict's few words.
@@ -610,12 +614,13 @@ fn robust_decision(r: &RobustReport, nominal: Vec<Interval>) -> Decision {
                 Some((e.failing_share, e.share_in_case)),
                 f,
                 e.origin.as_ref(),
+                e.basin.as_ref(),
             )
         })
         .or_else(|| {
             v.first_failure
                 .as_ref()
-                .map(|f| failure_of(spec, f.rpm, None, f, None))
+                .map(|f| failure_of(spec, f.rpm, None, f, None, None))
         });
     let tol = r
         .edges
@@ -688,6 +693,7 @@ fn failure_of(
     shares: Option<(f64, f64)>,
     f: &crate::optimise::robust::RobustFailure,
     origin: Option<&crate::optimise::robust::OrbitOrigin>,
+    basin: Option<&crate::optimise::robust::EdgeBasin>,
 ) -> Failure {
     let mut case: Vec<(String, f64)> = spec
         .space
@@ -717,21 +723,37 @@ fn failure_of(
             format!("born at {} rpm, ", rpm(b)),
         )
     });
+    // The failing case's own basin study, when it ran.
+    let basin_long = basin.map_or(String::new(), |b| {
+        format!(
+            "; a basin study there ({} starts: equilibrium, kicks, {} random in ±{} b of X and X', both neighbouring speeds' continuations) ends {:.0} % of them on bad attractors ({} attractors found)",
+            b.starts,
+            b.random_starts,
+            b.box_b,
+            100.0 * b.bad_share,
+            b.attractors
+        )
+    });
     let (mechanism, short) = match shares {
         Some((all, case)) if case < 1.0 => (
             format!(
-                "a coexisting attractor ({motion}){born_long} reached from the {start} start; in that case {:.0} % of the starts reach it, over all cases {:.1} % of the checks",
+                "a coexisting attractor ({motion}){born_long} reached from the {start} start; in that case {:.0} % of the starts reach it, over all cases {:.1} % of the checks{basin_long}",
                 100.0 * case,
                 100.0 * all
             ),
-            // The verdict's few words: where the orbit exists says more
-            // than which start found it (the findings name the start).
-            match born {
-                Some(_) => format!(
+            // The verdict's few words: where the orbit exists and how much
+            // of the start box it takes say more than which start found it
+            // (the findings name the start).
+            match (born, basin) {
+                (Some(_), Some(b)) => format!(
+                    "a coexisting {motion} ({born_short}basin {:.0} %)",
+                    100.0 * b.bad_share
+                ),
+                (Some(_), None) => format!(
                     "a coexisting {motion} ({born_short}{:.1} % of checks)",
                     100.0 * all
                 ),
-                None => format!(
+                (None, _) => format!(
                     "a coexisting {motion} ({start} start, {:.1} % of checks)",
                     100.0 * all
                 ),
@@ -754,6 +776,7 @@ fn failure_of(
         start: f.start.clone(),
         share: shares.map(|s| s.0),
         share_in_case: shares.map(|s| s.1),
+        basin_share: basin.map(|b| b.bad_share),
         mechanism,
         short,
     }

@@ -31,6 +31,22 @@ pub struct Steady {
     pub dynamic_factor: f64,
     /// Least `Delta - 1` over the period: contact holds while positive.
     pub grazing_margin: f64,
+    /// For a rated study (`[rating]`), the ISO 6336 rating with this
+    /// linear dynamic factor in place of `K_v`: the smaller `S_H` and `S_F`
+    /// of the two gears and the allowable dynamic factor at this speed
+    /// (issue 38: every analysed point rated).
+    pub rating: Option<FrfRating>,
+}
+
+/// The rating of a steady linear response (see [`Steady::rating`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrfRating {
+    /// The smaller `S_H` of the two gears.
+    pub s_h: f64,
+    /// The smaller `S_F` of the two gears.
+    pub s_f: f64,
+    /// The largest dynamic factor the rating allows at this speed.
+    pub allowable_dynamic_factor: f64,
 }
 
 /// The response at one speed (a row of `frf.csv`).
@@ -100,8 +116,10 @@ fn parse_opt(s: &str, col: &str) -> Result<Option<f64>, CsvError> {
     }
 }
 
-/// The columns of `frf.csv`, in order.
-const COLUMNS: &str = "omega,rpm,mesh_frequency_hz,x_mean,x_1,x_2,x_3,x_1_um,x_2_um,x_3_um,force_mean,force_1,force_2,force_3,force_1_n,force_2_n,force_3_n,dynamic_factor,grazing_margin,contact,iso_kv,stability,max_multiplier";
+/// The columns of `frf.csv`, in order (the last three, the rating, empty
+/// without `[rating]` or a steady response; a file written before them is
+/// read without them).
+const COLUMNS: &str = "omega,rpm,mesh_frequency_hz,x_mean,x_1,x_2,x_3,x_1_um,x_2_um,x_3_um,force_mean,force_1,force_2,force_3,force_1_n,force_2_n,force_3_n,dynamic_factor,grazing_margin,contact,iso_kv,stability,max_multiplier,s_h,s_f,allowable_dynamic_factor";
 
 impl CsvRow for FrfRow {
     fn header() -> String {
@@ -132,12 +150,20 @@ impl CsvRow for FrfRow {
             (if self.stable() { "stable" } else { "unstable" }).to_string(),
             num(self.max_multiplier),
         ]);
+        let rating = self.steady.as_ref().and_then(|s| s.rating);
+        f.extend([
+            opt(rating.map(|r| r.s_h)),
+            opt(rating.map(|r| r.s_f)),
+            opt(rating.map(|r| r.allowable_dynamic_factor)),
+        ]);
         f.join(",")
     }
     fn from_csv(f: &[&str]) -> Result<Self, CsvError> {
         let cols: Vec<&str> = COLUMNS.split(',').collect();
-        let p = |i: usize| parse(f[i], cols[i]);
-        let po = |i: usize| parse_opt(f[i], cols[i]);
+        // The rating's three columns may be absent (an older file).
+        let cell = |i: usize| f.get(i).copied().unwrap_or("");
+        let p = |i: usize| parse(cell(i), cols[i]);
+        let po = |i: usize| parse_opt(cell(i), cols[i]);
         let three = |i: usize| -> Result<Option<[f64; ORDERS]>, CsvError> {
             Ok(match (po(i)?, po(i + 1)?, po(i + 2)?) {
                 (Some(a), Some(b), Some(c)) => Some([a, b, c]),
@@ -164,6 +190,14 @@ impl CsvRow for FrfRow {
                 force_n: three(14)?,
                 dynamic_factor: p(17)?,
                 grazing_margin: p(18)?,
+                rating: match (po(23)?, po(24)?, po(25)?) {
+                    (Some(s_h), Some(s_f), Some(a)) => Some(FrfRating {
+                        s_h,
+                        s_f,
+                        allowable_dynamic_factor: a,
+                    }),
+                    _ => None,
+                },
             })
         } else {
             None
@@ -221,7 +255,15 @@ pub(super) fn row_of(
         rpm,
         mesh_frequency_hz: scale.map(|s| s.mesh_frequency_hz(omega)),
         max_multiplier,
-        steady: r.map(|r| steady_of(study, r)),
+        steady: r.map(|r| {
+            let mut s = steady_of(study, r);
+            s.rating = study.case.rate(rpm, s.dynamic_factor).map(|a| FrfRating {
+                s_h: a.s_h_min(),
+                s_f: a.s_f_min(),
+                allowable_dynamic_factor: a.allowable_dynamic_factor,
+            });
+            s
+        }),
         iso_kv: rpm.and_then(|n| crate::results::sweep::kv_model(study).map(|m| m.at(n).kv)),
     }
 }
@@ -249,5 +291,6 @@ pub(super) fn steady_of(study: &Study, r: &crate::model::linear::Response) -> St
         force_n: scale.map(|s| force.map(|v| v * s.force_n())),
         dynamic_factor: fmax / (g.f_m / g.cc),
         grazing_margin: margin,
+        rating: None,
     }
 }
