@@ -394,6 +394,14 @@ fn the_linear_response_is_rated_with_its_own_dynamic_factor() {
         rated += 1;
     }
     assert!(rated >= 2, "{rated} rated rows");
+    // The file reads back into its rows and writes the same bytes (its
+    // columns are declared once: header, writer and reader).
+    let rows: Vec<gearchaos::app::kinds::frf::FrfRow> =
+        gearchaos::results::read_csv(&out.join("frf.csv")).unwrap();
+    assert!(rows
+        .iter()
+        .any(|r| r.steady.as_ref().is_some_and(|s| s.rating.is_some())));
+    assert_eq!(gearchaos::results::csv_text(&rows), csv);
     // Unrated: the columns are there and empty.
     let plain = dir.path().join("plain");
     let (code, _, err) = gearchaos(&[

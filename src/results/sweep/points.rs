@@ -8,8 +8,8 @@ use super::figures::{bifurcation_figure, dynamic_factor_figure, rating_figure};
 use crate::geometry::KvModel;
 use crate::model::STATE_NAMES;
 use crate::results::{
-    create_dir, csv_text, parse_req, write_fig, write_json, write_text, CsvError, CsvRow,
-    OutputError, ParameterRecord,
+    column, create_dir, csv_text, e9, parse_req, shown, write_fig, write_json, write_text, Column,
+    CsvError, CsvRow, OutputError, ParameterRecord, Table,
 };
 use crate::study::Study;
 use crate::sweep::{regime_intervals, Direction, DirectionRun, RegimeInterval, Start, SweepSpec};
@@ -51,6 +51,16 @@ impl CsvRow for PointRow {
     }
 }
 
+/// A direction cell (a [`Column`] writer).
+fn direction_cell(d: &Direction) -> String {
+    d.name().to_string()
+}
+
+/// A direction cell read (a [`Column`] reader).
+fn parse_direction_cell(s: &str, _what: &str) -> Result<Direction, CsvError> {
+    parse_direction(s)
+}
+
 fn parse_direction(s: &str) -> Result<Direction, CsvError> {
     match s {
         "up" => Ok(Direction::Up),
@@ -77,29 +87,33 @@ pub struct BifurcationRow {
     pub dx: f64,
 }
 
-impl CsvRow for BifurcationRow {
-    fn header() -> String {
-        "value,direction,k,X,dX".into()
+impl Default for BifurcationRow {
+    fn default() -> Self {
+        Self {
+            value: 0.0,
+            direction: Direction::Up,
+            k: 0,
+            x: 0.0,
+            dx: 0.0,
+        }
     }
-    fn to_csv(&self) -> String {
-        format!(
-            "{:.9e},{},{},{:.9e},{:.9e}",
-            self.value,
-            self.direction.name(),
-            self.k,
-            self.x,
-            self.dx
-        )
-    }
-    fn from_csv(f: &[&str]) -> Result<Self, CsvError> {
-        Ok(Self {
-            value: parse_req(f[0], "swept value")?,
-            direction: parse_direction(f[1])?,
-            k: parse_req(f[2], "index")?,
-            x: parse_req(f[3], "X")?,
-            dx: parse_req(f[4], "dX")?,
-        })
-    }
+}
+
+impl Table for BifurcationRow {
+    const COLUMNS: &'static [Column<BifurcationRow>] = &[
+        column!(BifurcationRow, "value", value, e9, parse_req, "swept value"),
+        column!(
+            BifurcationRow,
+            "direction",
+            direction,
+            direction_cell,
+            parse_direction_cell,
+            "direction"
+        ),
+        column!(BifurcationRow, "k", k, shown, parse_req, "index"),
+        column!(BifurcationRow, "X", x, e9, parse_req, "X"),
+        column!(BifurcationRow, "dX", dx, e9, parse_req, "dX"),
+    ];
 }
 
 /// One row of `handover.csv` (continued sweeps): the state a point hands to

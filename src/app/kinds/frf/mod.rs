@@ -24,7 +24,7 @@ mod stability;
 
 pub use figure::figure;
 use row::{row_of, steady_of};
-pub use row::{FrfRow, Steady, ORDERS};
+pub use row::{FrfRating, FrfRow, Steady, ORDERS};
 pub use stability::Tongue;
 use stability::{max_multiplier, tongues};
 

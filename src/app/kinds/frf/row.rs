@@ -3,7 +3,7 @@
 //! (header, writer and reader).
 
 use crate::model::ModelKind;
-use crate::results::{CsvError, CsvRow};
+use crate::results::{column, parse_cell, parse_req, Column, CsvError, CsvRow, Table};
 use crate::study::Study;
 
 /// Mesh orders written per speed.
@@ -93,84 +93,155 @@ impl FrfRow {
     }
 }
 
-fn num(v: f64) -> String {
+/// A number as the file writes it (shortest round-trip form).
+fn num(v: &f64) -> String {
     format!("{v}")
 }
 
-fn opt(v: Option<f64>) -> String {
-    v.map(num).unwrap_or_default()
+/// An optional number (empty when absent).
+fn opt(v: &Option<f64>) -> String {
+    v.as_ref().map(num).unwrap_or_default()
 }
 
-fn parse(s: &str, col: &str) -> Result<f64, CsvError> {
-    s.parse::<f64>().map_err(|_| CsvError::NotANumber {
-        column: col.into(),
-        value: s.into(),
+/// A word cell (`contact`, `stability`).
+fn word(v: &str) -> String {
+    v.to_string()
+}
+
+/// Reads a word cell as written.
+fn parse_word(s: &str, _what: &str) -> Result<String, CsvError> {
+    Ok(s.to_string())
+}
+
+/// One line of `frf.csv` cell by cell: the file's columns declared once
+/// ([`Table`]: header, writer and reader from one list); [`FrfRow`] is the
+/// row's meaning, converted to and from these cells with the file's
+/// consistency checks.
+#[derive(Debug, Clone, Default, PartialEq)]
+struct FrfCells {
+    omega: f64,
+    rpm: Option<f64>,
+    mesh_frequency_hz: Option<f64>,
+    x_mean: Option<f64>,
+    x_1: Option<f64>,
+    x_2: Option<f64>,
+    x_3: Option<f64>,
+    x_1_um: Option<f64>,
+    x_2_um: Option<f64>,
+    x_3_um: Option<f64>,
+    force_mean: Option<f64>,
+    force_1: Option<f64>,
+    force_2: Option<f64>,
+    force_3: Option<f64>,
+    force_1_n: Option<f64>,
+    force_2_n: Option<f64>,
+    force_3_n: Option<f64>,
+    dynamic_factor: Option<f64>,
+    grazing_margin: Option<f64>,
+    contact: String,
+    iso_kv: Option<f64>,
+    stability: String,
+    max_multiplier: f64,
+    s_h: Option<f64>,
+    s_f: Option<f64>,
+    allowable_dynamic_factor: Option<f64>,
+}
+
+/// An optional number column of [`FrfCells`].
+macro_rules! cell {
+    ($name:literal, $field:ident) => {
+        column!(FrfCells, $name, $field, opt, parse_cell, $name)
+    };
+}
+
+impl Table for FrfCells {
+    const COLUMNS: &'static [Column<FrfCells>] = &[
+        column!(FrfCells, "omega", omega, num, parse_req, "omega"),
+        cell!("rpm", rpm),
+        cell!("mesh_frequency_hz", mesh_frequency_hz),
+        cell!("x_mean", x_mean),
+        cell!("x_1", x_1),
+        cell!("x_2", x_2),
+        cell!("x_3", x_3),
+        cell!("x_1_um", x_1_um),
+        cell!("x_2_um", x_2_um),
+        cell!("x_3_um", x_3_um),
+        cell!("force_mean", force_mean),
+        cell!("force_1", force_1),
+        cell!("force_2", force_2),
+        cell!("force_3", force_3),
+        cell!("force_1_n", force_1_n),
+        cell!("force_2_n", force_2_n),
+        cell!("force_3_n", force_3_n),
+        cell!("dynamic_factor", dynamic_factor),
+        cell!("grazing_margin", grazing_margin),
+        column!(FrfCells, "contact", contact, word, parse_word, "contact"),
+        cell!("iso_kv", iso_kv),
+        column!(
+            FrfCells,
+            "stability",
+            stability,
+            word,
+            parse_word,
+            "stability"
+        ),
+        column!(
+            FrfCells,
+            "max_multiplier",
+            max_multiplier,
+            num,
+            parse_req,
+            "max_multiplier"
+        ),
+        cell!("s_h", s_h),
+        cell!("s_f", s_f),
+        cell!("allowable_dynamic_factor", allowable_dynamic_factor),
+    ];
+}
+
+impl From<&FrfRow> for FrfCells {
+    fn from(r: &FrfRow) -> Self {
+        let mut c = FrfCells {
+            omega: r.omega,
+            rpm: r.rpm,
+            mesh_frequency_hz: r.mesh_frequency_hz,
+            contact: r.contact_word().to_string(),
+            iso_kv: r.iso_kv,
+            stability: (if r.stable() { "stable" } else { "unstable" }).to_string(),
+            max_multiplier: r.max_multiplier,
+            ..FrfCells::default()
+        };
+        if let Some(s) = &r.steady {
+            let three = |v: Option<[f64; ORDERS]>| v.map_or([None; ORDERS], |a| a.map(Some));
+            c.x_mean = Some(s.x_mean);
+            [c.x_1, c.x_2, c.x_3] = s.x.map(Some);
+            [c.x_1_um, c.x_2_um, c.x_3_um] = three(s.x_um);
+            c.force_mean = Some(s.force_mean);
+            [c.force_1, c.force_2, c.force_3] = s.force.map(Some);
+            [c.force_1_n, c.force_2_n, c.force_3_n] = three(s.force_n);
+            c.dynamic_factor = Some(s.dynamic_factor);
+            c.grazing_margin = Some(s.grazing_margin);
+            if let Some(g) = s.rating {
+                c.s_h = Some(g.s_h);
+                c.s_f = Some(g.s_f);
+                c.allowable_dynamic_factor = Some(g.allowable_dynamic_factor);
+            }
+        }
+        c
+    }
+}
+
+/// A cell a steady response needs.
+fn needed(v: Option<f64>, column: &str) -> Result<f64, CsvError> {
+    v.ok_or_else(|| CsvError::Missing {
+        what: format!("{column} of a stable row"),
     })
 }
 
-fn parse_opt(s: &str, col: &str) -> Result<Option<f64>, CsvError> {
-    if s.is_empty() {
-        Ok(None)
-    } else {
-        parse(s, col).map(Some)
-    }
-}
-
-/// The columns of `frf.csv`, in order (the last three, the rating, empty
-/// without `[rating]` or a steady response; a file written before them is
-/// read without them).
-const COLUMNS: &str = "omega,rpm,mesh_frequency_hz,x_mean,x_1,x_2,x_3,x_1_um,x_2_um,x_3_um,force_mean,force_1,force_2,force_3,force_1_n,force_2_n,force_3_n,dynamic_factor,grazing_margin,contact,iso_kv,stability,max_multiplier,s_h,s_f,allowable_dynamic_factor";
-
-impl CsvRow for FrfRow {
-    fn header() -> String {
-        COLUMNS.into()
-    }
-    fn to_csv(&self) -> String {
-        let three = |v: Option<[f64; ORDERS]>| match v {
-            Some(a) => a.map(num).to_vec(),
-            None => vec![String::new(); ORDERS],
-        };
-        let mut f = vec![num(self.omega), opt(self.rpm), opt(self.mesh_frequency_hz)];
-        match &self.steady {
-            Some(r) => {
-                f.push(num(r.x_mean));
-                f.extend(r.x.map(num));
-                f.extend(three(r.x_um));
-                f.push(num(r.force_mean));
-                f.extend(r.force.map(num));
-                f.extend(three(r.force_n));
-                f.extend([num(r.dynamic_factor), num(r.grazing_margin)]);
-            }
-            // No steady response: its 16 cells are empty.
-            None => f.extend(std::iter::repeat_n(String::new(), 16)),
-        }
-        f.extend([
-            self.contact_word().to_string(),
-            opt(self.iso_kv),
-            (if self.stable() { "stable" } else { "unstable" }).to_string(),
-            num(self.max_multiplier),
-        ]);
-        let rating = self.steady.as_ref().and_then(|s| s.rating);
-        f.extend([
-            opt(rating.map(|r| r.s_h)),
-            opt(rating.map(|r| r.s_f)),
-            opt(rating.map(|r| r.allowable_dynamic_factor)),
-        ]);
-        f.join(",")
-    }
-    fn from_csv(f: &[&str]) -> Result<Self, CsvError> {
-        let cols: Vec<&str> = COLUMNS.split(',').collect();
-        // The rating's three columns may be absent (an older file).
-        let cell = |i: usize| f.get(i).copied().unwrap_or("");
-        let p = |i: usize| parse(cell(i), cols[i]);
-        let po = |i: usize| parse_opt(cell(i), cols[i]);
-        let three = |i: usize| -> Result<Option<[f64; ORDERS]>, CsvError> {
-            Ok(match (po(i)?, po(i + 1)?, po(i + 2)?) {
-                (Some(a), Some(b), Some(c)) => Some([a, b, c]),
-                _ => None,
-            })
-        };
-        let stable = match f[21] {
+impl TryFrom<FrfCells> for FrfRow {
+    type Error = CsvError;
+    fn try_from(c: FrfCells) -> Result<Self, CsvError> {
+        let stable = match c.stability.as_str() {
             "stable" => true,
             "unstable" => false,
             other => {
@@ -180,17 +251,29 @@ impl CsvRow for FrfRow {
                 })
             }
         };
+        let three = |v: [Option<f64>; ORDERS]| match v {
+            [Some(a), Some(b), Some(c)] => Some([a, b, c]),
+            _ => None,
+        };
         let steady = if stable {
             Some(Steady {
-                x_mean: p(3)?,
-                x: [p(4)?, p(5)?, p(6)?],
-                x_um: three(7)?,
-                force_mean: p(10)?,
-                force: [p(11)?, p(12)?, p(13)?],
-                force_n: three(14)?,
-                dynamic_factor: p(17)?,
-                grazing_margin: p(18)?,
-                rating: match (po(23)?, po(24)?, po(25)?) {
+                x_mean: needed(c.x_mean, "x_mean")?,
+                x: [
+                    needed(c.x_1, "x_1")?,
+                    needed(c.x_2, "x_2")?,
+                    needed(c.x_3, "x_3")?,
+                ],
+                x_um: three([c.x_1_um, c.x_2_um, c.x_3_um]),
+                force_mean: needed(c.force_mean, "force_mean")?,
+                force: [
+                    needed(c.force_1, "force_1")?,
+                    needed(c.force_2, "force_2")?,
+                    needed(c.force_3, "force_3")?,
+                ],
+                force_n: three([c.force_1_n, c.force_2_n, c.force_3_n]),
+                dynamic_factor: needed(c.dynamic_factor, "dynamic_factor")?,
+                grazing_margin: needed(c.grazing_margin, "grazing_margin")?,
+                rating: match (c.s_h, c.s_f, c.allowable_dynamic_factor) {
                     (Some(s_h), Some(s_f), Some(a)) => Some(FrfRating {
                         s_h,
                         s_f,
@@ -203,18 +286,18 @@ impl CsvRow for FrfRow {
             None
         };
         let row = FrfRow {
-            omega: p(0)?,
-            rpm: po(1)?,
-            mesh_frequency_hz: po(2)?,
-            max_multiplier: p(22)?,
+            omega: c.omega,
+            rpm: c.rpm,
+            mesh_frequency_hz: c.mesh_frequency_hz,
+            max_multiplier: c.max_multiplier,
             steady,
-            iso_kv: po(20)?,
+            iso_kv: c.iso_kv,
         };
         if let Some(r) = &row.steady {
-            if f[19] != row.contact_word() {
+            if c.contact != row.contact_word() {
                 return Err(CsvError::Contradicts {
                     column: "contact".into(),
-                    value: f[19].into(),
+                    value: c.contact,
                     other: "grazing_margin".into(),
                     other_value: r.grazing_margin,
                 });
@@ -230,12 +313,24 @@ impl CsvRow for FrfRow {
         if stable != (row.max_multiplier < 1.0) {
             return Err(CsvError::Contradicts {
                 column: "stability".into(),
-                value: f[21].into(),
+                value: c.stability,
                 other: "max_multiplier".into(),
                 other_value: row.max_multiplier,
             });
         }
         Ok(row)
+    }
+}
+
+impl CsvRow for FrfRow {
+    fn header() -> String {
+        FrfCells::header()
+    }
+    fn to_csv(&self) -> String {
+        FrfCells::from(self).to_csv()
+    }
+    fn from_csv(f: &[&str]) -> Result<Self, CsvError> {
+        FrfRow::try_from(FrfCells::from_csv(f)?)
     }
 }
 
