@@ -830,3 +830,32 @@ fn branch_points_carry_the_orbits_dynamic_factor_and_rating() {
         println!("{file}: {checked} stable points, worst relative difference {worst:.1e}");
     }
 }
+
+/// The report reads a continuation's branches.csv with its record: a
+/// damaged one (here cut in its last row) is an input error naming the
+/// file, exit 2 and no report — not a report silently without its branch
+/// figure.
+#[test]
+fn a_damaged_branches_file_is_an_input_error_and_no_report_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("c");
+    let (code, _, err) = continue_cli(&[
+        "studies/spur-sdof-continuation.toml",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let p = out.join("branches.csv");
+    let text = std::fs::read_to_string(&p).unwrap();
+    let last = text[..text.len() - 1].rfind('\n').unwrap() + 1;
+    std::fs::write(&p, &text[..last + 3]).unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_gearchaos"))
+        .args(["report", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("branches.csv"), "{err}");
+    assert!(!out.join("report.html").exists() && !out.join("report.md").exists());
+}

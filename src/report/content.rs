@@ -381,16 +381,24 @@ impl CalibrationResults {
     }
 }
 
-/// `bifurcations.json` of a continuation.
+/// `bifurcations.json` and `branches.csv` of a continuation (both read
+/// when the folder is found: a damaged or older branches.csv is an input
+/// error, not a report silently without its branch figure).
 #[derive(Debug, Clone)]
-pub struct ContinuationResults(pub ContinuationReport);
+pub struct ContinuationResults(
+    pub ContinuationReport,
+    pub Vec<crate::results::continuation::BranchRow>,
+);
 content_of!(ContinuationResults, 0);
 
 impl ContinuationResults {
     /// Reads a `continue` folder.
     pub fn read(dir: &Path) -> Result<Option<Box<dyn Content>>, ReadError> {
         Ok(match marker(dir, "bifurcations.json") {
-            Some(f) => Some(Box::new(ContinuationResults(read_json(&f)?))),
+            Some(f) => Some(Box::new(ContinuationResults(
+                read_json(&f)?,
+                read_csv(&dir.join("branches.csv"))?,
+            ))),
             None => None,
         })
     }

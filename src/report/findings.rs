@@ -576,7 +576,7 @@ pub(super) fn of_map(set: &ResultSet, _: &[ResultSet]) -> Option<Findings> {
 /// of the run-up or run-down sits at.
 fn continuation_findings(set: &ResultSet, sets: &[ResultSet]) -> Vec<String> {
     use crate::results::continuation::{jump_at, stability_folds, sweep_jumps};
-    let Some(ContinuationResults(c)) = set.get::<ContinuationResults>() else {
+    let Some(ContinuationResults(c, _)) = set.get::<ContinuationResults>() else {
         return vec![];
     };
     let at = |b: &crate::results::continuation::BifurcationRecord| match b.rpm {

@@ -398,7 +398,7 @@ impl Decision {
 fn continuation_speeds(sets: &[ResultSet], unit: SpeedUnit) -> Vec<(f64, f64, String)> {
     let mut out = vec![];
     for s in sets {
-        let Some(ContinuationResults(c)) = s.get::<ContinuationResults>() else {
+        let Some(ContinuationResults(c, _)) = s.get::<ContinuationResults>() else {
             continue;
         };
         for b in &c.bifurcations {

@@ -43,10 +43,10 @@ fn overlay(
             .iter()
             .filter_map(|r| Some((to_param(omega_of(r.value)?)?, r.x)))
             .collect();
-    let rows: Vec<BranchRow> = crate::results::read_csv(&set.dir.join("branches.csv")).ok()?;
+    let rows: &[BranchRow] = &set.get::<ContinuationResults>()?.1;
     let title = format!("{} over the Poincaré points of {}", c.study, sum.study);
     let axis = crate::results::axes::XAxis::of(&c.spec.param, per_rpm);
-    let fig = branch_figure(&title, c, &rows, &cloud, &axis);
+    let fig = branch_figure(&title, c, rows, &cloud, &axis);
     let out = dir.join("report_points");
     std::fs::create_dir_all(&out).ok()?;
     let stem = out.join(format!("{}-over-{}", c.study, sum.study).replace(['/', ' '], "_"));
