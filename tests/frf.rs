@@ -328,23 +328,27 @@ fn the_command_writes_its_files_and_a_report_section() {
 fn the_linear_response_is_rated_with_its_own_dynamic_factor() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("frf");
-    let (code, _, err) = gearchaos(&[
-        "frf",
-        "studies/design-seed-robust.toml",
-        "--param",
-        "rpm",
-        "--from",
-        "1000",
-        "--to",
-        "3000",
-        "--points",
-        "3",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let csv = std::fs::read_to_string(out.join("frf.csv")).unwrap();
+    // Three speeds 1,000 - 3,000 rpm of `study` into `out`; frf.csv's text.
+    let frf = |study: &str, out: &std::path::Path| {
+        let (code, _, err) = gearchaos(&[
+            "frf",
+            study,
+            "--param",
+            "rpm",
+            "--from",
+            "1000",
+            "--to",
+            "3000",
+            "--points",
+            "3",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{err}");
+        std::fs::read_to_string(out.join("frf.csv")).unwrap()
+    };
+    let csv = frf("studies/design-seed-robust.toml", &out);
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
@@ -403,24 +407,7 @@ fn the_linear_response_is_rated_with_its_own_dynamic_factor() {
         .any(|r| r.steady.as_ref().is_some_and(|s| s.rating.is_some())));
     assert_eq!(gearchaos::results::csv_text(&rows), csv);
     // Unrated: the columns are there and empty.
-    let plain = dir.path().join("plain");
-    let (code, _, err) = gearchaos(&[
-        "frf",
-        "studies/seed.toml",
-        "--param",
-        "rpm",
-        "--from",
-        "1000",
-        "--to",
-        "3000",
-        "--points",
-        "3",
-        "--quiet",
-        "--out",
-        plain.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 0, "{err}");
-    let csv = std::fs::read_to_string(plain.join("frf.csv")).unwrap();
+    let csv = frf("studies/seed.toml", &dir.path().join("plain"));
     for l in csv.lines().skip(1) {
         assert!(l.ends_with(",,,"), "{l}");
     }

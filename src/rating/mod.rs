@@ -245,6 +245,26 @@ impl RatingAt {
     pub fn s_f_min(&self) -> f64 {
         self.s_f[0].min(self.s_f[1])
     }
+    /// What a result row carries of the rating (the smaller safety
+    /// factors and the allowable dynamic factor).
+    pub fn safety(&self) -> Safety {
+        Safety {
+            s_h: self.s_h_min(),
+            s_f: self.s_f_min(),
+            allowable_dynamic_factor: self.allowable_dynamic_factor,
+        }
+    }
+}
+
+/// The rating of one analysed point as its result row carries it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Safety {
+    /// The smaller `S_H` of the two gears.
+    pub s_h: f64,
+    /// The smaller `S_F` of the two gears.
+    pub s_f: f64,
+    /// The largest dynamic factor the rating allows at the point's speed.
+    pub allowable_dynamic_factor: f64,
 }
 
 /// Stress correction factor of the reference test gear.

@@ -247,12 +247,12 @@ fn branch_loads<M: CaseModel<N>, const N: usize>(
             let load =
                 crate::analysis::orbit_load(&sys, q.x, c.omega, branch.period, &c.solver).ok()?;
             let rpm = c.groups.scale.as_ref().map(|s| s.rpm(c.omega));
-            let rated = c.rate(rpm, load.dynamic_factor);
+            let rated = c.rate(rpm, load.dynamic_factor).map(|a| a.safety());
             Some(BranchLoad {
                 dynamic_factor: load.dynamic_factor,
-                s_h: rated.as_ref().map(|a| a.s_h_min()),
-                s_f: rated.as_ref().map(|a| a.s_f_min()),
-                allowable_dynamic_factor: rated.as_ref().map(|a| a.allowable_dynamic_factor),
+                s_h: rated.map(|a| a.s_h),
+                s_f: rated.map(|a| a.s_f),
+                allowable_dynamic_factor: rated.map(|a| a.allowable_dynamic_factor),
             })
         })
         .collect()

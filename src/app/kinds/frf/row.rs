@@ -39,15 +39,7 @@ pub struct Steady {
 }
 
 /// The rating of a steady linear response (see [`Steady::rating`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct FrfRating {
-    /// The smaller `S_H` of the two gears.
-    pub s_h: f64,
-    /// The smaller `S_F` of the two gears.
-    pub s_f: f64,
-    /// The largest dynamic factor the rating allows at this speed.
-    pub allowable_dynamic_factor: f64,
-}
+pub type FrfRating = crate::rating::Safety;
 
 /// The response at one speed (a row of `frf.csv`).
 #[derive(Debug, Clone, PartialEq)]
@@ -352,11 +344,7 @@ pub(super) fn row_of(
         max_multiplier,
         steady: r.map(|r| {
             let mut s = steady_of(study, r);
-            s.rating = study.case.rate(rpm, s.dynamic_factor).map(|a| FrfRating {
-                s_h: a.s_h_min(),
-                s_f: a.s_f_min(),
-                allowable_dynamic_factor: a.allowable_dynamic_factor,
-            });
+            s.rating = study.case.rate(rpm, s.dynamic_factor).map(|a| a.safety());
             s
         }),
         iso_kv: rpm.and_then(|n| crate::results::sweep::kv_model(study).map(|m| m.at(n).kv)),
