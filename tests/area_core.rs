@@ -3,6 +3,8 @@
 //! One test binary per area (issue 40): the files beside it are its
 //! modules, so the release library is linked, and its generic code
 //! instantiated, once per area instead of once per file.
+#[path = "boundaries.rs"]
+mod boundaries;
 mod common;
 #[path = "floquet.rs"]
 mod floquet;

@@ -40,8 +40,13 @@
 //! * M. di Bernardo et al., *Piecewise-smooth Dynamical Systems* (Springer,
 //!   2008), ch. 8: grazing bifurcations of periodic orbits.
 
+pub mod curve;
 mod detect;
 
+pub use curve::{
+    follow_curve, AtSecond, Codim2, Codim2Kind, Curve, CurveEnd, CurvePoint, CurveSettings,
+    ModelCurve, PlaneFamily,
+};
 pub use detect::switch_extrema;
 use detect::Found;
 
