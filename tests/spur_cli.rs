@@ -1097,3 +1097,96 @@ fn calibration_intervals_cover_the_truth_under_noise() {
     );
     println!("coverage of the 95 % intervals: {covered:?} of {draws}");
 }
+
+/// The boundary study of the spur pair: its grazing curve is the analytic
+/// `Omega^2 = 1 / (2 - 4 zeta^2)` (F_e = F_m) over the whole damping
+/// range, a fold curve point is where `continue` at its damping locates a
+/// fold (a second run of the command line), the two folds of the
+/// hysteresis are one curve through a located cusp, and the report has the
+/// section. Bad `[boundaries]` keys are refused naming the key.
+#[test]
+fn boundaries_trace_the_analytic_grazing_curve_and_the_folds_to_their_cusp() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = studies().join("spur-sdof-boundaries.toml");
+    let out = run_ok(dir.path(), &["run", s.to_str().unwrap(), "--out", "b"]);
+    assert!(out.contains("cusp"), "{out}");
+    let (header, rows) = csv(&dir.path().join("b/boundaries.csv"));
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (kind, first, second) = (col("kind"), col("first"), col("second"));
+    let num = |r: &Vec<String>, c: usize| -> f64 { r[c].parse().unwrap() };
+    let grazing: Vec<&Vec<String>> = rows.iter().filter(|r| r[kind] == "grazing").collect();
+    assert!(grazing.len() > 20, "{} grazing points", grazing.len());
+    for r in &grazing {
+        let (w, z) = (num(r, first), num(r, second));
+        if (0.02..=0.2).contains(&z) {
+            let exact = (1.0 / (2.0 - 4.0 * z * z)).sqrt();
+            assert!((w - exact).abs() <= 1e-6, "zeta {z}: {w} vs {exact}");
+        }
+    }
+    let b = json(&dir.path().join("b/boundaries.json"));
+    let cusps: Vec<&serde_json::Value> = b["codim2"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["name"] == "cusp")
+        .collect();
+    assert_eq!(cusps.len(), 1, "{b}");
+    // One fold curve holds both folds of zeta = 0.05 (the second is noted).
+    assert!(
+        b["notes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|n| n.as_str().unwrap().contains("not traced again")),
+        "{b}"
+    );
+    // A fold-curve point at moderate damping against `continue` there.
+    let fold = rows
+        .iter()
+        .filter(|r| r[kind] == "fold")
+        .min_by(|x, y| {
+            (num(x, second) - 0.1)
+                .abs()
+                .total_cmp(&(num(y, second) - 0.1).abs())
+        })
+        .unwrap();
+    let (w, z) = (num(fold, first), num(fold, second));
+    let c = studies().join("spur-sdof-continuation.toml");
+    let zeta = format!("model.zeta={z}");
+    run_set(
+        dir.path(),
+        &["continue", c.to_str().unwrap(), "--out", "c"],
+        &["--set", &zeta],
+    );
+    let bj = json(&dir.path().join("c/bifurcations.json"));
+    let nearest = bj["bifurcations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["kind"]["type"] == "fold")
+        .map(|r| r["value"].as_f64().unwrap())
+        .min_by(|a, b| (a - w).abs().total_cmp(&(b - w).abs()))
+        .expect("a fold at that damping");
+    assert!(
+        (nearest - w).abs() <= 1e-6,
+        "curve {w} vs continue {nearest}"
+    );
+    let html = std::fs::read_to_string(dir.path().join("b/report.html")).unwrap();
+    assert!(html.contains("Design boundaries") && html.contains("cusp"));
+    // Bad input: the first parameter again, a range without the study's
+    // value, an unknown kind.
+    for (set, key) in [
+        ("boundaries.second=\"omega\"", "boundaries.second"),
+        ("boundaries.second_from=0.06", "boundaries.second_from"),
+        ("boundaries.follow=[\"folds\"]", "boundaries.follow"),
+    ] {
+        let o = gearchaos(
+            dir.path(),
+            &["run", s.to_str().unwrap(), "--out", "bad", "--set", set],
+        );
+        assert!(!o.status.success(), "{set}");
+        let e = stderr(&o);
+        assert!(e.contains(key) && !e.contains("panicked"), "{set}: {e}");
+        assert!(!dir.path().join("bad").exists());
+    }
+}

@@ -326,3 +326,26 @@ pub fn runup(case: &Case, spec: &crate::sweep::runup::RunupSpec) -> Estimate {
     e.memory_bytes += spec.cycles(case) * 320.0;
     e
 }
+
+/// A boundary study: its one-parameter continuation, then per followed
+/// special point two curves of up to `max_points` points, each point a few
+/// Newton iterations of `N + 7` orbit integrations (the monodromy, four
+/// parameter differences, and the defining function's differences), the
+/// dimension taken as 10.
+pub fn boundaries(case: &Case, spec: &crate::sweep::boundaries::BoundariesSpec) -> Estimate {
+    let cont = spec.continuation();
+    let mut e = continuation(case, &cont);
+    let steps_at = |v: f64| {
+        spec.param.apply(case, v).map_or(0.0, |c| {
+            plan(&case_model::modes(&c), c.omega, &c.solver).steps_per_period as f64
+        })
+    };
+    let per_period = steps_at(spec.from).max(steps_at(spec.to));
+    let curves = 2.0 * 4.0 * spec.follow.len() as f64;
+    let points = curves * spec.max_points.min(400) as f64;
+    e.add(Estimate {
+        memory_bytes: points * 800.0,
+        steps: points * 3.0 * 17.0 * spec.period as f64 * per_period,
+    });
+    e
+}

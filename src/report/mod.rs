@@ -38,7 +38,7 @@ pub mod format;
 pub mod parts;
 pub mod pdf;
 pub mod render;
-mod sections;
+pub mod sections;
 mod verdict;
 
 pub use content::Content;
@@ -165,7 +165,7 @@ impl ResultSet {
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
     /// Nothing to report.
-    #[error("{0}: no results found (expected summary.json, best.json, robust.json, certify.json, bifurcations.json, runup.json or frf.json from simulate, sweep, map, optimise, certify, continue, runup or frf, in the folder or its sub-folders down to {DISCOVERY_DEPTH} levels; symbolic links are not followed)")]
+    #[error("{0}: no results found (expected summary.json, best.json, robust.json, certify.json, bifurcations.json, boundaries.json, runup.json or frf.json from simulate, sweep, map, optimise, certify, continue, boundaries, runup or frf, in the folder or its sub-folders down to {DISCOVERY_DEPTH} levels; symbolic links are not followed)")]
     Empty(String),
     /// A `report.html` or `report.md` the report did not write.
     #[error("{0}: not a report file as gearchaos wrote it (a report.html or report.md it writes carries the line `{REPORT_MARK}` and is recorded as written in {TEXT_LISTING}, so an edited report counts as yours; report_points/ holds only the files its listing {POINTS_LISTING} records), so no report was written and it was left untouched; move it away or report into another folder")]

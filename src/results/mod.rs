@@ -21,6 +21,7 @@
 
 pub mod axes;
 pub mod basins;
+pub mod boundaries;
 pub mod continuation;
 pub mod journal;
 pub mod manifest;

@@ -18,8 +18,8 @@
 use super::{Case, Knob, KnobError};
 use crate::analysis::{plan, DynSystem, Erased, InitialState, ModelPoint};
 use crate::continuation::{
-    continue_branch, switch_to_doubled, ContinuationError, ContinuationSettings, Family,
-    ModelBifurcation, ModelBranch,
+    continue_branch, follow_curve, switch_to_doubled, ContinuationError, ContinuationSettings,
+    CurveSettings, Family, ModelBifurcation, ModelBranch, ModelCurve, PlaneFamily,
 };
 use crate::model::spur_sdof::{SpurSystem, SPUR_DIM};
 use crate::model::{GearSystem, MeshSystem, ModelKind, Modes, DIM};
@@ -81,6 +81,8 @@ pub trait Model: Sync {
     fn system(&self, case: &Case, omega: f64) -> Box<dyn DynSystem>;
     /// Its family of `case` along `knob`.
     fn family<'c>(&self, case: &'c Case, knob: Knob) -> Box<dyn DynFamily + 'c>;
+    /// Its two-parameter family of `case` in `(first, second)`.
+    fn plane<'c>(&self, case: &'c Case, first: Knob, second: Knob) -> Box<dyn DynPlane + 'c>;
 }
 
 /// A [`CaseModel`] of dimension `N` as a [`Model`].
@@ -93,6 +95,14 @@ impl<M: CaseModel<N>, const N: usize> Model for Typed<M, N> {
     fn family<'c>(&self, case: &'c Case, knob: Knob) -> Box<dyn DynFamily + 'c> {
         Box::new(CaseFamily::<M, N>::new(case, knob))
     }
+    fn plane<'c>(&self, case: &'c Case, first: Knob, second: Knob) -> Box<dyn DynPlane + 'c> {
+        Box::new(CasePlane::<M, N> {
+            case,
+            first,
+            second,
+            model: PhantomData,
+        })
+    }
 }
 
 /// The system of `case`'s model at `omega`, erased.
@@ -103,6 +113,90 @@ pub fn system(case: &Case, omega: f64) -> Box<dyn DynSystem> {
 /// The family of `case`'s model along `knob`, erased.
 pub fn family<'c>(case: &'c Case, knob: Knob) -> Box<dyn DynFamily + 'c> {
     model(case.model).family(case, knob)
+}
+
+/// The two-parameter family of `case`'s model in `(first, second)`,
+/// erased.
+pub fn plane<'c>(case: &'c Case, first: Knob, second: Knob) -> Box<dyn DynPlane + 'c> {
+    model(case.model).plane(case, first, second)
+}
+
+/// A case's model with two knobs turned, erased: the curves of its
+/// codimension-one points ([`crate::continuation::curve`]) behind `dyn`.
+pub trait DynPlane: Sync {
+    /// The curve through the bifurcation `bif` of a period-`period` branch
+    /// in the first knob at the second knob's value `q0`, followed in
+    /// `direction` of the second knob ([`follow_curve`]).
+    fn curve(
+        &self,
+        bif: &ModelBifurcation,
+        q0: f64,
+        period: usize,
+        direction: f64,
+        settings: &CurveSettings,
+    ) -> Result<ModelCurve, ContinuationError>;
+}
+
+/// The model `M` of a case with two knobs turned (the first applied
+/// first).
+pub struct CasePlane<'c, M, const N: usize> {
+    /// The base case.
+    pub case: &'c Case,
+    /// The first parameter.
+    pub first: Knob,
+    /// The second parameter.
+    pub second: Knob,
+    model: PhantomData<fn() -> M>,
+}
+
+impl<M: CaseModel<N>, const N: usize> CasePlane<'_, M, N> {
+    /// The case at `(p, q)`.
+    pub fn case_at(&self, p: f64, q: f64) -> Result<Case, KnobError> {
+        self.second.apply(&self.first.apply(self.case, p)?, q)
+    }
+}
+
+impl<M: CaseModel<N>, const N: usize> PlaneFamily<N> for CasePlane<'_, M, N> {
+    type System = M::System;
+    type Error = KnobError;
+    fn system(&self, p: f64, q: f64) -> Result<M::System, KnobError> {
+        let c = self.case_at(p, q)?;
+        Ok(M::system(&c, c.omega))
+    }
+    fn period(&self, p: f64, q: f64) -> f64 {
+        let omega = self.case_at(p, q).map_or(self.case.omega, |c| c.omega);
+        2.0 * std::f64::consts::PI / omega
+    }
+    fn steps(&self, p: f64, q: f64) -> usize {
+        match self.case_at(p, q) {
+            Ok(c) => {
+                let sys = M::system(&c, c.omega);
+                plan(&sys.modes(), c.omega, &c.solver).steps_per_period
+            }
+            Err(_) => self.case.solver.min_steps_per_period.max(64),
+        }
+    }
+}
+
+impl<M: CaseModel<N>, const N: usize> DynPlane for CasePlane<'_, M, N> {
+    fn curve(
+        &self,
+        bif: &ModelBifurcation,
+        q0: f64,
+        period: usize,
+        direction: f64,
+        settings: &CurveSettings,
+    ) -> Result<ModelCurve, ContinuationError> {
+        let bif = bif.typed::<N>().ok_or_else(|| ContinuationError::Start {
+            p: bif.p,
+            period,
+            message: format!(
+                "the bifurcation's state has {} values; this model has {N} states",
+                bif.x.len()
+            ),
+        })?;
+        follow_curve(self, &bif, q0, period, direction, settings).map(|c| c.erase())
+    }
 }
 
 /// A case's model with one knob turned, erased: the continuation of its

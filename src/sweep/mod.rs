@@ -27,6 +27,7 @@
 //! the next point starts from the same physical state.
 
 pub mod basins;
+pub mod boundaries;
 pub mod continuation;
 mod failure;
 pub mod runup;

@@ -10,6 +10,7 @@
 //! one line in [`KINDS`].
 
 mod basins;
+mod boundaries;
 mod calibrate;
 mod certify;
 mod continuation;
@@ -79,6 +80,7 @@ pub static KINDS: &[&Kind] = &[
     &map::KIND,
     &optimise::KIND,
     &continuation::KIND,
+    &boundaries::KIND,
     &runup::KIND,
     &basins::KIND,
     &certify::KIND,

@@ -3,6 +3,7 @@
 //! calibrations, continuations, transient runs, representative motions, reproduction.
 //! One file per section; [`crate::report`] assembles them in this order.
 
+pub mod boundaries;
 mod calibrate;
 mod certify;
 mod continuation;
