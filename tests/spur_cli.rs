@@ -1173,6 +1173,32 @@ fn boundaries_trace_the_analytic_grazing_curve_and_the_folds_to_their_cusp() {
     );
     let html = std::fs::read_to_string(dir.path().join("b/report.html")).unwrap();
     assert!(html.contains("Design boundaries") && html.contains("cusp"));
+    // With a stability map of the same axes in the report, the curves are
+    // drawn over its cells.
+    let m = studies().join("spur-sdof-map.toml");
+    run_set(
+        dir.path(),
+        &["run", m.to_str().unwrap(), "--out", "m"],
+        &[
+            "--set",
+            "map.y_param=\"damping\"",
+            "--set",
+            "map.y_from=0.02",
+            "--set",
+            "map.y_to=0.2",
+            "--set",
+            "map.x_points=8",
+            "--set",
+            "map.y_points=4",
+        ],
+    );
+    run_ok(dir.path(), &["report", "."]);
+    let over = dir
+        .path()
+        .join("report_points/spur-sdof-boundaries-over-spur-sdof-map.svg");
+    assert!(over.is_file());
+    let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
+    assert!(html.contains("over the stability map of the same axes"));
     // Bad input: the first parameter again, a range without the study's
     // value, an unknown kind.
     for (set, key) in [

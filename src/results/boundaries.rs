@@ -14,6 +14,7 @@ use crate::continuation::{BifurcationKind, Codim2Kind, CurveEnd};
 use crate::plot::{thousands, Figure, Mark, Note, Panel, Series};
 use crate::results::axes::XAxis;
 use crate::results::continuation::ContinuationReport;
+use crate::results::sweep::class_colour;
 use crate::study::Study;
 use crate::sweep::boundaries::{BoundariesSpec, Traced};
 use serde::{Deserialize, Serialize};
@@ -390,13 +391,37 @@ fn kind_colour(kind: &str) -> (u8, u8, u8) {
 /// contact pattern, not of stability), the codimension-two points as
 /// labelled markers, the study's second value as a thin grey line (where
 /// the one-parameter continuation ran).
+///
+/// `cells`: a stability map's cells on the same axes `(first, second,
+/// class)`, drawn beneath in pale class colours with one legend entry per
+/// class.
 pub fn boundary_figure(
     title: &str,
     report: &BoundariesReport,
     rows: &[BoundaryRow],
     axis: &XAxis,
+    cells: &[(f64, f64, String)],
 ) -> Figure {
     let mut series = vec![];
+    let pale = |c: (u8, u8, u8)| {
+        let m = |v: u8| ((u16::from(v) + 2 * 255) / 3) as u8;
+        (m(c.0), m(c.1), m(c.2))
+    };
+    let mut classes: Vec<&str> = cells.iter().map(|c| c.2.as_str()).collect();
+    classes.sort();
+    classes.dedup();
+    for class in classes {
+        series.push(Series {
+            label: format!("map: {class}"),
+            points: cells
+                .iter()
+                .filter(|c| c.2 == class)
+                .map(|c| (axis.at(c.0), c.1))
+                .collect(),
+            color: pale(class_colour(class)),
+            mark: Mark::Dots(4),
+        });
+    }
     let mut ids: Vec<usize> = rows.iter().map(|r| r.curve).collect();
     ids.dedup();
     for id in ids {
@@ -507,7 +532,7 @@ pub fn write_boundaries(
     write_fig(
         dir,
         "boundaries",
-        &boundary_figure(&title, report, &rows, &axis),
+        &boundary_figure(&title, report, &rows, &axis, &[]),
     )?;
     write_json(dir, "boundaries.json", report)
 }

@@ -46,9 +46,54 @@ impl BoundariesResults {
 pub static BOUNDARIES: Part = Part {
     kind: "boundaries",
     read: BoundariesResults::read,
-    sections: |_, sets| section(sets).map(|s| vec![(75, s)]).unwrap_or_default(),
+    sections: |dir, sets| {
+        section(dir, sets)
+            .map(|s| vec![(75, s)])
+            .unwrap_or_default()
+    },
     findings,
 };
+
+/// The curves over a stability map of the same pair on the same axes in
+/// the same report (its cells' classes beneath), written into
+/// `dir/report_points/`.
+fn overlay(
+    dir: &Path,
+    set: &ResultSet,
+    b: &BoundariesReport,
+    rows: &[BoundaryRow],
+    sets: &[ResultSet],
+) -> Option<std::path::PathBuf> {
+    use crate::report::content::MapResults;
+    let (map_set, map) = sets.iter().find_map(|s| {
+        let m = s.get::<MapResults>()?;
+        let spec = &m.summary.map;
+        (spec.z.is_none()
+            && spec.x.param.name() == b.spec.param.name()
+            && spec.y.param.name() == b.spec.second.name()
+            && s.parameters().dimensionless == set.parameters().dimensionless)
+            .then_some((s, m))
+    })?;
+    let cells: Vec<(f64, f64, String)> = map
+        .cells
+        .iter()
+        .map(|c| (c.x, c.y, c.point.class.to_string()))
+        .collect();
+    let title = format!("{} over the stability map {}", b.study, map.summary.study);
+    let per_rpm = set
+        .parameters()
+        .dimensionless
+        .scale
+        .as_ref()
+        .map(|s| s.rpm_per_omega());
+    let axis = crate::results::axes::XAxis::of(&b.spec.param, per_rpm);
+    let fig = crate::results::boundaries::boundary_figure(&title, b, rows, &axis, &cells);
+    let out = dir.join("report_points");
+    std::fs::create_dir_all(&out).ok()?;
+    let stem = out.join(format!("{}-over-{}", b.study, map_set.study()).replace(['/', ' '], "_"));
+    crate::plot::write_figure(&stem, &fig).ok()?;
+    Some(stem.with_extension("svg"))
+}
 
 /// Where a point of the plane is, in the study's words.
 fn place(b: &BoundariesReport, first: f64, second: f64, rpm_at: Option<f64>) -> String {
@@ -59,16 +104,19 @@ fn place(b: &BoundariesReport, first: f64, second: f64, rpm_at: Option<f64>) -> 
     format!("{speed}, {} = {}", b.spec.second.name(), sig(second, 6))
 }
 
-fn section(sets: &[ResultSet]) -> Option<Section> {
-    let studies: Vec<(&ResultSet, &BoundariesReport)> = sets
+fn section(dir: &Path, sets: &[ResultSet]) -> Option<Section> {
+    let studies: Vec<(&ResultSet, &BoundariesReport, &[BoundaryRow])> = sets
         .iter()
-        .filter_map(|s| s.get::<BoundariesResults>().map(|c| (s, &c.0)))
+        .filter_map(|s| {
+            s.get::<BoundariesResults>()
+                .map(|c| (s, &c.0, c.1.as_slice()))
+        })
         .collect();
     if studies.is_empty() {
         return None;
     }
     let mut blocks = vec![];
-    for (set, b) in studies {
+    for (set, b, points) in studies {
         blocks.push(Block::Para(format!(
             "{}: {} curve(s) of special points traced in {} = {} .. {} and {} = {} .. {} from the {} special point(s) of the one-parameter continuation at {} = {} (minimally augmented systems, Newton by pseudo-arclength; every curve point is an exact special point of the model on its own grid).",
             set.rel,
@@ -148,13 +196,19 @@ fn section(sets: &[ResultSet]) -> Option<Section> {
                 b.notes.iter().map(|n| format!("note: {n}")).collect(),
             ));
         }
-        blocks.extend(Block::figures_in(
-            &set.dir,
-            &[(
-                "boundaries.svg",
-                "Design boundaries: fold curves red (between two folds two orbits coexist and the motion jumps), period-doubling curves blue, Neimark-Sacker curves green, grazing curves black dashed (contact loss begins); codimension-two points labelled; the dotted grey line is where the one-parameter continuation ran.".into(),
-            )],
-        ));
+        let (fig, over) = match overlay(dir, set, b, points, sets) {
+            Some(f) => (
+                f,
+                " over the stability map of the same axes (its classes in pale colours)",
+            ),
+            None => (set.dir.join("boundaries.svg"), ""),
+        };
+        if fig.is_file() {
+            blocks.push(Block::Figure {
+                svg: fig,
+                caption: format!("Design boundaries{over}: fold curves red (between two folds two orbits coexist and the motion jumps), period-doubling curves blue, Neimark-Sacker curves green, grazing curves black dashed (contact loss begins); codimension-two points labelled; the dotted grey line is where the one-parameter continuation ran."),
+            });
+        }
     }
     Some(Section {
         id: "boundaries".into(),
