@@ -178,3 +178,62 @@ fn every_model_gives_through_the_seam_what_its_typed_system_gives() {
         }
     }
 }
+
+/// Every model's design-boundary curve, traced through the erased seam
+/// (`case_model::plane`), meets the seam's own one-parameter continuation
+/// at another value of the second parameter: the fold of the curve's last
+/// point is where `continue_case` at that value locates a fold (≤ 1e-6 in
+/// Omega). Helical: the seed's fold at 6,107 rpm in Omega × half backlash;
+/// spur: the lower fold in Omega × damping.
+#[test]
+fn every_model_s_boundary_curve_meets_its_continuation_at_another_value() {
+    use gearchaos::continuation::{BifurcationKind, CurveSettings};
+    use gearchaos::study::case_model::plane;
+    use gearchaos::sweep::boundaries::BoundariesSpec;
+    use gearchaos::sweep::continuation::continue_case;
+    for kind in ModelKind::ALL {
+        let (file, near, box_q) = match kind {
+            ModelKind::Helical => ("studies/seed-boundaries.toml", 0.8235, (0.10, 0.12)),
+            ModelKind::SpurSdof => ("studies/spur-sdof-boundaries.toml", 0.585, (0.04, 0.07)),
+        };
+        let s = Study::load(Path::new(file), &[]).unwrap();
+        assert_eq!(s.case.model, kind);
+        let spec = BoundariesSpec::from_study(&s).unwrap().unwrap();
+        let fold_near = |case: &Case, near: f64| {
+            let (branches, _) = continue_case(case, &spec.continuation(), &|| {});
+            branches
+                .iter()
+                .flat_map(|b| {
+                    b.branch
+                        .bifurcations
+                        .iter()
+                        .map(move |f| (f.clone(), b.branch.period))
+                })
+                .filter(|(f, _)| f.kind == BifurcationKind::Fold && f.located)
+                .min_by(|a, b| (a.0.p - near).abs().total_cmp(&(b.0.p - near).abs()))
+                .unwrap_or_else(|| panic!("{kind}: no fold"))
+        };
+        let (start, period) = fold_near(&s.case, near);
+        let mut settings = CurveSettings::for_box((spec.from, spec.to), box_q);
+        settings.max_steps = 30;
+        let curve = plane(&s.case, spec.param, spec.second)
+            .curve(&start, spec.second_at, period, 1.0, &settings)
+            .unwrap();
+        let last = curve.points.last().unwrap();
+        assert!(
+            (last.q - spec.second_at).abs() > 1e-3 * (box_q.1 - box_q.0),
+            "{kind}: the curve did not move ({})",
+            curve.end
+        );
+        let there = spec.second.apply(&s.case, last.q).unwrap();
+        let (other, _) = fold_near(&there, last.p);
+        assert!(
+            (other.p - last.p).abs() <= 1e-6,
+            "{kind}: curve at {} = {}: fold {} vs continuation {}",
+            spec.second.name(),
+            last.q,
+            last.p,
+            other.p
+        );
+    }
+}
