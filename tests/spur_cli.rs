@@ -1199,6 +1199,39 @@ fn boundaries_trace_the_analytic_grazing_curve_and_the_folds_to_their_cusp() {
     assert!(over.is_file());
     let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
     assert!(html.contains("over the stability map of the same axes"));
+    // With the speed sweep in the report: the decision record's upper
+    // edge of the safe speeds is the lower fold, and the boundary study
+    // says where damping takes it — down to its curve's end and up to the
+    // cusp where the hysteresis closes.
+    let sw = studies().join("spur-sdof-speed.toml");
+    run_ok(dir.path(), &["run", sw.to_str().unwrap(), "--out", "d/s"]);
+    run_ok(dir.path(), &["run", s.to_str().unwrap(), "--out", "d/b"]);
+    run_ok(dir.path(), &["report", "d"]);
+    let d = json(&dir.path().join("d/decision.json"));
+    let moves = d["boundaries"].as_array().expect("boundary moves");
+    assert_eq!(moves.len(), 1, "{d}");
+    let lower_fold = b["continuation"]["bifurcations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["kind"]["type"] == "fold")
+        .map(|r| r["value"].as_f64().unwrap())
+        .fold(f64::INFINITY, f64::min);
+    assert!((moves[0]["edge"].as_f64().unwrap() - lower_fold).abs() <= 1e-9);
+    let cusp = moves[0]["ends"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|e| e["special"] == "cusp")
+        .expect("the arc ends at the cusp");
+    assert!(
+        (cusp["value"].as_f64().unwrap() - cusps[0]["second"].as_f64().unwrap()).abs() <= 1e-12
+    );
+    let md = std::fs::read_to_string(dir.path().join("d/report.md")).unwrap();
+    assert!(
+        md.contains("Boundary: the fold at Omega 0.5853 that ends safe speeds moves to"),
+        "{md}"
+    );
     // Bad input: the first parameter again, a range without the study's
     // value, an unknown kind.
     for (set, key) in [

@@ -871,3 +871,13 @@ fn runup_findings(set: &ResultSet, sets: &[ResultSet]) -> Vec<String> {
     ));
     out
 }
+
+/// The decision record's statements about the design boundaries, for the
+/// boundary study's findings when the record is not a robust study's
+/// (whose design answer states them).
+pub(super) fn boundary_statements(sets: &[ResultSet]) -> Vec<String> {
+    match super::decision::Decision::of(sets, load_limit(sets)) {
+        Some(d) if d.band.is_none() && d.required_rpm.is_none() => d.boundary_statements(),
+        _ => vec![],
+    }
+}

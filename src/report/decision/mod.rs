@@ -35,6 +35,7 @@
 
 use super::content::{ContinuationResults, RobustResults};
 use super::format::{rpm, sig};
+use super::sections::boundaries::BoundariesResults;
 use super::verdict::{Band, Verdict};
 use super::ResultSet;
 use crate::optimise::robust::{LeverEffect, LocatedEdge, Side, EDGE_TOLERANCE_RPM};
@@ -276,8 +277,53 @@ pub struct Decision {
     pub chart: Vec<ChartRow>,
     /// How far to trust this: the model's and the evidence's own warnings.
     pub warnings: Vec<String>,
+    /// How the design boundaries of the report move the edges of the safe
+    /// speeds (a boundary study's curve through an edge's bifurcation).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub boundaries: Vec<BoundaryMove>,
     /// The verdict, line by line.
     pub verdict: Vec<String>,
+}
+
+/// One end of an arc of a boundary curve from an edge of the safe speeds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BoundaryEnd {
+    /// The second parameter there.
+    pub value: f64,
+    /// The speed there (the record's unit).
+    pub speed: f64,
+    /// The codimension-two point that ends the arc (`cusp`, ...; None: the
+    /// curve's own end).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub special: Option<String>,
+    /// Why the trace stopped there, when the arc ends at the curve's own
+    /// end inside the box (its step budget, a corrector failure).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stopped: Option<String>,
+}
+
+/// How a curve of a boundary study moves one edge of the safe speeds over
+/// its second parameter.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BoundaryMove {
+    /// The edge's speed (the record's unit).
+    pub edge: f64,
+    /// The bifurcation at the edge (`fold`, `period-doubling`, ...).
+    pub kind: String,
+    /// The second parameter's study key.
+    pub key: String,
+    /// Its value where the edge was found (the boundary study's).
+    pub at: f64,
+    /// Where the edge goes: the end of each arc of the curves from the
+    /// edge to the curve's end or to its first codimension-two point.
+    pub ends: Vec<BoundaryEnd>,
+    /// The least and greatest speed along those curves.
+    pub speeds: (f64, f64),
+    /// Whether the edge moves by more than the edge's own tolerance (at
+    /// least 1e-6 of it).
+    pub moves: bool,
+    /// The boundary study.
+    pub study: String,
 }
 
 /// A key in words: the last part of its dotted name with its unit.
@@ -286,6 +332,7 @@ fn key_words(key: &str) -> String {
         "mesh.total_backlash_um" => "total backlash".into(),
         "mesh.half_backlash_mm" => "half backlash".into(),
         "mesh.damping_ratio" => "mesh damping ratio".into(),
+        "model.zeta" => "damping ratio zeta".into(),
         "mesh.stiffness_n_per_m" => "mesh stiffness".into(),
         "transmission_error.amplitude_um" => "transmission-error amplitude".into(),
         "load.pinion_torque_nm" => "pinion torque".into(),
@@ -377,6 +424,7 @@ impl Decision {
         d.nominal_by = sweep.map(|s| s.0.to_string());
         d.chart = chart_rows(&d, sweep.map(|s| s.2), limit, sets);
         d.warnings = warnings(&d, sets, robust.map(|r| &r.0), sweep.map(|s| s.2));
+        d.boundaries = boundary_moves(&d, sets);
         d.verdict = verdict_lines(&d);
         Some(d)
     }
@@ -401,10 +449,14 @@ impl Decision {
 /// in rpm, words).
 fn continuation_speeds(sets: &[ResultSet], unit: SpeedUnit) -> Vec<(f64, f64, String)> {
     let mut out = vec![];
-    for s in sets {
-        let Some(ContinuationResults(c, _)) = s.get::<ContinuationResults>() else {
-            continue;
-        };
+    // A boundary study's own one-parameter continuation locates the same
+    // bifurcations (at its second parameter's study value).
+    let records = sets.iter().filter_map(|s| {
+        s.get::<ContinuationResults>()
+            .map(|c| &c.0)
+            .or_else(|| s.get::<BoundariesResults>().map(|b| &b.0.continuation))
+    });
+    for c in records {
         for b in &c.bifurcations {
             let at = match unit {
                 SpeedUnit::Rpm => b.rpm,
@@ -676,6 +728,7 @@ fn robust_decision(r: &RobustReport, nominal: Vec<Interval>) -> Decision {
         },
         chart: vec![],
         warnings: vec![],
+        boundaries: vec![],
         verdict: vec![],
     }
 }
@@ -868,6 +921,7 @@ fn sweep_decision(
         },
         chart: vec![],
         warnings: vec![],
+        boundaries: vec![],
         verdict: vec![],
     }
 }
@@ -959,4 +1013,132 @@ fn snap_to_edges(bands: &mut [Band], intervals: &[Interval]) {
             bands[k + 1].0 = i.upper.rpm;
         }
     }
+}
+
+/// The curves of the report's boundary studies that pass through an edge
+/// of the safe speeds (a curve point, or a segment crossing the study's
+/// second value, at the edge's speed within its tolerance), and where they
+/// take it: each arc from the edge runs to the curve's end or to its first
+/// codimension-two point (past a cusp the curve is another fold).
+fn boundary_moves(d: &Decision, sets: &[ResultSet]) -> Vec<BoundaryMove> {
+    use crate::results::boundaries::BoundaryRow;
+    let mut edges: Vec<&Edge> = d
+        .safe
+        .iter()
+        .chain(&d.nominal)
+        .flat_map(|i| [&i.lower, &i.upper])
+        .filter(|e| matches!(e.basis, EdgeBasis::Bifurcation | EdgeBasis::Bisection))
+        .collect();
+    edges.dedup_by(|a, b| (a.rpm - b.rpm).abs() <= 1e-9 * b.rpm.abs());
+    let mut out = vec![];
+    for set in sets {
+        let Some(BoundariesResults(b, rows)) = set.get::<BoundariesResults>() else {
+            continue;
+        };
+        if !b.spec.param.is_speed() {
+            continue;
+        }
+        let speed = |r: &BoundaryRow| match d.unit {
+            SpeedUnit::Rpm => r.rpm,
+            SpeedUnit::Omega => Some(r.omega),
+        };
+        let at = b.spec.second_at;
+        let (wp, wq) = (
+            (b.spec.to - b.spec.from).abs().max(1e-300),
+            (b.spec.second_to - b.spec.second_from).abs().max(1e-300),
+        );
+        for e in &edges {
+            let tol = e.tolerance_rpm.max(1e-6 * e.rpm.abs());
+            let mut ends = vec![];
+            let mut speeds = (f64::INFINITY, f64::NEG_INFINITY);
+            let mut kind = None;
+            for c in &b.curves {
+                let pts: Vec<&BoundaryRow> = rows.iter().filter(|r| r.curve == c.id).collect();
+                // The row nearest each codimension-two point of the curve.
+                let specials: Vec<(usize, &crate::results::boundaries::Codim2Record)> = b
+                    .codim2
+                    .iter()
+                    .filter(|x| x.curve == c.id)
+                    .filter_map(|x| {
+                        let k = (0..pts.len()).min_by(|&i, &j| {
+                            let dist = |r: &BoundaryRow| {
+                                ((r.first - x.first) / wp).hypot((r.second - x.second) / wq)
+                            };
+                            dist(pts[i]).total_cmp(&dist(pts[j]))
+                        })?;
+                        Some((k, x))
+                    })
+                    .collect();
+                // Where the curve passes the edge: its start, or a segment
+                // across the second value (interpolated, to 1e-4 of it).
+                let crossing = (0..pts.len()).find_map(|k| {
+                    let v = speed(pts[k])?;
+                    if (pts[k].second - at).abs() <= 1e-12 * at.abs().max(1e-300)
+                        && (v - e.rpm).abs() <= tol
+                    {
+                        return Some((k, k));
+                    }
+                    let n = pts.get(k + 1)?;
+                    let w = speed(n)?;
+                    let (q0, q1) = (pts[k].second - at, n.second - at);
+                    if q0 * q1 >= 0.0 {
+                        return None;
+                    }
+                    let x = v + (w - v) * q0 / (q0 - q1);
+                    ((x - e.rpm).abs() <= tol.max(1e-4 * e.rpm.abs())).then_some((k, k + 1))
+                });
+                let Some((back, ahead)) = crossing else {
+                    continue;
+                };
+                kind = Some(c.kind.name());
+                let mut arc = |range: &mut dyn Iterator<Item = usize>| {
+                    let mut last = None;
+                    for k in range {
+                        let Some(v) = speed(pts[k]) else { continue };
+                        speeds = (speeds.0.min(v), speeds.1.max(v));
+                        last = Some(BoundaryEnd {
+                            value: pts[k].second,
+                            speed: v,
+                            special: None,
+                            stopped: (k + 1 == pts.len()
+                                && !matches!(c.end, crate::continuation::CurveEnd::LeftBox { .. }))
+                            .then(|| c.end.to_string()),
+                        });
+                        if let Some((_, x)) = specials.iter().find(|(i, _)| *i == k) {
+                            last = Some(BoundaryEnd {
+                                value: x.second,
+                                speed: match d.unit {
+                                    SpeedUnit::Rpm => x.rpm.unwrap_or(v),
+                                    SpeedUnit::Omega => x.omega,
+                                },
+                                special: Some(x.name.clone()),
+                                stopped: None,
+                            });
+                            break;
+                        }
+                    }
+                    last
+                };
+                let forward = arc(&mut (ahead..pts.len()));
+                let backward = if back == ahead {
+                    None
+                } else {
+                    arc(&mut (0..=back).rev())
+                };
+                ends.extend(forward.into_iter().chain(backward));
+            }
+            let Some(kind) = kind else { continue };
+            out.push(BoundaryMove {
+                edge: e.rpm,
+                kind: kind.into(),
+                key: b.spec.second.name().into(),
+                at,
+                ends,
+                speeds,
+                moves: speeds.1 - speeds.0 > 2.0 * tol,
+                study: b.study.clone(),
+            });
+        }
+    }
+    out
 }

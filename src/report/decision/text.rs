@@ -400,6 +400,62 @@ pub fn words(text: &str) -> usize {
 }
 
 impl Decision {
+    /// What the design boundaries do to the edges of the safe speeds, one
+    /// statement per edge a boundary curve passes through.
+    pub fn boundary_statements(&self) -> Vec<String> {
+        let mut out = vec![];
+        for m in &self.boundaries {
+            let ends: Vec<String> = m
+                .ends
+                .iter()
+                .map(|e| {
+                    format!(
+                        "{} at {} {}{}",
+                        self.unit.value(e.speed),
+                        key_words(&m.key),
+                        value_words(&m.key, e.value),
+                        match e.special.as_deref() {
+                            Some("cusp") => {
+                                " (a cusp: there it meets the other fold and the jump vanishes)"
+                                    .to_string()
+                            }
+                            Some(s) => format!(" (a {s} point)"),
+                            None => e
+                                .stopped
+                                .as_ref()
+                                .map(|w| format!(" (where the trace stopped: {w})"))
+                                .unwrap_or_default(),
+                        }
+                    )
+                })
+                .collect();
+            let lo = m.ends.iter().map(|e| e.value).fold(m.at, f64::min);
+            let hi = m.ends.iter().map(|e| e.value).fold(m.at, f64::max);
+            out.push(if m.moves {
+            format!(
+                "Boundary: the {} at {} that ends safe speeds moves to {} ({} at {} {}; design boundaries, {}).",
+                m.kind,
+                self.unit.value(m.edge),
+                ends.join(" and to "),
+                self.unit.value(m.edge),
+                key_words(&m.key),
+                value_words(&m.key, m.at),
+                m.study
+            )
+        } else {
+            format!(
+                "Boundary: the {} at {} that ends safe speeds does not move over {} {} (design boundaries, {}): that parameter does not control it.",
+                m.kind,
+                self.unit.value(m.edge),
+                key_words(&m.key),
+                range_words(&m.key, (lo, hi)),
+                m.study
+            )
+        });
+        }
+        out
+    }
+
     /// The design answer's statements for the findings (each from this
     /// record only): the certified speeds with their edges, the band (or
     /// why none), what fails beyond, every lever's computed effect.
@@ -503,6 +559,7 @@ impl Decision {
                 case.join(", ")
             ));
         }
+        out.extend(self.boundary_statements());
         for l in &self.levers {
             let at = lever_value_text(&l.values, &l.failure_rpm, |v| value_words(&l.key, v));
             out.push(format!(

@@ -219,9 +219,12 @@ fn section(dir: &Path, sets: &[ResultSet]) -> Option<Section> {
 
 /// What a boundary study says: where each cusp ends a hysteresis, and how
 /// far each curve moves over the second parameter's range.
-fn findings(set: &ResultSet, _: &[ResultSet]) -> Option<Findings> {
+fn findings(set: &ResultSet, sets: &[ResultSet]) -> Option<Findings> {
     let BoundariesResults(b, rows) = set.get::<BoundariesResults>()?;
-    let mut items = vec![];
+    let mut items: Vec<String> = crate::report::findings::boundary_statements(sets)
+        .into_iter()
+        .filter(|s| s.contains(&format!("design boundaries, {}", b.study)))
+        .collect();
     for c in b.codim2.iter().filter(|c| c.located) {
         items.push(format!(
             "{} at {}: {}.",
