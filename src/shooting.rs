@@ -103,6 +103,23 @@ impl<'s, S: OdeSystem<N>, const N: usize> StrobeMap<'s, S, N> {
         Ok((*self.tangent.state(), self.tangent.tangent().0))
     }
 
+    /// `P^n(x)` and the monodromy applied to one direction, `(dP^n/dx) v`:
+    /// a directional derivative at the cost of two state integrations
+    /// instead of the monodromy's `N + 1`.
+    pub fn map_with_direction(
+        &mut self,
+        x: &State<N>,
+        v: &State<N>,
+        n: usize,
+    ) -> Result<(State<N>, State<N>), DynamicsError> {
+        self.plain.restart(*x, *v);
+        for k in 0..n {
+            self.plain.advance_segment::<true>();
+            self.bounded(self.plain.state(), k as u64 + 1)?;
+        }
+        Ok((*self.plain.state(), *self.plain.tangent()))
+    }
+
     /// The Lyapunov spectrum of the map over `n` iterations from `x` (the
     /// monodromy of each iteration applied to an orthonormal frame,
     /// re-orthonormalised by QR: [`crate::lyapunov::QrSpectrum`]), per unit

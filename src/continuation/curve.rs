@@ -663,6 +663,85 @@ impl<F: PlaneFamily<N>, const N: usize> Plane<'_, F, N> {
         }
     }
 
+    /// The forward-difference step of unknown `k` at `z`.
+    fn step_of(z: &DVector<f64>, k: usize) -> f64 {
+        if k < N {
+            1e-7 * z[k].abs().max(1.0)
+        } else {
+            1e-6
+        }
+    }
+
+    /// `dg/dz` by forward differences of the defining function (one
+    /// monodromy or orbit per unknown).
+    fn difference_gradient(
+        &mut self,
+        z: &DVector<f64>,
+        g: f64,
+        steps: usize,
+    ) -> Result<DVector<f64>, String> {
+        let mut out = DVector::<f64>::zeros(N + 2);
+        for k in 0..N + 2 {
+            let mut zk = z.clone();
+            let h = Self::step_of(z, k);
+            zk[k] += h;
+            let (xk, pk, qk) = self.unpack(&zk);
+            out[k] = (self.defining(&xk, pk, qk, steps, None)? - g) / h;
+        }
+        Ok(out)
+    }
+
+    /// The right and left vectors `v`, `w` of the bordered system of a fold
+    /// or flip curve: `[[A, b], [c^T, 0]] [v; g] = [0; 1]` and `[w; h]^T`
+    /// the same from the left.
+    fn bordered_vectors(&self, mono: &SMatrix<f64, N, N>) -> Option<(State<N>, State<N>)> {
+        let sign = bordered_sign(self.kind)?;
+        let (b, c) = self.border.as_ref()?;
+        let a = shifted(mono, sign);
+        let solve = |a: &DMatrix<f64>, b: &DVector<f64>, c: &DVector<f64>| {
+            let mut m = DMatrix::<f64>::zeros(N + 1, N + 1);
+            m.view_mut((0, 0), (N, N)).copy_from(a);
+            m.view_mut((0, N), (N, 1)).copy_from(b);
+            m.view_mut((N, 0), (1, N)).copy_from(&c.transpose());
+            let mut rhs = DVector::<f64>::zeros(N + 1);
+            rhs[N] = 1.0;
+            let sol = m.lu().solve(&rhs)?;
+            sol.iter()
+                .all(|v| v.is_finite())
+                .then(|| State::<N>::from_iterator(sol.rows(0, N).iter().copied()))
+        };
+        Some((solve(&a, b, c)?, solve(&a.transpose(), c, b)?))
+    }
+
+    /// `dg/dz = -w^T (dA/dz) v` of the bordered defining function (Govaerts
+    /// et al. 2007): per unknown one directional derivative of the
+    /// monodromy along `v` (two state integrations), not a monodromy.
+    fn bordered_gradient(
+        &mut self,
+        z: &DVector<f64>,
+        mono: &SMatrix<f64, N, N>,
+        v: &State<N>,
+        w: &State<N>,
+        steps: usize,
+    ) -> Result<DVector<f64>, String> {
+        let mv = mono * v;
+        let mut out = DVector::<f64>::zeros(N + 2);
+        for k in 0..N + 2 {
+            let mut zk = z.clone();
+            let h = Self::step_of(z, k);
+            zk[k] += h;
+            let (xk, pk, qk) = self.unpack(&zk);
+            let sys = self.strobe(pk, qk)?;
+            let mut m = StrobeMap::new(&sys, 0.0, self.family.period(pk, qk), steps)
+                .map_err(|e| e.to_string())?;
+            let r = m.map_with_direction(&xk, v, self.n);
+            self.steps += m.steps();
+            let (_, mvk) = r.map_err(|e| e.to_string())?;
+            out[k] = -w.dot(&((mvk - mv) / h));
+        }
+        Ok(out)
+    }
+
     /// The augmented residual and Jacobian at `z`.
     fn linearise(&mut self, z: &DVector<f64>) -> Result<Lin<N>, String> {
         let (x, p, q) = self.unpack(z);
@@ -680,17 +759,11 @@ impl<F: PlaneFamily<N>, const N: usize> Plane<'_, F, N> {
             jacobian[(r, N)] = gp[r] * self.sp;
             jacobian[(r, N + 1)] = gq[r] * self.sq;
         }
-        for k in 0..N + 2 {
-            let mut zk = z.clone();
-            let h = if k < N {
-                1e-7 * x[k].abs().max(1.0)
-            } else {
-                1e-6
-            };
-            zk[k] += h;
-            let (xk, pk, qk) = self.unpack(&zk);
-            jacobian[(N, k)] = (self.defining(&xk, pk, qk, steps, None)? - g) / h;
-        }
+        let gradient = match self.bordered_vectors(&mono) {
+            Some((v, w)) => self.bordered_gradient(z, &mono, &v, &w, steps)?,
+            None => self.difference_gradient(z, g, steps)?,
+        };
+        jacobian.row_mut(N).copy_from(&gradient.transpose());
         let mut residual = DVector::<f64>::zeros(N + 1);
         residual.rows_mut(0, N).copy_from(&(px - x));
         residual[N] = g;
