@@ -1292,3 +1292,79 @@ fn run<F: PlaneFamily<N>, const N: usize>(
         warnings,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::continuation::{continue_branch, ContinuationSettings};
+    use crate::model::spur_sdof::{SpurParams, SpurSystem, SPUR_DIM};
+    use crate::model::MeshSystem;
+
+    /// The spur pair in (Omega, zeta) on a fixed grid.
+    struct Spur;
+
+    impl PlaneFamily<SPUR_DIM> for Spur {
+        type System = SpurSystem;
+        type Error = String;
+        fn system(&self, omega: f64, zeta: f64) -> Result<SpurSystem, String> {
+            let p = SpurParams {
+                zeta,
+                f_m: 0.1,
+                f_e: 0.1,
+                kappa: vec![],
+                kappa_phase: vec![],
+            };
+            Ok(SpurSystem::new(&p, omega))
+        }
+        fn period(&self, omega: f64, _: f64) -> f64 {
+            2.0 * std::f64::consts::PI / omega
+        }
+        fn steps(&self, _: f64, _: f64) -> usize {
+            256
+        }
+    }
+
+    /// The bordered gradient `-w^T (dA/dz) v` is the forward difference of
+    /// the bordered `g` itself (two methods), at a fold of the spur pair.
+    #[test]
+    fn the_bordered_gradient_is_the_difference_of_g() {
+        let fam = AtSecond {
+            family: &Spur,
+            q: 0.05,
+        };
+        let x0 = Spur.system(0.5, 0.05).unwrap().static_equilibrium();
+        let mut s = ContinuationSettings::for_range(0.5, 0.9);
+        s.ds = 0.02;
+        let b = continue_branch(&fam, &x0, 0.5, 1, 1.0, &s).unwrap();
+        let fold = b
+            .bifurcations
+            .iter()
+            .find(|f| f.kind == BifurcationKind::Fold)
+            .unwrap();
+        let mut pb = Plane {
+            family: &Spur,
+            n: 1,
+            kind: BifurcationKind::Fold,
+            sp: 0.4,
+            sq: 0.1,
+            steps: 0,
+            border: None,
+        };
+        let (_, mono) = pb.monodromy(&fold.x, fold.p, 0.05, 256).unwrap();
+        pb.refresh_border(&mono);
+        // Off the fold a little, where g is not zero.
+        let z = pb.pack(&(fold.x * 1.001), fold.p * 1.001, 0.051);
+        let (x, p, q) = pb.unpack(&z);
+        let (_, mono) = pb.monodromy(&x, p, q, 256).unwrap();
+        let g = pb.defining(&x, p, q, 256, Some(&mono)).unwrap();
+        let (v, w) = pb.bordered_vectors(&mono).unwrap();
+        let exact = pb.bordered_gradient(&z, &mono, &v, &w, 256).unwrap();
+        let diff = pb.difference_gradient(&z, g, 256).unwrap();
+        let scale = diff.amax();
+        assert!(scale > 0.0);
+        assert!(
+            (&exact - &diff).amax() <= 1e-5 * scale,
+            "{exact:?} vs {diff:?}"
+        );
+    }
+}
