@@ -1249,3 +1249,26 @@ fn boundaries_trace_the_analytic_grazing_curve_and_the_folds_to_their_cusp() {
         assert!(!dir.path().join("bad").exists());
     }
 }
+
+/// A boundary study's files are the same on one and two threads (the two
+/// ways from each start are traced side by side).
+#[test]
+fn boundaries_are_the_same_on_one_and_two_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = studies().join("spur-sdof-boundaries.toml");
+    let mut files = vec![];
+    for (threads, out) in [("1", "one"), ("2", "two")] {
+        let o = std::process::Command::new(cli::BIN)
+            .args(["boundaries", s.to_str().unwrap(), "--out", out])
+            .env("RAYON_NUM_THREADS", threads)
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        files.push(
+            ["boundaries.csv", "boundaries.json"]
+                .map(|f| std::fs::read(dir.path().join(out).join(f)).unwrap()),
+        );
+    }
+    assert_eq!(files[0], files[1]);
+}

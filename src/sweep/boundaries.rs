@@ -8,7 +8,8 @@
 //! ([`crate::continuation::curve`]) through the erased seam
 //! ([`crate::study::case_model::plane`]). A start that lies on a curve
 //! already traced (the two folds of one hysteresis are one fold curve
-//! through a cusp) is not traced again.
+//! through a cusp) is not traced again. The two ways from a start are
+//! traced in parallel (rayon); the result does not depend on the threads.
 
 use super::continuation::{continue_case, CaseBranch, ContinuationSpec};
 use crate::continuation::{BifurcationKind, CurveSettings, ModelBifurcation, ModelCurve};
@@ -340,8 +341,16 @@ pub fn trace_boundaries(case: &Case, spec: &BoundariesSpec, tick: &(dyn Fn() + S
             ));
             continue;
         }
-        for direction in [1.0, -1.0] {
-            match plane.curve(&start, spec.second_at, period, direction, &settings) {
+        // The two ways from a start are independent: traced side by side
+        // (each deterministic, kept in this order whatever the threads).
+        let trace = |direction: f64| {
+            let c = plane.curve(&start, spec.second_at, period, direction, &settings);
+            tick();
+            (direction, c)
+        };
+        let (up, down) = rayon::join(|| trace(1.0), || trace(-1.0));
+        for (direction, traced) in [up, down] {
+            match traced {
                 Ok(curve) => curves.push(CaseCurve {
                     id: curves.len(),
                     branch,
@@ -356,7 +365,6 @@ pub fn trace_boundaries(case: &Case, spec: &BoundariesSpec, tick: &(dyn Fn() + S
                     start.p
                 )),
             }
-            tick();
         }
     }
     Traced {
