@@ -1232,6 +1232,22 @@ fn boundaries_trace_the_analytic_grazing_curve_and_the_folds_to_their_cusp() {
         md.contains("Boundary: the fold at Omega 0.5853 that ends safe speeds moves to"),
         "{md}"
     );
+    // A range without special points: no curve, said so, no figure in the
+    // report.
+    run_set(
+        dir.path(),
+        &["boundaries", s.to_str().unwrap(), "--out", "e"],
+        &["--to", "0.55"],
+    );
+    let e = json(&dir.path().join("e/boundaries.json"));
+    assert!(e["curves"].as_array().unwrap().is_empty());
+    assert!(
+        e["notes"][0].as_str().unwrap().contains("none was traced"),
+        "{e}"
+    );
+    run_ok(dir.path(), &["report", "e"]);
+    let md = std::fs::read_to_string(dir.path().join("e/report.md")).unwrap();
+    assert!(md.contains("none was traced") && !md.contains("](boundaries.png)"));
     // Bad input: the first parameter again, a range without the study's
     // value, an unknown kind.
     for (set, key) in [

@@ -315,6 +315,17 @@ pub fn trace_boundaries(case: &Case, spec: &BoundariesSpec, tick: &(dyn Fn() + S
             }
         }
     }
+    if starts.is_empty() && !branches.is_empty() {
+        notes.push(format!(
+            "no located {} on the branches over {} = {} .. {} at {} = {}: no boundary of those kinds crosses that line, so none was traced",
+            spec.follow.join(", "),
+            spec.param.name(),
+            spec.from,
+            spec.to,
+            spec.second.name(),
+            spec.second_at
+        ));
+    }
     let plane = plane(case, spec.param, spec.second);
     let mut settings =
         CurveSettings::for_box((spec.from, spec.to), (spec.second_from, spec.second_to));

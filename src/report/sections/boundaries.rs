@@ -203,7 +203,7 @@ fn section(dir: &Path, sets: &[ResultSet]) -> Option<Section> {
             ),
             None => (set.dir.join("boundaries.svg"), ""),
         };
-        if fig.is_file() {
+        if fig.is_file() && !b.curves.is_empty() {
             blocks.push(Block::Figure {
                 svg: fig,
                 caption: format!("Design boundaries{over}: fold curves red (between two folds two orbits coexist and the motion jumps), period-doubling curves blue, Neimark-Sacker curves green, grazing curves black dashed (contact loss begins); codimension-two points labelled; the dotted grey line is where the one-parameter continuation ran."),
