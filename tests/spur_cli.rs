@@ -1254,6 +1254,11 @@ fn boundaries_trace_the_analytic_grazing_curve_and_the_folds_to_their_cusp() {
         ("boundaries.second=\"omega\"", "boundaries.second"),
         ("boundaries.second_from=0.06", "boundaries.second_from"),
         ("boundaries.follow=[\"folds\"]", "boundaries.follow"),
+        ("boundaries.second=\"operating.omega\"", "boundaries.second"),
+        (
+            "boundaries.second=\"solver.shooting_tolerance\"",
+            "boundaries.second",
+        ),
     ] {
         let o = gearchaos(
             dir.path(),

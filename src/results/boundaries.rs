@@ -11,6 +11,7 @@ use super::{
     write_json, write_text, Column, OutputError, ParameterRecord, Table,
 };
 use crate::continuation::{BifurcationKind, Codim2Kind, CurveEnd};
+use crate::grid::sig;
 use crate::plot::{thousands, Figure, Mark, Note, Panel, Series};
 use crate::results::axes::XAxis;
 use crate::results::continuation::ContinuationReport;
@@ -198,19 +199,19 @@ impl BoundariesReport {
         );
         for c in &self.curves {
             s.push_str(&format!(
-                "  curve {} {:<16} from {} = {:.6} ({}): {} points, {} {:.6} .. {:.6}, {} {:.6} .. {:.6}; {}\n",
+                "  curve {} {:<16} from {} = {} ({}): {} points, {} {} .. {}, {} {} .. {}; {}\n",
                 c.id,
                 c.kind.name(),
                 self.spec.param.name(),
-                c.start,
+                sig(c.start, 7),
                 if c.direction > 0.0 { "up" } else { "down" },
                 c.points,
                 self.spec.param.name(),
-                c.first_range[0],
-                c.first_range[1],
+                sig(c.first_range[0], 7),
+                sig(c.first_range[1], 7),
                 self.spec.second.name(),
-                c.second_range[0],
-                c.second_range[1],
+                sig(c.second_range[0], 7),
+                sig(c.second_range[1], 7),
                 c.end
             ));
         }
@@ -232,8 +233,11 @@ impl BoundariesReport {
             s.push_str(&format!("  note: {n}\n"));
         }
         s.push_str(&format!(
-            "  {:.1} s, {:.3e} RK4 steps",
-            self.seconds, self.rk4_steps as f64
+            "  {:.1} s, {:.3e} RK4 steps ({:.3e} of the curves, {:.3e} of the one-parameter continuation)",
+            self.seconds,
+            (self.rk4_steps + self.continuation.rk4_steps) as f64,
+            self.rk4_steps as f64,
+            self.continuation.rk4_steps as f64
         ));
         s
     }

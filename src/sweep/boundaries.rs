@@ -107,11 +107,25 @@ impl BoundariesSpec {
                     ),
                 ));
             }
+            // Numerical settings and starts do not move a special point:
+            // a "curve" in one would be a line of the same point.
+            if ["solver.", "classify.", "initial."]
+                .iter()
+                .any(|p| k.name().starts_with(p))
+            {
+                return Err(err(
+                    key,
+                    format!(
+                        "`{}` is a numerical setting or a start, not a parameter of the pair: the special points do not move with it; accepted: omega, rpm, damping, backlash, total_backlash or a numeric key of the pair (mesh., load., model., ...)",
+                        k.name()
+                    ),
+                ));
+            }
             Ok(k)
         };
         let param = knob("boundaries.param", r.param.as_deref())?;
         let second = knob("boundaries.second", r.second.as_deref())?;
-        if param.name() == second.name() || (param.is_speed() && second.is_speed()) {
+        if param.name() == second.name() || (param.sets_speed() && second.sets_speed()) {
             return Err(err(
                 "boundaries.second",
                 format!(
@@ -164,9 +178,12 @@ impl BoundariesSpec {
                 ),
             ));
         }
-        let follow = r
+        let mut follow = r
             .follow
             .unwrap_or_else(|| FOLLOWABLE.iter().map(|s| s.to_string()).collect());
+        // Each kind once, in the order given.
+        let mut seen = std::collections::BTreeSet::new();
+        follow.retain(|f| seen.insert(f.clone()));
         for f in &follow {
             if !FOLLOWABLE.contains(&f.as_str()) {
                 return Err(err(

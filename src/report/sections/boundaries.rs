@@ -119,7 +119,11 @@ fn section(dir: &Path, sets: &[ResultSet]) -> Option<Section> {
     for (set, b, points) in studies {
         blocks.push(Block::Para(format!(
             "{}: {} curve(s) of special points traced in {} = {} .. {} and {} = {} .. {} from the {} special point(s) of the one-parameter continuation at {} = {} (minimally augmented systems, Newton by pseudo-arclength; every curve point is an exact special point of the model on its own grid).",
-            set.rel,
+            if set.rel == "." {
+                b.study.clone()
+            } else {
+                format!("{} ({})", b.study, set.rel)
+            },
             b.curves.len(),
             b.spec.param.name(),
             sig(b.spec.from, 4),
