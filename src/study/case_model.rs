@@ -168,13 +168,9 @@ impl<M: CaseModel<N>, const N: usize> PlaneFamily<N> for CasePlane<'_, M, N> {
         2.0 * std::f64::consts::PI / omega
     }
     fn steps(&self, p: f64, q: f64) -> usize {
-        match self.case_at(p, q) {
-            Ok(c) => {
-                let sys = M::system(&c, c.omega);
-                plan(&sys.modes(), c.omega, &c.solver).steps_per_period
-            }
-            Err(_) => self.case.solver.min_steps_per_period.max(64),
-        }
+        let c = self.case_at(p, q);
+        let omega = c.as_ref().map_or(self.case.omega, |c| c.omega);
+        grid_steps::<M, N>(c.as_ref().ok(), omega, self.case)
     }
 }
 
@@ -287,14 +283,21 @@ impl<M: CaseModel<N>, const N: usize> Family<N> for CaseFamily<'_, M, N> {
         2.0 * std::f64::consts::PI / self.omega_at(p)
     }
     fn steps(&self, p: f64) -> usize {
-        let omega = self.omega_at(p);
-        match self.case_at(p) {
-            Ok(c) => {
-                let sys = M::system(&c, omega);
-                plan(&sys.modes(), omega, &c.solver).steps_per_period
-            }
-            Err(_) => self.case.solver.min_steps_per_period.max(64),
-        }
+        grid_steps::<M, N>(self.case_at(p).as_ref().ok(), self.omega_at(p), self.case)
+    }
+}
+
+/// RK4 steps per forcing period of model `M` at `case` (the point
+/// analysis's grid rule at `omega`), or the base case's least grid where
+/// the parameters are not admissible.
+fn grid_steps<M: CaseModel<N>, const N: usize>(
+    case: Option<&Case>,
+    omega: f64,
+    base: &Case,
+) -> usize {
+    match case {
+        Some(c) => plan(&M::system(c, omega).modes(), omega, &c.solver).steps_per_period,
+        None => base.solver.min_steps_per_period.max(64),
     }
 }
 

@@ -11,7 +11,7 @@
 //! through a cusp) is not traced again. The two ways from a start are
 //! traced in parallel (rayon); the result does not depend on the threads.
 
-use super::continuation::{continue_case, CaseBranch, ContinuationSpec};
+use super::continuation::{continue_case, whole_key, CaseBranch, ContinuationSpec};
 use crate::continuation::{BifurcationKind, CurveSettings, ModelBifurcation, ModelCurve};
 use crate::study::case_model::plane;
 use crate::study::{Case, ErrorKind, Knob, Study, StudyError};
@@ -211,21 +211,7 @@ impl BoundariesSpec {
                 ));
             }
         }
-        let whole = |i: usize, v: Option<i64>| -> Result<usize, StudyError> {
-            let (key, default, min, max) = WHOLE[i];
-            match v {
-                None => Ok(default),
-                Some(n) if (min as i64..=max as i64).contains(&n) => Ok(n as usize),
-                Some(n) => Err(study.error(
-                    key,
-                    ErrorKind::OutOfRange {
-                        what: key.trim_start_matches("boundaries.").replace('_', " "),
-                        value: n.to_string(),
-                        accepted: format!("whole number {min} <= value <= {max}"),
-                    },
-                )),
-            }
-        };
+        let whole = |i: usize, v: Option<i64>| whole_key(study, WHOLE[i], v);
         Ok(Some(BoundariesSpec {
             param,
             from,

@@ -109,21 +109,7 @@ impl ContinuationSpec {
                 ));
             }
         }
-        let whole = |i: usize, v: Option<i64>| -> Result<usize, StudyError> {
-            let (key, default, min, max) = WHOLE[i];
-            match v {
-                None => Ok(default),
-                Some(n) if (min as i64..=max as i64).contains(&n) => Ok(n as usize),
-                Some(n) => Err(study.error(
-                    key,
-                    ErrorKind::OutOfRange {
-                        what: key.trim_start_matches("continuation.").replace('_', " "),
-                        value: n.to_string(),
-                        accepted: format!("whole number {min} <= value <= {max}"),
-                    },
-                )),
-            }
-        };
+        let whole = |i: usize, v: Option<i64>| whole_key(study, WHOLE[i], v);
         Ok(Some(ContinuationSpec {
             param: knob,
             from,
@@ -134,6 +120,28 @@ impl ContinuationSpec {
             doubling_depth: whole(2, r.doubling_depth)?,
             settle_periods: whole(3, r.settle_periods)?,
         }))
+    }
+}
+
+/// A whole-number key of a section, `(key, default, min, max)`: its
+/// value, the default when absent, or an out-of-range error naming the key
+/// (`what`: the key's last part in words).
+pub(crate) fn whole_key(
+    study: &Study,
+    (key, default, min, max): (&str, usize, usize, usize),
+    v: Option<i64>,
+) -> Result<usize, StudyError> {
+    match v {
+        None => Ok(default),
+        Some(n) if (min as i64..=max as i64).contains(&n) => Ok(n as usize),
+        Some(n) => Err(study.error(
+            key,
+            ErrorKind::OutOfRange {
+                what: key.rsplit('.').next().unwrap_or(key).replace('_', " "),
+                value: n.to_string(),
+                accepted: format!("whole number {min} <= value <= {max}"),
+            },
+        )),
     }
 }
 
